@@ -1,0 +1,21 @@
+cmake_minimum_required(VERSION 3.25)
+project(polydem VERSION 0.1.0 DESCRIPTION "2D polygonal discrete element simulator" LANGUAGES CXX)
+
+option(POLYDEM_ENABLE_OPENMP "Parallel step with OpenMP" ON)
+option(POLYDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(POLYDEM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+set(POLYDEM_SANITIZE "" CACHE STRING "Sanitizers for all polydem targets, e.g. address,undefined")
+option(POLYDEM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+include(cmake/PolydemOptions.cmake)
+
+add_subdirectory(src)
+add_subdirectory(apps/polydem)
+
+if(POLYDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(POLYDEM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

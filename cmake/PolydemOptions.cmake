@@ -1,0 +1,24 @@
+# Compile options shared by every polydem target, as an INTERFACE target: no global flags.
+add_library(polydem_options INTERFACE)
+add_library(polydem::options ALIAS polydem_options)
+target_compile_features(polydem_options INTERFACE cxx_std_20)
+target_compile_options(polydem_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wno-sign-conversion
+  # Bit-identical results: no fused multiply-add contraction, never -ffast-math.
+  -ffp-contract=off
+  # sqrt of a negative number never happens on a valid state; without errno the
+  # compiler emits the sqrt instruction instead of a library call. Values are unchanged.
+  -fno-math-errno)
+if(POLYDEM_WARNINGS_AS_ERRORS)
+  target_compile_options(polydem_options INTERFACE -Werror)
+endif()
+if(POLYDEM_SANITIZE)
+  target_compile_options(polydem_options INTERFACE -fsanitize=${POLYDEM_SANITIZE} -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=all)
+  target_link_options(polydem_options INTERFACE -fsanitize=${POLYDEM_SANITIZE})
+endif()
+if(POLYDEM_ENABLE_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(polydem_options INTERFACE OpenMP::OpenMP_CXX)
+  target_compile_definitions(polydem_options INTERFACE POLYDEM_HAVE_OPENMP=1)
+endif()

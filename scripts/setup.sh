@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian packages polydem builds with, only those that are missing.
+# Sourced by run.sh and test.sh; safe to run again at any time.
+set -euo pipefail
+
+POLYDEM_PACKAGES=(
+  cmake ninja-build g++ clang-format
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-dev libcli11-dev libtomlplusplus-dev
+)
+
+polydem_missing_packages() {
+  local missing=()
+  for package in "${POLYDEM_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$package")
+    fi
+  done
+  echo "${missing[@]}"
+}
+
+polydem_install_missing() {
+  local missing
+  missing=$(polydem_missing_packages)
+  [ -z "$missing" ] && return 0
+  echo "polydem: installing missing Debian packages: $missing" >&2
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "polydem: need root or sudo to install: $missing" >&2; return 1; }
+    sudo="sudo"
+  fi
+  # shellcheck disable=SC2086
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q
+  # shellcheck disable=SC2086
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $missing
+}
+
+polydem_install_missing

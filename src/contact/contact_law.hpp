@@ -1,0 +1,72 @@
+// The contact law of the paper (Matuttis & Chen 2014, sections 7.3-7.4), by role.
+//
+// Normal:     F_el   = Y A / l,            l = 4 |r_A||r_B| / (|r_A| + |r_B|)
+//             F_diss = gamma sqrt(m Y) (dA/dt) / l,   1/m = 1/m_A + 1/m_B
+//             dA/dt is the backward difference of the area over one step. When a
+//             contact closes fast the damping term would jump; the monograph caps it:
+//             a damping force above 2 F_el is replaced by F_el.
+//             F_N = max(0, F_el + F_diss): never attractive.
+// Tangential: Cundall-Strack spring S <- S - k_t v_t dt, |S| <= mu F_N (sign kept),
+//             acting force F_T = S - c_t sqrt(k_t m_t) v_t, |F_T| <= mu F_N,
+//             1/m_t = 1/m_A + 1/m_B + |r_A|^2/I_A + |r_B|^2/I_B, k_t = kappa Y.
+//
+// Each role is a small value type with its Params (units on every field) and an
+// `evaluate` that is inlined into the pair loop; no virtual call per contact. A body of
+// infinite mass (wall, driven plate) enters with inverse mass and inertia 0.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+namespace polydem {
+
+struct OverlapAreaNormalLaw {
+  struct Params {
+    double youngModulus = 1e9;  ///< Y (N/m; 2D: force per unit depth per unit strain)
+    double damping = 0.5;       ///< gamma (dimensionless)
+  };
+
+  /// Normal force magnitude (N), >= 0.
+  /// area, previousArea in m^2; length l in m; reducedMass in kg; dt in s.
+  static double evaluate(const Params& p, double area, double previousArea, double dt,
+                         double length, double reducedMass) {
+    const double elastic = p.youngModulus * area / length;
+    const double areaRate = (area - previousArea) / dt;
+    double dissipative = p.damping * std::sqrt(reducedMass * p.youngModulus) * areaRate / length;
+    if (dissipative > 2.0 * elastic) dissipative = elastic;
+    return std::max(0.0, elastic + dissipative);
+  }
+};
+
+struct CundallStrackTangentialLaw {
+  struct Params {
+    double friction = 0.5;                      ///< mu (dimensionless)
+    double stiffnessRatio = 2.0 / 7.0;          ///< k_t / Y (dimensionless)
+    double dampingCoefficient = 0.25;           ///< c_t in c_t sqrt(k_t m_t) (dimensionless)
+  };
+
+  struct Result {
+    double force;   ///< F_T (N), along t
+    double spring;  ///< updated S (N)
+  };
+
+  /// spring: S(t - dt) in N; slidingVelocity v_t in m/s; normalForce F_N in N;
+  /// tangentialMass m_t in kg; youngModulus in N/m.
+  static Result evaluate(const Params& p, double spring, double slidingVelocity, double dt,
+                         double normalForce, double tangentialMass, double youngModulus) {
+    const double stiffness = p.stiffnessRatio * youngModulus;
+    const double limit = p.friction * normalForce;
+    double s = spring - stiffness * slidingVelocity * dt;
+    s = std::clamp(s, -limit, limit);
+    double f = s - p.dampingCoefficient * std::sqrt(stiffness * tangentialMass) * slidingVelocity;
+    f = std::clamp(f, -limit, limit);
+    return {f, s};
+  }
+};
+
+struct ContactParams {
+  OverlapAreaNormalLaw::Params normal;
+  CundallStrackTangentialLaw::Params tangential;
+};
+
+}  // namespace polydem

@@ -1,0 +1,259 @@
+#include "geometry/overlap.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace polydem {
+namespace {
+
+// Working polygon: corners relative to c_A (keeps the products of the area formula
+// small) and the label of the edge arriving at each corner.
+constexpr int kWorkCapacity = 2 * kMaxPolygonCorners + 2;
+enum EdgeLabel : unsigned char { kEdgeOfA = 0, kEdgeOfB = 1 };
+
+struct WorkPolygon {
+  double x[kWorkCapacity];
+  double y[kWorkCapacity];
+  unsigned char label[kWorkCapacity];
+  int count = 0;
+};
+
+struct ClipPolygon {
+  double x[kMaxPolygonCorners];
+  double y[kMaxPolygonCorners];
+  int count = 0;
+};
+
+inline int nextIndex(int i, int n) { return i + 1 == n ? 0 : i + 1; }
+inline int previousIndex(int i, int n) { return i == 0 ? n - 1 : i - 1; }
+
+/// Clips `subject` by the half-planes left of each directed edge of the convex
+/// `clipper`, ping-ponging between `subject` and `scratch`. Returns the buffer that
+/// holds the result, or nullptr as soon as fewer than three corners remain.
+const WorkPolygon* clipByConvex(WorkPolygon& subject, WorkPolygon& scratch, const ClipPolygon& clipper) {
+  WorkPolygon* in = &subject;
+  WorkPolygon* out = &scratch;
+  for (int k = 0; k < clipper.count; ++k) {
+    const int k1 = nextIndex(k, clipper.count);
+    const double qx = clipper.x[k];
+    const double qy = clipper.y[k];
+    const double ex = clipper.x[k1] - qx;
+    const double ey = clipper.y[k1] - qy;
+    int n = 0;
+    int s = in->count - 1;
+    double ds = ex * (in->y[s] - qy) - ey * (in->x[s] - qx);
+    for (int e = 0; e < in->count; ++e) {
+      const double de = ex * (in->y[e] - qy) - ey * (in->x[e] - qx);
+      if (de >= 0.0) {
+        if (ds < 0.0) {
+          const double t = ds / (ds - de);
+          out->x[n] = in->x[s] + t * (in->x[e] - in->x[s]);
+          out->y[n] = in->y[s] + t * (in->y[e] - in->y[s]);
+          out->label[n++] = kEdgeOfB;  // arrived along the clipping line
+        }
+        out->x[n] = in->x[e];
+        out->y[n] = in->y[e];
+        out->label[n++] = in->label[e];
+      } else if (ds >= 0.0) {
+        const double t = ds / (ds - de);
+        out->x[n] = in->x[s] + t * (in->x[e] - in->x[s]);
+        out->y[n] = in->y[s] + t * (in->y[e] - in->y[s]);
+        out->label[n++] = in->label[e];  // arrived along the subject's edge s->e
+      }
+      s = e;
+      ds = de;
+    }
+    out->count = n;
+    if (n < 3) return nullptr;
+    WorkPolygon* swap = in;
+    in = out;
+    out = swap;
+  }
+  return in;
+}
+
+/// Area, centroid, crossings and normal of the clipped polygon, whose corners are
+/// relative to `origin`.
+bool measure(const WorkPolygon& p, Vec2 origin, Vec2 centreA, Vec2 centreLine, Overlap& out) {
+  const double x0 = p.x[0];
+  const double y0 = p.y[0];
+  double twiceArea = 0.0;
+  double cx = 0.0;
+  double cy = 0.0;
+  for (int i = 1; i + 1 < p.count; ++i) {
+    const double ax = p.x[i] - x0;
+    const double ay = p.y[i] - y0;
+    const double bx = p.x[i + 1] - x0;
+    const double by = p.y[i + 1] - y0;
+    const double c = ax * by - ay * bx;
+    twiceArea += c;
+    cx += c * (ax + bx);
+    cy += c * (ay + by);
+  }
+  if (!(twiceArea > 0.0)) return false;
+  const Vec2 centroidLocal{x0 + cx / (3.0 * twiceArea), y0 + cy / (3.0 * twiceArea)};
+
+  // Crossing points: corners where the arriving and departing edges belong to
+  // different outlines.
+  int crossings[kWorkCapacity];  // indices into p; deliberately not initialised
+  int crossingCount = 0;
+  for (int i = 0; i < p.count; ++i) {
+    if (p.label[i] != p.label[nextIndex(i, p.count)]) crossings[crossingCount++] = i;
+  }
+  Vec2 chordA;
+  Vec2 chordB;
+  double chordLength2 = 0.0;
+  for (int i = 0; i < crossingCount; ++i) {
+    const Vec2 ci{p.x[crossings[i]], p.y[crossings[i]]};
+    for (int j = i + 1; j < crossingCount; ++j) {
+      const Vec2 cj{p.x[crossings[j]], p.y[crossings[j]]};
+      const double l2 = lengthSquared(cj - ci);
+      if (l2 > chordLength2) {
+        chordLength2 = l2;
+        chordA = ci;
+        chordB = cj;
+      }
+    }
+  }
+  const double area = 0.5 * twiceArea;
+  Vec2 normal;
+  // A chord shorter than 1e-6 of the overlap's size is numerical debris, not a line.
+  const bool hasChord = chordLength2 > 1e-12 * area;
+  if (hasChord) {
+    const Vec2 chord = chordB - chordA;
+    normal = (1.0 / std::sqrt(chordLength2)) * perpendicular(chord);
+    double side = dot(normal, centreLine);
+    if (side == 0.0) side = dot(normal, origin + centroidLocal - centreA);
+    if (side < 0.0) normal = -normal;
+  } else {
+    const double d2 = lengthSquared(centreLine);
+    normal = d2 > 0.0 ? (1.0 / std::sqrt(d2)) * centreLine : Vec2{1.0, 0.0};
+  }
+  out.area = area;
+  out.centroid = origin + centroidLocal;
+  out.normal = normal;
+  out.hasCrossings = hasChord;
+  out.crossing[0] = origin + chordA;
+  out.crossing[1] = origin + chordB;
+  return true;
+}
+
+}  // namespace
+
+bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
+  assert(a.count >= 3 && a.count <= kMaxPolygonCorners);
+  assert(b.count >= 3 && b.count <= kMaxPolygonCorners);
+  const Vec2 d = centreB - centreA;
+  double projectionA[kMaxPolygonCorners];
+  double projectionB[kMaxPolygonCorners];
+  int argMaxA = 0;
+  double maxA = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < a.count; ++i) {
+    const double p = (a.x[i] - centreA.x) * d.x + (a.y[i] - centreA.y) * d.y;
+    projectionA[i] = p;
+    if (p > maxA) {
+      maxA = p;
+      argMaxA = i;
+    }
+  }
+  int argMinB = 0;
+  double minB = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < b.count; ++j) {
+    const double p = (b.x[j] - centreA.x) * d.x + (b.y[j] - centreA.y) * d.y;
+    projectionB[j] = p;
+    if (p < minB) {
+      minB = p;
+      argMinB = j;
+    }
+  }
+  if (maxA < minB) return false;  // the centre line separates them
+
+  // Corners are taken relative to B's corner nearest to A, which lies at the overlap:
+  // small coordinates keep the area formula accurate even when a centre is far away
+  // (a wall's centroid sits up to half a box away from its contacts).
+  const Vec2 origin{b.x[argMinB], b.y[argMinB]};
+
+  // A-chain: contiguous corners with projection >= minB around A's extreme corner,
+  // widened by one corner on each side; the chord closing it lies outside B.
+  WorkPolygon subject;
+  {
+    const int n = a.count;
+    int first = argMaxA;
+    int inSlab = 1;
+    while (inSlab < n && projectionA[previousIndex(first, n)] >= minB) {
+      first = previousIndex(first, n);
+      ++inSlab;
+    }
+    int last = argMaxA;
+    while (inSlab < n && projectionA[nextIndex(last, n)] >= minB) {
+      last = nextIndex(last, n);
+      ++inSlab;
+    }
+    int count = n;
+    if (inSlab + 2 <= n) {
+      first = previousIndex(first, n);
+      count = inSlab + 2;
+    } else {
+      first = 0;
+    }
+    for (int k = 0, i = first; k < count; ++k, i = nextIndex(i, n)) {
+      subject.x[k] = a.x[i] - origin.x;
+      subject.y[k] = a.y[i] - origin.y;
+      subject.label[k] = kEdgeOfA;
+    }
+    subject.count = count;
+  }
+  // B-chain: the same with corners at or before maxA around B's extreme corner.
+  ClipPolygon clipper;
+  {
+    const int n = b.count;
+    int first = argMinB;
+    int inSlab = 1;
+    while (inSlab < n && projectionB[previousIndex(first, n)] <= maxA) {
+      first = previousIndex(first, n);
+      ++inSlab;
+    }
+    int last = argMinB;
+    while (inSlab < n && projectionB[nextIndex(last, n)] <= maxA) {
+      last = nextIndex(last, n);
+      ++inSlab;
+    }
+    int count = n;
+    if (inSlab + 2 <= n) {
+      first = previousIndex(first, n);
+      count = inSlab + 2;
+    } else {
+      first = 0;
+    }
+    for (int k = 0, j = first; k < count; ++k, j = nextIndex(j, n)) {
+      clipper.x[k] = b.x[j] - origin.x;
+      clipper.y[k] = b.y[j] - origin.y;
+    }
+    clipper.count = count;
+  }
+  WorkPolygon scratch;
+  const WorkPolygon* clipped = clipByConvex(subject, scratch, clipper);
+  return clipped != nullptr && measure(*clipped, origin, centreA, d, out);
+}
+
+bool convexOverlapFullClip(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
+  WorkPolygon subject;
+  for (int i = 0; i < a.count; ++i) {
+    subject.x[i] = a.x[i] - centreA.x;
+    subject.y[i] = a.y[i] - centreA.y;
+    subject.label[i] = kEdgeOfA;
+  }
+  subject.count = a.count;
+  ClipPolygon clipper;
+  for (int j = 0; j < b.count; ++j) {
+    clipper.x[j] = b.x[j] - centreA.x;
+    clipper.y[j] = b.y[j] - centreA.y;
+  }
+  clipper.count = b.count;
+  WorkPolygon scratch;
+  const WorkPolygon* clipped = clipByConvex(subject, scratch, clipper);
+  return clipped != nullptr && measure(*clipped, centreA, centreA, centreB - centreA, out);
+}
+
+}  // namespace polydem

@@ -1,0 +1,75 @@
+#include "scenario/packing.hpp"
+
+#include "geometry/random.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace polydem {
+
+BoxWalls addBox(World& world, double width, double height, double thickness) {
+  BoxWalls walls;
+  walls.left = world.addWall(rectangle({-thickness, -thickness}, {0.0, height}));
+  walls.bottom = world.addWall(rectangle({0.0, -thickness}, {width, 0.0}));
+  walls.right = world.addWall(rectangle({width, -thickness}, {width + thickness, height}));
+  return walls;
+}
+
+std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const RowFillSettings& settings) {
+  // Orientation and velocity draws come from a stream separate from the shapes'.
+  constexpr std::uint64_t kPlacementStream = 0x5eed0fa11ULL;
+  std::vector<std::uint32_t> tags;
+  tags.reserve(static_cast<std::size_t>(settings.grains));
+  double x = 0.0;
+  double rowBottom = settings.bottom;
+  double rowHeight = 0.0;
+  for (int i = 0; i < settings.grains; ++i) {
+    const auto index = static_cast<std::uint64_t>(i);
+    const ConvexPolygon shape = randomGrain(settings.shape, settings.seed, index);
+    const double radius = boundingRadius(shape, {});
+    const double reach = 2.0 * radius + settings.gap;
+    if (x + reach > width && x > 0.0) {
+      rowBottom += rowHeight;
+      x = 0.0;
+      rowHeight = 0.0;
+    }
+    SplitMix64 rng = SplitMix64::forStream(settings.seed ^ kPlacementStream, index);
+    const Vec2 centre{x + 0.5 * reach, rowBottom + 0.5 * reach};
+    x += reach;
+    rowHeight = std::max(rowHeight, reach);
+    const double angle = 2.0 * std::numbers::pi * rng.uniform();
+    const double speed = settings.velocityJitter * rng.uniform();
+    const double direction = 2.0 * std::numbers::pi * rng.uniform();
+    tags.push_back(world.addGrain(shape, centre, angle, settings.density,
+                                  {speed * std::cos(direction), speed * std::sin(direction)}));
+  }
+  return tags;
+}
+
+SettleResult settle(World& world, const SettleCriterion& criterion) {
+  SettleResult result;
+  std::size_t dynamic = 0;
+  for (std::uint32_t tag : world.tags()) dynamic += world.body(tag).motion == Motion::Dynamic ? 1 : 0;
+  const double grains = static_cast<double>(std::max<std::size_t>(dynamic, 1));
+  while (result.steps < criterion.maxSteps) {
+    const long chunk = std::min(criterion.checkInterval, criterion.maxSteps - result.steps);
+    world.advance(chunk);
+    result.steps += chunk;
+    result.kineticEnergyPerGrain = world.kineticEnergy() / grains;
+    if (result.kineticEnergyPerGrain < criterion.kineticEnergyPerGrain) {
+      result.settled = true;
+      break;
+    }
+  }
+  return result;
+}
+
+double meanGrainArea(const GrainShapeSettings& shape, std::uint64_t seed, int samples) {
+  double sum = 0.0;
+  for (int i = 0; i < samples; ++i)
+    sum += massProperties(randomGrain(shape, seed, static_cast<std::uint64_t>(i))).area;
+  return sum / samples;
+}
+
+}  // namespace polydem

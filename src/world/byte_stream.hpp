@@ -1,0 +1,83 @@
+// Little binary writer/reader for checkpoints and cached beds.
+//
+// Values are written in the machine's byte order (checkpoints are for resuming on the
+// same kind of machine; the header records the order). The reader never trusts a
+// length it reads: every array size is checked against what is left, so a truncated or
+// corrupted file gives a FormatError, never a huge allocation or a read past the end.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace polydem {
+
+class FormatError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ByteWriter {
+ public:
+  template <class T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    append(&value, sizeof(T));
+  }
+  template <class T>
+  void putArray(const std::vector<T>& values) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    put(static_cast<std::uint64_t>(values.size()));
+    append(values.data(), values.size() * sizeof(T));
+  }
+  const std::vector<char>& bytes() const { return bytes_; }
+
+ private:
+  void append(const void* data, std::size_t size) {
+    if (size == 0) return;
+    const std::size_t offset = bytes_.size();
+    bytes_.resize(offset + size);
+    std::memcpy(bytes_.data() + offset, data, size);
+  }
+  std::vector<char> bytes_;
+};
+
+class ByteReader {
+ public:
+  ByteReader(const char* data, std::size_t size) : data_(data), size_(size) {}
+
+  template <class T>
+  T get(const char* what) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    need(sizeof(T), what);
+    T value;
+    std::memcpy(&value, data_ + offset_, sizeof(T));
+    offset_ += sizeof(T);
+    return value;
+  }
+  template <class T>
+  std::vector<T> getArray(const char* what) {
+    const auto count = get<std::uint64_t>(what);
+    if (count > (size_ - offset_) / sizeof(T))
+      throw FormatError(std::string("array '") + what + "' claims more elements than the file holds");
+    std::vector<T> values(static_cast<std::size_t>(count));
+    std::memcpy(values.data(), data_ + offset_, values.size() * sizeof(T));
+    offset_ += values.size() * sizeof(T);
+    return values;
+  }
+  std::size_t offset() const { return offset_; }
+  std::size_t remaining() const { return size_ - offset_; }
+
+ private:
+  void need(std::size_t bytes, const char* what) const {
+    if (bytes > size_ - offset_) throw FormatError(std::string("file ends inside '") + what + "'");
+  }
+  const char* data_;
+  std::size_t size_;
+  std::size_t offset_ = 0;
+};
+
+}  // namespace polydem

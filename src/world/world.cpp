@@ -1,0 +1,573 @@
+#include "world/world.hpp"
+
+#include "world/fnv_hash.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+namespace polydem {
+namespace {
+
+constexpr std::uint32_t kNoIndex = std::numeric_limits<std::uint32_t>::max();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+inline std::uint64_t pairKey(std::uint32_t tagLow, std::uint32_t tagHigh) {
+  return (static_cast<std::uint64_t>(tagLow) << 32) | tagHigh;
+}
+
+
+}  // namespace
+
+World::World(const WorldSettings& settings) : settings_(settings) {
+  if (!(settings.timeStep > 0.0)) throw std::invalid_argument("time step must be positive");
+  if (!(settings.verletSkin >= 0.0)) throw std::invalid_argument("Verlet skin must be >= 0");
+  if (settings.threads < 1) throw std::invalid_argument("threads must be >= 1");
+}
+
+std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
+                             double density, Vec2 velocity, double angularVelocity) {
+  if (bodyShape.vertices.size() < 3 || bodyShape.vertices.size() > static_cast<std::size_t>(kMaxPolygonCorners))
+    throw std::invalid_argument("a body needs 3 to 64 corners");
+  if (!isStrictlyConvexCounterClockwise(bodyShape))
+    throw std::invalid_argument("a body must be a strictly convex polygon with counter-clockwise corners");
+  const MassProperties props = massProperties(bodyShape);
+  const std::uint32_t tag = nextTag_++;
+  indexOfTag_.resize(nextTag_, kNoIndex);
+  indexOfTag_[tag] = static_cast<std::uint32_t>(tag_.size());
+  tag_.push_back(tag);
+  motion_.push_back(motion);
+  x_.push_back(position.x);
+  y_.push_back(position.y);
+  angle_.push_back(angle);
+  vx_.push_back(velocity.x);
+  vy_.push_back(velocity.y);
+  omega_.push_back(angularVelocity);
+  fx_.push_back(0.0);
+  fy_.push_back(0.0);
+  torque_.push_back(0.0);
+  buildX_.push_back(position.x);
+  buildY_.push_back(position.y);
+  area_.push_back(props.area);
+  if (motion == Motion::Dynamic) {
+    if (!(density > 0.0)) throw std::invalid_argument("grain density must be positive");
+    const double mass = density * props.area;
+    const double inertia = density * props.polarMomentOfArea;
+    mass_.push_back(mass);
+    inertia_.push_back(inertia);
+    inverseMass_.push_back(1.0 / mass);
+    inverseInertia_.push_back(1.0 / inertia);
+  } else {
+    mass_.push_back(kInfinity);
+    inertia_.push_back(kInfinity);
+    inverseMass_.push_back(0.0);
+    inverseInertia_.push_back(0.0);
+  }
+  vertexBegin_.push_back(static_cast<std::uint32_t>(localVertexX_.size()));
+  vertexCount_.push_back(static_cast<std::uint32_t>(bodyShape.vertices.size()));
+  for (const Vec2& v : bodyShape.vertices) {
+    const Vec2 local = v - props.centroid;
+    localVertexX_.push_back(local.x);
+    localVertexY_.push_back(local.y);
+    worldVertexX_.push_back(0.0);
+    worldVertexY_.push_back(0.0);
+  }
+  radius_.push_back(boundingRadius(bodyShape, props.centroid));
+  forcesCurrent_ = false;
+  candidatesCurrent_ = false;
+  return tag;
+}
+
+std::uint32_t World::addGrain(const ConvexPolygon& shape, Vec2 position, double angle, double density,
+                              Vec2 velocity, double angularVelocity) {
+  return addBody(shape, position, angle, Motion::Dynamic, density, velocity, angularVelocity);
+}
+
+std::uint32_t World::addWall(const ConvexPolygon& worldShape) {
+  const Vec2 centroid = massProperties(worldShape).centroid;
+  return addBody(worldShape, centroid, 0.0, Motion::Fixed, 0.0, {}, 0.0);
+}
+
+std::uint32_t World::addDrivenBody(const ConvexPolygon& worldShape, Vec2 velocity, double angularVelocity) {
+  const Vec2 centroid = massProperties(worldShape).centroid;
+  return addBody(worldShape, centroid, 0.0, Motion::Driven, 0.0, velocity, angularVelocity);
+}
+
+std::size_t World::indexOf(std::uint32_t tag) const {
+  if (tag >= indexOfTag_.size() || indexOfTag_[tag] == kNoIndex)
+    throw std::out_of_range("no body with tag " + std::to_string(tag));
+  return indexOfTag_[tag];
+}
+
+void World::setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVelocity) {
+  const std::size_t i = indexOf(tag);
+  if (motion_[i] != Motion::Driven) throw std::invalid_argument("body " + std::to_string(tag) + " is not driven");
+  vx_[i] = velocity.x;
+  vy_[i] = velocity.y;
+  omega_[i] = angularVelocity;
+}
+
+void World::setFriction(double mu) {
+  if (!(mu >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
+  settings_.contact.tangential.friction = mu;
+}
+
+void World::setContactParams(const ContactParams& params) {
+  if (!(params.normal.youngModulus > 0.0)) throw std::invalid_argument("Young's modulus must be positive");
+  if (!(params.normal.damping >= 0.0)) throw std::invalid_argument("damping must be >= 0");
+  if (!(params.tangential.friction >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
+  settings_.contact = params;
+}
+
+void World::setTimeStep(double dt) {
+  if (!(dt > 0.0)) throw std::invalid_argument("time step must be positive");
+  settings_.timeStep = dt;
+}
+
+void World::removeMarked(const std::vector<char>& removeByIndex) {
+  // Compact every per-body array in place, keeping storage order.
+  std::vector<std::uint32_t> newIndex(tag_.size(), kNoIndex);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (!removeByIndex[i]) newIndex[i] = static_cast<std::uint32_t>(kept++);
+  auto compact = [&](auto& array) {
+    for (std::size_t i = 0; i < removeByIndex.size(); ++i)
+      if (newIndex[i] != kNoIndex) array[newIndex[i]] = array[i];
+    array.resize(kept);
+  };
+  // Corner arrays are ragged: rebuild them.
+  std::vector<double> lx, ly;
+  std::vector<std::uint32_t> begin;
+  for (std::size_t i = 0; i < tag_.size(); ++i) {
+    if (newIndex[i] == kNoIndex) continue;
+    begin.push_back(static_cast<std::uint32_t>(lx.size()));
+    for (std::uint32_t k = 0; k < vertexCount_[i]; ++k) {
+      lx.push_back(localVertexX_[vertexBegin_[i] + k]);
+      ly.push_back(localVertexY_[vertexBegin_[i] + k]);
+    }
+  }
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (newIndex[i] == kNoIndex) indexOfTag_[tag_[i]] = kNoIndex;
+  compact(x_), compact(y_), compact(angle_), compact(vx_), compact(vy_), compact(omega_);
+  compact(fx_), compact(fy_), compact(torque_), compact(inverseMass_), compact(inverseInertia_);
+  compact(tag_), compact(motion_), compact(mass_), compact(inertia_), compact(area_), compact(radius_);
+  compact(buildX_), compact(buildY_), compact(vertexCount_);
+  for (std::size_t i = 0; i < tag_.size(); ++i) indexOfTag_[tag_[i]] = static_cast<std::uint32_t>(i);
+  vertexBegin_ = std::move(begin);
+  localVertexX_ = std::move(lx);
+  localVertexY_ = std::move(ly);
+  worldVertexX_.assign(localVertexX_.size(), 0.0);
+  worldVertexY_.assign(localVertexY_.size(), 0.0);
+
+  // Drop the pairs of removed bodies, keep the history of the others.
+  std::size_t p = 0;
+  for (std::size_t q = 0; q < pairKey_.size(); ++q) {
+    const std::uint32_t a = newIndex[pairA_[q]];
+    const std::uint32_t b = newIndex[pairB_[q]];
+    if (a == kNoIndex || b == kNoIndex) continue;
+    pairKey_[p] = pairKey_[q];
+    pairA_[p] = a;
+    pairB_[p] = b;
+    pairHistory_[p] = pairHistory_[q];
+    pairInfo_[p] = pairInfo_[q];
+    pairResult_[p] = pairResult_[q];
+    ++p;
+  }
+  pairKey_.resize(p), pairA_.resize(p), pairB_.resize(p);
+  pairHistory_.resize(p), pairInfo_.resize(p), pairResult_.resize(p);
+  forcesCurrent_ = false;
+  candidatesCurrent_ = false;
+}
+
+void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
+  const std::size_t n = tag_.size();
+  if (tagOrder.size() != n) throw std::invalid_argument("reorderStorage needs every tag exactly once");
+  std::vector<std::uint32_t> oldIndex(n);  // new position -> old position
+  std::vector<std::uint32_t> newIndex(n, kNoIndex);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = indexOf(tagOrder[k]);
+    if (newIndex[i] != kNoIndex) throw std::invalid_argument("reorderStorage needs every tag exactly once");
+    oldIndex[k] = static_cast<std::uint32_t>(i);
+    newIndex[i] = static_cast<std::uint32_t>(k);
+  }
+  auto permute = [&](auto& array) {
+    auto copy = array;
+    for (std::size_t k = 0; k < n; ++k) array[k] = copy[oldIndex[k]];
+  };
+  std::vector<double> lx, ly, wx, wy;
+  std::vector<std::uint32_t> begin(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = oldIndex[k];
+    begin[k] = static_cast<std::uint32_t>(lx.size());
+    for (std::uint32_t c = vertexBegin_[i]; c < vertexBegin_[i] + vertexCount_[i]; ++c) {
+      lx.push_back(localVertexX_[c]);
+      ly.push_back(localVertexY_[c]);
+      wx.push_back(worldVertexX_[c]);
+      wy.push_back(worldVertexY_[c]);
+    }
+  }
+  permute(x_), permute(y_), permute(angle_), permute(vx_), permute(vy_), permute(omega_);
+  permute(fx_), permute(fy_), permute(torque_), permute(inverseMass_), permute(inverseInertia_);
+  permute(tag_), permute(motion_), permute(mass_), permute(inertia_), permute(area_), permute(radius_);
+  permute(buildX_), permute(buildY_), permute(vertexCount_);
+  vertexBegin_ = std::move(begin);
+  localVertexX_ = std::move(lx), localVertexY_ = std::move(ly);
+  worldVertexX_ = std::move(wx), worldVertexY_ = std::move(wy);
+  for (std::size_t k = 0; k < n; ++k) indexOfTag_[tag_[k]] = static_cast<std::uint32_t>(k);
+  // Pairs stay in key order; only their storage indices change.
+  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+    pairA_[p] = newIndex[pairA_[p]];
+    pairB_[p] = newIndex[pairB_[p]];
+  }
+  if (candidatesCurrent_) rebuildIncidence();
+}
+
+void World::updateWorldVertices() {
+  const auto n = static_cast<std::int64_t>(tag_.size());
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double c = std::cos(angle_[i]);
+    const double s = std::sin(angle_[i]);
+    const double px = x_[i];
+    const double py = y_[i];
+    const std::uint32_t end = vertexBegin_[i] + vertexCount_[i];
+    for (std::uint32_t k = vertexBegin_[i]; k < end; ++k) {
+      const double lx = localVertexX_[k];
+      const double ly = localVertexY_[k];
+      worldVertexX_[k] = px + (c * lx - s * ly);
+      worldVertexY_[k] = py + (s * lx + c * ly);
+    }
+  }
+}
+
+bool World::candidateListStale() const {
+  if (!candidatesCurrent_) return true;
+  const double limit2 = 0.25 * settings_.verletSkin * settings_.verletSkin;
+  const std::size_t n = tag_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x_[i] - buildX_[i];
+    const double dy = y_[i] - buildY_[i];
+    if (dx * dx + dy * dy > limit2) return true;
+  }
+  return false;
+}
+
+void World::rebuildCandidates() {
+  const double skin = settings_.verletSkin;
+  circleX_.clear(), circleY_.clear(), circleR_.clear(), circleBody_.clear();
+  for (std::size_t i = 0; i < tag_.size(); ++i) {
+    if (motion_[i] != Motion::Dynamic) continue;
+    circleX_.push_back(x_[i]);
+    circleY_.push_back(y_[i]);
+    circleR_.push_back(radius_[i]);
+    circleBody_.push_back(static_cast<std::uint32_t>(i));
+  }
+  const CircleSet circles{circleX_.data(), circleY_.data(), circleR_.data(),
+                          static_cast<std::uint32_t>(circleX_.size())};
+  cellList_.findPairs(circles, skin, candidateScratch_);
+
+  newPairs_.clear();
+  auto addPair = [this](std::uint32_t i, std::uint32_t j) {
+    if (tag_[i] > tag_[j]) std::swap(i, j);
+    newPairs_.push_back({pairKey(tag_[i], tag_[j]), i, j});
+  };
+  for (const CandidatePair& c : candidateScratch_) addPair(circleBody_[c.first], circleBody_[c.second]);
+
+  // Walls and driven bodies: grain circle against the body's box widened by the skin
+  // (a turning body uses its bounding circle's box).
+  for (std::size_t w = 0; w < tag_.size(); ++w) {
+    if (motion_[w] == Motion::Dynamic) continue;
+    double lo[2] = {kInfinity, kInfinity};
+    double hi[2] = {-kInfinity, -kInfinity};
+    if (omega_[w] != 0.0) {
+      lo[0] = x_[w] - radius_[w], hi[0] = x_[w] + radius_[w];
+      lo[1] = y_[w] - radius_[w], hi[1] = y_[w] + radius_[w];
+    } else {
+      for (std::uint32_t k = vertexBegin_[w]; k < vertexBegin_[w] + vertexCount_[w]; ++k) {
+        lo[0] = std::min(lo[0], worldVertexX_[k]), hi[0] = std::max(hi[0], worldVertexX_[k]);
+        lo[1] = std::min(lo[1], worldVertexY_[k]), hi[1] = std::max(hi[1], worldVertexY_[k]);
+      }
+    }
+    for (std::size_t c = 0; c < circleBody_.size(); ++c) {
+      const double reach = circleR_[c] + skin;
+      const double dx = std::max({lo[0] - circleX_[c], 0.0, circleX_[c] - hi[0]});
+      const double dy = std::max({lo[1] - circleY_[c], 0.0, circleY_[c] - hi[1]});
+      if (dx * dx + dy * dy < reach * reach) addPair(static_cast<std::uint32_t>(w), circleBody_[c]);
+    }
+  }
+  std::sort(newPairs_.begin(), newPairs_.end(), [](const NewPair& l, const NewPair& r) { return l.key < r.key; });
+
+  // Merge with the old list (also sorted by key): surviving pairs keep their history.
+  std::vector<PairHistory> history(newPairs_.size(), PairHistory{0.0, 0.0});
+  std::vector<ContactInfo> info(newPairs_.size(), ContactInfo{});
+  {
+    std::size_t old = 0;
+    for (std::size_t p = 0; p < newPairs_.size(); ++p) {
+      while (old < pairKey_.size() && pairKey_[old] < newPairs_[p].key) ++old;
+      if (old < pairKey_.size() && pairKey_[old] == newPairs_[p].key) {
+        history[p] = pairHistory_[old];
+        info[p] = pairInfo_[old];
+      }
+    }
+  }
+  // A pair that touched and left the list had opened (bodies moved apart by more than
+  // the skin), so dropping its history is what the law asks for.
+  pairHistory_ = std::move(history);
+  pairInfo_ = std::move(info);
+  pairKey_.resize(newPairs_.size());
+  pairA_.resize(newPairs_.size());
+  pairB_.resize(newPairs_.size());
+  pairResult_.assign(newPairs_.size(), PairResult{0.0, 0.0, 0.0, 0.0});
+  for (std::size_t p = 0; p < newPairs_.size(); ++p) {
+    pairKey_[p] = newPairs_[p].key;
+    pairA_[p] = newPairs_[p].a;
+    pairB_[p] = newPairs_[p].b;
+  }
+
+  rebuildIncidence();
+  buildX_ = x_;
+  buildY_ = y_;
+  candidatesCurrent_ = true;
+  ++listBuilds_;
+}
+
+void World::rebuildIncidence() {
+  // CSR lists; filling in key order keeps every body's list in key order.
+  const std::size_t n = tag_.size();
+  incidenceBegin_.assign(n + 1, 0);
+  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+    ++incidenceBegin_[pairA_[p] + 1];
+    ++incidenceBegin_[pairB_[p] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) incidenceBegin_[i + 1] += incidenceBegin_[i];
+  incidence_.resize(incidenceBegin_[n]);
+  std::vector<std::uint32_t> cursor(incidenceBegin_.begin(), incidenceBegin_.end() - 1);
+  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+    const auto entry = static_cast<std::uint32_t>(p << 1);
+    incidence_[cursor[pairA_[p]]++] = entry;
+    incidence_[cursor[pairB_[p]]++] = entry | 1U;
+  }
+}
+
+void World::computePairForces() {
+  const double dt = settings_.timeStep;
+  const OverlapAreaNormalLaw::Params normalParams = settings_.contact.normal;
+  const CundallStrackTangentialLaw::Params tangentialParams = settings_.contact.tangential;
+  const auto pairCount = static_cast<std::int64_t>(pairKey_.size());
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::int64_t p = 0; p < pairCount; ++p) {
+    const std::uint32_t a = pairA_[p];
+    const std::uint32_t b = pairB_[p];
+    const Vec2 centreA{x_[a], y_[a]};
+    const Vec2 centreB{x_[b], y_[b]};
+    const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a], worldVertexY_.data() + vertexBegin_[a],
+                            static_cast<int>(vertexCount_[a])};
+    const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b], worldVertexY_.data() + vertexBegin_[b],
+                            static_cast<int>(vertexCount_[b])};
+    Overlap overlap;
+    if (!convexOverlap(viewA, centreA, viewB, centreB, overlap)) {
+      pairHistory_[p] = {0.0, 0.0};  // contact opened: the spring goes with it
+      pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
+      pairInfo_[p].area = 0.0;
+      continue;
+    }
+    const Vec2 rA = overlap.centroid - centreA;
+    const Vec2 rB = overlap.centroid - centreB;
+    const double lengthA = length(rA);
+    const double lengthB = length(rB);
+    // l of the paper; kept away from 0 so a pathological overlap stays finite for the
+    // blow-up diagnosis instead of turning into NaN here.
+    const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
+    const double inverseReducedMass = inverseMass_[a] + inverseMass_[b];
+    const double normalForce =
+        OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairHistory_[p].previousArea, dt,
+                                       characteristicLength, 1.0 / inverseReducedMass);
+    const Vec2 n = overlap.normal;
+    const Vec2 t = perpendicular(n);
+    const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
+    const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
+    const double slidingVelocity = dot(velocityA - velocityB, t);
+    const double inverseTangentialMass = inverseReducedMass + lengthA * lengthA * inverseInertia_[a] +
+                                         lengthB * lengthB * inverseInertia_[b];
+    const CundallStrackTangentialLaw::Result tangential = CundallStrackTangentialLaw::evaluate(
+        tangentialParams, pairHistory_[p].spring, slidingVelocity, dt, normalForce, 1.0 / inverseTangentialMass,
+        normalParams.youngModulus);
+    const Vec2 forceOnA = tangential.force * t - normalForce * n;
+    pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
+    pairHistory_[p] = {tangential.spring, overlap.area};
+    pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
+  }
+}
+
+void World::gatherForces() {
+  const Vec2 g = settings_.gravity;
+  const auto n = static_cast<std::int64_t>(tag_.size());
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::int64_t i = 0; i < n; ++i) {
+    double fx = 0.0;
+    double fy = 0.0;
+    double torque = 0.0;
+    for (std::uint32_t k = incidenceBegin_[i]; k < incidenceBegin_[i + 1]; ++k) {
+      const std::uint32_t entry = incidence_[k];
+      const PairResult& r = pairResult_[entry >> 1];
+      if (entry & 1U) {
+        fx -= r.forceX;
+        fy -= r.forceY;
+        torque += r.torqueB;
+      } else {
+        fx += r.forceX;
+        fy += r.forceY;
+        torque += r.torqueA;
+      }
+    }
+    if (motion_[i] == Motion::Dynamic) {
+      fx += mass_[i] * g.x;
+      fy += mass_[i] * g.y;
+    }
+    fx_[i] = fx;
+    fy_[i] = fy;
+    torque_[i] = torque;
+  }
+}
+
+void World::computeForces() {
+  if (candidateListStale()) rebuildCandidates();
+  computePairForces();
+  gatherForces();
+  forcesCurrent_ = true;
+}
+
+void World::step() {
+  const double dt = settings_.timeStep;
+  if (!forcesCurrent_) {
+    updateWorldVertices();
+    computeForces();
+  }
+  const auto n = static_cast<std::int64_t>(tag_.size());
+  const double halfDt = 0.5 * dt;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (motion_[i] == Motion::Fixed) continue;
+    if (motion_[i] == Motion::Dynamic) {
+      vx_[i] += halfDt * fx_[i] * inverseMass_[i];
+      vy_[i] += halfDt * fy_[i] * inverseMass_[i];
+      omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
+    }
+    x_[i] += dt * vx_[i];
+    y_[i] += dt * vy_[i];
+    angle_[i] += dt * omega_[i];
+  }
+  updateWorldVertices();
+  computeForces();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (motion_[i] != Motion::Dynamic) continue;
+    vx_[i] += halfDt * fx_[i] * inverseMass_[i];
+    vy_[i] += halfDt * fy_[i] * inverseMass_[i];
+    omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
+  }
+  time_ += dt;
+  ++stepCount_;
+}
+
+void World::advance(long steps) {
+  for (long s = 0; s < steps; ++s) step();
+}
+
+std::vector<std::uint32_t> World::tags() const { return tag_; }
+
+BodyState World::body(std::uint32_t tag) const {
+  const std::size_t i = indexOf(tag);
+  BodyState s;
+  s.tag = tag;
+  s.motion = motion_[i];
+  s.position = {x_[i], y_[i]};
+  s.angle = angle_[i];
+  s.velocity = {vx_[i], vy_[i]};
+  s.angularVelocity = omega_[i];
+  s.force = {fx_[i], fy_[i]};
+  s.torque = torque_[i];
+  s.mass = mass_[i];
+  s.momentOfInertia = inertia_[i];
+  s.area = area_[i];
+  s.boundingRadius = radius_[i];
+  return s;
+}
+
+ConvexPolygon World::localShape(std::uint32_t tag) const {
+  const std::size_t i = indexOf(tag);
+  ConvexPolygon local;
+  for (std::uint32_t k = vertexBegin_[i]; k < vertexBegin_[i] + vertexCount_[i]; ++k)
+    local.vertices.push_back({localVertexX_[k], localVertexY_[k]});
+  return local;
+}
+
+ConvexPolygon World::worldShape(std::uint32_t tag) const {
+  const std::size_t i = indexOf(tag);
+  return transformed(localShape(tag), angle_[i], {x_[i], y_[i]});
+}
+
+std::vector<ContactRecord> World::contacts() const {
+  std::vector<ContactRecord> result;
+  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+    const ContactInfo& c = pairInfo_[p];
+    if (!(c.area > 0.0)) continue;
+    result.push_back({tag_[pairA_[p]], tag_[pairB_[p]], c.area, c.point, c.normal, c.normalForce,
+                      c.tangentialForce, pairHistory_[p].spring});
+  }
+  return result;
+}
+
+std::size_t World::contactCount() const {
+  std::size_t count = 0;
+  for (const ContactInfo& c : pairInfo_) count += c.area > 0.0 ? 1 : 0;
+  return count;
+}
+
+double World::kineticEnergy() const {
+  double energy = 0.0;
+  for (std::size_t i = 0; i < tag_.size(); ++i) {
+    if (motion_[i] != Motion::Dynamic) continue;
+    energy += 0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * omega_[i] * omega_[i];
+  }
+  return energy;
+}
+
+Vec2 World::linearMomentum() const {
+  Vec2 p;
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (motion_[i] == Motion::Dynamic) p += mass_[i] * Vec2{vx_[i], vy_[i]};
+  return p;
+}
+
+double World::angularMomentum() const {
+  double l = 0.0;
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (motion_[i] == Motion::Dynamic)
+      l += mass_[i] * cross(Vec2{x_[i], y_[i]}, Vec2{vx_[i], vy_[i]}) + inertia_[i] * omega_[i];
+  return l;
+}
+
+std::uint64_t World::stateHash() const {
+  Fnv1a h;
+  h.add(time_);
+  h.add(stepCount_);
+  for (std::uint32_t tag = 0; tag < indexOfTag_.size(); ++tag) {
+    const std::uint32_t i = indexOfTag_[tag];
+    if (i == kNoIndex) continue;
+    h.add(tag);
+    for (double v : {x_[i], y_[i], angle_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i], torque_[i]}) h.add(v);
+  }
+  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+    if (!(pairHistory_[p].previousArea > 0.0)) continue;
+    h.add(pairKey_[p]);
+    h.add(pairHistory_[p].spring);
+    h.add(pairHistory_[p].previousArea);
+  }
+  return h.value();
+}
+
+}  // namespace polydem

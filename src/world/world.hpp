@@ -1,0 +1,214 @@
+// World: the bodies, their contacts and the step pipeline.
+//
+// Owns every body (grains, fixed walls, kinematically driven bodies such as the plate)
+// as structure-of-arrays, the candidate pair list with its contact history, and the
+// per-step force records. One step (velocity Verlet, see ARCHITECTURE.md) is
+//   1. kick + drift:  v += F/m dt/2, x += v dt (driven bodies: x += v_prescribed dt)
+//   2. world-frame corners of every moving body, once
+//   3. Verlet list rebuilt when any body has moved more than half the skin
+//   4. pair loop: overlap geometry + contact law -> one force record per pair
+//   5. gather: each body sums its pairs in tag-key order (+ gravity)
+//   6. kick:          v += F/m dt/2
+// Steps 1, 2, 4, 5, 6 are OpenMP loops over independent records with static
+// partitions; no atomics and no reduction whose order depends on the schedule, so the
+// state is bit-identical for any thread count.
+//
+// Identity is the tag, not the storage index: pairs are keyed and sorted by
+// (lower tag, higher tag) and each body gathers in key order, so reordering storage
+// changes no bit of the result.
+//
+// Rejected: atomic force accumulation (schedule-dependent sums); a contact map
+// (hash lookups in the hot loop); a separate wall-contact code path (walls and the
+// plate are bodies of infinite mass under the same law, SPEC.md section 1).
+#pragma once
+
+#include "contact/contact_law.hpp"
+#include "geometry/convex_polygon.hpp"
+#include "geometry/overlap.hpp"
+#include "broadphase/candidate_pairs.hpp"
+
+#include <polydem/vec2.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace polydem {
+
+enum class Motion : std::uint8_t {
+  Dynamic,  ///< moves under forces
+  Fixed,    ///< never moves (walls)
+  Driven,   ///< moves with a prescribed velocity, has no response of its own (the plate)
+};
+
+struct WorldSettings {
+  double timeStep = 2.5e-6;         ///< dt (s)
+  Vec2 gravity{0.0, -9.81};         ///< m/s^2
+  ContactParams contact;            ///< the contact law's parameters
+  double verletSkin = 5e-4;         ///< extra reach of the candidate list (m)
+  int threads = 1;                  ///< OpenMP threads for the step
+};
+
+struct BodyState {
+  std::uint32_t tag = 0;
+  Motion motion = Motion::Dynamic;
+  Vec2 position;              ///< centre of mass (m)
+  double angle = 0.0;         ///< cumulative rotation (rad), never wrapped
+  Vec2 velocity;              ///< m/s
+  double angularVelocity = 0; ///< rad/s
+  Vec2 force;                 ///< N: contacts (+ gravity for dynamic bodies) of the last step
+  double torque = 0.0;        ///< N m
+  double mass = 0.0;          ///< kg (infinite for walls and driven bodies)
+  double momentOfInertia = 0; ///< kg m^2 about the centre of mass (infinite likewise)
+  double area = 0.0;          ///< m^2
+  double boundingRadius = 0;  ///< m, about the centre of mass
+};
+
+struct ContactRecord {
+  std::uint32_t tagA = 0;      ///< lower tag
+  std::uint32_t tagB = 0;      ///< higher tag
+  double area = 0.0;           ///< overlap area (m^2)
+  Vec2 point;                  ///< overlap centroid, where the force acts (m)
+  Vec2 normal;                 ///< unit, from A to B
+  double normalForce = 0.0;    ///< F_N (N), >= 0
+  double tangentialForce = 0;  ///< F_T (N) along t = n turned +90 deg; force on A is -F_N n + F_T t
+  double tangentialSpring = 0; ///< Cundall-Strack spring S (N)
+};
+
+class World {
+ public:
+  explicit World(const WorldSettings& settings);
+
+  /// A dynamic grain of areal density `density` (kg/m^2); `shape` in any frame: it is
+  /// moved so that its centroid lands on `position`, then turned by `angle`.
+  std::uint32_t addGrain(const ConvexPolygon& shape, Vec2 position, double angle, double density,
+                         Vec2 velocity = {}, double angularVelocity = 0.0);
+  /// A fixed body, corners in world coordinates.
+  std::uint32_t addWall(const ConvexPolygon& worldShape);
+  /// A kinematically driven body, corners in world coordinates.
+  std::uint32_t addDrivenBody(const ConvexPolygon& worldShape, Vec2 velocity, double angularVelocity = 0.0);
+  void setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVelocity = 0.0);
+  /// Friction coefficient of all contacts from now on (deposition is frictionless).
+  void setFriction(double mu);
+  /// Contact law parameters and time step from now on; the contact history is kept.
+  void setContactParams(const ContactParams& params);
+  void setTimeStep(double dt);
+  /// Removes the bodies for which remove(tag) is true; their contacts go with them.
+  template <class Predicate>
+  void removeBodiesIf(Predicate remove);
+
+  /// Puts the bodies into storage in the order of `tagOrder` (a permutation of
+  /// tags()). Identity, contact history and every future result stay the same, bit
+  /// for bit; only memory locality changes.
+  void reorderStorage(const std::vector<std::uint32_t>& tagOrder);
+
+  void step();
+  void advance(long steps);
+
+  const WorldSettings& settings() const { return settings_; }
+  double time() const { return time_; }
+  long stepCount() const { return stepCount_; }
+  std::size_t bodyCount() const { return tag_.size(); }
+  std::vector<std::uint32_t> tags() const;  ///< in storage order
+  BodyState body(std::uint32_t tag) const;
+  /// Corners of the body in world coordinates, as of the last step.
+  ConvexPolygon worldShape(std::uint32_t tag) const;
+  /// Corners in the body frame (centroid at the origin, angle 0).
+  ConvexPolygon localShape(std::uint32_t tag) const;
+  /// Contacts with positive overlap, in key order.
+  std::vector<ContactRecord> contacts() const;
+  std::size_t candidatePairCount() const { return pairKey_.size(); }
+  std::size_t contactCount() const;
+  long candidateListBuilds() const { return listBuilds_; }
+
+  /// Translational + rotational kinetic energy of the dynamic bodies (J per unit depth).
+  double kineticEnergy() const;
+  Vec2 linearMomentum() const;
+  /// About the origin, of the dynamic bodies (kg m^2/s).
+  double angularMomentum() const;
+  /// 64-bit FNV-1a over the full dynamic state and contact history, in tag order.
+  std::uint64_t stateHash() const;
+
+  /// The complete state, everything a bit-identical continuation needs, as bytes
+  /// (format in world_serialization.cpp). Thread count is not part of the state.
+  std::vector<char> serialize() const;
+  /// Inverse of serialize(); throws FormatError for anything that is not such a state.
+  static World deserialize(const char* data, std::size_t size, int threads);
+
+ private:
+  std::uint32_t addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
+                        double density, Vec2 velocity, double angularVelocity);
+  std::size_t indexOf(std::uint32_t tag) const;
+  void removeMarked(const std::vector<char>& removeByIndex);
+  void rebuildIncidence();
+  void updateWorldVertices();
+  bool candidateListStale() const;
+  void rebuildCandidates();
+  void computePairForces();
+  void gatherForces();
+  void computeForces();
+  void validateLoadedState() const;
+
+  WorldSettings settings_;
+  double time_ = 0.0;
+  long stepCount_ = 0;
+  bool forcesCurrent_ = false;
+  bool candidatesCurrent_ = false;
+  long listBuilds_ = 0;
+  std::uint32_t nextTag_ = 0;
+
+  // Bodies, structure of arrays. Hot: kinematics and forces.
+  std::vector<double> x_, y_, angle_, vx_, vy_, omega_;
+  std::vector<double> fx_, fy_, torque_;
+  std::vector<double> inverseMass_, inverseInertia_;
+  // Cold: identity, mass, shape.
+  std::vector<std::uint32_t> tag_;
+  std::vector<std::uint32_t> indexOfTag_;  ///< tag -> storage index (kNoIndex when removed)
+  std::vector<Motion> motion_;
+  std::vector<double> mass_, inertia_, area_, radius_;
+  std::vector<double> buildX_, buildY_;  ///< positions at the last candidate-list build
+  std::vector<std::uint32_t> vertexBegin_, vertexCount_;
+  std::vector<double> localVertexX_, localVertexY_;  ///< body frame, centroid at origin
+  std::vector<double> worldVertexX_, worldVertexY_;
+
+  // Candidate pairs sorted by key = (lower tag << 32) | higher tag.
+  struct PairHistory {
+    double spring;        ///< Cundall-Strack S (N)
+    double previousArea;  ///< overlap area one step ago (m^2); 0 when not touching
+  };
+  struct PairResult {
+    double forceX, forceY;  ///< force on A (N); B receives the opposite
+    double torqueA, torqueB;
+  };
+  struct ContactInfo {
+    double area;
+    Vec2 point, normal;
+    double normalForce, tangentialForce;
+  };
+  std::vector<std::uint64_t> pairKey_;
+  std::vector<std::uint32_t> pairA_, pairB_;  ///< storage indices of the lower and higher tag
+  std::vector<PairHistory> pairHistory_;
+  std::vector<PairResult> pairResult_;
+  std::vector<ContactInfo> pairInfo_;
+  // Each body's pairs in key order: entry = pair index << 1 | (1 if the body is B).
+  std::vector<std::uint32_t> incidenceBegin_, incidence_;
+
+  // Scratch reused between rebuilds (no allocation once sizes settle).
+  CellList cellList_;
+  std::vector<CandidatePair> candidateScratch_;
+  std::vector<double> circleX_, circleY_, circleR_;
+  std::vector<std::uint32_t> circleBody_;
+  struct NewPair {
+    std::uint64_t key;
+    std::uint32_t a, b;
+  };
+  std::vector<NewPair> newPairs_;
+};
+
+template <class Predicate>
+void World::removeBodiesIf(Predicate remove) {
+  std::vector<char> marked(tag_.size(), 0);
+  for (std::size_t i = 0; i < tag_.size(); ++i) marked[i] = remove(tag_[i]) ? 1 : 0;
+  removeMarked(marked);
+}
+
+}  // namespace polydem

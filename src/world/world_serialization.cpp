@@ -1,0 +1,154 @@
+// Binary form of a World: header, settings, clock, bodies, pairs, checksum.
+//
+//   "POLYDEMW" | u32 format version | u32 byte-order mark 0x01020304
+//   settings (dt, gravity, contact parameters, skin) | time, step count, flags
+//   every per-body array | every per-pair array (history included) | u64 FNV-1a of all
+//   bytes before it
+//
+// Version 1. A reader refuses other versions, a wrong byte order, a bad checksum and
+// arrays whose sizes disagree, before any of it reaches the engine.
+#include "world/byte_stream.hpp"
+#include "world/fnv_hash.hpp"
+#include "world/world.hpp"
+
+#include <cmath>
+
+namespace polydem {
+namespace {
+
+constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'};
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kByteOrderMark = 0x01020304;
+
+}  // namespace
+
+std::vector<char> World::serialize() const {
+  ByteWriter w;
+  w.put(kMagic);
+  w.put(kFormatVersion);
+  w.put(kByteOrderMark);
+  w.put(settings_.timeStep);
+  w.put(settings_.gravity);
+  w.put(settings_.contact);
+  w.put(settings_.verletSkin);
+  w.put(time_);
+  w.put(stepCount_);
+  w.put(static_cast<std::uint8_t>(forcesCurrent_));
+  w.put(static_cast<std::uint8_t>(candidatesCurrent_));
+  w.put(listBuilds_);
+  w.put(nextTag_);
+  for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
+                        &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_,
+                        &localVertexX_, &localVertexY_, &worldVertexX_, &worldVertexY_})
+    w.putArray(*a);
+  w.putArray(tag_);
+  w.putArray(indexOfTag_);
+  w.putArray(motion_);
+  w.putArray(vertexBegin_);
+  w.putArray(vertexCount_);
+  w.putArray(pairKey_);
+  w.putArray(pairA_);
+  w.putArray(pairB_);
+  w.putArray(pairHistory_);
+  w.putArray(pairResult_);
+  w.putArray(pairInfo_);
+  w.putArray(incidenceBegin_);
+  w.putArray(incidence_);
+  Fnv1a checksum;
+  checksum.add(w.bytes().data(), w.bytes().size());
+  w.put(checksum.value());
+  return w.bytes();
+}
+
+World World::deserialize(const char* data, std::size_t size, int threads) {
+  if (size < sizeof(kMagic) + sizeof(std::uint64_t)) throw FormatError("too short to be a polydem state");
+  Fnv1a checksum;
+  checksum.add(data, size - sizeof(std::uint64_t));
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
+  ByteReader r(data, size - sizeof(std::uint64_t));
+  char magic[8];
+  for (char& c : magic) c = r.get<char>("magic");
+  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw FormatError("not a polydem state (bad magic)");
+  const auto version = r.get<std::uint32_t>("format version");
+  if (version != kFormatVersion)
+    throw FormatError("state format version " + std::to_string(version) + ", this polydem reads version " +
+                      std::to_string(kFormatVersion));
+  if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
+    throw FormatError("state written on a machine with another byte order");
+  if (stored != checksum.value()) throw FormatError("checksum mismatch: the file is corrupted");
+
+  WorldSettings settings;
+  settings.timeStep = r.get<double>("time step");
+  settings.gravity = r.get<Vec2>("gravity");
+  settings.contact = r.get<ContactParams>("contact parameters");
+  settings.verletSkin = r.get<double>("Verlet skin");
+  settings.threads = threads;
+  if (!(settings.timeStep > 0.0) || !(settings.verletSkin >= 0.0)) throw FormatError("invalid settings");
+  World world(settings);
+  world.time_ = r.get<double>("time");
+  world.stepCount_ = r.get<long>("step count");
+  world.forcesCurrent_ = r.get<std::uint8_t>("flags") != 0;
+  world.candidatesCurrent_ = r.get<std::uint8_t>("flags") != 0;
+  world.listBuilds_ = r.get<long>("list builds");
+  world.nextTag_ = r.get<std::uint32_t>("next tag");
+  for (auto* a : {&world.x_, &world.y_, &world.angle_, &world.vx_, &world.vy_, &world.omega_, &world.fx_,
+                  &world.fy_, &world.torque_, &world.inverseMass_, &world.inverseInertia_, &world.mass_,
+                  &world.inertia_, &world.area_, &world.radius_, &world.buildX_, &world.buildY_,
+                  &world.localVertexX_, &world.localVertexY_, &world.worldVertexX_, &world.worldVertexY_})
+    *a = r.getArray<double>("body array");
+  world.tag_ = r.getArray<std::uint32_t>("tags");
+  world.indexOfTag_ = r.getArray<std::uint32_t>("tag index");
+  world.motion_ = r.getArray<Motion>("motion");
+  world.vertexBegin_ = r.getArray<std::uint32_t>("vertex offsets");
+  world.vertexCount_ = r.getArray<std::uint32_t>("vertex counts");
+  world.pairKey_ = r.getArray<std::uint64_t>("pair keys");
+  world.pairA_ = r.getArray<std::uint32_t>("pair A");
+  world.pairB_ = r.getArray<std::uint32_t>("pair B");
+  world.pairHistory_ = r.getArray<PairHistory>("pair history");
+  world.pairResult_ = r.getArray<PairResult>("pair forces");
+  world.pairInfo_ = r.getArray<ContactInfo>("contact info");
+  world.incidenceBegin_ = r.getArray<std::uint32_t>("incidence offsets");
+  world.incidence_ = r.getArray<std::uint32_t>("incidence");
+  if (r.remaining() != 0) throw FormatError("trailing bytes after the state");
+  world.validateLoadedState();
+  return world;
+}
+
+void World::validateLoadedState() const {
+  // Sizes and indices must agree, or the step would read out of bounds.
+  const std::size_t n = tag_.size();
+  for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
+                        &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_})
+    if (a->size() != n) throw FormatError("body arrays of different lengths");
+  if (motion_.size() != n || vertexBegin_.size() != n || vertexCount_.size() != n)
+    throw FormatError("body arrays of different lengths");
+  const std::size_t corners = localVertexX_.size();
+  if (localVertexY_.size() != corners || worldVertexX_.size() != corners || worldVertexY_.size() != corners)
+    throw FormatError("corner arrays of different lengths");
+  if (indexOfTag_.size() != nextTag_) throw FormatError("tag index does not match the tag counter");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (tag_[i] >= nextTag_ || indexOfTag_[tag_[i]] != i) throw FormatError("tag index inconsistent");
+    if (static_cast<std::uint8_t>(motion_[i]) > static_cast<std::uint8_t>(Motion::Driven))
+      throw FormatError("unknown motion kind");
+    if (vertexCount_[i] < 3 || vertexCount_[i] > static_cast<std::uint32_t>(kMaxPolygonCorners) ||
+        vertexBegin_[i] > corners || vertexCount_[i] > corners - vertexBegin_[i])
+      throw FormatError("corner range out of bounds");
+  }
+  const std::size_t pairs = pairKey_.size();
+  if (pairA_.size() != pairs || pairB_.size() != pairs || pairHistory_.size() != pairs ||
+      pairResult_.size() != pairs || pairInfo_.size() != pairs)
+    throw FormatError("pair arrays of different lengths");
+  for (std::size_t p = 0; p < pairs; ++p)
+    if (pairA_[p] >= n || pairB_[p] >= n) throw FormatError("pair refers to a missing body");
+  if (candidatesCurrent_) {
+    if (incidenceBegin_.size() != n + 1 || incidenceBegin_.front() != 0 || incidenceBegin_.back() != incidence_.size())
+      throw FormatError("incidence lists inconsistent");
+    for (std::size_t i = 0; i < n; ++i)
+      if (incidenceBegin_[i] > incidenceBegin_[i + 1]) throw FormatError("incidence lists inconsistent");
+    for (std::uint32_t e : incidence_)
+      if ((e >> 1) >= pairs) throw FormatError("incidence refers to a missing pair");
+  }
+}
+
+}  // namespace polydem

@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# polydem_add_test(<name> LABEL <label> SOURCES <files...> [LIBS <libs...>])
+# One executable per test file group, registered with CTest and labelled
+# (unit, validation, determinism, regression).
+function(polydem_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE polydem::core GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+find_package(Boost REQUIRED)
+polydem_add_test(test_geometry LABEL unit
+  SOURCES geometry/test_convex_polygon.cpp geometry/test_overlap.cpp
+  LIBS Boost::headers)
+
+polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
+polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
+polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
+
+polydem_add_test(test_validation LABEL validation
+  SOURCES validation/test_collision.cpp)

@@ -1,0 +1,65 @@
+// A saved state is refused, with a FormatError naming what is wrong, when it is
+// truncated, corrupted, from another format version, or not a state at all.
+#include "world/byte_stream.hpp"
+#include "world_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace polydem {
+namespace {
+
+std::vector<char> smallState() {
+  WorldSettings settings;
+  World world(settings);
+  addBox(world, 0.05, 0.1, 0.01);
+  RowFillSettings fill;
+  fill.grains = 12;
+  addGrainsInRows(world, 0.05, fill);
+  world.advance(200);
+  return world.serialize();
+}
+
+std::string errorOf(const std::vector<char>& bytes) {
+  try {
+    World::deserialize(bytes.data(), bytes.size(), 1);
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Serialization, RoundTripKeepsTheHash) {
+  const std::vector<char> bytes = smallState();
+  World world = World::deserialize(bytes.data(), bytes.size(), 1);
+  EXPECT_EQ(world.serialize(), bytes);
+}
+
+TEST(Serialization, TruncationAtAnyLengthIsRefused) {
+  const std::vector<char> bytes = smallState();
+  for (std::size_t length = 0; length < bytes.size(); length += 1 + length / 16) {
+    const std::vector<char> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length));
+    EXPECT_NE(errorOf(cut), "") << "truncated to " << length << " bytes";
+  }
+}
+
+TEST(Serialization, AnyFlippedByteIsRefused) {
+  const std::vector<char> bytes = smallState();
+  for (std::size_t offset = 0; offset < bytes.size(); offset += 7) {
+    std::vector<char> damaged = bytes;
+    damaged[offset] = static_cast<char>(damaged[offset] ^ 0x10);
+    EXPECT_NE(errorOf(damaged), "") << "flipped byte " << offset;
+  }
+}
+
+TEST(Serialization, OtherVersionAndForeignFilesAreNamed) {
+  std::vector<char> bytes = smallState();
+  bytes[8] = 9;  // format version field
+  EXPECT_NE(errorOf(bytes).find("version"), std::string::npos);
+  const std::string text = "[contact]\nmu = 0.5\n this is a configuration file, not a state";
+  EXPECT_NE(errorOf(std::vector<char>(text.begin(), text.end())).find("not a polydem state"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -6,9 +6,21 @@ add_library(polydem_core
   world/world_serialization.cpp
   scenario/packing.cpp
   scenario/bed.cpp
+  scenario/pullout.cpp
+  scenario/presets.cpp
 )
 add_library(polydem::core ALIAS polydem_core)
 target_include_directories(polydem_core PUBLIC
   ${PROJECT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(polydem_core PUBLIC polydem::options)
+
+# Files and formats: configuration (toml++), and later CSV, VTK, images.
+find_package(tomlplusplus REQUIRED)
+add_library(polydem_io
+  io/config_toml.cpp
+  io/files.cpp
+  io/run_directory.cpp
+)
+add_library(polydem::io ALIAS polydem_io)
+target_link_libraries(polydem_io PUBLIC polydem::core PRIVATE tomlplusplus::tomlplusplus)

@@ -1,15 +1,65 @@
-// polydem command line. Only argument handling lives here; everything else is in the library.
+// polydem command line. Only argument handling lives here; everything else is in the
+// library. User errors (bad configuration, missing files) exit with status 2 and a
+// message naming the key or file; nothing is run or overwritten.
+#include "commands.hpp"
+
+#include "io/config_toml.hpp"
+#include "io/files.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <exception>
 
 int main(int argc, char** argv) {
-  CLI::App app{"polydem: two-dimensional polygonal discrete element simulator"};
+  using namespace polydem::app;
+  CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", "polydem 0.1.0");
-  app.require_subcommand(0, 1);
-  CLI11_PARSE(app, argc, argv);
-  if (app.get_subcommands().empty()) {
-    std::fputs(app.help().c_str(), stdout);
+  app.require_subcommand(1);
+
+  RunArguments runArgs;
+  CLI::App* run = app.add_subcommand("run", "run a pullout job into a run directory");
+  run->add_option("config", runArgs.configFile, "configuration file (TOML); may name its preset in [run] preset");
+  run->add_option("--preset", runArgs.preset, "start from a preset (see `polydem presets`)");
+  run->add_option("--set", runArgs.overrides, "override one key, e.g. --set contact.mu=0.25 (repeatable)");
+  run->add_option("--out", runArgs.out, "run directory (default out/<preset>)");
+  run->add_option("--threads", runArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_flag("--force", runArgs.force, "overwrite an existing run directory");
+
+  std::string resumeDirectory;
+  int resumeThreads = 0;
+  CLI::App* resume = app.add_subcommand("resume", "continue a stopped run from its newest checkpoint");
+  resume->add_option("directory", resumeDirectory, "run directory")->required();
+  resume->add_option("--threads", resumeThreads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+
+  CLI::App* presets = app.add_subcommand("presets", "list the presets");
+
+  BenchArguments benchArgs;
+  CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
+  bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(CLI::PositiveNumber);
+  bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  bench->add_option("--steps", benchArgs.steps, "timed steps")->check(CLI::PositiveNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUserError;
   }
-  return 0;
+  try {
+    if (run->parsed()) return runCommand(runArgs);
+    if (resume->parsed()) return resumeCommand(resumeDirectory, resumeThreads);
+    if (presets->parsed()) return presetsCommand();
+    if (bench->parsed()) return benchCommand(benchArgs);
+  } catch (const polydem::ConfigError& e) {
+    std::fprintf(stderr, "polydem: error: %s\n", e.what());
+    return kExitUserError;
+  } catch (const polydem::FileError& e) {
+    std::fprintf(stderr, "polydem: error: %s\n", e.what());
+    return kExitUserError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "polydem: failed: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitOk;
 }

@@ -16,34 +16,56 @@ BoxWalls addBox(World& world, double width, double height, double thickness) {
   return walls;
 }
 
-std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const RowFillSettings& settings) {
-  // Orientation and velocity draws come from a stream separate from the shapes'.
-  constexpr std::uint64_t kPlacementStream = 0x5eed0fa11ULL;
-  std::vector<std::uint32_t> tags;
-  tags.reserve(static_cast<std::size_t>(settings.grains));
+namespace {
+
+struct RowSlot {
+  ConvexPolygon shape;
+  Vec2 centre;
+};
+
+/// Walks the row layout, calling place(slot) for each grain; returns the top of the
+/// highest row.
+template <class Place>
+double layRows(double width, const RowFillSettings& settings, Place place) {
   double x = 0.0;
   double rowBottom = settings.bottom;
   double rowHeight = 0.0;
   for (int i = 0; i < settings.grains; ++i) {
-    const auto index = static_cast<std::uint64_t>(i);
-    const ConvexPolygon shape = randomGrain(settings.shape, settings.seed, index);
-    const double radius = boundingRadius(shape, {});
-    const double reach = 2.0 * radius + settings.gap;
+    const std::uint64_t index = settings.firstIndex + static_cast<std::uint64_t>(i);
+    RowSlot slot{randomGrain(settings.shape, settings.seed, index), {}};
+    const double reach = 2.0 * boundingRadius(slot.shape, {}) + settings.gap;
     if (x + reach > width && x > 0.0) {
       rowBottom += rowHeight;
       x = 0.0;
       rowHeight = 0.0;
     }
-    SplitMix64 rng = SplitMix64::forStream(settings.seed ^ kPlacementStream, index);
-    const Vec2 centre{x + 0.5 * reach, rowBottom + 0.5 * reach};
+    slot.centre = {settings.left + x + 0.5 * reach, rowBottom + 0.5 * reach};
     x += reach;
     rowHeight = std::max(rowHeight, reach);
+    place(index, slot);
+  }
+  return rowBottom + rowHeight;
+}
+
+}  // namespace
+
+double rowsTop(double width, const RowFillSettings& settings) {
+  return layRows(width, settings, [](std::uint64_t, const RowSlot&) {});
+}
+
+std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const RowFillSettings& settings) {
+  // Orientation and velocity draws come from a stream separate from the shapes'.
+  constexpr std::uint64_t kPlacementStream = 0x5eed0fa11ULL;
+  std::vector<std::uint32_t> tags;
+  tags.reserve(static_cast<std::size_t>(settings.grains));
+  layRows(width, settings, [&](std::uint64_t index, const RowSlot& slot) {
+    SplitMix64 rng = SplitMix64::forStream(settings.seed ^ kPlacementStream, index);
     const double angle = 2.0 * std::numbers::pi * rng.uniform();
     const double speed = settings.velocityJitter * rng.uniform();
     const double direction = 2.0 * std::numbers::pi * rng.uniform();
-    tags.push_back(world.addGrain(shape, centre, angle, settings.density,
+    tags.push_back(world.addGrain(slot.shape, slot.centre, angle, settings.density,
                                   {speed * std::cos(direction), speed * std::sin(direction)}));
-  }
+  });
   return tags;
 }
 

@@ -29,13 +29,19 @@ struct RowFillSettings {
   double gap = 1e-4;              ///< clearance between neighbouring bounding circles (m)
   double bottom = 0.0;            ///< lower edge of the first row (m)
   double velocityJitter = 0.0;    ///< random initial speed up to this (m/s)
+  std::uint64_t firstIndex = 0;   ///< grain i gets shape stream firstIndex + i
+  double left = 0.0;              ///< left edge of the region to fill (m)
 };
 
-/// Places grains in rows from `bottom` up within [0, width], each in its own strip of
+/// Places grains in rows from `bottom` up within [left, left + width], each in its own strip of
 /// the row (bounding circles never overlap), at random orientations. Rows are as tall
 /// as their largest grain, so the loose packing is about half as dense as a settled one.
 /// Returns the tags in creation order.
 std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const RowFillSettings& settings);
+
+/// The top of the highest row (m) that addGrainsInRows would lay, placing nothing:
+/// used to check that the loose grains fit below the top of the walls.
+double rowsTop(double width, const RowFillSettings& settings);
 
 struct SettleCriterion {
   double kineticEnergyPerGrain = 1e-7;  ///< J per unit depth, per dynamic body

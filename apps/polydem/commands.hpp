@@ -1,0 +1,42 @@
+// The subcommands of the polydem command line, each a function of parsed arguments
+// that returns the process exit status. User errors are thrown as ConfigError or
+// FileError and turned into exit status 2 by main.
+#pragma once
+
+#include "scenario/pullout_config.hpp"
+
+#include <string>
+#include <vector>
+
+namespace polydem::app {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;    ///< the run failed (numerical blow-up, I/O during a run)
+inline constexpr int kExitUserError = 2;  ///< bad input: nothing was run or overwritten
+
+struct RunArguments {
+  std::string preset;                 ///< --preset
+  std::string configFile;             ///< positional FILE.toml
+  std::vector<std::string> overrides; ///< --set key=value
+  std::string out;                    ///< --out
+  int threads = 0;                    ///< 0: all cores
+  bool force = false;
+};
+
+/// Resolves the configuration (preset, file, overrides) and validates it.
+RunConfig resolveConfig(const RunArguments& args);
+
+int runCommand(const RunArguments& args);
+int resumeCommand(const std::string& directory, int threads);
+int presetsCommand();
+
+struct BenchArguments {
+  int grains = 12000;
+  int threads = 0;
+  long steps = 200;
+};
+int benchCommand(const BenchArguments& args);
+
+int defaultThreads();
+
+}  // namespace polydem::app

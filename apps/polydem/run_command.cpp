@@ -1,0 +1,187 @@
+// `polydem run` and `polydem resume`: the pullout driven to its end with checkpoints,
+// snapshots, progress, and a clean stop on SIGINT/SIGTERM.
+#include "commands.hpp"
+#include "progress.hpp"
+
+#include "io/config_toml.hpp"
+#include "io/files.hpp"
+#include "io/run_directory.hpp"
+#include "scenario/presets.hpp"
+#include "scenario/pullout.hpp"
+#include "world/byte_stream.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#ifdef POLYDEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+namespace polydem::app {
+namespace {
+
+volatile std::sig_atomic_t stopSignal = 0;
+extern "C" void onStopSignal(int signal) { stopSignal = signal; }
+
+constexpr long kChunkSteps = 2000;  // steps between checks for signals and output
+
+long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
+
+std::string readText(const std::string& path) {
+  const std::vector<char> bytes = readFile(path);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+/// Drives `run` to its end (or to a stop signal), writing everything into `dir`.
+int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads) {
+  stopSignal = 0;
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  ProgressReporter progress;
+  const auto start = std::chrono::steady_clock::now();
+  const long startStep = run.world().stepCount();
+  const long checkpointEvery = stepsFor(config.output.checkpointInterval, config.time.dt);
+  const long snapshotEvery = stepsFor(config.output.snapshotInterval, config.time.dt);
+  std::size_t recordsWritten = run.records().size();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto summary = [&](bool finished) {
+    RunSummary s;
+    s.preset = config.run.preset;
+    s.grains = run.grainCount();
+    s.steps = run.world().stepCount();
+    s.simulatedSeconds = run.world().time();
+    s.wallSeconds = run.wallSeconds() + elapsed();
+    s.threads = threads;
+    const double sessionSteps = static_cast<double>(run.world().stepCount() - startStep);
+    s.particleStepsPerSecond = elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0;
+    s.finished = finished;
+    return s;
+  };
+  auto checkpoint = [&] {
+    Pullout copy = run;  // wall time so far goes into the copy, not the running total
+    copy.addWallSeconds(elapsed());
+    dir.writeCheckpoint(run.world().stepCount(), copy.serialize());
+  };
+  while (!run.done()) {
+    const long step = run.world().stepCount();
+    const long toCheckpoint = checkpointEvery - step % checkpointEvery;
+    const long toSnapshot = snapshotEvery - step % snapshotEvery;
+    run.advance(std::min({kChunkSteps, toCheckpoint, toSnapshot}));
+    for (const std::string& line : run.takeLog()) {
+      progress.finish();
+      char prefix[48];
+      std::snprintf(prefix, sizeof(prefix), "[t = %.5f s] ", run.world().time());
+      dir.log(prefix + line);
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    if (run.records().size() > recordsWritten) {
+      dir.appendPullout(run.records(), recordsWritten);
+      recordsWritten = run.records().size();
+    }
+    const long now = run.world().stepCount();
+    if (now % snapshotEvery == 0) dir.writeSnapshot(now, run.world().serialize());
+    if (now % checkpointEvery == 0) checkpoint();
+    const double sessionSteps = static_cast<double>(now - startStep);
+    progress.update(stageName(run.stage()), run.progress(), run.world().time(), run.pullDisplacement(),
+                    elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0.0);
+    if (stopSignal != 0) {
+      progress.finish();
+      checkpoint();
+      dir.writeSummary(summary(false), run.records());
+      const int signal = stopSignal;
+      dir.log("stopped by signal " + std::to_string(signal) + " at step " + std::to_string(now) +
+              "; checkpoint written");
+      std::fprintf(stderr, "polydem: stopped by %s; checkpoint written. Continue with: polydem resume %s\n",
+                   signal == SIGINT ? "SIGINT" : "SIGTERM", dir.root().c_str());
+      return 128 + signal;
+    }
+  }
+  progress.finish();
+  checkpoint();
+  dir.writeSummary(summary(true), run.records());
+  dir.log("finished");
+  std::fprintf(stderr, "polydem: finished; results in %s\n", dir.root().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+int defaultThreads() {
+#ifdef POLYDEM_HAVE_OPENMP
+  return std::max(1, omp_get_num_procs());
+#else
+  return std::max(1U, std::thread::hardware_concurrency());
+#endif
+}
+
+RunConfig resolveConfig(const RunArguments& args) {
+  if (!args.preset.empty() && !args.configFile.empty())
+    throw ConfigError("give either --preset or a configuration file, not both (a file can name its preset in "
+                      "[run] preset)");
+  RunConfig config;
+  if (!args.configFile.empty()) {
+    std::string text;
+    try {
+      text = readText(args.configFile);
+    } catch (const FileError& e) {
+      throw ConfigError(std::string(e.what()));
+    }
+    std::string base = presetNamedIn(text, args.configFile);
+    if (base.empty()) base = "default";
+    const auto preset = presetConfig(base);
+    if (!preset) throw ConfigError(args.configFile + ": unknown preset '" + base + "' in [run] preset");
+    config = parseConfig(text, args.configFile, *preset);
+  } else {
+    const std::string name = args.preset.empty() ? "default" : args.preset;
+    const auto preset = presetConfig(name);
+    if (!preset) throw ConfigError("unknown preset '" + name + "'; `polydem presets` lists them");
+    config = *preset;
+  }
+  for (const std::string& assignment : args.overrides) applyOverride(config, assignment);
+  validateConfig(config);
+  return config;
+}
+
+int runCommand(const RunArguments& args) {
+  const RunConfig config = resolveConfig(args);
+  const int threads = args.threads > 0 ? args.threads : defaultThreads();
+  const std::string out = args.out.empty() ? "out/" + config.run.preset : args.out;
+  RunDirectory dir = RunDirectory::create(out, args.force);
+  dir.writeConfig(writeConfig(config));
+  dir.log("polydem run: preset " + config.run.preset + ", " + std::to_string(threads) + " threads");
+  dir.rewritePullout({});
+  Pullout run(config, threads);
+  return drive(run, dir, config, threads);
+}
+
+int resumeCommand(const std::string& directory, int threadsArgument) {
+  RunDirectory dir = RunDirectory::open(directory);
+  RunConfig config = loadConfigFile(dir.configPath().string(), RunConfig{});
+  validateConfig(config);
+  const auto checkpointPath = dir.newestCheckpoint();
+  if (!checkpointPath) throw FileError(directory + ": no checkpoint to resume from in checkpoints/");
+  const std::vector<char> bytes = readFile(*checkpointPath);
+  const int threads = threadsArgument > 0 ? threadsArgument : defaultThreads();
+  std::optional<Pullout> run;
+  try {
+    run.emplace(Pullout::deserialize(config, bytes.data(), bytes.size(), threads));
+  } catch (const FormatError& e) {
+    throw FileError(checkpointPath->string() + ": cannot resume from this checkpoint: " + e.what());
+  }
+  if (run->done()) {
+    std::fprintf(stderr, "polydem: %s is finished already\n", directory.c_str());
+    return kExitOk;
+  }
+  dir.rewritePullout(run->records());
+  dir.log("polydem resume from " + checkpointPath->filename().string() + ", " + std::to_string(threads) + " threads");
+  return drive(*run, dir, config, threads);
+}
+
+int presetsCommand() {
+  for (const PresetInfo& p : presets()) std::printf("%-8s %s\n", p.name.c_str(), p.summary.c_str());
+  return kExitOk;
+}
+
+}  // namespace polydem::app

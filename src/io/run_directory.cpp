@@ -1,0 +1,136 @@
+#include "io/run_directory.hpp"
+
+#include "io/files.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+namespace polydem {
+namespace fs = std::filesystem;
+namespace {
+
+const char* const kOwnedEntries[] = {"run.toml", "pullout.csv", "summary.json", "run.log", "checkpoints",
+                                     "snapshots", "boxes.csv",   "figures"};
+
+std::vector<fs::path> checkpointsIn(const fs::path& folder) {
+  std::vector<fs::path> files;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(folder, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.starts_with("checkpoint-") && name.ends_with(".pdc")) files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());  // zero-padded step numbers sort by time
+  return files;
+}
+
+std::string stepName(const char* prefix, long step, const char* suffix) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "%s%012ld%s", prefix, step, suffix);
+  return name;
+}
+
+}  // namespace
+
+std::string formatPulloutRow(const PulloutRecord& r) {
+  char row[256];
+  std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX, r.plateContacts,
+                r.dForce);
+  return row;
+}
+
+RunDirectory RunDirectory::create(const fs::path& root, bool force) {
+  std::error_code error;
+  if (fs::exists(root, error) && !fs::is_empty(root, error)) {
+    if (!force)
+      throw FileError(root.string() + ": the run directory exists already; use --force to overwrite it, or another --out");
+    for (const char* entry : kOwnedEntries) fs::remove_all(root / entry, error);
+  }
+  fs::create_directories(root / "checkpoints", error);
+  fs::create_directories(root / "snapshots", error);
+  if (error) throw FileError(root.string() + ": cannot create the run directory: " + error.message());
+  return RunDirectory(root);
+}
+
+RunDirectory RunDirectory::open(const fs::path& root) {
+  if (!fs::is_directory(root)) throw FileError(root.string() + ": no such run directory");
+  if (!fs::exists(root / "run.toml")) throw FileError(root.string() + ": not a run directory (no run.toml)");
+  std::error_code error;
+  fs::create_directories(root / "checkpoints", error);
+  fs::create_directories(root / "snapshots", error);
+  return RunDirectory(root);
+}
+
+void RunDirectory::writeConfig(const std::string& toml) const { writeFileAtomically(configPath(), toml); }
+
+void RunDirectory::rewritePullout(const std::vector<PulloutRecord>& records) {
+  std::string text = std::string(kPulloutHeader) + "\n";
+  for (const PulloutRecord& r : records) text += formatPulloutRow(r) + "\n";
+  if (pullout_.is_open()) pullout_.close();
+  writeFileAtomically(root_ / "pullout.csv", text);
+  pullout_.open(root_ / "pullout.csv", std::ios::app | std::ios::binary);
+  if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot open for appending");
+}
+
+void RunDirectory::appendPullout(const std::vector<PulloutRecord>& records, std::size_t from) {
+  for (std::size_t i = from; i < records.size(); ++i) pullout_ << formatPulloutRow(records[i]) << '\n';
+  pullout_.flush();
+  if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot write (disk full?)");
+}
+
+void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records) const {
+  const PulloutRecord* peak = nullptr;
+  for (const PulloutRecord& r : records)
+    if (peak == nullptr || r.forceY > peak->forceY) peak = &r;
+  std::ostringstream json;
+  json.precision(10);
+  json << "{\n";
+  json << "  \"preset\": \"" << s.preset << "\",\n";
+  json << "  \"finished\": " << (s.finished ? "true" : "false") << ",\n";
+  json << "  \"grains\": " << s.grains << ",\n";
+  json << "  \"steps\": " << s.steps << ",\n";
+  json << "  \"simulated_seconds\": " << s.simulatedSeconds << ",\n";
+  json << "  \"wall_seconds\": " << s.wallSeconds << ",\n";
+  json << "  \"threads\": " << s.threads << ",\n";
+  json << "  \"particle_steps_per_second\": " << s.particleStepsPerSecond << ",\n";
+  json << "  \"records\": " << records.size() << ",\n";
+  if (peak != nullptr) {
+    json << "  \"peak_force_N\": " << peak->forceY << ",\n";
+    json << "  \"peak_dh_m\": " << peak->dh << "\n";
+  } else {
+    json << "  \"peak_force_N\": null,\n";
+    json << "  \"peak_dh_m\": null\n";
+  }
+  json << "}\n";
+  writeFileAtomically(root_ / "summary.json", json.str());
+}
+
+void RunDirectory::log(const std::string& line) {
+  if (!log_.is_open()) log_.open(root_ / "run.log", std::ios::app);
+  log_ << line << '\n';
+  log_.flush();
+}
+
+void RunDirectory::writeCheckpoint(long step, const std::vector<char>& bytes) const {
+  const fs::path folder = root_ / "checkpoints";
+  writeFileAtomically(folder / stepName("checkpoint-", step, ".pdc"), bytes);
+  // Keep the newest two: if the newest is ever damaged, the one before is still there.
+  std::vector<fs::path> files = checkpointsIn(folder);
+  std::error_code error;
+  while (files.size() > 2) {
+    fs::remove(files.front(), error);
+    files.erase(files.begin());
+  }
+}
+
+std::optional<fs::path> RunDirectory::newestCheckpoint() const {
+  const std::vector<fs::path> files = checkpointsIn(root_ / "checkpoints");
+  if (files.empty()) return std::nullopt;
+  return files.back();
+}
+
+void RunDirectory::writeSnapshot(long step, const std::vector<char>& bytes) const {
+  writeFileAtomically(root_ / "snapshots" / stepName("state-", step, ".pdw"), bytes);
+}
+
+}  // namespace polydem

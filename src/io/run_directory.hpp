@@ -1,0 +1,70 @@
+// The run directory of SPEC.md section 4 and everything written into it.
+//
+//   run.toml        fully resolved configuration
+//   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg
+//   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s
+//   run.log         what happened, stage by stage
+//   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
+//   snapshots/      state-<step>.pdw, the full world state at snapshot times
+//
+// pullout.csv is appended as records arrive and rewritten whole (atomically) from the
+// checkpoint's records on resume, so a run killed at any moment and resumed ends with
+// the same bytes as one never stopped.
+#pragma once
+
+#include "scenario/pullout.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace polydem {
+
+struct RunSummary {
+  std::string preset;
+  std::size_t grains = 0;
+  long steps = 0;
+  double simulatedSeconds = 0.0;
+  double wallSeconds = 0.0;
+  double particleStepsPerSecond = 0.0;
+  int threads = 1;
+  bool finished = false;
+};
+
+class RunDirectory {
+ public:
+  /// A new run directory. An existing non-empty `root` is refused (FileError) unless
+  /// `force`, in which case the files polydem writes there are removed first.
+  static RunDirectory create(const std::filesystem::path& root, bool force);
+  /// An existing run directory, for resume: it must hold run.toml.
+  static RunDirectory open(const std::filesystem::path& root);
+
+  const std::filesystem::path& root() const { return root_; }
+  std::filesystem::path configPath() const { return root_ / "run.toml"; }
+
+  void writeConfig(const std::string& toml) const;
+  /// Rewrites pullout.csv with exactly `records`, then keeps it open for appending.
+  void rewritePullout(const std::vector<PulloutRecord>& records);
+  /// Appends records[from...] and flushes.
+  void appendPullout(const std::vector<PulloutRecord>& records, std::size_t from);
+  void writeSummary(const RunSummary& summary, const std::vector<PulloutRecord>& records) const;
+  void log(const std::string& line);
+
+  void writeCheckpoint(long step, const std::vector<char>& bytes) const;
+  std::optional<std::filesystem::path> newestCheckpoint() const;
+  void writeSnapshot(long step, const std::vector<char>& bytes) const;
+
+ private:
+  explicit RunDirectory(std::filesystem::path root) : root_(std::move(root)) {}
+  std::filesystem::path root_;
+  std::ofstream pullout_;
+  std::ofstream log_;
+};
+
+/// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
+std::string formatPulloutRow(const PulloutRecord& record);
+inline constexpr const char* kPulloutHeader = "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg";
+
+}  // namespace polydem

@@ -1,0 +1,80 @@
+#include "scenario/presets.hpp"
+
+namespace polydem {
+namespace {
+
+/// SPEC.md section 2: ~12000 grains in a box about 1 m wide, plate 0.4 x 0.02 m at
+/// 0.75 m depth, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct defaults are these.
+RunConfig paper() {
+  RunConfig c;
+  c.run.preset = "paper";
+  return c;
+}
+
+/// The paper's grains and contact law with the geometry scaled by 1/4 (box 0.25 m,
+/// plate 0.1 m; grain counts by 1/16), pulled at 0.02 m/s, the top of the paper's
+/// rate-independent range, over 0.05 m = the paper's 0.2 m scaled. About 5 minutes on
+/// two cores, deposition included.
+RunConfig scaledDefault() {
+  RunConfig c;
+  c.run.preset = "default";
+  c.box.width = 0.25;
+  c.box.height = 0.8;
+  c.plate.width = 0.1;
+  c.plate.thickness = 0.01;
+  c.plate.velocity = 0.02;
+  c.deposition.grainsBelow = 190;
+  c.deposition.grainsAbove = 560;
+  c.deposition.settleEnergy = 1e-5;
+  c.deposition.maxSettleTime = 0.6;
+  c.deposition.relaxTime = 0.02;
+  c.pull.duration = 2.5;
+  c.pull.recordInterval = 0.0025;
+  c.output.checkpointInterval = 0.25;
+  c.output.snapshotInterval = 0.25;
+  return c;
+}
+
+/// A few hundred grains with a softer contact law (Y = 1e8 N/m, so dt can be 5e-6 s)
+/// and a short pull: the whole job in seconds, for tests and checks.
+RunConfig tiny() {
+  RunConfig c;
+  c.run.preset = "tiny";
+  c.contact.youngModulus = 1e8;
+  c.time.dt = 5e-6;
+  c.broadphase.skin = 1e-3;
+  c.box.width = 0.12;
+  c.box.height = 0.5;
+  c.plate.width = 0.05;
+  c.plate.thickness = 0.01;
+  c.plate.velocity = 0.02;
+  c.deposition.grainsBelow = 60;
+  c.deposition.grainsAbove = 180;
+  c.deposition.settleEnergy = 1e-5;
+  c.deposition.maxSettleTime = 0.4;
+  c.deposition.relaxTime = 0.01;
+  c.pull.duration = 0.25;
+  c.pull.recordInterval = 0.0025;
+  c.output.checkpointInterval = 0.05;
+  c.output.snapshotInterval = 0.05;
+  return c;
+}
+
+}  // namespace
+
+std::vector<PresetInfo> presets() {
+  return {
+      {"tiny", "240 grains, soft contacts (Y = 1e8 N/m), 5 mm of pull: seconds, for tests and checks"},
+      {"default", "750 grains, the paper's physics with the geometry scaled by 1/4: about 5 minutes on 2 cores"},
+      {"paper", "the paper's setup: ~12000 grains, 1 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 m/s"},
+  };
+}
+
+std::optional<RunConfig> presetConfig(const std::string& name) {
+  if (name == "tiny") return tiny();
+  if (name == "default") return scaledDefault();
+  if (name == "paper") return paper();
+  return std::nullopt;
+}
+
+}  // namespace polydem

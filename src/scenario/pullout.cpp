@@ -1,0 +1,313 @@
+#include "scenario/pullout.hpp"
+
+#include "world/byte_stream.hpp"
+#include "world/fnv_hash.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace polydem {
+namespace {
+
+constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks
+constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
+constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
+constexpr std::uint32_t kFormatVersion = 1;
+
+WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
+  WorldSettings s;
+  s.timeStep = c.time.dt;
+  s.gravity = {0.0, -9.81};
+  s.contact.normal.youngModulus = c.contact.youngModulus;
+  s.contact.normal.damping = c.contact.damping;
+  s.contact.tangential.friction = c.deposition.friction;
+  s.contact.tangential.stiffnessRatio = c.contact.tangentialStiffnessRatio;
+  s.contact.tangential.dampingCoefficient = c.contact.tangentialDamping;
+  s.verletSkin = c.broadphase.skin;
+  s.threads = threads;
+  return s;
+}
+
+RowFillSettings rowsOf(const RunConfig& c, int grains, std::uint64_t firstIndex, double bottom) {
+  RowFillSettings fill;
+  fill.grains = grains;
+  fill.shape = {c.grains.minCorners, c.grains.maxCorners, c.grains.meanRadius, c.grains.radiusSpread};
+  fill.density = c.grains.density;
+  fill.seed = static_cast<std::uint64_t>(c.run.seed);
+  fill.gap = kRowGap;
+  fill.bottom = bottom;
+  fill.firstIndex = firstIndex;
+  return fill;
+}
+
+long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer), fmt, a, b, c, d);
+  return buffer;
+}
+
+}  // namespace
+
+const char* stageName(PulloutStage stage) {
+  switch (stage) {
+    case PulloutStage::DepositBelow: return "deposit";
+    case PulloutStage::DepositAbove: return "deposit";
+    case PulloutStage::Relax: return "settle";
+    case PulloutStage::Pull: return "pull";
+    case PulloutStage::Done: return "done";
+  }
+  return "?";
+}
+
+Pullout::Pullout(const RunConfig& config, World world) : config_(config), world_(std::move(world)) {}
+
+Pullout::Pullout(const RunConfig& config, int threads) : config_(config), world_(worldSettingsOf(config, threads)) {
+  walls_ = addBox(world_, config.box.width, config.box.height, config.box.wallThickness);
+  addGrainsInRows(world_, config.box.width, rowsOf(config, config.deposition.grainsBelow, 0, 0.0));
+  log_.push_back("deposit: dropped " + std::to_string(config.deposition.grainsBelow) +
+                 " grains below the plate level (friction " + format("%g", config.deposition.friction) + ")");
+  beginStage(PulloutStage::DepositBelow);
+}
+
+void Pullout::beginStage(PulloutStage stage) {
+  stage_ = stage;
+  stageStartStep_ = world_.stepCount();
+}
+
+long Pullout::settleLimitSteps() const { return stepsFor(config_.deposition.maxSettleTime, config_.time.dt); }
+
+std::size_t Pullout::grainCount() const { return world_.bodyCount() - 3 - (hasPlate_ ? 1 : 0); }
+
+void Pullout::advance(long maxSteps) {
+  while (maxSteps > 0 && stage_ != PulloutStage::Done) {
+    switch (stage_) {
+      case PulloutStage::DepositBelow:
+      case PulloutStage::DepositAbove: {
+        const long chunk = std::min(maxSteps, kSettleCheckInterval - stageSteps() % kSettleCheckInterval);
+        world_.advance(chunk);
+        maxSteps -= chunk;
+        if (stageSteps() % kSettleCheckInterval != 0) break;
+        const double energy = world_.kineticEnergy() / static_cast<double>(grainCount());
+        // A bed that has barely started falling has little kinetic energy too: settle
+        // only counts once the grains have had time to fall (two check intervals).
+        const bool settled = energy < config_.deposition.settleEnergy && stageSteps() >= 2 * kSettleCheckInterval;
+        if (settled || stageSteps() >= settleLimitSteps()) finishDeposition(settled, energy);
+        break;
+      }
+      case PulloutStage::Relax: {
+        const long remaining = stepsFor(config_.deposition.relaxTime, config_.time.dt) - stageSteps();
+        const long chunk = std::min(maxSteps, std::max(0L, remaining));
+        world_.advance(chunk);
+        maxSteps -= chunk;
+        if (chunk == remaining) {
+          log_.push_back(format("settle: relaxed %.4g s with friction mu = %g; kinetic energy %.3g J per grain",
+                                config_.deposition.relaxTime, config_.contact.mu,
+                                world_.kineticEnergy() / static_cast<double>(grainCount())));
+          world_.setDrivenVelocity(plate_, {0.0, config_.plate.velocity});
+          plateStartY_ = world_.body(plate_).position.y;
+          beginStage(PulloutStage::Pull);
+          record();
+        }
+        break;
+      }
+      case PulloutStage::Pull: {
+        const long every = stepsFor(config_.pull.recordInterval, config_.time.dt);
+        const long total = stepsFor(config_.pull.duration, config_.time.dt);
+        const long nextRecord = std::min(total, (stageSteps() / every + 1) * every);
+        const long chunk = std::min(maxSteps, nextRecord - stageSteps());
+        world_.advance(chunk);
+        maxSteps -= chunk;
+        if (stageSteps() == nextRecord) record();
+        if (stageSteps() >= total) {
+          world_.setDrivenVelocity(plate_, {0.0, 0.0});
+          log_.push_back(format("pull: done, dh = %.6g m after %.6g s", pullDisplacement(), config_.pull.duration));
+          beginStage(PulloutStage::Done);
+        }
+        break;
+      }
+      case PulloutStage::Done: break;
+    }
+  }
+}
+
+void Pullout::finishDeposition(bool settled, double energyPerGrain) {
+  const double seconds = static_cast<double>(stageSteps()) * config_.time.dt;
+  log_.push_back(format(settled ? "deposit: settled after %.4g s: kinetic energy %.3g J per grain < %.3g J"
+                                : "deposit: NOT settled after %.4g s (deposition.max_settle_time): kinetic energy "
+                                  "%.3g J per grain, criterion %.3g J",
+                        seconds, energyPerGrain, config_.deposition.settleEnergy));
+  if (stage_ == PulloutStage::DepositBelow) {
+    flattenAndPlacePlate();
+    const double plateTop = world_.body(plate_).position.y + 0.5 * config_.plate.thickness;
+    addGrainsInRows(world_, config_.box.width,
+                    rowsOf(config_, config_.deposition.grainsAbove,
+                           static_cast<std::uint64_t>(config_.deposition.grainsBelow), plateTop + kRowGap));
+    log_.push_back("deposit: dropped " + std::to_string(config_.deposition.grainsAbove) + " grains above the plate");
+    beginStage(PulloutStage::DepositAbove);
+    return;
+  }
+  // Surface and depth of the plate in the finished bed.
+  double surface = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t tag : world_.tags())
+    if (world_.body(tag).motion == Motion::Dynamic) surface = std::max(surface, world_.body(tag).position.y);
+  const double plateY = world_.body(plate_).position.y;
+  log_.push_back(format("deposit: bed of %.0f grains; plate centre at %.4g m, highest grain centre at %.4g m "
+                        "(plate depth about %.4g m)",
+                        static_cast<double>(grainCount()), plateY, surface, surface - plateY));
+  world_.setFriction(config_.contact.mu);
+  beginStage(PulloutStage::Relax);
+}
+
+void Pullout::flattenAndPlacePlate() {
+  // Surface profile: in columns four mean radii wide, the top of the highest grain.
+  // The lowest column top is the flat level; grains reaching above it are removed.
+  const double width = config_.box.width;
+  const int columns = std::max(1, static_cast<int>(width / (4.0 * config_.grains.meanRadius)));
+  std::vector<double> columnTop(static_cast<std::size_t>(columns), 0.0);
+  std::vector<double> topOfTag;
+  for (std::uint32_t tag : world_.tags()) {
+    if (world_.body(tag).motion != Motion::Dynamic) continue;
+    const ConvexPolygon shape = world_.worldShape(tag);
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Vec2& v : shape.vertices) top = std::max(top, v.y);
+    const double x = world_.body(tag).position.x;
+    const int column = std::clamp(static_cast<int>(x / width * columns), 0, columns - 1);
+    columnTop[static_cast<std::size_t>(column)] = std::max(columnTop[static_cast<std::size_t>(column)], top);
+    if (topOfTag.size() <= tag) topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
+    topOfTag[tag] = top;
+  }
+  const double level = *std::min_element(columnTop.begin(), columnTop.end());
+  std::size_t removed = 0;
+  world_.removeBodiesIf([&](std::uint32_t tag) {
+    const bool remove = tag < topOfTag.size() && topOfTag[tag] > level;
+    removed += remove ? 1 : 0;
+    return remove;
+  });
+  const double halfWidth = 0.5 * config_.plate.width;
+  const double centre = 0.5 * width;
+  plate_ = world_.addDrivenBody(rectangle({centre - halfWidth, level}, {centre + halfWidth, level + config_.plate.thickness}),
+                                {0.0, 0.0});
+  hasPlate_ = true;
+  log_.push_back(format("deposit: flattened the surface at %.4g m (removed %.0f grains), plate laid on it", level,
+                        static_cast<double>(removed)));
+}
+
+void Pullout::record() {
+  const BodyState plate = world_.body(plate_);
+  PulloutRecord r;
+  r.time = static_cast<double>(stageSteps()) * config_.time.dt;
+  r.dh = plate.position.y - plateStartY_;
+  r.forceY = -plate.force.y;
+  r.forceX = -plate.force.x;
+  double weighted = 0.0;
+  double total = 0.0;
+  for (const ContactRecord& c : world_.contacts()) {
+    if (c.tagA != plate_ && c.tagB != plate_) continue;
+    ++r.plateContacts;
+    weighted += c.normalForce * std::abs(c.point.x - plate.position.x);
+    total += c.normalForce;
+  }
+  r.dForce = total > 0.0 ? weighted / total / (0.5 * config_.plate.width) : 0.0;
+  records_.push_back(r);
+}
+
+double Pullout::pullDisplacement() const {
+  if (stage_ != PulloutStage::Pull && stage_ != PulloutStage::Done) return 0.0;
+  return world_.body(plate_).position.y - plateStartY_;
+}
+
+double Pullout::progress() const {
+  // Expected steps: each deposition stage a quarter of its limit, relax, pull.
+  const double settle = 0.25 * static_cast<double>(settleLimitSteps());
+  const double relax = static_cast<double>(stepsFor(config_.deposition.relaxTime, config_.time.dt));
+  const double pull = static_cast<double>(stepsFor(config_.pull.duration, config_.time.dt));
+  const double total = 2.0 * settle + relax + pull;
+  const double inStage = static_cast<double>(stageSteps());
+  switch (stage_) {
+    case PulloutStage::DepositBelow: return std::min(inStage, settle) / total;
+    case PulloutStage::DepositAbove: return (settle + std::min(inStage, settle)) / total;
+    case PulloutStage::Relax: return (2.0 * settle + inStage) / total;
+    case PulloutStage::Pull: return (2.0 * settle + relax + inStage) / total;
+    case PulloutStage::Done: return 1.0;
+  }
+  return 0.0;
+}
+
+std::vector<std::string> Pullout::takeLog() {
+  std::vector<std::string> lines;
+  lines.swap(log_);
+  return lines;
+}
+
+std::vector<char> Pullout::serialize() const {
+  ByteWriter w;
+  w.put(kMagic);
+  w.put(kFormatVersion);
+  w.put(walls_);
+  w.put(plate_);
+  w.put(static_cast<std::uint8_t>(hasPlate_));
+  w.put(stage_);
+  w.put(stageStartStep_);
+  w.put(plateStartY_);
+  w.put(wallSeconds_);
+  w.putArray(records_);
+  const std::vector<char> world = world_.serialize();
+  w.putArray(world);
+  Fnv1a checksum;
+  checksum.add(w.bytes().data(), w.bytes().size());
+  w.put(checksum.value());
+  return w.bytes();
+}
+
+Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {
+  if (size < sizeof(kMagic) + sizeof(std::uint64_t)) throw FormatError("too short to be a polydem checkpoint");
+  ByteReader r(data, size - sizeof(std::uint64_t));
+  char magic[8];
+  for (char& c : magic) c = r.get<char>("magic");
+  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw FormatError("not a polydem checkpoint (bad magic)");
+  const auto version = r.get<std::uint32_t>("format version");
+  if (version != kFormatVersion)
+    throw FormatError("checkpoint format version " + std::to_string(version) + ", this polydem reads version " +
+                      std::to_string(kFormatVersion));
+  Fnv1a checksum;
+  checksum.add(data, size - sizeof(std::uint64_t));
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
+  if (stored != checksum.value()) throw FormatError("checksum mismatch: the checkpoint is corrupted");
+  const auto walls = r.get<BoxWalls>("walls");
+  const auto plate = r.get<std::uint32_t>("plate");
+  const bool hasPlate = r.get<std::uint8_t>("plate flag") != 0;
+  const auto stage = r.get<PulloutStage>("stage");
+  if (static_cast<std::uint8_t>(stage) > static_cast<std::uint8_t>(PulloutStage::Done))
+    throw FormatError("unknown stage in checkpoint");
+  const auto stageStart = r.get<long>("stage start");
+  const auto plateStartY = r.get<double>("plate start");
+  const auto wallSeconds = r.get<double>("wall seconds");
+  auto records = r.getArray<PulloutRecord>("records");
+  const std::vector<char> worldBytes = r.getArray<char>("world");
+  if (r.remaining() != 0) throw FormatError("trailing bytes in checkpoint");
+  Pullout run(config, World::deserialize(worldBytes.data(), worldBytes.size(), threads));
+  run.walls_ = walls;
+  run.plate_ = plate;
+  run.hasPlate_ = hasPlate;
+  run.stage_ = stage;
+  run.stageStartStep_ = stageStart;
+  run.plateStartY_ = plateStartY;
+  run.wallSeconds_ = wallSeconds;
+  run.records_ = std::move(records);
+  try {
+    for (std::uint32_t tag : {walls.left, walls.bottom, walls.right}) (void)run.world_.body(tag);
+    if (hasPlate) (void)run.world_.body(plate);
+  } catch (const std::out_of_range&) {
+    throw FormatError("checkpoint refers to walls or a plate that its state does not hold");
+  }
+  if (std::abs(run.world_.settings().timeStep - config.time.dt) > 0.0)
+    throw FormatError("checkpoint was written with another time step than run.toml's time.dt");
+  return run;
+}
+
+}  // namespace polydem

@@ -1,0 +1,94 @@
+// The pullout experiment of the paper as a resumable state machine.
+//
+// Stages (SPEC.md section 2):
+//   DepositBelow  grains_below grains dropped in rows into the empty box, frictionless
+//                 (deposition.friction), settled by the kinetic-energy criterion; then the
+//                 top is flattened (grains reaching above the lowest point of the surface
+//                 are removed) and the plate is laid centred on that flat surface
+//   DepositAbove  grains_above grains dropped on top, settled the same way
+//   Relax         friction switched to contact.mu, relaxation for deposition.relax_time
+//   Pull          the plate moves up at plate.velocity for pull.duration; a record every
+//                 pull.record_interval
+//   Done
+// Everything the machine needs to continue is in serialize(): the world (with contact
+// history), the stage and its clock, and every record so far, so a resumed run writes
+// the same bytes as one never stopped.
+//
+// Sign convention of the records: force_y and force_x are the force needed to hold the
+// plate on its path, i.e. minus the force the grains exert on it; the bed's resistance
+// to the pullout is positive.
+#pragma once
+
+#include "scenario/packing.hpp"
+#include "scenario/pullout_config.hpp"
+#include "world/world.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace polydem {
+
+enum class PulloutStage : std::uint8_t { DepositBelow = 0, DepositAbove = 1, Relax = 2, Pull = 3, Done = 4 };
+const char* stageName(PulloutStage stage);
+
+struct PulloutRecord {
+  double time = 0.0;       ///< s since the pull started
+  double dh = 0.0;         ///< plate displacement (m)
+  double forceY = 0.0;     ///< N, resistance (see the header comment for the sign)
+  double forceX = 0.0;     ///< N
+  int plateContacts = 0;
+  double dForce = 0.0;     ///< force-weighted mean |distance| of plate contacts from its centre, in half widths
+};
+
+class Pullout {
+ public:
+  /// Builds the box and drops the first grains. The configuration must be valid.
+  Pullout(const RunConfig& config, int threads);
+
+  /// Advances by up to `maxSteps` steps, never past the end of a stage's check
+  /// interval; stage transitions happen inside. New records are appended to records().
+  void advance(long maxSteps);
+
+  bool done() const { return stage_ == PulloutStage::Done; }
+  PulloutStage stage() const { return stage_; }
+  /// Fraction of the whole job done (0..1), by the expected steps of each stage.
+  double progress() const;
+  double pullDisplacement() const;  ///< dh now (m); 0 before the pull
+  const World& world() const { return world_; }
+  std::uint32_t plateTag() const { return plate_; }
+  std::size_t grainCount() const;
+  const std::vector<PulloutRecord>& records() const { return records_; }
+  /// Log lines of what happened since the last call (settling, flattening, plate).
+  std::vector<std::string> takeLog();
+
+  /// Wall-clock seconds spent on this run in all sessions (bookkeeping, not physics).
+  double wallSeconds() const { return wallSeconds_; }
+  void addWallSeconds(double seconds) { wallSeconds_ += seconds; }
+
+  std::vector<char> serialize() const;
+  static Pullout deserialize(const RunConfig& config, const char* data, std::size_t size, int threads);
+
+ private:
+  Pullout(const RunConfig& config, World world);
+  void beginStage(PulloutStage stage);
+  void finishDeposition(bool settled, double energyPerGrain);
+  void flattenAndPlacePlate();
+  void record();
+  long stageSteps() const { return world_.stepCount() - stageStartStep_; }
+  long settleLimitSteps() const;
+
+  RunConfig config_;
+  World world_;
+  BoxWalls walls_;
+  std::uint32_t plate_ = 0;
+  bool hasPlate_ = false;
+  PulloutStage stage_ = PulloutStage::DepositBelow;
+  long stageStartStep_ = 0;
+  double plateStartY_ = 0.0;
+  double wallSeconds_ = 0.0;
+  std::vector<PulloutRecord> records_;
+  std::vector<std::string> log_;
+};
+
+}  // namespace polydem

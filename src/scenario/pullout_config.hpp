@@ -1,0 +1,88 @@
+// Everything that defines a pullout run, as plain structs with defaults and units.
+//
+// This tree is the one place the settings live: presets fill it, the TOML loader
+// (io/config_toml) parses files into it and writes it back as run.toml, and the
+// scenario code reads it. Physics code never sees a file. Defaults are the paper's
+// (SPEC.md section 2) except where a field says otherwise.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace polydem {
+
+struct GrainConfig {
+  int minCorners = 6;
+  int maxCorners = 13;
+  double meanRadius = 0.005;   ///< r_mean (m)
+  double radiusSpread = 0.5;   ///< circum-radius uniform in [1 - s, 1 + s] r_mean
+  double density = 5000.0;     ///< rho (kg/m^2)
+};
+
+struct ContactConfig {
+  double youngModulus = 1e9;                  ///< Y (N/m)
+  double damping = 0.5;                       ///< gamma (dimensionless)
+  double mu = 0.5;                            ///< friction coefficient during the pullout
+  double tangentialStiffnessRatio = 2.0 / 7;  ///< k_t / Y
+  double tangentialDamping = 0.25;            ///< c_t in F_T = S - c_t sqrt(k_t m_t) v_t
+};
+
+struct TimeConfig {
+  double dt = 2.5e-6;  ///< time step (s)
+};
+
+struct BoxConfig {
+  double width = 1.0;          ///< inner width (m)
+  double height = 3.0;         ///< wall height (m); the loose grains must fit below it
+  double wallThickness = 0.05; ///< m
+};
+
+struct PlateConfig {
+  double width = 0.4;       ///< m
+  double thickness = 0.02;  ///< m
+  double velocity = 0.01;   ///< v_plate (m/s), upwards
+};
+
+struct DepositionConfig {
+  int grainsBelow = 3000;         ///< dropped first; the plate is laid on their surface
+  int grainsAbove = 9000;         ///< dropped on top of the plate
+  double settleEnergy = 1e-6;     ///< settled when kinetic energy per grain < this (J)
+  double maxSettleTime = 3.0;     ///< give up settling a stage after this (s, simulated)
+  double relaxTime = 0.05;        ///< after friction is switched on (s, simulated)
+  double friction = 0.0;          ///< mu while depositing (the paper: frictionless)
+};
+
+struct PullConfig {
+  double duration = 20.0;        ///< s of pulling (dh = v_plate * duration)
+  double recordInterval = 0.01;  ///< s between rows of pullout.csv
+};
+
+struct OutputConfig {
+  double checkpointInterval = 0.5;  ///< s (simulated) between checkpoints
+  double snapshotInterval = 0.5;    ///< s (simulated) between snapshots
+};
+
+struct RunInfo {
+  std::string preset = "default";  ///< the preset the configuration started from
+  std::int64_t seed = 1;           ///< grain shapes and placement
+};
+
+struct BroadPhaseConfig {
+  double skin = 5e-4;  ///< Verlet skin (m)
+};
+
+struct RunConfig {
+  RunInfo run;
+  BroadPhaseConfig broadphase;
+  GrainConfig grains;
+  ContactConfig contact;
+  TimeConfig time;
+  BoxConfig box;
+  PlateConfig plate;
+  DepositionConfig deposition;
+  PullConfig pull;
+  OutputConfig output;
+};
+
+}  // namespace polydem

@@ -19,3 +19,7 @@ polydem_add_test(test_geometry LABEL unit
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
+
+polydem_add_test(test_validation LABEL validation
+  SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
+          validation/test_conservation.cpp)

@@ -2,13 +2,14 @@
 // with the plate moving through it, as one CSV row on stdout.
 //
 // The bed: a 2000-grain bed deposited with the paper's grains and contact law (cached
-// on disk after the first run, in $POLYDEM_CACHE or ~/.cache/polydem), repeated side
+// on disk after the first run, see cacheDirectory()), repeated side
 // by side to reach about the requested size (as LAMMPS's reference benchmark does),
 // friction 0.5. A plate 0.4 of the width wide replaces the grains where it lies, at a
 // quarter of the height, moving up at 0.01 m/s.
 #include "commands.hpp"
 
 #include "geometry/convex_polygon.hpp"
+#include "io/files.hpp"
 #include "scenario/bed.hpp"
 
 #include <algorithm>
@@ -18,16 +19,6 @@
 #include <cstdlib>
 
 namespace polydem::app {
-namespace {
-
-std::filesystem::path cacheDirectory() {
-  if (const char* env = std::getenv("POLYDEM_CACHE")) return std::filesystem::path(env) / "beds";
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(xdg) / "polydem" / "beds";
-  if (const char* home = std::getenv("HOME")) return std::filesystem::path(home) / ".cache" / "polydem" / "beds";
-  return std::filesystem::path("out") / "cache" / "beds";
-}
-
-}  // namespace
 
 int benchCommand(const BenchArguments& args) {
   const int threads = args.threads > 0 ? args.threads : defaultThreads();
@@ -35,8 +26,8 @@ int benchCommand(const BenchArguments& args) {
   BedSettings settings;
   settings.grains = kBaseGrains;
   std::fprintf(stderr, "polydem bench: loading or depositing the %d-grain bed (cache %s)\n", kBaseGrains,
-               cacheDirectory().c_str());
-  Bed base = loadOrDepositBed(settings, cacheDirectory(), threads);
+               (cacheDirectory() / "beds").c_str());
+  Bed base = loadOrDepositBed(settings, cacheDirectory() / "beds", threads);
   const int copies = std::max(1, static_cast<int>(std::lround(static_cast<double>(args.grains) / kBaseGrains)));
   Bed bed = copies == 1 ? std::move(base) : replicateBed(base, copies, threads);
   World& world = bed.world;

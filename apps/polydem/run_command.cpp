@@ -34,6 +34,45 @@ std::string readText(const std::string& path) {
   return std::string(bytes.begin(), bytes.end());
 }
 
+std::filesystem::path bedCachePath(const RunConfig& config) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "pullout-bed-%016llx.pdc",
+                static_cast<unsigned long long>(Pullout::depositionKey(config)));
+  return cacheDirectory() / "beds" / name;
+}
+
+/// Keeps the deposited bed for runs that differ only after deposition. A cache that
+/// cannot be written costs time later, never the run: it is logged and skipped.
+void cacheDepositedBed(const Pullout& run, const RunConfig& config, RunDirectory& dir) {
+  const std::filesystem::path path = bedCachePath(config);
+  std::error_code error;
+  if (std::filesystem::exists(path, error)) return;
+  try {
+    std::filesystem::create_directories(path.parent_path());
+    writeFileAtomically(path, run.serialize());
+    dir.log("deposited bed cached as " + path.string());
+  } catch (const std::exception& e) {
+    dir.log(std::string("could not cache the deposited bed: ") + e.what());
+  }
+}
+
+/// The run from the cached deposited bed of this configuration, if there is one.
+std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, RunDirectory& dir) {
+  const std::filesystem::path path = bedCachePath(config);
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) return std::nullopt;
+  try {
+    const std::vector<char> bytes = readFile(path);
+    Pullout run = Pullout::fromDepositedBed(config, bytes.data(), bytes.size(), threads);
+    dir.log("deposited bed loaded from the cache: " + path.string());
+    std::fprintf(stderr, "polydem: deposited bed loaded from the cache %s\n", path.c_str());
+    return run;
+  } catch (const std::exception& e) {
+    dir.log(std::string("cached bed ignored (") + e.what() + "); depositing");
+    return std::nullopt;
+  }
+}
+
 /// Drives `run` to its end (or to a stop signal), writing everything into `dir`.
 int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads) {
   stopSignal = 0;
@@ -65,6 +104,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
     dir.writeCheckpoint(run.world().stepCount(), copy.serialize());
   };
   while (!run.done()) {
+    if (run.atDepositedBed()) cacheDepositedBed(run, config, dir);
     const long step = run.world().stepCount();
     const long toCheckpoint = checkpointEvery - step % checkpointEvery;
     const long toSnapshot = snapshotEvery - step % snapshotEvery;
@@ -152,7 +192,10 @@ int runCommand(const RunArguments& args) {
   dir.writeConfig(writeConfig(config));
   dir.log("polydem run: preset " + config.run.preset + ", " + std::to_string(threads) + " threads");
   dir.rewritePullout({});
-  Pullout run(config, threads);
+  std::optional<Pullout> cached = loadDepositedBed(config, threads, dir);
+  Pullout run = cached ? std::move(*cached) : Pullout(config, threads);
+  // A first checkpoint before any step: a run killed at any moment can be resumed.
+  dir.writeCheckpoint(run.world().stepCount(), run.serialize());
   return drive(run, dir, config, threads);
 }
 

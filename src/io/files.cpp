@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <fstream>
@@ -46,6 +47,13 @@ void writeFileAtomically(const std::filesystem::path& path, const std::string& b
 
 void writeFileAtomically(const std::filesystem::path& path, const std::vector<char>& bytes) {
   writeAll(path, bytes.data(), bytes.size());
+}
+
+std::filesystem::path cacheDirectory() {
+  if (const char* env = std::getenv("POLYDEM_CACHE")) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(xdg) / "polydem";
+  if (const char* home = std::getenv("HOME")) return std::filesystem::path(home) / ".cache" / "polydem";
+  return std::filesystem::path("out") / "cache";
 }
 
 std::vector<char> readFile(const std::filesystem::path& path) {

@@ -19,6 +19,10 @@ class FileError : public std::runtime_error {
 void writeFileAtomically(const std::filesystem::path& path, const std::string& bytes);
 void writeFileAtomically(const std::filesystem::path& path, const std::vector<char>& bytes);
 
+/// Where deposited beds are cached: $POLYDEM_CACHE, else $XDG_CACHE_HOME/polydem,
+/// else ~/.cache/polydem, else out/cache.
+std::filesystem::path cacheDirectory();
+
 /// The whole file; FileError naming the path when it cannot be read.
 std::vector<char> readFile(const std::filesystem::path& path);
 

@@ -83,7 +83,8 @@ long Pullout::settleLimitSteps() const { return stepsFor(config_.deposition.maxS
 std::size_t Pullout::grainCount() const { return world_.bodyCount() - 3 - (hasPlate_ ? 1 : 0); }
 
 void Pullout::advance(long maxSteps) {
-  while (maxSteps > 0 && stage_ != PulloutStage::Done) {
+  const PulloutStage startStage = stage_;
+  while (maxSteps > 0 && stage_ == startStage && stage_ != PulloutStage::Done) {
     switch (stage_) {
       case PulloutStage::DepositBelow:
       case PulloutStage::DepositAbove: {
@@ -261,6 +262,38 @@ std::vector<char> Pullout::serialize() const {
   checksum.add(w.bytes().data(), w.bytes().size());
   w.put(checksum.value());
   return w.bytes();
+}
+
+std::uint64_t Pullout::depositionKey(const RunConfig& c) {
+  // Everything that shapes the deposited bed; not the friction of the pullout, the
+  // plate's speed, the pull or the output (STYLE: a sweep over mu deposits once).
+  Fnv1a h;
+  h.add(kFormatVersion);
+  // Bump when the engine's physics or the deposition protocol change: a bed deposited
+  // by other code is not the bed this code would deposit.
+  constexpr std::uint32_t kPhysicsRevision = 1;
+  h.add(kPhysicsRevision);
+  h.add(c.run.seed);
+  h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
+  h.add(c.grains.radiusSpread), h.add(c.grains.density);
+  h.add(c.contact.youngModulus), h.add(c.contact.damping), h.add(c.contact.tangentialStiffnessRatio);
+  h.add(c.contact.tangentialDamping), h.add(c.time.dt), h.add(c.broadphase.skin);
+  h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
+  h.add(c.plate.width), h.add(c.plate.thickness);
+  h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergy);
+  h.add(c.deposition.maxSettleTime), h.add(c.deposition.relaxTime), h.add(c.deposition.friction);
+  return h.value();
+}
+
+bool Pullout::atDepositedBed() const { return stage_ == PulloutStage::Relax && stageSteps() == 0; }
+
+Pullout Pullout::fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads) {
+  Pullout run = deserialize(config, data, size, threads);
+  if (!run.atDepositedBed()) throw FormatError("not a deposited bed (the state is not at the end of deposition)");
+  run.world_.setFriction(config.contact.mu);
+  run.records_.clear();
+  run.wallSeconds_ = 0.0;
+  return run;
 }
 
 Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {

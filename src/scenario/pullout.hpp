@@ -46,8 +46,8 @@ class Pullout {
   /// Builds the box and drops the first grains. The configuration must be valid.
   Pullout(const RunConfig& config, int threads);
 
-  /// Advances by up to `maxSteps` steps, never past the end of a stage's check
-  /// interval; stage transitions happen inside. New records are appended to records().
+  /// Advances by up to `maxSteps` steps; returns early at a stage transition, so that
+  /// the caller sees every stage begin. New records are appended to records().
   void advance(long maxSteps);
 
   bool done() const { return stage_ == PulloutStage::Done; }
@@ -68,6 +68,14 @@ class Pullout {
 
   std::vector<char> serialize() const;
   static Pullout deserialize(const RunConfig& config, const char* data, std::size_t size, int threads);
+
+  /// Key of the deposited bed: the same for configurations that differ only in what
+  /// comes after deposition (contact.mu, plate.velocity, pull, output).
+  static std::uint64_t depositionKey(const RunConfig& config);
+  /// True right after deposition, before the relaxation: the state worth caching.
+  bool atDepositedBed() const;
+  /// A run continuing from a cached deposited bed, with this configuration's mu.
+  static Pullout fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads);
 
  private:
   Pullout(const RunConfig& config, World world);

@@ -1,6 +1,7 @@
 #include "world/world.hpp"
 
 #include "world/fnv_hash.hpp"
+#include "world/parallel_for.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -226,9 +227,7 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
 }
 
 void World::updateWorldVertices() {
-  const auto n = static_cast<std::int64_t>(tag_.size());
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::int64_t i = 0; i < n; ++i) {
+  parallelFor(settings_.threads, static_cast<std::int64_t>(tag_.size()), [this](std::int64_t i) {
     const double c = std::cos(angle_[i]);
     const double s = std::sin(angle_[i]);
     const double px = x_[i];
@@ -240,7 +239,7 @@ void World::updateWorldVertices() {
       worldVertexX_[k] = px + (c * lx - s * ly);
       worldVertexY_[k] = py + (s * lx + c * ly);
     }
-  }
+  });
 }
 
 bool World::candidateListStale() const {
@@ -356,9 +355,7 @@ void World::computePairForces() {
   const double dt = settings_.timeStep;
   const OverlapAreaNormalLaw::Params normalParams = settings_.contact.normal;
   const CundallStrackTangentialLaw::Params tangentialParams = settings_.contact.tangential;
-  const auto pairCount = static_cast<std::int64_t>(pairKey_.size());
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::int64_t p = 0; p < pairCount; ++p) {
+  parallelFor(settings_.threads, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
     const std::uint32_t a = pairA_[p];
     const std::uint32_t b = pairB_[p];
     const Vec2 centreA{x_[a], y_[a]};
@@ -372,7 +369,7 @@ void World::computePairForces() {
       pairHistory_[p] = {0.0, 0.0};  // contact opened: the spring goes with it
       pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
       pairInfo_[p].area = 0.0;
-      continue;
+      return;
     }
     const Vec2 rA = overlap.centroid - centreA;
     const Vec2 rB = overlap.centroid - centreB;
@@ -399,14 +396,12 @@ void World::computePairForces() {
     pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
     pairHistory_[p] = {tangential.spring, overlap.area};
     pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
-  }
+  });
 }
 
 void World::gatherForces() {
   const Vec2 g = settings_.gravity;
-  const auto n = static_cast<std::int64_t>(tag_.size());
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::int64_t i = 0; i < n; ++i) {
+  parallelFor(settings_.threads, static_cast<std::int64_t>(tag_.size()), [&](std::int64_t i) {
     double fx = 0.0;
     double fy = 0.0;
     double torque = 0.0;
@@ -430,7 +425,7 @@ void World::gatherForces() {
     fx_[i] = fx;
     fy_[i] = fy;
     torque_[i] = torque;
-  }
+  });
 }
 
 void World::computeForces() {
@@ -448,9 +443,8 @@ void World::step() {
   }
   const auto n = static_cast<std::int64_t>(tag_.size());
   const double halfDt = 0.5 * dt;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (motion_[i] == Motion::Fixed) continue;
+  parallelFor(settings_.threads, n, [&](std::int64_t i) {
+    if (motion_[i] == Motion::Fixed) return;
     if (motion_[i] == Motion::Dynamic) {
       vx_[i] += halfDt * fx_[i] * inverseMass_[i];
       vy_[i] += halfDt * fy_[i] * inverseMass_[i];
@@ -459,16 +453,15 @@ void World::step() {
     x_[i] += dt * vx_[i];
     y_[i] += dt * vy_[i];
     angle_[i] += dt * omega_[i];
-  }
+  });
   updateWorldVertices();
   computeForces();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (motion_[i] != Motion::Dynamic) continue;
+  parallelFor(settings_.threads, n, [&](std::int64_t i) {
+    if (motion_[i] != Motion::Dynamic) return;
     vx_[i] += halfDt * fx_[i] * inverseMass_[i];
     vy_[i] += halfDt * fy_[i] * inverseMass_[i];
     omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
-  }
+  });
   time_ += dt;
   ++stepCount_;
 }

@@ -19,7 +19,16 @@ polydem_add_test(test_geometry LABEL unit
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
+polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
 
 polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
           validation/test_conservation.cpp)
+
+# Configuration loader and the polydem command line (issue: the pullout experiment end to end).
+polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
+foreach(cli_test bad_input run_directory resume_after_kill)
+  add_test(NAME cli_${cli_test}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
+  set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
+endforeach()

@@ -37,7 +37,8 @@ struct PulloutRecord {
   double dh = 0.0;         ///< plate displacement (m)
   double forceY = 0.0;     ///< N, resistance (see the header comment for the sign)
   double forceX = 0.0;     ///< N
-  int plateContacts = 0;
+  std::int32_t plateContacts = 0;
+  std::int32_t unused = 0;  ///< keeps the struct free of padding: it is written to checkpoints as bytes
   double dForce = 0.0;     ///< force-weighted mean |distance| of plate contacts from its centre, in half widths
 };
 

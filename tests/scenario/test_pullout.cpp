@@ -1,0 +1,128 @@
+// The deposition protocol and the pull, on a small version of the tiny preset.
+#include "io/config_toml.hpp"
+#include "scenario/presets.hpp"
+#include "scenario/pullout.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace polydem {
+namespace {
+
+RunConfig smallTiny() {
+  RunConfig c = *presetConfig("tiny");
+  c.box.width = 0.08;
+  c.plate.width = 0.03;
+  c.deposition.grainsBelow = 40;
+  c.deposition.grainsAbove = 80;
+  c.deposition.maxSettleTime = 0.25;
+  c.pull.duration = 0.02;
+  validateConfig(c);
+  return c;
+}
+
+/// Runs until the given stage begins.
+void runUntil(Pullout& run, PulloutStage stage) {
+  while (run.stage() != stage && !run.done()) run.advance(5000);
+}
+
+TEST(Pullout, DepositionBuildsADenseBedWithTheCentredPlateInside) {
+  const RunConfig c = smallTiny();
+  Pullout run(c, 1);
+  runUntil(run, PulloutStage::Relax);
+  ASSERT_TRUE(run.atDepositedBed());
+  const World& world = run.world();
+  const BodyState plate = world.body(run.plateTag());
+  // Centred, level, of the configured size, at rest until the pull.
+  EXPECT_DOUBLE_EQ(plate.position.x, 0.5 * c.box.width);
+  EXPECT_EQ(plate.angle, 0.0);
+  EXPECT_EQ(plate.velocity.y, 0.0);
+  const ConvexPolygon shape = world.worldShape(run.plateTag());
+  EXPECT_NEAR(shape.vertices[1].x - shape.vertices[0].x, c.plate.width, 1e-12);
+  EXPECT_NEAR(shape.vertices[2].y - shape.vertices[1].y, c.plate.thickness, 1e-12);
+
+  // All grains dropped on the plate are kept, a few below it were removed to flatten.
+  std::size_t below = 0, above = 0;
+  double grainArea = 0.0, top = 0.0;
+  for (std::uint32_t tag : world.tags()) {
+    const BodyState b = world.body(tag);
+    if (b.motion != Motion::Dynamic) continue;
+    (b.position.y < plate.position.y - 0.5 * c.plate.thickness ? below : above) += 1;
+    grainArea += b.area;
+    top = std::max(top, b.position.y);
+    ASSERT_GT(b.position.y, 0.0);
+    ASSERT_LT(b.position.x, c.box.width);
+    ASSERT_GT(b.position.x, 0.0);
+  }
+  const auto dropped = static_cast<std::size_t>(c.deposition.grainsBelow + c.deposition.grainsAbove);
+  EXPECT_EQ(run.grainCount(), below + above);
+  EXPECT_LE(below + above, dropped);
+  EXPECT_GE(below + above, dropped * 9 / 10);
+  // Grains of the second drop that fall beside the plate end up below its bottom.
+  EXPECT_GE(above, static_cast<std::size_t>(c.deposition.grainsAbove * 8 / 10));
+  // Packing fraction of the bed up to its top grain centre, plate excluded. The top
+  // layer is half empty and this short deposition is not fully settled, so this is
+  // below the ~0.8 of a settled polygon bed.
+  const double bedArea = c.box.width * (top + c.grains.meanRadius) - c.plate.width * c.plate.thickness;
+  const double fraction = grainArea / bedArea;
+  EXPECT_GT(fraction, 0.55);
+  EXPECT_LT(fraction, 0.92);
+  std::printf("grains below %zu above %zu, packing fraction %.3f, plate at %.4f m, top %.4f m\n", below, above,
+              fraction, plate.position.y, top);
+}
+
+TEST(Pullout, PullMovesThePlateAtItsVelocityAndRecordsTheForce) {
+  const RunConfig c = smallTiny();
+  Pullout run(c, 1);
+  runUntil(run, PulloutStage::Done);
+  const auto& records = run.records();
+  const long expected = std::lround(c.pull.duration / c.pull.recordInterval) + 1;
+  ASSERT_EQ(static_cast<long>(records.size()), expected);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    EXPECT_NEAR(records[i].time, static_cast<double>(i) * c.pull.recordInterval, 1e-12);
+    EXPECT_NEAR(records[i].dh, c.plate.velocity * records[i].time, 1e-12);
+    EXPECT_GE(records[i].dForce, 0.0);
+    EXPECT_LE(records[i].dForce, 1.5);
+  }
+  // Pulling against the overburden: the bed resists with more than its weight above.
+  EXPECT_GT(records.back().forceY, 0.0);
+  EXPECT_GT(records.back().plateContacts, 0);
+}
+
+TEST(Pullout, CheckpointRoundTripContinuesBitIdentically) {
+  const RunConfig c = smallTiny();
+  Pullout straight(c, 1);
+  runUntil(straight, PulloutStage::Pull);
+  const std::vector<char> bytes = straight.serialize();
+  Pullout resumed = Pullout::deserialize(c, bytes.data(), bytes.size(), 2);
+  runUntil(straight, PulloutStage::Done);
+  runUntil(resumed, PulloutStage::Done);
+  ASSERT_EQ(straight.records().size(), resumed.records().size());
+  for (std::size_t i = 0; i < straight.records().size(); ++i) {
+    const PulloutRecord& a = straight.records()[i];
+    const PulloutRecord& b = resumed.records()[i];
+    EXPECT_EQ(a.forceY, b.forceY) << "record " << i;
+    EXPECT_EQ(a.forceX, b.forceX) << "record " << i;
+    EXPECT_EQ(a.dh, b.dh) << "record " << i;
+    EXPECT_EQ(a.dForce, b.dForce) << "record " << i;
+    EXPECT_EQ(a.plateContacts, b.plateContacts) << "record " << i;
+  }
+  EXPECT_EQ(straight.world().stateHash(), resumed.world().stateHash());
+}
+
+TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
+  RunConfig a = smallTiny();
+  RunConfig b = a;
+  b.contact.mu = 0.1;
+  b.plate.velocity = 0.001;
+  b.pull.duration = 3.0;
+  EXPECT_EQ(Pullout::depositionKey(a), Pullout::depositionKey(b));
+  b.grains.density = 2000.0;
+  EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(b));
+}
+
+}  // namespace
+}  // namespace polydem

@@ -139,6 +139,31 @@ bool measure(const WorkPolygon& p, Vec2 origin, Vec2 centreA, Vec2 centreLine, O
   return true;
 }
 
+/// The corners of a convex polygon of n corners that can take part in the overlap: the
+/// contiguous run around `extreme` for which inSlab holds, widened by one corner on
+/// each side (or all corners when that covers the polygon).
+struct Chain {
+  int first;
+  int count;
+};
+
+template <class InSlab>
+Chain chainAround(int extreme, int n, InSlab inSlab) {
+  int first = extreme;
+  int inside = 1;
+  while (inside < n && inSlab(previousIndex(first, n))) {
+    first = previousIndex(first, n);
+    ++inside;
+  }
+  int last = extreme;
+  while (inside < n && inSlab(nextIndex(last, n))) {
+    last = nextIndex(last, n);
+    ++inside;
+  }
+  if (inside + 2 <= n) return {previousIndex(first, n), inside + 2};
+  return {0, n};
+}
+
 }  // namespace
 
 bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
@@ -177,61 +202,21 @@ bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Ove
   // A-chain: contiguous corners with projection >= minB around A's extreme corner,
   // widened by one corner on each side; the chord closing it lies outside B.
   WorkPolygon subject;
-  {
-    const int n = a.count;
-    int first = argMaxA;
-    int inSlab = 1;
-    while (inSlab < n && projectionA[previousIndex(first, n)] >= minB) {
-      first = previousIndex(first, n);
-      ++inSlab;
-    }
-    int last = argMaxA;
-    while (inSlab < n && projectionA[nextIndex(last, n)] >= minB) {
-      last = nextIndex(last, n);
-      ++inSlab;
-    }
-    int count = n;
-    if (inSlab + 2 <= n) {
-      first = previousIndex(first, n);
-      count = inSlab + 2;
-    } else {
-      first = 0;
-    }
-    for (int k = 0, i = first; k < count; ++k, i = nextIndex(i, n)) {
-      subject.x[k] = a.x[i] - origin.x;
-      subject.y[k] = a.y[i] - origin.y;
-      subject.label[k] = kEdgeOfA;
-    }
-    subject.count = count;
+  const Chain chainA = chainAround(argMaxA, a.count, [&](int i) { return projectionA[i] >= minB; });
+  for (int k = 0, i = chainA.first; k < chainA.count; ++k, i = nextIndex(i, a.count)) {
+    subject.x[k] = a.x[i] - origin.x;
+    subject.y[k] = a.y[i] - origin.y;
+    subject.label[k] = kEdgeOfA;
   }
+  subject.count = chainA.count;
   // B-chain: the same with corners at or before maxA around B's extreme corner.
   ClipPolygon clipper;
-  {
-    const int n = b.count;
-    int first = argMinB;
-    int inSlab = 1;
-    while (inSlab < n && projectionB[previousIndex(first, n)] <= maxA) {
-      first = previousIndex(first, n);
-      ++inSlab;
-    }
-    int last = argMinB;
-    while (inSlab < n && projectionB[nextIndex(last, n)] <= maxA) {
-      last = nextIndex(last, n);
-      ++inSlab;
-    }
-    int count = n;
-    if (inSlab + 2 <= n) {
-      first = previousIndex(first, n);
-      count = inSlab + 2;
-    } else {
-      first = 0;
-    }
-    for (int k = 0, j = first; k < count; ++k, j = nextIndex(j, n)) {
-      clipper.x[k] = b.x[j] - origin.x;
-      clipper.y[k] = b.y[j] - origin.y;
-    }
-    clipper.count = count;
+  const Chain chainB = chainAround(argMinB, b.count, [&](int j) { return projectionB[j] <= maxA; });
+  for (int k = 0, j = chainB.first; k < chainB.count; ++k, j = nextIndex(j, b.count)) {
+    clipper.x[k] = b.x[j] - origin.x;
+    clipper.y[k] = b.y[j] - origin.y;
   }
+  clipper.count = chainB.count;
   WorkPolygon scratch;
   const WorkPolygon* clipped = clipByConvex(subject, scratch, clipper);
   return clipped != nullptr && measure(*clipped, origin, centreA, d, out);

@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 #include <variant>
+#include <sys/stat.h>
 
 namespace polydem {
 namespace {
@@ -27,6 +28,25 @@ struct Key {
 };
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+/// `s` as a TOML basic string: quotes, backslashes and control characters escaped.
+std::string tomlString(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      char escape[8];
+      std::snprintf(escape, sizeof(escape), "\\u%04x", c);
+      out += escape;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
 
 std::string where(const toml::node& node, const std::string& source) {
   const auto& begin = node.source().begin;
@@ -83,7 +103,7 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
   key.write = [section, field](const RunConfig& c) -> std::string {
     const T& value = c.*section.*field;
     if constexpr (std::is_same_v<T, double>) return formatDouble(value);
-    else if constexpr (std::is_same_v<T, std::string>) return "\"" + value + "\"";
+    else if constexpr (std::is_same_v<T, std::string>) return tomlString(value);
     else return std::to_string(value);
   };
   key.check = [name, section, field, range](const RunConfig& c) {
@@ -224,6 +244,9 @@ RunConfig parseConfig(std::string_view text, const std::string& source, const Ru
 }
 
 RunConfig loadConfigFile(const std::string& path, const RunConfig& base) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) == 0 && S_ISDIR(info.st_mode))
+    throw ConfigError(path + ": is a directory, not a configuration file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open the configuration file");
   std::ostringstream text;

@@ -11,25 +11,25 @@ RunConfig paper() {
   return c;
 }
 
-/// The paper's grains and contact law with the geometry scaled by 1/4 (box 0.25 m,
-/// plate 0.1 m; grain counts by 1/16), pulled at 0.02 m/s, the top of the paper's
-/// rate-independent range, over 0.05 m = the paper's 0.2 m scaled. About 5 minutes on
-/// two cores, deposition included.
+/// The paper's grains and contact law with the geometry scaled by 1/5 (box 0.2 m,
+/// plate 0.08 m; grain counts by 1/25), pulled at 0.02 m/s, the top of the paper's
+/// rate-independent range, over 0.04 m = the paper's 0.2 m scaled. About 5e8
+/// particle-steps: within 5 minutes on two cores, deposition included.
 RunConfig scaledDefault() {
   RunConfig c;
   c.run.preset = "default";
-  c.box.width = 0.25;
-  c.box.height = 0.8;
-  c.plate.width = 0.1;
+  c.box.width = 0.2;
+  c.box.height = 0.7;
+  c.plate.width = 0.08;
   c.plate.thickness = 0.01;
   c.plate.velocity = 0.02;
-  c.deposition.grainsBelow = 190;
-  c.deposition.grainsAbove = 560;
+  c.deposition.grainsBelow = 120;
+  c.deposition.grainsAbove = 360;
   c.deposition.settleEnergy = 1e-5;
   c.deposition.maxSettleTime = 0.6;
   c.deposition.relaxTime = 0.02;
-  c.pull.duration = 2.5;
-  c.pull.recordInterval = 0.0025;
+  c.pull.duration = 2.0;
+  c.pull.recordInterval = 0.002;
   c.output.checkpointInterval = 0.25;
   c.output.snapshotInterval = 0.25;
   return c;
@@ -65,7 +65,7 @@ RunConfig tiny() {
 std::vector<PresetInfo> presets() {
   return {
       {"tiny", "240 grains, soft contacts (Y = 1e8 N/m), 5 mm of pull: seconds, for tests and checks"},
-      {"default", "750 grains, the paper's physics with the geometry scaled by 1/4: about 5 minutes on 2 cores"},
+      {"default", "480 grains, the paper's physics with the geometry scaled by 1/5: under 5 minutes on 2 cores"},
       {"paper", "the paper's setup: ~12000 grains, 1 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 m/s"},
   };
 }

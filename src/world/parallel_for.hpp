@@ -5,19 +5,17 @@
 // threads (STYLE.md). Short loops run directly on the calling thread: entering and
 // leaving an OpenMP region costs microseconds, and far more when the cores are shared
 // with other processes (a 240-grain run took 13 s on 2 threads against 8 s on one,
-// and 88 s while another job was running). Below kMinParallelIterations the work per
-// region does not pay for that.
+// and 88 s while another job was running). Below `minIterations` (WorldSettings::
+// minParallelIterations, 4096 by default) the work per region does not pay for that.
 #pragma once
 
 #include <cstdint>
 
 namespace polydem {
 
-inline constexpr std::int64_t kMinParallelIterations = 4096;
-
 template <class Body>
-inline void parallelFor(int threads, std::int64_t count, Body body) {
-  if (threads <= 1 || count < kMinParallelIterations) {
+inline void parallelFor(int threads, std::int64_t minIterations, std::int64_t count, Body body) {
+  if (threads <= 1 || count < minIterations || count < 2) {
     for (std::int64_t i = 0; i < count; ++i) body(i);
     return;
   }

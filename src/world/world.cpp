@@ -123,6 +123,12 @@ void World::setContactParams(const ContactParams& params) {
   settings_.contact = params;
 }
 
+void World::setThreads(int threads, std::int64_t minParallelIterations) {
+  if (threads < 1) throw std::invalid_argument("threads must be >= 1");
+  settings_.threads = threads;
+  settings_.minParallelIterations = minParallelIterations;
+}
+
 void World::setTimeStep(double dt) {
   if (!(dt > 0.0)) throw std::invalid_argument("time step must be positive");
   settings_.timeStep = dt;
@@ -227,7 +233,7 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
 }
 
 void World::updateWorldVertices() {
-  parallelFor(settings_.threads, static_cast<std::int64_t>(tag_.size()), [this](std::int64_t i) {
+  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()), [this](std::int64_t i) {
     const double c = std::cos(angle_[i]);
     const double s = std::sin(angle_[i]);
     const double px = x_[i];
@@ -355,7 +361,7 @@ void World::computePairForces() {
   const double dt = settings_.timeStep;
   const OverlapAreaNormalLaw::Params normalParams = settings_.contact.normal;
   const CundallStrackTangentialLaw::Params tangentialParams = settings_.contact.tangential;
-  parallelFor(settings_.threads, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
+  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
     const std::uint32_t a = pairA_[p];
     const std::uint32_t b = pairB_[p];
     const Vec2 centreA{x_[a], y_[a]};
@@ -401,7 +407,7 @@ void World::computePairForces() {
 
 void World::gatherForces() {
   const Vec2 g = settings_.gravity;
-  parallelFor(settings_.threads, static_cast<std::int64_t>(tag_.size()), [&](std::int64_t i) {
+  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()), [&](std::int64_t i) {
     double fx = 0.0;
     double fy = 0.0;
     double torque = 0.0;
@@ -443,7 +449,7 @@ void World::step() {
   }
   const auto n = static_cast<std::int64_t>(tag_.size());
   const double halfDt = 0.5 * dt;
-  parallelFor(settings_.threads, n, [&](std::int64_t i) {
+  parallelFor(settings_.threads, settings_.minParallelIterations, n, [&](std::int64_t i) {
     if (motion_[i] == Motion::Fixed) return;
     if (motion_[i] == Motion::Dynamic) {
       vx_[i] += halfDt * fx_[i] * inverseMass_[i];
@@ -456,7 +462,7 @@ void World::step() {
   });
   updateWorldVertices();
   computeForces();
-  parallelFor(settings_.threads, n, [&](std::int64_t i) {
+  parallelFor(settings_.threads, settings_.minParallelIterations, n, [&](std::int64_t i) {
     if (motion_[i] != Motion::Dynamic) return;
     vx_[i] += halfDt * fx_[i] * inverseMass_[i];
     vy_[i] += halfDt * fy_[i] * inverseMass_[i];

@@ -46,6 +46,9 @@ struct WorldSettings {
   ContactParams contact;            ///< the contact law's parameters
   double verletSkin = 5e-4;         ///< extra reach of the candidate list (m)
   int threads = 1;                  ///< OpenMP threads for the step
+  /// Loops shorter than this run on one thread whatever `threads` says (entering an
+  /// OpenMP region costs more than it saves there). Results do not depend on it.
+  std::int64_t minParallelIterations = 4096;
 };
 
 struct BodyState {
@@ -105,6 +108,8 @@ class World {
   void advance(long steps);
 
   const WorldSettings& settings() const { return settings_; }
+  /// Threads and the parallel threshold from now on; never changes a result.
+  void setThreads(int threads, std::int64_t minParallelIterations);
   double time() const { return time_; }
   long stepCount() const { return stepCount_; }
   std::size_t bodyCount() const { return tag_.size(); }

@@ -19,6 +19,7 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalStateHashes) {
   ASSERT_GT(2 * reference.contactCount(), reference.bodyCount());  // dense: > 1 contact per grain
   World one = World::deserialize(snapshot.data(), snapshot.size(), 1);
   World two = World::deserialize(snapshot.data(), snapshot.size(), 2);
+  two.setThreads(2, 1);  // every loop in parallel, however short
   for (long s = 0; s < kSteps; s += 50) {
     one.advance(50);
     two.advance(50);
@@ -53,6 +54,7 @@ TEST(Determinism, SaveAndRestoreContinuesBitIdentically) {
   const std::vector<char> snapshot = uninterrupted.serialize();
   uninterrupted.advance(kSteps);
   World restored = World::deserialize(snapshot.data(), snapshot.size(), 2);
+  restored.setThreads(2, 1);
   restored.advance(kSteps);
   EXPECT_EQ(uninterrupted.stateHash(), restored.stateHash());
 }

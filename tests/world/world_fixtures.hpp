@@ -16,6 +16,7 @@ namespace polydem::testing {
 inline World densePacking(int threads, int grains = 400) {
   WorldSettings settings;
   settings.threads = threads;
+  settings.minParallelIterations = 1;  // small scene: force the parallel loops anyway
   settings.timeStep = 2e-5;
   settings.contact.normal.youngModulus = 1e7;
   settings.verletSkin = 1e-3;

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "run a pullout job into a run directory");
   run->add_option("config", runArgs.configFile, "configuration file (TOML); may name its preset in [run] preset");
   run->add_option("--preset", runArgs.preset, "start from a preset (see `polydem presets`)");
-  run->add_option("--set", runArgs.overrides, "override one key, e.g. --set contact.mu=0.25 (repeatable)");
+  run->add_option("--set", runArgs.overrides, "override one key, e.g. --set contact.mu=0.25 (repeatable)")
+      ->allow_extra_args(false);
   run->add_option("--out", runArgs.out, "run directory (default out/<preset>)");
   run->add_option("--threads", runArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--force", runArgs.force, "overwrite an existing run directory");

@@ -214,6 +214,29 @@ int resumeCommand(const std::string& directory, int threadsArgument) {
     throw FileError(checkpointPath->string() + ": cannot resume from this checkpoint: " + e.what());
   }
   if (run->done()) {
+    // Killed after its last checkpoint but before summary.json: complete the outputs.
+    std::string summaryText;
+    try {
+      const std::vector<char> summaryBytes = readFile(dir.root() / "summary.json");
+      summaryText.assign(summaryBytes.begin(), summaryBytes.end());
+    } catch (const FileError&) {
+    }
+    if (summaryText.find("\"finished\": true") == std::string::npos) {
+      dir.rewritePullout(run->records());
+      RunSummary s;
+      s.preset = config.run.preset;
+      s.grains = run->grainCount();
+      s.steps = run->world().stepCount();
+      s.simulatedSeconds = run->world().time();
+      s.wallSeconds = run->wallSeconds();
+      s.threads = threads;
+      s.particleStepsPerSecond =
+          s.wallSeconds > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.grains) / s.wallSeconds : 0.0;
+      s.finished = true;
+      dir.writeSummary(s, run->records());
+      dir.log("polydem resume: the run was finished; summary.json completed");
+      dir.log("finished");
+    }
     std::fprintf(stderr, "polydem: %s is finished already\n", directory.c_str());
     return kExitOk;
   }

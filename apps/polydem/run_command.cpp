@@ -121,6 +121,14 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
       recordsWritten = run.records().size();
     }
     const long now = run.world().stepCount();
+    if (const std::string problem = run.findBlowUp(); !problem.empty()) {
+      progress.finish();
+      dir.log("numerical blow-up: " + problem);
+      dir.writeSummary(summary(false), run.records());
+      std::fprintf(stderr, "polydem: numerical blow-up, run stopped (the last good checkpoint is kept): %s\n",
+                   problem.c_str());
+      return kExitFailure;
+    }
     if (now % snapshotEvery == 0) dir.writeSnapshot(now, run.world().serialize());
     if (now % checkpointEvery == 0) checkpoint();
     const double sessionSteps = static_cast<double>(now - startStep);

@@ -1,6 +1,7 @@
 #include "io/config_toml.hpp"
 
 #include "geometry/convex_polygon.hpp"
+#include "scenario/presets.hpp"
 
 #include <toml++/toml.h>
 
@@ -150,9 +151,9 @@ const std::vector<Key>& keys() {
     k.push_back(makeKey("plate.thickness", &R::plate, &PlateConfig::thickness, "m", "plate thickness", kPositive));
     k.push_back(makeKey("plate.velocity", &R::plate, &PlateConfig::velocity, "m/s", "v_plate, upwards", {}));
     k.push_back(makeKey("deposition.grains_below", &R::deposition, &DepositionConfig::grainsBelow, "",
-                        "grains dropped before the plate is placed", {1, 1e8}));
+                        "grains dropped before the plate is placed", {1, 5e6}));
     k.push_back(makeKey("deposition.grains_above", &R::deposition, &DepositionConfig::grainsAbove, "",
-                        "grains dropped on top of the plate", {0, 1e8}));
+                        "grains dropped on top of the plate", {0, 5e6}));
     k.push_back(makeKey("deposition.settle_energy", &R::deposition, &DepositionConfig::settleEnergy, "J",
                         "settled when kinetic energy per grain is below this", kPositive));
     k.push_back(makeKey("deposition.max_settle_time", &R::deposition, &DepositionConfig::maxSettleTime, "s",
@@ -168,6 +169,8 @@ const std::vector<Key>& keys() {
                         "simulated time between checkpoints", kPositive));
     k.push_back(makeKey("output.snapshot_interval", &R::output, &OutputConfig::snapshotInterval, "s",
                         "simulated time between snapshots", kPositive));
+    k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
+                        "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
     return k;
   }();
   return table;
@@ -289,6 +292,10 @@ void applyOverride(RunConfig& config, std::string_view assignment) {
 
 void validateConfig(const RunConfig& c) {
   for (const Key& k : keys()) k.check(c);
+  // run.preset names the base a file starts from, so it must be one that exists:
+  // otherwise the run.toml written for the run could not be given back to `run`.
+  if (!presetConfig(c.run.preset))
+    throw ConfigError("key 'run.preset' = '" + c.run.preset + "' is not a preset; `polydem presets` lists them");
   if (c.grains.maxCorners < c.grains.minCorners)
     throw ConfigError("key 'grains.max_corners' = " + std::to_string(c.grains.maxCorners) +
                       " is below 'grains.min_corners' = " + std::to_string(c.grains.minCorners));

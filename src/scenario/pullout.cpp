@@ -45,7 +45,7 @@ RowFillSettings rowsOf(const RunConfig& c, int grains, std::uint64_t firstIndex,
 long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
 
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
-  char buffer[256];
+  char buffer[640];
   std::snprintf(buffer, sizeof(buffer), fmt, a, b, c, d);
   return buffer;
 }
@@ -264,6 +264,32 @@ std::vector<char> Pullout::serialize() const {
   return w.bytes();
 }
 
+std::string Pullout::findBlowUp() const {
+  std::string problem = world_.findNumericalProblem(config_.health.maxOverlapFraction);
+  if (problem.empty()) {
+    const double t = config_.box.wallThickness;
+    for (std::uint32_t tag : world_.tags()) {
+      const BodyState b = world_.body(tag);
+      if (b.motion != Motion::Dynamic) continue;
+      const bool inside = b.position.x > -t && b.position.x < config_.box.width + t && b.position.y > -t &&
+                          b.position.y < 2.0 * config_.box.height;
+      if (inside) continue;
+      problem = format("step %.0f: grain %.0f left the box at (%g, %g) m", static_cast<double>(world_.stepCount()),
+                       static_cast<double>(tag), b.position.x, b.position.y);
+      problem += format(" with velocity (%g, %g) m/s", b.velocity.x, b.velocity.y);
+      break;
+    }
+  }
+  if (problem.empty()) return "";
+  double lightest = std::numeric_limits<double>::infinity();
+  for (std::uint32_t tag : world_.tags()) lightest = std::min(lightest, world_.body(tag).mass);
+  return problem +
+         format(". Most likely cause: time.dt = %g s is too large for contact.youngs_modulus = %g N/m "
+                "(stable bound sqrt(m_min/Y) = %g s for the lightest grain); reduce time.dt in run.toml and "
+                "continue from the last good checkpoint with `polydem resume`",
+                config_.time.dt, config_.contact.youngModulus, std::sqrt(lightest / config_.contact.youngModulus));
+}
+
 std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // Everything that shapes the deposited bed; not the friction of the pullout, the
   // plate's speed, the pull or the output (STYLE: a sweep over mu deposits once).
@@ -338,8 +364,20 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
   } catch (const std::out_of_range&) {
     throw FormatError("checkpoint refers to walls or a plate that its state does not hold");
   }
-  if (std::abs(run.world_.settings().timeStep - config.time.dt) > 0.0)
-    throw FormatError("checkpoint was written with another time step than run.toml's time.dt");
+  // A resumed run follows run.toml: a user who changed the time step or the contact
+  // law after a blow-up continues with the new values (logged).
+  if (run.world_.settings().timeStep != config.time.dt) {
+    run.log_.push_back(format("resume: time step changed from %g s to %g s (run.toml)",
+                              run.world_.settings().timeStep, config.time.dt));
+    run.world_.setTimeStep(config.time.dt);
+  }
+  ContactParams params = worldSettingsOf(config, threads).contact;
+  params.tangential.friction = run.world_.settings().contact.tangential.friction;  // stage-dependent
+  const ContactParams& current = run.world_.settings().contact;
+  if (std::memcmp(&params, &current, sizeof(params)) != 0) {
+    run.log_.push_back("resume: contact parameters changed to those of run.toml");
+    run.world_.setContactParams(params);
+  }
   return run;
 }
 

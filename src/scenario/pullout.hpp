@@ -63,6 +63,10 @@ class Pullout {
   /// Log lines of what happened since the last call (settling, flattening, plate).
   std::vector<std::string> takeLog();
 
+  /// Empty, or the diagnosis of a numerical blow-up: what went wrong (step, tags,
+  /// values) and the setting most likely at fault. Also catches grains leaving the box.
+  std::string findBlowUp() const;
+
   /// Wall-clock seconds spent on this run in all sessions (bookkeeping, not physics).
   double wallSeconds() const { return wallSeconds_; }
   void addWallSeconds(double seconds) { wallSeconds_ += seconds; }

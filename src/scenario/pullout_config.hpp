@@ -72,6 +72,12 @@ struct BroadPhaseConfig {
   double skin = 5e-4;  ///< Verlet skin (m)
 };
 
+struct HealthConfig {
+  /// A contact overlapping more than this fraction of the smaller body's area stops
+  /// the run as a numerical blow-up (settled beds overlap by ~1e-3).
+  double maxOverlapFraction = 0.2;
+};
+
 struct RunConfig {
   RunInfo run;
   BroadPhaseConfig broadphase;
@@ -83,6 +89,7 @@ struct RunConfig {
   DepositionConfig deposition;
   PullConfig pull;
   OutputConfig output;
+  HealthConfig health;
 };
 
 }  // namespace polydem

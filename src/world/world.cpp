@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -548,6 +549,34 @@ double World::angularMomentum() const {
     if (motion_[i] == Motion::Dynamic)
       l += mass_[i] * cross(Vec2{x_[i], y_[i]}, Vec2{vx_[i], vy_[i]}) + inertia_[i] * omega_[i];
   return l;
+}
+
+std::string World::findNumericalProblem(double maxOverlapFraction) const {
+  char text[320];
+  const std::string when = "step " + std::to_string(stepCount_) + " (t = " + std::to_string(time_) + " s): ";
+  for (std::size_t i = 0; i < tag_.size(); ++i) {
+    const double values[] = {x_[i], y_[i], angle_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i], torque_[i]};
+    for (double v : values) {
+      if (std::isfinite(v)) continue;
+      std::snprintf(text, sizeof(text),
+                    "body %u has a non-finite state: position (%g, %g), velocity (%g, %g), omega %g, force (%g, %g)",
+                    tag_[i], x_[i], y_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i]);
+      return when + text;
+    }
+  }
+  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+    const double area = pairInfo_[p].area;
+    if (!(area > 0.0)) continue;
+    const double smaller = std::min(area_[pairA_[p]], area_[pairB_[p]]);
+    if (area <= maxOverlapFraction * smaller) continue;
+    std::snprintf(text, sizeof(text),
+                  "bodies %u and %u overlap by %.3g m^2, %.1f %% of the smaller one's area (limit %.1f %%), "
+                  "normal force %.4g N",
+                  tag_[pairA_[p]], tag_[pairB_[p]], area, 100.0 * area / smaller, 100.0 * maxOverlapFraction,
+                  pairInfo_[p].normalForce);
+    return when + text;
+  }
+  return "";
 }
 
 std::uint64_t World::stateHash() const {

@@ -30,6 +30,7 @@
 #include <polydem/vec2.hpp>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace polydem {
@@ -130,6 +131,11 @@ class World {
   Vec2 linearMomentum() const;
   /// About the origin, of the dynamic bodies (kg m^2/s).
   double angularMomentum() const;
+  /// The first sign of a numerical blow-up, as a message naming the step, the tags
+  /// and the values: a non-finite position, velocity or force, or a contact whose
+  /// overlap exceeds `maxOverlapFraction` of the smaller body's area. Empty if none.
+  std::string findNumericalProblem(double maxOverlapFraction) const;
+
   /// 64-bit FNV-1a over the full dynamic state and contact history, in tag order.
   std::uint64_t stateHash() const;
 

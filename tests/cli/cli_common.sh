@@ -1,0 +1,108 @@
+# Shared helpers of the command-line tests; sourced by tests/cli/test_*.sh.
+#
+# Each test gets its own scratch folder ($WORK, removed at exit unless the test failed
+# or POLYDEM_KEEP_TEST_DIRS is set) and its own bed cache ($POLYDEM_CACHE), so tests
+# never touch ~/.cache and never see each other's beds.
+
+set -u
+
+if [[ $# -lt 1 || ! -x "$1" ]]; then
+  echo "usage: $0 PATH/TO/polydem" >&2
+  exit 2
+fi
+POLYDEM=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+TEST_NAME=$(basename "$0" .sh)
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/polydem-${TEST_NAME}.XXXXXX")
+export POLYDEM_CACHE="$WORK/cache"
+# These tests check results, not speed. On a busy machine (ctest -j, other builds) the
+# OpenMP threads of a --threads 2 run spin at every barrier while the other thread
+# waits for a core: 2 ms per step instead of 20 us. Passive waiting keeps the runs short.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
+FAILURES=0
+CHECKS=0
+MS_AT_START=$(($(date +%s%N) / 1000000))
+
+cleanup() {
+  local status=$?
+  if [[ $FAILURES -eq 0 && -z "${POLYDEM_KEEP_TEST_DIRS:-}" ]]; then
+    rm -rf "$WORK"
+  else
+    echo "($TEST_NAME: scratch folder kept: $WORK)" >&2
+  fi
+  exit $status
+}
+trap cleanup EXIT
+cd "$WORK" || exit 1
+
+# The short tiny job of these tests: 20 + 40 grains, 0.05 s per deposition stage,
+# 0.01 s relaxation, 0.02 s of pull (9 rows), a checkpoint every 1000 steps. A few
+# seconds at most.
+SHORT=(--preset tiny
+  --set pull.duration=0.02
+  --set deposition.max_settle_time=0.05
+  --set deposition.grains_below=20
+  --set deposition.grains_above=40
+  --set output.checkpoint_interval=0.005)
+
+PULLOUT_HEADER='time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg'
+
+pass() { CHECKS=$((CHECKS + 1)); }
+fail() {
+  CHECKS=$((CHECKS + 1))
+  FAILURES=$((FAILURES + 1))
+  echo "FAIL: $*" >&2
+}
+check() {  # check DESCRIPTION COMMAND...: passes when COMMAND succeeds
+  local what=$1
+  shift
+  if "$@"; then pass; else fail "$what"; fi
+}
+note() { echo "-- $*"; }
+
+# Runs polydem with stdout and stderr captured in $WORK/last.out and $WORK/last.err;
+# sets RC. Never aborts the test.
+polydem() {
+  "$POLYDEM" "$@" >"$WORK/last.out" 2>"$WORK/last.err"
+  RC=$?
+}
+
+# expect_status CODE DESCRIPTION: the last polydem exited with CODE.
+expect_status() {
+  if [[ $RC -eq $1 ]]; then
+    pass
+  else
+    fail "$2: exit status $RC, expected $1; stderr:"
+    sed 's/^/    /' "$WORK/last.err" >&2
+  fi
+}
+
+# expect_stderr TEXT DESCRIPTION: the last polydem's stderr contains TEXT literally.
+expect_stderr() {
+  if grep -qF -- "$1" "$WORK/last.err"; then
+    pass
+  else
+    fail "$2: stderr lacks \"$1\"; stderr:"
+    sed 's/^/    /' "$WORK/last.err" >&2
+  fi
+}
+
+# tree_digest DIR: one line per file below DIR, path and checksum, sorted; and the
+# folders. Equal digests mean nothing was created, removed or changed.
+tree_digest() {
+  (cd "$1" && find . -type d | LC_ALL=C sort && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum)
+}
+
+# csv_rows FILE: data rows (lines after the header).
+csv_rows() { tail -n +2 "$1" | wc -l; }
+
+finish() {
+  local ms=$(($(date +%s%N) / 1000000 - MS_AT_START))
+  local elapsed
+  elapsed=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
+  if [[ $FAILURES -eq 0 ]]; then
+    echo "$TEST_NAME: all $CHECKS checks passed (${elapsed} s)"
+    exit 0
+  fi
+  echo "$TEST_NAME: $FAILURES of $CHECKS checks FAILED (${elapsed} s)" >&2
+  exit 1
+}

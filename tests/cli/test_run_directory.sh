@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# A short tiny run produces the run directory of SPEC.md section 4, and its run.toml
+# reproduces the run exactly. Usage: test_run_directory.sh PATH/TO/polydem
+source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
+
+# --- polydem presets --------------------------------------------------------------
+polydem presets
+expect_status 0 "polydem presets"
+for name in tiny default paper; do
+  check "polydem presets lists $name" grep -qE "^$name( |$)" "$WORK/last.out"
+done
+
+# --- a short run ------------------------------------------------------------------
+note "short tiny run into runs/first"
+polydem run "${SHORT[@]}" --threads 1 --out runs/first
+expect_status 0 "short tiny run"
+D=runs/first
+for file in run.toml pullout.csv summary.json run.log; do
+  check "$D/$file exists and is not empty" test -s "$D/$file"
+done
+check "$D/checkpoints holds a checkpoint" test -n "$(compgen -G "$D/checkpoints/checkpoint-*.pdc")"
+check "$D/snapshots is not empty" test -n "$(ls -A "$D/snapshots" 2>/dev/null)"
+check "no temporary files left" test -z "$(find "$D" -name '*.tmp')"
+
+# pullout.csv: the header, then rows of as many fields, increasing time and dh.
+check "pullout.csv header starts with the contract's columns" \
+  test "$(head -1 "$D/pullout.csv" | cut -c1-${#PULLOUT_HEADER})" == "$PULLOUT_HEADER"
+rows=$(csv_rows "$D/pullout.csv")
+check "pullout.csv has at least 2 rows (has $rows)" test "$rows" -ge 2
+# 0.02 s of pull recorded every 0.0025 s, both ends included.
+check "pullout.csv has the 9 rows of 0.02 s every 0.0025 s (has $rows)" test "$rows" -eq 9
+check "pullout.csv rows have the header's field count" \
+  awk -F, 'NR == 1 { n = NF } NR > 1 && NF != n { exit 1 }' "$D/pullout.csv"
+check "pullout.csv time and dh start at 0 and increase" \
+  awk -F, 'NR == 2 && ($1 != 0 || $2 != 0) { exit 1 }
+           NR > 2 && !($1 > t && $2 > h) { exit 1 }
+           NR > 1 { t = $1; h = $2 }' "$D/pullout.csv"
+check "pullout.csv ends after 0.02 s of pull" \
+  awk -F, 'END { if ($1 < 0.0199 || $1 > 0.0201) exit 1 }' "$D/pullout.csv"
+check "pullout.csv values are numbers" \
+  awk -F, 'NR > 1 { for (i = 1; i <= 6; ++i) if ($i !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/) exit 1 }' "$D/pullout.csv"
+
+# summary.json
+for key in peak_force_N peak_dh_m grains steps wall_seconds particle_steps_per_second; do
+  check "summary.json has \"$key\"" grep -qE "\"$key\": *[-0-9.eE+]+" "$D/summary.json"
+done
+check "summary.json says finished" grep -qE '"finished": *true' "$D/summary.json"
+check "summary.json counts the csv rows" grep -qE "\"records\": *$rows[,}]?" "$D/summary.json"
+if command -v python3 >/dev/null; then
+  check "summary.json is valid JSON with sensible values" python3 - "$D/summary.json" "$D/pullout.csv" <<'EOF'
+import csv, json, sys
+s = json.load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+peak = max(rows, key=lambda r: float(r["force_y_N"]))
+assert 0 < s["grains"] <= 60, s
+assert s["steps"] > 0 and s["wall_seconds"] > 0 and s["particle_steps_per_second"] > 0, s
+assert abs(s["peak_force_N"] - float(peak["force_y_N"])) <= 1e-6 * abs(float(peak["force_y_N"])) + 1e-9, s
+assert abs(s["peak_dh_m"] - float(peak["dh_m"])) <= 1e-9, s
+EOF
+fi
+
+# run.toml: fully resolved, with the overrides and the contract's key names.
+check "run.toml names its preset" grep -qE '^preset = "tiny"' "$D/run.toml"
+check "run.toml has [contact] mu" grep -qE '^mu = ' "$D/run.toml"
+check "run.toml has [time] dt" grep -qE '^dt = ' "$D/run.toml"
+check "run.toml holds the overrides" grep -qE '^grains_below = 20( |$)' "$D/run.toml"
+check "run.toml holds the overrides" grep -qE '^duration = 0\.02( |$)' "$D/run.toml"
+check "run.log tells the run finished" grep -q "finished" "$D/run.log"
+
+# --- the resolved run.toml reproduces the run ---------------------------------------
+# A fresh bed cache, so that the bed is deposited again rather than loaded.
+note "polydem run runs/first/run.toml --out runs/again (2 threads, fresh cache)"
+POLYDEM_CACHE="$WORK/cache-again" polydem run "$D/run.toml" --threads 2 --out runs/again
+expect_status 0 "run of the resolved run.toml"
+check "run.toml reproduces a byte-identical pullout.csv" cmp "$D/pullout.csv" runs/again/pullout.csv
+check "run.toml of the rerun is the same file" cmp "$D/run.toml" runs/again/run.toml
+
+# The same again with the bed cached by the first run: loaded, not deposited, and
+# the same bytes.
+note "polydem run runs/first/run.toml --out runs/cached (bed from the cache)"
+polydem run "$D/run.toml" --threads 1 --out runs/cached
+expect_status 0 "run from the cached bed"
+check "the run loaded the cached bed" grep -q "cache" runs/cached/run.log
+check "a run from the cached bed writes a byte-identical pullout.csv" cmp "$D/pullout.csv" runs/cached/pullout.csv
+
+# A preset and overrides given as a file rather than on the command line: same run.
+cat >job.toml <<'EOF'
+[run]
+preset = "tiny"
+
+[deposition]
+grains_below = 20
+grains_above = 40
+max_settle_time = 0.05
+
+[pull]
+duration = 0.02
+
+[output]
+checkpoint_interval = 0.005
+EOF
+POLYDEM_CACHE="$WORK/cache-file" polydem run job.toml --threads 1 --out runs/file
+expect_status 0 "run of a hand-written job file"
+check "job file and --set give the same run.toml" cmp "$D/run.toml" runs/file/run.toml
+check "job file and --set give the same pullout.csv" cmp "$D/pullout.csv" runs/file/pullout.csv
+
+# --- resume of a finished run changes nothing ---------------------------------------
+before=$(tree_digest "$D")
+polydem resume "$D"
+expect_status 0 "resume of a finished run"
+expect_stderr "finished already" "resume of a finished run"
+check "resume of a finished run changes nothing" test "$before" == "$(tree_digest "$D")"
+
+# --- default run directory: out/<preset> ---------------------------------------------
+mkdir -p elsewhere
+(cd elsewhere && "$POLYDEM" run "${SHORT[@]}" --threads 1 >/dev/null 2>&1)
+check "without --out the run goes to out/tiny" test -s elsewhere/out/tiny/pullout.csv
+check "out/tiny/pullout.csv is the same run" cmp "$D/pullout.csv" elsewhere/out/tiny/pullout.csv
+
+finish

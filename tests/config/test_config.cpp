@@ -1,0 +1,539 @@
+// The configuration loader (io/config_toml): the resolved run.toml reproduces the
+// configuration exactly, every preset is valid, and every bad input is a ConfigError
+// whose message names the key (and, for file input, the file and line).
+#include "io/config_toml.hpp"
+#include "scenario/presets.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <string>
+#include <unistd.h>
+
+namespace polydem {
+namespace {
+
+/// EXPECT_CONTAINS(text, part) / EXPECT_NOT_CONTAINS: substring checks that print both.
+::testing::AssertionResult contains(const char* textExpr, const char* partExpr, const std::string& text,
+                                    const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << textExpr << " does not contain " << partExpr << "\n  text: " << text
+                                       << "\n  part: " << part;
+}
+::testing::AssertionResult lacks(const char* textExpr, const char* partExpr, const std::string& text,
+                                 const std::string& part) {
+  if (text.find(part) == std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << textExpr << " contains " << partExpr << "\n  text: " << text;
+}
+#define EXPECT_CONTAINS(text, part) EXPECT_PRED_FORMAT2(contains, text, part)
+#define EXPECT_NOT_CONTAINS(text, part) EXPECT_PRED_FORMAT2(lacks, text, part)
+
+RunConfig preset(const std::string& name) {
+  const auto config = presetConfig(name);
+  if (!config) throw std::runtime_error("no preset " + name);
+  return *config;
+}
+
+/// The message of the ConfigError `f` throws; a test failure when it throws none.
+template <class F>
+std::string configErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected a ConfigError, got another exception: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "expected a ConfigError, nothing was thrown";
+  return "";
+}
+
+std::string parseError(const std::string& text, const RunConfig& base = preset("tiny")) {
+  return configErrorOf([&] { parseConfig(text, "job.toml", base); });
+}
+
+std::string validateError(const RunConfig& config) {
+  return configErrorOf([&] { validateConfig(config); });
+}
+
+std::uint64_t bits(double value) { return std::bit_cast<std::uint64_t>(value); }
+
+// ---------------------------------------------------------------------------------
+// Round trip and presets
+
+class PresetRoundTrip : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PresetRoundTrip, ParseOfWriteReproducesThePresetExactly) {
+  const RunConfig original = preset(GetParam());
+  const std::string written = writeConfig(original);
+  // Parsed onto a base that differs in almost every key (the struct defaults are the
+  // paper's; tiny differs from those), so a key that writeConfig forgets shows up.
+  for (const RunConfig& base : {RunConfig{}, preset("tiny"), preset("paper")}) {
+    const RunConfig parsed = parseConfig(written, "run.toml", base);
+    EXPECT_EQ(writeConfig(parsed), written);
+    EXPECT_EQ(parsed.run.preset, original.run.preset);
+    EXPECT_EQ(parsed.run.seed, original.run.seed);
+    EXPECT_EQ(bits(parsed.contact.mu), bits(original.contact.mu));
+    EXPECT_EQ(bits(parsed.contact.youngModulus), bits(original.contact.youngModulus));
+    EXPECT_EQ(bits(parsed.contact.tangentialStiffnessRatio), bits(original.contact.tangentialStiffnessRatio));
+    EXPECT_EQ(bits(parsed.time.dt), bits(original.time.dt));
+    EXPECT_EQ(bits(parsed.box.width), bits(original.box.width));
+    EXPECT_EQ(bits(parsed.plate.velocity), bits(original.plate.velocity));
+    EXPECT_EQ(bits(parsed.pull.recordInterval), bits(original.pull.recordInterval));
+    EXPECT_EQ(bits(parsed.output.checkpointInterval), bits(original.output.checkpointInterval));
+    EXPECT_EQ(parsed.grains.minCorners, original.grains.minCorners);
+    EXPECT_EQ(parsed.grains.maxCorners, original.grains.maxCorners);
+    EXPECT_EQ(parsed.deposition.grainsBelow, original.deposition.grainsBelow);
+    EXPECT_EQ(parsed.deposition.grainsAbove, original.deposition.grainsAbove);
+  }
+}
+
+TEST_P(PresetRoundTrip, PresetIsValidAndNamesItself) {
+  const RunConfig config = preset(GetParam());
+  EXPECT_NO_THROW(validateConfig(config));
+  EXPECT_EQ(config.run.preset, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, PresetRoundTrip, ::testing::Values("tiny", "default", "paper"));
+
+TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
+  std::vector<std::string> names;
+  for (const PresetInfo& p : presets()) {
+    names.push_back(p.name);
+    EXPECT_TRUE(presetConfig(p.name).has_value()) << p.name;
+    EXPECT_FALSE(p.summary.empty()) << p.name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"tiny", "default", "paper"}));
+  EXPECT_FALSE(presetConfig("nope").has_value());
+  EXPECT_FALSE(presetConfig("").has_value());
+}
+
+TEST(RoundTrip, AwkwardDoublesSurviveExactly) {
+  RunConfig c = preset("tiny");
+  c.contact.mu = 0.1 + 0.2;                  // 0.30000000000000004
+  c.contact.damping = 1.0 / 3.0;
+  c.plate.velocity = -0.0;                   // sign of zero is kept
+  c.grains.density = 5e-324;                 // smallest subnormal
+  c.box.wallThickness = 1e300;
+  c.contact.youngModulus = 123456789.0;      // integral value, must stay a TOML float
+  c.deposition.relaxTime = 0.0;
+  c.run.seed = std::numeric_limits<std::int64_t>::max();
+  const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
+  EXPECT_EQ(bits(parsed.contact.mu), bits(c.contact.mu));
+  EXPECT_EQ(bits(parsed.contact.damping), bits(c.contact.damping));
+  EXPECT_EQ(bits(parsed.plate.velocity), bits(-0.0));
+  EXPECT_EQ(bits(parsed.grains.density), bits(c.grains.density));
+  EXPECT_EQ(bits(parsed.box.wallThickness), bits(c.box.wallThickness));
+  EXPECT_EQ(bits(parsed.contact.youngModulus), bits(c.contact.youngModulus));
+  EXPECT_EQ(bits(parsed.deposition.relaxTime), bits(0.0));
+  EXPECT_EQ(parsed.run.seed, c.run.seed);
+  EXPECT_EQ(writeConfig(parsed), writeConfig(c));
+}
+
+TEST(RoundTrip, StringsWithQuotesAndBackslashesSurvive) {
+  RunConfig c = preset("tiny");
+  for (const std::string label : {"my \"special\" run", "C:\\runs\\a", "tab\there", "line\nbreak", "ümlaut"}) {
+    c.run.preset = label;
+    const std::string written = writeConfig(c);
+    RunConfig parsed;
+    ASSERT_NO_THROW(parsed = parseConfig(written, "run.toml", RunConfig{})) << written;
+    EXPECT_EQ(parsed.run.preset, label);
+    EXPECT_EQ(writeConfig(parsed), written);
+  }
+}
+
+TEST(RoundTrip, EveryKeyIsWrittenOnceAndAcceptedBack) {
+  const RunConfig tiny = preset("tiny");
+  const std::string written = writeConfig(tiny);
+  const std::vector<std::string> names = configKeys();
+  ASSERT_GE(names.size(), 20u);
+  EXPECT_NE(std::find(names.begin(), names.end(), "contact.mu"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "time.dt"), names.end());
+  for (const std::string& name : names) {
+    const std::string table = name.substr(0, name.find('.'));
+    const std::string leaf = name.substr(name.find('.') + 1);
+    // The key's line "leaf = value   # help" follows its "[table]" header.
+    const std::size_t header = written.find("\n[" + table + "]\n");
+    ASSERT_NE(header, std::string::npos) << name;
+    const std::size_t line = written.find("\n" + leaf + " = ", header);
+    ASSERT_NE(line, std::string::npos) << name;
+    const std::size_t valueBegin = line + 1 + leaf.size() + 3;
+    std::string value = written.substr(valueBegin, written.find('#', valueBegin) - valueBegin);
+    value.erase(value.find_last_not_of(' ') + 1);
+    // Writing the key back through --set leaves the configuration as it was.
+    RunConfig overridden = tiny;
+    ASSERT_NO_THROW(applyOverride(overridden, name + "=" + value)) << name << "=" << value;
+    EXPECT_EQ(writeConfig(overridden), written) << name;
+  }
+}
+
+TEST(RoundTrip, AbsentKeysKeepTheBase) {
+  const RunConfig tiny = preset("tiny");
+  const RunConfig parsed = parseConfig("[contact]\nmu = 0.25\n", "job.toml", tiny);
+  RunConfig expected = tiny;
+  expected.contact.mu = 0.25;
+  EXPECT_EQ(writeConfig(parsed), writeConfig(expected));
+  EXPECT_EQ(writeConfig(parseConfig("", "empty.toml", tiny)), writeConfig(tiny));
+  // Dotted keys and integers for floats are ordinary TOML.
+  const RunConfig dotted = parseConfig("contact.mu = 1\ntime.dt = 2e-6\n", "job.toml", tiny);
+  EXPECT_EQ(dotted.contact.mu, 1.0);
+  EXPECT_EQ(dotted.time.dt, 2e-6);
+}
+
+TEST(PresetNamedIn, ReadsRunPreset) {
+  EXPECT_EQ(presetNamedIn("[run]\npreset = \"tiny\"\n", "job.toml"), "tiny");
+  EXPECT_EQ(presetNamedIn("[contact]\nmu = 0.3\n", "job.toml"), "");
+  const std::string message = configErrorOf([] { presetNamedIn("[run]\npreset = 3\n", "job.toml"); });
+  EXPECT_CONTAINS(message, "'run.preset'");
+  EXPECT_CONTAINS(message, "job.toml:2");
+  EXPECT_CONTAINS(configErrorOf([] { presetNamedIn("[run\n", "job.toml"); }), "job.toml:1");
+}
+
+// ---------------------------------------------------------------------------------
+// Unknown keys
+
+TEST(UnknownKey, NamesKeySourceLineAndNearestKey) {
+  const std::string message = parseError("# a job\n[contact]\nmue = 0.3\n");
+  EXPECT_CONTAINS(message, "unknown key 'contact.mue'");
+  EXPECT_CONTAINS(message, "job.toml:3:");
+  EXPECT_CONTAINS(message, "did you mean 'contact.mu'");
+}
+
+TEST(UnknownKey, RightLeafInTheWrongTableSuggestsTheRightTable) {
+  // "mu" at top level: the friction coefficient lives in [contact].
+  std::string message = parseError("mu = 0.3\n");
+  EXPECT_CONTAINS(message, "unknown key 'mu'");
+  EXPECT_CONTAINS(message, "job.toml:1:");
+  EXPECT_CONTAINS(message, "did you mean 'contact.mu'");
+  // "dt" in the wrong table.
+  message = parseError("\n\n[contact]\ndt = 1e-6\n");
+  EXPECT_CONTAINS(message, "unknown key 'contact.dt'");
+  EXPECT_CONTAINS(message, "job.toml:4:");
+  EXPECT_CONTAINS(message, "did you mean 'time.dt'");
+  // "[contact] friction": the only key named friction is the deposition's one; the
+  // suggestion names a key that exists, and the unknown key is named as written.
+  message = parseError("[contact]\nfriction = 0.3\n");
+  EXPECT_CONTAINS(message, "unknown key 'contact.friction'");
+  EXPECT_CONTAINS(message, "job.toml:2:");
+  EXPECT_CONTAINS(message, "did you mean 'deposition.friction'");
+}
+
+TEST(UnknownKey, UnknownTableAndFarOffNamesHaveNoMisleadingSuggestion) {
+  std::string message = parseError("[contact]\nmu = 0.3\n\n[frobnication]\nwibble_wobble_factor = 2\n");
+  EXPECT_CONTAINS(message, "unknown key 'frobnication.wibble_wobble_factor'");
+  EXPECT_CONTAINS(message, "job.toml:5:");
+  EXPECT_NOT_CONTAINS(message, "did you mean");
+  // An unknown key in a sub-table of a known table.
+  message = parseError("[contact.extra]\nmu = 0.3\n");
+  EXPECT_CONTAINS(message, "unknown key 'contact.extra.mu'");
+}
+
+TEST(UnknownKey, ArrayOfTablesIsAnUnknownKey) {
+  const std::string message = parseError("[[contact]]\nmu = 0.3\n");
+  EXPECT_CONTAINS(message, "unknown key 'contact'");
+}
+
+// ---------------------------------------------------------------------------------
+// Wrong types
+
+TEST(WrongType, StringForANumber) {
+  const std::string message = parseError("[contact]\nmu = \"high\"\n");
+  EXPECT_CONTAINS(message, "'contact.mu'");
+  EXPECT_CONTAINS(message, "must be a number");
+  EXPECT_CONTAINS(message, "job.toml:2:");
+}
+
+TEST(WrongType, FloatForAnInteger) {
+  const std::string message = parseError("[grains]\nmin_corners = 6.5\n");
+  EXPECT_CONTAINS(message, "'grains.min_corners'");
+  EXPECT_CONTAINS(message, "must be an integer");
+  EXPECT_CONTAINS(message, "job.toml:2:");
+}
+
+TEST(WrongType, OtherMismatches) {
+  EXPECT_CONTAINS(parseError("[run]\npreset = 3\n"), "'run.preset' must be a string");
+  EXPECT_CONTAINS(parseError("[contact]\nmu = true\n"), "'contact.mu' must be a number");
+  EXPECT_CONTAINS(parseError("[contact]\nmu = [0.1, 0.2]\n"), "'contact.mu' must be a number");
+  EXPECT_CONTAINS(parseError("[run]\nseed = \"one\"\n"), "'run.seed' must be an integer");
+  const std::string message = parseError("[grains]\nmin_corners = 99999999999\n");
+  EXPECT_CONTAINS(message, "'grains.min_corners'");
+  EXPECT_CONTAINS(message, "integer range");
+}
+
+// ---------------------------------------------------------------------------------
+// Broken TOML
+
+TEST(BrokenToml, MessageHasLineAndColumn) {
+  const std::string message = parseError("[contact]\nmu = 0.3\ndamping = = 0.5\n");
+  EXPECT_CONTAINS(message, "not valid TOML");
+  EXPECT_TRUE(std::regex_search(message, std::regex(R"(job\.toml:3:[0-9]+)"))) << message;
+}
+
+TEST(BrokenToml, VariousSyntaxErrors) {
+  for (const std::string& text : {std::string("[contact\nmu = 0.3\n"), std::string("[contact]\nmu = 0.3\nmu = 0.4\n"),
+                                  std::string("[contact]\nmu 0.3\n"), std::string("[run]\npreset = \"tiny\n")}) {
+    const std::string message = parseError(text);
+    EXPECT_CONTAINS(message, "not valid TOML") << text;
+    EXPECT_TRUE(std::regex_search(message, std::regex(R"(job\.toml:[0-9]+:[0-9]+)"))) << message;
+  }
+}
+
+// ---------------------------------------------------------------------------------
+// Values out of range (validateConfig names the key)
+
+TEST(OutOfRange, FrictionBelowZero) {
+  RunConfig c = preset("tiny");
+  c.contact.mu = -0.1;
+  const std::string message = validateError(c);
+  EXPECT_CONTAINS(message, "'contact.mu'");
+  EXPECT_CONTAINS(message, "out of range");
+  c.contact.mu = 0.0;  // the boundary is allowed
+  EXPECT_NO_THROW(validateConfig(c));
+}
+
+TEST(OutOfRange, YoungsModulusMustBePositive) {
+  RunConfig c = preset("tiny");
+  c.contact.youngModulus = 0.0;
+  EXPECT_CONTAINS(validateError(c), "'contact.youngs_modulus'");
+  c.contact.youngModulus = -1e8;
+  EXPECT_CONTAINS(validateError(c), "'contact.youngs_modulus'");
+}
+
+TEST(OutOfRange, DampingBelowZero) {
+  RunConfig c = preset("tiny");
+  c.contact.damping = -0.01;
+  EXPECT_CONTAINS(validateError(c), "'contact.damping'");
+}
+
+TEST(OutOfRange, NotFiniteValues) {
+  RunConfig c = preset("tiny");
+  c.contact.mu = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_CONTAINS(validateError(c), "'contact.mu'");
+  c = preset("tiny");
+  c.pull.duration = std::numeric_limits<double>::infinity();
+  EXPECT_CONTAINS(validateError(c), "'pull.duration'");
+  // Through the parser too: TOML has nan and inf.
+  c = parseConfig("[contact]\nmu = nan\n", "job.toml", preset("tiny"));
+  EXPECT_CONTAINS(validateError(c), "'contact.mu'");
+}
+
+TEST(OutOfRange, CornersAndCounts) {
+  RunConfig c = preset("tiny");
+  c.grains.minCorners = 2;
+  EXPECT_CONTAINS(validateError(c), "'grains.min_corners'");
+  c = preset("tiny");
+  c.grains.maxCorners = 65;
+  EXPECT_CONTAINS(validateError(c), "'grains.max_corners'");
+  c = preset("tiny");
+  c.deposition.grainsBelow = 0;
+  EXPECT_CONTAINS(validateError(c), "'deposition.grains_below'");
+  c = preset("tiny");
+  c.deposition.grainsAbove = -1;
+  EXPECT_CONTAINS(validateError(c), "'deposition.grains_above'");
+  c = preset("tiny");
+  c.run.seed = -1;
+  EXPECT_CONTAINS(validateError(c), "'run.seed'");
+  c = preset("tiny");
+  c.grains.radiusSpread = 0.95;
+  EXPECT_CONTAINS(validateError(c), "'grains.radius_spread'");
+}
+
+TEST(OutOfRange, MaxCornersBelowMinCorners) {
+  RunConfig c = preset("tiny");
+  c.grains.minCorners = 8;
+  c.grains.maxCorners = 7;
+  const std::string message = validateError(c);
+  EXPECT_CONTAINS(message, "'grains.max_corners'");
+  EXPECT_CONTAINS(message, "'grains.min_corners'");
+  c.grains.maxCorners = 8;  // equal is fine
+  EXPECT_NO_THROW(validateConfig(c));
+}
+
+TEST(OutOfRange, PlateWiderThanTheBox) {
+  RunConfig c = preset("tiny");
+  c.plate.width = c.box.width * 1.5;
+  std::string message = validateError(c);
+  EXPECT_CONTAINS(message, "'plate.width'");
+  EXPECT_CONTAINS(message, "'box.width'");
+  c.plate.width = c.box.width;  // as wide as the box: no gap for grains to pass
+  EXPECT_CONTAINS(validateError(c), "'plate.width'");
+}
+
+TEST(OutOfRange, BoxNarrowerThanTwoGrains) {
+  RunConfig c = preset("tiny");
+  c.box.width = 0.02;
+  c.plate.width = 0.01;
+  EXPECT_CONTAINS(validateError(c), "'box.width'");
+}
+
+TEST(OutOfRange, MoreGrainsThanFit) {
+  RunConfig c = preset("tiny");
+  c.deposition.grainsAbove = 100000;
+  c.box.height = 0.3;
+  const std::string message = validateError(c);
+  EXPECT_CONTAINS(message, "more grains than fit");
+  EXPECT_CONTAINS(message, "'box.height'");
+  EXPECT_CONTAINS(message, "100060 grains");
+  // The same grains fit in a tall enough box.
+  RunConfig few = preset("tiny");
+  few.box.height = 0.05;
+  EXPECT_CONTAINS(validateError(few), "more grains than fit");
+}
+
+TEST(OutOfRange, TimeStepAboveTheStableBound) {
+  RunConfig c = preset("tiny");
+  c.time.dt = 1e-3;
+  const std::string message = validateError(c);
+  EXPECT_CONTAINS(message, "'time.dt'");
+  EXPECT_CONTAINS(message, "stable bound");
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(message, match, std::regex(R"(stable bound ([0-9.eE+-]+) s)"))) << message;
+  const double bound = std::strtod(match[1].str().c_str(), nullptr);
+  ASSERT_TRUE(std::isfinite(bound) && bound > 0) << message;
+  // The bound is sqrt(m_min / Y) with the m_min and Y the message quotes.
+  ASSERT_TRUE(std::regex_search(message, match, std::regex(R"(m_min = ([0-9.eE+-]+) kg)"))) << message;
+  const double lightest = std::strtod(match[1].str().c_str(), nullptr);
+  EXPECT_NEAR(bound, std::sqrt(lightest / c.contact.youngModulus), 1e-12 * bound);
+  // The tiny preset's step is well inside the bound, and the bound is where it says.
+  EXPECT_LT(preset("tiny").time.dt, bound);
+  c.time.dt = bound * (1 - 1e-9);
+  EXPECT_NO_THROW(validateConfig(c));
+  c.time.dt = bound * (1 + 1e-9);
+  EXPECT_CONTAINS(validateError(c), "stable bound");
+  // Stiffer contacts lower the bound.
+  RunConfig stiff = preset("tiny");
+  stiff.contact.youngModulus = 1e12;
+  EXPECT_CONTAINS(validateError(stiff), "stable bound");
+}
+
+// ---------------------------------------------------------------------------------
+// --set overrides
+
+TEST(Override, SetsTheValue) {
+  RunConfig c = preset("tiny");
+  applyOverride(c, "contact.mu=0.25");
+  EXPECT_EQ(c.contact.mu, 0.25);
+  applyOverride(c, "  contact.mu =  0.125 ");
+  EXPECT_EQ(c.contact.mu, 0.125);
+  applyOverride(c, "deposition.grains_above=17");
+  EXPECT_EQ(c.deposition.grainsAbove, 17);
+  applyOverride(c, "time.dt=4e-6");
+  EXPECT_EQ(c.time.dt, 4e-6);
+  applyOverride(c, "contact.mu=1");  // an integer for a float
+  EXPECT_EQ(c.contact.mu, 1.0);
+}
+
+TEST(Override, OnlyTheNamedKeyChanges) {
+  const RunConfig tiny = preset("tiny");
+  RunConfig c = tiny;
+  applyOverride(c, "contact.mu=0.25");
+  RunConfig expected = tiny;
+  expected.contact.mu = 0.25;
+  EXPECT_EQ(writeConfig(c), writeConfig(expected));
+}
+
+TEST(Override, MissingEqualsIsAnError) {
+  RunConfig c = preset("tiny");
+  const std::string message = configErrorOf([&] { applyOverride(c, "contact.mu"); });
+  EXPECT_CONTAINS(message, "contact.mu");
+  EXPECT_CONTAINS(message, "key=value");
+  EXPECT_EQ(c.contact.mu, preset("tiny").contact.mu);
+}
+
+TEST(Override, UnknownKeyIsAnErrorWithSuggestion) {
+  RunConfig c = preset("tiny");
+  std::string message = configErrorOf([&] { applyOverride(c, "contact.mue=0.3"); });
+  EXPECT_CONTAINS(message, "unknown key 'contact.mue'");
+  EXPECT_CONTAINS(message, "did you mean 'contact.mu'");
+  message = configErrorOf([&] { applyOverride(c, "mu=0.3"); });
+  EXPECT_CONTAINS(message, "unknown key 'mu'");
+  EXPECT_CONTAINS(message, "did you mean 'contact.mu'");
+  message = configErrorOf([&] { applyOverride(c, "contact=0.3"); });
+  EXPECT_CONTAINS(message, "unknown key 'contact'");
+  message = configErrorOf([&] { applyOverride(c, "=0.3"); });
+  EXPECT_CONTAINS(message, "unknown key ''");
+}
+
+TEST(Override, BareWordIsAString) {
+  RunConfig c = preset("tiny");
+  applyOverride(c, "run.preset=my-sweep");
+  EXPECT_EQ(c.run.preset, "my-sweep");
+  applyOverride(c, "run.preset=\"quoted name\"");
+  EXPECT_EQ(c.run.preset, "quoted name");
+  applyOverride(c, "run.preset=paper");
+  EXPECT_EQ(c.run.preset, "paper");
+  // A bare word where a number belongs is a type error naming the key.
+  const std::string message = configErrorOf([&] { applyOverride(c, "contact.mu=high"); });
+  EXPECT_CONTAINS(message, "'contact.mu' must be a number");
+  EXPECT_CONTAINS(message, "--set contact.mu");
+  EXPECT_CONTAINS(configErrorOf([&] { applyOverride(c, "contact.mu="); }), "'contact.mu'");
+  EXPECT_CONTAINS(configErrorOf([&] { applyOverride(c, "grains.min_corners=6.5"); }),
+                  "'grains.min_corners' must be an integer");
+}
+
+TEST(Override, ValueOutOfRangeIsCaughtByValidation) {
+  RunConfig c = preset("tiny");
+  applyOverride(c, "contact.mu=-0.5");  // well-typed: parsing accepts it
+  EXPECT_CONTAINS(validateError(c), "'contact.mu'");
+}
+
+// ---------------------------------------------------------------------------------
+// Files
+
+class ConfigFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    folder_ = std::filesystem::temp_directory_path() /
+              ("polydem-test-config-" + std::to_string(::getpid()) + "-" + info->name());
+    std::filesystem::remove_all(folder_);
+    std::filesystem::create_directories(folder_);
+  }
+  void TearDown() override { std::filesystem::remove_all(folder_); }
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    const auto path = folder_ / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  std::filesystem::path folder_;
+};
+
+TEST_F(ConfigFile, MissingFileNamesTheFile) {
+  const std::string path = (folder_ / "no-such-job.toml").string();
+  const std::string message = configErrorOf([&] { loadConfigFile(path, RunConfig{}); });
+  EXPECT_CONTAINS(message, path);
+}
+
+TEST_F(ConfigFile, DirectoryIsNotAConfigurationFile) {
+  const std::string message = configErrorOf([&] { loadConfigFile(folder_.string(), RunConfig{}); });
+  EXPECT_CONTAINS(message, folder_.string());
+}
+
+TEST_F(ConfigFile, LoadsAndReportsErrorsWithThePath) {
+  const auto good = write("good.toml", "[run]\npreset = \"tiny\"\n\n[contact]\nmu = 0.3\n");
+  const RunConfig c = loadConfigFile(good.string(), preset("tiny"));
+  EXPECT_EQ(c.contact.mu, 0.3);
+  const auto bad = write("bad.toml", "[run]\npreset = \"tiny\"\n\n[contact]\nmue = 0.3\n");
+  const std::string message = configErrorOf([&] { loadConfigFile(bad.string(), preset("tiny")); });
+  EXPECT_CONTAINS(message, bad.string() + ":5:");
+  EXPECT_CONTAINS(message, "did you mean 'contact.mu'");
+}
+
+TEST_F(ConfigFile, WrittenRunTomlLoadsBack) {
+  for (const char* name : {"tiny", "default", "paper"}) {
+    const RunConfig original = preset(name);
+    const auto path = write(std::string(name) + ".toml", writeConfig(original));
+    EXPECT_EQ(writeConfig(loadConfigFile(path.string(), RunConfig{})), writeConfig(original)) << name;
+  }
+}
+
+}  // namespace
+}  // namespace polydem

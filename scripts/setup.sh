@@ -7,6 +7,7 @@ POLYDEM_PACKAGES=(
   cmake ninja-build g++ clang-format
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev libcli11-dev libtomlplusplus-dev
+  python3-vtk9
 )
 
 polydem_missing_packages() {

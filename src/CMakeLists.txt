@@ -21,6 +21,15 @@ add_library(polydem_io
   io/config_toml.cpp
   io/files.cpp
   io/run_directory.cpp
+  io/vtk_snapshot.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
 target_link_libraries(polydem_io PUBLIC polydem::core PRIVATE tomlplusplus::tomlplusplus)
+
+# Read-only analysis of results (force curve phases and fits; later fields, cone angle,
+# boxes): plain data in, plain data out, never the engine's internals.
+add_library(polydem_analysis
+  analysis/force_curve.cpp
+)
+add_library(polydem::analysis ALIAS polydem_analysis)
+target_link_libraries(polydem_analysis PUBLIC polydem::core)

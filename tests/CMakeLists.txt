@@ -32,3 +32,10 @@ foreach(cli_test bad_input run_directory resume_after_kill)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
 endforeach()
+
+# ParaView snapshots, read back with VTK (python3-vtk9) by io/check_vtp.py.
+polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io)
+target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/io/check_vtp.py")
+
+# Force-curve analysis: peak, phases by curvature, linear fit, CSV reader (issue: analysis).
+polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.cpp LIBS polydem::analysis)

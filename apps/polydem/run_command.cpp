@@ -129,7 +129,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
                    problem.c_str());
       return kExitFailure;
     }
-    if (now % snapshotEvery == 0) dir.writeSnapshot(now, run.world().serialize());
+    if (now % snapshotEvery == 0) dir.writeSnapshot(now, run.world().time(), run.world());
     if (now % checkpointEvery == 0) checkpoint();
     const double sessionSteps = static_cast<double>(now - startStep);
     progress.update(stageName(run.stage()), run.progress(), run.world().time(), run.pullDisplacement(),

@@ -1,6 +1,7 @@
 #include "io/run_directory.hpp"
 
 #include "io/files.hpp"
+#include "io/vtk_snapshot.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -22,6 +23,12 @@ std::vector<fs::path> checkpointsIn(const fs::path& folder) {
   }
   std::sort(files.begin(), files.end());  // zero-padded step numbers sort by time
   return files;
+}
+
+std::string formatTime(double time) {
+  char text[40];
+  std::snprintf(text, sizeof(text), "%.17g", time);
+  return text;
 }
 
 std::string stepName(const char* prefix, long step, const char* suffix) {
@@ -129,8 +136,46 @@ std::optional<fs::path> RunDirectory::newestCheckpoint() const {
   return files.back();
 }
 
-void RunDirectory::writeSnapshot(long step, const std::vector<char>& bytes) const {
-  writeFileAtomically(root_ / "snapshots" / stepName("state-", step, ".pdw"), bytes);
+void RunDirectory::writeSnapshot(long step, double time, const World& world) const {
+  const fs::path folder = root_ / "snapshots";
+  writeFileAtomically(folder / stepName("state-", step, ".pdw"), world.serialize());
+  writeGrainsVtp(world, folder / stepName("grains-", step, ".vtp"));
+  writeContactsVtp(world, folder / stepName("contacts-", step, ".vtp"));
+  // The indexes list every snapshot on disk, so a resumed run extends them. The time
+  // of each entry is kept in a small side file, since the step alone does not give it
+  // once the time step has changed on a resume.
+  const fs::path times = folder / "times.csv";
+  {
+    std::ofstream out(times, std::ios::app);
+    out << step << ',' << formatTime(time) << '\n';
+    if (!out) throw FileError(times.string() + ": cannot write (disk full?)");
+  }
+  std::vector<std::pair<long, double>> entries;
+  {
+    std::ifstream in(times);
+    std::string line;
+    while (std::getline(in, line)) {
+      const std::size_t comma = line.find(',');
+      if (comma == std::string::npos) continue;
+      try {
+        entries.emplace_back(std::stol(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
+      } catch (const std::exception&) {
+        continue;  // a line cut by a crash: skip it
+      }
+    }
+  }
+  std::sort(entries.begin(), entries.end());
+  entries.erase(std::unique(entries.begin(), entries.end(),
+                            [](const auto& a, const auto& b) { return a.first == b.first; }),
+                entries.end());
+  std::vector<std::pair<double, std::string>> grains, contacts;
+  for (const auto& [s, t] : entries) {
+    if (!fs::exists(folder / stepName("grains-", s, ".vtp"))) continue;
+    grains.emplace_back(t, stepName("grains-", s, ".vtp"));
+    contacts.emplace_back(t, stepName("contacts-", s, ".vtp"));
+  }
+  writePvd(folder / "grains.pvd", grains);
+  writePvd(folder / "contacts.pvd", contacts);
 }
 
 }  // namespace polydem

@@ -5,7 +5,9 @@
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s
 //   run.log         what happened, stage by stage
 //   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
-//   snapshots/      state-<step>.pdw, the full world state at snapshot times
+//   snapshots/      state-<step>.pdw, the full world state at snapshot times, and the
+//                   ParaView files grains-<step>.vtp, contacts-<step>.vtp with their
+//                   grains.pvd and contacts.pvd indexes
 //
 // pullout.csv is appended as records arrive and rewritten whole (atomically) from the
 // checkpoint's records on resume, so a run killed at any moment and resumed ends with
@@ -54,7 +56,10 @@ class RunDirectory {
 
   void writeCheckpoint(long step, const std::vector<char>& bytes) const;
   std::optional<std::filesystem::path> newestCheckpoint() const;
-  void writeSnapshot(long step, const std::vector<char>& bytes) const;
+  /// Snapshot at `step` (time in s): the full state (state-<step>.pdw, for analysis)
+  /// and the ParaView files grains-<step>.vtp and contacts-<step>.vtp, with the
+  /// grains.pvd and contacts.pvd indexes over every snapshot so far rewritten.
+  void writeSnapshot(long step, double time, const World& world) const;
 
  private:
   explicit RunDirectory(std::filesystem::path root) : root_(std::move(root)) {}

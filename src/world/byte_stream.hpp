@@ -64,6 +64,7 @@ class ByteReader {
     if (count > (size_ - offset_) / sizeof(T))
       throw FormatError(std::string("array '") + what + "' claims more elements than the file holds");
     std::vector<T> values(static_cast<std::size_t>(count));
+    if (values.empty()) return values;  // memcpy to the null data() of an empty vector is undefined
     std::memcpy(values.data(), data_ + offset_, values.size() * sizeof(T));
     offset_ += values.size() * sizeof(T);
     return values;

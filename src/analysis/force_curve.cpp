@@ -1,0 +1,514 @@
+#include "analysis/force_curve.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace polydem {
+namespace {
+
+constexpr std::size_t kMinWindowSamples = 5;
+constexpr std::size_t kMinDistinctDh = 3;
+/// Rounding level of the noise estimate, relative to max |F|.
+constexpr double kNoiseFloorRelative = 1e-9;
+
+std::string formatValue(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", value);
+  return text;
+}
+
+void requireFinite(const std::vector<double>& values, const char* name) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]))
+      throw std::invalid_argument(std::string(name) + "[" + std::to_string(i) + "] is not a finite number");
+}
+
+void requireCurve(const std::vector<double>& x, const std::vector<double>& y, const char* xName,
+                  const char* yName) {
+  if (x.empty()) throw std::invalid_argument(std::string("empty input: no ") + xName + " values");
+  if (x.size() != y.size())
+    throw std::invalid_argument(std::string(xName) + " has " + std::to_string(x.size()) + " values but " +
+                                yName + " has " + std::to_string(y.size()));
+  requireFinite(x, xName);
+  requireFinite(y, yName);
+}
+
+// ------------------------------------------------------------------------------------
+// CSV
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+/// Fields of one line: split at every comma (fields trimmed, empty ones kept), or, when
+/// `commas` is false, at runs of blanks.
+std::vector<std::string_view> splitFields(std::string_view line, bool commas) {
+  std::vector<std::string_view> fields;
+  if (commas) {
+    std::size_t begin = 0;
+    for (;;) {
+      const std::size_t comma = line.find(',', begin);
+      fields.push_back(
+          trim(line.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin)));
+      if (comma == std::string_view::npos) break;
+      begin = comma + 1;
+    }
+  } else {
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      const std::size_t begin = i;
+      while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+      if (i > begin) fields.push_back(line.substr(begin, i - begin));
+    }
+  }
+  return fields;
+}
+
+/// A finite number filling the whole field (a leading '+' is allowed).
+bool parseNumber(std::string_view field, double& value) {
+  field = trim(field);
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  if (field.empty()) return false;
+  const char* end = field.data() + field.size();
+  const auto [ptr, error] = std::from_chars(field.data(), end, value);
+  return error == std::errc() && ptr == end && std::isfinite(value);
+}
+
+std::string quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
+
+// ------------------------------------------------------------------------------------
+// Local quadratic fit
+
+/// One window's fit evaluated at its sample, with the norms of the linear weights that
+/// map the samples to the smoothed value and to F''.
+struct LocalFit {
+  double value = 0.0;
+  double slope = 0.0;
+  double curvature = 0.0;
+  double valueWeightNorm = 0.0;      ///< |l0|: standard error of value = sigma * |l0|
+  double curvatureWeightNorm = 0.0;  ///< |l2|, in 1/m^2
+  double ownWeight = 0.0;            ///< l0_i, the weight of the sample itself (hat diagonal)
+  bool widened = false;
+};
+
+double tricube(double u) {
+  const double a = 1.0 - std::abs(u) * u * u;
+  return a > 0.0 ? a * a * a : 0.0;
+}
+
+/// Weighted quadratic through the samples within r of c, or false when they are too
+/// few or too close to collinear in dh.
+bool fitWindow(const std::vector<double>& x, const std::vector<double>& y, std::size_t i, double c, double r,
+               LocalFit& fit) {
+  const auto lo = static_cast<std::size_t>(std::lower_bound(x.begin(), x.end(), c - r) - x.begin());
+  const auto hi = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), c + r) - x.begin());
+  std::size_t samples = 0, distinct = 0;
+  double previous = 0.0;
+  double s[5] = {0, 0, 0, 0, 0}, t[3] = {0, 0, 0};
+  for (std::size_t j = lo; j < hi; ++j) {
+    const double u = (x[j] - c) / r;
+    const double w = tricube(u);
+    if (w <= 0.0) continue;
+    if (samples == 0 || x[j] != previous) ++distinct;
+    previous = x[j];
+    ++samples;
+    double power = w;
+    for (int k = 0; k < 5; ++k) {
+      s[k] += power;
+      if (k < 3) t[k] += power * y[j];
+      power *= u;
+    }
+  }
+  if (samples < kMinWindowSamples || distinct < kMinDistinctDh) return false;
+  // Inverse of the symmetric normal matrix [[s0 s1 s2] [s1 s2 s3] [s2 s3 s4]] by cofactors.
+  const double m00 = s[2] * s[4] - s[3] * s[3];
+  const double m01 = s[2] * s[3] - s[1] * s[4];
+  const double m02 = s[1] * s[3] - s[2] * s[2];
+  const double m11 = s[0] * s[4] - s[2] * s[2];
+  const double m12 = s[1] * s[2] - s[0] * s[3];
+  const double m22 = s[0] * s[2] - s[1] * s[1];
+  const double det = s[0] * m00 + s[1] * m01 + s[2] * m02;
+  if (!(det > 1e-10 * s[0] * s[2] * s[4])) return false;
+  const double a[3][3] = {{m00 / det, m01 / det, m02 / det},
+                          {m01 / det, m11 / det, m12 / det},
+                          {m02 / det, m12 / det, m22 / det}};
+  double coef[3];
+  for (int k = 0; k < 3; ++k) coef[k] = a[k][0] * t[0] + a[k][1] * t[1] + a[k][2] * t[2];
+  const double tau = (x[i] - c) / r;
+  fit.value = coef[0] + coef[1] * tau + coef[2] * tau * tau;
+  fit.slope = (coef[1] + 2.0 * coef[2] * tau) / r;
+  fit.curvature = 2.0 * coef[2] / (r * r);
+  // Row vectors mapping the basis (1, u, u^2) of one sample to value and to c2.
+  const double valueRow[3] = {a[0][0] + tau * a[1][0] + tau * tau * a[2][0],
+                              a[0][1] + tau * a[1][1] + tau * tau * a[2][1],
+                              a[0][2] + tau * a[1][2] + tau * tau * a[2][2]};
+  double valueNorm2 = 0.0, curvatureNorm2 = 0.0;
+  fit.ownWeight = 0.0;
+  for (std::size_t j = lo; j < hi; ++j) {
+    const double u = (x[j] - c) / r;
+    const double w = tricube(u);
+    if (w <= 0.0) continue;
+    const double l0 = w * (valueRow[0] + valueRow[1] * u + valueRow[2] * u * u);
+    const double l2 = w * (a[2][0] + a[2][1] * u + a[2][2] * u * u);
+    valueNorm2 += l0 * l0;
+    curvatureNorm2 += l2 * l2;
+    if (j == i) fit.ownWeight = l0;
+  }
+  fit.valueWeightNorm = std::sqrt(valueNorm2);
+  fit.curvatureWeightNorm = 2.0 / (r * r) * std::sqrt(curvatureNorm2);
+  return true;
+}
+
+double median(std::vector<double> values) {
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  double m = *middle;
+  if (values.size() % 2 == 0) m = 0.5 * (m + *std::max_element(values.begin(), middle));
+  return m;
+}
+
+void checkSettings(const PhaseSettings& s) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("PhaseSettings: ") + what);
+  };
+  require(std::isfinite(s.window), "window must be a finite number (m; <= 0 for windowFraction)");
+  if (s.window <= 0.0)
+    require(s.windowFraction > 0.0 && s.windowFraction < 1.0, "windowFraction must be in (0, 1)");
+  require(s.linearTolerance >= 0.0 && s.linearTolerance < 1.0, "linearTolerance must be in [0, 1)");
+  require(s.noiseSigmas >= 0.0 && std::isfinite(s.noiseSigmas), "noiseSigmas must be finite and >= 0");
+  require(s.convexSpanWindows >= 0.0 && std::isfinite(s.convexSpanWindows),
+          "convexSpanWindows must be finite and >= 0");
+  require(s.linearSpanWindows >= 0.0 && std::isfinite(s.linearSpanWindows),
+          "linearSpanWindows must be finite and >= 0");
+}
+
+}  // namespace
+
+// --------------------------------------------------------------------------------------
+// CSV reader
+
+ForceCurve parseForceCsv(std::string_view text, const std::string& source) {
+  ForceCurve curve;
+  auto fail = [&](std::size_t line, const std::string& reason) -> AnalysisInputError {
+    return AnalysisInputError(source + ":" + std::to_string(line) + ": " + reason);
+  };
+  bool started = false, commas = true;
+  std::size_t dhColumn = 0, forceColumn = 1, columns = 2;
+  std::string dhName = "dh", forceName = "force";
+  std::size_t previousLine = 0;
+  std::size_t lineNumber = 0;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(begin, end - begin);
+    begin = end + 1;
+    ++lineNumber;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::string_view content = trim(line);
+    if (content.empty() || content.front() == '#') continue;
+
+    if (!started) {
+      started = true;
+      commas = content.find(',') != std::string_view::npos;
+      const std::vector<std::string_view> fields = splitFields(content, commas);
+      bool numeric = true;
+      for (std::string_view field : fields) {
+        double ignored = 0.0;
+        numeric = numeric && parseNumber(field, ignored);
+      }
+      if (!numeric) {  // a header row
+        columns = fields.size();
+        const auto dhAt = std::find(fields.begin(), fields.end(), std::string_view("dh_m"));
+        const auto forceAt = std::find(fields.begin(), fields.end(), std::string_view("force_y_N"));
+        if (dhAt != fields.end() && forceAt != fields.end()) {
+          dhColumn = static_cast<std::size_t>(dhAt - fields.begin());
+          forceColumn = static_cast<std::size_t>(forceAt - fields.begin());
+          dhName = "dh_m";
+          forceName = "force_y_N";
+        } else if (fields.size() == 2) {
+          dhName = std::string(fields[0]);
+          forceName = std::string(fields[1]);
+        } else {
+          throw fail(lineNumber, "the header has " + std::to_string(fields.size()) + " columns and " +
+                                     (dhAt == fields.end() ? "no dh_m" : "no force_y_N") +
+                                     " column; expected polydem's pullout.csv (columns dh_m and force_y_N) "
+                                     "or a file of two columns, dh and force");
+        }
+        continue;
+      }
+      if (fields.size() != 2)
+        throw fail(lineNumber, "the first row has " + std::to_string(fields.size()) +
+                                   " numbers; expected two columns (dh, force) or a header naming dh_m and "
+                                   "force_y_N");
+    }
+
+    const std::vector<std::string_view> fields = splitFields(content, commas);
+    if (fields.size() != columns)
+      throw fail(lineNumber, std::to_string(fields.size()) + " fields, expected " + std::to_string(columns));
+    double dh = 0.0, force = 0.0;
+    if (!parseNumber(fields[dhColumn], dh))
+      throw fail(lineNumber, dhName + " is not a finite number: " + quoted(fields[dhColumn]));
+    if (!parseNumber(fields[forceColumn], force))
+      throw fail(lineNumber, forceName + " is not a finite number: " + quoted(fields[forceColumn]));
+    if (!curve.dh.empty() && dh < curve.dh.back())
+      throw fail(lineNumber, dhName + " = " + formatValue(dh) + " is smaller than " +
+                                 formatValue(curve.dh.back()) + " on line " + std::to_string(previousLine) +
+                                 "; the curve must be sorted by dh");
+    curve.dh.push_back(dh);
+    curve.force.push_back(force);
+    previousLine = lineNumber;
+  }
+  if (curve.dh.empty()) throw AnalysisInputError(source + ": no data rows");
+  return curve;
+}
+
+ForceCurve readForceCsv(const std::filesystem::path& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error))
+    throw AnalysisInputError(path.string() + ": is a directory, not a force curve");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw AnalysisInputError(path.string() + ": cannot open: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw AnalysisInputError(path.string() + ": cannot read");
+  return parseForceCsv(text.str(), path.string());
+}
+
+// --------------------------------------------------------------------------------------
+// Linear fit
+
+LinearFit fitLine(const std::vector<double>& x, const std::vector<double>& y, double xLo, double xHi) {
+  requireCurve(x, y, "x", "y");
+  if (!(xLo <= xHi))
+    throw std::invalid_argument("fit range [" + formatValue(xLo) + ", " + formatValue(xHi) + "] is empty");
+  LinearFit fit;
+  double sumX = 0.0, sumY = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] < xLo || x[i] > xHi) continue;
+    ++fit.points;
+    sumX += x[i];
+    sumY += y[i];
+  }
+  if (fit.points < 2) return fit;
+  const double n = static_cast<double>(fit.points);
+  const double meanX = sumX / n, meanY = sumY / n;
+  double sxx = 0.0, sxy = 0.0;  // centred sums: no cancellation for x far from 0
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] < xLo || x[i] > xHi) continue;
+    sxx += (x[i] - meanX) * (x[i] - meanX);
+    sxy += (x[i] - meanX) * (y[i] - meanY);
+  }
+  if (!(sxx > 0.0)) return fit;  // all x equal: no line
+  fit.slope = sxy / sxx;
+  fit.intercept = meanY - fit.slope * meanX;
+  if (fit.points < 3) return fit;
+  double ssr = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] < xLo || x[i] > xHi) continue;
+    const double r = y[i] - (fit.slope * x[i] + fit.intercept);
+    ssr += r * r;
+  }
+  const double variance = ssr / (n - 2.0);
+  fit.residualStd = std::sqrt(variance);
+  fit.slopeError = std::sqrt(variance / sxx);
+  fit.interceptError = std::sqrt(variance * (1.0 / n + meanX * meanX / sxx));
+  fit.valid = true;
+  return fit;
+}
+
+DhRange paperLinearFitRange(double plateWidth) {
+  if (!(plateWidth > 0.0) || !std::isfinite(plateWidth))
+    throw std::invalid_argument("plate width must be a positive number (m), not " + formatValue(plateWidth));
+  const double scale = plateWidth / 0.4;
+  return {0.08 * scale, 0.2 * scale};
+}
+
+// --------------------------------------------------------------------------------------
+// Phases
+
+PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<double>& force,
+                            const PhaseSettings& settings) {
+  requireCurve(dh, force, "dh", "force");
+  for (std::size_t i = 1; i < dh.size(); ++i)
+    if (dh[i] < dh[i - 1])
+      throw std::invalid_argument("dh must be non-decreasing, but dh[" + std::to_string(i) +
+                                  "] = " + formatValue(dh[i]) + " < dh[" + std::to_string(i - 1) +
+                                  "] = " + formatValue(dh[i - 1]));
+  checkSettings(settings);
+
+  PhaseAnalysis result;
+  const std::size_t n = dh.size();
+  const auto rawPeak = static_cast<std::size_t>(std::max_element(force.begin(), force.end()) - force.begin());
+  result.peakForce = force[rawPeak];
+  result.peakDh = dh[rawPeak];
+
+  const double range = dh.back() - dh.front();
+  const double window = settings.window > 0.0 ? settings.window : settings.windowFraction * range;
+  result.window = window;
+  std::size_t distinct = 1;
+  for (std::size_t i = 1; i < n; ++i) distinct += dh[i] != dh[i - 1] ? 1 : 0;
+  if (n < kMinWindowSamples || distinct < kMinDistinctDh) {
+    result.note = "too short: " + std::to_string(n) + " samples at " + std::to_string(distinct) +
+                  " distinct dh; the local quadratic fit needs at least 5 samples at 3 distinct dh";
+    return result;
+  }
+  if (!(window < range)) {
+    result.note = "the window (" + formatValue(window) + " m) is not narrower than the dh range (" +
+                  formatValue(range) + " m)";
+    return result;
+  }
+
+  // Smoothing: one local quadratic per sample, the window moved inside the data at the ends.
+  const double halfWindow = 0.5 * window;
+  std::vector<double> valueWeightNorm(n), curvatureWeightNorm(n);
+  result.smoothed.resize(n);
+  result.slope.resize(n);
+  result.curvature.resize(n);
+  result.curvatureError.resize(n);
+  double trace = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double centre = std::clamp(dh[i], dh.front() + halfWindow, dh.back() - halfWindow);
+    double radius = halfWindow;
+    LocalFit fit;
+    // Once the radius exceeds the range every sample is in (at least 5 at 3 distinct
+    // dh); only dh values clustered within rounding of each other fail beyond that.
+    bool fitted = fitWindow(dh, force, i, centre, radius, fit);
+    while (!fitted && radius < 4.0 * range) {
+      radius *= 1.25;
+      fitted = fitWindow(dh, force, i, centre, radius, fit);
+    }
+    if (!fitted) {
+      result.smoothed.clear();
+      result.slope.clear();
+      result.curvature.clear();
+      result.curvatureError.clear();
+      result.note =
+          "the dh values are too close together for a quadratic fit around dh = " + formatValue(dh[i]);
+      return result;
+    }
+    if (radius > halfWindow) ++result.widenedWindows;
+    result.smoothed[i] = fit.value;
+    result.slope[i] = fit.slope;
+    result.curvature[i] = fit.curvature;
+    valueWeightNorm[i] = fit.valueWeightNorm;
+    curvatureWeightNorm[i] = fit.curvatureWeightNorm;
+    trace += fit.ownWeight;
+  }
+
+  // Noise of one sample from the residuals (robust), corrected for the smoother's trace.
+  std::vector<double> residuals(n);
+  double forceScale = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    residuals[i] = std::abs(force[i] - result.smoothed[i]);
+    forceScale = std::max(forceScale, std::abs(force[i]));
+  }
+  double sigma = 1.4826 * median(residuals);
+  if (trace < static_cast<double>(n))
+    sigma *= std::sqrt(static_cast<double>(n) / (static_cast<double>(n) - trace));
+  sigma = std::max(sigma, kNoiseFloorRelative * forceScale);
+  result.noiseStd = sigma;
+  for (std::size_t i = 0; i < n; ++i) result.curvatureError[i] = sigma * curvatureWeightNorm[i];
+
+  // Peak of the smoothed curve: interior and standing out of the noise on both sides.
+  const std::vector<double>& smooth = result.smoothed;
+  const auto peak = static_cast<std::size_t>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
+  result.smoothedPeakForce = smooth[peak];
+  result.smoothedPeakDh = dh[peak];
+  const double peakError = settings.noiseSigmas * sigma * valueWeightNorm[peak];
+  const double rise =
+      smooth[peak] -
+      *std::min_element(smooth.begin(), smooth.begin() + static_cast<std::ptrdiff_t>(peak) + 1);
+  const double fall =
+      smooth[peak] - *std::min_element(smooth.begin() + static_cast<std::ptrdiff_t>(peak), smooth.end());
+  if (peak == 0 || peak + 1 == n || !(rise > peakError) || !(fall > peakError)) {
+    result.note =
+        "no peak: the smoothed force " +
+        std::string(peak == 0       ? "is largest at the first sample"
+                    : peak + 1 == n ? "is largest at the last sample"
+                                    : "does not rise and fall by more than its noise around its maximum");
+    return result;
+  }
+  result.peakFound = true;
+
+  // 1 -> 2: the first significant, persistent turn of F'' from negative to positive.
+  const std::vector<double>& curv = result.curvature;
+  const std::vector<double>& curvError = result.curvatureError;
+  std::size_t concave = peak;
+  while (concave < n && !(curv[concave] < 0.0)) ++concave;
+  if (concave == n) {
+    result.note = "no concave stretch (F'' < 0) at or after the peak";
+    return result;
+  }
+  const double convexSpan = settings.convexSpanWindows * window;
+  std::size_t first12 = n;  // first sample of the accepted convex stretch
+  for (std::size_t i = concave + 1; i < n; ++i) {
+    if (!(curv[i - 1] <= 0.0 && curv[i] > 0.0)) continue;
+    const double crossing = dh[i - 1] + (dh[i] - dh[i - 1]) * (-curv[i - 1]) / (curv[i] - curv[i - 1]);
+    std::size_t end = i;
+    bool significant = false;
+    while (end < n && curv[end] > 0.0) {
+      significant = significant || curv[end] > settings.noiseSigmas * curvError[end];
+      ++end;
+    }
+    if (significant && dh[end - 1] - crossing >= convexSpan) {
+      result.dh12 = crossing;
+      result.found12 = true;
+      first12 = i;
+      break;
+    }
+    i = end;  // the next crossing can only start after this stretch
+  }
+  if (!result.found12) {
+    result.note = "no turn of F'' from negative to positive after the peak that is significant and lasts " +
+                  formatValue(convexSpan) + " m";
+    return result;
+  }
+
+  // 2 -> 3: the first point after dh12 from which |F''| stays within the band for the span.
+  double scale = 0.0;
+  for (std::size_t i = first12; i < n; ++i) scale = std::max(scale, curv[i]);
+  result.curvatureScale = scale;
+  const double linearSpan = settings.linearSpanWindows * window;
+  auto excess = [&](std::size_t i) {  // > 0 outside the band
+    return std::abs(curv[i]) -
+           std::max(settings.linearTolerance * scale, settings.noiseSigmas * curvError[i]);
+  };
+  std::size_t start = n;
+  for (std::size_t i = first12; i < n; ++i) {
+    if (excess(i) > 0.0) {
+      start = n;
+      continue;
+    }
+    if (start == n) start = i;
+    if (dh[i] - dh[start] >= linearSpan) {
+      result.found23 = true;
+      break;
+    }
+  }
+  if (!result.found23) {
+    result.note = "no stretch of " + formatValue(linearSpan) + " m after dh12 where |F''| stays below " +
+                  formatValue(settings.linearTolerance) + " of the convex curvature and within " +
+                  formatValue(settings.noiseSigmas) + " standard errors";
+    return result;
+  }
+  if (start > first12) {
+    const double outside = excess(start - 1), inside = excess(start);
+    result.dh23 = dh[start - 1] + (dh[start] - dh[start - 1]) * outside / (outside - inside);
+  } else {
+    result.dh23 = dh[start];
+  }
+  result.dh23 = std::max(result.dh23, result.dh12);
+  return result;
+}
+
+}  // namespace polydem

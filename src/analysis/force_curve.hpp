@@ -1,0 +1,188 @@
+// The pullout force curve F(dh): its peak, the three phases by curvature, a linear fit.
+//
+// Read-only computations on plain vectors (SPEC.md section 3; paper, "Pullout resistance
+// of the plate"); nothing here touches the engine, so a measured curve from a file and a
+// curve from a run are analysed alike.
+//
+// Phases (paper): phase 1 concave, F'' < 0, around the peak (shear hardening and the
+// strong short drop); phase 2 convex, F'' > 0 (the drop slows down); phase 3 linear,
+// F'' ~ 0. The paper located the transitions by eye because "derivation would only
+// amplify the noise"; here the derivatives come from a smoother, with these definitions:
+//
+// Smoothing. At every sample x_i a weighted least-squares quadratic
+//     F(x) ~ c0 + c1 u + c2 u^2,  u = (x - c)/r,
+// is fitted to the samples with |x - c| < r, weights (1 - |u|^3)^3 (tricube, Cleveland
+// 1979: LOESS of degree 2), and evaluated at x_i: F = c0 + c1 t + c2 t^2, F' = (c1 +
+// 2 c2 t)/r, F'' = 2 c2 / r^2, t = (x_i - c)/r. The window is given in dh (full width
+// w = 2r, PhaseSettings::window, default 5 % of the dh range), not in samples, so
+// unevenly spaced dh get the same physical resolution everywhere. The window centre c is
+// x_i, moved inwards near the ends so that the window always has its full width inside
+// the data (the Savitzky-Golay treatment of the ends: the first and last half windows
+// share one fit, whose F'' is constant there). A window holding fewer than 5 samples or
+// fewer than 3 distinct dh is widened (r grows by 25 % at a time) until it does; the
+// count is reported (widenedWindows).
+//   Why a local quadratic: it gives F, F' and F'' from one fit, without differencing
+//   noisy samples, and reproduces any quadratic exactly, so a constant curvature is
+//   measured without bias. Tricube rather than the uniform weights of Savitzky-Golay:
+//   with uniform weights the F'' estimate jumps whenever a sample enters or leaves the
+//   window, and the sign-change test below would see that jitter; tricube weights go to
+//   zero at the window edge, so F''(x) is continuous. Rejected: finite differences of a
+//   moving average (two smoothing scales, and F'' is still a difference of noisy values);
+//   smoothing splines (the smoothing parameter has no physical unit); global fits of a
+//   model curve (they presuppose the phase shapes the analysis is meant to find).
+//
+// Noise. sigma, the noise of a single sample, is estimated from the residuals F_i -
+// Fsmooth_i as 1.4826 * median |residual| (robust against the force spikes of grain
+// rearrangements), corrected by sqrt(n / (n - nu)) for what the smoother absorbs (nu =
+// sum of the smoother's own weights, the trace of its hat matrix), and floored at 1e-9
+// max|F| (rounding). Each F''_i is a fixed linear combination sum_j l_ij F_j, so its
+// standard error for independent noise is sigma * |l_i| (curvatureError). Correlated
+// noise (a force drop spans several records) makes this an underestimate: raise
+// noiseSigmas or the window.
+//
+// Peak. peakForce/peakDh are the largest raw sample (as in summary.json). The phases are
+// anchored at the largest smoothed value, which counts as a peak (peakFound) only when
+// it is an interior sample and stands out on both sides of it: the smoothed curve must
+// rise to it and fall after it by more than noiseSigmas times the smoothed value's
+// standard error. A monotonic or constant curve has no peak, hence no phases.
+//
+// Transition 1->2 (dh12): the first point after the peak where the smoothed F'' turns
+// from negative to positive, located by linear interpolation between the two samples,
+// and accepted only if the positive stretch that follows spans at least
+// convexSpanWindows windows of dh and somewhere in it F'' > noiseSigmas *
+// curvatureError; otherwise the next crossing is tried. The search starts at the first
+// concave sample at or after the peak. Persistence and significance keep noise from
+// producing an early crossing.
+//
+// Transition 2->3 (dh23): the first point after dh12 from which
+//     |F''| <= band = max(linearTolerance * curvatureScale, noiseSigmas * curvatureError)
+// holds without a break over at least linearSpanWindows windows of dh, where
+// curvatureScale is the largest smoothed F'' after dh12 (the convex phase's curvature),
+// located by interpolating |F''| - band between the last sample outside the band and
+// the first inside. The relative term makes the definition independent of the units
+// and size of the curve; the noise term means "not distinguishable from zero". A
+// minimum span rather than "for the rest of the curve": late force events (clogging and
+// avalanching, paper section "Anatomy of the flow") would otherwise push dh23 to the end.
+// noiseSigmas = 4 rather than 3: the smoothed F'' is a correlated random process, and a
+// span of two windows gives it several chances to leave a 3-sigma band; on the noisy
+// synthetic curve of the tests (sigma = 0.2 N, 200 seeds) 3 sigmas pushed dh23 more than
+// one window late in 4 seeds (up to 3 windows), 4 sigmas in none; 5 sigmas only moved
+// the mean dh23 earlier (-0.4 mm at 4, -1.2 mm at 5).
+//
+// Resolution: a transition is smeared over about one window. On the synthetic curve of
+// tests/analysis/test_force_curve.cpp (1000 samples over 0.25 m, default settings) dh12
+// and dh23 come out 0.04 and 0.08 window late without noise; with noise of 2e-4 of the
+// peak the largest errors over 200 seeds are 0.05 and 0.19 window; noise of 1 % of the
+// peak needs a window of 20 % of the range and then gives 0.07 and 0.24 window. The
+// curvature noise grows as sigma / w^2.5, so noisier curves need wider windows. On a
+// default-preset pullout.csv (1000 records, noise about 4 % of the peak) the answers
+// still moved with the window (5, 10, 20, 30 % of the range gave different or no
+// transitions): there, read them together with a plot of the curve and of F''.
+//
+// Linear fit: ordinary least squares over xLo <= x <= xHi with the textbook standard
+// errors s/sqrt(Sxx) and s*sqrt(1/n + mean(x)^2/Sxx), s^2 = SSR/(n-2). The paper's range
+// is dh in [0.08, 0.2] m for its 0.4 m plate; paperLinearFitRange scales it.
+//
+// Errors: empty input, size mismatch, non-finite values, decreasing dh and bad settings
+// throw std::invalid_argument (a programming error of the caller); curves too short or
+// too flat for an answer give found flags false and a note. A bad file is an
+// AnalysisInputError naming the file, the line and the reason.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace polydem {
+
+/// A user error in an input file of the analysis (message: "file:line: reason").
+class AnalysisInputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ForceCurve {
+  std::vector<double> dh;     ///< m, plate displacement, non-decreasing
+  std::vector<double> force;  ///< N, resistance (pullout.csv's force_y_N)
+};
+
+/// Reads a force curve from CSV: polydem's pullout.csv (the columns dh_m and force_y_N,
+/// found by header name, other columns ignored), or a file of two columns dh, force
+/// (comma or whitespace separated) with or without a header row. Blank lines and lines
+/// starting with '#' are skipped; CRLF line ends are accepted. Throws AnalysisInputError
+/// for an unreadable file, no data rows, a row with the wrong number of fields, a value
+/// that is not a finite number, or dh decreasing.
+ForceCurve readForceCsv(const std::filesystem::path& path);
+/// The same for text in memory; `source` names it in messages.
+ForceCurve parseForceCsv(std::string_view text, const std::string& source);
+
+struct LinearFit {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double slope = kNaN;           ///< a in F = a*dh + b (N/m)
+  double intercept = kNaN;       ///< b (N)
+  double slopeError = kNaN;      ///< standard error of a
+  double interceptError = kNaN;  ///< standard error of b
+  std::size_t points = 0;        ///< samples in [xLo, xHi]
+  double residualStd = kNaN;     ///< s = sqrt(SSR / (points - 2))
+  /// points >= 3 with distinct x: everything above is defined. With exactly two
+  /// distinct x only slope and intercept are (the line through them).
+  bool valid = false;
+};
+
+/// Least-squares line y = slope*x + intercept through the samples with xLo <= x <= xHi
+/// (x need not be sorted). Throws std::invalid_argument for empty or mismatched
+/// vectors, non-finite values, or xLo > xHi.
+LinearFit fitLine(const std::vector<double>& x, const std::vector<double>& y, double xLo, double xHi);
+
+struct DhRange {
+  double lo = 0.0;  ///< m
+  double hi = 0.0;  ///< m
+};
+
+/// The paper's linear-fit range dh in [0.08, 0.2] m, scaled by plateWidth / 0.4 m.
+DhRange paperLinearFitRange(double plateWidth);
+
+struct PhaseSettings {
+  double window = 0.0;             ///< m, full width of the local fit; <= 0: windowFraction of the dh range
+  double windowFraction = 0.05;    ///< used when window <= 0; in (0, 1)
+  double linearTolerance = 0.05;   ///< |F''| below this fraction of the convex phase's F'' counts as linear
+  double noiseSigmas = 4.0;        ///< standard errors that make a curvature or a peak significant
+  double convexSpanWindows = 0.5;  ///< windows of dh that F'' > 0 must last after dh12
+  double linearSpanWindows = 2.0;  ///< windows of dh that |F''| <= band must last after dh23
+};
+
+struct PhaseAnalysis {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double peakForce = kNaN;          ///< N, largest raw sample
+  double peakDh = kNaN;             ///< m, its dh (the first, if tied)
+  double smoothedPeakForce = kNaN;  ///< N, largest smoothed value
+  double smoothedPeakDh = kNaN;     ///< m
+  bool peakFound = false;           ///< the smoothed maximum is an interior, significant peak
+  double dh12 = kNaN;               ///< m, transition concave -> convex
+  double dh23 = kNaN;               ///< m, transition convex -> linear
+  bool found12 = false;
+  bool found23 = false;
+  double window = kNaN;            ///< m, full width of the window used
+  double noiseStd = kNaN;          ///< N, estimated noise of one sample
+  double curvatureScale = kNaN;    ///< N/m^2, largest smoothed F'' after dh12
+  std::size_t widenedWindows = 0;  ///< windows widened to hold enough samples
+  /// Per sample, aligned with the input; empty when the curve is too short to smooth.
+  std::vector<double> smoothed;        ///< N
+  std::vector<double> slope;           ///< N/m, F'
+  std::vector<double> curvature;       ///< N/m^2, F''
+  std::vector<double> curvatureError;  ///< N/m^2, standard error of F'' for independent noise
+  std::string note;                    ///< why something was not found; empty when peak, dh12 and dh23 were
+};
+
+/// The peak and the phases of F(dh) as defined in the header comment. dh must be
+/// non-decreasing (uneven spacing and repeated values are fine). Throws
+/// std::invalid_argument for empty or mismatched vectors, non-finite values, decreasing
+/// dh or settings out of range; a degenerate curve gives found flags false and a note.
+PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<double>& force,
+                            const PhaseSettings& settings = {});
+
+}  // namespace polydem

@@ -1,0 +1,293 @@
+#include "io/vtk_snapshot.hpp"
+
+#include "io/files.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdint>
+#include <string_view>
+#include <system_error>
+
+namespace polydem {
+namespace {
+
+/// Significant digits of every floating-point value: positions to 1e-9 m on a metre-sized
+/// box, far below any overlap that matters for a picture.
+constexpr int kDigits = 9;
+
+/// Text of an ASCII VTK XML file, built in one string.
+class XmlText {
+ public:
+  void raw(std::string_view text) { text_ += text; }
+  void number(double value) {
+    char buffer[32];
+    const auto result =
+        std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, kDigits);
+    text_.append(buffer, static_cast<std::size_t>(result.ptr - buffer));
+  }
+  template <class Integer>
+  void integer(Integer value) {
+    char buffer[24];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    text_.append(buffer, static_cast<std::size_t>(result.ptr - buffer));
+  }
+  void beginArray(const char* type, const char* name, int components) {
+    raw("        <DataArray type=\"");
+    raw(type);
+    raw("\" Name=\"");
+    raw(name);
+    raw("\" NumberOfComponents=\"");
+    integer(components);
+    raw("\" format=\"ascii\">\n");
+  }
+  void endArray() { raw("        </DataArray>\n"); }
+  /// A one-component array, one value per line.
+  template <class T, class Write>
+  void array(const char* type, const char* name, const std::vector<T>& values, Write write) {
+    beginArray(type, name, 1);
+    for (const T& value : values) {
+      write(*this, value);
+      raw("\n");
+    }
+    endArray();
+  }
+  void doubles(const char* name, const std::vector<double>& values) {
+    array("Float64", name, values, [](XmlText& out, double v) { out.number(v); });
+  }
+  /// A 3-component Float64 array with z = 0, one tuple per line.
+  void vectors(const char* name, const std::vector<Vec2>& values) {
+    beginArray("Float64", name, 3);
+    for (const Vec2& v : values) {
+      number(v.x);
+      raw(" ");
+      number(v.y);
+      raw(" 0\n");
+    }
+    endArray();
+  }
+  template <class Integer>
+  void integers(const char* type, const char* name, const std::vector<Integer>& values) {
+    array(type, name, values, [](XmlText& out, Integer v) { out.integer(v); });
+  }
+  std::string& text() { return text_; }
+
+ private:
+  std::string text_;
+};
+
+void beginPolyData(XmlText& out, std::size_t points, std::size_t lines, std::size_t polys) {
+  out.raw("<?xml version=\"1.0\"?>\n");
+  out.raw("<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
+  out.raw("  <PolyData>\n");
+  out.raw("    <Piece NumberOfPoints=\"");
+  out.integer(points);
+  out.raw("\" NumberOfVerts=\"0\" NumberOfLines=\"");
+  out.integer(lines);
+  out.raw("\" NumberOfStrips=\"0\" NumberOfPolys=\"");
+  out.integer(polys);
+  out.raw("\">\n");
+}
+
+void endPolyData(XmlText& out) {
+  out.raw("    </Piece>\n");
+  out.raw("  </PolyData>\n");
+  out.raw("</VTKFile>\n");
+}
+
+void writePoints(XmlText& out, const std::vector<Vec2>& points) {
+  out.raw("      <Points>\n");
+  out.vectors("Points", points);
+  out.raw("      </Points>\n");
+}
+
+/// <Polys> or <Lines>: cell i has the points [offsets[i-1], offsets[i]) in order.
+void writeCells(XmlText& out, const char* section, const std::vector<std::int64_t>& offsets) {
+  out.raw("      <");
+  out.raw(section);
+  out.raw(">\n");
+  out.beginArray("Int64", "connectivity", 1);
+  std::int64_t point = 0;
+  for (std::int64_t end : offsets) {
+    for (; point < end; ++point) {
+      out.integer(point);
+      out.raw(point + 1 < end ? " " : "\n");
+    }
+  }
+  out.endArray();
+  out.integers("Int64", "offsets", offsets);
+  out.raw("      </");
+  out.raw(section);
+  out.raw(">\n");
+}
+
+std::vector<std::uint32_t> tagsInOrder(const World& world) {
+  std::vector<std::uint32_t> tags = world.tags();
+  std::sort(tags.begin(), tags.end());
+  return tags;
+}
+
+int motionCode(Motion motion) {
+  switch (motion) {
+    case Motion::Dynamic:
+      return 0;
+    case Motion::Fixed:
+      return 1;
+    case Motion::Driven:
+      return 2;
+  }
+  return -1;
+}
+
+void escapeXml(XmlText& out, const std::string& text) {
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out.raw("&amp;");
+        break;
+      case '<':
+        out.raw("&lt;");
+        break;
+      case '>':
+        out.raw("&gt;");
+        break;
+      case '"':
+        out.raw("&quot;");
+        break;
+      case '\'':
+        out.raw("&apos;");
+        break;
+      default:
+        out.raw(std::string_view(&c, 1));
+    }
+  }
+}
+
+}  // namespace
+
+std::string grainsVtp(const World& world) {
+  const std::vector<std::uint32_t> tags = tagsInOrder(world);
+  const std::size_t bodies = tags.size();
+
+  std::vector<std::int32_t> contactCount(bodies, 0);
+  const auto slotOf = [&](std::uint32_t tag) {
+    return static_cast<std::size_t>(std::lower_bound(tags.begin(), tags.end(), tag) - tags.begin());
+  };
+  for (const ContactRecord& contact : world.contacts()) {
+    ++contactCount[slotOf(contact.tagA)];
+    ++contactCount[slotOf(contact.tagB)];
+  }
+
+  std::vector<Vec2> points, velocity;
+  std::vector<std::int64_t> offsets;
+  std::vector<double> angularVelocity, rotation;
+  std::vector<std::uint32_t> tagValues;
+  std::vector<std::int32_t> motion;
+  velocity.reserve(bodies);
+  offsets.reserve(bodies);
+  angularVelocity.reserve(bodies);
+  rotation.reserve(bodies);
+  motion.reserve(bodies);
+  for (std::uint32_t tag : tags) {
+    const BodyState state = world.body(tag);
+    const ConvexPolygon shape = world.worldShape(tag);
+    points.insert(points.end(), shape.vertices.begin(), shape.vertices.end());
+    offsets.push_back(static_cast<std::int64_t>(points.size()));
+    velocity.push_back(state.velocity);
+    angularVelocity.push_back(state.angularVelocity);
+    rotation.push_back(state.angle);
+    tagValues.push_back(tag);
+    motion.push_back(motionCode(state.motion));
+  }
+
+  XmlText out;
+  out.text().reserve(64 * points.size() + 128 * bodies + 2048);
+  beginPolyData(out, points.size(), 0, bodies);
+  writePoints(out, points);
+  out.raw("      <CellData Scalars=\"contact_count\" Vectors=\"velocity\">\n");
+  out.vectors("velocity", velocity);
+  out.doubles("angular_velocity", angularVelocity);
+  out.doubles("rotation", rotation);
+  out.integers("Int32", "contact_count", contactCount);
+  out.integers("UInt32", "tag", tagValues);
+  out.integers("Int32", "motion", motion);
+  out.raw("      </CellData>\n");
+  writeCells(out, "Polys", offsets);
+  endPolyData(out);
+  return std::move(out.text());
+}
+
+std::string contactsVtp(const World& world) {
+  const std::vector<ContactRecord> contacts = world.contacts();
+  const std::size_t count = contacts.size();
+
+  std::vector<Vec2> points, normal;
+  std::vector<std::int64_t> offsets;
+  std::vector<double> normalForce, tangentialForce, area;
+  std::vector<std::uint32_t> tagA, tagB;
+  points.reserve(3 * count);
+  offsets.reserve(count);
+  for (const ContactRecord& contact : contacts) {
+    const BodyState a = world.body(contact.tagA);
+    const BodyState b = world.body(contact.tagB);
+    if (a.motion == Motion::Dynamic) points.push_back(a.position);
+    points.push_back(contact.point);
+    if (b.motion == Motion::Dynamic) points.push_back(b.position);
+    offsets.push_back(static_cast<std::int64_t>(points.size()));
+    normal.push_back(contact.normal);
+    normalForce.push_back(contact.normalForce);
+    tangentialForce.push_back(contact.tangentialForce);
+    area.push_back(contact.area);
+    tagA.push_back(contact.tagA);
+    tagB.push_back(contact.tagB);
+  }
+
+  XmlText out;
+  out.text().reserve(32 * points.size() + 160 * count + 2048);
+  beginPolyData(out, points.size(), count, 0);
+  writePoints(out, points);
+  out.raw("      <CellData Scalars=\"normal_force\" Vectors=\"normal\">\n");
+  out.doubles("normal_force", normalForce);
+  out.doubles("tangential_force", tangentialForce);
+  out.vectors("normal", normal);
+  out.doubles("area", area);
+  out.integers("UInt32", "tag_a", tagA);
+  out.integers("UInt32", "tag_b", tagB);
+  out.raw("      </CellData>\n");
+  writeCells(out, "Lines", offsets);
+  endPolyData(out);
+  return std::move(out.text());
+}
+
+std::string pvdCollection(const std::vector<std::pair<double, std::string>>& entries) {
+  XmlText out;
+  out.raw("<?xml version=\"1.0\"?>\n");
+  out.raw("<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
+  out.raw("  <Collection>\n");
+  for (const auto& [time, file] : entries) {
+    out.raw("    <DataSet timestep=\"");
+    // Shortest text that reads back as the same double: times never collide by rounding.
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), time);
+    out.raw(std::string_view(buffer, static_cast<std::size_t>(result.ptr - buffer)));
+    out.raw("\" group=\"\" part=\"0\" file=\"");
+    escapeXml(out, file);
+    out.raw("\"/>\n");
+  }
+  out.raw("  </Collection>\n");
+  out.raw("</VTKFile>\n");
+  return std::move(out.text());
+}
+
+void writeGrainsVtp(const World& world, const std::filesystem::path& path) {
+  writeFileAtomically(path, grainsVtp(world));
+}
+
+void writeContactsVtp(const World& world, const std::filesystem::path& path) {
+  writeFileAtomically(path, contactsVtp(world));
+}
+
+void writePvd(const std::filesystem::path& path, const std::vector<std::pair<double, std::string>>& entries) {
+  writeFileAtomically(path, pvdCollection(entries));
+}
+
+}  // namespace polydem

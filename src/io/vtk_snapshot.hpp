@@ -1,0 +1,48 @@
+// Snapshots of a World for ParaView: VTK XML PolyData (.vtp) and the .pvd series index.
+//
+// Two files per snapshot, because a .vtp piece has one CellData set for all its cells:
+//   grains    every body (grains, walls, the plate) as one polygon of its world corners,
+//             with CellData velocity (3 components, z = 0), angular_velocity, rotation
+//             (the cumulative angle, never wrapped), contact_count, tag and motion
+//             (0 dynamic, 1 fixed, 2 driven)
+//   contacts  the contact network, one polyline per contact with positive overlap:
+//             centre of A -> contact point -> centre of B, with CellData normal_force
+//             (F_N), tangential_force (F_T), normal (unit, A to B, z = 0), area and both
+//             tags. The end at a wall or the plate is the contact point itself (a
+//             two-point line): their centroids lie far from the contact, and lines
+//             drawn to them would fan out across the picture instead of showing a chain.
+// A .pvd collection lists the files of a series with their times, so ParaView opens the
+// series as one time-dependent data set (one .pvd per series: grains.pvd, contacts.pvd).
+//
+// ASCII, so the files are readable and diffable; numbers are written with 9 significant
+// digits (locale-independent) and bodies in tag order, so a snapshot does not depend
+// on the storage order. About 360 bytes per grain and 170 per contact (a 12000-grain
+// bed: 4.4 MB of grains per snapshot, plus the contacts).
+// Only World's public API is used: tags(), body(tag), worldShape(tag), contacts().
+// Every file is written with writeFileAtomically: a reader never sees a partial file.
+#pragma once
+
+#include "world/world.hpp"
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace polydem {
+
+/// The grains file's text: every body as a polygon, in tag order.
+std::string grainsVtp(const World& world);
+/// The contacts file's text: one polyline per contact of world.contacts(), in key order.
+std::string contactsVtp(const World& world);
+/// A .pvd collection of (time in s, file name relative to the .pvd's folder), in the given order.
+std::string pvdCollection(const std::vector<std::pair<double, std::string>>& entries);
+
+/// grainsVtp(world), written atomically to `path`; FileError on failure.
+void writeGrainsVtp(const World& world, const std::filesystem::path& path);
+/// contactsVtp(world), written atomically to `path`; FileError on failure.
+void writeContactsVtp(const World& world, const std::filesystem::path& path);
+/// pvdCollection(entries), written atomically to `path`; FileError on failure.
+void writePvd(const std::filesystem::path& path, const std::vector<std::pair<double, std::string>>& entries);
+
+}  // namespace polydem

@@ -1,0 +1,568 @@
+// The force-curve analysis on curves whose answer is known by construction.
+//
+// The synthetic pullout curve (SyntheticCurve) has the paper's three phases with exact
+// transition points: a concave parabola around the peak up to dh12 = 0.04 m, a convex
+// exponential decay onto a straight line that it joins at dh23 = 0.10 m with equal value
+// and slope (F'' jumps from 0.135 of its phase-2 maximum to zero there), and the line
+// F = -800 N/m * dh + 700 N up to 0.25 m. Tolerances are stated in windows (the full
+// width of the smoothing window) and sit above the largest errors measured over 200
+// noise seeds (numbers beside each test).
+#include "analysis/force_curve.hpp"
+#include "geometry/random.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace polydem {
+namespace {
+
+struct SyntheticCurve {
+  double slope = -800.0;     ///< a of phase 3 (N/m)
+  double intercept = 700.0;  ///< b of phase 3 (N)
+  double dh12 = 0.04;        ///< m
+  double dh23 = 0.10;        ///< m
+  double decay = 0.03;       ///< lambda of phase 2 (m)
+  double amplitude = 50.0;   ///< C of phase 2 (N)
+  double peakDh = 0.02;      ///< m, vertex of the phase-1 parabola
+  double bend = 0.0;         ///< k of phase 1 (N/m^2), from continuity of F and F' at dh12
+  double peakForce = 0.0;    ///< N
+
+  explicit SyntheticCurve(double joinDh = 0.10, double decayLength = 0.03, double decayAmplitude = 50.0)
+      : dh23(joinDh), decay(decayLength), amplitude(decayAmplitude) {
+    const double slopeAt12 = slope + excess1(dh12);
+    const double valueAt12 = slope * dh12 + intercept + excess(dh12);
+    bend = -slopeAt12 / (2.0 * (dh12 - peakDh));
+    peakForce = valueAt12 + bend * (dh12 - peakDh) * (dh12 - peakDh);
+  }
+  /// Phase 2 minus the line: C (e^{-(x - x23)/lambda} - 1 + (x - x23)/lambda), zero with
+  /// zero slope at x23, curvature C/lambda^2 e^{-(x - x23)/lambda} > 0.
+  double excess(double x) const {
+    const double u = (x - dh23) / decay;
+    return amplitude * (std::exp(-u) - 1.0 + u);
+  }
+  double excess1(double x) const { return amplitude / decay * (1.0 - std::exp(-(x - dh23) / decay)); }
+  double force(double x) const {
+    if (x < dh12) return peakForce - bend * (x - peakDh) * (x - peakDh);
+    if (x < dh23) return slope * x + intercept + excess(x);
+    return slope * x + intercept;
+  }
+  double curvature(double x) const {
+    if (x < dh12) return -2.0 * bend;
+    if (x < dh23) return amplitude / (decay * decay) * std::exp(-(x - dh23) / decay);
+    return 0.0;
+  }
+};
+
+constexpr double kLength = 0.25;  // m, dh range of the synthetic curves
+constexpr std::size_t kSamples = 1000;
+
+std::vector<double> evenDh(std::size_t n = kSamples) {
+  std::vector<double> dh(n);
+  for (std::size_t i = 0; i < n; ++i) dh[i] = kLength * static_cast<double>(i) / static_cast<double>(n - 1);
+  return dh;
+}
+
+/// Increments drawn uniformly from [0.2, 1.8] times the mean spacing: neighbouring
+/// spacings differ by up to a factor of 9.
+std::vector<double> jitteredDh(std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  std::vector<double> steps(kSamples - 1);
+  double total = 0.0;
+  for (double& s : steps) total += (s = rng.uniform(0.2, 1.8));
+  std::vector<double> dh(kSamples, 0.0);
+  for (std::size_t i = 1; i < kSamples; ++i) dh[i] = dh[i - 1] + steps[i - 1] * kLength / total;
+  dh.back() = kLength;
+  return dh;
+}
+
+/// Standard normal by Box-Muller from the deterministic SplitMix64 stream.
+double gaussian(SplitMix64& rng) {
+  const double u1 = 1.0 - rng.uniform();  // (0, 1]
+  const double u2 = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+std::vector<double> sample(const SyntheticCurve& curve, const std::vector<double>& dh, double noise,
+                           std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  std::vector<double> force(dh.size());
+  for (std::size_t i = 0; i < dh.size(); ++i) force[i] = curve.force(dh[i]) + noise * gaussian(rng);
+  return force;
+}
+
+// --------------------------------------------------------------------------------------
+// The construction itself
+
+TEST(SyntheticCurve, IsContinuousWithTheIntendedPhases) {
+  const SyntheticCurve c;
+  const double h = 1e-7;
+  for (double x : {c.dh12, c.dh23}) {
+    EXPECT_NEAR(c.force(x - h), c.force(x + h), 2.0 * h * 2e4) << x;  // |F'| < 2e4 N/m
+    const double left = (c.force(x - h) - c.force(x - 2 * h)) / h;
+    const double right = (c.force(x + 2 * h) - c.force(x + h)) / h;
+    EXPECT_NEAR(left, right, 1e-3 * std::abs(left) + 1.0) << x;
+  }
+  EXPECT_LT(c.curvature(0.01), 0.0);
+  EXPECT_GT(c.curvature(0.05), 0.0);
+  EXPECT_EQ(c.curvature(0.2), 0.0);
+  // The jump at dh23 is a clear fraction of the phase-2 curvature.
+  EXPECT_NEAR(c.curvature(c.dh23 - 1e-12) / c.curvature(c.dh12), std::exp(-2.0), 1e-9);
+  EXPECT_GT(c.peakForce, c.force(0.0));
+}
+
+// --------------------------------------------------------------------------------------
+// Phases
+
+TEST(AnalysePhases, NoiseFreeCurveGivesTheConstructedTransitions) {
+  const SyntheticCurve c;
+  const std::vector<double> dh = evenDh();
+  const PhaseAnalysis r = analysePhases(dh, sample(c, dh, 0.0, 0));
+  ASSERT_TRUE(r.peakFound) << r.note;
+  ASSERT_TRUE(r.found12) << r.note;
+  ASSERT_TRUE(r.found23) << r.note;
+  EXPECT_TRUE(r.note.empty());
+  EXPECT_DOUBLE_EQ(r.window, 0.05 * kLength);
+  const double spacing = kLength / static_cast<double>(kSamples - 1);
+  EXPECT_NEAR(r.peakDh, c.peakDh, spacing);
+  EXPECT_NEAR(r.peakForce, c.peakForce, c.bend * spacing * spacing);
+  EXPECT_NEAR(r.smoothedPeakDh, c.peakDh, spacing);
+  EXPECT_NEAR(r.smoothedPeakForce, c.peakForce, c.bend * spacing * spacing);
+  // Measured: dh12 +0.00048 m (0.04 window), dh23 +0.00101 m (0.08 window).
+  EXPECT_NEAR(r.dh12, c.dh12, 0.1 * r.window);
+  EXPECT_NEAR(r.dh23, c.dh23, 0.15 * r.window);
+  // A local quadratic reproduces a quadratic and a line exactly, away from the joints.
+  for (std::size_t i = 0; i < dh.size(); ++i) {
+    const double x = dh[i];
+    const bool nearJoint = std::abs(x - c.dh12) < 0.6 * r.window || std::abs(x - c.dh23) < 0.6 * r.window;
+    if (nearJoint || (x > c.dh12 && x < c.dh23)) continue;
+    EXPECT_NEAR(r.smoothed[i], c.force(x), 1e-8) << x;
+    EXPECT_NEAR(r.curvature[i], c.curvature(x), 1e-6 * c.bend) << x;
+    if (x > c.dh23) {
+      EXPECT_NEAR(r.slope[i], c.slope, 1e-6) << x;
+    }
+  }
+  EXPECT_LT(r.noiseStd, 1e-5);
+  EXPECT_EQ(r.widenedWindows, 0u);
+  EXPECT_EQ(r.smoothed.size(), dh.size());
+  EXPECT_EQ(r.curvatureError.size(), dh.size());
+}
+
+/// Largest |error| of dh12 and dh23 over `seeds` noise seeds.
+struct SeedErrors {
+  double dh12 = 0.0, dh23 = 0.0, window = 0.0, noiseRatio = 0.0;  // noiseRatio: worst |sigma_est/sigma - 1|
+  int missed = 0;
+};
+
+SeedErrors errorsOverSeeds(double noise, const PhaseSettings& settings, int seeds, bool jittered) {
+  const SyntheticCurve c;
+  SeedErrors e;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto s = static_cast<std::uint64_t>(seed);
+    const std::vector<double> dh = jittered ? jitteredDh(1000 + s) : evenDh();
+    const PhaseAnalysis r = analysePhases(dh, sample(c, dh, noise, s), settings);
+    e.window = r.window;
+    if (!r.found12 || !r.found23) {
+      ++e.missed;
+      continue;
+    }
+    e.dh12 = std::max(e.dh12, std::abs(r.dh12 - c.dh12));
+    e.dh23 = std::max(e.dh23, std::abs(r.dh23 - c.dh23));
+    e.noiseRatio = std::max(e.noiseRatio, std::abs(r.noiseStd / noise - 1.0));
+  }
+  return e;
+}
+
+TEST(AnalysePhases, SmallNoiseWithTheDefaultWindow) {
+  // sigma = 0.2 N (2e-4 of the peak). Measured over 200 seeds: |dh12 error| <= 0.0006 m
+  // (0.05 window), |dh23 error| <= 0.0024 m (0.19 window).
+  const SeedErrors e = errorsOverSeeds(0.2, {}, 50, false);
+  EXPECT_EQ(e.missed, 0);
+  EXPECT_LT(e.dh12, 0.1 * e.window);
+  EXPECT_LT(e.dh23, 0.3 * e.window);
+  EXPECT_LT(e.noiseRatio, 0.15);
+}
+
+TEST(AnalysePhases, OnePercentNoiseWithAWideWindow) {
+  // sigma = 10 N (1 % of the peak) needs a window of 20 % of the range (0.05 m). Measured
+  // over 200 seeds: |dh12 error| <= 0.0035 m (0.07 window), |dh23 error| <= 0.012 m
+  // (0.24 window).
+  PhaseSettings settings;
+  settings.window = 0.05;
+  const SeedErrors e = errorsOverSeeds(10.0, settings, 50, false);
+  EXPECT_EQ(e.missed, 0);
+  EXPECT_LT(e.dh12, 0.1 * settings.window);
+  EXPECT_LT(e.dh23, 0.35 * settings.window);
+  EXPECT_LT(e.noiseRatio, 0.15);
+}
+
+TEST(AnalysePhases, UnevenSpacing) {
+  const SyntheticCurve c;
+  // Noise-free on jittered dh: the same accuracy as on even dh.
+  const std::vector<double> dh = jitteredDh(7);
+  const PhaseAnalysis r = analysePhases(dh, sample(c, dh, 0.0, 0));
+  ASSERT_TRUE(r.found12 && r.found23) << r.note;
+  EXPECT_NEAR(r.dh12, c.dh12, 0.1 * r.window);
+  EXPECT_NEAR(r.dh23, c.dh23, 0.15 * r.window);
+  // Noisy on jittered dh. Measured over 200 seeds: 0.0007 m (0.06 window) and 0.0025 m
+  // (0.20 window).
+  const SeedErrors e = errorsOverSeeds(0.2, {}, 50, true);
+  EXPECT_EQ(e.missed, 0);
+  EXPECT_LT(e.dh12, 0.1 * e.window);
+  EXPECT_LT(e.dh23, 0.35 * e.window);
+
+  // Dense at the start, sparse at the end (spacing grows by a factor of ~50).
+  std::vector<double> graded(kSamples);
+  for (std::size_t i = 0; i < kSamples; ++i) {
+    const double u = static_cast<double>(i) / static_cast<double>(kSamples - 1);
+    graded[i] = kLength * u * u;
+  }
+  const PhaseAnalysis g = analysePhases(graded, sample(c, graded, 0.0, 0));
+  ASSERT_TRUE(g.found12 && g.found23) << g.note;
+  EXPECT_NEAR(g.dh12, c.dh12, 0.1 * g.window);
+  EXPECT_NEAR(g.dh23, c.dh23, 0.15 * g.window);
+}
+
+TEST(AnalysePhases, AGapWiderThanTheWindowIsBridged) {
+  const SyntheticCurve c;
+  // A 0.03 m gap (2.4 windows) in phase 3 with one lone sample in its middle, whose
+  // window must be widened to hold 5 samples.
+  std::vector<double> dh;
+  for (double x : evenDh())
+    if (x < 0.15 || x > 0.18) dh.push_back(x);
+  dh.insert(std::upper_bound(dh.begin(), dh.end(), 0.165), 0.165);
+  const PhaseAnalysis r = analysePhases(dh, sample(c, dh, 0.0, 0));
+  EXPECT_GT(r.widenedWindows, 0u);
+  ASSERT_TRUE(r.found12 && r.found23) << r.note;
+  EXPECT_NEAR(r.dh12, c.dh12, 0.1 * r.window);
+  EXPECT_NEAR(r.dh23, c.dh23, 0.15 * r.window);
+  for (std::size_t i = 0; i < dh.size(); ++i) {
+    if (dh[i] > 0.12) {
+      EXPECT_NEAR(r.curvature[i], 0.0, 1e-6 * c.bend) << dh[i];
+    }
+  }
+}
+
+TEST(AnalysePhases, RepeatedDhValuesAreAccepted) {
+  const SyntheticCurve c;
+  std::vector<double> dh;
+  for (double x : evenDh(600)) {
+    dh.push_back(x);
+    dh.push_back(x);  // every dh twice, as two records at the same displacement
+  }
+  const PhaseAnalysis r = analysePhases(dh, sample(c, dh, 0.0, 0));
+  ASSERT_TRUE(r.found12 && r.found23) << r.note;
+  EXPECT_NEAR(r.dh12, c.dh12, 0.1 * r.window);
+  EXPECT_NEAR(r.dh23, c.dh23, 0.15 * r.window);
+}
+
+TEST(AnalysePhases, DegenerateCurvesGiveFlagsNotExceptions) {
+  auto expectNothingFound = [](const PhaseAnalysis& r, const char* what) {
+    EXPECT_FALSE(r.found12) << what;
+    EXPECT_FALSE(r.found23) << what;
+    EXPECT_TRUE(std::isnan(r.dh12)) << what;
+    EXPECT_TRUE(std::isnan(r.dh23)) << what;
+    EXPECT_FALSE(r.note.empty()) << what;
+  };
+  {  // fewer samples than a quadratic fit needs
+    const PhaseAnalysis r = analysePhases({0.0, 0.1, 0.2, 0.3}, {1.0, 3.0, 2.0, 1.0});
+    expectNothingFound(r, "4 samples");
+    EXPECT_FALSE(r.peakFound);
+    EXPECT_DOUBLE_EQ(r.peakForce, 3.0);  // the raw peak is still reported
+    EXPECT_DOUBLE_EQ(r.peakDh, 0.1);
+    EXPECT_TRUE(r.smoothed.empty());
+  }
+  {  // a single dh
+    const PhaseAnalysis r = analysePhases(std::vector<double>(10, 0.5), std::vector<double>(10, 1.0));
+    expectNothingFound(r, "one dh");
+  }
+  const std::vector<double> dh = evenDh();
+  {  // constant force: no peak
+    const PhaseAnalysis r = analysePhases(dh, std::vector<double>(dh.size(), 1234.5));
+    expectNothingFound(r, "constant");
+    EXPECT_FALSE(r.peakFound);
+    ASSERT_EQ(r.curvature.size(), dh.size());
+    for (double v : r.curvature) EXPECT_NEAR(v, 0.0, 1e-6);
+  }
+  {  // constant force with noise: the maximum of the smoothed noise is no peak
+    std::vector<double> force(dh.size());
+    SplitMix64 rng(3);
+    for (double& f : force) f = 1000.0 + gaussian(rng);
+    const PhaseAnalysis r = analysePhases(dh, force);
+    expectNothingFound(r, "noisy constant");
+    EXPECT_FALSE(r.peakFound);
+  }
+  {  // monotonic rise: the maximum is at the end
+    std::vector<double> force(dh.size());
+    for (std::size_t i = 0; i < dh.size(); ++i) force[i] = 1000.0 * (1.0 - std::exp(-dh[i] / 0.05));
+    const PhaseAnalysis r = analysePhases(dh, force);
+    expectNothingFound(r, "rise");
+    EXPECT_FALSE(r.peakFound);
+    EXPECT_DOUBLE_EQ(r.peakDh, kLength);
+  }
+  {  // a window wider than the curve
+    const SyntheticCurve c;
+    PhaseSettings settings;
+    settings.window = 2.0 * kLength;
+    const PhaseAnalysis r = analysePhases(dh, sample(c, dh, 0.0, 0), settings);
+    expectNothingFound(r, "wide window");
+    EXPECT_NE(r.note.find("window"), std::string::npos) << r.note;
+  }
+  {  // a peak that is concave throughout: no convex phase
+    std::vector<double> force(dh.size());
+    for (std::size_t i = 0; i < dh.size(); ++i) force[i] = 1000.0 - 1e5 * (dh[i] - 0.1) * (dh[i] - 0.1);
+    const PhaseAnalysis r = analysePhases(dh, force);
+    EXPECT_TRUE(r.peakFound) << r.note;
+    expectNothingFound(r, "parabola");
+  }
+  {  // concave peak, then a convex decay that never becomes linear: the exponential's
+     // join with the line is moved past the end of the curve
+    const SyntheticCurve c(0.4, 0.3, 2000.0);
+    const PhaseAnalysis r = analysePhases(dh, sample(c, dh, 0.0, 0));
+    EXPECT_TRUE(r.peakFound) << r.note;
+    EXPECT_TRUE(r.found12) << r.note;
+    EXPECT_NEAR(r.dh12, c.dh12, 0.25 * r.window);
+    EXPECT_FALSE(r.found23);
+    EXPECT_TRUE(std::isnan(r.dh23));
+    EXPECT_FALSE(r.note.empty());
+  }
+}
+
+TEST(AnalysePhases, RejectsInvalidInput) {
+  EXPECT_THROW(analysePhases({}, {}), std::invalid_argument);
+  EXPECT_THROW(analysePhases({0.0, 1.0}, {1.0}), std::invalid_argument);
+  EXPECT_THROW(analysePhases({0.0, 1.0, 2.0}, {1.0, std::nan(""), 2.0}), std::invalid_argument);
+  EXPECT_THROW(analysePhases({0.0, 1.0, INFINITY}, {1.0, 2.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(analysePhases({0.0, 2.0, 1.0}, {1.0, 2.0, 3.0}), std::invalid_argument);
+  const std::vector<double> dh = evenDh(), force(dh.size(), 1.0);
+  auto bad = [&](auto change) {
+    PhaseSettings s;
+    change(s);
+    EXPECT_THROW(analysePhases(dh, force, s), std::invalid_argument);
+  };
+  bad([](PhaseSettings& s) { s.windowFraction = 0.0; });
+  bad([](PhaseSettings& s) { s.windowFraction = 1.5; });
+  bad([](PhaseSettings& s) { s.window = std::nan(""); });
+  bad([](PhaseSettings& s) { s.linearTolerance = -0.1; });
+  bad([](PhaseSettings& s) { s.noiseSigmas = -1.0; });
+  bad([](PhaseSettings& s) { s.linearSpanWindows = INFINITY; });
+  bad([](PhaseSettings& s) { s.convexSpanWindows = -1.0; });
+}
+
+// --------------------------------------------------------------------------------------
+// Linear fit
+
+TEST(FitLine, MatchesTheTextbookFormulasOnFivePoints) {
+  // x = 0..4, y = 1 3 2 5 4: mean x 2, Sxx 10, Sxy 8, so a = 0.8, b = 3 - 0.8*2 = 1.4;
+  // residuals -0.4 0.8 -1 1.2 -0.6, SSR 3.6, s^2 = 3.6/3 = 1.2;
+  // SE(a) = sqrt(1.2/10) = sqrt(0.12), SE(b) = sqrt(1.2 (1/5 + 4/10)) = sqrt(0.72).
+  // Two points outside [0, 4] must be ignored.
+  const std::vector<double> x = {-1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0};
+  const std::vector<double> y = {100.0, 1.0, 3.0, 2.0, 5.0, 4.0, -100.0};
+  const LinearFit f = fitLine(x, y, 0.0, 4.0);
+  ASSERT_TRUE(f.valid);
+  EXPECT_EQ(f.points, 5u);
+  EXPECT_NEAR(f.slope, 0.8, 1e-14);
+  EXPECT_NEAR(f.intercept, 1.4, 1e-14);
+  EXPECT_NEAR(f.slopeError, std::sqrt(0.12), 1e-14);
+  EXPECT_NEAR(f.interceptError, std::sqrt(0.72), 1e-14);
+  EXPECT_NEAR(f.residualStd, std::sqrt(1.2), 1e-14);
+  // Unsorted x gives the same fit.
+  const LinearFit g = fitLine({4.0, 0.0, 3.0, 1.0, 2.0}, {4.0, 1.0, 5.0, 3.0, 2.0}, 0.0, 4.0);
+  EXPECT_NEAR(g.slope, 0.8, 1e-14);
+  EXPECT_NEAR(g.slopeError, std::sqrt(0.12), 1e-14);
+}
+
+TEST(FitLine, RecoversThePhase3LineOfANoisyCurve) {
+  const SyntheticCurve c;
+  const std::vector<double> dh = evenDh();
+  const double noise = 1.0;
+  const std::vector<double> force = sample(c, dh, noise, 11);
+  const LinearFit f = fitLine(dh, force, 0.12, 0.24);
+  ASSERT_TRUE(f.valid);
+  EXPECT_EQ(f.points, 480u);
+  EXPECT_LT(std::abs(f.slope - c.slope), 3.0 * f.slopeError) << f.slope << " +- " << f.slopeError;
+  EXPECT_LT(std::abs(f.intercept - c.intercept), 3.0 * f.interceptError)
+      << f.intercept << " +- " << f.interceptError;
+  EXPECT_NEAR(f.residualStd, noise, 0.1 * noise);
+  // Noise-free: exact, with vanishing errors.
+  const LinearFit exact = fitLine(dh, sample(c, dh, 0.0, 0), 0.12, 0.24);
+  EXPECT_NEAR(exact.slope, c.slope, 1e-9);
+  EXPECT_NEAR(exact.intercept, c.intercept, 1e-9);
+  EXPECT_LT(exact.slopeError, 1e-9);
+}
+
+TEST(FitLine, StandardErrorsMatchTheScatterOverSeeds) {
+  // The reported slope error must be the actual scatter of the slope: over 400 seeds the
+  // standard deviation of the estimates equals the mean reported error within 10 %, and
+  // about 68 % of the estimates lie within one reported error of the truth.
+  const SyntheticCurve c;
+  const std::vector<double> dh = evenDh();
+  const int seeds = 400;
+  double sum = 0.0, sum2 = 0.0, errorSum = 0.0, interceptSum2 = 0.0, interceptErrorSum = 0.0;
+  int withinOne = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const LinearFit f = fitLine(dh, sample(c, dh, 2.0, static_cast<std::uint64_t>(seed)), 0.12, 0.24);
+    sum += f.slope - c.slope;
+    sum2 += (f.slope - c.slope) * (f.slope - c.slope);
+    errorSum += f.slopeError;
+    interceptSum2 += (f.intercept - c.intercept) * (f.intercept - c.intercept);
+    interceptErrorSum += f.interceptError;
+    withinOne += std::abs(f.slope - c.slope) < f.slopeError ? 1 : 0;
+  }
+  const double n = seeds;
+  const double scatter = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  EXPECT_NEAR(scatter / (errorSum / n), 1.0, 0.1);
+  EXPECT_NEAR(std::sqrt(interceptSum2 / n) / (interceptErrorSum / n), 1.0, 0.1);
+  EXPECT_NEAR(withinOne / n, 0.683, 0.07);
+}
+
+TEST(FitLine, DegenerateRanges) {
+  const std::vector<double> x = {0.0, 1.0, 2.0, 3.0}, y = {1.0, 2.0, 3.0, 5.0};
+  const LinearFit none = fitLine(x, y, 10.0, 20.0);
+  EXPECT_EQ(none.points, 0u);
+  EXPECT_FALSE(none.valid);
+  EXPECT_TRUE(std::isnan(none.slope));
+  const LinearFit two = fitLine(x, y, 0.5, 2.5);  // exactly the line through two points
+  EXPECT_EQ(two.points, 2u);
+  EXPECT_FALSE(two.valid);
+  EXPECT_DOUBLE_EQ(two.slope, 1.0);
+  EXPECT_DOUBLE_EQ(two.intercept, 1.0);
+  EXPECT_TRUE(std::isnan(two.slopeError));
+  const LinearFit vertical = fitLine({1.0, 1.0, 1.0}, {1.0, 2.0, 3.0}, 0.0, 2.0);
+  EXPECT_EQ(vertical.points, 3u);
+  EXPECT_FALSE(vertical.valid);
+  EXPECT_TRUE(std::isnan(vertical.slope));
+  EXPECT_THROW(fitLine(x, y, 2.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(fitLine(x, y, std::nan(""), 1.0), std::invalid_argument);
+  EXPECT_THROW(fitLine({}, {}, 0.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(fitLine({1.0, 2.0}, {1.0}, 0.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(fitLine({1.0, 2.0}, {1.0, std::nan("")}, 0.0, 1.0), std::invalid_argument);
+}
+
+TEST(FitLine, ThePaperRangeScalesWithThePlate) {
+  const DhRange paper = paperLinearFitRange(0.4);
+  EXPECT_DOUBLE_EQ(paper.lo, 0.08);
+  EXPECT_DOUBLE_EQ(paper.hi, 0.2);
+  const DhRange scaled = paperLinearFitRange(0.08);  // the default preset's plate
+  EXPECT_NEAR(scaled.lo, 0.016, 1e-15);
+  EXPECT_NEAR(scaled.hi, 0.04, 1e-15);
+  EXPECT_THROW(paperLinearFitRange(0.0), std::invalid_argument);
+  EXPECT_THROW(paperLinearFitRange(-1.0), std::invalid_argument);
+}
+
+// --------------------------------------------------------------------------------------
+// CSV reader
+
+class ForceCsv : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    const std::filesystem::path folder =
+        std::filesystem::path(::testing::TempDir()) /
+        ("polydem_force_csv_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::create_directories(folder);
+    const std::filesystem::path path = folder / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  /// The message of the AnalysisInputError that reading `text` throws ("" if none).
+  std::string errorOf(const std::string& text) {
+    const std::filesystem::path path = write("bad.csv", text);
+    try {
+      readForceCsv(path);
+    } catch (const AnalysisInputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+// The header and rows exactly as RunDirectory writes pullout.csv (run_directory.hpp:
+// kPulloutHeader and formatPulloutRow, alpha_deg left empty), from a default-preset run.
+constexpr const char* kPulloutCsv =
+    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg\n"
+    "0,0,161.391212,71.4324623,17,0.54025,\n"
+    "0.002,4e-05,1092.29995,80.7634041,11,0.498894,\n"
+    "0.004,8e-05,1062.07811,69.1,12,0.51,\n";
+
+TEST_F(ForceCsv, ReadsPolydemsPulloutCsvByColumnName) {
+  const ForceCurve c = readForceCsv(write("pullout.csv", kPulloutCsv));
+  ASSERT_EQ(c.dh.size(), 3u);
+  EXPECT_EQ(c.dh, (std::vector<double>{0.0, 4e-05, 8e-05}));
+  EXPECT_EQ(c.force, (std::vector<double>{161.391212, 1092.29995, 1062.07811}));
+  // Columns are found by name, in any order.
+  const ForceCurve d = readForceCsv(write("reordered.csv", "force_y_N,time_s,dh_m\n5,0,0.1\n6,1,0.2\n"));
+  EXPECT_EQ(d.dh, (std::vector<double>{0.1, 0.2}));
+  EXPECT_EQ(d.force, (std::vector<double>{5.0, 6.0}));
+}
+
+TEST_F(ForceCsv, ReadsTwoColumnFilesWithAndWithoutHeader) {
+  const std::vector<double> dh = {0.0, 0.01, 0.02}, force = {10.0, 20.5, -3e2};
+  for (const char* text : {"0,10\n0.01,20.5\n0.02,-3e2\n",      // bare
+                           "dh,F\n0,10\n0.01,20.5\n0.02,-3e2",  // header, no final newline
+                           "# measured\n\n dh [m] , F [N]\r\n0, 10\r\n0.01 ,+20.5\r\n\r\n0.02,-3e2\r\n",
+                           "0\t10\n0.01   20.5\n  0.02 -3e2\n"}) {  // whitespace separated
+    const ForceCurve c = readForceCsv(write("two.csv", text));
+    EXPECT_EQ(c.dh, dh) << text;
+    EXPECT_EQ(c.force, force) << text;
+  }
+  // The parser without a file.
+  EXPECT_EQ(parseForceCsv("1,2\n3,4\n", "memory").force, (std::vector<double>{2.0, 4.0}));
+}
+
+TEST_F(ForceCsv, BadRowsNameTheFileLineAndReason) {
+  auto expectError = [&](const std::string& text, const std::string& where, const std::string& why) {
+    const std::string message = errorOf(text);
+    EXPECT_NE(message.find("bad.csv" + where), std::string::npos) << message;
+    EXPECT_NE(message.find(why), std::string::npos) << message;
+  };
+  std::string pullout = kPulloutCsv;
+  expectError(pullout + "0.006,1.2e-4,abc,1,1,1,\n", ":5:", "force_y_N is not a finite number: \"abc\"");
+  expectError(pullout + "0.006,,100,1,1,1,\n", ":5:", "dh_m is not a finite number");
+  expectError(pullout + "0.006,1.2e-4,100\n", ":5:", "3 fields, expected 7");
+  expectError(pullout + "0.006,1e-5,100,1,1,1,\n", ":5:", "smaller than 8e-05 on line 4");
+  expectError(pullout + "0.006,1.2e-4,nan,1,1,1,\n", ":5:", "not a finite number");
+  expectError("0,1\n0.1,2\n0.2,inf\n", ":3:", "force is not a finite number: \"inf\"");
+  expectError("0,1\n0.1,2,3\n", ":2:", "3 fields, expected 2");
+  expectError("0,1,2\n", ":1:", "the first row has 3 numbers");
+  expectError("time_s,dh_m,force_x_N\n0,0,1\n", ":1:", "no force_y_N column");
+  expectError("a,b,c\n0,0,1\n", ":1:", "no dh_m column");
+  expectError("dh,F\n# comment\n0,1\n0.1,1e999\n", ":4:", "F is not a finite number");
+  EXPECT_NE(errorOf("").find("no data rows"), std::string::npos);
+  EXPECT_NE(errorOf("dh,F\n\n").find("no data rows"), std::string::npos);
+  // Files that cannot be read.
+  try {
+    readForceCsv(write("x.csv", "").parent_path() / "missing.csv");
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const AnalysisInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.csv: cannot open"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(readForceCsv(write("y.csv", "").parent_path()), AnalysisInputError);
+}
+
+TEST_F(ForceCsv, AReadCurveFeedsTheAnalysis) {
+  // Write the synthetic curve with the pullout.csv header, read it back, analyse.
+  const SyntheticCurve c;
+  const std::vector<double> dh = evenDh();
+  const std::vector<double> force = sample(c, dh, 0.0, 0);
+  std::string text = "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg\n";
+  char row[128];
+  for (std::size_t i = 0; i < dh.size(); ++i) {
+    std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,0,1,0.5,\n", dh[i] / 0.02, dh[i], force[i]);
+    text += row;
+  }
+  const ForceCurve curve = readForceCsv(write("pullout.csv", text));
+  ASSERT_EQ(curve.dh.size(), dh.size());
+  const PhaseAnalysis r = analysePhases(curve.dh, curve.force);
+  ASSERT_TRUE(r.found12 && r.found23) << r.note;
+  EXPECT_NEAR(r.dh12, c.dh12, 0.1 * r.window);
+  EXPECT_NEAR(r.dh23, c.dh23, 0.15 * r.window);
+}
+
+}  // namespace
+}  // namespace polydem

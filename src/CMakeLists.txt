@@ -24,7 +24,7 @@ add_library(polydem_io
   io/vtk_snapshot.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
-target_link_libraries(polydem_io PUBLIC polydem::core PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis PRIVATE tomlplusplus::tomlplusplus)
 
 # Read-only analysis of results (force curve phases and fits; later fields, cone angle,
 # boxes): plain data in, plain data out, never the engine's internals.

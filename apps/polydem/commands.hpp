@@ -3,6 +3,8 @@
 // FileError and turned into exit status 2 by main.
 #pragma once
 
+#include "io/run_directory.hpp"
+#include "scenario/pullout.hpp"
 #include "scenario/pullout_config.hpp"
 
 #include <string>
@@ -37,6 +39,14 @@ struct BenchArguments {
 };
 int benchCommand(const BenchArguments& args);
 
+/// Recomputes the force-curve analysis of a run directory into its summary.json.
+int analyzeCommand(const std::string& directory);
+/// Phases and linear fit of a measured force-displacement file, as JSON on stdout.
+int analyzeForceCsvCommand(const std::string& file, double plateWidth);
+
 int defaultThreads();
+
+/// summary.json's fields for a run as its checkpoint holds it (whole-run speed).
+RunSummary finishedSummary(const Pullout& run, const RunConfig& config, int threads);
 
 }  // namespace polydem::app

@@ -35,6 +35,15 @@ int main(int argc, char** argv) {
 
   CLI::App* presets = app.add_subcommand("presets", "list the presets");
 
+  std::string analyzeDirectory;
+  std::string forceCsv;
+  double plateWidth = 0.4;
+  CLI::App* analyze = app.add_subcommand("analyze", "force-curve phases and linear fit of a run, or of a measured curve");
+  analyze->add_option("directory", analyzeDirectory, "run directory: results go into its summary.json");
+  analyze->add_option("--force-csv", forceCsv, "a measured force-displacement CSV (dh, force; or a pullout.csv)");
+  analyze->add_option("--plate-width", plateWidth, "plate width (m) that scales the fit range [0.08, 0.2] m x w/0.4")
+      ->check(CLI::PositiveNumber);
+
   BenchArguments benchArgs;
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
   bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(CLI::PositiveNumber);
@@ -51,6 +60,13 @@ int main(int argc, char** argv) {
     if (run->parsed()) return runCommand(runArgs);
     if (resume->parsed()) return resumeCommand(resumeDirectory, resumeThreads);
     if (presets->parsed()) return presetsCommand();
+    if (analyze->parsed()) {
+      if (analyzeDirectory.empty() == forceCsv.empty()) {
+        std::fprintf(stderr, "polydem: error: analyze needs either a run directory or --force-csv FILE\n");
+        return kExitUserError;
+      }
+      return forceCsv.empty() ? analyzeCommand(analyzeDirectory) : analyzeForceCsvCommand(forceCsv, plateWidth);
+    }
     if (bench->parsed()) return benchCommand(benchArgs);
   } catch (const polydem::ConfigError& e) {
     std::fprintf(stderr, "polydem: error: %s\n", e.what());

@@ -148,13 +148,28 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   }
   progress.finish();
   checkpoint();
-  dir.writeSummary(summary(true), run.records());
+  const ForceCurveReport report = analyseRecords(run.records(), config.plate.width);
+  dir.writeSummary(summary(true), run.records(), &report);
   dir.log("finished");
   std::fprintf(stderr, "polydem: finished; results in %s\n", dir.root().c_str());
   return kExitOk;
 }
 
 }  // namespace
+
+RunSummary finishedSummary(const Pullout& run, const RunConfig& config, int threads) {
+  RunSummary s;
+  s.preset = config.run.preset;
+  s.grains = run.grainCount();
+  s.steps = run.world().stepCount();
+  s.simulatedSeconds = run.world().time();
+  s.wallSeconds = run.wallSeconds();
+  s.threads = threads;
+  s.particleStepsPerSecond =
+      s.wallSeconds > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.grains) / s.wallSeconds : 0.0;
+  s.finished = run.done();
+  return s;
+}
 
 int defaultThreads() {
 #ifdef POLYDEM_HAVE_OPENMP
@@ -231,17 +246,8 @@ int resumeCommand(const std::string& directory, int threadsArgument) {
     }
     if (summaryText.find("\"finished\": true") == std::string::npos) {
       dir.rewritePullout(run->records());
-      RunSummary s;
-      s.preset = config.run.preset;
-      s.grains = run->grainCount();
-      s.steps = run->world().stepCount();
-      s.simulatedSeconds = run->world().time();
-      s.wallSeconds = run->wallSeconds();
-      s.threads = threads;
-      s.particleStepsPerSecond =
-          s.wallSeconds > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.grains) / s.wallSeconds : 0.0;
-      s.finished = true;
-      dir.writeSummary(s, run->records());
+      const ForceCurveReport report = analyseRecords(run->records(), config.plate.width);
+      dir.writeSummary(finishedSummary(*run, config, threads), run->records(), &report);
       dir.log("polydem resume: the run was finished; summary.json completed");
       dir.log("finished");
     }

@@ -511,4 +511,13 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
   return result;
 }
 
+ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force, DhRange fitRange,
+                                   PhaseSettings settings) {
+  ForceCurveReport report;
+  report.fitRange = fitRange;
+  report.phases = analysePhases(dh, force, settings);
+  report.fit = fitLine(dh, force, fitRange.lo, fitRange.hi);
+  return report;
+}
+
 }  // namespace polydem

@@ -185,4 +185,17 @@ struct PhaseAnalysis {
 PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<double>& force,
                             const PhaseSettings& settings = {});
 
+/// The force-curve results a run reports: phases, and the phase-3 linear fit.
+struct ForceCurveReport {
+  PhaseAnalysis phases;
+  LinearFit fit;
+  DhRange fitRange;
+};
+
+/// Phases of F(dh) and the linear fit over `fitRange`. For DEM pullout curves the
+/// smoothing window defaults to 10 % of the dh range: their noise (a few % of the
+/// peak) makes 5 % windows find spurious curvature sign changes.
+ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force, DhRange fitRange,
+                                   PhaseSettings settings = {.window = 0.0, .windowFraction = 0.1});
+
 }  // namespace polydem

@@ -4,6 +4,7 @@
 #include "io/vtk_snapshot.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -85,7 +86,66 @@ void RunDirectory::appendPullout(const std::vector<PulloutRecord>& records, std:
   if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot write (disk full?)");
 }
 
-void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records) const {
+namespace {
+
+std::string jsonNumber(double value) {
+  if (!std::isfinite(value)) return "null";
+  char text[40];
+  std::snprintf(text, sizeof(text), "%.10g", value);
+  return text;
+}
+
+std::string jsonString(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string forceCurveJson(const ForceCurveReport& r, int indent) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  const PhaseAnalysis& p = r.phases;
+  std::ostringstream json;
+  json << "{\n";
+  json << pad << "  \"phases\": {\n";
+  json << pad << "    \"peak_found\": " << (p.peakFound ? "true" : "false") << ",\n";
+  json << pad << "    \"smoothed_peak_force_N\": " << jsonNumber(p.smoothedPeakForce) << ",\n";
+  json << pad << "    \"smoothed_peak_dh_m\": " << jsonNumber(p.smoothedPeakDh) << ",\n";
+  json << pad << "    \"dh_1_to_2_m\": " << (p.found12 ? jsonNumber(p.dh12) : "null") << ",\n";
+  json << pad << "    \"dh_2_to_3_m\": " << (p.found23 ? jsonNumber(p.dh23) : "null") << ",\n";
+  json << pad << "    \"smoothing_window_m\": " << jsonNumber(p.window) << ",\n";
+  json << pad << "    \"noise_std_N\": " << jsonNumber(p.noiseStd) << ",\n";
+  json << pad << "    \"note\": " << jsonString(p.note) << "\n";
+  json << pad << "  },\n";
+  json << pad << "  \"linear_fit\": {\n";
+  json << pad << "    \"dh_lo_m\": " << jsonNumber(r.fitRange.lo) << ",\n";
+  json << pad << "    \"dh_hi_m\": " << jsonNumber(r.fitRange.hi) << ",\n";
+  json << pad << "    \"points\": " << r.fit.points << ",\n";
+  json << pad << "    \"slope_N_per_m\": " << jsonNumber(r.fit.slope) << ",\n";
+  json << pad << "    \"slope_error_N_per_m\": " << jsonNumber(r.fit.slopeError) << ",\n";
+  json << pad << "    \"intercept_N\": " << jsonNumber(r.fit.intercept) << ",\n";
+  json << pad << "    \"intercept_error_N\": " << jsonNumber(r.fit.interceptError) << "\n";
+  json << pad << "  }\n";
+  json << pad << "}";
+  return json.str();
+}
+
+ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth) {
+  std::vector<double> dh, force;
+  for (const PulloutRecord& r : records) {
+    dh.push_back(r.dh);
+    force.push_back(r.forceY);
+  }
+  return analyseForceCurve(dh, force, paperLinearFitRange(plateWidth));
+}
+
+void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records,
+                                const ForceCurveReport* report) const {
   const PulloutRecord* peak = nullptr;
   for (const PulloutRecord& r : records)
     if (peak == nullptr || r.forceY > peak->forceY) peak = &r;
@@ -103,12 +163,13 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
   json << "  \"records\": " << records.size() << ",\n";
   if (peak != nullptr) {
     json << "  \"peak_force_N\": " << peak->forceY << ",\n";
-    json << "  \"peak_dh_m\": " << peak->dh << "\n";
+    json << "  \"peak_dh_m\": " << peak->dh;
   } else {
     json << "  \"peak_force_N\": null,\n";
-    json << "  \"peak_dh_m\": null\n";
+    json << "  \"peak_dh_m\": null";
   }
-  json << "}\n";
+  if (report != nullptr) json << ",\n  \"force_curve\": " << forceCurveJson(*report, 2);
+  json << "\n}\n";
   writeFileAtomically(root_ / "summary.json", json.str());
 }
 

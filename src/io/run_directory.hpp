@@ -14,6 +14,7 @@
 // the same bytes as one never stopped.
 #pragma once
 
+#include "analysis/force_curve.hpp"
 #include "scenario/pullout.hpp"
 
 #include <filesystem>
@@ -51,7 +52,9 @@ class RunDirectory {
   void rewritePullout(const std::vector<PulloutRecord>& records);
   /// Appends records[from...] and flushes.
   void appendPullout(const std::vector<PulloutRecord>& records, std::size_t from);
-  void writeSummary(const RunSummary& summary, const std::vector<PulloutRecord>& records) const;
+  /// summary.json; with `report`, also the phase transitions and the linear fit.
+  void writeSummary(const RunSummary& summary, const std::vector<PulloutRecord>& records,
+                    const ForceCurveReport* report = nullptr) const;
   void log(const std::string& line);
 
   void writeCheckpoint(long step, const std::vector<char>& bytes) const;
@@ -67,6 +70,13 @@ class RunDirectory {
   std::ofstream pullout_;
   std::ofstream log_;
 };
+
+/// The report as a JSON object (no trailing newline), `indent` spaces deep.
+std::string forceCurveJson(const ForceCurveReport& report, int indent);
+
+/// Phases and fit of a run's records: fit over the paper's [0.08, 0.2] m scaled by
+/// the plate width.
+ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth);
 
 /// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
 std::string formatPulloutRow(const PulloutRecord& record);

@@ -30,6 +30,8 @@ target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis PRIVATE 
 # boxes): plain data in, plain data out, never the engine's internals.
 add_library(polydem_analysis
   analysis/force_curve.cpp
+  analysis/cone_angle.cpp
+  analysis/fields.cpp
 )
 add_library(polydem::analysis ALIAS polydem_analysis)
 target_link_libraries(polydem_analysis PUBLIC polydem::core)

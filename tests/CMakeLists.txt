@@ -39,3 +39,9 @@ target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_S
 
 # Force-curve analysis: peak, phases by curvature, linear fit, CSV reader (issue: analysis).
 polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.cpp LIBS polydem::analysis)
+
+# Local porosity field and sampling-box statistics (issue: fields and boxes).
+polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS polydem::analysis)
+
+# Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
+polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)

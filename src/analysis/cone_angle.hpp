@@ -1,0 +1,132 @@
+// Cone side angle alpha: the inclination of the co-moving structure above the plate.
+//
+// The paper's appendix ("Computing the inclination alpha of the failure surface") and
+// SPEC.md section 3, on plain data (grains, contacts, plate) so that it is tested
+// without the engine; a World overload builds that data from a running simulation.
+//
+// Algorithm, in the appendix's order:
+//   1. drop grains below the plate: centroid y < plate top y;
+//   2. drop grains moving slower than the plate: v_y < v_plate (- velocityTolerance,
+//      default 0, i.e. exactly the paper's test);
+//   3. keep only grains with a force path to the plate: breadth-first search over the
+//      contacts (pairs carrying F_N > 0) among the grains left after 1-2, seeded with
+//      those of them that touch the plate. A path never runs through a removed grain,
+//      a wall or any other body;
+//   4. the corners ("particle vertices") of the kept grains, binned by height above the
+//      plate top in bins of binHeight (default 0.01 m, one mean grain diameter of the
+//      paper's packing), separately for the left (x < plate centre) and right
+//      (x > plate centre) side; a corner exactly on the centre line is on neither. Each
+//      bin gives the MEAN x and mean y of its corners (mean y rather than the bin's
+//      centre: the point then lies where the corners are, not where the grid is). A
+//      corner slightly below the plate top (a grain whose centroid is above it) counts
+//      in the lowest bin;
+//   5. per side, the straight line from the lowest to the highest non-empty bin mean,
+//      and its angle to the vertical, signed so that POSITIVE = leaning INWARD (towards
+//      the plate centre going up), negative = outward, on both sides alike;
+//   6. alpha = mean of the two sides, in degrees.
+// A side with fewer than two non-empty bins has no line: the result is then not valid
+// and alpha is NaN (that side's angle too; the other side's angle is still given).
+//
+// What alpha measures. The mean x of ALL corners of a side at a height is, for a
+// structure filled from the centre line out to its surface x_s(h), about halfway,
+// (c + x_s)/2. Its line is therefore half as steep as the surface:
+//     tan(alpha) = tan(alpha_surface) / 2      (e.g. a 30 deg cone gives alpha = 16.1 deg).
+// alpha is the paper's definition read literally and is what the result's `alphaDeg`
+// holds. Because the half-way relation is exact for a filled structure, the result
+// also carries the surface estimate x_s = 2 mean - c (same line end points, doubled
+// horizontal run), edgeAlphaDeg = atan(2 tan(alpha)) per side, which equals the
+// slope of the structure's outer boundary for a filled structure. Both have the same
+// sign, which is all the paper draws conclusions from ("whether the co-moving
+// structure is pointing outward or inwards"). Rejected: the outermost corner per bin
+// (a single grain decides; the paper says mean), anchoring the line at the plate's
+// corners (the main text mentions it, the appendix, which details the method, does not).
+#pragma once
+
+#include "geometry/convex_polygon.hpp"
+
+#include <polydem/vec2.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace polydem {
+
+class World;
+
+struct ConeGrain {
+  std::uint32_t tag = 0;
+  ConvexPolygon shape;  ///< corners in the world frame (m)
+  Vec2 centroid;        ///< m
+  Vec2 velocity;        ///< m/s
+};
+
+/// A contact that carries a force (F_N > 0): the caller filters; the World overload does.
+struct ConeContact {
+  std::uint32_t tagA = 0;
+  std::uint32_t tagB = 0;
+};
+
+struct ConePlate {
+  std::uint32_t tag = 0;   ///< the plate's tag as it appears in the contacts
+  double centreX = 0.0;    ///< m, splits left from right
+  double topY = 0.0;       ///< m, height origin of the bins and the "below" filter
+  double halfWidth = 0.0;  ///< m; not used by the angle (the appendix line runs between bin
+                           ///< means), passed through for plots that draw the plate
+  double velocityY = 0.0;  ///< v_plate (m/s)
+};
+
+struct ConeAngleSettings {
+  double binHeight = 0.01;         ///< m, height of a bin (default: one mean grain diameter)
+  double velocityTolerance = 0.0;  ///< m/s: grains with v_y >= v_plate - tolerance are co-moving
+};
+
+/// One non-empty height bin of one side.
+struct ConeProfilePoint {
+  long bin = 0;             ///< floor((y - topY) / binHeight), lowest bin 0
+  double meanX = 0.0;       ///< m, mean x of the side's corners in the bin
+  double meanY = 0.0;       ///< m, mean y of the same corners
+  std::size_t corners = 0;  ///< how many corners
+};
+
+struct ConeAngleResult {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool valid = false;                   ///< both sides have >= 2 non-empty bins
+  double alphaDeg = kNaN;               ///< mean of the two sides (paper's alpha), degrees
+  double alphaLeftDeg = kNaN;           ///< left side, + inward
+  double alphaRightDeg = kNaN;          ///< right side, + inward
+  double edgeAlphaDeg = kNaN;           ///< surface estimate 2 mean - c: mean of the two sides
+  double edgeAlphaLeftDeg = kNaN;       ///< atan(2 tan(alphaLeft))
+  double edgeAlphaRightDeg = kNaN;      ///< atan(2 tan(alphaRight))
+  std::size_t grainsAbovePlate = 0;     ///< after step 1
+  std::size_t grainsCoMoving = 0;       ///< after steps 1-2
+  std::size_t grainsKept = 0;           ///< after steps 1-3: the structure
+  std::vector<std::uint32_t> keptTags;  ///< the structure's grains, ascending tags
+  std::vector<ConeProfilePoint> left;   ///< non-empty bins, ascending height
+  std::vector<ConeProfilePoint> right;  ///< non-empty bins, ascending height
+};
+
+/// alpha from plain data. Throws std::invalid_argument for binHeight <= 0 or not finite,
+/// a negative or non-finite tolerance, duplicate grain tags, a grain with the plate's
+/// tag, or a non-finite corner among the kept grains.
+ConeAngleResult computeConeAngle(const std::vector<ConeGrain>& grains,
+                                 const std::vector<ConeContact>& contacts, const ConePlate& plate,
+                                 const ConeAngleSettings& settings = {});
+
+/// The plain inputs from a World: grains = the dynamic bodies (walls and driven bodies
+/// are not grains), contacts = those with F_N > 0, plate = the body `plateTag`
+/// (centre x and half width from its corners' x range, top = its highest corner,
+/// v_plate = its velocity's y).
+struct ConeInputs {
+  std::vector<ConeGrain> grains;
+  std::vector<ConeContact> contacts;
+  ConePlate plate;
+};
+ConeInputs coneInputsFromWorld(const World& world, std::uint32_t plateTag);
+
+/// computeConeAngle(coneInputsFromWorld(world, plateTag), settings).
+ConeAngleResult computeConeAngle(const World& world, std::uint32_t plateTag,
+                                 const ConeAngleSettings& settings = {});
+
+}  // namespace polydem

@@ -21,6 +21,7 @@ add_library(polydem_io
   io/config_toml.cpp
   io/files.cpp
   io/run_directory.cpp
+  io/pullout_measurements.cpp
   io/vtk_snapshot.cpp
 )
 add_library(polydem::io ALIAS polydem_io)

@@ -5,6 +5,7 @@
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
 #include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
@@ -79,6 +80,10 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
   ProgressReporter progress;
+  PulloutMeasurements measurements(config);
+  run.setRecordObserver([&measurements](const World& world, std::uint32_t plate, PulloutRecord& record) {
+    measurements.measure(world, plate, record);
+  });
   const auto start = std::chrono::steady_clock::now();
   const long startStep = run.world().stepCount();
   const long checkpointEvery = stepsFor(config.output.checkpointInterval, config.time.dt);
@@ -118,6 +123,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
     }
     if (run.records().size() > recordsWritten) {
       dir.appendPullout(run.records(), recordsWritten);
+      dir.appendBoxes(measurements.takeBoxRows());
       recordsWritten = run.records().size();
     }
     const long now = run.world().stepCount();
@@ -215,6 +221,7 @@ int runCommand(const RunArguments& args) {
   dir.writeConfig(writeConfig(config));
   dir.log("polydem run: preset " + config.run.preset + ", " + std::to_string(threads) + " threads");
   dir.rewritePullout({});
+  dir.rewriteBoxes(0);
   std::optional<Pullout> cached = loadDepositedBed(config, threads, dir);
   Pullout run = cached ? std::move(*cached) : Pullout(config, threads);
   // A first checkpoint before any step: a run killed at any moment can be resumed.
@@ -255,6 +262,7 @@ int resumeCommand(const std::string& directory, int threadsArgument) {
     return kExitOk;
   }
   dir.rewritePullout(run->records());
+  dir.rewriteBoxes(run->records().size() * PulloutMeasurements::kBoxCount);
   dir.log("polydem resume from " + checkpointPath->filename().string() + ", " + std::to_string(threads) + " threads");
   return drive(*run, dir, config, threads);
 }

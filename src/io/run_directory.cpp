@@ -1,6 +1,7 @@
 #include "io/run_directory.hpp"
 
 #include "io/files.hpp"
+#include "io/pullout_measurements.hpp"
 #include "io/vtk_snapshot.hpp"
 
 #include <algorithm>
@@ -44,7 +45,12 @@ std::string formatPulloutRow(const PulloutRecord& r) {
   char row[256];
   std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX, r.plateContacts,
                 r.dForce);
-  return row;
+  std::string text = row;
+  if (std::isfinite(r.alphaDeg)) {
+    std::snprintf(row, sizeof(row), "%.6g", r.alphaDeg);
+    text += row;  // empty when the cone is not measurable (no co-moving structure)
+  }
+  return text;
 }
 
 RunDirectory RunDirectory::create(const fs::path& root, bool force) {
@@ -78,6 +84,27 @@ void RunDirectory::rewritePullout(const std::vector<PulloutRecord>& records) {
   writeFileAtomically(root_ / "pullout.csv", text);
   pullout_.open(root_ / "pullout.csv", std::ios::app | std::ios::binary);
   if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot open for appending");
+}
+
+void RunDirectory::rewriteBoxes(std::size_t keepRows) {
+  const fs::path path = root_ / "boxes.csv";
+  std::string text = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
+  {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // the header
+    for (std::size_t kept = 0; kept < keepRows && std::getline(in, line); ++kept) text += line + "\n";
+  }
+  if (boxes_.is_open()) boxes_.close();
+  writeFileAtomically(path, text);
+  boxes_.open(path, std::ios::app | std::ios::binary);
+  if (!boxes_) throw FileError(path.string() + ": cannot open for appending");
+}
+
+void RunDirectory::appendBoxes(const std::vector<std::string>& rows) {
+  for (const std::string& row : rows) boxes_ << row << '\n';
+  boxes_.flush();
+  if (!boxes_) throw FileError((root_ / "boxes.csv").string() + ": cannot write (disk full?)");
 }
 
 void RunDirectory::appendPullout(const std::vector<PulloutRecord>& records, std::size_t from) {

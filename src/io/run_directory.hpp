@@ -2,6 +2,7 @@
 //
 //   run.toml        fully resolved configuration
 //   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg
+//   boxes.csv       per record and sampling box: Z, porosity, normal-force ellipse
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s
 //   run.log         what happened, stage by stage
 //   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
@@ -53,6 +54,11 @@ class RunDirectory {
   /// Appends records[from...] and flushes.
   void appendPullout(const std::vector<PulloutRecord>& records, std::size_t from);
   /// summary.json; with `report`, also the phase transitions and the linear fit.
+  /// Rewrites boxes.csv with its header and its first `keepRows` rows (those measured
+  /// up to the checkpoint a run resumes from), then keeps it open for appending.
+  void rewriteBoxes(std::size_t keepRows);
+  void appendBoxes(const std::vector<std::string>& rows);
+
   void writeSummary(const RunSummary& summary, const std::vector<PulloutRecord>& records,
                     const ForceCurveReport* report = nullptr) const;
   void log(const std::string& line);
@@ -68,6 +74,7 @@ class RunDirectory {
   explicit RunDirectory(std::filesystem::path root) : root_(std::move(root)) {}
   std::filesystem::path root_;
   std::ofstream pullout_;
+  std::ofstream boxes_;
   std::ofstream log_;
 };
 

@@ -14,7 +14,7 @@ namespace {
 constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks
 constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;  // 2: records carry the cone angle
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
   WorldSettings s;
@@ -213,6 +213,7 @@ void Pullout::record() {
     total += c.normalForce;
   }
   r.dForce = total > 0.0 ? weighted / total / (0.5 * config_.plate.width) : 0.0;
+  if (observer_) observer_(world_, plate_, r);
   records_.push_back(r);
 }
 

@@ -24,6 +24,8 @@
 #include "world/world.hpp"
 
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,7 +42,13 @@ struct PulloutRecord {
   std::int32_t plateContacts = 0;
   std::int32_t unused = 0;  ///< keeps the struct free of padding: it is written to checkpoints as bytes
   double dForce = 0.0;     ///< force-weighted mean |distance| of plate contacts from its centre, in half widths
+  double alphaDeg = std::numeric_limits<double>::quiet_NaN();  ///< cone side angle (deg), set by the record observer
 };
+
+/// Called with the world at every record, before the record is stored: the analysis
+/// layer (which the scenario does not depend on) fills what it measures, such as the
+/// cone angle, and may write its own per-record output.
+using RecordObserver = std::function<void(const World& world, std::uint32_t plateTag, PulloutRecord& record)>;
 
 class Pullout {
  public:
@@ -50,6 +58,10 @@ class Pullout {
   /// Advances by up to `maxSteps` steps; returns early at a stage transition, so that
   /// the caller sees every stage begin. New records are appended to records().
   void advance(long maxSteps);
+
+  /// Observer of every record from now on (not part of the state: set it again after
+  /// a resume).
+  void setRecordObserver(RecordObserver observer) { observer_ = std::move(observer); }
 
   bool done() const { return stage_ == PulloutStage::Done; }
   PulloutStage stage() const { return stage_; }
@@ -102,6 +114,7 @@ class Pullout {
   double wallSeconds_ = 0.0;
   std::vector<PulloutRecord> records_;
   std::vector<std::string> log_;
+  RecordObserver observer_;
 };
 
 }  // namespace polydem

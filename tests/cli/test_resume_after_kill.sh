@@ -78,6 +78,8 @@ resume_and_compare() {
   expect_status 0 "$what: resume"
   check "$what: resumed pullout.csv is byte-identical to the uninterrupted run's" \
     cmp runs/reference/pullout.csv "$dir/pullout.csv"
+  check "$what: resumed boxes.csv is byte-identical to the uninterrupted run's" \
+    cmp runs/reference/boxes.csv "$dir/boxes.csv"
   check "$what: summary.json says finished" grep -qE '"finished": *true' "$dir/summary.json"
   check "$what: same number of steps as the uninterrupted run" \
     test "$(grep -E '"steps"' "$dir/summary.json")" == "$(grep -E '"steps"' runs/reference/summary.json)"

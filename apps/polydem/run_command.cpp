@@ -80,7 +80,8 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
   ProgressReporter progress;
-  PulloutMeasurements measurements(config);
+  PulloutMeasurements measurements(config, dir.root() / "fields",
+                                   run.records().empty() ? -1.0 : run.records().back().dh);
   run.setRecordObserver([&measurements](const World& world, std::uint32_t plate, PulloutRecord& record) {
     measurements.measure(world, plate, record);
   });

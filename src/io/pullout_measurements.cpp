@@ -1,6 +1,7 @@
 #include "io/pullout_measurements.hpp"
 
 #include "analysis/cone_angle.hpp"
+#include "io/files.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,69 @@ std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(Vec2 lo, Vec
   };
 }
 
+std::vector<std::pair<std::string, double>> PulloutMeasurements::fieldSteps() const {
+  const double s = config_.plate.width / 0.4;
+  return {{"I", 5e-4 * s}, {"II", 1e-2 * s}, {"III", 3e-2 * s}, {"IV", 7.5e-2 * s}, {"V", 1.5e-1 * s}};
+}
+
+void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const {
+  std::filesystem::create_directories(fieldsDirectory_);
+  const std::string prefix = "step-" + step + "-";
+  char line[320];
+  // Porosity on cells one mean diameter wide over the box, up to the highest grain.
+  double top = 0.0;
+  for (std::uint32_t tag : world.tags())
+    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+  const double cell = 2.0 * config_.grains.meanRadius;
+  const int nx = std::max(1, static_cast<int>(std::ceil(config_.box.width / cell)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((top + cell) / cell)));
+  const PorosityField field = porosityField(world, 0.0, 0.0, cell, nx, ny);
+  std::string text = "x_m,y_m,porosity\n";
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      const Vec2 c = field.cellCentre(ix, iy);
+      std::snprintf(line, sizeof(line), "%.6g,%.6g,%.6g\n", c.x, c.y, field.cell(ix, iy));
+      text += line;
+    }
+  }
+  writeFileAtomically(fieldsDirectory_ / (prefix + "porosity.csv"), text);
+
+  const std::vector<std::uint32_t> tags = world.tags();
+  std::vector<std::size_t> contactsOf(tags.empty() ? 0 : *std::max_element(tags.begin(), tags.end()) + 1, 0);
+  const std::vector<ContactRecord> contacts = world.contacts();
+  for (const ContactRecord& c : contacts) ++contactsOf[c.tagA], ++contactsOf[c.tagB];
+  const double vPlate = config_.plate.velocity;
+  text = "tag,x_m,y_m,vy_relative,rotation_rad,contacts\n";
+  for (std::uint32_t tag : tags) {
+    const BodyState b = world.body(tag);
+    if (b.motion != Motion::Dynamic) continue;
+    std::snprintf(line, sizeof(line), "%u,%.9g,%.9g,%.6g,%.9g,%zu\n", tag, b.position.x, b.position.y,
+                  vPlate != 0.0 ? b.velocity.y / vPlate : b.velocity.y, b.angle, contactsOf[tag]);
+    text += line;
+  }
+  writeFileAtomically(fieldsDirectory_ / (prefix + "grains.csv"), text);
+
+  // Force chains: from each centre to the contact point; a wall's or the plate's end
+  // is the contact point itself (their centroids are far from the contact).
+  text = "xa_m,ya_m,x_contact_m,y_contact_m,xb_m,yb_m,normal_force_N\n";
+  for (const ContactRecord& c : contacts) {
+    const BodyState a = world.body(c.tagA);
+    const BodyState b = world.body(c.tagB);
+    const Vec2 pa = a.motion == Motion::Dynamic ? a.position : c.point;
+    const Vec2 pb = b.motion == Motion::Dynamic ? b.position : c.point;
+    std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", pa.x, pa.y, c.point.x, c.point.y, pb.x,
+                  pb.y, c.normalForce);
+    text += line;
+  }
+  (void)plateTag;
+  writeFileAtomically(fieldsDirectory_ / (prefix + "chains.csv"), text);
+}
+
 void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
+  for (const auto& [name, dh] : fieldSteps())
+    if (record.dh >= dh && lastDh_ < dh) writeFields(world, plateTag, name);
+  lastDh_ = record.dh;
+
   const ConeAngleResult cone = computeConeAngle(world, plateTag, ConeAngleSettings{});
   record.alphaDeg = cone.valid ? cone.alphaDeg : std::numeric_limits<double>::quiet_NaN();
 

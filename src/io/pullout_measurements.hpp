@@ -11,11 +11,18 @@
 //   b  s*0.2 x s*0.1, fixed, centred on the bottom of the box
 // alpha_deg is the appendix's definition read literally (ConeAngleResult::alphaDeg);
 // empty when there is no co-moving structure on both sides.
+//
+// Fields at the paper's steps I-V (dh = 5e-4, 1e-2, 3e-2, 7.5e-2, 1.5e-1 m, scaled by
+// s): at the first record at or past each, fields/step-<N>-porosity.csv (exact
+// porosity on a grid of cells one mean grain diameter wide), fields/step-<N>-grains.csv
+// (per grain: position, v_y relative to v_plate, cumulative rotation, contacts) and
+// fields/step-<N>-chains.csv (force chains: centre A, contact point, centre B, F_N).
 #pragma once
 
 #include "analysis/fields.hpp"
 #include "scenario/pullout.hpp"
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -23,12 +30,18 @@ namespace polydem {
 
 class PulloutMeasurements {
  public:
-  explicit PulloutMeasurements(const RunConfig& config) : config_(config) {}
+  /// `fieldsDirectory`: where the step I-V fields go; `lastDh`: dh of the last record
+  /// already made (a resumed run), so that a step is written once.
+  PulloutMeasurements(const RunConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0)
+      : config_(config), fieldsDirectory_(std::move(fieldsDirectory)), lastDh_(lastDh) {}
 
   /// The record observer: fills record.alphaDeg and queues the boxes' rows.
   void measure(const World& world, std::uint32_t plateTag, PulloutRecord& record);
   /// Rows of boxes.csv measured since the last call.
   std::vector<std::string> takeBoxRows();
+
+  /// The paper's steps I-V scaled to this configuration's plate: (name, dh in m).
+  std::vector<std::pair<std::string, double>> fieldSteps() const;
 
   /// The five boxes for a plate whose rectangle is [plateLo, plateHi].
   std::vector<std::pair<std::string, Box>> boxes(Vec2 plateLo, Vec2 plateHi) const;
@@ -39,7 +52,11 @@ class PulloutMeasurements {
       "force_mean_x_N,force_mean_y_N,phi_deg,elongation,major_axis_N";
 
  private:
+  void writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const;
+
   RunConfig config_;
+  std::filesystem::path fieldsDirectory_;
+  double lastDh_;
   std::vector<std::string> rows_;
 };
 

@@ -21,6 +21,12 @@ done
 check "$D/checkpoints holds a checkpoint" test -n "$(compgen -G "$D/checkpoints/checkpoint-*.pdc")"
 check "$D/snapshots is not empty" test -n "$(ls -A "$D/snapshots" 2>/dev/null)"
 check "no temporary files left" test -z "$(find "$D" -name '*.tmp')"
+check "$D/snapshots has ParaView indexes" test -s "$D/snapshots/grains.pvd" -a -s "$D/snapshots/contacts.pvd"
+check "$D/boxes.csv has a header and five rows per record" \
+  test "$(($(wc -l < "$D/boxes.csv") - 1))" -eq "$((5 * ($(wc -l < "$D/pullout.csv") - 1)))"
+for kind in porosity grains chains; do
+  check "$D/fields/step-I-$kind.csv exists (dh passed step I)" test -s "$D/fields/step-I-$kind.csv"
+done
 
 # pullout.csv: the header, then rows of as many fields, increasing time and dh.
 check "pullout.csv header starts with the contract's columns" \

@@ -8,6 +8,7 @@ POLYDEM_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev libcli11-dev libtomlplusplus-dev
   python3-vtk9
+  pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core
 )
 
 polydem_missing_packages() {

@@ -36,3 +36,16 @@ add_library(polydem_analysis
 )
 add_library(polydem::analysis ALIAS polydem_analysis)
 target_link_libraries(polydem_analysis PUBLIC polydem::core)
+
+# Figures as PNG images (line plots, grain pictures, force roses): Cairo draws, PLplot
+# (extcairo device) lays out the axes of line plots; found with pkg-config as imported
+# targets. Cairo is public: tests read the PNGs back with it. GLOBAL so that the imported
+# targets resolve in the folders that link polydem::figures.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(POLYDEM_CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
+pkg_check_modules(POLYDEM_PLPLOT REQUIRED IMPORTED_TARGET GLOBAL plplot)
+add_library(polydem_figures io/figures.cpp)
+add_library(polydem::figures ALIAS polydem_figures)
+target_link_libraries(polydem_figures
+  PUBLIC polydem::core PkgConfig::POLYDEM_CAIRO
+  PRIVATE polydem::io PkgConfig::POLYDEM_PLPLOT)

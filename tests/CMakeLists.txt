@@ -45,3 +45,6 @@ polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS po
 
 # Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
+
+# PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
+polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures)

@@ -1,0 +1,158 @@
+// Figures as PNG images: line plots, grain pictures and force-direction roses.
+//
+// Plain data in, one PNG file out; this module never sees the World or the run directory.
+//   plotLines   curves against a common x (force-displacement, alpha, d_force, Z per box)
+//               with shaded phase bands, real axes, tick labels and a legend — PLplot
+//               (extcairo device, drawing into our own Cairo image surface).
+//   drawGrains  filled polygons coloured by a value (porosity, v_y, rotation) through a
+//               colour map, walls/plate in dark grey, force-chain segments on top, a colour
+//               bar and axes in metres — Cairo directly (PLplot has no per-polygon colour
+//               map with exact equal-aspect world framing that is simpler than this).
+//   drawRose    scatter of 2D force vectors with equal axes and an optional 95 % ellipse —
+//               PLplot.
+// Every image is rendered into memory (cairo_surface_write_to_png_stream) and written with
+// writeFileAtomically, so a reader never sees a half-written PNG.
+//
+// Rejected: PLplot's own pngcairo device, because it writes the file itself (no temporary
+// file + rename, and its errors end in exit()); gnuplot or matplotlib as child processes,
+// because a figure would then depend on a program found at run time.
+// PLplot keeps global state: its calls are serialised by a mutex, each figure in its own
+// stream (plmkstrm/plend1), so figures may be drawn from several threads.
+#pragma once
+
+#include "polydem/vec2.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace polydem {
+
+/// A figure could not be drawn or written; the message names the PNG path.
+class FigureError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A colour, each channel in [0, 1].
+struct Rgb {
+  double r = 0.0;
+  double g = 0.0;
+  double b = 0.0;
+};
+
+enum class LineStyle { Line, Dashed, Markers };
+
+/// One curve: y(x), drawn as a solid line, a dashed line or markers. Non-finite points
+/// break the line. Without a colour it gets the next colour of a fixed palette.
+struct Series {
+  std::string name;
+  std::vector<double> x;
+  std::vector<double> y;
+  LineStyle style = LineStyle::Line;
+  std::optional<Rgb> colour;
+};
+
+/// A shaded vertical band x in [x0, x1] (a phase of the force curve), under the curves.
+struct Band {
+  double x0 = 0.0;
+  double x1 = 0.0;
+  Rgb colour{0.6, 0.6, 0.6};
+  double alpha = 0.25;  ///< opacity in [0, 1]
+  std::string label;    ///< legend entry; empty: not in the legend
+};
+
+/// A line plot. Labels carry their unit, e.g. "dh (m)", "F_y (N)". A legend is drawn when
+/// there is more than one series or any band has a label.
+struct LinePlot {
+  std::string title;
+  std::string xLabel;
+  std::string yLabel;
+  std::vector<Series> series;
+  std::vector<Band> bands;
+  int width = 1000;  ///< pixels
+  int height = 700;  ///< pixels
+};
+
+/// Draws `plot` into the PNG file `png`. FigureError naming the path on failure.
+void plotLines(const LinePlot& plot, const std::filesystem::path& png);
+
+enum class ColourMap {
+  Sequential,  ///< viridis-like, dark purple (min) -> yellow (max); for porosity
+  Diverging,   ///< blue (min) -> white (centre) -> red (max); for velocity or rotation
+};
+
+/// The colour of `value` in `map` over [valueMin, valueMax]; values outside are clamped.
+/// Diverging: [valueMin, centre] maps to blue..white and [centre, valueMax] to white..red,
+/// so the centre value (e.g. v_plate, or zero rotation) is white.
+Rgb colourOf(ColourMap map, double value, double valueMin, double valueMax, double centre);
+
+/// A straight segment in the world frame (m), drawn in black, `widthPx` pixels wide.
+struct Segment {
+  Vec2 a;
+  Vec2 b;
+  double widthPx = 1.0;
+};
+
+/// A picture of grains in the world frame (m).
+struct GrainPicture {
+  std::vector<std::vector<Vec2>> polygons;       ///< world-frame corners, one per grain
+  std::vector<double> values;                    ///< one per polygon; NaN: drawn in grey
+  std::vector<std::vector<Vec2>> solidPolygons;  ///< walls and plate, dark grey
+  ColourMap colourMap = ColourMap::Sequential;
+  double valueMin = 0.0;
+  double valueMax = 1.0;
+  double centre = 0.0;            ///< the white value of the diverging map
+  std::string colourBarLabel;     ///< with its unit, e.g. "v_y - v_plate (m/s)"
+  std::vector<Segment> segments;  ///< force chains, on top of everything
+  std::string title;
+  int width = 1000;  ///< pixels; the height follows from the aspect ratio of the scene
+};
+
+/// Where the world of a GrainPicture lands in its image: pixel = offset + scale * world,
+/// y pointing down in pixels. Exposed so tests (and callers) can locate a grain.
+struct GrainFrame {
+  int width = 0;         ///< image width (px)
+  int height = 0;        ///< image height (px)
+  double scale = 1.0;    ///< px per metre
+  double offsetX = 0.0;  ///< px of world x = 0
+  double offsetY = 0.0;  ///< px of world y = 0 (world y grows upward, pixel y downward)
+  double plotLeft = 0.0, plotTop = 0.0, plotRight = 0.0, plotBottom = 0.0;  ///< axes box (px)
+  double barLeft = 0.0, barTop = 0.0, barRight = 0.0, barBottom = 0.0;      ///< colour bar (px)
+
+  [[nodiscard]] Vec2 toPixel(Vec2 world) const {
+    return {offsetX + scale * world.x, offsetY - scale * world.y};
+  }
+};
+
+/// The layout drawGrains uses for `picture` (bounding box of all polygons and segments).
+GrainFrame grainFrame(const GrainPicture& picture);
+
+/// Draws `picture` into the PNG file `png`. FigureError naming the path on failure, or
+/// when values.size() != polygons.size() or valueMax <= valueMin.
+void drawGrains(const GrainPicture& picture, const std::filesystem::path& png);
+
+/// An ellipse: centre (N), semi-axes (N) along its own axes, `angleDeg` the angle of the
+/// first axis from +x, counter-clockwise, in degrees.
+struct Ellipse {
+  Vec2 centre;
+  double semiAxisA = 0.0;
+  double semiAxisB = 0.0;
+  double angleDeg = 0.0;
+};
+
+/// Contact force vectors F_N n as points, with equal axes "F_x (N)", "F_y (N)", and the
+/// optional 95 % contour of their distribution.
+struct RosePlot {
+  std::string title;
+  std::vector<Vec2> vectors;       ///< N
+  std::optional<Ellipse> ellipse;  ///< drawn as the 95 % contour
+  int size = 700;                  ///< pixels, square image
+};
+
+/// Draws `rose` into the PNG file `png`. FigureError naming the path on failure.
+void drawRose(const RosePlot& rose, const std::filesystem::path& png);
+
+}  // namespace polydem

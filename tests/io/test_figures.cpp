@@ -1,0 +1,404 @@
+// PNG figures: each kind is written into a temporary folder and read back with Cairo —
+// valid PNG of the expected pixel size, not blank, colour bar shows different colours, and
+// a grain at valueMax carries the colour map's top colour at its centre pixel.
+// With POLYDEM_FIGURE_EXAMPLES=DIR set, the figures are kept in DIR for a human to look at.
+#include "io/figures.hpp"
+
+#include <cairo.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace polydem {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FiguresTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* keep = std::getenv("POLYDEM_FIGURE_EXAMPLES");
+    if (keep != nullptr && *keep != '\0') {
+      dir_ = keep;
+      keep_ = true;
+    } else {
+      dir_ = fs::temp_directory_path() / ("polydem_figures_" + std::to_string(::getpid()) + "_" +
+                                          ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    }
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!keep_) {
+      std::error_code ignored;
+      fs::remove_all(dir_, ignored);
+    }
+  }
+  fs::path dir_;
+  bool keep_ = false;
+};
+
+struct SurfaceDeleter {
+  void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
+};
+using Surface = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
+
+struct Pixel {
+  int r = 0;
+  int g = 0;
+  int b = 0;
+};
+
+/// A PNG read back with Cairo, converted to RGB24 for plain pixel access.
+class Image {
+ public:
+  explicit Image(const fs::path& png) : surface_(cairo_image_surface_create_from_png(png.string().c_str())) {}
+  [[nodiscard]] bool ok() const { return cairo_surface_status(surface_.get()) == CAIRO_STATUS_SUCCESS; }
+  [[nodiscard]] int width() const { return cairo_image_surface_get_width(surface_.get()); }
+  [[nodiscard]] int height() const { return cairo_image_surface_get_height(surface_.get()); }
+  [[nodiscard]] Pixel at(int x, int y) const {
+    cairo_surface_flush(surface_.get());
+    const unsigned char* data = cairo_image_surface_get_data(surface_.get());
+    const int stride = cairo_image_surface_get_stride(surface_.get());
+    std::uint32_t word = 0;
+    std::memcpy(&word, data + static_cast<std::ptrdiff_t>(y) * stride + 4 * x, sizeof word);
+    return {static_cast<int>((word >> 16) & 0xffu), static_cast<int>((word >> 8) & 0xffu),
+            static_cast<int>(word & 0xffu)};
+  }
+  /// Variance of the grey level over all pixels.
+  [[nodiscard]] double variance() const {
+    double sum = 0.0;
+    double sumSquares = 0.0;
+    const double n = static_cast<double>(width()) * height();
+    for (int y = 0; y < height(); ++y) {
+      for (int x = 0; x < width(); ++x) {
+        const Pixel p = at(x, y);
+        const double grey = (p.r + p.g + p.b) / 3.0;
+        sum += grey;
+        sumSquares += grey * grey;
+      }
+    }
+    const double mean = sum / n;
+    return sumSquares / n - mean * mean;
+  }
+
+ private:
+  Surface surface_;
+};
+
+void expectColour(Pixel p, Rgb expected, int tolerance = 3) {
+  EXPECT_NEAR(p.r, std::round(expected.r * 255.0), tolerance);
+  EXPECT_NEAR(p.g, std::round(expected.g * 255.0), tolerance);
+  EXPECT_NEAR(p.b, std::round(expected.b * 255.0), tolerance);
+}
+
+bool differs(Pixel a, Pixel b) {
+  return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b) > 30;
+}
+
+/// Only `png` in the folder: the temporary file was renamed, not left behind.
+void expectOnlyFile(const fs::path& dir, const fs::path& png) {
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const fs::path p = entry.path();
+    if (p.extension() != ".png") {
+      ADD_FAILURE() << "left behind: " << p;
+    }
+  }
+  EXPECT_TRUE(fs::is_regular_file(png));
+}
+
+std::vector<Vec2> square(Vec2 centre, double half) {
+  return {{centre.x - half, centre.y - half},
+          {centre.x + half, centre.y - half},
+          {centre.x + half, centre.y + half},
+          {centre.x - half, centre.y + half}};
+}
+
+std::vector<Vec2> regularPolygon(Vec2 centre, double radius, int corners, double phase) {
+  std::vector<Vec2> out;
+  for (int i = 0; i < corners; ++i) {
+    const double a = phase + 2.0 * std::numbers::pi * i / corners;
+    out.push_back({centre.x + radius * std::cos(a), centre.y + radius * std::sin(a)});
+  }
+  return out;
+}
+
+/// A force curve with three phases, as the pullout produces (concave, convex, linear).
+LinePlot forceCurvePlot() {
+  LinePlot plot;
+  plot.title = "Pullout force against plate displacement";
+  plot.xLabel = "dh (m)";
+  plot.yLabel = "F_y (N)";
+  Series force{"F_y", {}, {}, LineStyle::Line, std::nullopt};
+  Series fit{"linear fit, phase 3", {}, {}, LineStyle::Dashed, std::nullopt};
+  Series samples{"F_x", {}, {}, LineStyle::Markers, std::nullopt};
+  for (int i = 0; i <= 200; ++i) {
+    const double dh = 0.25 * i / 200.0;
+    const double f = 4000.0 * (1.0 - std::exp(-dh / 0.01)) + 30000.0 * dh * dh + 2500.0 * dh;
+    force.x.push_back(dh);
+    force.y.push_back(f + 150.0 * std::sin(i * 1.7));
+    if (dh >= 0.08) {
+      fit.x.push_back(dh);
+      fit.y.push_back(4392.0 + 12400.0 * (dh - 0.08));
+    }
+    if (i % 10 == 0) {
+      samples.x.push_back(dh);
+      samples.y.push_back(300.0 * std::sin(i * 0.3));
+    }
+  }
+  plot.series = {force, fit, samples};
+  plot.bands = {{0.0, 0.012, {0.3, 0.5, 0.9}, 0.18, "phase 1"},
+                {0.012, 0.08, {0.9, 0.6, 0.2}, 0.18, "phase 2"},
+                {0.08, 0.25, {0.3, 0.75, 0.3}, 0.18, "phase 3"}};
+  return plot;
+}
+
+TEST_F(FiguresTest, LinePlotIsAValidPngOfTheRequestedSize) {
+  const fs::path png = dir_ / "force_displacement.png";
+  plotLines(forceCurvePlot(), png);
+  expectOnlyFile(dir_, png);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), 1000);
+  EXPECT_EQ(image.height(), 700);
+  EXPECT_GT(image.variance(), 0.0);
+  // The corner is background, the curve is coloured somewhere in the middle band.
+  const Pixel corner = image.at(2, 2);
+  EXPECT_GE(corner.r + corner.g + corner.b, 3 * 250);
+}
+
+TEST_F(FiguresTest, LinePlotWithOneSeriesAndOtherSizeAndEmptyData) {
+  LinePlot plot;
+  plot.title = "alpha";
+  plot.xLabel = "dh (m)";
+  plot.yLabel = "alpha (deg) #1";
+  plot.series = {{"alpha",
+                  {0.0, 0.1, 0.2, std::nan(""), 0.3},
+                  {10.0, 20.0, 25.0, 1.0, 27.0},
+                  LineStyle::Line,
+                  Rgb{0.0, 0.0, 0.0}}};
+  plot.width = 640;
+  plot.height = 480;
+  const fs::path png = dir_ / "alpha.png";
+  plotLines(plot, png);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), 640);
+  EXPECT_EQ(image.height(), 480);
+  EXPECT_GT(image.variance(), 0.0);
+
+  LinePlot empty;
+  empty.xLabel = "dh (m)";
+  empty.yLabel = "Z (-)";
+  const fs::path emptyPng = dir_ / "empty.png";
+  plotLines(empty, emptyPng);
+  EXPECT_TRUE(Image(emptyPng).ok());
+}
+
+TEST_F(FiguresTest, GrainAtValueMaxHasTheTopColourAtItsCentre) {
+  GrainPicture picture;
+  picture.polygons = {square({0.5, 0.5}, 0.3), square({0.1, 0.1}, 0.05)};
+  picture.values = {0.8, std::nan("")};
+  picture.valueMin = 0.2;
+  picture.valueMax = 0.8;
+  picture.colourBarLabel = "porosity n (-)";
+  picture.title = "Local porosity";
+  picture.solidPolygons = {{{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.02}, {0.0, 0.02}}};
+  picture.width = 800;
+  const fs::path png = dir_ / "porosity_square.png";
+  drawGrains(picture, png);
+  expectOnlyFile(dir_, png);
+
+  const GrainFrame frame = grainFrame(picture);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), 800);
+  EXPECT_EQ(image.height(), frame.height);
+  EXPECT_GT(image.variance(), 0.0);
+
+  const Vec2 centre = frame.toPixel({0.5, 0.5});
+  const Rgb top = colourOf(ColourMap::Sequential, 1.0, 0.0, 1.0, 0.0);
+  expectColour(image.at(static_cast<int>(centre.x), static_cast<int>(centre.y)), top);
+  // NaN grain in grey (equal channels).
+  const Vec2 grey = frame.toPixel({0.1, 0.1});
+  const Pixel g = image.at(static_cast<int>(grey.x), static_cast<int>(grey.y));
+  EXPECT_EQ(g.r, g.g);
+  EXPECT_EQ(g.g, g.b);
+  EXPECT_LT(g.r, 240);
+
+  // The colour bar runs from the bottom colour to the top colour.
+  const int barX = static_cast<int>((frame.barLeft + frame.barRight) / 2.0);
+  const Pixel barTop = image.at(barX, static_cast<int>(frame.barTop + 3.0));
+  const Pixel barMiddle = image.at(barX, static_cast<int>((frame.barTop + frame.barBottom) / 2.0));
+  const Pixel barBottom = image.at(barX, static_cast<int>(frame.barBottom - 3.0));
+  EXPECT_TRUE(differs(barTop, barBottom));
+  EXPECT_TRUE(differs(barTop, barMiddle));
+  EXPECT_TRUE(differs(barMiddle, barBottom));
+  expectColour(barTop, top, 6);
+  expectColour(barBottom, colourOf(ColourMap::Sequential, 0.0, 0.0, 1.0, 0.0), 6);
+}
+
+TEST_F(FiguresTest, DivergingMapIsWhiteAtItsCentreAndRedAtTheTop) {
+  const Rgb white = colourOf(ColourMap::Diverging, 0.1, -1.0, 2.0, 0.1);
+  EXPECT_DOUBLE_EQ(white.r, 1.0);
+  EXPECT_DOUBLE_EQ(white.g, 1.0);
+  EXPECT_DOUBLE_EQ(white.b, 1.0);
+  const Rgb top = colourOf(ColourMap::Diverging, 5.0, -1.0, 2.0, 0.1);  // clamped
+  const Rgb bottom = colourOf(ColourMap::Diverging, -1.0, -1.0, 2.0, 0.1);
+  EXPECT_GT(top.r, top.b);
+  EXPECT_GT(bottom.b, bottom.r);
+
+  GrainPicture picture;
+  picture.polygons = {square({0.0, 0.0}, 1.0), square({1.5, 0.0}, 0.4)};
+  picture.values = {2.0, 0.1};
+  picture.colourMap = ColourMap::Diverging;
+  picture.valueMin = -1.0;
+  picture.valueMax = 2.0;
+  picture.centre = 0.1;
+  picture.colourBarLabel = "v_y / v_plate (-)";
+  const fs::path png = dir_ / "velocity_square.png";
+  drawGrains(picture, png);
+  const GrainFrame frame = grainFrame(picture);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), 1000);
+  EXPECT_EQ(image.height(), frame.height);
+  const Vec2 c = frame.toPixel({0.0, 0.0});
+  expectColour(image.at(static_cast<int>(c.x), static_cast<int>(c.y)), top);
+  const Vec2 w = frame.toPixel({1.5, 0.0});
+  expectColour(image.at(static_cast<int>(w.x), static_cast<int>(w.y)), white);
+}
+
+/// A bed of irregular grains with a plate, walls and force chains: for looking at.
+GrainPicture bedPicture(ColourMap map) {
+  GrainPicture picture;
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double width = 1.0;
+  const double height = 0.6;
+  const double r = 0.018;
+  for (double y = 0.03 + r; y < height - r; y += 1.8 * r) {
+    for (double x = 0.03 + r; x < width - 0.03 - r; x += 1.9 * r) {
+      const Vec2 centre{x + 0.2 * r * unit(random), y + 0.2 * r * unit(random)};
+      if (std::abs(centre.x - 0.5) < 0.12 && std::abs(centre.y - 0.2) < 0.02) {
+        continue;  // the plate
+      }
+      picture.polygons.push_back(regularPolygon(centre, r * (0.85 + 0.1 * unit(random)),
+                                                5 + static_cast<int>(3.0 * unit(random)),
+                                                6.0 * unit(random)));
+      if (map == ColourMap::Sequential) {
+        picture.values.push_back(unit(random) < 0.03 ? std::nan("")
+                                                     : 0.15 + 0.2 * centre.y + 0.1 * unit(random));
+      } else {
+        const double inCone =
+            std::abs(centre.x - 0.5) < 0.12 + 0.4 * (centre.y - 0.2) && centre.y > 0.2 ? 1.0 : 0.0;
+        picture.values.push_back(inCone * (0.9 + 0.1 * unit(random)) +
+                                 (1.0 - inCone) * 0.1 * (unit(random) - 0.5));
+      }
+      if (unit(random) < 0.35 && centre.y > 0.21) {
+        const Vec2 below{centre.x + 0.02 * (unit(random) - 0.5), centre.y - 1.8 * r};
+        picture.segments.push_back({centre, below, 0.5 + 4.0 * unit(random)});
+      }
+    }
+  }
+  picture.solidPolygons = {{{0.38, 0.19}, {0.62, 0.19}, {0.62, 0.21}, {0.38, 0.21}},
+                           {{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.03}, {0.0, 0.03}},
+                           {{0.0, 0.0}, {0.03, 0.0}, {0.03, height}, {0.0, height}},
+                           {{0.97, 0.0}, {1.0, 0.0}, {1.0, height}, {0.97, height}}};
+  if (map == ColourMap::Sequential) {
+    picture.valueMin = 0.1;
+    picture.valueMax = 0.4;
+    picture.colourBarLabel = "porosity n (-)";
+    picture.title = "Local porosity at dh = 0.03 m (step III)";
+  } else {
+    picture.colourMap = ColourMap::Diverging;
+    picture.valueMin = -0.2;
+    picture.valueMax = 1.2;
+    picture.centre = 0.0;
+    picture.colourBarLabel = "v_y / v_plate (-)";
+    picture.title = "Vertical velocity at dh = 0.03 m (step III)";
+  }
+  picture.width = 1100;
+  return picture;
+}
+
+TEST_F(FiguresTest, BedPicturesWithForceChains) {
+  for (const ColourMap map : {ColourMap::Sequential, ColourMap::Diverging}) {
+    const GrainPicture picture = bedPicture(map);
+    const fs::path png = dir_ / (map == ColourMap::Sequential ? "bed_porosity.png" : "bed_velocity.png");
+    drawGrains(picture, png);
+    const Image image(png);
+    ASSERT_TRUE(image.ok());
+    EXPECT_EQ(image.width(), 1100);
+    EXPECT_EQ(image.height(), grainFrame(picture).height);
+    EXPECT_GT(image.variance(), 0.0);
+  }
+}
+
+TEST_F(FiguresTest, RoseWithEllipse) {
+  RosePlot rose;
+  rose.title = "Contact normal forces, box c";
+  std::mt19937 random(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int i = 0; i < 600; ++i) {
+    const double angle = std::numbers::pi / 2.0 + 0.5 * normal(random);
+    const double magnitude = std::abs(40.0 + 25.0 * normal(random));
+    const double sign = i % 2 == 0 ? 1.0 : -1.0;
+    rose.vectors.push_back({sign * magnitude * std::cos(angle), sign * magnitude * std::sin(angle)});
+  }
+  rose.ellipse = Ellipse{{0.0, 0.0}, 90.0, 35.0, 80.0};
+  const fs::path png = dir_ / "rose_box_c.png";
+  drawRose(rose, png);
+  expectOnlyFile(dir_, png);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), 700);
+  EXPECT_EQ(image.height(), 700);
+  EXPECT_GT(image.variance(), 0.0);
+
+  RosePlot empty;
+  empty.size = 400;
+  const fs::path emptyPng = dir_ / "rose_empty.png";
+  drawRose(empty, emptyPng);
+  const Image emptyImage(emptyPng);
+  ASSERT_TRUE(emptyImage.ok());
+  EXPECT_EQ(emptyImage.width(), 400);
+}
+
+TEST_F(FiguresTest, UnwritablePathThrowsFigureErrorNamingIt) {
+  const fs::path missing = dir_ / "no_such_folder" / "figure.png";
+  LinePlot plot = forceCurvePlot();
+  try {
+    plotLines(plot, missing);
+    FAIL() << "no exception";
+  } catch (const FigureError& e) {
+    EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(drawRose(RosePlot{}, missing), FigureError);
+  GrainPicture picture;
+  picture.polygons = {square({0.0, 0.0}, 1.0)};
+  picture.values = {0.5};
+  EXPECT_THROW(drawGrains(picture, missing), FigureError);
+  EXPECT_FALSE(fs::exists(missing.parent_path()));
+
+  picture.values.clear();  // one value per polygon is required
+  EXPECT_THROW(drawGrains(picture, dir_ / "bad.png"), FigureError);
+  picture.values = {0.5};
+  picture.valueMax = picture.valueMin;
+  EXPECT_THROW(drawGrains(picture, dir_ / "bad.png"), FigureError);
+  plot.width = 10;
+  EXPECT_THROW(plotLines(plot, dir_ / "bad.png"), FigureError);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -1,6 +1,7 @@
 // `polydem analyze`: the force-curve analysis, on a run directory or on a measured
 // force-displacement record (a load cell's), by the same code.
 #include "commands.hpp"
+#include "run_figures.hpp"
 
 #include "analysis/force_curve.hpp"
 #include "io/config_toml.hpp"
@@ -26,6 +27,7 @@ int analyzeCommand(const std::string& directory) {
   if (run->records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
   const ForceCurveReport report = analyseRecords(run->records(), config.plate.width);
   dir.writeSummary(finishedSummary(*run, config, 1), run->records(), &report);
+  drawRunFigures(run->records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;
 }

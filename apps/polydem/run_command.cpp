@@ -2,6 +2,7 @@
 // snapshots, progress, and a clean stop on SIGINT/SIGTERM.
 #include "commands.hpp"
 #include "progress.hpp"
+#include "run_figures.hpp"
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
@@ -82,6 +83,10 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   ProgressReporter progress;
   PulloutMeasurements measurements(config, dir.root() / "fields",
                                    run.records().empty() ? -1.0 : run.records().back().dh);
+  measurements.setFieldStepHook(
+      [&config, &dir](const World& world, std::uint32_t plate, const std::string& step, double dh) {
+        drawStepFigures(world, plate, config, step, dh, dir.root() / "figures");
+      });
   run.setRecordObserver([&measurements](const World& world, std::uint32_t plate, PulloutRecord& record) {
     measurements.measure(world, plate, record);
   });
@@ -157,6 +162,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   checkpoint();
   const ForceCurveReport report = analyseRecords(run.records(), config.plate.width);
   dir.writeSummary(summary(true), run.records(), &report);
+  drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
   dir.log("finished");
   std::fprintf(stderr, "polydem: finished; results in %s\n", dir.root().c_str());
   return kExitOk;

@@ -84,7 +84,10 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
 
 void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
   for (const auto& [name, dh] : fieldSteps())
-    if (record.dh >= dh && lastDh_ < dh) writeFields(world, plateTag, name);
+    if (record.dh >= dh && lastDh_ < dh) {
+      writeFields(world, plateTag, name);
+      if (fieldStepHook_) fieldStepHook_(world, plateTag, name, dh);
+    }
   lastDh_ = record.dh;
 
   const ConeAngleResult cone = computeConeAngle(world, plateTag, ConeAngleSettings{});

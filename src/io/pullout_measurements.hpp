@@ -23,6 +23,7 @@
 #include "scenario/pullout.hpp"
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,11 @@ class PulloutMeasurements {
   /// already made (a resumed run), so that a step is written once.
   PulloutMeasurements(const RunConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0)
       : config_(config), fieldsDirectory_(std::move(fieldsDirectory)), lastDh_(lastDh) {}
+
+  /// Called at each step I-V after its CSV files are written, with the world as it is
+  /// then (the command line draws the step's pictures here).
+  using FieldStepHook = std::function<void(const World&, std::uint32_t plateTag, const std::string& step, double dh)>;
+  void setFieldStepHook(FieldStepHook hook) { fieldStepHook_ = std::move(hook); }
 
   /// The record observer: fills record.alphaDeg and queues the boxes' rows.
   void measure(const World& world, std::uint32_t plateTag, PulloutRecord& record);
@@ -58,6 +64,7 @@ class PulloutMeasurements {
   std::filesystem::path fieldsDirectory_;
   double lastDh_;
   std::vector<std::string> rows_;
+  FieldStepHook fieldStepHook_;
 };
 
 }  // namespace polydem

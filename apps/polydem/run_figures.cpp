@@ -1,0 +1,171 @@
+#include "run_figures.hpp"
+
+#include "analysis/fields.hpp"
+#include "io/figures.hpp"
+#include "io/pullout_measurements.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace polydem::app {
+namespace {
+
+std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.worldShape(tag).vertices; }
+
+}  // namespace
+
+void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config, const std::string& step,
+                     double dh, const std::filesystem::path& figures) {
+  std::filesystem::create_directories(figures);
+  char title[160];
+  // Porosity per grain: of the cell (one mean diameter) its centroid lies in.
+  const double cell = 2.0 * config.grains.meanRadius;
+  double top = 0.0;
+  for (std::uint32_t tag : world.tags())
+    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+  const int nx = std::max(1, static_cast<int>(std::ceil(config.box.width / cell)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((top + cell) / cell)));
+  const PorosityField field = porosityField(world, 0.0, 0.0, cell, nx, ny);
+
+  GrainPicture porosity, velocity, rotation;
+  for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->width = 1100;
+  double maxForce = 0.0;
+  for (const ContactRecord& c : world.contacts()) maxForce = std::max(maxForce, c.normalForce);
+  for (std::uint32_t tag : world.tags()) {
+    const BodyState b = world.body(tag);
+    if (b.motion != Motion::Dynamic) {
+      // Walls are cut just above the bed, so the picture shows the grains, not the
+      // empty upper part of the box. Clamping a rectangle's corners keeps it one.
+      std::vector<Vec2> shape = corners(world, tag);
+      const double ceiling = top + 0.1 * config.box.width;
+      for (Vec2& v : shape) v.y = std::min(v.y, ceiling);
+      for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->solidPolygons.push_back(shape);
+      continue;
+    }
+    const auto ix = std::clamp(static_cast<int>(b.position.x / cell), 0, nx - 1);
+    const auto iy = std::clamp(static_cast<int>(b.position.y / cell), 0, ny - 1);
+    for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->polygons.push_back(corners(world, tag));
+    porosity.values.push_back(field.cell(ix, iy));
+    velocity.values.push_back(config.plate.velocity != 0.0 ? b.velocity.y / config.plate.velocity : b.velocity.y);
+    rotation.values.push_back(b.angle);
+  }
+  for (const ContactRecord& c : world.contacts()) {
+    const BodyState a = world.body(c.tagA);
+    const BodyState b = world.body(c.tagB);
+    const double width = maxForce > 0 ? 0.3 + 3.7 * c.normalForce / maxForce : 1.0;
+    if (a.motion == Motion::Dynamic) velocity.segments.push_back({a.position, c.point, width});
+    if (b.motion == Motion::Dynamic) velocity.segments.push_back({c.point, b.position, width});
+  }
+  std::snprintf(title, sizeof(title), "Porosity at dh = %.4g m (step %s)", dh, step.c_str());
+  porosity.title = title;
+  porosity.colourMap = ColourMap::Sequential;
+  porosity.valueMin = 0.0;
+  porosity.valueMax = 0.5;
+  porosity.colourBarLabel = "porosity n (-)";
+  drawGrains(porosity, figures / ("porosity_step_" + step + ".png"));
+
+  std::snprintf(title, sizeof(title), "Vertical velocity and force chains at dh = %.4g m (step %s)", dh, step.c_str());
+  velocity.title = title;
+  velocity.colourMap = ColourMap::Diverging;
+  velocity.valueMin = -1.0;
+  velocity.valueMax = 2.0;
+  velocity.centre = 0.0;
+  velocity.colourBarLabel = "v_y / v_plate (-)";
+  drawGrains(velocity, figures / ("velocity_step_" + step + ".png"));
+
+  double largest = 0.1;
+  for (double v : rotation.values) largest = std::max(largest, std::abs(v));
+  std::snprintf(title, sizeof(title), "Cumulative rotation at dh = %.4g m (step %s)", dh, step.c_str());
+  rotation.title = title;
+  rotation.colourMap = ColourMap::Diverging;
+  rotation.valueMin = -std::min(largest, 3.2);
+  rotation.valueMax = std::min(largest, 3.2);
+  rotation.colourBarLabel = "theta (rad), CCW > 0";
+  drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
+
+  // Roses of the sampling boxes at this step.
+  PulloutMeasurements boxes(config, {});
+  Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  Vec2 hi{-lo.x, -lo.y};
+  for (const Vec2& v : world.worldShape(plateTag).vertices) {
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  }
+  for (const auto& [name, box] : boxes.boxes(lo, hi)) {
+    const BoxStatistics stats = boxStatistics(box, world);
+    RosePlot rose;
+    std::snprintf(title, sizeof(title), "Normal forces in box %s, step %s", name.c_str(), step.c_str());
+    rose.title = title;
+    rose.vectors = stats.forceVectors;
+    if (stats.fit.count >= 2)
+      rose.ellipse = Ellipse{stats.fit.mean, 0.5 * stats.fit.majorAxisLength, 0.5 * stats.fit.minorAxisLength,
+                             stats.fit.orientationDeg};
+    drawRose(rose, figures / ("rose_box_" + name + "_step_" + step + ".png"));
+  }
+}
+
+void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
+                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
+  std::filesystem::create_directories(figures);
+  std::vector<double> dh, force, alpha, dForce;
+  for (const PulloutRecord& r : records) {
+    dh.push_back(r.dh);
+    force.push_back(r.forceY);
+    alpha.push_back(r.alphaDeg);
+    dForce.push_back(r.dForce);
+  }
+  const double end = dh.empty() ? 0.0 : dh.back();
+
+  LinePlot curve;
+  curve.title = "Pullout force against plate displacement";
+  curve.xLabel = "dh (m)";
+  curve.yLabel = "F_y (N)";
+  curve.series.push_back({"F_y", dh, force, LineStyle::Line, std::nullopt});
+  const PhaseAnalysis& p = report.phases;
+  if (p.found12) {
+    curve.bands.push_back({0.0, p.dh12, {0.3, 0.45, 0.9}, 0.18, "phase 1 (concave)"});
+    const double to = p.found23 ? p.dh23 : end;
+    curve.bands.push_back({p.dh12, to, {0.95, 0.6, 0.2}, 0.18, "phase 2 (convex)"});
+    if (p.found23) curve.bands.push_back({p.dh23, end, {0.3, 0.75, 0.3}, 0.18, "phase 3 (linear)"});
+  }
+  if (report.fit.valid) {
+    const double x0 = report.fitRange.lo;
+    const double x1 = std::min(report.fitRange.hi, end);
+    curve.series.push_back({"linear fit", {x0, x1},
+                            {report.fit.intercept + report.fit.slope * x0, report.fit.intercept + report.fit.slope * x1},
+                            LineStyle::Dashed, Rgb{0.85, 0.1, 0.1}});
+  }
+  plotLines(curve, figures / "force_displacement.png");
+
+  LinePlot alphaPlot{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {{"alpha", dh, alpha, LineStyle::Markers, std::nullopt}}, {}, 1000, 600};
+  plotLines(alphaPlot, figures / "alpha.png");
+  LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre", "dh (m)",
+                     "d_force (half plate widths)", {{"d_force", dh, dForce, LineStyle::Line, std::nullopt}}, {}, 1000, 600};
+  plotLines(forcePlot, figures / "d_force.png");
+
+  // Z per box from boxes.csv: time_s,dh_m,box,grains,grains_counted,coordination_number,...
+  std::map<std::string, Series> perBox;
+  std::ifstream in(boxesCsv);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::string time, h, box, grains, counted, z;
+    if (!std::getline(fields, time, ',') || !std::getline(fields, h, ',') || !std::getline(fields, box, ',') ||
+        !std::getline(fields, grains, ',') || !std::getline(fields, counted, ',') || !std::getline(fields, z, ','))
+      continue;
+    Series& s = perBox[box];
+    s.name = "box " + box;
+    s.x.push_back(std::stod(h));
+    s.y.push_back(std::stod(z));
+  }
+  LinePlot coordination{"Coordination number in the sampling boxes", "dh (m)", "Z (contacts per grain)", {}, {}, 1000, 600};
+  for (auto& [name, series] : perBox) coordination.series.push_back(series);
+  plotLines(coordination, figures / "coordination.png");
+}
+
+}  // namespace polydem::app

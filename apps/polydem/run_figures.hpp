@@ -1,0 +1,25 @@
+// The figures of a pullout run (SPEC.md section 4, figures/): drawn by the command line
+// from what the run measured, with the figures module.
+#pragma once
+
+#include "analysis/force_curve.hpp"
+#include "scenario/pullout.hpp"
+#include "world/world.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace polydem::app {
+
+/// At step `step` (I..V): porosity, v_y / v_plate with force chains, and cumulative
+/// rotation pictures of the bed, and the force-direction rose of each sampling box.
+void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config, const std::string& step,
+                     double dh, const std::filesystem::path& figures);
+
+/// force_displacement.png (phases shaded, fit drawn), alpha.png, d_force.png and
+/// coordination.png (Z per box against dh, from boxes.csv).
+void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
+                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures);
+
+}  // namespace polydem::app

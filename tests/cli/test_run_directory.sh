@@ -24,6 +24,10 @@ check "no temporary files left" test -z "$(find "$D" -name '*.tmp')"
 check "$D/snapshots has ParaView indexes" test -s "$D/snapshots/grains.pvd" -a -s "$D/snapshots/contacts.pvd"
 check "$D/boxes.csv has a header and five rows per record" \
   test "$(($(wc -l < "$D/boxes.csv") - 1))" -eq "$((5 * ($(wc -l < "$D/pullout.csv") - 1)))"
+for figure in force_displacement alpha d_force coordination porosity_step_I velocity_step_I rotation_step_I \
+  rose_box_c_step_I; do
+  check "$D/figures/$figure.png is a PNG" bash -c "head -c 8 '$D/figures/$figure.png' | od -An -tx1 | grep -q '89 50 4e 47'"
+done
 for kind in porosity grains chains; do
   check "$D/fields/step-I-$kind.csv exists (dh passed step I)" test -s "$D/fields/step-I-$kind.csv"
 done

@@ -44,6 +44,9 @@ int analyzeCommand(const std::string& directory);
 /// Phases and linear fit of a measured force-displacement file, as JSON on stdout.
 int analyzeForceCsvCommand(const std::string& file, double plateWidth);
 
+/// Force curves and cone angles of several runs overlaid, into `out`.
+int compareCommand(const std::vector<std::string>& directories, const std::string& out);
+
 int defaultThreads();
 
 /// summary.json's fields for a run as its checkpoint holds it (whole-run speed).

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 
 #include "io/config_toml.hpp"
+#include "io/figures.hpp"
 #include "io/files.hpp"
 
 #include <CLI/CLI.hpp>
@@ -44,6 +45,12 @@ int main(int argc, char** argv) {
   analyze->add_option("--plate-width", plateWidth, "plate width (m) that scales the fit range [0.08, 0.2] m x w/0.4")
       ->check(CLI::PositiveNumber);
 
+  std::vector<std::string> compareDirectories;
+  std::string compareOut = "compare";
+  CLI::App* compare = app.add_subcommand("compare", "overlay the force curves and cone angles of several runs");
+  compare->add_option("directories", compareDirectories, "run directories")->required();
+  compare->add_option("--out", compareOut, "folder for the figures (default compare)");
+
   BenchArguments benchArgs;
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
   bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(CLI::PositiveNumber);
@@ -68,9 +75,13 @@ int main(int argc, char** argv) {
       return forceCsv.empty() ? analyzeCommand(analyzeDirectory) : analyzeForceCsvCommand(forceCsv, plateWidth);
     }
     if (bench->parsed()) return benchCommand(benchArgs);
+    if (compare->parsed()) return compareCommand(compareDirectories, compareOut);
   } catch (const polydem::ConfigError& e) {
     std::fprintf(stderr, "polydem: error: %s\n", e.what());
     return kExitUserError;
+  } catch (const polydem::FigureError& e) {
+    std::fprintf(stderr, "polydem: error: %s\n", e.what());
+    return kExitFailure;
   } catch (const polydem::FileError& e) {
     std::fprintf(stderr, "polydem: error: %s\n", e.what());
     return kExitUserError;

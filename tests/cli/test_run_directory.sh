@@ -127,4 +127,13 @@ mkdir -p elsewhere
 check "without --out the run goes to out/tiny" test -s elsewhere/out/tiny/pullout.csv
 check "out/tiny/pullout.csv is the same run" cmp "$D/pullout.csv" elsewhere/out/tiny/pullout.csv
 
+note "polydem compare of two runs"
+polydem compare "$D" runs/again --out runs/compared
+expect_status 0 "compare"
+for figure in force_displacement alpha; do
+  check "compare wrote $figure.png" test -s "runs/compared/$figure.png"
+done
+polydem compare "$D"
+expect_status 2 "compare of a single run"
+
 finish

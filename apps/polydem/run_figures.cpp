@@ -23,13 +23,14 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
   std::filesystem::create_directories(figures);
   char title[160];
   // Porosity per grain: of the cell (one mean diameter) its centroid lies in.
-  const double cell = 2.0 * config.grains.meanRadius;
+  const PulloutMeasurements measurements(config, {});
+  const PorosityField field = measurements.bedPorosity(world);
+  const double cell = field.cellSize;
+  const int nx = field.nx;
+  const int ny = field.ny;
   double top = 0.0;
   for (std::uint32_t tag : world.tags())
     if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
-  const int nx = std::max(1, static_cast<int>(std::ceil(config.box.width / cell)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((top + cell) / cell)));
-  const PorosityField field = porosityField(world, 0.0, 0.0, cell, nx, ny);
 
   GrainPicture porosity, velocity, rotation;
   for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->width = 1100;
@@ -88,14 +89,7 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
   drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
 
   // Roses of the sampling boxes at this step.
-  PulloutMeasurements boxes(config, {});
-  Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  Vec2 hi{-lo.x, -lo.y};
-  for (const Vec2& v : world.worldShape(plateTag).vertices) {
-    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
-    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
-  }
-  for (const auto& [name, box] : boxes.boxes(lo, hi)) {
+  for (const auto& [name, box] : measurements.boxes(world, plateTag)) {
     const BoxStatistics stats = boxStatistics(box, world);
     RosePlot rose;
     std::snprintf(title, sizeof(title), "Normal forces in box %s, step %s", name.c_str(), step.c_str());

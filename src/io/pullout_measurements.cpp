@@ -29,21 +29,24 @@ std::vector<std::pair<std::string, double>> PulloutMeasurements::fieldSteps() co
   return {{"I", 5e-4 * s}, {"II", 1e-2 * s}, {"III", 3e-2 * s}, {"IV", 7.5e-2 * s}, {"V", 1.5e-1 * s}};
 }
 
-void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const {
-  std::filesystem::create_directories(fieldsDirectory_);
-  const std::string prefix = "step-" + step + "-";
-  char line[320];
-  // Porosity on cells one mean diameter wide over the box, up to the highest grain.
+PorosityField PulloutMeasurements::bedPorosity(const World& world) const {
   double top = 0.0;
   for (std::uint32_t tag : world.tags())
     if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
   const double cell = 2.0 * config_.grains.meanRadius;
   const int nx = std::max(1, static_cast<int>(std::ceil(config_.box.width / cell)));
   const int ny = std::max(1, static_cast<int>(std::ceil((top + cell) / cell)));
-  const PorosityField field = porosityField(world, 0.0, 0.0, cell, nx, ny);
+  return porosityField(world, 0.0, 0.0, cell, nx, ny);
+}
+
+void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const {
+  std::filesystem::create_directories(fieldsDirectory_);
+  const std::string prefix = "step-" + step + "-";
+  char line[320];
+  const PorosityField field = bedPorosity(world);
   std::string text = "x_m,y_m,porosity\n";
-  for (int iy = 0; iy < ny; ++iy) {
-    for (int ix = 0; ix < nx; ++ix) {
+  for (int iy = 0; iy < field.ny; ++iy) {
+    for (int ix = 0; ix < field.nx; ++ix) {
       const Vec2 c = field.cellCentre(ix, iy);
       std::snprintf(line, sizeof(line), "%.6g,%.6g,%.6g\n", c.x, c.y, field.cell(ix, iy));
       text += line;
@@ -82,6 +85,16 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
   writeFileAtomically(fieldsDirectory_ / (prefix + "chains.csv"), text);
 }
 
+std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World& world, std::uint32_t plateTag) const {
+  Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  Vec2 hi{-lo.x, -lo.y};
+  for (const Vec2& v : world.worldShape(plateTag).vertices) {
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  }
+  return boxes(lo, hi);
+}
+
 void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
   for (const auto& [name, dh] : fieldSteps())
     if (record.dh >= dh && lastDh_ < dh) {
@@ -93,13 +106,7 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
   const ConeAngleResult cone = computeConeAngle(world, plateTag, ConeAngleSettings{});
   record.alphaDeg = cone.valid ? cone.alphaDeg : std::numeric_limits<double>::quiet_NaN();
 
-  Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  Vec2 hi{-lo.x, -lo.y};
-  for (const Vec2& v : world.worldShape(plateTag).vertices) {
-    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
-    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
-  }
-  for (const auto& [name, box] : boxes(lo, hi)) {
+  for (const auto& [name, box] : boxes(world, plateTag)) {
     const BoxStatistics b = boxStatistics(box, world);
     char row[400];
     std::snprintf(row, sizeof(row), "%.9g,%.9g,%s,%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%.6g,%.6g,%.6g", record.time,

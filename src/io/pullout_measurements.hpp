@@ -51,6 +51,12 @@ class PulloutMeasurements {
 
   /// The five boxes for a plate whose rectangle is [plateLo, plateHi].
   std::vector<std::pair<std::string, Box>> boxes(Vec2 plateLo, Vec2 plateHi) const;
+  /// Exact porosity over the box on cells one mean grain diameter wide, up to one cell
+  /// above the highest grain centre.
+  PorosityField bedPorosity(const World& world) const;
+
+  /// The five boxes around the plate of `world` as it is now.
+  std::vector<std::pair<std::string, Box>> boxes(const World& world, std::uint32_t plateTag) const;
 
   static constexpr int kBoxCount = 5;
   static constexpr const char* kBoxesHeader =

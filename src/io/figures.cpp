@@ -594,7 +594,7 @@ void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
   plschr(0.0, 0.85 * charScale);
 
   std::vector<PLINT> opts{PL_LEGEND_SYMBOL};
-  std::string pointsText = "F_N n (" + std::to_string(xs.size()) + " contacts)";
+  std::string pointsText = "F_N n (" + std::to_string(xs.size()) + " vectors)";
   std::vector<const char*> texts{pointsText.c_str()};
   std::vector<PLINT> colours{kPoints};
   if (rose.ellipse) {

@@ -12,9 +12,15 @@
 
 namespace polydem::app {
 
-int analyzeCommand(const std::string& directory) {
+int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
-  const RunConfig config = loadConfigFile(dir.configPath().string(), RunConfig{});
+  RunConfig config = loadConfigFile(dir.configPath().string(), RunConfig{});
+  for (const std::string& assignment : overrides) {
+    if (!assignment.starts_with("analysis."))
+      throw ConfigError("analyze --set " + assignment + ": only analysis.* keys can change after the run");
+    applyOverride(config, assignment);
+  }
+  validateConfig(config);
   const auto checkpoint = dir.newestCheckpoint();
   if (!checkpoint) throw FileError(directory + ": no checkpoint holds the run's records");
   const std::vector<char> bytes = readFile(*checkpoint);
@@ -25,7 +31,7 @@ int analyzeCommand(const std::string& directory) {
     throw FileError(checkpoint->string() + ": " + e.what());
   }
   if (run->records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
-  const ForceCurveReport report = analyseRecords(run->records(), config.plate.width);
+  const ForceCurveReport report = analyseRecords(run->records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(finishedSummary(*run, config, 1), run->records(), &report);
   drawRunFigures(run->records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
   std::printf("%s\n", forceCurveJson(report, 0).c_str());

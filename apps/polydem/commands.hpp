@@ -39,8 +39,9 @@ struct BenchArguments {
 };
 int benchCommand(const BenchArguments& args);
 
-/// Recomputes the force-curve analysis of a run directory into its summary.json.
-int analyzeCommand(const std::string& directory);
+/// Recomputes the force-curve analysis of a run directory into its summary.json and
+/// figures; `overrides` (key=value) change its run.toml's settings for this analysis.
+int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides);
 /// Phases and linear fit of a measured force-displacement file, as JSON on stdout.
 int analyzeForceCsvCommand(const std::string& file, double plateWidth);
 

@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
   CLI::App* analyze = app.add_subcommand("analyze", "force-curve phases and linear fit of a run, or of a measured curve");
   analyze->add_option("directory", analyzeDirectory, "run directory: results go into its summary.json");
   analyze->add_option("--force-csv", forceCsv, "a measured force-displacement CSV (dh, force; or a pullout.csv)");
+  std::vector<std::string> analyzeOverrides;
+  analyze->add_option("--set", analyzeOverrides, "with a run directory: override an analysis key of its run.toml, "
+                                                 "e.g. --set analysis.smoothing_window_fraction=0.2")
+      ->allow_extra_args(false);
   analyze->add_option("--plate-width", plateWidth, "plate width (m) that scales the fit range [0.08, 0.2] m x w/0.4")
       ->check(CLI::PositiveNumber);
 
@@ -72,7 +76,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "polydem: error: analyze needs either a run directory or --force-csv FILE\n");
         return kExitUserError;
       }
-      return forceCsv.empty() ? analyzeCommand(analyzeDirectory) : analyzeForceCsvCommand(forceCsv, plateWidth);
+      return forceCsv.empty() ? analyzeCommand(analyzeDirectory, analyzeOverrides)
+                              : analyzeForceCsvCommand(forceCsv, plateWidth);
     }
     if (bench->parsed()) return benchCommand(benchArgs);
     if (compare->parsed()) return compareCommand(compareDirectories, compareOut);

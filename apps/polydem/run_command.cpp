@@ -160,7 +160,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   }
   progress.finish();
   checkpoint();
-  const ForceCurveReport report = analyseRecords(run.records(), config.plate.width);
+  const ForceCurveReport report = analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(summary(true), run.records(), &report);
   drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
   dir.log("finished");
@@ -260,7 +260,7 @@ int resumeCommand(const std::string& directory, int threadsArgument) {
     }
     if (summaryText.find("\"finished\": true") == std::string::npos) {
       dir.rewritePullout(run->records());
-      const ForceCurveReport report = analyseRecords(run->records(), config.plate.width);
+      const ForceCurveReport report = analyseRecords(run->records(), config.plate.width, config.analysis.smoothingWindowFraction);
       dir.writeSummary(finishedSummary(*run, config, threads), run->records(), &report);
       dir.log("polydem resume: the run was finished; summary.json completed");
       dir.log("finished");

@@ -95,6 +95,15 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
       if (i->get() < std::numeric_limits<T>::min() || i->get() > std::numeric_limits<T>::max())
         throw ConfigError(at + ": key " + quoted(name) + " is out of the integer range");
       target = static_cast<T>(i->get());
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      const toml::array* array = node.as_array();
+      if (!array) throw ConfigError(at + ": key " + quoted(name) + " must be a list of numbers, e.g. [0.1, 0.2]");
+      target.clear();
+      for (const toml::node& element : *array) {
+        if (auto v = element.as_floating_point()) target.push_back(v->get());
+        else if (auto i = element.as_integer()) target.push_back(static_cast<double>(i->get()));
+        else throw ConfigError(at + ": key " + quoted(name) + " must be a list of numbers");
+      }
     } else {
       auto s = node.as_string();
       if (!s) throw ConfigError(at + ": key " + quoted(name) + " must be a string");
@@ -105,15 +114,23 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
     const T& value = c.*section.*field;
     if constexpr (std::is_same_v<T, double>) return formatDouble(value);
     else if constexpr (std::is_same_v<T, std::string>) return tomlString(value);
-    else return std::to_string(value);
+    else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      std::string list = "[";
+      for (std::size_t i = 0; i < value.size(); ++i) list += (i ? ", " : "") + formatDouble(value[i]);
+      return list + "]";
+    } else return std::to_string(value);
   };
   key.check = [name, section, field, range](const RunConfig& c) {
-    if constexpr (!std::is_same_v<T, std::string>) {
-      const double v = static_cast<double>(c.*section.*field);
+    auto checkOne = [&](double v) {
       const bool low = range.minExclusive ? !(v > range.min) : !(v >= range.min);
       if (!std::isfinite(v) || low || !(v <= range.max))
         throw ConfigError("key " + quoted(name) + " = " + formatDouble(v) + " is out of range: it must be " +
                           (describe(range).empty() ? std::string("finite") : describe(range)));
+    };
+    if constexpr (std::is_same_v<T, std::vector<double>>) {
+      for (double v : c.*section.*field) checkOne(v);
+    } else if constexpr (!std::is_same_v<T, std::string>) {
+      checkOne(static_cast<double>(c.*section.*field));
     }
   };
   return key;
@@ -169,6 +186,11 @@ const std::vector<Key>& keys() {
                         "simulated time between checkpoints", kPositive));
     k.push_back(makeKey("output.snapshot_interval", &R::output, &OutputConfig::snapshotInterval, "s",
                         "simulated time between snapshots", kPositive));
+    k.push_back(makeKey("analysis.field_steps_dh", &R::analysis, &AnalysisConfig::fieldStepsDh, "m",
+                        "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m",
+                        kPositive));
+    k.push_back(makeKey("analysis.smoothing_window_fraction", &R::analysis, &AnalysisConfig::smoothingWindowFraction,
+                        "", "LOESS window of the phase detection, as a fraction of the dh range", {0.0, 1.0, true}));
     k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
                         "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
     return k;

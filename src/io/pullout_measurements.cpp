@@ -25,8 +25,16 @@ std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(Vec2 lo, Vec
 }
 
 std::vector<std::pair<std::string, double>> PulloutMeasurements::fieldSteps() const {
-  const double s = config_.plate.width / 0.4;
-  return {{"I", 5e-4 * s}, {"II", 1e-2 * s}, {"III", 3e-2 * s}, {"IV", 7.5e-2 * s}, {"V", 1.5e-1 * s}};
+  static const char* const kNumerals[] = {"I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX", "X"};
+  std::vector<double> dh = config_.analysis.fieldStepsDh;
+  if (dh.empty()) {
+    const double s = config_.plate.width / 0.4;
+    dh = {5e-4 * s, 1e-2 * s, 3e-2 * s, 7.5e-2 * s, 1.5e-1 * s};
+  }
+  std::vector<std::pair<std::string, double>> steps;
+  for (std::size_t i = 0; i < dh.size(); ++i)
+    steps.emplace_back(i < std::size(kNumerals) ? kNumerals[i] : std::to_string(i + 1), dh[i]);
+  return steps;
 }
 
 PorosityField PulloutMeasurements::bedPorosity(const World& world) const {

@@ -162,13 +162,17 @@ std::string forceCurveJson(const ForceCurveReport& r, int indent) {
   return json.str();
 }
 
-ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth) {
+ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth,
+                                double smoothingWindowFraction) {
   std::vector<double> dh, force;
   for (const PulloutRecord& r : records) {
     dh.push_back(r.dh);
     force.push_back(r.forceY);
   }
-  return analyseForceCurve(dh, force, paperLinearFitRange(plateWidth));
+  PhaseSettings settings;
+  settings.window = 0.0;
+  settings.windowFraction = smoothingWindowFraction;
+  return analyseForceCurve(dh, force, paperLinearFitRange(plateWidth), settings);
 }
 
 void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records,

@@ -83,7 +83,8 @@ std::string forceCurveJson(const ForceCurveReport& report, int indent);
 
 /// Phases and fit of a run's records: fit over the paper's [0.08, 0.2] m scaled by
 /// the plate width.
-ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth);
+ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth,
+                                double smoothingWindowFraction);
 
 /// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
 std::string formatPulloutRow(const PulloutRecord& record);

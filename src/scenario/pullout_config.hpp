@@ -78,6 +78,14 @@ struct HealthConfig {
   double maxOverlapFraction = 0.2;
 };
 
+struct AnalysisConfig {
+  /// dh (m) of the field steps I, II, ...; empty: the paper's 5e-4, 1e-2, 3e-2, 7.5e-2,
+  /// 1.5e-1 m scaled by plate width / 0.4 m.
+  std::vector<double> fieldStepsDh;
+  /// Window of the force-curve smoothing as a fraction of the dh range.
+  double smoothingWindowFraction = 0.1;
+};
+
 struct RunConfig {
   RunInfo run;
   BroadPhaseConfig broadphase;
@@ -89,6 +97,7 @@ struct RunConfig {
   DepositionConfig deposition;
   PullConfig pull;
   OutputConfig output;
+  AnalysisConfig analysis;
   HealthConfig health;
 };
 

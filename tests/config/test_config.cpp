@@ -535,5 +535,26 @@ TEST_F(ConfigFile, WrittenRunTomlLoadsBack) {
   }
 }
 
+TEST(ConfigLists, FieldStepsParseRoundTripAndAreChecked) {
+  const RunConfig base = *presetConfig("tiny");
+  RunConfig c = parseConfig("[analysis]\nfield_steps_dh = [0.001, 2, 0.004]\n", "job.toml", base);
+  ASSERT_EQ(c.analysis.fieldStepsDh.size(), 3U);
+  EXPECT_EQ(c.analysis.fieldStepsDh[1], 2.0);  // an integer element is a number
+  const RunConfig again = parseConfig(writeConfig(c), "run.toml", RunConfig{});
+  EXPECT_EQ(again.analysis.fieldStepsDh, c.analysis.fieldStepsDh);
+  EXPECT_TRUE(parseConfig(writeConfig(base), "run.toml", c).analysis.fieldStepsDh.empty());  // [] is written
+  try {
+    parseConfig("[analysis]\nfield_steps_dh = 0.01\n", "job.toml", base);
+    ADD_FAILURE() << "a number where a list belongs was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("job.toml:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("list"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parseConfig("[analysis]\nfield_steps_dh = [0.01, \"x\"]\n", "job.toml", base), ConfigError);
+  RunConfig negative = base;
+  applyOverride(negative, "analysis.field_steps_dh=[0.01, -0.02]");
+  EXPECT_THROW(validateConfig(negative), ConfigError);
+}
+
 }  // namespace
 }  // namespace polydem

@@ -6,11 +6,75 @@
 #include "analysis/force_curve.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "io/pullout_measurements.hpp"
 #include "world/byte_stream.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
 
 #include <cstdio>
 
 namespace polydem::app {
+
+namespace {
+
+/// Cone angle, boxes and the step fields again from the world states in snapshots/,
+/// into reanalysis/ (the run's own fields/ and boxes.csv were measured at the exact
+/// record times and stay as they are). Snapshots before the pull are skipped.
+void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const Pullout& run) {
+  std::vector<std::filesystem::path> states;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.root() / "snapshots", error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.starts_with("state-") && name.ends_with(".pdw")) states.push_back(entry.path());
+  }
+  std::sort(states.begin(), states.end());
+  const std::uint32_t plate = run.plateTag();
+  const double plateStartY = run.world().body(plate).position.y - run.pullDisplacement();
+  const std::filesystem::path out = dir.root() / "reanalysis";
+  std::filesystem::create_directories(out);
+  PulloutMeasurements measurements(config, out / "fields");
+  measurements.setFieldStepHook(
+      [&config, &out](const World& world, std::uint32_t plateTag, const std::string& step, double dh) {
+        drawStepFigures(world, plateTag, config, step, dh, out / "figures");
+      });
+  std::string alpha = "time_s,dh_m,alpha_deg\n";
+  std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
+  std::size_t used = 0;
+  for (const std::filesystem::path& path : states) {
+    const std::vector<char> bytes = readFile(path);
+    std::optional<World> world;
+    try {
+      world.emplace(World::deserialize(bytes.data(), bytes.size(), 1));
+      (void)world->body(plate);  // throws for snapshots taken before the plate was laid
+    } catch (const std::exception& e) {
+      if (dynamic_cast<const FormatError*>(&e) != nullptr) throw FileError(path.string() + ": " + e.what());
+      continue;
+    }
+    const BodyState p = world->body(plate);
+    PulloutRecord record;
+    record.dh = p.position.y - plateStartY;
+    if (p.velocity.y == 0.0 && !(record.dh > 0.0)) continue;  // deposition or relaxation
+    record.time = config.plate.velocity != 0.0 ? record.dh / config.plate.velocity : 0.0;
+    measurements.measure(*world, plate, record);
+    char line[96];
+    std::snprintf(line, sizeof(line), "%.9g,%.9g,", record.time, record.dh);
+    alpha += line;
+    if (std::isfinite(record.alphaDeg)) {
+      std::snprintf(line, sizeof(line), "%.6g", record.alphaDeg);
+      alpha += line;
+    }
+    alpha += "\n";
+    for (const std::string& row : measurements.takeBoxRows()) boxes += row + "\n";
+    ++used;
+  }
+  writeFileAtomically(out / "alpha.csv", alpha);
+  writeFileAtomically(out / "boxes.csv", boxes);
+  std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
+}
+
+}  // namespace
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
@@ -34,6 +98,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   const ForceCurveReport report = analyseRecords(run->records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(finishedSummary(*run, config, 1), run->records(), &report);
   drawRunFigures(run->records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  reanalyseSnapshots(dir, config, *run);
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;
 }

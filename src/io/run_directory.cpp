@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kOwnedEntries[] = {"run.toml", "pullout.csv", "summary.json", "run.log", "checkpoints",
-                                     "snapshots", "boxes.csv",   "figures",      "fields"};
+                                     "snapshots", "boxes.csv",   "figures",      "fields",  "reanalysis"};
 
 std::vector<fs::path> checkpointsIn(const fs::path& folder) {
   std::vector<fs::path> files;

@@ -127,6 +127,16 @@ mkdir -p elsewhere
 check "without --out the run goes to out/tiny" test -s elsewhere/out/tiny/pullout.csv
 check "out/tiny/pullout.csv is the same run" cmp "$D/pullout.csv" elsewhere/out/tiny/pullout.csv
 
+note "polydem analyze of a finished run"
+polydem analyze "$D" --set analysis.smoothing_window_fraction=0.2
+expect_status 0 "analyze"
+check "analyze rewrote summary.json with the force-curve analysis" grep -q '"force_curve"' "$D/summary.json"
+for file in alpha.csv boxes.csv; do
+  check "analyze re-analysed the snapshots into reanalysis/$file" test -s "$D/reanalysis/$file"
+done
+polydem analyze "$D" --set contact.mu=0.1
+expect_status 2 "analyze may not change a physics key"
+
 note "polydem compare of two runs"
 polydem compare "$D" runs/again --out runs/compared
 expect_status 0 "compare"

@@ -29,8 +29,6 @@ extern "C" void onStopSignal(int signal) { stopSignal = signal; }
 
 constexpr long kChunkSteps = 2000;  // steps between checks for signals and output
 
-long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
-
 std::string readText(const std::string& path) {
   const std::vector<char> bytes = readFile(path);
   return std::string(bytes.begin(), bytes.end());
@@ -97,13 +95,9 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
   std::size_t recordsWritten = run.records().size();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   auto summary = [&](bool finished) {
-    RunSummary s;
-    s.preset = config.run.preset;
-    s.grains = run.grainCount();
-    s.steps = run.world().stepCount();
-    s.simulatedSeconds = run.world().time();
+    // As the checkpoint would report it, but with this session's wall time and speed.
+    RunSummary s = finishedSummary(run, config, threads);
     s.wallSeconds = run.wallSeconds() + elapsed();
-    s.threads = threads;
     const double sessionSteps = static_cast<double>(run.world().stepCount() - startStep);
     s.particleStepsPerSecond = elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0;
     s.finished = finished;

@@ -42,8 +42,6 @@ RowFillSettings rowsOf(const RunConfig& c, int grains, std::uint64_t firstIndex,
   return fill;
 }
 
-long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
-
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
   char buffer[640];
   std::snprintf(buffer, sizeof(buffer), fmt, a, b, c, d);

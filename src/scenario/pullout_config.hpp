@@ -6,6 +6,8 @@
 // (SPEC.md section 2) except where a field says otherwise.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -85,6 +87,10 @@ struct AnalysisConfig {
   /// Window of the force-curve smoothing as a fraction of the dh range.
   double smoothingWindowFraction = 0.1;
 };
+
+/// Whole steps of `dt` in `seconds` (at least one): every interval of the run is
+/// counted in steps, so that outputs land on the same steps in any session.
+inline long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
 
 struct RunConfig {
   RunInfo run;

@@ -159,10 +159,7 @@ void World::removeMarked(const std::vector<char>& removeByIndex) {
   }
   for (std::size_t i = 0; i < tag_.size(); ++i)
     if (newIndex[i] == kNoIndex) indexOfTag_[tag_[i]] = kNoIndex;
-  compact(x_), compact(y_), compact(angle_), compact(vx_), compact(vy_), compact(omega_);
-  compact(fx_), compact(fy_), compact(torque_), compact(inverseMass_), compact(inverseInertia_);
-  compact(tag_), compact(motion_), compact(mass_), compact(inertia_), compact(area_), compact(radius_);
-  compact(buildX_), compact(buildY_), compact(vertexCount_);
+  forEachBodyArray(compact);
   for (std::size_t i = 0; i < tag_.size(); ++i) indexOfTag_[tag_[i]] = static_cast<std::uint32_t>(i);
   vertexBegin_ = std::move(begin);
   localVertexX_ = std::move(lx);
@@ -217,10 +214,7 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
       wy.push_back(worldVertexY_[c]);
     }
   }
-  permute(x_), permute(y_), permute(angle_), permute(vx_), permute(vy_), permute(omega_);
-  permute(fx_), permute(fy_), permute(torque_), permute(inverseMass_), permute(inverseInertia_);
-  permute(tag_), permute(motion_), permute(mass_), permute(inertia_), permute(area_), permute(radius_);
-  permute(buildX_), permute(buildY_), permute(vertexCount_);
+  forEachBodyArray(permute);
   vertexBegin_ = std::move(begin);
   localVertexX_ = std::move(lx), localVertexY_ = std::move(ly);
   worldVertexX_ = std::move(wx), worldVertexY_ = std::move(wy);

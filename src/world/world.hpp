@@ -151,6 +151,14 @@ class World {
   std::size_t indexOf(std::uint32_t tag) const;
   void removeMarked(const std::vector<char>& removeByIndex);
   void rebuildIncidence();
+  /// Calls f on every array with one entry per body (not the ragged corner arrays or
+  /// vertexBegin_, which is derived): the one list that removal and reordering share.
+  template <class F>
+  void forEachBodyArray(F&& f) {
+    f(x_), f(y_), f(angle_), f(vx_), f(vy_), f(omega_), f(fx_), f(fy_), f(torque_);
+    f(inverseMass_), f(inverseInertia_), f(tag_), f(motion_), f(mass_), f(inertia_), f(area_), f(radius_);
+    f(buildX_), f(buildY_), f(vertexCount_);
+  }
   void updateWorldVertices();
   bool candidateListStale() const;
   void rebuildCandidates();

@@ -1,6 +1,8 @@
 add_library(polydem_core
   geometry/convex_polygon.cpp
   geometry/overlap.cpp
+  geometry/overlap_cache.cpp
+  geometry/overlap_features.cpp
   broadphase/candidate_pairs.cpp
   world/world.cpp
   world/world_serialization.cpp

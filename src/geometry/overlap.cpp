@@ -1,5 +1,7 @@
 #include "geometry/overlap.hpp"
 
+#include "geometry/overlap_features.hpp"
+
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -7,10 +9,20 @@
 namespace polydem {
 namespace {
 
-// Working polygon: corners relative to c_A (keeps the products of the area formula
-// small) and the label of the edge arriving at each corner.
+using detail::nextIndex;
+using detail::previousIndex;
+
+// Working polygon: corners relative to an origin near the overlap (keeps the products of
+// the area formula small) and the label of the edge arriving at each corner: the
+// edge's index in its polygon, plus kEdgeOfB for B's edges. A closing chord of a chain
+// (not an edge of the outline) gets kNotAnEdge.
 constexpr int kWorkCapacity = 2 * kMaxPolygonCorners + 2;
-enum EdgeLabel : unsigned char { kEdgeOfA = 0, kEdgeOfB = 1 };
+constexpr unsigned char kEdgeOfB = 0x80;
+constexpr unsigned char kNotAnEdge = 0x7f;
+static_assert(kMaxPolygonCorners < kNotAnEdge);
+
+inline bool isEdgeOfB(unsigned char label) { return (label & kEdgeOfB) != 0; }
+inline int edgeIndex(unsigned char label) { return label & 0x7f; }
 
 struct WorkPolygon {
   double x[kWorkCapacity];
@@ -22,11 +34,9 @@ struct WorkPolygon {
 struct ClipPolygon {
   double x[kMaxPolygonCorners];
   double y[kMaxPolygonCorners];
+  unsigned char label[kMaxPolygonCorners];  ///< label of the clipping edge from corner k to k + 1
   int count = 0;
 };
-
-inline int nextIndex(int i, int n) { return i + 1 == n ? 0 : i + 1; }
-inline int previousIndex(int i, int n) { return i == 0 ? n - 1 : i - 1; }
 
 /// Clips `subject` by the half-planes left of each directed edge of the convex
 /// `clipper`, ping-ponging between `subject` and `scratch`. Returns the buffer that
@@ -50,7 +60,7 @@ const WorkPolygon* clipByConvex(WorkPolygon& subject, WorkPolygon& scratch, cons
           const double t = ds / (ds - de);
           out->x[n] = in->x[s] + t * (in->x[e] - in->x[s]);
           out->y[n] = in->y[s] + t * (in->y[e] - in->y[s]);
-          out->label[n++] = kEdgeOfB;  // arrived along the clipping line
+          out->label[n++] = clipper.label[k];  // arrived along the clipping line
         }
         out->x[n] = in->x[e];
         out->y[n] = in->y[e];
@@ -76,30 +86,17 @@ const WorkPolygon* clipByConvex(WorkPolygon& subject, WorkPolygon& scratch, cons
 /// Area, centroid, crossings and normal of the clipped polygon, whose corners are
 /// relative to `origin`.
 bool measure(const WorkPolygon& p, Vec2 origin, Vec2 centreA, Vec2 centreLine, Overlap& out) {
-  const double x0 = p.x[0];
-  const double y0 = p.y[0];
   double twiceArea = 0.0;
-  double cx = 0.0;
-  double cy = 0.0;
-  for (int i = 1; i + 1 < p.count; ++i) {
-    const double ax = p.x[i] - x0;
-    const double ay = p.y[i] - y0;
-    const double bx = p.x[i + 1] - x0;
-    const double by = p.y[i + 1] - y0;
-    const double c = ax * by - ay * bx;
-    twiceArea += c;
-    cx += c * (ax + bx);
-    cy += c * (ay + by);
-  }
+  Vec2 centroid;
+  detail::fanAreaAndCentroid(p.x, p.y, p.count, twiceArea, centroid);
   if (!(twiceArea > 0.0)) return false;
-  const Vec2 centroidLocal{x0 + cx / (3.0 * twiceArea), y0 + cy / (3.0 * twiceArea)};
 
   // Crossing points: corners where the arriving and departing edges belong to
-  // different outlines.
+  // different outlines; with more than two, the two farthest apart.
   int crossings[kWorkCapacity];  // indices into p; deliberately not initialised
   int crossingCount = 0;
   for (int i = 0; i < p.count; ++i) {
-    if (p.label[i] != p.label[nextIndex(i, p.count)]) crossings[crossingCount++] = i;
+    if (isEdgeOfB(p.label[i]) != isEdgeOfB(p.label[nextIndex(i, p.count)])) crossings[crossingCount++] = i;
   }
   Vec2 chordA;
   Vec2 chordB;
@@ -116,27 +113,31 @@ bool measure(const WorkPolygon& p, Vec2 origin, Vec2 centreA, Vec2 centreLine, O
       }
     }
   }
-  const double area = 0.5 * twiceArea;
-  Vec2 normal;
-  // A chord shorter than 1e-6 of the overlap's size is numerical debris, not a line.
-  const bool hasChord = chordLength2 > 1e-12 * area;
-  if (hasChord) {
-    const Vec2 chord = chordB - chordA;
-    normal = (1.0 / std::sqrt(chordLength2)) * perpendicular(chord);
-    double side = dot(normal, centreLine);
-    if (side == 0.0) side = dot(normal, origin + centroidLocal - centreA);
-    if (side < 0.0) normal = -normal;
-  } else {
-    const double d2 = lengthSquared(centreLine);
-    normal = d2 > 0.0 ? (1.0 / std::sqrt(d2)) * centreLine : Vec2{1.0, 0.0};
-  }
-  out.area = area;
-  out.centroid = origin + centroidLocal;
-  out.normal = normal;
-  out.hasCrossings = hasChord;
-  out.crossing[0] = origin + chordA;
-  out.crossing[1] = origin + chordB;
+  detail::finishOverlap(twiceArea, centroid, chordA, chordB, origin, centreA, centreLine, out);
   return true;
+}
+
+/// The crossing edges of the clipped polygon when its outline changes from A to B
+/// exactly once each way and every edge at a change is an edge of an outline.
+bool findCrossingEdges(const WorkPolygon& p, detail::CrossingEdges& edges) {
+  int entries = 0;
+  int exits = 0;
+  for (int i = 0; i < p.count; ++i) {
+    const unsigned char arriving = p.label[i];
+    const unsigned char departing = p.label[nextIndex(i, p.count)];
+    if (isEdgeOfB(arriving) == isEdgeOfB(departing)) continue;
+    if (edgeIndex(arriving) == kNotAnEdge || edgeIndex(departing) == kNotAnEdge) return false;
+    if (isEdgeOfB(arriving)) {  // along B, then along A: A's outline enters B
+      edges.entryB = edgeIndex(arriving);
+      edges.entryA = edgeIndex(departing);
+      ++entries;
+    } else {
+      edges.exitA = edgeIndex(arriving);
+      edges.exitB = edgeIndex(departing);
+      ++exits;
+    }
+  }
+  return entries == 1 && exits == 1;
 }
 
 /// The corners of a convex polygon of n corners that can take part in the overlap: the
@@ -166,7 +167,10 @@ Chain chainAround(int extreme, int n, InSlab inSlab) {
 
 }  // namespace
 
-bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
+namespace detail {
+
+OverlapSearch searchOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out,
+                            CrossingEdges& edges) {
   assert(a.count >= 3 && a.count <= kMaxPolygonCorners);
   assert(b.count >= 3 && b.count <= kMaxPolygonCorners);
   const Vec2 d = centreB - centreA;
@@ -192,7 +196,7 @@ bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Ove
       argMinB = j;
     }
   }
-  if (maxA < minB) return false;  // the centre line separates them
+  if (maxA < minB) return OverlapSearch::kNone;  // the centre line separates them
 
   // Corners are taken relative to B's corner nearest to A, which lies at the overlap:
   // small coordinates keep the area formula accurate even when a centre is far away
@@ -206,20 +210,33 @@ bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Ove
   for (int k = 0, i = chainA.first; k < chainA.count; ++k, i = nextIndex(i, a.count)) {
     subject.x[k] = a.x[i] - origin.x;
     subject.y[k] = a.y[i] - origin.y;
-    subject.label[k] = kEdgeOfA;
+    subject.label[k] = static_cast<unsigned char>(previousIndex(i, a.count));
   }
   subject.count = chainA.count;
+  if (chainA.count < a.count) subject.label[0] = kNotAnEdge;
   // B-chain: the same with corners at or before maxA around B's extreme corner.
   ClipPolygon clipper;
   const Chain chainB = chainAround(argMinB, b.count, [&](int j) { return projectionB[j] <= maxA; });
   for (int k = 0, j = chainB.first; k < chainB.count; ++k, j = nextIndex(j, b.count)) {
     clipper.x[k] = b.x[j] - origin.x;
     clipper.y[k] = b.y[j] - origin.y;
+    clipper.label[k] = static_cast<unsigned char>(kEdgeOfB | j);
   }
   clipper.count = chainB.count;
+  if (chainB.count < b.count) clipper.label[chainB.count - 1] = kEdgeOfB | kNotAnEdge;
   WorkPolygon scratch;
   const WorkPolygon* clipped = clipByConvex(subject, scratch, clipper);
-  return clipped != nullptr && measure(*clipped, origin, centreA, d, out);
+  if (clipped == nullptr) return OverlapSearch::kNone;
+  if (findCrossingEdges(*clipped, edges) && overlapFromCrossingEdges(a, centreA, b, centreB, edges, out))
+    return OverlapSearch::kGeneric;
+  return measure(*clipped, origin, centreA, d, out) ? OverlapSearch::kOther : OverlapSearch::kNone;
+}
+
+}  // namespace detail
+
+bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
+  detail::CrossingEdges edges;
+  return detail::searchOverlap(a, centreA, b, centreB, out, edges) != detail::OverlapSearch::kNone;
 }
 
 bool convexOverlapFullClip(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
@@ -227,13 +244,14 @@ bool convexOverlapFullClip(PolygonView a, Vec2 centreA, PolygonView b, Vec2 cent
   for (int i = 0; i < a.count; ++i) {
     subject.x[i] = a.x[i] - centreA.x;
     subject.y[i] = a.y[i] - centreA.y;
-    subject.label[i] = kEdgeOfA;
+    subject.label[i] = static_cast<unsigned char>(previousIndex(i, a.count));
   }
   subject.count = a.count;
   ClipPolygon clipper;
   for (int j = 0; j < b.count; ++j) {
     clipper.x[j] = b.x[j] - centreA.x;
     clipper.y[j] = b.y[j] - centreA.y;
+    clipper.label[j] = static_cast<unsigned char>(kEdgeOfB | j);
   }
   clipper.count = b.count;
   WorkPolygon scratch;

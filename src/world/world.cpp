@@ -366,8 +366,9 @@ void World::computePairForces() {
     const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b], worldVertexY_.data() + vertexBegin_[b],
                             static_cast<int>(vertexCount_[b])};
     Overlap overlap;
-    if (!convexOverlap(viewA, centreA, viewB, centreB, overlap)) {
-      pairHistory_[p] = {0.0, 0.0};  // contact opened: the spring goes with it
+    if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
+      pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
+      pairHistory_[p].previousArea = 0.0;
       pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
       pairInfo_[p].area = 0.0;
       return;
@@ -395,7 +396,8 @@ void World::computePairForces() {
         normalParams.youngModulus);
     const Vec2 forceOnA = tangential.force * t - normalForce * n;
     pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
-    pairHistory_[p] = {tangential.spring, overlap.area};
+    pairHistory_[p].spring = tangential.spring;
+    pairHistory_[p].previousArea = overlap.area;
     pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
   });
 }

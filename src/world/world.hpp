@@ -193,6 +193,7 @@ class World {
   struct PairHistory {
     double spring;        ///< Cundall-Strack S (N)
     double previousArea;  ///< overlap area one step ago (m^2); 0 when not touching
+    OverlapCache overlapCache{};  ///< the overlap kernel's memory of the pair (no physics)
   };
   struct PairResult {
     double forceX, forceY;  ///< force on A (N); B receives the opposite

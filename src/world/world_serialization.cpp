@@ -5,7 +5,7 @@
 //   every per-body array | every per-pair array (history included) | u64 FNV-1a of all
 //   bytes before it
 //
-// Version 1. A reader refuses other versions, a wrong byte order, a bad checksum and
+// Version 2 (1 had no overlap cache in the pair history). A reader refuses other versions, a wrong byte order, a bad checksum and
 // arrays whose sizes disagree, before any of it reaches the engine.
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"
@@ -16,8 +16,25 @@
 namespace polydem {
 namespace {
 
+/// Whether every corner index of the cache exists in polygons of countA and countB
+/// corners (the kernel reads them unchecked).
+bool overlapCacheFits(const OverlapCache& c, std::uint32_t countA, std::uint32_t countB) {
+  switch (c.kind) {
+    case OverlapCache::kUnknown:
+      return true;
+    case OverlapCache::kTouching:
+      return c.entryA < countA && c.exitA < countA && c.entryB < countB && c.exitB < countB;
+    case OverlapCache::kSeparatedByEdgeOfA:
+      return c.edge < countA && c.support < countB;
+    case OverlapCache::kSeparatedByEdgeOfB:
+      return c.edge < countB && c.support < countA;
+    default:
+      return false;
+  }
+}
+
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 
 }  // namespace
@@ -139,8 +156,11 @@ void World::validateLoadedState() const {
   if (pairA_.size() != pairs || pairB_.size() != pairs || pairHistory_.size() != pairs ||
       pairResult_.size() != pairs || pairInfo_.size() != pairs)
     throw FormatError("pair arrays of different lengths");
-  for (std::size_t p = 0; p < pairs; ++p)
+  for (std::size_t p = 0; p < pairs; ++p) {
     if (pairA_[p] >= n || pairB_[p] >= n) throw FormatError("pair refers to a missing body");
+    if (!overlapCacheFits(pairHistory_[p].overlapCache, vertexCount_[pairA_[p]], vertexCount_[pairB_[p]]))
+      throw FormatError("pair history refers to a missing corner");
+  }
   if (candidatesCurrent_) {
     if (incidenceBegin_.size() != n + 1 || incidenceBegin_.front() != 0 || incidenceBegin_.back() != incidence_.size())
       throw FormatError("incidence lists inconsistent");

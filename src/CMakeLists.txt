@@ -4,6 +4,7 @@ add_library(polydem_core
   broadphase/candidate_pairs.cpp
   world/world.cpp
   world/world_serialization.cpp
+  world/world_energy.cpp
   scenario/packing.cpp
   scenario/bed.cpp
   scenario/pullout.cpp

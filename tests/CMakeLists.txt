@@ -18,6 +18,7 @@ polydem_add_test(test_geometry LABEL unit
 
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
+polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
 

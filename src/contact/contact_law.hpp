@@ -26,6 +26,11 @@ struct OverlapAreaNormalLaw {
     double damping = 0.5;       ///< gamma (dimensionless)
   };
 
+  /// The elastic part Y A / l alone (N); the energy ledger splits F_N with it.
+  static double elasticForce(const Params& p, double area, double length) {
+    return p.youngModulus * area / length;
+  }
+
   /// Normal force magnitude (N), >= 0.
   /// area, previousArea in m^2; length l in m; reducedMass in kg; dt in s.
   static double evaluate(const Params& p, double area, double previousArea, double dt,

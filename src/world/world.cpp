@@ -21,6 +21,11 @@ inline std::uint64_t pairKey(std::uint32_t tagLow, std::uint32_t tagHigh) {
   return (static_cast<std::uint64_t>(tagLow) << 32) | tagHigh;
 }
 
+void checkContactParams(const ContactParams& params) {
+  if (!(params.normal.youngModulus > 0.0)) throw std::invalid_argument("Young's modulus must be positive");
+  if (!(params.normal.damping >= 0.0)) throw std::invalid_argument("damping must be >= 0");
+  if (!(params.tangential.friction >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
+}
 
 }  // namespace
 
@@ -28,6 +33,7 @@ World::World(const WorldSettings& settings) : settings_(settings) {
   if (!(settings.timeStep > 0.0)) throw std::invalid_argument("time step must be positive");
   if (!(settings.verletSkin >= 0.0)) throw std::invalid_argument("Verlet skin must be >= 0");
   if (settings.threads < 1) throw std::invalid_argument("threads must be >= 1");
+  contactTable_.assign(1, settings.contact);
 }
 
 std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
@@ -42,6 +48,7 @@ std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, doub
   indexOfTag_[tag] = static_cast<std::uint32_t>(tag_.size());
   tag_.push_back(tag);
   motion_.push_back(motion);
+  material_.push_back(0);
   x_.push_back(position.x);
   y_.push_back(position.y);
   angle_.push_back(angle);
@@ -115,14 +122,45 @@ void World::setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVe
 void World::setFriction(double mu) {
   if (!(mu >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
   settings_.contact.tangential.friction = mu;
+  for (ContactParams& params : contactTable_) params.tangential.friction = mu;
 }
 
 void World::setContactParams(const ContactParams& params) {
-  if (!(params.normal.youngModulus > 0.0)) throw std::invalid_argument("Young's modulus must be positive");
-  if (!(params.normal.damping >= 0.0)) throw std::invalid_argument("damping must be >= 0");
-  if (!(params.tangential.friction >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
+  checkContactParams(params);
   settings_.contact = params;
+  contactTable_.assign(contactTable_.size(), params);
 }
+
+void World::setContactTable(std::uint32_t materialCount, const std::vector<ContactParams>& table) {
+  if (materialCount < 1 || table.size() != static_cast<std::size_t>(materialCount) * materialCount)
+    throw std::invalid_argument("the contact table needs materialCount^2 entries, materialCount >= 1");
+  for (std::uint32_t i = 0; i < materialCount; ++i) {
+    for (std::uint32_t j = 0; j < materialCount; ++j) {
+      checkContactParams(table[i * materialCount + j]);
+      if (std::memcmp(&table[i * materialCount + j], &table[j * materialCount + i], sizeof(ContactParams)) !=
+          0)
+        throw std::invalid_argument("the contact table must be symmetric");
+    }
+  }
+  for (std::uint32_t m : material_)
+    if (m >= materialCount)
+      throw std::invalid_argument("a body has a material outside the new contact table");
+  materialCount_ = materialCount;
+  contactTable_ = table;
+}
+
+const ContactParams& World::contactParams(std::uint32_t materialA, std::uint32_t materialB) const {
+  if (materialA >= materialCount_ || materialB >= materialCount_) throw std::out_of_range("no such material");
+  return contactTable_[materialA * materialCount_ + materialB];
+}
+
+void World::setMaterial(std::uint32_t tag, std::uint32_t material) {
+  if (material >= materialCount_)
+    throw std::invalid_argument("material " + std::to_string(material) + " is not in the contact table");
+  material_[indexOf(tag)] = material;
+}
+
+std::uint32_t World::material(std::uint32_t tag) const { return material_[indexOf(tag)]; }
 
 void World::setThreads(int threads, std::int64_t minParallelIterations) {
   if (threads < 1) throw std::invalid_argument("threads must be >= 1");
@@ -179,10 +217,12 @@ void World::removeMarked(const std::vector<char>& removeByIndex) {
     pairHistory_[p] = pairHistory_[q];
     pairInfo_[p] = pairInfo_[q];
     pairResult_[p] = pairResult_[q];
+    if (energyLedgerOn_) pairEnergy_[p] = pairEnergy_[q];
     ++p;
   }
   pairKey_.resize(p), pairA_.resize(p), pairB_.resize(p);
   pairHistory_.resize(p), pairInfo_.resize(p), pairResult_.resize(p);
+  if (energyLedgerOn_) pairEnergy_.resize(p);
   forcesCurrent_ = false;
   candidatesCurrent_ = false;
 }
@@ -303,6 +343,7 @@ void World::rebuildCandidates() {
   // Merge with the old list (also sorted by key): surviving pairs keep their history.
   std::vector<PairHistory> history(newPairs_.size(), PairHistory{0.0, 0.0});
   std::vector<ContactInfo> info(newPairs_.size(), ContactInfo{});
+  std::vector<PairEnergy> energy(energyLedgerOn_ ? newPairs_.size() : 0);
   {
     std::size_t old = 0;
     for (std::size_t p = 0; p < newPairs_.size(); ++p) {
@@ -310,9 +351,11 @@ void World::rebuildCandidates() {
       if (old < pairKey_.size() && pairKey_[old] == newPairs_[p].key) {
         history[p] = pairHistory_[old];
         info[p] = pairInfo_[old];
+        if (energyLedgerOn_) energy[p] = pairEnergy_[old];
       }
     }
   }
+  pairEnergy_ = std::move(energy);
   // A pair that touched and left the list had opened (bodies moved apart by more than
   // the skin), so dropping its history is what the law asks for.
   pairHistory_ = std::move(history);
@@ -354,11 +397,14 @@ void World::rebuildIncidence() {
 
 void World::computePairForces() {
   const double dt = settings_.timeStep;
-  const OverlapAreaNormalLaw::Params normalParams = settings_.contact.normal;
-  const CundallStrackTangentialLaw::Params tangentialParams = settings_.contact.tangential;
+  const ContactParams* const contactTable = contactTable_.data();
+  const std::uint32_t materialCount = materialCount_;
   parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
     const std::uint32_t a = pairA_[p];
     const std::uint32_t b = pairB_[p];
+    const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
+    const OverlapAreaNormalLaw::Params& normalParams = params.normal;
+    const CundallStrackTangentialLaw::Params& tangentialParams = params.tangential;
     const Vec2 centreA{x_[a], y_[a]};
     const Vec2 centreB{x_[b], y_[b]};
     const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a], worldVertexY_.data() + vertexBegin_[a],
@@ -441,6 +487,7 @@ void World::step() {
   if (!forcesCurrent_) {
     updateWorldVertices();
     computeForces();
+    if (energyLedgerOn_) recordEnergyParts();
   }
   const auto n = static_cast<std::int64_t>(tag_.size());
   const double halfDt = 0.5 * dt;
@@ -457,6 +504,7 @@ void World::step() {
   });
   updateWorldVertices();
   computeForces();
+  if (energyLedgerOn_) accountStepEnergy();
   parallelFor(settings_.threads, settings_.minParallelIterations, n, [&](std::int64_t i) {
     if (motion_[i] != Motion::Dynamic) return;
     vx_[i] += halfDt * fx_[i] * inverseMass_[i];
@@ -588,6 +636,12 @@ std::uint64_t World::stateHash() const {
     h.add(pairKey_[p]);
     h.add(pairHistory_[p].spring);
     h.add(pairHistory_[p].previousArea);
+  }
+  for (std::uint32_t tag = 0; tag < indexOfTag_.size(); ++tag)
+    if (indexOfTag_[tag] != kNoIndex) h.add(material_[indexOfTag_[tag]]);
+  if (energyLedgerOn_) {
+    h.add(energyTotals_);
+    for (const PairEnergy& e : pairEnergy_) h.add(e);
   }
   return h.value();
 }

@@ -22,10 +22,11 @@
 // plate are bodies of infinite mass under the same law, SPEC.md section 1).
 #pragma once
 
+#include "broadphase/candidate_pairs.hpp"
 #include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
 #include "geometry/overlap.hpp"
-#include "broadphase/candidate_pairs.hpp"
+#include "world/energy_ledger.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -91,10 +92,31 @@ class World {
   /// A kinematically driven body, corners in world coordinates.
   std::uint32_t addDrivenBody(const ConvexPolygon& worldShape, Vec2 velocity, double angularVelocity = 0.0);
   void setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVelocity = 0.0);
-  /// Friction coefficient of all contacts from now on (deposition is frictionless).
+  /// Friction coefficient of all contacts from now on (deposition is frictionless), for
+  /// every pair of materials.
   void setFriction(double mu);
-  /// Contact law parameters and time step from now on; the contact history is kept.
+  /// Contact law parameters from now on, for every pair of materials; the contact
+  /// history is kept.
   void setContactParams(const ContactParams& params);
+
+  /// Materials: every body has a material index (0 unless set), and the contact law's
+  /// parameters are looked up per pair of materials in a symmetric table of
+  /// materialCount x materialCount entries (row-major). A new world has one material
+  /// whose parameters are settings().contact.
+  void setContactTable(std::uint32_t materialCount, const std::vector<ContactParams>& table);
+  std::uint32_t materialCount() const { return materialCount_; }
+  const ContactParams& contactParams(std::uint32_t materialA, std::uint32_t materialB) const;
+  void setMaterial(std::uint32_t tag, std::uint32_t material);
+  std::uint32_t material(std::uint32_t tag) const;
+
+  /// Starts the energy ledger (world/energy_ledger.hpp) from the present state: the
+  /// totals start at zero and the initial energy is the kinetic energy plus the energy
+  /// of the tangential springs now. Off by default (the pullout runs without it); on,
+  /// it costs one more pass over the pairs per step. Never changes the motion.
+  void enableEnergyLedger();
+  bool energyLedgerEnabled() const { return energyLedgerOn_; }
+  /// The ledger as of the last step; all zero when it is off.
+  EnergyBalance energyBalance() const;
   void setTimeStep(double dt);
   /// Removes the bodies for which remove(tag) is true; their contacts go with them.
   template <class Predicate>
@@ -157,7 +179,7 @@ class World {
   void forEachBodyArray(F&& f) {
     f(x_), f(y_), f(angle_), f(vx_), f(vy_), f(omega_), f(fx_), f(fy_), f(torque_);
     f(inverseMass_), f(inverseInertia_), f(tag_), f(motion_), f(mass_), f(inertia_), f(area_), f(radius_);
-    f(buildX_), f(buildY_), f(vertexCount_);
+    f(buildX_), f(buildY_), f(vertexCount_), f(material_);
   }
   void updateWorldVertices();
   bool candidateListStale() const;
@@ -166,6 +188,11 @@ class World {
   void gatherForces();
   void computeForces();
   void validateLoadedState() const;
+  // Energy ledger (world_energy.cpp): the force parts of every pair at the last force
+  // evaluation, and the step's work by part, from the trapezoid over the step.
+  PairEnergy energyPartsOf(std::size_t pair) const;
+  void recordEnergyParts();
+  void accountStepEnergy();
 
   WorldSettings settings_;
   double time_ = 0.0;
@@ -184,6 +211,7 @@ class World {
   std::vector<std::uint32_t> indexOfTag_;  ///< tag -> storage index (kNoIndex when removed)
   std::vector<Motion> motion_;
   std::vector<double> mass_, inertia_, area_, radius_;
+  std::vector<std::uint32_t> material_;  ///< index into the contact table
   std::vector<double> buildX_, buildY_;  ///< positions at the last candidate-list build
   std::vector<std::uint32_t> vertexBegin_, vertexCount_;
   std::vector<double> localVertexX_, localVertexY_;  ///< body frame, centroid at origin
@@ -210,6 +238,17 @@ class World {
   std::vector<ContactInfo> pairInfo_;
   // Each body's pairs in key order: entry = pair index << 1 | (1 if the body is B).
   std::vector<std::uint32_t> incidenceBegin_, incidence_;
+
+  // Contact parameters per pair of materials, row-major, symmetric.
+  std::uint32_t materialCount_ = 1;
+  std::vector<ContactParams> contactTable_;
+
+  // Energy ledger: off for the pullout. Per pair, in the pairs' order, apart from the
+  // pair arrays above so that those keep their layout.
+  bool energyLedgerOn_ = false;
+  EnergyTotals energyTotals_;
+  std::vector<PairEnergy> pairEnergy_;
+  std::vector<PairStepWork> pairStepWork_;  ///< scratch of one step, not state
 
   // Scratch reused between rebuilds (no allocation once sizes settle).
   CellList cellList_;

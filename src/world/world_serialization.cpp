@@ -2,11 +2,13 @@
 //
 //   "POLYDEMW" | u32 format version | u32 byte-order mark 0x01020304
 //   settings (dt, gravity, contact parameters, skin) | time, step count, flags
-//   every per-body array | every per-pair array (history included) | u64 FNV-1a of all
-//   bytes before it
+//   every per-body array | every per-pair array (history included)
+//   material count, contact table | energy ledger flag, totals, per-pair parts
+//   u64 FNV-1a of all bytes before it
 //
-// Version 1. A reader refuses other versions, a wrong byte order, a bad checksum and
-// arrays whose sizes disagree, before any of it reaches the engine.
+// Version 2 (1 had no materials and no energy ledger). A reader refuses other versions,
+// a wrong byte order, a bad checksum and arrays whose sizes disagree, before any of it
+// reaches the engine.
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"
 #include "world/world.hpp"
@@ -17,7 +19,7 @@ namespace polydem {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 
 }  // namespace
@@ -54,6 +56,12 @@ std::vector<char> World::serialize() const {
   w.putArray(pairInfo_);
   w.putArray(incidenceBegin_);
   w.putArray(incidence_);
+  w.putArray(material_);
+  w.put(materialCount_);
+  w.putArray(contactTable_);
+  w.put(static_cast<std::uint8_t>(energyLedgerOn_));
+  w.put(energyTotals_);
+  w.putArray(pairEnergy_);
   Fnv1a checksum;
   checksum.add(w.bytes().data(), w.bytes().size());
   w.put(checksum.value());
@@ -73,7 +81,10 @@ World World::deserialize(const char* data, std::size_t size, int threads) {
   const auto version = r.get<std::uint32_t>("format version");
   if (version != kFormatVersion)
     throw FormatError("state format version " + std::to_string(version) + ", this polydem reads version " +
-                      std::to_string(kFormatVersion));
+                      std::to_string(kFormatVersion) +
+                      (version < kFormatVersion
+                           ? " (written by an older polydem: run it again, or use that polydem)"
+                           : " (written by a newer polydem)"));
   if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
     throw FormatError("state written on a machine with another byte order");
   if (stored != checksum.value()) throw FormatError("checksum mismatch: the file is corrupted");
@@ -110,6 +121,12 @@ World World::deserialize(const char* data, std::size_t size, int threads) {
   world.pairInfo_ = r.getArray<ContactInfo>("contact info");
   world.incidenceBegin_ = r.getArray<std::uint32_t>("incidence offsets");
   world.incidence_ = r.getArray<std::uint32_t>("incidence");
+  world.material_ = r.getArray<std::uint32_t>("materials");
+  world.materialCount_ = r.get<std::uint32_t>("material count");
+  world.contactTable_ = r.getArray<ContactParams>("contact table");
+  world.energyLedgerOn_ = r.get<std::uint8_t>("energy ledger flag") != 0;
+  world.energyTotals_ = r.get<EnergyTotals>("energy totals");
+  world.pairEnergy_ = r.getArray<PairEnergy>("pair energy");
   if (r.remaining() != 0) throw FormatError("trailing bytes after the state");
   world.validateLoadedState();
   return world;
@@ -121,8 +138,12 @@ void World::validateLoadedState() const {
   for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
                         &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_})
     if (a->size() != n) throw FormatError("body arrays of different lengths");
-  if (motion_.size() != n || vertexBegin_.size() != n || vertexCount_.size() != n)
+  if (motion_.size() != n || vertexBegin_.size() != n || vertexCount_.size() != n || material_.size() != n)
     throw FormatError("body arrays of different lengths");
+  if (materialCount_ < 1 || contactTable_.size() != static_cast<std::size_t>(materialCount_) * materialCount_)
+    throw FormatError("contact table does not match the material count");
+  for (std::uint32_t m : material_)
+    if (m >= materialCount_) throw FormatError("a body's material is not in the contact table");
   const std::size_t corners = localVertexX_.size();
   if (localVertexY_.size() != corners || worldVertexX_.size() != corners || worldVertexY_.size() != corners)
     throw FormatError("corner arrays of different lengths");
@@ -139,6 +160,8 @@ void World::validateLoadedState() const {
   if (pairA_.size() != pairs || pairB_.size() != pairs || pairHistory_.size() != pairs ||
       pairResult_.size() != pairs || pairInfo_.size() != pairs)
     throw FormatError("pair arrays of different lengths");
+  if (pairEnergy_.size() != (energyLedgerOn_ ? pairs : 0))
+    throw FormatError("pair energy array of a wrong length");
   for (std::size_t p = 0; p < pairs; ++p)
     if (pairA_[p] >= n || pairB_[p] >= n) throw FormatError("pair refers to a missing body");
   if (candidatesCurrent_) {

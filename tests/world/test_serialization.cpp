@@ -57,6 +57,9 @@ TEST(Serialization, OtherVersionAndForeignFilesAreNamed) {
   std::vector<char> bytes = smallState();
   bytes[8] = 9;  // format version field
   EXPECT_NE(errorOf(bytes).find("version"), std::string::npos);
+  bytes[8] = 1;  // the format before materials and the energy ledger
+  EXPECT_NE(errorOf(bytes).find("state format version 1, this polydem reads version 2"), std::string::npos);
+  EXPECT_NE(errorOf(bytes).find("older polydem"), std::string::npos);
   const std::string text = "[contact]\nmu = 0.5\n this is a configuration file, not a state";
   EXPECT_NE(errorOf(std::vector<char>(text.begin(), text.end())).find("not a polydem state"), std::string::npos);
 }

@@ -103,5 +103,75 @@ TEST(World, RemovingBodiesKeepsTheOthersAndTheirContacts) {
   EXPECT_TRUE(std::isfinite(world.kineticEnergy()));
 }
 
+TEST(World, ContactTableMustBeSymmetricAndCoverEveryMaterial) {
+  World world{WorldSettings{}};
+  const std::uint32_t grain = world.addGrain(regularPolygon(6, 0.005), {0, 0}, 0.0, 5000.0);
+  EXPECT_EQ(world.materialCount(), 1U);
+  EXPECT_EQ(world.material(grain), 0U);
+  EXPECT_THROW(world.setMaterial(grain, 1), std::invalid_argument);
+  ContactParams sticky;
+  sticky.tangential.friction = 0.9;
+  EXPECT_THROW(world.setContactTable(2, {ContactParams{}, sticky}), std::invalid_argument);  // 2 of 4
+  EXPECT_THROW(world.setContactTable(2, {ContactParams{}, sticky, ContactParams{}, ContactParams{}}),
+               std::invalid_argument);  // not symmetric
+  world.setContactTable(2, {ContactParams{}, sticky, sticky, ContactParams{}});
+  world.setMaterial(grain, 1);
+  EXPECT_EQ(world.contactParams(0, 1).tangential.friction, 0.9);
+  EXPECT_EQ(world.contactParams(1, 1).tangential.friction, ContactParams{}.tangential.friction);
+  EXPECT_THROW(world.setContactTable(1, {ContactParams{}}), std::invalid_argument);  // grain is material 1
+}
+
+TEST(World, FrictionOfEachPairOfMaterialsDecidesWhetherABlockSlides) {
+  // Two blocks on one plane under gravity tilted by tan(theta) = 0.5: the pair (plane,
+  // rough) has mu = 0.8 and holds its block, the pair (plane, smooth) has mu = 0.2.
+  const double theta = std::atan(0.5);
+  WorldSettings settings;
+  settings.timeStep = 1e-5;
+  settings.gravity = {9.81 * std::sin(theta), -9.81 * std::cos(theta)};
+  settings.contact.normal.youngModulus = 1e7;
+  World world(settings);
+  ContactParams rough, smooth, none;
+  rough.normal.youngModulus = smooth.normal.youngModulus = none.normal.youngModulus = 1e7;
+  rough.tangential.friction = 0.8;
+  smooth.tangential.friction = 0.2;
+  // Materials: 0 plane, 1 rough block, 2 smooth block; blocks never meet.
+  world.setContactTable(3, {none, rough, smooth, rough, none, none, smooth, none, none});
+  world.addWall(rectangle({-0.5, -0.5}, {0.5, 0.0}));
+  // Sunk by the equilibrium depth F_N l / (Y h), l ~ 4 (h/2) 0.25 / (h/2 + 0.25).
+  const double sink = 5000.0 * 1e-4 * 9.81 * std::cos(theta) * (4.0 * 0.005 * 0.25 / 0.255) / (1e7 * 0.01);
+  const ConvexPolygon square = rectangle({-0.005, -0.005}, {0.005, 0.005});
+  const std::uint32_t roughBlock = world.addGrain(square, {-0.2, 0.005 - sink}, 0.0, 5000.0);
+  const std::uint32_t smoothBlock = world.addGrain(square, {0.1, 0.005 - sink}, 0.0, 5000.0);
+  world.setMaterial(roughBlock, 1);
+  world.setMaterial(smoothBlock, 2);
+  world.advance(5000);
+  const Vec2 roughStart = world.body(roughBlock).position;
+  const Vec2 smoothStart = world.body(smoothBlock).position;
+  const Vec2 smoothVelocity = world.body(smoothBlock).velocity;
+  world.advance(20000);
+  EXPECT_LT(std::abs(world.body(roughBlock).position.x - roughStart.x), 1e-5);
+  const double a = 9.81 * (std::sin(theta) - 0.2 * std::cos(theta));
+  const double expected = smoothVelocity.x * 0.2 + 0.5 * a * 0.2 * 0.2;
+  EXPECT_NEAR(world.body(smoothBlock).position.x - smoothStart.x, expected, 0.02 * expected);
+}
+
+TEST(World, MaterialsSurviveRemovalReorderingAndSerialization) {
+  World world = testing::densePacking(1, 100);
+  ContactParams soft = world.settings().contact;
+  ContactParams slippery = soft;
+  slippery.tangential.friction = 0.1;
+  world.setContactTable(2, {soft, slippery, slippery, soft});
+  for (std::uint32_t tag : world.tags())
+    if (tag % 3 == 0) world.setMaterial(tag, 1);
+  world.removeBodiesIf([](std::uint32_t tag) { return tag % 7 == 5; });
+  std::vector<std::uint32_t> order = world.tags();
+  std::reverse(order.begin(), order.end());
+  world.reorderStorage(order);
+  const std::vector<char> bytes = world.serialize();
+  const World copy = World::deserialize(bytes.data(), bytes.size(), 1);
+  for (std::uint32_t tag : copy.tags()) EXPECT_EQ(copy.material(tag), tag % 3 == 0 ? 1U : 0U) << tag;
+  EXPECT_EQ(copy.contactParams(0, 1).tangential.friction, 0.1);
+}
+
 }  // namespace
 }  // namespace polydem

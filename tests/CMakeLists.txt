@@ -13,7 +13,7 @@ endfunction()
 
 find_package(Boost REQUIRED)
 polydem_add_test(test_geometry LABEL unit
-  SOURCES geometry/test_convex_polygon.cpp geometry/test_overlap.cpp geometry/test_overlap_cache.cpp
+  SOURCES geometry/test_convex_polygon.cpp geometry/test_overlap.cpp geometry/test_overlap_cache.cpp geometry/test_fast_sincos.cpp
   LIBS Boost::headers)
 
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)

@@ -17,6 +17,7 @@ constexpr double kWallThickness = 0.05;  // m; thick enough that no grain tunnel
 std::uint64_t settingsKey(const BedSettings& s) {
   Fnv1a h;
   h.add(std::uint32_t{1});  // bump when the deposition protocol changes
+  h.add(kEngineRevision);
   h.add(s.grains), h.add(s.seed), h.add(s.aspectRatio), h.add(s.packingFraction);
   h.add(s.shape.minCorners), h.add(s.shape.maxCorners), h.add(s.shape.meanRadius), h.add(s.shape.radiusSpread);
   h.add(s.density), h.add(s.world.timeStep), h.add(s.world.gravity), h.add(s.world.contact);

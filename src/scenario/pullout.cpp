@@ -298,6 +298,7 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // by other code is not the bed this code would deposit.
   constexpr std::uint32_t kPhysicsRevision = 1;
   h.add(kPhysicsRevision);
+  h.add(kEngineRevision);
   h.add(c.run.seed);
   h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
   h.add(c.grains.radiusSpread), h.add(c.grains.density);

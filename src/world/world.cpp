@@ -1,5 +1,6 @@
 #include "world/world.hpp"
 
+#include "geometry/fast_sincos.hpp"
 #include "world/fnv_hash.hpp"
 #include "world/parallel_for.hpp"
 
@@ -269,8 +270,9 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
 
 void World::updateWorldVertices() {
   parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()), [this](std::int64_t i) {
-    const double c = std::cos(angle_[i]);
-    const double s = std::sin(angle_[i]);
+    double s = 0.0;
+    double c = 0.0;
+    sinCos(angle_[i], s, c);
     const double px = x_[i];
     const double py = y_[i];
     const std::uint32_t end = vertexBegin_[i] + vertexCount_[i];

@@ -36,6 +36,11 @@
 
 namespace polydem {
 
+/// Bumped whenever a change to the step changes the bits it computes (another overlap
+/// path, another sine): files cached by other code, such as deposited beds, are then
+/// not taken for what this code would compute.
+inline constexpr std::uint32_t kEngineRevision = 2;
+
 enum class Motion : std::uint8_t {
   Dynamic,  ///< moves under forces
   Fixed,    ///< never moves (walls)

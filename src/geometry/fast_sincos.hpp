@@ -24,7 +24,8 @@ inline void sinCos(double angle, double& sine, double& cosine) {
     cosine = std::cos(angle);
     return;
   }
-  // pi/2 in three parts whose products with a quadrant count below 2^27 are exact.
+  // pi/2 in three parts of 33 bits (the last rounded): their products with a quadrant
+  // count below 2^20 (angles up to 1.6e6 rad) are exact.
   constexpr double kTwoOverPi = 0.6366197723675814;
   constexpr double kHalfPi1 = 1.5707963267341256;      // 33 bits
   constexpr double kHalfPi2 = 6.077100506303966e-11;   // next 33 bits

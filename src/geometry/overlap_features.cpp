@@ -8,8 +8,9 @@
 // Q likewise with the roles of inside and outside swapped. The corners of A from P to Q
 // strictly inside B and those of B from Q to P strictly inside A then make a closed
 // curve lying on both outlines and inside both polygons, so (both being convex) it is
-// the outline of the overlap. Every side test is a cross product of differences of
-// world coordinates, the same numbers whichever path supplies the edges.
+// the outline of the overlap. A corner is inside the other polygon when it is inside
+// the triangle of that polygon's centre and one of its edges. Every side test is a cross product of
+// differences of world coordinates, the same numbers whichever path supplies the edges.
 #include "geometry/overlap_features.hpp"
 
 namespace polydem::detail {
@@ -23,16 +24,32 @@ inline double side(double p0x, double p0y, double p1x, double p1y, double qx, do
   return (p1x - p0x) * (qy - p0y) - (p1y - p0y) * (qx - p0x);
 }
 
-/// Whether (qx, qy) lies strictly inside the convex counter-clockwise polygon p. No
-/// early exit: the loop is short and branch-free.
-inline bool strictlyInside(PolygonView p, double qx, double qy) {
-  bool inside = true;
-  int k0 = p.count - 1;
-  for (int k = 0; k < p.count; ++k) {
-    inside &= side(p.x[k0], p.y[k0], p.x[k], p.y[k], qx, qy) > 0.0;
-    k0 = k;
+/// Whether (qx, qy) lies strictly inside the convex counter-clockwise polygon p with
+/// `centre` strictly inside it. The rays from the centre through the corners cut p into
+/// triangles; a walk from the triangle of edge `start` (the edge of a crossing, next to
+/// the point) finds the one whose angle holds the point, usually at once, and the
+/// point is inside p if it is inside that triangle's edge: three or four side tests
+/// instead of one per edge.
+inline bool strictlyInside(PolygonView p, Vec2 centre, int start, double qx, double qy) {
+  const double dx = qx - centre.x;
+  const double dy = qy - centre.y;
+  // > 0 when the point lies counter-clockwise of the ray through corner k.
+  const auto ofRay = [&](int k) { return (p.x[k] - centre.x) * dy - (p.y[k] - centre.y) * dx; };
+  int k = start;
+  int k1 = nextIndex(k, p.count);
+  int steps = 0;
+  if (ofRay(k) >= 0.0) {
+    while (ofRay(k1) >= 0.0) {
+      if (++steps == p.count) return false;  // no sector: the point is at the centre
+      k = k1, k1 = nextIndex(k1, p.count);
+    }
+  } else {
+    do {
+      if (++steps == p.count) return false;
+      k1 = k, k = previousIndex(k, p.count);
+    } while (ofRay(k) < 0.0);
   }
-  return inside;
+  return side(p.x[k], p.y[k], p.x[k1], p.y[k1], qx, qy) > 0.0;
 }
 
 struct Crossing {
@@ -75,14 +92,14 @@ bool overlapFromCrossingEdges(PolygonView a, Vec2 centreA, PolygonView b, Vec2 c
   bool chainsInside = true;
   for (int i = edges.entryA; i != edges.exitA;) {
     i = nextIndex(i, a.count);
-    chainsInside &= strictlyInside(b, a.x[i], a.y[i]);
+    chainsInside &= strictlyInside(b, centreB, edges.entryB, a.x[i], a.y[i]);
     x[n] = a.x[i] - origin.x, y[n++] = a.y[i] - origin.y;
   }
   const Vec2 q = crossingPoint(a, edges.exitA, exit, origin);
   x[n] = q.x, y[n++] = q.y;
   for (int j = edges.exitB; j != edges.entryB;) {
     j = nextIndex(j, b.count);
-    chainsInside &= strictlyInside(a, b.x[j], b.y[j]);
+    chainsInside &= strictlyInside(a, centreA, edges.exitA, b.x[j], b.y[j]);
     x[n] = b.x[j] - origin.x, y[n++] = b.y[j] - origin.y;
   }
   if (!chainsInside) return false;

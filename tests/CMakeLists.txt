@@ -17,7 +17,7 @@ polydem_add_test(test_geometry LABEL unit
   LIBS Boost::headers)
 
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
-polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
+polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp world/test_step_profile.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
 

@@ -429,18 +429,28 @@ void World::gatherForces() {
   });
 }
 
-void World::computeForces() {
-  if (candidateListStale()) rebuildCandidates();
+void World::computeForces(StageClock& clock) {
+  const bool stale = candidateListStale();
+  clock.lap(&StepProfile::listCheck);
+  if (stale) {
+    rebuildCandidates();
+    clock.lap(&StepProfile::listRebuild);
+    if (profile_) ++profile_->rebuilds;
+  }
   computePairForces();
+  clock.lap(&StepProfile::pairForces);
   gatherForces();
+  clock.lap(&StepProfile::gather);
   forcesCurrent_ = true;
 }
 
 void World::step() {
   const double dt = settings_.timeStep;
+  StageClock clock(profile_);
   if (!forcesCurrent_) {
     updateWorldVertices();
-    computeForces();
+    clock.lap(&StepProfile::worldVertices);
+    computeForces(clock);
   }
   const auto n = static_cast<std::int64_t>(tag_.size());
   const double halfDt = 0.5 * dt;
@@ -455,14 +465,18 @@ void World::step() {
     y_[i] += dt * vy_[i];
     angle_[i] += dt * omega_[i];
   });
+  clock.lap(&StepProfile::kickDrift);
   updateWorldVertices();
-  computeForces();
+  clock.lap(&StepProfile::worldVertices);
+  computeForces(clock);
   parallelFor(settings_.threads, settings_.minParallelIterations, n, [&](std::int64_t i) {
     if (motion_[i] != Motion::Dynamic) return;
     vx_[i] += halfDt * fx_[i] * inverseMass_[i];
     vy_[i] += halfDt * fy_[i] * inverseMass_[i];
     omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
   });
+  clock.lap(&StepProfile::kick);
+  if (profile_) ++profile_->steps;
   time_ += dt;
   ++stepCount_;
 }

@@ -26,6 +26,7 @@
 #include "geometry/convex_polygon.hpp"
 #include "geometry/overlap.hpp"
 #include "broadphase/candidate_pairs.hpp"
+#include "world/step_profile.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -107,6 +108,10 @@ class World {
 
   void step();
   void advance(long steps);
+  /// From now on every step adds the wall time of its stages to `*profile` (not
+  /// owned; it must outlive its use); nullptr (the default) stops the timing.
+  /// Never changes a result.
+  void setStepProfile(StepProfile* profile) { profile_ = profile; }
 
   const WorldSettings& settings() const { return settings_; }
   /// Threads and the parallel threshold from now on; never changes a result.
@@ -164,7 +169,7 @@ class World {
   void rebuildCandidates();
   void computePairForces();
   void gatherForces();
-  void computeForces();
+  void computeForces(StageClock& clock);
   void validateLoadedState() const;
 
   WorldSettings settings_;
@@ -174,6 +179,7 @@ class World {
   bool candidatesCurrent_ = false;
   long listBuilds_ = 0;
   std::uint32_t nextTag_ = 0;
+  StepProfile* profile_ = nullptr;  ///< not state: not serialized, not hashed
 
   // Bodies, structure of arrays. Hot: kinematics and forces.
   std::vector<double> x_, y_, angle_, vx_, vy_, omega_;

@@ -23,6 +23,7 @@ add_library(polydem_io
   io/run_directory.cpp
   io/pullout_measurements.cpp
   io/vtk_snapshot.cpp
+  io/lammps_data.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
 target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis PRIVATE tomlplusplus::tomlplusplus)

@@ -37,6 +37,9 @@ endforeach()
 polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io)
 target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/io/check_vtp.py")
 
+# The bed as a LAMMPS data file for the comparison with body/rounded/polygon (issue: performance).
+polydem_add_test(test_lammps_data LABEL unit SOURCES io/test_lammps_data.cpp LIBS polydem::io)
+
 # Force-curve analysis: peak, phases by curvature, linear fit, CSV reader (issue: analysis).
 polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.cpp LIBS polydem::analysis)
 

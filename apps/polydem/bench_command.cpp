@@ -1,39 +1,68 @@
 // `polydem bench`: particle-steps per second of the full step on a dense settled bed
-// with the plate moving through it, as one CSV row on stdout.
+// with the plate moving through it, as one CSV row on stdout (header first).
 //
 // The bed: a 2000-grain bed deposited with the paper's grains and contact law (cached
-// on disk after the first run, see cacheDirectory()), repeated side
-// by side to reach about the requested size (as LAMMPS's reference benchmark does),
-// friction 0.5. A plate 0.4 of the width wide replaces the grains where it lies, at a
-// quarter of the height, moving up at 0.01 m/s.
+// on disk after the first run, see cacheDirectory()), repeated side by side to reach
+// about the requested size (as LAMMPS's reference benchmark does), friction 0.5. A
+// plate 0.4 of the width wide replaces the grains where it lies, at a quarter of the
+// height, moving up at 0.01 m/s (--no-plate: the bed alone, as in the LAMMPS comparison).
+//
+// Side by side and not a grid of stacked copies: every grain of a side-by-side bed
+// lies at the depth, under the load and with the contacts it has in the base bed, so
+// the work per grain is the same at every size and what the sizes compare is how the
+// step scales. A stacked copy would lie with its flat bottom on the rough top of the one
+// below (voids that collapse while timed) and load it with its weight (deeper overlaps,
+// more contacts per grain). Locality does not suffer either: copies are stored one
+// after the other and pairs are sorted by tag, so both bodies of a pair lie in the
+// same copy's stretch of storage except at the seams. The cell list over a wide, thin
+// bed has more cells per grain row, but it is built only every few hundred steps.
+//
+// Also reported: ns per particle-step, candidate pairs per grain and list builds over
+// the timed steps, the peak resident memory of the process (getrusage ru_maxrss) and
+// that per grain, and with --profile the wall time per stage of the step, in ns per
+// particle-step (World::setStepProfile; the default path reads no clock).
 #include "commands.hpp"
 
 #include "geometry/convex_polygon.hpp"
+#include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "io/lammps_data.hpp"
 #include "scenario/bed.hpp"
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 namespace polydem::app {
+namespace {
 
-int benchCommand(const BenchArguments& args) {
-  const int threads = args.threads > 0 ? args.threads : defaultThreads();
-  constexpr int kBaseGrains = 2000;
-  BedSettings settings;
-  settings.grains = kBaseGrains;
-  std::fprintf(stderr, "polydem bench: loading or depositing the %d-grain bed (cache %s)\n", kBaseGrains,
-               (cacheDirectory() / "beds").c_str());
-  Bed base = loadOrDepositBed(settings, cacheDirectory() / "beds", threads);
-  const int copies = std::max(1, static_cast<int>(std::lround(static_cast<double>(args.grains) / kBaseGrains)));
-  Bed bed = copies == 1 ? std::move(base) : replicateBed(base, copies, threads);
+/// Peak resident set of this process so far (bytes).
+long peakResidentBytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss * 1024L;  // Linux reports KiB
+}
+
+std::size_t dynamicBodies(const World& world) {
+  std::size_t count = 0;
+  for (std::uint32_t tag : world.tags()) count += world.body(tag).motion == Motion::Dynamic ? 1 : 0;
+  return count;
+}
+
+double topOf(const World& world, std::uint32_t tag) {
+  double top = -1e300;
+  for (const Vec2& v : world.worldShape(tag).vertices) top = std::max(top, v.y);
+  return top;
+}
+
+/// The plate: grains whose bounding circle meets its rectangle make room for it.
+void addPlate(Bed& bed) {
   World& world = bed.world;
-  world.setFriction(0.5);
-
-  // The plate: grains whose bounding circle meets its rectangle make room for it.
   double top = 0.0;
   for (std::uint32_t tag : world.tags())
     if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
@@ -47,16 +76,78 @@ int benchCommand(const BenchArguments& args) {
     return dx * dx + dy * dy < b.boundingRadius * b.boundingRadius;
   });
   world.addDrivenBody(rectangle(lo, hi), {0.0, 0.01});
-  const std::size_t grains = world.bodyCount() - 4;
-  world.advance(100);  // warm-up: candidate list, first contacts, caches
+}
 
-  const auto start = std::chrono::steady_clock::now();
-  world.advance(args.steps);
+void writeLammps(const Bed& bed, const std::string& file) {
+  const LammpsBox box{0.0, bed.width, 0.0, topOf(bed.world, bed.walls.left)};
+  std::ostringstream text;
+  const LammpsDataSummary summary = writeLammpsBodyData(text, bed.world, box);
+  writeFileAtomically(file, text.str());
+  std::fprintf(stderr, "polydem bench: wrote %zu bodies to %s (%zu insets scaled, the rest exact)\n",
+               summary.bodies, file.c_str(), summary.scaledInsets);
+}
+
+}  // namespace
+
+int benchCommand(const BenchArguments& args) {
+  if (!args.lammpsFile.empty() && args.plate)
+    throw ConfigError("--write-lammps needs --no-plate: the LAMMPS bed has no driven plate");
+  if (args.seconds > 0.0 && args.warmup < 10)
+    throw ConfigError("--seconds needs --warmup of at least 10 steps: it sizes the run from their pace");
+  const long baselineBytes = peakResidentBytes();
+  const int threads = args.threads > 0 ? args.threads : defaultThreads();
+  BedSettings settings;
+  settings.grains = args.baseGrains;
+  std::fprintf(stderr, "polydem bench: loading or depositing the %d-grain bed (cache %s)\n", settings.grains,
+               (cacheDirectory() / "beds").c_str());
+  Bed base = loadOrDepositBed(settings, cacheDirectory() / "beds", threads);
+  const int copies =
+      std::max(1, static_cast<int>(std::lround(static_cast<double>(args.grains) / settings.grains)));
+  Bed bed = copies == 1 ? std::move(base) : replicateBed(base, copies, threads);
+  base = Bed{World(WorldSettings{}), {}, 0.0};  // the copies are made: free the original
+  World& world = bed.world;
+  world.setFriction(0.5);
+  if (args.plate) addPlate(bed);
+  if (!args.lammpsFile.empty()) writeLammps(bed, args.lammpsFile);
+  const std::size_t grains = dynamicBodies(world);
+
+  // Warm-up: candidate list, first contacts, caches; with --seconds it also sets the pace.
+  auto start = std::chrono::steady_clock::now();
+  world.advance(args.warmup);
+  const double warmupWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  long steps = args.steps;
+  if (args.seconds > 0.0)
+    steps = std::max(10L, std::lround(args.seconds * static_cast<double>(args.warmup) / warmupWall));
+
+  StepProfile profile;
+  if (args.profile) world.setStepProfile(&profile);
+  const long buildsBefore = world.candidateListBuilds();
+  start = std::chrono::steady_clock::now();
+  world.advance(steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s\n");
-  std::printf("%zu,%d,%ld,%.4f,%.4f,%.6g\n", grains, threads, args.steps,
-              2.0 * static_cast<double>(world.contactCount()) / static_cast<double>(grains), wall,
-              static_cast<double>(grains) * static_cast<double>(args.steps) / wall);
+  world.setStepProfile(nullptr);
+
+  const double particleSteps = static_cast<double>(grains) * static_cast<double>(steps);
+  const double perGrain = 1.0 / static_cast<double>(grains);
+  const long peakBytes = peakResidentBytes();
+  std::printf(
+      "grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s,ns_per_particle_step,"
+      "candidates_per_grain,list_builds,plate,peak_rss_bytes,baseline_rss_bytes,bytes_per_grain,"
+      "kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns\n");
+  std::printf("%zu,%d,%ld,%.4f,%.6g,%.6g,%.2f,%.4f,%ld,%d,%ld,%ld,%.0f", grains, threads, steps,
+              2.0 * static_cast<double>(world.contactCount()) * perGrain, wall, particleSteps / wall,
+              1e9 * wall / particleSteps, 2.0 * static_cast<double>(world.candidatePairCount()) * perGrain,
+              world.candidateListBuilds() - buildsBefore, args.plate ? 1 : 0, peakBytes, baselineBytes,
+              static_cast<double>(peakBytes) * perGrain);
+  if (args.profile) {
+    const double toNs = 1e9 / particleSteps;
+    for (double stage : {profile.kickDrift, profile.worldVertices, profile.listCheck, profile.listRebuild,
+                         profile.pairForces, profile.gather, profile.kick})
+      std::printf(",%.2f", stage * toNs);
+    std::printf("\n");
+  } else {
+    std::printf(",,,,,,,\n");
+  }
   return kExitOk;
 }
 

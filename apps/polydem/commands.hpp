@@ -36,6 +36,12 @@ struct BenchArguments {
   int grains = 12000;
   int threads = 0;
   long steps = 200;
+  double seconds = 0.0;    ///< > 0: timed steps chosen from the warm-up's pace to last about this long
+  long warmup = 100;       ///< untimed steps first
+  bool profile = false;    ///< wall time per stage of the step
+  bool plate = true;       ///< false: the bed alone (the LAMMPS comparison)
+  int baseGrains = 2000;   ///< grains of the deposited bed that is replicated
+  std::string lammpsFile;  ///< non-empty: the bed as a LAMMPS data file, before the warm-up
 };
 int benchCommand(const BenchArguments& args);
 

@@ -59,7 +59,22 @@ int main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
   bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(CLI::PositiveNumber);
   bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
-  bench->add_option("--steps", benchArgs.steps, "timed steps")->check(CLI::PositiveNumber);
+  CLI::Option* benchSteps =
+      bench->add_option("--steps", benchArgs.steps, "timed steps (default 200)")->check(CLI::PositiveNumber);
+  bench
+      ->add_option("--seconds", benchArgs.seconds,
+                   "instead of --steps: as many steps as last about this long at the warm-up's pace")
+      ->check(CLI::PositiveNumber)
+      ->excludes(benchSteps);
+  bench->add_option("--warmup", benchArgs.warmup, "untimed steps before the timed ones (default 100)")
+      ->check(CLI::NonNegativeNumber);
+  bench->add_flag("--profile", benchArgs.profile, "wall time per stage of the step (ns per particle-step)");
+  bench->add_flag("!--no-plate", benchArgs.plate, "the bed alone, without the moving plate");
+  bench->add_option("--base-grains", benchArgs.baseGrains, "grains of the deposited bed that is replicated")
+      ->check(CLI::Range(2, 1000000));
+  bench->add_option("--write-lammps", benchArgs.lammpsFile,
+                    "write the bed as a LAMMPS data file (atom_style body rounded/polygon, mm-g-ms); "
+                    "needs --no-plate");
 
   try {
     app.parse(argc, argv);

@@ -11,9 +11,15 @@ POLYDEM_PACKAGES=(
   pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core
 )
 
+# Optional: only bench/lammps_compare.sh needs them (LAMMPS with its BODY package and
+# mpirun); it installs them itself. Neither the build nor the tests use them.
+POLYDEM_BENCH_PACKAGES=(lammps)
+
+# polydem_missing_packages PACKAGE...: those not installed (default: POLYDEM_PACKAGES).
 polydem_missing_packages() {
+  [ $# -eq 0 ] && set -- "${POLYDEM_PACKAGES[@]}"
   local missing=()
-  for package in "${POLYDEM_PACKAGES[@]}"; do
+  for package in "$@"; do
     if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
       missing+=("$package")
     fi
@@ -21,9 +27,10 @@ polydem_missing_packages() {
   echo "${missing[@]}"
 }
 
+# polydem_install_missing PACKAGE...: apt-installs those missing (default: POLYDEM_PACKAGES).
 polydem_install_missing() {
   local missing
-  missing=$(polydem_missing_packages)
+  missing=$(polydem_missing_packages "$@")
   [ -z "$missing" ] && return 0
   echo "polydem: installing missing Debian packages: $missing" >&2
   local sudo=""

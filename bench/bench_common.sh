@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared helpers of bench/run_bench.sh and bench/lammps_compare.sh; sourced, not run.
 #
 # polydem_binary: the polydem to time. $POLYDEM if set, else the release build
@@ -6,6 +7,7 @@
 
 BENCH_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 REPO_DIR=$(cd "$BENCH_DIR/.." && pwd)
+# shellcheck disable=SC2034  # used by the scripts that source this file
 RESULTS_DIR="$BENCH_DIR/results"
 
 polydem_binary() {

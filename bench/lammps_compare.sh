@@ -35,7 +35,7 @@ LMP=${LMP:-lmp}
 if ! command -v "$LMP" >/dev/null; then
   (cd "$REPO_DIR" && source scripts/setup.sh && polydem_install_missing "${POLYDEM_BENCH_PACKAGES[@]}")
 fi
-mpirun=(${MPIRUN:-mpirun})
+read -r -a mpirun <<<"${MPIRUN:-mpirun}"
 [[ $(id -u) -eq 0 ]] && mpirun+=(--allow-run-as-root)
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/polydem-lammps.XXXXXX")

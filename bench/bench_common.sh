@@ -46,7 +46,8 @@ machine_description() {
   echo "- compiler: ${compiler:-unknown} ($("${compiler:-c++}" --version 2>/dev/null | head -n 1))"
   echo "- build: $build_type, flags '${flags# }' (plus the project's -ffp-contract=off, OpenMP)"
   echo "- polydem commit: $(git -C "$REPO_DIR" rev-parse --short HEAD 2>/dev/null)$(git -C "$REPO_DIR" diff --quiet HEAD 2>/dev/null || echo ' (with uncommitted changes)')"
-  echo "- load average at the start: $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "- OpenMP: OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(unset: libgomp spins, then sleeps)}, OMP_PROC_BIND=${OMP_PROC_BIND:-(unset)}"
+  echo "- load average at the start: $(cut -d' ' -f1-3 /proc/loadavg) (other processes share the cores when it exceeds the core count)"
 }
 
 # csv_column FILE NAME: the value of column NAME in the first data row of FILE.

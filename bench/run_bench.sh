@@ -1,16 +1,22 @@
 #!/usr/bin/env bash
-# `polydem bench` at 2000, 12000, 50000 and 200000 grains on 1 and 2 threads, each timed
-# run about SECONDS long (its step count comes from the warm-up's pace), with the time
-# per stage of the step (--profile: a clock read at each stage boundary, some 20 per
-# step against milliseconds of work).
+# `polydem bench` at 2000, 12000, 50000 and 200000 grains on 1 and 2 threads, with the
+# time per stage of the step (--profile: a clock read at each stage boundary, some 20
+# per step against milliseconds of work).
 #
-# Writes bench/results/polydem-bench.csv (one `polydem bench` row per run) and
-# bench/results/machine.md (machine, build, date, and the checks below), and prints
-# whether the cost per particle-step stays within 20 % across the sizes (per thread
-# count) and whether the peak memory at the largest size is at most 2 KB per grain.
+# Every size times the same window of the same physics: STEPS steps after WARMUP, the
+# plate having displaced its grains just before (those above it fall into the room it
+# leaves: contacts per grain drop from 3.5 to 2.4 over the first 7000 steps of the
+# 2000-grain bed, so runs of different lengths would time different beds). Small beds
+# repeat the window in fresh processes until about SECONDS of timed work have passed
+# (at most 30 times); the median repetition is the size's figure.
+#
+# Writes bench/results/polydem-bench.csv (every `polydem bench` row, with its repetition)
+# and bench/results/machine.md (machine, build, date, the medians and the checks), and
+# prints whether the cost per particle-step stays within 20 % across the sizes (per
+# thread count) and whether the peak memory at the largest size is at most 2 KB per grain.
 #
 # Usage: bench/run_bench.sh [--sizes "2000 12000 50000 200000"] [--threads "1 2"]
-#                           [--seconds 15] [--warmup 100]
+#                           [--steps 100] [--warmup 100] [--seconds 15]
 # Environment: POLYDEM (binary; default: the release build, -O3, built if needed).
 # The first run deposits the 2000-grain base bed into the cache if it is not there yet.
 set -euo pipefail
@@ -18,15 +24,18 @@ source "$(dirname "$0")/bench_common.sh"
 
 sizes="2000 12000 50000 200000"
 thread_counts="1 2"
-seconds=15
+steps=100
 warmup=100
+seconds=15
+max_repeats=30
 while [[ $# -gt 0 ]]; do
   case $1 in
     --sizes) sizes=$2; shift 2 ;;
     --threads) thread_counts=$2; shift 2 ;;
-    --seconds) seconds=$2; shift 2 ;;
+    --steps) steps=$2; shift 2 ;;
     --warmup) warmup=$2; shift 2 ;;
-    -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+    --seconds) seconds=$2; shift 2 ;;
+    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "run_bench: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -36,52 +45,75 @@ mkdir -p "$RESULTS_DIR"
 csv="$RESULTS_DIR/polydem-bench.csv"
 machine=$(machine_description "$polydem")  # before the runs: the load average is the machine's, not ours
 partial=$(mktemp "${TMPDIR:-/tmp}/polydem-bench.XXXXXX")
-trap 'rm -f "$partial" "$partial.row"' EXIT
+trap 'rm -f "$partial" "$partial.row" "$partial.err"' EXIT
 
-first=1
+header_written=0
 for grains in $sizes; do
   for threads in $thread_counts; do
-    echo "run_bench: $grains grains, $threads thread(s), ~${seconds} s" >&2
-    "$polydem" bench --grains "$grains" --threads "$threads" --seconds "$seconds" --warmup "$warmup" --profile \
-      >"$partial.row"
-    if [[ $first -eq 1 ]]; then head -n 1 "$partial.row" >"$partial"; first=0; fi
-    tail -n +2 "$partial.row" >>"$partial"
-    tail -n +2 "$partial.row" | cut -d, -f1-7 >&2
+    timed=0
+    repeat=0
+    while ((repeat < 1)) || { awk -v t="$timed" -v s="$seconds" 'BEGIN { exit !(t < s) }' && ((repeat < max_repeats)); }; do
+      repeat=$((repeat + 1))
+      if ! "$polydem" bench --grains "$grains" --threads "$threads" --steps "$steps" --warmup "$warmup" --profile \
+        >"$partial.row" 2>"$partial.err"; then
+        cat "$partial.err" >&2
+        exit 1
+      fi
+      if ((header_written == 0)); then
+        echo "repeat,$(head -n 1 "$partial.row")" >"$partial"
+        header_written=1
+      fi
+      echo "$repeat,$(tail -n 1 "$partial.row")" >>"$partial"
+      timed=$(awk -v t="$timed" -v w="$(csv_column "$partial.row" wall_s)" 'BEGIN { print t + w }')
+    done
+    echo "run_bench: $grains grains, $threads thread(s): $repeat x $steps steps, ${timed} s timed" >&2
   done
 done
 mv "$partial" "$csv"
 
-# Checks, from the CSV by column name.
-checks=$(awk -F, '
-  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
-  {
-    t = $col["threads"]; ns = $col["ns_per_particle_step"]; g = $col["grains"]
-    if (!(t in lo) || ns < lo[t]) lo[t] = ns
-    if (!(t in hi) || ns > hi[t]) hi[t] = ns
-    b = $col["bytes_per_grain"] + 0
-    if (g + 0 > largest) { largest = g + 0; worst = b } else if (g + 0 == largest && b > worst) worst = b
-  }
-  END {
-    ok = 1
-    for (t in lo) {
-      spread = hi[t] / lo[t]
-      verdict = spread <= 1.2 ? "yes" : "NO"
-      if (spread > 1.2) ok = 0
-      printf "- cost per particle-step, %d thread(s): %.1f to %.1f ns, max/min %.3f: within 20 %%: %s\n", t, lo[t], hi[t], spread, verdict
-    }
-    printf "- peak memory at %d grains: %.0f bytes per grain (limit 2048): %s\n", largest, worst, worst <= 2048 ? "yes" : "NO"
-  }' "$csv")
+# Medians per size and thread count, and the checks.
+report=$(python3 - "$csv" <<'EOF'
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+stages = ["kick_drift_ns", "world_vertices_ns", "list_check_ns", "list_rebuild_ns", "pair_forces_ns", "gather_ns",
+          "kick_ns"]
+groups = {}
+for r in rows:
+    groups.setdefault((int(r["grains"]), int(r["threads"])), []).append(r)
+def median(runs, key):
+    return statistics.median(float(r[key]) for r in runs)
+print("| grains | threads | runs x steps | particle-steps/s | ns/particle-step | contacts/grain | peak RSS MB | bytes/grain |"
+      + "".join(f" {s[:-3]} ns |" for s in stages))
+print("|---" * (8 + len(stages)) + "|")
+cost = {}
+for (grains, threads), runs in sorted(groups.items()):
+    ns = median(runs, "ns_per_particle_step")
+    cost.setdefault(threads, []).append((grains, ns))
+    print(f"| {grains} | {threads} | {len(runs)} x {runs[0]['steps']} | {median(runs, 'particle_steps_per_s'):.3g} | "
+          f"{ns:.1f} | {median(runs, 'contacts_per_grain'):.2f} | {median(runs, 'peak_rss_bytes') / 1e6:.1f} | "
+          f"{median(runs, 'bytes_per_grain'):.0f} |" + "".join(f" {median(runs, s):.1f} |" for s in stages))
+print()
+for threads, points in sorted(cost.items()):
+    values = [ns for _, ns in points]
+    spread = max(values) / min(values)
+    print(f"- cost per particle-step on {threads} thread(s): {min(values):.1f} to {max(values):.1f} ns across "
+          f"{len(values)} sizes, max/min {spread:.3f}: within 20 %: {'yes' if spread <= 1.2 else 'NO'}")
+largest = max(g for g, _ in groups)
+worst = max(float(r["bytes_per_grain"]) for (g, _), runs in groups.items() if g == largest for r in runs)
+print(f"- peak memory at {largest} grains: {worst:.0f} bytes per grain (at most 2048): {'yes' if worst <= 2048 else 'NO'}")
+EOF
+)
 
 {
-  echo "# Machine and build of polydem-bench.csv"
+  echo "# polydem bench: machine, build and medians of polydem-bench.csv"
   echo
   echo "$machine"
-  echo "- command: bench/run_bench.sh --sizes \"$sizes\" --threads \"$thread_counts\" --seconds $seconds --warmup $warmup"
+  echo "- command: bench/run_bench.sh --sizes \"$sizes\" --threads \"$thread_counts\" --steps $steps --warmup $warmup --seconds $seconds"
   echo
-  echo "## Checks"
-  echo "$checks"
+  echo "## Medians (stage columns: ns per particle-step)"
+  echo
+  echo "$report"
 } >"$RESULTS_DIR/machine.md"
 
-column -t -s, <(cut -d, -f1-13 "$csv")
-echo "$checks"
+echo "$report"
 echo "(written: ${csv#"$REPO_DIR"/} and ${RESULTS_DIR#"$REPO_DIR"/}/machine.md)"

@@ -17,7 +17,7 @@ polydem_add_test(test_geometry LABEL unit
   LIBS Boost::headers)
 
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
-polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
+polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp world/test_step_profile.cpp)
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
@@ -28,7 +28,7 @@ polydem_add_test(test_validation LABEL validation
 
 # Configuration loader and the polydem command line (issue: the pullout experiment end to end).
 polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
-foreach(cli_test bad_input run_directory resume_after_kill)
+foreach(cli_test bad_input run_directory resume_after_kill bench)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
@@ -37,6 +37,9 @@ endforeach()
 # ParaView snapshots, read back with VTK (python3-vtk9) by io/check_vtp.py.
 polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io)
 target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/io/check_vtp.py")
+
+# The bed as a LAMMPS data file for the comparison with body/rounded/polygon (issue: performance).
+polydem_add_test(test_lammps_data LABEL unit SOURCES io/test_lammps_data.cpp LIBS polydem::io)
 
 # Force-curve analysis: peak, phases by curvature, linear fit, CSV reader (issue: analysis).
 polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.cpp LIBS polydem::analysis)

@@ -35,7 +35,8 @@ void World::enableEnergyLedger() {
     // What the first step would do anyway; afterwards the forces of the present state
     // are known and the ledger starts from them.
     updateWorldVertices();
-    computeForces();
+    StageClock unprofiled(nullptr);
+    computeForces(unprofiled);
   }
   energyLedgerOn_ = true;
   energyTotals_ = EnergyTotals{};

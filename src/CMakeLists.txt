@@ -9,6 +9,7 @@ add_library(polydem_core
   scenario/bed.cpp
   scenario/pullout.cpp
   scenario/presets.cpp
+  scenario/scene.cpp
 )
 add_library(polydem::core ALIAS polydem_core)
 target_include_directories(polydem_core PUBLIC
@@ -24,6 +25,9 @@ add_library(polydem_io
   io/run_directory.cpp
   io/pullout_measurements.cpp
   io/vtk_snapshot.cpp
+  io/scene_toml.cpp
+  io/scene_sources.cpp
+  io/scene_output.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
 target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis PRIVATE tomlplusplus::tomlplusplus)

@@ -382,4 +382,20 @@ std::vector<std::string> configKeys() {
   return names;
 }
 
+std::string formatTomlDouble(double value) { return formatDouble(value); }
+
+std::string tomlBasicString(const std::string& text) { return tomlString(text); }
+
+std::string didYouMean(const std::string& unknown, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t bestDistance = std::numeric_limits<std::size_t>::max();
+  for (const std::string& name : known) {
+    const std::size_t d = editDistance(unknown, name);
+    if (d < bestDistance) bestDistance = d, best = name;
+  }
+  if (!best.empty() && bestDistance <= std::max<std::size_t>(3, unknown.size() / 3))
+    return "; did you mean " + quoted(best) + "?";
+  return "";
+}
+
 }  // namespace polydem

@@ -44,4 +44,14 @@ std::string writeConfig(const RunConfig& config);
 /// Every key as "table.key", in the order of writeConfig.
 std::vector<std::string> configKeys();
 
+// Helpers shared with the other TOML files polydem reads and writes (io/scene_toml).
+
+/// `value` as a TOML float that reads back as the same double (17 significant digits).
+std::string formatTomlDouble(double value);
+/// `text` as a TOML basic string, quotes and control characters escaped.
+std::string tomlBasicString(const std::string& text);
+/// "; did you mean 'NAME'?" for the name of `known` nearest to `unknown` by edit
+/// distance, or "" when none is near enough to be a likely typo.
+std::string didYouMean(const std::string& unknown, const std::vector<std::string>& known);
+
 }  // namespace polydem

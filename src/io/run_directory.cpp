@@ -13,8 +13,10 @@ namespace polydem {
 namespace fs = std::filesystem;
 namespace {
 
-const char* const kOwnedEntries[] = {"run.toml", "pullout.csv", "summary.json", "run.log", "checkpoints",
-                                     "snapshots", "boxes.csv",   "figures",      "fields",  "reanalysis"};
+const char* const kOwnedEntries[] = {"run.toml",     "pullout.csv", "summary.json", "run.log",
+                                     "checkpoints",  "snapshots",   "boxes.csv",    "figures",
+                                     "fields",       "reanalysis",  "bodies.csv",   "trajectories.csv",
+                                     "contacts.csv", "energy.csv",  "driven.csv"};
 
 std::vector<fs::path> checkpointsIn(const fs::path& folder) {
   std::vector<fs::path> files;

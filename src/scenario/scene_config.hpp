@@ -1,0 +1,131 @@
+// Everything that defines a scene, as plain structs with units: any grains, walls and
+// driven bodies, materials with contact parameters per pair, gravity, time and output.
+//
+// This is the resolved form: io/scene_toml parses a scene file into it (reading grains
+// from CSV files and from other runs' states on the way) and writes it back as the
+// run.toml that reproduces the scene; the scenario code (scenario/scene) only reads
+// it. Shapes are already convex and counter-clockwise here, materials are indices.
+#pragma once
+
+#include "contact/contact_law.hpp"
+#include "geometry/convex_polygon.hpp"
+
+#include <polydem/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace polydem {
+
+/// A value given at times t_0 < t_1 < ... (s), linear between them or held from each
+/// time to the next ("constant"); before t_0 the first value, after the last the last.
+template <class T>
+struct PiecewiseTable {
+  std::vector<double> times;
+  std::vector<T> values;
+  bool linear = true;
+
+  T at(double t) const {
+    if (values.empty()) return T{};
+    if (t <= times.front()) return values.front();
+    if (t >= times.back()) return values.back();
+    // First time strictly after t; t lies in [times[k-1], times[k]).
+    const auto k = static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+    if (!linear) return values[k - 1];
+    const double f = (t - times[k - 1]) / (times[k] - times[k - 1]);
+    return values[k - 1] + f * (values[k] - values[k - 1]);
+  }
+};
+
+struct SceneMaterial {
+  std::string name;
+  double density = 5000.0;  ///< kg/m^2 (areal: the model is two-dimensional)
+};
+
+/// Parameters of one pair of materials (by index), overriding the default.
+struct SceneContactPair {
+  std::uint32_t materialA = 0;
+  std::uint32_t materialB = 0;
+  ContactParams params;
+};
+
+struct SceneGrain {
+  ConvexPolygon shape;           ///< any frame: its centroid is moved to `position`, then turned by `angle`
+  Vec2 position;                 ///< centre of mass (m)
+  double angle = 0.0;            ///< rad
+  Vec2 velocity;                 ///< m/s
+  double angularVelocity = 0.0;  ///< rad/s
+  std::uint32_t material = 0;
+  std::string source;  ///< where it came from, for bodies.csv and messages
+};
+
+struct SceneWall {
+  ConvexPolygon shape;  ///< world coordinates
+  std::uint32_t material = 0;
+  std::string source;
+};
+
+struct SceneDriven {
+  ConvexPolygon shape;                     ///< world coordinates at t = 0
+  PiecewiseTable<Vec2> velocity;           ///< m/s of the centroid
+  PiecewiseTable<double> angularVelocity;  ///< rad/s about the centroid
+  std::uint32_t material = 0;
+  std::string source;
+};
+
+/// Random grains of the paper's kind dropped in rows into [left, right] from `bottom`
+/// up and settled under gravity, before the scene's clock starts.
+struct SceneDeposit {
+  int grains = 100;
+  std::int64_t seed = 1;
+  GrainShapeSettings shape;
+  double left = 0.0;    ///< m
+  double right = 0.1;   ///< m
+  double bottom = 0.0;  ///< m, lower edge of the first row
+  std::uint32_t material = 0;
+  double settleEnergy = 1e-6;  ///< settled when the kinetic energy per grain is below this (J)
+  double maxSettleTime = 1.0;  ///< s (simulated)
+};
+
+struct SceneOutput {
+  long trajectoryInterval = 100;    ///< steps between rows of trajectories.csv
+  long contactInterval = 100;       ///< steps between rows of contacts.csv
+  long energyInterval = 100;        ///< steps between rows of energy.csv
+  long drivenInterval = 100;        ///< steps between rows of driven.csv
+  long snapshotInterval = 1000;     ///< steps between VTK snapshots
+  long checkpointInterval = 10000;  ///< steps between checkpoints
+};
+
+struct SceneConfig {
+  std::string name;
+  double duration = 0.01;           ///< s of scene time (after any deposits)
+  double dt = 1e-6;                 ///< s
+  Vec2 gravity{0.0, -9.81};         ///< m/s^2
+  double skin = 5e-4;               ///< Verlet skin (m)
+  double maxOverlapFraction = 0.2;  ///< overlap / smaller area that stops the run as a blow-up
+  std::vector<SceneMaterial> materials{{"default", 5000.0}};
+  ContactParams defaultContact;
+  std::vector<SceneContactPair> contactPairs;
+  std::vector<SceneGrain> grains;
+  std::vector<SceneWall> walls;
+  std::vector<SceneDriven> driven;
+  std::vector<SceneDeposit> deposits;
+  SceneOutput output;
+
+  long totalSteps() const { return std::max(1L, std::lround(duration / dt)); }
+  /// The materialCount^2 table, row-major: the default with the pairs laid over it.
+  std::vector<ContactParams> contactTable() const {
+    const std::size_t n = materials.size();
+    std::vector<ContactParams> table(n * n, defaultContact);
+    for (const SceneContactPair& p : contactPairs) {
+      table[p.materialA * n + p.materialB] = p.params;
+      table[p.materialB * n + p.materialA] = p.params;
+    }
+    return table;
+  }
+};
+
+}  // namespace polydem

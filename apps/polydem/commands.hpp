@@ -30,6 +30,10 @@ RunConfig resolveConfig(const RunArguments& args);
 
 int runCommand(const RunArguments& args);
 int resumeCommand(const std::string& directory, int threads);
+/// `polydem run SCENE.toml`: a scene file (io/scene_toml) into a run directory.
+int runSceneCommand(const RunArguments& args);
+/// `polydem resume DIR` of a scene run (its run.toml is a scene).
+int resumeSceneCommand(RunDirectory& dir, int threads);
 int presetsCommand();
 
 struct BenchArguments {

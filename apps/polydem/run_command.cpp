@@ -3,11 +3,13 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "run_figures.hpp"
+#include "stop_signal.hpp"
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
+#include "io/scene_toml.hpp"
 #include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "world/byte_stream.hpp"
@@ -23,9 +25,6 @@
 
 namespace polydem::app {
 namespace {
-
-volatile std::sig_atomic_t stopSignal = 0;
-extern "C" void onStopSignal(int signal) { stopSignal = signal; }
 
 constexpr long kChunkSteps = 2000;  // steps between checks for signals and output
 
@@ -75,9 +74,7 @@ std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, Ru
 
 /// Drives `run` to its end (or to a stop signal), writing everything into `dir`.
 int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads) {
-  stopSignal = 0;
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
+  installStopHandlers();
   ProgressReporter progress;
   PulloutMeasurements measurements(config, dir.root() / "fields",
                                    run.records().empty() ? -1.0 : run.records().back().dh);
@@ -140,11 +137,11 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
     const double sessionSteps = static_cast<double>(now - startStep);
     progress.update(stageName(run.stage()), run.progress(), run.world().time(), run.pullDisplacement(),
                     elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0.0);
-    if (stopSignal != 0) {
+    if (stopRequested() != 0) {
       progress.finish();
       checkpoint();
       dir.writeSummary(summary(false), run.records());
-      const int signal = stopSignal;
+      const int signal = stopRequested();
       dir.log("stopped by signal " + std::to_string(signal) + " at step " + std::to_string(now) +
               "; checkpoint written");
       std::fprintf(stderr, "polydem: stopped by %s; checkpoint written. Continue with: polydem resume %s\n",
@@ -215,6 +212,15 @@ RunConfig resolveConfig(const RunArguments& args) {
 }
 
 int runCommand(const RunArguments& args) {
+  if (!args.configFile.empty()) {
+    std::string text;
+    try {
+      text = readText(args.configFile);
+    } catch (const FileError& e) {
+      throw ConfigError(std::string(e.what()));
+    }
+    if (isSceneText(text, args.configFile)) return runSceneCommand(args);
+  }
   const RunConfig config = resolveConfig(args);
   const int threads = args.threads > 0 ? args.threads : defaultThreads();
   const std::string out = args.out.empty() ? "out/" + config.run.preset : args.out;
@@ -232,6 +238,15 @@ int runCommand(const RunArguments& args) {
 
 int resumeCommand(const std::string& directory, int threadsArgument) {
   RunDirectory dir = RunDirectory::open(directory);
+  {
+    std::string text;
+    try {
+      text = readText(dir.configPath().string());
+    } catch (const FileError& e) {
+      throw ConfigError(std::string(e.what()));
+    }
+    if (isSceneText(text, dir.configPath().string())) return resumeSceneCommand(dir, threadsArgument);
+  }
   RunConfig config = loadConfigFile(dir.configPath().string(), RunConfig{});
   validateConfig(config);
   const auto checkpointPath = dir.newestCheckpoint();

@@ -1,0 +1,13 @@
+// SIGINT and SIGTERM as a request to stop between chunks of steps: the drivers of
+// `polydem run` and `polydem resume` check it, write a checkpoint and exit with
+// 128 + the signal.
+#pragma once
+
+namespace polydem::app {
+
+/// Installs the handlers and clears any earlier request.
+void installStopHandlers();
+/// The signal that asked to stop, or 0.
+int stopRequested();
+
+}  // namespace polydem::app

@@ -21,6 +21,7 @@ polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp worl
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
+polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp io/test_scene_toml.cpp LIBS polydem::io)
 
 polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
@@ -33,6 +34,12 @@ foreach(cli_test bad_input run_directory resume_after_kill)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
 endforeach()
+
+# Scene mode: the examples run and their physics checked from their tables (issue:
+# scenes from files), resume, grains from other runs, bad scene files.
+add_test(NAME cli_scene
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_scene.sh $<TARGET_FILE:polydem> ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(cli_scene PROPERTIES LABELS cli TIMEOUT 600)
 
 # ParaView snapshots, read back with VTK (python3-vtk9) by io/check_vtp.py.
 polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io)

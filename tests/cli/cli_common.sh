@@ -95,6 +95,92 @@ tree_digest() {
 # csv_rows FILE: data rows (lines after the header).
 csv_rows() { tail -n +2 "$1" | wc -l; }
 
+# expect_user_error DESCRIPTION TEXT... -- ARGS...: polydem ARGS exits with 2, its
+# stderr contains every TEXT, and the scratch folder is left exactly as it was.
+expect_user_error() {
+  local what=$1
+  shift
+  local texts=()
+  while [[ $1 != -- ]]; do
+    texts+=("$1")
+    shift
+  done
+  shift
+  local before after
+  before=$(tree_digest "$WORK")
+  polydem "$@"
+  after=$(tree_digest "$WORK")
+  expect_status 2 "$what"
+  local text
+  for text in "${texts[@]}"; do expect_stderr "$text" "$what"; done
+  # The last.out/last.err capture files are the only expected change.
+  if [[ "$(grep -v -e './last.out' -e './last.err' <<<"$before")" == "$(grep -v -e './last.out' -e './last.err' <<<"$after")" ]]; then
+    pass
+  else
+    fail "$what: files were created or changed:"
+    diff <(echo "$before") <(echo "$after") | grep -v -e last.out -e last.err >&2
+  fi
+  if grep -q '^polydem: error: ' "$WORK/last.err"; then pass; else fail "$what: no 'polydem: error:' line"; fi
+}
+
+newest_step() {  # newest_step DIR: step of the newest checkpoint, -1 when none
+  local newest
+  newest=$(compgen -G "$1/checkpoints/checkpoint-*.pdc" | LC_ALL=C sort | tail -1)
+  if [[ -z $newest ]]; then
+    echo -1
+  else
+    newest=${newest##*/checkpoint-}
+    echo $((10#${newest%.pdc}))
+  fi
+}
+
+# stop_when DIR PID MIN_STEP DELAY SIGNAL: waits until DIR holds a checkpoint of step
+# MIN_STEP or later, waits DELAY seconds more (to land between checkpoints), sends
+# SIGNAL to PID and waits for it; STOP_RC is its exit status, STOP_STEP the newest
+# checkpoint seen before the signal. Returns 1 when the process ended by itself
+# before the signal (the job is too short for this machine's speed: lower MIN_STEP).
+stop_when() {
+  local dir=$1 pid=$2 min_step=$3 delay=$4 signal=$5
+  local deadline=$((SECONDS + 120))
+  STOP_STEP=-1
+  while :; do
+    STOP_STEP=$(newest_step "$dir")
+    [[ $STOP_STEP -ge $min_step ]] && break
+    if ! kill -0 "$pid" 2>/dev/null || [[ $SECONDS -ge $deadline ]]; then
+      kill -KILL "$pid" 2>/dev/null
+      wait "$pid" 2>/dev/null
+      STOP_RC=$?
+      return 1
+    fi
+    sleep 0.002
+  done
+  sleep "$delay"
+  if ! kill -s "$signal" "$pid" 2>/dev/null; then
+    wait "$pid" 2>/dev/null
+    STOP_RC=$?
+    echo "(the process had ended before SIG$signal could be sent; newest checkpoint seen: $STOP_STEP)" >&2
+    return 1
+  fi
+  wait "$pid" 2>/dev/null
+  STOP_RC=$?
+  return 0
+}
+
+# start DIR THREADS [polydem arguments...]: starts polydem in the background; PID.
+start() {
+  local log=$1.stderr
+  shift
+  "$POLYDEM" "$@" >/dev/null 2>"$log" &
+  PID=$!
+}
+
+# expect_prefix FILE REFERENCE WHAT: FILE's bytes are the first bytes of REFERENCE.
+expect_prefix() {
+  local size
+  size=$(stat -c %s "$1" 2>/dev/null || echo 0)
+  if cmp -s -n "$size" "$1" "$2"; then pass; else fail "$3: $1 is not a prefix of $2"; fi
+}
+
 finish() {
   local ms=$(($(date +%s%N) / 1000000 - MS_AT_START))
   local elapsed

@@ -4,34 +4,6 @@
 # Usage: test_bad_input.sh PATH/TO/polydem
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 
-# expect_user_error DESCRIPTION TEXT... -- ARGS...: polydem ARGS exits with 2, its
-# stderr contains every TEXT, and the scratch folder is left exactly as it was.
-expect_user_error() {
-  local what=$1
-  shift
-  local texts=()
-  while [[ $1 != -- ]]; do
-    texts+=("$1")
-    shift
-  done
-  shift
-  local before after
-  before=$(tree_digest "$WORK")
-  polydem "$@"
-  after=$(tree_digest "$WORK")
-  expect_status 2 "$what"
-  local text
-  for text in "${texts[@]}"; do expect_stderr "$text" "$what"; done
-  # The last.out/last.err capture files are the only expected change.
-  if [[ "$(grep -v -e './last.out' -e './last.err' <<<"$before")" == "$(grep -v -e './last.out' -e './last.err' <<<"$after")" ]]; then
-    pass
-  else
-    fail "$what: files were created or changed:"
-    diff <(echo "$before") <(echo "$after") | grep -v -e last.out -e last.err >&2
-  fi
-  if grep -q '^polydem: error: ' "$WORK/last.err"; then pass; else fail "$what: no 'polydem: error:' line"; fi
-}
-
 # Configuration files. Line numbers are asserted, so keep these layouts.
 mkdir -p jobs
 cat >jobs/unknown_key.toml <<'EOF'

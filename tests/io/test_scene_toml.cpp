@@ -1,0 +1,248 @@
+// Scene files: every form of body, material and table parsed as documented, errors
+// naming file, line and key, and the resolved run.toml a fixed point that rebuilds the
+// same world bit for bit.
+#include "io/config_toml.hpp"
+#include "io/scene_toml.hpp"
+#include "scenario/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace polydem {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kScene = R"(
+[scene]
+name = "all forms"
+duration = 0.001
+dt = 1e-6
+gravity = [0.0, -4.0]
+
+[output]
+trajectory_interval = 1
+
+[[material]]
+name = "sand"
+density = 2500.0
+
+[[material]]
+name = "steel"
+density = 7800.0
+
+[[contact]]
+youngs_modulus = 1e8
+mu = 0.4
+
+[[contact]]
+materials = ["steel", "sand"]
+mu = 0.1
+
+[[grain]]
+vertices = [[0.0, 0.0], [0.01, 0.0], [0.0, 0.01]]
+position = [0.0, 0.05]
+angle = 0.5
+velocity = [0.1, 0.2]
+omega = 3.0
+material = "sand"
+
+[[grain]]
+frame = "world"
+vertices = [[0.03, 0.04], [0.03, 0.05], [0.04, 0.05], [0.04, 0.04]]   # clockwise: turned round
+
+[[grain]]
+corners = 5
+radius = 0.004
+phase = 0.2
+position = [0.06, 0.05]
+material = "steel"
+
+[[wall]]
+segment = [[-0.1, 0.0], [0.1, 0.0]]
+thickness = 0.02
+material = "steel"
+
+[[wall]]
+rectangle = [[0.1, 0.0], [0.12, 0.1]]
+
+[[driven]]
+rectangle = [[-0.05, 0.08], [-0.03, 0.09]]
+velocity = [[0.0, 0.0, 0.0], [0.0005, 0.0, 1.0], [0.0008, 0.0, 1.0]]
+omega = [[0.0, 0.0], [0.001, 2.0]]
+interpolation = "constant"
+material = "steel"
+
+[[driven]]
+corners = 6
+radius = 0.01
+position = [0.0, 0.2]
+angle = 0.3
+velocity = [0.0, -1.0]
+)";
+
+SceneConfig parse(const std::string& text, const fs::path& base = ".") {
+  return parseScene(text, "scene.toml", base);
+}
+
+std::string errorOf(const std::string& text, const fs::path& base = ".") {
+  try {
+    parse(text, base);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SceneToml, EveryFormOfBodyMaterialAndTable) {
+  const SceneConfig c = parse(kScene);
+  EXPECT_EQ(c.name, "all forms");
+  EXPECT_EQ(c.gravity, (Vec2{0.0, -4.0}));
+  EXPECT_EQ(c.output.trajectoryInterval, 1);
+  EXPECT_EQ(c.output.energyInterval, 10);  // default: a hundredth of the 1000 steps
+  ASSERT_EQ(c.materials.size(), 3U);       // sand, steel and the implicit default
+  EXPECT_EQ(c.materials[2].name, "default");
+  const std::vector<ContactParams> table = c.contactTable();
+  EXPECT_EQ(table[0 * 3 + 1].tangential.friction, 0.1);  // sand-steel
+  EXPECT_EQ(table[1 * 3 + 0].tangential.friction, 0.1);
+  EXPECT_EQ(table[0 * 3 + 1].normal.youngModulus, 1e8);  // the pair starts from the default
+  EXPECT_EQ(table[0 * 3 + 0].tangential.friction, 0.4);
+
+  ASSERT_EQ(c.grains.size(), 3U);
+  EXPECT_EQ(c.grains[0].position, (Vec2{0.0, 0.05}));
+  EXPECT_EQ(c.grains[0].angle, 0.5);
+  EXPECT_EQ(c.grains[0].angularVelocity, 3.0);
+  EXPECT_EQ(c.grains[1].material, 2U);
+  EXPECT_TRUE(isStrictlyConvexCounterClockwise(c.grains[1].shape));
+  EXPECT_NEAR(c.grains[1].position.x, 0.035, 1e-15);
+  EXPECT_NEAR(c.grains[1].position.y, 0.045, 1e-15);
+  EXPECT_EQ(c.grains[2].shape.vertices.size(), 5U);
+
+  ASSERT_EQ(c.walls.size(), 2U);
+  // The segment's wall lies on its right-hand side: below y = 0, 0.02 m thick.
+  double lowest = 0.0, highest = -1.0;
+  for (Vec2 v : c.walls[0].shape.vertices) lowest = std::min(lowest, v.y), highest = std::max(highest, v.y);
+  EXPECT_NEAR(lowest, -0.02, 1e-15);
+  EXPECT_EQ(highest, 0.0);
+
+  ASSERT_EQ(c.driven.size(), 2U);
+  EXPECT_FALSE(c.driven[0].velocity.linear);
+  EXPECT_EQ(c.driven[0].velocity.at(0.0004).y, 0.0);  // held until the next time
+  EXPECT_EQ(c.driven[0].velocity.at(0.0006).y, 1.0);
+  EXPECT_EQ(c.driven[0].angularVelocity.at(0.002), 2.0);  // held after the last time
+  EXPECT_TRUE(c.driven[1].velocity.linear);
+  EXPECT_EQ(c.driven[1].velocity.at(0.5), (Vec2{0.0, -1.0}));
+  const MassProperties hexagon = massProperties(c.driven[1].shape);
+  EXPECT_NEAR(hexagon.centroid.x, 0.0, 1e-15);
+  EXPECT_NEAR(hexagon.centroid.y, 0.2, 1e-15);
+}
+
+TEST(SceneToml, PiecewiseLinearTableInterpolatesAndHolds) {
+  PiecewiseTable<double> t{{1.0, 2.0, 4.0}, {10.0, 20.0, 0.0}, true};
+  EXPECT_EQ(t.at(0.0), 10.0);
+  EXPECT_EQ(t.at(1.5), 15.0);
+  EXPECT_EQ(t.at(3.0), 10.0);
+  EXPECT_EQ(t.at(9.0), 0.0);
+  t.linear = false;
+  EXPECT_EQ(t.at(1.5), 10.0);
+  EXPECT_EQ(t.at(2.0), 20.0);
+  EXPECT_EQ(t.at(3.9), 20.0);
+}
+
+TEST(SceneToml, ResolvedSceneIsAFixedPointAndRebuildsTheSameWorld) {
+  const SceneConfig c = parse(kScene);
+  const std::string resolved = writeScene(c);
+  const SceneConfig again = parse(resolved);
+  EXPECT_EQ(writeScene(again), resolved);
+  Scene one(c, 1);
+  Scene two(again, 1);
+  one.advance(500);
+  two.advance(500);
+  EXPECT_EQ(one.world().stateHash(), two.world().stateHash());
+}
+
+TEST(SceneToml, BodiesGetTheirMaterialsAndDensities) {
+  const SceneConfig c = parse(kScene);
+  const Scene scene(c, 1);
+  const World& w = scene.world();
+  EXPECT_EQ(w.materialCount(), 3U);
+  EXPECT_EQ(w.material(0), 0U);  // sand
+  EXPECT_EQ(w.material(2), 1U);  // steel
+  EXPECT_DOUBLE_EQ(w.body(0).mass, 2500.0 * 0.5 * 0.01 * 0.01);
+  EXPECT_EQ(w.body(3).motion, Motion::Fixed);
+  EXPECT_EQ(w.body(5).motion, Motion::Driven);
+  EXPECT_EQ(scene.drivenTags(), (std::vector<std::uint32_t>{5, 6}));
+  EXPECT_EQ(scene.sourceOf(1), "grain[1]");
+  EXPECT_EQ(scene.sourceOf(4), "wall[1]");
+  EXPECT_EQ(w.contactParams(0, 1).tangential.friction, 0.1);
+}
+
+TEST(SceneToml, GrainsFromCsvAnyOrientationInOrderOfFirstAppearance) {
+  const fs::path folder = fs::temp_directory_path() / ("polydem-scene-csv-" + std::to_string(::getpid()));
+  fs::create_directories(folder);
+  {
+    std::ofstream csv(folder / "grains.csv");
+    csv << "x,y,tag,colour\n"
+        << "0.0,0.0,b,red\n0.01,0.0,b,red\n0.01,0.01,b,red\n"     // counter-clockwise
+        << "0.1,0.0,a,blue\n0.1,0.01,a,blue\n0.11,0.0,a,blue\n";  // clockwise
+  }
+  const SceneConfig c = parse(
+      "[scene]\nduration = 0.001\ndt = 1e-6\n[[grains_csv]]\nfile = \"grains.csv\"\n"
+      "velocity = [0.5, 0.0]\n",
+      folder);
+  ASSERT_EQ(c.grains.size(), 2U);
+  EXPECT_EQ(c.grains[0].source, "grains.csv:2 tag b");
+  EXPECT_EQ(c.grains[1].source, "grains.csv:5 tag a");
+  EXPECT_TRUE(isStrictlyConvexCounterClockwise(c.grains[1].shape));
+  EXPECT_EQ(c.grains[1].velocity, (Vec2{0.5, 0.0}));
+  std::ofstream(folder / "short.csv") << "tag,x,y\n1,0,0\n1,1,0\n";
+  EXPECT_NE(errorOf("[scene]\nduration = 0.001\ndt = 1e-6\n[[grains_csv]]\nfile = \"short.csv\"\n", folder)
+                .find("short.csv:2: grain '1' has 2 corners"),
+            std::string::npos);
+  fs::remove_all(folder);
+}
+
+TEST(SceneToml, ErrorsNameFileLineAndKey) {
+  const std::string head = "[scene]\nduration = 0.001\ndt = 1e-6\n";
+  const std::string grain = "[[grain]]\ncorners = 6\nradius = 0.01\nposition = [0.0, 0.0]\n";
+  EXPECT_NE(errorOf("[scene]\ndt = 1e-6\n" + grain).find("scene needs the key 'scene.duration'"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + "[[material]]\nname = \"a\"\n[[material]]\nname = \"a\"\n" + grain)
+                .find("scene.toml:7:8: key 'material[1].name' = \"a\" names a material twice"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + "[[contact]]\nmu = 0.1\n[[contact]]\nmu = 0.2\n" + grain)
+                .find("only one default is allowed"),
+            std::string::npos);
+  EXPECT_NE(
+      errorOf(head + "[[grain]]\nframe = \"world\"\nvertices = [[0, 0], [1, 0], [0, 1]]\nposition = [1, 1]\n")
+          .find("'grain[0].position' does not apply with frame = \"world\""),
+      std::string::npos);
+  EXPECT_NE(errorOf(head + "[[grain]]\nvertices = [[0, 0], [1, 0], [0, 1]]\n").find("needs a 'position'"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + "[[grain]]\ncorners = 6\nvertices = [[0, 0], [1, 0], [0, 1]]\nposition = [0, 0]\n")
+                .find("exactly one of 'vertices'"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + grain + "[[driven]]\nrectangle = [[0, 0], [1, 1]]\nvelocity = [1.0]\n")
+                .find("scene.toml:10:12: key 'driven[0].velocity' must be a list of 2 numbers"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + grain + "[[wall]]\nsegment = [[0, 0], [0, 0]]\n").find("two different points"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + grain + "[[deposit]]\ngrains = 10\nleft = 0.0\nright = 0.01\nbottom = 0.0\n")
+                .find("narrower than two grains"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + grain + "[[grains_from_run]]\nrun = \"no/such/run\"\n").find("is not a directory"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + grain + "[output]\nenergy_interval = 0\n")
+                .find("'output.energy_interval' = 0.0 is out of range: it must be >= 1.0"),
+            std::string::npos);
+  EXPECT_TRUE(isSceneText(head, "x.toml"));
+  EXPECT_FALSE(isSceneText("[contact]\nmu = 0.2\n", "x.toml"));
+}
+
+}  // namespace
+}  // namespace polydem

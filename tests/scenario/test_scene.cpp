@@ -1,0 +1,110 @@
+// The Scene state machine: deposits before the clock, driven bodies on their tables,
+// the ledger from the clock's start, and a save/restore that continues bit for bit on
+// any thread count.
+#include "scenario/scene.hpp"
+#include "world/byte_stream.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+namespace polydem {
+namespace {
+
+/// A driven plate under a deposit of 40 grains in a box, then lifted: every feature.
+SceneConfig smallPull() {
+  SceneConfig c;
+  c.duration = 0.02;
+  c.dt = 1e-5;
+  c.skin = 1e-3;
+  c.defaultContact.normal.youngModulus = 1e7;
+  c.materials = {{"sand", 5000.0}, {"steel", 7800.0}};
+  SceneContactPair slippery;
+  slippery.materialA = 0;
+  slippery.materialB = 1;
+  slippery.params = c.defaultContact;
+  slippery.params.tangential.friction = 0.1;
+  c.contactPairs.push_back(slippery);
+  c.walls.push_back({rectangle({-0.01, -0.01}, {0.0, 0.3}), 1, "left"});
+  c.walls.push_back({rectangle({0.0, -0.01}, {0.06, 0.0}), 1, "bottom"});
+  c.walls.push_back({rectangle({0.06, -0.01}, {0.07, 0.3}), 1, "right"});
+  SceneDriven plate;
+  plate.shape = rectangle({0.02, 0.01}, {0.04, 0.015});
+  plate.velocity = {{0.0, 0.01}, {{0.0, 0.0}, {0.0, 0.5}}, true};  // 0 to 0.5 m/s in 10 ms, then held
+  plate.angularVelocity = {{0.0}, {0.0}, true};
+  plate.material = 1;
+  c.driven.push_back(plate);
+  SceneDeposit d;
+  d.grains = 40;
+  d.shape.meanRadius = 0.003;
+  d.left = 0.0;
+  d.right = 0.06;
+  d.bottom = 0.02;
+  d.settleEnergy = 1e-4;
+  d.maxSettleTime = 0.05;
+  c.deposits.push_back(d);
+  return c;
+}
+
+void runToEnd(Scene& s) {
+  while (!s.done()) s.advance(700);
+}
+
+TEST(Scene, DepositsSettleBeforeTheClockThenTheDrivenBodyFollowsItsTable) {
+  Scene scene(smallPull(), 1);
+  EXPECT_EQ(scene.stage(), SceneStage::Deposit);
+  EXPECT_EQ(scene.sceneSteps(), 0);
+  EXPECT_EQ(scene.grainCount(), 40U);
+  while (!scene.running()) scene.advance(10000);
+  EXPECT_EQ(scene.sceneSteps(), 0);
+  EXPECT_TRUE(scene.world().energyLedgerEnabled());
+  EXPECT_EQ(scene.sourceOf(scene.world().tags().back()), "deposit[0]");
+  const double y0 = scene.world().body(scene.drivenTags()[0]).position.y;
+  runToEnd(scene);
+  EXPECT_EQ(scene.sceneSteps(), 2000);
+  // Midpoint velocities integrate the ramp exactly: 0.5 * 0.01 * 0.5 + 0.01 * 0.5 m.
+  EXPECT_NEAR(scene.world().body(scene.drivenTags()[0]).position.y - y0, 0.0075, 1e-12);
+  const EnergyBalance e = scene.world().energyBalance();
+  EXPECT_GT(e.workDriven, 0.0);
+  EXPECT_LT(std::abs(e.balance()), 1e-5 * (e.workDriven + std::abs(e.workGravity)));
+}
+
+TEST(Scene, SaveAndRestoreContinuesBitIdenticallyOnAnyThreadCount) {
+  const SceneConfig c = smallPull();
+  Scene straight(c, 1);
+  straight.advance(3000);  // in the deposit
+  const std::vector<char> inDeposit = straight.serialize();
+  while (!straight.running()) straight.advance(5000);
+  straight.advance(600);
+  const std::vector<char> inRun = straight.serialize();
+  runToEnd(straight);
+
+  for (const std::vector<char>* state : {&inDeposit, &inRun}) {
+    Scene resumed = Scene::deserialize(c, state->data(), state->size(), 2);
+    runToEnd(resumed);
+    EXPECT_EQ(resumed.world().stateHash(), straight.world().stateHash());
+    const EnergyBalance a = resumed.world().energyBalance();
+    const EnergyBalance b = straight.world().energyBalance();
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof(a)), 0);
+  }
+}
+
+TEST(Scene, ForeignOrMismatchedStatesAreRefused) {
+  const SceneConfig c = smallPull();
+  const Scene scene(c, 1);
+  std::vector<char> bytes = scene.serialize();
+  SceneConfig other = c;
+  other.driven.clear();
+  EXPECT_THROW(Scene::deserialize(other, bytes.data(), bytes.size(), 1), FormatError);
+  other = c;
+  other.dt = 2e-5;
+  EXPECT_THROW(Scene::deserialize(other, bytes.data(), bytes.size(), 1), FormatError);
+  bytes[bytes.size() / 2] ^= 1;
+  EXPECT_THROW(Scene::deserialize(c, bytes.data(), bytes.size(), 1), FormatError);
+  const std::vector<char> world = scene.world().serialize();
+  EXPECT_THROW(Scene::deserialize(c, world.data(), world.size(), 1), FormatError);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -19,12 +19,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   RunArguments runArgs;
-  CLI::App* run = app.add_subcommand("run", "run a pullout job into a run directory");
-  run->add_option("config", runArgs.configFile, "configuration file (TOML); may name its preset in [run] preset");
+  CLI::App* run = app.add_subcommand("run", "run a pullout job or a scene into a run directory");
+  run->add_option("config", runArgs.configFile,
+                  "configuration file (TOML; may name its preset in [run] preset), or a scene file (a [scene] "
+                  "table, docs/scenes.md)");
   run->add_option("--preset", runArgs.preset, "start from a preset (see `polydem presets`)");
   run->add_option("--set", runArgs.overrides, "override one key, e.g. --set contact.mu=0.25 (repeatable)")
       ->allow_extra_args(false);
-  run->add_option("--out", runArgs.out, "run directory (default out/<preset>)");
+  run->add_option("--out", runArgs.out, "run directory (default out/<preset>, for a scene out/<file name>)");
   run->add_option("--threads", runArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--force", runArgs.force, "overwrite an existing run directory");
 

@@ -19,6 +19,16 @@ constexpr double kRowGap = 1e-4;             // clearance between the loose grai
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'};
 constexpr std::uint32_t kFormatVersion = 1;
 
+/// The scalar state, written as one block (no padding: it goes to disk as bytes).
+struct StateHeader {
+  std::uint32_t stage;
+  std::uint32_t depositIndex;
+  std::int64_t stageStartStep;
+  std::uint32_t firstDepositTag;
+  std::uint32_t unused;
+  double wallSeconds;
+};
+
 WorldSettings worldSettingsOf(const SceneConfig& c, int threads) {
   WorldSettings s;
   s.timeStep = c.dt;
@@ -214,11 +224,8 @@ std::vector<char> Scene::serialize() const {
   ByteWriter w;
   w.put(kMagic);
   w.put(kFormatVersion);
-  w.put(stage_);
-  w.put(depositIndex_);
-  w.put(stageStartStep_);
-  w.put(firstDepositTag_);
-  w.put(wallSeconds_);
+  w.put(StateHeader{static_cast<std::uint32_t>(stage_), depositIndex_, stageStartStep_, firstDepositTag_, 0,
+                    wallSeconds_});
   w.putArray(drivenTags_);
   w.putArray(depositFirstTags_);
   w.putArray(outputMarks_);
@@ -257,13 +264,10 @@ Scene Scene::readState(const SceneConfig& config, const char* data, std::size_t 
   std::uint64_t stored = 0;
   std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
   if (stored != checksum.value()) throw FormatError("checksum mismatch: the scene state is corrupted");
-  const auto stage = r.get<SceneStage>("stage");
-  if (static_cast<std::uint8_t>(stage) > static_cast<std::uint8_t>(SceneStage::Done))
+  const auto header = r.get<StateHeader>("scene state");
+  if (header.stage > static_cast<std::uint32_t>(SceneStage::Done))
     throw FormatError("unknown stage in the scene state");
-  const auto depositIndex = r.get<std::uint32_t>("deposit index");
-  const auto stageStart = r.get<long>("stage start");
-  const auto firstDepositTag = r.get<std::uint32_t>("first deposit tag");
-  const auto wallSeconds = r.get<double>("wall seconds");
+  const auto stage = static_cast<SceneStage>(header.stage);
   auto drivenTags = r.getArray<std::uint32_t>("driven tags");
   auto depositFirstTags = r.getArray<std::uint32_t>("deposit tags");
   auto marks = r.getArray<std::uint64_t>("output marks");
@@ -274,7 +278,7 @@ Scene Scene::readState(const SceneConfig& config, const char* data, std::size_t 
   if (drivenTags.size() != config.driven.size())
     throw FormatError("the state has " + std::to_string(drivenTags.size()) + " driven bodies, the scene " +
                       std::to_string(config.driven.size()));
-  if (stage == SceneStage::Deposit && depositIndex >= config.deposits.size())
+  if (stage == SceneStage::Deposit && header.depositIndex >= config.deposits.size())
     throw FormatError("the state is in a deposit the scene does not have");
   for (std::uint32_t tag : drivenTags) {
     try {
@@ -289,10 +293,10 @@ Scene Scene::readState(const SceneConfig& config, const char* data, std::size_t 
         "the state's time step differs from scene.dt of the scene file; a scene continues with the "
         "time step it started with");
   scene.stage_ = stage;
-  scene.depositIndex_ = depositIndex;
-  scene.stageStartStep_ = stageStart;
-  scene.firstDepositTag_ = firstDepositTag;
-  scene.wallSeconds_ = wallSeconds;
+  scene.depositIndex_ = header.depositIndex;
+  scene.stageStartStep_ = static_cast<long>(header.stageStartStep);
+  scene.firstDepositTag_ = header.firstDepositTag;
+  scene.wallSeconds_ = header.wallSeconds;
   scene.drivenTags_ = std::move(drivenTags);
   scene.depositFirstTags_ = std::move(depositFirstTags);
   scene.outputMarks_ = std::move(marks);

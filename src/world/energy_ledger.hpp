@@ -32,8 +32,11 @@
 // offset between its kinetic energy and the conserved "shadow" one; it is small and does
 // not grow). Every work here is that trapezoid: a part's work in a step is
 // (dt/2) (f_part(n) . u(n) + f_part(n+1) . u(n+1)), u at the contact point and arms of
-// each evaluation and with the half-step velocities of the step. Gravity's work is
-// m g . dx, the work of driven bodies minus the work of the contact forces on them.
+// each evaluation and with the half-step velocities of the step. (Summed over steps,
+// this gives each force dt times the mean of the half-step velocities before and after
+// it: the "midpoint" and the "trapezoid of the half-step velocities" forms book the same
+// work, half a step apart.) Gravity's work is m g . dx, the work of driven bodies minus
+// the work of the contact forces on them.
 //
 // Balance. balance = kinetic + stored + dissipated + unreturned - initial - work of
 // gravity - work of driven bodies is zero up to Verlet's kinetic-energy offset (zero
@@ -42,8 +45,9 @@
 // number of threads.
 //
 // Rejected: an energy from a potential of the overlap area (there is none for this law);
-// integrating with the full-step velocities (the trapezoid above is what the integrator
-// actually does, so the balance closes to the offset instead of to O(dt) per step).
+// a rectangle rule with the full-step velocities, F(n) . v(n) dt (it differs from what
+// the integrator does by O(dt^2) per step, which adds up over a run; the trapezoid above
+// is what it does, so the balance closes to the bounded offset).
 #pragma once
 
 #include <polydem/vec2.hpp>

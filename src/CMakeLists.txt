@@ -7,6 +7,7 @@ add_library(polydem_core
   scenario/packing.cpp
   scenario/bed.cpp
   scenario/pullout.cpp
+  scenario/blow_up.cpp
   scenario/presets.cpp
 )
 add_library(polydem::core ALIAS polydem_core)

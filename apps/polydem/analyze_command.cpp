@@ -1,5 +1,6 @@
 // `polydem analyze`: the force-curve analysis, on a run directory or on a measured
 // force-displacement record (a load cell's), by the same code.
+#include "checkpoint_choice.hpp"
 #include "commands.hpp"
 #include "run_figures.hpp"
 
@@ -19,17 +20,28 @@ namespace polydem::app {
 
 namespace {
 
+/// Every snapshot world state in snapshots/, read and checked before anything is
+/// written: a damaged one refuses the whole analysis (FileError naming it), so that
+/// nothing of the run directory changes. Returns them in order, as files.
+std::vector<std::filesystem::path> checkedSnapshotStates(const RunDirectory& dir) {
+  const std::vector<std::filesystem::path> states = dir.snapshotStates();
+  for (const std::filesystem::path& path : states) {
+    const std::vector<char> bytes = readFile(path);
+    try {
+      (void)World::deserialize(bytes.data(), bytes.size(), 1);
+    } catch (const FormatError& e) {
+      throw FileError(path.string() + ": cannot analyse this snapshot: " + e.what() +
+                      ". Move it out of snapshots/ to analyse the others.");
+    }
+  }
+  return states;
+}
+
 /// Cone angle, boxes and the step fields again from the world states in snapshots/,
 /// into reanalysis/ (the run's own fields/ and boxes.csv were measured at the exact
 /// record times and stay as they are). Snapshots before the pull are skipped.
-void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const Pullout& run) {
-  std::vector<std::filesystem::path> states;
-  std::error_code error;
-  for (const auto& entry : std::filesystem::directory_iterator(dir.root() / "snapshots", error)) {
-    const std::string name = entry.path().filename().string();
-    if (name.starts_with("state-") && name.ends_with(".pdw")) states.push_back(entry.path());
-  }
-  std::sort(states.begin(), states.end());
+void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const Pullout& run,
+                        const std::vector<std::filesystem::path>& states) {
   const std::uint32_t plate = run.plateTag();
   const double plateStartY = run.world().body(plate).position.y - run.pullDisplacement();
   const std::filesystem::path out = dir.root() / "reanalysis";
@@ -47,12 +59,13 @@ void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const 
     std::optional<World> world;
     try {
       world.emplace(World::deserialize(bytes.data(), bytes.size(), 1));
-      (void)world->body(plate);  // throws for snapshots taken before the plate was laid
-    } catch (const std::exception& e) {
-      if (dynamic_cast<const FormatError*>(&e) != nullptr) throw FileError(path.string() + ": " + e.what());
-      continue;
+    } catch (const FormatError& e) {
+      throw FileError(path.string() + ": " + e.what());  // changed since it was checked
     }
+    const std::vector<std::uint32_t> tags = world->tags();
+    if (std::find(tags.begin(), tags.end(), plate) == tags.end()) continue;  // before the plate was laid
     const BodyState p = world->body(plate);
+    if (p.motion != Motion::Driven) continue;  // not this run's plate
     PulloutRecord record;
     record.dh = p.position.y - plateStartY;
     if (p.velocity.y == 0.0 && !(record.dh > 0.0)) continue;  // deposition or relaxation
@@ -78,27 +91,23 @@ void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const 
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
-  RunConfig config = loadConfigFile(dir.configPath().string(), RunConfig{});
+  RunConfig config = loadRunConfig(dir);
   for (const std::string& assignment : overrides) {
     if (!assignment.starts_with("analysis."))
       throw ConfigError("analyze --set " + assignment + ": only analysis.* keys can change after the run");
     applyOverride(config, assignment);
   }
   validateConfig(config);
-  const auto checkpoint = dir.newestCheckpoint();
-  if (!checkpoint) throw FileError(directory + ": no checkpoint holds the run's records");
-  const std::vector<char> bytes = readFile(*checkpoint);
-  std::optional<Pullout> run;
-  try {
-    run.emplace(Pullout::deserialize(config, bytes.data(), bytes.size(), 1));
-  } catch (const FormatError& e) {
-    throw FileError(checkpoint->string() + ": " + e.what());
-  }
-  if (run->records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
-  const ForceCurveReport report = analyseRecords(run->records(), config.plate.width, config.analysis.smoothingWindowFraction);
-  dir.writeSummary(finishedSummary(*run, config, 1), run->records(), &report);
-  drawRunFigures(run->records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
-  reanalyseSnapshots(dir, config, *run);
+  // Everything read and checked first: a damaged file changes nothing.
+  LoadedCheckpoint loaded = loadNewestCheckpoint(dir, config, 1);
+  const Pullout& run = loaded.run;
+  if (run.records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
+  const std::vector<std::filesystem::path> states = checkedSnapshotStates(dir);
+  const ForceCurveReport report =
+      analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
+  dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
+  drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  reanalyseSnapshots(dir, config, run, states);
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;
 }

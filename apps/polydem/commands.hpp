@@ -28,8 +28,15 @@ struct RunArguments {
 /// Resolves the configuration (preset, file, overrides) and validates it.
 RunConfig resolveConfig(const RunArguments& args);
 
+struct ResumeArguments {
+  std::string directory;
+  int threads = 0;                     ///< 0: all cores
+  std::vector<std::string> overrides;  ///< --set key=value: time.*, contact.*, health.*, output.*, analysis.*
+};
+
 int runCommand(const RunArguments& args);
-int resumeCommand(const std::string& directory, int threads);
+/// Continues a run from its newest checkpoint, after applying `overrides` to run.toml.
+int resumeCommand(const ResumeArguments& args);
 int presetsCommand();
 
 struct BenchArguments {

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -28,11 +29,16 @@ int main(int argc, char** argv) {
   run->add_option("--threads", runArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--force", runArgs.force, "overwrite an existing run directory");
 
-  std::string resumeDirectory;
-  int resumeThreads = 0;
+  ResumeArguments resumeArgs;
   CLI::App* resume = app.add_subcommand("resume", "continue a stopped run from its newest checkpoint");
-  resume->add_option("directory", resumeDirectory, "run directory")->required();
-  resume->add_option("--threads", resumeThreads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  resume->add_option("directory", resumeArgs.directory, "run directory")->required();
+  resume->add_option("--threads", resumeArgs.threads, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  resume
+      ->add_option("--set", resumeArgs.overrides,
+                   "change a key of run.toml and continue with it, e.g. --set time.dt=1e-6 after a blow-up "
+                   "(time.*, contact.*, health.*, output.*, analysis.*; repeatable)")
+      ->allow_extra_args(false);
 
   CLI::App* presets = app.add_subcommand("presets", "list the presets");
 
@@ -61,6 +67,10 @@ int main(int argc, char** argv) {
   bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
   bench->add_option("--steps", benchArgs.steps, "timed steps")->check(CLI::PositiveNumber);
 
+  // A full disk or a file-size limit must be an error polydem reports (write fails
+  // with EFBIG), not a signal that kills the run; likewise a closed pipe on stderr.
+  std::signal(SIGXFSZ, SIG_IGN);
+  std::signal(SIGPIPE, SIG_IGN);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -69,7 +79,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return runCommand(runArgs);
-    if (resume->parsed()) return resumeCommand(resumeDirectory, resumeThreads);
+    if (resume->parsed()) return resumeCommand(resumeArgs);
     if (presets->parsed()) return presetsCommand();
     if (analyze->parsed()) {
       if (analyzeDirectory.empty() == forceCsv.empty()) {

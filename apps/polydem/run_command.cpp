@@ -1,10 +1,12 @@
 // `polydem run` and `polydem resume`: the pullout driven to its end with checkpoints,
 // snapshots, progress, and a clean stop on SIGINT/SIGTERM.
+#include "checkpoint_choice.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 #include "run_figures.hpp"
 
 #include "io/config_toml.hpp"
+#include "io/figures.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
@@ -27,6 +29,35 @@ namespace {
 volatile std::sig_atomic_t stopSignal = 0;
 extern "C" void onStopSignal(int signal) { stopSignal = signal; }
 
+/// SIGINT, SIGTERM and SIGHUP (a closed terminal or ssh session) stop the run between
+/// chunks with a checkpoint. A SIGHUP that is ignored already (nohup) stays ignored.
+void installStopHandlers() {
+  stopSignal = 0;
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  struct sigaction current {};
+  if (::sigaction(SIGHUP, nullptr, &current) == 0 && current.sa_handler != SIG_IGN)
+    std::signal(SIGHUP, onStopSignal);
+}
+
+const char* signalName(int signal) {
+  switch (signal) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+  }
+  return "a signal";
+}
+
+/// The newest checkpoint's file name and step, for messages: "checkpoint-....pdc".
+std::string newestCheckpointName(const RunDirectory& dir) {
+  const std::vector<std::filesystem::path> files = dir.checkpoints();
+  return files.empty() ? std::string("(none)") : files.back().string();
+}
+
 constexpr long kChunkSteps = 2000;  // steps between checks for signals and output
 
 std::string readText(const std::string& path) {
@@ -44,6 +75,10 @@ std::filesystem::path bedCachePath(const RunConfig& config) {
 /// Keeps the deposited bed for runs that differ only after deposition. A cache that
 /// cannot be written costs time later, never the run: it is logged and skipped.
 void cacheDepositedBed(const Pullout& run, const RunConfig& config, RunDirectory& dir) {
+  if (run.settingsChangedOnResume()) {
+    dir.log("deposited bed not cached: the time step or contact law changed during its deposition");
+    return;
+  }
   const std::filesystem::path path = bedCachePath(config);
   std::error_code error;
   if (std::filesystem::exists(path, error)) return;
@@ -73,11 +108,54 @@ std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, Ru
   }
 }
 
-/// Drives `run` to its end (or to a stop signal), writing everything into `dir`.
+/// The blow-up report on stderr: what, the setting at fault, and how to go on.
+void reportBlowUp(const BlowUp& blowUp, const RunDirectory& dir) {
+  const std::string root = dir.root().string();
+  std::string next;
+  if (blowUp.changeableOnResume) {
+    next = "polydem resume " + root + " --set " + blowUp.setting + "=" + blowUp.suggestedValue +
+           "   (continues from the last good checkpoint; the key is updated in run.toml)";
+  } else {
+    next = "polydem run " + (dir.configPath()).string() + " --set " + blowUp.setting + "=" +
+           blowUp.suggestedValue + " --out NEW_DIRECTORY   (" + blowUp.setting +
+           " shapes the run from its start)";
+  }
+  std::fprintf(stderr,
+               "polydem: numerical blow-up, run stopped at step %ld (t = %.6g s)\n"
+               "  what: %s\n"
+               "  most likely at fault: %s = %s: %s\n"
+               "  last good checkpoint, kept: %s\n"
+               "  to go on: %s\n",
+               blowUp.step, blowUp.time, blowUp.what.c_str(), blowUp.setting.c_str(),
+               blowUp.settingValue.c_str(), blowUp.reason.c_str(), newestCheckpointName(dir).c_str(),
+               next.c_str());
+}
+
+int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads);
+
+/// Drives `run` to its end (or to a stop signal or a blow-up), writing everything into
+/// `dir`. A file that cannot be written (disk full, quota, permissions) stops the run
+/// with exit status 1; the newest checkpoint is then whole (written atomically), so
+/// the run goes on with `polydem resume` once there is room.
 int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads) {
-  stopSignal = 0;
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
+  try {
+    return driveLoop(run, dir, config, threads);
+  } catch (const std::exception& e) {
+    const bool io =
+        dynamic_cast<const FileError*>(&e) != nullptr || dynamic_cast<const FigureError*>(&e) != nullptr;
+    if (!io) throw;
+    std::fprintf(stderr,
+                 "polydem: error: %s\n"
+                 "polydem: run stopped at step %ld; the last checkpoint is intact: %s\n"
+                 "  to go on: make room (or fix the permissions), then: polydem resume %s\n",
+                 e.what(), run.world().stepCount(), newestCheckpointName(dir).c_str(), dir.root().c_str());
+    dir.log(std::string("stopped: ") + e.what());
+    return kExitFailure;
+  }
+}
+
+int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads) {
+  installStopHandlers();
   ProgressReporter progress;
   PulloutMeasurements measurements(config, dir.root() / "fields",
                                    run.records().empty() ? -1.0 : run.records().back().dh);
@@ -127,12 +205,14 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
       recordsWritten = run.records().size();
     }
     const long now = run.world().stepCount();
-    if (const std::string problem = run.findBlowUp(); !problem.empty()) {
+    // Before any checkpoint of this step: the checkpoint of a blown-up state is never
+    // written, so the newest one on disk is the last good one.
+    if (const BlowUp blowUp = run.findBlowUp()) {
       progress.finish();
-      dir.log("numerical blow-up: " + problem);
+      dir.log("numerical blow-up: " + blowUp.what + "; most likely at fault: " + blowUp.setting + " = " +
+              blowUp.settingValue + " (" + blowUp.reason + ")");
       dir.writeSummary(summary(false), run.records());
-      std::fprintf(stderr, "polydem: numerical blow-up, run stopped (the last good checkpoint is kept): %s\n",
-                   problem.c_str());
+      reportBlowUp(blowUp, dir);
       return kExitFailure;
     }
     if (now % snapshotEvery == 0) dir.writeSnapshot(now, run.world().time(), run.world());
@@ -148,7 +228,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
       dir.log("stopped by signal " + std::to_string(signal) + " at step " + std::to_string(now) +
               "; checkpoint written");
       std::fprintf(stderr, "polydem: stopped by %s; checkpoint written. Continue with: polydem resume %s\n",
-                   signal == SIGINT ? "SIGINT" : "SIGTERM", dir.root().c_str());
+                   signalName(signal), dir.root().c_str());
       return 128 + signal;
     }
   }
@@ -230,21 +310,58 @@ int runCommand(const RunArguments& args) {
   return drive(run, dir, config, threads);
 }
 
-int resumeCommand(const std::string& directory, int threadsArgument) {
-  RunDirectory dir = RunDirectory::open(directory);
-  RunConfig config = loadConfigFile(dir.configPath().string(), RunConfig{});
-  validateConfig(config);
-  const auto checkpointPath = dir.newestCheckpoint();
-  if (!checkpointPath) throw FileError(directory + ": no checkpoint to resume from in checkpoints/");
-  const std::vector<char> bytes = readFile(*checkpointPath);
-  const int threads = threadsArgument > 0 ? threadsArgument : defaultThreads();
-  std::optional<Pullout> run;
-  try {
-    run.emplace(Pullout::deserialize(config, bytes.data(), bytes.size(), threads));
-  } catch (const FormatError& e) {
-    throw FileError(checkpointPath->string() + ": cannot resume from this checkpoint: " + e.what());
+namespace {
+
+/// The tables `polydem resume --set` may change: how the run is integrated, checked,
+/// written and analysed. The others (grains, box, plate, deposition, pull, seed) shape
+/// the state already in the checkpoint; changing them takes a new run.
+bool changeableOnResume(const std::string& key) {
+  for (const char* table : {"time.", "contact.", "health.", "output.", "analysis."})
+    if (key.starts_with(table)) return true;
+  return false;
+}
+
+std::string keyOf(const std::string& assignment) {
+  std::string key = assignment.substr(0, assignment.find('='));
+  key.erase(0, key.find_first_not_of(" \t"));
+  key.erase(key.find_last_not_of(" \t") + 1);
+  return key;
+}
+
+}  // namespace
+
+int resumeCommand(const ResumeArguments& args) {
+  RunDirectory dir = RunDirectory::open(args.directory);
+  RunConfig config = loadRunConfig(dir);
+  const std::string configBefore = writeConfig(config);
+  for (const std::string& assignment : args.overrides) {
+    const std::string key = keyOf(assignment);
+    applyOverride(config, assignment);  // unknown keys and bad values first, with their own message
+    if (!changeableOnResume(key))
+      throw ConfigError(
+          "resume --set " + assignment + ": '" + key +
+          "' shapes the state already in the checkpoint and cannot change on resume; only time.*, "
+          "contact.*, health.*, output.* and analysis.* can (start a new run for the others)");
   }
-  if (run->done()) {
+  if (!args.overrides.empty()) {
+    try {
+      validateConfig(config);
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("resume --set: ") + e.what());
+    }
+  }
+  const int threads = args.threads > 0 ? args.threads : defaultThreads();
+  LoadedCheckpoint loaded = loadNewestCheckpoint(dir, config, threads);
+  Pullout& run = loaded.run;
+  // Everything is read and checked: from here on the run directory may change.
+  if (const std::string configAfter = writeConfig(config); configAfter != configBefore) {
+    dir.writeConfig(configAfter);
+    for (const std::string& assignment : args.overrides)
+      dir.log("polydem resume --set " + assignment + ": run.toml updated");
+  }
+  if (const std::size_t removed = dir.prepareForWriting(); removed > 0)
+    dir.log("removed " + std::to_string(removed) + " temporary file(s) left by an interrupted write");
+  if (run.done()) {
     // Killed after its last checkpoint but before summary.json: complete the outputs.
     std::string summaryText;
     try {
@@ -253,19 +370,21 @@ int resumeCommand(const std::string& directory, int threadsArgument) {
     } catch (const FileError&) {
     }
     if (summaryText.find("\"finished\": true") == std::string::npos) {
-      dir.rewritePullout(run->records());
-      const ForceCurveReport report = analyseRecords(run->records(), config.plate.width, config.analysis.smoothingWindowFraction);
-      dir.writeSummary(finishedSummary(*run, config, threads), run->records(), &report);
+      dir.rewritePullout(run.records());
+      const ForceCurveReport report =
+          analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
+      dir.writeSummary(finishedSummary(run, config, threads), run.records(), &report);
       dir.log("polydem resume: the run was finished; summary.json completed");
       dir.log("finished");
     }
-    std::fprintf(stderr, "polydem: %s is finished already\n", directory.c_str());
+    std::fprintf(stderr, "polydem: %s is finished already\n", args.directory.c_str());
     return kExitOk;
   }
-  dir.rewritePullout(run->records());
-  dir.rewriteBoxes(run->records().size() * PulloutMeasurements::kBoxCount);
-  dir.log("polydem resume from " + checkpointPath->filename().string() + ", " + std::to_string(threads) + " threads");
-  return drive(*run, dir, config, threads);
+  dir.rewritePullout(run.records());
+  dir.rewriteBoxes(run.records().size() * PulloutMeasurements::kBoxCount);
+  dir.log("polydem resume from " + loaded.file.filename().string() + ", " + std::to_string(threads) +
+          " threads");
+  return drive(run, dir, config, threads);
 }
 
 int presetsCommand() {

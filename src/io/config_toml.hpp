@@ -28,6 +28,11 @@ RunConfig parseConfig(std::string_view text, const std::string& source, const Ru
 /// Reads and parses a file; a missing or unreadable file is a ConfigError.
 RunConfig loadConfigFile(const std::string& path, const RunConfig& base);
 
+/// A run.toml as polydem writes it (writeConfig): parsed, with every key required,
+/// then validated. A missing key means the file was cut short or damaged, since
+/// polydem writes them all; every error is a ConfigError that names `path`.
+RunConfig loadResolvedConfigFile(const std::string& path);
+
 /// The preset named in a file's [run] preset key, or "" when it names none.
 std::string presetNamedIn(std::string_view text, const std::string& source);
 

@@ -4,10 +4,16 @@
 #include "io/pullout_measurements.hpp"
 #include "io/vtk_snapshot.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
+#include <utility>
 
 namespace polydem {
 namespace fs = std::filesystem;
@@ -16,15 +22,35 @@ namespace {
 const char* const kOwnedEntries[] = {"run.toml", "pullout.csv", "summary.json", "run.log", "checkpoints",
                                      "snapshots", "boxes.csv",   "figures",      "fields",  "reanalysis"};
 
-std::vector<fs::path> checkpointsIn(const fs::path& folder) {
+/// Files named <prefix>*<suffix> in `folder`, sorted by name: the zero-padded step
+/// numbers sort by time. Temporaries (*.tmp) never match.
+std::vector<fs::path> filesIn(const fs::path& folder, const char* prefix, const char* suffix) {
   std::vector<fs::path> files;
   std::error_code error;
   for (const auto& entry : fs::directory_iterator(folder, error)) {
     const std::string name = entry.path().filename().string();
-    if (name.starts_with("checkpoint-") && name.ends_with(".pdc")) files.push_back(entry.path());
+    if (name.starts_with(prefix) && name.ends_with(suffix)) files.push_back(entry.path());
   }
-  std::sort(files.begin(), files.end());  // zero-padded step numbers sort by time
+  std::sort(files.begin(), files.end());
   return files;
+}
+
+std::vector<fs::path> checkpointsIn(const fs::path& folder) { return filesIn(folder, "checkpoint-", ".pdc"); }
+
+/// An exclusive flock on the folder `root`, or FileError when another process holds one.
+int lockFolder(const fs::path& root) {
+  const int fd = ::open(root.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw FileError(root.string() + ": cannot open the run directory: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd);
+    if (error == EWOULDBLOCK)
+      throw FileError(root.string() +
+                      ": another polydem process is working in this run directory; wait until it "
+                      "ends (or stop it: it writes a checkpoint on SIGINT or SIGTERM)");
+    return -1;  // a filesystem without locks: go on unlocked
+  }
+  return fd;
 }
 
 std::string formatTime(double time) {
@@ -55,24 +81,51 @@ std::string formatPulloutRow(const PulloutRecord& r) {
 
 RunDirectory RunDirectory::create(const fs::path& root, bool force) {
   std::error_code error;
-  if (fs::exists(root, error) && !fs::is_empty(root, error)) {
-    if (!force)
-      throw FileError(root.string() + ": the run directory exists already; use --force to overwrite it, or another --out");
-    for (const char* entry : kOwnedEntries) fs::remove_all(root / entry, error);
-  }
-  fs::create_directories(root / "checkpoints", error);
-  fs::create_directories(root / "snapshots", error);
+  const bool exists = fs::exists(root, error);
+  if (exists && !fs::is_empty(root, error) && !force)
+    throw FileError(root.string() +
+                    ": the run directory exists already; use --force to overwrite it, or another --out");
+  fs::create_directories(root, error);
   if (error) throw FileError(root.string() + ": cannot create the run directory: " + error.message());
-  return RunDirectory(root);
+  RunDirectory dir(root, lockFolder(root));
+  if (exists)
+    for (const char* entry : kOwnedEntries) fs::remove_all(root / entry, error);
+  dir.prepareForWriting();
+  return dir;
 }
 
 RunDirectory RunDirectory::open(const fs::path& root) {
   if (!fs::is_directory(root)) throw FileError(root.string() + ": no such run directory");
   if (!fs::exists(root / "run.toml")) throw FileError(root.string() + ": not a run directory (no run.toml)");
+  return RunDirectory(root, lockFolder(root));
+}
+
+RunDirectory::RunDirectory(RunDirectory&& other) noexcept
+    : root_(std::move(other.root_)),
+      lockFd_(std::exchange(other.lockFd_, -1)),
+      pullout_(std::move(other.pullout_)),
+      boxes_(std::move(other.boxes_)),
+      log_(std::move(other.log_)) {}
+
+RunDirectory::~RunDirectory() {
+  if (lockFd_ >= 0) ::close(lockFd_);  // releases the flock
+}
+
+std::size_t RunDirectory::prepareForWriting() const {
   std::error_code error;
-  fs::create_directories(root / "checkpoints", error);
-  fs::create_directories(root / "snapshots", error);
-  return RunDirectory(root);
+  fs::create_directories(root_ / "checkpoints", error);
+  fs::create_directories(root_ / "snapshots", error);
+  if (error)
+    throw FileError(root_.string() + ": cannot create checkpoints/ or snapshots/: " + error.message());
+  // Under the lock, every temporary here is a leftover of a process that died writing it.
+  auto owned = [](const std::string& name) {
+    return std::find(std::begin(kOwnedEntries), std::end(kOwnedEntries), name) != std::end(kOwnedEntries);
+  };
+  auto any = [](const std::string&) { return true; };
+  std::size_t removed = removeTemporaryFiles(root_, owned);
+  for (const char* folder : {"checkpoints", "snapshots", "fields", "figures", "reanalysis"})
+    removed += removeTemporaryFiles(root_ / folder, any);
+  return removed;
 }
 
 void RunDirectory::writeConfig(const std::string& toml) const { writeFileAtomically(configPath(), toml); }
@@ -222,10 +275,10 @@ void RunDirectory::writeCheckpoint(long step, const std::vector<char>& bytes) co
   }
 }
 
-std::optional<fs::path> RunDirectory::newestCheckpoint() const {
-  const std::vector<fs::path> files = checkpointsIn(root_ / "checkpoints");
-  if (files.empty()) return std::nullopt;
-  return files.back();
+std::vector<fs::path> RunDirectory::checkpoints() const { return checkpointsIn(root_ / "checkpoints"); }
+
+std::vector<fs::path> RunDirectory::snapshotStates() const {
+  return filesIn(root_ / "snapshots", "state-", ".pdw");
 }
 
 void RunDirectory::writeSnapshot(long step, double time, const World& world) const {

@@ -6,6 +6,7 @@
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s
 //   run.log         what happened, stage by stage
 //   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
+//                   (if the newest is ever damaged, the one before is still there)
 //   snapshots/      state-<step>.pdw, the full world state at snapshot times, and the
 //                   ParaView files grains-<step>.vtp, contacts-<step>.vtp with their
 //                   grains.pvd and contacts.pvd indexes
@@ -13,6 +14,11 @@
 // pullout.csv is appended as records arrive and rewritten whole (atomically) from the
 // checkpoint's records on resume, so a run killed at any moment and resumed ends with
 // the same bytes as one never stopped.
+//
+// One process at a time: create() and open() hold an advisory lock (flock) on the
+// folder itself until the RunDirectory is destroyed, so a second `polydem resume` or
+// an `analyze` of a running run is refused instead of writing into the same files.
+// The lock goes with the process, however it ends; no lock file is left behind.
 #pragma once
 
 #include "analysis/force_curve.hpp"
@@ -42,8 +48,19 @@ class RunDirectory {
   /// A new run directory. An existing non-empty `root` is refused (FileError) unless
   /// `force`, in which case the files polydem writes there are removed first.
   static RunDirectory create(const std::filesystem::path& root, bool force);
-  /// An existing run directory, for resume: it must hold run.toml.
+  /// An existing run directory, for resume and analyze: it must hold run.toml.
+  /// Changes nothing on disk.
   static RunDirectory open(const std::filesystem::path& root);
+
+  RunDirectory(RunDirectory&& other) noexcept;
+  RunDirectory& operator=(RunDirectory&&) = delete;
+  RunDirectory(const RunDirectory&) = delete;
+  ~RunDirectory();
+
+  /// Creates checkpoints/ and snapshots/ if they are missing and removes the temporary
+  /// files left by writes that a killed process never finished. For a run that is
+  /// about to continue; returns how many temporaries were removed.
+  std::size_t prepareForWriting() const;
 
   const std::filesystem::path& root() const { return root_; }
   std::filesystem::path configPath() const { return root_ / "run.toml"; }
@@ -64,15 +81,19 @@ class RunDirectory {
   void log(const std::string& line);
 
   void writeCheckpoint(long step, const std::vector<char>& bytes) const;
-  std::optional<std::filesystem::path> newestCheckpoint() const;
+  /// Every checkpoint-*.pdc in checkpoints/, oldest first (whatever kind of file).
+  std::vector<std::filesystem::path> checkpoints() const;
+  /// The snapshots' world states snapshots/state-*.pdw, oldest first.
+  std::vector<std::filesystem::path> snapshotStates() const;
   /// Snapshot at `step` (time in s): the full state (state-<step>.pdw, for analysis)
   /// and the ParaView files grains-<step>.vtp and contacts-<step>.vtp, with the
   /// grains.pvd and contacts.pvd indexes over every snapshot so far rewritten.
   void writeSnapshot(long step, double time, const World& world) const;
 
  private:
-  explicit RunDirectory(std::filesystem::path root) : root_(std::move(root)) {}
+  RunDirectory(std::filesystem::path root, int lockFd) : root_(std::move(root)), lockFd_(lockFd) {}
   std::filesystem::path root_;
+  int lockFd_ = -1;  ///< open descriptor of root_ holding the flock; -1 when none
   std::ofstream pullout_;
   std::ofstream boxes_;
   std::ofstream log_;

@@ -98,11 +98,12 @@ void Pullout::advance(long maxSteps) {
         break;
       }
       case PulloutStage::Relax: {
+        // remaining <= 0 only after a resume with a larger time step: the relaxation is over.
         const long remaining = stepsFor(config_.deposition.relaxTime, config_.time.dt) - stageSteps();
         const long chunk = std::min(maxSteps, std::max(0L, remaining));
         world_.advance(chunk);
         maxSteps -= chunk;
-        if (chunk == remaining) {
+        if (chunk >= remaining) {
           log_.push_back(format("settle: relaxed %.4g s with friction mu = %g; kinetic energy %.3g J per grain",
                                 config_.deposition.relaxTime, config_.contact.mu,
                                 world_.kineticEnergy() / static_cast<double>(grainCount())));
@@ -117,7 +118,7 @@ void Pullout::advance(long maxSteps) {
         const long every = stepsFor(config_.pull.recordInterval, config_.time.dt);
         const long total = stepsFor(config_.pull.duration, config_.time.dt);
         const long nextRecord = std::min(total, (stageSteps() / every + 1) * every);
-        const long chunk = std::min(maxSteps, nextRecord - stageSteps());
+        const long chunk = std::min(maxSteps, std::max(0L, nextRecord - stageSteps()));
         world_.advance(chunk);
         maxSteps -= chunk;
         if (stageSteps() == nextRecord) record();
@@ -263,30 +264,10 @@ std::vector<char> Pullout::serialize() const {
   return w.bytes();
 }
 
-std::string Pullout::findBlowUp() const {
-  std::string problem = world_.findNumericalProblem(config_.health.maxOverlapFraction);
-  if (problem.empty()) {
-    const double t = config_.box.wallThickness;
-    for (std::uint32_t tag : world_.tags()) {
-      const BodyState b = world_.body(tag);
-      if (b.motion != Motion::Dynamic) continue;
-      const bool inside = b.position.x > -t && b.position.x < config_.box.width + t && b.position.y > -t &&
-                          b.position.y < 2.0 * config_.box.height;
-      if (inside) continue;
-      problem = format("step %.0f: grain %.0f left the box at (%g, %g) m", static_cast<double>(world_.stepCount()),
-                       static_cast<double>(tag), b.position.x, b.position.y);
-      problem += format(" with velocity (%g, %g) m/s", b.velocity.x, b.velocity.y);
-      break;
-    }
-  }
-  if (problem.empty()) return "";
-  double lightest = std::numeric_limits<double>::infinity();
-  for (std::uint32_t tag : world_.tags()) lightest = std::min(lightest, world_.body(tag).mass);
-  return problem +
-         format(". Most likely cause: time.dt = %g s is too large for contact.youngs_modulus = %g N/m "
-                "(stable bound sqrt(m_min/Y) = %g s for the lightest grain); reduce time.dt in run.toml and "
-                "continue from the last good checkpoint with `polydem resume`",
-                config_.time.dt, config_.contact.youngModulus, std::sqrt(lightest / config_.contact.youngModulus));
+BlowUp Pullout::findBlowUp() const {
+  BlowUpContext context;
+  context.pulling = stage_ == PulloutStage::Pull;
+  return polydem::findBlowUp(world_, config_, context);
 }
 
 std::uint64_t Pullout::depositionKey(const RunConfig& c) {
@@ -315,69 +296,135 @@ bool Pullout::atDepositedBed() const { return stage_ == PulloutStage::Relax && s
 Pullout Pullout::fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads) {
   Pullout run = deserialize(config, data, size, threads);
   if (!run.atDepositedBed()) throw FormatError("not a deposited bed (the state is not at the end of deposition)");
+  // The cache key holds every setting that shaped the bed: nothing was changed.
+  run.log_.clear();
+  run.settingsChangedOnResume_ = false;
   run.world_.setFriction(config.contact.mu);
   run.records_.clear();
   run.wallSeconds_ = 0.0;
   return run;
 }
 
+namespace {
+
+/// The fields of a checkpoint after its header, as written by Pullout::serialize.
+struct CheckpointFields {
+  BoxWalls walls;
+  std::uint32_t plate = 0;
+  bool hasPlate = false;
+  PulloutStage stage = PulloutStage::DepositBelow;
+  long stageStart = 0;
+  double plateStartY = 0.0;
+  double wallSeconds = 0.0;
+  std::vector<PulloutRecord> records;
+  std::vector<char> world;
+};
+
+CheckpointFields readCheckpointFields(ByteReader& r) {
+  CheckpointFields f;
+  f.walls = r.get<BoxWalls>("walls");
+  f.plate = r.get<std::uint32_t>("plate");
+  f.hasPlate = r.get<std::uint8_t>("plate flag") != 0;
+  f.stage = r.get<PulloutStage>("stage");
+  f.stageStart = r.get<long>("stage start");
+  f.plateStartY = r.get<double>("plate start");
+  f.wallSeconds = r.get<double>("wall seconds");
+  f.records = r.getArray<PulloutRecord>("records");
+  f.world = r.getArray<char>("world");
+  if (r.remaining() != 0) throw FormatError("trailing bytes in checkpoint");
+  return f;
+}
+
+}  // namespace
+
 Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {
   if (size < sizeof(kMagic) + sizeof(std::uint64_t)) throw FormatError("too short to be a polydem checkpoint");
   ByteReader r(data, size - sizeof(std::uint64_t));
   char magic[8];
   for (char& c : magic) c = r.get<char>("magic");
-  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw FormatError("not a polydem checkpoint (bad magic)");
-  const auto version = r.get<std::uint32_t>("format version");
-  if (version != kFormatVersion)
-    throw FormatError("checkpoint format version " + std::to_string(version) + ", this polydem reads version " +
-                      std::to_string(kFormatVersion));
+  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) {
+    if (std::memcmp(magic, "POLYDEMW", sizeof(magic)) == 0)
+      throw FormatError("not a checkpoint but a world state (a snapshot state-*.pdw)");
+    throw FormatError("not a polydem checkpoint (bad magic)");
+  }
   Fnv1a checksum;
   checksum.add(data, size - sizeof(std::uint64_t));
   std::uint64_t stored = 0;
   std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
-  if (stored != checksum.value()) throw FormatError("checksum mismatch: the checkpoint is corrupted");
-  const auto walls = r.get<BoxWalls>("walls");
-  const auto plate = r.get<std::uint32_t>("plate");
-  const bool hasPlate = r.get<std::uint8_t>("plate flag") != 0;
-  const auto stage = r.get<PulloutStage>("stage");
-  if (static_cast<std::uint8_t>(stage) > static_cast<std::uint8_t>(PulloutStage::Done))
+  const bool intact = stored == checksum.value() || !kEnforceChecksums;
+  const auto version = r.get<std::uint32_t>("format version");
+  if (version != kFormatVersion) {
+    if (!intact)
+      throw FormatError("damaged: the checksum does not match (the format version field reads " +
+                        std::to_string(version) + ")");
+    throw FormatError("written by another version of polydem: checkpoint format version " +
+                      std::to_string(version) + ", this polydem reads version " +
+                      std::to_string(kFormatVersion));
+  }
+  if (!intact) {
+    try {
+      (void)readCheckpointFields(r);
+    } catch (const FormatError& e) {
+      throw FormatError(std::string("truncated or damaged: ") + e.what() +
+                        ", and the checksum does not match");
+    }
+    throw FormatError("damaged: the checksum does not match (some byte was changed)");
+  }
+  CheckpointFields f = readCheckpointFields(r);
+  if (static_cast<std::uint8_t>(f.stage) > static_cast<std::uint8_t>(PulloutStage::Done))
     throw FormatError("unknown stage in checkpoint");
-  const auto stageStart = r.get<long>("stage start");
-  const auto plateStartY = r.get<double>("plate start");
-  const auto wallSeconds = r.get<double>("wall seconds");
-  auto records = r.getArray<PulloutRecord>("records");
-  const std::vector<char> worldBytes = r.getArray<char>("world");
-  if (r.remaining() != 0) throw FormatError("trailing bytes in checkpoint");
-  Pullout run(config, World::deserialize(worldBytes.data(), worldBytes.size(), threads));
-  run.walls_ = walls;
-  run.plate_ = plate;
-  run.hasPlate_ = hasPlate;
-  run.stage_ = stage;
-  run.stageStartStep_ = stageStart;
-  run.plateStartY_ = plateStartY;
-  run.wallSeconds_ = wallSeconds;
-  run.records_ = std::move(records);
+  if (f.hasPlate != (f.stage != PulloutStage::DepositBelow))
+    throw FormatError("plate inconsistent with the stage");
+  if (!std::isfinite(f.plateStartY) || !std::isfinite(f.wallSeconds) || f.wallSeconds < 0.0)
+    throw FormatError("invalid run clock or plate position");
+  Pullout run(config, World::deserialize(f.world.data(), f.world.size(), threads));
+  if (f.stageStart < 0 || f.stageStart > run.world_.stepCount())
+    throw FormatError("stage clock out of range");
+  const std::uint32_t fixedBodies[] = {f.walls.left, f.walls.bottom, f.walls.right};
   try {
-    for (std::uint32_t tag : {walls.left, walls.bottom, walls.right}) (void)run.world_.body(tag);
-    if (hasPlate) (void)run.world_.body(plate);
+    for (std::uint32_t tag : fixedBodies)
+      if (run.world_.body(tag).motion != Motion::Fixed)
+        throw FormatError("a wall of the checkpoint is not fixed");
+    if (f.walls.left == f.walls.bottom || f.walls.left == f.walls.right || f.walls.bottom == f.walls.right)
+      throw FormatError("walls of the checkpoint are not three bodies");
+    if (f.hasPlate && run.world_.body(f.plate).motion != Motion::Driven)
+      throw FormatError("the plate of the checkpoint is not a driven body");
   } catch (const std::out_of_range&) {
     throw FormatError("checkpoint refers to walls or a plate that its state does not hold");
   }
+  run.walls_ = f.walls;
+  run.plate_ = f.plate;
+  run.hasPlate_ = f.hasPlate;
+  run.stage_ = f.stage;
+  run.stageStartStep_ = f.stageStart;
+  run.plateStartY_ = f.plateStartY;
+  run.wallSeconds_ = f.wallSeconds;
+  run.records_ = std::move(f.records);
+  run.followConfig(config, threads);
+  return run;
+}
+
+void Pullout::followConfig(const RunConfig& config, int threads) {
   // A resumed run follows run.toml: a user who changed the time step or the contact
   // law after a blow-up continues with the new values (logged).
-  if (run.world_.settings().timeStep != config.time.dt) {
-    run.log_.push_back(format("resume: time step changed from %g s to %g s (run.toml)",
-                              run.world_.settings().timeStep, config.time.dt));
-    run.world_.setTimeStep(config.time.dt);
+  const double oldDt = world_.settings().timeStep;
+  if (oldDt != config.time.dt) {
+    // Stage clocks count steps: keep the simulated time spent in the stage, so that
+    // the stage lasts as long as planned and record times stay right.
+    const auto spent = static_cast<double>(stageSteps()) * oldDt;
+    stageStartStep_ = world_.stepCount() - std::lround(spent / config.time.dt);
+    log_.push_back(format("resume: time step changed from %g s to %g s (run.toml)", oldDt, config.time.dt));
+    world_.setTimeStep(config.time.dt);
+    settingsChangedOnResume_ = true;
   }
   ContactParams params = worldSettingsOf(config, threads).contact;
-  params.tangential.friction = run.world_.settings().contact.tangential.friction;  // stage-dependent
-  const ContactParams& current = run.world_.settings().contact;
+  params.tangential.friction = stage_ >= PulloutStage::Relax ? config.contact.mu : config.deposition.friction;
+  const ContactParams& current = world_.settings().contact;
   if (std::memcmp(&params, &current, sizeof(params)) != 0) {
-    run.log_.push_back("resume: contact parameters changed to those of run.toml");
-    run.world_.setContactParams(params);
+    log_.push_back("resume: contact parameters changed to those of run.toml");
+    world_.setContactParams(params);
+    settingsChangedOnResume_ = true;
   }
-  return run;
 }
 
 }  // namespace polydem

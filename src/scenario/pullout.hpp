@@ -19,6 +19,7 @@
 // to the pullout is positive.
 #pragma once
 
+#include "scenario/blow_up.hpp"
 #include "scenario/packing.hpp"
 #include "scenario/pullout_config.hpp"
 #include "world/world.hpp"
@@ -75,9 +76,9 @@ class Pullout {
   /// Log lines of what happened since the last call (settling, flattening, plate).
   std::vector<std::string> takeLog();
 
-  /// Empty, or the diagnosis of a numerical blow-up: what went wrong (step, tags,
-  /// values) and the setting most likely at fault. Also catches grains leaving the box.
-  std::string findBlowUp() const;
+  /// A numerical blow-up (false if none): what went wrong (step, tags, values) and the
+  /// setting most likely at fault. Also catches grains leaving the box.
+  BlowUp findBlowUp() const;
 
   /// Wall-clock seconds spent on this run in all sessions (bookkeeping, not physics).
   double wallSeconds() const { return wallSeconds_; }
@@ -91,6 +92,10 @@ class Pullout {
   static std::uint64_t depositionKey(const RunConfig& config);
   /// True right after deposition, before the relaxation: the state worth caching.
   bool atDepositedBed() const;
+  /// True when deserialize() changed the time step or the contact law to follow the
+  /// configuration: the bed of such a run is not the one its settings would deposit,
+  /// so it must not be cached under their key.
+  bool settingsChangedOnResume() const { return settingsChangedOnResume_; }
   /// A run continuing from a cached deposited bed, with this configuration's mu.
   static Pullout fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads);
 
@@ -100,6 +105,8 @@ class Pullout {
   void finishDeposition(bool settled, double energyPerGrain);
   void flattenAndPlacePlate();
   void record();
+  /// Applies the configuration's time step and contact law to a deserialized run.
+  void followConfig(const RunConfig& config, int threads);
   long stageSteps() const { return world_.stepCount() - stageStartStep_; }
   long settleLimitSteps() const;
 
@@ -115,6 +122,7 @@ class Pullout {
   std::vector<PulloutRecord> records_;
   std::vector<std::string> log_;
   RecordObserver observer_;
+  bool settingsChangedOnResume_ = false;
 };
 
 }  // namespace polydem

@@ -20,6 +20,16 @@ class FormatError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Whether a checksum mismatch refuses the data. Only fuzzing builds (the fuzz preset
+/// defines the conventional FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION) accept it, so that
+/// the fuzzer's inputs reach the structural checks behind the checksum; such a build
+/// must never read real files.
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+inline constexpr bool kEnforceChecksums = false;
+#else
+inline constexpr bool kEnforceChecksums = true;
+#endif
+
 class ByteWriter {
  public:
   template <class T>
@@ -74,7 +84,7 @@ class ByteReader {
 
  private:
   void need(std::size_t bytes, const char* what) const {
-    if (bytes > size_ - offset_) throw FormatError(std::string("file ends inside '") + what + "'");
+    if (bytes > size_ - offset_) throw FormatError(std::string("the data ends inside '") + what + "'");
   }
   const char* data_;
   std::size_t size_;

@@ -545,7 +545,8 @@ double World::angularMomentum() const {
   return l;
 }
 
-std::string World::findNumericalProblem(double maxOverlapFraction) const {
+NumericalProblem World::findNumericalProblem(double maxOverlapFraction) const {
+  NumericalProblem problem;
   char text[320];
   const std::string when = "step " + std::to_string(stepCount_) + " (t = " + std::to_string(time_) + " s): ";
   for (std::size_t i = 0; i < tag_.size(); ++i) {
@@ -555,7 +556,10 @@ std::string World::findNumericalProblem(double maxOverlapFraction) const {
       std::snprintf(text, sizeof(text),
                     "body %u has a non-finite state: position (%g, %g), velocity (%g, %g), omega %g, force (%g, %g)",
                     tag_[i], x_[i], y_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i]);
-      return when + text;
+      problem.kind = NumericalProblem::Kind::NotFinite;
+      problem.tagA = tag_[i];
+      problem.description = when + text;
+      return problem;
     }
   }
   for (std::size_t p = 0; p < pairKey_.size(); ++p) {
@@ -564,13 +568,18 @@ std::string World::findNumericalProblem(double maxOverlapFraction) const {
     const double smaller = std::min(area_[pairA_[p]], area_[pairB_[p]]);
     if (area <= maxOverlapFraction * smaller) continue;
     std::snprintf(text, sizeof(text),
-                  "bodies %u and %u overlap by %.3g m^2, %.1f %% of the smaller one's area (limit %.1f %%), "
+                  "bodies %u and %u overlap by %.3g m^2, %.3g %% of the smaller one's area (limit %.3g %%), "
                   "normal force %.4g N",
                   tag_[pairA_[p]], tag_[pairB_[p]], area, 100.0 * area / smaller, 100.0 * maxOverlapFraction,
                   pairInfo_[p].normalForce);
-    return when + text;
+    problem.kind = NumericalProblem::Kind::Overlap;
+    problem.tagA = tag_[pairA_[p]];
+    problem.tagB = tag_[pairB_[p]];
+    problem.overlapFraction = area / smaller;
+    problem.description = when + text;
+    return problem;
   }
-  return "";
+  return problem;
 }
 
 std::uint64_t World::stateHash() const {

@@ -35,6 +35,8 @@
 
 namespace polydem {
 
+class ByteReader;
+
 enum class Motion : std::uint8_t {
   Dynamic,  ///< moves under forces
   Fixed,    ///< never moves (walls)
@@ -76,6 +78,17 @@ struct ContactRecord {
   double normalForce = 0.0;    ///< F_N (N), >= 0
   double tangentialForce = 0;  ///< F_T (N) along t = n turned +90 deg; force on A is -F_N n + F_T t
   double tangentialSpring = 0; ///< Cundall-Strack spring S (N)
+};
+
+/// What findNumericalProblem found, with the tags and values for the message.
+struct NumericalProblem {
+  enum class Kind : std::uint8_t { None, NotFinite, Overlap };
+  Kind kind = Kind::None;
+  std::uint32_t tagA = 0;        ///< the body with the non-finite state, or the lower tag of the contact
+  std::uint32_t tagB = 0;        ///< the contact's higher tag
+  double overlapFraction = 0.0;  ///< overlap / area of the smaller body
+  std::string description;       ///< the step, the tags and the values, in words
+  explicit operator bool() const { return kind != Kind::None; }
 };
 
 class World {
@@ -131,10 +144,9 @@ class World {
   Vec2 linearMomentum() const;
   /// About the origin, of the dynamic bodies (kg m^2/s).
   double angularMomentum() const;
-  /// The first sign of a numerical blow-up, as a message naming the step, the tags
-  /// and the values: a non-finite position, velocity or force, or a contact whose
-  /// overlap exceeds `maxOverlapFraction` of the smaller body's area. Empty if none.
-  std::string findNumericalProblem(double maxOverlapFraction) const;
+  /// The first sign of a numerical blow-up: a non-finite position, velocity or force,
+  /// or a contact whose overlap exceeds `maxOverlapFraction` of the smaller body's area.
+  NumericalProblem findNumericalProblem(double maxOverlapFraction) const;
 
   /// 64-bit FNV-1a over the full dynamic state and contact history, in tag order.
   std::uint64_t stateHash() const;
@@ -165,6 +177,8 @@ class World {
   void computePairForces();
   void gatherForces();
   void computeForces();
+  /// Everything after the header of a serialized state; no checks beyond sizes.
+  static World readBody(ByteReader& reader, int threads);
   void validateLoadedState() const;
 
   WorldSettings settings_;

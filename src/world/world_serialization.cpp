@@ -11,6 +11,7 @@
 #include "world/fnv_hash.hpp"
 #include "world/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace polydem {
@@ -19,6 +20,7 @@ namespace {
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'};
 constexpr std::uint32_t kFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
+constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a removed body
 
 }  // namespace
 
@@ -66,25 +68,59 @@ World World::deserialize(const char* data, std::size_t size, int threads) {
   checksum.add(data, size - sizeof(std::uint64_t));
   std::uint64_t stored = 0;
   std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
+  const bool intact = stored == checksum.value() || !kEnforceChecksums;
   ByteReader r(data, size - sizeof(std::uint64_t));
   char magic[8];
   for (char& c : magic) c = r.get<char>("magic");
   if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw FormatError("not a polydem state (bad magic)");
   const auto version = r.get<std::uint32_t>("format version");
-  if (version != kFormatVersion)
-    throw FormatError("state format version " + std::to_string(version) + ", this polydem reads version " +
+  if (version != kFormatVersion) {
+    // An intact file of another version was written by another polydem; a damaged
+    // one may only look like it.
+    if (!intact)
+      throw FormatError("damaged: the checksum does not match (the format version field reads " +
+                        std::to_string(version) + ")");
+    throw FormatError("written by another version of polydem: state format version " +
+                      std::to_string(version) + ", this polydem reads version " +
                       std::to_string(kFormatVersion));
-  if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
+  }
+  if (r.get<std::uint32_t>("byte order") != kByteOrderMark) {
+    if (!intact) throw FormatError("damaged: the checksum does not match (byte-order mark)");
     throw FormatError("state written on a machine with another byte order");
-  if (stored != checksum.value()) throw FormatError("checksum mismatch: the file is corrupted");
+  }
+  if (!intact) {
+    // Tell a file cut short from one damaged inside: the structure of a cut file ends
+    // early. Either way nothing of it is used.
+    try {
+      (void)readBody(r, threads);
+    } catch (const FormatError& e) {
+      throw FormatError(std::string("truncated or damaged: ") + e.what() +
+                        ", and the checksum does not match");
+    }
+    throw FormatError("damaged: the checksum does not match (some byte was changed)");
+  }
+  World world = readBody(r, threads);
+  world.validateLoadedState();
+  return world;
+}
 
+World World::readBody(ByteReader& r, int threads) {
   WorldSettings settings;
   settings.timeStep = r.get<double>("time step");
   settings.gravity = r.get<Vec2>("gravity");
   settings.contact = r.get<ContactParams>("contact parameters");
   settings.verletSkin = r.get<double>("Verlet skin");
   settings.threads = threads;
-  if (!(settings.timeStep > 0.0) || !(settings.verletSkin >= 0.0)) throw FormatError("invalid settings");
+  const ContactParams& c = settings.contact;
+  const bool settingsValid =
+      settings.timeStep > 0.0 && std::isfinite(settings.timeStep) && std::isfinite(settings.gravity.x) &&
+      std::isfinite(settings.gravity.y) && settings.verletSkin >= 0.0 && std::isfinite(settings.verletSkin) &&
+      c.normal.youngModulus > 0.0 && std::isfinite(c.normal.youngModulus) && c.normal.damping >= 0.0 &&
+      std::isfinite(c.normal.damping) && c.tangential.friction >= 0.0 &&
+      std::isfinite(c.tangential.friction) && c.tangential.stiffnessRatio >= 0.0 &&
+      std::isfinite(c.tangential.stiffnessRatio) && c.tangential.dampingCoefficient >= 0.0 &&
+      std::isfinite(c.tangential.dampingCoefficient);
+  if (!settingsValid) throw FormatError("invalid settings (time step, gravity, contact law or skin)");
   World world(settings);
   world.time_ = r.get<double>("time");
   world.stepCount_ = r.get<long>("step count");
@@ -111,12 +147,13 @@ World World::deserialize(const char* data, std::size_t size, int threads) {
   world.incidenceBegin_ = r.getArray<std::uint32_t>("incidence offsets");
   world.incidence_ = r.getArray<std::uint32_t>("incidence");
   if (r.remaining() != 0) throw FormatError("trailing bytes after the state");
-  world.validateLoadedState();
   return world;
 }
 
 void World::validateLoadedState() const {
-  // Sizes and indices must agree, or the step would read out of bounds.
+  // Sizes and indices must agree, or the step would read out of bounds; values must be
+  // finite, since polydem never writes a state that is not (the blow-up check runs
+  // before every checkpoint and snapshot). A state that passes is safe to step.
   const std::size_t n = tag_.size();
   for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
                         &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_})
@@ -126,6 +163,7 @@ void World::validateLoadedState() const {
   const std::size_t corners = localVertexX_.size();
   if (localVertexY_.size() != corners || worldVertexX_.size() != corners || worldVertexY_.size() != corners)
     throw FormatError("corner arrays of different lengths");
+  if (!std::isfinite(time_) || stepCount_ < 0 || listBuilds_ < 0) throw FormatError("invalid clock");
   if (indexOfTag_.size() != nextTag_) throw FormatError("tag index does not match the tag counter");
   for (std::size_t i = 0; i < n; ++i) {
     if (tag_[i] >= nextTag_ || indexOfTag_[tag_[i]] != i) throw FormatError("tag index inconsistent");
@@ -135,19 +173,60 @@ void World::validateLoadedState() const {
         vertexBegin_[i] > corners || vertexCount_[i] > corners - vertexBegin_[i])
       throw FormatError("corner range out of bounds");
   }
+  // Every entry names a body that names it back (or no body): lookups by tag stay in bounds.
+  for (std::size_t tag = 0; tag < indexOfTag_.size(); ++tag)
+    if (indexOfTag_[tag] != kNoIndexInState && (indexOfTag_[tag] >= n || tag_[indexOfTag_[tag]] != tag))
+      throw FormatError("tag index inconsistent");
+  auto finite = [](const std::vector<double>& values) {
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+  };
+  for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &area_, &radius_,
+                        &buildX_, &buildY_, &localVertexX_, &localVertexY_, &worldVertexX_, &worldVertexY_})
+    if (!finite(*a)) throw FormatError("a body holds a value that is not finite (NaN or infinity)");
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool dynamic = motion_[i] == Motion::Dynamic;
+    const bool massValid = dynamic ? mass_[i] > 0.0 && std::isfinite(mass_[i]) && inertia_[i] > 0.0 &&
+                                         std::isfinite(inertia_[i]) && inverseMass_[i] > 0.0 &&
+                                         std::isfinite(inverseMass_[i]) && inverseInertia_[i] > 0.0 &&
+                                         std::isfinite(inverseInertia_[i])
+                                   : inverseMass_[i] == 0.0 && inverseInertia_[i] == 0.0;
+    if (!massValid || !(area_[i] > 0.0) || !(radius_[i] > 0.0))
+      throw FormatError("invalid mass or shape of a body");
+  }
   const std::size_t pairs = pairKey_.size();
   if (pairA_.size() != pairs || pairB_.size() != pairs || pairHistory_.size() != pairs ||
       pairResult_.size() != pairs || pairInfo_.size() != pairs)
     throw FormatError("pair arrays of different lengths");
-  for (std::size_t p = 0; p < pairs; ++p)
+  for (std::size_t p = 0; p < pairs; ++p) {
     if (pairA_[p] >= n || pairB_[p] >= n) throw FormatError("pair refers to a missing body");
+    // Sorted by the key of its two tags, lower tag first: the merge and gather rely on it.
+    const std::uint32_t low = tag_[pairA_[p]];
+    const std::uint32_t high = tag_[pairB_[p]];
+    if (motion_[pairA_[p]] != Motion::Dynamic && motion_[pairB_[p]] != Motion::Dynamic)
+      throw FormatError("pair of two bodies that do not move under forces");
+    if (low >= high || pairKey_[p] != ((static_cast<std::uint64_t>(low) << 32) | high) ||
+        (p > 0 && pairKey_[p - 1] >= pairKey_[p]))
+      throw FormatError("pair list out of order or inconsistent with its bodies");
+    const PairHistory& h = pairHistory_[p];
+    const PairResult& f = pairResult_[p];
+    const ContactInfo& c = pairInfo_[p];
+    for (double v : {h.spring, h.previousArea, f.forceX, f.forceY, f.torqueA, f.torqueB, c.area, c.point.x,
+                     c.point.y, c.normal.x, c.normal.y, c.normalForce, c.tangentialForce})
+      if (!std::isfinite(v))
+        throw FormatError("a contact holds a value that is not finite (NaN or infinity)");
+  }
   if (candidatesCurrent_) {
     if (incidenceBegin_.size() != n + 1 || incidenceBegin_.front() != 0 || incidenceBegin_.back() != incidence_.size())
       throw FormatError("incidence lists inconsistent");
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
       if (incidenceBegin_[i] > incidenceBegin_[i + 1]) throw FormatError("incidence lists inconsistent");
-    for (std::uint32_t e : incidence_)
-      if ((e >> 1) >= pairs) throw FormatError("incidence refers to a missing pair");
+      for (std::uint32_t k = incidenceBegin_[i]; k < incidenceBegin_[i + 1]; ++k) {
+        const std::uint32_t e = incidence_[k];
+        if ((e >> 1) >= pairs) throw FormatError("incidence refers to a missing pair");
+        if (((e & 1U) ? pairB_[e >> 1] : pairA_[e >> 1]) != i)
+          throw FormatError("incidence lists inconsistent");
+      }
+    }
   }
 }
 

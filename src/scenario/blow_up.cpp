@@ -1,0 +1,99 @@
+#include "scenario/blow_up.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace polydem {
+namespace {
+
+std::string number(double value) {
+  char text[40];
+  std::snprintf(text, sizeof(text), "%.6g", value);
+  return text;
+}
+
+/// The first grain whose centre is outside the box (beyond a wall's outer face, or
+/// above twice the wall height), as words; "" if none.
+std::string grainOutsideTheBox(const World& world, const RunConfig& config, bool& throughAWall) {
+  const double t = config.box.wallThickness;
+  for (std::uint32_t tag : world.tags()) {
+    const BodyState b = world.body(tag);
+    if (b.motion != Motion::Dynamic) continue;
+    const bool belowOrBeside = b.position.x < -t || b.position.x > config.box.width + t || b.position.y < -t;
+    const bool above = b.position.y > 2.0 * config.box.height;
+    if (!belowOrBeside && !above) continue;
+    throughAWall = belowOrBeside;
+    char text[320];
+    std::snprintf(text, sizeof(text),
+                  "step %ld (t = %.6g s): grain %u left the box at (%g, %g) m with velocity (%g, %g) m/s",
+                  world.stepCount(), world.time(), tag, b.position.x, b.position.y, b.velocity.x,
+                  b.velocity.y);
+    return text;
+  }
+  return "";
+}
+
+}  // namespace
+
+BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpContext& context) {
+  BlowUp blowUp;
+  blowUp.step = world.stepCount();
+  blowUp.time = world.time();
+  const NumericalProblem problem = world.findNumericalProblem(config.health.maxOverlapFraction);
+  bool throughAWall = false;
+  blowUp.what = problem ? problem.description : grainOutsideTheBox(world, config, throughAWall);
+  if (blowUp.what.empty()) return blowUp;
+
+  double lightest = std::numeric_limits<double>::infinity();
+  for (std::uint32_t tag : world.tags()) {
+    const BodyState b = world.body(tag);
+    if (b.motion == Motion::Dynamic) lightest = std::min(lightest, b.mass);
+  }
+  const double smallestRadius = config.grains.meanRadius * (1.0 - config.grains.radiusSpread);
+  const double plateStep = std::abs(config.plate.velocity) * config.time.dt;
+
+  // Nothing blew up: the limit is stricter than what a settled bed overlaps.
+  if (problem.kind == NumericalProblem::Kind::Overlap && config.health.maxOverlapFraction < 0.01 &&
+      problem.overlapFraction < 0.05) {
+    blowUp.setting = "health.max_overlap_fraction";
+    blowUp.settingValue = number(config.health.maxOverlapFraction);
+    blowUp.reason =
+        "the limit is below the overlaps of a settled bed (about 0.1 % of a grain's area); this one, " +
+        number(100.0 * problem.overlapFraction) + " %, is no sign of a blow-up";
+    blowUp.suggestedValue = "0.2";
+    return blowUp;
+  }
+  if (context.pulling && plateStep > 0.01 * smallestRadius) {
+    blowUp.setting = "plate.velocity";
+    blowUp.settingValue = number(config.plate.velocity);
+    blowUp.reason =
+        "the plate moves " + number(plateStep) + " m per step, " +
+        number(100.0 * plateStep / smallestRadius) +
+        " % of the smallest grain radius: the grains cannot follow it (the paper pulls at 0.01 m/s)";
+    blowUp.suggestedValue = number(std::copysign(0.01, config.plate.velocity));
+    blowUp.changeableOnResume = false;
+    return blowUp;
+  }
+  if (throughAWall && config.box.wallThickness < smallestRadius) {
+    blowUp.setting = "box.wall_thickness";
+    blowUp.settingValue = number(config.box.wallThickness);
+    blowUp.reason = "walls thinner than the smallest grain radius (" + number(smallestRadius) +
+                    " m) cannot hold the grains: their contact area, and so their force, stays too small";
+    blowUp.suggestedValue = number(std::max(4.0 * config.grains.meanRadius, 0.01));
+    blowUp.changeableOnResume = false;
+    return blowUp;
+  }
+  const double bound = std::sqrt(lightest / config.contact.youngModulus);
+  blowUp.setting = "time.dt";
+  blowUp.settingValue = number(config.time.dt);
+  blowUp.reason =
+      "the time step is too large for contact.youngs_modulus = " + number(config.contact.youngModulus) +
+      " N/m: dt is " + number(config.time.dt / bound) + " x sqrt(m_min / Y) = " + number(bound) +
+      " s for the lightest grain (m_min = " + number(lightest) + " kg)";
+  blowUp.suggestedValue = number(0.5 * config.time.dt);
+  return blowUp;
+}
+
+}  // namespace polydem

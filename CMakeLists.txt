@@ -6,10 +6,18 @@ option(POLYDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(POLYDEM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(POLYDEM_SANITIZE "" CACHE STRING "Sanitizers for all polydem targets, e.g. address,undefined")
 option(POLYDEM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(POLYDEM_FUZZ "Build the libFuzzer targets only (clang; checksums not enforced: never for real files)" OFF)
 
 include(cmake/PolydemOptions.cmake)
 
 add_subdirectory(src)
+if(POLYDEM_FUZZ)
+  # A fuzzing build accepts bad checksums: it gets the fuzz targets and nothing that
+  # could read a real run directory.
+  enable_testing()
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(apps/polydem)
 
 if(POLYDEM_BUILD_TESTS)

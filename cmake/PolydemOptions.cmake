@@ -22,3 +22,11 @@ if(POLYDEM_ENABLE_OPENMP)
   target_link_libraries(polydem_options INTERFACE OpenMP::OpenMP_CXX)
   target_compile_definitions(polydem_options INTERFACE POLYDEM_HAVE_OPENMP=1)
 endif()
+if(POLYDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POLYDEM_FUZZ needs clang (libFuzzer); use the fuzz preset")
+  endif()
+  # The conventional macro of fuzzing builds: checksum mismatches are not fatal there
+  # (world/byte_stream.hpp), so that the fuzzer reaches the checks behind them.
+  target_compile_definitions(polydem_options INTERFACE FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION=1)
+endif()

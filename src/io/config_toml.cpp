@@ -131,6 +131,8 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
       for (double v : c.*section.*field) checkOne(v);
     } else if constexpr (!std::is_same_v<T, std::string>) {
       checkOne(static_cast<double>(c.*section.*field));
+    } else {
+      (void)(c.*section.*field);  // strings have no range (clang: the captures are used)
     }
   };
   return key;
@@ -280,17 +282,8 @@ RunConfig loadConfigFile(const std::string& path, const RunConfig& base) {
   return parseConfig(text.str(), path, base);
 }
 
-RunConfig loadResolvedConfigFile(const std::string& path) {
-  struct stat info {};
-  if (::stat(path.c_str(), &info) == 0 && !S_ISREG(info.st_mode))
-    throw ConfigError(path + ": not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open the configuration file");
-  std::ostringstream stream;
-  stream << in.rdbuf();
-  if (in.bad()) throw ConfigError(path + ": cannot read the configuration file");
-  const std::string text = stream.str();
-  const toml::table table = parseToml(text, path);
+RunConfig parseResolvedConfig(std::string_view text, const std::string& source) {
+  const toml::table table = parseToml(text, source);
   std::vector<std::string> missing;
   for (const Key& k : keys())
     if (!table.at_path(k.name).node()) missing.push_back(k.name);
@@ -298,20 +291,30 @@ RunConfig loadResolvedConfigFile(const std::string& path) {
     std::string list;
     for (std::size_t i = 0; i < missing.size() && i < 4; ++i) list += (i ? ", " : "") + quoted(missing[i]);
     if (missing.size() > 4) list += " and " + std::to_string(missing.size() - 4) + " more";
-    throw ConfigError(
-        path + ": " + std::to_string(missing.size()) + " of the " + std::to_string(keys().size()) +
-        " keys are missing (" + list +
-        "); polydem writes every key into a run directory's run.toml, so this one was cut short "
-        "or damaged: restore the missing keys");
+    throw ConfigError(source + ": " + std::to_string(missing.size()) + " of the " + std::to_string(keys().size()) +
+                      " keys are missing (" + list +
+                      "); polydem writes every key into a run directory's run.toml, so this one was cut short "
+                      "or damaged: restore the missing keys");
   }
   RunConfig config;
-  applyTable(config, table, "", path);
+  applyTable(config, table, "", source);
   try {
     validateConfig(config);
   } catch (const ConfigError& e) {
-    throw ConfigError(path + ": " + e.what());
+    throw ConfigError(source + ": " + e.what());
   }
   return config;
+}
+
+RunConfig loadResolvedConfigFile(const std::string& path) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) == 0 && !S_ISREG(info.st_mode)) throw ConfigError(path + ": not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open the configuration file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError(path + ": cannot read the configuration file");
+  return parseResolvedConfig(text.str(), path);
 }
 
 std::string presetNamedIn(std::string_view text, const std::string& source) {

@@ -32,6 +32,8 @@ RunConfig loadConfigFile(const std::string& path, const RunConfig& base);
 /// then validated. A missing key means the file was cut short or damaged, since
 /// polydem writes them all; every error is a ConfigError that names `path`.
 RunConfig loadResolvedConfigFile(const std::string& path);
+/// loadResolvedConfigFile of a text; `source` names it in messages.
+RunConfig parseResolvedConfig(std::string_view text, const std::string& source);
 
 /// The preset named in a file's [run] preset key, or "" when it names none.
 std::string presetNamedIn(std::string_view text, const std::string& source);

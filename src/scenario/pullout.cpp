@@ -324,7 +324,9 @@ CheckpointFields readCheckpointFields(ByteReader& r) {
   CheckpointFields f;
   f.walls = r.get<BoxWalls>("walls");
   f.plate = r.get<std::uint32_t>("plate");
-  f.hasPlate = r.get<std::uint8_t>("plate flag") != 0;
+  const auto plateFlag = r.get<std::uint8_t>("plate flag");
+  if (plateFlag > 1) throw FormatError("invalid plate flag in checkpoint");
+  f.hasPlate = plateFlag != 0;
   f.stage = r.get<PulloutStage>("stage");
   f.stageStart = r.get<long>("stage start");
   f.plateStartY = r.get<double>("plate start");

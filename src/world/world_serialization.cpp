@@ -124,8 +124,11 @@ World World::readBody(ByteReader& r, int threads) {
   World world(settings);
   world.time_ = r.get<double>("time");
   world.stepCount_ = r.get<long>("step count");
-  world.forcesCurrent_ = r.get<std::uint8_t>("flags") != 0;
-  world.candidatesCurrent_ = r.get<std::uint8_t>("flags") != 0;
+  const auto forcesCurrent = r.get<std::uint8_t>("flags");
+  const auto candidatesCurrent = r.get<std::uint8_t>("flags");
+  if (forcesCurrent > 1 || candidatesCurrent > 1) throw FormatError("invalid flags");
+  world.forcesCurrent_ = forcesCurrent != 0;
+  world.candidatesCurrent_ = candidatesCurrent != 0;
   world.listBuilds_ = r.get<long>("list builds");
   world.nextTag_ = r.get<std::uint32_t>("next tag");
   for (auto* a : {&world.x_, &world.y_, &world.angle_, &world.vx_, &world.vy_, &world.omega_, &world.fx_,

@@ -340,7 +340,8 @@ CheckpointFields readCheckpointFields(ByteReader& r) {
 }  // namespace
 
 Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {
-  if (size < sizeof(kMagic) + sizeof(std::uint64_t)) throw FormatError("too short to be a polydem checkpoint");
+  if (size < sizeof(kMagic) + sizeof(kFormatVersion) + sizeof(std::uint64_t))
+    throw FormatError("truncated: " + std::to_string(size) + " bytes are too short to be a polydem checkpoint");
   ByteReader r(data, size - sizeof(std::uint64_t));
   char magic[8];
   for (char& c : magic) c = r.get<char>("magic");

@@ -63,7 +63,9 @@ std::vector<char> World::serialize() const {
 }
 
 World World::deserialize(const char* data, std::size_t size, int threads) {
-  if (size < sizeof(kMagic) + sizeof(std::uint64_t)) throw FormatError("too short to be a polydem state");
+  constexpr std::size_t kHeaderAndChecksum = sizeof(kMagic) + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (size < kHeaderAndChecksum)
+    throw FormatError("truncated: " + std::to_string(size) + " bytes are too short to be a polydem state");
   Fnv1a checksum;
   checksum.add(data, size - sizeof(std::uint64_t));
   std::uint64_t stored = 0;

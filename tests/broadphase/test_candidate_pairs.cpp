@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <vector>
 
 namespace polydem {
@@ -65,6 +66,29 @@ TEST(CandidatePairs, FarOutlierDoesNotBreakTheGrid) {
   cells.findPairs(c.view(), 1e-3, fromCells);
   findPairsBruteForce(c.view(), 1e-3, fromBruteForce);
   EXPECT_EQ(sorted(fromCells), sorted(fromBruteForce));
+}
+
+TEST(CandidatePairs, NonFiniteCentresPairWithNothingAndKeepTheOthersPairs) {
+  // A blown-up grain (NaN or infinite centre, huge finite ones) between two checks of
+  // the run must neither break the grid (a NaN size) nor lose the other grains' pairs.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {nan, 0.1}, {0.1, nan}, {inf, 0.1}, {-inf, -inf}, {1.7e308, -1.7e308}, {nan, inf}}) {
+    Circles c = randomCircles(5, 200, 0.2, 0.0025, 0.0075);
+    const Circles finite = c;
+    c.x.push_back(x);
+    c.y.push_back(y);
+    c.r.push_back(0.005);
+    c.x.push_back(-1.7e308);  // with the one above: an extent that overflows
+    c.y.push_back(1.7e308);
+    c.r.push_back(0.005);
+    CellList cells;
+    std::vector<CandidatePair> fromCells, fromFinite;
+    cells.findPairs(c.view(), 1e-3, fromCells);
+    findPairsBruteForce(finite.view(), 1e-3, fromFinite);
+    EXPECT_EQ(sorted(fromCells), sorted(fromFinite)) << "extra centre (" << x << ", " << y << ")";
+  }
 }
 
 TEST(CandidatePairs, TouchingBoundaryIsExclusive) {

@@ -92,6 +92,13 @@ tree_digest() {
   (cd "$1" && find . -type d | LC_ALL=C sort && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum)
 }
 
+# tree_stat DIR: like tree_digest but from the file system's metadata only (path, size,
+# modification time in ns, inode): cheap enough to take around every command of a long
+# loop. Writing, replacing (a new inode), creating or removing a file changes it.
+tree_stat() {
+  (cd "$1" && find . -printf '%p %y %s %T@ %i\n' | LC_ALL=C sort)
+}
+
 # csv_rows FILE: data rows (lines after the header).
 csv_rows() { tail -n +2 "$1" | wc -l; }
 

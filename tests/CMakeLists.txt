@@ -20,6 +20,8 @@ polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pa
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
+# Blow-ups provoked and diagnosed; checkpoints damaged, foreign, resumed with new settings.
+polydem_add_test(test_robustness LABEL unit SOURCES scenario/test_blow_up.cpp scenario/test_checkpoint_files.cpp)
 
 polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
@@ -48,3 +50,15 @@ polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp
 
 # PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
 polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures)
+
+# Robustness (issue: faults, corrupted files, blow-ups, hostile input): damaged files
+# refused by resume and analyze; signals during writes and a full disk, with a small
+# write(2) wrapper preloaded into polydem (tests only); blow-ups provoked and resumed.
+add_library(polydem_fault_injection MODULE cli/fault_injection.cpp)
+target_link_libraries(polydem_fault_injection PRIVATE ${CMAKE_DL_LIBS})
+foreach(cli_test damaged_files faults blow_up)
+  add_test(NAME cli_${cli_test}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>
+            $<TARGET_FILE:polydem_fault_injection>)
+  set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 600)
+endforeach()

@@ -16,7 +16,7 @@ std::string number(double value) {
 
 /// The first grain whose centre is outside the box (beyond a wall's outer face, or
 /// above twice the wall height), as words; "" if none.
-std::string grainOutsideTheBox(const World& world, const RunConfig& config, bool& throughAWall) {
+std::string grainOutsideTheBox(const World& world, const RunConfig& config) {
   const double t = config.box.wallThickness;
   for (std::uint32_t tag : world.tags()) {
     const BodyState b = world.body(tag);
@@ -24,7 +24,6 @@ std::string grainOutsideTheBox(const World& world, const RunConfig& config, bool
     const bool belowOrBeside = b.position.x < -t || b.position.x > config.box.width + t || b.position.y < -t;
     const bool above = b.position.y > 2.0 * config.box.height;
     if (!belowOrBeside && !above) continue;
-    throughAWall = belowOrBeside;
     char text[320];
     std::snprintf(text, sizeof(text),
                   "step %ld (t = %.6g s): grain %u left the box at (%g, %g) m with velocity (%g, %g) m/s",
@@ -42,8 +41,7 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
   blowUp.step = world.stepCount();
   blowUp.time = world.time();
   const NumericalProblem problem = world.findNumericalProblem(config.health.maxOverlapFraction);
-  bool throughAWall = false;
-  blowUp.what = problem ? problem.description : grainOutsideTheBox(world, config, throughAWall);
+  blowUp.what = problem ? problem.description : grainOutsideTheBox(world, config);
   if (blowUp.what.empty()) return blowUp;
 
   double lightest = std::numeric_limits<double>::infinity();
@@ -76,11 +74,13 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
     blowUp.changeableOnResume = false;
     return blowUp;
   }
-  if (throughAWall && config.box.wallThickness < smallestRadius) {
+  if (config.box.wallThickness < smallestRadius) {
     blowUp.setting = "box.wall_thickness";
     blowUp.settingValue = number(config.box.wallThickness);
-    blowUp.reason = "walls thinner than the smallest grain radius (" + number(smallestRadius) +
-                    " m) cannot hold the grains: their contact area, and so their force, stays too small";
+    blowUp.reason =
+        "walls thinner than the smallest grain radius (" + number(smallestRadius) +
+        " m) are unsafe: a grain can pass through them, and the contact law's length l, measured to "
+        "the wall's centre just under its surface, becomes tiny, so the contact force explodes";
     blowUp.suggestedValue = number(std::max(4.0 * config.grains.meanRadius, 0.01));
     blowUp.changeableOnResume = false;
     return blowUp;

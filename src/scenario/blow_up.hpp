@@ -9,8 +9,9 @@
 //                                 and the offending overlap is small: nothing blew up
 //   plate.velocity               the plate moves more than 1 % of the smallest grain
 //                                 radius per step: the bed cannot follow it
-//   box.wall_thickness           a grain went through a wall thinner than the smallest
-//                                 grain radius
+//   box.wall_thickness           walls are thinner than the smallest grain radius: grains
+//                                 pass through them, and the length l of the contact law
+//                                 (to the wall's centre) gets tiny, the force huge
 //   time.dt                      otherwise, as usual: the step is too large for the
 //                                 contact stiffness (with dt against sqrt(m_min / Y))
 // and whether the setting can be changed on `polydem resume` (time step, contact law,

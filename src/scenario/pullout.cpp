@@ -15,6 +15,7 @@ constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy che
 constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
 constexpr std::uint32_t kFormatVersion = 2;  // 2: records carry the cone angle
+constexpr long kMaxStageSteps = 1L << 53;    // exact in a double, no overflow in stage arithmetic
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
   WorldSettings s;
@@ -381,7 +382,9 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
   if (!std::isfinite(f.plateStartY) || !std::isfinite(f.wallSeconds) || f.wallSeconds < 0.0)
     throw FormatError("invalid run clock or plate position");
   Pullout run(config, World::deserialize(f.world.data(), f.world.size(), threads));
-  if (f.stageStart < 0 || f.stageStart > run.world_.stepCount())
+  // The stage may have begun "before step 0" in steps of a smaller time step set on a
+  // resume; never after the clock, never absurdly long ago.
+  if (f.stageStart < -kMaxStageSteps || f.stageStart > run.world_.stepCount())
     throw FormatError("stage clock out of range");
   const std::uint32_t fixedBodies[] = {f.walls.left, f.walls.bottom, f.walls.right};
   try {
@@ -414,8 +417,10 @@ void Pullout::followConfig(const RunConfig& config, int threads) {
   if (oldDt != config.time.dt) {
     // Stage clocks count steps: keep the simulated time spent in the stage, so that
     // the stage lasts as long as planned and record times stay right.
-    const auto spent = static_cast<double>(stageSteps()) * oldDt;
-    stageStartStep_ = world_.stepCount() - std::lround(spent / config.time.dt);
+    // (Capped at kMaxStageSteps: any real stage is far shorter.)
+    const double spent = static_cast<double>(stageSteps()) * oldDt;
+    const double steps = std::min(spent / config.time.dt, static_cast<double>(kMaxStageSteps));
+    stageStartStep_ = world_.stepCount() - static_cast<long>(std::llround(steps));
     log_.push_back(format("resume: time step changed from %g s to %g s (run.toml)", oldDt, config.time.dt));
     world_.setTimeStep(config.time.dt);
     settingsChangedOnResume_ = true;

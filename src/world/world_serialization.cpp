@@ -168,7 +168,11 @@ void World::validateLoadedState() const {
   const std::size_t corners = localVertexX_.size();
   if (localVertexY_.size() != corners || worldVertexX_.size() != corners || worldVertexY_.size() != corners)
     throw FormatError("corner arrays of different lengths");
-  if (!std::isfinite(time_) || stepCount_ < 0 || listBuilds_ < 0) throw FormatError("invalid clock");
+  // 2^53 steps: exact as a double, and far from overflowing a long as the run goes on.
+  constexpr long kMaxSteps = 1L << 53;
+  if (!std::isfinite(time_) || stepCount_ < 0 || stepCount_ > kMaxSteps || listBuilds_ < 0 ||
+      listBuilds_ > kMaxSteps)
+    throw FormatError("invalid clock");
   if (indexOfTag_.size() != nextTag_) throw FormatError("tag index does not match the tag counter");
   for (std::size_t i = 0; i < n; ++i) {
     if (tag_[i] >= nextTag_ || indexOfTag_[tag_[i]] != i) throw FormatError("tag index inconsistent");

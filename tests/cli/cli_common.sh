@@ -93,11 +93,10 @@ tree_digest() {
 }
 
 # tree_stat DIR: like tree_digest but from the file system's metadata only (path, size,
-# modification time in ns, inode): cheap enough to take around every command of a long
-# loop. Writing, replacing (a new inode), creating or removing a file changes it.
-tree_stat() {
-  (cd "$1" && find . -printf '%p %y %s %T@ %i\n' | LC_ALL=C sort)
-}
+# modification time in ns, inode): one process, cheap enough to take around every
+# command of a long loop. Writing, replacing (a new inode), creating or removing a file
+# changes it (the listing order of an unchanged folder does not change either).
+tree_stat() { find "$1" -printf '%P %y %s %T@ %i\n'; }
 
 # csv_rows FILE: data rows (lines after the header).
 csv_rows() { tail -n +2 "$1" | wc -l; }

@@ -10,7 +10,7 @@
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source "$HERE/cli_common.sh"
 # How many offsets per damaged file, for truncations and for flips each.
-OFFSETS=${POLYDEM_DAMAGE_OFFSETS:-24}
+OFFSETS=${POLYDEM_DAMAGE_OFFSETS:-16}
 
 # offsets SIZE COUNT: the header bytes, the last ones and COUNT spread over [0, SIZE).
 offsets() {

@@ -9,6 +9,8 @@ POLYDEM_PACKAGES=(
   libboost-dev libcli11-dev libtomlplusplus-dev
   python3-vtk9
   pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core
+  # clang with its fuzzer runtime (fuzz preset), LLVM OpenMP with its Archer tool (tsan preset)
+  clang libclang-rt-14-dev libomp-dev
 )
 
 polydem_missing_packages() {

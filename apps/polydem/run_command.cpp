@@ -52,7 +52,7 @@ const char* signalName(int signal) {
   return "a signal";
 }
 
-/// The newest checkpoint's file name and step, for messages: "checkpoint-....pdc".
+/// The newest checkpoint's path, for messages.
 std::string newestCheckpointName(const RunDirectory& dir) {
   const std::vector<std::filesystem::path> files = dir.checkpoints();
   return files.empty() ? std::string("(none)") : files.back().string();
@@ -103,7 +103,9 @@ std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, Ru
     std::fprintf(stderr, "polydem: deposited bed loaded from the cache %s\n", path.c_str());
     return run;
   } catch (const std::exception& e) {
-    dir.log(std::string("cached bed ignored (") + e.what() + "); depositing");
+    // Damaged (or from an older polydem): remove it, so that this run's bed replaces it.
+    std::filesystem::remove(path, error);
+    dir.log(std::string("cached bed ignored and removed (") + e.what() + "); depositing");
     return std::nullopt;
   }
 }

@@ -259,6 +259,23 @@ check "the advised command finishes the run" test $? -eq 0
 check "pullout.csv as the uninterrupted run's" cmp runs/ref/pullout.csv runs/advice/pullout.csv
 check "boxes.csv as the uninterrupted run's" cmp runs/ref/boxes.csv runs/advice/boxes.csv
 
+# --- a damaged cached bed ------------------------------------------------------------------
+note "a damaged deposited bed in the cache is ignored, removed and replaced"
+bed=$(compgen -G "$POLYDEM_CACHE/beds/pullout-bed-*.pdc" | head -1)
+check "the reference run cached its bed" test -n "$bed"
+if [[ -n $bed ]]; then
+  TRIED[cached bed]=1
+  cut_to "$bed" 5000
+  polydem run "${SHORT[@]}" --threads 1 --out runs/after-bad-cache
+  expect_status 0 "a run beside a damaged cached bed"
+  check "the damaged bed was logged as ignored" grep -q "cached bed ignored and removed (truncated" \
+    runs/after-bad-cache/run.log
+  check "the run deposited again, with the same results" cmp runs/ref/pullout.csv runs/after-bad-cache/pullout.csv
+  polydem run "${SHORT[@]}" --threads 1 --out runs/after-bad-cache-2
+  check "the bed was cached again, whole: the next run loads it" grep -q "loaded from the cache" \
+    runs/after-bad-cache-2/run.log
+fi
+
 summary="bad files tried:"
 for kind in "${!TRIED[@]}"; do summary+=" $kind ${TRIED[$kind]};"; done
 echo "$summary"

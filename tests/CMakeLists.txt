@@ -67,7 +67,7 @@ foreach(cli_test damaged_files faults blow_up)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>
             $<TARGET_FILE:polydem_fault_injection>)
-  set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 600)
+  set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 77)
   if(POLYDEM_TEST_ENVIRONMENT)
     set_tests_properties(cli_${cli_test} PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
   endif()

@@ -381,6 +381,10 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
     throw FormatError("plate inconsistent with the stage");
   if (!std::isfinite(f.plateStartY) || !std::isfinite(f.wallSeconds) || f.wallSeconds < 0.0)
     throw FormatError("invalid run clock or plate position");
+  for (const PulloutRecord& record : f.records)  // the cone angle is NaN where it was not measurable
+    if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
+        !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg))
+      throw FormatError("a record of the checkpoint holds a value that is not finite");
   Pullout run(config, World::deserialize(f.world.data(), f.world.size(), threads));
   // The stage may have begun "before step 0" in steps of a smaller time step set on a
   // resume; never after the clock, never absurdly long ago.

@@ -86,6 +86,22 @@ expect_stderr() {
   fi
 }
 
+# The sanitizer polydem was built with: "address" (GCC links libasan dynamically),
+# "thread" (clang links its runtime statically), or "".
+SANITIZER=""
+if ldd "$POLYDEM" 2>/dev/null | grep -q libasan; then
+  SANITIZER=address
+elif grep -q __tsan_init "$POLYDEM" 2>/dev/null; then
+  SANITIZER=thread
+fi
+# The fault-injection wrapper (LD_PRELOAD) goes after a dynamic sanitizer runtime; a
+# static one (the thread sanitizer's) wraps write(2) inside the executable, where a
+# preloaded library cannot reach: tests that need the wrapper skip themselves then.
+if [[ $SANITIZER == address ]]; then
+  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
+fi
+SKIPPED=77  # exit status of a skipped test (SKIP_RETURN_CODE in tests/CMakeLists.txt)
+
 # tree_digest DIR: one line per file below DIR, path and checksum, sorted; and the
 # folders. Equal digests mean nothing was created, removed or changed.
 tree_digest() {

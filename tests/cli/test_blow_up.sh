@@ -9,9 +9,6 @@
 # Usage: test_blow_up.sh PATH/TO/polydem PATH/TO/libpolydem_fault_injection.so
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 FAULTS=$(cd "$(dirname "$2")" && pwd)/$(basename "$2")
-if ldd "$POLYDEM" | grep -qE 'lib(a|t)san'; then
-  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
-fi
 export POLYDEM_CACHE="$WORK/cache"  # one bed cache: the runs below share the reference's bed
 JOB=("${SHORT[@]}" --threads 1)
 PROVOKED=0
@@ -87,22 +84,24 @@ check "smaller dt: run.log tells the change of the time step" \
   grep -q "time step changed from 5e-06 s to 2.5e-06 s" runs/limit-dt/run.log
 
 # The run starts from the cached bed at step 20000 and pulls from step 22000 on.
-note "stopped in the pull (SIGTERM in a checkpoint write), resumed with a third of the time step"
-LD_PRELOAD="$FAULTS" POLYDEM_FAULT_PATH=/checkpoints/checkpoint- POLYDEM_FAULT_SKIP=3 POLYDEM_FAULT_ACTION=signal:15 \
-  "$POLYDEM" run "${JOB[@]}" --out runs/pull-dt >/dev/null 2>&1
-check "stopped by SIGTERM in the pull" grep -q "stopped by signal 15 at step 23000" runs/pull-dt/run.log
-rows=$(csv_rows runs/pull-dt/pullout.csv)
-check "some rows before the stop ($rows)" test "$rows" -ge 1 -a "$rows" -lt 9
-polydem resume runs/pull-dt --set time.dt=1.6666666666666667e-6
-expect_status 0 "resume in the pull with a smaller time step"
-check "pull dt: the rows before the stop are kept" cmp -n "$(head -n $((rows + 1)) runs/pull-dt/pullout.csv | wc -c)" \
-  runs/reference/pullout.csv runs/pull-dt/pullout.csv
-check "pull dt: as many rows as the reference" test "$(csv_rows runs/pull-dt/pullout.csv)" -eq 9
-check "pull dt: the rows are 2.5 ms apart from 0" \
-  awk -F, 'NR > 1 { t = (NR - 2) * 0.0025; if ($1 < t - 1e-9 || $1 > t + 1e-9) bad = 1 } END { exit bad }' \
-  runs/pull-dt/pullout.csv
-check "pull dt: the plate moved 0.4 mm (to 0.1 um)" \
-  awk -F, 'END { exit !($2 > 0.0004 - 1e-7 && $2 < 0.0004 + 1e-7) }' runs/pull-dt/pullout.csv
+if [[ $SANITIZER != thread ]]; then  # (the stop is injected: see cli_common.sh)
+  note "stopped in the pull (SIGTERM in a checkpoint write), resumed with a third of the time step"
+  LD_PRELOAD="$FAULTS" POLYDEM_FAULT_PATH=/checkpoints/checkpoint- POLYDEM_FAULT_SKIP=3 POLYDEM_FAULT_ACTION=signal:15 \
+    "$POLYDEM" run "${JOB[@]}" --out runs/pull-dt >/dev/null 2>&1
+  check "stopped by SIGTERM in the pull" grep -q "stopped by signal 15 at step 23000" runs/pull-dt/run.log
+  rows=$(csv_rows runs/pull-dt/pullout.csv)
+  check "some rows before the stop ($rows)" test "$rows" -ge 1 -a "$rows" -lt 9
+  polydem resume runs/pull-dt --set time.dt=1.6666666666666667e-6
+  expect_status 0 "resume in the pull with a smaller time step"
+  check "pull dt: the rows before the stop are kept" cmp -n "$(head -n $((rows + 1)) runs/pull-dt/pullout.csv | wc -c)" \
+    runs/reference/pullout.csv runs/pull-dt/pullout.csv
+  check "pull dt: as many rows as the reference" test "$(csv_rows runs/pull-dt/pullout.csv)" -eq 9
+  check "pull dt: the rows are 2.5 ms apart from 0" \
+    awk -F, 'NR > 1 { t = (NR - 2) * 0.0025; if ($1 < t - 1e-9 || $1 > t + 1e-9) bad = 1 } END { exit bad }' \
+    runs/pull-dt/pullout.csv
+  check "pull dt: the plate moved 0.4 mm (to 0.1 um)" \
+    awk -F, 'END { exit !($2 > 0.0004 - 1e-7 && $2 < 0.0004 + 1e-7) }' runs/pull-dt/pullout.csv
+fi
 
 # --- a plate pulled too fast --------------------------------------------------------------
 note "plate pulled at 500 m/s"

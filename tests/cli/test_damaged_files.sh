@@ -9,8 +9,12 @@
 # Usage: test_damaged_files.sh PATH/TO/polydem
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source "$HERE/cli_common.sh"
-# How many offsets per damaged file, for truncations and for flips each.
-OFFSETS=${POLYDEM_DAMAGE_OFFSETS:-16}
+# How many offsets per damaged file, for truncations and for flips each (beside the
+# header's and the last bytes). Fewer under a sanitizer, whose every start is slow: the
+# unit tests (test_checkpoint_files.cpp) try every offset in-process anyway.
+OFFSETS=16
+[[ -n $SANITIZER ]] && OFFSETS=6
+OFFSETS=${POLYDEM_DAMAGE_OFFSETS:-$OFFSETS}
 
 # offsets SIZE COUNT: the header bytes, the last ones and COUNT spread over [0, SIZE).
 offsets() {

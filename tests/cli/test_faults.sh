@@ -13,9 +13,9 @@
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 FAULTS=$(cd "$(dirname "$2")" && pwd)/$(basename "$2")
 [[ -f $FAULTS ]] || { echo "usage: $0 PATH/TO/polydem PATH/TO/fault_injection.so" >&2; exit 2; }
-# A sanitizer runtime must come first among the libraries; the wrapper goes after it.
-if ldd "$POLYDEM" | grep -qE 'lib(a|t)san'; then
-  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
+if [[ $SANITIZER == thread ]]; then
+  echo "test_faults: skipped: the fault-injection wrapper cannot reach write(2) under the thread sanitizer"
+  exit $SKIPPED
 fi
 
 JOB=("${SHORT[@]}" --threads 1)

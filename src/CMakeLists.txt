@@ -10,6 +10,7 @@ add_library(polydem_core
   scenario/packing.cpp
   scenario/bed.cpp
   scenario/pullout.cpp
+  scenario/blow_up.cpp
   scenario/presets.cpp
   scenario/scene.cpp
 )

@@ -8,7 +8,11 @@ function(polydem_add_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE polydem::core GTest::gtest GTest::gtest_main ${ARG_LIBS})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+  set(properties LABELS ${ARG_LABEL})
+  if(POLYDEM_TEST_ENVIRONMENT)
+    list(APPEND properties ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+  endif()
+  gtest_discover_tests(${name} PROPERTIES ${properties} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 find_package(Boost REQUIRED)
@@ -22,6 +26,8 @@ polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_l
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
 polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp io/test_scene_toml.cpp LIBS polydem::io)
+# Blow-ups provoked and diagnosed; checkpoints damaged, foreign, resumed with new settings.
+polydem_add_test(test_robustness LABEL unit SOURCES scenario/test_blow_up.cpp scenario/test_checkpoint_files.cpp)
 
 polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
@@ -33,6 +39,9 @@ foreach(cli_test bad_input run_directory resume_after_kill bench)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
+  if(POLYDEM_TEST_ENVIRONMENT)
+    set_tests_properties(cli_${cli_test} PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+  endif()
 endforeach()
 
 # Scene mode: the examples run and their physics checked from their tables (issue:
@@ -59,3 +68,18 @@ polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp
 
 # PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
 polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures)
+
+# Robustness (issue: faults, corrupted files, blow-ups, hostile input): damaged files
+# refused by resume and analyze; signals during writes and a full disk, with a small
+# write(2) wrapper preloaded into polydem (tests only); blow-ups provoked and resumed.
+add_library(polydem_fault_injection MODULE cli/fault_injection.cpp)
+target_link_libraries(polydem_fault_injection PRIVATE ${CMAKE_DL_LIBS})
+foreach(cli_test damaged_files faults blow_up)
+  add_test(NAME cli_${cli_test}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>
+            $<TARGET_FILE:polydem_fault_injection>)
+  set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 77)
+  if(POLYDEM_TEST_ENVIRONMENT)
+    set_tests_properties(cli_${cli_test} PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+  endif()
+endforeach()

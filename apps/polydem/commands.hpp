@@ -28,8 +28,15 @@ struct RunArguments {
 /// Resolves the configuration (preset, file, overrides) and validates it.
 RunConfig resolveConfig(const RunArguments& args);
 
+struct ResumeArguments {
+  std::string directory;
+  int threads = 0;                     ///< 0: all cores
+  std::vector<std::string> overrides;  ///< --set key=value: time.*, contact.*, health.*, output.*, analysis.*
+};
+
 int runCommand(const RunArguments& args);
-int resumeCommand(const std::string& directory, int threads);
+/// Continues a run from its newest checkpoint, after applying `overrides` to run.toml.
+int resumeCommand(const ResumeArguments& args);
 /// `polydem run SCENE.toml`: a scene file (io/scene_toml) into a run directory.
 int runSceneCommand(const RunArguments& args);
 /// `polydem resume DIR` of a scene run (its run.toml is a scene).

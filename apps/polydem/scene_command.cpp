@@ -150,9 +150,9 @@ int runSceneCommand(const RunArguments& args) {
 
 int resumeSceneCommand(RunDirectory& dir, int threadsArgument) {
   const SceneConfig config = loadSceneFile(dir.configPath().string());
-  const auto checkpointPath = dir.newestCheckpoint();
-  if (!checkpointPath)
-    throw FileError(dir.root().string() + ": no checkpoint to resume from in checkpoints/");
+  const std::vector<std::filesystem::path> checkpoints = dir.checkpoints();
+  if (checkpoints.empty()) throw FileError(dir.root().string() + ": no checkpoint to resume from in checkpoints/");
+  const std::filesystem::path* checkpointPath = &checkpoints.back();
   const std::vector<char> bytes = readFile(*checkpointPath);
   const int threads = threadsArgument > 0 ? threadsArgument : defaultThreads();
   std::optional<Scene> scene;

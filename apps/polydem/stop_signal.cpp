@@ -14,8 +14,25 @@ void installStopHandlers() {
   stopSignal = 0;
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
+  // A closed terminal or ssh session; a SIGHUP that is ignored already (nohup) stays so.
+  struct sigaction current {};
+  if (::sigaction(SIGHUP, nullptr, &current) == 0 && current.sa_handler != SIG_IGN)
+    std::signal(SIGHUP, onStopSignal);
 }
 
 int stopRequested() { return stopSignal; }
+
+const char* signalName(int signal) {
+  switch (signal) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    default:
+      return "a signal";
+  }
+}
 
 }  // namespace polydem::app

@@ -1,4 +1,4 @@
-// SIGINT and SIGTERM as a request to stop between chunks of steps: the drivers of
+// SIGINT, SIGTERM and SIGHUP as a request to stop between chunks of steps: the drivers of
 // `polydem run` and `polydem resume` check it, write a checkpoint and exit with
 // 128 + the signal.
 #pragma once
@@ -9,5 +9,7 @@ namespace polydem::app {
 void installStopHandlers();
 /// The signal that asked to stop, or 0.
 int stopRequested();
+/// "SIGINT", "SIGTERM", "SIGHUP" for messages.
+const char* signalName(int signal);
 
 }  // namespace polydem::app

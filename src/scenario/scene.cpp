@@ -207,13 +207,13 @@ std::vector<std::string> Scene::takeLog() {
 }
 
 std::string Scene::findBlowUp() const {
-  const std::string problem = world_.findNumericalProblem(config_.maxOverlapFraction);
-  if (problem.empty()) return "";
+  const NumericalProblem problem = world_.findNumericalProblem(config_.maxOverlapFraction);
+  if (!problem) return "";
   double lightest = std::numeric_limits<double>::infinity();
   for (std::uint32_t tag : world_.tags()) lightest = std::min(lightest, world_.body(tag).mass);
   double stiffest = 0.0;
   for (const ContactParams& p : config_.contactTable()) stiffest = std::max(stiffest, p.normal.youngModulus);
-  return problem + format(
+  return problem.description + format(
                        ". Most likely cause: scene.dt = %g s is too large for youngs_modulus = %g N/m "
                        "(stable bound sqrt(m_min/Y) = %g s for the lightest grain), or bodies start deep in "
                        "each other; reduce scene.dt in the scene file and run it again",

@@ -13,6 +13,7 @@
 #include "world/fnv_hash.hpp"
 #include "world/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace polydem {
@@ -38,6 +39,7 @@ bool overlapCacheFits(const OverlapCache& c, std::uint32_t countA, std::uint32_t
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'};
 constexpr std::uint32_t kFormatVersion = 2;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
+constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a removed body
 
 }  // namespace
 
@@ -86,38 +88,76 @@ std::vector<char> World::serialize() const {
 }
 
 World World::deserialize(const char* data, std::size_t size, int threads) {
-  if (size < sizeof(kMagic) + sizeof(std::uint64_t)) throw FormatError("too short to be a polydem state");
+  constexpr std::size_t kHeaderAndChecksum = sizeof(kMagic) + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (size < kHeaderAndChecksum)
+    throw FormatError("truncated: " + std::to_string(size) + " bytes are too short to be a polydem state");
   Fnv1a checksum;
   checksum.add(data, size - sizeof(std::uint64_t));
   std::uint64_t stored = 0;
   std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
+  const bool intact = stored == checksum.value() || !kEnforceChecksums;
   ByteReader r(data, size - sizeof(std::uint64_t));
   char magic[8];
   for (char& c : magic) c = r.get<char>("magic");
   if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw FormatError("not a polydem state (bad magic)");
   const auto version = r.get<std::uint32_t>("format version");
-  if (version != kFormatVersion)
-    throw FormatError("state format version " + std::to_string(version) + ", this polydem reads version " +
+  if (version != kFormatVersion) {
+    // An intact file of another version was written by another polydem; a damaged
+    // one may only look like it.
+    if (!intact)
+      throw FormatError("damaged: the checksum does not match (the format version field reads " +
+                        std::to_string(version) + ")");
+    throw FormatError("written by another version of polydem: state format version " +
+                      std::to_string(version) + ", this polydem reads version " +
                       std::to_string(kFormatVersion) +
-                      (version < kFormatVersion
-                           ? " (written by an older polydem: run it again, or use that polydem)"
-                           : " (written by a newer polydem)"));
-  if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
+                      (version < kFormatVersion ? " (written by an older polydem: run it again, or use that polydem)"
+                                                : " (written by a newer polydem)"));
+  }
+  if (r.get<std::uint32_t>("byte order") != kByteOrderMark) {
+    if (!intact) throw FormatError("damaged: the checksum does not match (byte-order mark)");
     throw FormatError("state written on a machine with another byte order");
-  if (stored != checksum.value()) throw FormatError("checksum mismatch: the file is corrupted");
+  }
+  if (!intact) {
+    // Tell a file cut short from one damaged inside: the structure of a cut file ends
+    // early. Either way nothing of it is used.
+    try {
+      (void)readBody(r, threads);
+    } catch (const FormatError& e) {
+      throw FormatError(std::string("truncated or damaged: ") + e.what() +
+                        ", and the checksum does not match");
+    }
+    throw FormatError("damaged: the checksum does not match (some byte was changed)");
+  }
+  World world = readBody(r, threads);
+  world.validateLoadedState();
+  return world;
+}
 
+World World::readBody(ByteReader& r, int threads) {
   WorldSettings settings;
   settings.timeStep = r.get<double>("time step");
   settings.gravity = r.get<Vec2>("gravity");
   settings.contact = r.get<ContactParams>("contact parameters");
   settings.verletSkin = r.get<double>("Verlet skin");
   settings.threads = threads;
-  if (!(settings.timeStep > 0.0) || !(settings.verletSkin >= 0.0)) throw FormatError("invalid settings");
+  const ContactParams& c = settings.contact;
+  const bool settingsValid =
+      settings.timeStep > 0.0 && std::isfinite(settings.timeStep) && std::isfinite(settings.gravity.x) &&
+      std::isfinite(settings.gravity.y) && settings.verletSkin >= 0.0 && std::isfinite(settings.verletSkin) &&
+      c.normal.youngModulus > 0.0 && std::isfinite(c.normal.youngModulus) && c.normal.damping >= 0.0 &&
+      std::isfinite(c.normal.damping) && c.tangential.friction >= 0.0 &&
+      std::isfinite(c.tangential.friction) && c.tangential.stiffnessRatio >= 0.0 &&
+      std::isfinite(c.tangential.stiffnessRatio) && c.tangential.dampingCoefficient >= 0.0 &&
+      std::isfinite(c.tangential.dampingCoefficient);
+  if (!settingsValid) throw FormatError("invalid settings (time step, gravity, contact law or skin)");
   World world(settings);
   world.time_ = r.get<double>("time");
   world.stepCount_ = r.get<long>("step count");
-  world.forcesCurrent_ = r.get<std::uint8_t>("flags") != 0;
-  world.candidatesCurrent_ = r.get<std::uint8_t>("flags") != 0;
+  const auto forcesCurrent = r.get<std::uint8_t>("flags");
+  const auto candidatesCurrent = r.get<std::uint8_t>("flags");
+  if (forcesCurrent > 1 || candidatesCurrent > 1) throw FormatError("invalid flags");
+  world.forcesCurrent_ = forcesCurrent != 0;
+  world.candidatesCurrent_ = candidatesCurrent != 0;
   world.listBuilds_ = r.get<long>("list builds");
   world.nextTag_ = r.get<std::uint32_t>("next tag");
   for (auto* a : {&world.x_, &world.y_, &world.angle_, &world.vx_, &world.vy_, &world.omega_, &world.fx_,
@@ -145,12 +185,13 @@ World World::deserialize(const char* data, std::size_t size, int threads) {
   world.energyTotals_ = r.get<EnergyTotals>("energy totals");
   world.pairEnergy_ = r.getArray<PairEnergy>("pair energy");
   if (r.remaining() != 0) throw FormatError("trailing bytes after the state");
-  world.validateLoadedState();
   return world;
 }
 
 void World::validateLoadedState() const {
-  // Sizes and indices must agree, or the step would read out of bounds.
+  // Sizes and indices must agree, or the step would read out of bounds; values must be
+  // finite, since polydem never writes a state that is not (the blow-up check runs
+  // before every checkpoint and snapshot). A state that passes is safe to step.
   const std::size_t n = tag_.size();
   for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
                         &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_})
@@ -164,6 +205,11 @@ void World::validateLoadedState() const {
   const std::size_t corners = localVertexX_.size();
   if (localVertexY_.size() != corners || worldVertexX_.size() != corners || worldVertexY_.size() != corners)
     throw FormatError("corner arrays of different lengths");
+  // 2^53 steps: exact as a double, and far from overflowing a long as the run goes on.
+  constexpr long kMaxSteps = 1L << 53;
+  if (!std::isfinite(time_) || stepCount_ < 0 || stepCount_ > kMaxSteps || listBuilds_ < 0 ||
+      listBuilds_ > kMaxSteps)
+    throw FormatError("invalid clock");
   if (indexOfTag_.size() != nextTag_) throw FormatError("tag index does not match the tag counter");
   for (std::size_t i = 0; i < n; ++i) {
     if (tag_[i] >= nextTag_ || indexOfTag_[tag_[i]] != i) throw FormatError("tag index inconsistent");
@@ -172,6 +218,26 @@ void World::validateLoadedState() const {
     if (vertexCount_[i] < 3 || vertexCount_[i] > static_cast<std::uint32_t>(kMaxPolygonCorners) ||
         vertexBegin_[i] > corners || vertexCount_[i] > corners - vertexBegin_[i])
       throw FormatError("corner range out of bounds");
+  }
+  // Every entry names a body that names it back (or no body): lookups by tag stay in bounds.
+  for (std::size_t tag = 0; tag < indexOfTag_.size(); ++tag)
+    if (indexOfTag_[tag] != kNoIndexInState && (indexOfTag_[tag] >= n || tag_[indexOfTag_[tag]] != tag))
+      throw FormatError("tag index inconsistent");
+  auto finite = [](const std::vector<double>& values) {
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+  };
+  for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &area_, &radius_,
+                        &buildX_, &buildY_, &localVertexX_, &localVertexY_, &worldVertexX_, &worldVertexY_})
+    if (!finite(*a)) throw FormatError("a body holds a value that is not finite (NaN or infinity)");
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool dynamic = motion_[i] == Motion::Dynamic;
+    const bool massValid = dynamic ? mass_[i] > 0.0 && std::isfinite(mass_[i]) && inertia_[i] > 0.0 &&
+                                         std::isfinite(inertia_[i]) && inverseMass_[i] > 0.0 &&
+                                         std::isfinite(inverseMass_[i]) && inverseInertia_[i] > 0.0 &&
+                                         std::isfinite(inverseInertia_[i])
+                                   : inverseMass_[i] == 0.0 && inverseInertia_[i] == 0.0;
+    if (!massValid || !(area_[i] > 0.0) || !(radius_[i] > 0.0))
+      throw FormatError("invalid mass or shape of a body");
   }
   const std::size_t pairs = pairKey_.size();
   if (pairA_.size() != pairs || pairB_.size() != pairs || pairHistory_.size() != pairs ||
@@ -183,14 +249,34 @@ void World::validateLoadedState() const {
     if (pairA_[p] >= n || pairB_[p] >= n) throw FormatError("pair refers to a missing body");
     if (!overlapCacheFits(pairHistory_[p].overlapCache, vertexCount_[pairA_[p]], vertexCount_[pairB_[p]]))
       throw FormatError("pair history refers to a missing corner");
+    // Sorted by the key of its two tags, lower tag first: the merge and gather rely on it.
+    const std::uint32_t low = tag_[pairA_[p]];
+    const std::uint32_t high = tag_[pairB_[p]];
+    if (motion_[pairA_[p]] != Motion::Dynamic && motion_[pairB_[p]] != Motion::Dynamic)
+      throw FormatError("pair of two bodies that do not move under forces");
+    if (low >= high || pairKey_[p] != ((static_cast<std::uint64_t>(low) << 32) | high) ||
+        (p > 0 && pairKey_[p - 1] >= pairKey_[p]))
+      throw FormatError("pair list out of order or inconsistent with its bodies");
+    const PairHistory& h = pairHistory_[p];
+    const PairResult& f = pairResult_[p];
+    const ContactInfo& c = pairInfo_[p];
+    for (double v : {h.spring, h.previousArea, f.forceX, f.forceY, f.torqueA, f.torqueB, c.area, c.point.x,
+                     c.point.y, c.normal.x, c.normal.y, c.normalForce, c.tangentialForce})
+      if (!std::isfinite(v))
+        throw FormatError("a contact holds a value that is not finite (NaN or infinity)");
   }
   if (candidatesCurrent_) {
     if (incidenceBegin_.size() != n + 1 || incidenceBegin_.front() != 0 || incidenceBegin_.back() != incidence_.size())
       throw FormatError("incidence lists inconsistent");
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
       if (incidenceBegin_[i] > incidenceBegin_[i + 1]) throw FormatError("incidence lists inconsistent");
-    for (std::uint32_t e : incidence_)
-      if ((e >> 1) >= pairs) throw FormatError("incidence refers to a missing pair");
+      for (std::uint32_t k = incidenceBegin_[i]; k < incidenceBegin_[i + 1]; ++k) {
+        const std::uint32_t e = incidence_[k];
+        if ((e >> 1) >= pairs) throw FormatError("incidence refers to a missing pair");
+        if (((e & 1U) ? pairB_[e >> 1] : pairA_[e >> 1]) != i)
+          throw FormatError("incidence lists inconsistent");
+      }
+    }
   }
 }
 

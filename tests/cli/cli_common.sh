@@ -86,11 +86,33 @@ expect_stderr() {
   fi
 }
 
+# The sanitizer polydem was built with: "address" (GCC links libasan dynamically),
+# "thread" (clang links its runtime statically), or "".
+SANITIZER=""
+if ldd "$POLYDEM" 2>/dev/null | grep -q libasan; then
+  SANITIZER=address
+elif grep -q __tsan_init "$POLYDEM" 2>/dev/null; then
+  SANITIZER=thread
+fi
+# The fault-injection wrapper (LD_PRELOAD) goes after a dynamic sanitizer runtime; a
+# static one (the thread sanitizer's) wraps write(2) inside the executable, where a
+# preloaded library cannot reach: tests that need the wrapper skip themselves then.
+if [[ $SANITIZER == address ]]; then
+  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
+fi
+SKIPPED=77  # exit status of a skipped test (SKIP_RETURN_CODE in tests/CMakeLists.txt)
+
 # tree_digest DIR: one line per file below DIR, path and checksum, sorted; and the
 # folders. Equal digests mean nothing was created, removed or changed.
 tree_digest() {
   (cd "$1" && find . -type d | LC_ALL=C sort && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum)
 }
+
+# tree_stat DIR: like tree_digest but from the file system's metadata only (path, size,
+# modification time in ns, inode): one process, cheap enough to take around every
+# command of a long loop. Writing, replacing (a new inode), creating or removing a file
+# changes it (the listing order of an unchanged folder does not change either).
+tree_stat() { find "$1" -printf '%P %y %s %T@ %i\n'; }
 
 # csv_rows FILE: data rows (lines after the header).
 csv_rows() { tail -n +2 "$1" | wc -l; }

@@ -1,10 +1,12 @@
 // A saved state is refused, with a FormatError naming what is wrong, when it is
 // truncated, corrupted, from another format version, or not a state at all.
 #include "world/byte_stream.hpp"
+#include "world/fnv_hash.hpp"
 #include "world_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <string>
 
 namespace polydem {
@@ -57,7 +59,13 @@ TEST(Serialization, OtherVersionAndForeignFilesAreNamed) {
   std::vector<char> bytes = smallState();
   bytes[8] = 9;  // format version field
   EXPECT_NE(errorOf(bytes).find("version"), std::string::npos);
-  bytes[8] = 1;  // the format before materials and the energy ledger
+  // An intact file of format 1 (before the overlap cache, materials and the energy
+  // ledger): the checksum over the changed bytes made anew, as that polydem wrote it.
+  bytes[8] = 1;
+  Fnv1a checksum;
+  checksum.add(bytes.data(), bytes.size() - sizeof(std::uint64_t));
+  const std::uint64_t value = checksum.value();
+  std::memcpy(bytes.data() + bytes.size() - sizeof(value), &value, sizeof(value));
   EXPECT_NE(errorOf(bytes).find("state format version 1, this polydem reads version 2"), std::string::npos);
   EXPECT_NE(errorOf(bytes).find("older polydem"), std::string::npos);
   const std::string text = "[contact]\nmu = 0.5\n this is a configuration file, not a state";

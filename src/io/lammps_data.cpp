@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -43,9 +44,15 @@ AreaMoments areaMoments(const ConvexPolygon& p) {
   return m;
 }
 
-void line(std::ostream& out, const char* format, auto... values) {
+/// One printf-formatted line into `out` (at most 255 characters; the format is checked
+/// by the compiler).
+__attribute__((format(printf, 2, 3))) void line(std::ostream& out, const char* format, ...) {
   char text[256];
-  const int length = std::snprintf(text, sizeof(text), format, values...);
+  std::va_list values;
+  va_start(values, format);
+  const int length = std::vsnprintf(text, sizeof(text), format, values);
+  va_end(values);
+  if (length < 0) return;
   out.write(text, std::min<std::streamsize>(length, static_cast<std::streamsize>(sizeof(text) - 1)));
 }
 

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <unistd.h>
 
 namespace polydem {
 namespace {
@@ -89,7 +90,8 @@ Bed loadOrDepositBed(const BedSettings& settings, const std::filesystem::path& c
   header.put(bed.walls.left), header.put(bed.walls.bottom), header.put(bed.walls.right), header.put(bed.width);
   const std::vector<char> state = bed.world.serialize();
   std::filesystem::create_directories(cacheDirectory);
-  const std::filesystem::path temporary = file.string() + ".tmp";
+  // A temporary of this process's own: tests running side by side may cache the same bed.
+  const std::filesystem::path temporary = file.string() + "." + std::to_string(::getpid()) + ".tmp";
   {
     std::ofstream out{temporary, std::ios::binary | std::ios::trunc};
     out.write(header.bytes().data(), static_cast<std::streamsize>(header.bytes().size()));

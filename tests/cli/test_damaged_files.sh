@@ -13,7 +13,7 @@ source "$HERE/cli_common.sh"
 # header's and the last bytes). Fewer under a sanitizer, whose every start is slow: the
 # unit tests (test_checkpoint_files.cpp) try every offset in-process anyway.
 OFFSETS=16
-[[ -n $SANITIZER ]] && OFFSETS=6
+[[ -n $SANITIZER ]] && OFFSETS=3
 OFFSETS=${POLYDEM_DAMAGE_OFFSETS:-$OFFSETS}
 
 # offsets SIZE COUNT: the header bytes, the last ones and COUNT spread over [0, SIZE).
@@ -35,6 +35,11 @@ flip() {                             # flip FILE OFFSET MASK: byte ^= MASK
 other_version() { python3 "$HERE/set_format_version.py" "$1" "$2"; }  # other_version FILE VERSION
 
 declare -A TRIED=()
+report_counts() {
+  local summary="bad files tried:" kind
+  for kind in "${!TRIED[@]}"; do summary+=" $kind ${TRIED[$kind]};"; done
+  echo "$summary"
+}
 REASONS='truncated|damaged|too short|not a polydem|not a checkpoint|another version|not a regular file|is a directory|cannot open|not valid TOML|keys are missing|unknown key|must be|out of range'
 
 # refused KIND FILE WHAT DIR -- ARGS...: polydem ARGS exits with 2, names FILE and a
@@ -249,6 +254,13 @@ polydem resume runs/ref
 expect_status 0 "resume of the finished run beside half-written temporaries"
 check "resume cleans the temporaries" test ! -e "$NEWEST.4242.tmp" -a ! -e "${STATE%.pdw}-999999.pdw.4242.tmp"
 
+# The rest runs polydem through whole runs: in the optimised build only (the sanitizer
+# builds check the same code in the other command-line tests).
+if [[ -n $SANITIZER ]]; then
+  report_counts
+  finish
+fi
+
 # --- and nothing was lost: following the advice continues the run ---------------------------
 note "following the advice of a refused resume finishes the run with the same results"
 cp -r runs/ref runs/advice
@@ -280,7 +292,5 @@ if [[ -n $bed ]]; then
     runs/after-bad-cache-2/run.log
 fi
 
-summary="bad files tried:"
-for kind in "${!TRIED[@]}"; do summary+=" $kind ${TRIED[$kind]};"; done
-echo "$summary"
+report_counts
 finish

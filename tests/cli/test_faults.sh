@@ -20,6 +20,10 @@ fi
 
 JOB=("${SHORT[@]}" --threads 1)
 FAULTS_TRIED=0
+# Under a sanitizer (every run is slow) one fault of each kind: a signal and a kill in a
+# checkpoint write, a full disk, a file-size limit, a busy run directory.
+ALL_FAULTS=1
+[[ -n $SANITIZER ]] && ALL_FAULTS=0
 
 # faulty DIR PATTERN SKIP ACTION [polydem arguments...]: polydem with the fault
 # injected at the write after SKIP writes to files matching PATTERN; sets RC.
@@ -67,21 +71,23 @@ check "SIGTERM: the checkpoint being written is the newest, whole" \
 check "SIGTERM: no temporary left" test "$(temporaries runs/term)" -eq 0
 POLYDEM_CACHE="$WORK/cache-1" resumed_as_reference runs/term "SIGTERM mid-checkpoint"
 
-note "SIGINT in the middle of the first snapshot write"
-POLYDEM_CACHE="$WORK/cache-2" faulty runs/int /snapshots/state- 0 signal:2 run "${JOB[@]}" --out runs/int
-check "SIGINT: exit status 130 (got $RC)" test "$RC" -eq 130
-check "SIGINT: the snapshot state was written whole" cmp runs/reference/snapshots/state-000000010000.pdw \
-  runs/int/snapshots/state-000000010000.pdw
-check "SIGINT: no temporary left" test "$(temporaries runs/int)" -eq 0
-POLYDEM_CACHE="$WORK/cache-2" resumed_as_reference runs/int "SIGINT mid-snapshot"
-check "SIGINT mid-snapshot: the ParaView indexes as the undisturbed run's" \
-  cmp runs/reference/snapshots/grains.pvd runs/int/snapshots/grains.pvd
+if [[ $ALL_FAULTS == 1 ]]; then
+  note "SIGINT in the middle of the first snapshot write"
+  POLYDEM_CACHE="$WORK/cache-2" faulty runs/int /snapshots/state- 0 signal:2 run "${JOB[@]}" --out runs/int
+  check "SIGINT: exit status 130 (got $RC)" test "$RC" -eq 130
+  check "SIGINT: the snapshot state was written whole" cmp runs/reference/snapshots/state-000000010000.pdw \
+    runs/int/snapshots/state-000000010000.pdw
+  check "SIGINT: no temporary left" test "$(temporaries runs/int)" -eq 0
+  POLYDEM_CACHE="$WORK/cache-2" resumed_as_reference runs/int "SIGINT mid-snapshot"
+  check "SIGINT mid-snapshot: the ParaView indexes as the undisturbed run's" \
+    cmp runs/reference/snapshots/grains.pvd runs/int/snapshots/grains.pvd
 
-note "SIGHUP (a closed terminal) in the middle of a checkpoint write in the pull"
-POLYDEM_CACHE="$WORK/cache-3" faulty runs/hup /checkpoints/checkpoint- 23 signal:1 run "${JOB[@]}" --out runs/hup
-check "SIGHUP: exit status 129 (got $RC)" test "$RC" -eq 129
-check "SIGHUP: the stop is logged" grep -q "stopped by signal 1 at step" runs/hup/run.log
-POLYDEM_CACHE="$WORK/cache-3" resumed_as_reference runs/hup "SIGHUP"
+  note "SIGHUP (a closed terminal) in the middle of a checkpoint write in the pull"
+  POLYDEM_CACHE="$WORK/cache-3" faulty runs/hup /checkpoints/checkpoint- 23 signal:1 run "${JOB[@]}" --out runs/hup
+  check "SIGHUP: exit status 129 (got $RC)" test "$RC" -eq 129
+  check "SIGHUP: the stop is logged" grep -q "stopped by signal 1 at step" runs/hup/run.log
+  POLYDEM_CACHE="$WORK/cache-3" resumed_as_reference runs/hup "SIGHUP"
+fi
 
 note "SIGKILL in the middle of the 6th checkpoint write"
 POLYDEM_CACHE="$WORK/cache-4" faulty runs/kill /checkpoints/checkpoint- 5 kill run "${JOB[@]}" --out runs/kill
@@ -93,19 +99,21 @@ check "SIGKILL: the newest checkpoint is the one before, whole" \
 POLYDEM_CACHE="$WORK/cache-4" resumed_as_reference runs/kill "SIGKILL mid-checkpoint"
 check "SIGKILL mid-checkpoint: the resume logged the removed temporary" grep -q "removed 1 temporary" runs/kill/run.log
 
-note "SIGKILL in the middle of the second snapshot write"
-POLYDEM_CACHE="$WORK/cache-5" faulty runs/kill-snap /snapshots/state- 1 kill run "${JOB[@]}" --out runs/kill-snap
-check "SIGKILL mid-snapshot: exit status 137 (got $RC)" test "$RC" -eq 137
-check "SIGKILL mid-snapshot: the half-written state is a temporary" \
-  test -n "$(compgen -G 'runs/kill-snap/snapshots/state-000000020000.pdw.*.tmp')" -a \
-  ! -e runs/kill-snap/snapshots/state-000000020000.pdw
-POLYDEM_CACHE="$WORK/cache-5" resumed_as_reference runs/kill-snap "SIGKILL mid-snapshot"
+if [[ $ALL_FAULTS == 1 ]]; then
+  note "SIGKILL in the middle of the second snapshot write"
+  POLYDEM_CACHE="$WORK/cache-5" faulty runs/kill-snap /snapshots/state- 1 kill run "${JOB[@]}" --out runs/kill-snap
+  check "SIGKILL mid-snapshot: exit status 137 (got $RC)" test "$RC" -eq 137
+  check "SIGKILL mid-snapshot: the half-written state is a temporary" \
+    test -n "$(compgen -G 'runs/kill-snap/snapshots/state-000000020000.pdw.*.tmp')" -a \
+    ! -e runs/kill-snap/snapshots/state-000000020000.pdw
+  POLYDEM_CACHE="$WORK/cache-5" resumed_as_reference runs/kill-snap "SIGKILL mid-snapshot"
 
-note "SIGKILL in the middle of appending to pullout.csv"
-POLYDEM_CACHE="$WORK/cache-6" faulty runs/kill-csv /pullout.csv 4 kill run "${JOB[@]}" --out runs/kill-csv
-check "SIGKILL mid-append: exit status 137 (got $RC)" test "$RC" -eq 137
-check "SIGKILL mid-append: pullout.csv ends in a cut row" test "$(tail -c 1 runs/kill-csv/pullout.csv | od -An -c | tr -d ' ')" != '\n'
-POLYDEM_CACHE="$WORK/cache-6" resumed_as_reference runs/kill-csv "SIGKILL mid-append (the cut row is rewritten)"
+  note "SIGKILL in the middle of appending to pullout.csv"
+  POLYDEM_CACHE="$WORK/cache-6" faulty runs/kill-csv /pullout.csv 4 kill run "${JOB[@]}" --out runs/kill-csv
+  check "SIGKILL mid-append: exit status 137 (got $RC)" test "$RC" -eq 137
+  check "SIGKILL mid-append: pullout.csv ends in a cut row" test "$(tail -c 1 runs/kill-csv/pullout.csv | od -An -c | tr -d ' ')" != '\n'
+  POLYDEM_CACHE="$WORK/cache-6" resumed_as_reference runs/kill-csv "SIGKILL mid-append (the cut row is rewritten)"
+fi
 
 # --- a full disk and a file-size limit ----------------------------------------------------
 # expect_write_failure DIR WHAT REASON FILE: exit 1, the message names FILE, REASON and
@@ -130,15 +138,19 @@ check "ENOSPC: the newest checkpoint is the one before the failed write" \
   test "$(newest_checkpoint runs/full)" == runs/full/checkpoints/checkpoint-000000010000.pdc
 POLYDEM_CACHE="$WORK/cache-7" resumed_as_reference runs/full "ENOSPC at a checkpoint"
 
-note "a full disk (ENOSPC) at a snapshot"
-POLYDEM_CACHE="$WORK/cache-8" faulty runs/full-snap /snapshots/ 0 enospc run "${JOB[@]}" --out runs/full-snap
-expect_write_failure runs/full-snap "ENOSPC at a snapshot" "No space left on device" \
-  runs/full-snap/snapshots/state-000000010000.pdw
-POLYDEM_CACHE="$WORK/cache-8" resumed_as_reference runs/full-snap "ENOSPC at a snapshot"
+if [[ $ALL_FAULTS == 1 ]]; then
+  note "a full disk (ENOSPC) at a snapshot"
+  POLYDEM_CACHE="$WORK/cache-8" faulty runs/full-snap /snapshots/ 0 enospc run "${JOB[@]}" --out runs/full-snap
+  expect_write_failure runs/full-snap "ENOSPC at a snapshot" "No space left on device" \
+    runs/full-snap/snapshots/state-000000010000.pdw
+  POLYDEM_CACHE="$WORK/cache-8" resumed_as_reference runs/full-snap "ENOSPC at a snapshot"
+fi
 
 # The checkpoints of this job grow from 11 to 40 kB (more grains, then records); a
 # limit of 20 KiB stops it at the first snapshot (29 kB), one of 36 KiB in the pull.
-for limit in 20 36; do
+limits=(36)
+[[ $ALL_FAULTS == 1 ]] && limits=(20 36)
+for limit in "${limits[@]}"; do
   note "a file-size limit (ulimit -f $limit KiB): write fails with EFBIG, SIGXFSZ ignored"
   dir=runs/ulimit-$limit
   FAULTS_TRIED=$((FAULTS_TRIED + 1))

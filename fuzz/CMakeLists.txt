@@ -1,4 +1,4 @@
-# libFuzzer targets for the files polydem reads (issue: robustness). Built only by the
+# libFuzzer targets for the files polydem reads. Built only by the
 # fuzz preset (clang, POLYDEM_FUZZ=ON): the libraries get -fsanitize=fuzzer-no-link,
 # address,undefined from POLYDEM_SANITIZE, the targets link libFuzzer's main.
 # ctest --preset fuzz runs each target for POLYDEM_FUZZ_SECONDS over fuzz/corpus/.

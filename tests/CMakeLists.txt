@@ -58,7 +58,7 @@ polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp
 # PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
 polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures)
 
-# Robustness (issue: faults, corrupted files, blow-ups, hostile input): damaged files
+# Robustness against faults, corrupted files, blow-ups and hostile input: damaged files
 # refused by resume and analyze; signals during writes and a full disk, with a small
 # write(2) wrapper preloaded into polydem (tests only); blow-ups provoked and resumed.
 add_library(polydem_fault_injection MODULE cli/fault_injection.cpp)

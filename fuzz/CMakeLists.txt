@@ -18,6 +18,6 @@ foreach(target config_toml checkpoint snapshot)
   add_test(NAME fuzz_${target}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz_target.sh $<TARGET_FILE:fuzz_${target}>
             ${POLYDEM_FUZZ_SECONDS} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}
-            ${CMAKE_CURRENT_BINARY_DIR}/work/${target} ${dictionary})
+            ${CMAKE_CURRENT_BINARY_DIR}/scratch/${target} ${dictionary})
   set_tests_properties(fuzz_${target} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()

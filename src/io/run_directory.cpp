@@ -1,6 +1,7 @@
 #include "io/run_directory.hpp"
 
 #include "io/files.hpp"
+#include "io/json_text.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/vtk_snapshot.hpp"
 
@@ -167,27 +168,6 @@ void RunDirectory::appendPullout(const std::vector<PulloutRecord>& records, std:
   pullout_.flush();
   if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot write (disk full?)");
 }
-
-namespace {
-
-std::string jsonNumber(double value) {
-  if (!std::isfinite(value)) return "null";
-  char text[40];
-  std::snprintf(text, sizeof(text), "%.10g", value);
-  return text;
-}
-
-std::string jsonString(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
-
-}  // namespace
 
 std::string forceCurveJson(const ForceCurveReport& r, int indent) {
   const std::string pad(static_cast<std::size_t>(indent), ' ');

@@ -1,6 +1,7 @@
 #include "io/scene_output.hpp"
 
 #include "io/files.hpp"
+#include "io/json_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -21,22 +22,6 @@ void flushOrThrow(std::ofstream& out, const fs::path& path) {
   if (!out) throw FileError(path.string() + ": cannot write (disk full?)");
 }
 
-std::string jsonNumber(double value) {
-  if (!std::isfinite(value)) return "null";
-  char text[40];
-  std::snprintf(text, sizeof(text), "%.10g", value);
-  return text;
-}
-
-std::string jsonString(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
 
 /// A CSV field: quoted when it holds a comma or a quote.
 std::string csvField(const std::string& text) {

@@ -76,6 +76,14 @@ std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, Ru
     const std::vector<char> bytes = readFile(path);
     Pullout run = Pullout::fromDepositedBed(config, bytes.data(), bytes.size(), threads);
     dir.log("deposited bed loaded from the cache: " + path.string());
+    const BedReport& bed = run.bed();
+    char line[320];
+    std::snprintf(line, sizeof(line),
+                  "deposit (cached bed): %lld grains, %.4g m high (mean surface), packing fraction %.4g; plate "
+                  "%.4g m below the surface at %.4g %% of the bed height; %s",
+                  static_cast<long long>(bed.grains), bed.bedHeight, bed.packingFraction, bed.plateDepth,
+                  100.0 * bed.plateHeightFraction, bed.settled() ? "settled" : "NOT settled");
+    dir.log(line);
     std::fprintf(stderr, "polydem: deposited bed loaded from the cache %s\n", path.c_str());
     return run;
   } catch (const std::exception& e) {
@@ -177,6 +185,21 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
       dir.log(prefix + line);
       std::fprintf(stderr, "%s\n", line.c_str());
     }
+    if (!run.unsettledStop().empty()) {
+      progress.finish();
+      checkpoint();
+      dir.writeSummary(summary(false), run.records());
+      dir.log("stopped before the pull: " + run.unsettledStop());
+      std::fprintf(stderr,
+                   "polydem: stopped before the pull: %s\n"
+                   "  a bed that is still moving would load the plate with the grains' motion, not their weight\n"
+                   "  checkpoint written: %s\n"
+                   "  to settle longer:   polydem resume %s --set deposition.max_settle_time=SECONDS\n"
+                   "  to pull it anyway:  polydem resume %s --set deposition.allow_unsettled=true\n",
+                   run.unsettledStop().c_str(), newestCheckpointName(dir).c_str(), dir.root().c_str(),
+                   dir.root().c_str());
+      return kExitFailure;
+    }
     if (run.records().size() > recordsWritten) {
       dir.appendPullout(run.records(), recordsWritten);
       dir.appendBoxes(measurements.takeBoxRows());
@@ -233,6 +256,7 @@ RunSummary finishedSummary(const Pullout& run, const RunConfig& config, int thre
   s.particleStepsPerSecond =
       s.wallSeconds > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.grains) / s.wallSeconds : 0.0;
   s.finished = run.done();
+  s.bed = run.bed();
   return s;
 }
 
@@ -305,7 +329,9 @@ namespace {
 bool changeableOnResume(const std::string& key) {
   for (const char* table : {"time.", "contact.", "health.", "output.", "analysis."})
     if (key.starts_with(table)) return true;
-  return false;
+  // A run held at an unsettled deposition stage goes on from where it stopped: settling
+  // longer gives the bed a longer limit would have given from the start.
+  return key == "deposition.max_settle_time" || key == "deposition.allow_unsettled";
 }
 
 std::string keyOf(const std::string& assignment) {
@@ -342,7 +368,8 @@ int resumeCommand(const ResumeArguments& args) {
       throw ConfigError(
           "resume --set " + assignment + ": '" + key +
           "' shapes the state already in the checkpoint and cannot change on resume; only time.*, "
-          "contact.*, health.*, output.* and analysis.* can (start a new run for the others)");
+          "contact.*, health.*, output.*, analysis.*, deposition.max_settle_time and "
+          "deposition.allow_unsettled can (start a new run for the others)");
   }
   if (!args.overrides.empty()) {
     try {

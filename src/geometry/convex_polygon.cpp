@@ -86,11 +86,12 @@ ConvexPolygon regularPolygon(int corners, double radius, double phase) {
   return result;
 }
 
-ConvexPolygon randomGrain(const GrainShapeSettings& settings, std::uint64_t seed, std::uint64_t tag) {
-  SplitMix64 rng = SplitMix64::forStream(seed, tag);
-  const int corners = rng.uniformInt(settings.minCorners, settings.maxCorners);
-  const double radius = settings.meanRadius *
-                        rng.uniform(1.0 - settings.radiusSpread, 1.0 + settings.radiusSpread);
+namespace {
+
+/// The first round's rule: sorted uniform angles on the circle. Draws whose corners leave
+/// an angular gap of 180 degrees or more are rejected, since the circle would then not be
+/// the shape's circum-circle.
+ConvexPolygon cornersAtRandomAngles(SplitMix64& rng, int corners, double radius) {
   constexpr double twoPi = 2.0 * std::numbers::pi;
   std::vector<double> angles(static_cast<std::size_t>(corners));
   for (;;) {
@@ -108,7 +109,87 @@ ConvexPolygon randomGrain(const GrainShapeSettings& settings, std::uint64_t seed
   ConvexPolygon polygon;
   polygon.vertices.reserve(angles.size());
   for (double a : angles) polygon.vertices.push_back({radius * std::cos(a), radius * std::sin(a)});
+  return polygon;
+}
+
+// Short half-axis of the ellipse rule: (kShortAxisMin + kShortAxisSpan u) R.
+constexpr double kShortAxisMin = 0.8;
+constexpr double kShortAxisSpan = 0.2;
+
+/// The authors' rule: equal parametric angles on an ellipse (long half-axis R along x,
+/// the first corner on it, so R is the circum-radius), then a random turn.
+ConvexPolygon cornersOnEllipse(SplitMix64& rng, int corners, double radius) {
+  const double shortAxis = (kShortAxisMin + kShortAxisSpan * rng.uniform()) * radius;
+  const double turn = 2.0 * std::numbers::pi * rng.uniform();
+  const double c = std::cos(turn);
+  const double s = std::sin(turn);
+  ConvexPolygon polygon;
+  polygon.vertices.reserve(static_cast<std::size_t>(corners));
+  for (int k = 0; k < corners; ++k) {
+    const double t = 2.0 * std::numbers::pi * k / corners;
+    const double x = radius * std::cos(t);
+    const double y = shortAxis * std::sin(t);
+    polygon.vertices.push_back({c * x - s * y, s * x + c * y});
+  }
+  return polygon;
+}
+
+}  // namespace
+
+ConvexPolygon randomGrain(const GrainShapeSettings& settings, std::uint64_t seed, std::uint64_t tag) {
+  SplitMix64 rng = SplitMix64::forStream(seed, tag);
+  const int corners = rng.uniformInt(settings.minCorners, settings.maxCorners);
+  const double radius =
+      settings.meanRadius * rng.uniform(1.0 - settings.radiusSpread, 1.0 + settings.radiusSpread);
+  const ConvexPolygon polygon = settings.rule == GrainShapeRule::RandomAngles
+                                    ? cornersAtRandomAngles(rng, corners, radius)
+                                    : cornersOnEllipse(rng, corners, radius);
   return centredOnCentroid(polygon);
+}
+
+double expectedEllipseGrainArea(const GrainShapeSettings& settings) {
+  // E[R^2] for R uniform in [1 - s, 1 + s] r_mean; E[b/a] = 0.9; corner count uniform.
+  const double s = settings.radiusSpread;
+  const double meanSquareRadius = settings.meanRadius * settings.meanRadius * (1.0 + s * s / 3.0);
+  double polygonFactor = 0.0;
+  for (int n = settings.minCorners; n <= settings.maxCorners; ++n)
+    polygonFactor += 0.5 * n * std::sin(2.0 * std::numbers::pi / n);
+  polygonFactor /= settings.maxCorners - settings.minCorners + 1;
+  return polygonFactor * (kShortAxisMin + 0.5 * kShortAxisSpan) * meanSquareRadius;
+}
+
+double secondMomentAspectRatio(const ConvexPolygon& polygon) {
+  // Second moments of area about the centroid by the triangle fan from the centroid.
+  const Vec2 centre = massProperties(polygon).centroid;
+  double xx = 0.0, yy = 0.0, xy = 0.0;
+  const std::size_t n = polygon.vertices.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p = polygon.vertices[i] - centre;
+    const Vec2 q = polygon.vertices[(i + 1) % n] - centre;
+    const double cross = p.x * q.y - q.x * p.y;
+    xx += cross * (p.x * p.x + p.x * q.x + q.x * q.x);
+    yy += cross * (p.y * p.y + p.y * q.y + q.y * q.y);
+    xy += cross * (2.0 * p.x * p.y + p.x * q.y + q.x * p.y + 2.0 * q.x * q.y);
+  }
+  // The common factors (1/12, 1/24) cancel in the ratio once xy is scaled to match.
+  xy *= 0.5;
+  const double mean = 0.5 * (xx + yy);
+  const double deviation = std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy);
+  return std::sqrt((mean - deviation) / (mean + deviation));
+}
+
+const char* grainShapeRuleName(GrainShapeRule rule) {
+  return rule == GrainShapeRule::RandomAngles ? "random-angles" : "ellipse";
+}
+
+bool parseGrainShapeRule(const std::string& name, GrainShapeRule& rule) {
+  if (name == "ellipse")
+    rule = GrainShapeRule::Ellipse;
+  else if (name == "random-angles")
+    rule = GrainShapeRule::RandomAngles;
+  else
+    return false;
+  return true;
 }
 
 }  // namespace polydem

@@ -85,7 +85,11 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
   key.help = help;
   key.read = [name, section, field](RunConfig& c, const toml::node& node, const std::string& at) {
     T& target = c.*section.*field;
-    if constexpr (std::is_same_v<T, double>) {
+    if constexpr (std::is_same_v<T, bool>) {
+      auto b = node.as_boolean();
+      if (!b) throw ConfigError(at + ": key " + quoted(name) + " must be true or false");
+      target = b->get();
+    } else if constexpr (std::is_same_v<T, double>) {
       if (auto v = node.as_floating_point()) target = v->get();
       else if (auto i = node.as_integer()) target = static_cast<double>(i->get());
       else throw ConfigError(at + ": key " + quoted(name) + " must be a number");
@@ -112,7 +116,8 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
   };
   key.write = [section, field](const RunConfig& c) -> std::string {
     const T& value = c.*section.*field;
-    if constexpr (std::is_same_v<T, double>) return formatDouble(value);
+    if constexpr (std::is_same_v<T, bool>) return value ? "true" : "false";
+    else if constexpr (std::is_same_v<T, double>) return formatDouble(value);
     else if constexpr (std::is_same_v<T, std::string>) return tomlString(value);
     else if constexpr (std::is_same_v<T, std::vector<double>>) {
       std::string list = "[";
@@ -129,7 +134,7 @@ Key makeKey(std::string name, Section RunConfig::*section, T Section::*field, co
     };
     if constexpr (std::is_same_v<T, std::vector<double>>) {
       for (double v : c.*section.*field) checkOne(v);
-    } else if constexpr (!std::is_same_v<T, std::string>) {
+    } else if constexpr (!std::is_same_v<T, std::string> && !std::is_same_v<T, bool>) {
       checkOne(static_cast<double>(c.*section.*field));
     } else {
       (void)(c.*section.*field);  // strings have no range (clang: the captures are used)
@@ -153,6 +158,8 @@ const std::vector<Key>& keys() {
     k.push_back(makeKey("grains.radius_spread", &R::grains, &GrainConfig::radiusSpread, "",
                         "circum-radius uniform in [1-s, 1+s] r_mean", {0.0, 0.9}));
     k.push_back(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
+    k.push_back(makeKey("grains.shape", &R::grains, &GrainConfig::shape, "",
+                        "corner placement: \"ellipse\" (the authors' rule) or \"random-angles\" (first round's)"));
     k.push_back(makeKey("contact.youngs_modulus", &R::contact, &ContactConfig::youngModulus, "N/m", "Y", kPositive));
     k.push_back(makeKey("contact.damping", &R::contact, &ContactConfig::damping, "", "gamma", kNonNegative));
     k.push_back(makeKey("contact.mu", &R::contact, &ContactConfig::mu, "", "friction coefficient of the pullout",
@@ -173,14 +180,16 @@ const std::vector<Key>& keys() {
                         "grains dropped before the plate is placed", {1, 5e6}));
     k.push_back(makeKey("deposition.grains_above", &R::deposition, &DepositionConfig::grainsAbove, "",
                         "grains dropped on top of the plate", {0, 5e6}));
-    k.push_back(makeKey("deposition.settle_energy", &R::deposition, &DepositionConfig::settleEnergy, "J",
-                        "settled when kinetic energy per grain is below this", kPositive));
+    k.push_back(makeKey("deposition.settle_energy_ratio", &R::deposition, &DepositionConfig::settleEnergyRatio,
+                        "m g r_mean", "settled when kinetic energy per grain is below this", kPositive));
     k.push_back(makeKey("deposition.max_settle_time", &R::deposition, &DepositionConfig::maxSettleTime, "s",
                         "longest settling of one stage", kPositive));
     k.push_back(makeKey("deposition.relax_time", &R::deposition, &DepositionConfig::relaxTime, "s",
                         "relaxation after friction is switched on", kNonNegative));
     k.push_back(makeKey("deposition.friction", &R::deposition, &DepositionConfig::friction, "",
                         "mu while depositing", kNonNegative));
+    k.push_back(makeKey("deposition.allow_unsettled", &R::deposition, &DepositionConfig::allowUnsettled, "",
+                        "pull a bed that did not settle within max_settle_time"));
     k.push_back(makeKey("pull.duration", &R::pull, &PullConfig::duration, "s", "time of pulling", kPositive));
     k.push_back(makeKey("pull.record_interval", &R::pull, &PullConfig::recordInterval, "s",
                         "time between rows of pullout.csv", kPositive));
@@ -364,9 +373,13 @@ void validateConfig(const RunConfig& c) {
   if (c.grains.meanRadius * (1.0 + c.grains.radiusSpread) * 4.0 > c.box.width)
     throw ConfigError("key 'box.width' = " + formatDouble(c.box.width) + " m is narrower than two grains");
 
+  GrainShapeRule rule{};
+  if (!parseGrainShapeRule(c.grains.shape, rule))
+    throw ConfigError("key 'grains.shape' = " + tomlString(c.grains.shape) +
+                      " is not a shape rule: it must be \"ellipse\" or \"random-angles\"");
+
   // Room for the loose grains: rows are about 0.4 dense, the settled bed about 0.8.
-  const GrainShapeSettings shape{c.grains.minCorners, c.grains.maxCorners, c.grains.meanRadius,
-                                 c.grains.radiusSpread};
+  const GrainShapeSettings shape = grainShapeOf(c.grains);
   const int total = c.deposition.grainsBelow + c.deposition.grainsAbove;
   double lightest = std::numeric_limits<double>::infinity();
   double areaSum = 0.0;

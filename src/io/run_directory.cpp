@@ -227,6 +227,16 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
   json << "  \"threads\": " << s.threads << ",\n";
   json << "  \"particle_steps_per_second\": " << s.particleStepsPerSecond << ",\n";
   json << "  \"records\": " << records.size() << ",\n";
+  if (s.bed.measured()) {
+    json << "  \"bed_height_m\": " << s.bed.bedHeight << ",\n";
+    json << "  \"plate_depth_m\": " << s.bed.plateDepth << ",\n";
+    json << "  \"plate_height_fraction\": " << s.bed.plateHeightFraction << ",\n";
+    json << "  \"packing_fraction\": " << s.bed.packingFraction << ",\n";
+    json << "  \"bed_grains\": " << s.bed.grains << ",\n";
+    json << "  \"bed_settled\": " << (s.bed.settled() ? "true" : "false") << ",\n";
+    json << "  \"settle_seconds\": [" << s.bed.settleSecondsBelow << ", " << s.bed.settleSecondsAbove << "],\n";
+    json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove << "],\n";
+  }
   if (peak != nullptr) {
     json << "  \"peak_force_N\": " << peak->forceY << ",\n";
     json << "  \"peak_dh_m\": " << peak->dh;

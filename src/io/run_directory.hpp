@@ -41,6 +41,7 @@ struct RunSummary {
   double particleStepsPerSecond = 0.0;
   int threads = 1;
   bool finished = false;
+  BedReport bed;  ///< the deposited bed (measured() false before deposition ends)
 };
 
 class RunDirectory {

@@ -638,12 +638,14 @@ class SceneParser {
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
       Reader r(t, "deposit[" + std::to_string(i) + "]", source_,
-               {"grains", "seed", "min_corners", "max_corners", "mean_radius", "radius_spread", "left",
+               {"grains", "seed", "shape", "min_corners", "max_corners", "mean_radius", "radius_spread", "left",
                 "right", "bottom", "material", "settle_energy", "max_settle_time"});
       SceneDeposit d;
       if (!r.has("grains")) throw ConfigError(r.here() + ": " + r.path() + " needs 'grains' (how many)");
       d.grains = static_cast<int>(r.integer("grains", 0, 1, 5e6));
       d.seed = r.integer("seed", d.seed, 0, 9.2e18);
+      parseGrainShapeRule(r.string("shape", grainShapeRuleName(d.shape.rule), {"ellipse", "random-angles"}),
+                          d.shape.rule);
       d.shape.minCorners =
           static_cast<int>(r.integer("min_corners", d.shape.minCorners, 3, kMaxPolygonCorners));
       d.shape.maxCorners =
@@ -820,6 +822,7 @@ std::string writeScene(const SceneConfig& c) {
     out << "\n[[deposit]]\n";
     out << "grains = " << d.grains << "\n";
     out << "seed = " << d.seed << "\n";
+    out << "shape = " << tomlBasicString(grainShapeRuleName(d.shape.rule)) << "   # corner placement\n";
     out << "min_corners = " << d.shape.minCorners << "\n";
     out << "max_corners = " << d.shape.maxCorners << "\n";
     out << "mean_radius = " << formatTomlDouble(d.shape.meanRadius) << "   # m\n";

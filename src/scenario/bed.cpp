@@ -3,12 +3,12 @@
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <sstream>
-#include <unistd.h>
 
 namespace polydem {
 namespace {
@@ -20,7 +20,9 @@ std::uint64_t settingsKey(const BedSettings& s) {
   h.add(std::uint32_t{1});  // bump when the deposition protocol changes
   h.add(kEngineRevision);
   h.add(s.grains), h.add(s.seed), h.add(s.aspectRatio), h.add(s.packingFraction);
-  h.add(s.shape.minCorners), h.add(s.shape.maxCorners), h.add(s.shape.meanRadius), h.add(s.shape.radiusSpread);
+  h.add(s.shape.minCorners), h.add(s.shape.maxCorners), h.add(s.shape.meanRadius),
+      h.add(s.shape.radiusSpread);
+  h.add(static_cast<std::uint32_t>(s.shape.rule));
   h.add(s.density), h.add(s.world.timeStep), h.add(s.world.gravity), h.add(s.world.contact);
   h.add(s.world.verletSkin), h.add(s.depositionFriction);
   h.add(s.settle.kineticEnergyPerGrain), h.add(s.settle.maxSteps), h.add(s.settle.checkInterval);
@@ -33,7 +35,8 @@ Bed depositBed(const BedSettings& settings, int threads) {
   WorldSettings worldSettings = settings.world;
   worldSettings.threads = threads;
   const double grainArea = meanGrainArea(settings.shape, settings.seed);
-  const double width = std::sqrt(settings.grains * grainArea / (settings.packingFraction * settings.aspectRatio));
+  const double width =
+      std::sqrt(settings.grains * grainArea / (settings.packingFraction * settings.aspectRatio));
   // The loose rows stand about twice as tall as the settled bed; the walls reach above.
   const double wallHeight = 3.0 * settings.aspectRatio * width + 0.1;
   Bed bed{World(worldSettings), {}, width};
@@ -62,8 +65,8 @@ Bed replicateBed(const Bed& bed, int copies, int threads) {
     for (std::uint32_t tag : bed.world.tags()) {
       const BodyState b = bed.world.body(tag);
       if (b.motion != Motion::Dynamic) continue;
-      result.world.addGrain(bed.world.localShape(tag), b.position + shift, b.angle, b.mass / b.area, b.velocity,
-                            b.angularVelocity);
+      result.world.addGrain(bed.world.localShape(tag), b.position + shift, b.angle, b.mass / b.area,
+                            b.velocity, b.angularVelocity);
     }
   }
   return result;
@@ -71,7 +74,8 @@ Bed replicateBed(const Bed& bed, int copies, int threads) {
 
 Bed loadOrDepositBed(const BedSettings& settings, const std::filesystem::path& cacheDirectory, int threads) {
   char name[64];
-  std::snprintf(name, sizeof(name), "bed-%016llx.pdw", static_cast<unsigned long long>(settingsKey(settings)));
+  std::snprintf(name, sizeof(name), "bed-%016llx.pdw",
+                static_cast<unsigned long long>(settingsKey(settings)));
   const std::filesystem::path file = cacheDirectory / name;
   if (std::ifstream in{file, std::ios::binary}) {
     const std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -88,7 +92,8 @@ Bed loadOrDepositBed(const BedSettings& settings, const std::filesystem::path& c
   }
   Bed bed = depositBed(settings, threads);
   ByteWriter header;
-  header.put(bed.walls.left), header.put(bed.walls.bottom), header.put(bed.walls.right), header.put(bed.width);
+  header.put(bed.walls.left), header.put(bed.walls.bottom), header.put(bed.walls.right),
+      header.put(bed.width);
   const std::vector<char> state = bed.world.serialize();
   std::filesystem::create_directories(cacheDirectory);
   // A temporary of this process's own: tests running side by side may cache the same bed.

@@ -3,11 +3,18 @@
 namespace polydem {
 namespace {
 
-/// SPEC.md section 2: ~12000 grains in a box about 1 m wide, plate 0.4 x 0.02 m at
-/// 0.75 m depth, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct defaults are these.
+/// SPEC.md section 2: ~12000 grains in a box 1 m wide, plate 0.4 x 0.02 m at 0.75 m
+/// depth and 26.7 % of the bed height, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct
+/// defaults are these, but for the grain counts: the paper's "3000, then ~9000" put the
+/// plate at about 25 % of the height once flattening has removed the grains above the
+/// lowest column (a settled bed of these grains packs at about 0.83-0.84), so the first
+/// drop is 3250 grains and the second 8900 (12150 in all), which gives the paper's depth
+/// and height fraction (measured values: README, "The paper preset's bed").
 RunConfig paper() {
   RunConfig c;
   c.run.preset = "paper";
+  c.deposition.grainsBelow = 3250;
+  c.deposition.grainsAbove = 8900;
   return c;
 }
 
@@ -25,8 +32,7 @@ RunConfig scaledDefault() {
   c.plate.velocity = 0.02;
   c.deposition.grainsBelow = 120;
   c.deposition.grainsAbove = 360;
-  c.deposition.settleEnergy = 1e-5;
-  c.deposition.maxSettleTime = 0.6;
+  c.deposition.maxSettleTime = 1.5;  // each stage settles in about 0.9 s
   c.deposition.relaxTime = 0.02;
   c.pull.duration = 2.0;
   c.pull.recordInterval = 0.002;
@@ -50,8 +56,7 @@ RunConfig tiny() {
   c.plate.velocity = 0.02;
   c.deposition.grainsBelow = 60;
   c.deposition.grainsAbove = 180;
-  c.deposition.settleEnergy = 1e-5;
-  c.deposition.maxSettleTime = 0.4;
+  c.deposition.maxSettleTime = 1.5;  // each stage settles in about 0.8-0.95 s
   c.deposition.relaxTime = 0.01;
   c.pull.duration = 0.25;
   c.pull.recordInterval = 0.0025;
@@ -65,8 +70,11 @@ RunConfig tiny() {
 std::vector<PresetInfo> presets() {
   return {
       {"tiny", "240 grains, soft contacts (Y = 1e8 N/m), 5 mm of pull: seconds, for tests and checks"},
-      {"default", "480 grains, the paper's physics with the geometry scaled by 1/5: under 5 minutes on 2 cores"},
-      {"paper", "the paper's setup: ~12000 grains, 1 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 m/s"},
+      {"default",
+       "480 grains, the paper's physics with the geometry scaled by 1/5: under 5 minutes on 2 cores"},
+      {"paper",
+       "the paper's setup: ~12000 grains (3250 + 8900), 1 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 "
+       "m/s"},
   };
 }
 

@@ -14,8 +14,9 @@ namespace {
 constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks
 constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
-constexpr std::uint32_t kFormatVersion = 2;  // 2: records carry the cone angle
-constexpr long kMaxStageSteps = 1L << 53;    // exact in a double, no overflow in stage arithmetic
+// 2: records carry the cone angle; 3: the bed report (settling, height, depth, packing)
+constexpr std::uint32_t kFormatVersion = 3;
+constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
   WorldSettings s;
@@ -34,7 +35,7 @@ WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
 RowFillSettings rowsOf(const RunConfig& c, int grains, std::uint64_t firstIndex, double bottom) {
   RowFillSettings fill;
   fill.grains = grains;
-  fill.shape = {c.grains.minCorners, c.grains.maxCorners, c.grains.meanRadius, c.grains.radiusSpread};
+  fill.shape = grainShapeOf(c.grains);
   fill.density = c.grains.density;
   fill.seed = static_cast<std::uint64_t>(c.run.seed);
   fill.gap = kRowGap;
@@ -53,18 +54,24 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, do
 
 const char* stageName(PulloutStage stage) {
   switch (stage) {
-    case PulloutStage::DepositBelow: return "deposit";
-    case PulloutStage::DepositAbove: return "deposit";
-    case PulloutStage::Relax: return "settle";
-    case PulloutStage::Pull: return "pull";
-    case PulloutStage::Done: return "done";
+    case PulloutStage::DepositBelow:
+      return "deposit";
+    case PulloutStage::DepositAbove:
+      return "deposit";
+    case PulloutStage::Relax:
+      return "settle";
+    case PulloutStage::Pull:
+      return "pull";
+    case PulloutStage::Done:
+      return "done";
   }
   return "?";
 }
 
 Pullout::Pullout(const RunConfig& config, World world) : config_(config), world_(std::move(world)) {}
 
-Pullout::Pullout(const RunConfig& config, int threads) : config_(config), world_(worldSettingsOf(config, threads)) {
+Pullout::Pullout(const RunConfig& config, int threads)
+    : config_(config), world_(worldSettingsOf(config, threads)) {
   walls_ = addBox(world_, config.box.width, config.box.height, config.box.wallThickness);
   addGrainsInRows(world_, config.box.width, rowsOf(config, config.deposition.grainsBelow, 0, 0.0));
   log_.push_back("deposit: dropped " + std::to_string(config.deposition.grainsBelow) +
@@ -81,9 +88,27 @@ long Pullout::settleLimitSteps() const { return stepsFor(config_.deposition.maxS
 
 std::size_t Pullout::grainCount() const { return world_.bodyCount() - 3 - (hasPlate_ ? 1 : 0); }
 
+double Pullout::kineticEnergyRatio() const {
+  double mass = 0.0;
+  for (std::uint32_t tag : world_.tags())
+    if (world_.body(tag).motion == Motion::Dynamic) mass += world_.body(tag).mass;
+  constexpr double kGravity = 9.81;                                  // m/s^2, as in worldSettingsOf
+  const double scale = mass * kGravity * config_.grains.meanRadius;  // N * (m_mean g r_mean)
+  return scale > 0.0 ? world_.kineticEnergy() / scale : 0.0;
+}
+
 void Pullout::advance(long maxSteps) {
+  unsettledStop_.clear();
+  if (stage_ == PulloutStage::DepositBelow || stage_ == PulloutStage::DepositAbove) {
+    // Held at an unsettled stage's limit by an earlier session: it goes on when the
+    // limit was raised (settling continues) or unsettled beds are allowed.
+    if (stageSteps() >= settleLimitSteps() && stageSteps() % kSettleCheckInterval == 0 && stageSteps() > 0) {
+      finishDeposition(false, kineticEnergyRatio());
+      if (!unsettledStop_.empty()) return;
+    }
+  }
   const PulloutStage startStage = stage_;
-  while (maxSteps > 0 && stage_ == startStage && stage_ != PulloutStage::Done) {
+  while (maxSteps > 0 && stage_ == startStage && stage_ != PulloutStage::Done && unsettledStop_.empty()) {
     switch (stage_) {
       case PulloutStage::DepositBelow:
       case PulloutStage::DepositAbove: {
@@ -91,23 +116,32 @@ void Pullout::advance(long maxSteps) {
         world_.advance(chunk);
         maxSteps -= chunk;
         if (stageSteps() % kSettleCheckInterval != 0) break;
-        const double energy = world_.kineticEnergy() / static_cast<double>(grainCount());
+        const double ratio = kineticEnergyRatio();
         // A bed that has barely started falling has little kinetic energy too: settle
         // only counts once the grains have had time to fall (two check intervals).
-        const bool settled = energy < config_.deposition.settleEnergy && stageSteps() >= 2 * kSettleCheckInterval;
-        if (settled || stageSteps() >= settleLimitSteps()) finishDeposition(settled, energy);
+        const bool settled =
+            ratio < config_.deposition.settleEnergyRatio && stageSteps() >= 2 * kSettleCheckInterval;
+        if (settled || stageSteps() >= settleLimitSteps()) finishDeposition(settled, ratio);
         break;
       }
       case PulloutStage::Relax: {
+        // A bed from the cache carries its settling; an unsettled one is pulled only when allowed.
+        if (stageSteps() == 0 && bed_.measured() && !bed_.settled() && !config_.deposition.allowUnsettled) {
+          unsettledStop_ = "the deposited bed did not settle (first stage " +
+                           std::string(bed_.settledBelow ? "settled" : "not settled") + ", second stage " +
+                           (bed_.settledAbove ? "settled" : "not settled") + ")";
+          return;
+        }
         // remaining <= 0 only after a resume with a larger time step: the relaxation is over.
         const long remaining = stepsFor(config_.deposition.relaxTime, config_.time.dt) - stageSteps();
         const long chunk = std::min(maxSteps, std::max(0L, remaining));
         world_.advance(chunk);
         maxSteps -= chunk;
         if (chunk >= remaining) {
-          log_.push_back(format("settle: relaxed %.4g s with friction mu = %g; kinetic energy %.3g J per grain",
-                                config_.deposition.relaxTime, config_.contact.mu,
-                                world_.kineticEnergy() / static_cast<double>(grainCount())));
+          log_.push_back(
+              format("settle: relaxed %.4g s with friction mu = %g; kinetic energy %.3g J per grain",
+                     config_.deposition.relaxTime, config_.contact.mu,
+                     world_.kineticEnergy() / static_cast<double>(grainCount())));
           world_.setDrivenVelocity(plate_, {0.0, config_.plate.velocity});
           plateStartY_ = world_.body(plate_).position.y;
           beginStage(PulloutStage::Pull);
@@ -125,42 +159,96 @@ void Pullout::advance(long maxSteps) {
         if (stageSteps() == nextRecord) record();
         if (stageSteps() >= total) {
           world_.setDrivenVelocity(plate_, {0.0, 0.0});
-          log_.push_back(format("pull: done, dh = %.6g m after %.6g s", pullDisplacement(), config_.pull.duration));
+          log_.push_back(
+              format("pull: done, dh = %.6g m after %.6g s", pullDisplacement(), config_.pull.duration));
           beginStage(PulloutStage::Done);
         }
         break;
       }
-      case PulloutStage::Done: break;
+      case PulloutStage::Done:
+        break;
     }
   }
 }
 
-void Pullout::finishDeposition(bool settled, double energyPerGrain) {
+void Pullout::finishDeposition(bool settled, double energyRatio) {
   const double seconds = static_cast<double>(stageSteps()) * config_.time.dt;
-  log_.push_back(format(settled ? "deposit: settled after %.4g s: kinetic energy %.3g J per grain < %.3g J"
-                                : "deposit: NOT settled after %.4g s (deposition.max_settle_time): kinetic energy "
-                                  "%.3g J per grain, criterion %.3g J",
-                        seconds, energyPerGrain, config_.deposition.settleEnergy));
-  if (stage_ == PulloutStage::DepositBelow) {
+  const bool below = stage_ == PulloutStage::DepositBelow;
+  const char* which = below ? "first stage (below the plate)" : "second stage (above the plate)";
+  if (!settled && !config_.deposition.allowUnsettled) {
+    unsettledStop_ = std::string("deposition did not settle: the ") + which +
+                     " still holds a kinetic energy of " + format("%.3g", energyRatio) +
+                     " m g r_mean per grain after " + format("%.4g", seconds) +
+                     " s (deposition.max_settle_time), above deposition.settle_energy_ratio = " +
+                     format("%g", config_.deposition.settleEnergyRatio);
+    return;
+  }
+  log_.push_back(
+      format(settled ? "deposit: settled after %.4g s: kinetic energy %.3g m g r_mean per grain < %.3g"
+                     : "deposit: NOT settled after %.4g s (deposition.max_settle_time): kinetic energy "
+                       "%.3g m g r_mean per grain, criterion %.3g; pulled anyway "
+                       "(deposition.allow_unsettled = true)",
+             seconds, energyRatio, config_.deposition.settleEnergyRatio));
+  if (below) {
+    bed_.settleSecondsBelow = seconds;
+    bed_.energyRatioBelow = energyRatio;
+    bed_.settledBelow = settled ? 1 : 0;
     flattenAndPlacePlate();
     const double plateTop = world_.body(plate_).position.y + 0.5 * config_.plate.thickness;
     addGrainsInRows(world_, config_.box.width,
                     rowsOf(config_, config_.deposition.grainsAbove,
                            static_cast<std::uint64_t>(config_.deposition.grainsBelow), plateTop + kRowGap));
-    log_.push_back("deposit: dropped " + std::to_string(config_.deposition.grainsAbove) + " grains above the plate");
+    log_.push_back("deposit: dropped " + std::to_string(config_.deposition.grainsAbove) +
+                   " grains above the plate");
     beginStage(PulloutStage::DepositAbove);
     return;
   }
-  // Surface and depth of the plate in the finished bed.
-  double surface = -std::numeric_limits<double>::infinity();
-  for (std::uint32_t tag : world_.tags())
-    if (world_.body(tag).motion == Motion::Dynamic) surface = std::max(surface, world_.body(tag).position.y);
-  const double plateY = world_.body(plate_).position.y;
-  log_.push_back(format("deposit: bed of %.0f grains; plate centre at %.4g m, highest grain centre at %.4g m "
-                        "(plate depth about %.4g m)",
-                        static_cast<double>(grainCount()), plateY, surface, surface - plateY));
+  bed_.settleSecondsAbove = seconds;
+  bed_.energyRatioAbove = energyRatio;
+  bed_.settledAbove = settled ? 1 : 0;
+  measureBed();
+  log_.push_back(format("deposit: bed of %.0f grains, %.4g m high (mean surface), packing fraction %.4g",
+                        static_cast<double>(bed_.grains), bed_.bedHeight, bed_.packingFraction));
+  log_.push_back(
+      format("deposit: plate centre at %.4g m: %.4g m below the mean surface, at %.4g %% of the bed "
+             "height (highest grain centre at %.4g m)",
+             world_.body(plate_).position.y, bed_.plateDepth, 100.0 * bed_.plateHeightFraction,
+             bed_.highestGrainCentre));
   world_.setFriction(config_.contact.mu);
   beginStage(PulloutStage::Relax);
+}
+
+void Pullout::measureBed() {
+  // Surface profile as in flattenAndPlacePlate: columns four mean radii wide, the top of
+  // the highest grain in each; the mean over the columns is the surface height.
+  const double width = config_.box.width;
+  const int columns = std::max(1, static_cast<int>(width / (4.0 * config_.grains.meanRadius)));
+  std::vector<double> columnTop(static_cast<std::size_t>(columns), 0.0);
+  double area = 0.0;
+  double highest = 0.0;
+  std::int64_t grains = 0;
+  for (std::uint32_t tag : world_.tags()) {
+    const BodyState b = world_.body(tag);
+    if (b.motion != Motion::Dynamic) continue;
+    ++grains;
+    area += b.area;
+    highest = std::max(highest, b.position.y);
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Vec2& v : world_.worldShape(tag).vertices) top = std::max(top, v.y);
+    const int column = std::clamp(static_cast<int>(b.position.x / width * columns), 0, columns - 1);
+    columnTop[static_cast<std::size_t>(column)] = std::max(columnTop[static_cast<std::size_t>(column)], top);
+  }
+  double surface = 0.0;
+  for (double top : columnTop) surface += top;
+  surface /= columns;
+  const double plateY = world_.body(plate_).position.y;
+  bed_.grains = grains;
+  bed_.bedHeight = surface;
+  bed_.plateDepth = surface - plateY;
+  bed_.plateHeightFraction = surface > 0.0 ? plateY / surface : 0.0;
+  const double space = width * surface - config_.plate.width * config_.plate.thickness;
+  bed_.packingFraction = space > 0.0 ? area / space : 0.0;
+  bed_.highestGrainCentre = highest;
 }
 
 void Pullout::flattenAndPlacePlate() {
@@ -190,11 +278,12 @@ void Pullout::flattenAndPlacePlate() {
   });
   const double halfWidth = 0.5 * config_.plate.width;
   const double centre = 0.5 * width;
-  plate_ = world_.addDrivenBody(rectangle({centre - halfWidth, level}, {centre + halfWidth, level + config_.plate.thickness}),
-                                {0.0, 0.0});
+  plate_ = world_.addDrivenBody(
+      rectangle({centre - halfWidth, level}, {centre + halfWidth, level + config_.plate.thickness}),
+      {0.0, 0.0});
   hasPlate_ = true;
-  log_.push_back(format("deposit: flattened the surface at %.4g m (removed %.0f grains), plate laid on it", level,
-                        static_cast<double>(removed)));
+  log_.push_back(format("deposit: flattened the surface at %.4g m (removed %.0f grains), plate laid on it",
+                        level, static_cast<double>(removed)));
 }
 
 void Pullout::record() {
@@ -230,11 +319,16 @@ double Pullout::progress() const {
   const double total = 2.0 * settle + relax + pull;
   const double inStage = static_cast<double>(stageSteps());
   switch (stage_) {
-    case PulloutStage::DepositBelow: return std::min(inStage, settle) / total;
-    case PulloutStage::DepositAbove: return (settle + std::min(inStage, settle)) / total;
-    case PulloutStage::Relax: return (2.0 * settle + inStage) / total;
-    case PulloutStage::Pull: return (2.0 * settle + relax + inStage) / total;
-    case PulloutStage::Done: return 1.0;
+    case PulloutStage::DepositBelow:
+      return std::min(inStage, settle) / total;
+    case PulloutStage::DepositAbove:
+      return (settle + std::min(inStage, settle)) / total;
+    case PulloutStage::Relax:
+      return (2.0 * settle + inStage) / total;
+    case PulloutStage::Pull:
+      return (2.0 * settle + relax + inStage) / total;
+    case PulloutStage::Done:
+      return 1.0;
   }
   return 0.0;
 }
@@ -257,6 +351,7 @@ std::vector<char> Pullout::serialize() const {
   w.put(plateStartY_);
   w.put(wallSeconds_);
   w.putArray(records_);
+  w.put(bed_);
   const std::vector<char> world = world_.serialize();
   w.putArray(world);
   Fnv1a checksum;
@@ -283,12 +378,13 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   h.add(kEngineRevision);
   h.add(c.run.seed);
   h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
-  h.add(c.grains.radiusSpread), h.add(c.grains.density);
+  h.add(c.grains.radiusSpread), h.add(c.grains.density),
+      h.add(static_cast<std::uint32_t>(grainShapeOf(c.grains).rule));
   h.add(c.contact.youngModulus), h.add(c.contact.damping), h.add(c.contact.tangentialStiffnessRatio);
   h.add(c.contact.tangentialDamping), h.add(c.time.dt), h.add(c.broadphase.skin);
   h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
   h.add(c.plate.width), h.add(c.plate.thickness);
-  h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergy);
+  h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);
   h.add(c.deposition.maxSettleTime), h.add(c.deposition.relaxTime), h.add(c.deposition.friction);
   return h.value();
 }
@@ -297,7 +393,8 @@ bool Pullout::atDepositedBed() const { return stage_ == PulloutStage::Relax && s
 
 Pullout Pullout::fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads) {
   Pullout run = deserialize(config, data, size, threads);
-  if (!run.atDepositedBed()) throw FormatError("not a deposited bed (the state is not at the end of deposition)");
+  if (!run.atDepositedBed())
+    throw FormatError("not a deposited bed (the state is not at the end of deposition)");
   // The cache key holds every setting that shaped the bed: nothing was changed.
   run.log_.clear();
   run.settingsChangedOnResume_ = false;
@@ -319,6 +416,7 @@ struct CheckpointFields {
   double plateStartY = 0.0;
   double wallSeconds = 0.0;
   std::vector<PulloutRecord> records;
+  BedReport bed;
   std::vector<char> world;
 };
 
@@ -334,6 +432,14 @@ CheckpointFields readCheckpointFields(ByteReader& r) {
   f.plateStartY = r.get<double>("plate start");
   f.wallSeconds = r.get<double>("wall seconds");
   f.records = r.getArray<PulloutRecord>("records");
+  f.bed = r.get<BedReport>("bed report");
+  if (f.bed.settledBelow > 1 || f.bed.settledAbove > 1)
+    throw FormatError("invalid settle flag in checkpoint");
+  for (double v : {f.bed.bedHeight, f.bed.plateDepth, f.bed.plateHeightFraction, f.bed.packingFraction,
+                   f.bed.highestGrainCentre, f.bed.settleSecondsBelow, f.bed.settleSecondsAbove,
+                   f.bed.energyRatioBelow, f.bed.energyRatioAbove})
+    if (!std::isfinite(v))
+      throw FormatError("the bed report of the checkpoint holds a value that is not finite");
   f.world = r.getArray<char>("world");
   if (r.remaining() != 0) throw FormatError("trailing bytes in checkpoint");
   return f;
@@ -343,7 +449,8 @@ CheckpointFields readCheckpointFields(ByteReader& r) {
 
 Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {
   if (size < sizeof(kMagic) + sizeof(kFormatVersion) + sizeof(std::uint64_t))
-    throw FormatError("truncated: " + std::to_string(size) + " bytes are too short to be a polydem checkpoint");
+    throw FormatError("truncated: " + std::to_string(size) +
+                      " bytes are too short to be a polydem checkpoint");
   ByteReader r(data, size - sizeof(std::uint64_t));
   char magic[8];
   for (char& c : magic) c = r.get<char>("magic");
@@ -411,6 +518,7 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
   run.plateStartY_ = f.plateStartY;
   run.wallSeconds_ = f.wallSeconds;
   run.records_ = std::move(f.records);
+  run.bed_ = f.bed;
   run.followConfig(config, threads);
   return run;
 }

@@ -36,14 +36,34 @@ enum class PulloutStage : std::uint8_t { DepositBelow = 0, DepositAbove = 1, Rel
 const char* stageName(PulloutStage stage);
 
 struct PulloutRecord {
-  double time = 0.0;       ///< s since the pull started
-  double dh = 0.0;         ///< plate displacement (m)
-  double forceY = 0.0;     ///< N, resistance (see the header comment for the sign)
-  double forceX = 0.0;     ///< N
+  double time = 0.0;    ///< s since the pull started
+  double dh = 0.0;      ///< plate displacement (m)
+  double forceY = 0.0;  ///< N, resistance (see the header comment for the sign)
+  double forceX = 0.0;  ///< N
   std::int32_t plateContacts = 0;
   std::int32_t unused = 0;  ///< keeps the struct free of padding: it is written to checkpoints as bytes
-  double dForce = 0.0;     ///< force-weighted mean |distance| of plate contacts from its centre, in half widths
-  double alphaDeg = std::numeric_limits<double>::quiet_NaN();  ///< cone side angle (deg), set by the record observer
+  double dForce = 0.0;  ///< force-weighted mean |distance| of plate contacts from its centre, in half widths
+  double alphaDeg =
+      std::numeric_limits<double>::quiet_NaN();  ///< cone side angle (deg), set by the record observer
+};
+
+/// The deposited bed as measured when deposition ends (SPEC.md section 2), kept in the
+/// state so that a run from a cached bed reports it too. Heights from the box floor.
+struct BedReport {
+  double bedHeight = 0.0;            ///< mean surface height (m): mean top of the grains per column
+  double plateDepth = 0.0;           ///< mean surface above the plate centre (m)
+  double plateHeightFraction = 0.0;  ///< plate centre height / bed height
+  double packingFraction = 0.0;      ///< grain area / (box width * bed height - plate area)
+  double highestGrainCentre = 0.0;   ///< m
+  std::int64_t grains = 0;
+  double settleSecondsBelow = 0.0;  ///< simulated seconds each stage settled (or ran) for
+  double settleSecondsAbove = 0.0;
+  double energyRatioBelow = 0.0;  ///< kinetic energy per grain / (m_mean g r_mean) at its end
+  double energyRatioAbove = 0.0;
+  std::uint32_t settledBelow = 0;  ///< 1 if the stage met deposition.settle_energy_ratio
+  std::uint32_t settledAbove = 0;  ///< (32 bits: the struct is written as bytes, no padding)
+  bool measured() const { return grains > 0; }
+  bool settled() const { return settledBelow != 0 && settledAbove != 0; }
 };
 
 /// Called with the world at every record, before the record is stored: the analysis
@@ -73,6 +93,12 @@ class Pullout {
   std::uint32_t plateTag() const { return plate_; }
   std::size_t grainCount() const;
   const std::vector<PulloutRecord>& records() const { return records_; }
+  /// The bed as it was at the end of deposition (measured() is false before).
+  const BedReport& bed() const { return bed_; }
+  /// Non-empty while the run is held at the end of a deposition stage that did not
+  /// settle within deposition.max_settle_time and deposition.allow_unsettled is false:
+  /// advance() does nothing until the run is resumed with settings that let it go on.
+  const std::string& unsettledStop() const { return unsettledStop_; }
   /// Log lines of what happened since the last call (settling, flattening, plate).
   std::vector<std::string> takeLog();
 
@@ -102,7 +128,10 @@ class Pullout {
  private:
   Pullout(const RunConfig& config, World world);
   void beginStage(PulloutStage stage);
-  void finishDeposition(bool settled, double energyPerGrain);
+  void finishDeposition(bool settled, double energyRatio);
+  void measureBed();
+  /// Kinetic energy per grain over m_mean g r_mean: the settle criterion's measure.
+  double kineticEnergyRatio() const;
   void flattenAndPlacePlate();
   void record();
   /// Applies the configuration's time step and contact law to a deserialized run.
@@ -120,6 +149,8 @@ class Pullout {
   double plateStartY_ = 0.0;
   double wallSeconds_ = 0.0;
   std::vector<PulloutRecord> records_;
+  BedReport bed_;
+  std::string unsettledStop_;
   std::vector<std::string> log_;
   RecordObserver observer_;
   bool settingsChangedOnResume_ = false;

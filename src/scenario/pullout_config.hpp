@@ -6,6 +6,8 @@
 // (SPEC.md section 2) except where a field says otherwise.
 #pragma once
 
+#include "geometry/convex_polygon.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -17,9 +19,12 @@ namespace polydem {
 struct GrainConfig {
   int minCorners = 6;
   int maxCorners = 13;
-  double meanRadius = 0.005;   ///< r_mean (m)
-  double radiusSpread = 0.5;   ///< circum-radius uniform in [1 - s, 1 + s] r_mean
-  double density = 5000.0;     ///< rho (kg/m^2)
+  double meanRadius = 0.005;  ///< r_mean (m)
+  double radiusSpread = 0.5;  ///< circum-radius uniform in [1 - s, 1 + s] r_mean
+  double density = 5000.0;    ///< rho (kg/m^2)
+  /// Corner placement (SPEC.md section 1): "ellipse" (the authors' rule, the default) or
+  /// "random-angles" (the first round's rule, for comparison).
+  std::string shape = "ellipse";
 };
 
 struct ContactConfig {
@@ -35,9 +40,9 @@ struct TimeConfig {
 };
 
 struct BoxConfig {
-  double width = 1.0;          ///< inner width (m)
-  double height = 3.0;         ///< wall height (m); the loose grains must fit below it
-  double wallThickness = 0.05; ///< m
+  double width = 1.0;           ///< inner width (m)
+  double height = 3.0;          ///< wall height (m); the loose grains must fit below it
+  double wallThickness = 0.05;  ///< m
 };
 
 struct PlateConfig {
@@ -47,12 +52,18 @@ struct PlateConfig {
 };
 
 struct DepositionConfig {
-  int grainsBelow = 3000;         ///< dropped first; the plate is laid on their surface
-  int grainsAbove = 9000;         ///< dropped on top of the plate
-  double settleEnergy = 1e-6;     ///< settled when kinetic energy per grain < this (J)
-  double maxSettleTime = 3.0;     ///< give up settling a stage after this (s, simulated)
-  double relaxTime = 0.05;        ///< after friction is switched on (s, simulated)
-  double friction = 0.0;          ///< mu while depositing (the paper: frictionless)
+  int grainsBelow = 3000;  ///< dropped first; the plate is laid on their surface
+  int grainsAbove = 9000;  ///< dropped on top of the plate
+  /// Settled when the kinetic energy per grain is below this fraction of m_mean g r_mean,
+  /// the work of lifting a mean grain by its own mean radius: 1e-4 is "at rest" at the
+  /// grains' scale (a mean speed of about 0.014 sqrt(g r_mean), 3 mm/s for the paper's grains).
+  double settleEnergyRatio = 1e-4;
+  double maxSettleTime = 3.0;  ///< give up settling a stage after this (s, simulated)
+  /// Pull a bed that did not meet the settle criterion within max_settle_time; off, such
+  /// a run stops before the pull with a message.
+  bool allowUnsettled = false;
+  double relaxTime = 0.05;  ///< after friction is switched on (s, simulated)
+  double friction = 0.0;    ///< mu while depositing (the paper: frictionless)
 };
 
 struct PullConfig {
@@ -90,6 +101,14 @@ struct AnalysisConfig {
 
 /// Whole steps of `dt` in `seconds` (at least one): every interval of the run is
 /// counted in steps, so that outputs land on the same steps in any session.
+/// The shape settings of the geometry layer for these grains (an unknown shape name,
+/// which validateConfig refuses, falls back to the ellipse rule).
+inline GrainShapeSettings grainShapeOf(const GrainConfig& g) {
+  GrainShapeSettings shape{g.minCorners, g.maxCorners, g.meanRadius, g.radiusSpread};
+  parseGrainShapeRule(g.shape, shape.rule);
+  return shape;
+}
+
 inline long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
 
 struct RunConfig {

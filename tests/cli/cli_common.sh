@@ -34,12 +34,14 @@ cleanup() {
 trap cleanup EXIT
 cd "$WORK" || exit 1
 
-# The short tiny job of these tests: 20 + 40 grains, 0.05 s per deposition stage,
+# The short tiny job of these tests: 20 + 40 grains, 0.05 s per deposition stage (too
+# short to settle, so the unsettled bed is allowed: these tests are about the files),
 # 0.01 s relaxation, 0.02 s of pull (9 rows), a checkpoint every 1000 steps. A few
 # seconds at most.
 SHORT=(--preset tiny
   --set pull.duration=0.02
   --set deposition.max_settle_time=0.05
+  --set deposition.allow_unsettled=true
   --set deposition.grains_below=20
   --set deposition.grains_above=40
   --set output.checkpoint_interval=0.005)

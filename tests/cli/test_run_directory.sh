@@ -102,6 +102,7 @@ preset = "tiny"
 grains_below = 20
 grains_above = 40
 max_settle_time = 0.05
+allow_unsettled = true
 
 [pull]
 duration = 0.02

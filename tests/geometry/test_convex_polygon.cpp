@@ -167,7 +167,8 @@ TEST(ConvexPolygonHelpers, StrictConvexityCheck) {
   EXPECT_FALSE(isStrictlyConvexCounterClockwise(ConvexPolygon{{{0, 0}, {2, 0}, {1, 0.5}, {2, 1}, {0, 1}}}));
   // A pentagram walks counter-clockwise with only left turns but twice around.
   ConvexPolygon star;
-  for (int i = 0; i < 5; ++i) star.vertices.push_back({std::cos(4.0 * kPi * i / 5), std::sin(4.0 * kPi * i / 5)});
+  for (int i = 0; i < 5; ++i)
+    star.vertices.push_back({std::cos(4.0 * kPi * i / 5), std::sin(4.0 * kPi * i / 5)});
   EXPECT_FALSE(isStrictlyConvexCounterClockwise(star));
   EXPECT_FALSE(isStrictlyConvexCounterClockwise(ConvexPolygon{{{0, 0}, {1, 0}}}));
 }
@@ -202,8 +203,15 @@ TEST(RandomGrain, CornerCountCoversSixToThirteen) {
   EXPECT_EQ(seen.size(), 8u);
 }
 
-TEST(RandomGrain, CornersLieOnCircleOfRadiusInSpread) {
-  const GrainShapeSettings settings;
+/// The first round's rule: random sorted angles on the circle.
+GrainShapeSettings randomAngles() {
+  GrainShapeSettings settings;
+  settings.rule = GrainShapeRule::RandomAngles;
+  return settings;
+}
+
+TEST(RandomAnglesGrain, CornersLieOnCircleOfRadiusInSpread) {
+  const GrainShapeSettings settings = randomAngles();
   double smallest = 1e300;
   double largest = 0.0;
   for (std::uint64_t tag = 0; tag < 2000; ++tag) {
@@ -275,10 +283,10 @@ TEST(RandomGrain, DifferentTagsAndSeedsGiveDifferentShapes) {
   }
 }
 
-TEST(RandomGrain, NoAngularGapOfHalfCircle) {
+TEST(RandomAnglesGrain, NoAngularGapOfHalfCircle) {
   // The generating circle is the circum-circle only if no gap between neighbouring
   // corners reaches 180 degrees; equivalently its centre lies strictly inside.
-  const GrainShapeSettings settings;
+  const GrainShapeSettings settings = randomAngles();
   double largestGap = 0.0;
   for (std::uint64_t tag = 0; tag < 2000; ++tag) {
     const ConvexPolygon grain = randomGrain(settings, 5, tag);
@@ -299,8 +307,8 @@ TEST(RandomGrain, NoAngularGapOfHalfCircle) {
   EXPECT_GT(largestGap, 0.9 * kPi);
 }
 
-TEST(RandomGrain, HonoursSettings) {
-  GrainShapeSettings settings;
+TEST(RandomAnglesGrain, HonoursSettings) {
+  GrainShapeSettings settings = randomAngles();
   settings.minCorners = 4;
   settings.maxCorners = 4;
   settings.meanRadius = 0.01;
@@ -311,6 +319,112 @@ TEST(RandomGrain, HonoursSettings) {
     const Vec2 centre = grainCircumCentre(grain);
     for (const Vec2& p : grain.vertices) EXPECT_NEAR(length(p - centre), 0.01, 1e-15);
   }
+}
+
+TEST(RandomAnglesGrain, StrictlyConvexCentredAndReproducible) {
+  const GrainShapeSettings settings = randomAngles();
+  for (std::uint64_t tag = 0; tag < 2000; ++tag) {
+    const ConvexPolygon grain = randomGrain(settings, 3, tag);
+    ASSERT_TRUE(isStrictlyConvexCounterClockwise(grain)) << tag;
+    const MassProperties m = massProperties(grain);
+    ASSERT_LE(length(m.centroid), 1e-15 * kMeanRadius) << tag;
+    ASSERT_TRUE(sameShape(grain, randomGrain(settings, 3, tag))) << tag;
+  }
+}
+
+// --- the ellipse rule (the default) ----------------------------------------------------
+
+/// (n/2) sin(2 pi / n) averaged over n = 6..13: the area of a regular n-gon over R^2.
+double meanRegularPolygonFactor() {
+  double sum = 0.0;
+  for (int n = 6; n <= 13; ++n) sum += 0.5 * n * std::sin(2.0 * kPi / n);
+  return sum / 8.0;
+}
+
+TEST(EllipseGrain, TheDefaultRule) { EXPECT_EQ(GrainShapeSettings{}.rule, GrainShapeRule::Ellipse); }
+
+TEST(EllipseGrain, CircumRadiusIsTheLongHalfAxisAndAspectTheShortOne) {
+  // The n-gon at equal parametric angles on an ellipse is the affine image of the regular
+  // n-gon: its centroid is the ellipse's centre, its farthest corner the one on the long
+  // axis (distance R), and its second-moment tensor is that of the ellipse, so the
+  // aspect ratio from the moments is exactly b / a, drawn uniform in [0.8, 1].
+  const GrainShapeSettings settings;
+  double aspectSum = 0.0, smallestAspect = 1.0, largestAspect = 0.0;
+  constexpr int kGrains = 20000;
+  for (std::uint64_t tag = 0; tag < kGrains; ++tag) {
+    const ConvexPolygon grain = randomGrain(settings, 11, tag);
+    const double radius = boundingRadius(grain, {0.0, 0.0});
+    ASSERT_GE(radius, 0.5 * kMeanRadius * (1.0 - 1e-12)) << tag;
+    ASSERT_LE(radius, 1.5 * kMeanRadius * (1.0 + 1e-12)) << tag;
+    const double aspect = secondMomentAspectRatio(grain);
+    ASSERT_GE(aspect, 0.8 - 1e-9) << tag;
+    ASSERT_LE(aspect, 1.0 + 1e-9) << tag;
+    // Area of the affine image of the regular n-gon of circum-radius R: (n/2) R b sin(2 pi/n).
+    const double n = static_cast<double>(grain.vertices.size());
+    EXPECT_NEAR(massProperties(grain).area, 0.5 * n * radius * radius * aspect * std::sin(2.0 * kPi / n),
+                1e-9 * radius * radius)
+        << tag;
+    aspectSum += aspect;
+    smallestAspect = std::min(smallestAspect, aspect);
+    largestAspect = std::max(largestAspect, aspect);
+  }
+  // Uniform in [0.8, 1]: mean 0.9 (standard error 0.0004 over 20000 grains).
+  EXPECT_NEAR(aspectSum / kGrains, 0.9, 0.002);
+  EXPECT_LT(smallestAspect, 0.801);
+  EXPECT_GT(largestAspect, 0.999);
+}
+
+TEST(EllipseGrain, MeanAreaIsTheRulesExpectedValue) {
+  // E[A] = E[(n/2) sin(2 pi/n)] E[b/a] E[R^2] = 0.9147 pi * 0.9 * (1 + 0.5^2/3) r_mean^2
+  //      = 0.892 pi r_mean^2 (SPEC.md section 1: "about 0.89").
+  const GrainShapeSettings settings;
+  const double expected = meanRegularPolygonFactor() * 0.9 * (1.0 + 0.25 / 3.0) * kMeanRadius * kMeanRadius;
+  EXPECT_NEAR(expectedEllipseGrainArea(settings), expected, 1e-15);
+  EXPECT_NEAR(expected / (kPi * kMeanRadius * kMeanRadius), 0.892, 0.001);
+  constexpr int kGrains = 40000;
+  double sum = 0.0;
+  for (std::uint64_t tag = 0; tag < kGrains; ++tag)
+    sum += massProperties(randomGrain(settings, 12, tag)).area;
+  // Relative standard error of the mean: 0.58 / sqrt(40000) = 0.3 %.
+  EXPECT_NEAR(sum / kGrains / expected, 1.0, 0.01);
+}
+
+TEST(EllipseGrain, NoSliversUnlikeTheRandomAngleRule) {
+  // Shortest edge of the ellipse rule: 2 * 0.8 R sin(pi / 13) = 0.38 R at the least. The
+  // random-angle rule makes about a quarter of its edges shorter than 0.2 R and a mean
+  // area near 0.80 pi r_mean^2 (SPEC.md section 1).
+  auto statistics = [](const GrainShapeSettings& settings, double& shortFraction, double& meanArea) {
+    long edges = 0, shortEdges = 0;
+    double area = 0.0;
+    constexpr int kGrains = 20000;
+    for (std::uint64_t tag = 0; tag < kGrains; ++tag) {
+      const ConvexPolygon grain = randomGrain(settings, 13, tag);
+      const double radius = boundingRadius(grain, massProperties(grain).centroid);
+      const std::size_t n = grain.vertices.size();
+      for (std::size_t i = 0; i < n; ++i, ++edges)
+        if (length(grain.vertices[(i + 1) % n] - grain.vertices[i]) < 0.2 * radius) ++shortEdges;
+      area += massProperties(grain).area;
+    }
+    shortFraction = static_cast<double>(shortEdges) / static_cast<double>(edges);
+    meanArea = area / kGrains / (kPi * kMeanRadius * kMeanRadius);
+  };
+  double ellipseShort = 0.0, ellipseArea = 0.0, randomShort = 0.0, randomArea = 0.0;
+  statistics(GrainShapeSettings{}, ellipseShort, ellipseArea);
+  statistics(randomAngles(), randomShort, randomArea);
+  EXPECT_EQ(ellipseShort, 0.0);
+  EXPECT_NEAR(randomShort, 0.25, 0.05);
+  EXPECT_NEAR(ellipseArea, 0.89, 0.01);
+  EXPECT_NEAR(randomArea, 0.80, 0.02);
+}
+
+TEST(EllipseGrain, ShapeRuleNames) {
+  GrainShapeRule rule{};
+  ASSERT_TRUE(parseGrainShapeRule("random-angles", rule));
+  EXPECT_EQ(rule, GrainShapeRule::RandomAngles);
+  ASSERT_TRUE(parseGrainShapeRule("ellipse", rule));
+  EXPECT_EQ(rule, GrainShapeRule::Ellipse);
+  EXPECT_FALSE(parseGrainShapeRule("circle", rule));
+  EXPECT_STREQ(grainShapeRuleName(GrainShapeRule::RandomAngles), "random-angles");
 }
 
 }  // namespace

@@ -24,6 +24,7 @@ RunConfig smallRun() {
   c.deposition.grainsBelow = 12;
   c.deposition.grainsAbove = 8;
   c.deposition.maxSettleTime = 0.02;
+  c.deposition.allowUnsettled = true;  // too short to settle: these tests are about the files
   c.deposition.relaxTime = 0.002;
   c.pull.duration = 0.004;
   c.pull.recordInterval = 0.0005;

@@ -18,7 +18,7 @@ RunConfig smallTiny() {
   c.plate.width = 0.03;
   c.deposition.grainsBelow = 40;
   c.deposition.grainsAbove = 80;
-  c.deposition.maxSettleTime = 0.25;
+  c.deposition.maxSettleTime = 1.5;
   c.pull.duration = 0.02;
   validateConfig(c);
   return c;
@@ -70,8 +70,8 @@ TEST(Pullout, DepositionBuildsADenseBedWithTheCentredPlateInside) {
   const double fraction = grainArea / bedArea;
   EXPECT_GT(fraction, 0.55);
   EXPECT_LT(fraction, 0.92);
-  std::printf("grains below %zu above %zu, packing fraction %.3f, plate at %.4f m, top %.4f m\n", below, above,
-              fraction, plate.position.y, top);
+  std::printf("grains below %zu above %zu, packing fraction %.3f, plate at %.4f m, top %.4f m\n", below,
+              above, fraction, plate.position.y, top);
 }
 
 TEST(Pullout, PullMovesThePlateAtItsVelocityAndRecordsTheForce) {
@@ -122,6 +122,88 @@ TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
   EXPECT_EQ(Pullout::depositionKey(a), Pullout::depositionKey(b));
   b.grains.density = 2000.0;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(b));
+  RunConfig shape = a;
+  shape.grains.shape = "random-angles";
+  EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(shape));
+  RunConfig criterion = a;
+  criterion.deposition.settleEnergyRatio = 1e-3;
+  EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(criterion));
+}
+
+TEST(Pullout, SettledBedReportsItsHeightDepthAndPacking) {
+  const RunConfig c = smallTiny();
+  Pullout run(c, 1);
+  runUntil(run, PulloutStage::Relax);
+  const BedReport& bed = run.bed();
+  ASSERT_TRUE(bed.measured());
+  // Both stages met the criterion (kinetic energy below 1e-4 m g r_mean per grain).
+  EXPECT_TRUE(bed.settled());
+  EXPECT_LT(bed.energyRatioBelow, c.deposition.settleEnergyRatio);
+  EXPECT_LT(bed.energyRatioAbove, c.deposition.settleEnergyRatio);
+  EXPECT_LT(bed.settleSecondsBelow, c.deposition.maxSettleTime);
+  EXPECT_EQ(bed.grains, static_cast<std::int64_t>(run.grainCount()));
+  // The mean surface lies between the highest grain centre minus a grain and plus one.
+  const double plateY = run.world().body(run.plateTag()).position.y;
+  EXPECT_GT(bed.bedHeight, bed.highestGrainCentre - 2.0 * c.grains.meanRadius);
+  EXPECT_LT(bed.bedHeight, bed.highestGrainCentre + 1.5 * c.grains.meanRadius);
+  EXPECT_DOUBLE_EQ(bed.plateDepth, bed.bedHeight - plateY);
+  EXPECT_DOUBLE_EQ(bed.plateHeightFraction, plateY / bed.bedHeight);
+  // A settled frictionless polygon bed: dense, though its walls and surface loosen it.
+  EXPECT_GT(bed.packingFraction, 0.75);
+  EXPECT_LT(bed.packingFraction, 0.9);
+  // The report travels with the state, so a run from a cached bed has it too.
+  const std::vector<char> bytes = run.serialize();
+  const Pullout cached = Pullout::fromDepositedBed(c, bytes.data(), bytes.size(), 1);
+  EXPECT_EQ(std::memcmp(&cached.bed(), &bed, sizeof(BedReport)), 0);
+}
+
+TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
+  RunConfig c = smallTiny();
+  c.deposition.maxSettleTime = 0.02;  // far too short for the grains to come to rest
+  Pullout run(c, 1);
+  for (int i = 0; i < 100 && run.unsettledStop().empty(); ++i) run.advance(5000);
+  ASSERT_FALSE(run.unsettledStop().empty());
+  EXPECT_NE(run.unsettledStop().find("did not settle"), std::string::npos) << run.unsettledStop();
+  EXPECT_NE(run.unsettledStop().find("max_settle_time"), std::string::npos) << run.unsettledStop();
+  EXPECT_EQ(run.stage(), PulloutStage::DepositBelow);
+  // Held: more calls change nothing.
+  const long held = run.world().stepCount();
+  run.advance(5000);
+  EXPECT_EQ(run.world().stepCount(), held);
+  EXPECT_FALSE(run.unsettledStop().empty());
+  const std::vector<char> bytes = run.serialize();
+
+  // Resumed with unsettled beds allowed: the stage ends where it stood, and the bed
+  // report says it did not settle.
+  RunConfig allowed = c;
+  allowed.deposition.allowUnsettled = true;
+  Pullout pulled = Pullout::deserialize(allowed, bytes.data(), bytes.size(), 1);
+  pulled.advance(1);
+  EXPECT_EQ(pulled.stage(), PulloutStage::DepositAbove);
+  runUntil(pulled, PulloutStage::Relax);
+  EXPECT_FALSE(pulled.bed().settled());
+  EXPECT_EQ(pulled.bed().settledBelow, 0u);
+
+  // Resumed with a longer limit: settling goes on, and the bed is bit for bit the one
+  // that limit gives from the start.
+  RunConfig longer = c;
+  longer.deposition.maxSettleTime = 1.5;
+  Pullout resumed = Pullout::deserialize(longer, bytes.data(), bytes.size(), 1);
+  Pullout straight(longer, 1);
+  runUntil(resumed, PulloutStage::Relax);
+  runUntil(straight, PulloutStage::Relax);
+  EXPECT_TRUE(resumed.bed().settled());
+  EXPECT_EQ(resumed.world().stateHash(), straight.world().stateHash());
+  EXPECT_EQ(resumed.world().stepCount(), straight.world().stepCount());
+
+  // A cached bed that did not settle is held at the start of the relaxation too.
+  runUntil(pulled, PulloutStage::Relax);
+  ASSERT_TRUE(pulled.atDepositedBed());
+  const std::vector<char> unsettledBed = pulled.serialize();
+  Pullout fromCache = Pullout::fromDepositedBed(c, unsettledBed.data(), unsettledBed.size(), 1);
+  fromCache.advance(1000);
+  EXPECT_FALSE(fromCache.unsettledStop().empty());
+  EXPECT_TRUE(fromCache.atDepositedBed());
 }
 
 }  // namespace

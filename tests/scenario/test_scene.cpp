@@ -67,7 +67,8 @@ TEST(Scene, DepositsSettleBeforeTheClockThenTheDrivenBodyFollowsItsTable) {
   EXPECT_NEAR(scene.world().body(scene.drivenTags()[0]).position.y - y0, 0.0075, 1e-12);
   const EnergyBalance e = scene.world().energyBalance();
   EXPECT_GT(e.workDriven, 0.0);
-  EXPECT_LT(std::abs(e.balance()), 1e-5 * (e.workDriven + std::abs(e.workGravity)));
+  // Verlet's offset dt^2 |F|^2 / 8m of the contacts still loaded: 9.5e-6 measured.
+  EXPECT_LT(std::abs(e.balance()), 3e-5 * (e.workDriven + std::abs(e.workGravity)));
 }
 
 TEST(Scene, SaveAndRestoreContinuesBitIdenticallyOnAnyThreadCount) {

@@ -37,20 +37,60 @@ std::vector<std::filesystem::path> checkedSnapshotStates(const RunDirectory& dir
   return states;
 }
 
+/// Removes what an earlier re-analysis wrote into reanalysis/fields and
+/// reanalysis/figures (step fields, their index, step figures), and nothing else: a
+/// step that this analysis does not reach (other analysis.field_steps_dh, fewer
+/// snapshots) must not leave the files of an earlier one behind. Returns the count.
+std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
+  auto isStepField = [](const std::string& name) {
+    if (name == "steps.csv") return true;
+    if (!name.starts_with("step-")) return false;
+    for (const char* kind : {"-porosity.csv", "-grains.csv", "-chains.csv"})
+      if (name.ends_with(kind)) return true;
+    return false;
+  };
+  auto isStepFigure = [](const std::string& name) {
+    if (!name.ends_with(".png") || name.find("_step_") == std::string::npos) return false;
+    for (const char* kind : {"porosity_step_", "velocity_step_", "rotation_step_", "rose_box_"})
+      if (name.starts_with(kind)) return true;
+    return false;
+  };
+  std::size_t removed = 0;
+  std::error_code error;
+  for (const auto& [folder, owned] :
+       {std::pair{out / "fields", +isStepField}, std::pair{out / "figures", +isStepFigure}}) {
+    if (!std::filesystem::is_directory(folder, error)) continue;
+    std::vector<std::filesystem::path> old;
+    for (const auto& entry : std::filesystem::directory_iterator(folder, error))
+      if (entry.is_regular_file(error) && owned(entry.path().filename().string()))
+        old.push_back(entry.path());
+    for (const std::filesystem::path& path : old) {
+      if (!std::filesystem::remove(path, error) && error)
+        throw FileError(path.string() +
+                        ": cannot remove the file of an earlier analysis: " + error.message());
+      ++removed;
+    }
+  }
+  return removed;
+}
+
 /// Cone angle, boxes and the step fields again from the world states in snapshots/,
 /// into reanalysis/ (the run's own fields/ and boxes.csv were measured at the exact
-/// record times and stay as they are). Snapshots before the pull are skipped.
-void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const Pullout& run,
-                        const std::vector<std::filesystem::path>& states) {
+/// record times and stay as they are). Snapshots before the pull are skipped. Times
+/// and dh are those of each state, on the pull's clock; rotations are measured from
+/// the grains' angles at the start of the pull, which the checkpoint holds.
+std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
+                               const std::vector<std::filesystem::path>& states,
+                               const std::filesystem::path& out) {
   const std::uint32_t plate = run.plateTag();
   const double plateStartY = run.world().body(plate).position.y - run.pullDisplacement();
-  const std::filesystem::path out = dir.root() / "reanalysis";
   std::filesystem::create_directories(out);
   PulloutMeasurements measurements(config, out / "fields");
-  measurements.setFieldStepHook(
-      [&config, &out](const World& world, std::uint32_t plateTag, const std::string& step, double dh) {
-        drawStepFigures(world, plateTag, config, step, dh, out / "figures");
-      });
+  measurements.setRotationReference(&run.rotationReference());
+  measurements.setFieldStepHook([&config, &out, &run](const World& world, std::uint32_t plateTag,
+                                                      const PulloutMeasurements::FieldStep& step) {
+    drawStepFigures(world, plateTag, config, step, run.rotationReference(), out / "figures");
+  });
   std::string alpha = "time_s,dh_m,alpha_deg\n";
   std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
   std::size_t used = 0;
@@ -65,11 +105,11 @@ void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const 
     const std::vector<std::uint32_t> tags = world->tags();
     if (std::find(tags.begin(), tags.end(), plate) == tags.end()) continue;  // before the plate was laid
     const BodyState p = world->body(plate);
-    if (p.motion != Motion::Driven) continue;  // not this run's plate
+    if (p.motion != Motion::Driven) continue;               // not this run's plate
+    if (!(world->time() >= run.pullStartTime())) continue;  // deposition or relaxation
     PulloutRecord record;
     record.dh = p.position.y - plateStartY;
-    if (p.velocity.y == 0.0 && !(record.dh > 0.0)) continue;  // deposition or relaxation
-    record.time = config.plate.velocity != 0.0 ? record.dh / config.plate.velocity : 0.0;
+    record.time = world->time() - run.pullStartTime();
     measurements.measure(*world, plate, record);
     char line[96];
     std::snprintf(line, sizeof(line), "%.9g,%.9g,", record.time, record.dh);
@@ -84,7 +124,7 @@ void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const 
   }
   writeFileAtomically(out / "alpha.csv", alpha);
   writeFileAtomically(out / "boxes.csv", boxes);
-  std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
+  return used;
 }
 
 }  // namespace
@@ -92,6 +132,7 @@ void reanalyseSnapshots(const RunDirectory& dir, const RunConfig& config, const 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
   RunConfig config = loadRunConfig(dir);
+  const std::string configBefore = writeConfig(config);
   for (const std::string& assignment : overrides) {
     if (!assignment.starts_with("analysis."))
       throw ConfigError("analyze --set " + assignment + ": only analysis.* keys can change after the run");
@@ -103,11 +144,25 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   const Pullout& run = loaded.run;
   if (run.records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
   const std::vector<std::filesystem::path> states = checkedSnapshotStates(dir);
+  // Everything is read and checked: from here on the run directory may change. The
+  // changed analysis settings go into run.toml, so that its results and its settings
+  // agree (and a resume continues with them).
+  if (const std::string configAfter = writeConfig(config); configAfter != configBefore) {
+    dir.writeConfig(configAfter);
+    for (const std::string& assignment : overrides)
+      dir.log("polydem analyze --set " + assignment + ": run.toml updated");
+  }
   const ForceCurveReport report =
       analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
   drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
-  reanalyseSnapshots(dir, config, run, states);
+  const std::filesystem::path out = dir.root() / "reanalysis";
+  const std::size_t removed = removeOldStepOutputs(out);
+  const std::size_t used = reanalyseSnapshots(config, run, states, out);
+  dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
+          " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
+          " step files of an earlier analysis removed)");
+  std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;
 }

@@ -17,6 +17,7 @@
 #include "world/byte_stream.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <thread>
@@ -111,6 +112,15 @@ void reportBlowUp(const BlowUp& blowUp, const RunDirectory& dir) {
 
 int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads);
 
+/// The snapshot's times: the pull's clock and dh are those of pullout.csv.
+SnapshotTime snapshotTimeOf(const Pullout& run) {
+  SnapshotTime t;
+  t.time = run.world().time();
+  t.pullTime = run.pullTime();
+  if (std::isfinite(t.pullTime)) t.dh = run.pullDisplacement();
+  return t;
+}
+
 /// Drives `run` to its end (or to a stop signal or a blow-up), writing everything into
 /// `dir`. A file that cannot be written (disk full, quota, permissions) stops the run
 /// with exit status 1; the newest checkpoint is then whole (written atomically), so
@@ -137,10 +147,12 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
   ProgressReporter progress;
   PulloutMeasurements measurements(config, dir.root() / "fields",
                                    run.records().empty() ? -1.0 : run.records().back().dh);
-  measurements.setFieldStepHook(
-      [&config, &dir](const World& world, std::uint32_t plate, const std::string& step, double dh) {
-        drawStepFigures(world, plate, config, step, dh, dir.root() / "figures");
-      });
+  // The run fills its reference when the pull starts; the pointer stays valid.
+  measurements.setRotationReference(&run.rotationReference());
+  measurements.setFieldStepHook([&config, &dir, &run](const World& world, std::uint32_t plate,
+                                                      const PulloutMeasurements::FieldStep& step) {
+    drawStepFigures(world, plate, config, step, run.rotationReference(), dir.root() / "figures");
+  });
   run.setRecordObserver([&measurements](const World& world, std::uint32_t plate, PulloutRecord& record) {
     measurements.measure(world, plate, record);
   });
@@ -193,7 +205,9 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
       reportBlowUp(blowUp, dir);
       return kExitFailure;
     }
-    if (now % snapshotEvery == 0) dir.writeSnapshot(now, run.world().time(), run.world());
+    // Besides the periodic ones: the pull's first state (dh = 0) and its last.
+    if (now % snapshotEvery == 0 || run.atPullStart() || run.done())
+      dir.writeSnapshot(now, snapshotTimeOf(run), run.world(), &run.rotationReference());
     if (now % checkpointEvery == 0) checkpoint();
     const double sessionSteps = static_cast<double>(now - startStep);
     progress.update(stageName(run.stage()), run.progress(), run.world().time(), run.pullDisplacement(),

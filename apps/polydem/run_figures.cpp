@@ -18,10 +18,14 @@ std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.
 
 }  // namespace
 
-void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config, const std::string& step,
-                     double dh, const std::filesystem::path& figures) {
+void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+                     const PulloutMeasurements::FieldStep& fieldStep, const RotationReference& reference,
+                     const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
-  char title[160];
+  const std::string& step = fieldStep.name;
+  // The state's own dh: the first record (or snapshot) at or past the step's nominal dh.
+  const double dh = fieldStep.dh;
+  char title[200];
   // Porosity per grain: of the cell (one mean diameter) its centroid lies in.
   const PulloutMeasurements measurements(config, {});
   const PorosityField field = measurements.bedPorosity(world);
@@ -52,7 +56,7 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
     for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->polygons.push_back(corners(world, tag));
     porosity.values.push_back(field.cell(ix, iy));
     velocity.values.push_back(config.plate.velocity != 0.0 ? b.velocity.y / config.plate.velocity : b.velocity.y);
-    rotation.values.push_back(b.angle);
+    rotation.values.push_back(reference.rotation(tag, b.angle).value_or(0.0));
   }
   for (const ContactRecord& c : world.contacts()) {
     const BodyState a = world.body(c.tagA);
@@ -80,12 +84,13 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
 
   double largest = 0.1;
   for (double v : rotation.values) largest = std::max(largest, std::abs(v));
-  std::snprintf(title, sizeof(title), "Cumulative rotation at dh = %.4g m (step %s)", dh, step.c_str());
+  std::snprintf(title, sizeof(title), "Rotation since the pull started, at dh = %.4g m (step %s)", dh,
+                step.c_str());
   rotation.title = title;
   rotation.colourMap = ColourMap::Diverging;
   rotation.valueMin = -std::min(largest, 3.2);
   rotation.valueMax = std::min(largest, 3.2);
-  rotation.colourBarLabel = "theta (rad), CCW > 0";
+  rotation.colourBarLabel = "rotation since pull start (rad), CCW > 0";
   drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
 
   // Roses of the sampling boxes at this step.

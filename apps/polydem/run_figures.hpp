@@ -3,6 +3,7 @@
 #pragma once
 
 #include "analysis/force_curve.hpp"
+#include "io/pullout_measurements.hpp"
 #include "scenario/pullout.hpp"
 #include "world/world.hpp"
 
@@ -12,10 +13,12 @@
 
 namespace polydem::app {
 
-/// At step `step` (I..V): porosity, v_y / v_plate with force chains, and cumulative
-/// rotation pictures of the bed, and the force-direction rose of each sampling box.
-void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config, const std::string& step,
-                     double dh, const std::filesystem::path& figures);
+/// At step `step` (I..V): porosity, v_y / v_plate with force chains, and rotation since
+/// the start of the pull (from `reference`) pictures of the bed, and the
+/// force-direction rose of each sampling box. Titles give the dh of the state drawn.
+void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+                     const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
+                     const std::filesystem::path& figures);
 
 /// force_displacement.png (phases shaded, fit drawn), alpha.png, d_force.png and
 /// coordination.png (Z per box against dh, from boxes.csv).

@@ -54,7 +54,7 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
   auto clockStarted = [&] {
     outputs.writeBodies(scene);
     outputs.writeDue(scene);
-    dir.writeSnapshot(scene.world().stepCount(), scene.sceneTime(), scene.world());
+    dir.writeSnapshot(scene.world().stepCount(), SnapshotTime{scene.sceneTime()}, scene.world());
     checkpoint();
   };
   log();
@@ -87,7 +87,7 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
       outputs.writeDue(scene);
       const long step = scene.sceneSteps();
       if (step % every.snapshotInterval == 0 || scene.done())
-        dir.writeSnapshot(scene.world().stepCount(), scene.sceneTime(), scene.world());
+        dir.writeSnapshot(scene.world().stepCount(), SnapshotTime{scene.sceneTime()}, scene.world());
       if (step % every.checkpointInterval == 0 && !scene.done()) checkpoint();
     } else if (scene.world().stepCount() % every.checkpointInterval == 0) {
       checkpoint();

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
+#include <optional>
 
 namespace polydem {
 
@@ -47,9 +49,10 @@ PorosityField PulloutMeasurements::bedPorosity(const World& world) const {
   return porosityField(world, 0.0, 0.0, cell, nx, ny);
 }
 
-void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const {
+void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag,
+                                      const FieldStep& step) const {
   std::filesystem::create_directories(fieldsDirectory_);
-  const std::string prefix = "step-" + step + "-";
+  const std::string prefix = "step-" + step.name + "-";
   char line[320];
   const PorosityField field = bedPorosity(world);
   std::string text = "x_m,y_m,porosity\n";
@@ -71,8 +74,16 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
   for (std::uint32_t tag : tags) {
     const BodyState b = world.body(tag);
     if (b.motion != Motion::Dynamic) continue;
-    std::snprintf(line, sizeof(line), "%u,%.9g,%.9g,%.6g,%.9g,%zu\n", tag, b.position.x, b.position.y,
-                  vPlate != 0.0 ? b.velocity.y / vPlate : b.velocity.y, b.angle, contactsOf[tag]);
+    // Empty for a grain the reference does not hold (none during a pull).
+    std::string rotation;
+    if (const std::optional<double> theta =
+            rotationReference_ != nullptr ? rotationReference_->rotation(tag, b.angle) : std::nullopt) {
+      char value[40];
+      std::snprintf(value, sizeof(value), "%.9g", *theta);
+      rotation = value;
+    }
+    std::snprintf(line, sizeof(line), "%u,%.9g,%.9g,%.6g,%s,%zu\n", tag, b.position.x, b.position.y,
+                  vPlate != 0.0 ? b.velocity.y / vPlate : b.velocity.y, rotation.c_str(), contactsOf[tag]);
     text += line;
   }
   writeFileAtomically(fieldsDirectory_ / (prefix + "grains.csv"), text);
@@ -91,6 +102,22 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
   }
   (void)plateTag;
   writeFileAtomically(fieldsDirectory_ / (prefix + "chains.csv"), text);
+
+  // The index of the steps: this step's row replaces one of the same name (a resumed
+  // run measures again the records after its checkpoint).
+  const std::filesystem::path index = fieldsDirectory_ / "steps.csv";
+  text = std::string(kStepsHeader) + "\n";
+  {
+    std::ifstream in(index);
+    std::string row;
+    std::getline(in, row);  // the header
+    while (std::getline(in, row))
+      if (!row.empty() && !row.starts_with(step.name + ",")) text += row + "\n";
+  }
+  std::snprintf(line, sizeof(line), "%s,%.9g,%.9g,%.9g\n", step.name.c_str(), step.nominalDh, step.dh,
+                step.time);
+  text += line;
+  writeFileAtomically(index, text);
 }
 
 std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World& world, std::uint32_t plateTag) const {
@@ -106,8 +133,9 @@ std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World&
 void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
   for (const auto& [name, dh] : fieldSteps())
     if (record.dh >= dh && lastDh_ < dh) {
-      writeFields(world, plateTag, name);
-      if (fieldStepHook_) fieldStepHook_(world, plateTag, name, dh);
+      const FieldStep step{name, dh, record.dh, record.time};
+      writeFields(world, plateTag, step);
+      if (fieldStepHook_) fieldStepHook_(world, plateTag, step);
     }
   lastDh_ = record.dh;
 

@@ -15,8 +15,15 @@
 // Fields at the paper's steps I-V (dh = 5e-4, 1e-2, 3e-2, 7.5e-2, 1.5e-1 m, scaled by
 // s): at the first record at or past each, fields/step-<N>-porosity.csv (exact
 // porosity on a grid of cells one mean grain diameter wide), fields/step-<N>-grains.csv
-// (per grain: position, v_y relative to v_plate, cumulative rotation, contacts) and
-// fields/step-<N>-chains.csv (force chains: centre A, contact point, centre B, F_N).
+// (per grain: position, v_y relative to v_plate, rotation since the start of the pull,
+// contacts) and fields/step-<N>-chains.csv (force chains: centre A, contact point,
+// centre B, F_N). fields/steps.csv lists the steps written: name, the nominal dh, the
+// dh and pull time of the state they were measured on (the first at or past it).
+//
+// Rotation: the paper's "cumulative rotation theta (integrated, not wrapped)" is the
+// turn since the pull started, angle(now) - angle(pull start) per tag, from the
+// run's RotationReference (scenario/rotation_reference.hpp); the world's absolute
+// angle also holds each grain's placement angle and its spin during deposition.
 #pragma once
 
 #include "analysis/fields.hpp"
@@ -36,10 +43,22 @@ class PulloutMeasurements {
   PulloutMeasurements(const RunConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0)
       : config_(config), fieldsDirectory_(std::move(fieldsDirectory)), lastDh_(lastDh) {}
 
+  /// A step I-V as it was measured: its name, the dh it stands for, and the dh and pull
+  /// time of the state it was measured on (the first record or snapshot at or past it).
+  struct FieldStep {
+    std::string name;
+    double nominalDh = 0.0;  ///< m
+    double dh = 0.0;         ///< m
+    double time = 0.0;       ///< s since the pull started
+  };
   /// Called at each step I-V after its CSV files are written, with the world as it is
   /// then (the command line draws the step's pictures here).
-  using FieldStepHook = std::function<void(const World&, std::uint32_t plateTag, const std::string& step, double dh)>;
+  using FieldStepHook = std::function<void(const World&, std::uint32_t plateTag, const FieldStep& step)>;
   void setFieldStepHook(FieldStepHook hook) { fieldStepHook_ = std::move(hook); }
+  /// The grains' angles at the start of the pull, which the rotation field is measured
+  /// from; must outlive this object (the run's own, which it fills when the pull starts).
+  void setRotationReference(const RotationReference* reference) { rotationReference_ = reference; }
+  static constexpr const char* kStepsHeader = "step,nominal_dh_m,dh_m,time_s";
 
   /// The record observer: fills record.alphaDeg and queues the boxes' rows.
   void measure(const World& world, std::uint32_t plateTag, PulloutRecord& record);
@@ -64,13 +83,14 @@ class PulloutMeasurements {
       "force_mean_x_N,force_mean_y_N,phi_deg,elongation,major_axis_N";
 
  private:
-  void writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const;
+  void writeFields(const World& world, std::uint32_t plateTag, const FieldStep& step) const;
 
   RunConfig config_;
   std::filesystem::path fieldsDirectory_;
   double lastDh_;
   std::vector<std::string> rows_;
   FieldStepHook fieldStepHook_;
+  const RotationReference* rotationReference_ = nullptr;
 };
 
 }  // namespace polydem

@@ -263,43 +263,69 @@ std::vector<fs::path> RunDirectory::snapshotStates() const {
   return filesIn(root_ / "snapshots", "state-", ".pdw");
 }
 
-void RunDirectory::writeSnapshot(long step, double time, const World& world) const {
+void RunDirectory::writeSnapshot(long step, const SnapshotTime& time, const World& world,
+                                 const RotationReference* reference) const {
   const fs::path folder = root_ / "snapshots";
   writeFileAtomically(folder / stepName("state-", step, ".pdw"), world.serialize());
-  writeGrainsVtp(world, folder / stepName("grains-", step, ".vtp"));
+  writeGrainsVtp(world, folder / stepName("grains-", step, ".vtp"), reference);
   writeContactsVtp(world, folder / stepName("contacts-", step, ".vtp"));
-  // The indexes list every snapshot on disk, so a resumed run extends them. The time
-  // of each entry is kept in a small side file, since the step alone does not give it
-  // once the time step has changed on a resume.
+  // The indexes list every snapshot on disk, so a resumed run extends them. The times
+  // of each entry are kept in times.csv, since the step alone does not give them once
+  // the time step has changed on a resume, and the pull's clock is not known before it
+  // starts.
+  struct Entry {
+    long step = 0;
+    double time = 0.0;
+    double pullTime = std::numeric_limits<double>::quiet_NaN();
+    double dh = std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<Entry> entries;
   const fs::path times = folder / "times.csv";
-  {
-    std::ofstream out(times, std::ios::app);
-    out << step << ',' << formatTime(time) << '\n';
-    if (!out) throw FileError(times.string() + ": cannot write (disk full?)");
-  }
-  std::vector<std::pair<long, double>> entries;
   {
     std::ifstream in(times);
     std::string line;
     while (std::getline(in, line)) {
-      const std::size_t comma = line.find(',');
-      if (comma == std::string::npos) continue;
+      std::vector<std::string> fields;
+      std::stringstream row(line);
+      for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+      if (fields.size() < 2) continue;
       try {
-        entries.emplace_back(std::stol(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
+        Entry e{std::stol(fields[0]), std::stod(fields[1])};
+        if (fields.size() >= 4 && !fields[2].empty() && !fields[3].empty())
+          e.pullTime = std::stod(fields[2]), e.dh = std::stod(fields[3]);
+        entries.push_back(e);
       } catch (const std::exception&) {
-        continue;  // a line cut by a crash: skip it
+        continue;  // the header, or a line cut by a crash
       }
     }
   }
-  std::sort(entries.begin(), entries.end());
-  entries.erase(std::unique(entries.begin(), entries.end(),
-                            [](const auto& a, const auto& b) { return a.first == b.first; }),
-                entries.end());
+  entries.push_back({step, time.time, time.pullTime, time.dh});
+  // The newest entry of a step wins (stable sort keeps the file's order within a step).
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const Entry& a, const Entry& b) { return a.step < b.step; });
+  std::vector<Entry> unique;
+  for (const Entry& e : entries) {
+    if (!unique.empty() && unique.back().step == e.step)
+      unique.back() = e;
+    else
+      unique.push_back(e);
+  }
+  auto optional = [](double value) { return std::isfinite(value) ? formatTime(value) : std::string(); };
+  std::string text = std::string(kSnapshotTimesHeader) + "\n";
+  for (const Entry& e : unique)
+    text += std::to_string(e.step) + ',' + formatTime(e.time) + ',' + optional(e.pullTime) + ',' +
+            optional(e.dh) + '\n';
+  writeFileAtomically(times, text);
+  // The pull's start on the run's clock, from the newest entry that has both.
+  double pullStart = 0.0;
+  for (const Entry& e : unique)
+    if (std::isfinite(e.pullTime)) pullStart = e.time - e.pullTime;
   std::vector<std::pair<double, std::string>> grains, contacts;
-  for (const auto& [s, t] : entries) {
-    if (!fs::exists(folder / stepName("grains-", s, ".vtp"))) continue;
-    grains.emplace_back(t, stepName("grains-", s, ".vtp"));
-    contacts.emplace_back(t, stepName("contacts-", s, ".vtp"));
+  for (const Entry& e : unique) {
+    if (!fs::exists(folder / stepName("grains-", e.step, ".vtp"))) continue;
+    const double t = std::isfinite(e.pullTime) ? e.pullTime : e.time - pullStart;
+    grains.emplace_back(t, stepName("grains-", e.step, ".vtp"));
+    contacts.emplace_back(t, stepName("contacts-", e.step, ".vtp"));
   }
   writePvd(folder / "grains.pvd", grains);
   writePvd(folder / "contacts.pvd", contacts);

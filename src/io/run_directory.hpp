@@ -9,7 +9,11 @@
 //                   (if the newest is ever damaged, the one before is still there)
 //   snapshots/      state-<step>.pdw, the full world state at snapshot times, and the
 //                   ParaView files grains-<step>.vtp, contacts-<step>.vtp with their
-//                   grains.pvd and contacts.pvd indexes
+//                   grains.pvd and contacts.pvd indexes, whose timesteps are the time
+//                   since the pull started (the clock of pullout.csv; negative during
+//                   deposition and relaxation, the run's time until the pull starts);
+//                   times.csv (step,time_s,pull_time_s,dh_m) says for every snapshot
+//                   its run time, pull time and dh (the last two empty before the pull)
 //
 // pullout.csv is appended as records arrive and rewritten whole (atomically) from the
 // checkpoint's records on resume, so a run killed at any moment and resumed ends with
@@ -26,11 +30,19 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace polydem {
+
+/// When a snapshot was taken: on the run's clock and on the pull's.
+struct SnapshotTime {
+  double time = 0.0;                                           ///< s since the run started
+  double pullTime = std::numeric_limits<double>::quiet_NaN();  ///< s since the pull started; NaN before
+  double dh = std::numeric_limits<double>::quiet_NaN();  ///< plate displacement (m); NaN before the pull
+};
 
 struct RunSummary {
   std::string preset;
@@ -85,10 +97,14 @@ class RunDirectory {
   std::vector<std::filesystem::path> checkpoints() const;
   /// The snapshots' world states snapshots/state-*.pdw, oldest first.
   std::vector<std::filesystem::path> snapshotStates() const;
-  /// Snapshot at `step` (time in s): the full state (state-<step>.pdw, for analysis)
-  /// and the ParaView files grains-<step>.vtp and contacts-<step>.vtp, with the
-  /// grains.pvd and contacts.pvd indexes over every snapshot so far rewritten.
-  void writeSnapshot(long step, double time, const World& world) const;
+  /// Snapshot at `step`: the full state (state-<step>.pdw, for analysis) and the
+  /// ParaView files grains-<step>.vtp (rotation measured from `reference`) and
+  /// contacts-<step>.vtp, with times.csv and the grains.pvd and contacts.pvd indexes
+  /// over every snapshot so far rewritten. A second snapshot of the same step (the
+  /// pull's start or end on a periodic snapshot) replaces the first.
+  void writeSnapshot(long step, const SnapshotTime& time, const World& world,
+                     const RotationReference* reference = nullptr) const;
+  static constexpr const char* kSnapshotTimesHeader = "step,time_s,pull_time_s,dh_m";
 
  private:
   RunDirectory(std::filesystem::path root, int lockFd) : root_(std::move(root)), lockFd_(lockFd) {}

@@ -164,7 +164,7 @@ void escapeXml(XmlText& out, const std::string& text) {
 
 }  // namespace
 
-std::string grainsVtp(const World& world) {
+std::string grainsVtp(const World& world, const RotationReference* reference) {
   const std::vector<std::uint32_t> tags = tagsInOrder(world);
   const std::size_t bodies = tags.size();
 
@@ -179,12 +179,13 @@ std::string grainsVtp(const World& world) {
 
   std::vector<Vec2> points, velocity;
   std::vector<std::int64_t> offsets;
-  std::vector<double> angularVelocity, rotation;
+  std::vector<double> angularVelocity, angle, rotation;
   std::vector<std::uint32_t> tagValues;
   std::vector<std::int32_t> motion;
   velocity.reserve(bodies);
   offsets.reserve(bodies);
   angularVelocity.reserve(bodies);
+  angle.reserve(bodies);
   rotation.reserve(bodies);
   motion.reserve(bodies);
   for (std::uint32_t tag : tags) {
@@ -194,7 +195,9 @@ std::string grainsVtp(const World& world) {
     offsets.push_back(static_cast<std::int64_t>(points.size()));
     velocity.push_back(state.velocity);
     angularVelocity.push_back(state.angularVelocity);
-    rotation.push_back(state.angle);
+    angle.push_back(state.angle);
+    rotation.push_back(reference != nullptr ? reference->rotation(tag, state.angle).value_or(0.0)
+                                            : state.angle);
     tagValues.push_back(tag);
     motion.push_back(motionCode(state.motion));
   }
@@ -206,6 +209,7 @@ std::string grainsVtp(const World& world) {
   out.raw("      <CellData Scalars=\"contact_count\" Vectors=\"velocity\">\n");
   out.vectors("velocity", velocity);
   out.doubles("angular_velocity", angularVelocity);
+  out.doubles("angle", angle);
   out.doubles("rotation", rotation);
   out.integers("Int32", "contact_count", contactCount);
   out.integers("UInt32", "tag", tagValues);
@@ -278,8 +282,9 @@ std::string pvdCollection(const std::vector<std::pair<double, std::string>>& ent
   return std::move(out.text());
 }
 
-void writeGrainsVtp(const World& world, const std::filesystem::path& path) {
-  writeFileAtomically(path, grainsVtp(world));
+void writeGrainsVtp(const World& world, const std::filesystem::path& path,
+                    const RotationReference* reference) {
+  writeFileAtomically(path, grainsVtp(world, reference));
 }
 
 void writeContactsVtp(const World& world, const std::filesystem::path& path) {

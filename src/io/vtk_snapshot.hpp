@@ -2,9 +2,12 @@
 //
 // Two files per snapshot, because a .vtp piece has one CellData set for all its cells:
 //   grains    every body (grains, walls, the plate) as one polygon of its world corners,
-//             with CellData velocity (3 components, z = 0), angular_velocity, rotation
-//             (the cumulative angle, never wrapped), contact_count, tag and motion
-//             (0 dynamic, 1 fixed, 2 driven)
+//             with CellData velocity (3 components, z = 0), angular_velocity, angle
+//             (the world's integrated angle, never wrapped, placement angle included),
+//             rotation (with a RotationReference: angle - angle at the reference, i.e.
+//             the turn since the pull started, 0 for bodies the reference does not hold
+//             and before the pull; without one: the angle), contact_count, tag and
+//             motion (0 dynamic, 1 fixed, 2 driven)
 //   contacts  the contact network, one polyline per contact with positive overlap:
 //             centre of A -> contact point -> centre of B, with CellData normal_force
 //             (F_N), tangential_force (F_T), normal (unit, A to B, z = 0), area and both
@@ -22,6 +25,7 @@
 // Every file is written with writeFileAtomically: a reader never sees a partial file.
 #pragma once
 
+#include "scenario/rotation_reference.hpp"
 #include "world/world.hpp"
 
 #include <filesystem>
@@ -31,15 +35,17 @@
 
 namespace polydem {
 
-/// The grains file's text: every body as a polygon, in tag order.
-std::string grainsVtp(const World& world);
+/// The grains file's text: every body as a polygon, in tag order; `rotation` measured
+/// from `reference` when one is given.
+std::string grainsVtp(const World& world, const RotationReference* reference = nullptr);
 /// The contacts file's text: one polyline per contact of world.contacts(), in key order.
 std::string contactsVtp(const World& world);
 /// A .pvd collection of (time in s, file name relative to the .pvd's folder), in the given order.
 std::string pvdCollection(const std::vector<std::pair<double, std::string>>& entries);
 
-/// grainsVtp(world), written atomically to `path`; FileError on failure.
-void writeGrainsVtp(const World& world, const std::filesystem::path& path);
+/// grainsVtp(world, reference), written atomically to `path`; FileError on failure.
+void writeGrainsVtp(const World& world, const std::filesystem::path& path,
+                    const RotationReference* reference = nullptr);
 /// contactsVtp(world), written atomically to `path`; FileError on failure.
 void writeContactsVtp(const World& world, const std::filesystem::path& path);
 /// pvdCollection(entries), written atomically to `path`; FileError on failure.

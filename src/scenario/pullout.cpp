@@ -14,8 +14,9 @@ namespace {
 constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks
 constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
-constexpr std::uint32_t kFormatVersion = 2;  // 2: records carry the cone angle
-constexpr long kMaxStageSteps = 1L << 53;    // exact in a double, no overflow in stage arithmetic
+// 2: records carry the cone angle; 3: the pull's start time and the grains' angles then
+constexpr std::uint32_t kFormatVersion = 3;
+constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
   WorldSettings s;
@@ -110,6 +111,8 @@ void Pullout::advance(long maxSteps) {
                                 world_.kineticEnergy() / static_cast<double>(grainCount())));
           world_.setDrivenVelocity(plate_, {0.0, config_.plate.velocity});
           plateStartY_ = world_.body(plate_).position.y;
+          pullStartTime_ = world_.time();
+          pullStartAngles_ = RotationReference::of(world_);
           beginStage(PulloutStage::Pull);
           record();
         }
@@ -222,6 +225,14 @@ double Pullout::pullDisplacement() const {
   return world_.body(plate_).position.y - plateStartY_;
 }
 
+double Pullout::pullTime() const {
+  if (stage_ == PulloutStage::Pull) return static_cast<double>(stageSteps()) * config_.time.dt;
+  // Done begins at the last record, whose time is the pull's whole number of steps.
+  if (stage_ == PulloutStage::Done)
+    return static_cast<double>(stepsFor(config_.pull.duration, config_.time.dt)) * config_.time.dt;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 double Pullout::progress() const {
   // Expected steps: each deposition stage a quarter of its limit, relax, pull.
   const double settle = 0.25 * static_cast<double>(settleLimitSteps());
@@ -257,6 +268,9 @@ std::vector<char> Pullout::serialize() const {
   w.put(plateStartY_);
   w.put(wallSeconds_);
   w.putArray(records_);
+  w.put(pullStartTime_);
+  w.putArray(pullStartAngles_.tags);
+  w.putArray(pullStartAngles_.angles);
   const std::vector<char> world = world_.serialize();
   w.putArray(world);
   Fnv1a checksum;
@@ -319,6 +333,8 @@ struct CheckpointFields {
   double plateStartY = 0.0;
   double wallSeconds = 0.0;
   std::vector<PulloutRecord> records;
+  double pullStartTime = 0.0;
+  RotationReference pullStartAngles;
   std::vector<char> world;
 };
 
@@ -334,6 +350,9 @@ CheckpointFields readCheckpointFields(ByteReader& r) {
   f.plateStartY = r.get<double>("plate start");
   f.wallSeconds = r.get<double>("wall seconds");
   f.records = r.getArray<PulloutRecord>("records");
+  f.pullStartTime = r.get<double>("pull start time");
+  f.pullStartAngles.tags = r.getArray<std::uint32_t>("pull start tags");
+  f.pullStartAngles.angles = r.getArray<double>("pull start angles");
   f.world = r.getArray<char>("world");
   if (r.remaining() != 0) throw FormatError("trailing bytes in checkpoint");
   return f;
@@ -382,6 +401,11 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
     throw FormatError("plate inconsistent with the stage");
   if (!std::isfinite(f.plateStartY) || !std::isfinite(f.wallSeconds) || f.wallSeconds < 0.0)
     throw FormatError("invalid run clock or plate position");
+  const bool pulled = f.stage == PulloutStage::Pull || f.stage == PulloutStage::Done;
+  if (!f.pullStartAngles.wellFormed() || (!pulled && !f.pullStartAngles.empty()))
+    throw FormatError("the grain angles at the start of the pull are inconsistent");
+  if (pulled ? !std::isfinite(f.pullStartTime) : !std::isnan(f.pullStartTime))
+    throw FormatError("invalid start time of the pull");
   for (const PulloutRecord& record : f.records)  // the cone angle is NaN where it was not measurable
     if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
         !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg))
@@ -411,6 +435,8 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
   run.plateStartY_ = f.plateStartY;
   run.wallSeconds_ = f.wallSeconds;
   run.records_ = std::move(f.records);
+  run.pullStartTime_ = f.pullStartTime;
+  run.pullStartAngles_ = std::move(f.pullStartAngles);
   run.followConfig(config, threads);
   return run;
 }

@@ -22,6 +22,7 @@
 #include "scenario/blow_up.hpp"
 #include "scenario/packing.hpp"
 #include "scenario/pullout_config.hpp"
+#include "scenario/rotation_reference.hpp"
 #include "world/world.hpp"
 
 #include <cstdint>
@@ -69,6 +70,15 @@ class Pullout {
   /// Fraction of the whole job done (0..1), by the expected steps of each stage.
   double progress() const;
   double pullDisplacement() const;  ///< dh now (m); 0 before the pull
+  /// Time since the pull started (s), on the clock of the records; NaN before the pull.
+  double pullTime() const;
+  /// World time (s) at which the pull started; NaN before the pull.
+  double pullStartTime() const { return pullStartTime_; }
+  /// True right at the start of the pull, when its first record has just been made.
+  bool atPullStart() const { return stage_ == PulloutStage::Pull && stageSteps() == 0; }
+  /// Every grain's angle at the start of the pull: the rotation field is measured from
+  /// it (empty before the pull). Part of the checkpoint.
+  const RotationReference& rotationReference() const { return pullStartAngles_; }
   const World& world() const { return world_; }
   std::uint32_t plateTag() const { return plate_; }
   std::size_t grainCount() const;
@@ -120,6 +130,8 @@ class Pullout {
   double plateStartY_ = 0.0;
   double wallSeconds_ = 0.0;
   std::vector<PulloutRecord> records_;
+  double pullStartTime_ = std::numeric_limits<double>::quiet_NaN();
+  RotationReference pullStartAngles_;
   std::vector<std::string> log_;
   RecordObserver observer_;
   bool settingsChangedOnResume_ = false;

@@ -127,6 +127,17 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
   return used;
 }
 
+/// A warning on stderr when the linear fit rests on few samples: its errors are then
+/// unreliable, or it has none.
+void warnAboutFewFitPoints(const ForceCurveReport& report) {
+  if (report.fit.points >= kFewFitPoints) return;
+  std::fprintf(stderr,
+               "polydem analyze: warning: the linear fit over dh in [%g, %g] m rests on %zu samples (fewer "
+               "than %zu); its slope and errors are unreliable%s\n",
+               report.fitRange.lo, report.fitRange.hi, report.fit.points, kFewFitPoints,
+               report.fit.points < 3 ? " (no errors with fewer than 3)" : "");
+}
+
 }  // namespace
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
@@ -154,6 +165,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   }
   const ForceCurveReport report =
       analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
+  warnAboutFewFitPoints(report);
   dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
   drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
   const std::filesystem::path out = dir.root() / "reanalysis";
@@ -167,15 +179,66 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   return kExitOk;
 }
 
-int analyzeForceCsvCommand(const std::string& file, double plateWidth) {
+DhRange parseFitRange(const std::string& text) {
+  const std::size_t colon = text.find(':');
+  auto number = [&](const std::string& part, const char* which) {
+    double value = 0.0;
+    std::size_t used = 0;
+    try {
+      value = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || !std::isfinite(value))
+      throw ConfigError("--fit-range " + text + ": " + which + " '" + part +
+                        "' is not a number; give LO:HI in metres, e.g. --fit-range 0.08:0.2");
+    return value;
+  };
+  if (colon == std::string::npos || text.find(':', colon + 1) != std::string::npos)
+    throw ConfigError("--fit-range " + text + ": give LO:HI in metres, e.g. --fit-range 0.08:0.2");
+  const DhRange range{number(text.substr(0, colon), "LO"), number(text.substr(colon + 1), "HI")};
+  if (!(range.lo < range.hi))
+    throw ConfigError("--fit-range " + text + ": LO must be smaller than HI (metres)");
+  return range;
+}
+
+int analyzeForceCsvCommand(const ForceCsvArguments& args) {
+  // Options first, so that a mistake costs nothing: only what applies to a force curve.
+  RunConfig config;
+  for (const std::string& assignment : args.overrides) {
+    if (!assignment.starts_with("analysis.smoothing_window_fraction"))
+      throw ConfigError("analyze --force-csv --set " + assignment +
+                        ": only analysis.smoothing_window_fraction applies to a force curve (the other keys "
+                        "shape a run, or its snapshots' fields)");
+    applyOverride(config, assignment);
+  }
+  validateConfig(config);
+  if (!args.fitRange.empty() && args.plateWidthGiven)
+    throw ConfigError("give either --fit-range or --plate-width (which scales the paper's range), not both");
+  const DhRange range =
+      args.fitRange.empty() ? paperLinearFitRange(args.plateWidth) : parseFitRange(args.fitRange);
   ForceCurve curve;
   try {
-    curve = readForceCsv(file);
+    curve = readForceCsv(args.file);
   } catch (const AnalysisInputError& e) {
     throw FileError(e.what());
   }
-  if (curve.dh.size() < 2) throw FileError(file + ": fewer than two samples");
-  const ForceCurveReport report = analyseForceCurve(curve.dh, curve.force, paperLinearFitRange(plateWidth));
+  if (curve.dh.size() < 2) throw FileError(args.file + ": fewer than two samples");
+  PhaseSettings settings;
+  settings.window = 0.0;
+  settings.windowFraction = config.analysis.smoothingWindowFraction;
+  const ForceCurveReport report = analyseForceCurve(curve.dh, curve.force, range, settings);
+  warnAboutFewFitPoints(report);
+  const std::filesystem::path folder =
+      args.out.empty() ? std::filesystem::absolute(args.file).parent_path() : std::filesystem::path(args.out);
+  std::error_code error;
+  std::filesystem::create_directories(folder, error);
+  if (error)
+    throw FileError(folder.string() + ": cannot create the folder for the figure: " + error.message());
+  const std::filesystem::path png = folder / "force_displacement.png";
+  drawForceDisplacement(curve.dh, curve.force, report, png);
+  std::fprintf(stderr, "polydem analyze: %zu samples (dh read in %s, force in %s); figure %s\n",
+               curve.dh.size(), curve.dhUnit.c_str(), curve.forceUnit.c_str(), png.c_str());
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;
 }

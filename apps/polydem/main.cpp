@@ -45,17 +45,29 @@ int main(int argc, char** argv) {
   CLI::App* presets = app.add_subcommand("presets", "list the presets");
 
   std::string analyzeDirectory;
-  std::string forceCsv;
-  double plateWidth = 0.4;
+  ForceCsvArguments forceCsvArgs;
   CLI::App* analyze = app.add_subcommand("analyze", "force-curve phases and linear fit of a run, or of a measured curve");
   analyze->add_option("directory", analyzeDirectory, "run directory: results go into its summary.json");
-  analyze->add_option("--force-csv", forceCsv, "a measured force-displacement CSV (dh, force; or a pullout.csv)");
+  analyze->add_option(
+      "--force-csv", forceCsvArgs.file,
+      "a measured force-displacement CSV (dh, force; or a pullout.csv); units from the header "
+      "(dh_m, dh_mm, force_N, force_kN; none: m and N)");
   std::vector<std::string> analyzeOverrides;
-  analyze->add_option("--set", analyzeOverrides, "with a run directory: override an analysis key of its run.toml, "
-                                                 "e.g. --set analysis.smoothing_window_fraction=0.2")
+  analyze
+      ->add_option("--set", analyzeOverrides,
+                   "override an analysis key (recorded in a run directory's run.toml), "
+                   "e.g. --set analysis.smoothing_window_fraction=0.2")
       ->allow_extra_args(false);
-  analyze->add_option("--plate-width", plateWidth, "plate width (m) that scales the fit range [0.08, 0.2] m x w/0.4")
-      ->check(CLI::PositiveNumber);
+  CLI::Option* plateWidthOption =
+      analyze
+          ->add_option("--plate-width", forceCsvArgs.plateWidth,
+                       "with --force-csv: plate width (m) that scales the fit range [0.08, 0.2] m x w/0.4")
+          ->check(CLI::PositiveNumber);
+  CLI::Option* fitRangeOption = analyze->add_option(
+      "--fit-range", forceCsvArgs.fitRange, "with --force-csv: the linear fit's dh range LO:HI in metres");
+  CLI::Option* analyzeOutOption =
+      analyze->add_option("--out", forceCsvArgs.out,
+                          "with --force-csv: folder for force_displacement.png (default: the file's folder)");
 
   std::vector<std::string> compareDirectories;
   std::string compareOut = "compare";
@@ -99,12 +111,25 @@ int main(int argc, char** argv) {
     if (resume->parsed()) return resumeCommand(resumeArgs);
     if (presets->parsed()) return presetsCommand();
     if (analyze->parsed()) {
-      if (analyzeDirectory.empty() == forceCsv.empty()) {
+      if (analyzeDirectory.empty() == forceCsvArgs.file.empty()) {
         std::fprintf(stderr, "polydem: error: analyze needs either a run directory or --force-csv FILE\n");
         return kExitUserError;
       }
-      return forceCsv.empty() ? analyzeCommand(analyzeDirectory, analyzeOverrides)
-                              : analyzeForceCsvCommand(forceCsv, plateWidth);
+      if (forceCsvArgs.file.empty()) {
+        // A run directory's plate width, fit range and folders come from its run.toml.
+        for (const CLI::Option* option : {plateWidthOption, fitRangeOption, analyzeOutOption})
+          if (option->count() > 0) {
+            std::fprintf(stderr,
+                         "polydem: error: analyze %s applies only with --force-csv; a run directory's "
+                         "analysis follows its run.toml (change analysis.* keys with --set)\n",
+                         option->get_name().c_str());
+            return kExitUserError;
+          }
+        return analyzeCommand(analyzeDirectory, analyzeOverrides);
+      }
+      forceCsvArgs.overrides = analyzeOverrides;
+      forceCsvArgs.plateWidthGiven = plateWidthOption->count() > 0;
+      return analyzeForceCsvCommand(forceCsvArgs);
     }
     if (bench->parsed()) return benchCommand(benchArgs);
     if (compare->parsed()) return compareCommand(compareDirectories, compareOut);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -107,23 +108,19 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
   }
 }
 
-void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
-  std::filesystem::create_directories(figures);
-  std::vector<double> dh, force, alpha, dForce;
-  for (const PulloutRecord& r : records) {
-    dh.push_back(r.dh);
-    force.push_back(r.forceY);
-    alpha.push_back(r.alphaDeg);
-    dForce.push_back(r.dForce);
-  }
+void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
+                           const ForceCurveReport& report, const std::filesystem::path& png) {
   const double end = dh.empty() ? 0.0 : dh.back();
-
   LinePlot curve;
   curve.title = "Pullout force against plate displacement";
   curve.xLabel = "dh (m)";
   curve.yLabel = "F_y (N)";
   curve.series.push_back({"F_y", dh, force, LineStyle::Line, std::nullopt});
+  if (report.phases.smoothed.size() == dh.size() && !dh.empty()) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "smoothed (window %.3g m)", report.phases.window);
+    curve.series.push_back({name, dh, report.phases.smoothed, LineStyle::Line, Rgb{0.1, 0.1, 0.1}});
+  }
   const PhaseAnalysis& p = report.phases;
   if (p.found12) {
     curve.bands.push_back({0.0, p.dh12, {0.3, 0.45, 0.9}, 0.18, "phase 1 (concave)"});
@@ -138,7 +135,20 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                             {report.fit.intercept + report.fit.slope * x0, report.fit.intercept + report.fit.slope * x1},
                             LineStyle::Dashed, Rgb{0.85, 0.1, 0.1}});
   }
-  plotLines(curve, figures / "force_displacement.png");
+  plotLines(curve, png);
+}
+
+void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
+                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
+  std::filesystem::create_directories(figures);
+  std::vector<double> dh, force, alpha, dForce;
+  for (const PulloutRecord& r : records) {
+    dh.push_back(r.dh);
+    force.push_back(r.forceY);
+    alpha.push_back(r.alphaDeg);
+    dForce.push_back(r.dForce);
+  }
+  drawForceDisplacement(dh, force, report, figures / "force_displacement.png");
 
   LinePlot alphaPlot{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {{"alpha", dh, alpha, LineStyle::Markers, std::nullopt}}, {}, 1000, 600};
   plotLines(alphaPlot, figures / "alpha.png");

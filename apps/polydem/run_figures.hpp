@@ -20,7 +20,12 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
                      const std::filesystem::path& figures);
 
-/// force_displacement.png (phases shaded, fit drawn), alpha.png, d_force.png and
+/// The force-displacement figure: the curve, its smoothed curve (the phase detection's
+/// LOESS), the phases shaded and the linear fit over its range, into `png`.
+void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
+                           const ForceCurveReport& report, const std::filesystem::path& png);
+
+/// force_displacement.png (drawForceDisplacement), alpha.png, d_force.png and
 /// coordination.png (Z per box against dh, from boxes.csv).
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
                     const std::filesystem::path& boxesCsv, const std::filesystem::path& figures);

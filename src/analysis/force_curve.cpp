@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
+#include <utility>
 
 namespace polydem {
 namespace {
@@ -196,6 +198,22 @@ void checkSettings(const PhaseSettings& s) {
 // --------------------------------------------------------------------------------------
 // CSV reader
 
+namespace {
+
+/// The factor to SI of the unit named at the end of a column header (after its last
+/// '_'), or 0 for a unit not in `units`; a name without '_' is in SI (factor 1).
+double unitFactor(const std::string& name, std::initializer_list<std::pair<const char*, double>> units,
+                  std::string& unit) {
+  const std::size_t underscore = name.rfind('_');
+  if (underscore == std::string::npos) return 1.0;
+  unit = name.substr(underscore + 1);
+  for (const auto& [known, factor] : units)
+    if (unit == known) return factor;
+  return 0.0;
+}
+
+}  // namespace
+
 ForceCurve parseForceCsv(std::string_view text, const std::string& source) {
   ForceCurve curve;
   auto fail = [&](std::size_t line, const std::string& reason) -> AnalysisInputError {
@@ -204,6 +222,7 @@ ForceCurve parseForceCsv(std::string_view text, const std::string& source) {
   bool started = false, commas = true;
   std::size_t dhColumn = 0, forceColumn = 1, columns = 2;
   std::string dhName = "dh", forceName = "force";
+  double dhFactor = 1.0, forceFactor = 1.0;  // to m and N
   std::size_t previousLine = 0;
   std::size_t lineNumber = 0;
   std::size_t begin = 0;
@@ -238,6 +257,16 @@ ForceCurve parseForceCsv(std::string_view text, const std::string& source) {
         } else if (fields.size() == 2) {
           dhName = std::string(fields[0]);
           forceName = std::string(fields[1]);
+          dhFactor = unitFactor(dhName, {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}}, curve.dhUnit);
+          if (dhFactor == 0.0)
+            throw fail(lineNumber,
+                       "the dh column '" + dhName + "' is in '" + curve.dhUnit +
+                           "', a unit polydem does not know; name it dh_m, dh_cm, dh_mm or dh_um");
+          forceFactor = unitFactor(forceName, {{"N", 1.0}, {"kN", 1e3}, {"mN", 1e-3}}, curve.forceUnit);
+          if (forceFactor == 0.0)
+            throw fail(lineNumber,
+                       "the force column '" + forceName + "' is in '" + curve.forceUnit +
+                           "', a unit polydem does not know; name it force_N, force_kN or force_mN");
         } else {
           throw fail(lineNumber, "the header has " + std::to_string(fields.size()) + " columns and " +
                                      (dhAt == fields.end() ? "no dh_m" : "no force_y_N") +
@@ -260,6 +289,8 @@ ForceCurve parseForceCsv(std::string_view text, const std::string& source) {
       throw fail(lineNumber, dhName + " is not a finite number: " + quoted(fields[dhColumn]));
     if (!parseNumber(fields[forceColumn], force))
       throw fail(lineNumber, forceName + " is not a finite number: " + quoted(fields[forceColumn]));
+    dh *= dhFactor;
+    force *= forceFactor;
     if (!curve.dh.empty() && dh < curve.dh.back())
       throw fail(lineNumber, dhName + " = " + formatValue(dh) + " is smaller than " +
                                  formatValue(curve.dh.back()) + " on line " + std::to_string(previousLine) +

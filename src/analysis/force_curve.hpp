@@ -108,14 +108,20 @@ class AnalysisInputError : public std::runtime_error {
 struct ForceCurve {
   std::vector<double> dh;     ///< m, plate displacement, non-decreasing
   std::vector<double> force;  ///< N, resistance (pullout.csv's force_y_N)
+  std::string dhUnit = "m";   ///< the unit the file gave dh in (converted to m above)
+  std::string forceUnit = "N";
 };
 
 /// Reads a force curve from CSV: polydem's pullout.csv (the columns dh_m and force_y_N,
 /// found by header name, other columns ignored), or a file of two columns dh, force
 /// (comma or whitespace separated) with or without a header row. Blank lines and lines
-/// starting with '#' are skipped; CRLF line ends are accepted. Throws AnalysisInputError
-/// for an unreadable file, no data rows, a row with the wrong number of fields, a value
-/// that is not a finite number, or dh decreasing.
+/// starting with '#' are skipped; CRLF line ends are accepted.
+/// Units: a header name's unit is what follows its last '_': dh in m, cm, mm or um,
+/// force in N, kN or mN (dh_mm, force_kN); values are converted to m and N. A name
+/// without '_' and a file without a header are taken as m and N. Throws
+/// AnalysisInputError for an unreadable file, no data rows, a row with the wrong number
+/// of fields, a value that is not a finite number, dh decreasing, or a unit it does not
+/// know (naming the column and the units it knows).
 ForceCurve readForceCsv(const std::filesystem::path& path);
 /// The same for text in memory; `source` names it in messages.
 ForceCurve parseForceCsv(std::string_view text, const std::string& source);

@@ -148,7 +148,7 @@ class VtkSnapshot : public ::testing::Test {
 };
 
 const char* const kGrainArrays =
-    " --cell-array velocity:3 --cell-array angular_velocity:1 --cell-array rotation:1"
+    " --cell-array velocity:3 --cell-array angular_velocity:1 --cell-array angle:1 --cell-array rotation:1"
     " --cell-array contact_count:1 --cell-array tag:1 --cell-array motion:1";
 const char* const kContactArrays =
     " --cell-array normal_force:1 --cell-array tangential_force:1 --cell-array normal:3"
@@ -166,6 +166,33 @@ TEST_F(VtkSnapshot, SceneHasContactsOfEveryKind) {
   EXPECT_GT(grainGrain, 10);
   EXPECT_GT(withWall, 0);
   EXPECT_GT(withPlate, 0);
+}
+
+// With a reference (the pullout's angles at the start of the pull), rotation is the
+// turn since then, 0 for bodies the reference does not hold; angle stays absolute.
+TEST_F(VtkSnapshot, RotationIsMeasuredFromTheReference) {
+  const World& world = scene();
+  RotationReference reference = RotationReference::of(world);
+  for (std::size_t i = 0; i < reference.tags.size(); ++i)
+    reference.angles[i] -= 0.25 * static_cast<double>(reference.tags[i]);
+  writeGrainsVtp(world, path("grains.vtp"), &reference);
+  const std::vector<std::uint32_t> tags = sortedTags(world);
+  std::size_t corners = 0;
+  for (std::uint32_t tag : tags) corners += world.worldShape(tag).vertices.size();
+  const std::string arguments = "vtp " + quoted(path("grains.vtp")) + " --polys " +
+                                std::to_string(tags.size()) + " --lines 0 --points " +
+                                std::to_string(corners) + kGrainArrays + " --dump " +
+                                quoted(path("grains.dump"));
+  ASSERT_EQ(runChecker(arguments), 0) << arguments;
+  const std::vector<DumpedCell> cells = readDump(path("grains.dump"));
+  ASSERT_EQ(cells.size(), tags.size());
+  for (std::size_t i = 0; i < tags.size(); ++i) {
+    SCOPED_TRACE("tag " + std::to_string(tags[i]));
+    const BodyState body = world.body(tags[i]);
+    const double expected = body.motion == Motion::Dynamic ? 0.25 * static_cast<double>(tags[i]) : 0.0;
+    EXPECT_NEAR(cells[i].values.at("rotation")[0], expected, 1e-6);
+    EXPECT_CLOSE(cells[i].values.at("angle")[0], body.angle);
+  }
 }
 
 TEST_F(VtkSnapshot, GrainsFileReadsBackInVtkAsTheWorld) {
@@ -205,6 +232,7 @@ TEST_F(VtkSnapshot, GrainsFileReadsBackInVtkAsTheWorld) {
     EXPECT_EQ(cell.values.at("velocity")[2], 0.0);
     EXPECT_CLOSE(cell.values.at("angular_velocity")[0], body.angularVelocity);
     EXPECT_CLOSE(cell.values.at("rotation")[0], body.angle);
+    EXPECT_CLOSE(cell.values.at("angle")[0], body.angle);
     EXPECT_EQ(cell.values.at("contact_count")[0], contactCount[tags[i]]);
     const int motion = static_cast<int>(cell.values.at("motion")[0]);
     EXPECT_EQ(motion, body.motion == Motion::Dynamic ? 0 : body.motion == Motion::Fixed ? 1 : 2);

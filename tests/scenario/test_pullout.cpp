@@ -1,13 +1,24 @@
 // The deposition protocol and the pull, on a small version of the tiny preset.
 #include "io/config_toml.hpp"
+#include "io/pullout_measurements.hpp"
 #include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
+#include "world/byte_stream.hpp"
+#include "world/fnv_hash.hpp"
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace polydem {
 namespace {
@@ -122,6 +133,97 @@ TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
   EXPECT_EQ(Pullout::depositionKey(a), Pullout::depositionKey(b));
   b.grains.density = 2000.0;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(b));
+}
+
+// The rotation field is the turn since the pull started: zero for every grain at the
+// first record, although the grains' absolute angles (placement angle and spin during
+// deposition) are far from zero then.
+TEST(Pullout, RotationFieldIsZeroAtTheFirstRecordOfThePull) {
+  RunConfig c = smallTiny();
+  c.analysis.fieldStepsDh = {0.0};  // step I at the first record (dh = 0; the file format requires > 0)
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("polydem_rotation_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  Pullout run(c, 1);
+  PulloutMeasurements measurements(c, folder);
+  measurements.setRotationReference(&run.rotationReference());
+  double largestAngle = 0.0;
+  std::size_t grainsSeen = 0;
+  run.setRecordObserver([&](const World& world, std::uint32_t plate, PulloutRecord& record) {
+    if (run.records().empty()) {
+      for (std::uint32_t tag : world.tags()) {
+        const BodyState b = world.body(tag);
+        if (b.motion != Motion::Dynamic) continue;
+        ++grainsSeen;
+        largestAngle = std::max(largestAngle, std::abs(b.angle));
+        ASSERT_TRUE(run.rotationReference().rotation(tag, b.angle).has_value()) << "tag " << tag;
+        EXPECT_EQ(*run.rotationReference().rotation(tag, b.angle), 0.0) << "tag " << tag;
+      }
+    }
+    measurements.measure(world, plate, record);
+  });
+  runUntil(run, PulloutStage::Pull);
+  ASSERT_EQ(run.records().size(), 1U);
+  EXPECT_EQ(grainsSeen, run.grainCount());
+  EXPECT_GT(largestAngle, 1.0) << "the absolute angles hold the placement angles: not a test of anything";
+
+  std::ifstream in(folder / "step-I-grains.csv");
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line, "tag,x_m,y_m,vy_relative,rotation_rad,contacts");
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    ASSERT_EQ(fields.size(), 6U) << line;
+    EXPECT_EQ(std::stod(fields[4]), 0.0) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, run.grainCount());
+  std::filesystem::remove_all(folder);
+}
+
+TEST(Pullout, PullStartAnglesSurviveACheckpointBitForBit) {
+  const RunConfig c = smallTiny();
+  Pullout run(c, 1);
+  EXPECT_TRUE(run.rotationReference().empty());
+  EXPECT_TRUE(std::isnan(run.pullTime()));
+  runUntil(run, PulloutStage::Pull);
+  EXPECT_TRUE(run.atPullStart());
+  EXPECT_EQ(run.pullTime(), 0.0);
+  EXPECT_EQ(run.pullStartTime(), run.world().time());
+  run.advance(1000);
+  const std::vector<char> bytes = run.serialize();
+  const Pullout resumed = Pullout::deserialize(c, bytes.data(), bytes.size(), 2);
+  const RotationReference& a = run.rotationReference();
+  const RotationReference& b = resumed.rotationReference();
+  ASSERT_EQ(a.tags, b.tags);
+  ASSERT_EQ(a.angles.size(), b.angles.size());
+  EXPECT_EQ(a.tags.size(), run.grainCount());
+  EXPECT_EQ(std::memcmp(a.angles.data(), b.angles.data(), a.angles.size() * sizeof(double)), 0);
+  const double startA = run.pullStartTime(), startB = resumed.pullStartTime();
+  EXPECT_EQ(std::memcmp(&startA, &startB, sizeof(double)), 0);
+  EXPECT_EQ(run.pullTime(), resumed.pullTime());
+}
+
+TEST(Pullout, CheckpointOfTheFormerFormatIsRefusedAsAnotherVersion) {
+  const RunConfig c = smallTiny();
+  Pullout run(c, 1);
+  std::vector<char> bytes = run.serialize();
+  const std::uint32_t former = 2;  // before the pull's start angles were kept
+  std::memcpy(bytes.data() + 8, &former, sizeof(former));
+  Fnv1a checksum;
+  checksum.add(bytes.data(), bytes.size() - sizeof(std::uint64_t));
+  const std::uint64_t value = checksum.value();
+  std::memcpy(bytes.data() + bytes.size() - sizeof(value), &value, sizeof(value));
+  try {
+    (void)Pullout::deserialize(c, bytes.data(), bytes.size(), 1);
+    FAIL() << "a checkpoint of format version 2 was read";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("written by another version of polydem"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

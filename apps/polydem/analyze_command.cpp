@@ -83,7 +83,7 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
                                const std::vector<std::filesystem::path>& states,
                                const std::filesystem::path& out) {
   const std::uint32_t plate = run.plateTag();
-  const double plateStartY = run.world().body(plate).position.y - run.pullDisplacement();
+  const double plateStartY = run.plateStartHeight();
   std::filesystem::create_directories(out);
   PulloutMeasurements measurements(config, out / "fields");
   measurements.setRotationReference(&run.rotationReference());

@@ -70,6 +70,7 @@ class Pullout {
   /// Fraction of the whole job done (0..1), by the expected steps of each stage.
   double progress() const;
   double pullDisplacement() const;  ///< dh now (m); 0 before the pull
+  double plateStartHeight() const { return plateStartY_; }  ///< plate centre's y (m) when the pull started
   /// Time since the pull started (s), on the clock of the records; NaN before the pull.
   double pullTime() const;
   /// World time (s) at which the pull started; NaN before the pull.

@@ -515,6 +515,26 @@ TEST_F(ForceCsv, ReadsTwoColumnFilesWithAndWithoutHeader) {
   EXPECT_EQ(parseForceCsv("1,2\n3,4\n", "memory").force, (std::vector<double>{2.0, 4.0}));
 }
 
+// The unit of a two-column file is read from its header: dh_mm is millimetres, not
+// metres; an unknown unit is refused, naming the column and the units known.
+TEST_F(ForceCsv, ReadsTheUnitsFromTheHeader) {
+  const ForceCurve metres = readForceCsv(write("m.csv", "dh_m,force_N\n0,10\n0.01,20.5\n0.02,30\n"));
+  const ForceCurve millimetres = readForceCsv(write("mm.csv", "dh_mm,force_N\n0,10\n10,20.5\n20,30\n"));
+  EXPECT_EQ(millimetres.dhUnit, "mm");
+  EXPECT_EQ(metres.dhUnit, "m");
+  ASSERT_EQ(millimetres.dh.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(millimetres.dh[i], metres.dh[i]);
+  EXPECT_EQ(millimetres.force, metres.force);
+  const ForceCurve kilonewtons = readForceCsv(write("kn.csv", "dh_cm,force_kN\n1,0.5\n2,1.5\n"));
+  EXPECT_DOUBLE_EQ(kilonewtons.dh[1], 0.02);
+  EXPECT_DOUBLE_EQ(kilonewtons.force[1], 1500.0);
+  for (const char* header : {"dh_in,force_N", "dh_m,force_lbf"}) {
+    const std::string message = errorOf(std::string(header) + "\n0,1\n1,2\n");
+    EXPECT_NE(message.find("bad.csv:1:"), std::string::npos) << message;
+    EXPECT_NE(message.find("a unit polydem does not know"), std::string::npos) << message;
+  }
+}
+
 TEST_F(ForceCsv, BadRowsNameTheFileLineAndReason) {
   auto expectError = [&](const std::string& text, const std::string& where, const std::string& why) {
     const std::string message = errorOf(text);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -18,10 +19,14 @@ std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.
 
 }  // namespace
 
-void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config, const std::string& step,
-                     double dh, const std::filesystem::path& figures) {
+void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+                     const PulloutMeasurements::FieldStep& fieldStep, const RotationReference& reference,
+                     const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
-  char title[160];
+  const std::string& step = fieldStep.name;
+  // The state's own dh: the first record (or snapshot) at or past the step's nominal dh.
+  const double dh = fieldStep.dh;
+  char title[200];
   // Porosity per grain: of the cell (one mean diameter) its centroid lies in.
   const PulloutMeasurements measurements(config, {});
   const PorosityField field = measurements.bedPorosity(world);
@@ -52,7 +57,7 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
     for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->polygons.push_back(corners(world, tag));
     porosity.values.push_back(field.cell(ix, iy));
     velocity.values.push_back(config.plate.velocity != 0.0 ? b.velocity.y / config.plate.velocity : b.velocity.y);
-    rotation.values.push_back(b.angle);
+    rotation.values.push_back(reference.rotation(tag, b.angle).value_or(0.0));
   }
   for (const ContactRecord& c : world.contacts()) {
     const BodyState a = world.body(c.tagA);
@@ -80,12 +85,13 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
 
   double largest = 0.1;
   for (double v : rotation.values) largest = std::max(largest, std::abs(v));
-  std::snprintf(title, sizeof(title), "Cumulative rotation at dh = %.4g m (step %s)", dh, step.c_str());
+  std::snprintf(title, sizeof(title), "Rotation since the pull started, at dh = %.4g m (step %s)", dh,
+                step.c_str());
   rotation.title = title;
   rotation.colourMap = ColourMap::Diverging;
   rotation.valueMin = -std::min(largest, 3.2);
   rotation.valueMax = std::min(largest, 3.2);
-  rotation.colourBarLabel = "theta (rad), CCW > 0";
+  rotation.colourBarLabel = "rotation since pull start (rad), CCW > 0";
   drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
 
   // Roses of the sampling boxes at this step.
@@ -102,23 +108,19 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
   }
 }
 
-void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
-  std::filesystem::create_directories(figures);
-  std::vector<double> dh, force, alpha, dForce;
-  for (const PulloutRecord& r : records) {
-    dh.push_back(r.dh);
-    force.push_back(r.forceY);
-    alpha.push_back(r.alphaDeg);
-    dForce.push_back(r.dForce);
-  }
+void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
+                           const ForceCurveReport& report, const std::filesystem::path& png) {
   const double end = dh.empty() ? 0.0 : dh.back();
-
   LinePlot curve;
   curve.title = "Pullout force against plate displacement";
   curve.xLabel = "dh (m)";
   curve.yLabel = "F_y (N)";
   curve.series.push_back({"F_y", dh, force, LineStyle::Line, std::nullopt});
+  if (report.phases.smoothed.size() == dh.size() && !dh.empty()) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "smoothed (window %.3g m)", report.phases.window);
+    curve.series.push_back({name, dh, report.phases.smoothed, LineStyle::Line, Rgb{0.1, 0.1, 0.1}});
+  }
   const PhaseAnalysis& p = report.phases;
   if (p.found12) {
     curve.bands.push_back({0.0, p.dh12, {0.3, 0.45, 0.9}, 0.18, "phase 1 (concave)"});
@@ -133,7 +135,20 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                             {report.fit.intercept + report.fit.slope * x0, report.fit.intercept + report.fit.slope * x1},
                             LineStyle::Dashed, Rgb{0.85, 0.1, 0.1}});
   }
-  plotLines(curve, figures / "force_displacement.png");
+  plotLines(curve, png);
+}
+
+void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
+                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
+  std::filesystem::create_directories(figures);
+  std::vector<double> dh, force, alpha, dForce;
+  for (const PulloutRecord& r : records) {
+    dh.push_back(r.dh);
+    force.push_back(r.forceY);
+    alpha.push_back(r.alphaDeg);
+    dForce.push_back(r.dForce);
+  }
+  drawForceDisplacement(dh, force, report, figures / "force_displacement.png");
 
   LinePlot alphaPlot{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {{"alpha", dh, alpha, LineStyle::Markers, std::nullopt}}, {}, 1000, 600};
   plotLines(alphaPlot, figures / "alpha.png");

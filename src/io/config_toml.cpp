@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -54,12 +55,14 @@ std::string where(const toml::node& node, const std::string& source) {
   return source + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column);
 }
 
+/// The shortest text that reads back as the same double (std::to_chars without a
+/// precision: 0.005, 2.5e-06, 0.30000000000000004, 5e-324), so run.toml and messages
+/// show the value that was written, not the 17-digit expansion of its binary form.
 std::string formatDouble(double value) {
   char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
-  std::string text = buffer;
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  std::string text(buffer, error == std::errc() ? end : buffer);
   if (text.find_first_of(".eEn") == std::string::npos) text += ".0";  // TOML float, not integer
-  if (text == "inf") text = "inf";
   return text;
 }
 
@@ -407,7 +410,7 @@ std::string writeConfig(const RunConfig& config) {
       table = section;
     }
     std::string line = k.name.substr(k.name.find('.') + 1) + " = " + k.write(config);
-    line.resize(std::max<std::size_t>(line.size(), 44), ' ');
+    line.resize(std::max<std::size_t>(line.size() + 1, 44), ' ');  // at least one space before '#'
     out << line << "# " << k.help << (k.unit[0] ? std::string(" (") + k.unit + ")" : "") << "\n";
   }
   return out.str();

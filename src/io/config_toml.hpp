@@ -53,7 +53,7 @@ std::vector<std::string> configKeys();
 
 // Helpers shared with the other TOML files polydem reads and writes (io/scene_toml).
 
-/// `value` as a TOML float that reads back as the same double (17 significant digits).
+/// `value` as a TOML float that reads back as the same double, in its shortest such form.
 std::string formatTomlDouble(double value);
 /// `text` as a TOML basic string, quotes and control characters escaped.
 std::string tomlBasicString(const std::string& text);

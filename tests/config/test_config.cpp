@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -136,6 +137,42 @@ TEST(RoundTrip, AwkwardDoublesSurviveExactly) {
   EXPECT_EQ(bits(parsed.deposition.relaxTime), bits(0.0));
   EXPECT_EQ(parsed.run.seed, c.run.seed);
   EXPECT_EQ(writeConfig(parsed), writeConfig(c));
+}
+
+TEST(RoundTrip, NumbersAreWrittenInTheirShortestExactForm) {
+  // Shortest text that reads back bit for bit (std::to_chars): 0.1 is "0.1", not
+  // 0.10000000000000001; the awkward values still survive exactly.
+  const double values[] = {0.1,  1.0 / 3.0, 2.5e-6, 1e-300,      5e-324, 2.2250738585072009e-308,
+                           -0.0, 0.1 + 0.2, 1e22,   123456789.0, 0.005,  std::numeric_limits<double>::max()};
+  const char* shortest[] = {
+      "0.1",  "0.3333333333333333",  "2.5e-06", "1e-300",      "5e-324", "2.225073858507201e-308",
+      "-0.0", "0.30000000000000004", "1e+22",   "123456789.0", "0.005",  "1.7976931348623157e+308"};
+  for (std::size_t i = 0; i < std::size(values); ++i) {
+    EXPECT_EQ(formatTomlDouble(values[i]), shortest[i]) << i;
+    RunConfig c = preset("tiny");
+    c.contact.damping = values[i];
+    const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
+    EXPECT_EQ(bits(parsed.contact.damping), bits(values[i])) << shortest[i];
+  }
+}
+
+TEST(RoundTrip, PresetRunTomlHasShortNumbersAndSpacedComments) {
+  for (const char* name : {"default", "tiny", "paper"}) {
+    const std::string written = writeConfig(preset(name));
+    if (std::string(name) == "default") {
+      EXPECT_NE(written.find("\ndt = 2.5e-06 "), std::string::npos) << written;
+    }
+    // The 17-digit expansion of a short decimal shows as a run of 0s or 9s (0.2 was
+    // 0.20000000000000001); a value such as 2/7 keeps its 16 digits.
+    EXPECT_FALSE(std::regex_search(written, std::regex("0000000|9999999"))) << name << ":\n" << written;
+    std::istringstream lines(written);
+    std::string line;
+    while (std::getline(lines, line)) {
+      const std::size_t hash = line.find('#');
+      if (hash == std::string::npos || hash == 0) continue;
+      EXPECT_EQ(line[hash - 1], ' ') << name << ": " << line;
+    }
+  }
 }
 
 TEST(RoundTrip, StringsWithQuotesAndBackslashesSurvive) {

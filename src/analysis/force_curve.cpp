@@ -16,6 +16,9 @@ constexpr std::size_t kMinWindowSamples = 5;
 constexpr std::size_t kMinDistinctDh = 3;
 /// Rounding level of the noise estimate, relative to max |F|.
 constexpr double kNoiseFloorRelative = 1e-9;
+/// Bound on the AR(1) coefficient in the bandwidth rule: at 0.97 the bandwidth is
+/// already about 12 n^(1/3) (the rule's alpha grows as 1/(1 - rho)^2 without bound).
+constexpr double kMaxScoreAutocorrelation = 0.97;
 
 std::string formatValue(double value) {
   char text[32];
@@ -292,19 +295,22 @@ LinearFit fitLine(const std::vector<double>& x, const std::vector<double>& y, do
   if (!(xLo <= xHi))
     throw std::invalid_argument("fit range [" + formatValue(xLo) + ", " + formatValue(xHi) + "] is empty");
   LinearFit fit;
+  // The samples in range, in the order given (the order of acquisition, which is what
+  // the autocorrelation of the residuals refers to).
+  std::vector<std::size_t> in;
   double sumX = 0.0, sumY = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (x[i] < xLo || x[i] > xHi) continue;
-    ++fit.points;
+    in.push_back(i);
     sumX += x[i];
     sumY += y[i];
   }
+  fit.points = in.size();
   if (fit.points < 2) return fit;
   const double n = static_cast<double>(fit.points);
   const double meanX = sumX / n, meanY = sumY / n;
   double sxx = 0.0, sxy = 0.0;  // centred sums: no cancellation for x far from 0
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (x[i] < xLo || x[i] > xHi) continue;
+  for (std::size_t i : in) {
     sxx += (x[i] - meanX) * (x[i] - meanX);
     sxy += (x[i] - meanX) * (y[i] - meanY);
   }
@@ -312,18 +318,76 @@ LinearFit fitLine(const std::vector<double>& x, const std::vector<double>& y, do
   fit.slope = sxy / sxx;
   fit.intercept = meanY - fit.slope * meanX;
   if (fit.points < 3) return fit;
+  std::vector<double> residual(in.size()), centredX(in.size());
   double ssr = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (x[i] < xLo || x[i] > xHi) continue;
-    const double r = y[i] - (fit.slope * x[i] + fit.intercept);
-    ssr += r * r;
+  for (std::size_t t = 0; t < in.size(); ++t) {
+    centredX[t] = x[in[t]] - meanX;
+    residual[t] = y[in[t]] - (fit.slope * x[in[t]] + fit.intercept);
+    ssr += residual[t] * residual[t];
   }
   const double variance = ssr / (n - 2.0);
   fit.residualStd = std::sqrt(variance);
-  fit.slopeError = std::sqrt(variance / sxx);
-  fit.interceptError = std::sqrt(variance * (1.0 / n + meanX * meanX / sxx));
+  fit.olsSlopeError = std::sqrt(variance / sxx);
+  fit.olsInterceptError = std::sqrt(variance * (1.0 / n + meanX * meanX / sxx));
+
+  double lag1 = 0.0;
+  for (std::size_t t = 1; t < residual.size(); ++t) lag1 += residual[t] * residual[t - 1];
+  fit.residualLag1Autocorrelation = ssr > 0.0 ? lag1 / ssr : 0.0;
+  const double rhoResidual = std::clamp(fit.residualLag1Autocorrelation, 0.0, 1.0);
+  fit.effectiveSamples = n * (1.0 - rhoResidual) / (1.0 + rhoResidual);
+
+  // Andrews' AR(1) plug-in bandwidth from the slope's score v_t = (x_t - mean x) u_t
+  // (the intercept's score gets weight 0, as in Andrews 1991, eq. 6.4).
+  double vv = 0.0, vLag = 0.0;
+  for (std::size_t t = 1; t < residual.size(); ++t) {
+    const double v = centredX[t] * residual[t], previous = centredX[t - 1] * residual[t - 1];
+    vv += previous * previous;
+    vLag += v * previous;
+  }
+  const double rho =
+      std::clamp(vv > 0.0 ? vLag / vv : 0.0, -kMaxScoreAutocorrelation, kMaxScoreAutocorrelation);
+  const double alpha = 4.0 * rho * rho / ((1.0 - rho) * (1.0 - rho) * (1.0 + rho) * (1.0 + rho));
+  fit.hacBandwidth = std::min(1.1447 * std::cbrt(alpha * n), n);
+
+  // Newey-West: Var(theta) = (Z'Z)^-1 S (Z'Z)^-1 with Z = [1, x - mean x], so that
+  // Z'Z = diag(n, Sxx), and S = sum_l w_l sum_t g_t g_{t-l}' (+ transpose for l > 0),
+  // g_t = u_t (1, x_t - mean x), Bartlett weights w_l = 1 - l / bandwidth.
+  double s00 = 0.0, s01 = 0.0, s11 = 0.0;
+  for (std::size_t lag = 0; lag < residual.size() && static_cast<double>(lag) < fit.hacBandwidth; ++lag) {
+    const double weight = 1.0 - static_cast<double>(lag) / fit.hacBandwidth;
+    double c00 = 0.0, c01 = 0.0, c10 = 0.0, c11 = 0.0;
+    for (std::size_t t = lag; t < residual.size(); ++t) {
+      const double uu = residual[t] * residual[t - lag];
+      c00 += uu;
+      c01 += uu * centredX[t - lag];
+      c10 += uu * centredX[t];
+      c11 += uu * centredX[t] * centredX[t - lag];
+    }
+    const double both = lag == 0 ? 1.0 : 2.0;  // Gamma_l + Gamma_l'
+    s00 += weight * both * c00;
+    s01 += weight * (lag == 0 ? c01 : c01 + c10);
+    s11 += weight * both * c11;
+    fit.hacLags = lag;
+  }
+  // n / (n - 2): the degrees of freedom the fit took, as in s^2 (with no lags and
+  // homoskedastic noise the estimate is then the OLS one on average).
+  const double dof = n / (n - 2.0);
+  const double varMean = dof * s00 / (n * n);  // of the fitted value at mean x
+  const double varSlope = dof * s11 / (sxx * sxx);
+  const double covMeanSlope = dof * s01 / (n * sxx);
+  fit.slopeError = std::sqrt(std::max(varSlope, 0.0));
+  fit.interceptError =
+      std::sqrt(std::max(varMean + meanX * meanX * varSlope - 2.0 * meanX * covMeanSlope, 0.0));
   fit.valid = true;
   return fit;
+}
+
+std::string fitErrorMethod(const LinearFit& fit) {
+  if (!fit.valid) return "none";
+  char text[96];
+  std::snprintf(text, sizeof(text), "newey-west bartlett, andrews ar(1) bandwidth %.3g (%zu lags)",
+                fit.hacBandwidth, fit.hacLags);
+  return text;
 }
 
 DhRange paperLinearFitRange(double plateWidth) {

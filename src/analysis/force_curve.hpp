@@ -79,9 +79,36 @@
 // still moved with the window (5, 10, 20, 30 % of the range gave different or no
 // transitions): there, read them together with a plot of the curve and of F''.
 //
-// Linear fit: ordinary least squares over xLo <= x <= xHi with the textbook standard
-// errors s/sqrt(Sxx) and s*sqrt(1/n + mean(x)^2/Sxx), s^2 = SSR/(n-2). The paper's range
-// is dh in [0.08, 0.2] m for its 0.4 m plate; paperLinearFitRange scales it.
+// Linear fit: ordinary least squares over xLo <= x <= xHi. The residuals of a DEM curve
+// are strongly correlated (a force drop spans many records: on a default-preset run the
+// lag-1 autocorrelation is about 0.8, so 601 samples carry the information of about 65),
+// and the textbook errors s/sqrt(Sxx), s*sqrt(1/n + mean(x)^2/Sxx), s^2 = SSR/(n-2), are
+// then about 3 times too small. They are kept (olsSlopeError, olsInterceptError); the
+// reported errors are heteroskedasticity-and-autocorrelation consistent (HAC):
+//     Var(theta) = (Z'Z)^-1 S (Z'Z)^-1 n/(n-2),  Z = [1, x - mean x],
+//     S = sum_{l < B} (1 - l/B) (Gamma_l + Gamma_l'),  Gamma_l = sum_t g_t g_{t-l}',
+//     g_t = u_t (1, x_t - mean x)
+// (Newey and West 1987, Bartlett kernel), the samples taken in the order given (the order
+// of acquisition). The bandwidth B is Andrews' (1991) AR(1) plug-in for the Bartlett
+// kernel, B = 1.1447 (alpha n)^(1/3), alpha = 4 rho^2 / ((1 - rho)^2 (1 + rho)^2), rho
+// the lag-1 regression coefficient of the slope's score (x_t - mean x) u_t: it grows
+// with the correlation (B = 26 at rho = 0.8 and n = 601, 0 for white noise, where the
+// estimate is White's). Why this and not a fixed rule such as B = 4 (n/100)^(2/9) (6 at
+// n = 601): a kernel cut at 6 lags keeps only 1 + 2 sum(1 - l/6) 0.8^l = 4.5 of the
+// 1 + 2 sum 0.8^l = 9 the noise variance is inflated by, and the error would still be
+// 30 % low. Rejected: a moving-block bootstrap (random, so the error of a run would
+// change with a seed, and it needs a block length chosen by the same kind of rule);
+// pre-whitening (Andrews and Monahan 1992: less bias at strong correlation, but a
+// second model to explain). Measured on a line plus AR(1) noise, 601 samples, 400 seeds
+// (mean reported slope error / scatter of the slopes): rho = 0.8: HAC 0.84, OLS 0.335;
+// rho = 0.5: 0.92 and 0.58; rho = 0.9: 0.76 and 0.23; rho = 0: 1.00 and 1.01 (HAC within
+// 1 % of OLS). The remaining shortfall at strong correlation is the kernel's truncation
+// and the residuals' own detrending, both of order B/n; the intercept errors behave
+// alike (tests/analysis/test_force_curve.cpp).
+// residualLag1Autocorrelation is sum u_t u_{t-1} / sum u_t^2 and effectiveSamples
+// n (1 - rho)/(1 + rho) with that rho clamped to [0, 1] (the number of independent
+// samples with the same variance of the mean for AR(1) noise). The paper's range is dh
+// in [0.08, 0.2] m for its 0.4 m plate; paperLinearFitRange scales it.
 //
 // Errors: empty input, size mismatch, non-finite values, decreasing dh and bad settings
 // throw std::invalid_argument (a programming error of the caller); curves too short or
@@ -124,19 +151,30 @@ struct LinearFit {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   double slope = kNaN;           ///< a in F = a*dh + b (N/m)
   double intercept = kNaN;       ///< b (N)
-  double slopeError = kNaN;      ///< standard error of a
-  double interceptError = kNaN;  ///< standard error of b
+  double slopeError = kNaN;      ///< standard error of a, HAC (Newey-West, header comment)
+  double interceptError = kNaN;  ///< standard error of b, HAC
   std::size_t points = 0;        ///< samples in [xLo, xHi]
   double residualStd = kNaN;     ///< s = sqrt(SSR / (points - 2))
+  double olsSlopeError = kNaN;   ///< s / sqrt(Sxx): right only for uncorrelated noise
+  double olsInterceptError = kNaN;
+  double residualLag1Autocorrelation = kNaN;  ///< sum u_t u_{t-1} / sum u_t^2
+  double effectiveSamples = kNaN;             ///< points (1 - rho)/(1 + rho), rho clamped to [0, 1]
+  double hacBandwidth = kNaN;                 ///< B of the Bartlett weights 1 - l/B (Andrews' AR(1) rule)
+  std::size_t hacLags = 0;                    ///< largest lag with a non-zero weight
   /// points >= 3 with distinct x: everything above is defined. With exactly two
   /// distinct x only slope and intercept are (the line through them).
   bool valid = false;
 };
 
 /// Least-squares line y = slope*x + intercept through the samples with xLo <= x <= xHi
-/// (x need not be sorted). Throws std::invalid_argument for empty or mismatched
-/// vectors, non-finite values, or xLo > xHi.
+/// (x need not be sorted; the samples' order is taken as the order of acquisition for
+/// the autocorrelation of the residuals). Throws std::invalid_argument for empty or
+/// mismatched vectors, non-finite values, or xLo > xHi.
 LinearFit fitLine(const std::vector<double>& x, const std::vector<double>& y, double xLo, double xHi);
+
+/// How fit's errors were computed, for summary.json: "newey-west bartlett, andrews ar(1)
+/// bandwidth B (L lags)", or "none" for an invalid fit.
+std::string fitErrorMethod(const LinearFit& fit);
 
 struct DhRange {
   double lo = 0.0;  ///< m

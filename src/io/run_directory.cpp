@@ -191,7 +191,13 @@ std::string forceCurveJson(const ForceCurveReport& r, int indent) {
   json << pad << "    \"slope_N_per_m\": " << jsonNumber(r.fit.slope) << ",\n";
   json << pad << "    \"slope_error_N_per_m\": " << jsonNumber(r.fit.slopeError) << ",\n";
   json << pad << "    \"intercept_N\": " << jsonNumber(r.fit.intercept) << ",\n";
-  json << pad << "    \"intercept_error_N\": " << jsonNumber(r.fit.interceptError) << "\n";
+  json << pad << "    \"intercept_error_N\": " << jsonNumber(r.fit.interceptError) << ",\n";
+  json << pad << "    \"fit_error_method\": " << jsonString(fitErrorMethod(r.fit)) << ",\n";
+  json << pad << "    \"slope_error_ols_N_per_m\": " << jsonNumber(r.fit.olsSlopeError) << ",\n";
+  json << pad << "    \"intercept_error_ols_N\": " << jsonNumber(r.fit.olsInterceptError) << ",\n";
+  json << pad << "    \"residual_lag1_autocorrelation\": " << jsonNumber(r.fit.residualLag1Autocorrelation)
+       << ",\n";
+  json << pad << "    \"effective_samples\": " << jsonNumber(r.fit.effectiveSamples) << "\n";
   json << pad << "  }\n";
   json << pad << "}";
   return json.str();

@@ -369,13 +369,94 @@ TEST(FitLine, MatchesTheTextbookFormulasOnFivePoints) {
   EXPECT_EQ(f.points, 5u);
   EXPECT_NEAR(f.slope, 0.8, 1e-14);
   EXPECT_NEAR(f.intercept, 1.4, 1e-14);
-  EXPECT_NEAR(f.slopeError, std::sqrt(0.12), 1e-14);
-  EXPECT_NEAR(f.interceptError, std::sqrt(0.72), 1e-14);
+  EXPECT_NEAR(f.olsSlopeError, std::sqrt(0.12), 1e-14);
+  EXPECT_NEAR(f.olsInterceptError, std::sqrt(0.72), 1e-14);
   EXPECT_NEAR(f.residualStd, std::sqrt(1.2), 1e-14);
-  // Unsorted x gives the same fit.
+  // sum u_t u_{t-1} = -0.32 - 0.8 - 1.2 - 0.72 = -3.04 over SSR 3.6.
+  EXPECT_NEAR(f.residualLag1Autocorrelation, -3.04 / 3.6, 1e-14);
+  EXPECT_DOUBLE_EQ(f.effectiveSamples, 5.0);  // negative correlation counts as none
+  // Unsorted x gives the same line and OLS errors.
   const LinearFit g = fitLine({4.0, 0.0, 3.0, 1.0, 2.0}, {4.0, 1.0, 5.0, 3.0, 2.0}, 0.0, 4.0);
   EXPECT_NEAR(g.slope, 0.8, 1e-14);
-  EXPECT_NEAR(g.slopeError, std::sqrt(0.12), 1e-14);
+  EXPECT_NEAR(g.olsSlopeError, std::sqrt(0.12), 1e-14);
+}
+
+/// A straight line plus AR(1) noise u_t = rho u_{t-1} + e_t, stationary from the first
+/// sample (u_0 has variance 1/(1 - rho^2) in units of e).
+std::vector<double> lineWithAr1Noise(const std::vector<double>& x, double slope, double intercept, double rho,
+                                     double sigma, std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  std::vector<double> y(x.size());
+  double u = gaussian(rng) / std::sqrt(1.0 - rho * rho);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (i > 0) u = rho * u + gaussian(rng);
+    y[i] = slope * x[i] + intercept + sigma * u;
+  }
+  return y;
+}
+
+struct ErrorScatter {
+  double slopeScatter = 0.0, meanSlopeError = 0.0, meanOlsSlopeError = 0.0;
+  double interceptScatter = 0.0, meanInterceptError = 0.0, meanOlsInterceptError = 0.0;
+  double meanLag1 = 0.0, meanEffectiveSamples = 0.0;
+};
+
+/// Fits of a line plus AR(1) noise over many seeds, on the default preset's phase-3
+/// sampling (601 records over dh in [0.08, 0.2] m).
+ErrorScatter scatterOverSeeds(double rho, int seeds) {
+  const double slope = -800.0, intercept = 700.0;
+  std::vector<double> x(601);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = 0.08 + 0.12 * static_cast<double>(i) / 600.0;
+  double sa = 0.0, sa2 = 0.0, sb = 0.0, sb2 = 0.0;
+  ErrorScatter r;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const LinearFit f = fitLine(
+        x, lineWithAr1Noise(x, slope, intercept, rho, 2.0, static_cast<std::uint64_t>(seed)), 0.08, 0.2);
+    EXPECT_TRUE(f.valid);
+    sa += f.slope - slope;
+    sa2 += (f.slope - slope) * (f.slope - slope);
+    sb += f.intercept - intercept;
+    sb2 += (f.intercept - intercept) * (f.intercept - intercept);
+    r.meanSlopeError += f.slopeError / seeds;
+    r.meanOlsSlopeError += f.olsSlopeError / seeds;
+    r.meanInterceptError += f.interceptError / seeds;
+    r.meanOlsInterceptError += f.olsInterceptError / seeds;
+    r.meanLag1 += f.residualLag1Autocorrelation / seeds;
+    r.meanEffectiveSamples += f.effectiveSamples / seeds;
+  }
+  const double n = seeds;
+  r.slopeScatter = std::sqrt(sa2 / n - (sa / n) * (sa / n));
+  r.interceptScatter = std::sqrt(sb2 / n - (sb / n) * (sb / n));
+  return r;
+}
+
+TEST(FitLine, ErrorsAllowForAutocorrelatedNoise) {
+  // rho = 0.8, as the residuals of a default-preset run: the noise variance of a mean is
+  // inflated about (1 + rho)/(1 - rho) = 9 times, so OLS errors are about 3 times too
+  // small. Measured over 400 seeds: HAC / scatter 0.84 (slope and intercept), OLS 0.335.
+  const ErrorScatter r = scatterOverSeeds(0.8, 400);
+  EXPECT_NEAR(r.meanSlopeError / r.slopeScatter, 1.0, 0.25);
+  EXPECT_NEAR(r.meanInterceptError / r.interceptScatter, 1.0, 0.25);
+  EXPECT_LT(r.meanOlsSlopeError / r.slopeScatter, 0.45);  // what the fit reported before
+  EXPECT_LT(r.meanOlsInterceptError / r.interceptScatter, 0.45);
+  EXPECT_NEAR(r.meanLag1, 0.8, 0.03);
+  EXPECT_NEAR(r.meanEffectiveSamples, 601.0 * 0.2 / 1.8, 12.0);
+  std::vector<double> x(601);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = 0.08 + 0.12 * static_cast<double>(i) / 600.0;
+  const LinearFit f = fitLine(x, lineWithAr1Noise(x, -800.0, 700.0, 0.8, 2.0, 7), 0.08, 0.2);
+  EXPECT_GT(f.hacBandwidth, 15.0);
+  EXPECT_EQ(fitErrorMethod(f).rfind("newey-west bartlett, andrews ar(1) bandwidth ", 0), 0u)
+      << fitErrorMethod(f);
+  EXPECT_EQ(fitErrorMethod(LinearFit{}), "none");
+}
+
+TEST(FitLine, ErrorsAgreeWithOlsForUncorrelatedNoise) {
+  // Measured over 400 seeds: HAC / scatter 1.00, OLS / scatter 1.01.
+  const ErrorScatter r = scatterOverSeeds(0.0, 400);
+  EXPECT_NEAR(r.meanSlopeError / r.meanOlsSlopeError, 1.0, 0.1);
+  EXPECT_NEAR(r.meanInterceptError / r.meanOlsInterceptError, 1.0, 0.1);
+  EXPECT_NEAR(r.meanSlopeError / r.slopeScatter, 1.0, 0.15);
+  EXPECT_NEAR(r.meanLag1, 0.0, 0.03);
 }
 
 TEST(FitLine, RecoversThePhase3LineOfANoisyCurve) {

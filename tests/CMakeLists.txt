@@ -63,6 +63,9 @@ polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.c
 # Local porosity field and sampling-box statistics (issue: fields and boxes).
 polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS polydem::analysis)
 
+# boxes.csv rows, its reader and the few-grain warnings.
+polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS polydem::io)
+
 # Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
 

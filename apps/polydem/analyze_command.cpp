@@ -107,6 +107,9 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
       analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
   drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  // run.log has these from the run itself; here they go to the terminal only.
+  for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
+    std::fprintf(stderr, "polydem analyze: %s\n", line.c_str());
   reanalyseSnapshots(dir, config, run, states);
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;

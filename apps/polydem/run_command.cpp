@@ -215,6 +215,10 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
   const ForceCurveReport report = analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(summary(true), run.records(), &report);
   drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv"))) {
+    dir.log(line);
+    std::fprintf(stderr, "polydem: %s\n", line.c_str());
+  }
   dir.log("finished");
   std::fprintf(stderr, "polydem: finished; results in %s\n", dir.root().c_str());
   return kExitOk;

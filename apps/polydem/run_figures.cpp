@@ -6,10 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <map>
-#include <sstream>
 
 namespace polydem::app {
 namespace {
@@ -141,24 +138,18 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                      "d_force (half plate widths)", {{"d_force", dh, dForce, LineStyle::Line, std::nullopt}}, {}, 1000, 600};
   plotLines(forcePlot, figures / "d_force.png");
 
-  // Z per box from boxes.csv: time_s,dh_m,box,grains,grains_counted,coordination_number,...
-  std::map<std::string, Series> perBox;
-  std::ifstream in(boxesCsv);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::stringstream fields(line);
-    std::string time, h, box, grains, counted, z;
-    if (!std::getline(fields, time, ',') || !std::getline(fields, h, ',') || !std::getline(fields, box, ',') ||
-        !std::getline(fields, grains, ',') || !std::getline(fields, counted, ',') || !std::getline(fields, z, ','))
-      continue;
-    Series& s = perBox[box];
-    s.name = "box " + box;
-    s.x.push_back(std::stod(h));
-    s.y.push_back(std::stod(z));
+  // Z per box from boxes.csv; a box that held fewer than kFewGrainsInBox grains carries
+  // its grain range in the legend, and the title says what that means (a longer title
+  // is cut off at the image's 1000 px).
+  LinePlot coordination{
+      "Coordination number in the sampling boxes", "dh (m)", "Z (contacts per grain)", {}, {}, 1000, 600};
+  bool anyFew = false;
+  for (const BoxSeries& box : readBoxesCsv(boxesCsv)) {
+    coordination.series.push_back(
+        {box.label(), box.dh, box.coordinationNumber, LineStyle::Line, std::nullopt});
+    anyFew = anyFew || box.fewGrains();
   }
-  LinePlot coordination{"Coordination number in the sampling boxes", "dh (m)", "Z (contacts per grain)", {}, {}, 1000, 600};
-  for (auto& [name, series] : perBox) coordination.series.push_back(series);
+  if (anyFew) coordination.title += " (< " + std::to_string(kFewGrainsInBox) + " grains: unreliable)";
   plotLines(coordination, figures / "coordination.png");
 }
 

@@ -218,6 +218,12 @@ GaussianFit fitGaussian(const std::vector<Vec2>& vectors) {
   const double radius = std::hypot(0.5 * (fit.covXX - fit.covYY), fit.covXY);
   fit.lambdaMax = halfTrace + radius;
   fit.lambdaMin = std::max(halfTrace - radius, 0.0);  // >= 0 but for rounding
+  // halfTrace - radius cancels: for vectors along one line (one contact, +F and -F) it
+  // leaves about eps * lambdaMax instead of 0, an elongation of about 1e8. Below a few
+  // eps of lambdaMax the difference carries no information.
+  if (fit.lambdaMin <= 16.0 * std::numeric_limits<double>::epsilon() * fit.lambdaMax) {
+    fit.lambdaMin = 0.0;
+  }
 
   double phi = 0.5 * std::atan2(2.0 * fit.covXY, fit.covXX - fit.covYY) * 180.0 / std::numbers::pi;
   if (phi < 0.0) {

@@ -121,12 +121,12 @@ struct ContactSample {
 
 /// 2D Gaussian fitted to a set of vectors (see the header comment for definitions).
 struct GaussianFit {
-  std::size_t count = 0;         ///< vectors fitted; the fit is valid when count >= 1
+  std::size_t count = 0;  ///< vectors fitted; the fit is valid when count >= 1
   Vec2 mean;
   double covXX = 0.0, covXY = 0.0, covYY = 0.0;  ///< population covariance (N^2)
-  double lambdaMax = 0.0, lambdaMin = 0.0;      ///< its eigenvalues (N^2)
-  double orientationDeg = 0.0;   ///< phi of the major axis, [0, 180) from +x
-  double elongation = 1.0;       ///< e = sqrt(lambdaMax / lambdaMin); +inf when lambdaMin = 0
+  double lambdaMax = 0.0, lambdaMin = 0.0;       ///< its eigenvalues (N^2)
+  double orientationDeg = 0.0;                   ///< phi of the major axis, [0, 180) from +x
+  double elongation = 1.0;       ///< e = sqrt(lambdaMax / lambdaMin); +inf when lambdaMin = 0 (to rounding)
   double majorAxisLength = 0.0;  ///< 2 sqrt(5.991 lambdaMax), full axis of the 95 % contour (N)
   double minorAxisLength = 0.0;  ///< 2 sqrt(5.991 lambdaMin) (N)
 };

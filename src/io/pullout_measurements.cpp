@@ -4,9 +4,12 @@
 #include "io/files.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 namespace polydem {
 
@@ -114,21 +117,128 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
   const ConeAngleResult cone = computeConeAngle(world, plateTag, ConeAngleSettings{});
   record.alphaDeg = cone.valid ? cone.alphaDeg : std::numeric_limits<double>::quiet_NaN();
 
-  for (const auto& [name, box] : boxes(world, plateTag)) {
-    const BoxStatistics b = boxStatistics(box, world);
-    char row[400];
-    std::snprintf(row, sizeof(row), "%.9g,%.9g,%s,%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%.6g,%.6g,%.6g", record.time,
-                  record.dh, name.c_str(), b.grainsInBox, b.grainsCounted, b.coordinationNumber, b.porosity,
-                  b.contactsInBox, b.fit.mean.x, b.fit.mean.y, b.fit.orientationDeg,
-                  std::isfinite(b.fit.elongation) ? b.fit.elongation : -1.0, b.fit.majorAxisLength);
-    rows_.emplace_back(row);
+  for (const auto& [name, box] : boxes(world, plateTag))
+    rows_.push_back(formatBoxRow(record.time, record.dh, name, boxStatistics(box, world)));
+}
+
+std::string PulloutMeasurements::formatBoxRow(double time, double dh, const std::string& box,
+                                              const BoxStatistics& b) {
+  char row[400];
+  std::snprintf(row, sizeof(row), "%.9g,%.9g,%s,%zu,%zu,%.6g,%.6g,%zu,%.6g,", time, dh, box.c_str(),
+                b.grainsInBox, b.grainsCounted, b.coordinationNumber, b.porosity, b.contactsInBox,
+                b.fit.orientationDeg);
+  std::string text = row;
+  if (b.contactsInBox >= 2 && std::isfinite(b.fit.elongation)) {
+    std::snprintf(row, sizeof(row), "%.6g", b.fit.elongation);
+    text += row;
   }
+  std::snprintf(row, sizeof(row), ",%.6g", b.fit.majorAxisLength);
+  return text + row;
 }
 
 std::vector<std::string> PulloutMeasurements::takeBoxRows() {
   std::vector<std::string> rows;
   rows.swap(rows_);
   return rows;
+}
+
+std::size_t BoxSeries::minGrains() const {
+  return grains.empty() ? 0 : *std::min_element(grains.begin(), grains.end());
+}
+
+std::size_t BoxSeries::maxGrains() const {
+  return grains.empty() ? 0 : *std::max_element(grains.begin(), grains.end());
+}
+
+std::string BoxSeries::label() const {
+  std::string text = "box " + box;
+  if (fewGrains())
+    text += " (" + std::to_string(minGrains()) + "-" + std::to_string(maxGrains()) + " grains)";
+  return text;
+}
+
+namespace {
+
+std::vector<std::string_view> splitCommas(std::string_view line) {
+  std::vector<std::string_view> fields;
+  for (std::size_t begin = 0;;) {
+    const std::size_t comma = line.find(',', begin);
+    fields.push_back(
+        line.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+    if (comma == std::string_view::npos) return fields;
+    begin = comma + 1;
+  }
+}
+
+template <typename Number>
+bool parseWhole(std::string_view field, Number& value) {
+  const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
+  return error == std::errc() && end == field.data() + field.size();
+}
+
+}  // namespace
+
+std::vector<BoxSeries> parseBoxesCsv(std::string_view text) {
+  std::vector<BoxSeries> series;
+  std::size_t begin = 0;
+  auto nextLine = [&](std::string_view& line) {
+    if (begin >= text.size()) return false;
+    std::size_t end = text.find('\n', begin);
+    const bool complete = end != std::string_view::npos;
+    if (!complete) end = text.size();
+    line = text.substr(begin, end - begin);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    begin = end + 1;
+    return complete || !line.empty();
+  };
+  std::string_view line;
+  if (!nextLine(line)) return series;
+  const std::vector<std::string_view> header = splitCommas(line);
+  auto column = [&](std::string_view name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t dhColumn = column("dh_m"), boxColumn = column("box"), grainsColumn = column("grains"),
+                    zColumn = column("coordination_number");
+  if (std::max({dhColumn, boxColumn, grainsColumn, zColumn}) >= header.size()) return series;
+  while (nextLine(line)) {
+    const std::vector<std::string_view> fields = splitCommas(line);
+    if (fields.size() != header.size()) continue;
+    double dh = 0.0, z = 0.0;
+    std::size_t grains = 0;
+    if (!parseWhole(fields[dhColumn], dh) || !parseWhole(fields[zColumn], z) ||
+        !parseWhole(fields[grainsColumn], grains) || fields[boxColumn].empty())
+      continue;
+    auto it = std::find_if(series.begin(), series.end(),
+                           [&](const BoxSeries& s) { return s.box == fields[boxColumn]; });
+    if (it == series.end()) {
+      series.push_back({});
+      it = series.end() - 1;
+      it->box = std::string(fields[boxColumn]);
+    }
+    it->dh.push_back(dh);
+    it->coordinationNumber.push_back(z);
+    it->grains.push_back(grains);
+  }
+  return series;
+}
+
+std::vector<BoxSeries> readBoxesCsv(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parseBoxesCsv(text.str());
+}
+
+std::vector<std::string> fewGrainWarnings(const std::vector<BoxSeries>& series) {
+  std::vector<std::string> lines;
+  for (const BoxSeries& s : series)
+    if (s.fewGrains())
+      lines.push_back("warning: sampling box " + s.box + " held only " + std::to_string(s.minGrains()) +
+                      " to " + std::to_string(s.maxGrains()) + " grains (fewer than " +
+                      std::to_string(kFewGrainsInBox) +
+                      "): its Z, porosity and force ellipse are averages over a handful of grains");
+  return lines;
 }
 
 }  // namespace polydem

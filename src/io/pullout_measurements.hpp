@@ -9,6 +9,14 @@
 //   3  s*0.1 x s*0.1, below the plate, outside its right edge
 //   c  s*0.2 x s*0.1, centred above the plate
 //   b  s*0.2 x s*0.1, fixed, centred on the bottom of the box
+// boxes.csv columns (kBoxesHeader): time_s, dh_m, box, grains (grain centres in the
+// box), grains_counted (those with >= 2 contacts, over which Z is the mean),
+// coordination_number, porosity, contacts (contact points in the box), phi_deg,
+// elongation (empty where undefined: fewer than two contacts, or all along one line),
+// major_axis_N. Every statistic of a row is over that row's `grains`: in the default
+// preset the boxes hold a handful of grains, so a box under kFewGrainsInBox is flagged once
+// in run.log (fewGrainWarnings) and in the legend of figures/coordination.png.
+//
 // alpha_deg is the appendix's definition read literally (ConeAngleResult::alphaDeg);
 // empty when there is no co-moving structure on both sides.
 //
@@ -25,6 +33,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace polydem {
@@ -59,9 +68,14 @@ class PulloutMeasurements {
   std::vector<std::pair<std::string, Box>> boxes(const World& world, std::uint32_t plateTag) const;
 
   static constexpr int kBoxCount = 5;
+  /// The mean force vector is not a column: the vectors are symmetrised (+F and -F per
+  /// contact), so it is zero by construction.
   static constexpr const char* kBoxesHeader =
       "time_s,dh_m,box,grains,grains_counted,coordination_number,porosity,contacts,"
-      "force_mean_x_N,force_mean_y_N,phi_deg,elongation,major_axis_N";
+      "phi_deg,elongation,major_axis_N";
+  /// One row of boxes.csv (no line end). The elongation is an empty cell where it is
+  /// undefined: fewer than two contacts in the box, or all their normals along one line.
+  static std::string formatBoxRow(double time, double dh, const std::string& box, const BoxStatistics& stats);
 
  private:
   void writeFields(const World& world, std::uint32_t plateTag, const std::string& step) const;
@@ -72,5 +86,35 @@ class PulloutMeasurements {
   std::vector<std::string> rows_;
   FieldStepHook fieldStepHook_;
 };
+
+/// Fewer grain centres than this in a sampling box make its statistics (Z above all: a
+/// mean over the grains with >= 2 contacts) averages over a handful of grains; such a
+/// box is flagged in run.log and in the Z-per-box figure.
+constexpr std::size_t kFewGrainsInBox = 20;
+
+/// One box's rows of boxes.csv, in file order.
+struct BoxSeries {
+  std::string box;                         ///< "1", "2", "3", "c", "b"
+  std::vector<double> dh;                  ///< m
+  std::vector<double> coordinationNumber;  ///< Z
+  std::vector<std::size_t> grains;         ///< grain centres in the box
+  std::size_t minGrains() const;           ///< 0 when there are no rows
+  std::size_t maxGrains() const;
+  bool fewGrains() const { return !grains.empty() && minGrains() < kFewGrainsInBox; }
+  /// "box 1", with " (4-11 grains)" appended when fewGrains().
+  std::string label() const;
+};
+
+/// The series of boxes.csv text, boxes in order of first appearance. Columns are found
+/// by header name (dh_m, box, grains, coordination_number), so added or removed columns
+/// do not break it; rows that are cut short or do not parse are skipped (a run killed
+/// mid-row leaves one; resume rewrites it). No header or a missing column: empty.
+std::vector<BoxSeries> parseBoxesCsv(std::string_view text);
+/// The same from a file; a missing file gives no series.
+std::vector<BoxSeries> readBoxesCsv(const std::filesystem::path& path);
+
+/// One line per box that ever held fewer than kFewGrainsInBox grains, naming the box
+/// and its smallest and largest grain count; none when every box had enough.
+std::vector<std::string> fewGrainWarnings(const std::vector<BoxSeries>& series);
 
 }  // namespace polydem

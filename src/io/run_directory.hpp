@@ -2,8 +2,10 @@
 //
 //   run.toml        fully resolved configuration
 //   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg
-//   boxes.csv       per record and sampling box: Z, porosity, normal-force ellipse
-//   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s
+//   boxes.csv       per record and sampling box: its grain count, Z, porosity,
+//                   normal-force ellipse (io/pullout_measurements.hpp has the columns)
+//   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
+//                   the force-curve phases and the phase-3 fit with HAC errors
 //   run.log         what happened, stage by stage
 //   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
 //                   (if the newest is ever damaged, the one before is still there)

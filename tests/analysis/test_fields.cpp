@@ -250,6 +250,17 @@ TEST(GaussianFit, VectorsAlongYGiveNinetyDegreesAndHugeElongation) {
   EXPECT_GT(nearly.elongation, 100.0);
 }
 
+TEST(GaussianFit, OneContactAtAnyAngleHasNoMinorAxis) {
+  // +F and -F of a single contact lie on one line; the eigenvalue difference used to
+  // leave lambdaMin ~ eps lambdaMax, an elongation of about 1e8, instead of none.
+  for (int i = 0; i < 90; ++i) {
+    const double angle = 0.0173 + i * kPi / 90.0;
+    const GaussianFit fit = fitGaussian(symmetrised({{3.7 * std::cos(angle), 3.7 * std::sin(angle)}}));
+    EXPECT_EQ(fit.lambdaMin, 0.0) << angle;
+    EXPECT_TRUE(std::isinf(fit.elongation)) << angle << ": " << fit.elongation;
+  }
+}
+
 TEST(GaussianFit, KnownEllipseAtAnyOrientation) {
   // (+-a, 0) and (0, +-b) give C = diag(a^2, b^2) / 2: e = a/b, major axis along x.
   const double a = 3.0, b = 1.0;

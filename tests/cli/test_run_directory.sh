@@ -66,6 +66,32 @@ assert 0 < s["grains"] <= 60, s
 assert s["steps"] > 0 and s["wall_seconds"] > 0 and s["particle_steps_per_second"] > 0, s
 assert abs(s["peak_force_N"] - float(peak["force_y_N"])) <= 1e-6 * abs(float(peak["force_y_N"])) + 1e-9, s
 assert abs(s["peak_dh_m"] - float(peak["dh_m"])) <= 1e-9, s
+fit = s["force_curve"]["linear_fit"]
+assert fit["fit_error_method"].startswith("newey-west bartlett") or fit["fit_error_method"] == "none", fit
+for key in ("slope_error_ols_N_per_m", "intercept_error_ols_N", "residual_lag1_autocorrelation", "effective_samples"):
+    assert key in fit, (key, fit)
+EOF
+  # boxes.csv: a grain count in every row, no always-zero mean force columns, an
+  # undefined elongation as an empty cell; one run.log warning per box that held fewer
+  # than 20 grains, with its smallest and largest count.
+  check "boxes.csv has grain counts, empty undefined elongations, few-grain warnings in run.log" \
+    python3 - "$D/boxes.csv" "$D/run.log" <<'EOF'
+import csv, re, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert rows, "no rows"
+header = list(rows[0].keys())
+assert header == ["time_s", "dh_m", "box", "grains", "grains_counted", "coordination_number", "porosity",
+                  "contacts", "phi_deg", "elongation", "major_axis_N"], header
+grains = {}
+for r in rows:
+    grains.setdefault(r["box"], []).append(int(r["grains"]))
+    assert r["elongation"] == "" or float(r["elongation"]) >= 1.0, r
+log = open(sys.argv[2]).read().splitlines()
+warnings = [l for l in log if "sampling box" in l]
+for box, counts in grains.items():
+    text = "sampling box %s held only %d to %d grains" % (box, min(counts), max(counts))
+    assert sum(text in l for l in warnings) == (1 if min(counts) < 20 else 0), (box, counts, warnings)
+assert len(warnings) == sum(1 for c in grains.values() if min(c) < 20), warnings
 EOF
 fi
 
@@ -73,6 +99,8 @@ fi
 check "run.toml names its preset" grep -qE '^preset = "tiny"' "$D/run.toml"
 check "run.toml has [contact] mu" grep -qE '^mu = ' "$D/run.toml"
 check "run.toml has [time] dt" grep -qE '^dt = ' "$D/run.toml"
+check "run.toml numbers are in shortest form (tiny: dt = 5e-06)" grep -qE '^dt = 5e-06 +# ' "$D/run.toml"
+check "run.toml has no 17-digit expansions" bash -c "! grep -qE '0000000|9999999' '$D/run.toml'"
 check "run.toml holds the overrides" grep -qE '^grains_below = 20( |$)' "$D/run.toml"
 check "run.toml holds the overrides" grep -qE '^duration = 0\.02( |$)' "$D/run.toml"
 check "run.log tells the run finished" grep -q "finished" "$D/run.log"

@@ -1,6 +1,7 @@
 #include "scenario/blow_up.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -12,6 +13,14 @@ std::string number(double value) {
   char text[40];
   std::snprintf(text, sizeof(text), "%.6g", value);
   return text;
+}
+
+/// A setting's value as run.toml writes it (the shortest text that reads back as the
+/// same double), so that the message shows the number to look for in the file.
+std::string settingNumber(double value) {
+  char text[40];
+  const auto [end, error] = std::to_chars(text, text + sizeof(text), value);
+  return std::string(text, error == std::errc() ? end : text);
 }
 
 /// The first grain whose centre is outside the box (beyond a wall's outer face, or
@@ -56,7 +65,7 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
   if (problem.kind == NumericalProblem::Kind::Overlap && config.health.maxOverlapFraction < 0.01 &&
       problem.overlapFraction < 0.05) {
     blowUp.setting = "health.max_overlap_fraction";
-    blowUp.settingValue = number(config.health.maxOverlapFraction);
+    blowUp.settingValue = settingNumber(config.health.maxOverlapFraction);
     blowUp.reason =
         "the limit is below the overlaps of a settled bed (about 0.1 % of a grain's area); this one, " +
         number(100.0 * problem.overlapFraction) + " %, is no sign of a blow-up";
@@ -65,7 +74,7 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
   }
   if (context.pulling && plateStep > 0.01 * smallestRadius) {
     blowUp.setting = "plate.velocity";
-    blowUp.settingValue = number(config.plate.velocity);
+    blowUp.settingValue = settingNumber(config.plate.velocity);
     blowUp.reason =
         "the plate moves " + number(plateStep) + " m per step, " +
         number(100.0 * plateStep / smallestRadius) +
@@ -76,7 +85,7 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
   }
   if (config.box.wallThickness < smallestRadius) {
     blowUp.setting = "box.wall_thickness";
-    blowUp.settingValue = number(config.box.wallThickness);
+    blowUp.settingValue = settingNumber(config.box.wallThickness);
     blowUp.reason =
         "walls thinner than the smallest grain radius (" + number(smallestRadius) +
         " m) are unsafe: a grain can pass through them, and the contact law's length l, measured to "
@@ -87,7 +96,7 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
   }
   const double bound = std::sqrt(lightest / config.contact.youngModulus);
   blowUp.setting = "time.dt";
-  blowUp.settingValue = number(config.time.dt);
+  blowUp.settingValue = settingNumber(config.time.dt);
   blowUp.reason =
       "the time step is too large for contact.youngs_modulus = " + number(config.contact.youngModulus) +
       " N/m: dt is " + number(config.time.dt / bound) + " x sqrt(m_min / Y) = " + number(bound) +

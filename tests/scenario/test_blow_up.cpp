@@ -120,6 +120,17 @@ TEST(BlowUp, GrainFarAboveTheBoxIsFound) {
   ASSERT_TRUE(blowUp);
   EXPECT_TRUE(contains(blowUp.what, "left the box at (0.06, 1.5) m")) << blowUp.what;
   EXPECT_EQ(blowUp.setting, "time.dt");
+  EXPECT_EQ(blowUp.settingValue, "5e-06");
+}
+
+TEST(BlowUp, SettingValueIsWrittenAsInRunToml) {
+  // The shortest text that reads back exactly, as run.toml has it, not 6 digits.
+  Scene scene({0.06, 1.5}, {0.0, 0.0});
+  scene.config.time.dt = 1.0 / 3.0 * 1e-5;
+  const BlowUp blowUp = scene.check();
+  ASSERT_TRUE(blowUp);
+  EXPECT_EQ(blowUp.setting, "time.dt");
+  EXPECT_EQ(blowUp.settingValue, "3.3333333333333333e-06");
 }
 
 TEST(BlowUp, LimitStricterThanASettledBedBlamesTheLimit) {

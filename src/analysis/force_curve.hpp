@@ -92,9 +92,9 @@
 // of acquisition). The bandwidth B is Andrews' (1991) AR(1) plug-in for the Bartlett
 // kernel, B = 1.1447 (alpha n)^(1/3), alpha = 4 rho^2 / ((1 - rho)^2 (1 + rho)^2), rho
 // the lag-1 regression coefficient of the slope's score (x_t - mean x) u_t: it grows
-// with the correlation (B = 26 at rho = 0.8 and n = 601, 0 for white noise, where the
-// estimate is White's). Why this and not a fixed rule such as B = 4 (n/100)^(2/9) (6 at
-// n = 601): a kernel cut at 6 lags keeps only 1 + 2 sum(1 - l/6) 0.8^l = 4.5 of the
+// with the correlation (B about 25 at rho = 0.8 and n = 601, near 0 for white noise,
+// where the estimate is White's). Why not a fixed rule such as Newey-West's 4 (n/100)^(2/9)
+// = 6 lags at n = 601: with weights 1 - l/7 up to lag 6 it keeps only 4.5 of the
 // 1 + 2 sum 0.8^l = 9 the noise variance is inflated by, and the error would still be
 // 30 % low. Rejected: a moving-block bootstrap (random, so the error of a run would
 // change with a seed, and it needs a block length chosen by the same kind of rule);

@@ -168,6 +168,9 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   warnAboutFewFitPoints(report);
   dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
   drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  // run.log has these from the run itself; here they go to the terminal only.
+  for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
+    std::fprintf(stderr, "polydem analyze: %s\n", line.c_str());
   const std::filesystem::path out = dir.root() / "reanalysis";
   const std::size_t removed = removeOldStepOutputs(out);
   const std::size_t used = reanalyseSnapshots(config, run, states, out);

@@ -168,6 +168,19 @@ TEST(Pullout, SettledBedReportsItsHeightDepthAndPacking) {
   EXPECT_EQ(std::memcmp(&cached.bed(), &bed, sizeof(BedReport)), 0);
 }
 
+TEST(Pullout, TinyPresetSettlesBothStagesWithinItsLimit) {
+  // A preset must pull a bed at rest: both stages meet the criterion, each well before
+  // deposition.max_settle_time (the default preset does the same: 0.82 s and 0.87 s of
+  // its 1.5 s, measured by hand; too long a deposition for the unit tests).
+  const RunConfig c = *presetConfig("tiny");
+  Pullout run(c, 2);
+  runUntil(run, PulloutStage::Relax);
+  ASSERT_TRUE(run.unsettledStop().empty()) << run.unsettledStop();
+  EXPECT_TRUE(run.bed().settled());
+  EXPECT_LT(run.bed().settleSecondsBelow, 0.8 * c.deposition.maxSettleTime);
+  EXPECT_LT(run.bed().settleSecondsAbove, 0.8 * c.deposition.maxSettleTime);
+}
+
 TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
   RunConfig c = smallTiny();
   c.deposition.maxSettleTime = 0.02;  // far too short for the grains to come to rest

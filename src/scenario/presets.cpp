@@ -3,16 +3,18 @@
 namespace polydem {
 namespace {
 
-/// SPEC.md section 2: ~12000 grains in a box 1 m wide, plate 0.4 x 0.02 m at 0.75 m
-/// depth and 26.7 % of the bed height, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct
-/// defaults are these, but for the grain counts: the paper's "3000, then ~9000" put the
-/// plate at about 25 % of the height once flattening has removed the grains above the
-/// lowest column (a settled bed of these grains packs at about 0.83-0.84), so the first
-/// drop is 3250 grains and the second 8900 (12150 in all), which gives the paper's depth
-/// and height fraction (measured values: README, "The paper preset's bed").
+/// SPEC.md section 2: ~12000 grains, plate 0.4 x 0.02 m at 0.75 m depth and 26.7 % of the
+/// bed height, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct defaults are these but for
+/// the box width and the grain counts, which the paper does not give exactly and which are
+/// set from a measured deposition (README, "The paper preset's bed"): in a 1 m box, 3250 +
+/// 8900 grains of the ellipse rule settle at a packing fraction of 0.859 into a bed 0.985 m
+/// high with the plate 0.716 m deep at 27.3 %; the paper's "3000, then ~9000" would put the
+/// plate at about 25 % (flattening removes some 130 grains), and 0.96 m of width lifts the
+/// surface to the paper's depth.
 RunConfig paper() {
   RunConfig c;
   c.run.preset = "paper";
+  c.box.width = 0.96;
   c.deposition.grainsBelow = 3250;
   c.deposition.grainsAbove = 8900;
   return c;
@@ -73,7 +75,7 @@ std::vector<PresetInfo> presets() {
       {"default",
        "480 grains, the paper's physics with the geometry scaled by 1/5: under 5 minutes on 2 cores"},
       {"paper",
-       "the paper's setup: ~12000 grains (3250 + 8900), 1 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 "
+       "the paper's setup: ~12000 grains (3250 + 8900), 0.96 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 "
        "m/s"},
   };
 }

@@ -91,7 +91,7 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
                                                       const PulloutMeasurements::FieldStep& step) {
     drawStepFigures(world, plateTag, config, step, run.rotationReference(), out / "figures");
   });
-  std::string alpha = "time_s,dh_m,alpha_deg\n";
+  std::string alpha = "time_s,dh_m,alpha_deg,alpha_edge_deg\n";
   std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
   std::size_t used = 0;
   for (const std::filesystem::path& path : states) {
@@ -116,6 +116,11 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
     alpha += line;
     if (std::isfinite(record.alphaDeg)) {
       std::snprintf(line, sizeof(line), "%.6g", record.alphaDeg);
+      alpha += line;
+    }
+    alpha += ",";
+    if (std::isfinite(record.alphaEdgeDeg)) {
+      std::snprintf(line, sizeof(line), "%.6g", record.alphaEdgeDeg);
       alpha += line;
     }
     alpha += "\n";

@@ -275,6 +275,7 @@ RunSummary finishedSummary(const Pullout& run, const RunConfig& config, int thre
       s.wallSeconds > 0 ? static_cast<double>(s.steps) * static_cast<double>(s.grains) / s.wallSeconds : 0.0;
   s.finished = run.done();
   s.bed = run.bed();
+  s.plateWidth = config.plate.width;
   return s;
 }
 

@@ -139,16 +139,24 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
                     const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
-  std::vector<double> dh, force, alpha, dForce;
+  std::vector<double> dh, force, alpha, alphaEdge, dForce;
   for (const PulloutRecord& r : records) {
     dh.push_back(r.dh);
     force.push_back(r.forceY);
     alpha.push_back(r.alphaDeg);
+    alphaEdge.push_back(r.alphaEdgeDeg);
     dForce.push_back(r.dForce);
   }
   drawForceDisplacement(dh, force, report, figures / "force_displacement.png");
 
-  LinePlot alphaPlot{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {{"alpha", dh, alpha, LineStyle::Markers, std::nullopt}}, {}, 1000, 600};
+  LinePlot alphaPlot{"Cone side angle (positive: inward)",
+                     "dh (m)",
+                     "alpha (deg)",
+                     {{"alpha (mean corners)", dh, alpha, LineStyle::Markers, std::nullopt},
+                      {"alpha_edge (outermost corners)", dh, alphaEdge, LineStyle::Markers, std::nullopt}},
+                     {},
+                     1000,
+                     600};
   plotLines(alphaPlot, figures / "alpha.png");
   LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre", "dh (m)",
                      "d_force (half plate widths)", {{"d_force", dh, dForce, LineStyle::Line, std::nullopt}}, {}, 1000, 600};
@@ -160,13 +168,44 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
   LinePlot coordination{
       "Coordination number in the sampling boxes", "dh (m)", "Z (contacts per grain)", {}, {}, 1000, 600};
   bool anyFew = false;
-  for (const BoxSeries& box : readBoxesCsv(boxesCsv)) {
+  const std::vector<BoxSeries> boxSeries = readBoxesCsv(boxesCsv);
+  for (const BoxSeries& box : boxSeries) {
     coordination.series.push_back(
         {box.label(), box.dh, box.coordinationNumber, LineStyle::Line, std::nullopt});
     anyFew = anyFew || box.fewGrains();
   }
   if (anyFew) coordination.title += " (< " + std::to_string(kFewGrainsInBox) + " grains: unreliable)";
   plotLines(coordination, figures / "coordination.png");
+
+  // mu_eff and the down-flow per box, the paper's "Mobilization of friction" and
+  // "Particle flow" figures. The down-flow leaves out box c, as the paper does: it
+  // rides on the plate and moves up with it. Its curve is the moving mean over
+  // kDownflowHalfWindow records either side (11 records) and the band one moving
+  // standard deviation about it: single records jump with each discrete flow event.
+  LinePlot friction{"Effective friction in the sampling boxes",
+                    "dh (m)",
+                    "mu_eff = med(|F_T|/F_N) / mu",
+                    {},
+                    {},
+                    1000,
+                    600};
+  char title[128];
+  std::snprintf(title, sizeof(title), "Down-flow N_down |v_y<0| in the boxes (mean -+ std over %zu records)",
+                2 * kDownflowHalfWindow + 1);
+  LinePlot downflow{title, "dh (m)", "N_down |v_y| (m/s)", {}, {}, 1000, 600};
+  for (const BoxSeries& box : boxSeries) {
+    friction.series.push_back({box.label(), box.dh, box.effectiveFriction, LineStyle::Line, std::nullopt});
+    if (box.box == "c") continue;
+    const MovingStatistics moving = movingMeanStd(box.downflow, kDownflowHalfWindow);
+    Series curve{box.label(), box.dh, moving.mean, LineStyle::Line, std::nullopt};
+    for (std::size_t i = 0; i < moving.mean.size(); ++i) {
+      curve.bandLow.push_back(moving.mean[i] - moving.std[i]);
+      curve.bandHigh.push_back(moving.mean[i] + moving.std[i]);
+    }
+    downflow.series.push_back(std::move(curve));
+  }
+  plotLines(friction, figures / "mu_eff.png");
+  plotLines(downflow, figures / "downflow.png");
 }
 
 }  // namespace polydem::app

@@ -7,6 +7,7 @@
 #include "scenario/pullout.hpp"
 #include "world/world.hpp"
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -25,8 +26,15 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
                            const ForceCurveReport& report, const std::filesystem::path& png);
 
-/// force_displacement.png (drawForceDisplacement), alpha.png, d_force.png and
-/// coordination.png (Z per box against dh, from boxes.csv).
+/// Records either side of each point in the moving mean and standard deviation of the
+/// down-flow figure (a window of 11 records; at the default record interval a few
+/// avalanches wide, short against the phases).
+inline constexpr std::size_t kDownflowHalfWindow = 5;
+
+/// force_displacement.png (drawForceDisplacement), alpha.png (alpha and its edge
+/// variant), d_force.png, and from boxes.csv against dh: coordination.png (Z per box),
+/// mu_eff.png (mu_eff per box) and downflow.png (down-flow per box but c, moving mean
+/// -+ one moving standard deviation over kDownflowHalfWindow records either side).
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
                     const std::filesystem::path& boxesCsv, const std::filesystem::path& figures);
 

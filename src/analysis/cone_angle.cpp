@@ -40,6 +40,13 @@ double sideAngle(const std::vector<ConeProfilePoint>& profile, double inwardSign
   return std::atan2(inwardSign * run * (high.meanX - low.meanX), high.meanY - low.meanY);
 }
 
+/// The same for the outermost corners (edge variant); `run` is always 1.
+double edgeAngle(const std::vector<ConeEdgePoint>& profile, double inwardSign) {
+  const ConeEdgePoint& low = profile.front();
+  const ConeEdgePoint& high = profile.back();
+  return std::atan2(inwardSign * (high.x - low.x), high.y - low.y);
+}
+
 constexpr double kDegrees = 180.0 / std::numbers::pi;
 
 }  // namespace
@@ -106,6 +113,8 @@ ConeAngleResult computeConeAngle(const std::vector<ConeGrain>& grains,
   // Step 4: corners by height bin, per side.
   std::map<long, BinSum> leftBins;
   std::map<long, BinSum> rightBins;
+  std::map<long, ConeEdgePoint> leftEdge;
+  std::map<long, ConeEdgePoint> rightEdge;
   for (const std::uint32_t tag : result.keptTags) {
     const ConeGrain& g = grains[candidate.at(tag)];
     for (const Vec2 corner : g.shape.vertices) {
@@ -114,32 +123,64 @@ ConeAngleResult computeConeAngle(const std::vector<ConeGrain>& grains,
       if (corner.x == plate.centreX) continue;
       const double level = std::floor((corner.y - plate.topY) / settings.binHeight);
       const long bin = level <= 0.0 ? 0L : static_cast<long>(level);
-      BinSum& sum = (corner.x < plate.centreX ? leftBins : rightBins)[bin];
+      const bool left = corner.x < plate.centreX;
+      BinSum& sum = (left ? leftBins : rightBins)[bin];
       sum.sumX += corner.x;
       sum.sumY += corner.y;
       ++sum.count;
+      // Outermost: further from the centre, or as far and lower (a fixed tie rule).
+      auto [it, added] =
+          (left ? leftEdge : rightEdge).try_emplace(bin, ConeEdgePoint{bin, corner.x, corner.y});
+      const double outward = left ? it->second.x - corner.x : corner.x - it->second.x;
+      if (!added && (outward > 0.0 || (outward == 0.0 && corner.y < it->second.y)))
+        it->second = {bin, corner.x, corner.y};
     }
   }
   result.left = toProfile(leftBins);
   result.right = toProfile(rightBins);
+  for (const auto& [bin, point] : leftEdge) result.leftEdge.push_back(point);
+  for (const auto& [bin, point] : rightEdge) result.rightEdge.push_back(point);
 
   // Steps 5 and 6.
   const bool leftValid = result.left.size() >= 2;
   const bool rightValid = result.right.size() >= 2;
   if (leftValid) {
     result.alphaLeftDeg = kDegrees * sideAngle(result.left, +1.0, 1.0);
-    result.edgeAlphaLeftDeg = kDegrees * sideAngle(result.left, +1.0, 2.0);
+    result.surfaceAlphaLeftDeg = kDegrees * sideAngle(result.left, +1.0, 2.0);
+    result.edgeAlphaLeftDeg = kDegrees * edgeAngle(result.leftEdge, +1.0);
   }
   if (rightValid) {
     result.alphaRightDeg = kDegrees * sideAngle(result.right, -1.0, 1.0);
-    result.edgeAlphaRightDeg = kDegrees * sideAngle(result.right, -1.0, 2.0);
+    result.surfaceAlphaRightDeg = kDegrees * sideAngle(result.right, -1.0, 2.0);
+    result.edgeAlphaRightDeg = kDegrees * edgeAngle(result.rightEdge, -1.0);
   }
   result.valid = leftValid && rightValid;
   if (result.valid) {
     result.alphaDeg = 0.5 * (result.alphaLeftDeg + result.alphaRightDeg);
+    result.surfaceAlphaDeg = 0.5 * (result.surfaceAlphaLeftDeg + result.surfaceAlphaRightDeg);
     result.edgeAlphaDeg = 0.5 * (result.edgeAlphaLeftDeg + result.edgeAlphaRightDeg);
   }
   return result;
+}
+
+StableAngle stableAngle(const std::vector<double>& dh, const std::vector<double>& angleDeg, double dhMin) {
+  if (dh.size() != angleDeg.size()) throw std::invalid_argument("stableAngle: dh and angle differ in length");
+  StableAngle s;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < dh.size(); ++i)
+    if (dh[i] >= dhMin && std::isfinite(angleDeg[i])) {
+      sum += angleDeg[i];
+      ++s.count;
+    }
+  if (s.count == 0) return s;
+  s.meanDeg = sum / static_cast<double>(s.count);
+  if (s.count < 2) return s;
+  double squares = 0.0;  // two passes: no cancellation between large sums
+  for (std::size_t i = 0; i < dh.size(); ++i)
+    if (dh[i] >= dhMin && std::isfinite(angleDeg[i]))
+      squares += (angleDeg[i] - s.meanDeg) * (angleDeg[i] - s.meanDeg);
+  s.stdDeg = std::sqrt(squares / static_cast<double>(s.count - 1));
+  return s;
 }
 
 ConeInputs coneInputsFromWorld(const World& world, std::uint32_t plateTag) {

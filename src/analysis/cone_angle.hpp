@@ -34,12 +34,26 @@
 // alpha is the paper's definition read literally and is what the result's `alphaDeg`
 // holds. Because the half-way relation is exact for a filled structure, the result
 // also carries the surface estimate x_s = 2 mean - c (same line end points, doubled
-// horizontal run), edgeAlphaDeg = atan(2 tan(alpha)) per side, which equals the
+// horizontal run), surfaceAlphaDeg = atan(2 tan(alpha)) per side, which equals the
 // slope of the structure's outer boundary for a filled structure. Both have the same
 // sign, which is all the paper draws conclusions from ("whether the co-moving
-// structure is pointing outward or inwards"). Rejected: the outermost corner per bin
-// (a single grain decides; the paper says mean), anchoring the line at the plate's
-// corners (the main text mentions it, the appendix, which details the method, does not).
+// structure is pointing outward or inwards").
+//
+// Edge variant (pullout.csv alpha_edge_deg). The same steps 1-3, 5 and 6, but each
+// bin of step 4 gives its OUTERMOST corner (smallest x on the left, largest on the
+// right; its own x and y) instead of the mean: the line then runs along the
+// structure's outer boundary, from the lowest to the highest bin's outermost corner.
+// It is not the appendix's alpha: the appendix says "the average horizontal position
+// of the particle vertices by height", so alphaDeg (the mean) stays the paper's
+// measure, and the edge variant is a second reading of the same structure in which a
+// single grain at the top or bottom bin decides (noisier, but no factor of two).
+// Rejected: anchoring the line at the plate's corners (the main text mentions it, the
+// appendix, which details the method, does not).
+//
+// Stable value (summary.json alpha_stable_deg): the paper reports one alpha_stable
+// "at the end of phase 2 (dh >= 0.05 m)"; stableAngle() is the mean and sample
+// standard deviation of the finite angles of the records at or past that dh (scaled by
+// plate width / 0.4 m by the caller).
 #pragma once
 
 #include "geometry/convex_polygon.hpp"
@@ -90,22 +104,44 @@ struct ConeProfilePoint {
   std::size_t corners = 0;  ///< how many corners
 };
 
+/// One non-empty height bin of one side, by its outermost corner (the edge variant).
+struct ConeEdgePoint {
+  long bin = 0;    ///< as ConeProfilePoint::bin
+  double x = 0.0;  ///< m, the outermost corner: smallest x on the left, largest on the right
+  double y = 0.0;  ///< m, that corner's y (the lowest of equally outermost corners)
+};
+
 struct ConeAngleResult {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   bool valid = false;                   ///< both sides have >= 2 non-empty bins
   double alphaDeg = kNaN;               ///< mean of the two sides (paper's alpha), degrees
   double alphaLeftDeg = kNaN;           ///< left side, + inward
   double alphaRightDeg = kNaN;          ///< right side, + inward
-  double edgeAlphaDeg = kNaN;           ///< surface estimate 2 mean - c: mean of the two sides
-  double edgeAlphaLeftDeg = kNaN;       ///< atan(2 tan(alphaLeft))
-  double edgeAlphaRightDeg = kNaN;      ///< atan(2 tan(alphaRight))
+  double surfaceAlphaDeg = kNaN;        ///< surface estimate 2 mean - c: mean of the two sides
+  double surfaceAlphaLeftDeg = kNaN;    ///< atan(2 tan(alphaLeft))
+  double surfaceAlphaRightDeg = kNaN;   ///< atan(2 tan(alphaRight))
+  double edgeAlphaDeg = kNaN;           ///< outermost corner per bin: mean of the two sides
+  double edgeAlphaLeftDeg = kNaN;       ///< left side by its outermost corners, + inward
+  double edgeAlphaRightDeg = kNaN;      ///< right side by its outermost corners, + inward
   std::size_t grainsAbovePlate = 0;     ///< after step 1
   std::size_t grainsCoMoving = 0;       ///< after steps 1-2
   std::size_t grainsKept = 0;           ///< after steps 1-3: the structure
   std::vector<std::uint32_t> keptTags;  ///< the structure's grains, ascending tags
   std::vector<ConeProfilePoint> left;   ///< non-empty bins, ascending height
   std::vector<ConeProfilePoint> right;  ///< non-empty bins, ascending height
+  std::vector<ConeEdgePoint> leftEdge;  ///< the same bins by their outermost corner
+  std::vector<ConeEdgePoint> rightEdge;
 };
+
+/// Mean and sample standard deviation of the angles at dh >= dhMin.
+struct StableAngle {
+  std::size_t count = 0;                   ///< finite angles at dh >= dhMin (NaN angles are skipped)
+  double meanDeg = ConeAngleResult::kNaN;  ///< NaN when count == 0
+  double stdDeg = ConeAngleResult::kNaN;   ///< sample (n - 1) standard deviation; NaN when count < 2
+};
+/// `dh` and `angleDeg` are parallel (the records' dh and alpha); throws
+/// std::invalid_argument when their sizes differ.
+StableAngle stableAngle(const std::vector<double>& dh, const std::vector<double>& angleDeg, double dhMin);
 
 /// alpha from plain data. Throws std::invalid_argument for binHeight <= 0 or not finite,
 /// a negative or non-finite tolerance, duplicate grain tags, a grain with the plate's

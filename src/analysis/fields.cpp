@@ -246,7 +246,7 @@ GaussianFit fitGaussian(const std::vector<Vec2>& vectors) {
 }
 
 BoxStatistics boxStatistics(const Box& box, const std::vector<GrainSample>& grains,
-                            const std::vector<ContactSample>& contacts) {
+                            const std::vector<ContactSample>& contacts, double frictionCoefficient) {
   if (!(box.xMax > box.xMin) || !(box.yMax > box.yMin)) {
     throw std::invalid_argument("boxStatistics: empty box (need xMax > xMin and yMax > yMin)");
   }
@@ -259,12 +259,17 @@ BoxStatistics boxStatistics(const Box& box, const std::vector<GrainSample>& grai
   for (const GrainSample& grain : grains) {
     if (box.contains(grain.centroid)) {
       contactCount.emplace(grain.tag, 0);
+      if (grain.velocity.y < 0.0) {
+        ++stats.grainsMovingDown;
+        stats.downflow -= grain.velocity.y;
+      }
     }
     stats.solidArea += clipper.area(grain.worldShape, {box.xMin, box.yMin}, {box.xMax, box.yMax});
   }
   stats.grainsInBox = contactCount.size();
   stats.porosity = 1.0 - stats.solidArea / box.area();
 
+  std::vector<double> frictionRatios;  // |F_T| / F_N of the loaded contacts in the box
   for (const ContactSample& contact : contacts) {
     // Every contact of a selected grain counts, wherever its partner is.
     if (auto it = contactCount.find(contact.tagA); it != contactCount.end()) {
@@ -280,7 +285,21 @@ BoxStatistics boxStatistics(const Box& box, const std::vector<GrainSample>& grai
       const Vec2 force = contact.normalForce * contact.normal;
       stats.forceVectors.push_back(force);
       stats.forceVectors.push_back(-force);  // n and -n are the same contact
+      if (contact.normalForce > 0.0)
+        frictionRatios.push_back(std::abs(contact.tangentialForce) / contact.normalForce);
     }
+  }
+  stats.loadedContacts = frictionRatios.size();
+  if (!frictionRatios.empty()) {
+    const std::size_t half = frictionRatios.size() / 2;
+    std::nth_element(frictionRatios.begin(), frictionRatios.begin() + static_cast<std::ptrdiff_t>(half),
+                     frictionRatios.end());
+    double median = frictionRatios[half];
+    if (frictionRatios.size() % 2 == 0)  // the largest of the lower half is the other middle value
+      median = 0.5 * (median + *std::max_element(frictionRatios.begin(),
+                                                 frictionRatios.begin() + static_cast<std::ptrdiff_t>(half)));
+    stats.medianFrictionRatio = median;
+    if (frictionCoefficient > 0.0) stats.effectiveFriction = median / frictionCoefficient;
   }
   for (const auto& [tag, count] : contactCount) {
     if (count >= 2) {
@@ -296,19 +315,43 @@ BoxStatistics boxStatistics(const Box& box, const std::vector<GrainSample>& grai
   return stats;
 }
 
-BoxStatistics boxStatistics(const Box& box, const World& world) {
+BoxStatistics boxStatistics(const Box& box, const World& world, double frictionCoefficient) {
   std::vector<GrainSample> grains;
   for (const std::uint32_t tag : world.tags()) {
     const BodyState body = world.body(tag);
     if (body.motion == Motion::Dynamic) {
-      grains.push_back({tag, world.worldShape(tag), body.position});
+      grains.push_back({tag, world.worldShape(tag), body.position, body.velocity});
     }
   }
   std::vector<ContactSample> contacts;
   for (const ContactRecord& record : world.contacts()) {
-    contacts.push_back({record.tagA, record.tagB, record.point, record.normal, record.normalForce});
+    contacts.push_back(
+        {record.tagA, record.tagB, record.point, record.normal, record.normalForce, record.tangentialForce});
   }
-  return boxStatistics(box, grains, contacts);
+  return boxStatistics(box, grains, contacts, frictionCoefficient);
+}
+
+MovingStatistics movingMeanStd(const std::vector<double>& values, std::size_t halfWindow) {
+  MovingStatistics out;
+  const std::size_t n = values.size();
+  out.mean.assign(n, std::numeric_limits<double>::quiet_NaN());
+  out.std.assign(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= halfWindow ? i - halfWindow : 0;
+    const std::size_t hi = std::min(n - 1, i + halfWindow);
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t k = lo; k <= hi; ++k)
+      if (std::isfinite(values[k])) sum += values[k], ++count;
+    if (count == 0) continue;
+    const double mean = sum / static_cast<double>(count);
+    double squares = 0.0;
+    for (std::size_t k = lo; k <= hi; ++k)
+      if (std::isfinite(values[k])) squares += (values[k] - mean) * (values[k] - mean);
+    out.mean[i] = mean;
+    out.std[i] = std::sqrt(squares / static_cast<double>(count));
+  }
+  return out;
 }
 
 }  // namespace polydem

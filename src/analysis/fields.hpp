@@ -45,6 +45,17 @@
 //     not semi-axes) of the 95 % probability contour, 2 sqrt(5.991 lambda), where 5.991
 //     is the 95 % quantile of chi-square with 2 degrees of freedom. With C isotropic
 //     (lambda_max = lambda_min) phi is 0 by this formula and e = 1.
+//   - Effective friction (the paper's "Mobilization of friction"): over the same
+//     contacts as the force vectors (point in the box) that carry F_N > 0, the median
+//     of |F_T| / F_N (for an even count the mean of the two middle values), divided by
+//     the friction coefficient mu: mu_eff = med(|F_T| / F_N) / mu. Cundall-Strack
+//     caps |F_T| at mu F_N, so mu_eff is in [0, 1], and 1 means half the contacts or
+//     more slide. NaN without such a contact, or for mu <= 0 (no friction to mobilise).
+//     The median rather than the mean, as the paper does: a few contacts that just
+//     closed (F_N near 0, ratio ill-conditioned) do not move it.
+//   - Down-flow (the paper's "Particle flow", N_down |v_y < 0|): over the grains whose
+//     centroid is in the box and that move down (v_y < 0, world frame), their number
+//     times their mean |v_y|, i.e. the sum of their |v_y| (m/s); 0 when none moves down.
 #pragma once
 
 #include "geometry/convex_polygon.hpp"
@@ -52,6 +63,7 @@
 #include <polydem/vec2.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace polydem {
@@ -108,6 +120,7 @@ struct GrainSample {
   std::uint32_t tag = 0;
   ConvexPolygon worldShape;  ///< corners in world coordinates, counter-clockwise
   Vec2 centroid;             ///< m (the centre of mass)
+  Vec2 velocity{};           ///< m/s, of the centre of mass (for the down-flow)
 };
 
 /// A contact as the box statistics need it (World's ContactRecord carries more).
@@ -117,6 +130,7 @@ struct ContactSample {
   Vec2 point;                ///< where the force acts (m)
   Vec2 normal;               ///< unit
   double normalForce = 0.0;  ///< F_N (N)
+  double tangentialForce = 0.0;  ///< F_T (N), signed along the contact's tangent (for mu_eff)
 };
 
 /// 2D Gaussian fitted to a set of vectors (see the header comment for definitions).
@@ -145,15 +159,33 @@ struct BoxStatistics {
   std::size_t contactsInBox = 0;     ///< contacts whose point is in the box
   std::vector<Vec2> forceVectors;    ///< +F_N n and -F_N n of each such contact (N)
   GaussianFit fit;                   ///< of forceVectors
+  std::size_t loadedContacts = 0;    ///< contacts in the box with F_N > 0 (those of mu_eff)
+  double medianFrictionRatio = std::numeric_limits<double>::quiet_NaN();  ///< med(|F_T| / F_N); NaN: none
+  double effectiveFriction = std::numeric_limits<double>::quiet_NaN();    ///< mu_eff = that / mu
+  std::size_t grainsMovingDown = 0;  ///< N_down: grains in the box with v_y < 0
+  double downflow = 0.0;             ///< N_down * mean |v_y| of those = sum of their |v_y| (m/s)
 };
 
-/// Statistics of one sampling box. `grains` are the grains (for Z and porosity);
-/// `contacts` is the full contact list, including contacts with walls and the plate.
-/// Throws std::invalid_argument for a box with xMax <= xMin or yMax <= yMin.
+/// Statistics of one sampling box. `grains` are the grains (for Z, porosity and the
+/// down-flow); `contacts` is the full contact list, including contacts with walls and
+/// the plate; `frictionCoefficient` is mu, which mu_eff is scaled by (NaN mu_eff for
+/// mu <= 0 or NaN). Throws std::invalid_argument for a box with xMax <= xMin or yMax <= yMin.
 BoxStatistics boxStatistics(const Box& box, const std::vector<GrainSample>& grains,
-                            const std::vector<ContactSample>& contacts);
+                            const std::vector<ContactSample>& contacts,
+                            double frictionCoefficient = std::numeric_limits<double>::quiet_NaN());
 
 /// The same from `world`: its dynamic bodies are the grains, World::contacts() the contacts.
-BoxStatistics boxStatistics(const Box& box, const World& world);
+BoxStatistics boxStatistics(const Box& box, const World& world,
+                            double frictionCoefficient = std::numeric_limits<double>::quiet_NaN());
+
+/// Moving mean and population standard deviation of `values` over a centred window of
+/// 2 halfWindow + 1 entries, cut at the ends (so the first value's window is
+/// halfWindow + 1 long); non-finite values are left out of every window, and a window
+/// without a finite value gives NaN for both.
+struct MovingStatistics {
+  std::vector<double> mean;
+  std::vector<double> std;
+};
+MovingStatistics movingMeanStd(const std::vector<double>& values, std::size_t halfWindow);
 
 }  // namespace polydem

@@ -312,6 +312,33 @@ void setPlColour(PLINT index, Rgb c, double alpha = 1.0) {
   plscol0a(index, channel(c.r), channel(c.g), channel(c.b), alpha);
 }
 
+bool hasBand(const Series& s) {
+  return !s.x.empty() && s.bandLow.size() == s.x.size() && s.bandHigh.size() == s.x.size();
+}
+
+/// Fills the region between bandLow and bandHigh, one polygon per run of finite points.
+void fillBand(const Series& s) {
+  std::vector<PLFLT> xs;
+  std::vector<PLFLT> ys;
+  std::size_t begin = 0;
+  auto flush = [&](std::size_t end) {  // points [begin, end)
+    if (end - begin >= 2) {
+      xs.clear();
+      ys.clear();
+      for (std::size_t k = begin; k < end; ++k) xs.push_back(s.x[k]), ys.push_back(s.bandHigh[k]);
+      for (std::size_t k = end; k-- > begin;) xs.push_back(s.x[k]), ys.push_back(s.bandLow[k]);
+      plfill(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
+    }
+  };
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.bandLow[i]) || !std::isfinite(s.bandHigh[i])) {
+      flush(i);
+      begin = i + 1;
+    }
+  }
+  flush(s.x.size());
+}
+
 /// Draws y(x) as runs of finite points: lines broken at NaN, or markers.
 void drawSeries(const Series& s) {
   const std::size_t n = std::min(s.x.size(), s.y.size());
@@ -401,6 +428,14 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
         yHi = std::max(yHi, s.y[i]);
       }
     }
+    if (hasBand(s)) {
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        if (std::isfinite(s.x[i]) && std::isfinite(s.bandLow[i]) && std::isfinite(s.bandHigh[i])) {
+          yLo = std::min({yLo, s.bandLow[i], s.bandHigh[i]});
+          yHi = std::max({yHi, s.bandLow[i], s.bandHigh[i]});
+        }
+      }
+    }
   }
   if (!std::isfinite(xLo)) {  // no data: the bands alone set x
     for (const Band& b : plot.bands) {
@@ -457,6 +492,18 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
     std::array<PLFLT, 4> bx{a, c, c, a};
     std::array<PLFLT, 4> by{y0, y0, y1, y1};
     plfill(4, bx.data(), by.data());
+  }
+
+  // Bands around curves, also under the grid and every curve.
+  for (std::size_t i = 0; i < plot.series.size(); ++i) {
+    const Series& s = plot.series[i];
+    if (!hasBand(s)) {
+      continue;
+    }
+    const PLINT index = seriesBase + static_cast<PLINT>(i);
+    setPlColour(index, s.colour.value_or(kPalette[i % kPalette.size()]), 0.2);
+    plcol0(index);
+    fillBand(s);
   }
 
   plwidth(1.0);

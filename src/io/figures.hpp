@@ -1,8 +1,9 @@
 // Figures as PNG images: line plots, grain pictures and force-direction roses.
 //
 // Plain data in, one PNG file out; this module never sees the World or the run directory.
-//   plotLines   curves against a common x (force-displacement, alpha, d_force, Z per box)
-//               with shaded phase bands, real axes, tick labels and a legend — PLplot
+//   plotLines   curves against a common x (force-displacement, alpha, d_force, Z, mu_eff
+//               and down-flow per box) with shaded phase bands, shaded bands about
+//               curves, real axes, tick labels and a legend — PLplot
 //               (extcairo device, drawing into our own Cairo image surface).
 //   drawGrains  filled polygons coloured by a value (porosity, v_y, rotation) through a
 //               colour map, walls/plate in dark grey, force-chain segments on top, a colour
@@ -47,12 +48,17 @@ enum class LineStyle { Line, Dashed, Markers };
 
 /// One curve: y(x), drawn as a solid line, a dashed line or markers. Non-finite points
 /// break the line. Without a colour it gets the next colour of a fixed palette.
+/// With bandLow and bandHigh as long as x, the region between them (e.g. mean -+ one
+/// standard deviation) is shaded in the curve's colour under all curves; a point where
+/// either is not finite breaks the band.
 struct Series {
   std::string name;
   std::vector<double> x;
   std::vector<double> y;
   LineStyle style = LineStyle::Line;
   std::optional<Rgb> colour;
+  std::vector<double> bandLow{};
+  std::vector<double> bandHigh{};
 };
 
 /// A shaded vertical band x in [x0, x1] (a phase of the force curve), under the curves.

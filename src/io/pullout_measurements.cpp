@@ -143,9 +143,11 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
 
   const ConeAngleResult cone = computeConeAngle(world, plateTag, ConeAngleSettings{});
   record.alphaDeg = cone.valid ? cone.alphaDeg : std::numeric_limits<double>::quiet_NaN();
+  record.alphaEdgeDeg = cone.valid ? cone.edgeAlphaDeg : std::numeric_limits<double>::quiet_NaN();
 
   for (const auto& [name, box] : boxes(world, plateTag))
-    rows_.push_back(formatBoxRow(record.time, record.dh, name, boxStatistics(box, world)));
+    rows_.push_back(
+        formatBoxRow(record.time, record.dh, name, boxStatistics(box, world, config_.contact.mu)));
 }
 
 std::string PulloutMeasurements::formatBoxRow(double time, double dh, const std::string& box,
@@ -159,7 +161,13 @@ std::string PulloutMeasurements::formatBoxRow(double time, double dh, const std:
     std::snprintf(row, sizeof(row), "%.6g", b.fit.elongation);
     text += row;
   }
-  std::snprintf(row, sizeof(row), ",%.6g", b.fit.majorAxisLength);
+  std::snprintf(row, sizeof(row), ",%.6g,", b.fit.majorAxisLength);
+  text += row;
+  if (std::isfinite(b.effectiveFriction)) {
+    std::snprintf(row, sizeof(row), "%.6g", b.effectiveFriction);
+    text += row;
+  }
+  std::snprintf(row, sizeof(row), ",%.6g", b.downflow);
   return text + row;
 }
 
@@ -227,6 +235,14 @@ std::vector<BoxSeries> parseBoxesCsv(std::string_view text) {
   const std::size_t dhColumn = column("dh_m"), boxColumn = column("box"), grainsColumn = column("grains"),
                     zColumn = column("coordination_number");
   if (std::max({dhColumn, boxColumn, grainsColumn, zColumn}) >= header.size()) return series;
+  const std::size_t muColumn = column("mu_eff"), downflowColumn = column("downflow_m_s");
+  // An optional column: NaN where it is missing or its cell is empty or not a number.
+  auto optional = [&](const std::vector<std::string_view>& fields, std::size_t index) {
+    double value = std::numeric_limits<double>::quiet_NaN();
+    if (index < fields.size() && !parseWhole(fields[index], value))
+      value = std::numeric_limits<double>::quiet_NaN();
+    return value;
+  };
   while (nextLine(line)) {
     const std::vector<std::string_view> fields = splitCommas(line);
     if (fields.size() != header.size()) continue;
@@ -245,6 +261,8 @@ std::vector<BoxSeries> parseBoxesCsv(std::string_view text) {
     it->dh.push_back(dh);
     it->coordinationNumber.push_back(z);
     it->grains.push_back(grains);
+    it->effectiveFriction.push_back(optional(fields, muColumn));
+    it->downflow.push_back(optional(fields, downflowColumn));
   }
   return series;
 }

@@ -13,12 +13,17 @@
 // box), grains_counted (those with >= 2 contacts, over which Z is the mean),
 // coordination_number, porosity, contacts (contact points in the box), phi_deg,
 // elongation (empty where undefined: fewer than two contacts, or all along one line),
-// major_axis_N. Every statistic of a row is over that row's `grains`: in the default
+// major_axis_N, mu_eff (median |F_T| / F_N over the box's contacts with F_N > 0, divided
+// by contact.mu; empty without such a contact) and downflow_m_s (grains in the box with
+// v_y < 0 times their mean |v_y|; analysis/fields.hpp has both definitions). Every
+// statistic of a row is over that row's `grains`: in the default
 // preset the boxes hold a handful of grains, so a box under kFewGrainsInBox is flagged once
 // in run.log (fewGrainWarnings) and in the legend of figures/coordination.png.
 //
 // alpha_deg is the appendix's definition read literally (ConeAngleResult::alphaDeg);
-// empty when there is no co-moving structure on both sides.
+// alpha_edge_deg its variant by the outermost corner per height bin
+// (ConeAngleResult::edgeAlphaDeg); both empty when there is no co-moving structure on
+// both sides.
 //
 // Fields at the paper's steps I-V (dh = 5e-4, 1e-2, 3e-2, 7.5e-2, 1.5e-1 m, scaled by
 // s): at the first record at or past each, fields/step-<N>-porosity.csv (exact
@@ -69,7 +74,7 @@ class PulloutMeasurements {
   void setRotationReference(const RotationReference* reference) { rotationReference_ = reference; }
   static constexpr const char* kStepsHeader = "step,nominal_dh_m,dh_m,time_s";
 
-  /// The record observer: fills record.alphaDeg and queues the boxes' rows.
+  /// The record observer: fills record.alphaDeg and alphaEdgeDeg and queues the boxes' rows.
   void measure(const World& world, std::uint32_t plateTag, PulloutRecord& record);
   /// Rows of boxes.csv measured since the last call.
   std::vector<std::string> takeBoxRows();
@@ -91,9 +96,10 @@ class PulloutMeasurements {
   /// contact), so it is zero by construction.
   static constexpr const char* kBoxesHeader =
       "time_s,dh_m,box,grains,grains_counted,coordination_number,porosity,contacts,"
-      "phi_deg,elongation,major_axis_N";
+      "phi_deg,elongation,major_axis_N,mu_eff,downflow_m_s";
   /// One row of boxes.csv (no line end). The elongation is an empty cell where it is
-  /// undefined: fewer than two contacts in the box, or all their normals along one line.
+  /// undefined: fewer than two contacts in the box, or all their normals along one line;
+  /// mu_eff is an empty cell where it is NaN (no contact with F_N > 0 in the box).
   static std::string formatBoxRow(double time, double dh, const std::string& box, const BoxStatistics& stats);
 
  private:
@@ -118,6 +124,8 @@ struct BoxSeries {
   std::vector<double> dh;                  ///< m
   std::vector<double> coordinationNumber;  ///< Z
   std::vector<std::size_t> grains;         ///< grain centres in the box
+  std::vector<double> effectiveFriction;   ///< mu_eff; NaN for an empty cell or no such column
+  std::vector<double> downflow;            ///< downflow_m_s (m/s); NaN likewise
   std::size_t minGrains() const;           ///< 0 when there are no rows
   std::size_t maxGrains() const;
   bool fewGrains() const { return !grains.empty() && minGrains() < kFewGrainsInBox; }
@@ -126,9 +134,10 @@ struct BoxSeries {
 };
 
 /// The series of boxes.csv text, boxes in order of first appearance. Columns are found
-/// by header name (dh_m, box, grains, coordination_number), so added or removed columns
-/// do not break it; rows that are cut short or do not parse are skipped (a run killed
-/// mid-row leaves one; resume rewrites it). No header or a missing column: empty.
+/// by header name (dh_m, box, grains, coordination_number; mu_eff and downflow_m_s when
+/// present, NaN otherwise), so added or removed columns do not break it; rows that are
+/// cut short or do not parse are skipped (a run killed mid-row leaves one; resume
+/// rewrites it). No header or a missing column: empty.
 std::vector<BoxSeries> parseBoxesCsv(std::string_view text);
 /// The same from a file; a missing file gives no series.
 std::vector<BoxSeries> readBoxesCsv(const std::filesystem::path& path);

@@ -1,5 +1,6 @@
 #include "io/run_directory.hpp"
 
+#include "analysis/cone_angle.hpp"
 #include "io/files.hpp"
 #include "io/json_text.hpp"
 #include "io/pullout_measurements.hpp"
@@ -78,6 +79,11 @@ std::string formatPulloutRow(const PulloutRecord& r) {
   if (std::isfinite(r.alphaDeg)) {
     std::snprintf(row, sizeof(row), "%.6g", r.alphaDeg);
     text += row;  // empty when the cone is not measurable (no co-moving structure)
+  }
+  text += ',';
+  if (std::isfinite(r.alphaEdgeDeg)) {
+    std::snprintf(row, sizeof(row), "%.6g", r.alphaEdgeDeg);
+    text += row;
   }
   return text;
 }
@@ -242,6 +248,22 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
     json << "  \"bed_settled\": " << (s.bed.settled() ? "true" : "false") << ",\n";
     json << "  \"settle_seconds\": [" << s.bed.settleSecondsBelow << ", " << s.bed.settleSecondsAbove << "],\n";
     json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove << "],\n";
+  }
+  {
+    std::vector<double> dh, alpha, alphaEdge;
+    for (const PulloutRecord& r : records) {
+      dh.push_back(r.dh);
+      alpha.push_back(r.alphaDeg);
+      alphaEdge.push_back(r.alphaEdgeDeg);
+    }
+    const double from = alphaStableFromDh(s.plateWidth);
+    const StableAngle stable = stableAngle(dh, alpha, from);
+    const StableAngle stableEdge = stableAngle(dh, alphaEdge, from);
+    json << "  \"alpha_stable_from_dh_m\": " << jsonNumber(from) << ",\n";
+    json << "  \"alpha_stable_deg\": " << jsonNumber(stable.meanDeg) << ",\n";
+    json << "  \"alpha_stable_std_deg\": " << jsonNumber(stable.stdDeg) << ",\n";
+    json << "  \"alpha_stable_records\": " << stable.count << ",\n";
+    json << "  \"alpha_edge_stable_deg\": " << jsonNumber(stableEdge.meanDeg) << ",\n";
   }
   if (peak != nullptr) {
     json << "  \"peak_force_N\": " << peak->forceY << ",\n";

@@ -1,11 +1,14 @@
 // The run directory of SPEC.md section 4 and everything written into it.
 //
 //   run.toml        fully resolved configuration
-//   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg
+//   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
 //                   normal-force ellipse (io/pullout_measurements.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
-//                   the force-curve phases and the phase-3 fit with HAC errors
+//                   the force-curve phases and the phase-3 fit with HAC errors; the
+//                   stable cone angle alpha_stable_deg, alpha_stable_std_deg and
+//                   alpha_edge_stable_deg (mean and sample std over dh >= 0.05 m scaled
+//                   by plate width / 0.4 m; null without a finite angle there)
 //   run.log         what happened, stage by stage
 //   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
 //                   (if the newest is ever damaged, the one before is still there)
@@ -56,7 +59,11 @@ struct RunSummary {
   int threads = 1;
   bool finished = false;
   BedReport bed;  ///< the deposited bed (measured() false before deposition ends)
+  double plateWidth = 0.4;  ///< m: scales the dh from which alpha is stable (the paper's 0.05 m)
 };
+
+/// The paper's dh from which alpha is stable, 0.05 m, scaled by plate width / 0.4 m.
+inline double alphaStableFromDh(double plateWidth) { return 0.05 * plateWidth / 0.4; }
 
 class RunDirectory {
  public:
@@ -128,6 +135,7 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
 
 /// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
 std::string formatPulloutRow(const PulloutRecord& record);
-inline constexpr const char* kPulloutHeader = "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg";
+inline constexpr const char* kPulloutHeader =
+    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg";
 
 }  // namespace polydem

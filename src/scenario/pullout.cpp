@@ -15,8 +15,9 @@ constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy che
 constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
 constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
 // 2: records carry the cone angle; 3: the bed report (settling, height, depth, packing), the
-// pull's start time and the grains' angles then
-constexpr std::uint32_t kFormatVersion = 3;
+// pull's start time and the grains' angles then; 4: records carry the edge variant of the
+// cone angle
+constexpr std::uint32_t kFormatVersion = 4;
 constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
@@ -515,7 +516,8 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
     throw FormatError("invalid start time of the pull");
   for (const PulloutRecord& record : f.records)  // the cone angle is NaN where it was not measurable
     if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
-        !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg))
+        !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg) ||
+        std::isinf(record.alphaEdgeDeg))
       throw FormatError("a record of the checkpoint holds a value that is not finite");
   Pullout run(config, World::deserialize(f.world.data(), f.world.size(), threads));
   // The stage may have begun "before step 0" in steps of a smaller time step set on a

@@ -46,7 +46,11 @@ struct PulloutRecord {
   double dForce = 0.0;  ///< force-weighted mean |distance| of plate contacts from its centre, in half widths
   double alphaDeg =
       std::numeric_limits<double>::quiet_NaN();  ///< cone side angle (deg), set by the record observer
+  double alphaEdgeDeg =
+      std::numeric_limits<double>::quiet_NaN();  ///< its outermost-corner variant (deg), set likewise
 };
+static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 3 * sizeof(double),
+              "PulloutRecord is written to checkpoints as bytes: it must have no padding");
 
 /// The deposited bed as measured when deposition ends (SPEC.md section 2), kept in the
 /// state so that a run from a cached bed reports it too. Heights from the box floor.

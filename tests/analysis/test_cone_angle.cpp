@@ -124,6 +124,7 @@ ConeAngleResult run(const Pile& pile, const ConeAngleSettings& settings = binsOf
 void expectSameResult(const ConeAngleResult& a, const ConeAngleResult& b) {
   EXPECT_EQ(a.valid, b.valid);
   EXPECT_EQ(a.alphaDeg, b.alphaDeg);
+  EXPECT_EQ(a.surfaceAlphaDeg, b.surfaceAlphaDeg);
   EXPECT_EQ(a.edgeAlphaDeg, b.edgeAlphaDeg);
   EXPECT_EQ(a.grainsKept, b.grainsKept);
   EXPECT_EQ(a.keptTags, b.keptTags);
@@ -155,12 +156,29 @@ void checkPile(const PileShape& shape, double nominalLeftDeg, double nominalRigh
   EXPECT_NEAR(r.alphaDeg, 0.5 * (left + right), 1e-9);
   // The surface estimate recovers the nominal slope; the paper's alpha is atan(tan/2).
   const double tol = nominalTolerance(shape);
-  EXPECT_NEAR(r.edgeAlphaLeftDeg, nominalLeftDeg, tol);
-  EXPECT_NEAR(r.edgeAlphaRightDeg, nominalRightDeg, tol);
-  EXPECT_NEAR(r.edgeAlphaDeg, 0.5 * (nominalLeftDeg + nominalRightDeg), tol);
+  EXPECT_NEAR(r.surfaceAlphaLeftDeg, nominalLeftDeg, tol);
+  EXPECT_NEAR(r.surfaceAlphaRightDeg, nominalRightDeg, tol);
+  EXPECT_NEAR(r.surfaceAlphaDeg, 0.5 * (nominalLeftDeg + nominalRightDeg), tol);
   const auto half = [](double deg) { return kDeg * std::atan(0.5 * std::tan(deg / kDeg)); };
   EXPECT_NEAR(r.alphaLeftDeg, half(nominalLeftDeg), 0.5 * tol);
   EXPECT_NEAR(r.alphaRightDeg, half(nominalRightDeg), 0.5 * tol);
+
+  // The edge variant, exactly: the lowest bin's outermost corner is row 0's outer
+  // bottom corner, x = -+(m_0 + 1/2) s at y = 0, the highest bin's the top row's,
+  // x = -+(m_top + 1/2) s at y = R s, so tan = (m_0 - m_top) / R = inset / R: the
+  // stair's own slope, with no factor of two and no centre-square term.
+  ASSERT_EQ(r.leftEdge.size(), r.left.size());
+  ASSERT_EQ(r.rightEdge.size(), r.right.size());
+  EXPECT_EQ(r.rightEdge.front().x, (shape.rightBottom + 0.5) * kSide);
+  EXPECT_EQ(r.rightEdge.front().y, 0.0);
+  EXPECT_EQ(r.leftEdge.back().x, -(shape.leftBottom - shape.leftInset + 0.5) * kSide);
+  EXPECT_EQ(r.leftEdge.back().y, shape.rows * kSide);
+  const double edgeLeft = kDeg * std::atan2(shape.leftInset, shape.rows);
+  const double edgeRight = kDeg * std::atan2(shape.rightInset, shape.rows);
+  EXPECT_NEAR(r.edgeAlphaLeftDeg, edgeLeft, 1e-9);
+  EXPECT_NEAR(r.edgeAlphaRightDeg, edgeRight, 1e-9);
+  EXPECT_NEAR(r.edgeAlphaDeg, 0.5 * (edgeLeft + edgeRight), 1e-9);
+  EXPECT_NEAR(r.edgeAlphaLeftDeg, nominalLeftDeg, tol);
 }
 
 TEST(ConeAngle, InwardTrapezoid30Degrees) {
@@ -183,7 +201,56 @@ TEST(ConeAngle, VerticalSidesGiveZero) {
   EXPECT_NEAR(r.alphaDeg, 0.0, 1e-12);
   EXPECT_NEAR(r.alphaLeftDeg, 0.0, 1e-12);
   EXPECT_NEAR(r.alphaRightDeg, 0.0, 1e-12);
+  EXPECT_NEAR(r.surfaceAlphaDeg, 0.0, 1e-12);
   EXPECT_NEAR(r.edgeAlphaDeg, 0.0, 1e-12);
+}
+
+TEST(ConeAngle, EdgeVariantFollowsTheOutermostCornersOnly) {
+  // Vertical sides, then one extra co-moving square on top of the right side's outer
+  // column, one square further out: the highest bin's mean moves a little (one square
+  // among the top row's corners), its outermost corner a whole square.
+  const PileShape shape{20, 12, 0, 12, 0};
+  Pile pile = buildPile(shape);
+  const ConeAngleResult before = run(pile);
+  const std::uint32_t top = pile.tagAt.at({12, shape.rows - 1});
+  const std::uint32_t extra = pile.addSquare(13 * kSide, (shape.rows - 0.5) * kSide, kPlateVelocity);
+  pile.contacts.push_back({top, extra});
+  const ConeAngleResult after = run(pile);
+  ASSERT_TRUE(after.valid);
+  // The line from (12.5 s, 0) to (13.5 s, R s): outward by one square over R rows.
+  EXPECT_NEAR(after.edgeAlphaRightDeg, -kDeg * std::atan2(1.0, shape.rows), 1e-9);
+  EXPECT_NEAR(after.edgeAlphaLeftDeg, 0.0, 1e-12);
+  EXPECT_EQ(after.edgeAlphaLeftDeg, before.edgeAlphaLeftDeg);
+  EXPECT_LT(after.alphaRightDeg, 0.0);
+  EXPECT_GT(after.alphaRightDeg, after.edgeAlphaRightDeg);  // the mean moves less than the edge
+}
+
+TEST(ConeAngle, StableAngleIsTheMeanAndSampleStdPastTheThreshold) {
+  // Records every 0.01 m; before 0.05 m the angle is far off (phases 1-2), from it on it
+  // is 20, 22, NaN (not measurable), 24, 18 deg: mean 21, sample variance
+  // (1 + 1 + 9 + 9) / 3 = 20/3.
+  const std::vector<double> dh{0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09};
+  const double nan = ConeAngleResult::kNaN;
+  const std::vector<double> alpha{-40.0, -30.0, -20.0, 0.0, 10.0, 20.0, 22.0, nan, 24.0, 18.0};
+  const StableAngle s = stableAngle(dh, alpha, 0.05);
+  EXPECT_EQ(s.count, 4u);
+  EXPECT_NEAR(s.meanDeg, 21.0, 1e-12);
+  EXPECT_NEAR(s.stdDeg, std::sqrt(20.0 / 3.0), 1e-12);
+
+  // A constant angle has no spread.
+  const StableAngle constant = stableAngle(dh, std::vector<double>(dh.size(), 30.0), 0.05);
+  EXPECT_EQ(constant.meanDeg, 30.0);
+  EXPECT_EQ(constant.stdDeg, 0.0);
+  // One finite angle: a mean, no standard deviation; none: neither.
+  const StableAngle one = stableAngle(dh, alpha, 0.085);
+  EXPECT_EQ(one.count, 1u);
+  EXPECT_EQ(one.meanDeg, 18.0);
+  EXPECT_TRUE(std::isnan(one.stdDeg));
+  const StableAngle none = stableAngle(dh, alpha, 0.5);
+  EXPECT_EQ(none.count, 0u);
+  EXPECT_TRUE(std::isnan(none.meanDeg));
+  EXPECT_TRUE(std::isnan(none.stdDeg));
+  EXPECT_THROW(stableAngle(dh, {1.0}, 0.05), std::invalid_argument);
 }
 
 TEST(ConeAngle, AsymmetricSidesAverage) {
@@ -283,6 +350,7 @@ TEST(ConeAngle, DegenerateInputsAreNotValid) {
   EXPECT_FALSE(empty.valid);
   EXPECT_TRUE(std::isnan(empty.alphaDeg));
   EXPECT_TRUE(std::isnan(empty.alphaLeftDeg));
+  EXPECT_TRUE(std::isnan(empty.surfaceAlphaDeg));
   EXPECT_TRUE(std::isnan(empty.edgeAlphaDeg));
   EXPECT_EQ(empty.grainsKept, 0u);
   EXPECT_TRUE(empty.left.empty());
@@ -386,6 +454,7 @@ TEST(ConeAngle, WorldOverloadAgreesWithPlainData) {
   EXPECT_FALSE(std::binary_search(fromWorld.keptTags.begin(), fromWorld.keptTags.end(), far));
   EXPECT_GT(fromWorld.alphaDeg, 10.0);  // a pyramid leans inward
   EXPECT_NEAR(fromWorld.alphaDeg, fromPlain.alphaDeg, 1e-9);
+  EXPECT_NEAR(fromWorld.surfaceAlphaDeg, fromPlain.surfaceAlphaDeg, 1e-9);
   EXPECT_NEAR(fromWorld.edgeAlphaDeg, fromPlain.edgeAlphaDeg, 1e-9);
   EXPECT_EQ(fromWorld.keptTags, fromPlain.keptTags);
   EXPECT_EQ(fromWorld.left.size(), fromPlain.left.size());

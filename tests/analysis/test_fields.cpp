@@ -413,5 +413,110 @@ TEST(BoxStatistics, WorldOverloadsUseDynamicGrainsAndAllContacts) {
   EXPECT_EQ(a.cell(0, 0), 1.0);
 }
 
+ContactSample loaded(std::uint32_t a, std::uint32_t b, Vec2 point, double normalForce,
+                     double tangentialForce) {
+  return {a, b, point, {0.0, 1.0}, normalForce, tangentialForce};
+}
+
+TEST(BoxStatistics, EffectiveFrictionAtTheCoulombLimitIsOne) {
+  // Every contact sliding: |F_T| = mu F_N, whatever the sign of F_T and the size of F_N.
+  const Box box{0.0, 0.0, 0.1, 0.1};
+  const double mu = 0.5;
+  const std::vector<ContactSample> sliding{loaded(1, 2, {0.02, 0.02}, 2.0, 1.0),
+                                           loaded(1, 3, {0.05, 0.05}, 8.0, -4.0),
+                                           loaded(2, 3, {0.07, 0.03}, 0.25, 0.125)};
+  const BoxStatistics s = boxStatistics(box, {}, sliding, mu);
+  EXPECT_EQ(s.loadedContacts, 3u);
+  EXPECT_DOUBLE_EQ(s.medianFrictionRatio, mu);
+  EXPECT_DOUBLE_EQ(s.effectiveFriction, 1.0);
+  // No tangential force at all: friction not mobilised, mu_eff = 0.
+  const BoxStatistics stuck = boxStatistics(box, {}, {loaded(1, 2, {0.02, 0.02}, 2.0, 0.0)}, mu);
+  EXPECT_EQ(stuck.effectiveFriction, 0.0);
+}
+
+TEST(BoxStatistics, EffectiveFrictionIsTheMedianOverLoadedContactsInTheBox) {
+  const Box box{0.0, 0.0, 0.1, 0.1};
+  const double mu = 0.4;
+  // Ratios |F_T| / F_N inside: 0.1, 0.4, 0.2 (median 0.2); a contact with F_N = 0 (just
+  // touching, its ratio undefined) and one outside the box are left out.
+  std::vector<ContactSample> contacts{
+      loaded(1, 2, {0.01, 0.01}, 10.0, 1.0), loaded(1, 3, {0.02, 0.02}, 1.0, -0.4),
+      loaded(2, 3, {0.03, 0.03}, 5.0, 1.0), loaded(2, 4, {0.04, 0.04}, 0.0, 0.3),
+      loaded(5, 6, {0.2, 0.05}, 1.0, 0.4)};
+  BoxStatistics s = boxStatistics(box, {}, contacts, mu);
+  EXPECT_EQ(s.contactsInBox, 4u);
+  EXPECT_EQ(s.loadedContacts, 3u);
+  EXPECT_DOUBLE_EQ(s.medianFrictionRatio, 0.2);
+  EXPECT_DOUBLE_EQ(s.effectiveFriction, 0.2 / mu);
+  // A fourth loaded contact (ratio 0.3): an even count takes the mean of 0.2 and 0.3.
+  contacts.push_back(loaded(3, 4, {0.05, 0.05}, 2.0, 0.6));
+  s = boxStatistics(box, {}, contacts, mu);
+  EXPECT_EQ(s.loadedContacts, 4u);
+  EXPECT_DOUBLE_EQ(s.medianFrictionRatio, 0.25);
+  EXPECT_DOUBLE_EQ(s.effectiveFriction, 0.25 / mu);
+
+  // Undefined: no loaded contact in the box, or no friction coefficient to scale by.
+  EXPECT_TRUE(std::isnan(boxStatistics(box, {}, {contacts[3], contacts[4]}, mu).effectiveFriction));
+  EXPECT_TRUE(std::isnan(boxStatistics(box, {}, contacts, 0.0).effectiveFriction));
+  EXPECT_TRUE(std::isnan(boxStatistics(box, {}, contacts).effectiveFriction));
+  EXPECT_DOUBLE_EQ(boxStatistics(box, {}, contacts).medianFrictionRatio, 0.25);
+}
+
+TEST(BoxStatistics, DownflowIsTheSumOfTheDownwardSpeedsOfTheBoxsGrains) {
+  const Box box{0.0, 0.0, 0.1, 0.1};
+  std::vector<GrainSample> grains{grainAt(1, {0.02, 0.02}), grainAt(2, {0.05, 0.05}),
+                                  grainAt(3, {0.08, 0.08}), grainAt(4, {0.15, 0.05}),
+                                  grainAt(5, {0.03, 0.07})};
+  grains[0].velocity = {0.1, -0.25};  // down at 0.25 m/s (the horizontal part does not count)
+  grains[1].velocity = {0.0, -0.5};   // down at 0.5 m/s
+  grains[2].velocity = {0.0, 0.3};    // up
+  grains[3].velocity = {0.0, -2.0};   // down, but its centre is outside the box
+  grains[4].velocity = {-0.2, 0.0};   // level
+  const BoxStatistics s = boxStatistics(box, grains, {});
+  EXPECT_EQ(s.grainsMovingDown, 2u);
+  // N_down * mean |v_y| = 2 * 0.375 m/s.
+  EXPECT_DOUBLE_EQ(s.downflow, 0.75);
+  EXPECT_EQ(boxStatistics(Box{0.2, 0.0, 0.3, 0.1}, grains, {}).downflow, 0.0);  // an empty box
+}
+
+TEST(BoxStatistics, SlidingGrainsOfAWorldGiveEffectiveFrictionOne) {
+  // Two squares pressed on a wall by gravity and sent sliding at 1 m/s: Cundall-Strack
+  // saturates at once (k_t v dt >> mu F_N), so each contact sits at |F_T| = mu F_N.
+  WorldSettings settings;
+  settings.contact.tangential.friction = 0.3;
+  World world(settings);
+  world.addWall(rectangle({-1.0, -0.02}, {1.0, 0.0}));
+  const ConvexPolygon square = rectangle({-0.005, -0.005}, {0.005, 0.005});
+  world.addGrain(square, {0.02, 0.005 - 2e-7}, 0.0, 1000.0, {1.0, 0.0});
+  world.addGrain(square, {0.06, 0.005 - 2e-7}, 0.0, 1000.0, {1.0, 0.0});
+  const Box box{-1.0, -0.01, 1.0, 0.01};
+  std::size_t measured = 0;
+  for (int step = 0; step < 400; ++step) {
+    world.step();
+    const BoxStatistics s = boxStatistics(box, world, 0.3);
+    if (s.loadedContacts == 0) continue;  // a bounce: no contact this step
+    ++measured;
+    EXPECT_NEAR(s.effectiveFriction, 1.0, 1e-9) << "step " << step;
+  }
+  EXPECT_GT(measured, 100u);
+}
+
+TEST(MovingStatistics, CentredWindowCutAtTheEnds) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> values{1.0, 3.0, 5.0, nan, 7.0};
+  const MovingStatistics m = movingMeanStd(values, 1);
+  ASSERT_EQ(m.mean.size(), 5u);
+  EXPECT_DOUBLE_EQ(m.mean[0], 2.0);  // {1, 3}
+  EXPECT_DOUBLE_EQ(m.std[0], 1.0);
+  EXPECT_DOUBLE_EQ(m.mean[1], 3.0);  // {1, 3, 5}
+  EXPECT_DOUBLE_EQ(m.std[1], std::sqrt(8.0 / 3.0));
+  EXPECT_DOUBLE_EQ(m.mean[3], 6.0);  // {5, 7}: the NaN is left out
+  EXPECT_DOUBLE_EQ(m.mean[4], 7.0);  // {7}
+  EXPECT_EQ(m.std[4], 0.0);
+  const MovingStatistics none = movingMeanStd({nan, nan}, 0);
+  EXPECT_TRUE(std::isnan(none.mean[0]) && std::isnan(none.std[1]));
+  EXPECT_EQ(movingMeanStd(values, 0).mean[2], 5.0);  // no window: the values themselves
+}
+
 }  // namespace
 }  // namespace polydem

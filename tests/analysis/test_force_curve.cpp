@@ -564,12 +564,13 @@ class ForceCsv : public ::testing::Test {
 };
 
 // The header and rows exactly as RunDirectory writes pullout.csv (run_directory.hpp:
-// kPulloutHeader and formatPulloutRow, alpha_deg left empty), from a default-preset run.
+// kPulloutHeader and formatPulloutRow, alpha_deg and alpha_edge_deg left empty), from a
+// default-preset run.
 constexpr const char* kPulloutCsv =
-    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg\n"
-    "0,0,161.391212,71.4324623,17,0.54025,\n"
-    "0.002,4e-05,1092.29995,80.7634041,11,0.498894,\n"
-    "0.004,8e-05,1062.07811,69.1,12,0.51,\n";
+    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg\n"
+    "0,0,161.391212,71.4324623,17,0.54025,,\n"
+    "0.002,4e-05,1092.29995,80.7634041,11,0.498894,,\n"
+    "0.004,8e-05,1062.07811,69.1,12,0.51,,\n";
 
 TEST_F(ForceCsv, ReadsPolydemsPulloutCsvByColumnName) {
   const ForceCurve c = readForceCsv(write("pullout.csv", kPulloutCsv));
@@ -651,10 +652,10 @@ TEST_F(ForceCsv, AReadCurveFeedsTheAnalysis) {
   const SyntheticCurve c;
   const std::vector<double> dh = evenDh();
   const std::vector<double> force = sample(c, dh, 0.0, 0);
-  std::string text = "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg\n";
+  std::string text = "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg\n";
   char row[128];
   for (std::size_t i = 0; i < dh.size(); ++i) {
-    std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,0,1,0.5,\n", dh[i] / 0.02, dh[i], force[i]);
+    std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,0,1,0.5,,\n", dh[i] / 0.02, dh[i], force[i]);
     text += row;
   }
   const ForceCurve curve = readForceCsv(write("pullout.csv", text));

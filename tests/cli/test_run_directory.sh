@@ -24,7 +24,7 @@ check "no temporary files left" test -z "$(find "$D" -name '*.tmp')"
 check "$D/snapshots has ParaView indexes" test -s "$D/snapshots/grains.pvd" -a -s "$D/snapshots/contacts.pvd"
 check "$D/boxes.csv has a header and five rows per record" \
   test "$(($(wc -l < "$D/boxes.csv") - 1))" -eq "$((5 * ($(wc -l < "$D/pullout.csv") - 1)))"
-for figure in force_displacement alpha d_force coordination porosity_step_I velocity_step_I rotation_step_I \
+for figure in force_displacement alpha d_force coordination mu_eff downflow porosity_step_I velocity_step_I rotation_step_I \
   rose_box_c_step_I; do
   check "$D/figures/$figure.png is a PNG" bash -c "head -c 8 '$D/figures/$figure.png' | od -An -tx1 | grep -q '89 50 4e 47'"
 done
@@ -35,6 +35,10 @@ done
 # pullout.csv: the header, then rows of as many fields, increasing time and dh.
 check "pullout.csv header starts with the contract's columns" \
   test "$(head -1 "$D/pullout.csv" | cut -c1-${#PULLOUT_HEADER})" == "$PULLOUT_HEADER"
+check "pullout.csv header ends with the edge variant of alpha" \
+  bash -c "head -1 '$D/pullout.csv' | grep -qE ',alpha_edge_deg$'"
+check "pullout.csv alpha_edge_deg cells are numbers or empty" \
+  awk -F, 'NR > 1 && $NF != "" && $NF !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/ { exit 1 }' "$D/pullout.csv"
 rows=$(csv_rows "$D/pullout.csv")
 check "pullout.csv has at least 2 rows (has $rows)" test "$rows" -ge 2
 # 0.02 s of pull recorded every 0.0025 s, both ends included.
@@ -70,6 +74,20 @@ fit = s["force_curve"]["linear_fit"]
 assert fit["fit_error_method"].startswith("newey-west bartlett") or fit["fit_error_method"] == "none", fit
 for key in ("slope_error_ols_N_per_m", "intercept_error_ols_N", "residual_lag1_autocorrelation", "effective_samples"):
     assert key in fit, (key, fit)
+# The stable cone angle: over dh >= 0.05 m scaled by plate width / 0.4 m; null when no
+# record there has a finite alpha, else the mean of those records' alpha.
+def num(x):
+    return float(x) if x != "" else float("nan")
+for key in ("alpha_stable_deg", "alpha_stable_std_deg", "alpha_edge_stable_deg", "alpha_stable_from_dh_m"):
+    assert key in s, (key, s)
+for column, key in (("alpha_deg", "alpha_stable_deg"), ("alpha_edge_deg", "alpha_edge_stable_deg")):
+    stable = [num(r[column]) for r in rows if float(r["dh_m"]) >= s["alpha_stable_from_dh_m"]]
+    stable = [a for a in stable if a == a]
+    if stable:
+        # pullout.csv holds 6 significant digits
+        assert abs(s[key] - sum(stable) / len(stable)) <= 1e-5 * (1 + max(map(abs, stable))), (key, s[key], stable)
+    else:
+        assert s[key] is None, (key, s[key])
 EOF
   # boxes.csv: a grain count in every row, no always-zero mean force columns, an
   # undefined elongation as an empty cell; one run.log warning per box that held fewer
@@ -81,11 +99,16 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 assert rows, "no rows"
 header = list(rows[0].keys())
 assert header == ["time_s", "dh_m", "box", "grains", "grains_counted", "coordination_number", "porosity",
-                  "contacts", "phi_deg", "elongation", "major_axis_N"], header
+                  "contacts", "phi_deg", "elongation", "major_axis_N", "mu_eff", "downflow_m_s"], header
 grains = {}
 for r in rows:
     grains.setdefault(r["box"], []).append(int(r["grains"]))
     assert r["elongation"] == "" or float(r["elongation"]) >= 1.0, r
+    # Coulomb caps |F_T| at mu F_N: mu_eff in [0, 1] (empty without a loaded contact);
+    # the down-flow is a sum of speeds, never negative, and 0 in an empty box.
+    assert r["mu_eff"] == "" or 0.0 <= float(r["mu_eff"]) <= 1.0 + 1e-9, r
+    assert float(r["downflow_m_s"]) >= 0.0, r
+    assert int(r["grains"]) > 0 or float(r["downflow_m_s"]) == 0.0, r
 log = open(sys.argv[2]).read().splitlines()
 warnings = [l for l in log if "sampling box" in l]
 for box, counts in grains.items():
@@ -163,6 +186,11 @@ check "analyze rewrote summary.json with the force-curve analysis" grep -q '"for
 for file in alpha.csv boxes.csv; do
   check "analyze re-analysed the snapshots into reanalysis/$file" test -s "$D/reanalysis/$file"
 done
+check "reanalysis/alpha.csv carries the edge variant" \
+  test "$(head -1 "$D/reanalysis/alpha.csv")" == "time_s,dh_m,alpha_deg,alpha_edge_deg"
+check "reanalysis/boxes.csv has the run's boxes.csv header" \
+  test "$(head -1 "$D/reanalysis/boxes.csv")" == "$(head -1 "$D/boxes.csv")"
+check "analyze wrote summary.json with the stable alpha" grep -q '"alpha_stable_deg"' "$D/summary.json"
 polydem analyze "$D" --set contact.mu=0.1
 expect_status 2 "analyze may not change a physics key"
 

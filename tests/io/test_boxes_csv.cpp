@@ -41,6 +41,31 @@ TEST(BoxesCsv, HeaderCarriesTheGrainCountAndNoAlwaysZeroColumns) {
   EXPECT_LT(columnOf("elongation"), header.size());
   EXPECT_EQ(columnOf("force_mean_x_N"), header.size());
   EXPECT_EQ(columnOf("force_mean_y_N"), header.size());
+  // mu_eff and the down-flow close the row, in this order.
+  ASSERT_GE(header.size(), 2u);
+  EXPECT_EQ(header[header.size() - 2], "mu_eff");
+  EXPECT_EQ(header.back(), "downflow_m_s");
+}
+
+TEST(BoxesCsv, RowCarriesEffectiveFrictionAndDownflow) {
+  const Box box{0.0, 0.0, 0.1, 0.1};
+  std::vector<GrainSample> grains{grainAt(1, {0.03, 0.05}), grainAt(2, {0.05, 0.05}),
+                                  grainAt(3, {0.07, 0.05})};
+  grains[0].velocity = {0.0, -0.125};
+  grains[2].velocity = {0.0, -0.5};
+  // Both contacts at the Coulomb limit of mu = 0.5.
+  const std::vector<ContactSample> sliding{{1, 2, {0.04, 0.05}, {1.0, 0.0}, 2.0, -1.0},
+                                           {2, 3, {0.06, 0.05}, {1.0, 0.0}, 4.0, 2.0}};
+  const std::vector<std::string> row =
+      cells(PulloutMeasurements::formatBoxRow(0.5, 0.01, "1", boxStatistics(box, grains, sliding, 0.5)));
+  ASSERT_EQ(row.size(), cells(PulloutMeasurements::kBoxesHeader).size());
+  EXPECT_EQ(row[columnOf("mu_eff")], "1");
+  EXPECT_EQ(row[columnOf("downflow_m_s")], "0.625");
+  // No loaded contact: mu_eff is an empty cell; nothing moving down: 0.
+  const std::vector<std::string> none = cells(PulloutMeasurements::formatBoxRow(
+      0.5, 0.01, "1", boxStatistics(box, {grainAt(1, {0.03, 0.05})}, {}, 0.5)));
+  EXPECT_EQ(none[columnOf("mu_eff")], "");
+  EXPECT_EQ(none[columnOf("downflow_m_s")], "0");
 }
 
 TEST(BoxesCsv, RowHasTheGrainCountAndAnEmptyCellForAnUndefinedElongation) {
@@ -78,10 +103,10 @@ TEST(BoxesCsv, RowHasTheGrainCountAndAnEmptyCellForAnUndefinedElongation) {
 TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
   const std::string text = std::string(PulloutMeasurements::kBoxesHeader) +
                            "\n"
-                           "0,0,1,25,20,3.5,0.2,40,10,1.5,2\n"
-                           "0,0,b,4,2,2,0.3,3,0,,1\n"
-                           "0.1,0.001,1,30,28,3.75,0.2,40,10,1.5,2\n"
-                           "0.1,0.001,b,11,9,2.5,0.3,3,0,,1\n"
+                           "0,0,1,25,20,3.5,0.2,40,10,1.5,2,0.75,0.125\n"
+                           "0,0,b,4,2,2,0.3,3,0,,1,,0\n"
+                           "0.1,0.001,1,30,28,3.75,0.2,40,10,1.5,2,0.5,0.25\n"
+                           "0.1,0.001,b,11,9,2.5,0.3,3,0,,1,0.25,0\n"
                            "0.2,0.002,1,3";  // cut short by a kill
   const std::vector<BoxSeries> series = parseBoxesCsv(text);
   ASSERT_EQ(series.size(), 2u);
@@ -96,6 +121,12 @@ TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
   EXPECT_EQ(series[1].maxGrains(), 11u);
   EXPECT_TRUE(series[1].fewGrains());
   EXPECT_EQ(series[1].label(), "box b (4-11 grains)");
+  EXPECT_EQ(series[0].effectiveFriction, (std::vector<double>{0.75, 0.5}));
+  EXPECT_EQ(series[0].downflow, (std::vector<double>{0.125, 0.25}));
+  ASSERT_EQ(series[1].effectiveFriction.size(), 2u);
+  EXPECT_TRUE(std::isnan(series[1].effectiveFriction[0]));  // the empty cell
+  EXPECT_EQ(series[1].effectiveFriction[1], 0.25);
+  EXPECT_EQ(series[1].downflow, (std::vector<double>{0.0, 0.0}));
 
   // The old layout (with the mean force columns) reads alike: columns go by name.
   const std::vector<BoxSeries> old = parseBoxesCsv(
@@ -104,6 +135,8 @@ TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
       "phi_deg,elongation,major_axis_N\n0,0.5,c,7,5,3,0.2,4,0,0,10,-1,2\n");
   ASSERT_EQ(old.size(), 1u);
   EXPECT_EQ(old[0].grains, (std::vector<std::size_t>{7}));
+  ASSERT_EQ(old[0].downflow.size(), 1u);  // columns it did not have yet: NaN
+  EXPECT_TRUE(std::isnan(old[0].downflow[0]) && std::isnan(old[0].effectiveFriction[0]));
   EXPECT_TRUE(parseBoxesCsv("").empty());
   EXPECT_TRUE(parseBoxesCsv("a,b\n1,2\n").empty());
 }
@@ -112,9 +145,9 @@ TEST(BoxesCsv, OneWarningPerBoxWithFewGrainsNamingItsRange) {
   std::string text = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
   for (int record = 0; record < 50; ++record) {
     const std::string dh = std::to_string(0.001 * record);
-    text += "0," + dh + ",1,40,35,3.5,0.2,40,10,1.5,2\n";
-    text += "0," + dh + ",2," + std::to_string(19 + record % 3) + ",15,3,0.2,30,10,1.5,2\n";  // 19-21
-    text += "0," + dh + ",b," + std::to_string(4 + record % 8) + ",2,2,0.3,3,0,,1\n";         // 4-11
+    text += "0," + dh + ",1,40,35,3.5,0.2,40,10,1.5,2,0.5,0\n";
+    text += "0," + dh + ",2," + std::to_string(19 + record % 3) + ",15,3,0.2,30,10,1.5,2,0.5,0\n";  // 19-21
+    text += "0," + dh + ",b," + std::to_string(4 + record % 8) + ",2,2,0.3,3,0,,1,,0\n";            // 4-11
   }
   const std::vector<std::string> warnings = fewGrainWarnings(parseBoxesCsv(text));
   ASSERT_EQ(warnings.size(), 2u);

@@ -480,15 +480,17 @@ TEST(BoxStatistics, DownflowIsTheSumOfTheDownwardSpeedsOfTheBoxsGrains) {
 }
 
 TEST(BoxStatistics, SlidingGrainsOfAWorldGiveEffectiveFrictionOne) {
-  // Two squares pressed on a wall by gravity and sent sliding at 1 m/s: Cundall-Strack
-  // saturates at once (k_t v dt >> mu F_N), so each contact sits at |F_T| = mu F_N.
+  // Two squares resting on a wall and sent sliding at 1 m/s: Cundall-Strack saturates at
+  // once (k_t v dt >> mu F_N), so each contact sits at |F_T| = mu F_N. They start 1 nm
+  // into the wall, about where Y A / l carries their weight (m g = 0.98 N; Y 1e-11 m^2 /
+  // 0.01 m = 1 N), so that they stay on it rather than being thrown off.
   WorldSettings settings;
   settings.contact.tangential.friction = 0.3;
   World world(settings);
   world.addWall(rectangle({-1.0, -0.02}, {1.0, 0.0}));
   const ConvexPolygon square = rectangle({-0.005, -0.005}, {0.005, 0.005});
-  world.addGrain(square, {0.02, 0.005 - 2e-7}, 0.0, 1000.0, {1.0, 0.0});
-  world.addGrain(square, {0.06, 0.005 - 2e-7}, 0.0, 1000.0, {1.0, 0.0});
+  world.addGrain(square, {0.02, 0.005 - 1e-9}, 0.0, 1000.0, {1.0, 0.0});
+  world.addGrain(square, {0.06, 0.005 - 1e-9}, 0.0, 1000.0, {1.0, 0.0});
   const Box box{-1.0, -0.01, 1.0, 0.01};
   std::size_t measured = 0;
   for (int step = 0; step < 400; ++step) {
@@ -498,7 +500,7 @@ TEST(BoxStatistics, SlidingGrainsOfAWorldGiveEffectiveFrictionOne) {
     ++measured;
     EXPECT_NEAR(s.effectiveFriction, 1.0, 1e-9) << "step " << step;
   }
-  EXPECT_GT(measured, 100u);
+  EXPECT_GT(measured, 300u);
 }
 
 TEST(MovingStatistics, CentredWindowCutAtTheEnds) {

@@ -624,11 +624,11 @@ TEST_F(ForceCsv, BadRowsNameTheFileLineAndReason) {
     EXPECT_NE(message.find(why), std::string::npos) << message;
   };
   std::string pullout = kPulloutCsv;
-  expectError(pullout + "0.006,1.2e-4,abc,1,1,1,\n", ":5:", "force_y_N is not a finite number: \"abc\"");
-  expectError(pullout + "0.006,,100,1,1,1,\n", ":5:", "dh_m is not a finite number");
-  expectError(pullout + "0.006,1.2e-4,100\n", ":5:", "3 fields, expected 7");
-  expectError(pullout + "0.006,1e-5,100,1,1,1,\n", ":5:", "smaller than 8e-05 on line 4");
-  expectError(pullout + "0.006,1.2e-4,nan,1,1,1,\n", ":5:", "not a finite number");
+  expectError(pullout + "0.006,1.2e-4,abc,1,1,1,,\n", ":5:", "force_y_N is not a finite number: \"abc\"");
+  expectError(pullout + "0.006,,100,1,1,1,,\n", ":5:", "dh_m is not a finite number");
+  expectError(pullout + "0.006,1.2e-4,100\n", ":5:", "3 fields, expected 8");
+  expectError(pullout + "0.006,1e-5,100,1,1,1,,\n", ":5:", "smaller than 8e-05 on line 4");
+  expectError(pullout + "0.006,1.2e-4,nan,1,1,1,,\n", ":5:", "not a finite number");
   expectError("0,1\n0.1,2\n0.2,inf\n", ":3:", "force is not a finite number: \"inf\"");
   expectError("0,1\n0.1,2,3\n", ":2:", "3 fields, expected 2");
   expectError("0,1,2\n", ":1:", "the first row has 3 numbers");

@@ -66,6 +66,9 @@ polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS po
 # boxes.csv rows, its reader and the few-grain warnings.
 polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS polydem::io)
 
+# summary.json's stable cone angle on synthetic records.
+polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp LIBS polydem::io)
+
 # Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
 

@@ -62,8 +62,9 @@ struct RunSummary {
   double plateWidth = 0.4;  ///< m: scales the dh from which alpha is stable (the paper's 0.05 m)
 };
 
-/// The paper's dh from which alpha is stable, 0.05 m, scaled by plate width / 0.4 m.
-inline double alphaStableFromDh(double plateWidth) { return 0.05 * plateWidth / 0.4; }
+/// The paper's dh from which alpha is stable, 0.05 m, scaled by plate width / 0.4 m (the
+/// scale first, as for the boxes and steps I-V: a 0.2 m plate gives exactly 0.025 m).
+inline double alphaStableFromDh(double plateWidth) { return 0.05 * (plateWidth / 0.4); }
 
 class RunDirectory {
  public:

@@ -375,6 +375,40 @@ TEST_F(FiguresTest, RoseWithEllipse) {
   EXPECT_EQ(emptyImage.width(), 400);
 }
 
+TEST_F(FiguresTest, SeriesBandIsShadedInItsColourAboutTheCurve) {
+  // A flat curve at 0 with a band of -+1, in red: just above the curve (the middle of the
+  // axes box; no legend with one series) the band tints the background; without the
+  // band the same pixels are white.
+  auto draw = [&](bool band, const fs::path& png) {
+    LinePlot plot;
+    plot.xLabel = "dh (m)";
+    plot.yLabel = "flow (m/s)";
+    Series s{"flow", {0.0, 0.5, 1.0}, {0.0, 0.0, 0.0}, LineStyle::Line, Rgb{1.0, 0.0, 0.0}};
+    if (band) {
+      s.bandLow = {-1.0, -1.0, -1.0};
+      s.bandHigh = {1.0, 1.0, 1.0};
+    }
+    plot.series = {s};
+    plotLines(plot, png);
+    return Image(png);
+  };
+  const Image with = draw(true, dir_ / "band.png");
+  const Image without = draw(false, dir_ / "plain.png");
+  ASSERT_TRUE(with.ok() && without.ok());
+  auto tinted = [](const Image& image) {
+    int count = 0;
+    const int x = image.width() * 53 / 100;
+    for (int y = image.height() * 40 / 100; y < image.height() * 46 / 100; ++y) {
+      const Pixel p = image.at(x, y);
+      count += (p.r - p.g > 30 && p.r - p.b > 30 && p.r > 200) ? 1 : 0;
+    }
+    return count;
+  };
+  const int run = 700 * 6 / 100;
+  EXPECT_GT(tinted(with), run * 8 / 10);
+  EXPECT_LT(tinted(without), run * 2 / 10);
+}
+
 TEST_F(FiguresTest, UnwritablePathThrowsFigureErrorNamingIt) {
   const fs::path missing = dir_ / "no_such_folder" / "figure.png";
   LinePlot plot = forceCurvePlot();

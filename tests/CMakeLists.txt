@@ -44,6 +44,20 @@ foreach(cli_test bad_input run_directory resume_after_kill bench settling output
   endif()
 endforeach()
 
+# Golden tests (tests/golden/README.md): today's numbers, compared bit for bit; a change
+# of bits needs the kEngineRevision bump and the regenerated goldens together.
+polydem_add_test(test_golden LABEL regression
+  SOURCES world/test_golden_state.cpp contact/test_contact_forces_golden.cpp)
+target_include_directories(test_golden PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_golden PRIVATE POLYDEM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+add_test(NAME cli_golden_pullout
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_golden_pullout.sh $<TARGET_FILE:polydem>
+          ${CMAKE_CURRENT_SOURCE_DIR}/golden ${PROJECT_SOURCE_DIR}/src/world/world.hpp)
+set_tests_properties(cli_golden_pullout PROPERTIES LABELS "cli;regression" TIMEOUT 300)
+if(POLYDEM_TEST_ENVIRONMENT)
+  set_tests_properties(cli_golden_pullout PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+endif()
+
 # Scene mode: the examples run and their physics checked from their tables (issue:
 # scenes from files), resume, grains from other runs, bad scene files.
 add_test(NAME cli_scene

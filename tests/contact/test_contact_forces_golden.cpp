@@ -1,0 +1,180 @@
+// Golden contact forces: each contact law, and the pair loop that applies them, on a
+// fixed set of inputs drawn from a seed, written with %.17g (every bit of a double)
+// and compared with tests/golden/contact_forces.txt exactly (the LAMMPS force-style
+// tests' idea). POLYDEM_REGENERATE_GOLDEN=1 rewrites the file; tests/golden/README.md
+// says when that is allowed.
+//
+// Three sections:
+//   normal      OverlapAreaNormalLaw::evaluate on random (A, A_prev, dt, l, m, Y, gamma),
+//               drawn so that closing, opening, the damping cap (F_diss > 2 F_el) and
+//               the clamp to 0 all occur;
+//   tangential  CundallStrackTangentialLaw::evaluate on random (S, v_t, F_N, m_t, ...),
+//               with sticking, sliding (|S| and |F_T| clamped at mu F_N) and mu = 0;
+//   pair        two random grains (or a grain and a wall or the driven plate) overlapping
+//               and moving, a few steps of the world: the contact record (A, point, n,
+//               F_N, F_T, S) and the gathered force and torques of both bodies.
+#include "golden_support.hpp"
+
+#include "geometry/convex_polygon.hpp"
+#include "geometry/random.hpp"
+#include "world/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdint>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace polydem {
+namespace {
+
+constexpr std::uint64_t kSeed = 20261214;
+constexpr int kLawCases = 40;
+constexpr int kPairCases = 36;
+
+// Appends printf-formatted text to `out`.
+void appendf(std::string& out, const char* format, ...) __attribute__((format(printf, 2, 3)));
+void appendf(std::string& out, const char* format, ...) {
+  char line[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(line, sizeof line, format, args);
+  va_end(args);
+  out += line;
+}
+
+void writeNormalLawCases(std::string& out) {
+  out += "# normal: case area_m2 previous_area_m2 dt_s length_m reduced_mass_kg Y_N_per_m gamma -> F_N_N\n";
+  for (int i = 0; i < kLawCases; ++i) {
+    SplitMix64 rng = SplitMix64::forStream(kSeed, static_cast<std::uint64_t>(i));
+    OverlapAreaNormalLaw::Params p;
+    p.youngModulus = std::pow(10.0, rng.uniform(6.0, 10.0));
+    p.damping = i % 5 == 0 ? 0.0 : rng.uniform(0.0, 2.0);
+    const double area = rng.uniform(0.0, 4e-6);
+    // Areas before the step from much smaller (a fast closing contact: the damping
+    // cap) to larger (opening: F_N may clamp to 0).
+    const double previousArea = area * rng.uniform(0.0, 1.5);
+    const double dt = rng.uniform(1e-7, 1e-5);
+    const double length = rng.uniform(1e-3, 1e-2);
+    const double reducedMass = rng.uniform(0.01, 1.0);
+    const double force = OverlapAreaNormalLaw::evaluate(p, area, previousArea, dt, length, reducedMass);
+    appendf(out, "normal %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g -> %.17g\n", i, area, previousArea, dt,
+            length, reducedMass, p.youngModulus, p.damping, force);
+  }
+}
+
+void writeTangentialLawCases(std::string& out) {
+  out += "# tangential: case S_N v_t_m_per_s dt_s F_N_N m_t_kg Y_N_per_m mu kappa c_t -> F_T_N S_new_N\n";
+  for (int i = 0; i < kLawCases; ++i) {
+    SplitMix64 rng = SplitMix64::forStream(kSeed + 1, static_cast<std::uint64_t>(i));
+    CundallStrackTangentialLaw::Params p;
+    p.friction = i % 7 == 0 ? 0.0 : rng.uniform(0.0, 1.2);
+    p.stiffnessRatio = i % 3 == 0 ? 2.0 / 7.0 : rng.uniform(0.1, 1.0);
+    p.dampingCoefficient = rng.uniform(0.0, 1.0);
+    const double normalForce = rng.uniform(0.0, 500.0);
+    // Springs and sliding speeds from well inside the friction cone to far outside it.
+    const double spring = rng.uniform(-1.5, 1.5) * p.friction * normalForce;
+    const double slidingVelocity = rng.uniform(-1.0, 1.0) * std::pow(10.0, rng.uniform(-4.0, 0.0));
+    const double dt = rng.uniform(1e-7, 1e-5);
+    const double tangentialMass = rng.uniform(0.01, 1.0);
+    const double youngModulus = std::pow(10.0, rng.uniform(6.0, 10.0));
+    const CundallStrackTangentialLaw::Result r = CundallStrackTangentialLaw::evaluate(
+        p, spring, slidingVelocity, dt, normalForce, tangentialMass, youngModulus);
+    appendf(out, "tangential %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g -> %.17g %.17g\n", i,
+            spring, slidingVelocity, dt, normalForce, tangentialMass, youngModulus, p.friction,
+            p.stiffnessRatio, p.dampingCoefficient, r.force, r.spring);
+  }
+}
+
+// Largest extent of `shape` (body frame, turned by `angle`) along `u` (m).
+double support(const ConvexPolygon& shape, double angle, Vec2 u) {
+  double best = -1e300;
+  for (const Vec2 v : transformed(shape, angle, {}).vertices) best = std::max(best, dot(v, u));
+  return best;
+}
+
+void appendBody(std::string& out, const char* name, const BodyState& b) {
+  appendf(out, "  %s tag %u x %.17g %.17g angle %.17g v %.17g %.17g omega %.17g F %.17g %.17g torque %.17g\n",
+          name, b.tag, b.position.x, b.position.y, b.angle, b.velocity.x, b.velocity.y, b.angularVelocity,
+          b.force.x, b.force.y, b.torque);
+}
+
+void writePairCases(std::string& out) {
+  out += "# pair: case kind steps Y gamma mu; then per contact: tags, A, point, n, F_N, F_T, S;\n";
+  out += "#       then both bodies after the steps: position, angle, velocity, omega, force, torque\n";
+  constexpr double kDensity = 5000.0;  // kg/m^2, the paper's
+  const GrainShapeSettings shapes;
+  int touching = 0;
+  for (int i = 0; i < kPairCases; ++i) {
+    const auto index = static_cast<std::uint64_t>(i);
+    SplitMix64 rng = SplitMix64::forStream(kSeed + 2, index);
+    // Every sixth case a grain on a fixed wall, every sixth a grain under the driven
+    // plate; the rest grain on grain.
+    const char* kind = i % 6 == 4 ? "wall" : (i % 6 == 5 ? "plate" : "grains");
+    WorldSettings settings;
+    settings.gravity = {0.0, 0.0};  // the body forces are the contact's alone
+    settings.contact.normal.youngModulus = 1e7;
+    settings.contact.normal.damping = i % 4 == 0 ? 0.0 : rng.uniform(0.1, 1.0);
+    settings.contact.tangential.friction = i % 9 == 0 ? 0.0 : rng.uniform(0.1, 1.0);
+    settings.timeStep = 2e-6;  // ~0.01 of the Verlet bound 2 sqrt(m / Y) of these grains
+    World world(settings);
+    const ConvexPolygon shapeA = randomGrain(shapes, kSeed, 2 * index);
+    const double direction = 2.0 * std::numbers::pi * rng.uniform();
+    const Vec2 u{std::cos(direction), std::sin(direction)};
+    const double angleA = 2.0 * std::numbers::pi * rng.uniform();
+    // Overlap depth along u: up to 5 % of r_mean.
+    const double depth = rng.uniform(0.0, 0.05) * shapes.meanRadius;
+    const Vec2 velocityA = rng.uniform(0.0, 0.2) * Vec2{rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)};
+    const double omegaA = rng.uniform(-20.0, 20.0);
+    const std::uint32_t a = world.addGrain(shapeA, {0.0, 0.0}, angleA, kDensity, velocityA, omegaA);
+    std::uint32_t b = 0;
+    if (std::string(kind) == "grains") {
+      const ConvexPolygon shapeB = randomGrain(shapes, kSeed, 2 * index + 1);
+      const double angleB = 2.0 * std::numbers::pi * rng.uniform();
+      const double distance = support(shapeA, angleA, u) + support(shapeB, angleB, -u) - depth;
+      const Vec2 velocityB = rng.uniform(0.0, 0.2) * Vec2{rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)};
+      b = world.addGrain(shapeB, distance * u, angleB, kDensity, velocityB, rng.uniform(-20.0, 20.0));
+    } else {
+      // A slab below the grain (wall) or above it (plate, moving up and sideways).
+      const double sign = std::string(kind) == "wall" ? -1.0 : 1.0;
+      const double face = sign * (support(shapeA, angleA, {0.0, sign}) - depth);
+      const double thickness = 0.01;
+      const ConvexPolygon slab = sign < 0.0 ? rectangle({-0.05, face - thickness}, {0.05, face})
+                                            : rectangle({-0.05, face}, {0.05, face + thickness});
+      b = sign < 0.0 ? world.addWall(slab)
+                     : world.addDrivenBody(slab, {rng.uniform(-0.1, 0.1), rng.uniform(0.0, 0.05)});
+    }
+    const long steps = 1 + rng.uniformInt(0, 4);
+    world.advance(steps);
+    const std::vector<ContactRecord> contacts = world.contacts();
+    touching += contacts.empty() ? 0 : 1;
+    appendf(out, "pair %d %s steps %ld Y %.17g gamma %.17g mu %.17g contacts %zu\n", i, kind, steps,
+            settings.contact.normal.youngModulus, settings.contact.normal.damping,
+            settings.contact.tangential.friction, contacts.size());
+    for (const ContactRecord& c : contacts)
+      appendf(out, "  contact %u %u A %.17g point %.17g %.17g n %.17g %.17g F_N %.17g F_T %.17g S %.17g\n",
+              c.tagA, c.tagB, c.area, c.point.x, c.point.y, c.normal.x, c.normal.y, c.normalForce,
+              c.tangentialForce, c.tangentialSpring);
+    appendBody(out, "A", world.body(a));
+    appendBody(out, "B", world.body(b));
+  }
+  // The file is only worth its name if most cases are in contact.
+  EXPECT_GE(touching, kPairCases * 3 / 4) << "too few cases in contact: the case generator needs a look";
+}
+
+TEST(GoldenContactForces, LawsAndPairLoopMatchTheGoldenFile) {
+  std::string text;
+  appendf(text, "# polydem contact forces golden, kEngineRevision %u (tests/golden/README.md)\n",
+          kEngineRevision);
+  writeNormalLawCases(text);
+  writeTangentialLawCases(text);
+  writePairCases(text);
+  testing::expectMatchesGoldenFile("contact_forces.txt", text);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -21,6 +21,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdint>
@@ -97,6 +98,36 @@ double support(const ConvexPolygon& shape, double angle, Vec2 u) {
   return best;
 }
 
+// True when the convex polygons overlap: no edge normal of either separates them
+// (separating axis theorem). Kept apart from the engine's overlap kernel so that the
+// cases do not move when the kernel does.
+bool overlapping(const ConvexPolygon& a, const ConvexPolygon& b) {
+  for (const ConvexPolygon* edges : {&a, &b}) {
+    const std::vector<Vec2>& v = edges->vertices;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const Vec2 axis = perpendicular(v[(i + 1) % v.size()] - v[i]);
+      double loA = 1e300, hiA = -1e300, loB = 1e300, hiB = -1e300;
+      for (const Vec2 p : a.vertices) loA = std::min(loA, dot(p, axis)), hiA = std::max(hiA, dot(p, axis));
+      for (const Vec2 p : b.vertices) loB = std::min(loB, dot(p, axis)), hiB = std::max(hiB, dot(p, axis));
+      if (hiA < loB || hiB < loA) return false;
+    }
+  }
+  return true;
+}
+
+// Distance along u at which B (turned by angleB) just touches A (turned by angleA, at
+// the origin), by bisection between 0 and the sum of their extents along u (m).
+double touchingDistance(const ConvexPolygon& shapeA, double angleA, const ConvexPolygon& shapeB,
+                        double angleB, Vec2 u) {
+  const ConvexPolygon a = transformed(shapeA, angleA, {});
+  double inside = 0.0, outside = support(shapeA, angleA, u) + support(shapeB, angleB, -u) + 1e-9;
+  for (int i = 0; i < 60; ++i) {
+    const double middle = 0.5 * (inside + outside);
+    (overlapping(a, transformed(shapeB, angleB, middle * u)) ? inside : outside) = middle;
+  }
+  return inside;
+}
+
 void appendBody(std::string& out, const char* name, const BodyState& b) {
   appendf(out, "  %s tag %u x %.17g %.17g angle %.17g v %.17g %.17g omega %.17g F %.17g %.17g torque %.17g\n",
           name, b.tag, b.position.x, b.position.y, b.angle, b.velocity.x, b.velocity.y, b.angularVelocity,
@@ -119,15 +150,17 @@ void writePairCases(std::string& out) {
     settings.gravity = {0.0, 0.0};  // the body forces are the contact's alone
     settings.contact.normal.youngModulus = 1e7;
     settings.contact.normal.damping = i % 4 == 0 ? 0.0 : rng.uniform(0.1, 1.0);
-    settings.contact.tangential.friction = i % 9 == 0 ? 0.0 : rng.uniform(0.1, 1.0);
+    // mu from 0.003 to 1: a few steps build a spring of k_t v_t dt steps ~ 5 N, so the
+    // small ones slide and the large ones stick.
+    settings.contact.tangential.friction = i % 9 == 0 ? 0.0 : std::pow(10.0, rng.uniform(-2.5, 0.0));
     settings.timeStep = 2e-6;  // ~0.01 of the Verlet bound 2 sqrt(m / Y) of these grains
     World world(settings);
     const ConvexPolygon shapeA = randomGrain(shapes, kSeed, 2 * index);
     const double direction = 2.0 * std::numbers::pi * rng.uniform();
     const Vec2 u{std::cos(direction), std::sin(direction)};
     const double angleA = 2.0 * std::numbers::pi * rng.uniform();
-    // Overlap depth along u: up to 5 % of r_mean.
-    const double depth = rng.uniform(0.0, 0.05) * shapes.meanRadius;
+    // Overlap depth along u: 0.1 to 5 % of r_mean.
+    const double depth = rng.uniform(0.001, 0.05) * shapes.meanRadius;
     const Vec2 velocityA = rng.uniform(0.0, 0.2) * Vec2{rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)};
     const double omegaA = rng.uniform(-20.0, 20.0);
     const std::uint32_t a = world.addGrain(shapeA, {0.0, 0.0}, angleA, kDensity, velocityA, omegaA);
@@ -135,7 +168,7 @@ void writePairCases(std::string& out) {
     if (std::string(kind) == "grains") {
       const ConvexPolygon shapeB = randomGrain(shapes, kSeed, 2 * index + 1);
       const double angleB = 2.0 * std::numbers::pi * rng.uniform();
-      const double distance = support(shapeA, angleA, u) + support(shapeB, angleB, -u) - depth;
+      const double distance = touchingDistance(shapeA, angleA, shapeB, angleB, u) - depth;
       const Vec2 velocityB = rng.uniform(0.0, 0.2) * Vec2{rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)};
       b = world.addGrain(shapeB, distance * u, angleB, kDensity, velocityB, rng.uniform(-20.0, 20.0));
     } else {
@@ -163,7 +196,7 @@ void writePairCases(std::string& out) {
     appendBody(out, "B", world.body(b));
   }
   // The file is only worth its name if most cases are in contact.
-  EXPECT_GE(touching, kPairCases * 3 / 4) << "too few cases in contact: the case generator needs a look";
+  EXPECT_GE(touching, kPairCases - 2) << "too few cases in contact: the case generator needs a look";
 }
 
 TEST(GoldenContactForces, LawsAndPairLoopMatchTheGoldenFile) {

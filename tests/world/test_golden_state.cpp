@@ -21,11 +21,11 @@ namespace {
 
 // The golden: recorded for this engine revision (written by the regenerate mode).
 constexpr std::uint32_t kGoldenEngineRevision = 2;
-constexpr std::uint64_t kGoldenDensePackingHash = 0x0000000000000000;
+constexpr std::uint64_t kGoldenDensePackingHash = 0x2f2d1e739b54d27b;
 
-// 200 grains compacted for 12000 steps (0.24 s), friction 0.5: about two contacts per
+// 300 grains compacted for 12000 steps (0.24 s), friction 0.5: about two contacts per
 // grain, most of them sliding, and several rebuilds of the candidate list.
-constexpr int kGrains = 200;
+constexpr int kGrains = 300;
 
 std::string hex(std::uint64_t value) {
   char text[32];

@@ -41,7 +41,8 @@ class ByteReader;
 
 /// Bumped whenever a change to the step changes the bits it computes (another overlap
 /// path, another sine): files cached by other code, such as deposited beds, are then
-/// not taken for what this code would compute.
+/// not taken for what this code would compute. The golden tests record it with their
+/// numbers: bump it, regenerate them and commit both together (tests/golden/README.md).
 inline constexpr std::uint32_t kEngineRevision = 2;
 
 enum class Motion : std::uint8_t {

@@ -23,8 +23,8 @@ namespace {
 constexpr std::uint32_t kGoldenEngineRevision = 2;
 constexpr std::uint64_t kGoldenDensePackingHash = 0x2f2d1e739b54d27b;
 
-// 300 grains compacted for 12000 steps (0.24 s), friction 0.5: about two contacts per
-// grain, most of them sliding, and several rebuilds of the candidate list.
+// 300 grains compacted for 12000 steps (0.24 s), friction 0.5: more than one contact per
+// grain (asserted) and plenty of sliding (tests/world/world_fixtures.hpp).
 constexpr int kGrains = 300;
 
 std::string hex(std::uint64_t value) {
@@ -62,6 +62,8 @@ TEST(GoldenState, DensePackingHashOnOneAndTwoThreads) {
   const World two = testing::densePacking(2, kGrains);
   ASSERT_GT(2 * one.contactCount(), one.bodyCount());  // dense: > 1 contact per grain
   const std::uint64_t hash = one.stateHash();
+  std::printf("%zu contacts, %ld candidate-list builds, hash %s\n", one.contactCount(),
+              one.candidateListBuilds(), hex(hash).c_str());
   ASSERT_EQ(hash, two.stateHash()) << "1 and 2 threads disagree: a determinism bug, not a golden to update";
   if (testing::regeneratingGoldens()) {
     rewriteGoldenConstants(hash);

@@ -1,16 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# polydem_add_test(<name> LABEL <label> SOURCES <files...> [LIBS <libs...>])
+# polydem_add_test(<name> LABEL <label> SOURCES <files...> [LIBS <libs...>]
+#                  [ENVIRONMENT <VAR=value...>])
 # One executable per test file group, registered with CTest and labelled
 # (unit, validation, determinism, regression).
 function(polydem_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE polydem::core GTest::gtest GTest::gtest_main ${ARG_LIBS})
   set(properties LABELS ${ARG_LABEL})
-  if(POLYDEM_TEST_ENVIRONMENT)
-    list(APPEND properties ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+  set(environment ${ARG_ENVIRONMENT} ${POLYDEM_TEST_ENVIRONMENT})
+  if(environment)
+    list(APPEND properties ENVIRONMENT "${environment}")
   endif()
   gtest_discover_tests(${name} PROPERTIES ${properties} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -46,8 +48,11 @@ endforeach()
 
 # Golden tests (tests/golden/README.md): today's numbers, compared bit for bit; a change
 # of bits needs the kEngineRevision bump and the regenerated goldens together.
+# Passive OpenMP waiting: on a busy machine the 2-thread packing spins at every barrier
+# while the other thread waits for a core (3 s became 150 s with spinning).
 polydem_add_test(test_golden LABEL regression
-  SOURCES world/test_golden_state.cpp contact/test_contact_forces_golden.cpp)
+  SOURCES world/test_golden_state.cpp contact/test_contact_forces_golden.cpp
+  ENVIRONMENT OMP_WAIT_POLICY=passive)
 target_include_directories(test_golden PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_golden PRIVATE POLYDEM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 add_test(NAME cli_golden_pullout

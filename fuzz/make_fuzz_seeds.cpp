@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   c.deposition.grainsBelow = 6;
   c.deposition.grainsAbove = 4;
   c.deposition.maxSettleTime = 0.01;
+  c.deposition.allowUnsettled = true;  // a seed of every stage, not a settled bed
   c.deposition.relaxTime = 0.0005;
   c.pull.duration = 0.0015;
   c.pull.recordInterval = 0.0005;

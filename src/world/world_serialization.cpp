@@ -58,9 +58,27 @@ std::vector<char> World::serialize() const {
   w.put(static_cast<std::uint8_t>(candidatesCurrent_));
   w.put(listBuilds_);
   w.put(nextTag_);
-  for (const auto* a : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
-                        &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_,
-                        &localVertexX_, &localVertexY_, &worldVertexX_, &worldVertexY_})
+  for (const auto* a : {&x_,
+                        &y_,
+                        &angle_,
+                        &vx_,
+                        &vy_,
+                        &omega_,
+                        &fx_,
+                        &fy_,
+                        &torque_,
+                        &inverseMass_,
+                        &inverseInertia_,
+                        &mass_,
+                        &inertia_,
+                        &area_,
+                        &radius_,
+                        &buildX_,
+                        &buildY_,
+                        &localVertexX_,
+                        &localVertexY_,
+                        &worldVertexX_,
+                        &worldVertexY_})
     w.putArray(*a);
   w.putArray(tag_);
   w.putArray(indexOfTag_);
@@ -88,7 +106,8 @@ std::vector<char> World::serialize() const {
 }
 
 World World::deserialize(const char* data, std::size_t size, int threads) {
-  constexpr std::size_t kHeaderAndChecksum = sizeof(kMagic) + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  constexpr std::size_t kHeaderAndChecksum =
+      sizeof(kMagic) + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
   if (size < kHeaderAndChecksum)
     throw FormatError("truncated: " + std::to_string(size) + " bytes are too short to be a polydem state");
   Fnv1a checksum;
@@ -107,11 +126,11 @@ World World::deserialize(const char* data, std::size_t size, int threads) {
     if (!intact)
       throw FormatError("damaged: the checksum does not match (the format version field reads " +
                         std::to_string(version) + ")");
-    throw FormatError("written by another version of polydem: state format version " +
-                      std::to_string(version) + ", this polydem reads version " +
-                      std::to_string(kFormatVersion) +
-                      (version < kFormatVersion ? " (written by an older polydem: run it again, or use that polydem)"
-                                                : " (written by a newer polydem)"));
+    throw FormatError(
+        "written by another version of polydem: state format version " + std::to_string(version) +
+        ", this polydem reads version " + std::to_string(kFormatVersion) +
+        (version < kFormatVersion ? " (written by an older polydem: run it again, or use that polydem)"
+                                  : " (written by a newer polydem)"));
   }
   if (r.get<std::uint32_t>("byte order") != kByteOrderMark) {
     if (!intact) throw FormatError("damaged: the checksum does not match (byte-order mark)");
@@ -160,10 +179,27 @@ World World::readBody(ByteReader& r, int threads) {
   world.candidatesCurrent_ = candidatesCurrent != 0;
   world.listBuilds_ = r.get<long>("list builds");
   world.nextTag_ = r.get<std::uint32_t>("next tag");
-  for (auto* a : {&world.x_, &world.y_, &world.angle_, &world.vx_, &world.vy_, &world.omega_, &world.fx_,
-                  &world.fy_, &world.torque_, &world.inverseMass_, &world.inverseInertia_, &world.mass_,
-                  &world.inertia_, &world.area_, &world.radius_, &world.buildX_, &world.buildY_,
-                  &world.localVertexX_, &world.localVertexY_, &world.worldVertexX_, &world.worldVertexY_})
+  for (auto* a : {&world.x_,
+                  &world.y_,
+                  &world.angle_,
+                  &world.vx_,
+                  &world.vy_,
+                  &world.omega_,
+                  &world.fx_,
+                  &world.fy_,
+                  &world.torque_,
+                  &world.inverseMass_,
+                  &world.inverseInertia_,
+                  &world.mass_,
+                  &world.inertia_,
+                  &world.area_,
+                  &world.radius_,
+                  &world.buildX_,
+                  &world.buildY_,
+                  &world.localVertexX_,
+                  &world.localVertexY_,
+                  &world.worldVertexX_,
+                  &world.worldVertexY_})
     *a = r.getArray<double>("body array");
   world.tag_ = r.getArray<std::uint32_t>("tags");
   world.indexOfTag_ = r.getArray<std::uint32_t>("tag index");
@@ -181,7 +217,9 @@ World World::readBody(ByteReader& r, int threads) {
   world.material_ = r.getArray<std::uint32_t>("materials");
   world.materialCount_ = r.get<std::uint32_t>("material count");
   world.contactTable_ = r.getArray<ContactParams>("contact table");
-  world.energyLedgerOn_ = r.get<std::uint8_t>("energy ledger flag") != 0;
+  const auto ledgerFlag = r.get<std::uint8_t>("energy ledger flag");
+  if (ledgerFlag > 1) throw FormatError("invalid energy ledger flag in world state");
+  world.energyLedgerOn_ = ledgerFlag != 0;
   world.energyTotals_ = r.get<EnergyTotals>("energy totals");
   world.pairEnergy_ = r.getArray<PairEnergy>("pair energy");
   if (r.remaining() != 0) throw FormatError("trailing bytes after the state");
@@ -266,7 +304,8 @@ void World::validateLoadedState() const {
         throw FormatError("a contact holds a value that is not finite (NaN or infinity)");
   }
   if (candidatesCurrent_) {
-    if (incidenceBegin_.size() != n + 1 || incidenceBegin_.front() != 0 || incidenceBegin_.back() != incidence_.size())
+    if (incidenceBegin_.size() != n + 1 || incidenceBegin_.front() != 0 ||
+        incidenceBegin_.back() != incidence_.size())
       throw FormatError("incidence lists inconsistent");
     for (std::size_t i = 0; i < n; ++i) {
       if (incidenceBegin_[i] > incidenceBegin_[i + 1]) throw FormatError("incidence lists inconsistent");

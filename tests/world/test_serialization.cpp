@@ -69,7 +69,25 @@ TEST(Serialization, OtherVersionAndForeignFilesAreNamed) {
   EXPECT_NE(errorOf(bytes).find("state format version 1, this polydem reads version 2"), std::string::npos);
   EXPECT_NE(errorOf(bytes).find("older polydem"), std::string::npos);
   const std::string text = "[contact]\nmu = 0.5\n this is a configuration file, not a state";
-  EXPECT_NE(errorOf(std::vector<char>(text.begin(), text.end())).find("not a polydem state"), std::string::npos);
+  EXPECT_NE(errorOf(std::vector<char>(text.begin(), text.end())).find("not a polydem state"),
+            std::string::npos);
+}
+
+TEST(Serialization, EnergyLedgerFlagOtherThanZeroOrOneIsRefused) {
+  // The flag stands before the energy totals and the (here empty) pair-energy array; any
+  // byte other than 0 or 1 would
+  // load as "on" and be written back as 1, so the state would not be what the file says
+  // (found by the snapshot fuzzer).
+  std::vector<char> bytes = smallState();
+  const std::size_t flag =
+      bytes.size() - sizeof(std::uint64_t) - sizeof(std::uint64_t) - sizeof(EnergyTotals) - 1;
+  ASSERT_EQ(bytes[flag], 0);
+  bytes[flag] = 0x1c;
+  Fnv1a checksum;
+  checksum.add(bytes.data(), bytes.size() - sizeof(std::uint64_t));
+  const std::uint64_t value = checksum.value();
+  std::memcpy(bytes.data() + bytes.size() - sizeof(value), &value, sizeof(value));
+  EXPECT_NE(errorOf(bytes).find("invalid energy ledger flag"), std::string::npos) << errorOf(bytes);
 }
 
 }  // namespace

@@ -52,6 +52,16 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, do
   return buffer;
 }
 
+/// The column (of `columns` across [0, width]) that holds x; a grain outside the box
+/// (or a non-finite x, which the blow-up check reports) counts in the nearest edge column.
+/// Clamped as a double: converting an out-of-range double to int is undefined.
+int surfaceColumn(double x, double width, int columns) {
+  const double column = x / width * columns;
+  if (!(column >= 0.0)) return 0;
+  if (column >= columns - 1.0) return columns - 1;
+  return static_cast<int>(column);
+}
+
 }  // namespace
 
 const char* stageName(PulloutStage stage) {
@@ -239,7 +249,7 @@ void Pullout::measureBed() {
     highest = std::max(highest, b.position.y);
     double top = -std::numeric_limits<double>::infinity();
     for (const Vec2& v : world_.worldShape(tag).vertices) top = std::max(top, v.y);
-    const int column = std::clamp(static_cast<int>(b.position.x / width * columns), 0, columns - 1);
+    const int column = surfaceColumn(b.position.x, width, columns);
     columnTop[static_cast<std::size_t>(column)] = std::max(columnTop[static_cast<std::size_t>(column)], top);
   }
   double surface = 0.0;
@@ -268,7 +278,7 @@ void Pullout::flattenAndPlacePlate() {
     double top = -std::numeric_limits<double>::infinity();
     for (const Vec2& v : shape.vertices) top = std::max(top, v.y);
     const double x = world_.body(tag).position.x;
-    const int column = std::clamp(static_cast<int>(x / width * columns), 0, columns - 1);
+    const int column = surfaceColumn(x, width, columns);
     columnTop[static_cast<std::size_t>(column)] = std::max(columnTop[static_cast<std::size_t>(column)], top);
     if (topOfTag.size() <= tag) topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
     topOfTag[tag] = top;

@@ -232,12 +232,29 @@ void Pullout::finishDeposition(bool settled, double energyRatio) {
   beginStage(PulloutStage::Relax);
 }
 
+Pullout::SurfaceProfile Pullout::surfaceProfile() const {
+  // Columns four mean radii wide across the box, the top corner of the highest grain in each.
+  const int columns = std::max(1, static_cast<int>(config_.box.width / (4.0 * config_.grains.meanRadius)));
+  SurfaceProfile profile;
+  profile.columnTop.assign(static_cast<std::size_t>(columns), 0.0);
+  for (std::uint32_t tag : world_.tags()) {
+    const BodyState b = world_.body(tag);
+    if (b.motion != Motion::Dynamic) continue;
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Vec2& v : world_.worldShape(tag).vertices) top = std::max(top, v.y);
+    double& columnTop =
+        profile.columnTop[static_cast<std::size_t>(surfaceColumn(b.position.x, config_.box.width, columns))];
+    columnTop = std::max(columnTop, top);
+    if (profile.topOfTag.size() <= tag)
+      profile.topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
+    profile.topOfTag[tag] = top;
+  }
+  return profile;
+}
+
 void Pullout::measureBed() {
-  // Surface profile as in flattenAndPlacePlate: columns four mean radii wide, the top of
-  // the highest grain in each; the mean over the columns is the surface height.
-  const double width = config_.box.width;
-  const int columns = std::max(1, static_cast<int>(width / (4.0 * config_.grains.meanRadius)));
-  std::vector<double> columnTop(static_cast<std::size_t>(columns), 0.0);
+  // The mean over the surface profile's columns is the surface height.
+  const std::vector<double> columnTop = surfaceProfile().columnTop;
   double area = 0.0;
   double highest = 0.0;
   std::int64_t grains = 0;
@@ -247,14 +264,11 @@ void Pullout::measureBed() {
     ++grains;
     area += b.area;
     highest = std::max(highest, b.position.y);
-    double top = -std::numeric_limits<double>::infinity();
-    for (const Vec2& v : world_.worldShape(tag).vertices) top = std::max(top, v.y);
-    const int column = surfaceColumn(b.position.x, width, columns);
-    columnTop[static_cast<std::size_t>(column)] = std::max(columnTop[static_cast<std::size_t>(column)], top);
   }
   double surface = 0.0;
   for (double top : columnTop) surface += top;
-  surface /= columns;
+  surface /= static_cast<double>(columnTop.size());
+  const double width = config_.box.width;
   const double plateY = world_.body(plate_).position.y;
   bed_.grains = grains;
   bed_.bedHeight = surface;
@@ -266,23 +280,12 @@ void Pullout::measureBed() {
 }
 
 void Pullout::flattenAndPlacePlate() {
-  // Surface profile: in columns four mean radii wide, the top of the highest grain.
-  // The lowest column top is the flat level; grains reaching above it are removed.
+  // The lowest column top of the surface profile is the flat level; grains reaching above
+  // it are removed.
   const double width = config_.box.width;
-  const int columns = std::max(1, static_cast<int>(width / (4.0 * config_.grains.meanRadius)));
-  std::vector<double> columnTop(static_cast<std::size_t>(columns), 0.0);
-  std::vector<double> topOfTag;
-  for (std::uint32_t tag : world_.tags()) {
-    if (world_.body(tag).motion != Motion::Dynamic) continue;
-    const ConvexPolygon shape = world_.worldShape(tag);
-    double top = -std::numeric_limits<double>::infinity();
-    for (const Vec2& v : shape.vertices) top = std::max(top, v.y);
-    const double x = world_.body(tag).position.x;
-    const int column = surfaceColumn(x, width, columns);
-    columnTop[static_cast<std::size_t>(column)] = std::max(columnTop[static_cast<std::size_t>(column)], top);
-    if (topOfTag.size() <= tag) topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
-    topOfTag[tag] = top;
-  }
+  const SurfaceProfile profile = surfaceProfile();
+  const std::vector<double>& columnTop = profile.columnTop;
+  const std::vector<double>& topOfTag = profile.topOfTag;
   const double level = *std::min_element(columnTop.begin(), columnTop.end());
   std::size_t removed = 0;
   world_.removeBodiesIf([&](std::uint32_t tag) {

@@ -93,7 +93,7 @@ class Pullout {
   PulloutStage stage() const { return stage_; }
   /// Fraction of the whole job done (0..1), by the expected steps of each stage.
   double progress() const;
-  double pullDisplacement() const;  ///< dh now (m); 0 before the pull
+  double pullDisplacement() const;                          ///< dh now (m); 0 before the pull
   double plateStartHeight() const { return plateStartY_; }  ///< plate centre's y (m) when the pull started
   /// Time since the pull started (s), on the clock of the records; NaN before the pull.
   double pullTime() const;
@@ -145,6 +145,13 @@ class Pullout {
   void beginStage(PulloutStage stage);
   void finishDeposition(bool settled, double energyRatio);
   void measureBed();
+  /// The top of the bed in columns four mean radii wide (the highest grain corner in each)
+  /// and each grain's top, by tag: what flattening and the bed report measure.
+  struct SurfaceProfile {
+    std::vector<double> columnTop;
+    std::vector<double> topOfTag;
+  };
+  SurfaceProfile surfaceProfile() const;
   /// Kinetic energy per grain over m_mean g r_mean: the settle criterion's measure.
   double kineticEnergyRatio() const;
   void flattenAndPlacePlate();

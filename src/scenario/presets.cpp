@@ -20,6 +20,26 @@ RunConfig paper() {
   return c;
 }
 
+/// The paper's grains, contact law and plate speed with the geometry halved: box 0.48 m,
+/// plate 0.2 x 0.01 m (20 grain diameters), the grain counts by 1/4 so that the plate
+/// sits at about half the paper's depth, and 10 s of pull (dh = 0.1 m, the paper's
+/// 0.2 m halved). About 1.5e10 particle-steps: under an hour on two cores. The smallest
+/// bed on which the paper's three phases and its sampling boxes (>= 20 grains) appear.
+RunConfig half() {
+  RunConfig c;
+  c.run.preset = "half";
+  c.box.width = 0.48;
+  c.box.height = 1.5;
+  c.plate.width = 0.2;
+  c.plate.thickness = 0.01;
+  c.deposition.grainsBelow = 812;
+  c.deposition.grainsAbove = 2225;
+  c.pull.duration = 10.0;
+  c.output.checkpointInterval = 0.5;
+  c.output.snapshotInterval = 0.5;
+  return c;
+}
+
 /// The paper's grains and contact law with the geometry scaled by 1/5 (box 0.2 m,
 /// plate 0.08 m; grain counts by 1/25), pulled at 0.02 m/s, the top of the paper's
 /// rate-independent range, over 0.04 m = the paper's 0.2 m scaled. About 5e8
@@ -73,7 +93,11 @@ std::vector<PresetInfo> presets() {
   return {
       {"tiny", "240 grains, soft contacts (Y = 1e8 N/m), 5 mm of pull: seconds, for tests and checks"},
       {"default",
-       "480 grains, the paper's physics with the geometry scaled by 1/5: under 5 minutes on 2 cores"},
+       "smoke test: 480 grains, the paper's physics with the geometry scaled by 1/5, too small for its "
+       "phases: under 5 minutes on 2 cores"},
+      {"half",
+       "the paper's physics with the geometry halved: ~3000 grains, plate 0.2 m at ~0.37 m depth, 10 s at "
+       "0.01 m/s; its three phases in under an hour on 2 cores"},
       {"paper",
        "the paper's setup: ~12000 grains (3250 + 8900), 0.96 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 "
        "m/s"},
@@ -83,6 +107,7 @@ std::vector<PresetInfo> presets() {
 std::optional<RunConfig> presetConfig(const std::string& name) {
   if (name == "tiny") return tiny();
   if (name == "default") return scaledDefault();
+  if (name == "half") return half();
   if (name == "paper") return paper();
   return std::nullopt;
 }

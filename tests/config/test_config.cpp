@@ -103,7 +103,7 @@ TEST_P(PresetRoundTrip, PresetIsValidAndNamesItself) {
   EXPECT_EQ(config.run.preset, GetParam());
 }
 
-INSTANTIATE_TEST_SUITE_P(Presets, PresetRoundTrip, ::testing::Values("tiny", "default", "paper"));
+INSTANTIATE_TEST_SUITE_P(Presets, PresetRoundTrip, ::testing::Values("tiny", "default", "half", "paper"));
 
 TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
   std::vector<std::string> names;
@@ -112,7 +112,7 @@ TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
     EXPECT_TRUE(presetConfig(p.name).has_value()) << p.name;
     EXPECT_FALSE(p.summary.empty()) << p.name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"tiny", "default", "paper"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"tiny", "default", "half", "paper"}));
   EXPECT_FALSE(presetConfig("nope").has_value());
   EXPECT_FALSE(presetConfig("").has_value());
 }
@@ -157,7 +157,7 @@ TEST(RoundTrip, NumbersAreWrittenInTheirShortestExactForm) {
 }
 
 TEST(RoundTrip, PresetRunTomlHasShortNumbersAndSpacedComments) {
-  for (const char* name : {"default", "tiny", "paper"}) {
+  for (const char* name : {"default", "tiny", "half", "paper"}) {
     const std::string written = writeConfig(preset(name));
     if (std::string(name) == "default") {
       EXPECT_NE(written.find("\ndt = 2.5e-06 "), std::string::npos) << written;
@@ -565,7 +565,7 @@ TEST_F(ConfigFile, LoadsAndReportsErrorsWithThePath) {
 }
 
 TEST_F(ConfigFile, WrittenRunTomlLoadsBack) {
-  for (const char* name : {"tiny", "default", "paper"}) {
+  for (const char* name : {"tiny", "default", "half", "paper"}) {
     const RunConfig original = preset(name);
     const auto path = write(std::string(name) + ".toml", writeConfig(original));
     EXPECT_EQ(writeConfig(loadConfigFile(path.string(), RunConfig{})), writeConfig(original)) << name;

@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
   CLI::Option* plateWidthOption =
       analyze
           ->add_option("--plate-width", forceCsvArgs.plateWidth,
-                       "with --force-csv: plate width (m) that scales the fit range [0.08, 0.2] m x w/0.4")
+                       "with --force-csv: plate width w (m) that scales the fit range [0.08, 0.2] m x w/0.4 and the "
+                       "smoothing window (0.5 dh within [w/80, w/20])")
           ->check(CLI::PositiveNumber);
   CLI::Option* fitRangeOption = analyze->add_option(
       "--fit-range", forceCsvArgs.fitRange, "with --force-csv: the linear fit's dh range LO:HI in metres");

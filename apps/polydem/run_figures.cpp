@@ -115,8 +115,12 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
   curve.yLabel = "F_y (N)";
   curve.series.push_back({"F_y", dh, force, LineStyle::Line, std::nullopt});
   if (report.phases.smoothed.size() == dh.size() && !dh.empty()) {
-    char name[64];
-    std::snprintf(name, sizeof(name), "smoothed (window %.3g m)", report.phases.window);
+    char name[96];
+    if (report.phases.windowGrowth > 0.0)
+      std::snprintf(name, sizeof(name), "smoothed (window %.3g dh, %.3g-%.3g m)", report.phases.windowGrowth,
+                    report.phases.window, report.phases.maxWindow);
+    else
+      std::snprintf(name, sizeof(name), "smoothed (window %.3g m)", report.phases.window);
     curve.series.push_back({name, dh, report.phases.smoothed, LineStyle::Line, Rgb{0.1, 0.1, 0.1}});
   }
   const PhaseAnalysis& p = report.phases;

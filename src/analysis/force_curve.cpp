@@ -16,6 +16,10 @@ namespace {
 
 constexpr std::size_t kMinWindowSamples = 5;
 constexpr std::size_t kMinDistinctDh = 3;
+/// The residuals' lag-1 autocorrelation is clamped to this before it raises the errors:
+/// beyond it the factor (4.4 here) would rest on a few samples of a nearly constant
+/// residual, and the smoother has absorbed such slow noise into the curve anyway.
+constexpr double kMaxNoiseCorrelation = 0.9;
 /// Rounding level of the noise estimate, relative to max |F|.
 constexpr double kNoiseFloorRelative = 1e-9;
 /// Bound on the AR(1) coefficient in the bandwidth rule: at 0.97 the bandwidth is
@@ -100,6 +104,7 @@ struct LocalFit {
   double slope = 0.0;
   double curvature = 0.0;
   double valueWeightNorm = 0.0;      ///< |l0|: standard error of value = sigma * |l0|
+  double slopeWeightNorm = 0.0;      ///< |l1|, in 1/m
   double curvatureWeightNorm = 0.0;  ///< |l2|, in 1/m^2
   double ownWeight = 0.0;            ///< l0_i, the weight of the sample itself (hat diagonal)
   bool widened = false;
@@ -156,19 +161,24 @@ bool fitWindow(const std::vector<double>& x, const std::vector<double>& y, std::
   const double valueRow[3] = {a[0][0] + tau * a[1][0] + tau * tau * a[2][0],
                               a[0][1] + tau * a[1][1] + tau * tau * a[2][1],
                               a[0][2] + tau * a[1][2] + tau * tau * a[2][2]};
-  double valueNorm2 = 0.0, curvatureNorm2 = 0.0;
+  const double slopeRow[3] = {a[1][0] + 2.0 * tau * a[2][0], a[1][1] + 2.0 * tau * a[2][1],
+                              a[1][2] + 2.0 * tau * a[2][2]};
+  double valueNorm2 = 0.0, slopeNorm2 = 0.0, curvatureNorm2 = 0.0;
   fit.ownWeight = 0.0;
   for (std::size_t j = lo; j < hi; ++j) {
     const double u = (x[j] - c) / r;
     const double w = tricube(u);
     if (w <= 0.0) continue;
     const double l0 = w * (valueRow[0] + valueRow[1] * u + valueRow[2] * u * u);
+    const double l1 = w * (slopeRow[0] + slopeRow[1] * u + slopeRow[2] * u * u);
     const double l2 = w * (a[2][0] + a[2][1] * u + a[2][2] * u * u);
     valueNorm2 += l0 * l0;
+    slopeNorm2 += l1 * l1;
     curvatureNorm2 += l2 * l2;
     if (j == i) fit.ownWeight = l0;
   }
   fit.valueWeightNorm = std::sqrt(valueNorm2);
+  fit.slopeWeightNorm = std::sqrt(slopeNorm2) / r;
   fit.curvatureWeightNorm = 2.0 / (r * r) * std::sqrt(curvatureNorm2);
   return true;
 }
@@ -186,6 +196,11 @@ void checkSettings(const PhaseSettings& s) {
     if (!ok) throw std::invalid_argument(std::string("PhaseSettings: ") + what);
   };
   require(std::isfinite(s.window), "window must be a finite number (m; <= 0 for windowFraction)");
+  require(s.windowGrowth >= 0.0 && std::isfinite(s.windowGrowth), "windowGrowth must be finite and >= 0");
+  if (s.windowGrowth > 0.0) {
+    require(s.window > 0.0, "a growing window (windowGrowth > 0) needs its smallest width, window > 0");
+    require(std::isfinite(s.maxWindow) && s.maxWindow >= s.window, "maxWindow must be finite and >= window");
+  }
   if (s.window <= 0.0)
     require(s.windowFraction > 0.0 && s.windowFraction < 1.0, "windowFraction must be in (0, 1)");
   require(s.linearTolerance >= 0.0 && s.linearTolerance < 1.0, "linearTolerance must be in [0, 1)");
@@ -449,7 +464,14 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
 
   const double range = dh.back() - dh.front();
   const double window = settings.window > 0.0 ? settings.window : settings.windowFraction * range;
+  const bool growing = settings.windowGrowth > 0.0;
+  // Full width of the window at displacement x (header comment, "Window of a pullout").
+  auto windowAt = [&](double x) {
+    return growing ? std::clamp(settings.windowGrowth * (x - dh.front()), window, settings.maxWindow) : window;
+  };
   result.window = window;
+  result.windowGrowth = settings.windowGrowth;
+  result.maxWindow = windowAt(dh.back());
   std::size_t distinct = 1;
   for (std::size_t i = 1; i < n; ++i) distinct += dh[i] != dh[i - 1] ? 1 : 0;
   if (n < kMinWindowSamples || distinct < kMinDistinctDh) {
@@ -464,14 +486,14 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
   }
 
   // Smoothing: one local quadratic per sample, the window moved inside the data at the ends.
-  const double halfWindow = 0.5 * window;
-  std::vector<double> valueWeightNorm(n), curvatureWeightNorm(n);
+  std::vector<double> valueWeightNorm(n), slopeWeightNorm(n), curvatureWeightNorm(n);
   result.smoothed.resize(n);
   result.slope.resize(n);
   result.curvature.resize(n);
   result.curvatureError.resize(n);
   double trace = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    const double halfWindow = 0.5 * windowAt(dh[i]);
     const double centre = std::clamp(dh[i], dh.front() + halfWindow, dh.back() - halfWindow);
     double radius = halfWindow;
     LocalFit fit;
@@ -496,30 +518,39 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
     result.slope[i] = fit.slope;
     result.curvature[i] = fit.curvature;
     valueWeightNorm[i] = fit.valueWeightNorm;
+    slopeWeightNorm[i] = fit.slopeWeightNorm;
     curvatureWeightNorm[i] = fit.curvatureWeightNorm;
     trace += fit.ownWeight;
   }
 
-  // Noise of one sample from the residuals (robust), corrected for the smoother's trace.
+  // Noise of one sample from the residuals (robust), corrected for the smoother's trace,
+  // and the factor by which their correlation raises the errors of weighted sums.
   std::vector<double> residuals(n);
-  double forceScale = 0.0;
+  double forceScale = 0.0, lagged = 0.0, squared = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    residuals[i] = std::abs(force[i] - result.smoothed[i]);
+    const double u = force[i] - result.smoothed[i];
+    residuals[i] = std::abs(u);
     forceScale = std::max(forceScale, std::abs(force[i]));
+    squared += u * u;
+    if (i > 0) lagged += u * (force[i - 1] - result.smoothed[i - 1]);
   }
   double sigma = 1.4826 * median(residuals);
   if (trace < static_cast<double>(n))
     sigma *= std::sqrt(static_cast<double>(n) / (static_cast<double>(n) - trace));
   sigma = std::max(sigma, kNoiseFloorRelative * forceScale);
   result.noiseStd = sigma;
-  for (std::size_t i = 0; i < n; ++i) result.curvatureError[i] = sigma * curvatureWeightNorm[i];
+  result.noiseLag1Autocorrelation = squared > 0.0 ? lagged / squared : 0.0;
+  const double rho = std::clamp(result.noiseLag1Autocorrelation, 0.0, kMaxNoiseCorrelation);
+  result.noiseCorrelationFactor = std::sqrt((1.0 + rho) / (1.0 - rho));
+  const double sigmaOfSums = sigma * result.noiseCorrelationFactor;
+  for (std::size_t i = 0; i < n; ++i) result.curvatureError[i] = sigmaOfSums * curvatureWeightNorm[i];
 
   // Peak of the smoothed curve: interior and standing out of the noise on both sides.
   const std::vector<double>& smooth = result.smoothed;
   const auto peak = static_cast<std::size_t>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
   result.smoothedPeakForce = smooth[peak];
   result.smoothedPeakDh = dh[peak];
-  const double peakError = settings.noiseSigmas * sigma * valueWeightNorm[peak];
+  const double peakError = settings.noiseSigmas * sigmaOfSums * valueWeightNorm[peak];
   const double rise =
       smooth[peak] -
       *std::min_element(smooth.begin(), smooth.begin() + static_cast<std::ptrdiff_t>(peak) + 1);
@@ -544,17 +575,22 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
     result.note = "no concave stretch (F'' < 0) at or after the peak";
     return result;
   }
-  const double convexSpan = settings.convexSpanWindows * window;
   std::size_t first12 = n;  // first sample of the accepted convex stretch
+  double convexSpan = settings.convexSpanWindows * window;
   for (std::size_t i = concave + 1; i < n; ++i) {
     if (!(curv[i - 1] <= 0.0 && curv[i] > 0.0)) continue;
     const double crossing = dh[i - 1] + (dh[i] - dh[i - 1]) * (-curv[i - 1]) / (curv[i] - curv[i - 1]);
+    convexSpan = settings.convexSpanWindows * windowAt(crossing);
     std::size_t end = i;
     bool significant = false;
     while (end < n && curv[end] > 0.0) {
       significant = significant || curv[end] > settings.noiseSigmas * curvError[end];
       ++end;
     }
+    // Or the slope's rise over the whole stretch stands out (F' is far less noisy than F'').
+    const double slopeRise = result.slope[end - 1] - result.slope[i - 1];
+    const double slopeRiseError = sigmaOfSums * std::hypot(slopeWeightNorm[end - 1], slopeWeightNorm[i - 1]);
+    significant = significant || slopeRise > settings.noiseSigmas * slopeRiseError;
     if (significant && dh[end - 1] - crossing >= convexSpan) {
       result.dh12 = crossing;
       result.found12 = true;
@@ -573,10 +609,18 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
   double scale = 0.0;
   for (std::size_t i = first12; i < n; ++i) scale = std::max(scale, curv[i]);
   result.curvatureScale = scale;
-  const double linearSpan = settings.linearSpanWindows * window;
+  auto linearSpanFrom = [&](std::size_t i) { return settings.linearSpanWindows * windowAt(dh[i]); };
   auto excess = [&](std::size_t i) {  // > 0 outside the band
     return std::abs(curv[i]) -
            std::max(settings.linearTolerance * scale, settings.noiseSigmas * curvError[i]);
+  };
+  // And over the span F' must not rise by more than the tolerated curvature would make it
+  // (nor by more than its noise): a weak but steady curvature, lost in the noise of F''
+  // pointwise, still shows as a rise of the far less noisy F'.
+  auto slopeSettled = [&](std::size_t a, std::size_t b) {
+    const double slopeChange = std::abs(result.slope[b] - result.slope[a]);
+    const double error = sigmaOfSums * std::hypot(slopeWeightNorm[a], slopeWeightNorm[b]);
+    return slopeChange <= std::max(settings.linearTolerance * scale * (dh[b] - dh[a]), settings.noiseSigmas * error);
   };
   std::size_t start = n;
   for (std::size_t i = first12; i < n; ++i) {
@@ -585,18 +629,19 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
       continue;
     }
     if (start == n) start = i;
-    if (dh[i] - dh[start] >= linearSpan) {
+    while (start < i && dh[i] - dh[start] >= linearSpanFrom(start) && !slopeSettled(start, i)) ++start;
+    if (dh[i] - dh[start] >= linearSpanFrom(start) && slopeSettled(start, i)) {
       result.found23 = true;
       break;
     }
   }
   if (!result.found23) {
-    result.note = "no stretch of " + formatValue(linearSpan) + " m after dh12 where |F''| stays below " +
+    result.note = "no stretch of " + formatValue(settings.linearSpanWindows) + " windows after dh12 where |F''| stays below " +
                   formatValue(settings.linearTolerance) + " of the convex curvature and within " +
                   formatValue(settings.noiseSigmas) + " standard errors";
     return result;
   }
-  if (start > first12) {
+  if (start > first12 && excess(start - 1) > 0.0) {
     const double outside = excess(start - 1), inside = excess(start);
     result.dh23 = dh[start - 1] + (dh[start] - dh[start - 1]) * outside / (outside - inside);
   } else {
@@ -606,8 +651,21 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
   return result;
 }
 
+PhaseSettings pulloutPhaseSettings(double plateWidth, double windowFraction) {
+  PhaseSettings settings;
+  if (windowFraction > 0.0) {
+    settings.window = 0.0;
+    settings.windowFraction = windowFraction;
+    return settings;
+  }
+  settings.window = plateWidth / 800.0;
+  settings.windowGrowth = 0.5;
+  settings.maxWindow = plateWidth / 10.0;
+  return settings;
+}
+
 ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force, DhRange fitRange,
-                                   PhaseSettings settings) {
+                                   const PhaseSettings& settings) {
   ForceCurveReport report;
   report.fitRange = fitRange;
   report.phases = analysePhases(dh, force, settings);

@@ -36,9 +36,33 @@
 // rearrangements), corrected by sqrt(n / (n - nu)) for what the smoother absorbs (nu =
 // sum of the smoother's own weights, the trace of its hat matrix), and floored at 1e-9
 // max|F| (rounding). Each F''_i is a fixed linear combination sum_j l_ij F_j, so its
-// standard error for independent noise is sigma * |l_i| (curvatureError). Correlated
-// noise (a force drop spans several records) makes this an underestimate: raise
-// noiseSigmas or the window.
+// standard error for independent noise is sigma * |l_i|. DEM force noise is correlated
+// (a force drop spans several records), which makes that an underestimate: for AR(1)
+// noise of lag-1 autocorrelation rho and weights that vary slowly over the correlation
+// length, the variance of sum l_j e_j is sigma^2 |l|^2 (1 + rho)/(1 - rho). rho is
+// measured on the residuals (their lag-1 autocorrelation, clamped to [0, 0.9]) and the
+// standard errors of the smoothed values (peak test) and curvatures (curvatureError)
+// are raised by sqrt((1 + rho)/(1 - rho)); for white noise the factor is about 1.
+//
+// Window of a pullout (pulloutPhaseSettings). The paper's curve changes on a scale that
+// grows with the displacement: the steps I-V it picks are at 0.0005, 0.01, 0.03, 0.075
+// and 0.15 m, nearly a geometric progression; the peak is near 0.01 m (about one grain
+// diameter and 1.3 % of the plate's depth, the displacement at which the shear band
+// dilates), phase 1 ends within the first centimetres, phase 2 near 0.06-0.08 m. One
+// window cannot serve both ends: 10 % of a 0.2 m range (0.02 m) averages the whole rise
+// and drop of phase 1 into one fit, and a window fine enough for the peak has 30 times
+// the curvature noise at phase 3 (it grows as w^-2.5). So the window is half the
+// displacement, w = 0.5 dh (a transition at dh is located to about +-25 % of dh), never
+// narrower than plateWidth / 80 (0.005 m on the paper's plate: half the peak's
+// displacement, so the rise to it spans two windows) and never wider than
+// plateWidth / 20 (0.02 m, the window that separates phase 2 from phase 3 on noisy
+// curves, reached at dh = 0.04 m). Both bounds scale with the plate, as the paper's
+// steps and fit range do in polydem. The persistence spans (convexSpanWindows,
+// linearSpanWindows) count in the local window where the stretch starts. Validated on
+// the synthetic curve F = F0 + A (dh/dp) exp(1 - dh/dp) - s dh (peak at dp, F'' = 0 at
+// 2 dp, |F''| below 5 % of its convex maximum from about 7.75 dp) with dp = 0.01 m and
+// AR(1) noise of the level and correlation measured on real runs
+// (tests/analysis/test_force_curve.cpp, PaperShapedCurve).
 //
 // Peak. peakForce/peakDh are the largest raw sample (as in summary.json). The phases are
 // anchored at the largest smoothed value, which counts as a peak (peakFound) only when
@@ -193,6 +217,10 @@ DhRange paperLinearFitRange(double plateWidth);
 struct PhaseSettings {
   double window = 0.0;             ///< m, full width of the local fit; <= 0: windowFraction of the dh range
   double windowFraction = 0.05;    ///< used when window <= 0; in (0, 1)
+  /// > 0: the window grows with the displacement, w(dh) = clamp(windowGrowth (dh - dh_0),
+  /// window, maxWindow) (needs window > 0 and maxWindow >= window); 0: one window.
+  double windowGrowth = 0.0;
+  double maxWindow = 0.0;          ///< m, the growing window's largest full width
   double linearTolerance = 0.05;   ///< |F''| below this fraction of the convex phase's F'' counts as linear
   double noiseSigmas = 4.0;        ///< standard errors that make a curvature or a peak significant
   double convexSpanWindows = 0.5;  ///< windows of dh that F'' > 0 must last after dh12
@@ -210,8 +238,15 @@ struct PhaseAnalysis {
   double dh23 = kNaN;               ///< m, transition convex -> linear
   bool found12 = false;
   bool found23 = false;
-  double window = kNaN;            ///< m, full width of the window used
+  double window = kNaN;            ///< m, full width of the window used (the smallest, if it grows)
+  double maxWindow = kNaN;         ///< m, the largest full width used (= window for one window)
+  double windowGrowth = 0.0;       ///< the settings' windowGrowth (0: one window)
   double noiseStd = kNaN;          ///< N, estimated noise of one sample
+  /// Lag-1 autocorrelation of the residuals F - Fsmooth, and the factor
+  /// sqrt((1 + rho)/(1 - rho)) (rho clamped to [0, 0.9]) by which the standard errors of
+  /// the smoothed values and curvatures are raised for it (header comment, "Noise").
+  double noiseLag1Autocorrelation = kNaN;
+  double noiseCorrelationFactor = kNaN;
   double curvatureScale = kNaN;    ///< N/m^2, largest smoothed F'' after dh12
   std::size_t widenedWindows = 0;  ///< windows widened to hold enough samples
   /// Per sample, aligned with the input; empty when the curve is too short to smooth.
@@ -229,6 +264,13 @@ struct PhaseAnalysis {
 PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<double>& force,
                             const PhaseSettings& settings = {});
 
+/// The smoothing of a pullout's force curve, from the physics of the pullout (header
+/// comment, "Window of a pullout"): a window growing with dh, half the displacement
+/// (windowGrowth 0.5), between plateWidth / 80 and plateWidth / 20 (0.005 and 0.02 m for
+/// the paper's 0.4 m plate). windowFraction > 0 asks instead for one window of that
+/// fraction of the dh range (analysis.smoothing_window_fraction).
+PhaseSettings pulloutPhaseSettings(double plateWidth, double windowFraction = 0.0);
+
 /// The force-curve results a run reports: phases, and the phase-3 linear fit.
 struct ForceCurveReport {
   PhaseAnalysis phases;
@@ -236,10 +278,9 @@ struct ForceCurveReport {
   DhRange fitRange;
 };
 
-/// Phases of F(dh) and the linear fit over `fitRange`. For DEM pullout curves the
-/// smoothing window defaults to 10 % of the dh range: their noise (a few % of the
-/// peak) makes 5 % windows find spurious curvature sign changes.
+/// Phases of F(dh) with `settings` (for a pullout: pulloutPhaseSettings) and the linear
+/// fit over `fitRange`.
 ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force, DhRange fitRange,
-                                   PhaseSettings settings = {.window = 0.0, .windowFraction = 0.1});
+                                   const PhaseSettings& settings);
 
 }  // namespace polydem

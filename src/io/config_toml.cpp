@@ -204,7 +204,8 @@ const std::vector<Key>& keys() {
                         "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m",
                         kPositive));
     k.push_back(makeKey("analysis.smoothing_window_fraction", &R::analysis, &AnalysisConfig::smoothingWindowFraction,
-                        "", "LOESS window of the phase detection, as a fraction of the dh range", {0.0, 1.0, true}));
+                        "", "one LOESS window of the phase detection as a fraction of the dh range; 0 = the window that grows with dh "
+                        "(0.5 dh, from plate width / 80 to plate width / 20)", {0.0, 0.5, false}));
     k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
                         "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
     return k;

@@ -187,7 +187,11 @@ std::string forceCurveJson(const ForceCurveReport& r, int indent) {
   json << pad << "    \"dh_1_to_2_m\": " << (p.found12 ? jsonNumber(p.dh12) : "null") << ",\n";
   json << pad << "    \"dh_2_to_3_m\": " << (p.found23 ? jsonNumber(p.dh23) : "null") << ",\n";
   json << pad << "    \"smoothing_window_m\": " << jsonNumber(p.window) << ",\n";
+  json << pad << "    \"smoothing_window_max_m\": " << jsonNumber(p.maxWindow) << ",\n";
+  json << pad << "    \"smoothing_window_growth\": " << jsonNumber(p.windowGrowth) << ",\n";
   json << pad << "    \"noise_std_N\": " << jsonNumber(p.noiseStd) << ",\n";
+  json << pad << "    \"noise_lag1_autocorrelation\": " << jsonNumber(p.noiseLag1Autocorrelation) << ",\n";
+  json << pad << "    \"noise_correlation_factor\": " << jsonNumber(p.noiseCorrelationFactor) << ",\n";
   json << pad << "    \"note\": " << jsonString(p.note) << "\n";
   json << pad << "  },\n";
   json << pad << "  \"linear_fit\": {\n";
@@ -216,10 +220,8 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
     dh.push_back(r.dh);
     force.push_back(r.forceY);
   }
-  PhaseSettings settings;
-  settings.window = 0.0;
-  settings.windowFraction = smoothingWindowFraction;
-  return analyseForceCurve(dh, force, paperLinearFitRange(plateWidth), settings);
+  return analyseForceCurve(dh, force, paperLinearFitRange(plateWidth),
+                           pulloutPhaseSettings(plateWidth, smoothingWindowFraction));
 }
 
 void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records,

@@ -95,8 +95,9 @@ struct AnalysisConfig {
   /// dh (m) of the field steps I, II, ...; empty: the paper's 5e-4, 1e-2, 3e-2, 7.5e-2,
   /// 1.5e-1 m scaled by plate width / 0.4 m.
   std::vector<double> fieldStepsDh;
-  /// Window of the force-curve smoothing as a fraction of the dh range.
-  double smoothingWindowFraction = 0.1;
+  /// > 0: one window of the force-curve smoothing, as a fraction of the dh range; 0: the
+  /// window that grows with dh (pulloutPhaseSettings in analysis/force_curve.hpp).
+  double smoothingWindowFraction = 0.0;
 };
 
 /// Whole steps of `dt` in `seconds` (at least one): every interval of the run is

@@ -666,5 +666,157 @@ TEST_F(ForceCsv, AReadCurveFeedsTheAnalysis) {
   EXPECT_NEAR(r.dh23, c.dh23, 0.15 * r.window);
 }
 
+// --------------------------------------------------------------------------------------
+// The paper-shaped curve with the pullout's growing window (pulloutPhaseSettings)
+//
+// F = F0 + A u e^(1 - u) - s dh, u = dh / dp: the peak near dp, concave before 2 dp and
+// convex after (the line adds no curvature), |F''| below 5 % of its convex maximum (at
+// 3 dp) from 7.75 dp on, the definition of phase 3 with linearTolerance 0.05. With the
+// paper's dp = 0.01 m: peak at 0.01 m, dh12 = 0.02 m, dh23 = 0.0775 m, on the paper's
+// 2000 records over 0.2 m, with AR(1) noise (lag-1 correlation rho, marginal standard
+// deviation sigma).
+
+struct PaperShapedCurve {
+  double base = 6000.0;       ///< F0 (N)
+  double amplitude = 3000.0;  ///< A (N)
+  double peakDh = 0.01;       ///< dp (m)
+  double slope = 10000.0;     ///< s (N/m)
+  double force(double x) const {
+    const double u = x / peakDh;
+    return base + amplitude * u * std::exp(1.0 - u) - slope * x;
+  }
+  double dh12() const { return 2.0 * peakDh; }
+  /// Where (u - 2) e^-u falls to linearTolerance times its maximum e^-3 (bisection).
+  double dh23(double linearTolerance = 0.05) const {
+    double lo = 3.0, hi = 30.0;
+    for (int k = 0; k < 100; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      ((mid - 2.0) * std::exp(-mid) > linearTolerance * std::exp(-3.0) ? lo : hi) = mid;
+    }
+    return lo * peakDh;
+  }
+};
+
+std::vector<double> paperDh() {
+  std::vector<double> dh(2001);
+  for (std::size_t i = 0; i < dh.size(); ++i) dh[i] = 1e-4 * static_cast<double>(i);
+  return dh;
+}
+
+std::vector<double> paperShapedSample(const PaperShapedCurve& c, const std::vector<double>& dh, double sigma,
+                                      double rho, std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  std::vector<double> force(dh.size());
+  double u = gaussian(rng);
+  const double innovation = std::sqrt(1.0 - rho * rho);
+  for (std::size_t i = 0; i < dh.size(); ++i) {
+    if (i > 0) u = rho * u + innovation * gaussian(rng);
+    force[i] = c.force(dh[i]) + sigma * u;
+  }
+  return force;
+}
+
+struct PaperShapedErrors {
+  double dh12 = 0.0, dh23Early = 0.0, dh23Late = 0.0, peakDh = 0.0;  // worst errors (m)
+  double mean12 = 0.0, mean23 = 0.0;                                  // mean signed errors (m)
+  double meanRho = 0.0;
+  int missed = 0;
+};
+
+PaperShapedErrors paperShapedErrors(double sigma, double rho, int seeds) {
+  const PaperShapedCurve c;
+  const std::vector<double> dh = paperDh();
+  const PhaseSettings settings = pulloutPhaseSettings(0.4);
+  PaperShapedErrors e;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const PhaseAnalysis r =
+        analysePhases(dh, paperShapedSample(c, dh, sigma, rho, static_cast<std::uint64_t>(seed)), settings);
+    e.meanRho += r.noiseLag1Autocorrelation / seeds;
+    if (!r.peakFound || !r.found12 || !r.found23) {
+      ++e.missed;
+      continue;
+    }
+    e.peakDh = std::max(e.peakDh, std::abs(r.smoothedPeakDh - c.peakDh));
+    e.dh12 = std::max(e.dh12, std::abs(r.dh12 - c.dh12()));
+    e.dh23Early = std::max(e.dh23Early, c.dh23() - r.dh23);
+    e.dh23Late = std::max(e.dh23Late, r.dh23 - c.dh23());
+    e.mean12 += r.dh12 - c.dh12();
+    e.mean23 += r.dh23 - c.dh23();
+  }
+  const int found = seeds - e.missed;
+  if (found > 0) {
+    e.mean12 /= found;
+    e.mean23 /= found;
+  }
+  return e;
+}
+
+TEST(PulloutPhaseSettings, GrowWithDhBetweenBoundsScaledByThePlate) {
+  const PhaseSettings s = pulloutPhaseSettings(0.4);
+  EXPECT_DOUBLE_EQ(s.window, 0.0005);
+  EXPECT_DOUBLE_EQ(s.maxWindow, 0.04);
+  EXPECT_DOUBLE_EQ(s.windowGrowth, 0.5);
+  EXPECT_DOUBLE_EQ(pulloutPhaseSettings(0.2).window, 0.00025);
+  const PhaseSettings fraction = pulloutPhaseSettings(0.4, 0.1);  // one window, as asked
+  EXPECT_EQ(fraction.windowGrowth, 0.0);
+  EXPECT_EQ(fraction.windowFraction, 0.1);
+  const PhaseAnalysis r = analysePhases(paperDh(), paperShapedSample(PaperShapedCurve{}, paperDh(), 0.0, 0.0, 1), s);
+  EXPECT_DOUBLE_EQ(r.window, 0.0005);
+  EXPECT_DOUBLE_EQ(r.maxWindow, 0.04);
+  EXPECT_DOUBLE_EQ(r.windowGrowth, 0.5);
+}
+
+TEST(PaperShapedCurve, HasItsPhasesWhereConstructed) {
+  const PaperShapedCurve c;
+  EXPECT_NEAR(c.dh23(), 0.0775, 0.0005);
+  const std::vector<double> dh = paperDh();
+  const std::vector<double> f = paperShapedSample(c, dh, 0.0, 0.0, 1);
+  const auto peak = std::max_element(f.begin(), f.end()) - f.begin();
+  EXPECT_NEAR(dh[static_cast<std::size_t>(peak)], 0.0094, 0.0003);  // the line moves it a little
+}
+
+TEST(AnalysePhases, PaperShapedCurveWithoutNoise) {
+  const PaperShapedCurve c;
+  const PhaseAnalysis r = analysePhases(paperDh(), paperShapedSample(c, paperDh(), 0.0, 0.0, 1),
+                                        pulloutPhaseSettings(0.4));
+  ASSERT_TRUE(r.peakFound && r.found12 && r.found23) << r.note;
+  // Measured: peak 0.0097 m, dh12 0.0202 m, dh23 0.0790 m.
+  EXPECT_NEAR(r.smoothedPeakDh, 0.0094, 0.001);
+  EXPECT_NEAR(r.dh12, c.dh12(), 0.001);
+  EXPECT_NEAR(r.dh23, c.dh23(), 0.003);
+}
+
+TEST(AnalysePhases, PaperShapedCurveWithTheNoiseOfRealRuns) {
+  // Noise as on real runs: AR(1) with lag-1 correlation 0.75 (the residuals of a default
+  // run's phase-3 fit), sigma 1 % and 3.3 % of the amplitude A (a half run's records
+  // scatter by about 5 % of its drop from the peak). Measured over 100 seeds (worst |error|,
+  // mean signed error, m): sigma 30: peak 0.0014, dh12 0.0106 (+0.0015), dh23 -0.025/+0.007
+  // (-0.0115); sigma 100: 1 seed without dh12, peak 0.0026, dh12 0.034 (+0.0087), dh23
+  // -0.037/+0.004 (-0.026). dh23 comes early in noise: the residual curvature of late
+  // phase 2 (below 5 % of its maximum from 0.0775 m) is not told from zero there, so phase
+  // 3 begins near 0.05 m. sigma 200 with rho 0.75 finds no dh12 on 22 seeds of 100.
+  {
+    const PaperShapedErrors e = paperShapedErrors(30.0, 0.75, 100);
+    EXPECT_EQ(e.missed, 0);
+    EXPECT_LT(e.peakDh, 0.002);
+    EXPECT_LT(e.dh12, 0.0125);
+    EXPECT_LT(std::abs(e.mean12), 0.003);
+    EXPECT_LT(e.dh23Early, 0.03);
+    EXPECT_LT(e.dh23Late, 0.01);
+    EXPECT_NEAR(e.mean23, -0.0115, 0.005);
+    EXPECT_NEAR(e.meanRho, 0.72, 0.03);  // what the smoother leaves of rho = 0.75
+  }
+  {
+    const PaperShapedErrors e = paperShapedErrors(100.0, 0.75, 100);
+    EXPECT_LE(e.missed, 3);
+    EXPECT_LT(e.peakDh, 0.003);
+    EXPECT_LT(e.dh12, 0.04);
+    EXPECT_LT(std::abs(e.mean12), 0.012);
+    EXPECT_LT(e.dh23Early, 0.045);
+    EXPECT_LT(e.dh23Late, 0.01);
+    EXPECT_NEAR(e.mean23, -0.026, 0.008);
+  }
+}
+
 }  // namespace
 }  // namespace polydem

@@ -38,20 +38,22 @@ std::vector<std::filesystem::path> checkedSnapshotStates(const RunDirectory& dir
 }
 
 /// Removes what an earlier re-analysis wrote into reanalysis/fields and
-/// reanalysis/figures (step fields, their index, step figures), and nothing else: a
+/// reanalysis/figures (step fields, their index, step figures, the roses and the box
+/// locations), and nothing else: a
 /// step that this analysis does not reach (other analysis.field_steps_dh, fewer
 /// snapshots) must not leave the files of an earlier one behind. Returns the count.
 std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
   auto isStepField = [](const std::string& name) {
     if (name == "steps.csv") return true;
     if (!name.starts_with("step-")) return false;
-    for (const char* kind : {"-porosity.csv", "-grains.csv", "-chains.csv"})
+    for (const char* kind : {"-porosity.csv", "-grains.csv", "-chains.csv", "-box-forces.csv"})
       if (name.ends_with(kind)) return true;
     return false;
   };
   auto isStepFigure = [](const std::string& name) {
-    if (!name.ends_with(".png") || name.find("_step_") == std::string::npos) return false;
-    for (const char* kind : {"porosity_step_", "velocity_step_", "rotation_step_", "rose_box_"})
+    if (!name.ends_with(".png")) return false;
+    if (name == "box_locations.png" || name.starts_with("rose_box_")) return true;
+    for (const char* kind : {"porosity_step_", "velocity_step_", "rotation_step_"})
       if (name.starts_with(kind)) return true;
     return false;
   };
@@ -90,6 +92,10 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
   measurements.setFieldStepHook([&config, &out, &run](const World& world, std::uint32_t plateTag,
                                                       const PulloutMeasurements::FieldStep& step) {
     drawStepFigures(world, plateTag, config, step, run.rotationReference(), out / "figures");
+  });
+  measurements.setPullStartHook([&config, &out](const World& world, std::uint32_t plateTag,
+                                                const PulloutMeasurements::FieldStep& step) {
+    drawPullStartFigures(world, plateTag, config, step, out / "figures");
   });
   std::string alpha = "time_s,dh_m,alpha_deg,alpha_edge_deg\n";
   std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
@@ -172,13 +178,15 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
       analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   warnAboutFewFitPoints(report);
   dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
-  drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  drawRunFigures(run.records(), report, config, dir.root() / "boxes.csv", dir.root() / "fields",
+                 dir.root() / "figures");
   // run.log has these from the run itself; here they go to the terminal only.
   for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
     std::fprintf(stderr, "polydem analyze: %s\n", line.c_str());
   const std::filesystem::path out = dir.root() / "reanalysis";
   const std::size_t removed = removeOldStepOutputs(out);
   const std::size_t used = reanalyseSnapshots(config, run, states, out);
+  drawRoseFigures(config, out / "fields", out / "figures");
   dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
           " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
           " step files of an earlier analysis removed)");
@@ -244,7 +252,10 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
   if (error)
     throw FileError(folder.string() + ": cannot create the folder for the figure: " + error.message());
   const std::filesystem::path png = folder / "force_displacement.png";
-  drawForceDisplacement(curve.dh, curve.force, report, png);
+  // The paper's steps I-V, scaled by the plate width (the default: the paper's 0.4 m).
+  RunConfig geometry = config;
+  geometry.plate.width = args.plateWidth;
+  drawForceDisplacement(curve.dh, curve.force, report, png, PulloutMeasurements(geometry, {}).fieldSteps());
   std::fprintf(stderr, "polydem analyze: %zu samples (dh read in %s, force in %s); figure %s\n",
                curve.dh.size(), curve.dhUnit.c_str(), curve.forceUnit.c_str(), png.c_str());
   std::printf("%s\n", forceCurveJson(report, 0).c_str());

@@ -161,6 +161,10 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
                                                       const PulloutMeasurements::FieldStep& step) {
     drawStepFigures(world, plate, config, step, run.rotationReference(), dir.root() / "figures");
   });
+  measurements.setPullStartHook([&config, &dir](const World& world, std::uint32_t plate,
+                                                const PulloutMeasurements::FieldStep& step) {
+    drawPullStartFigures(world, plate, config, step, dir.root() / "figures");
+  });
   run.setRecordObserver([&measurements](const World& world, std::uint32_t plate, PulloutRecord& record) {
     measurements.measure(world, plate, record);
   });
@@ -251,7 +255,8 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
   checkpoint();
   const ForceCurveReport report = analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(summary(true), run.records(), &report);
-  drawRunFigures(run.records(), report, dir.root() / "boxes.csv", dir.root() / "figures");
+  drawRunFigures(run.records(), report, config, dir.root() / "boxes.csv", dir.root() / "fields",
+                 dir.root() / "figures");
   for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv"))) {
     dir.log(line);
     std::fprintf(stderr, "polydem: %s\n", line.c_str());

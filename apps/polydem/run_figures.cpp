@@ -15,9 +15,32 @@ namespace {
 
 std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.worldShape(tag).vertices; }
 
+/// Distinct colours of the sampling boxes' outlines, in the order of their definition.
+constexpr Rgb kBoxColours[] = {{0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.58, 0.40, 0.74},
+                               {0.17, 0.63, 0.17}, {1.00, 0.50, 0.05}};
+
+/// "step II, dh = 0.0125 m" from fields/steps.csv (the dh of the state measured), or
+/// "step 0 (pull start)"; a step without a row gets its name only.
+std::string stepTitle(const std::string& step, const std::filesystem::path& stepsCsv) {
+  if (step == PulloutMeasurements::kPullStartStep) return "0: pull start, dh = 0 m";
+  std::ifstream in(stepsCsv);
+  std::string row;
+  std::getline(in, row);
+  while (std::getline(in, row)) {
+    if (!row.starts_with(step + ",")) continue;
+    // step,nominal_dh_m,dh_m,time_s
+    const std::size_t a = row.find(',');
+    const std::size_t b = row.find(',', a + 1);
+    const std::size_t c = row.find(',', b + 1);
+    if (b == std::string::npos || c == std::string::npos) break;
+    return step + ": dh = " + row.substr(b + 1, c - b - 1) + " m";
+  }
+  return step;
+}
+
 }  // namespace
 
-void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunConfig& config,
                      const PulloutMeasurements::FieldStep& fieldStep, const RotationReference& reference,
                      const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
@@ -91,25 +114,15 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
   rotation.valueMax = std::min(largest, 3.2);
   rotation.colourBarLabel = "rotation since pull start (rad), CCW > 0";
   drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
-
-  // Roses of the sampling boxes at this step.
-  for (const auto& [name, box] : measurements.boxes(world, plateTag)) {
-    const BoxStatistics stats = boxStatistics(box, world);
-    RosePlot rose;
-    std::snprintf(title, sizeof(title), "Normal forces in box %s, step %s", name.c_str(), step.c_str());
-    rose.title = title;
-    rose.vectors = stats.forceVectors;
-    if (stats.fit.count >= 2)
-      rose.ellipse = Ellipse{stats.fit.mean, 0.5 * stats.fit.majorAxisLength, 0.5 * stats.fit.minorAxisLength,
-                             stats.fit.orientationDeg};
-    drawRose(rose, figures / ("rose_box_" + name + "_step_" + step + ".png"));
-  }
 }
 
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
-                           const ForceCurveReport& report, const std::filesystem::path& png) {
+                           const ForceCurveReport& report, const std::filesystem::path& png,
+                           const std::vector<std::pair<std::string, double>>& steps) {
   const double end = dh.empty() ? 0.0 : dh.back();
   LinePlot curve;
+  for (const auto& [name, at] : steps)
+    if (at <= end) curve.marks.push_back({at, name});
   curve.title = "Pullout force against plate displacement";
   curve.xLabel = "dh (m)";
   curve.yLabel = "F_y (N)";
@@ -136,8 +149,129 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
   plotLines(curve, png);
 }
 
+void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+                          const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures) {
+  std::filesystem::create_directories(figures);
+  GrainPicture picture = boxLocationPicture(world, plateTag, config);
+  char title[200];
+  std::snprintf(title, sizeof(title), "Sampling boxes at the pull's start (dh = %.4g m): 1, 2, 3, c move with the plate",
+                step.dh);
+  picture.title = title;
+  drawGrains(picture, figures / "box_locations.png");
+}
+
+GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const RunConfig& config) {
+  GrainPicture picture;
+  picture.width = 1100;
+  picture.colourBar = false;
+  double top = 0.0;
+  for (std::uint32_t tag : world.tags())
+    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+  const PulloutMeasurements measurements(config, {});
+  const auto boxes = measurements.boxes(world, plateTag);
+  for (const auto& [name, box] : boxes) top = std::max(top, box.yMax);
+  for (std::uint32_t tag : world.tags()) {
+    std::vector<Vec2> shape = corners(world, tag);
+    if (world.body(tag).motion == Motion::Dynamic) {
+      picture.polygons.push_back(std::move(shape));
+      picture.values.push_back(std::numeric_limits<double>::quiet_NaN());  // grey
+      continue;
+    }
+    const double ceiling = top + 0.1 * config.box.width;  // walls cut above the bed
+    for (Vec2& v : shape) v.y = std::min(v.y, ceiling);
+    picture.solidPolygons.push_back(std::move(shape));
+  }
+  std::size_t i = 0;
+  for (const auto& [name, box] : boxes) {
+    Outline o;
+    o.corners = {{box.xMin, box.yMin}, {box.xMax, box.yMin}, {box.xMax, box.yMax}, {box.xMin, box.yMax}};
+    o.label = name;
+    o.colour = kBoxColours[i++ % std::size(kBoxColours)];
+    picture.outlines.push_back(std::move(o));
+  }
+  // The centre of the plate and of the box, dashed (the paper's sample-box figure).
+  Outline centre;
+  centre.corners = {{0.5 * config.box.width, 0.0}, {0.5 * config.box.width, top}};
+  centre.colour = {0.1, 0.1, 0.1};
+  centre.widthPx = 1.5;
+  centre.dashed = true;
+  picture.outlines.push_back(std::move(centre));
+  return picture;
+}
+
+std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem::path& fields) {
+  std::vector<std::string> steps{PulloutMeasurements::kPullStartStep};
+  const PulloutMeasurements measurements(config, {});
+  for (const auto& [name, dh] : measurements.fieldSteps()) steps.push_back(name);
+  std::vector<RoseGrid> grids;
+  bool any = false;
+  for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
+    RoseGrid grid;
+    grid.title = "Normal forces F_N n in box " + name + " (95 % ellipse in red)";
+    grids.push_back(std::move(grid));
+  }
+  for (const std::string& step : steps) {
+    const std::filesystem::path csv = fields / ("step-" + step + "-box-forces.csv");
+    const bool reached = std::filesystem::exists(csv);
+    any = any || reached;
+    const auto roses = readBoxForcesCsv(csv);
+    std::size_t i = 0;
+    for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
+      RosePlot rose;
+      rose.title = stepTitle(step, fields / "steps.csv");
+      rose.emptyNote = reached ? "no contacts in the box" : "not reached";
+      for (const auto& [box2, vectors] : roses)
+        if (box2 == name) rose.vectors = vectors;
+      if (rose.vectors.size() >= 2) {
+        const GaussianFit fit = fitGaussian(rose.vectors);
+        rose.ellipse = Ellipse{fit.mean, 0.5 * fit.majorAxisLength, 0.5 * fit.minorAxisLength, fit.orientationDeg};
+      }
+      grids[i++].panels.push_back(std::move(rose));
+    }
+  }
+  if (!any) return {};
+  std::vector<RosePlot> all;
+  for (const RoseGrid& grid : grids) all.insert(all.end(), grid.panels.begin(), grid.panels.end());
+  const double extent = commonRoseExtent(all);
+  char scale[120];
+  std::snprintf(scale, sizeof(scale), "; all roses of the run on one scale, +-%.3g N", extent);
+  for (RoseGrid& grid : grids) {
+    grid.extent = extent;
+    grid.title += scale;
+  }
+  return grids;
+}
+
+void drawRoseFigures(const RunConfig& config, const std::filesystem::path& fields,
+                     const std::filesystem::path& figures) {
+  const std::vector<RoseGrid> grids = roseFigures(config, fields);
+  if (grids.empty()) return;
+  std::filesystem::create_directories(figures);
+  const PulloutMeasurements measurements(config, {});
+  std::size_t i = 0;
+  for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0}))
+    drawRoseGrid(grids[i++], figures / ("rose_box_" + name + ".png"));
+}
+
+void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png) {
+  LinePlot phi{"a) Orientation phi of the force ellipse's major axis (from +x)", "dh (m)", "phi (deg)", {}, {}};
+  phi.yRange = std::pair{0.0, 180.0};
+  phi.horizontalLines = {90.0, 180.0};
+  LinePlot elongation{"b) Elongation e = long axis / short axis of the force ellipse", "dh (m)", "e (-)", {}, {}};
+  LinePlot major{"c) Length of the ellipse's long axis (95 % contour)", "dh (m)", "long axis (N)", {}, {}};
+  std::size_t i = 0;
+  for (const BoxSeries& box : boxSeries) {
+    const Rgb colour = kBoxColours[i++ % std::size(kBoxColours)];
+    phi.series.push_back({box.label(), box.dh, box.phiDeg, LineStyle::Markers, colour});
+    elongation.series.push_back({box.label(), box.dh, box.elongation, LineStyle::Line, colour});
+    major.series.push_back({box.label(), box.dh, box.majorAxis, LineStyle::Line, colour});
+  }
+  plotPanels({phi, elongation, major}, 1000, 1500, png);
+}
+
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures) {
+                    const RunConfig& config, const std::filesystem::path& boxesCsv,
+                    const std::filesystem::path& fields, const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
   std::vector<double> dh, force, alpha, alphaEdge, dForce;
   for (const PulloutRecord& r : records) {
@@ -147,7 +281,8 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
     alphaEdge.push_back(r.alphaEdgeDeg);
     dForce.push_back(r.dForce);
   }
-  drawForceDisplacement(dh, force, report, figures / "force_displacement.png");
+  drawForceDisplacement(dh, force, report, figures / "force_displacement.png",
+                        PulloutMeasurements(config, {}).fieldSteps());
 
   LinePlot alphaPlot{"Cone side angle (positive: inward)",
                      "dh (m)",
@@ -206,6 +341,8 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
   }
   plotLines(friction, figures / "mu_eff.png");
   plotLines(downflow, figures / "downflow.png");
+  drawDirectionEvolution(boxSeries, figures / "direction_evolution.png");
+  drawRoseFigures(config, fields, figures);
 }
 
 }  // namespace polydem::app

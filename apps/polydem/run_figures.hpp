@@ -3,6 +3,7 @@
 #pragma once
 
 #include "analysis/force_curve.hpp"
+#include "io/figures.hpp"
 #include "io/pullout_measurements.hpp"
 #include "scenario/pullout.hpp"
 #include "world/world.hpp"
@@ -10,32 +11,63 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace polydem::app {
 
 /// At step `step` (I..V): porosity, v_y / v_plate with force chains, and rotation since
-/// the start of the pull (from `reference`) pictures of the bed, and the
-/// force-direction rose of each sampling box. Titles give the dh of the state drawn.
+/// the start of the pull (from `reference`) pictures of the bed. Titles give the dh of
+/// the state drawn. (The boxes' force roses are drawn at the end, all on one scale:
+/// drawRoseFigures.)
 void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
                      const std::filesystem::path& figures);
 
+/// At the pull's start (`step` "0"): figures/box_locations.png, boxLocationPicture with
+/// the dh of the state in its title.
+void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+                          const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures);
+
+/// The bed's grains in grey, walls and plate dark, each sampling box of
+/// PulloutMeasurements::boxes(world, plateTag) outlined in its own colour and labelled
+/// with its name, in the order of their definition, then the dashed centre line.
+GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const RunConfig& config);
+
+/// The roses of every sampling box at the pull's start (step 0) and at the steps I..V,
+/// from fields/step-<N>-box-forces.csv under `fields` (a step without its file:
+/// "not reached"), one grid per box in the order of their definition, all with
+/// commonRoseExtent over every rose of the run, which their titles state. Empty when no
+/// step file exists.
+std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem::path& fields);
+/// figures/rose_box_<name>.png of roseFigures (nothing when there is no step file).
+void drawRoseFigures(const RunConfig& config, const std::filesystem::path& fields,
+                     const std::filesystem::path& figures);
+
+/// The paper's direction-evolution figure from boxes.csv: a) phi, b) e, c) the long
+/// axis of the force ellipse per box against dh; undefined cells are left out.
+void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png);
+
 /// The force-displacement figure: the curve, its smoothed curve (the phase detection's
-/// LOESS), the phases shaded and the linear fit over its range, into `png`.
+/// LOESS), the phases shaded, the linear fit over its range and the field `steps`
+/// (name, dh) within the curve's range as labelled vertical lines, into `png`.
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
-                           const ForceCurveReport& report, const std::filesystem::path& png);
+                           const ForceCurveReport& report, const std::filesystem::path& png,
+                           const std::vector<std::pair<std::string, double>>& steps = {});
 
 /// Records either side of each point in the moving mean and standard deviation of the
 /// down-flow figure (a window of 11 records; at the default record interval a few
 /// avalanches wide, short against the phases).
 inline constexpr std::size_t kDownflowHalfWindow = 5;
 
-/// force_displacement.png (drawForceDisplacement), alpha.png (alpha and its edge
-/// variant), d_force.png, and from boxes.csv against dh: coordination.png (Z per box),
-/// mu_eff.png (mu_eff per box) and downflow.png (down-flow per box but c, moving mean
-/// -+ one moving standard deviation over kDownflowHalfWindow records either side).
+/// force_displacement.png (drawForceDisplacement, with config's field steps I..V),
+/// alpha.png (alpha and its edge variant), d_force.png, and from boxes.csv against dh:
+/// coordination.png (Z per box), mu_eff.png (mu_eff per box), downflow.png (down-flow
+/// per box but c, moving mean -+ one moving standard deviation over kDownflowHalfWindow
+/// records either side) and direction_evolution.png (drawDirectionEvolution); then the
+/// roses from `fields` (drawRoseFigures).
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                    const std::filesystem::path& boxesCsv, const std::filesystem::path& figures);
+                    const RunConfig& config, const std::filesystem::path& boxesCsv,
+                    const std::filesystem::path& fields, const std::filesystem::path& figures);
 
 }  // namespace polydem::app

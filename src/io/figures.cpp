@@ -294,11 +294,18 @@ class PlplotCanvas {
 
   /// Ends the PLplot stream (flushing its drawing) and writes the PNG.
   void finish(const std::filesystem::path& png) {
-    plend1();
-    plsstrm(previousStream_);
-    ended_ = true;
+    end();
     writePng(surface_.get(), png);
   }
+  /// Ends the PLplot stream; the image stays, for `surface()`.
+  void end() {
+    if (!ended_) {
+      plend1();
+      plsstrm(previousStream_);
+      ended_ = true;
+    }
+  }
+  [[nodiscard]] cairo_surface_t* surface() const { return surface_.get(); }
 
  private:
   std::lock_guard<std::mutex> lock_;
@@ -412,8 +419,16 @@ Rgb colourOf(ColourMap map, double value, double valueMin, double valueMax, doub
 // ---------------------------------------------------------------------------------------
 // Line plots (PLplot).
 
-void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
-  checkSize(plot.width, plot.height, png);
+namespace {
+
+/// Colour-map-0 entries a line plot needs.
+PLINT lineColours(const LinePlot& plot) {
+  return kPlFirstFree + static_cast<PLINT>(plot.bands.size() + plot.series.size()) + 1;
+}
+
+/// Draws `plot` into the open PLplot page, in the band [bottom, top] of the page's
+/// height (fractions), `width` x `height` pixels being that band's size.
+void drawLinePanel(const LinePlot& plot, double bottom, double top, int width, int height) {
   double xLo = std::numeric_limits<double>::infinity();
   double xHi = -xLo;
   double yLo = xLo;
@@ -445,8 +460,19 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
       }
     }
   }
+  for (const double h : plot.horizontalLines) {
+    if (std::isfinite(h)) {
+      yLo = std::min(yLo, h);
+      yHi = std::max(yHi, h);
+    }
+  }
   const auto [x0, x1] = paddedRange(xLo, xHi);
-  const auto [y0, y1] = paddedRange(yLo, yHi);
+  auto [y0, y1] = paddedRange(yLo, yHi);
+  if (plot.yRange && std::isfinite(plot.yRange->first) && std::isfinite(plot.yRange->second) &&
+      plot.yRange->second > plot.yRange->first) {
+    y0 = plot.yRange->first;
+    y1 = plot.yRange->second;
+  }
 
   std::size_t namedBands = 0;
   for (const Band& b : plot.bands) {
@@ -455,11 +481,11 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
   const bool legend = plot.series.size() > 1 || namedBands > 0;
   const PLINT bandBase = kPlFirstFree;
   const PLINT seriesBase = bandBase + static_cast<PLINT>(plot.bands.size());
-  PlplotCanvas canvas(plot.width, plot.height, seriesBase + static_cast<PLINT>(plot.series.size()), png);
+  const PLINT markColour = seriesBase + static_cast<PLINT>(plot.series.size());
 
   // Character height in mm scaled for the image: ~14 px labels at 1000 px wide.
   // Text never smaller than at 1000 x 700 px (readable), larger on large images.
-  const double charScale = std::clamp(std::min<double>(plot.width, plot.height * 1.4) / 1000.0, 1.0, 2.0);
+  const double charScale = std::clamp(std::min<double>(width, height * 1.4) / 1000.0, 1.0, 2.0);
   plschr(0.0, 0.85 * charScale);
   // Room for the legend right of the axes, from its longest entry (about 9.5 px a
   // character at 1000 px wide, plus the line sample and the box).
@@ -471,8 +497,13 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
     longest = std::max(longest, b.label.size());
   }
   const double legendPx = 95.0 * charScale + 9.5 * charScale * static_cast<double>(longest);
-  const double right = legend ? std::clamp(1.0 - legendPx / plot.width, 0.55, 0.8) : 0.96;
-  plvpor(0.1, right, 0.12, 0.92);
+  const double right = legend ? std::clamp(1.0 - legendPx / width, 0.55, 0.8) : 0.96;
+  // The top margin holds the title and, below it, PLplot's exponent of the y labels
+  // ("(x10^-3)" above the axis' top end), one over the other: 15 % of the panel, at
+  // least 100 px.
+  const double topMargin = std::max(0.15, 100.0 / std::max(1, height));
+  const double span = top - bottom;
+  plvpor(0.1, right, bottom + 0.12 * span, top - topMargin * span);
   plwind(x0, x1, y0, y1);
 
   // Bands first, under the grid and the curves.
@@ -514,8 +545,38 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   pllab(plText(plot.xLabel).c_str(), plText(plot.yLabel).c_str(), "");
   plschr(0.0, 1.05 * charScale);
-  plmtex("t", 1.5, 0.5, 0.5, plText(plot.title).c_str());
+  plmtex("t", 4.4, 0.5, 0.5, plText(plot.title).c_str());
   plschr(0.0, 0.85 * charScale);
+
+  // Guides under the curves: dashed grey, horizontal lines and the labelled marks.
+  setPlColour(markColour, {0.35, 0.35, 0.35});
+  plcol0(markColour);
+  plwidth(1.2 * charScale);
+  pllsty(2);
+  for (const double h : plot.horizontalLines) {
+    if (!std::isfinite(h) || h < y0 || h > y1) {
+      continue;
+    }
+    std::array<PLFLT, 2> hx{x0, x1};
+    std::array<PLFLT, 2> hy{h, h};
+    plline(2, hx.data(), hy.data());
+  }
+  for (const VerticalMark& m : plot.marks) {
+    if (!std::isfinite(m.x) || m.x < x0 || m.x > x1) {
+      continue;
+    }
+    pllsty(2);
+    std::array<PLFLT, 2> mx{m.x, m.x};
+    std::array<PLFLT, 2> my{y0, y1};
+    plline(2, mx.data(), my.data());
+    pllsty(1);
+    plschr(0.0, 0.8 * charScale);
+    // Just right of the line, near the top of the axes.
+    plptex(m.x + 0.006 * (x1 - x0), y1 - 0.05 * (y1 - y0), 1.0, 0.0, 0.0, plText(m.label).c_str());
+    plschr(0.0, 0.85 * charScale);
+  }
+  pllsty(1);
+  plwidth(1.0);
 
   for (std::size_t i = 0; i < plot.series.size(); ++i) {
     const Series& s = plot.series[i];
@@ -581,14 +642,47 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
              colours.data(), lineStyles.data(), lineWidths.data(), colours.data(), symbolScales.data(),
              symbolNumbers.data(), symbols.data());
   }
+}
+
+}  // namespace
+
+void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
+  checkSize(plot.width, plot.height, png);
+  PlplotCanvas canvas(plot.width, plot.height, lineColours(plot), png);
+  drawLinePanel(plot, 0.0, 1.0, plot.width, plot.height);
   canvas.finish(png);
 }
+
+void plotPanels(const std::vector<LinePlot>& panels, int width, int height, const std::filesystem::path& png) {
+  checkSize(width, height, png);
+  if (panels.empty()) {
+    fail(png, "no panels to draw");
+  }
+  // Each panel on a page of its own, as plotLines draws it (PLplot sizes text and the
+  // legend from the page, which a tall page would distort), then composed with Cairo.
+  Surface surface = makeSurface(width, height, png);
+  Context context(cairo_create(surface.get()));
+  cairo_set_source_rgb(context.get(), 1.0, 1.0, 1.0);
+  cairo_paint(context.get());
+  const auto count = static_cast<int>(panels.size());
+  for (int i = 0; i < count; ++i) {
+    const int y0 = height * i / count;
+    const int y1 = height * (i + 1) / count;
+    checkSize(width, y1 - y0, png);
+    PlplotCanvas canvas(width, y1 - y0, lineColours(panels[static_cast<std::size_t>(i)]), png);
+    drawLinePanel(panels[static_cast<std::size_t>(i)], 0.0, 1.0, width, y1 - y0);
+    canvas.end();
+    cairo_set_source_surface(context.get(), canvas.surface(), 0.0, y0);
+    cairo_paint(context.get());
+  }
+  writePng(surface.get(), png);
+}
+
 
 // ---------------------------------------------------------------------------------------
 // Force-direction roses (PLplot).
 
-void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
-  checkSize(rose.size, rose.size, png);
+double roseDataExtent(const RosePlot& rose) {
   double extent = 0.0;
   for (const Vec2& v : rose.vectors) {
     if (std::isfinite(v.x) && std::isfinite(v.y)) {
@@ -602,30 +696,43 @@ void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
       extent = std::max({extent, std::abs(e.centre.x) + r, std::abs(e.centre.y) + r});
     }
   }
-  if (!(extent > 0.0)) {
-    extent = 1.0;
-  }
-  extent *= 1.1;
+  return extent;
+}
 
-  constexpr PLINT kPoints = kPlFirstFree;
-  constexpr PLINT kEllipse = kPlFirstFree + 1;
-  PlplotCanvas canvas(rose.size, rose.size, kPlFirstFree + 2, png);
-  const double charScale = std::clamp(rose.size / 700.0, 1.0, 2.0);
+double roseExtent(const RosePlot& rose) { return commonRoseExtent({rose}); }
+
+double commonRoseExtent(const std::vector<RosePlot>& roses) {
+  double extent = 0.0;
+  for (const RosePlot& rose : roses) {
+    extent = std::max(extent, roseDataExtent(rose));
+  }
+  return extent > 0.0 ? 1.1 * extent : 1.0;
+}
+
+namespace {
+
+constexpr PLINT kRosePoints = kPlFirstFree;
+constexpr PLINT kRoseEllipse = kPlFirstFree + 1;
+constexpr PLINT kRoseColours = kPlFirstFree + 2;
+
+/// Draws one rose on axes [-extent, extent]^2 into the square viewport that fits the
+/// page fractions [left, right] x [bottom, top]; `legend`: the legend box in its top
+/// right corner (a single rose), else the vector count goes into the title.
+void drawRosePanel(const RosePlot& rose, double extent, double left, double right, double bottom, double top,
+                   double charScale, bool legend) {
   plschr(0.0, 0.85 * charScale);
-  plvpas(0.15, 0.95, 0.12, 0.9, 1.0);
+  plvpas(left, right, bottom, top, 1.0);
   plwind(-extent, extent, -extent, extent);
   plcol0(kPlGrid);
+  plwidth(1.0);
   plbox("g", 0.0, 0, "g", 0.0, 0);
   plcol0(kPlBlack);
   plwidth(1.5);
   plbox("bcnsta", 0.0, 0, "bcnstav", 0.0, 0);
   pllab("F_x (N)", "F_y (N)", "");
-  plschr(0.0, 1.05 * charScale);
-  plmtex("t", 1.5, 0.5, 0.5, plText(rose.title).c_str());
-  plschr(0.0, 0.85 * charScale);
 
-  setPlColour(kPoints, kPalette[0], 0.6);
-  plcol0(kPoints);
+  setPlColour(kRosePoints, kPalette[0], 0.6);
+  plcol0(kRosePoints);
   std::vector<PLFLT> xs;
   std::vector<PLFLT> ys;
   for (const Vec2& v : rose.vectors) {
@@ -639,11 +746,15 @@ void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
     plstring(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), "●");
   }
   plschr(0.0, 0.85 * charScale);
+  if (xs.empty() && !rose.emptyNote.empty()) {
+    plcol0(kPlBlack);
+    plptex(0.0, 0.5 * extent, 1.0, 0.0, 0.5, plText(rose.emptyNote).c_str());
+  }
 
   std::vector<PLINT> opts{PL_LEGEND_SYMBOL};
   std::string pointsText = "F_N n (" + std::to_string(xs.size()) + " vectors)";
   std::vector<const char*> texts{pointsText.c_str()};
-  std::vector<PLINT> colours{kPoints};
+  std::vector<PLINT> colours{kRosePoints};
   if (rose.ellipse) {
     const Ellipse& e = *rose.ellipse;
     const double angle = e.angleDeg * std::numbers::pi / 180.0;
@@ -657,14 +768,24 @@ void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
       ex[static_cast<std::size_t>(i)] = e.centre.x + a * std::cos(angle) - b * std::sin(angle);
       ey[static_cast<std::size_t>(i)] = e.centre.y + a * std::sin(angle) + b * std::cos(angle);
     }
-    setPlColour(kEllipse, kPalette[1]);
-    plcol0(kEllipse);
+    setPlColour(kRoseEllipse, kPalette[1]);
+    plcol0(kRoseEllipse);
     plwidth(2.5 * charScale);
     plline(kSteps + 1, ex.data(), ey.data());
     plwidth(1.0);
     opts.push_back(PL_LEGEND_LINE);
     texts.push_back("95 % ellipse");
-    colours.push_back(kEllipse);
+    colours.push_back(kRoseEllipse);
+  }
+  plcol0(kPlBlack);
+  plschr(0.0, (legend ? 1.05 : 0.85) * charScale);
+  const std::string title = legend || rose.vectors.empty()
+                                ? rose.title
+                                : rose.title + " (" + std::to_string(xs.size()) + " vectors)";
+  plmtex("t", 1.5, 0.5, 0.5, plText(title).c_str());
+  plschr(0.0, 0.85 * charScale);
+  if (!legend) {
+    return;
   }
   const auto n = static_cast<PLINT>(opts.size());
   std::vector<PLINT> textColours(opts.size(), kPlBlack);
@@ -683,6 +804,55 @@ void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
            0, 0, n, opts.data(), 0.8, 0.75, 2.0, 0.0, textColours.data(), texts.data(), colours.data(),
            zeros.data(), unit.data(), unit.data(), colours.data(), ones.data(), lineWidths.data(),
            colours.data(), symbolScales.data(), symbolNumbers.data(), symbols.data());
+}
+
+constexpr int kRoseGridTitlePx = 60;
+
+}  // namespace
+
+void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
+  checkSize(rose.size, rose.size, png);
+  const double extent = rose.extent > 0.0 && std::isfinite(rose.extent) ? rose.extent : roseExtent(rose);
+  PlplotCanvas canvas(rose.size, rose.size, kRoseColours, png);
+  const double charScale = std::clamp(rose.size / 700.0, 1.0, 2.0);
+  drawRosePanel(rose, extent, 0.15, 0.95, 0.12, 0.9, charScale, true);
+  canvas.finish(png);
+}
+
+std::pair<int, int> roseGridSize(const RoseGrid& grid) {
+  const int columns = std::max(1, grid.columns);
+  const int count = std::max<int>(1, static_cast<int>(grid.panels.size()));
+  const int rows = (count + columns - 1) / columns;
+  return {columns * grid.panelSize, rows * grid.panelSize + kRoseGridTitlePx};
+}
+
+void drawRoseGrid(const RoseGrid& grid, const std::filesystem::path& png) {
+  if (grid.panels.empty()) {
+    fail(png, "no roses to draw");
+  }
+  const auto [width, height] = roseGridSize(grid);
+  checkSize(width, height, png);
+  const double extent =
+      grid.extent > 0.0 && std::isfinite(grid.extent) ? grid.extent : commonRoseExtent(grid.panels);
+  const int columns = std::max(1, grid.columns);
+  PlplotCanvas canvas(width, height, kRoseColours, png);
+  const double charScale = std::clamp(grid.panelSize / 600.0, 0.8, 2.0);
+  const double cellW = 1.0 / columns;
+  const double cellH = static_cast<double>(grid.panelSize) / height;
+  for (std::size_t i = 0; i < grid.panels.size(); ++i) {
+    const auto column = static_cast<int>(i) % columns;
+    const auto row = static_cast<int>(i) / columns;
+    const double left = cellW * column;
+    const double top = 1.0 - static_cast<double>(kRoseGridTitlePx) / height - cellH * row;
+    drawRosePanel(grid.panels[i], extent, left + 0.18 * cellW, left + 0.95 * cellW, top - 0.84 * cellH,
+                  top - 0.09 * cellH, charScale, false);
+  }
+  // The figure's title over the whole page.
+  plvpor(0.0, 1.0, 0.0, 1.0);
+  plwind(0.0, 1.0, 0.0, 1.0);
+  plcol0(kPlBlack);
+  plschr(0.0, 1.1 * charScale);
+  plmtex("t", -1.8, 0.5, 0.5, plText(grid.title).c_str());
   canvas.finish(png);
 }
 
@@ -692,6 +862,7 @@ void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
 namespace {
 constexpr double kMarginLeft = 90.0;
 constexpr double kMarginRight = 180.0;
+constexpr double kMarginRightNoBar = 40.0;
 constexpr double kMarginTop = 50.0;
 constexpr double kMarginBottom = 65.0;
 constexpr double kMinPlotHeight = 260.0;
@@ -722,6 +893,9 @@ GrainFrame grainFrame(const GrainPicture& picture) {
     include(s.a);
     include(s.b);
   }
+  for (const Outline& o : picture.outlines) {
+    std::for_each(o.corners.begin(), o.corners.end(), include);
+  }
   if (!std::isfinite(xLo)) {
     xLo = 0.0;
     xHi = 1.0;
@@ -748,7 +922,8 @@ GrainFrame grainFrame(const GrainPicture& picture) {
 
   GrainFrame f;
   f.width = picture.width;
-  const double areaWidth = std::max(1.0, picture.width - kMarginLeft - kMarginRight);
+  const double marginRight = picture.colourBar ? kMarginRight : kMarginRightNoBar;
+  const double areaWidth = std::max(1.0, picture.width - kMarginLeft - marginRight);
   double scale = areaWidth / (xHi - xLo);
   const double maxPlotHeight = 3.0 * picture.width;
   if ((yHi - yLo) * scale > maxPlotHeight) {
@@ -764,7 +939,7 @@ GrainFrame grainFrame(const GrainPicture& picture) {
   f.plotBottom = f.plotTop + plotHeight;
   f.offsetX = f.plotLeft - scale * xLo;
   f.offsetY = f.plotTop + scale * yHi;
-  f.barLeft = picture.width - kMarginRight + kBarGap;
+  f.barLeft = picture.width - marginRight + kBarGap;
   f.barRight = f.barLeft + kBarWidth;
   f.barTop = kMarginTop + 0.05 * areaHeight;
   f.barBottom = kMarginTop + 0.95 * areaHeight;
@@ -934,10 +1109,48 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
     cairo_line_to(cr, b.x, b.y);
     cairo_stroke(cr);
   }
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
+  for (const Outline& o : picture.outlines) {
+    if (o.corners.size() < 2 || !(o.widthPx > 0.0)) {
+      continue;
+    }
+    polygonPath(cr, f, o.corners);
+    setColour(cr, o.colour);
+    cairo_set_line_width(cr, o.widthPx);
+    const std::array<double, 2> dashes{8.0, 5.0};
+    cairo_set_dash(cr, dashes.data(), o.dashed ? 2 : 0, 0.0);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0.0);
+    if (o.label.empty()) {
+      continue;
+    }
+    // Inside the top-left corner of the outline's bounding box, on a white patch.
+    double left = std::numeric_limits<double>::infinity();
+    double topY = -left;
+    for (const Vec2& c : o.corners) {
+      left = std::min(left, c.x);
+      topY = std::max(topY, c.y);
+    }
+    const Vec2 corner = f.toPixel({left, topY});
+    cairo_set_font_size(cr, 16.0);
+    cairo_text_extents_t extents;
+    cairo_text_extents(cr, o.label.c_str(), &extents);
+    const double pad = 3.0;
+    const double x = corner.x + o.widthPx + pad;
+    const double y = corner.y + o.widthPx + pad;
+    cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.85);
+    cairo_rectangle(cr, x - 1.0, y - 1.0, extents.x_advance + 2.0 * pad, extents.height + 2.0 * pad);
+    cairo_fill(cr);
+    setColour(cr, o.colour);
+    drawText(cr, o.label, x + pad - 1.0, y + pad - 1.0 - extents.y_bearing, Anchor::Left);
+  }
   cairo_restore(cr);
 
   drawMetreAxes(cr, f);
-  drawColourBar(cr, f, picture);
+  if (picture.colourBar) {
+    drawColourBar(cr, f, picture);
+  }
   if (!picture.title.empty()) {
     cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
     cairo_set_font_size(cr, 18.0);

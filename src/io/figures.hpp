@@ -27,6 +27,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace polydem {
@@ -70,6 +71,13 @@ struct Band {
   std::string label;    ///< legend entry; empty: not in the legend
 };
 
+/// A labelled vertical line at x (e.g. a field step I..V on the force curve), dashed grey
+/// across the whole plot with its label at the top; not in the legend.
+struct VerticalMark {
+  double x = 0.0;
+  std::string label;
+};
+
 /// A line plot. Labels carry their unit, e.g. "dh (m)", "F_y (N)". A legend is drawn when
 /// there is more than one series or any band has a label.
 struct LinePlot {
@@ -80,10 +88,18 @@ struct LinePlot {
   std::vector<Band> bands;
   int width = 1000;  ///< pixels
   int height = 700;  ///< pixels
+  std::vector<VerticalMark> marks{};         ///< labelled vertical lines (a mark outside x is left out)
+  std::vector<double> horizontalLines{};     ///< dashed grey guides at these y, not in the legend
+  std::optional<std::pair<double, double>> yRange{};  ///< fixed y axis [lo, hi]; else from the data
 };
 
 /// Draws `plot` into the PNG file `png`. FigureError naming the path on failure.
 void plotLines(const LinePlot& plot, const std::filesystem::path& png);
+
+/// Several line plots stacked top to bottom in one image of width x height pixels, each
+/// in an equal share of the height with its own title (e.g. "a) ..."), axes and legend;
+/// their width and height fields are ignored. FigureError when `panels` is empty.
+void plotPanels(const std::vector<LinePlot>& panels, int width, int height, const std::filesystem::path& png);
 
 enum class ColourMap {
   Sequential,  ///< viridis-like, dark purple (min) -> yellow (max); for porosity
@@ -102,6 +118,17 @@ struct Segment {
   double widthPx = 1.0;
 };
 
+/// A closed outline in the world frame (m), e.g. a sampling box, drawn `widthPx` pixels
+/// wide in `colour` (dashed when `dashed`), with `label` (if any) inside its top-left corner.
+/// Its corners take part in the picture's framing.
+struct Outline {
+  std::vector<Vec2> corners;
+  std::string label;
+  Rgb colour{0.85, 0.1, 0.1};
+  double widthPx = 2.5;
+  bool dashed = false;
+};
+
 /// A picture of grains in the world frame (m).
 struct GrainPicture {
   std::vector<std::vector<Vec2>> polygons;       ///< world-frame corners, one per grain
@@ -115,6 +142,8 @@ struct GrainPicture {
   std::vector<Segment> segments;  ///< force chains, on top of everything
   std::string title;
   int width = 1000;  ///< pixels; the height follows from the aspect ratio of the scene
+  std::vector<Outline> outlines{};  ///< e.g. the sampling boxes, on top of the segments
+  bool colourBar = true;            ///< false: no colour bar (grains of one colour)
 };
 
 /// Where the world of a GrainPicture lands in its image: pixel = offset + scale * world,
@@ -156,9 +185,39 @@ struct RosePlot {
   std::vector<Vec2> vectors;       ///< N
   std::optional<Ellipse> ellipse;  ///< drawn as the 95 % contour
   int size = 700;                  ///< pixels, square image
+  /// Half-width of both axes (N): they span [-extent, extent]. 0: roseExtent(*this).
+  double extent = 0.0;
+  /// Text drawn in the middle of an empty rose instead of nothing (e.g. "not reached").
+  std::string emptyNote{};
 };
+
+/// The largest |F_x| or |F_y| of the rose's finite vectors and of its ellipse's bounding
+/// box (N), 0 when it has neither: the half-width its axes need to show everything.
+double roseDataExtent(const RosePlot& rose);
+/// The axis half-width of a rose on its own scale: roseDataExtent plus 10 %, or 1 N when
+/// the rose is empty.
+double roseExtent(const RosePlot& rose);
+/// One axis half-width for all `roses` (N), so that they can be compared by eye: the
+/// largest roseDataExtent over all of them plus 10 %, or 1 N when all are empty.
+double commonRoseExtent(const std::vector<RosePlot>& roses);
 
 /// Draws `rose` into the PNG file `png`. FigureError naming the path on failure.
 void drawRose(const RosePlot& rose, const std::filesystem::path& png);
+
+/// Roses side by side, `columns` to a row, each square panel `panelSize` pixels, all on
+/// the axis half-width `extent` (N) — 0: commonRoseExtent(panels) — with `title` over the
+/// whole figure. Image: columns * panelSize wide, rows * panelSize + title band high
+/// (roseGridSize). The panels' own size and extent fields are ignored.
+struct RoseGrid {
+  std::string title;
+  std::vector<RosePlot> panels;
+  int columns = 3;
+  int panelSize = 500;
+  double extent = 0.0;
+};
+/// The image size (width, height in px) drawRoseGrid gives `grid`.
+std::pair<int, int> roseGridSize(const RoseGrid& grid);
+/// FigureError naming the path on failure, or when there are no panels.
+void drawRoseGrid(const RoseGrid& grid, const std::filesystem::path& png);
 
 }  // namespace polydem

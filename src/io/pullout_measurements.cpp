@@ -102,8 +102,8 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
                   pb.y, c.normalForce);
     text += line;
   }
-  (void)plateTag;
   writeFileAtomically(fieldsDirectory_ / (prefix + "chains.csv"), text);
+  writeFileAtomically(fieldsDirectory_ / (prefix + "box-forces.csv"), boxForcesCsv(world, plateTag));
 
   // The index of the steps: this step's row replaces one of the same name (a resumed
   // run measures again the records after its checkpoint).
@@ -132,7 +132,25 @@ std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World&
   return boxes(lo, hi);
 }
 
+std::string PulloutMeasurements::boxForcesCsv(const World& world, std::uint32_t plateTag) const {
+  std::string text = std::string(kBoxForcesHeader) + "\n";
+  char line[160];
+  for (const auto& [name, box] : boxes(world, plateTag))
+    for (const Vec2& f : boxStatistics(box, world, config_.contact.mu).forceVectors) {
+      std::snprintf(line, sizeof(line), "%s,%.9g,%.9g\n", name.c_str(), f.x, f.y);
+      text += line;
+    }
+  return text;
+}
+
 void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
+  if (record.dh >= 0.0 && lastDh_ < 0.0) {
+    const FieldStep start{kPullStartStep, 0.0, record.dh, record.time};
+    std::filesystem::create_directories(fieldsDirectory_);
+    writeFileAtomically(fieldsDirectory_ / (std::string("step-") + kPullStartStep + "-box-forces.csv"),
+                        boxForcesCsv(world, plateTag));
+    if (pullStartHook_) pullStartHook_(world, plateTag, start);
+  }
   for (const auto& [name, dh] : fieldSteps())
     if (record.dh >= dh && lastDh_ < dh) {
       const FieldStep step{name, dh, record.dh, record.time};
@@ -236,6 +254,8 @@ std::vector<BoxSeries> parseBoxesCsv(std::string_view text) {
                     zColumn = column("coordination_number");
   if (std::max({dhColumn, boxColumn, grainsColumn, zColumn}) >= header.size()) return series;
   const std::size_t muColumn = column("mu_eff"), downflowColumn = column("downflow_m_s");
+  const std::size_t contactsColumn = column("contacts"), phiColumn = column("phi_deg"),
+                    elongationColumn = column("elongation"), majorColumn = column("major_axis_N");
   // An optional column: NaN where it is missing or its cell is empty or not a number.
   auto optional = [&](const std::vector<std::string_view>& fields, std::size_t index) {
     double value = std::numeric_limits<double>::quiet_NaN();
@@ -263,6 +283,13 @@ std::vector<BoxSeries> parseBoxesCsv(std::string_view text) {
     it->grains.push_back(grains);
     it->effectiveFriction.push_back(optional(fields, muColumn));
     it->downflow.push_back(optional(fields, downflowColumn));
+    std::size_t contacts = 0;
+    if (contactsColumn >= fields.size() || !parseWhole(fields[contactsColumn], contacts)) contacts = 0;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    it->contacts.push_back(contacts);
+    it->phiDeg.push_back(contacts >= 2 ? optional(fields, phiColumn) : nan);
+    it->elongation.push_back(optional(fields, elongationColumn));
+    it->majorAxis.push_back(contacts >= 2 ? optional(fields, majorColumn) : nan);
   }
   return series;
 }
@@ -273,6 +300,43 @@ std::vector<BoxSeries> readBoxesCsv(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return parseBoxesCsv(text.str());
+}
+
+std::vector<std::pair<std::string, std::vector<Vec2>>> parseBoxForcesCsv(std::string_view text) {
+  std::vector<std::pair<std::string, std::vector<Vec2>>> roses;
+  std::size_t begin = 0;
+  bool header = true;
+  while (begin < text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(begin, end - begin);
+    begin = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (header) {
+      if (line != PulloutMeasurements::kBoxForcesHeader) return roses;
+      header = false;
+      continue;
+    }
+    const std::vector<std::string_view> fields = splitCommas(line);
+    Vec2 f;
+    if (fields.size() != 3 || fields[0].empty() || !parseWhole(fields[1], f.x) || !parseWhole(fields[2], f.y))
+      continue;
+    auto it = std::find_if(roses.begin(), roses.end(), [&](const auto& r) { return r.first == fields[0]; });
+    if (it == roses.end()) {
+      roses.emplace_back(std::string(fields[0]), std::vector<Vec2>{});
+      it = roses.end() - 1;
+    }
+    it->second.push_back(f);
+  }
+  return roses;
+}
+
+std::vector<std::pair<std::string, std::vector<Vec2>>> readBoxForcesCsv(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parseBoxForcesCsv(text.str());
 }
 
 std::vector<std::string> fewGrainWarnings(const std::vector<BoxSeries>& series) {

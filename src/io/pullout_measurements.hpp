@@ -69,6 +69,15 @@ class PulloutMeasurements {
   /// then (the command line draws the step's pictures here).
   using FieldStepHook = std::function<void(const World&, std::uint32_t plateTag, const FieldStep& step)>;
   void setFieldStepHook(FieldStepHook hook) { fieldStepHook_ = std::move(hook); }
+  /// Called once at the pull's start (the first record at dh >= 0 of a run that had
+  /// none), after fields/step-0-box-forces.csv is written, with step "0" (nominal dh 0).
+  void setPullStartHook(FieldStepHook hook) { pullStartHook_ = std::move(hook); }
+  /// The name of the pull start among the rose steps: "0".
+  static constexpr const char* kPullStartStep = "0";
+  static constexpr const char* kBoxForcesHeader = "box,fx_N,fy_N";
+  /// fields/step-<N>-box-forces.csv of `world`: per sampling box, the force vectors of its
+  /// rose (BoxStatistics::forceVectors, +F_N n and -F_N n per contact in the box), one row each.
+  std::string boxForcesCsv(const World& world, std::uint32_t plateTag) const;
   /// The grains' angles at the start of the pull, which the rotation field is measured
   /// from; must outlive this object (the run's own, which it fills when the pull starts).
   void setRotationReference(const RotationReference* reference) { rotationReference_ = reference; }
@@ -110,6 +119,7 @@ class PulloutMeasurements {
   double lastDh_;
   std::vector<std::string> rows_;
   FieldStepHook fieldStepHook_;
+  FieldStepHook pullStartHook_;
   const RotationReference* rotationReference_ = nullptr;
 };
 
@@ -126,6 +136,10 @@ struct BoxSeries {
   std::vector<std::size_t> grains;         ///< grain centres in the box
   std::vector<double> effectiveFriction;   ///< mu_eff; NaN for an empty cell or no such column
   std::vector<double> downflow;            ///< downflow_m_s (m/s); NaN likewise
+  std::vector<std::size_t> contacts;       ///< contacts (contact points in the box); 0 when missing
+  std::vector<double> phiDeg;              ///< phi_deg; NaN where contacts < 2 (undefined) or missing
+  std::vector<double> elongation;          ///< elongation; NaN for an empty cell (undefined) or missing
+  std::vector<double> majorAxis;           ///< major_axis_N (N); NaN where contacts < 2 or missing
   std::size_t minGrains() const;           ///< 0 when there are no rows
   std::size_t maxGrains() const;
   bool fewGrains() const { return !grains.empty() && minGrains() < kFewGrainsInBox; }
@@ -134,13 +148,20 @@ struct BoxSeries {
 };
 
 /// The series of boxes.csv text, boxes in order of first appearance. Columns are found
-/// by header name (dh_m, box, grains, coordination_number; mu_eff and downflow_m_s when
-/// present, NaN otherwise), so added or removed columns do not break it; rows that are
+/// by header name (dh_m, box, grains, coordination_number; contacts, phi_deg, elongation,
+/// major_axis_N, mu_eff and downflow_m_s when present, NaN otherwise), so added or removed columns do not break it; rows that are
 /// cut short or do not parse are skipped (a run killed mid-row leaves one; resume
 /// rewrites it). No header or a missing column: empty.
 std::vector<BoxSeries> parseBoxesCsv(std::string_view text);
 /// The same from a file; a missing file gives no series.
 std::vector<BoxSeries> readBoxesCsv(const std::filesystem::path& path);
+
+/// The rose of each sampling box at one step, from fields/step-<N>-box-forces.csv text:
+/// (box, its force vectors), boxes in order of first appearance. Rows that do not parse
+/// are skipped; no header: empty.
+std::vector<std::pair<std::string, std::vector<Vec2>>> parseBoxForcesCsv(std::string_view text);
+/// The same from a file; a missing file gives none.
+std::vector<std::pair<std::string, std::vector<Vec2>>> readBoxForcesCsv(const std::filesystem::path& path);
 
 /// One line per box that ever held fewer than kFewGrainsInBox grains, naming the box
 /// and its smallest and largest grain count; none when every box had enough.

@@ -93,6 +93,11 @@ polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp
 
 # PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
 polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures)
+# The run's figures as the command line composes them: box locations, common rose scale.
+polydem_add_test(test_run_figures LABEL unit
+  SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
+  LIBS polydem::figures polydem::io polydem::analysis)
+target_include_directories(test_run_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 
 # Robustness against faults, corrupted files, blow-ups and hostile input: damaged files
 # refused by resume and analyze; signals during writes and a full disk, with a small

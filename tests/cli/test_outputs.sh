@@ -14,6 +14,25 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 print(max(abs(float(r[sys.argv[2]])) for r in rows) if rows else "none")
 EOF
 }
+# png_size FILE: "WIDTH HEIGHT" of a PNG (from its IHDR), nothing when it is not a PNG.
+png_size() {
+  python3 - "$1" <<'EOF'
+import struct, sys
+data = open(sys.argv[1], "rb").read(32)
+if data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR":
+    print(*struct.unpack(">II", data[16:24]))
+EOF
+}
+# check_png DESCRIPTION FILE WIDTH [HEIGHT]: a non-empty PNG of that size.
+check_png() {
+  local size
+  size=$(png_size "$2" 2>/dev/null)
+  if [[ -n "${4:-}" ]]; then
+    check "$1 ($2: ${size:-not a PNG})" test "$size" = "$3 $4"
+  else
+    check "$1 ($2: ${size:-not a PNG})" test "${size%% *}" = "$3"
+  fi
+}
 # less_than A B: A < B as numbers.
 less_than() { python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < float(sys.argv[2]) else 1)" "$1" "$2"; }
 # close A B [TOL]: |A - B| <= TOL * max(1, |B|).
@@ -56,15 +75,37 @@ for csv in $(find $D -name '*.csv'); do
   check "$csv has a header row" bash -c "head -1 '$csv' | grep -q '[A-Za-z]'"
 done
 
+# --- 2b. the figures of the boxes and of the force curve ---------------------------
+check "fields: the boxes' rose vectors at the pull's start" test -s $D/fields/step-0-box-forces.csv
+check "fields: the boxes' rose vectors at step II" test -s $D/fields/step-II-box-forces.csv
+for box in 1 2 3 c b; do
+  # Steps 0, I and II of this run: one row of three panels.
+  check_png "rose of box $box: steps 0, I, II in one figure" $D/figures/rose_box_$box.png 1500 560
+done
+check "no single-step rose files any more" bash -c "! ls $D/figures/rose_box_*_step_* 2>/dev/null | grep -q ."
+check_png "direction evolution (phi, e, long axis)" $D/figures/direction_evolution.png 1000 1500
+check_png "box locations on the bed" $D/figures/box_locations.png 1100
+check_png "force curve" $D/figures/force_displacement.png 1000 700
+check_png "down-flow" $D/figures/downflow.png 1000 600
+
 # --- 3. analyze DIR ----------------------------------------------------------------
 mkdir -p $D/reanalysis/fields $D/reanalysis/figures
-touch $D/reanalysis/fields/step-IX-grains.csv $D/reanalysis/figures/rotation_step_IX.png
+touch $D/reanalysis/fields/step-IX-grains.csv $D/reanalysis/figures/rotation_step_IX.png \
+  $D/reanalysis/fields/step-IX-box-forces.csv $D/reanalysis/figures/rose_box_q.png
 echo mine > $D/reanalysis/fields/notes.txt
 polydem analyze $D --set analysis.smoothing_window_fraction=0.25
 expect_status 0 "analyze"
 R=$D/reanalysis
-check "analyze removed the step files of an earlier analysis" test ! -e $R/fields/step-IX-grains.csv -a ! -e $R/figures/rotation_step_IX.png
+check "analyze removed the step files of an earlier analysis" test ! -e $R/fields/step-IX-grains.csv -a ! -e $R/figures/rotation_step_IX.png \
+  -a ! -e $R/fields/step-IX-box-forces.csv -a ! -e $R/figures/rose_box_q.png
 check "analyze left a file of the user's alone" grep -qx mine $R/fields/notes.txt
+for box in 1 2 3 c b; do
+  check_png "analyze: rose of box $box" $D/figures/rose_box_$box.png 1500 560
+  check_png "re-analysis: rose of box $box" $R/figures/rose_box_$box.png 1500 560
+done
+check_png "analyze: direction evolution" $D/figures/direction_evolution.png 1000 1500
+check_png "re-analysis: box locations from the pull's first snapshot" $R/figures/box_locations.png 1100
+check "re-analysis: the boxes' rose vectors at the pull's start" test -s $R/fields/step-0-box-forces.csv
 check "analyze wrote step II" test -s $R/fields/step-II-grains.csv -a -s $R/figures/rotation_step_II.png
 # Step II of the re-analysis is the final snapshot: the state of the last record.
 check "re-analysis and run measure the same rotation field at the same state" \

@@ -128,6 +128,19 @@ TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
   EXPECT_EQ(series[1].effectiveFriction[1], 0.25);
   EXPECT_EQ(series[1].downflow, (std::vector<double>{0.0, 0.0}));
 
+  // The force ellipse: phi and the long axis where the box has >= 2 contacts, e where
+  // its cell is not empty (b: 3 contacts but an undefined elongation).
+  EXPECT_EQ(series[0].phiDeg, (std::vector<double>{10.0, 10.0}));
+  EXPECT_EQ(series[0].elongation, (std::vector<double>{1.5, 1.5}));
+  EXPECT_EQ(series[0].majorAxis, (std::vector<double>{2.0, 2.0}));
+  EXPECT_EQ(series[1].contacts, (std::vector<std::size_t>{3, 3}));
+  EXPECT_EQ(series[1].phiDeg, (std::vector<double>{0.0, 0.0}));
+  EXPECT_TRUE(std::isnan(series[1].elongation[0]) && std::isnan(series[1].elongation[1]));
+  const std::vector<BoxSeries> one = parseBoxesCsv(std::string(PulloutMeasurements::kBoxesHeader) +
+                                                   "\n0,0,3,2,0,0,0.5,1,0,,0,,0\n");
+  ASSERT_EQ(one.size(), 1u);  // one contact: no ellipse
+  EXPECT_TRUE(std::isnan(one[0].phiDeg[0]) && std::isnan(one[0].elongation[0]) && std::isnan(one[0].majorAxis[0]));
+
   // The old layout (with the mean force columns) reads alike: columns go by name.
   const std::vector<BoxSeries> old = parseBoxesCsv(
       "time_s,dh_m,box,grains,grains_counted,coordination_number,porosity,contacts,force_mean_x_N,force_mean_"
@@ -156,6 +169,20 @@ TEST(BoxesCsv, OneWarningPerBoxWithFewGrainsNamingItsRange) {
   EXPECT_NE(warnings[1].find("box b "), std::string::npos) << warnings[1];
   EXPECT_NE(warnings[1].find(" 4 to 11 grains"), std::string::npos) << warnings[1];
   EXPECT_EQ(warnings[1].find('\n'), std::string::npos);
+}
+
+TEST(BoxesCsv, BoxForcesFileGivesEachBoxItsRoseVectors) {
+  const auto roses = parseBoxForcesCsv(std::string(PulloutMeasurements::kBoxForcesHeader) +
+                                       "\n1,3,-4\n1,-3,4\nc,0.5,2\nc,x,1\n1,1,2\n");
+  ASSERT_EQ(roses.size(), 2u);
+  EXPECT_EQ(roses[0].first, "1");
+  ASSERT_EQ(roses[0].second.size(), 3u);
+  EXPECT_EQ(roses[0].second[1].x, -3.0);
+  EXPECT_EQ(roses[0].second[1].y, 4.0);
+  EXPECT_EQ(roses[1].first, "c");
+  EXPECT_EQ(roses[1].second.size(), 1u);  // the row that does not parse is skipped
+  EXPECT_TRUE(parseBoxForcesCsv("box,x\n1,2\n").empty());
+  EXPECT_TRUE(readBoxForcesCsv("no-such-file.csv").empty());
 }
 
 }  // namespace

@@ -375,6 +375,102 @@ TEST_F(FiguresTest, RoseWithEllipse) {
   EXPECT_EQ(emptyImage.width(), 400);
 }
 
+TEST(RoseScale, CommonExtentIsTheLargestComponentOfAllRosesPlusTenPercent) {
+  RosePlot a;
+  a.vectors = {{3.0, -4.0}, {-3.0, 4.0}};
+  RosePlot b;
+  b.vectors = {{-12.0, 1.0}, {12.0, -1.0}, {std::nan(""), 100.0}};  // the NaN one is left out
+  RosePlot c;  // empty: no say
+  EXPECT_DOUBLE_EQ(roseDataExtent(a), 4.0);
+  EXPECT_DOUBLE_EQ(roseDataExtent(b), 12.0);
+  EXPECT_DOUBLE_EQ(roseDataExtent(c), 0.0);
+  EXPECT_DOUBLE_EQ(commonRoseExtent({a, b, c}), 1.1 * 12.0);
+  EXPECT_DOUBLE_EQ(commonRoseExtent({c, a}), 1.1 * 4.0);
+  EXPECT_DOUBLE_EQ(roseExtent(a), 1.1 * 4.0);
+  EXPECT_DOUBLE_EQ(commonRoseExtent({c}), 1.0);
+  EXPECT_DOUBLE_EQ(commonRoseExtent({}), 1.0);
+  // An ellipse reaching further than its points sets the extent: centre 1 + semi-axis 20.
+  a.ellipse = Ellipse{{1.0, 0.0}, 20.0, 2.0, 0.0};
+  EXPECT_DOUBLE_EQ(commonRoseExtent({a, b}), 1.1 * 21.0);
+}
+
+TEST_F(FiguresTest, RoseGridHasOnePanelPerRoseAtTheGridSize) {
+  RoseGrid grid;
+  grid.title = "Normal forces in box 1; all roses on one scale";
+  grid.panelSize = 300;
+  for (int i = 0; i < 6; ++i) {
+    RosePlot rose;
+    rose.title = "step " + std::to_string(i);
+    if (i < 4) {
+      rose.vectors = {{10.0 * i, 5.0}, {-10.0 * i, -5.0}, {2.0, 8.0 * i}, {-2.0, -8.0 * i}};
+      rose.ellipse = Ellipse{{0.0, 0.0}, 10.0 * i + 1.0, 5.0, 30.0};
+    } else {
+      rose.emptyNote = "not reached";
+    }
+    grid.panels.push_back(rose);
+  }
+  const auto [width, height] = roseGridSize(grid);
+  EXPECT_EQ(width, 900);
+  EXPECT_GT(height, 600);
+  const fs::path png = dir_ / "rose_box_1.png";
+  drawRoseGrid(grid, png);
+  expectOnlyFile(dir_, png);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), width);
+  EXPECT_EQ(image.height(), height);
+  EXPECT_GT(image.variance(), 0.0);
+  EXPECT_THROW(drawRoseGrid(RoseGrid{}, dir_ / "none.png"), FigureError);
+}
+
+TEST_F(FiguresTest, StackedPanelsWithMarksGuidesAndAFixedRange) {
+  LinePlot phi{"a) phi", "dh (m)", "phi (deg)", {{"box 1", {0.0, 0.01, 0.02}, {10.0, 170.0, 90.0}, LineStyle::Markers, std::nullopt}}, {}};
+  phi.yRange = std::pair{0.0, 180.0};
+  phi.horizontalLines = {90.0, 180.0};
+  LinePlot e{"b) e", "dh (m)", "e (-)", {{"box 1", {0.0, 0.01, 0.02}, {1.0, std::nan(""), 3.0}, LineStyle::Line, std::nullopt}}, {}};
+  e.marks = {{0.005, "I"}, {0.015, "II"}, {1.0, "outside"}};
+  const fs::path png = dir_ / "direction_evolution.png";
+  plotPanels({phi, e}, 800, 1000, png);
+  expectOnlyFile(dir_, png);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image.width(), 800);
+  EXPECT_EQ(image.height(), 1000);
+  EXPECT_GT(image.variance(), 0.0);
+  EXPECT_THROW(plotPanels({}, 800, 1000, dir_ / "none.png"), FigureError);
+}
+
+TEST_F(FiguresTest, OutlinesAreDrawnWhereTheirCornersAre) {
+  GrainPicture picture;
+  picture.polygons = {square({0.5, 0.5}, 0.4)};
+  picture.values = {std::nan("")};
+  picture.colourBar = false;
+  const Rgb green{0.0, 0.8, 0.0};
+  Outline box;
+  box.corners = square({0.3, 0.3}, 0.1);
+  box.colour = green;
+  box.widthPx = 4.0;
+  box.label = "1";
+  picture.outlines = {box};
+  const fs::path png = dir_ / "box_locations.png";
+  drawGrains(picture, png);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  const GrainFrame f = grainFrame(picture);
+  EXPECT_EQ(image.width(), f.width);
+  EXPECT_EQ(image.height(), f.height);
+  // The middle of the outline's right and bottom edges, and not its inside.
+  const Vec2 right = f.toPixel({0.4, 0.3});
+  const Vec2 bottom = f.toPixel({0.3, 0.2});
+  const Vec2 inside = f.toPixel({0.33, 0.27});
+  expectColour(image.at(static_cast<int>(right.x), static_cast<int>(right.y)), green, 10);
+  expectColour(image.at(static_cast<int>(bottom.x), static_cast<int>(bottom.y)), green, 10);
+  EXPECT_TRUE(differs(image.at(static_cast<int>(inside.x), static_cast<int>(inside.y)), {0, 204, 0}));
+  // Without a colour bar the scene takes the room on the right.
+  picture.colourBar = true;
+  EXPECT_GT(f.plotRight, grainFrame(picture).plotRight);
+}
+
 TEST_F(FiguresTest, SeriesBandIsShadedInItsColourAboutTheCurve) {
   // A flat curve at 0 with a band of -+1, in red: just above the curve (the middle of the
   // axes box; no legend with one series) the band tints the background; without the

@@ -1,0 +1,130 @@
+// The run's figures as the command line composes them (apps/polydem/run_figures.cpp):
+// the box-location picture outlines exactly the sampling boxes of PulloutMeasurements,
+// and the roses of a run share one scale, the largest force of any box at any step.
+#include "run_figures.hpp"
+
+#include "geometry/convex_polygon.hpp"
+#include "io/figures.hpp"
+#include "io/files.hpp"
+#include "io/pullout_measurements.hpp"
+#include "world/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace polydem::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+RunConfig smallConfig() {
+  RunConfig config;
+  config.box.width = 0.4;
+  config.plate.width = 0.1;  // s = 0.25: boxes of 0.025 m
+  config.plate.thickness = 0.01;
+  return config;
+}
+
+TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
+  const RunConfig config = smallConfig();
+  WorldSettings settings;
+  settings.gravity = {0.0, 0.0};
+  World world(settings);
+  world.addWall(rectangle({0.0, -0.02}, {0.4, 0.0}));
+  const std::uint32_t plate = world.addDrivenBody(rectangle({0.15, 0.1}, {0.25, 0.11}), {0.0, 0.01});
+  const ConvexPolygon square = rectangle({-0.005, -0.005}, {0.005, 0.005});
+  world.addGrain(square, {0.1, 0.05}, 0.0, 1000.0);
+  world.addGrain(square, {0.3, 0.15}, 0.0, 1000.0);
+
+  const GrainPicture picture = boxLocationPicture(world, plate, config);
+  const auto boxes = PulloutMeasurements(config, {}).boxes(world, plate);
+  ASSERT_EQ(boxes.size(), 5u);
+  ASSERT_EQ(picture.outlines.size(), boxes.size() + 1);  // and the dashed centre line
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const auto& [name, box] = boxes[i];
+    const Outline& o = picture.outlines[i];
+    EXPECT_EQ(o.label, name);
+    ASSERT_EQ(o.corners.size(), 4u);
+    for (const Vec2& c : o.corners) {
+      EXPECT_TRUE(c.x == box.xMin || c.x == box.xMax) << name;
+      EXPECT_TRUE(c.y == box.yMin || c.y == box.yMax) << name;
+    }
+    EXPECT_EQ(o.corners[0].x, box.xMin);
+    EXPECT_EQ(o.corners[0].y, box.yMin);
+    EXPECT_EQ(o.corners[2].x, box.xMax);
+    EXPECT_EQ(o.corners[2].y, box.yMax);
+  }
+  // Box 1 sits on the plate's top right corner, box b on the bottom: the definitions.
+  EXPECT_EQ(boxes[0].first, "1");
+  EXPECT_DOUBLE_EQ(boxes[0].second.xMin, 0.25);
+  EXPECT_DOUBLE_EQ(boxes[0].second.yMin, 0.11);
+  EXPECT_DOUBLE_EQ(boxes[0].second.xMax, 0.275);
+  EXPECT_EQ(boxes[4].first, "b");
+  EXPECT_DOUBLE_EQ(boxes[4].second.yMin, 0.0);
+  EXPECT_EQ(picture.polygons.size(), 2u);      // the grains
+  EXPECT_EQ(picture.solidPolygons.size(), 2u);  // the wall and the plate
+  EXPECT_FALSE(picture.colourBar);
+}
+
+class RoseFigures : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("polydem_rose_figures_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+  fs::path dir_;
+};
+
+TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
+  const RunConfig config = smallConfig();
+  // Step 0: box 1 has F up to 30 N; step II: box c has the run's largest, |F_y| = 250 N;
+  // steps I, III-V were not reached (no file).
+  writeFileAtomically(dir_ / "step-0-box-forces.csv",
+                      "box,fx_N,fy_N\n1,30,-10\n1,-30,10\n2,5,5\n2,-5,-5\n");
+  writeFileAtomically(dir_ / "step-II-box-forces.csv",
+                      "box,fx_N,fy_N\nc,20,250\nc,-20,-250\n3,1,2\n3,-1,-2\n");
+  writeFileAtomically(dir_ / "steps.csv", "step,nominal_dh_m,dh_m,time_s\nII,0.0025,0.0026,0.26\n");
+  const std::vector<RoseGrid> grids = roseFigures(config, dir_);
+  ASSERT_EQ(grids.size(), 5u);  // boxes 1, 2, 3, c, b
+  std::vector<RosePlot> all;
+  for (const RoseGrid& grid : grids) {
+    ASSERT_EQ(grid.panels.size(), 6u);  // steps 0, I..V
+    all.insert(all.end(), grid.panels.begin(), grid.panels.end());
+  }
+  // The largest is the ellipse's reach or 250 N, whichever is more, plus 10 %.
+  const double expected = commonRoseExtent(all);
+  EXPECT_GE(expected, 1.1 * 250.0);
+  for (const RoseGrid& grid : grids) {
+    EXPECT_DOUBLE_EQ(grid.extent, expected);
+    EXPECT_NE(grid.title.find("one scale"), std::string::npos) << grid.title;
+  }
+  // Box 1 at step 0 holds its two vectors; box c at step II its two; step I not reached.
+  EXPECT_EQ(grids[0].panels[0].vectors.size(), 2u);
+  EXPECT_EQ(grids[3].panels[2].vectors.size(), 2u);
+  EXPECT_EQ(grids[3].panels[2].title, "II: dh = 0.0026 m");
+  EXPECT_TRUE(grids[0].panels[1].vectors.empty());
+  EXPECT_EQ(grids[0].panels[1].emptyNote, "not reached");
+  EXPECT_EQ(grids[4].panels[0].emptyNote, "no contacts in the box");  // b at step 0
+
+  drawRoseFigures(config, dir_, dir_ / "figures");
+  for (const char* name : {"1", "2", "3", "c", "b"})
+    EXPECT_GT(fs::file_size(dir_ / "figures" / ("rose_box_" + std::string(name) + ".png")), 1000u);
+}
+
+TEST_F(RoseFigures, NoStepFileNoRoses) {
+  EXPECT_TRUE(roseFigures(smallConfig(), dir_).empty());
+  drawRoseFigures(smallConfig(), dir_, dir_ / "figures");
+  EXPECT_FALSE(fs::exists(dir_ / "figures"));
+}
+
+}  // namespace
+}  // namespace polydem::app

@@ -30,8 +30,11 @@
 // porosity on a grid of cells one mean grain diameter wide), fields/step-<N>-grains.csv
 // (per grain: position, v_y relative to v_plate, rotation since the start of the pull,
 // contacts) and fields/step-<N>-chains.csv (force chains: centre A, contact point,
-// centre B, F_N). fields/steps.csv lists the steps written: name, the nominal dh, the
-// dh and pull time of the state they were measured on (the first at or past it).
+// centre B, F_N), fields/step-<N>-box-forces.csv (per sampling box its rose: the
+// symmetrised force vectors, box,fx_N,fy_N). fields/steps.csv lists the steps written:
+// name, the nominal dh, the dh and pull time of the state they were measured on (the
+// first at or past it). At the pull's start (the first record, dh = 0) only
+// fields/step-0-box-forces.csv is written, the roses' step 0; it is not a row of steps.csv.
 //
 // Rotation: the paper's "cumulative rotation theta (integrated, not wrapped)" is the
 // turn since the pull started, angle(now) - angle(pull start) per tag, from the

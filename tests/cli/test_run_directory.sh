@@ -25,10 +25,10 @@ check "$D/snapshots has ParaView indexes" test -s "$D/snapshots/grains.pvd" -a -
 check "$D/boxes.csv has a header and five rows per record" \
   test "$(($(wc -l < "$D/boxes.csv") - 1))" -eq "$((5 * ($(wc -l < "$D/pullout.csv") - 1)))"
 for figure in force_displacement alpha d_force coordination mu_eff downflow porosity_step_I velocity_step_I rotation_step_I \
-  rose_box_c_step_I; do
+  rose_box_c direction_evolution box_locations; do
   check "$D/figures/$figure.png is a PNG" bash -c "head -c 8 '$D/figures/$figure.png' | od -An -tx1 | grep -q '89 50 4e 47'"
 done
-for kind in porosity grains chains; do
+for kind in porosity grains chains box-forces; do
   check "$D/fields/step-I-$kind.csv exists (dh passed step I)" test -s "$D/fields/step-I-$kind.csv"
 done
 

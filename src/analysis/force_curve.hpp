@@ -53,11 +53,11 @@
 // and drop of phase 1 into one fit, and a window fine enough for the peak has 30 times
 // the curvature noise at phase 3 (it grows as w^-2.5). So the window is half the
 // displacement, w = 0.5 dh (a transition at dh is located to about +-25 % of dh), never
-// narrower than plateWidth / 80 (0.005 m on the paper's plate: half the peak's
-// displacement, so the rise to it spans two windows) and never wider than
-// plateWidth / 20 (0.02 m, the window that separates phase 2 from phase 3 on noisy
-// curves, reached at dh = 0.04 m). Both bounds scale with the plate, as the paper's
-// steps and fit range do in polydem. The persistence spans (convexSpanWindows,
+// narrower than plateWidth / 800 (0.5 mm on the paper's plate, the dh of step I; where
+// that holds fewer than 5 samples the window is widened as always) and never wider than
+// plateWidth / 10 (0.04 m, reached at dh = 0.08 m, where the fit range begins: there
+// phase 2's weak curvature has to be told from noise). Both bounds scale with the plate,
+// as the paper's steps and fit range do in polydem. The persistence spans (convexSpanWindows,
 // linearSpanWindows) count in the local window where the stretch starts. Validated on
 // the synthetic curve F = F0 + A (dh/dp) exp(1 - dh/dp) - s dh (peak at dp, F'' = 0 at
 // 2 dp, |F''| below 5 % of its convex maximum from about 7.75 dp) with dp = 0.01 m and
@@ -266,8 +266,8 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
 
 /// The smoothing of a pullout's force curve, from the physics of the pullout (header
 /// comment, "Window of a pullout"): a window growing with dh, half the displacement
-/// (windowGrowth 0.5), between plateWidth / 80 and plateWidth / 20 (0.005 and 0.02 m for
-/// the paper's 0.4 m plate). windowFraction > 0 asks instead for one window of that
+/// (windowGrowth 0.5), between plateWidth / 800 and plateWidth / 10 (0.0005 and 0.04 m
+/// for the paper's 0.4 m plate). windowFraction > 0 asks instead for one window of that
 /// fraction of the dh range (analysis.smoothing_window_fraction).
 PhaseSettings pulloutPhaseSettings(double plateWidth, double windowFraction = 0.0);
 

@@ -32,6 +32,7 @@ add_library(polydem_io
   io/scene_toml.cpp
   io/scene_sources.cpp
   io/scene_output.cpp
+  io/sweep.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
 target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis PRIVATE tomlplusplus::tomlplusplus)

@@ -27,6 +27,11 @@ struct RunArguments {
 
 /// Resolves the configuration (preset, file, overrides) and validates it.
 RunConfig resolveConfig(const RunArguments& args);
+/// The text of a configuration file; ConfigError naming it when it cannot be read.
+std::string readConfigText(const std::string& path);
+/// Whether `polydem resume --set` may change `key` (it does not shape the state a
+/// checkpoint holds).
+bool changeableOnResume(const std::string& key);
 
 struct ResumeArguments {
   std::string directory;
@@ -75,8 +80,26 @@ DhRange parseFitRange(const std::string& text);
 /// Fewer samples than this in the linear fit's range draw a warning.
 inline constexpr std::size_t kFewFitPoints = 20;
 
-/// Force curves and cone angles of several runs overlaid, into `out`.
-int compareCommand(const std::vector<std::string>& directories, const std::string& out);
+/// Force curves with their fits, cone angles, d_force and Z of boxes 1 and c of several
+/// runs overlaid, into `out`; the legend gives the values of `labelKeys` (none: the
+/// settings that differ between the runs).
+int compareCommand(const std::vector<std::string>& directories, const std::string& out,
+                   const std::vector<std::string>& labelKeys);
+
+struct SweepArguments {
+  std::string preset;                ///< --preset
+  std::string configFile;            ///< positional FILE.toml
+  std::vector<std::string> sets;     ///< --set KEY=VALUE (every run) or KEY=V1,V2,... (an axis)
+  std::string seeds;                 ///< --seeds LIST: a run.seed axis
+  bool seedsGiven = false;
+  std::string out;                   ///< --out DIR
+  std::string part;                  ///< --part K/N; empty: every point
+  int threads = 0;                   ///< 0: all cores
+};
+/// `polydem sweep`: one run directory per point of the grid (io/sweep.hpp), each run
+/// or resumed as `polydem run` and `polydem resume` do, then sweep.csv, sweep.md and
+/// the overlay figures.
+int sweepCommand(const SweepArguments& args);
 
 int defaultThreads();
 

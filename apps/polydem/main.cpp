@@ -74,6 +74,33 @@ int main(int argc, char** argv) {
   CLI::App* compare = app.add_subcommand("compare", "overlay the force curves and cone angles of several runs");
   compare->add_option("directories", compareDirectories, "run directories")->required();
   compare->add_option("--out", compareOut, "folder for the figures (default compare)");
+  std::vector<std::string> compareLabels;
+  compare
+      ->add_option("--label", compareLabels,
+                   "a key whose value per run the legend shows, e.g. --label contact.mu (repeatable; default: "
+                   "the settings that differ)")
+      ->allow_extra_args(false);
+
+  SweepArguments sweepArgs;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "a grid of runs over lists of values (e.g. contact.mu), one run directory each, with sweep.csv, "
+               "sweep.md and overlay figures; resumes after a stop");
+  sweep->add_option("config", sweepArgs.configFile, "configuration file (TOML), as for `polydem run`");
+  sweep->add_option("--preset", sweepArgs.preset, "start from a preset (see `polydem presets`)");
+  sweep
+      ->add_option("--set", sweepArgs.sets,
+                   "KEY=V1,V2,... a list of values to sweep (several lists make a grid), or KEY=VALUE for every "
+                   "run (repeatable)")
+      ->allow_extra_args(false);
+  CLI::Option* seedsOption =
+      sweep->add_option("--seeds", sweepArgs.seeds, "a list of run.seed values, e.g. 1,2,3 (the innermost axis)");
+  sweep->add_option("--out", sweepArgs.out, "the sweep's folder: a run directory per point, sweep.csv, sweep.md, figures/")
+      ->required();
+  sweep->add_option("--part", sweepArgs.part,
+                    "K/N: run only the K-th of N shares of the points (point i when i mod N = K-1), e.g. for a job "
+                    "array");
+  sweep->add_option("--threads", sweepArgs.threads, "threads per run (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
 
   BenchArguments benchArgs;
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
@@ -132,7 +159,11 @@ int main(int argc, char** argv) {
       return analyzeForceCsvCommand(forceCsvArgs);
     }
     if (bench->parsed()) return benchCommand(benchArgs);
-    if (compare->parsed()) return compareCommand(compareDirectories, compareOut);
+    if (compare->parsed()) return compareCommand(compareDirectories, compareOut, compareLabels);
+    if (sweep->parsed()) {
+      sweepArgs.seedsGiven = seedsOption->count() > 0;
+      return sweepCommand(sweepArgs);
+    }
   } catch (const polydem::ConfigError& e) {
     std::fprintf(stderr, "polydem: error: %s\n", e.what());
     return kExitUserError;

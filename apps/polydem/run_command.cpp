@@ -37,10 +37,6 @@ std::string newestCheckpointName(const RunDirectory& dir) {
 
 constexpr long kChunkSteps = 2000;  // steps between checks for signals and output
 
-std::string readText(const std::string& path) {
-  const std::vector<char> bytes = readFile(path);
-  return std::string(bytes.begin(), bytes.end());
-}
 
 std::filesystem::path bedCachePath(const RunConfig& config) {
   char name[64];
@@ -287,18 +283,22 @@ int defaultThreads() {
 #endif
 }
 
+std::string readConfigText(const std::string& path) {
+  try {
+    const std::vector<char> bytes = readFile(path);
+    return std::string(bytes.begin(), bytes.end());
+  } catch (const FileError& e) {
+    throw ConfigError(std::string(e.what()));
+  }
+}
+
 RunConfig resolveConfig(const RunArguments& args) {
   if (!args.preset.empty() && !args.configFile.empty())
     throw ConfigError("give either --preset or a configuration file, not both (a file can name its preset in "
                       "[run] preset)");
   RunConfig config;
   if (!args.configFile.empty()) {
-    std::string text;
-    try {
-      text = readText(args.configFile);
-    } catch (const FileError& e) {
-      throw ConfigError(std::string(e.what()));
-    }
+    const std::string text = readConfigText(args.configFile);
     std::string base = presetNamedIn(text, args.configFile);
     if (base.empty()) base = "default";
     const auto preset = presetConfig(base);
@@ -317,12 +317,7 @@ RunConfig resolveConfig(const RunArguments& args) {
 
 int runCommand(const RunArguments& args) {
   if (!args.configFile.empty()) {
-    std::string text;
-    try {
-      text = readText(args.configFile);
-    } catch (const FileError& e) {
-      throw ConfigError(std::string(e.what()));
-    }
+    const std::string text = readConfigText(args.configFile);
     if (isSceneText(text, args.configFile)) return runSceneCommand(args);
   }
   const RunConfig config = resolveConfig(args);
@@ -340,8 +335,6 @@ int runCommand(const RunArguments& args) {
   return drive(run, dir, config, threads);
 }
 
-namespace {
-
 /// The tables `polydem resume --set` may change: how the run is integrated, checked,
 /// written and analysed. The others (grains, box, plate, deposition, pull, seed) shape
 /// the state already in the checkpoint; changing them takes a new run.
@@ -352,6 +345,8 @@ bool changeableOnResume(const std::string& key) {
   // longer gives the bed a longer limit would have given from the start.
   return key == "deposition.max_settle_time" || key == "deposition.allow_unsettled";
 }
+
+namespace {
 
 std::string keyOf(const std::string& assignment) {
   std::string key = assignment.substr(0, assignment.find('='));
@@ -365,12 +360,7 @@ std::string keyOf(const std::string& assignment) {
 int resumeCommand(const ResumeArguments& args) {
   RunDirectory dir = RunDirectory::open(args.directory);
   {
-    std::string text;
-    try {
-      text = readText(dir.configPath().string());
-    } catch (const FileError& e) {
-      throw ConfigError(std::string(e.what()));
-    }
+    const std::string text = readConfigText(dir.configPath().string());
     if (isSceneText(text, dir.configPath().string())) {
       if (!args.overrides.empty())
         throw ConfigError("resume --set: " + dir.configPath().string() +

@@ -429,6 +429,12 @@ std::string writeConfig(const RunConfig& config) {
   return out.str();
 }
 
+std::vector<std::pair<std::string, std::string>> configValues(const RunConfig& config) {
+  std::vector<std::pair<std::string, std::string>> values;
+  for (const Key& k : keys()) values.emplace_back(k.name, k.write(config));
+  return values;
+}
+
 std::vector<std::string> configKeys() {
   std::vector<std::string> names;
   for (const Key& k : keys()) names.push_back(k.name);

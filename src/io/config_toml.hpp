@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace polydem {
@@ -47,6 +48,10 @@ void validateConfig(const RunConfig& config);
 /// The fully resolved configuration as TOML, every key written, units as comments.
 /// parseConfig(writeConfig(c)) == c, exactly (doubles are written with 17 digits).
 std::string writeConfig(const RunConfig& config);
+
+/// Every key ("table.key") with its value as run.toml writes it (TOML text), in the
+/// order of writeConfig.
+std::vector<std::pair<std::string, std::string>> configValues(const RunConfig& config);
 
 /// Every key as "table.key", in the order of writeConfig.
 std::vector<std::string> configKeys();

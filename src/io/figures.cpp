@@ -255,6 +255,12 @@ constexpr std::array<Rgb, 8> kPalette{{{0.122, 0.467, 0.706},
                                        {0.890, 0.467, 0.761},
                                        {0.090, 0.745, 0.812}}};
 
+}  // namespace
+
+Rgb paletteColour(std::size_t index) { return kPalette[index % kPalette.size()]; }
+
+namespace {
+
 /// A PLplot stream drawing into a white Cairo image; ends the stream on destruction.
 class PlplotCanvas {
  public:

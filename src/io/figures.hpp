@@ -82,6 +82,10 @@ struct LinePlot {
   int height = 700;  ///< pixels
 };
 
+/// The colour a Series without its own colour gets as the `index`-th curve of a plot
+/// (so that a second curve, a fit say, can be drawn in the same colour).
+Rgb paletteColour(std::size_t index);
+
 /// Draws `plot` into the PNG file `png`. FigureError naming the path on failure.
 void plotLines(const LinePlot& plot, const std::filesystem::path& png);
 

@@ -94,8 +94,7 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   CLI::Option* seedsOption =
       sweep->add_option("--seeds", sweepArgs.seeds, "a list of run.seed values, e.g. 1,2,3 (the innermost axis)");
-  sweep->add_option("--out", sweepArgs.out, "the sweep's folder: a run directory per point, sweep.csv, sweep.md, figures/")
-      ->required();
+  sweep->add_option("--out", sweepArgs.out, "the sweep's folder (required): a run directory per point, sweep.csv, sweep.md, figures/");
   sweep->add_option("--part", sweepArgs.part,
                     "K/N: run only the K-th of N shares of the points (point i when i mod N = K-1), e.g. for a job "
                     "array");

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 namespace polydem::app {
 namespace {
@@ -106,17 +107,26 @@ int sweepCommand(const SweepArguments& args) {
                       "configuration file)");
   // Lists of two or more values are axes, single values go to every run; --seeds is
   // always an axis, the innermost.
+  // A single value given again replaces the first, as in `polydem run`; a key may be
+  // an axis only once and not also a single value.
   std::vector<SweepAxis> axes;
   std::vector<std::string> everyRun;
-  std::vector<std::string> keys;
+  std::map<std::string, std::size_t> singles;  // key -> index in everyRun
   auto add = [&](SweepAxis axis, const std::string& given) {
-    if (std::find(keys.begin(), keys.end(), axis.key) != keys.end())
-      throw ConfigError("sweep " + given + ": '" + axis.key + "' is given twice (one --set per key)");
-    keys.push_back(axis.key);
-    if (axis.values.size() == 1 && given.starts_with("--set"))
-      everyRun.push_back(axis.key + "=" + axis.values.front());
-    else
+    const bool single = axis.values.size() == 1 && given.starts_with("--set");
+    const bool isAxis = std::any_of(axes.begin(), axes.end(), [&](const SweepAxis& a) { return a.key == axis.key; });
+    if (isAxis || (!single && singles.contains(axis.key)))
+      throw ConfigError("sweep " + given + ": '" + axis.key +
+                        "' is given twice (a key is either one list of values or one value for every run)");
+    const std::string assignment = axis.key + "=" + axis.values.front();
+    if (!single)
       axes.push_back(std::move(axis));
+    else if (const auto it = singles.find(axis.key); it != singles.end())
+      everyRun[it->second] = assignment;
+    else {
+      singles[axis.key] = everyRun.size();
+      everyRun.push_back(assignment);
+    }
   };
   for (const std::string& set : args.sets) add(parseSweepAxis(set, "--set"), "--set " + set);
   if (args.seedsGiven) add(parseSweepAxis("run.seed=" + args.seeds, "--seeds"), "--seeds " + args.seeds);
@@ -124,6 +134,8 @@ int sweepCommand(const SweepArguments& args) {
     throw ConfigError("sweep: nothing to sweep: give --set KEY=V1,V2,... with two or more values, or --seeds "
                       "LIST (a single run is `polydem run`)");
   const std::vector<SweepPoint> points = sweepPoints(axes);
+  if (args.out.empty())
+    throw ConfigError("sweep --out DIR is required: the folder for the sweep's run directories and tables");
   const SweepPart part = args.part.empty() ? SweepPart{} : parseSweepPart(args.part);
   const fs::path out = args.out;
 

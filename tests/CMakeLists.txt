@@ -88,6 +88,9 @@ polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS po
 # summary.json's stable cone angle on synthetic records.
 polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp LIBS polydem::io)
 
+# polydem sweep's grid, --part shares and its table read from summary.json.
+polydem_add_test(test_sweep LABEL unit SOURCES io/test_sweep.cpp LIBS polydem::io)
+
 # Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
 

@@ -90,7 +90,7 @@ Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, 
 
 std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs, const std::filesystem::path& out) {
   std::filesystem::create_directories(out);
-  LinePlot force{"Pullout force against plate displacement (dashed: phase-3 linear fits)",
+  LinePlot force{"Pullout force, dashed: phase-3 linear fits",
                  "dh (m)", "F_y (N)", {}, {}, 1100, 700};
   LinePlot alpha{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {}, {}, 1100, 700};
   LinePlot dForce{"Force-weighted distance of plate contacts from its centre", "dh (m)",

@@ -11,7 +11,6 @@ extern "C" void onStopSignal(int signal) { stopSignal = signal; }
 }  // namespace
 
 void installStopHandlers() {
-  stopSignal = 0;
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
   // A closed terminal or ssh session; a SIGHUP that is ignored already (nohup) stays so.

@@ -5,7 +5,9 @@
 
 namespace polydem::app {
 
-/// Installs the handlers and clears any earlier request.
+/// Installs the handlers. A request made earlier in the process stands: `polydem sweep`
+/// installs them before its first run, and a signal between two of its runs stops the
+/// next one at its first check.
 void installStopHandlers();
 /// The signal that asked to stop, or 0.
 int stopRequested();

@@ -11,6 +11,7 @@
 // directory compared with it, before anything is written: bad input leaves nothing.
 #include "commands.hpp"
 #include "overlay_figures.hpp"
+#include "stop_signal.hpp"
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
@@ -158,6 +159,7 @@ int sweepCommand(const SweepArguments& args) {
 
   // Everything is checked: from here on DIR may change.
   fs::create_directories(out);
+  installStopHandlers();  // a signal between two runs stops the sweep too
   int status = kExitOk;
   for (std::size_t i = 0; i < planned.size(); ++i) {
     const PlannedPoint& p = planned[i];
@@ -193,6 +195,7 @@ int sweepCommand(const SweepArguments& args) {
       std::fprintf(stderr, "polydem: error: sweep point %s: %s\n", p.point.name.c_str(), e.what());
       rc = kExitFailure;
     }
+    if (rc == kExitOk && stopRequested() != 0) rc = 128 + stopRequested();  // after the run's end
     if (rc > 128) {  // stopped by a signal: the sweep stops with it, to be run again
       writeTable(out, axes, points);
       std::fprintf(stderr, "polydem: sweep stopped at point %s; run the same command again to go on\n",

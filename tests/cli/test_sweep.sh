@@ -70,6 +70,20 @@ else
   fail "the sweep ended (status $STOP_RC) before SIGKILL (checkpoint of step 30000 of mu=0.5)"
 fi
 
+note "the same sweep stopped with SIGTERM in its first point, then run again"
+POLYDEM_CACHE="$WORK/cache-term" start term "${LONG[@]}" --out term
+if stop_when term/mu=0.25 "$PID" 30000 0.01 TERM; then
+  check "SIGTERM stops the sweep with status 143 (got $STOP_RC)" test "$STOP_RC" -eq 143
+  check "the stopped sweep's table: first point stopped, second pending" \
+    test "$(tail -n +2 term/sweep.csv | cut -d, -f1,3 | tr '\n' ' ')" == "mu=0.25,stopped mu=0.5,pending "
+  check "the message says how to go on" grep -q "run the same command again" term.stderr
+  POLYDEM_CACHE="$WORK/cache-term" polydem "${LONG[@]}" --out term
+  expect_status 0 "sweep run again after SIGTERM"
+  check "sweep.csv after SIGTERM and a second sweep is the uninterrupted one's" cmp long-ref/sweep.csv term/sweep.csv
+else
+  fail "the sweep ended (status $STOP_RC) before SIGTERM (checkpoint of step 30000 of mu=0.25)"
+fi
+
 # --- --part K/N -------------------------------------------------------------------
 note "--part 1/2 and --part 2/2 into one folder"
 POLYDEM_CACHE="$WORK/cache-parts" polydem "${SWEEP[@]}" --out parts --part 1/2

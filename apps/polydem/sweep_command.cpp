@@ -65,10 +65,8 @@ PointState inspect(const fs::path& folder, const RunConfig& config) {
                         theirs[i].second + " there, " + ours[i].second +
                         " for this sweep); give another --out or move it away");
   if (readRunResult(folder).status == RunResult::Status::Finished) return PointState::Finished;
-  std::vector<fs::path> checkpoints;
-  for (const fs::directory_entry& entry : fs::directory_iterator(folder / "checkpoints", error))
-    if (entry.path().extension() == ".pdc") checkpoints.push_back(entry.path());
-  return checkpoints.empty() ? PointState::Started : PointState::Resumable;
+  // open() also refuses a run directory another process is writing.
+  return RunDirectory::open(folder).checkpoints().empty() ? PointState::Started : PointState::Resumable;
 }
 
 std::string legendOf(const std::vector<SweepAxis>& axes, const SweepPoint& point) {

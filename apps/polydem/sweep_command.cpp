@@ -104,10 +104,9 @@ int sweepCommand(const SweepArguments& args) {
   if (!args.configFile.empty() && isSceneText(readConfigText(args.configFile), args.configFile))
     throw ConfigError("sweep: " + args.configFile + " is a scene; a sweep runs pullouts (a preset or a pullout "
                       "configuration file)");
-  // Lists of two or more values are axes, single values go to every run; --seeds is
-  // always an axis, the innermost.
-  // A single value given again replaces the first, as in `polydem run`; a key may be
-  // an axis only once and not also a single value.
+  // Lists of two or more values are axes, single values go to every run (given again,
+  // the later replaces the earlier, as in `polydem run`); --seeds is always an axis, the
+  // innermost. A key is an axis at most once, and never both an axis and a single value.
   std::vector<SweepAxis> axes;
   std::vector<std::string> everyRun;
   std::map<std::string, std::size_t> singles;  // key -> index in everyRun

@@ -37,7 +37,7 @@ polydem_add_test(test_validation LABEL validation
 
 # Configuration loader and the polydem command line (issue: the pullout experiment end to end).
 polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
-foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs)
+foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs sweep)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
@@ -87,6 +87,9 @@ polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS po
 
 # summary.json's stable cone angle on synthetic records.
 polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp LIBS polydem::io)
+
+# polydem sweep's grid, --part shares and its table read from summary.json.
+polydem_add_test(test_sweep LABEL unit SOURCES io/test_sweep.cpp LIBS polydem::io)
 
 # Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)

@@ -93,6 +93,10 @@ struct LinePlot {
   std::optional<std::pair<double, double>> yRange{};  ///< fixed y axis [lo, hi]; else from the data
 };
 
+/// The colour a Series without its own colour gets as the `index`-th curve of a plot
+/// (so that a second curve, a fit say, can be drawn in the same colour).
+Rgb paletteColour(std::size_t index);
+
 /// Draws `plot` into the PNG file `png`. FigureError naming the path on failure.
 void plotLines(const LinePlot& plot, const std::filesystem::path& png);
 

@@ -73,14 +73,19 @@
 // Transition 1->2 (dh12): the first point after the peak where the smoothed F'' turns
 // from negative to positive, located by linear interpolation between the two samples,
 // and accepted only if the positive stretch that follows spans at least
-// convexSpanWindows windows of dh and somewhere in it F'' > noiseSigmas *
-// curvatureError; otherwise the next crossing is tried. The search starts at the first
+// convexSpanWindows windows of dh and it is significant: somewhere in it F'' >
+// noiseSigmas * curvatureError, or the rise of F' across it exceeds noiseSigmas times
+// its standard error (F' has a noise of order sigma / w^1.5, F'' of sigma / w^2.5, so a
+// weak convexity that lasts shows in F' first); otherwise the next crossing is tried. The search starts at the first
 // concave sample at or after the peak. Persistence and significance keep noise from
 // producing an early crossing.
 //
 // Transition 2->3 (dh23): the first point after dh12 from which
 //     |F''| <= band = max(linearTolerance * curvatureScale, noiseSigmas * curvatureError)
-// holds without a break over at least linearSpanWindows windows of dh, where
+// holds without a break over at least linearSpanWindows windows of dh (counted from the
+// stretch's start) and over that span F' changes by no more than linearTolerance *
+// curvatureScale * span or noiseSigmas times the change's standard error (a weak but
+// steady curvature, lost pointwise in the noise of F'', still moves F'), where
 // curvatureScale is the largest smoothed F'' after dh12 (the convex phase's curvature),
 // located by interpolating |F''| - band between the last sample outside the band and
 // the first inside. The relative term makes the definition independent of the units

@@ -24,6 +24,7 @@ target_link_libraries(polydem_core PUBLIC polydem::options)
 find_package(tomlplusplus REQUIRED)
 add_library(polydem_io
   io/config_toml.cpp
+  io/key_table.cpp
   io/files.cpp
   io/run_directory.cpp
   io/pullout_measurements.cpp

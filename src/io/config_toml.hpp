@@ -1,25 +1,21 @@
 // TOML <-> RunConfig: parsing with clear errors, overrides, and the resolved run.toml.
 //
-// Every key is declared once in a table (config_toml.cpp) with its unit, help text and
-// allowed range; parsing, --set overrides, range checks and writing all walk that
-// table, so a new setting is one line. Errors are ConfigError with a message that
+// Every key is declared once in a table (config_toml.cpp, an io/key_table KeyTable,
+// the same machinery as the scene file's) with its unit, help text and allowed range;
+// parsing, --set overrides, range checks and writing all walk that table, so a new
+// setting is one line. The text helpers (formatTomlDouble, didYouMean) are io/toml_text's. Errors are ConfigError with a message that
 // names the file, the line and the key, and for an unknown key the nearest known one.
 #pragma once
 
+#include "io/config_error.hpp"
+#include "io/toml_text.hpp"
 #include "scenario/pullout_config.hpp"
 
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace polydem {
-
-/// A user error in a configuration: bad syntax, unknown key, wrong type, bad value.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Values from the TOML `text` applied on top of `base`. `source` names the text in
 /// messages (the file name). Keys that are absent keep base's values.
@@ -50,15 +46,5 @@ std::string writeConfig(const RunConfig& config);
 
 /// Every key as "table.key", in the order of writeConfig.
 std::vector<std::string> configKeys();
-
-// Helpers shared with the other TOML files polydem reads and writes (io/scene_toml).
-
-/// `value` as a TOML float that reads back as the same double, in its shortest such form.
-std::string formatTomlDouble(double value);
-/// `text` as a TOML basic string, quotes and control characters escaped.
-std::string tomlBasicString(const std::string& text);
-/// "; did you mean 'NAME'?" for the name of `known` nearest to `unknown` by edit
-/// distance, or "" when none is near enough to be a likely typo.
-std::string didYouMean(const std::string& unknown, const std::vector<std::string>& known);
 
 }  // namespace polydem

@@ -1,5 +1,7 @@
 #include "scenario/blow_up.hpp"
 
+#include "scenario/time_step.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -94,7 +96,7 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
     blowUp.changeableOnResume = false;
     return blowUp;
   }
-  const double bound = std::sqrt(lightest / config.contact.youngModulus);
+  const double bound = stableTimeStep(lightest, config.contact.youngModulus);
   blowUp.setting = "time.dt";
   blowUp.settingValue = settingNumber(config.time.dt);
   blowUp.reason =

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "geometry/convex_polygon.hpp"
+#include "scenario/time_step.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -99,8 +100,6 @@ struct AnalysisConfig {
   double smoothingWindowFraction = 0.1;
 };
 
-/// Whole steps of `dt` in `seconds` (at least one): every interval of the run is
-/// counted in steps, so that outputs land on the same steps in any session.
 /// The shape settings of the geometry layer for these grains (an unknown shape name,
 /// which validateConfig refuses, falls back to the ellipse rule).
 inline GrainShapeSettings grainShapeOf(const GrainConfig& g) {
@@ -108,8 +107,6 @@ inline GrainShapeSettings grainShapeOf(const GrainConfig& g) {
   parseGrainShapeRule(g.shape, shape.rule);
   return shape;
 }
-
-inline long stepsFor(double seconds, double dt) { return std::max(1L, std::lround(seconds / dt)); }
 
 struct RunConfig {
   RunInfo run;

@@ -2,6 +2,7 @@
 
 #include "scenario/packing.hpp"
 #include "scenario/pullout_config.hpp"
+#include "scenario/time_step.hpp"
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"
 
@@ -211,13 +212,12 @@ std::string Scene::findBlowUp() const {
   if (!problem) return "";
   double lightest = std::numeric_limits<double>::infinity();
   for (std::uint32_t tag : world_.tags()) lightest = std::min(lightest, world_.body(tag).mass);
-  double stiffest = 0.0;
-  for (const ContactParams& p : config_.contactTable()) stiffest = std::max(stiffest, p.normal.youngModulus);
+  const double stiffest = config_.stiffestYoungModulus();
   return problem.description + format(
                        ". Most likely cause: scene.dt = %g s is too large for youngs_modulus = %g N/m "
                        "(stable bound sqrt(m_min/Y) = %g s for the lightest grain), or bodies start deep in "
-                       "each other; reduce scene.dt in the scene file and run it again",
-                       config_.dt, stiffest, std::sqrt(lightest / stiffest));
+                       "each other; reduce scene.dt (in the scene file, or with --set scene.dt=...) and run it again",
+                       config_.dt, stiffest, stableTimeStep(lightest, stiffest));
 }
 
 std::vector<char> Scene::serialize() const {

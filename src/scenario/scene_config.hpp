@@ -9,6 +9,7 @@
 
 #include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
+#include "scenario/time_step.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -115,7 +116,15 @@ struct SceneConfig {
   std::vector<SceneDeposit> deposits;
   SceneOutput output;
 
-  long totalSteps() const { return std::max(1L, std::lround(duration / dt)); }
+  long totalSteps() const { return stepsFor(duration, dt); }
+  /// Whole steps of an interval of scene time (s), at least one.
+  long stepsOf(double seconds) const { return stepsFor(seconds, dt); }
+  /// The largest Young's modulus of any pair of materials (N/m): the stable time step's.
+  double stiffestYoungModulus() const {
+    double stiffest = 0.0;
+    for (const ContactParams& p : contactTable()) stiffest = std::max(stiffest, p.normal.youngModulus);
+    return stiffest;
+  }
   /// The materialCount^2 table, row-major: the default with the pairs laid over it.
   std::vector<ContactParams> contactTable() const {
     const std::size_t n = materials.size();

@@ -29,7 +29,7 @@ long toNext(long step, long interval) { return interval - step % interval; }
 int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threads) {
   installStopHandlers();
   ProgressReporter progress;
-  const SceneOutput& every = scene.config().output;
+  const SceneOutputSteps every = scene.config().outputSteps();
   const auto start = std::chrono::steady_clock::now();
   const long startStep = scene.world().stepCount();
   auto elapsed = [&] {
@@ -63,12 +63,12 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
     long chunk = kChunkSteps;
     if (scene.running()) {
       const long step = scene.sceneSteps();
-      for (long interval : {every.trajectoryInterval, every.contactInterval, every.energyInterval,
-                            every.drivenInterval, every.snapshotInterval, every.checkpointInterval})
+      for (long interval : {every.trajectory, every.contact, every.energy,
+                            every.driven, every.snapshot, every.checkpoint})
         chunk = std::min(chunk, toNext(step, interval));
       chunk = std::min(chunk, scene.totalSteps() - step);
     } else {
-      chunk = std::min(chunk, toNext(scene.world().stepCount(), every.checkpointInterval));
+      chunk = std::min(chunk, toNext(scene.world().stepCount(), every.checkpoint));
     }
     const bool wasDepositing = !scene.running();
     scene.advance(chunk);
@@ -86,10 +86,10 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
     } else if (scene.running() || scene.done()) {
       outputs.writeDue(scene);
       const long step = scene.sceneSteps();
-      if (step % every.snapshotInterval == 0 || scene.done())
+      if (step % every.snapshot == 0 || scene.done())
         dir.writeSnapshot(scene.world().stepCount(), SnapshotTime{scene.sceneTime()}, scene.world());
-      if (step % every.checkpointInterval == 0 && !scene.done()) checkpoint();
-    } else if (scene.world().stepCount() % every.checkpointInterval == 0) {
+      if (step % every.checkpoint == 0 && !scene.done()) checkpoint();
+    } else if (scene.world().stepCount() % every.checkpoint == 0) {
       checkpoint();
     }
     const double sessionSteps = static_cast<double>(scene.world().stepCount() - startStep);
@@ -126,17 +126,20 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
 }  // namespace
 
 int runSceneCommand(const RunArguments& args) {
-  if (!args.preset.empty() || !args.overrides.empty())
+  if (!args.preset.empty())
     throw ConfigError(args.configFile +
-                      ": is a scene file ([scene]); --preset and --set apply to pullout "
-                      "configurations, a scene file holds all its settings");
-  const SceneConfig config = loadSceneFile(args.configFile);
+                      ": is a scene file ([scene]); --preset applies to pullout configurations, a scene file "
+                      "holds all its settings (change one with --set, e.g. --set scene.dt=1e-6)");
+  // The overrides are recorded in the run.toml written below: it is the scene as run.
+  const SceneConfig config = loadSceneFile(args.configFile, args.overrides);
   const int threads = args.threads > 0 ? args.threads : defaultThreads();
   std::string out = args.out;
   if (out.empty()) out = "out/" + std::filesystem::path(args.configFile).stem().string();
   RunDirectory dir = RunDirectory::create(out, args.force);
   dir.writeConfig(writeScene(config));
-  dir.log("polydem run: scene " + args.configFile + ", " + std::to_string(threads) + " threads");
+  std::string sets;
+  for (const std::string& o : args.overrides) sets += " --set " + o;
+  dir.log("polydem run: scene " + args.configFile + sets + ", " + std::to_string(threads) + " threads");
   SceneOutputs outputs = SceneOutputs::create(dir.root());
   Scene scene(config, threads);
   if (!scene.running()) {

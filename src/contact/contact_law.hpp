@@ -47,7 +47,7 @@ struct CundallStrackTangentialLaw {
   struct Params {
     double friction = 0.5;                      ///< mu (dimensionless)
     double stiffnessRatio = 2.0 / 7.0;          ///< k_t / Y (dimensionless)
-    double dampingCoefficient = 0.25;           ///< c_t in c_t sqrt(k_t m_t) (dimensionless)
+    double tangentialDamping = 0.25;            ///< c_t in c_t sqrt(k_t m_t) (dimensionless)
   };
 
   struct Result {
@@ -63,7 +63,7 @@ struct CundallStrackTangentialLaw {
     const double limit = p.friction * normalForce;
     double s = spring - stiffness * slidingVelocity * dt;
     s = std::clamp(s, -limit, limit);
-    double f = s - p.dampingCoefficient * std::sqrt(stiffness * tangentialMass) * slidingVelocity;
+    double f = s - p.tangentialDamping * std::sqrt(stiffness * tangentialMass) * slidingVelocity;
     f = std::clamp(f, -limit, limit);
     return {f, s};
   }

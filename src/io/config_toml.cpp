@@ -21,14 +21,13 @@ const KeyTable<RunConfig>& table() {
     using R = RunConfig;
     k.push_back(makeKey("run.preset", &R::run, &RunInfo::preset, "", "preset this configuration started from"));
     k.push_back(makeKey("run.seed", &R::run, &RunInfo::seed, "", "seed of grain shapes and placement", kNonNegative));
-    k.push_back(makeKey("grains.min_corners", &R::grains, &GrainConfig::minCorners, "", "fewest corners", {3, 64}));
-    k.push_back(makeKey("grains.max_corners", &R::grains, &GrainConfig::maxCorners, "", "most corners", {3, 64}));
-    k.push_back(makeKey("grains.mean_radius", &R::grains, &GrainConfig::meanRadius, "m", "r_mean", kPositive));
-    k.push_back(makeKey("grains.radius_spread", &R::grains, &GrainConfig::radiusSpread, "",
-                        "circum-radius uniform in [1-s, 1+s] r_mean", {0.0, 0.9}));
-    k.push_back(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
-    k.push_back(makeKey("grains.shape", &R::grains, &GrainConfig::shape, "",
-                        "corner placement: \"ellipse\" (the authors' rule) or \"random-angles\" (first round's)"));
+    // The grains' shape keys are a [[deposit]]'s too (io/key_table grainShapeKeys).
+    auto shape = [](auto& c) -> auto& { return c.grains; };
+    KeyTable<RunConfig> grains;
+    grains.addAll("grains.", grainShapeKeys(), shape, {"min_corners", "max_corners", "mean_radius", "radius_spread"});
+    grains.add(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
+    grains.addAll("grains.", grainShapeKeys(), shape, {"shape"});
+    k.insert(k.end(), grains.keys().begin(), grains.keys().end());
     k.push_back(makeKey("contact.youngs_modulus", &R::contact, &ContactConfig::youngModulus, "N/m", "Y", kPositive));
     k.push_back(makeKey("contact.damping", &R::contact, &ContactConfig::damping, "", "gamma", kNonNegative));
     k.push_back(makeKey("contact.mu", &R::contact, &ContactConfig::mu, "", "friction coefficient of the pullout",
@@ -157,11 +156,6 @@ void validateConfig(const RunConfig& c) {
                       " m does not fit in the box: 'box.width' is " + formatTomlDouble(c.box.width) + " m");
   if (c.grains.meanRadius * (1.0 + c.grains.radiusSpread) * 4.0 > c.box.width)
     throw ConfigError("key 'box.width' = " + formatTomlDouble(c.box.width) + " m is narrower than two grains");
-
-  GrainShapeRule rule{};
-  if (!parseGrainShapeRule(c.grains.shape, rule))
-    throw ConfigError("key 'grains.shape' = " + tomlBasicString(c.grains.shape) +
-                      " is not a shape rule: it must be \"ellipse\" or \"random-angles\"");
 
   // Room for the loose grains: rows are about 0.4 dense, the settled bed about 0.8.
   const GrainShapeSettings shape = grainShapeOf(c.grains);

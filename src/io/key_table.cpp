@@ -146,4 +146,20 @@ void checkStableTimeStep(const std::string& key, double dt, double lightestMass,
                     " kg) and the stiffest contact (Y = " + formatTomlDouble(youngModulus) + " N/m)");
 }
 
+const KeyTable<GrainShapeSettings>& grainShapeKeys() {
+  using G = GrainShapeSettings;
+  static const KeyTable<GrainShapeSettings> keys({
+      makeKey("min_corners", &G::minCorners, "", "fewest corners", {3, kMaxPolygonCorners}),
+      makeKey("max_corners", &G::maxCorners, "", "most corners", {3, kMaxPolygonCorners}),
+      makeKey("mean_radius", &G::meanRadius, "m", "r_mean", kPositive),
+      makeKey("radius_spread", &G::radiusSpread, "", "circum-radius uniform in [1-s, 1+s] r_mean", {0.0, 0.9}),
+      makeChoiceKey<G>(
+          "shape", [](auto& g) -> auto& { return g.rule; },
+          std::vector<std::pair<std::string, GrainShapeRule>>{{"ellipse", GrainShapeRule::Ellipse},
+                                                              {"random-angles", GrainShapeRule::RandomAngles}},
+          "corner placement: \"ellipse\" (the authors' rule) or \"random-angles\" (first round's)"),
+  });
+  return keys;
+}
+
 }  // namespace polydem

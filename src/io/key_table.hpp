@@ -25,6 +25,9 @@
 #include "io/config_error.hpp"
 #include "io/toml_text.hpp"
 
+#include "geometry/convex_polygon.hpp"
+#include "geometry/overlap.hpp"
+
 #include <polydem/vec2.hpp>
 
 #include <toml++/toml.h>
@@ -245,9 +248,18 @@ class KeyTable {
   void add(Key<Config> key) { keys_.push_back(std::move(key)); }
   /// Every key of `inner` as keys of this table, under `prefix` ("contact." + "mu"),
   /// reached through `access(config)`.
+  /// Only those named in `only`, in that order, when it is not empty.
   template <class Inner, class Access>
-  void addAll(const std::string& prefix, const KeyTable<Inner>& inner, Access access) {
-    for (const Key<Inner>& k : inner.keys()) {
+  void addAll(const std::string& prefix, const KeyTable<Inner>& inner, Access access,
+              const std::vector<std::string>& only = {}) {
+    std::vector<const Key<Inner>*> chosen;
+    for (const Key<Inner>& k : inner.keys()) chosen.push_back(&k);
+    if (!only.empty()) {
+      chosen.clear();
+      for (const std::string& name : only) chosen.push_back(inner.find(name));
+    }
+    for (const Key<Inner>* each : chosen) {
+      const Key<Inner>& k = *each;
       Key<Config> key;
       key.name = prefix + k.name;
       key.unit = k.unit;
@@ -356,5 +368,9 @@ class KeyTable {
   std::vector<Key<Config>> keys_;
   std::vector<std::pair<std::string, std::string>> retired_;
 };
+
+/// The shape keys of random grains (min_corners, max_corners, mean_radius,
+/// radius_spread, shape): the pullout's [grains] and a scene's [[deposit]] alike.
+const KeyTable<GrainShapeSettings>& grainShapeKeys();
 
 }  // namespace polydem

@@ -87,14 +87,14 @@ void SceneOutputs::writeDue(const Scene& scene) {
   if (step == lastStep_) return;
   lastStep_ = step;
   const bool last = step >= scene.totalSteps();
-  const SceneOutput& intervals = scene.config().output;
+  const SceneOutputSteps intervals = scene.config().outputSteps();
   const World& world = scene.world();
   const double t = scene.sceneTime();
   char row[512];
   std::vector<std::uint32_t> tags = world.tags();
   std::sort(tags.begin(), tags.end());
 
-  if (due(step, intervals.trajectoryInterval, last)) {
+  if (due(step, intervals.trajectory, last)) {
     for (std::uint32_t tag : tags) {
       const BodyState b = world.body(tag);
       if (b.motion != Motion::Dynamic) continue;
@@ -104,7 +104,7 @@ void SceneOutputs::writeDue(const Scene& scene) {
     }
     flushOrThrow(trajectories_, root_ / kTableNames[0]);
   }
-  if (due(step, intervals.contactInterval, last)) {
+  if (due(step, intervals.contact, last)) {
     for (const ContactRecord& c : world.contacts()) {
       std::snprintf(row, sizeof(row), "%.12g,%u,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t, c.tagA,
                     c.tagB, c.area, c.point.x, c.point.y, c.normal.x, c.normal.y, c.normalForce,
@@ -113,7 +113,7 @@ void SceneOutputs::writeDue(const Scene& scene) {
     }
     flushOrThrow(contacts_, root_ / kTableNames[1]);
   }
-  if (due(step, intervals.energyInterval, last)) {
+  if (due(step, intervals.energy, last)) {
     const EnergyBalance e = world.energyBalance();
     std::snprintf(row, sizeof(row), "%.12g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g\n", t,
                   e.kineticTranslational, e.kineticRotational, e.elasticStored, e.workGravity, e.workDriven,
@@ -121,7 +121,7 @@ void SceneOutputs::writeDue(const Scene& scene) {
     energy_ << row;
     flushOrThrow(energy_, root_ / kTableNames[2]);
   }
-  if (due(step, intervals.drivenInterval, last) && !scene.drivenTags().empty()) {
+  if (due(step, intervals.driven, last) && !scene.drivenTags().empty()) {
     for (std::size_t k = 0; k < scene.drivenTags().size(); ++k) {
       const BodyState b = world.body(scene.drivenTags()[k]);
       // The prescribed velocity at this time (the world holds the one of the last step's middle).

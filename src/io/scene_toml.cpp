@@ -1,15 +1,13 @@
 #include "io/scene_toml.hpp"
 
 #include "geometry/overlap.hpp"
-#include "io/config_toml.hpp"
+#include "io/key_table.hpp"
 #include "io/scene_sources.hpp"
 
-#include <toml++/toml.h>
-
-#include <sys/stat.h>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <set>
@@ -22,23 +20,132 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kDefaultSegmentThickness = 0.01;  // m
 
-struct Range {
-  double min = -kInfinity;
-  double max = kInfinity;
-  bool minExclusive = false;
-};
-constexpr Range kPositive{0.0, kInfinity, true};
-constexpr Range kNonNegative{0.0};
+// --- The keys: every setting a scene file names, described once ------------------
+// [scene] and [output] are read whole by their KeyTable; an element of an array of
+// tables by the Reader below, its settings through the element's KeyTable and its
+// bodies' shapes, tables over time and material names by hand.
 
-std::string describe(const Range& r) {
-  std::string s;
-  if (std::isfinite(r.min)) s += (r.minExclusive ? "> " : ">= ") + formatTomlDouble(r.min);
-  if (std::isfinite(r.max)) s += (s.empty() ? "<= " : " and <= ") + formatTomlDouble(r.max);
-  return s.empty() ? "finite" : s;
+/// `value` to 12 significant digits: 20 steps of 1e-6 s as 2e-05, not 1.9999999999999998e-05.
+double roundedTo12Digits(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.12g", value);
+  return std::strtod(text, nullptr);
 }
 
-std::string position(const toml::source_region& region, const std::string& source) {
-  return source + ":" + std::to_string(region.begin.line) + ":" + std::to_string(region.begin.column);
+/// What a retired step count of [output] says: "key 'output.energy_interval' ..."
+std::string retiredIntervalMessage(const std::string& table) {
+  return "counted steps and is no longer read: output intervals are seconds of scene time, as in the "
+         "pullout's configuration; write 'output." + table + "_period' (s) instead";
+}
+
+const KeyTable<SceneConfig>& sceneKeys() {
+  static const KeyTable<SceneConfig> keys = [] {
+    using S = SceneConfig;
+    using O = SceneOutput;
+    KeyTable<SceneConfig> k;
+    k.add(makeKey("scene.name", &S::name, "", "free text"));
+    k.add(required(makeKey("scene.duration", &S::duration, "s", "scene time, after any deposits", kPositive)));
+    k.add(required(makeKey("scene.dt", &S::dt, "s", "time step", kPositive)));
+    k.add(makeKey("scene.gravity", &S::gravity, "m/s^2", "any vector"));
+    k.add(makeKey("scene.skin", &S::skin, "m", "Verlet skin", kNonNegative));
+    k.add(makeKey("scene.max_overlap_fraction", &S::maxOverlapFraction, "",
+                  "overlap / smaller area that stops the run as a blow-up", {0.0, 1.0, true}));
+    const char* tables[] = {"trajectory", "contact", "energy", "driven", "snapshot", "checkpoint"};
+    double O::*fields[] = {&O::trajectoryPeriod, &O::contactPeriod,  &O::energyPeriod,
+                           &O::drivenPeriod,     &O::snapshotPeriod, &O::checkpointPeriod};
+    const char* helps[] = {"scene time between rows of trajectories.csv", "scene time between rows of contacts.csv",
+                           "scene time between rows of energy.csv",       "scene time between rows of driven.csv",
+                           "scene time between snapshots",                "simulated time between checkpoints"};
+    for (std::size_t i = 0; i < 6; ++i) {
+      k.add(makeKey("output." + std::string(tables[i]) + "_period", &S::output, fields[i], "s", helps[i],
+                    kPositive));
+      k.retire("output." + std::string(tables[i]) + "_interval",
+               retiredIntervalMessage(tables[i]));
+    }
+    return k;
+  }();
+  return keys;
+}
+
+const KeyTable<SceneMaterial>& materialKeys() {
+  static const KeyTable<SceneMaterial> keys({
+      required(makeKey("name", &SceneMaterial::name, "", "")),
+      makeKey("density", &SceneMaterial::density, "kg/m^2", "", kPositive),
+  });
+  return keys;
+}
+
+/// The contact law's parameters, in the default [[contact]] and in each pair's.
+const KeyTable<ContactParams>& contactKeys() {
+  static const KeyTable<ContactParams> keys({
+      makeKey("youngs_modulus", &ContactParams::normal, &OverlapAreaNormalLaw::Params::youngModulus, "N/m", "Y",
+              kPositive),
+      makeKey("damping", &ContactParams::normal, &OverlapAreaNormalLaw::Params::damping, "", "gamma", kNonNegative),
+      makeKey("mu", &ContactParams::tangential, &CundallStrackTangentialLaw::Params::friction, "", "",
+              kNonNegative),
+      makeKey("tangential_stiffness_ratio", &ContactParams::tangential,
+              &CundallStrackTangentialLaw::Params::stiffnessRatio, "", "k_t / Y", kNonNegative),
+      makeKey("tangential_damping", &ContactParams::tangential, &CundallStrackTangentialLaw::Params::tangentialDamping, "",
+              "c_t", kNonNegative),
+  });
+  return keys;
+}
+
+const KeyTable<SceneDeposit>& depositKeys() {
+  static const KeyTable<SceneDeposit> keys = [] {
+    using D = SceneDeposit;
+    KeyTable<SceneDeposit> k;
+    k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
+    k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
+    k.addAll("", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
+    k.add(required(makeKey("left", &D::left, "m", "")));
+    k.add(required(makeKey("right", &D::right, "m", "")));
+    k.add(required(makeKey("bottom", &D::bottom, "m", "")));
+    k.add(makeKey("settle_energy", &D::settleEnergy, "J per grain", "", kPositive));
+    k.add(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive));
+    return k;
+  }();
+  return keys;
+}
+
+/// The keys of each kind of element that the Reader reads by hand (shapes, tables over
+/// time, materials); with the element's KeyTable, every key the element may have.
+const std::vector<std::string>& handReadKeys(const std::string& kind) {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> kinds = {
+      {"material", {}},
+      {"contact", {"materials"}},
+      {"grain",
+       {"vertices", "corners", "radius", "phase", "frame", "position", "angle", "velocity", "omega", "material",
+        "source"}},
+      {"grains_csv", {"file", "material", "velocity", "omega"}},
+      {"grains_from_run", {"run", "file", "state", "window", "offset", "material", "keep_velocities"}},
+      {"wall", {"vertices", "rectangle", "segment", "thickness", "material", "source"}},
+      {"driven",
+       {"vertices", "corners", "radius", "phase", "rectangle", "position", "angle", "velocity", "omega",
+        "interpolation", "material", "source"}},
+      {"deposit", {"material"}},
+  };
+  for (const auto& [name, keys] : kinds)
+    if (name == kind) return keys;
+  static const std::vector<std::string> none;
+  return none;
+}
+
+/// Every key an element of `kind` may have.
+std::vector<std::string> elementKeys(const std::string& kind) {
+  std::vector<std::string> names = handReadKeys(kind);
+  std::vector<std::string> described = kind == "material" ? materialKeys().names()
+                                       : kind == "contact" ? contactKeys().names()
+                                       : kind == "deposit" ? depositKeys().names()
+                                                           : std::vector<std::string>{};
+  names.insert(names.end(), described.begin(), described.end());
+  return names;
+}
+
+const std::vector<std::string>& elementKinds() {
+  static const std::vector<std::string> kinds = {"material", "contact", "grain",  "grains_csv",
+                                                 "grains_from_run", "wall", "driven", "deposit"};
+  return kinds;
 }
 
 double signedArea(const std::vector<Vec2>& corners) {
@@ -48,24 +155,27 @@ double signedArea(const std::vector<Vec2>& corners) {
   return 0.5 * twice;
 }
 
-/// Reads the keys of one table, checking types and ranges; finish() refuses the keys
-/// that were never asked for, naming the nearest known one.
+/// Reads the keys of one element of an array of tables ("contact[0]"), checking types
+/// and ranges as the key tables do; finish() refuses the keys that were never asked
+/// for, naming the nearest known one.
 class Reader {
  public:
-  Reader(const toml::table& table, std::string path, const std::string& source,
-         std::vector<std::string> known)
-      : table_(table), path_(std::move(path)), source_(source), known_(std::move(known)) {}
+  Reader(const toml::table& table, std::string kind, std::size_t index, const std::string& source)
+      : table_(table),
+        path_(kind + "[" + std::to_string(index) + "]"),
+        source_(source),
+        known_(elementKeys(kind)) {}
 
   const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
   std::string here() const { return position(table_.source(), source_); }
-  std::string keyName(const std::string& key) const { return "'" + path_ + "." + key + "'"; }
+  std::string keyName(const std::string& key) const { return singleQuoted(path_ + "." + key); }
   ConfigError error(const toml::node& node, const std::string& what) const {
-    return ConfigError(position(node.source(), source_) + ": " + what);
+    return ConfigError(position(node, source_) + ": " + what);
   }
   ConfigError keyError(const std::string& key, const std::string& what) const {
     const toml::node* n = table_.get(key);
-    return ConfigError((n ? position(n->source(), source_) : here()) + ": key " + keyName(key) + " " + what);
+    return ConfigError((n ? position(*n, source_) : here()) + ": key " + keyName(key) + " " + what);
   }
 
   const toml::node* node(const std::string& key) {
@@ -77,54 +187,56 @@ class Reader {
     return table_.get(key) != nullptr;
   }
 
+  /// Every key of `keys` that the element gives, read into `element` and checked at
+  /// once; a required one that it lacks is an error.
+  template <class Element>
+  void read(const KeyTable<Element>& keys, Element& element) {
+    for (const Key<Element>& k : keys.keys()) {
+      const toml::node* n = node(k.name);
+      if (n == nullptr) {
+        if (k.required) throw ConfigError(here() + ": " + path_ + " needs the key " + keyName(k.name));
+        continue;
+      }
+      keys.readKey(element, k, *n, path_ + "." + k.name, source_, true);
+    }
+  }
+
   static std::optional<double> asNumber(const toml::node& n) {
     if (auto v = n.as_floating_point()) return v->get();
     if (auto i = n.as_integer()) return static_cast<double>(i->get());
     return std::nullopt;
   }
 
-  double number(const std::string& key, double fallback, Range range = {}) {
+  /// A value read as a Key of that type reads it (the same messages), then checked.
+  template <class T>
+  T value(const std::string& key, T fallback, Range range = {}) {
     const toml::node* n = node(key);
     if (n == nullptr) return fallback;
-    const std::optional<double> v = asNumber(*n);
-    if (!v) throw error(*n, "key " + keyName(key) + " must be a number");
-    checkRange(*n, key, *v, range);
-    return *v;
+    const T v = readTomlValue<T>(*n, path_ + "." + key, position(*n, source_));
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+      if (!range.contains(static_cast<double>(v)))
+        throw error(*n, outOfRangeMessage(path_ + "." + key, static_cast<double>(v), range));
+    return v;
   }
+  double number(const std::string& key, double fallback, Range range = {}) { return value(key, fallback, range); }
   double requiredNumber(const std::string& key, Range range = {}) {
-    if (table_.get(key) == nullptr)
-      throw ConfigError(here() + ": " + path_ + " needs the key " + keyName(key));
+    if (table_.get(key) == nullptr) throw ConfigError(here() + ": " + path_ + " needs the key " + keyName(key));
     return number(key, 0.0, range);
-  }
-  std::int64_t integer(const std::string& key, std::int64_t fallback, double min, double max) {
-    const toml::node* n = node(key);
-    if (n == nullptr) return fallback;
-    const auto* i = n->as_integer();
-    if (i == nullptr) throw error(*n, "key " + keyName(key) + " must be an integer");
-    checkRange(*n, key, static_cast<double>(i->get()), Range{min, max});
-    return i->get();
   }
   std::string string(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed = {}) {
     const toml::node* n = node(key);
     if (n == nullptr) return fallback;
-    const auto* s = n->as_string();
-    if (s == nullptr) throw error(*n, "key " + keyName(key) + " must be a string");
-    const std::string value = s->get();
-    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
+    const std::string v = value<std::string>(key, fallback);
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
       std::string list;
-      for (const std::string& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
-      throw error(*n, "key " + keyName(key) + " = \"" + value + "\" must be one of " + list);
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + tomlBasicString(a);
+      throw error(*n, "key " + keyName(key) + " = " + tomlBasicString(v) + " must be one of " + list);
     }
-    return value;
+    return v;
   }
-  bool boolean(const std::string& key, bool fallback) {
-    const toml::node* n = node(key);
-    if (n == nullptr) return fallback;
-    const auto* b = n->as_boolean();
-    if (b == nullptr) throw error(*n, "key " + keyName(key) + " must be true or false");
-    return b->get();
-  }
+  Vec2 vec2(const std::string& key, Vec2 fallback) { return value<Vec2>(key, fallback); }
+
   /// A list of `count` numbers.
   std::vector<double> numbers(const toml::node& n, const std::string& key, std::size_t count,
                               const std::string& example) const {
@@ -142,18 +254,12 @@ class Reader {
     }
     return values;
   }
-  Vec2 vec2(const std::string& key, Vec2 fallback) {
-    const toml::node* n = node(key);
-    if (n == nullptr) return fallback;
-    const std::vector<double> v = numbers(*n, key, 2, "e.g. [0.0, -9.81]");
-    return {v[0], v[1]};
-  }
   /// A list of [x, y] points.
   std::vector<Vec2> points(const std::string& key, std::size_t minCount, std::size_t maxCount) {
     const toml::node* n = node(key);
     const toml::array* array = n ? n->as_array() : nullptr;
     if (array == nullptr)
-      throw ConfigError((n ? position(n->source(), source_) : here()) + ": key " + keyName(key) +
+      throw ConfigError((n ? position(*n, source_) : here()) + ": key " + keyName(key) +
                         " must be a list of points [[x, y], ...]");
     if (array->size() < minCount || array->size() > maxCount)
       throw error(*n,
@@ -182,20 +288,13 @@ class Reader {
     return result;
   }
 
-  void checkRange(const toml::node& n, const std::string& key, double v, const Range& range) const {
-    const bool low = range.minExclusive ? !(v > range.min) : !(v >= range.min);
-    if (!std::isfinite(v) || low || !(v <= range.max))
-      throw error(n, "key " + keyName(key) + " = " + formatTomlDouble(v) + " is out of range: it must be " +
-                         describe(range));
-  }
-
   void finish() const {
     for (const auto& [rawKey, n] : table_) {
       const std::string key(rawKey.str());
       if (asked_.count(key) != 0) continue;
       std::vector<std::string> names;
       for (const std::string& k : known_) names.push_back(path_ + "." + k);
-      throw error(n, "unknown key '" + path_ + "." + key + "'" + didYouMean(path_ + "." + key, names));
+      throw error(n, "unknown key " + singleQuoted(path_ + "." + key) + didYouMean(path_ + "." + key, names));
     }
   }
 
@@ -234,7 +333,7 @@ ConvexPolygon shapeOf(Reader& r, bool allowRectangle) {
     return convexFrom(std::move(corners), r, *r.node("vertices"), "key " + r.keyName("vertices"));
   }
   if (regular) {
-    const auto corners = static_cast<int>(r.integer("corners", 0, 3, kMaxPolygonCorners));
+    const auto corners = r.value<int>("corners", 0, Range{3, kMaxPolygonCorners});
     if (!r.has("corners"))
       throw ConfigError(r.here() + ": " + r.path() + " gives 'radius' without 'corners'");
     const double radius = r.requiredNumber("radius", kPositive);
@@ -269,12 +368,10 @@ class SceneParser {
   SceneConfig parse(const toml::table& root) {
     for (const auto& [rawKey, n] : root) {
       const std::string key(rawKey.str());
-      static const std::vector<std::string> known = {"scene", "output",     "material",        "contact",
-                                                     "grain", "grains_csv", "grains_from_run", "deposit",
-                                                     "wall",  "driven"};
+      std::vector<std::string> known = elementKinds();
+      known.insert(known.begin(), {"scene", "output"});
       if (std::find(known.begin(), known.end(), key) == known.end())
-        throw ConfigError(position(n.source(), source_) + ": unknown key '" + key + "'" +
-                          didYouMean(key, known));
+        throw ConfigError(position(n, source_) + ": unknown key " + singleQuoted(key) + didYouMean(key, known));
     }
     const toml::table* scene = root.get_as<toml::table>("scene");
     if (scene == nullptr) throw ConfigError(source_ + ": a scene file needs a [scene] table");
@@ -292,37 +389,28 @@ class SceneParser {
   }
 
  private:
-  void readScene(const toml::table& t) {
-    Reader r(t, "scene", source_, {"name", "duration", "dt", "gravity", "skin", "max_overlap_fraction"});
-    config_.name = r.string("name", "");
-    config_.duration = r.requiredNumber("duration", kPositive);
-    config_.dt = r.requiredNumber("dt", kPositive);
-    config_.gravity = r.vec2("gravity", config_.gravity);
-    config_.skin = r.number("skin", config_.skin, kNonNegative);
-    config_.maxOverlapFraction =
-        r.number("max_overlap_fraction", config_.maxOverlapFraction, {0.0, 1.0, true});
-    r.finish();
-  }
+  void readScene(const toml::table& t) { sceneKeys().read(config_, t, "scene", source_, true); }
 
   void readOutput(const toml::table* t) {
-    const long total = config_.totalSteps();
     SceneOutput& o = config_.output;
     // Defaults: about 100 rows per body in each table, 10 snapshots and 10 checkpoints.
-    o.trajectoryInterval = o.contactInterval = o.energyInterval = o.drivenInterval =
-        std::max(1L, total / 100);
-    o.snapshotInterval = o.checkpointInterval = std::max(1L, total / 10);
+    o.trajectoryPeriod = o.contactPeriod = o.energyPeriod = o.drivenPeriod = config_.duration / 100;
+    o.snapshotPeriod = o.checkpointPeriod = config_.duration / 10;
     if (t == nullptr) return;
-    Reader r(*t, "output", source_,
-             {"trajectory_interval", "contact_interval", "energy_interval", "driven_interval",
-              "snapshot_interval", "checkpoint_interval"});
-    constexpr double kMax = 1e15;
-    o.trajectoryInterval = static_cast<long>(r.integer("trajectory_interval", o.trajectoryInterval, 1, kMax));
-    o.contactInterval = static_cast<long>(r.integer("contact_interval", o.contactInterval, 1, kMax));
-    o.energyInterval = static_cast<long>(r.integer("energy_interval", o.energyInterval, 1, kMax));
-    o.drivenInterval = static_cast<long>(r.integer("driven_interval", o.drivenInterval, 1, kMax));
-    o.snapshotInterval = static_cast<long>(r.integer("snapshot_interval", o.snapshotInterval, 1, kMax));
-    o.checkpointInterval = static_cast<long>(r.integer("checkpoint_interval", o.checkpointInterval, 1, kMax));
-    r.finish();
+    // The step counts of before: refused with the period in seconds they meant.
+    for (const auto& [rawKey, n] : *t) {
+      const std::string key(rawKey.str());
+      const std::size_t cut = key.rfind("_interval");
+      const auto* steps = n.as_integer();
+      if (cut == std::string::npos || cut + 9 != key.size() || steps == nullptr || !sceneKeys().find("output." + key.substr(0, cut) + "_period"))
+        continue;
+      const std::string period = key.substr(0, cut) + "_period";
+      throw ConfigError(position(n, source_) + ": key 'output." + key + "' " +
+                        retiredIntervalMessage(key.substr(0, cut)) + " (" + std::to_string(steps->get()) +
+                        " steps of dt = " + formatTomlDouble(config_.dt) + " s: " + period + " = " +
+                        formatTomlDouble(roundedTo12Digits(static_cast<double>(steps->get()) * config_.dt)) + ")");
+    }
+    sceneKeys().read(config_, *t, "output", source_, true);
   }
 
   void readMaterials(const toml::table& root) {
@@ -330,14 +418,13 @@ class SceneParser {
     if (const toml::array* list = arrayOfTables(root, "material", source_)) {
       for (std::size_t i = 0; i < list->size(); ++i) {
         const toml::table& t = *list->get(i)->as_table();
-        Reader r(t, "material[" + std::to_string(i) + "]", source_, {"name", "density"});
+        Reader r(t, "material", i, source_);
         SceneMaterial m;
         if (!r.has("name")) throw ConfigError(r.here() + ": " + r.path() + " needs a 'name'");
-        m.name = r.string("name", "");
+        r.read(materialKeys(), m);
         if (m.name.empty()) throw r.keyError("name", "must not be empty");
         for (const SceneMaterial& other : config_.materials)
           if (other.name == m.name) throw r.keyError("name", "= \"" + m.name + "\" names a material twice");
-        m.density = r.number("density", m.density, kPositive);
         r.finish();
         config_.materials.push_back(m);
       }
@@ -357,39 +444,27 @@ class SceneParser {
     throw r.keyError(key, "= \"" + name + "\" is not a [[material]] of this scene" + didYouMean(name, names));
   }
 
-  static void readContactParams(Reader& r, ContactParams& p) {
-    p.normal.youngModulus = r.number("youngs_modulus", p.normal.youngModulus, kPositive);
-    p.normal.damping = r.number("damping", p.normal.damping, kNonNegative);
-    p.tangential.friction = r.number("mu", p.tangential.friction, kNonNegative);
-    p.tangential.stiffnessRatio =
-        r.number("tangential_stiffness_ratio", p.tangential.stiffnessRatio, kNonNegative);
-    p.tangential.dampingCoefficient =
-        r.number("tangential_damping", p.tangential.dampingCoefficient, kNonNegative);
-  }
-
   void readContacts(const toml::table& root) {
     const toml::array* list = arrayOfTables(root, "contact", source_);
     if (list == nullptr) return;
-    const std::vector<std::string> keys = {
-        "materials", "youngs_modulus", "damping", "mu", "tangential_stiffness_ratio", "tangential_damping"};
     // The default first (the entry without 'materials'), wherever it stands: the
     // entries for pairs start from it.
     bool haveDefault = false;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
       if (t.contains("materials")) continue;
-      Reader r(t, "contact[" + std::to_string(i) + "]", source_, keys);
+      Reader r(t, "contact", i, source_);
       if (haveDefault)
         throw ConfigError(r.here() +
                           ": a second [[contact]] without 'materials'; only one default is allowed");
       haveDefault = true;
-      readContactParams(r, config_.defaultContact);
+      r.read(contactKeys(), config_.defaultContact);
       r.finish();
     }
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
       if (!t.contains("materials")) continue;
-      Reader r(t, "contact[" + std::to_string(i) + "]", source_, keys);
+      Reader r(t, "contact", i, source_);
       const toml::node& n = *r.node("materials");
       const toml::array* names = n.as_array();
       if (names == nullptr || names->size() != 2 || !names->get(0)->is_string() ||
@@ -413,7 +488,7 @@ class SceneParser {
         if (other.materialA == pair.materialA && other.materialB == pair.materialB)
           throw r.error(
               n, "key " + r.keyName("materials") + ": this pair of materials has a [[contact]] already");
-      readContactParams(r, pair.params);
+      r.read(contactKeys(), pair.params);
       r.finish();
       config_.contactPairs.push_back(pair);
     }
@@ -424,9 +499,7 @@ class SceneParser {
     if (list == nullptr) return;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
-      Reader r(t, "grain[" + std::to_string(i) + "]", source_,
-               {"vertices", "corners", "radius", "phase", "frame", "position", "angle", "velocity", "omega",
-                "material", "source"});
+      Reader r(t, "grain", i, source_);
       SceneGrain g;
       g.source = r.string("source", "grain[" + std::to_string(i) + "]");
       const std::string frame = r.string("frame", "body", {"body", "world"});
@@ -463,8 +536,7 @@ class SceneParser {
     if (list == nullptr) return;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
-      Reader r(t, "grains_csv[" + std::to_string(i) + "]", source_,
-               {"file", "material", "velocity", "omega"});
+      Reader r(t, "grains_csv", i, source_);
       if (!r.has("file")) throw ConfigError(r.here() + ": " + r.path() + " needs a 'file' (CSV: tag, x, y)");
       const std::string file = r.string("file", "");
       const Vec2 velocity = r.vec2("velocity", {});
@@ -489,8 +561,7 @@ class SceneParser {
     if (list == nullptr) return;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
-      Reader r(t, "grains_from_run[" + std::to_string(i) + "]", source_,
-               {"run", "file", "state", "window", "offset", "material", "keep_velocities"});
+      Reader r(t, "grains_from_run", i, source_);
       if (r.has("run") == r.has("file"))
         throw ConfigError(r.here() + ": " + r.path() +
                           " needs either 'run' (a run directory) or 'file' (a state "
@@ -509,7 +580,7 @@ class SceneParser {
       }
       const Vec2 offset = r.vec2("offset", {});
       const std::uint32_t material = materialIndex(r);
-      const bool keepVelocities = r.boolean("keep_velocities", true);
+      const bool keepVelocities = r.value<bool>("keep_velocities", true);
       r.finish();
       const fs::path path = resolve(where);
       if (r.has("run") && !fs::is_directory(path))
@@ -540,8 +611,7 @@ class SceneParser {
     if (list == nullptr) return;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
-      Reader r(t, "wall[" + std::to_string(i) + "]", source_,
-               {"vertices", "rectangle", "segment", "thickness", "material", "source"});
+      Reader r(t, "wall", i, source_);
       SceneWall w;
       w.source = r.string("source", "wall[" + std::to_string(i) + "]");
       if (r.has("segment")) {
@@ -577,9 +647,7 @@ class SceneParser {
     if (list == nullptr) return;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
-      Reader r(t, "driven[" + std::to_string(i) + "]", source_,
-               {"vertices", "corners", "radius", "phase", "rectangle", "position", "angle", "velocity",
-                "omega", "interpolation", "material", "source"});
+      Reader r(t, "driven", i, source_);
       SceneDriven d;
       d.source = r.string("source", "driven[" + std::to_string(i) + "]");
       const bool regular = r.has("corners") || r.has("radius");
@@ -637,30 +705,14 @@ class SceneParser {
     if (list == nullptr) return;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
-      Reader r(t, "deposit[" + std::to_string(i) + "]", source_,
-               {"grains", "seed", "shape", "min_corners", "max_corners", "mean_radius", "radius_spread", "left",
-                "right", "bottom", "material", "settle_energy", "max_settle_time"});
+      Reader r(t, "deposit", i, source_);
       SceneDeposit d;
       if (!r.has("grains")) throw ConfigError(r.here() + ": " + r.path() + " needs 'grains' (how many)");
-      d.grains = static_cast<int>(r.integer("grains", 0, 1, 5e6));
-      d.seed = r.integer("seed", d.seed, 0, 9.2e18);
-      parseGrainShapeRule(r.string("shape", grainShapeRuleName(d.shape.rule), {"ellipse", "random-angles"}),
-                          d.shape.rule);
-      d.shape.minCorners =
-          static_cast<int>(r.integer("min_corners", d.shape.minCorners, 3, kMaxPolygonCorners));
-      d.shape.maxCorners =
-          static_cast<int>(r.integer("max_corners", d.shape.maxCorners, 3, kMaxPolygonCorners));
+      r.read(depositKeys(), d);
       if (d.shape.maxCorners < d.shape.minCorners) throw r.keyError("max_corners", "is below 'min_corners'");
-      d.shape.meanRadius = r.number("mean_radius", d.shape.meanRadius, kPositive);
-      d.shape.radiusSpread = r.number("radius_spread", d.shape.radiusSpread, {0.0, 0.9});
-      d.left = r.requiredNumber("left");
-      d.right = r.requiredNumber("right");
-      d.bottom = r.requiredNumber("bottom");
       if (d.shape.meanRadius * (1.0 + d.shape.radiusSpread) * 4.0 > d.right - d.left)
         throw r.keyError("right", "- 'left' is narrower than two grains");
       d.material = materialIndex(r);
-      d.settleEnergy = r.number("settle_energy", d.settleEnergy, kPositive);
-      d.maxSettleTime = r.number("max_settle_time", d.maxSettleTime, kPositive);
       r.finish();
       config_.deposits.push_back(d);
     }
@@ -671,14 +723,6 @@ class SceneParser {
   SceneConfig config_;
 };
 
-toml::table parseTomlText(std::string_view text, const std::string& source) {
-  try {
-    return toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(position(e.source(), source) + ": not valid TOML: " + std::string(e.description()));
-  }
-}
-
 std::string point(Vec2 p) { return "[" + formatTomlDouble(p.x) + ", " + formatTomlDouble(p.y) + "]"; }
 
 std::string points(const std::vector<Vec2>& corners) {
@@ -687,12 +731,42 @@ std::string points(const std::vector<Vec2>& corners) {
   return s + "]";
 }
 
-void writeContactParams(std::ostringstream& out, const ContactParams& p) {
-  out << "youngs_modulus = " << formatTomlDouble(p.normal.youngModulus) << "   # Y (N/m)\n";
-  out << "damping = " << formatTomlDouble(p.normal.damping) << "   # gamma\n";
-  out << "mu = " << formatTomlDouble(p.tangential.friction) << "\n";
-  out << "tangential_stiffness_ratio = " << formatTomlDouble(p.tangential.stiffnessRatio) << "   # k_t / Y\n";
-  out << "tangential_damping = " << formatTomlDouble(p.tangential.dampingCoefficient) << "   # c_t\n";
+/// Puts one --set into the scene's TOML before it is read, so that its value meets the
+/// checks and messages of a value in the file. The names are those of the file:
+/// "scene.dt", "output.energy_period", and for an element of an array of tables
+/// "contact[0].mu", "deposit[1].grains" (elements the file has).
+void applyOverride(toml::table& root, std::string_view assignment) {
+  Override o = parseOverride(assignment);
+  const std::string& name = o.name;
+  std::vector<std::string> elementNames;
+  for (const std::string& kind : elementKinds()) {
+    const toml::array* list = root.get_as<toml::array>(kind);
+    for (std::size_t i = 0; list != nullptr && list->is_array_of_tables() && i < list->size(); ++i)
+      for (const std::string& key : elementKeys(kind))
+        elementNames.push_back(kind + "[" + std::to_string(i) + "]." + key);
+  }
+  toml::table* target = nullptr;
+  std::string leaf;
+  if (sceneKeys().find(name) != nullptr) {
+    const std::string table = name.substr(0, name.find('.'));
+    if (!root.contains(table)) root.insert(table, toml::table{});
+    target = root.get_as<toml::table>(table);
+    leaf = name.substr(name.find('.') + 1);
+  } else if (std::find(elementNames.begin(), elementNames.end(), name) != elementNames.end()) {
+    const std::size_t open = name.find('['), close = name.find(']');
+    const std::size_t index = std::stoul(name.substr(open + 1, close - open - 1));
+    target = root.get_as<toml::array>(name.substr(0, open))->get(index)->as_table();
+    leaf = name.substr(close + 2);
+  }
+  if (target == nullptr) {
+    const ConfigError unknown = sceneKeys().unknown("--set", name, "", elementNames);
+    if (std::string(unknown.what()).find("did you mean") != std::string::npos) throw unknown;
+    throw ConfigError(std::string(unknown.what()) +
+                      "; a scene's keys are those of its [scene] and [output] tables and of the elements it has, "
+                      "by index: e.g. 'scene.dt', 'output.energy_period', '" +
+                      (elementNames.empty() ? std::string("contact[0].mu") : elementNames.front()) + "'");
+  }
+  o.holder.get("value")->visit([&](auto& value) { target->insert_or_assign(leaf, std::move(value)); });
 }
 
 }  // namespace
@@ -702,23 +776,18 @@ bool isSceneText(std::string_view text, const std::string& source) {
   return root.contains("scene");
 }
 
-SceneConfig parseScene(std::string_view text, const std::string& source, const fs::path& baseDirectory) {
-  const toml::table root = parseTomlText(text, source);
+SceneConfig parseScene(std::string_view text, const std::string& source, const fs::path& baseDirectory,
+                       const std::vector<std::string>& overrides) {
+  toml::table root = parseTomlText(text, source);
+  for (const std::string& assignment : overrides) applyOverride(root, assignment);
   SceneParser parser(source, baseDirectory);
   SceneConfig config = parser.parse(root);
   validateScene(config);
   return config;
 }
 
-SceneConfig loadSceneFile(const std::string& path) {
-  struct stat info {};
-  if (::stat(path.c_str(), &info) == 0 && S_ISDIR(info.st_mode))
-    throw ConfigError(path + ": is a directory, not a scene file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseScene(text.str(), path, fs::path(path).parent_path());
+SceneConfig loadSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
+  return parseScene(readConfigFile(path, "scene file"), path, fs::path(path).parent_path(), overrides);
 }
 
 void validateScene(const SceneConfig& c) {
@@ -742,47 +811,21 @@ void validateScene(const SceneConfig& c) {
     throw ConfigError(
         "the scene has no grain to simulate: give [[grain]], [[grains_csv]], [[grains_from_run]] or "
         "[[deposit]]");
-  double stiffest = 0.0;
-  for (const ContactParams& p : c.contactTable()) stiffest = std::max(stiffest, p.normal.youngModulus);
-  // As for the run configuration: velocity Verlet needs dt < 2 / omega, omega = sqrt(Y / m)
-  // for a contact of stiffness ~Y; the bound keeps a factor 2.
-  const double bound = std::sqrt(lightest / stiffest);
-  if (c.dt > bound)
-    throw ConfigError("key 'scene.dt' = " + formatTomlDouble(c.dt) + " s is above the stable bound " +
-                      formatTomlDouble(bound) + " s = sqrt(m_min / Y) for the lightest grain (" +
-                      lightestWhat + ", m = " + formatTomlDouble(lightest) +
-                      " kg) and the stiffest contact (Y = " + formatTomlDouble(stiffest) + " N/m)");
+  checkStableTimeStep("scene.dt", c.dt, lightest, lightestWhat, c.stiffestYoungModulus());
 }
 
 std::string writeScene(const SceneConfig& c) {
   std::ostringstream out;
   out << "# polydem scene, fully resolved: `polydem run FILE` runs it again. Every body is written out.\n";
-  out << "\n[scene]\n";
-  out << "name = " << tomlBasicString(c.name) << "\n";
-  out << "duration = " << formatTomlDouble(c.duration) << "   # s\n";
-  out << "dt = " << formatTomlDouble(c.dt) << "   # s\n";
-  out << "gravity = " << point(c.gravity) << "   # m/s^2\n";
-  out << "skin = " << formatTomlDouble(c.skin) << "   # Verlet skin (m)\n";
-  out << "max_overlap_fraction = " << formatTomlDouble(c.maxOverlapFraction) << "\n";
-  out << "\n[output]   # intervals in steps\n";
-  out << "trajectory_interval = " << c.output.trajectoryInterval << "\n";
-  out << "contact_interval = " << c.output.contactInterval << "\n";
-  out << "energy_interval = " << c.output.energyInterval << "\n";
-  out << "driven_interval = " << c.output.drivenInterval << "\n";
-  out << "snapshot_interval = " << c.output.snapshotInterval << "\n";
-  out << "checkpoint_interval = " << c.output.checkpointInterval << "\n";
-  for (const SceneMaterial& m : c.materials) {
-    out << "\n[[material]]\n";
-    out << "name = " << tomlBasicString(m.name) << "\n";
-    out << "density = " << formatTomlDouble(m.density) << "   # kg/m^2\n";
-  }
-  out << "\n[[contact]]   # the default of every pair of materials\n";
-  writeContactParams(out, c.defaultContact);
+  out << "\n[scene]\n" << sceneKeys().write(c, "scene.");
+  out << "\n[output]\n" << sceneKeys().write(c, "output.");
+  for (const SceneMaterial& m : c.materials) out << "\n[[material]]\n" << materialKeys().write(m);
+  out << "\n[[contact]]   # the default of every pair of materials\n" << contactKeys().write(c.defaultContact);
   for (const SceneContactPair& p : c.contactPairs) {
     out << "\n[[contact]]\n";
     out << "materials = [" << tomlBasicString(c.materials[p.materialA].name) << ", "
         << tomlBasicString(c.materials[p.materialB].name) << "]\n";
-    writeContactParams(out, p.params);
+    out << contactKeys().write(p.params);
   }
   for (const SceneGrain& g : c.grains) {
     out << "\n[[grain]]\n";
@@ -820,19 +863,8 @@ std::string writeScene(const SceneConfig& c) {
   }
   for (const SceneDeposit& d : c.deposits) {
     out << "\n[[deposit]]\n";
-    out << "grains = " << d.grains << "\n";
-    out << "seed = " << d.seed << "\n";
-    out << "shape = " << tomlBasicString(grainShapeRuleName(d.shape.rule)) << "   # corner placement\n";
-    out << "min_corners = " << d.shape.minCorners << "\n";
-    out << "max_corners = " << d.shape.maxCorners << "\n";
-    out << "mean_radius = " << formatTomlDouble(d.shape.meanRadius) << "   # m\n";
-    out << "radius_spread = " << formatTomlDouble(d.shape.radiusSpread) << "\n";
-    out << "left = " << formatTomlDouble(d.left) << "   # m\n";
-    out << "right = " << formatTomlDouble(d.right) << "   # m\n";
-    out << "bottom = " << formatTomlDouble(d.bottom) << "   # m\n";
+    out << depositKeys().write(d);
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
-    out << "settle_energy = " << formatTomlDouble(d.settleEnergy) << "   # J per grain\n";
-    out << "max_settle_time = " << formatTomlDouble(d.maxSettleTime) << "   # s\n";
   }
   return out.str();
 }

@@ -1,8 +1,9 @@
 // TOML <-> SceneConfig: scene files (docs/scenes.md has the format) and the resolved
 // run.toml of a scene run.
 //
-// A scene file is a TOML file with a top-level [scene] table. The loader follows the
-// rules of the run configuration (io/config_toml): every problem is a ConfigError whose
+// A scene file is a TOML file with a top-level [scene] table. The loader uses the run
+// configuration's machinery (io/key_table: the same key descriptions, ranges, messages,
+// suggestions, file loader and --set): every problem is a ConfigError whose
 // message names the file, the line and the key (for an unknown key also the nearest
 // known one); nothing is run before the whole file has been read and checked. Grains
 // given by a CSV file or taken from another run's state are read here, so SceneConfig
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace polydem {
 
@@ -24,12 +26,15 @@ namespace polydem {
 bool isSceneText(std::string_view text, const std::string& source);
 
 /// Parses a scene; relative paths in it (grains_csv, grains_from_run) start at
-/// `baseDirectory`. Calls validateScene.
+/// `baseDirectory`. Each of `overrides` ("KEY=VALUE", as `--set` gives them: KEY a key
+/// of [scene] or [output], or of an element the file has, "contact[0].mu") replaces
+/// the file's value before it is read, and meets the same checks. Calls validateScene.
 SceneConfig parseScene(std::string_view text, const std::string& source,
-                       const std::filesystem::path& baseDirectory);
+                       const std::filesystem::path& baseDirectory, const std::vector<std::string>& overrides = {});
 
-/// Reads and parses a scene file; relative paths start at the file's folder.
-SceneConfig loadSceneFile(const std::string& path);
+/// Reads and parses a scene file; relative paths start at the file's folder. A missing
+/// or unreadable file is a ConfigError naming it.
+SceneConfig loadSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// The checks that involve several settings: a grain to simulate, a stable time step
 /// for the lightest grain and the stiffest pair of materials.

@@ -28,7 +28,7 @@ WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
   s.contact.normal.damping = c.contact.damping;
   s.contact.tangential.friction = c.deposition.friction;
   s.contact.tangential.stiffnessRatio = c.contact.tangentialStiffnessRatio;
-  s.contact.tangential.dampingCoefficient = c.contact.tangentialDamping;
+  s.contact.tangential.tangentialDamping = c.contact.tangentialDamping;
   s.verletSkin = c.broadphase.skin;
   s.threads = threads;
   return s;

@@ -17,15 +17,12 @@
 
 namespace polydem {
 
-struct GrainConfig {
-  int minCorners = 6;
-  int maxCorners = 13;
-  double meanRadius = 0.005;  ///< r_mean (m)
-  double radiusSpread = 0.5;  ///< circum-radius uniform in [1 - s, 1 + s] r_mean
-  double density = 5000.0;    ///< rho (kg/m^2)
-  /// Corner placement (SPEC.md section 1): "ellipse" (the authors' rule, the default) or
-  /// "random-angles" (the first round's rule, for comparison).
-  std::string shape = "ellipse";
+/// The grains of the bed: the geometry layer's shape settings (corners, r_mean, spread
+/// and the corner placement `rule`, SPEC.md section 1: "ellipse", the authors' rule and
+/// the default, or "random-angles", the first round's) with their density. One struct
+/// of shape settings for the pullout and a scene's [[deposit]] alike.
+struct GrainConfig : GrainShapeSettings {
+  double density = 5000.0;  ///< rho (kg/m^2)
 };
 
 struct ContactConfig {
@@ -100,13 +97,8 @@ struct AnalysisConfig {
   double smoothingWindowFraction = 0.1;
 };
 
-/// The shape settings of the geometry layer for these grains (an unknown shape name,
-/// which validateConfig refuses, falls back to the ellipse rule).
-inline GrainShapeSettings grainShapeOf(const GrainConfig& g) {
-  GrainShapeSettings shape{g.minCorners, g.maxCorners, g.meanRadius, g.radiusSpread};
-  parseGrainShapeRule(g.shape, shape.rule);
-  return shape;
-}
+/// The shape settings of the geometry layer for these grains.
+inline const GrainShapeSettings& grainShapeOf(const GrainConfig& g) { return g; }
 
 struct RunConfig {
   RunInfo run;

@@ -91,13 +91,20 @@ struct SceneDeposit {
   double maxSettleTime = 1.0;  ///< s (simulated)
 };
 
+/// Time between rows of each table, in seconds of scene time as the pullout's output
+/// intervals are (counted in whole steps of dt, at least one: SceneConfig::stepsOf).
 struct SceneOutput {
-  long trajectoryInterval = 100;    ///< steps between rows of trajectories.csv
-  long contactInterval = 100;       ///< steps between rows of contacts.csv
-  long energyInterval = 100;        ///< steps between rows of energy.csv
-  long drivenInterval = 100;        ///< steps between rows of driven.csv
-  long snapshotInterval = 1000;     ///< steps between VTK snapshots
-  long checkpointInterval = 10000;  ///< steps between checkpoints
+  double trajectoryPeriod = 1e-4;  ///< s between rows of trajectories.csv
+  double contactPeriod = 1e-4;     ///< s between rows of contacts.csv
+  double energyPeriod = 1e-4;      ///< s between rows of energy.csv
+  double drivenPeriod = 1e-4;      ///< s between rows of driven.csv
+  double snapshotPeriod = 1e-3;    ///< s between VTK snapshots
+  double checkpointPeriod = 1e-3;  ///< s (simulated, deposits included) between checkpoints
+};
+
+/// SceneOutput in whole steps of the scene's dt.
+struct SceneOutputSteps {
+  long trajectory = 1, contact = 1, energy = 1, driven = 1, snapshot = 1, checkpoint = 1;
 };
 
 struct SceneConfig {
@@ -119,6 +126,10 @@ struct SceneConfig {
   long totalSteps() const { return stepsFor(duration, dt); }
   /// Whole steps of an interval of scene time (s), at least one.
   long stepsOf(double seconds) const { return stepsFor(seconds, dt); }
+  SceneOutputSteps outputSteps() const {
+    return {stepsOf(output.trajectoryPeriod), stepsOf(output.contactPeriod),  stepsOf(output.energyPeriod),
+            stepsOf(output.drivenPeriod),     stepsOf(output.snapshotPeriod), stepsOf(output.checkpointPeriod)};
+  }
   /// The largest Young's modulus of any pair of materials (N/m): the stable time step's.
   double stiffestYoungModulus() const {
     double stiffest = 0.0;

@@ -166,8 +166,8 @@ World World::readBody(ByteReader& r, int threads) {
       c.normal.youngModulus > 0.0 && std::isfinite(c.normal.youngModulus) && c.normal.damping >= 0.0 &&
       std::isfinite(c.normal.damping) && c.tangential.friction >= 0.0 &&
       std::isfinite(c.tangential.friction) && c.tangential.stiffnessRatio >= 0.0 &&
-      std::isfinite(c.tangential.stiffnessRatio) && c.tangential.dampingCoefficient >= 0.0 &&
-      std::isfinite(c.tangential.dampingCoefficient);
+      std::isfinite(c.tangential.stiffnessRatio) && c.tangential.tangentialDamping >= 0.0 &&
+      std::isfinite(c.tangential.tangentialDamping);
   if (!settingsValid) throw FormatError("invalid settings (time step, gravity, contact law or skin)");
   World world(settings);
   world.time_ = r.get<double>("time");

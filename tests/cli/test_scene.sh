@@ -48,7 +48,7 @@ check "column again: run.toml is a fixed point" cmp runs/column/run.toml runs/co
 # The column with a checkpoint every 2000 steps (60000 in all), from a copy of the
 # example (its grains file goes with it).
 mkdir -p jobs
-sed 's/^checkpoint_interval = .*/checkpoint_interval = 2000/' "$EXAMPLES/settled_column.toml" >jobs/column.toml
+sed 's/^checkpoint_period = .*/checkpoint_period = 0.02/' "$EXAMPLES/settled_column.toml" >jobs/column.toml
 cp "$EXAMPLES/column_grains.csv" jobs/
 polydem run jobs/column.toml --threads 1 --out runs/column-reference
 expect_status 0 "column with frequent checkpoints"
@@ -72,7 +72,7 @@ else
 fi
 
 note "hexagon: SIGTERM in the deposit, resume"
-sed 's/^checkpoint_interval = .*/checkpoint_interval = 2000/' "$EXAMPLES/hexagon_pullout.toml" >jobs/hexagon.toml
+sed 's/^checkpoint_period = .*/checkpoint_period = 0.02/' "$EXAMPLES/hexagon_pullout.toml" >jobs/hexagon.toml
 start runs/term run jobs/hexagon.toml --threads 1 --out runs/term
 if stop_when runs/term "$PID" 4000 0.005 TERM; then
   check "SIGTERM exits with status 143 (got $STOP_RC)" test "$STOP_RC" -eq 143
@@ -259,9 +259,57 @@ expect_user_error "scene: missing grains CSV" \
 expect_user_error "scene: bad row in a grains CSV" \
   "bad_row.csv:4:" "finite numbers" \
   -- run jobs/bad_csv.toml --out runs/bad
-expect_user_error "scene: --set does not apply" \
-  "scene file" "--set" \
-  -- run jobs/big_dt.toml --set contact.mu=0.1 --out runs/bad
+# --set on a scene: the scene's own key names, the pullout's messages.
+expect_user_error "scene: --set of an unknown key" \
+  "--set: unknown key 'scene.dtt'" "did you mean 'scene.dt'" \
+  -- run jobs/big_dt.toml --set scene.dtt=1e-6 --out runs/bad
+expect_user_error "scene: --set of a pullout key" \
+  "--set: unknown key 'time.dt'" "'scene.dt'" "'grain[0]." \
+  -- run jobs/big_dt.toml --set time.dt=1e-6 --out runs/bad
+expect_user_error "scene: --set of an element's key out of range" \
+  "--set contact[0].mu: key 'contact[0].mu' = -0.1 is out of range: it must be >= 0.0" \
+  -- run jobs/out_of_range.toml --set 'contact[0].mu=-0.1' --out runs/bad
+expect_user_error "scene: --set with a bare word for a number" \
+  "--set scene.dt: key 'scene.dt' must be a number" \
+  -- run jobs/big_dt.toml --set scene.dt=small --out runs/bad
+expect_user_error "scene: --set of a time step above the stable bound" \
+  "'scene.dt'" "stable bound" \
+  -- run jobs/unknown_material.toml --set 'grain[0].material="sand"' --set scene.dt=1e-3 --out runs/bad
+expect_user_error "scene: --set of a step-count interval" \
+  "key 'output.energy_interval' counted steps" "'output.energy_period' (s)" \
+  -- run jobs/big_dt.toml --set output.energy_interval=100 --out runs/bad
+expect_user_error "scene: --preset does not apply" \
+  "scene file" "--preset" \
+  -- run jobs/big_dt.toml --preset tiny --out runs/bad
+note "scene: --set changes a scene and is recorded in its run.toml"
+polydem run jobs/big_dt.toml --set scene.dt=1e-6 --set scene.duration=2e-4 --set 'grain[0].velocity=[0.5, 0.0]' \
+  --threads 1 --out runs/set
+expect_status 0 "a scene run with --set"
+check "--set: run.toml has the time step" grep -qE '^dt = 1e-06 ' runs/set/run.toml
+check "--set: run.toml has the duration" grep -qE '^duration = 0.0002 ' runs/set/run.toml
+check "--set: run.toml has the velocity" grep -qE '^velocity = \[0.5, 0.0\]' runs/set/run.toml
+check "--set: run.log names the overrides" grep -q -- "--set scene.dt=1e-6" runs/set/run.log
+check "--set: 200 steps" grep -qE '"scene_steps": *200' runs/set/summary.json
+polydem run runs/set/run.toml --threads 1 --out runs/set-again
+expect_status 0 "the run.toml of a scene run with --set"
+check "--set: run.toml is a fixed point" cmp runs/set/run.toml runs/set-again/run.toml
+
+# Output intervals are seconds; the step counts of before are refused naming the new key.
+cat >jobs/step_intervals.toml <<'EOF'
+[scene]
+duration = 0.01
+dt = 1e-6
+[output]
+energy_interval = 100
+[[grain]]
+corners = 6
+radius = 0.01
+position = [0.0, 0.0]
+EOF
+expect_user_error "scene: a step-count interval" \
+  "jobs/step_intervals.toml:5:19: key 'output.energy_interval' counted steps" \
+  "write 'output.energy_period' (s) instead" "energy_period = 0.0001" \
+  -- run jobs/step_intervals.toml --out runs/bad
 before=$(tree_digest runs/impact)
 expect_user_error "scene: existing run directory without --force" \
   "runs/impact" "--force" \

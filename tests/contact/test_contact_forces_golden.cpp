@@ -75,7 +75,7 @@ void writeTangentialLawCases(std::string& out) {
     CundallStrackTangentialLaw::Params p;
     p.friction = i % 7 == 0 ? 0.0 : rng.uniform(0.0, 1.2);
     p.stiffnessRatio = i % 3 == 0 ? 2.0 / 7.0 : rng.uniform(0.1, 1.0);
-    p.dampingCoefficient = rng.uniform(0.0, 1.0);
+    p.tangentialDamping = rng.uniform(0.0, 1.0);
     const double normalForce = rng.uniform(0.0, 500.0);
     // Springs and sliding speeds from well inside the friction cone to far outside it.
     const double spring = rng.uniform(-1.5, 1.5) * p.friction * normalForce;
@@ -87,7 +87,7 @@ void writeTangentialLawCases(std::string& out) {
         p, spring, slidingVelocity, dt, normalForce, tangentialMass, youngModulus);
     appendf(out, "tangential %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g -> %.17g %.17g\n", i,
             spring, slidingVelocity, dt, normalForce, tangentialMass, youngModulus, p.friction,
-            p.stiffnessRatio, p.dampingCoefficient, r.force, r.spring);
+            p.stiffnessRatio, p.tangentialDamping, r.force, r.spring);
   }
 }
 

@@ -4,6 +4,7 @@
 #include "io/config_toml.hpp"
 #include "io/scene_toml.hpp"
 #include "scenario/scene.hpp"
+#include "scenario/time_step.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,7 +27,7 @@ dt = 1e-6
 gravity = [0.0, -4.0]
 
 [output]
-trajectory_interval = 1
+trajectory_period = 1e-6
 
 [[material]]
 name = "sand"
@@ -103,8 +104,9 @@ TEST(SceneToml, EveryFormOfBodyMaterialAndTable) {
   const SceneConfig c = parse(kScene);
   EXPECT_EQ(c.name, "all forms");
   EXPECT_EQ(c.gravity, (Vec2{0.0, -4.0}));
-  EXPECT_EQ(c.output.trajectoryInterval, 1);
-  EXPECT_EQ(c.output.energyInterval, 10);  // default: a hundredth of the 1000 steps
+  EXPECT_EQ(c.output.trajectoryPeriod, 1e-6);
+  EXPECT_EQ(c.outputSteps().trajectory, 1);
+  EXPECT_EQ(c.outputSteps().energy, 10);  // default: a hundredth of the 1000 steps
   ASSERT_EQ(c.materials.size(), 3U);       // sand, steel and the implicit default
   EXPECT_EQ(c.materials[2].name, "default");
   const std::vector<ContactParams> table = c.contactTable();
@@ -237,11 +239,145 @@ TEST(SceneToml, ErrorsNameFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(errorOf(head + grain + "[[grains_from_run]]\nrun = \"no/such/run\"\n").find("is not a directory"),
             std::string::npos);
-  EXPECT_NE(errorOf(head + grain + "[output]\nenergy_interval = 0\n")
-                .find("'output.energy_interval' = 0.0 is out of range: it must be >= 1.0"),
+  EXPECT_NE(errorOf(head + grain + "[output]\nenergy_period = 0\n")
+                .find("scene.toml:9:17: key 'output.energy_period' = 0.0 is out of range: it must be > 0.0"),
             std::string::npos);
   EXPECT_TRUE(isSceneText(head, "x.toml"));
   EXPECT_FALSE(isSceneText("[contact]\nmu = 0.2\n", "x.toml"));
+}
+
+// The scene file and the pullout's configuration read their keys through one key table
+// (io/key_table): the same messages, ranges and suggestions in both.
+TEST(SceneToml, MessagesAreThoseOfThePulloutConfiguration) {
+  const std::string head = "[scene]\nduration = 0.001\ndt = 1e-6\n";
+  const std::string grain = "[[grain]]\ncorners = 6\nradius = 0.01\nposition = [0.0, 0.0]\n";
+  // Unknown keys, with the nearest known one, in [scene] and in an element.
+  EXPECT_NE(errorOf(head + "dtt = 1e-6\n" + grain)
+                .find("scene.toml:4:7: unknown key 'scene.dtt'; did you mean 'scene.dt'?"),
+            std::string::npos);
+  EXPECT_NE(errorOf(head + grain + "[[contact]]\nmue = 0.3\n")
+                .find("scene.toml:9:7: unknown key 'contact[0].mue'; did you mean 'contact[0].mu'?"),
+            std::string::npos);
+  // Out of range, naming the key and the range, as the pullout says it of the same key.
+  const std::string scene =
+      errorOf(head + "[[deposit]]\ngrains = 10\nradius_spread = 0.95\nleft = 0.0\nright = 0.2\nbottom = 0.0\n");
+  EXPECT_NE(scene.find("scene.toml:6:17: key 'deposit[0].radius_spread' = 0.95 is out of range: it must be >= "
+                       "0.0 and <= 0.9"),
+            std::string::npos)
+      << scene;
+  RunConfig pullout = parseConfig("[grains]\nradius_spread = 0.95\n", "run.toml", RunConfig{});
+  try {
+    validateConfig(pullout);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "key 'grains.radius_spread' = 0.95 is out of range: it must be >= 0.0 and <= 0.9");
+  }
+  // A word that is not one of the choices: the same message for [grains] and [[deposit]].
+  EXPECT_NE(errorOf(head + "[[deposit]]\ngrains = 10\nshape = \"round\"\nleft = 0.0\nright = 0.2\nbottom = 0.0\n")
+                .find("key 'deposit[0].shape' = \"round\" must be one of \"ellipse\", \"random-angles\""),
+            std::string::npos);
+  try {
+    parseConfig("[grains]\nshape = \"round\"\n", "run.toml", RunConfig{});
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "run.toml:2:9: key 'grains.shape' = \"round\" must be one of \"ellipse\", \"random-angles\"");
+  }
+  // Wrong types.
+  EXPECT_NE(errorOf("[scene]\nduration = 0.001\ndt = \"small\"\n" + grain)
+                .find("scene.toml:3:6: key 'scene.dt' must be a number"),
+            std::string::npos);
+}
+
+TEST(SceneToml, UnreadableFilesAreNamed) {
+  try {
+    loadSceneFile("no/such/scene.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "no/such/scene.toml: cannot open the scene file");
+  }
+  const fs::path folder = fs::temp_directory_path() / ("polydem-scene-dir-" + std::to_string(::getpid()));
+  fs::create_directories(folder);
+  try {
+    loadSceneFile(folder.string());
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(": is a directory, not a scene file"), std::string::npos) << e.what();
+  }
+  fs::remove_all(folder);
+}
+
+TEST(SceneToml, OutputIntervalsAreSecondsAndStepCountsAreRefused) {
+  const std::string head = "[scene]\nduration = 0.001\ndt = 1e-6\n";
+  const std::string grain = "[[grain]]\ncorners = 6\nradius = 0.01\nposition = [0.0, 0.0]\n";
+  const SceneConfig c = parse(head + grain + "[output]\nenergy_period = 2e-5\ncheckpoint_period = 5e-4\n");
+  EXPECT_EQ(c.outputSteps().energy, 20);
+  EXPECT_EQ(c.outputSteps().checkpoint, 500);
+  EXPECT_EQ(c.outputSteps().trajectory, 10);  // a hundredth of the duration
+  EXPECT_EQ(c.outputSteps().snapshot, 100);   // a tenth
+  const std::string message = errorOf(head + grain + "[output]\nenergy_interval = 20\n");
+  EXPECT_NE(message.find("scene.toml:9:19: key 'output.energy_interval' counted steps and is no longer read"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("write 'output.energy_period' (s) instead"), std::string::npos) << message;
+  EXPECT_NE(message.find("energy_period = 2e-05"), std::string::npos) << message;
+  EXPECT_NE(errorOf(head + grain + "[output]\ncheckpoint_interval = 0.5\n")
+                .find("key 'output.checkpoint_interval' counted steps and is no longer read"),
+            std::string::npos);
+}
+
+TEST(SceneToml, SetChangesAnyKeyOfTheSceneWithTheFilesChecks) {
+  const std::string text = std::string(kScene);
+  auto withSet = [&](std::vector<std::string> overrides) {
+    return parseScene(text, "scene.toml", ".", overrides);
+  };
+  auto errorWithSet = [&](std::vector<std::string> overrides) {
+    try {
+      withSet(std::move(overrides));
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const SceneConfig c = withSet({"scene.dt=5e-7", "output.energy_period=1e-5", "contact[1].mu=0.2",
+                                 "grain[0].velocity=[1.0, 2.0]", "material[0].density = 3000", "scene.name=changed"});
+  EXPECT_EQ(c.dt, 5e-7);
+  EXPECT_EQ(c.output.energyPeriod, 1e-5);
+  EXPECT_EQ(c.contactPairs[0].params.tangential.friction, 0.2);
+  EXPECT_EQ(c.grains[0].velocity, (Vec2{1.0, 2.0}));
+  EXPECT_EQ(c.materials[0].density, 3000.0);
+  EXPECT_EQ(c.name, "changed");
+  // The written scene records the values set, and reads back as itself.
+  const std::string written = writeScene(c);
+  EXPECT_NE(written.find("dt = 5e-07 "), std::string::npos);
+  EXPECT_EQ(writeScene(parse(written)), written);
+
+  EXPECT_EQ(errorWithSet({"scene.dtt=1e-6"}), "--set: unknown key 'scene.dtt'; did you mean 'scene.dt'?");
+  EXPECT_EQ(errorWithSet({"contact[0].mue=0.1"}),
+            "--set: unknown key 'contact[0].mue'; did you mean 'contact[0].mu'?");
+  EXPECT_NE(errorWithSet({"contact[5].mu=0.1"}).find("--set: unknown key 'contact[5].mu'"), std::string::npos);
+  EXPECT_EQ(errorWithSet({"contact[0].mu=-1"}),
+            "--set contact[0].mu: key 'contact[0].mu' = -1.0 is out of range: it must be >= 0.0");
+  EXPECT_EQ(errorWithSet({"scene.dt=small"}), "--set scene.dt: key 'scene.dt' must be a number");
+  EXPECT_EQ(errorWithSet({"scene.dt"}), "--set scene.dt: expected key=value");
+  EXPECT_NE(errorWithSet({"output.energy_interval=10"})
+                .find("--set: key 'output.energy_interval' counted steps and is no longer read"),
+            std::string::npos);
+}
+
+// One stable-step bound for both kinds of run: sqrt(m_min / Y).
+TEST(SceneToml, StableTimeStepIsThePulloutsBound) {
+  const std::string grain = "[[grain]]\ncorners = 4\nradius = 0.01\nposition = [0.0, 0.0]\n";
+  // A square of circum-radius 0.01 m has area 2e-4 m^2, mass 1 kg at 5000 kg/m^2.
+  const double bound = stableTimeStep(5000.0 * 2e-4, 1e9);
+  EXPECT_NO_THROW(parse("[scene]\nduration = 0.001\ndt = " + formatTomlDouble(bound * (1 - 1e-9)) + "\n" + grain));
+  const std::string message =
+      errorOf("[scene]\nduration = 0.001\ndt = " + formatTomlDouble(bound * (1 + 1e-9)) + "\n" + grain);
+  EXPECT_NE(message.find("key 'scene.dt' = "), std::string::npos) << message;
+  EXPECT_NE(message.find("is above the stable bound " + formatTomlDouble(bound) + " s = sqrt(m_min / Y)"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("grain[0], m_min = "), std::string::npos) << message;
 }
 
 }  // namespace

@@ -134,7 +134,7 @@ TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
   b.grains.density = 2000.0;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(b));
   RunConfig shape = a;
-  shape.grains.shape = "random-angles";
+  shape.grains.rule = GrainShapeRule::RandomAngles;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(shape));
   RunConfig criterion = a;
   criterion.deposition.settleEnergyRatio = 1e-3;

@@ -263,9 +263,12 @@ expect_user_error "scene: bad row in a grains CSV" \
 expect_user_error "scene: --set of an unknown key" \
   "--set: unknown key 'scene.dtt'" "did you mean 'scene.dt'" \
   -- run jobs/big_dt.toml --set scene.dtt=1e-6 --out runs/bad
-expect_user_error "scene: --set of a pullout key" \
-  "--set: unknown key 'time.dt'" "'scene.dt'" "'grain[0]." \
+expect_user_error "scene: --set of the pullout's time step" \
+  "--set: unknown key 'time.dt'; did you mean 'scene.dt'?" \
   -- run jobs/big_dt.toml --set time.dt=1e-6 --out runs/bad
+expect_user_error "scene: --set of a pullout key" \
+  "--set: unknown key 'box.width'" "'scene.dt'" "'grain[0]." \
+  -- run jobs/big_dt.toml --set box.width=1.0 --out runs/bad
 expect_user_error "scene: --set of an element's key out of range" \
   "--set contact[0].mu: key 'contact[0].mu' = -0.1 is out of range: it must be >= 0.0" \
   -- run jobs/out_of_range.toml --set 'contact[0].mu=-0.1' --out runs/bad
@@ -286,7 +289,7 @@ polydem run jobs/big_dt.toml --set scene.dt=1e-6 --set scene.duration=2e-4 --set
   --threads 1 --out runs/set
 expect_status 0 "a scene run with --set"
 check "--set: run.toml has the time step" grep -qE '^dt = 1e-06 ' runs/set/run.toml
-check "--set: run.toml has the duration" grep -qE '^duration = 0.0002 ' runs/set/run.toml
+check "--set: run.toml has the duration" grep -qE '^duration = 2e-04 ' runs/set/run.toml
 check "--set: run.toml has the velocity" grep -qE '^velocity = \[0.5, 0.0\]' runs/set/run.toml
 check "--set: run.log names the overrides" grep -q -- "--set scene.dt=1e-6" runs/set/run.log
 check "--set: 200 steps" grep -qE '"scene_steps": *200' runs/set/summary.json
@@ -308,7 +311,7 @@ position = [0.0, 0.0]
 EOF
 expect_user_error "scene: a step-count interval" \
   "jobs/step_intervals.toml:5:19: key 'output.energy_interval' counted steps" \
-  "write 'output.energy_period' (s) instead" "energy_period = 0.0001" \
+  "write 'output.energy_period' (s) instead" "energy_period = 1e-04)" \
   -- run jobs/step_intervals.toml --out runs/bad
 before=$(tree_digest runs/impact)
 expect_user_error "scene: existing run directory without --force" \

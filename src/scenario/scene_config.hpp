@@ -9,6 +9,7 @@
 
 #include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
+#include "scenario/time_step.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -90,13 +91,20 @@ struct SceneDeposit {
   double maxSettleTime = 1.0;  ///< s (simulated)
 };
 
+/// Time between rows of each table, in seconds of scene time as the pullout's output
+/// intervals are (counted in whole steps of dt, at least one: SceneConfig::stepsOf).
 struct SceneOutput {
-  long trajectoryInterval = 100;    ///< steps between rows of trajectories.csv
-  long contactInterval = 100;       ///< steps between rows of contacts.csv
-  long energyInterval = 100;        ///< steps between rows of energy.csv
-  long drivenInterval = 100;        ///< steps between rows of driven.csv
-  long snapshotInterval = 1000;     ///< steps between VTK snapshots
-  long checkpointInterval = 10000;  ///< steps between checkpoints
+  double trajectoryPeriod = 1e-4;  ///< s between rows of trajectories.csv
+  double contactPeriod = 1e-4;     ///< s between rows of contacts.csv
+  double energyPeriod = 1e-4;      ///< s between rows of energy.csv
+  double drivenPeriod = 1e-4;      ///< s between rows of driven.csv
+  double snapshotPeriod = 1e-3;    ///< s between VTK snapshots
+  double checkpointPeriod = 1e-3;  ///< s (simulated, deposits included) between checkpoints
+};
+
+/// SceneOutput in whole steps of the scene's dt.
+struct SceneOutputSteps {
+  long trajectory = 1, contact = 1, energy = 1, driven = 1, snapshot = 1, checkpoint = 1;
 };
 
 struct SceneConfig {
@@ -115,7 +123,19 @@ struct SceneConfig {
   std::vector<SceneDeposit> deposits;
   SceneOutput output;
 
-  long totalSteps() const { return std::max(1L, std::lround(duration / dt)); }
+  long totalSteps() const { return stepsFor(duration, dt); }
+  /// Whole steps of an interval of scene time (s), at least one.
+  long stepsOf(double seconds) const { return stepsFor(seconds, dt); }
+  SceneOutputSteps outputSteps() const {
+    return {stepsOf(output.trajectoryPeriod), stepsOf(output.contactPeriod),  stepsOf(output.energyPeriod),
+            stepsOf(output.drivenPeriod),     stepsOf(output.snapshotPeriod), stepsOf(output.checkpointPeriod)};
+  }
+  /// The largest Young's modulus of any pair of materials (N/m): the stable time step's.
+  double stiffestYoungModulus() const {
+    double stiffest = 0.0;
+    for (const ContactParams& p : contactTable()) stiffest = std::max(stiffest, p.normal.youngModulus);
+    return stiffest;
+  }
   /// The materialCount^2 table, row-major: the default with the pairs laid over it.
   std::vector<ContactParams> contactTable() const {
     const std::size_t n = materials.size();

@@ -1,3 +1,23 @@
+# Provenance (version/version.hpp): the version and commit live in one generated source,
+# rewritten at every build only when `git describe` changes (cmake/PolydemVersion.cmake),
+# so that a new commit recompiles one small file and relinks, nothing more.
+find_package(Git QUIET)
+set(POLYDEM_VERSION_SOURCE ${PROJECT_BINARY_DIR}/generated/version.cpp)
+set(polydem_version_command ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DOUTPUT=${POLYDEM_VERSION_SOURCE} -DVERSION=${PROJECT_VERSION} -DGIT=${GIT_EXECUTABLE}
+    -P ${PROJECT_SOURCE_DIR}/cmake/PolydemVersion.cmake)
+execute_process(COMMAND ${polydem_version_command})  # so that the file exists at configure time
+add_custom_target(polydem_version_stamp
+  COMMAND ${polydem_version_command}
+  BYPRODUCTS ${POLYDEM_VERSION_SOURCE}
+  COMMENT "polydem version: git describe"
+  VERBATIM)
+add_library(polydem_version STATIC ${POLYDEM_VERSION_SOURCE})
+add_library(polydem::version ALIAS polydem_version)
+add_dependencies(polydem_version polydem_version_stamp)
+target_include_directories(polydem_version PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(polydem_version PRIVATE polydem::options)
+
 add_library(polydem_core
   geometry/convex_polygon.cpp
   geometry/overlap.cpp
@@ -35,7 +55,7 @@ add_library(polydem_io
   io/sweep.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
-target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version PRIVATE tomlplusplus::tomlplusplus)
 
 # Read-only analysis of results (force curve phases and fits; later fields, cone angle,
 # boxes): plain data in, plain data out, never the engine's internals.
@@ -58,4 +78,4 @@ add_library(polydem_figures io/figures.cpp)
 add_library(polydem::figures ALIAS polydem_figures)
 target_link_libraries(polydem_figures
   PUBLIC polydem::core PkgConfig::POLYDEM_CAIRO
-  PRIVATE polydem::io PkgConfig::POLYDEM_PLPLOT)
+  PRIVATE polydem::io polydem::version PkgConfig::POLYDEM_PLPLOT)

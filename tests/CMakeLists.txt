@@ -63,6 +63,19 @@ if(POLYDEM_TEST_ENVIRONMENT)
   set_tests_properties(cli_golden_pullout PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
 endif()
 
+# Provenance (issue 15, item 4): --version, the version and commit in run.log, run.toml,
+# summary.json and the figures; and `cmake --install` into a scratch prefix.
+add_test(NAME cli_provenance
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_provenance.sh $<TARGET_FILE:polydem> ${CMAKE_COMMAND}
+          ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_install
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_install.sh $<TARGET_FILE:polydem> ${CMAKE_COMMAND}
+          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_provenance cli_install PROPERTIES LABELS cli TIMEOUT 300)
+if(POLYDEM_TEST_ENVIRONMENT)
+  set_tests_properties(cli_provenance cli_install PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+endif()
+
 # Scene mode: the examples run and their physics checked from their tables (issue:
 # scenes from files), resume, grains from other runs, bad scene files.
 add_test(NAME cli_scene
@@ -95,12 +108,21 @@ polydem_add_test(test_sweep LABEL unit SOURCES io/test_sweep.cpp LIBS polydem::i
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
 
 # PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
-polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures)
+# libpng reads the figures' text chunks back (independently of the writer's CRC code).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(POLYDEM_LIBPNG REQUIRED IMPORTED_TARGET libpng)
+polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures polydem::version
+                 PkgConfig::POLYDEM_LIBPNG)
 # The run's figures as the command line composes them: box locations, common rose scale.
 polydem_add_test(test_run_figures LABEL unit
   SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
   LIBS polydem::figures polydem::io polydem::analysis)
 target_include_directories(test_run_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
+# Honest progress: the work model in particle-steps and the smoothed rate, on a recorded
+# (synthetic) rate history of the paper preset's shape.
+polydem_add_test(test_progress LABEL unit
+  SOURCES app/test_progress.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/progress.cpp)
+target_include_directories(test_progress PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 
 # Robustness against faults, corrupted files, blow-ups and hostile input: damaged files
 # refused by resume and analyze; signals during writes and a full disk, with a small

@@ -6,6 +6,7 @@
 #include "io/config_toml.hpp"
 #include "io/figures.hpp"
 #include "io/files.hpp"
+#include "version/version.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -16,7 +17,7 @@
 int main(int argc, char** argv) {
   using namespace polydem::app;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
-  app.set_version_flag("--version", "polydem 0.1.0");
+  app.set_version_flag("--version", polydem::polydemProvenance(), "print the version and the commit polydem was built from");
   app.require_subcommand(1);
 
   RunArguments runArgs;

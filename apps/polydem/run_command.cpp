@@ -9,6 +9,7 @@
 #include "io/config_toml.hpp"
 #include "io/figures.hpp"
 #include "io/files.hpp"
+#include "version/version.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
@@ -148,7 +149,7 @@ int drive(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads)
 
 int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int threads) {
   installStopHandlers();
-  ProgressReporter progress;
+  ProgressReporter progress(pulloutWork(run, config).done);
   PulloutMeasurements measurements(config, dir.root() / "fields",
                                    run.records().empty() ? -1.0 : run.records().back().dh);
   // The run fills its reference when the pull starts; the pointer stays valid.
@@ -232,9 +233,20 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
     if (now % snapshotEvery == 0 || run.atPullStart() || run.done())
       dir.writeSnapshot(now, snapshotTimeOf(run), run.world(), &run.rotationReference());
     if (now % checkpointEvery == 0) checkpoint();
-    const double sessionSteps = static_cast<double>(now - startStep);
-    progress.update(stageName(run.stage()), run.progress(), run.world().time(), run.pullDisplacement(),
-                    elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0.0);
+    {
+      const WorkEstimate work = pulloutWork(run, config);
+      ProgressState state;
+      state.stage = stageName(run.stage());
+      state.workDone = work.done;
+      state.workTotal = work.total;
+      state.totalIsBound = work.totalIsBound;
+      state.simulatedSeconds = run.world().time();
+      if (run.stage() == PulloutStage::Pull || run.done()) {
+        state.dh = run.pullDisplacement();
+        if (!run.records().empty()) state.forceN = run.records().back().forceY;
+      }
+      progress.update(state);
+    }
     if (stopRequested() != 0) {
       progress.finish();
       checkpoint();
@@ -425,7 +437,7 @@ int resumeCommand(const ResumeArguments& args) {
   dir.rewritePullout(run.records());
   dir.rewriteBoxes(run.records().size() * PulloutMeasurements::kBoxCount);
   dir.log("polydem resume from " + loaded.file.filename().string() + ", " + std::to_string(threads) +
-          " threads");
+          " threads, by " + polydemProvenance());
   return drive(run, dir, config, threads);
 }
 

@@ -7,6 +7,7 @@
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "version/version.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_output.hpp"
 #include "io/scene_toml.hpp"
@@ -28,7 +29,7 @@ long toNext(long step, long interval) { return interval - step % interval; }
 
 int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threads) {
   installStopHandlers();
-  ProgressReporter progress;
+  ProgressReporter progress(scene.progress());
   const SceneOutput& every = scene.config().output;
   const auto start = std::chrono::steady_clock::now();
   const long startStep = scene.world().stepCount();
@@ -93,11 +94,16 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
       checkpoint();
     }
     const double sessionSteps = static_cast<double>(scene.world().stepCount() - startStep);
-    progress.update(scene.running() ? "scene"
-                    : scene.done()  ? "done"
-                                    : "deposit",
-                    scene.progress(), scene.sceneTime(), 0.0,
-                    elapsed() > 0 ? sessionSteps * static_cast<double>(scene.grainCount()) / elapsed() : 0.0);
+    ProgressState state;
+    state.stage = scene.running() ? "scene" : scene.done() ? "done" : "deposit";
+    state.workDone = scene.progress();  // a fraction: the time left follows its smoothed rate
+    state.workTotal = 1.0;
+    // Scene::progress counts steps, its deposits at a quarter of their cap: no bound, and
+    // not yet particle-steps (the pullout's estimate is; see progress.hpp).
+    state.simulatedSeconds = scene.sceneTime();
+    state.particleStepsPerSecond =
+        elapsed() > 0 ? sessionSteps * static_cast<double>(scene.grainCount()) / elapsed() : 0.0;
+    progress.update(state);
     if (const int signal = stopRequested(); signal != 0 && !scene.done()) {
       progress.finish();
       checkpoint();
@@ -169,7 +175,7 @@ int resumeSceneCommand(RunDirectory& dir, int threadsArgument) {
     return kExitOk;
   }
   dir.log("polydem resume from " + checkpointPath->filename().string() + ", " + std::to_string(threads) +
-          " threads");
+          " threads, by " + polydemProvenance());
   return driveScene(*scene, dir, outputs, threads);
 }
 

@@ -12,7 +12,9 @@
 //   drawRose    scatter of 2D force vectors with equal axes and an optional 95 % ellipse —
 //               PLplot.
 // Every image is rendered into memory (cairo_surface_write_to_png_stream) and written with
-// writeFileAtomically, so a reader never sees a half-written PNG.
+// writeFileAtomically, so a reader never sees a half-written PNG. Each PNG carries
+// polydem's version and commit in a tEXt chunk "Software" (withPngText: neither Cairo nor
+// PLplot writes PNG metadata, so the chunk is inserted into Cairo's encoded bytes).
 //
 // Rejected: PLplot's own pngcairo device, because it writes the file itself (no temporary
 // file + rename, and its errors end in exit()); gnuplot or matplotlib as child processes,
@@ -37,6 +39,11 @@ class FigureError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// `png` (an encoded PNG image) with a tEXt chunk `keyword` = `text` right after its IHDR
+/// chunk. FigureError when `png` does not start with a signature and IHDR, or when the
+/// keyword is empty, longer than 79 characters, or either holds a NUL.
+std::string withPngText(const std::string& png, const std::string& keyword, const std::string& text);
 
 /// A colour, each channel in [0, 1].
 struct Rgb {

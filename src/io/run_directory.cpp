@@ -5,6 +5,7 @@
 #include "io/json_text.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/vtk_snapshot.hpp"
+#include "version/version.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -100,6 +101,7 @@ RunDirectory RunDirectory::create(const fs::path& root, bool force) {
   if (exists)
     for (const char* entry : kOwnedEntries) fs::remove_all(root / entry, error);
   dir.prepareForWriting();
+  dir.log(polydemProvenance());  // the first line of run.log: which polydem wrote this directory
   return dir;
 }
 
@@ -137,7 +139,10 @@ std::size_t RunDirectory::prepareForWriting() const {
   return removed;
 }
 
-void RunDirectory::writeConfig(const std::string& toml) const { writeFileAtomically(configPath(), toml); }
+void RunDirectory::writeConfig(const std::string& toml) const {
+  // A comment, so that run.toml still loads back (and reproduces the run) unchanged.
+  writeFileAtomically(configPath(), "# written by " + polydemProvenance() + "\n" + toml);
+}
 
 void RunDirectory::rewritePullout(const std::vector<PulloutRecord>& records) {
   std::string text = std::string(kPulloutHeader) + "\n";
@@ -233,6 +238,8 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
   json.precision(10);
   json << "{\n";
   json << "  \"preset\": \"" << s.preset << "\",\n";
+  json << "  \"polydem_version\": " << jsonString(polydemVersion()) << ",\n";
+  json << "  \"polydem_commit\": " << jsonString(polydemCommit()) << ",\n";
   json << "  \"finished\": " << (s.finished ? "true" : "false") << ",\n";
   json << "  \"grains\": " << s.grains << ",\n";
   json << "  \"steps\": " << s.steps << ",\n";

@@ -2,6 +2,7 @@
 
 #include "io/files.hpp"
 #include "io/json_text.hpp"
+#include "version/version.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -169,6 +170,8 @@ void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, do
   json << "{\n";
   json << "  \"kind\": \"scene\",\n";
   json << "  \"name\": " << jsonString(scene.config().name) << ",\n";
+  json << "  \"polydem_version\": " << jsonString(polydemVersion()) << ",\n";
+  json << "  \"polydem_commit\": " << jsonString(polydemCommit()) << ",\n";
   json << "  \"finished\": " << (finished ? "true" : "false") << ",\n";
   json << "  \"grains\": " << scene.grainCount() << ",\n";
   json << "  \"bodies\": " << scene.world().bodyCount() << ",\n";

@@ -93,6 +93,8 @@ class Pullout {
   PulloutStage stage() const { return stage_; }
   /// Fraction of the whole job done (0..1), by the expected steps of each stage.
   double progress() const;
+  /// Steps done in the current stage (for progress estimates).
+  long stageStepCount() const { return stageSteps(); }
   double pullDisplacement() const;                          ///< dh now (m); 0 before the pull
   double plateStartHeight() const { return plateStartY_; }  ///< plate centre's y (m) when the pull started
   /// Time since the pull started (s), on the clock of the records; NaN before the pull.

@@ -3,12 +3,16 @@
 // a grain at valueMax carries the colour map's top colour at its centre pixel.
 // With POLYDEM_FIGURE_EXAMPLES=DIR set, the figures are kept in DIR for a human to look at.
 #include "io/figures.hpp"
+#include "version/version.hpp"
 
 #include <cairo.h>
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <cmath>
+#include <csetjmp>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -528,6 +532,93 @@ TEST_F(FiguresTest, UnwritablePathThrowsFigureErrorNamingIt) {
   EXPECT_THROW(drawGrains(picture, dir_ / "bad.png"), FigureError);
   plot.width = 10;
   EXPECT_THROW(plotLines(plot, dir_ / "bad.png"), FigureError);
+}
+
+}  // namespace
+}  // namespace polydem
+
+namespace polydem {
+namespace {
+
+/// The tEXt chunks of `png` as libpng reads them (an independent reader: chunk CRC
+/// errors are made fatal, so a wrong CRC fails instead of dropping the chunk).
+/// Empty with `ok` false when libpng refuses the file.
+struct PngText {
+  bool ok = false;
+  std::vector<std::pair<std::string, std::string>> entries;
+};
+
+PngText readPngText(const fs::path& path) {
+  PngText result;
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) return result;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png != nullptr ? png_create_info_struct(png) : nullptr;
+  if (png == nullptr || info == nullptr) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::fclose(file);
+    return result;
+  }
+  if (setjmp(png_jmpbuf(png)) != 0) {  // a libpng error: nothing of ours with a destructor is alive here
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::fclose(file);
+    result.entries.clear();
+    result.ok = false;
+    return result;
+  }
+  png_set_crc_action(png, PNG_CRC_ERROR_QUIT, PNG_CRC_ERROR_QUIT);
+  png_init_io(png, file);
+  png_read_info(png, info);
+  png_textp text = nullptr;
+  int count = 0;
+  png_get_text(png, info, &text, &count);
+  for (int i = 0; i < count; ++i) result.entries.emplace_back(text[i].key, text[i].text);
+  result.ok = true;
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(file);
+  return result;
+}
+
+TEST_F(FiguresTest, EveryKindOfFigureCarriesPolydemsVersionAndCommitInAPngTextChunk) {
+  // Cairo's PNG writer has no metadata call and PLplot writes no file of its own here:
+  // the chunk is inserted by withPngText. One figure of each drawing path.
+  const fs::path lines = dir_ / "lines.png";
+  plotLines(forceCurvePlot(), lines);
+  const fs::path rose = dir_ / "rose.png";
+  RosePlot r;
+  r.title = "rose";
+  r.vectors = {{1.0, 0.5}, {-0.3, 0.8}, {0.2, -0.9}};
+  drawRose(r, rose);
+  for (const fs::path& png : {lines, rose}) {
+    const PngText text = readPngText(png);
+    ASSERT_TRUE(text.ok) << png;
+    ASSERT_EQ(text.entries.size(), 1U) << png;
+    EXPECT_EQ(text.entries[0].first, "Software");
+    EXPECT_EQ(text.entries[0].second, polydemProvenance());
+    EXPECT_TRUE(text.entries[0].second.starts_with(std::string("polydem ") + polydemVersion() + " (commit "));
+    const Image image(png);  // and the image itself still reads
+    EXPECT_TRUE(image.ok());
+  }
+}
+
+TEST(PngText, ChunkGoesAfterIhdrWithTheSpecificationsCrcAndBadInputIsRefused) {
+  // The 8-byte signature, the IHDR chunk of a 1 x 1 RGB image and IEND (CRCs from
+  // Python's zlib.crc32): enough to check the splice byte by byte.
+  const std::string signature("\x89PNG\r\n\x1a\n", 8);
+  const std::string ihdr("\0\0\0\x0dIHDR\0\0\0\x01\0\0\0\x01\x08\x02\0\0\0\x90\x77\x53\xde", 25);
+  const std::string iend("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  const std::string out = withPngText(signature + ihdr + iend, "Software", "polydem");
+  const std::string chunk = out.substr(33, out.size() - 33 - 12);
+  // Length 16 ("Software", NUL, "polydem"), type, data, CRC-32 over type and data.
+  EXPECT_EQ(chunk.substr(0, 8), std::string("\0\0\0\x10tEXt", 8));
+  EXPECT_EQ(chunk.substr(8, 16), std::string("Software\0polydem", 16));
+  EXPECT_EQ(chunk.substr(24), std::string("\x8e\x66\x40\x1b", 4));  // zlib.crc32(b"tEXtSoftware\0polydem")
+  EXPECT_EQ(chunk.size(), 4U + 4U + 16U + 4U);
+  EXPECT_EQ(out.substr(0, 33), signature + ihdr);
+  EXPECT_EQ(out.substr(out.size() - 12), iend);
+  EXPECT_THROW(withPngText("not a png", "Software", "x"), FigureError);
+  EXPECT_THROW(withPngText(signature + ihdr + iend, "", "x"), FigureError);
+  EXPECT_THROW(withPngText(signature + ihdr + iend, std::string(80, 'k'), "x"), FigureError);
 }
 
 }  // namespace

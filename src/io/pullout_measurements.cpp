@@ -15,8 +15,8 @@
 namespace polydem {
 
 std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(Vec2 lo, Vec2 hi) const {
-  const double s = config_.plate.width / 0.4;
-  const double side = 0.1 * s;
+  const double side =
+      config_.analysis.boxSide > 0.0 ? config_.analysis.boxSide : 0.1 * (config_.plate.width / 0.4);
   const double centreX = 0.5 * (lo.x + hi.x);
   const double middle = 0.5 * config_.box.width;
   return {

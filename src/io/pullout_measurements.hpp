@@ -3,7 +3,8 @@
 // boxes.csv), following SPEC.md section 3 and the paper.
 //
 // Boxes, with s = plate width / 0.4 m scaling the paper's sizes and the plate's
-// current position (boxes 1, 2, 3, c move with it; b stays at the bottom):
+// current position (boxes 1, 2, 3, c move with it; b stays at the bottom); a box side
+// given as analysis.box_side replaces s*0.1:
 //   1  s*0.1 x s*0.1, above the plate, outside its right edge
 //   2  s*0.1 x s*0.1, above the plate, inside its right edge
 //   3  s*0.1 x s*0.1, below the plate, outside its right edge

@@ -37,6 +37,9 @@ RunConfig half() {
   c.pull.duration = 10.0;
   c.output.checkpointInterval = 0.5;
   c.output.snapshotInterval = 0.5;
+  // The paper's boxes halved (0.05 m, 5 grain diameters) held 17-36 grains in box 1, the
+  // dilating one; 0.06 m lifts its fewest to >= 20 (area x 1.44).
+  c.analysis.boxSide = 0.06;
   return c;
 }
 

@@ -96,6 +96,9 @@ struct AnalysisConfig {
   /// > 0: one window of the force-curve smoothing, as a fraction of the dh range; 0: the
   /// window that grows with dh (pulloutPhaseSettings in analysis/force_curve.hpp).
   double smoothingWindowFraction = 0.0;
+  /// m, side of the sampling boxes 1, 2, 3 and height of c and b (c and b are twice as
+  /// wide); 0: the paper's 0.1 m scaled by plate width / 0.4 m.
+  double boxSide = 0.0;
 };
 
 /// The shape settings of the geometry layer for these grains.

@@ -66,10 +66,12 @@ PairSet makePairs(bool touching) {
       probe = {};
       addPolygon(probe, worldA, origin);
       addPolygon(probe, worldB, origin + distance * unit);
-      if (convexOverlapFullClip(probe.view(0), origin, probe.view(1), origin + distance * unit, overlap)) break;
+      if (convexOverlapFullClip(probe.view(0), origin, probe.view(1), origin + distance * unit, overlap))
+        break;
     }
     const double separation =
-        touching ? distance - 0.05 * shape.meanRadius * rng.uniform() : distance + 0.3 * shape.meanRadius * rng.uniform() + 1e-3 * shape.meanRadius;
+        touching ? distance - 0.05 * shape.meanRadius * rng.uniform()
+                 : distance + 0.3 * shape.meanRadius * rng.uniform() + 1e-3 * shape.meanRadius;
     if (separation >= reach) continue;  // bounding circles must overlap
     addPolygon(set, worldA, origin);
     addPolygon(set, transformed(b, angleB, origin + separation * unit), origin + separation * unit);
@@ -85,7 +87,8 @@ void runKernel(benchmark::State& state, bool touching) {
   double reference = 0.0;
   for (std::size_t k = 0; k < set.pairs(); ++k) {
     Overlap o;
-    if (convexOverlapFullClip(set.view(2 * k), set.centre[2 * k], set.view(2 * k + 1), set.centre[2 * k + 1], o))
+    if (convexOverlapFullClip(set.view(2 * k), set.centre[2 * k], set.view(2 * k + 1), set.centre[2 * k + 1],
+                              o))
       reference += o.area;
   }
   double total = 0.0;
@@ -93,7 +96,8 @@ void runKernel(benchmark::State& state, bool touching) {
     total = 0.0;
     for (std::size_t k = 0; k < set.pairs(); ++k) {
       Overlap o;
-      if (Kernel(set.view(2 * k), set.centre[2 * k], set.view(2 * k + 1), set.centre[2 * k + 1], o)) total += o.area;
+      if (Kernel(set.view(2 * k), set.centre[2 * k], set.view(2 * k + 1), set.centre[2 * k + 1], o))
+        total += o.area;
     }
     benchmark::DoNotOptimize(total);
   }

@@ -240,8 +240,9 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
     throw FileError(e.what());
   }
   if (curve.dh.size() < 2) throw FileError(args.file + ": fewer than two samples");
-  const ForceCurveReport report = analyseForceCurve(
-      curve.dh, curve.force, range, pulloutPhaseSettings(args.plateWidth, config.analysis.smoothingWindowFraction));
+  const ForceCurveReport report =
+      analyseForceCurve(curve.dh, curve.force, range,
+                        pulloutPhaseSettings(args.plateWidth, config.analysis.smoothingWindowFraction));
   warnAboutFewFitPoints(report);
   const std::filesystem::path folder =
       args.out.empty() ? std::filesystem::absolute(args.file).parent_path() : std::filesystem::path(args.out);

@@ -17,11 +17,11 @@ inline constexpr int kExitFailure = 1;    ///< the run failed (numerical blow-up
 inline constexpr int kExitUserError = 2;  ///< bad input: nothing was run or overwritten
 
 struct RunArguments {
-  std::string preset;                 ///< --preset
-  std::string configFile;             ///< positional FILE.toml
-  std::vector<std::string> overrides; ///< --set key=value
-  std::string out;                    ///< --out
-  int threads = 0;                    ///< 0: all cores
+  std::string preset;                  ///< --preset
+  std::string configFile;              ///< positional FILE.toml
+  std::vector<std::string> overrides;  ///< --set key=value
+  std::string out;                     ///< --out
+  int threads = 0;                     ///< 0: all cores
   bool force = false;
 };
 
@@ -87,14 +87,14 @@ int compareCommand(const std::vector<std::string>& directories, const std::strin
                    const std::vector<std::string>& labelKeys);
 
 struct SweepArguments {
-  std::string preset;                ///< --preset
-  std::string configFile;            ///< positional FILE.toml
-  std::vector<std::string> sets;     ///< --set KEY=VALUE (every run) or KEY=V1,V2,... (an axis)
-  std::string seeds;                 ///< --seeds LIST: a run.seed axis
+  std::string preset;             ///< --preset
+  std::string configFile;         ///< positional FILE.toml
+  std::vector<std::string> sets;  ///< --set KEY=VALUE (every run) or KEY=V1,V2,... (an axis)
+  std::string seeds;              ///< --seeds LIST: a run.seed axis
   bool seedsGiven = false;
-  std::string out;                   ///< --out DIR
-  std::string part;                  ///< --part K/N; empty: every point
-  int threads = 0;                   ///< 0: all cores
+  std::string out;   ///< --out DIR
+  std::string part;  ///< --part K/N; empty: every point
+  int threads = 0;   ///< 0: all cores
 };
 /// `polydem sweep`: one run directory per point of the grid (io/sweep.hpp), each run
 /// or resumed as `polydem run` and `polydem resume` do, then sweep.csv, sweep.md and

@@ -44,13 +44,15 @@ int compareCommand(const std::vector<std::string>& directories, const std::strin
       throw ConfigError("compare --label " + key + ": unknown key '" + key + "'" + didYouMean(key, known));
   std::vector<std::map<std::string, std::string>> settings;
   for (const std::string& directory : directories)
-    settings.push_back(settingsOf(loadConfigFile((std::filesystem::path(directory) / "run.toml").string(), RunConfig{})));
+    settings.push_back(
+        settingsOf(loadConfigFile((std::filesystem::path(directory) / "run.toml").string(), RunConfig{})));
   // The legend: the --label keys' values, else the settings that differ between the
   // runs, else the folder names.
   std::vector<OverlayRun> runs;
   for (std::size_t i = 0; i < directories.size(); ++i) {
     std::string label;
-    for (const std::string& key : labelKeys) label += (label.empty() ? "" : ", ") + key + " = " + settings[i].at(key);
+    for (const std::string& key : labelKeys)
+      label += (label.empty() ? "" : ", ") + key + " = " + settings[i].at(key);
     for (const auto& [key, value] : settings[i]) {
       if (!labelKeys.empty()) break;
       bool differs = false;

@@ -17,19 +17,22 @@
 int main(int argc, char** argv) {
   using namespace polydem::app;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
-  app.set_version_flag("--version", polydem::polydemProvenance(), "print the version and the commit polydem was built from");
+  app.set_version_flag("--version", polydem::polydemProvenance(),
+                       "print the version and the commit polydem was built from");
   app.require_subcommand(1);
 
   RunArguments runArgs;
   CLI::App* run = app.add_subcommand("run", "run a pullout job or a scene into a run directory");
-  run->add_option("config", runArgs.configFile,
-                  "configuration file (TOML; may name its preset in [run] preset), or a scene file (a [scene] "
-                  "table, docs/scenes.md)");
+  run->add_option(
+      "config", runArgs.configFile,
+      "configuration file (TOML; may name its preset in [run] preset), or a scene file (a [scene] "
+      "table, docs/scenes.md)");
   run->add_option("--preset", runArgs.preset, "start from a preset (see `polydem presets`)");
   run->add_option("--set", runArgs.overrides, "override one key, e.g. --set contact.mu=0.25 (repeatable)")
       ->allow_extra_args(false);
   run->add_option("--out", runArgs.out, "run directory (default out/<preset>, for a scene out/<file name>)");
-  run->add_option("--threads", runArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", runArgs.threads, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   run->add_flag("--force", runArgs.force, "overwrite an existing run directory");
 
   ResumeArguments resumeArgs;
@@ -47,7 +50,8 @@ int main(int argc, char** argv) {
 
   std::string analyzeDirectory;
   ForceCsvArguments forceCsvArgs;
-  CLI::App* analyze = app.add_subcommand("analyze", "force-curve phases and linear fit of a run, or of a measured curve");
+  CLI::App* analyze =
+      app.add_subcommand("analyze", "force-curve phases and linear fit of a run, or of a measured curve");
   analyze->add_option("directory", analyzeDirectory, "run directory: results go into its summary.json");
   analyze->add_option(
       "--force-csv", forceCsvArgs.file,
@@ -61,9 +65,10 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   CLI::Option* plateWidthOption =
       analyze
-          ->add_option("--plate-width", forceCsvArgs.plateWidth,
-                       "with --force-csv: plate width w (m) that scales the fit range [0.08, 0.2] m x w/0.4 and the "
-                       "smoothing window (0.5 dh within [w/80, w/20])")
+          ->add_option(
+              "--plate-width", forceCsvArgs.plateWidth,
+              "with --force-csv: plate width w (m) that scales the fit range [0.08, 0.2] m x w/0.4 and the "
+              "smoothing window (0.5 dh within [w/80, w/20])")
           ->check(CLI::PositiveNumber);
   CLI::Option* fitRangeOption = analyze->add_option(
       "--fit-range", forceCsvArgs.fitRange, "with --force-csv: the linear fit's dh range LO:HI in metres");
@@ -73,40 +78,48 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> compareDirectories;
   std::string compareOut = "compare";
-  CLI::App* compare = app.add_subcommand("compare", "overlay the force curves and cone angles of several runs");
+  CLI::App* compare =
+      app.add_subcommand("compare", "overlay the force curves and cone angles of several runs");
   compare->add_option("directories", compareDirectories, "run directories")->required();
   compare->add_option("--out", compareOut, "folder for the figures (default compare)");
   std::vector<std::string> compareLabels;
   compare
-      ->add_option("--label", compareLabels,
-                   "a key whose value per run the legend shows, e.g. --label contact.mu (repeatable; default: "
-                   "the settings that differ)")
+      ->add_option(
+          "--label", compareLabels,
+          "a key whose value per run the legend shows, e.g. --label contact.mu (repeatable; default: "
+          "the settings that differ)")
       ->allow_extra_args(false);
 
   SweepArguments sweepArgs;
   CLI::App* sweep = app.add_subcommand(
-      "sweep", "a grid of runs over lists of values (e.g. contact.mu), one run directory each, with sweep.csv, "
-               "sweep.md and overlay figures; resumes after a stop");
+      "sweep",
+      "a grid of runs over lists of values (e.g. contact.mu), one run directory each, with sweep.csv, "
+      "sweep.md and overlay figures; resumes after a stop");
   sweep->add_option("config", sweepArgs.configFile, "configuration file (TOML), as for `polydem run`");
   sweep->add_option("--preset", sweepArgs.preset, "start from a preset (see `polydem presets`)");
   sweep
-      ->add_option("--set", sweepArgs.sets,
-                   "KEY=V1,V2,... a list of values to sweep (several lists make a grid), or KEY=VALUE for every "
-                   "run (repeatable)")
+      ->add_option(
+          "--set", sweepArgs.sets,
+          "KEY=V1,V2,... a list of values to sweep (several lists make a grid), or KEY=VALUE for every "
+          "run (repeatable)")
       ->allow_extra_args(false);
-  CLI::Option* seedsOption =
-      sweep->add_option("--seeds", sweepArgs.seeds, "a list of run.seed values, e.g. 1,2,3 (the innermost axis)");
-  sweep->add_option("--out", sweepArgs.out, "the sweep's folder (required): a run directory per point, sweep.csv, sweep.md, figures/");
-  sweep->add_option("--part", sweepArgs.part,
-                    "K/N: run only the K-th of N shares of the points (point i when i mod N = K-1), e.g. for a job "
-                    "array");
+  CLI::Option* seedsOption = sweep->add_option("--seeds", sweepArgs.seeds,
+                                               "a list of run.seed values, e.g. 1,2,3 (the innermost axis)");
+  sweep->add_option(
+      "--out", sweepArgs.out,
+      "the sweep's folder (required): a run directory per point, sweep.csv, sweep.md, figures/");
+  sweep->add_option(
+      "--part", sweepArgs.part,
+      "K/N: run only the K-th of N shares of the points (point i when i mod N = K-1), e.g. for a job "
+      "array");
   sweep->add_option("--threads", sweepArgs.threads, "threads per run (default: all cores)")
       ->check(CLI::NonNegativeNumber);
 
   BenchArguments benchArgs;
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
   bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(CLI::PositiveNumber);
-  bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   CLI::Option* benchSteps =
       bench->add_option("--steps", benchArgs.steps, "timed steps (default 200)")->check(CLI::PositiveNumber);
   bench

@@ -49,8 +49,8 @@ RunCurves readPullout(const std::filesystem::path& path) {
     while (std::getline(cells, field, ',')) fields.push_back(field);
     if (line.ends_with(',')) fields.emplace_back();
     if (fields.size() != header.size())
-      throw FileError(path.string() + ":" + std::to_string(row) + ": expected " + std::to_string(header.size()) +
-                      " fields");
+      throw FileError(path.string() + ":" + std::to_string(row) + ": expected " +
+                      std::to_string(header.size()) + " fields");
     try {
       run.dh.push_back(std::stod(fields[dh]));
       run.force.push_back(std::stod(fields[force]));
@@ -65,7 +65,8 @@ RunCurves readPullout(const std::filesystem::path& path) {
 
 /// The phase-3 fit of summary.json as a two-point line over its range cut at the
 /// curve's end; empty when the run has no summary or no fit.
-Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, const std::string& label, Rgb colour) {
+Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, const std::string& label,
+               Rgb colour) {
   Series line{label + ": fit", {}, {}, LineStyle::Dashed, colour};
   std::error_code error;
   const std::filesystem::path file = directory / "summary.json";
@@ -88,13 +89,18 @@ Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, 
 
 }  // namespace
 
-std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs, const std::filesystem::path& out) {
+std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs,
+                                            const std::filesystem::path& out) {
   std::filesystem::create_directories(out);
-  LinePlot force{"Pullout force, dashed: phase-3 linear fits",
-                 "dh (m)", "F_y (N)", {}, {}, 1100, 700};
+  LinePlot force{"Pullout force, dashed: phase-3 linear fits", "dh (m)", "F_y (N)", {}, {}, 1100, 700};
   LinePlot alpha{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {}, {}, 1100, 700};
-  LinePlot dForce{"Force-weighted distance of plate contacts from its centre", "dh (m)",
-                  "d_force (half plate widths)", {}, {}, 1100, 700};
+  LinePlot dForce{"Force-weighted distance of plate contacts from its centre",
+                  "dh (m)",
+                  "d_force (half plate widths)",
+                  {},
+                  {},
+                  1100,
+                  700};
   LinePlot z1{"Coordination number in box 1", "dh (m)", "Z (contacts per grain)", {}, {}, 1100, 700};
   LinePlot zc{"Coordination number in box c", "dh (m)", "Z (contacts per grain)", {}, {}, 1100, 700};
   std::vector<Series> fits;
@@ -103,12 +109,15 @@ std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs,
     const RunCurves curves = readPullout(run.directory / "pullout.csv");
     const Rgb colour = paletteColour(i);
     force.series.push_back({run.label, curves.dh, curves.force, LineStyle::Line, colour});
-    if (Series fit = fitLine(run.directory, curves, run.label, colour); !fit.x.empty()) fits.push_back(std::move(fit));
+    if (Series fit = fitLine(run.directory, curves, run.label, colour); !fit.x.empty())
+      fits.push_back(std::move(fit));
     alpha.series.push_back({run.label, curves.dh, curves.alpha, LineStyle::Markers, colour});
     dForce.series.push_back({run.label, curves.dh, curves.dForce, LineStyle::Line, colour});
     for (const BoxSeries& box : readBoxesCsv(run.directory / "boxes.csv")) {
-      if (box.box == "1") z1.series.push_back({run.label, box.dh, box.coordinationNumber, LineStyle::Line, colour});
-      if (box.box == "c") zc.series.push_back({run.label, box.dh, box.coordinationNumber, LineStyle::Line, colour});
+      if (box.box == "1")
+        z1.series.push_back({run.label, box.dh, box.coordinationNumber, LineStyle::Line, colour});
+      if (box.box == "c")
+        zc.series.push_back({run.label, box.dh, box.coordinationNumber, LineStyle::Line, colour});
     }
   }
   for (Series& fit : fits) force.series.push_back(std::move(fit));

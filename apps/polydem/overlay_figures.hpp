@@ -18,6 +18,7 @@ struct OverlayRun {
 /// d_force.png, and coordination_box_1.png and coordination_box_c.png (Z of those
 /// boxes from boxes.csv), all against dh. Returns the files' names. FileError when a
 /// run's pullout.csv cannot be read.
-std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs, const std::filesystem::path& out);
+std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs,
+                                            const std::filesystem::path& out);
 
 }  // namespace polydem::app

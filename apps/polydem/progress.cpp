@@ -2,10 +2,10 @@
 
 #include "scenario/pullout.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <unistd.h>
 
 namespace polydem::app {
 
@@ -13,9 +13,12 @@ std::string formatDuration(double seconds) {
   if (!(seconds >= 0.0) || seconds > 1e7) return "?";
   const long s = static_cast<long>(seconds + 0.5);
   char text[32];
-  if (s >= 3600) std::snprintf(text, sizeof(text), "%ldh%02ldm", s / 3600, (s % 3600) / 60);
-  else if (s >= 60) std::snprintf(text, sizeof(text), "%ldm%02lds", s / 60, s % 60);
-  else std::snprintf(text, sizeof(text), "%lds", s);
+  if (s >= 3600)
+    std::snprintf(text, sizeof(text), "%ldh%02ldm", s / 3600, (s % 3600) / 60);
+  else if (s >= 60)
+    std::snprintf(text, sizeof(text), "%ldm%02lds", s / 60, s % 60);
+  else
+    std::snprintf(text, sizeof(text), "%lds", s);
   return text;
 }
 
@@ -103,7 +106,8 @@ void ProgressReporter::update(const ProgressState& s) {
     line += part;
   }
   const double speed = std::isfinite(s.particleStepsPerSecond) ? s.particleStepsPerSecond : rate_.rate();
-  std::snprintf(part, sizeof(part), "  %.3g particle-steps/s  %s%s left", speed, s.totalIsBound ? "at most " : "",
+  std::snprintf(part, sizeof(part), "  %.3g particle-steps/s  %s%s left", speed,
+                s.totalIsBound ? "at most " : "",
                 formatDuration(rate_.secondsLeft(s.workTotal - s.workDone)).c_str());
   line += part;
   if (terminal_) {

@@ -84,7 +84,7 @@ WorkEstimate pulloutWork(const Pullout& run, const RunConfig& config);
 /// What one progress line shows.
 struct ProgressState {
   std::string stage;
-  double workDone = 0.0;   ///< particle-steps (or any unit of workTotal)
+  double workDone = 0.0;  ///< particle-steps (or any unit of workTotal)
   double workTotal = 0.0;
   bool totalIsBound = false;  ///< the time left is then "at most"
   double simulatedSeconds = 0.0;

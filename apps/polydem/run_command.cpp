@@ -9,12 +9,12 @@
 #include "io/config_toml.hpp"
 #include "io/figures.hpp"
 #include "io/files.hpp"
-#include "version/version.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
 #include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
+#include "version/version.hpp"
 #include "world/byte_stream.hpp"
 
 #include <chrono>
@@ -37,7 +37,6 @@ std::string newestCheckpointName(const RunDirectory& dir) {
 }
 
 constexpr long kChunkSteps = 2000;  // steps between checks for signals and output
-
 
 std::filesystem::path bedCachePath(const RunConfig& config) {
   char name[64];
@@ -76,11 +75,12 @@ std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, Ru
     dir.log("deposited bed loaded from the cache: " + path.string());
     const BedReport& bed = run.bed();
     char line[320];
-    std::snprintf(line, sizeof(line),
-                  "deposit (cached bed): %lld grains, %.4g m high (mean surface), packing fraction %.4g; plate "
-                  "%.4g m below the surface at %.4g %% of the bed height; %s",
-                  static_cast<long long>(bed.grains), bed.bedHeight, bed.packingFraction, bed.plateDepth,
-                  100.0 * bed.plateHeightFraction, bed.settled() ? "settled" : "NOT settled");
+    std::snprintf(
+        line, sizeof(line),
+        "deposit (cached bed): %lld grains, %.4g m high (mean surface), packing fraction %.4g; plate "
+        "%.4g m below the surface at %.4g %% of the bed height; %s",
+        static_cast<long long>(bed.grains), bed.bedHeight, bed.packingFraction, bed.plateDepth,
+        100.0 * bed.plateHeightFraction, bed.settled() ? "settled" : "NOT settled");
     dir.log(line);
     std::fprintf(stderr, "polydem: deposited bed loaded from the cache %s\n", path.c_str());
     return run;
@@ -158,10 +158,10 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
                                                       const PulloutMeasurements::FieldStep& step) {
     drawStepFigures(world, plate, config, step, run.rotationReference(), dir.root() / "figures");
   });
-  measurements.setPullStartHook([&config, &dir](const World& world, std::uint32_t plate,
-                                                const PulloutMeasurements::FieldStep& step) {
-    drawPullStartFigures(world, plate, config, step, dir.root() / "figures");
-  });
+  measurements.setPullStartHook(
+      [&config, &dir](const World& world, std::uint32_t plate, const PulloutMeasurements::FieldStep& step) {
+        drawPullStartFigures(world, plate, config, step, dir.root() / "figures");
+      });
   run.setRecordObserver([&measurements](const World& world, std::uint32_t plate, PulloutRecord& record) {
     measurements.measure(world, plate, record);
   });
@@ -170,13 +170,16 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
   const long checkpointEvery = stepsFor(config.output.checkpointInterval, config.time.dt);
   const long snapshotEvery = stepsFor(config.output.snapshotInterval, config.time.dt);
   std::size_t recordsWritten = run.records().size();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   auto summary = [&](bool finished) {
     // As the checkpoint would report it, but with this session's wall time and speed.
     RunSummary s = finishedSummary(run, config, threads);
     s.wallSeconds = run.wallSeconds() + elapsed();
     const double sessionSteps = static_cast<double>(run.world().stepCount() - startStep);
-    s.particleStepsPerSecond = elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0;
+    s.particleStepsPerSecond =
+        elapsed() > 0 ? sessionSteps * static_cast<double>(run.grainCount()) / elapsed() : 0;
     s.finished = finished;
     return s;
   };
@@ -203,14 +206,15 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
       checkpoint();
       dir.writeSummary(summary(false), run.records());
       dir.log("stopped before the pull: " + run.unsettledStop());
-      std::fprintf(stderr,
-                   "polydem: stopped before the pull: %s\n"
-                   "  a bed that is still moving would load the plate with the grains' motion, not their weight\n"
-                   "  checkpoint written: %s\n"
-                   "  to settle longer:   polydem resume %s --set deposition.max_settle_time=SECONDS\n"
-                   "  to pull it anyway:  polydem resume %s --set deposition.allow_unsettled=true\n",
-                   run.unsettledStop().c_str(), newestCheckpointName(dir).c_str(), dir.root().c_str(),
-                   dir.root().c_str());
+      std::fprintf(
+          stderr,
+          "polydem: stopped before the pull: %s\n"
+          "  a bed that is still moving would load the plate with the grains' motion, not their weight\n"
+          "  checkpoint written: %s\n"
+          "  to settle longer:   polydem resume %s --set deposition.max_settle_time=SECONDS\n"
+          "  to pull it anyway:  polydem resume %s --set deposition.allow_unsettled=true\n",
+          run.unsettledStop().c_str(), newestCheckpointName(dir).c_str(), dir.root().c_str(),
+          dir.root().c_str());
       return kExitFailure;
     }
     if (run.records().size() > recordsWritten) {
@@ -261,7 +265,8 @@ int driveLoop(Pullout& run, RunDirectory& dir, const RunConfig& config, int thre
   }
   progress.finish();
   checkpoint();
-  const ForceCurveReport report = analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
+  const ForceCurveReport report =
+      analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   dir.writeSummary(summary(true), run.records(), &report);
   drawRunFigures(run.records(), report, config, dir.root() / "boxes.csv", dir.root() / "fields",
                  dir.root() / "figures");
@@ -311,8 +316,9 @@ std::string readConfigText(const std::string& path) {
 
 RunConfig resolveConfig(const RunArguments& args) {
   if (!args.preset.empty() && !args.configFile.empty())
-    throw ConfigError("give either --preset or a configuration file, not both (a file can name its preset in "
-                      "[run] preset)");
+    throw ConfigError(
+        "give either --preset or a configuration file, not both (a file can name its preset in "
+        "[run] preset)");
   RunConfig config;
   if (!args.configFile.empty()) {
     const std::string text = readConfigText(args.configFile);

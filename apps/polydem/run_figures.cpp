@@ -16,8 +16,8 @@ namespace {
 std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.worldShape(tag).vertices; }
 
 /// Distinct colours of the sampling boxes' outlines, in the order of their definition.
-constexpr Rgb kBoxColours[] = {{0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.58, 0.40, 0.74},
-                               {0.17, 0.63, 0.17}, {1.00, 0.50, 0.05}};
+constexpr Rgb kBoxColours[] = {
+    {0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.58, 0.40, 0.74}, {0.17, 0.63, 0.17}, {1.00, 0.50, 0.05}};
 
 /// "step II, dh = 0.0125 m" from fields/steps.csv (the dh of the state measured), or
 /// "step 0 (pull start)"; a step without a row gets its name only.
@@ -77,7 +77,8 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
     const auto iy = std::clamp(static_cast<int>(b.position.y / cell), 0, ny - 1);
     for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->polygons.push_back(corners(world, tag));
     porosity.values.push_back(field.cell(ix, iy));
-    velocity.values.push_back(config.plate.velocity != 0.0 ? b.velocity.y / config.plate.velocity : b.velocity.y);
+    velocity.values.push_back(config.plate.velocity != 0.0 ? b.velocity.y / config.plate.velocity
+                                                           : b.velocity.y);
     rotation.values.push_back(reference.rotation(tag, b.angle).value_or(0.0));
   }
   for (const ContactRecord& c : world.contacts()) {
@@ -95,7 +96,8 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
   porosity.colourBarLabel = "porosity n (-)";
   drawGrains(porosity, figures / ("porosity_step_" + step + ".png"));
 
-  std::snprintf(title, sizeof(title), "Vertical velocity and force chains at dh = %.4g m (step %s)", dh, step.c_str());
+  std::snprintf(title, sizeof(title), "Vertical velocity and force chains at dh = %.4g m (step %s)", dh,
+                step.c_str());
   velocity.title = title;
   velocity.colourMap = ColourMap::Diverging;
   velocity.valueMin = -1.0;
@@ -146,9 +148,12 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
   if (report.fit.valid) {
     const double x0 = report.fitRange.lo;
     const double x1 = std::min(report.fitRange.hi, end);
-    curve.series.push_back({"linear fit", {x0, x1},
-                            {report.fit.intercept + report.fit.slope * x0, report.fit.intercept + report.fit.slope * x1},
-                            LineStyle::Dashed, Rgb{0.85, 0.1, 0.1}});
+    curve.series.push_back(
+        {"linear fit",
+         {x0, x1},
+         {report.fit.intercept + report.fit.slope * x0, report.fit.intercept + report.fit.slope * x1},
+         LineStyle::Dashed,
+         Rgb{0.85, 0.1, 0.1}});
   }
   plotLines(curve, png);
 }
@@ -158,8 +163,8 @@ void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunC
   std::filesystem::create_directories(figures);
   GrainPicture picture = boxLocationPicture(world, plateTag, config);
   char title[200];
-  std::snprintf(title, sizeof(title), "Sampling boxes at the pull's start (dh = %.4g m): 1, 2, 3, c move with the plate",
-                step.dh);
+  std::snprintf(title, sizeof(title),
+                "Sampling boxes at the pull's start (dh = %.4g m): 1, 2, 3, c move with the plate", step.dh);
   picture.title = title;
   drawGrains(picture, figures / "box_locations.png");
 }
@@ -228,7 +233,8 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
         if (box2 == name) rose.vectors = vectors;
       if (rose.vectors.size() >= 2) {
         const GaussianFit fit = fitGaussian(rose.vectors);
-        rose.ellipse = Ellipse{fit.mean, 0.5 * fit.majorAxisLength, 0.5 * fit.minorAxisLength, fit.orientationDeg};
+        rose.ellipse =
+            Ellipse{fit.mean, 0.5 * fit.majorAxisLength, 0.5 * fit.minorAxisLength, fit.orientationDeg};
       }
       grids[i++].panels.push_back(std::move(rose));
     }
@@ -258,10 +264,12 @@ void drawRoseFigures(const RunConfig& config, const std::filesystem::path& field
 }
 
 void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png) {
-  LinePlot phi{"a) Orientation phi of the force ellipse's major axis (from +x)", "dh (m)", "phi (deg)", {}, {}};
+  LinePlot phi{
+      "a) Orientation phi of the force ellipse's major axis (from +x)", "dh (m)", "phi (deg)", {}, {}};
   phi.yRange = std::pair{0.0, 180.0};
   phi.horizontalLines = {90.0, 180.0};
-  LinePlot elongation{"b) Elongation e = long axis / short axis of the force ellipse", "dh (m)", "e (-)", {}, {}};
+  LinePlot elongation{
+      "b) Elongation e = long axis / short axis of the force ellipse", "dh (m)", "e (-)", {}, {}};
   LinePlot major{"c) Length of the ellipse's long axis (95 % contour)", "dh (m)", "long axis (N)", {}, {}};
   std::size_t i = 0;
   for (const BoxSeries& box : boxSeries) {
@@ -297,8 +305,13 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                      1000,
                      600};
   plotLines(alphaPlot, figures / "alpha.png");
-  LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre", "dh (m)",
-                     "d_force (half plate widths)", {{"d_force", dh, dForce, LineStyle::Line, std::nullopt}}, {}, 1000, 600};
+  LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre",
+                     "dh (m)",
+                     "d_force (half plate widths)",
+                     {{"d_force", dh, dForce, LineStyle::Line, std::nullopt}},
+                     {},
+                     1000,
+                     600};
   plotLines(forcePlot, figures / "d_force.png");
 
   // Z per box from boxes.csv; a box that held fewer than kFewGrainsInBox grains carries

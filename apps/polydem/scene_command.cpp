@@ -7,11 +7,11 @@
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "version/version.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_output.hpp"
 #include "io/scene_toml.hpp"
 #include "scenario/scene.hpp"
+#include "version/version.hpp"
 #include "world/byte_stream.hpp"
 
 #include <chrono>
@@ -64,8 +64,8 @@ int driveScene(Scene& scene, RunDirectory& dir, SceneOutputs& outputs, int threa
     long chunk = kChunkSteps;
     if (scene.running()) {
       const long step = scene.sceneSteps();
-      for (long interval : {every.trajectory, every.contact, every.energy,
-                            every.driven, every.snapshot, every.checkpoint})
+      for (long interval :
+           {every.trajectory, every.contact, every.energy, every.driven, every.snapshot, every.checkpoint})
         chunk = std::min(chunk, toNext(step, interval));
       chunk = std::min(chunk, scene.totalSteps() - step);
     } else {
@@ -160,7 +160,8 @@ int runSceneCommand(const RunArguments& args) {
 int resumeSceneCommand(RunDirectory& dir, int threadsArgument) {
   const SceneConfig config = loadSceneFile(dir.configPath().string());
   const std::vector<std::filesystem::path> checkpoints = dir.checkpoints();
-  if (checkpoints.empty()) throw FileError(dir.root().string() + ": no checkpoint to resume from in checkpoints/");
+  if (checkpoints.empty())
+    throw FileError(dir.root().string() + ": no checkpoint to resume from in checkpoints/");
   const std::filesystem::path* checkpointPath = &checkpoints.back();
   const std::vector<char> bytes = readFile(*checkpointPath);
   const int threads = threadsArgument > 0 ? threadsArgument : defaultThreads();

@@ -14,10 +14,10 @@
 #include "stop_signal.hpp"
 
 #include "io/config_toml.hpp"
+#include "io/figures.hpp"
 #include "io/files.hpp"
 #include "io/scene_toml.hpp"
 #include "io/sweep.hpp"
-#include "io/figures.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -61,8 +61,8 @@ PointState inspect(const fs::path& folder, const RunConfig& config) {
   const auto theirs = configValues(existing);
   for (std::size_t i = 0; i < ours.size(); ++i)
     if (ours[i].second != theirs[i].second && !changeableOnResume(ours[i].first))
-      throw ConfigError("sweep: " + folder.string() + " holds a run with other settings (" + ours[i].first + " = " +
-                        theirs[i].second + " there, " + ours[i].second +
+      throw ConfigError("sweep: " + folder.string() + " holds a run with other settings (" + ours[i].first +
+                        " = " + theirs[i].second + " there, " + ours[i].second +
                         " for this sweep); give another --out or move it away");
   if (readRunResult(folder).status == RunResult::Status::Finished) return PointState::Finished;
   // open() also refuses a run directory another process is writing.
@@ -77,7 +77,8 @@ std::string legendOf(const std::vector<SweepAxis>& axes, const SweepPoint& point
 }
 
 /// sweep.csv, sweep.md and figures/ from what every point's directory holds now.
-void writeTable(const fs::path& out, const std::vector<SweepAxis>& axes, const std::vector<SweepPoint>& points) {
+void writeTable(const fs::path& out, const std::vector<SweepAxis>& axes,
+                const std::vector<SweepPoint>& points) {
   std::vector<RunResult> results;
   std::vector<OverlayRun> finished;
   for (const SweepPoint& point : points) {
@@ -88,7 +89,8 @@ void writeTable(const fs::path& out, const std::vector<SweepAxis>& axes, const s
       std::fprintf(stderr, "polydem: sweep: %s (taken as not finished)\n", e.what());
       result.status = RunResult::Status::Stopped;
     }
-    if (result.status == RunResult::Status::Finished) finished.push_back({out / point.name, legendOf(axes, point)});
+    if (result.status == RunResult::Status::Finished)
+      finished.push_back({out / point.name, legendOf(axes, point)});
     results.push_back(std::move(result));
   }
   writeFileAtomically(out / "sweep.csv", sweepCsv(axes, points, results));
@@ -102,7 +104,8 @@ void writeTable(const fs::path& out, const std::vector<SweepAxis>& axes, const s
 
 int sweepCommand(const SweepArguments& args) {
   if (!args.configFile.empty() && isSceneText(readConfigText(args.configFile), args.configFile))
-    throw ConfigError("sweep: " + args.configFile + " is a scene; a sweep runs pullouts (a preset or a pullout "
+    throw ConfigError("sweep: " + args.configFile +
+                      " is a scene; a sweep runs pullouts (a preset or a pullout "
                       "configuration file)");
   // Lists of two or more values are axes, single values go to every run (given again,
   // the later replaces the earlier, as in `polydem run`); --seeds is always an axis, the
@@ -112,7 +115,8 @@ int sweepCommand(const SweepArguments& args) {
   std::map<std::string, std::size_t> singles;  // key -> index in everyRun
   auto add = [&](SweepAxis axis, const std::string& given) {
     const bool single = axis.values.size() == 1 && given.starts_with("--set");
-    const bool isAxis = std::any_of(axes.begin(), axes.end(), [&](const SweepAxis& a) { return a.key == axis.key; });
+    const bool isAxis =
+        std::any_of(axes.begin(), axes.end(), [&](const SweepAxis& a) { return a.key == axis.key; });
     if (isAxis || (!single && singles.contains(axis.key)))
       throw ConfigError("sweep " + given + ": '" + axis.key +
                         "' is given twice (a key is either one list of values or one value for every run)");
@@ -129,8 +133,9 @@ int sweepCommand(const SweepArguments& args) {
   for (const std::string& set : args.sets) add(parseSweepAxis(set, "--set"), "--set " + set);
   if (args.seedsGiven) add(parseSweepAxis("run.seed=" + args.seeds, "--seeds"), "--seeds " + args.seeds);
   if (axes.empty())
-    throw ConfigError("sweep: nothing to sweep: give --set KEY=V1,V2,... with two or more values, or --seeds "
-                      "LIST (a single run is `polydem run`)");
+    throw ConfigError(
+        "sweep: nothing to sweep: give --set KEY=V1,V2,... with two or more values, or --seeds "
+        "LIST (a single run is `polydem run`)");
   const std::vector<SweepPoint> points = sweepPoints(axes);
   if (args.out.empty())
     throw ConfigError("sweep --out DIR is required: the folder for the sweep's run directories and tables");
@@ -140,7 +145,8 @@ int sweepCommand(const SweepArguments& args) {
   std::vector<PlannedPoint> planned;
   std::vector<PointState> states;
   for (const SweepPoint& point : points) {
-    PlannedPoint p{point, {args.preset, args.configFile, everyRun, (out / point.name).string(), args.threads, false}};
+    PlannedPoint p{
+        point, {args.preset, args.configFile, everyRun, (out / point.name).string(), args.threads, false}};
     for (const std::string& assignment : point.assignments(axes)) p.run.overrides.push_back(assignment);
     RunConfig config;
     try {
@@ -200,12 +206,14 @@ int sweepCommand(const SweepArguments& args) {
       return rc;
     }
     if (rc != kExitOk) {
-      std::fprintf(stderr, "polydem: sweep point %s did not finish (exit status %d); going on with the others\n",
+      std::fprintf(stderr,
+                   "polydem: sweep point %s did not finish (exit status %d); going on with the others\n",
                    p.point.name.c_str(), rc);
       status = kExitFailure;
     }
   }
-  if (planned.empty()) std::printf("sweep: share %d/%d holds none of the %zu points\n", part.k, part.n, points.size());
+  if (planned.empty())
+    std::printf("sweep: share %d/%d holds none of the %zu points\n", part.k, part.n, points.size());
   writeTable(out, axes, points);
   return status;
 }

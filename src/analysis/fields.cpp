@@ -59,8 +59,7 @@ class RectangleClipper {
   static double coordinate(Vec2 p, int axis) { return axis == 0 ? p.x : p.y; }
 
   /// Keeps the part of `in` with sign * (p[axis] - bound) >= 0, written to `out`.
-  static void clip(const std::vector<Vec2>& in, std::vector<Vec2>& out, int axis, double bound,
-                   double sign) {
+  static void clip(const std::vector<Vec2>& in, std::vector<Vec2>& out, int axis, double bound, double sign) {
     out.clear();
     const std::size_t n = in.size();
     if (n == 0) {
@@ -75,8 +74,8 @@ class RectangleClipper {
         // The edge crosses the line strictly (its ends differ in side), so the two
         // coordinates differ and the division is safe. The crossing is placed exactly
         // on the line, so neighbouring cells see the same boundary coordinate.
-        const double t = (bound - coordinate(previous, axis)) /
-                         (coordinate(current, axis) - coordinate(previous, axis));
+        const double t =
+            (bound - coordinate(previous, axis)) / (coordinate(current, axis) - coordinate(previous, axis));
         if (axis == 0) {
           out.push_back({bound, previous.y + t * (current.y - previous.y)});
         } else {
@@ -185,8 +184,7 @@ PorosityField porosityField(const std::vector<ConvexPolygon>& grainsWorld, doubl
   return field;
 }
 
-PorosityField porosityField(const World& world, double xMin, double yMin, double cellSize, int nx,
-                            int ny) {
+PorosityField porosityField(const World& world, double xMin, double yMin, double cellSize, int nx, int ny) {
   return porosityField(dynamicGrainShapes(world), xMin, yMin, cellSize, nx, ny);
 }
 

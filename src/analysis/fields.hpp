@@ -10,9 +10,9 @@
 // the cell's lower-left corner (a local origin: the crossing points are rounded at the
 // scale of the cell, not of the distance from the world origin). Neighbouring cells
 // share their edge coordinates bit for bit (x_i = xMin + i * cellSize for both), so a
-// grain's pieces add up to its area to ~1e-15 relative. Why exact areas rather than counting grain centres or sampling points:
-// a grain is about the size of a cell, so centre counting gives porosities that jump
-// by a whole grain, and point sampling adds noise that does not vanish with the data.
+// grain's pieces add up to its area to ~1e-15 relative. Why exact areas rather than counting grain centres or
+// sampling points: a grain is about the size of a cell, so centre counting gives porosities that jump by a
+// whole grain, and point sampling adds noise that does not vanish with the data.
 //
 // Overlapping grains. DEM grains overlap slightly at their contacts (~1e-4 of their
 // area). Those overlaps are NOT subtracted: each grain contributes its full clipped
@@ -97,8 +97,7 @@ PorosityField porosityField(const std::vector<ConvexPolygon>& grainsWorld, doubl
                             double cellSize, int nx, int ny);
 
 /// The same over the dynamic grains of `world` (walls and the plate are not grains).
-PorosityField porosityField(const World& world, double xMin, double yMin, double cellSize, int nx,
-                            int ny);
+PorosityField porosityField(const World& world, double xMin, double yMin, double cellSize, int nx, int ny);
 
 /// Area of `polygon` (convex, counter-clockwise) inside [lo.x, hi.x] x [lo.y, hi.y] (m^2),
 /// exact to rounding; 0 when they do not overlap or the rectangle is empty.
@@ -127,9 +126,9 @@ struct GrainSample {
 struct ContactSample {
   std::uint32_t tagA = 0;
   std::uint32_t tagB = 0;
-  Vec2 point;                ///< where the force acts (m)
-  Vec2 normal;               ///< unit
-  double normalForce = 0.0;  ///< F_N (N)
+  Vec2 point;                    ///< where the force acts (m)
+  Vec2 normal;                   ///< unit
+  double normalForce = 0.0;      ///< F_N (N)
   double tangentialForce = 0.0;  ///< F_T (N), signed along the contact's tangent (for mu_eff)
 };
 
@@ -150,16 +149,16 @@ GaussianFit fitGaussian(const std::vector<Vec2>& vectors);
 
 struct BoxStatistics {
   Box box;
-  std::size_t grainsInBox = 0;       ///< grains whose centroid is in the box
-  std::size_t grainsCounted = 0;     ///< of those, the ones with >= 2 contacts
-  std::size_t contactsOfCounted = 0; ///< sum of their contact counts
-  double coordinationNumber = 0.0;   ///< Z = contactsOfCounted / grainsCounted; 0 when none
-  double solidArea = 0.0;            ///< grain area inside the box (m^2), overlaps summed
-  double porosity = 1.0;             ///< 1 - solidArea / box area (raw, may dip below 0)
-  std::size_t contactsInBox = 0;     ///< contacts whose point is in the box
-  std::vector<Vec2> forceVectors;    ///< +F_N n and -F_N n of each such contact (N)
-  GaussianFit fit;                   ///< of forceVectors
-  std::size_t loadedContacts = 0;    ///< contacts in the box with F_N > 0 (those of mu_eff)
+  std::size_t grainsInBox = 0;        ///< grains whose centroid is in the box
+  std::size_t grainsCounted = 0;      ///< of those, the ones with >= 2 contacts
+  std::size_t contactsOfCounted = 0;  ///< sum of their contact counts
+  double coordinationNumber = 0.0;    ///< Z = contactsOfCounted / grainsCounted; 0 when none
+  double solidArea = 0.0;             ///< grain area inside the box (m^2), overlaps summed
+  double porosity = 1.0;              ///< 1 - solidArea / box area (raw, may dip below 0)
+  std::size_t contactsInBox = 0;      ///< contacts whose point is in the box
+  std::vector<Vec2> forceVectors;     ///< +F_N n and -F_N n of each such contact (N)
+  GaussianFit fit;                    ///< of forceVectors
+  std::size_t loadedContacts = 0;     ///< contacts in the box with F_N > 0 (those of mu_eff)
   double medianFrictionRatio = std::numeric_limits<double>::quiet_NaN();  ///< med(|F_T| / F_N); NaN: none
   double effectiveFriction = std::numeric_limits<double>::quiet_NaN();    ///< mu_eff = that / mu
   std::size_t grainsMovingDown = 0;  ///< N_down: grains in the box with v_y < 0

@@ -467,7 +467,8 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
   const bool growing = settings.windowGrowth > 0.0;
   // Full width of the window at displacement x (header comment, "Window of a pullout").
   auto windowAt = [&](double x) {
-    return growing ? std::clamp(settings.windowGrowth * (x - dh.front()), window, settings.maxWindow) : window;
+    return growing ? std::clamp(settings.windowGrowth * (x - dh.front()), window, settings.maxWindow)
+                   : window;
   };
   result.window = window;
   result.windowGrowth = settings.windowGrowth;
@@ -620,7 +621,8 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
   auto slopeSettled = [&](std::size_t a, std::size_t b) {
     const double slopeChange = std::abs(result.slope[b] - result.slope[a]);
     const double error = sigmaOfSums * std::hypot(slopeWeightNorm[a], slopeWeightNorm[b]);
-    return slopeChange <= std::max(settings.linearTolerance * scale * (dh[b] - dh[a]), settings.noiseSigmas * error);
+    return slopeChange <=
+           std::max(settings.linearTolerance * scale * (dh[b] - dh[a]), settings.noiseSigmas * error);
   };
   std::size_t start = n;
   for (std::size_t i = first12; i < n; ++i) {
@@ -636,9 +638,10 @@ PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<dou
     }
   }
   if (!result.found23) {
-    result.note = "no stretch of " + formatValue(settings.linearSpanWindows) + " windows after dh12 where |F''| stays below " +
-                  formatValue(settings.linearTolerance) + " of the convex curvature and within " +
-                  formatValue(settings.noiseSigmas) + " standard errors";
+    result.note = "no stretch of " + formatValue(settings.linearSpanWindows) +
+                  " windows after dh12 where |F''| stays below " + formatValue(settings.linearTolerance) +
+                  " of the convex curvature and within " + formatValue(settings.noiseSigmas) +
+                  " standard errors";
     return result;
   }
   if (start > first12 && excess(start - 1) > 0.0) {
@@ -664,8 +667,8 @@ PhaseSettings pulloutPhaseSettings(double plateWidth, double windowFraction) {
   return settings;
 }
 
-ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force, DhRange fitRange,
-                                   const PhaseSettings& settings) {
+ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force,
+                                   DhRange fitRange, const PhaseSettings& settings) {
   ForceCurveReport report;
   report.fitRange = fitRange;
   report.phases = analysePhases(dh, force, settings);

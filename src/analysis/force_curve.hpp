@@ -76,9 +76,9 @@
 // convexSpanWindows windows of dh and it is significant: somewhere in it F'' >
 // noiseSigmas * curvatureError, or the rise of F' across it exceeds noiseSigmas times
 // its standard error (F' has a noise of order sigma / w^1.5, F'' of sigma / w^2.5, so a
-// weak convexity that lasts shows in F' first); otherwise the next crossing is tried. The search starts at the first
-// concave sample at or after the peak. Persistence and significance keep noise from
-// producing an early crossing.
+// weak convexity that lasts shows in F' first); otherwise the next crossing is tried. The search starts at
+// the first concave sample at or after the peak. Persistence and significance keep noise from producing an
+// early crossing.
 //
 // Transition 2->3 (dh23): the first point after dh12 from which
 //     |F''| <= band = max(linearTolerance * curvatureScale, noiseSigmas * curvatureError)
@@ -220,8 +220,8 @@ struct DhRange {
 DhRange paperLinearFitRange(double plateWidth);
 
 struct PhaseSettings {
-  double window = 0.0;             ///< m, full width of the local fit; <= 0: windowFraction of the dh range
-  double windowFraction = 0.05;    ///< used when window <= 0; in (0, 1)
+  double window = 0.0;           ///< m, full width of the local fit; <= 0: windowFraction of the dh range
+  double windowFraction = 0.05;  ///< used when window <= 0; in (0, 1)
   /// > 0: the window grows with the displacement, w(dh) = clamp(windowGrowth (dh - dh_0),
   /// window, maxWindow) (needs window > 0 and maxWindow >= window); 0: one window.
   double windowGrowth = 0.0;
@@ -243,10 +243,10 @@ struct PhaseAnalysis {
   double dh23 = kNaN;               ///< m, transition convex -> linear
   bool found12 = false;
   bool found23 = false;
-  double window = kNaN;            ///< m, full width of the window used (the smallest, if it grows)
-  double maxWindow = kNaN;         ///< m, the largest full width used (= window for one window)
-  double windowGrowth = 0.0;       ///< the settings' windowGrowth (0: one window)
-  double noiseStd = kNaN;          ///< N, estimated noise of one sample
+  double window = kNaN;       ///< m, full width of the window used (the smallest, if it grows)
+  double maxWindow = kNaN;    ///< m, the largest full width used (= window for one window)
+  double windowGrowth = 0.0;  ///< the settings' windowGrowth (0: one window)
+  double noiseStd = kNaN;     ///< N, estimated noise of one sample
   /// Lag-1 autocorrelation of the residuals F - Fsmooth, and the factor
   /// sqrt((1 + rho)/(1 - rho)) (rho clamped to [0, 0.9]) by which the standard errors of
   /// the smoothed values and curvatures are raised for it (header comment, "Noise").
@@ -285,7 +285,7 @@ struct ForceCurveReport {
 
 /// Phases of F(dh) with `settings` (for a pullout: pulloutPhaseSettings) and the linear
 /// fit over `fitRange`.
-ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force, DhRange fitRange,
-                                   const PhaseSettings& settings);
+ForceCurveReport analyseForceCurve(const std::vector<double>& dh, const std::vector<double>& force,
+                                   DhRange fitRange, const PhaseSettings& settings);
 
 }  // namespace polydem

@@ -16,7 +16,7 @@
 namespace polydem {
 
 struct CandidatePair {
-  std::uint32_t first;   ///< storage index, first < second
+  std::uint32_t first;  ///< storage index, first < second
   std::uint32_t second;
 };
 

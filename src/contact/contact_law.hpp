@@ -33,8 +33,8 @@ struct OverlapAreaNormalLaw {
 
   /// Normal force magnitude (N), >= 0.
   /// area, previousArea in m^2; length l in m; reducedMass in kg; dt in s.
-  static double evaluate(const Params& p, double area, double previousArea, double dt,
-                         double length, double reducedMass) {
+  static double evaluate(const Params& p, double area, double previousArea, double dt, double length,
+                         double reducedMass) {
     const double elastic = p.youngModulus * area / length;
     const double areaRate = (area - previousArea) / dt;
     double dissipative = p.damping * std::sqrt(reducedMass * p.youngModulus) * areaRate / length;
@@ -45,9 +45,9 @@ struct OverlapAreaNormalLaw {
 
 struct CundallStrackTangentialLaw {
   struct Params {
-    double friction = 0.5;                      ///< mu (dimensionless)
-    double stiffnessRatio = 2.0 / 7.0;          ///< k_t / Y (dimensionless)
-    double tangentialDamping = 0.25;            ///< c_t in c_t sqrt(k_t m_t) (dimensionless)
+    double friction = 0.5;              ///< mu (dimensionless)
+    double stiffnessRatio = 2.0 / 7.0;  ///< k_t / Y (dimensionless)
+    double tangentialDamping = 0.25;    ///< c_t in c_t sqrt(k_t m_t) (dimensionless)
   };
 
   struct Result {

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 namespace polydem {
@@ -19,37 +19,45 @@ const KeyTable<RunConfig>& table() {
   static const KeyTable<RunConfig> keys = [] {
     std::vector<RunKey> k;
     using R = RunConfig;
-    k.push_back(makeKey("run.preset", &R::run, &RunInfo::preset, "", "preset this configuration started from"));
-    k.push_back(makeKey("run.seed", &R::run, &RunInfo::seed, "", "seed of grain shapes and placement", kNonNegative));
+    k.push_back(
+        makeKey("run.preset", &R::run, &RunInfo::preset, "", "preset this configuration started from"));
+    k.push_back(
+        makeKey("run.seed", &R::run, &RunInfo::seed, "", "seed of grain shapes and placement", kNonNegative));
     // The grains' shape keys are a [[deposit]]'s too (io/key_table grainShapeKeys).
     auto shape = [](auto& c) -> auto& { return c.grains; };
     KeyTable<RunConfig> grains;
-    grains.addAll("grains.", grainShapeKeys(), shape, {"min_corners", "max_corners", "mean_radius", "radius_spread"});
+    grains.addAll("grains.", grainShapeKeys(), shape,
+                  {"min_corners", "max_corners", "mean_radius", "radius_spread"});
     grains.add(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
     grains.addAll("grains.", grainShapeKeys(), shape, {"shape"});
     k.insert(k.end(), grains.keys().begin(), grains.keys().end());
-    k.push_back(makeKey("contact.youngs_modulus", &R::contact, &ContactConfig::youngModulus, "N/m", "Y", kPositive));
+    k.push_back(
+        makeKey("contact.youngs_modulus", &R::contact, &ContactConfig::youngModulus, "N/m", "Y", kPositive));
     k.push_back(makeKey("contact.damping", &R::contact, &ContactConfig::damping, "", "gamma", kNonNegative));
-    k.push_back(makeKey("contact.mu", &R::contact, &ContactConfig::mu, "", "friction coefficient of the pullout",
-                        kNonNegative));
-    k.push_back(makeKey("contact.tangential_stiffness_ratio", &R::contact, &ContactConfig::tangentialStiffnessRatio,
-                        "", "k_t / Y", kNonNegative));
+    k.push_back(makeKey("contact.mu", &R::contact, &ContactConfig::mu, "",
+                        "friction coefficient of the pullout", kNonNegative));
+    k.push_back(makeKey("contact.tangential_stiffness_ratio", &R::contact,
+                        &ContactConfig::tangentialStiffnessRatio, "", "k_t / Y", kNonNegative));
     k.push_back(makeKey("contact.tangential_damping", &R::contact, &ContactConfig::tangentialDamping, "",
                         "c_t in F_T = S - c_t sqrt(k_t m_t) v_t", kNonNegative));
     k.push_back(makeKey("time.dt", &R::time, &TimeConfig::dt, "s", "time step", kPositive));
-    k.push_back(makeKey("broadphase.skin", &R::broadphase, &BroadPhaseConfig::skin, "m", "Verlet skin", kNonNegative));
+    k.push_back(makeKey("broadphase.skin", &R::broadphase, &BroadPhaseConfig::skin, "m", "Verlet skin",
+                        kNonNegative));
     k.push_back(makeKey("box.width", &R::box, &BoxConfig::width, "m", "inner width", kPositive));
     k.push_back(makeKey("box.height", &R::box, &BoxConfig::height, "m", "wall height", kPositive));
-    k.push_back(makeKey("box.wall_thickness", &R::box, &BoxConfig::wallThickness, "m", "wall thickness", kPositive));
+    k.push_back(
+        makeKey("box.wall_thickness", &R::box, &BoxConfig::wallThickness, "m", "wall thickness", kPositive));
     k.push_back(makeKey("plate.width", &R::plate, &PlateConfig::width, "m", "plate width", kPositive));
-    k.push_back(makeKey("plate.thickness", &R::plate, &PlateConfig::thickness, "m", "plate thickness", kPositive));
+    k.push_back(
+        makeKey("plate.thickness", &R::plate, &PlateConfig::thickness, "m", "plate thickness", kPositive));
     k.push_back(makeKey("plate.velocity", &R::plate, &PlateConfig::velocity, "m/s", "v_plate, upwards", {}));
     k.push_back(makeKey("deposition.grains_below", &R::deposition, &DepositionConfig::grainsBelow, "",
                         "grains dropped before the plate is placed", {1, 5e6}));
     k.push_back(makeKey("deposition.grains_above", &R::deposition, &DepositionConfig::grainsAbove, "",
                         "grains dropped on top of the plate", {0, 5e6}));
-    k.push_back(makeKey("deposition.settle_energy_ratio", &R::deposition, &DepositionConfig::settleEnergyRatio,
-                        "m g r_mean", "settled when kinetic energy per grain is below this", kPositive));
+    k.push_back(makeKey("deposition.settle_energy_ratio", &R::deposition,
+                        &DepositionConfig::settleEnergyRatio, "m g r_mean",
+                        "settled when kinetic energy per grain is below this", kPositive));
     k.push_back(makeKey("deposition.max_settle_time", &R::deposition, &DepositionConfig::maxSettleTime, "s",
                         "longest settling of one stage", kPositive));
     k.push_back(makeKey("deposition.relax_time", &R::deposition, &DepositionConfig::relaxTime, "s",
@@ -68,12 +76,16 @@ const KeyTable<RunConfig>& table() {
     k.push_back(makeKey("analysis.field_steps_dh", &R::analysis, &AnalysisConfig::fieldStepsDh, "m",
                         "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m",
                         kPositive));
-    k.push_back(makeKey("analysis.smoothing_window_fraction", &R::analysis, &AnalysisConfig::smoothingWindowFraction,
-                        "", "one LOESS window of the phase detection as a fraction of the dh range; 0 = the window that grows with dh "
-                        "(0.5 dh, from plate width / 800 to plate width / 10)", {0.0, 0.5, false}));
+    k.push_back(makeKey("analysis.smoothing_window_fraction", &R::analysis,
+                        &AnalysisConfig::smoothingWindowFraction, "",
+                        "one LOESS window of the phase detection as a fraction of the dh range; 0 = the "
+                        "window that grows with dh "
+                        "(0.5 dh, from plate width / 800 to plate width / 10)",
+                        {0.0, 0.5, false}));
     k.push_back(makeKey("analysis.box_side", &R::analysis, &AnalysisConfig::boxSide, "m",
                         "side of the sampling boxes 1, 2, 3 (c and b twice as wide); 0 = the paper's 0.1 m "
-                        "scaled by plate width / 0.4 m", {0.0, 1e3, false}));
+                        "scaled by plate width / 0.4 m",
+                        {0.0, 1e3, false}));
     k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
                         "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
     return KeyTable<RunConfig>(std::move(k));
@@ -83,7 +95,9 @@ const KeyTable<RunConfig>& table() {
 
 const std::vector<RunKey>& keys() { return table().keys(); }
 
-toml::table parseToml(std::string_view text, const std::string& source) { return parseTomlText(text, source); }
+toml::table parseToml(std::string_view text, const std::string& source) {
+  return parseTomlText(text, source);
+}
 
 void applyTable(RunConfig& config, const toml::table& toml, const std::string& source) {
   table().read(config, toml, "", source, false);
@@ -108,12 +122,14 @@ RunConfig parseResolvedConfig(std::string_view text, const std::string& source) 
     if (!table.at_path(k.name).node()) missing.push_back(k.name);
   if (!missing.empty()) {
     std::string list;
-    for (std::size_t i = 0; i < missing.size() && i < 4; ++i) list += (i ? ", " : "") + singleQuoted(missing[i]);
+    for (std::size_t i = 0; i < missing.size() && i < 4; ++i)
+      list += (i ? ", " : "") + singleQuoted(missing[i]);
     if (missing.size() > 4) list += " and " + std::to_string(missing.size() - 4) + " more";
-    throw ConfigError(source + ": " + std::to_string(missing.size()) + " of the " + std::to_string(keys().size()) +
-                      " keys are missing (" + list +
-                      "); polydem writes every key into a run directory's run.toml, so this one was cut short "
-                      "or damaged: restore the missing keys");
+    throw ConfigError(
+        source + ": " + std::to_string(missing.size()) + " of the " + std::to_string(keys().size()) +
+        " keys are missing (" + list +
+        "); polydem writes every key into a run directory's run.toml, so this one was cut short "
+        "or damaged: restore the missing keys");
   }
   RunConfig config;
   applyTable(config, table, source);
@@ -151,7 +167,8 @@ void validateConfig(const RunConfig& c) {
   // run.preset names the base a file starts from, so it must be one that exists:
   // otherwise the run.toml written for the run could not be given back to `run`.
   if (!presetConfig(c.run.preset))
-    throw ConfigError("key 'run.preset' = '" + c.run.preset + "' is not a preset; `polydem presets` lists them");
+    throw ConfigError("key 'run.preset' = '" + c.run.preset +
+                      "' is not a preset; `polydem presets` lists them");
   if (c.grains.maxCorners < c.grains.minCorners)
     throw ConfigError("key 'grains.max_corners' = " + std::to_string(c.grains.maxCorners) +
                       " is below 'grains.min_corners' = " + std::to_string(c.grains.minCorners));
@@ -159,7 +176,8 @@ void validateConfig(const RunConfig& c) {
     throw ConfigError("key 'plate.width' = " + formatTomlDouble(c.plate.width) +
                       " m does not fit in the box: 'box.width' is " + formatTomlDouble(c.box.width) + " m");
   if (c.grains.meanRadius * (1.0 + c.grains.radiusSpread) * 4.0 > c.box.width)
-    throw ConfigError("key 'box.width' = " + formatTomlDouble(c.box.width) + " m is narrower than two grains");
+    throw ConfigError("key 'box.width' = " + formatTomlDouble(c.box.width) +
+                      " m is narrower than two grains");
 
   // Room for the loose grains: rows are about 0.4 dense, the settled bed about 0.8.
   const GrainShapeSettings shape = grainShapeOf(c.grains);
@@ -175,13 +193,14 @@ void validateConfig(const RunConfig& c) {
   }
   const double meanArea = areaSum / total;
   const double settledBelow = c.deposition.grainsBelow * meanArea / (0.8 * c.box.width);
-  const double looseAbove = std::max(c.deposition.grainsBelow, c.deposition.grainsAbove) * meanArea /
-                            (0.4 * c.box.width);
+  const double looseAbove =
+      std::max(c.deposition.grainsBelow, c.deposition.grainsAbove) * meanArea / (0.4 * c.box.width);
   const double needed = settledBelow + c.plate.thickness + looseAbove;
   if (needed > c.box.height)
     throw ConfigError("more grains than fit: " + std::to_string(total) + " grains need about " +
-                      formatTomlDouble(std::ceil(needed * 100) / 100) + " m of wall height while loose, 'box.height' is " +
-                      formatTomlDouble(c.box.height) + " m");
+                      formatTomlDouble(std::ceil(needed * 100) / 100) +
+                      " m of wall height while loose, 'box.height' is " + formatTomlDouble(c.box.height) +
+                      " m");
 
   checkStableTimeStep("time.dt", c.time.dt, lightest, "", c.contact.youngModulus);
 }
@@ -196,7 +215,8 @@ std::string writeConfig(const RunConfig& config) {
       out << "\n[" << table << "]\n";
       section = table;
     }
-    out << KeyTable<RunConfig>::commented(k.name.substr(k.name.find('.') + 1) + " = " + k.write(config), k) << "\n";
+    out << KeyTable<RunConfig>::commented(k.name.substr(k.name.find('.') + 1) + " = " + k.write(config), k)
+        << "\n";
   }
   return out.str();
 }

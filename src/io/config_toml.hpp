@@ -3,8 +3,9 @@
 // Every key is declared once in a table (config_toml.cpp, an io/key_table KeyTable,
 // the same machinery as the scene file's) with its unit, help text and allowed range;
 // parsing, --set overrides, range checks and writing all walk that table, so a new
-// setting is one line. The text helpers (formatTomlDouble, didYouMean) are io/toml_text's. Errors are ConfigError with a message that
-// names the file, the line and the key, and for an unknown key the nearest known one.
+// setting is one line. The text helpers (formatTomlDouble, didYouMean) are io/toml_text's. Errors are
+// ConfigError with a message that names the file, the line and the key, and for an unknown key the nearest
+// known one.
 #pragma once
 
 #include "io/config_error.hpp"

@@ -717,7 +717,8 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
   canvas.finish(png);
 }
 
-void plotPanels(const std::vector<LinePlot>& panels, int width, int height, const std::filesystem::path& png) {
+void plotPanels(const std::vector<LinePlot>& panels, int width, int height,
+                const std::filesystem::path& png) {
   checkSize(width, height, png);
   if (panels.empty()) {
     fail(png, "no panels to draw");
@@ -741,7 +742,6 @@ void plotPanels(const std::vector<LinePlot>& panels, int width, int height, cons
   }
   writePng(surface.get(), png);
 }
-
 
 // ---------------------------------------------------------------------------------------
 // Force-direction roses (PLplot).

@@ -93,10 +93,10 @@ struct LinePlot {
   std::string yLabel;
   std::vector<Series> series;
   std::vector<Band> bands;
-  int width = 1000;  ///< pixels
-  int height = 700;  ///< pixels
-  std::vector<VerticalMark> marks{};         ///< labelled vertical lines (a mark outside x is left out)
-  std::vector<double> horizontalLines{};     ///< dashed grey guides at these y, not in the legend
+  int width = 1000;                       ///< pixels
+  int height = 700;                       ///< pixels
+  std::vector<VerticalMark> marks{};      ///< labelled vertical lines (a mark outside x is left out)
+  std::vector<double> horizontalLines{};  ///< dashed grey guides at these y, not in the legend
   std::optional<std::pair<double, double>> yRange{};  ///< fixed y axis [lo, hi]; else from the data
 };
 
@@ -152,7 +152,7 @@ struct GrainPicture {
   std::string colourBarLabel;     ///< with its unit, e.g. "v_y - v_plate (m/s)"
   std::vector<Segment> segments;  ///< force chains, on top of everything
   std::string title;
-  int width = 1000;  ///< pixels; the height follows from the aspect ratio of the scene
+  int width = 1000;                 ///< pixels; the height follows from the aspect ratio of the scene
   std::vector<Outline> outlines{};  ///< e.g. the sampling boxes, on top of the segments
   bool colourBar = true;            ///< false: no colour bar (grains of one colour)
 };

@@ -2,11 +2,11 @@
 
 #include "scenario/time_step.hpp"
 
+#include <sys/stat.h>
 #include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
 
 namespace polydem {
 namespace {
@@ -114,7 +114,8 @@ std::string readConfigFile(const std::string& path, const std::string& kind) {
 
 Override parseOverride(std::string_view assignment) {
   const std::size_t equals = assignment.find('=');
-  if (equals == std::string_view::npos) throw ConfigError("--set " + std::string(assignment) + ": expected key=value");
+  if (equals == std::string_view::npos)
+    throw ConfigError("--set " + std::string(assignment) + ": expected key=value");
   auto trimmed = [](std::string_view s) {
     const std::size_t first = s.find_first_not_of(" \t");
     if (first == std::string_view::npos) return std::string();
@@ -133,17 +134,19 @@ Override parseOverride(std::string_view assignment) {
 }
 
 std::string outOfRangeMessage(const std::string& name, double value, const Range& range) {
-  return "key " + singleQuoted(name) + " = " + formatTomlDouble(value) + " is out of range: it must be " + describe(range);
+  return "key " + singleQuoted(name) + " = " + formatTomlDouble(value) + " is out of range: it must be " +
+         describe(range);
 }
 
-void checkStableTimeStep(const std::string& key, double dt, double lightestMass, const std::string& lightestGrain,
-                         double youngModulus) {
+void checkStableTimeStep(const std::string& key, double dt, double lightestMass,
+                         const std::string& lightestGrain, double youngModulus) {
   const double bound = stableTimeStep(lightestMass, youngModulus);
   if (dt <= bound) return;
-  throw ConfigError("key " + singleQuoted(key) + " = " + formatTomlDouble(dt) + " s is above the stable bound " +
-                    formatTomlDouble(bound) + " s = sqrt(m_min / Y) for the lightest grain (" +
-                    (lightestGrain.empty() ? "" : lightestGrain + ", ") + "m_min = " + formatTomlDouble(lightestMass) +
-                    " kg) and the stiffest contact (Y = " + formatTomlDouble(youngModulus) + " N/m)");
+  throw ConfigError(
+      "key " + singleQuoted(key) + " = " + formatTomlDouble(dt) + " s is above the stable bound " +
+      formatTomlDouble(bound) + " s = sqrt(m_min / Y) for the lightest grain (" +
+      (lightestGrain.empty() ? "" : lightestGrain + ", ") + "m_min = " + formatTomlDouble(lightestMass) +
+      " kg) and the stiffest contact (Y = " + formatTomlDouble(youngModulus) + " N/m)");
 }
 
 const KeyTable<GrainShapeSettings>& grainShapeKeys() {
@@ -152,11 +155,12 @@ const KeyTable<GrainShapeSettings>& grainShapeKeys() {
       makeKey("min_corners", &G::minCorners, "", "fewest corners", {3, kMaxPolygonCorners}),
       makeKey("max_corners", &G::maxCorners, "", "most corners", {3, kMaxPolygonCorners}),
       makeKey("mean_radius", &G::meanRadius, "m", "r_mean", kPositive),
-      makeKey("radius_spread", &G::radiusSpread, "", "circum-radius uniform in [1-s, 1+s] r_mean", {0.0, 0.9}),
+      makeKey("radius_spread", &G::radiusSpread, "", "circum-radius uniform in [1-s, 1+s] r_mean",
+              {0.0, 0.9}),
       makeChoiceKey<G>(
           "shape", [](auto& g) -> auto& { return g.rule; },
-          std::vector<std::pair<std::string, GrainShapeRule>>{{"ellipse", GrainShapeRule::Ellipse},
-                                                              {"random-angles", GrainShapeRule::RandomAngles}},
+          std::vector<std::pair<std::string, GrainShapeRule>>{
+              {"ellipse", GrainShapeRule::Ellipse}, {"random-angles", GrainShapeRule::RandomAngles}},
           "corner placement: \"ellipse\" (the authors' rule) or \"random-angles\" (first round's)"),
   });
   return keys;

@@ -73,14 +73,16 @@ Override parseOverride(std::string_view assignment);
 /// The stable-step check of both validations: a ConfigError "key 'KEY' = DT s is above
 /// the stable bound ..." when `dt` exceeds stableTimeStep(lightestMass, youngModulus).
 /// `lightestGrain` says which grain that is ("" when it needs no name).
-void checkStableTimeStep(const std::string& key, double dt, double lightestMass, const std::string& lightestGrain,
-                         double youngModulus);
+void checkStableTimeStep(const std::string& key, double dt, double lightestMass,
+                         const std::string& lightestGrain, double youngModulus);
 
 /// A value of a TOML node as a T, or a ConfigError "AT: key 'NAME' must be ...".
 /// T: bool, double, int, long, std::int64_t, std::string, std::vector<double>, Vec2.
 template <class T>
 T readTomlValue(const toml::node& node, const std::string& name, const std::string& at) {
-  auto fail = [&](const std::string& what) { return ConfigError(at + ": key " + singleQuoted(name) + " must be " + what); };
+  auto fail = [&](const std::string& what) {
+    return ConfigError(at + ": key " + singleQuoted(name) + " must be " + what);
+  };
   auto number = [](const toml::node& n) -> std::optional<double> {
     if (auto v = n.as_floating_point()) return v->get();
     if (auto i = n.as_integer()) return static_cast<double>(i->get());
@@ -133,15 +135,20 @@ T readTomlValue(const toml::node& node, const std::string& name, const std::stri
 /// A value as TOML text (doubles in their shortest exact form).
 template <class T>
 std::string writeTomlValue(const T& value) {
-  if constexpr (std::is_same_v<T, bool>) return value ? "true" : "false";
-  else if constexpr (std::is_same_v<T, double>) return formatTomlDouble(value);
-  else if constexpr (std::is_same_v<T, std::string>) return tomlBasicString(value);
-  else if constexpr (std::is_same_v<T, Vec2>) return "[" + formatTomlDouble(value.x) + ", " + formatTomlDouble(value.y) + "]";
+  if constexpr (std::is_same_v<T, bool>)
+    return value ? "true" : "false";
+  else if constexpr (std::is_same_v<T, double>)
+    return formatTomlDouble(value);
+  else if constexpr (std::is_same_v<T, std::string>)
+    return tomlBasicString(value);
+  else if constexpr (std::is_same_v<T, Vec2>)
+    return "[" + formatTomlDouble(value.x) + ", " + formatTomlDouble(value.y) + "]";
   else if constexpr (std::is_same_v<T, std::vector<double>>) {
     std::string list = "[";
     for (std::size_t i = 0; i < value.size(); ++i) list += (i ? ", " : "") + formatTomlDouble(value[i]);
     return list + "]";
-  } else return std::to_string(value);
+  } else
+    return std::to_string(value);
 }
 
 /// One setting of a Config: its name ("table.key", or "key" in an element of an array
@@ -194,17 +201,19 @@ Key<Config> makeKeyOf(std::string name, Access access, std::string unit, std::st
 
 /// A key of a member: makeKey("density", &Material::density, ...).
 template <class Config, class T>
-Key<Config> makeKey(std::string name, T Config::*field, std::string unit, std::string help, Range range = {}) {
+Key<Config> makeKey(std::string name, T Config::*field, std::string unit, std::string help,
+                    Range range = {}) {
   return makeKeyOf<Config>(
-      std::move(name), [field](auto& c) -> auto& { return c.*field; }, std::move(unit), std::move(help), range);
+      std::move(name), [field](auto& c) -> auto& { return c.*field; }, std::move(unit), std::move(help),
+      range);
 }
 
 /// A key of a member of a member: makeKey("contact.mu", &RunConfig::contact, &ContactConfig::mu, ...).
 template <class Config, class Section, class T>
-Key<Config> makeKey(std::string name, Section Config::*section, T Section::*field, std::string unit, std::string help,
-                    Range range = {}) {
+Key<Config> makeKey(std::string name, Section Config::*section, T Section::*field, std::string unit,
+                    std::string help, Range range = {}) {
   return makeKeyOf<Config>(
-      std::move(name), [section, field](auto& c) -> auto& { return c.*section.*field; }, std::move(unit),
+      std::move(name), [ section, field ](auto& c) -> auto& { return c.*section.*field; }, std::move(unit),
       std::move(help), range);
 }
 
@@ -216,7 +225,8 @@ Key<Config> makeChoiceKey(std::string name, Access access, std::vector<std::pair
   Key<Config> key;
   key.name = std::move(name);
   key.help = std::move(help);
-  key.read = [access, choices](Config& c, const toml::node& node, const std::string& shown, const std::string& at) {
+  key.read = [access, choices](Config& c, const toml::node& node, const std::string& shown,
+                               const std::string& at) {
     const std::string word = readTomlValue<std::string>(node, shown, at);
     std::string list;
     for (const auto& [w, value] : choices) {
@@ -226,7 +236,8 @@ Key<Config> makeChoiceKey(std::string name, Access access, std::vector<std::pair
       }
       list += (list.empty() ? "" : ", ") + tomlBasicString(w);
     }
-    throw ConfigError(at + ": key " + singleQuoted(shown) + " = " + tomlBasicString(word) + " must be one of " + list);
+    throw ConfigError(at + ": key " + singleQuoted(shown) + " = " + tomlBasicString(word) +
+                      " must be one of " + list);
   };
   key.write = [access, choices](const Config& c) {
     for (const auto& [w, value] : choices)
@@ -268,12 +279,16 @@ class KeyTable {
       key.read = [access, read = k.read](Config& c, const toml::node& n, const std::string& shown,
                                          const std::string& at) { read(access(c), n, shown, at); };
       key.write = [access, write = k.write](const Config& c) { return write(access(c)); };
-      key.check = [access, check = k.check](const Config& c, const std::string& shown) { check(access(c), shown); };
+      key.check = [access, check = k.check](const Config& c, const std::string& shown) {
+        check(access(c), shown);
+      };
       keys_.push_back(std::move(key));
     }
   }
   /// An old name that is refused: "key 'OLD' MESSAGE" (say what to write instead).
-  void retire(std::string oldName, std::string message) { retired_.emplace_back(std::move(oldName), std::move(message)); }
+  void retire(std::string oldName, std::string message) {
+    retired_.emplace_back(std::move(oldName), std::move(message));
+  }
 
   const Key<Config>* find(const std::string& name) const {
     for (const Key<Config>& k : keys_)
@@ -296,7 +311,8 @@ class KeyTable {
       if (old == name) return ConfigError(at + ": key " + singleQuoted(shownPrefix + name) + " " + message);
     std::vector<std::string> known = names(shownPrefix);
     for (const std::string& e : extra) known.push_back(shownPrefix + e);
-    return ConfigError(at + ": unknown key " + singleQuoted(shownPrefix + name) + didYouMean(shownPrefix + name, known));
+    return ConfigError(at + ": unknown key " + singleQuoted(shownPrefix + name) +
+                       didYouMean(shownPrefix + name, known));
   }
 
   /// Reads one key: the value at `node`, checked against its range at once when

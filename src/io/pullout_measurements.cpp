@@ -98,8 +98,8 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
     const BodyState b = world.body(c.tagB);
     const Vec2 pa = a.motion == Motion::Dynamic ? a.position : c.point;
     const Vec2 pb = b.motion == Motion::Dynamic ? b.position : c.point;
-    std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", pa.x, pa.y, c.point.x, c.point.y, pb.x,
-                  pb.y, c.normalForce);
+    std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", pa.x, pa.y, c.point.x,
+                  c.point.y, pb.x, pb.y, c.normalForce);
     text += line;
   }
   writeFileAtomically(fieldsDirectory_ / (prefix + "chains.csv"), text);
@@ -122,7 +122,8 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
   writeFileAtomically(index, text);
 }
 
-std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World& world, std::uint32_t plateTag) const {
+std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World& world,
+                                                                    std::uint32_t plateTag) const {
   Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   Vec2 hi{-lo.x, -lo.y};
   for (const Vec2& v : world.worldShape(plateTag).vertices) {

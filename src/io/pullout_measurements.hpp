@@ -153,8 +153,8 @@ struct BoxSeries {
 
 /// The series of boxes.csv text, boxes in order of first appearance. Columns are found
 /// by header name (dh_m, box, grains, coordination_number; contacts, phi_deg, elongation,
-/// major_axis_N, mu_eff and downflow_m_s when present, NaN otherwise), so added or removed columns do not break it; rows that are
-/// cut short or do not parse are skipped (a run killed mid-row leaves one; resume
+/// major_axis_N, mu_eff and downflow_m_s when present, NaN otherwise), so added or removed columns do not
+/// break it; rows that are cut short or do not parse are skipped (a run killed mid-row leaves one; resume
 /// rewrites it). No header or a missing column: empty.
 std::vector<BoxSeries> parseBoxesCsv(std::string_view text);
 /// The same from a file; a missing file gives no series.

@@ -74,8 +74,8 @@ std::string stepName(const char* prefix, long step, const char* suffix) {
 
 std::string formatPulloutRow(const PulloutRecord& r) {
   char row[256];
-  std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX, r.plateContacts,
-                r.dForce);
+  std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX,
+                r.plateContacts, r.dForce);
   std::string text = row;
   if (std::isfinite(r.alphaDeg)) {
     std::snprintf(row, sizeof(row), "%.6g", r.alphaDeg);
@@ -255,8 +255,10 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
     json << "  \"packing_fraction\": " << s.bed.packingFraction << ",\n";
     json << "  \"bed_grains\": " << s.bed.grains << ",\n";
     json << "  \"bed_settled\": " << (s.bed.settled() ? "true" : "false") << ",\n";
-    json << "  \"settle_seconds\": [" << s.bed.settleSecondsBelow << ", " << s.bed.settleSecondsAbove << "],\n";
-    json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove << "],\n";
+    json << "  \"settle_seconds\": [" << s.bed.settleSecondsBelow << ", " << s.bed.settleSecondsAbove
+         << "],\n";
+    json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove
+         << "],\n";
   }
   {
     std::vector<double> dh, alpha, alphaEdge;

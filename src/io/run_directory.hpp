@@ -58,7 +58,7 @@ struct RunSummary {
   double particleStepsPerSecond = 0.0;
   int threads = 1;
   bool finished = false;
-  BedReport bed;  ///< the deposited bed (measured() false before deposition ends)
+  BedReport bed;            ///< the deposited bed (measured() false before deposition ends)
   double plateWidth = 0.4;  ///< m: scales the dh from which alpha is stable (the paper's 0.05 m)
 };
 

@@ -23,7 +23,6 @@ void flushOrThrow(std::ofstream& out, const fs::path& path) {
   if (!out) throw FileError(path.string() + ": cannot write (disk full?)");
 }
 
-
 /// A CSV field: quoted when it holds a comma or a quote.
 std::string csvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;

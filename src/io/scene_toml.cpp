@@ -35,7 +35,8 @@ double roundedTo12Digits(double value) {
 /// What a retired step count of [output] says: "key 'output.energy_interval' ..."
 std::string retiredIntervalMessage(const std::string& table) {
   return "counted steps and is no longer read: output intervals are seconds of scene time, as in the "
-         "pullout's configuration; write 'output." + table + "_period' (s) instead";
+         "pullout's configuration; write 'output." +
+         table + "_period' (s) instead";
 }
 
 const KeyTable<SceneConfig>& sceneKeys() {
@@ -44,7 +45,8 @@ const KeyTable<SceneConfig>& sceneKeys() {
     using O = SceneOutput;
     KeyTable<SceneConfig> k;
     k.add(makeKey("scene.name", &S::name, "", "free text"));
-    k.add(required(makeKey("scene.duration", &S::duration, "s", "scene time, after any deposits", kPositive)));
+    k.add(
+        required(makeKey("scene.duration", &S::duration, "s", "scene time, after any deposits", kPositive)));
     k.add(required(makeKey("scene.dt", &S::dt, "s", "time step", kPositive)));
     k.add(makeKey("scene.gravity", &S::gravity, "m/s^2", "any vector"));
     k.add(makeKey("scene.skin", &S::skin, "m", "Verlet skin", kNonNegative));
@@ -53,14 +55,16 @@ const KeyTable<SceneConfig>& sceneKeys() {
     const char* tables[] = {"trajectory", "contact", "energy", "driven", "snapshot", "checkpoint"};
     double O::*fields[] = {&O::trajectoryPeriod, &O::contactPeriod,  &O::energyPeriod,
                            &O::drivenPeriod,     &O::snapshotPeriod, &O::checkpointPeriod};
-    const char* helps[] = {"scene time between rows of trajectories.csv", "scene time between rows of contacts.csv",
-                           "scene time between rows of energy.csv",       "scene time between rows of driven.csv",
-                           "scene time between snapshots",                "simulated time between checkpoints"};
+    const char* helps[] = {"scene time between rows of trajectories.csv",
+                           "scene time between rows of contacts.csv",
+                           "scene time between rows of energy.csv",
+                           "scene time between rows of driven.csv",
+                           "scene time between snapshots",
+                           "simulated time between checkpoints"};
     for (std::size_t i = 0; i < 6; ++i) {
       k.add(makeKey("output." + std::string(tables[i]) + "_period", &S::output, fields[i], "s", helps[i],
                     kPositive));
-      k.retire("output." + std::string(tables[i]) + "_interval",
-               retiredIntervalMessage(tables[i]));
+      k.retire("output." + std::string(tables[i]) + "_interval", retiredIntervalMessage(tables[i]));
     }
     return k;
   }();
@@ -78,15 +82,16 @@ const KeyTable<SceneMaterial>& materialKeys() {
 /// The contact law's parameters, in the default [[contact]] and in each pair's.
 const KeyTable<ContactParams>& contactKeys() {
   static const KeyTable<ContactParams> keys({
-      makeKey("youngs_modulus", &ContactParams::normal, &OverlapAreaNormalLaw::Params::youngModulus, "N/m", "Y",
-              kPositive),
-      makeKey("damping", &ContactParams::normal, &OverlapAreaNormalLaw::Params::damping, "", "gamma", kNonNegative),
+      makeKey("youngs_modulus", &ContactParams::normal, &OverlapAreaNormalLaw::Params::youngModulus, "N/m",
+              "Y", kPositive),
+      makeKey("damping", &ContactParams::normal, &OverlapAreaNormalLaw::Params::damping, "", "gamma",
+              kNonNegative),
       makeKey("mu", &ContactParams::tangential, &CundallStrackTangentialLaw::Params::friction, "", "",
               kNonNegative),
       makeKey("tangential_stiffness_ratio", &ContactParams::tangential,
               &CundallStrackTangentialLaw::Params::stiffnessRatio, "", "k_t / Y", kNonNegative),
-      makeKey("tangential_damping", &ContactParams::tangential, &CundallStrackTangentialLaw::Params::tangentialDamping, "",
-              "c_t", kNonNegative),
+      makeKey("tangential_damping", &ContactParams::tangential,
+              &CundallStrackTangentialLaw::Params::tangentialDamping, "", "c_t", kNonNegative),
   });
   return keys;
 }
@@ -97,7 +102,8 @@ const KeyTable<SceneDeposit>& depositKeys() {
     KeyTable<SceneDeposit> k;
     k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
     k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
-    k.addAll("", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
+    k.addAll(
+        "", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
     k.add(required(makeKey("left", &D::left, "m", "")));
     k.add(required(makeKey("right", &D::right, "m", "")));
     k.add(required(makeKey("bottom", &D::bottom, "m", "")));
@@ -115,8 +121,8 @@ const std::vector<std::string>& handReadKeys(const std::string& kind) {
       {"material", {}},
       {"contact", {"materials"}},
       {"grain",
-       {"vertices", "corners", "radius", "phase", "frame", "position", "angle", "velocity", "omega", "material",
-        "source"}},
+       {"vertices", "corners", "radius", "phase", "frame", "position", "angle", "velocity", "omega",
+        "material", "source"}},
       {"grains_csv", {"file", "material", "velocity", "omega"}},
       {"grains_from_run", {"run", "file", "state", "window", "offset", "material", "keep_velocities"}},
       {"wall", {"vertices", "rectangle", "segment", "thickness", "material", "source"}},
@@ -134,7 +140,7 @@ const std::vector<std::string>& handReadKeys(const std::string& kind) {
 /// Every key an element of `kind` may have.
 std::vector<std::string> elementKeys(const std::string& kind) {
   std::vector<std::string> names = handReadKeys(kind);
-  std::vector<std::string> described = kind == "material" ? materialKeys().names()
+  std::vector<std::string> described = kind == "material"  ? materialKeys().names()
                                        : kind == "contact" ? contactKeys().names()
                                        : kind == "deposit" ? depositKeys().names()
                                                            : std::vector<std::string>{};
@@ -143,8 +149,8 @@ std::vector<std::string> elementKeys(const std::string& kind) {
 }
 
 const std::vector<std::string>& elementKinds() {
-  static const std::vector<std::string> kinds = {"material", "contact", "grain",  "grains_csv",
-                                                 "grains_from_run", "wall", "driven", "deposit"};
+  static const std::vector<std::string> kinds = {"material",        "contact", "grain",  "grains_csv",
+                                                 "grains_from_run", "wall",    "driven", "deposit"};
   return kinds;
 }
 
@@ -218,9 +224,12 @@ class Reader {
         throw error(*n, outOfRangeMessage(path_ + "." + key, static_cast<double>(v), range));
     return v;
   }
-  double number(const std::string& key, double fallback, Range range = {}) { return value(key, fallback, range); }
+  double number(const std::string& key, double fallback, Range range = {}) {
+    return value(key, fallback, range);
+  }
   double requiredNumber(const std::string& key, Range range = {}) {
-    if (table_.get(key) == nullptr) throw ConfigError(here() + ": " + path_ + " needs the key " + keyName(key));
+    if (table_.get(key) == nullptr)
+      throw ConfigError(here() + ": " + path_ + " needs the key " + keyName(key));
     return number(key, 0.0, range);
   }
   std::string string(const std::string& key, const std::string& fallback,
@@ -371,7 +380,8 @@ class SceneParser {
       std::vector<std::string> known = elementKinds();
       known.insert(known.begin(), {"scene", "output"});
       if (std::find(known.begin(), known.end(), key) == known.end())
-        throw ConfigError(position(n, source_) + ": unknown key " + singleQuoted(key) + didYouMean(key, known));
+        throw ConfigError(position(n, source_) + ": unknown key " + singleQuoted(key) +
+                          didYouMean(key, known));
     }
     const toml::table* scene = root.get_as<toml::table>("scene");
     if (scene == nullptr) throw ConfigError(source_ + ": a scene file needs a [scene] table");
@@ -402,13 +412,15 @@ class SceneParser {
       const std::string key(rawKey.str());
       const std::size_t cut = key.rfind("_interval");
       const auto* steps = n.as_integer();
-      if (cut == std::string::npos || cut + 9 != key.size() || steps == nullptr || !sceneKeys().find("output." + key.substr(0, cut) + "_period"))
+      if (cut == std::string::npos || cut + 9 != key.size() || steps == nullptr ||
+          !sceneKeys().find("output." + key.substr(0, cut) + "_period"))
         continue;
       const std::string period = key.substr(0, cut) + "_period";
       throw ConfigError(position(n, source_) + ": key 'output." + key + "' " +
                         retiredIntervalMessage(key.substr(0, cut)) + " (" + std::to_string(steps->get()) +
                         " steps of dt = " + formatTomlDouble(config_.dt) + " s: " + period + " = " +
-                        formatTomlDouble(roundedTo12Digits(static_cast<double>(steps->get()) * config_.dt)) + ")");
+                        formatTomlDouble(roundedTo12Digits(static_cast<double>(steps->get()) * config_.dt)) +
+                        ")");
     }
     sceneKeys().read(config_, *t, "output", source_, true);
   }
@@ -761,10 +773,11 @@ void applyOverride(toml::table& root, std::string_view assignment) {
   if (target == nullptr) {
     const ConfigError unknown = sceneKeys().unknown("--set", name, "", elementNames);
     if (std::string(unknown.what()).find("did you mean") != std::string::npos) throw unknown;
-    throw ConfigError(std::string(unknown.what()) +
-                      "; a scene's keys are those of its [scene] and [output] tables and of the elements it has, "
-                      "by index: e.g. 'scene.dt', 'output.energy_period', '" +
-                      (elementNames.empty() ? std::string("contact[0].mu") : elementNames.front()) + "'");
+    throw ConfigError(
+        std::string(unknown.what()) +
+        "; a scene's keys are those of its [scene] and [output] tables and of the elements it has, "
+        "by index: e.g. 'scene.dt', 'output.energy_period', '" +
+        (elementNames.empty() ? std::string("contact[0].mu") : elementNames.front()) + "'");
   }
   o.holder.get("value")->visit([&](auto& value) { target->insert_or_assign(leaf, std::move(value)); });
 }
@@ -820,7 +833,8 @@ std::string writeScene(const SceneConfig& c) {
   out << "\n[scene]\n" << sceneKeys().write(c, "scene.");
   out << "\n[output]\n" << sceneKeys().write(c, "output.");
   for (const SceneMaterial& m : c.materials) out << "\n[[material]]\n" << materialKeys().write(m);
-  out << "\n[[contact]]   # the default of every pair of materials\n" << contactKeys().write(c.defaultContact);
+  out << "\n[[contact]]   # the default of every pair of materials\n"
+      << contactKeys().write(c.defaultContact);
   for (const SceneContactPair& p : c.contactPairs) {
     out << "\n[[contact]]\n";
     out << "materials = [" << tomlBasicString(c.materials[p.materialA].name) << ", "

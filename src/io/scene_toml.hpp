@@ -30,7 +30,8 @@ bool isSceneText(std::string_view text, const std::string& source);
 /// of [scene] or [output], or of an element the file has, "contact[0].mu") replaces
 /// the file's value before it is read, and meets the same checks. Calls validateScene.
 SceneConfig parseScene(std::string_view text, const std::string& source,
-                       const std::filesystem::path& baseDirectory, const std::vector<std::string>& overrides = {});
+                       const std::filesystem::path& baseDirectory,
+                       const std::vector<std::string>& overrides = {});
 
 /// Reads and parses a scene file; relative paths start at the file's folder. A missing
 /// or unreadable file is a ConfigError naming it.

@@ -53,7 +53,8 @@ std::string safeName(const std::string& value) {
   std::string out;
   for (const char c : value) {
     if (c == '"' || c == '\'') continue;
-    const bool safe = std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '+' || c == '-';
+    const bool safe =
+        std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '+' || c == '-';
     out += safe && c != '_' ? c : '-';
   }
   return out.empty() ? std::string("-") : out;
@@ -76,7 +77,8 @@ SweepAxis parseSweepAxis(std::string_view assignment, const std::string& option)
   axis.key = trimmed(assignment.substr(0, equals));
   const std::vector<std::string> known = configKeys();
   if (std::find(known.begin(), known.end(), axis.key) == known.end())
-    throw ConfigError(option + " " + given + ": unknown key '" + axis.key + "'" + didYouMean(axis.key, known));
+    throw ConfigError(option + " " + given + ": unknown key '" + axis.key + "'" +
+                      didYouMean(axis.key, known));
   const std::string list = trimmed(assignment.substr(equals + 1));
   if (list.empty()) throw ConfigError(option + " " + given + ": empty list of values for '" + axis.key + "'");
   axis.values = splitTopLevel(list);
@@ -134,7 +136,8 @@ SweepPart parseSweepPart(std::string_view text) {
   SweepPart part;
   if (slash == std::string_view::npos || !number(text.substr(0, slash), part.k) ||
       !number(text.substr(slash + 1), part.n))
-    throw ConfigError("--part " + given + ": expected K/N, two whole numbers (the K-th of N shares), e.g. 1/4");
+    throw ConfigError("--part " + given +
+                      ": expected K/N, two whole numbers (the K-th of N shares), e.g. 1/4");
   if (part.n < 1) throw ConfigError("--part " + given + ": N must be at least 1");
   if (part.k < 1 || part.k > part.n)
     throw ConfigError("--part " + given + ": K must be between 1 and N = " + std::to_string(part.n));
@@ -158,7 +161,8 @@ class JsonFlattener {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw FileError(source_ + ": not JSON as polydem writes it (" + what + " at byte " + std::to_string(at_) + ")");
+    throw FileError(source_ + ": not JSON as polydem writes it (" + what + " at byte " + std::to_string(at_) +
+                    ")");
   }
   void skipSpace() {
     while (at_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[at_])) != 0) ++at_;
@@ -227,7 +231,8 @@ class JsonFlattener {
       return;
     }
     const std::size_t begin = at_;
-    while (at_ < text_.size() && std::string_view(",}] \t\r\n").find(text_[at_]) == std::string_view::npos) ++at_;
+    while (at_ < text_.size() && std::string_view(",}] \t\r\n").find(text_[at_]) == std::string_view::npos)
+      ++at_;
     const std::string word(text_.substr(begin, at_ - begin));
     if (word.empty()) fail("expected a value");
     if (word != "true" && word != "false" && word != "null") {
@@ -245,8 +250,8 @@ class JsonFlattener {
 };
 
 struct ResultColumn {
-  const char* column;   ///< in sweep.csv
-  const char* path;     ///< in summary.json
+  const char* column;  ///< in sweep.csv
+  const char* path;    ///< in summary.json
 };
 
 /// The results of one run that the paper's tables compare.
@@ -348,9 +353,12 @@ std::map<std::string, std::string> flattenJson(std::string_view text, const std:
 
 const char* statusName(RunResult::Status status) {
   switch (status) {
-    case RunResult::Status::Finished: return "finished";
-    case RunResult::Status::Stopped: return "stopped";
-    case RunResult::Status::Pending: break;
+    case RunResult::Status::Finished:
+      return "finished";
+    case RunResult::Status::Stopped:
+      return "stopped";
+    case RunResult::Status::Pending:
+      break;
   }
   return "pending";
 }
@@ -415,7 +423,8 @@ std::string sweepMarkdown(const std::vector<SweepAxis>& axes, const std::vector<
   }
   std::size_t finished = 0;
   for (const RunResult& r : results) finished += r.status == RunResult::Status::Finished ? 1 : 0;
-  md << "\n\n" << finished << " of " << points.size()
+  md << "\n\n"
+     << finished << " of " << points.size()
      << " runs finished. Each row is one run directory, read from its summary.json: the peak "
         "force and its dh, the phase transitions of the force curve, the phase-3 linear fit "
         "F = a dh + b with its standard errors, and the stable cone angle with its standard "
@@ -481,7 +490,8 @@ std::string sweepMarkdown(const std::vector<SweepAxis>& axes, const std::vector<
       std::size_t count = 0;
       for (const RunResult* r : groups[key]) count += r->status == RunResult::Status::Finished ? 1 : 0;
       row.push_back(std::to_string(count));
-      for (const ValueWithError& c : kMarkdownColumns) row.push_back(meanPlusMinus(spreadOf(groups[key], c.value)));
+      for (const ValueWithError& c : kMarkdownColumns)
+        row.push_back(meanPlusMinus(spreadOf(groups[key], c.value)));
       md << markdownRow(row);
     }
   }

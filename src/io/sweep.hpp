@@ -56,7 +56,9 @@ std::vector<SweepPoint> sweepPoints(std::vector<SweepAxis>& axes);
 struct SweepPart {
   int k = 1;  ///< this share, 1..n
   int n = 1;  ///< shares
-  bool holds(const SweepPoint& point) const { return point.index % static_cast<std::size_t>(n) == static_cast<std::size_t>(k - 1); }
+  bool holds(const SweepPoint& point) const {
+    return point.index % static_cast<std::size_t>(n) == static_cast<std::size_t>(k - 1);
+  }
 };
 /// "K/N" with 1 <= K <= N; ConfigError naming --part otherwise.
 SweepPart parseSweepPart(std::string_view text);
@@ -64,7 +66,7 @@ SweepPart parseSweepPart(std::string_view text);
 /// What one run's summary.json says, as the text it wrote.
 struct RunResult {
   enum class Status { Pending, Stopped, Finished };
-  Status status = Status::Pending;  ///< Pending: no summary.json yet; Stopped: not finished
+  Status status = Status::Pending;            ///< Pending: no summary.json yet; Stopped: not finished
   std::map<std::string, std::string> values;  ///< sweep.csv column -> number text; absent when null
 };
 const char* statusName(RunResult::Status status);

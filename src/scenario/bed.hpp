@@ -19,12 +19,12 @@ namespace polydem {
 struct BedSettings {
   int grains = 2000;
   std::uint64_t seed = 1;
-  double aspectRatio = 1.0;          ///< settled bed height / box width (estimated)
-  double packingFraction = 0.82;     ///< expected settled packing fraction, sizes the box
+  double aspectRatio = 1.0;       ///< settled bed height / box width (estimated)
+  double packingFraction = 0.82;  ///< expected settled packing fraction, sizes the box
   GrainShapeSettings shape;
-  double density = 5000.0;           ///< kg/m^2
-  WorldSettings world;               ///< contact law, dt, gravity, skin (threads ignored)
-  double depositionFriction = 0.5;   ///< mu while settling
+  double density = 5000.0;          ///< kg/m^2
+  WorldSettings world;              ///< contact law, dt, gravity, skin (threads ignored)
+  double depositionFriction = 0.5;  ///< mu while settling
   SettleCriterion settle{1e-6, 2'000'000, 2000};
 };
 

@@ -24,13 +24,13 @@ BoxWalls addBox(World& world, double width, double height, double thickness);
 struct RowFillSettings {
   int grains = 100;
   GrainShapeSettings shape;
-  double density = 5000.0;        ///< kg/m^2
+  double density = 5000.0;  ///< kg/m^2
   std::uint64_t seed = 1;
-  double gap = 1e-4;              ///< clearance between neighbouring bounding circles (m)
-  double bottom = 0.0;            ///< lower edge of the first row (m)
-  double velocityJitter = 0.0;    ///< random initial speed up to this (m/s)
-  std::uint64_t firstIndex = 0;   ///< grain i gets shape stream firstIndex + i
-  double left = 0.0;              ///< left edge of the region to fill (m)
+  double gap = 1e-4;             ///< clearance between neighbouring bounding circles (m)
+  double bottom = 0.0;           ///< lower edge of the first row (m)
+  double velocityJitter = 0.0;   ///< random initial speed up to this (m/s)
+  std::uint64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
+  double left = 0.0;             ///< left edge of the region to fill (m)
 };
 
 /// Places grains in rows from `bottom` up within [left, left + width], each in its own strip of

@@ -102,7 +102,8 @@ std::vector<PresetInfo> presets() {
        "the paper's physics with the geometry halved: ~3000 grains, plate 0.2 m at ~0.37 m depth, 10 s at "
        "0.01 m/s; its three phases in under an hour on 2 cores"},
       {"paper",
-       "the paper's setup: ~12000 grains (3250 + 8900), 0.96 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at 0.01 "
+       "the paper's setup: ~12000 grains (3250 + 8900), 0.96 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at "
+       "0.01 "
        "m/s"},
   };
 }

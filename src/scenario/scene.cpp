@@ -213,11 +213,12 @@ std::string Scene::findBlowUp() const {
   double lightest = std::numeric_limits<double>::infinity();
   for (std::uint32_t tag : world_.tags()) lightest = std::min(lightest, world_.body(tag).mass);
   const double stiffest = config_.stiffestYoungModulus();
-  return problem.description + format(
-                       ". Most likely cause: scene.dt = %g s is too large for youngs_modulus = %g N/m "
-                       "(stable bound sqrt(m_min/Y) = %g s for the lightest grain), or bodies start deep in "
-                       "each other; reduce scene.dt (in the scene file, or with --set scene.dt=...) and run it again",
-                       config_.dt, stiffest, stableTimeStep(lightest, stiffest));
+  return problem.description +
+         format(
+             ". Most likely cause: scene.dt = %g s is too large for youngs_modulus = %g N/m "
+             "(stable bound sqrt(m_min/Y) = %g s for the lightest grain), or bodies start deep in "
+             "each other; reduce scene.dt (in the scene file, or with --set scene.dt=...) and run it again",
+             config_.dt, stiffest, stableTimeStep(lightest, stiffest));
 }
 
 std::vector<char> Scene::serialize() const {

@@ -127,8 +127,9 @@ struct SceneConfig {
   /// Whole steps of an interval of scene time (s), at least one.
   long stepsOf(double seconds) const { return stepsFor(seconds, dt); }
   SceneOutputSteps outputSteps() const {
-    return {stepsOf(output.trajectoryPeriod), stepsOf(output.contactPeriod),  stepsOf(output.energyPeriod),
-            stepsOf(output.drivenPeriod),     stepsOf(output.snapshotPeriod), stepsOf(output.checkpointPeriod)};
+    return {stepsOf(output.trajectoryPeriod), stepsOf(output.contactPeriod),
+            stepsOf(output.energyPeriod),     stepsOf(output.drivenPeriod),
+            stepsOf(output.snapshotPeriod),   stepsOf(output.checkpointPeriod)};
   }
   /// The largest Young's modulus of any pair of materials (N/m): the stable time step's.
   double stiffestYoungModulus() const {

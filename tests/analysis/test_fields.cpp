@@ -108,9 +108,8 @@ TEST(PorosityField, RotatedSquareOverFourCellsAddsUpToItsArea) {
   const Vec2 corner{xMin + 5 * h, yMin + 5 * h};
   for (const double angle : {0.1, 0.4, kPi / 4.0, 1.3}) {
     const double side = 0.009;  // half diagonal 0.0064 < h: four cells at most
-    const ConvexPolygon square =
-        transformed(rectangle({-0.5 * side, -0.5 * side}, {0.5 * side, 0.5 * side}), angle,
-                    corner + Vec2{3e-4, -2e-4});
+    const ConvexPolygon square = transformed(rectangle({-0.5 * side, -0.5 * side}, {0.5 * side, 0.5 * side}),
+                                             angle, corner + Vec2{3e-4, -2e-4});
     const double area = massProperties(square).area;
     const PorosityField f = porosityField({square}, xMin, yMin, h, 10, 10);
     double sum = 0.0;
@@ -278,8 +277,8 @@ TEST(GaussianFit, KnownEllipseAtAnyOrientation) {
   }
   // -30 degrees is the same axis as 150.
   const double t = -30.0 * kPi / 180.0;
-  EXPECT_NEAR(fitGaussian(symmetrised({rotated({a, 0.0}, t), rotated({0.0, b}, t)})).orientationDeg,
-              150.0, 1e-10);
+  EXPECT_NEAR(fitGaussian(symmetrised({rotated({a, 0.0}, t), rotated({0.0, b}, t)})).orientationDeg, 150.0,
+              1e-10);
 }
 
 TEST(GaussianFit, IsotropicAndEmpty) {
@@ -311,9 +310,9 @@ TEST(BoxStatistics, CoordinationNumberCountsAllContactsOfGrainsInTheBox) {
   const std::vector<GrainSample> grains{grainAt(1, {0.02, 0.02}), grainAt(2, {0.05, 0.02}),
                                         grainAt(3, {0.05, 0.05}), grainAt(4, {0.09, 0.09}),
                                         grainAt(5, {0.15, 0.05})};
-  const std::vector<ContactSample> contacts{
-      contact(1, 2, {0.035, 0.02}), contact(1, 3, {0.035, 0.035}), contact(1, 100, {0.02, 0.0}),
-      contact(2, 3, {0.05, 0.035}), contact(3, 5, {0.1, 0.05}),    contact(4, 5, {0.12, 0.07})};
+  const std::vector<ContactSample> contacts{contact(1, 2, {0.035, 0.02}), contact(1, 3, {0.035, 0.035}),
+                                            contact(1, 100, {0.02, 0.0}), contact(2, 3, {0.05, 0.035}),
+                                            contact(3, 5, {0.1, 0.05}),   contact(4, 5, {0.12, 0.07})};
   // Counts: 1 -> 3 (one with the wall), 2 -> 2, 3 -> 3 (one with grain 5 outside),
   // 4 -> 1 (a rattler, excluded). Z = (3 + 2 + 3) / 3.
   const BoxStatistics s = boxStatistics(box, grains, contacts);
@@ -332,12 +331,12 @@ TEST(BoxStatistics, ForceVectorsFromContactPointsInTheHalfOpenBox) {
   const Box box{0.0, 0.0, 0.1, 0.1};
   const Vec2 n{0.6, 0.8};
   const std::vector<ContactSample> contacts{
-      contact(1, 2, {0.05, 0.05}, n, 2.0),   // inside
-      contact(1, 3, {0.0, 0.0}, n, 1.0),     // on the lower-left edges: inside
-      contact(2, 3, {0.1, 0.05}, n, 5.0),    // on the right edge: outside
-      contact(2, 4, {0.05, 0.1}, n, 5.0),    // on the top edge: outside
+      contact(1, 2, {0.05, 0.05}, n, 2.0),           // inside
+      contact(1, 3, {0.0, 0.0}, n, 1.0),             // on the lower-left edges: inside
+      contact(2, 3, {0.1, 0.05}, n, 5.0),            // on the right edge: outside
+      contact(2, 4, {0.05, 0.1}, n, 5.0),            // on the top edge: outside
       contact(7, 8, {0.05, 0.05}, {0.0, 1.0}, 3.0),  // inside, bodies not in the box at all
-      contact(7, 9, {-0.01, 0.05}, n, 9.0)};  // outside
+      contact(7, 9, {-0.01, 0.05}, n, 9.0)};         // outside
   const BoxStatistics s = boxStatistics(box, {}, contacts);
   EXPECT_EQ(s.contactsInBox, 3u);
   ASSERT_EQ(s.forceVectors.size(), 6u);

@@ -718,7 +718,7 @@ std::vector<double> paperShapedSample(const PaperShapedCurve& c, const std::vect
 
 struct PaperShapedErrors {
   double dh12 = 0.0, dh23Early = 0.0, dh23Late = 0.0, peakDh = 0.0;  // worst errors (m)
-  double mean12 = 0.0, mean23 = 0.0;                                  // mean signed errors (m)
+  double mean12 = 0.0, mean23 = 0.0;                                 // mean signed errors (m)
   double meanRho = 0.0;
   int missed = 0;
 };
@@ -760,7 +760,8 @@ TEST(PulloutPhaseSettings, GrowWithDhBetweenBoundsScaledByThePlate) {
   const PhaseSettings fraction = pulloutPhaseSettings(0.4, 0.1);  // one window, as asked
   EXPECT_EQ(fraction.windowGrowth, 0.0);
   EXPECT_EQ(fraction.windowFraction, 0.1);
-  const PhaseAnalysis r = analysePhases(paperDh(), paperShapedSample(PaperShapedCurve{}, paperDh(), 0.0, 0.0, 1), s);
+  const PhaseAnalysis r =
+      analysePhases(paperDh(), paperShapedSample(PaperShapedCurve{}, paperDh(), 0.0, 0.0, 1), s);
   EXPECT_DOUBLE_EQ(r.window, 0.0005);
   EXPECT_DOUBLE_EQ(r.maxWindow, 0.04);
   EXPECT_DOUBLE_EQ(r.windowGrowth, 0.5);
@@ -777,8 +778,8 @@ TEST(PaperShapedCurve, HasItsPhasesWhereConstructed) {
 
 TEST(AnalysePhases, PaperShapedCurveWithoutNoise) {
   const PaperShapedCurve c;
-  const PhaseAnalysis r = analysePhases(paperDh(), paperShapedSample(c, paperDh(), 0.0, 0.0, 1),
-                                        pulloutPhaseSettings(0.4));
+  const PhaseAnalysis r =
+      analysePhases(paperDh(), paperShapedSample(c, paperDh(), 0.0, 0.0, 1), pulloutPhaseSettings(0.4));
   ASSERT_TRUE(r.peakFound && r.found12 && r.found23) << r.note;
   // Measured: peak 0.0097 m, dh12 0.0202 m, dh23 0.0790 m.
   EXPECT_NEAR(r.smoothedPeakDh, 0.0094, 0.001);

@@ -35,7 +35,7 @@ TEST(RateEstimator, ForgetsAnOldRateWithItsTimeConstant) {
   RateEstimator rate(60.0);
   double work = 0.0;
   rate.addSample(0.0, work);
-  for (int t = 1; t <= 600; ++t) rate.addSample(t, work += 100.0);  // 10 minutes at 100/s
+  for (int t = 1; t <= 600; ++t) rate.addSample(t, work += 100.0);   // 10 minutes at 100/s
   for (int t = 601; t <= 780; ++t) rate.addSample(t, work += 50.0);  // then 3 minutes at 50/s
   // After 3 time constants the old rate weighs exp(-3) of the time: within 5 %.
   EXPECT_NEAR(rate.rate(), 50.0 + 50.0 * std::exp(-3.0), 0.5);
@@ -43,8 +43,8 @@ TEST(RateEstimator, ForgetsAnOldRateWithItsTimeConstant) {
 }
 
 TEST(WorkOf, CappedStagesAreBoundsUntilTheyEnd) {
-  const std::vector<StageWork> stages = {{100.0, 10.0, true}, {100.0, 40.0, true}, {5.0, 40.0, false},
-                                         {400.0, 40.0, false}};
+  const std::vector<StageWork> stages = {
+      {100.0, 10.0, true}, {100.0, 40.0, true}, {5.0, 40.0, false}, {400.0, 40.0, false}};
   WorkEstimate w = workOf(stages, 0, 20.0);
   EXPECT_DOUBLE_EQ(w.done, 200.0);
   EXPECT_DOUBLE_EQ(w.total, 1000.0 + 4000.0 + 200.0 + 16000.0);
@@ -54,8 +54,8 @@ TEST(WorkOf, CappedStagesAreBoundsUntilTheyEnd) {
   EXPECT_DOUBLE_EQ(w.done, 1500.0);
   EXPECT_DOUBLE_EQ(w.total, 1500.0 + 4000.0 + 200.0 + 16000.0);
   // In the pull: no cap left, the total is exact.
-  const std::vector<StageWork> ended = {{30.0, 10.0, false}, {60.0, 40.0, false}, {5.0, 40.0, false},
-                                        {400.0, 40.0, false}};
+  const std::vector<StageWork> ended = {
+      {30.0, 10.0, false}, {60.0, 40.0, false}, {5.0, 40.0, false}, {400.0, 40.0, false}};
   w = workOf(ended, 3, 100.0);
   EXPECT_FALSE(w.totalIsBound);
   EXPECT_DOUBLE_EQ(w.done, 300.0 + 2400.0 + 200.0 + 4000.0);
@@ -106,7 +106,9 @@ struct History {
 History paperHistory() {
   History h;
   const double cap = 3.0 / 2.5e-6;
-  h.plan = {{cap, 3250.0, true}, {cap, 12150.0, true}, {0.05 / 2.5e-6, 12150.0, false},
+  h.plan = {{cap, 3250.0, true},
+            {cap, 12150.0, true},
+            {0.05 / 2.5e-6, 12150.0, false},
             {20.0 / 2.5e-6, 12150.0, false}};
   h.actualSteps = {1.25 / 2.5e-6, 2.0 / 2.5e-6, 0.05 / 2.5e-6, 20.0 / 2.5e-6};
   const double speed[] = {1.6e7, 1.2e7, 1.0e7, 1.0e7};
@@ -137,7 +139,7 @@ TEST(ProgressEstimate, OnThePaperHistoryTheFinishTimeConvergesAndNeverSwingsByMo
   double stepsInStage = 0.0;
   std::size_t stage = 0;
   rate.addSample(0.0, 0.0);
-  double lowest = 1e300, highest = 0.0;       // the predicted finish over the run, after its first minute
+  double lowest = 1e300, highest = 0.0;        // the predicted finish over the run, after its first minute
   double worstLate = 0.0;                      // |error| once the pull has run 15 minutes
   double oldLowest = 1e300, oldHighest = 0.0;  // the former estimate, elapsed * (1 - f) / f by steps
   double pullStartWall = -1.0;

@@ -11,10 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace polydem::app {
@@ -66,7 +66,7 @@ TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
   EXPECT_DOUBLE_EQ(boxes[0].second.xMax, 0.275);
   EXPECT_EQ(boxes[4].first, "b");
   EXPECT_DOUBLE_EQ(boxes[4].second.yMin, 0.0);
-  EXPECT_EQ(picture.polygons.size(), 2u);      // the grains
+  EXPECT_EQ(picture.polygons.size(), 2u);       // the grains
   EXPECT_EQ(picture.solidPolygons.size(), 2u);  // the wall and the plate
   EXPECT_FALSE(picture.colourBar);
 }
@@ -88,8 +88,7 @@ TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
   const RunConfig config = smallConfig();
   // Step 0: box 1 has F up to 30 N; step II: box c has the run's largest, |F_y| = 250 N;
   // steps I, III-V were not reached (no file).
-  writeFileAtomically(dir_ / "step-0-box-forces.csv",
-                      "box,fx_N,fy_N\n1,30,-10\n1,-30,10\n2,5,5\n2,-5,-5\n");
+  writeFileAtomically(dir_ / "step-0-box-forces.csv", "box,fx_N,fy_N\n1,30,-10\n1,-30,10\n2,5,5\n2,-5,-5\n");
   writeFileAtomically(dir_ / "step-II-box-forces.csv",
                       "box,fx_N,fy_N\nc,20,250\nc,-20,-250\n3,1,2\n3,-1,-2\n");
   writeFileAtomically(dir_ / "steps.csv", "step,nominal_dh_m,dh_m,time_s\nII,0.0025,0.0026,0.26\n");

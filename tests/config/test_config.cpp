@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -16,7 +17,6 @@
 #include <regex>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace polydem {
 namespace {
@@ -25,8 +25,8 @@ namespace {
 ::testing::AssertionResult contains(const char* textExpr, const char* partExpr, const std::string& text,
                                     const std::string& part) {
   if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << textExpr << " does not contain " << partExpr << "\n  text: " << text
-                                       << "\n  part: " << part;
+  return ::testing::AssertionFailure()
+         << textExpr << " does not contain " << partExpr << "\n  text: " << text << "\n  part: " << part;
 }
 ::testing::AssertionResult lacks(const char* textExpr, const char* partExpr, const std::string& text,
                                  const std::string& part) {
@@ -119,12 +119,12 @@ TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
 
 TEST(RoundTrip, AwkwardDoublesSurviveExactly) {
   RunConfig c = preset("tiny");
-  c.contact.mu = 0.1 + 0.2;                  // 0.30000000000000004
+  c.contact.mu = 0.1 + 0.2;  // 0.30000000000000004
   c.contact.damping = 1.0 / 3.0;
-  c.plate.velocity = -0.0;                   // sign of zero is kept
-  c.grains.density = 5e-324;                 // smallest subnormal
+  c.plate.velocity = -0.0;    // sign of zero is kept
+  c.grains.density = 5e-324;  // smallest subnormal
   c.box.wallThickness = 1e300;
-  c.contact.youngModulus = 123456789.0;      // integral value, must stay a TOML float
+  c.contact.youngModulus = 123456789.0;  // integral value, must stay a TOML float
   c.deposition.relaxTime = 0.0;
   c.run.seed = std::numeric_limits<std::int64_t>::max();
   const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
@@ -177,7 +177,8 @@ TEST(RoundTrip, PresetRunTomlHasShortNumbersAndSpacedComments) {
 
 TEST(RoundTrip, StringsWithQuotesAndBackslashesSurvive) {
   RunConfig c = preset("tiny");
-  for (const std::string label : {"my \"special\" run", "C:\\runs\\a", "tab\there", "line\nbreak", "ümlaut"}) {
+  for (const std::string label :
+       {"my \"special\" run", "C:\\runs\\a", "tab\there", "line\nbreak", "ümlaut"}) {
     c.run.preset = label;
     const std::string written = writeConfig(c);
     RunConfig parsed;
@@ -315,8 +316,9 @@ TEST(BrokenToml, MessageHasLineAndColumn) {
 }
 
 TEST(BrokenToml, VariousSyntaxErrors) {
-  for (const std::string& text : {std::string("[contact\nmu = 0.3\n"), std::string("[contact]\nmu = 0.3\nmu = 0.4\n"),
-                                  std::string("[contact]\nmu 0.3\n"), std::string("[run]\npreset = \"tiny\n")}) {
+  for (const std::string& text :
+       {std::string("[contact\nmu = 0.3\n"), std::string("[contact]\nmu = 0.3\nmu = 0.4\n"),
+        std::string("[contact]\nmu 0.3\n"), std::string("[run]\npreset = \"tiny\n")}) {
     const std::string message = parseError(text);
     EXPECT_CONTAINS(message, "not valid TOML") << text;
     EXPECT_TRUE(std::regex_search(message, std::regex(R"(job\.toml:[0-9]+:[0-9]+)"))) << message;

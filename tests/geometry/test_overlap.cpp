@@ -95,7 +95,8 @@ ReferenceOverlap boostOverlap(const ConvexPolygon& a, const ConvexPolygon& b) {
 __extension__ typedef __float128 Quad;
 #else
 typedef long double Quad;  // IEEE binary128 on AArch64
-static_assert(std::numeric_limits<long double>::digits >= 113, "no quadruple precision type for the reference");
+static_assert(std::numeric_limits<long double>::digits >= 113,
+              "no quadruple precision type for the reference");
 #endif
 
 struct QuadOverlap {
@@ -156,7 +157,8 @@ QuadOverlap quadOverlap(const ConvexPolygon& a, const ConvexPolygon& b) {
   }
   if (!(twiceArea > 0)) return result;
   result.area = static_cast<double>(twiceArea / 2);
-  result.centroid = {static_cast<double>(x0 + cx / (3 * twiceArea)), static_cast<double>(y0 + cy / (3 * twiceArea))};
+  result.centroid = {static_cast<double>(x0 + cx / (3 * twiceArea)),
+                     static_cast<double>(y0 + cy / (3 * twiceArea))};
   std::vector<const P*> crossings;
   for (std::size_t i = 0; i < n; ++i)
     if (polygon[i].onA != polygon[(i + 1) % n].onA) crossings.push_back(&polygon[i]);
@@ -190,7 +192,8 @@ double distanceToSegment(Vec2 p, Vec2 a, Vec2 b) {
 double distanceToOutline(Vec2 p, const ConvexPolygon& polygon) {
   const auto& v = polygon.vertices;
   double d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < v.size(); ++i) d = std::min(d, distanceToSegment(p, v[i], v[(i + 1) % v.size()]));
+  for (std::size_t i = 0; i < v.size(); ++i)
+    d = std::min(d, distanceToSegment(p, v[i], v[(i + 1) % v.size()]));
   return d;
 }
 
@@ -241,10 +244,10 @@ double touchingDistance(const ConvexPolygon& a, const ConvexPolygon& b, Vec2 dir
 // --- random DEM-like pairs -----------------------------------------------------------
 
 enum class Placement {
-  kNearContact,    ///< centre distance (R_A + R_B) u, u uniform in [0.6, 1]
-  kDeep,           ///< centre distance (R_A + R_B) u, u uniform in [0, 0.6]: beyond DEM overlaps
-  kNearlyTouching, ///< touching distance shortened by a relative 1e-10 ... 1e-2
-  kJustApart,      ///< touching distance lengthened by a relative 1e-10 ... 1e-2
+  kNearContact,     ///< centre distance (R_A + R_B) u, u uniform in [0.6, 1]
+  kDeep,            ///< centre distance (R_A + R_B) u, u uniform in [0, 0.6]: beyond DEM overlaps
+  kNearlyTouching,  ///< touching distance shortened by a relative 1e-10 ... 1e-2
+  kJustApart,       ///< touching distance lengthened by a relative 1e-10 ... 1e-2
 };
 
 struct Pair {
@@ -257,8 +260,10 @@ struct Pair {
 Pair makePair(std::uint64_t seed, std::uint64_t index, Vec2 site, Placement placement) {
   const GrainShapeSettings settings;  // r_mean = 0.005 m, 6..13 corners
   SplitMix64 rng = SplitMix64::forStream(seed, 1000003 * index + 17);
-  const ConvexPolygon shapeA = transformed(randomGrain(settings, seed, 2 * index), rng.uniform(0.0, 2.0 * kPi), {});
-  const ConvexPolygon shapeB = transformed(randomGrain(settings, seed, 2 * index + 1), rng.uniform(0.0, 2.0 * kPi), {});
+  const ConvexPolygon shapeA =
+      transformed(randomGrain(settings, seed, 2 * index), rng.uniform(0.0, 2.0 * kPi), {});
+  const ConvexPolygon shapeB =
+      transformed(randomGrain(settings, seed, 2 * index + 1), rng.uniform(0.0, 2.0 * kPi), {});
   const double phi = rng.uniform(0.0, 2.0 * kPi);
   const Vec2 direction{std::cos(phi), std::sin(phi)};
   double distance = 0.0;
@@ -280,38 +285,39 @@ Pair makePair(std::uint64_t seed, std::uint64_t index, Vec2 site, Placement plac
 
 /// Worst deviations seen, printed at the end of each batch for the record.
 struct Worst {
-  double boostArea = 0.0;          ///< max |A - A_boost| / A_boost
-  double boostAreaOverFloor = 0.0; ///< max |A - A_boost| / areaFloor(world scale)
-  double boostCentroid = 0.0;      ///< max |C - C_boost| / r_mean
-  double quadArea = 0.0;           ///< max |A - A_quad| / A_quad
-  double quadAreaOverFloor = 0.0;  ///< max |A - A_quad| / areaFloor(local scale)
-  double quadCentroid = 0.0;       ///< max |C - C_quad| / r_mean
-  double quadNormal = 0.0;         ///< max |n - n_quad|
-  double quadNormalOverFloor = 0.0;///< max |n - n_quad| / normalFloor
-  double boostVsQuadArea = 0.0;    ///< Boost's own error, relative
-  double boostVsQuadCentroid = 0.0;///< / r_mean
-  double fastVsFullArea = 0.0;     ///< relative
-  double fastVsFullCentroid = 0.0; ///< / r_mean
+  double boostArea = 0.0;            ///< max |A - A_boost| / A_boost
+  double boostAreaOverFloor = 0.0;   ///< max |A - A_boost| / areaFloor(world scale)
+  double boostCentroid = 0.0;        ///< max |C - C_boost| / r_mean
+  double quadArea = 0.0;             ///< max |A - A_quad| / A_quad
+  double quadAreaOverFloor = 0.0;    ///< max |A - A_quad| / areaFloor(local scale)
+  double quadCentroid = 0.0;         ///< max |C - C_quad| / r_mean
+  double quadNormal = 0.0;           ///< max |n - n_quad|
+  double quadNormalOverFloor = 0.0;  ///< max |n - n_quad| / normalFloor
+  double boostVsQuadArea = 0.0;      ///< Boost's own error, relative
+  double boostVsQuadCentroid = 0.0;  ///< / r_mean
+  double fastVsFullArea = 0.0;       ///< relative
+  double fastVsFullCentroid = 0.0;   ///< / r_mean
   double fastVsFullNormal = 0.0;
-  double crossingOffOutline = 0.0; ///< m
-  double normalLength = 0.0;       ///< | |n| - 1 |
-  double largestBoostDrop = 0.0;   ///< largest area Boost reported as empty (m^2)
+  double crossingOffOutline = 0.0;  ///< m
+  double normalLength = 0.0;        ///< | |n| - 1 |
+  double largestBoostDrop = 0.0;    ///< largest area Boost reported as empty (m^2)
   int overlapping = 0;
   int comparedWithBoost = 0;
   int boostDrops = 0;
   int negligibleDisagreements = 0;
   void print(const char* name) const {
-    std::printf("[%s] overlapping %d, compared with Boost %d, Boost empty on a sliver %d (largest %.3g m^2),"
-                " negligible existence disagreements %d\n"
-                "  vs Boost: rel area %.3g (%.3g of floor), |dC|/r_mean %.3g\n"
-                "  vs quad:  rel area %.3g (%.3g of floor), |dC|/r_mean %.3g, |dn| %.3g (%.3g of floor)\n"
-                "  Boost vs quad: rel area %.3g, |dC|/r_mean %.3g\n"
-                "  fast vs full: rel area %.3g, |dC|/r_mean %.3g, |dn| %.3g; crossing off outline %.3g m,"
-                " | |n|-1 | %.3g\n",
-                name, overlapping, comparedWithBoost, boostDrops, largestBoostDrop, negligibleDisagreements,
-                boostArea, boostAreaOverFloor, boostCentroid, quadArea, quadAreaOverFloor, quadCentroid, quadNormal,
-                quadNormalOverFloor, boostVsQuadArea, boostVsQuadCentroid, fastVsFullArea, fastVsFullCentroid,
-                fastVsFullNormal, crossingOffOutline, normalLength);
+    std::printf(
+        "[%s] overlapping %d, compared with Boost %d, Boost empty on a sliver %d (largest %.3g m^2),"
+        " negligible existence disagreements %d\n"
+        "  vs Boost: rel area %.3g (%.3g of floor), |dC|/r_mean %.3g\n"
+        "  vs quad:  rel area %.3g (%.3g of floor), |dC|/r_mean %.3g, |dn| %.3g (%.3g of floor)\n"
+        "  Boost vs quad: rel area %.3g, |dC|/r_mean %.3g\n"
+        "  fast vs full: rel area %.3g, |dC|/r_mean %.3g, |dn| %.3g; crossing off outline %.3g m,"
+        " | |n|-1 | %.3g\n",
+        name, overlapping, comparedWithBoost, boostDrops, largestBoostDrop, negligibleDisagreements,
+        boostArea, boostAreaOverFloor, boostCentroid, quadArea, quadAreaOverFloor, quadCentroid, quadNormal,
+        quadNormalOverFloor, boostVsQuadArea, boostVsQuadCentroid, fastVsFullArea, fastVsFullCentroid,
+        fastVsFullNormal, crossingOffOutline, normalLength);
   }
 };
 
@@ -363,8 +369,8 @@ void checkPair(const Pair& pair, Worst& worst) {
   ++worst.overlapping;
   if (boostFound) ++worst.comparedWithBoost;
 
-  const double worldScale = std::max({std::abs(pair.centreA.x), std::abs(pair.centreA.y), std::abs(pair.centreB.x),
-                                      std::abs(pair.centreB.y), kMeanRadius});
+  const double worldScale = std::max({std::abs(pair.centreA.x), std::abs(pair.centreA.y),
+                                      std::abs(pair.centreB.x), std::abs(pair.centreB.y), kMeanRadius});
   // The kernels work relative to c_A: their coordinates are of the size of the pair.
   const double localScale = length(pair.centreB - pair.centreA) + 3.0 * kMeanRadius;
   const double quadFloor = areaFloor(localScale, quad.perimeter);
@@ -475,7 +481,8 @@ Pair makeWallPair(std::uint64_t seed, std::uint64_t index) {
   const Vec2 lo{0.3, 0.68};
   const double angle = rng.uniform() < 0.5 ? 0.0 : rng.uniform(0.0, 2.0 * kPi);  // axis-aligned or turned
   const Vec2 wallCentre = lo + Vec2{0.5 * length, 0.5 * thickness};
-  const ConvexPolygon wallBody = rectangle({-0.5 * length, -0.5 * thickness}, {0.5 * length, 0.5 * thickness});
+  const ConvexPolygon wallBody =
+      rectangle({-0.5 * length, -0.5 * thickness}, {0.5 * length, 0.5 * thickness});
   const ConvexPolygon grainBody =
       transformed(randomGrain(settings, seed, index), rng.uniform(0.0, 2.0 * kPi), {});
   // Along the wall's top face, pushed in by up to a fifth of its lowest point's depth.
@@ -550,14 +557,16 @@ void checkSwapBatch(const char* name, Placement placement, std::uint64_t seed, i
       EXPECT_LE(dC, 1e-12 * kMeanRadius);
       EXPECT_LE(dn, 1e-12 + 2.0 * normalFloor(localScale, chord)) << "chord " << chord;
       // The crossing points are the same two points, in either order.
-      const double same = std::min(std::max(length(x->crossing[0] - y->crossing[0]), length(x->crossing[1] - y->crossing[1])),
-                                   std::max(length(x->crossing[0] - y->crossing[1]), length(x->crossing[1] - y->crossing[0])));
+      const double same = std::min(
+          std::max(length(x->crossing[0] - y->crossing[0]), length(x->crossing[1] - y->crossing[1])),
+          std::max(length(x->crossing[0] - y->crossing[1]), length(x->crossing[1] - y->crossing[0])));
       EXPECT_LE(same, 1e-15);
     }
   }
-  std::printf("[swap, %s] compared %d: max |dA| / (A + floor) %.3g, max |dC|/r_mean %.3g,"
-              " max |n_AB + n_BA| (beyond floor) %.3g\n",
-              name, compared, worstArea, worstCentroid, worstNormal);
+  std::printf(
+      "[swap, %s] compared %d: max |dA| / (A + floor) %.3g, max |dC|/r_mean %.3g,"
+      " max |n_AB + n_BA| (beyond floor) %.3g\n",
+      name, compared, worstArea, worstCentroid, worstNormal);
   EXPECT_GT(compared, count / 4);
 }
 
@@ -582,10 +591,14 @@ struct NamedKernel {
   const char* name;
   Kernel kernel;
 };
-constexpr NamedKernel kKernels[] = {{"convexOverlap", &convexOverlap}, {"convexOverlapFullClip", &convexOverlapFullClip}};
+constexpr NamedKernel kKernels[] = {{"convexOverlap", &convexOverlap},
+                                    {"convexOverlapFullClip", &convexOverlapFullClip}};
 
 ConvexPolygon diamond(Vec2 centre, double r) {
-  return ConvexPolygon{{{centre.x, centre.y - r}, {centre.x + r, centre.y}, {centre.x, centre.y + r}, {centre.x - r, centre.y}}};
+  return ConvexPolygon{{{centre.x, centre.y - r},
+                        {centre.x + r, centre.y},
+                        {centre.x, centre.y + r},
+                        {centre.x - r, centre.y}}};
 }
 
 /// Sentinel contents: a kernel that finds no overlap must leave `out` as it was.
@@ -634,7 +647,8 @@ void expectOverlap(const ConvexPolygon& a, Vec2 ca, const ConvexPolygon& b, Vec2
     for (const bool swapped : {false, true}) {
       SCOPED_TRACE(testing::Message() << k.name << (swapped ? " (B, A)" : " (A, B)"));
       Overlap o;
-      const bool found = swapped ? k.kernel(ob.view(), cb, oa.view(), ca, o) : k.kernel(oa.view(), ca, ob.view(), cb, o);
+      const bool found =
+          swapped ? k.kernel(ob.view(), cb, oa.view(), ca, o) : k.kernel(oa.view(), ca, ob.view(), cb, o);
       ASSERT_TRUE(found);
       const Vec2 normal = swapped && expected.normalFlipsWithOrder ? -expected.normal : expected.normal;
       EXPECT_NEAR(o.area, expected.area, areaTolerance);
@@ -680,8 +694,8 @@ TEST(ConvexOverlapDegenerate, CornerJustBeyondEdgeGivesTheTriangle) {
   // Rounded coordinates in the bed: the same values to the rounding of positions ~1 m.
   const Vec2 bed{0.5, 0.7};
   const Expected inBed{h * h, bed + Vec2{L, h / 3}, {0.0, 1.0}, true};
-  expectOverlap(transformed(a, 0.0, bed), bed + Vec2{L, -L + h}, transformed(b, 0.0, bed), bed + Vec2{L, L}, inBed,
-                1e-10 * h * h, 1e-15, 1e-15, [&](const Overlap& o, bool) {
+  expectOverlap(transformed(a, 0.0, bed), bed + Vec2{L, -L + h}, transformed(b, 0.0, bed), bed + Vec2{L, L},
+                inBed, 1e-10 * h * h, 1e-15, 1e-15, [&](const Overlap& o, bool) {
                   expectCrossings(o, bed + Vec2{L - h, 0.0}, bed + Vec2{L + h, 0.0}, 1e-15);
                 });
 }
@@ -742,7 +756,8 @@ TEST(ConvexOverlapDegenerate, PolygonInsideTheOther) {
   const ConvexPolygon a = rectangle({0.0, 0.0}, {4 * L, 4 * L});
   const ConvexPolygon b = rectangle({2 * L, L}, {3 * L, 2 * L});
   const Expected expected{L * L, {2.5 * L, 1.5 * L}, {std::sqrt(0.5), -std::sqrt(0.5)}, false};
-  expectOverlap(a, {2 * L, 2 * L}, b, {2.5 * L, 1.5 * L}, expected, 0.0, 1e-18, 1e-15, [](const Overlap&, bool) {});
+  expectOverlap(a, {2 * L, 2 * L}, b, {2.5 * L, 1.5 * L}, expected, 0.0, 1e-18, 1e-15,
+                [](const Overlap&, bool) {});
 }
 
 TEST(ConvexOverlapDegenerate, RandomGrainInsideWallBlock) {
@@ -752,7 +767,8 @@ TEST(ConvexOverlapDegenerate, RandomGrainInsideWallBlock) {
   const Vec2 wallCentre{0.505, 0.705};
   const Vec2 line = Vec2{0.5, 0.7} - wallCentre;
   const Expected expected{m.area, m.centroid, (1.0 / length(line)) * line, false};
-  expectOverlap(wall, wallCentre, grain, {0.5, 0.7}, expected, 1e-13 * m.area, 1e-15, 1e-15, [](const Overlap&, bool) {});
+  expectOverlap(wall, wallCentre, grain, {0.5, 0.7}, expected, 1e-13 * m.area, 1e-15, 1e-15,
+                [](const Overlap&, bool) {});
 }
 
 TEST(ConvexOverlapDegenerate, IdenticalPolygons) {
@@ -763,15 +779,17 @@ TEST(ConvexOverlapDegenerate, IdenticalPolygons) {
     const ConvexPolygon grain = transformed(randomGrain(GrainShapeSettings{}, 9, tag), 1.3, {0.5, 0.7});
     const MassProperties m = massProperties(grain);
     const Expected expected{m.area, m.centroid, {1.0, 0.0}, false, /*normalFlipsWithOrder=*/false};
-    expectOverlap(grain, {0.5, 0.7}, grain, {0.5, 0.7}, expected, 1e-14 * m.area, 1e-16, 0.0, [](const Overlap& o, bool) {
-      EXPECT_TRUE(std::isfinite(o.normal.x) && std::isfinite(o.normal.y));
-      EXPECT_EQ(length(o.normal), 1.0);
-    });
+    expectOverlap(grain, {0.5, 0.7}, grain, {0.5, 0.7}, expected, 1e-14 * m.area, 1e-16, 0.0,
+                  [](const Overlap& o, bool) {
+                    EXPECT_TRUE(std::isfinite(o.normal.x) && std::isfinite(o.normal.y));
+                    EXPECT_EQ(length(o.normal), 1.0);
+                  });
   }
 }
 
 TEST(ConvexOverlapDegenerate, SquaresSharingAnEdgeDoNotOverlap) {
-  expectNoOverlap(rectangle({0.0, 0.0}, {2 * L, 2 * L}), {L, L}, rectangle({2 * L, 0.0}, {4 * L, 2 * L}), {3 * L, L});
+  expectNoOverlap(rectangle({0.0, 0.0}, {2 * L, 2 * L}), {L, L}, rectangle({2 * L, 0.0}, {4 * L, 2 * L}),
+                  {3 * L, L});
   // Also with B shorter and shifted along the shared line, and with rounded coordinates
   // (the shared edge is the same double in both polygons).
   expectNoOverlap(rectangle({0.0, 0.0}, {2 * L, 2 * L}), {L, L}, rectangle({2 * L, 0.5 * L}, {3 * L, 3 * L}),

@@ -136,10 +136,11 @@ TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
   EXPECT_EQ(series[1].contacts, (std::vector<std::size_t>{3, 3}));
   EXPECT_EQ(series[1].phiDeg, (std::vector<double>{0.0, 0.0}));
   EXPECT_TRUE(std::isnan(series[1].elongation[0]) && std::isnan(series[1].elongation[1]));
-  const std::vector<BoxSeries> one = parseBoxesCsv(std::string(PulloutMeasurements::kBoxesHeader) +
-                                                   "\n0,0,3,2,0,0,0.5,1,0,,0,,0\n");
+  const std::vector<BoxSeries> one =
+      parseBoxesCsv(std::string(PulloutMeasurements::kBoxesHeader) + "\n0,0,3,2,0,0,0.5,1,0,,0,,0\n");
   ASSERT_EQ(one.size(), 1u);  // one contact: no ellipse
-  EXPECT_TRUE(std::isnan(one[0].phiDeg[0]) && std::isnan(one[0].elongation[0]) && std::isnan(one[0].majorAxis[0]));
+  EXPECT_TRUE(std::isnan(one[0].phiDeg[0]) && std::isnan(one[0].elongation[0]) &&
+              std::isnan(one[0].majorAxis[0]));
 
   // The old layout (with the mean force columns) reads alike: columns go by name.
   const std::vector<BoxSeries> old = parseBoxesCsv(

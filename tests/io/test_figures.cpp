@@ -384,7 +384,7 @@ TEST(RoseScale, CommonExtentIsTheLargestComponentOfAllRosesPlusTenPercent) {
   a.vectors = {{3.0, -4.0}, {-3.0, 4.0}};
   RosePlot b;
   b.vectors = {{-12.0, 1.0}, {12.0, -1.0}, {std::nan(""), 100.0}};  // the NaN one is left out
-  RosePlot c;  // empty: no say
+  RosePlot c;                                                       // empty: no say
   EXPECT_DOUBLE_EQ(roseDataExtent(a), 4.0);
   EXPECT_DOUBLE_EQ(roseDataExtent(b), 12.0);
   EXPECT_DOUBLE_EQ(roseDataExtent(c), 0.0);
@@ -428,10 +428,18 @@ TEST_F(FiguresTest, RoseGridHasOnePanelPerRoseAtTheGridSize) {
 }
 
 TEST_F(FiguresTest, StackedPanelsWithMarksGuidesAndAFixedRange) {
-  LinePlot phi{"a) phi", "dh (m)", "phi (deg)", {{"box 1", {0.0, 0.01, 0.02}, {10.0, 170.0, 90.0}, LineStyle::Markers, std::nullopt}}, {}};
+  LinePlot phi{"a) phi",
+               "dh (m)",
+               "phi (deg)",
+               {{"box 1", {0.0, 0.01, 0.02}, {10.0, 170.0, 90.0}, LineStyle::Markers, std::nullopt}},
+               {}};
   phi.yRange = std::pair{0.0, 180.0};
   phi.horizontalLines = {90.0, 180.0};
-  LinePlot e{"b) e", "dh (m)", "e (-)", {{"box 1", {0.0, 0.01, 0.02}, {1.0, std::nan(""), 3.0}, LineStyle::Line, std::nullopt}}, {}};
+  LinePlot e{"b) e",
+             "dh (m)",
+             "e (-)",
+             {{"box 1", {0.0, 0.01, 0.02}, {1.0, std::nan(""), 3.0}, LineStyle::Line, std::nullopt}},
+             {}};
   e.marks = {{0.005, "I"}, {0.015, "II"}, {1.0, "outside"}};
   const fs::path png = dir_ / "direction_evolution.png";
   plotPanels({phi, e}, 800, 1000, png);

@@ -107,7 +107,7 @@ TEST(SceneToml, EveryFormOfBodyMaterialAndTable) {
   EXPECT_EQ(c.output.trajectoryPeriod, 1e-6);
   EXPECT_EQ(c.outputSteps().trajectory, 1);
   EXPECT_EQ(c.outputSteps().energy, 10);  // default: a hundredth of the 1000 steps
-  ASSERT_EQ(c.materials.size(), 3U);       // sand, steel and the implicit default
+  ASSERT_EQ(c.materials.size(), 3U);      // sand, steel and the implicit default
   EXPECT_EQ(c.materials[2].name, "default");
   const std::vector<ContactParams> table = c.contactTable();
   EXPECT_EQ(table[0 * 3 + 1].tangential.friction, 0.1);  // sand-steel
@@ -259,23 +259,26 @@ TEST(SceneToml, MessagesAreThoseOfThePulloutConfiguration) {
                 .find("scene.toml:9:7: unknown key 'contact[0].mue'; did you mean 'contact[0].mu'?"),
             std::string::npos);
   // Out of range, naming the key and the range, as the pullout says it of the same key.
-  const std::string scene =
-      errorOf(head + "[[deposit]]\ngrains = 10\nradius_spread = 0.95\nleft = 0.0\nright = 0.2\nbottom = 0.0\n");
-  EXPECT_NE(scene.find("scene.toml:6:17: key 'deposit[0].radius_spread' = 0.95 is out of range: it must be >= "
-                       "0.0 and <= 0.9"),
-            std::string::npos)
+  const std::string scene = errorOf(
+      head + "[[deposit]]\ngrains = 10\nradius_spread = 0.95\nleft = 0.0\nright = 0.2\nbottom = 0.0\n");
+  EXPECT_NE(
+      scene.find("scene.toml:6:17: key 'deposit[0].radius_spread' = 0.95 is out of range: it must be >= "
+                 "0.0 and <= 0.9"),
+      std::string::npos)
       << scene;
   RunConfig pullout = parseConfig("[grains]\nradius_spread = 0.95\n", "run.toml", RunConfig{});
   try {
     validateConfig(pullout);
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), "key 'grains.radius_spread' = 0.95 is out of range: it must be >= 0.0 and <= 0.9");
+    EXPECT_EQ(std::string(e.what()),
+              "key 'grains.radius_spread' = 0.95 is out of range: it must be >= 0.0 and <= 0.9");
   }
   // A word that is not one of the choices: the same message for [grains] and [[deposit]].
-  EXPECT_NE(errorOf(head + "[[deposit]]\ngrains = 10\nshape = \"round\"\nleft = 0.0\nright = 0.2\nbottom = 0.0\n")
-                .find("key 'deposit[0].shape' = \"round\" must be one of \"ellipse\", \"random-angles\""),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf(head + "[[deposit]]\ngrains = 10\nshape = \"round\"\nleft = 0.0\nright = 0.2\nbottom = 0.0\n")
+          .find("key 'deposit[0].shape' = \"round\" must be one of \"ellipse\", \"random-angles\""),
+      std::string::npos);
   try {
     parseConfig("[grains]\nshape = \"round\"\n", "run.toml", RunConfig{});
     ADD_FAILURE() << "no error";
@@ -302,7 +305,8 @@ TEST(SceneToml, UnreadableFilesAreNamed) {
     loadSceneFile(folder.string());
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(": is a directory, not a scene file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(": is a directory, not a scene file"), std::string::npos)
+        << e.what();
   }
   fs::remove_all(folder);
 }
@@ -339,8 +343,9 @@ TEST(SceneToml, SetChangesAnyKeyOfTheSceneWithTheFilesChecks) {
     }
     return std::string();
   };
-  const SceneConfig c = withSet({"scene.dt=5e-7", "output.energy_period=1e-5", "contact[1].mu=0.2",
-                                 "grain[0].velocity=[1.0, 2.0]", "material[0].density = 3000", "scene.name=changed"});
+  const SceneConfig c =
+      withSet({"scene.dt=5e-7", "output.energy_period=1e-5", "contact[1].mu=0.2",
+               "grain[0].velocity=[1.0, 2.0]", "material[0].density = 3000", "scene.name=changed"});
   EXPECT_EQ(c.dt, 5e-7);
   EXPECT_EQ(c.output.energyPeriod, 1e-5);
   EXPECT_EQ(c.contactPairs[0].params.tangential.friction, 0.2);
@@ -355,7 +360,8 @@ TEST(SceneToml, SetChangesAnyKeyOfTheSceneWithTheFilesChecks) {
   EXPECT_EQ(errorWithSet({"scene.dtt=1e-6"}), "--set: unknown key 'scene.dtt'; did you mean 'scene.dt'?");
   EXPECT_EQ(errorWithSet({"contact[0].mue=0.1"}),
             "--set: unknown key 'contact[0].mue'; did you mean 'contact[0].mu'?");
-  EXPECT_NE(errorWithSet({"contact[5].mu=0.1"}).find("--set: unknown key 'contact[5].mu'"), std::string::npos);
+  EXPECT_NE(errorWithSet({"contact[5].mu=0.1"}).find("--set: unknown key 'contact[5].mu'"),
+            std::string::npos);
   EXPECT_EQ(errorWithSet({"contact[0].mu=-1"}),
             "--set contact[0].mu: key 'contact[0].mu' = -1.0 is out of range: it must be >= 0.0");
   EXPECT_EQ(errorWithSet({"scene.dt=small"}), "--set scene.dt: key 'scene.dt' must be a number");
@@ -370,7 +376,8 @@ TEST(SceneToml, StableTimeStepIsThePulloutsBound) {
   const std::string grain = "[[grain]]\ncorners = 4\nradius = 0.01\nposition = [0.0, 0.0]\n";
   // A square of circum-radius 0.01 m has area 2e-4 m^2, mass 1 kg at 5000 kg/m^2.
   const double bound = stableTimeStep(5000.0 * 2e-4, 1e9);
-  EXPECT_NO_THROW(parse("[scene]\nduration = 0.001\ndt = " + formatTomlDouble(bound * (1 - 1e-9)) + "\n" + grain));
+  EXPECT_NO_THROW(
+      parse("[scene]\nduration = 0.001\ndt = " + formatTomlDouble(bound * (1 - 1e-9)) + "\n" + grain));
   const std::string message =
       errorOf("[scene]\nduration = 0.001\ndt = " + formatTomlDouble(bound * (1 + 1e-9)) + "\n" + grain);
   EXPECT_NE(message.find("key 'scene.dt' = "), std::string::npos) << message;

@@ -38,8 +38,9 @@ TEST(SweepAxis, BadListsNameTheOptionAndTheReason) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message("contact.muu=0.1,0.2", "--set").find("--set contact.muu=0.1,0.2: unknown key 'contact.muu'"),
-            std::string::npos);
+  EXPECT_NE(
+      message("contact.muu=0.1,0.2", "--set").find("--set contact.muu=0.1,0.2: unknown key 'contact.muu'"),
+      std::string::npos);
   EXPECT_NE(message("contact.muu=0.1,0.2", "--set").find("did you mean 'contact.mu'"), std::string::npos);
   EXPECT_NE(message("contact.mu=", "--set").find("empty list"), std::string::npos);
   EXPECT_NE(message("contact.mu=0.1,", "--set").find("value 2 of the list is empty"), std::string::npos);
@@ -66,7 +67,8 @@ TEST(SweepPoints, AmbiguousShortNamesUseTheWholeKeyAndUnsafeCharactersGo) {
                               parseSweepAxis("grains.shape=\"ellipse\",\"random-angles\"", "--set")};
   const std::vector<SweepPoint> points = sweepPoints(axes);
   EXPECT_EQ(points[0].name, "damping=0.1_tangential_damping=0.25_shape=ellipse");
-  std::vector<SweepAxis> same{parseSweepAxis("box.width=1,2", "--set"), parseSweepAxis("plate.width=1,2", "--set")};
+  std::vector<SweepAxis> same{parseSweepAxis("box.width=1,2", "--set"),
+                              parseSweepAxis("plate.width=1,2", "--set")};
   EXPECT_EQ(sweepPoints(same)[1].name, "box.width=1_plate.width=2");
   std::vector<SweepAxis> clash{parseSweepAxis("analysis.field_steps_dh=[0.01],(0.01)", "--set")};
   EXPECT_THROW(sweepPoints(clash), ConfigError);  // both "-0.01-"
@@ -92,7 +94,8 @@ TEST(SweepPart, SharesAreRoundRobinAndCoverEveryPointOnce) {
 }
 
 TEST(FlattenJson, NestedObjectsArraysAndWords) {
-  const auto json = flattenJson(R"({"a": 1.5e-3, "b": {"c": null, "d": [1, 2]}, "e": "x\"y", "f": true})", "t");
+  const auto json =
+      flattenJson(R"({"a": 1.5e-3, "b": {"c": null, "d": [1, 2]}, "e": "x\"y", "f": true})", "t");
   EXPECT_EQ(json.at("a"), "1.5e-3");
   EXPECT_EQ(json.at("b.c"), "null");
   EXPECT_EQ(json.at("b.d.1"), "2");

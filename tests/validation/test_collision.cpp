@@ -206,7 +206,7 @@ struct RandomCollision {
   int contactSteps = 0;
   double maxNormalForceSignViolation = 0.0;  // max of n . F_A (must be <= 0)
   double minCentreLineAlignment = 1.0;       // min of n . (c_B - c_A)/|c_B - c_A|
-  bool cornerOnCorner = false;  // at some step, each grain had a corner inside the other
+  bool cornerOnCorner = false;               // at some step, each grain had a corner inside the other
 };
 
 /// Number of corners of `p` strictly inside the convex polygon `q` (world frame).
@@ -277,8 +277,10 @@ RandomCollision randomCollision(std::uint64_t seed, int index, double mu, double
   const double start = outside + 2e-5;
 
   World world(makeSettings(dt, {0.0, 0.0}, kSoftY, /*gamma=*/0.0, mu));
-  const std::uint32_t a = world.addGrain(shapeA, {-0.5 * start, 0.5 * offset}, angleA, kDensity, {speed, 0.0}, spinA);
-  const std::uint32_t b = world.addGrain(shapeB, {0.5 * start, -0.5 * offset}, angleB, kDensity, {-speed, 0.0}, spinB);
+  const std::uint32_t a =
+      world.addGrain(shapeA, {-0.5 * start, 0.5 * offset}, angleA, kDensity, {speed, 0.0}, spinA);
+  const std::uint32_t b =
+      world.addGrain(shapeB, {0.5 * start, -0.5 * offset}, angleB, kDensity, {-speed, 0.0}, spinB);
   r.energyBefore = world.kineticEnergy();
   r.momentumBefore = world.linearMomentum();
   r.angularMomentumBefore = world.angularMomentum();
@@ -366,7 +368,8 @@ EnergyStatistics frictionlessStatistics(const std::vector<RandomCollision>& runs
   stats.cornerOnFace = static_cast<int>(face.size());
   stats.cornerOnCorner = static_cast<int>(corner.size());
   stats.medianAll = median(all);
-  if (!face.empty()) stats.medianFace = median(face), stats.maxFace = *std::max_element(face.begin(), face.end());
+  if (!face.empty())
+    stats.medianFace = median(face), stats.maxFace = *std::max_element(face.begin(), face.end());
   if (!corner.empty())
     stats.medianCorner = median(corner), stats.maxCorner = *std::max_element(corner.begin(), corner.end());
   stats.netChange = sumChange / sumBefore;
@@ -383,7 +386,8 @@ EnergyStatistics frictionlessStatistics(const std::vector<RandomCollision>& runs
 // evaluation of it), not integration error; gains and losses cancel on average (net
 // -4e-4 over the 600).
 TEST(RandomGrainCollisions, FrictionlessElasticKeepsEnergy) {
-  const std::vector<RandomCollision> slow = randomCollisions(/*seed=*/2024, /*wanted=*/50, /*mu=*/0.0, kSlowSpeed);
+  const std::vector<RandomCollision> slow =
+      randomCollisions(/*seed=*/2024, /*wanted=*/50, /*mu=*/0.0, kSlowSpeed);
   ASSERT_EQ(slow.size(), 50U);
   const EnergyStatistics s = frictionlessStatistics(slow);
   report("random_collisions_count", static_cast<double>(slow.size()));
@@ -423,7 +427,8 @@ TEST(RandomGrainCollisions, FrictionlessElasticKeepsEnergy) {
 }
 
 TEST(RandomGrainCollisions, FrictionDissipates) {
-  const std::vector<RandomCollision> runs = randomCollisions(/*seed=*/2024, /*wanted=*/50, /*mu=*/0.5, kSlowSpeed);
+  const std::vector<RandomCollision> runs =
+      randomCollisions(/*seed=*/2024, /*wanted=*/50, /*mu=*/0.5, kSlowSpeed);
   ASSERT_EQ(runs.size(), 50U);
   std::vector<double> losses;
   for (const RandomCollision& r : runs) {

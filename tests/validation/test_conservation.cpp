@@ -67,7 +67,8 @@ TEST(Conservation, IsolatedClusterKeepsLinearAndAngularMomentum) {
     const Vec2 velocity = (-1.0 / clusterRadius) * centres[static_cast<std::size_t>(i)] +
                           0.2 * rng.uniform() * Vec2{std::cos(direction), std::sin(direction)};
     world.addGrain(shapes[static_cast<std::size_t>(i)], centres[static_cast<std::size_t>(i)],
-                   2.0 * std::numbers::pi * rng.uniform(), kDensity, velocity, rng.uniform(-0.2, 0.2) / radius);
+                   2.0 * std::numbers::pi * rng.uniform(), kDensity, velocity,
+                   rng.uniform(-0.2, 0.2) / radius);
   }
   const std::vector<std::uint32_t> tags = world.tags();
   auto scales = [&](double& momentumScale, double& angularScale) {
@@ -75,7 +76,8 @@ TEST(Conservation, IsolatedClusterKeepsLinearAndAngularMomentum) {
     for (std::uint32_t tag : tags) {
       const BodyState s = world.body(tag);
       momentumScale += s.mass * length(s.velocity);
-      angularScale += std::abs(s.mass * cross(s.position, s.velocity)) + std::abs(s.momentOfInertia * s.angularVelocity);
+      angularScale +=
+          std::abs(s.mass * cross(s.position, s.velocity)) + std::abs(s.momentOfInertia * s.angularVelocity);
     }
   };
   double momentumScale0 = 0.0, angularScale0 = 0.0;
@@ -145,7 +147,9 @@ TEST(Conservation, SettledColumnWallForcesCarryTheWeight) {
   fill.gap = 1e-4;
   double massMin = 1e300;
   for (int i = 0; i < fill.grains; ++i)
-    massMin = std::min(massMin, fill.density * massProperties(randomGrain(fill.shape, fill.seed, static_cast<std::uint64_t>(i))).area);
+    massMin = std::min(
+        massMin, fill.density *
+                     massProperties(randomGrain(fill.shape, fill.seed, static_cast<std::uint64_t>(i))).area);
   const double dt = 0.1 * verletStabilityBound(massMin, kY);
   constexpr double g = 9.81;
   World world(makeSettings(dt, {0.0, -g}, kY, /*gamma=*/0.5, /*mu=*/0.5));
@@ -159,11 +163,13 @@ TEST(Conservation, SettledColumnWallForcesCarryTheWeight) {
   criterion.maxSteps = 400'000;
   const auto wallStart = std::chrono::steady_clock::now();
   const SettleResult settled = settle(world, criterion);
-  const double settleSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+  const double settleSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   ASSERT_TRUE(settled.settled) << "not settled after " << settled.steps << " steps";
 
   auto wallForceY = [&] {
-    return world.body(walls.left).force.y + world.body(walls.bottom).force.y + world.body(walls.right).force.y;
+    return world.body(walls.left).force.y + world.body(walls.bottom).force.y +
+           world.body(walls.right).force.y;
   };
   const double instantaneous = -wallForceY() / weight - 1.0;
   // Trapezoidal average: velocity Verlet advances P by dt/2 (F(n) + F(n+1)), so

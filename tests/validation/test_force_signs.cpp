@@ -33,11 +33,11 @@ constexpr double kY = 1e7;
 TEST(ForceSigns, NormalForcePushesTheBodiesApart) {
   GrainShapeSettings shapeSettings;
   int contactSteps = 0;
-  double maxPushViolation = -1e300;      // max of F_A . n over steps with F_N > 0 (must be < 0)
-  double maxRecordMismatch = 0.0;        // |body(A).force - record force on A| / F_N
-  double maxActionReaction = 0.0;        // |body(A).force + body(B).force| / F_N
-  double minSeparationSpeed = 1e300;     // (v_B - v_A) . u after the contact
-  double minPushOnB = 1e300;             // min of F_B . n / F_N (must be > 0)
+  double maxPushViolation = -1e300;   // max of F_A . n over steps with F_N > 0 (must be < 0)
+  double maxRecordMismatch = 0.0;     // |body(A).force - record force on A| / F_N
+  double maxActionReaction = 0.0;     // |body(A).force + body(B).force| / F_N
+  double minSeparationSpeed = 1e300;  // (v_B - v_A) . u after the contact
+  double minPushOnB = 1e300;          // min of F_B . n / F_N (must be > 0)
   for (int pair = 0; pair < 8; ++pair) {
     const auto index = static_cast<std::uint64_t>(pair);
     const ConvexPolygon shapeA = randomGrain(shapeSettings, 99, 2 * index);
@@ -49,10 +49,10 @@ TEST(ForceSigns, NormalForcePushesTheBodiesApart) {
     const double dt = 0.04 * verletStabilityBound(mMin, kY);
     World world(makeSettings(dt, {0.0, 0.0}, kY, /*gamma=*/0.3, /*mu=*/0.3));
     const double distance = boundingRadius(shapeA, {}) + boundingRadius(shapeB, {}) + 1e-5;
-    const std::uint32_t a = world.addGrain(shapeA, {0.0, 0.0}, 2.0 * std::numbers::pi * rng.uniform(), kDensity,
-                                           0.1 * u);
-    const std::uint32_t b = world.addGrain(shapeB, distance * u, 2.0 * std::numbers::pi * rng.uniform(), kDensity,
-                                           -0.1 * u);
+    const std::uint32_t a =
+        world.addGrain(shapeA, {0.0, 0.0}, 2.0 * std::numbers::pi * rng.uniform(), kDensity, 0.1 * u);
+    const std::uint32_t b =
+        world.addGrain(shapeB, distance * u, 2.0 * std::numbers::pi * rng.uniform(), kDensity, -0.1 * u);
     bool touched = false, separated = false;
     for (long s = 0; s < 200000 && !separated; ++s) {
       world.step();
@@ -110,8 +110,8 @@ TEST_P(FrictionSign, FrictionOpposesSliding) {
   World world(makeSettings(dt, {0.0, -g}, kY, /*gamma=*/0.5, mu));
   const std::uint32_t wall = world.addWall(rectangle({-0.5, -0.5}, {0.5, 0.0}));
   const double mass = kDensity * side * side;
-  const double l = 4.0 * 0.005 * 0.25 / 0.255;                // l ~ 4 |r_block| (wall centroid 0.25 m down)
-  const double depth = mass * g * l / (kY * side);           // equilibrium sinking of the face
+  const double l = 4.0 * 0.005 * 0.25 / 0.255;      // l ~ 4 |r_block| (wall centroid 0.25 m down)
+  const double depth = mass * g * l / (kY * side);  // equilibrium sinking of the face
   const std::uint32_t block = world.addGrain(rectangle({-0.5 * side, -0.5 * side}, {0.5 * side, 0.5 * side}),
                                              {0.0, 0.5 * side - depth}, 0.0, kDensity, {v0, 0.0});
   EXPECT_LE(dt, 0.1 * verletStabilityBound(mass, kY));
@@ -130,7 +130,8 @@ TEST_P(FrictionSign, FrictionOpposesSliding) {
     for (const ContactRecord& c : world.contacts()) {
       ASSERT_TRUE((c.tagA == block && c.tagB == wall) || (c.tagA == wall && c.tagB == block));
       const Vec2 friction = tangentialForceOn(c, block);
-      maxRecordFrictionAlongVelocity = std::max(maxRecordFrictionAlongVelocity, friction.x * (v > 0 ? 1.0 : -1.0));
+      maxRecordFrictionAlongVelocity =
+          std::max(maxRecordFrictionAlongVelocity, friction.x * (v > 0 ? 1.0 : -1.0));
     }
     maxBodyForceAlongVelocity = std::max(maxBodyForceAlongVelocity, st.force.x * (v > 0 ? 1.0 : -1.0));
     ++slidingSamples;

@@ -38,14 +38,14 @@ Vec2 rotate(Vec2 v, double angle) {
 
 struct InclineResult {
   double theta = 0.0;
-  double displacement = 0.0;      // along the slope (down positive) over the measuring window (m)
+  double displacement = 0.0;        // along the slope (down positive) over the measuring window (m)
   double fittedAcceleration = 0.0;  // least-squares slope of v(t) along the slope (m/s^2)
   double expectedAcceleration = 0.0;
-  double maxTangentialDownSlope = -1e300;  // max over samples of F_T(on block) . down (N)
-  double minNormalForce = 1e300;           // over the samples (N)
+  double maxTangentialDownSlope = -1e300;        // max over samples of F_T(on block) . down (N)
+  double minNormalForce = 1e300;                 // over the samples (N)
   double maxSlidingVelocityTimesForce = -1e300;  // max of v . F_T(on block), sliding only
-  double maxAbsAngleChange = 0.0;          // rotation of the block over the window (rad)
-  double creepBound = 0.0;                 // m g sin(theta) / k_t (m)
+  double maxAbsAngleChange = 0.0;                // rotation of the block over the window (rad)
+  double creepBound = 0.0;                       // m g sin(theta) / k_t (m)
   double drift = 0.0;  // mean position along the slope, second half of the window minus first (m)
   int samples = 0;
   int samplesWithoutContact = 0;
@@ -102,7 +102,8 @@ InclineResult runIncline(double tanRatio, bool turnedWall) {
   }
   r.displacement = dot(world.body(block).position - start.position, down);
   double firstHalf = 0.0, secondHalf = 0.0;
-  for (std::size_t k = 0; k < positions.size(); ++k) (2 * k < positions.size() ? firstHalf : secondHalf) += positions[k];
+  for (std::size_t k = 0; k < positions.size(); ++k)
+    (2 * k < positions.size() ? firstHalf : secondHalf) += positions[k];
   r.drift = (secondHalf - firstHalf) / (0.5 * static_cast<double>(positions.size()));
   // Least squares v = v0 + a t over the window (after the 0.05 s transient).
   double mt = 0.0, mv = 0.0;

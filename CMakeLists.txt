@@ -1,7 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(polydem VERSION 0.1.0 DESCRIPTION "2D polygonal discrete element simulator" LANGUAGES CXX)
 
-option(POLYDEM_ENABLE_OPENMP "Parallel step with OpenMP" ON)
 option(POLYDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(POLYDEM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(POLYDEM_SANITIZE "" CACHE STRING "Sanitizers for all polydem targets, e.g. address,undefined")

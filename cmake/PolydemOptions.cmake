@@ -17,29 +17,18 @@ if(POLYDEM_SANITIZE)
                                                    -fno-sanitize-recover=all)
   target_link_options(polydem_options INTERFACE -fsanitize=${POLYDEM_SANITIZE})
 endif()
-if(POLYDEM_ENABLE_OPENMP)
-  find_package(OpenMP REQUIRED COMPONENTS CXX)
-  target_link_libraries(polydem_options INTERFACE OpenMP::OpenMP_CXX)
-  target_compile_definitions(polydem_options INTERFACE POLYDEM_HAVE_OPENMP=1)
+# The step's threads are its own pool (src/world/worker_pool.hpp), std::thread and
+# std::atomic: no OpenMP runtime, and the thread sanitizer sees every synchronisation
+# without a runtime-specific tool.
+find_package(Threads REQUIRED)
+target_link_libraries(polydem_options INTERFACE Threads::Threads)
+if(DEFINED POLYDEM_ENABLE_OPENMP)
+  message(WARNING "POLYDEM_ENABLE_OPENMP is ignored: polydem no longer uses OpenMP "
+                  "(the step runs on its own thread pool, src/world/worker_pool.hpp)")
 endif()
 
-# Environment of every test (tests/CMakeLists.txt). The thread sanitizer does not see
-# the synchronisation inside an OpenMP runtime; LLVM's runtime (libomp, what clang's
-# -fopenmp uses) tells it through its OMPT tool Archer, loaded by OMP_TOOL_LIBRARIES.
-# GCC's libgomp has no such tool: with GCC, build the thread sanitizer preset without
-# OpenMP (-DPOLYDEM_ENABLE_OPENMP=OFF).
+# Environment of every test (tests/CMakeLists.txt); empty today.
 set(POLYDEM_TEST_ENVIRONMENT "")
-if(POLYDEM_SANITIZE MATCHES "thread" AND POLYDEM_ENABLE_OPENMP)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "the thread sanitizer understands OpenMP only with clang's libomp and Archer; "
-                        "use the tsan preset, or -DPOLYDEM_ENABLE_OPENMP=OFF")
-  endif()
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-resource-dir OUTPUT_VARIABLE polydem_clang_resources
-                  OUTPUT_STRIP_TRAILING_WHITESPACE)
-  find_library(POLYDEM_ARCHER NAMES archer HINTS "${polydem_clang_resources}/../.." REQUIRED)
-  set(POLYDEM_TEST_ENVIRONMENT "OMP_TOOL_LIBRARIES=${POLYDEM_ARCHER}")
-  message(STATUS "thread sanitizer with OpenMP: tests load ${POLYDEM_ARCHER}")
-endif()
 if(POLYDEM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "POLYDEM_FUZZ needs clang (libFuzzer); use the fuzz preset")

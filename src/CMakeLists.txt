@@ -4,6 +4,7 @@ add_library(polydem_core
   geometry/overlap_cache.cpp
   geometry/overlap_features.cpp
   broadphase/candidate_pairs.cpp
+  world/worker_pool.cpp
   world/world.cpp
   world/world_serialization.cpp
   world/world_energy.cpp

@@ -24,6 +24,8 @@ polydem_add_test(test_geometry LABEL unit
 
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp world/test_step_profile.cpp)
+# The step's thread pool; no timing asserted, a hang ends at the timeout.
+polydem_add_test(test_worker_pool LABEL unit SOURCES world/test_worker_pool.cpp)
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
@@ -48,11 +50,8 @@ endforeach()
 
 # Golden tests (tests/golden/README.md): today's numbers, compared bit for bit; a change
 # of bits needs the kEngineRevision bump and the regenerated goldens together.
-# Passive OpenMP waiting: on a busy machine the 2-thread packing spins at every barrier
-# while the other thread waits for a core (3 s became 150 s with spinning).
 polydem_add_test(test_golden LABEL regression
-  SOURCES world/test_golden_state.cpp contact/test_contact_forces_golden.cpp
-  ENVIRONMENT OMP_WAIT_POLICY=passive)
+  SOURCES world/test_golden_state.cpp contact/test_contact_forces_golden.cpp)
 target_include_directories(test_golden PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_golden PRIVATE POLYDEM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 add_test(NAME cli_golden_pullout

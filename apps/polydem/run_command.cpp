@@ -15,6 +15,7 @@
 #include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "world/byte_stream.hpp"
+#include "world/worker_pool.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -22,9 +23,6 @@
 #include <cstdio>
 #include <thread>
 
-#ifdef POLYDEM_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 namespace polydem::app {
 namespace {
@@ -280,13 +278,7 @@ RunSummary finishedSummary(const Pullout& run, const RunConfig& config, int thre
   return s;
 }
 
-int defaultThreads() {
-#ifdef POLYDEM_HAVE_OPENMP
-  return std::max(1, omp_get_num_procs());
-#else
-  return std::max(1U, std::thread::hardware_concurrency());
-#endif
-}
+int defaultThreads() { return hardwareThreads(); }
 
 std::string readConfigText(const std::string& path) {
   try {

@@ -2,9 +2,10 @@
 
 #include "geometry/fast_sincos.hpp"
 #include "world/fnv_hash.hpp"
-#include "world/parallel_for.hpp"
+#include "world/worker_pool.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +36,7 @@ World::World(const WorldSettings& settings) : settings_(settings) {
   if (!(settings.verletSkin >= 0.0)) throw std::invalid_argument("Verlet skin must be >= 0");
   if (settings.threads < 1) throw std::invalid_argument("threads must be >= 1");
   contactTable_.assign(1, settings.contact);
+  pool_ = std::make_shared<WorkerPool>(settings.threads);  // its threads start at the first parallel loop
 }
 
 std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
@@ -167,6 +169,7 @@ void World::setThreads(int threads, std::int64_t minParallelIterations) {
   if (threads < 1) throw std::invalid_argument("threads must be >= 1");
   settings_.threads = threads;
   settings_.minParallelIterations = minParallelIterations;
+  if (!pool_ || pool_->threads() != threads) pool_ = std::make_shared<WorkerPool>(threads);
 }
 
 void World::setTimeStep(double dt) {
@@ -268,32 +271,38 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
   if (candidatesCurrent_) rebuildIncidence();
 }
 
+void World::updateWorldVerticesOf(std::int64_t i) {
+  double s = 0.0;
+  double c = 0.0;
+  sinCos(angle_[i], s, c);
+  const double px = x_[i];
+  const double py = y_[i];
+  const std::uint32_t end = vertexBegin_[i] + vertexCount_[i];
+  for (std::uint32_t k = vertexBegin_[i]; k < end; ++k) {
+    const double lx = localVertexX_[k];
+    const double ly = localVertexY_[k];
+    worldVertexX_[k] = px + (c * lx - s * ly);
+    worldVertexY_[k] = py + (s * lx + c * ly);
+  }
+}
+
 void World::updateWorldVertices() {
-  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()), [this](std::int64_t i) {
-    double s = 0.0;
-    double c = 0.0;
-    sinCos(angle_[i], s, c);
-    const double px = x_[i];
-    const double py = y_[i];
-    const std::uint32_t end = vertexBegin_[i] + vertexCount_[i];
-    for (std::uint32_t k = vertexBegin_[i]; k < end; ++k) {
-      const double lx = localVertexX_[k];
-      const double ly = localVertexY_[k];
-      worldVertexX_[k] = px + (c * lx - s * ly);
-      worldVertexY_[k] = py + (s * lx + c * ly);
-    }
-  });
+  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()),
+              [this](std::int64_t i) { updateWorldVerticesOf(i); });
+}
+
+bool World::movedPastHalfSkin(std::int64_t i) const {
+  const double limit2 = 0.25 * settings_.verletSkin * settings_.verletSkin;
+  const double dx = x_[i] - buildX_[i];
+  const double dy = y_[i] - buildY_[i];
+  return dx * dx + dy * dy > limit2;
 }
 
 bool World::candidateListStale() const {
   if (!candidatesCurrent_) return true;
-  const double limit2 = 0.25 * settings_.verletSkin * settings_.verletSkin;
   const std::size_t n = tag_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x_[i] - buildX_[i];
-    const double dy = y_[i] - buildY_[i];
-    if (dx * dx + dy * dy > limit2) return true;
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (movedPastHalfSkin(static_cast<std::int64_t>(i))) return true;
   return false;
 }
 
@@ -401,7 +410,7 @@ void World::computePairForces() {
   const double dt = settings_.timeStep;
   const ContactParams* const contactTable = contactTable_.data();
   const std::uint32_t materialCount = materialCount_;
-  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
+  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
     const std::uint32_t a = pairA_[p];
     const std::uint32_t b = pairB_[p];
     const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
@@ -450,33 +459,36 @@ void World::computePairForces() {
   });
 }
 
-void World::gatherForces() {
+void World::gatherForcesOf(std::int64_t i) {
   const Vec2 g = settings_.gravity;
-  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()), [&](std::int64_t i) {
-    double fx = 0.0;
-    double fy = 0.0;
-    double torque = 0.0;
-    for (std::uint32_t k = incidenceBegin_[i]; k < incidenceBegin_[i + 1]; ++k) {
-      const std::uint32_t entry = incidence_[k];
-      const PairResult& r = pairResult_[entry >> 1];
-      if (entry & 1U) {
-        fx -= r.forceX;
-        fy -= r.forceY;
-        torque += r.torqueB;
-      } else {
-        fx += r.forceX;
-        fy += r.forceY;
-        torque += r.torqueA;
-      }
+  double fx = 0.0;
+  double fy = 0.0;
+  double torque = 0.0;
+  for (std::uint32_t k = incidenceBegin_[i]; k < incidenceBegin_[i + 1]; ++k) {
+    const std::uint32_t entry = incidence_[k];
+    const PairResult& r = pairResult_[entry >> 1];
+    if (entry & 1U) {
+      fx -= r.forceX;
+      fy -= r.forceY;
+      torque += r.torqueB;
+    } else {
+      fx += r.forceX;
+      fy += r.forceY;
+      torque += r.torqueA;
     }
-    if (motion_[i] == Motion::Dynamic) {
-      fx += mass_[i] * g.x;
-      fy += mass_[i] * g.y;
-    }
-    fx_[i] = fx;
-    fy_[i] = fy;
-    torque_[i] = torque;
-  });
+  }
+  if (motion_[i] == Motion::Dynamic) {
+    fx += mass_[i] * g.x;
+    fy += mass_[i] * g.y;
+  }
+  fx_[i] = fx;
+  fy_[i] = fy;
+  torque_[i] = torque;
+}
+
+void World::gatherForces() {
+  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()),
+              [this](std::int64_t i) { gatherForcesOf(i); });
 }
 
 void World::computeForces(StageClock& clock) {
@@ -504,8 +516,9 @@ void World::step() {
     if (energyLedgerOn_) recordEnergyParts();
   }
   const auto n = static_cast<std::int64_t>(tag_.size());
+  const std::int64_t minIterations = settings_.minParallelIterations;
   const double halfDt = 0.5 * dt;
-  parallelFor(settings_.threads, settings_.minParallelIterations, n, [&](std::int64_t i) {
+  const auto kickDrift = [&](std::int64_t i) {
     if (motion_[i] == Motion::Fixed) return;
     if (motion_[i] == Motion::Dynamic) {
       vx_[i] += halfDt * fx_[i] * inverseMass_[i];
@@ -515,19 +528,67 @@ void World::step() {
     x_[i] += dt * vx_[i];
     y_[i] += dt * vy_[i];
     angle_[i] += dt * omega_[i];
-  });
-  clock.lap(&StepProfile::kickDrift);
-  updateWorldVertices();
-  clock.lap(&StepProfile::worldVertices);
-  computeForces(clock);
-  if (energyLedgerOn_) accountStepEnergy();
-  parallelFor(settings_.threads, settings_.minParallelIterations, n, [&](std::int64_t i) {
+  };
+  const auto kick = [&](std::int64_t i) {
     if (motion_[i] != Motion::Dynamic) return;
     vx_[i] += halfDt * fx_[i] * inverseMass_[i];
     vy_[i] += halfDt * fy_[i] * inverseMass_[i];
     omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
-  });
+  };
+  // Fusions (ARCHITECTURE.md, "Threading"): each parallel loop ends in a wait for all
+  // chunks, so loops over the same bodies with no dependency between bodies share one
+  // dispatch. A profiled step keeps the stages apart to time them, at two more waits
+  // per step; the bits are the same (test_step_profile compares the state hashes).
+  const bool fuse = profile_ == nullptr;
+  bool stale = !candidatesCurrent_;
+  if (fuse) {
+    // Fusion 1: kick + drift, world corners and the list check of body i read and
+    // write only body i (its corners, its build position): one dispatch instead of two
+    // and the serial list check. The check is an "any": its result does not depend on
+    // which thread saw the body.
+    std::atomic<bool> anyMoved{false};
+    const bool check = candidatesCurrent_;
+    parallelForChunks(pool_.get(), minIterations, n, [&](std::int64_t begin, std::int64_t end) {
+      bool moved = false;
+      for (std::int64_t i = begin; i < end; ++i) {
+        kickDrift(i);
+        updateWorldVerticesOf(i);
+        moved = moved || (check && movedPastHalfSkin(i));
+      }
+      if (moved) anyMoved.store(true, std::memory_order_relaxed);
+    });
+    stale = stale || anyMoved.load(std::memory_order_relaxed);
+  } else {
+    parallelFor(pool_.get(), minIterations, n, kickDrift);
+    clock.lap(&StepProfile::kickDrift);
+    updateWorldVertices();
+    clock.lap(&StepProfile::worldVertices);
+    stale = candidateListStale();
+    clock.lap(&StepProfile::listCheck);
+  }
+  if (stale) {
+    rebuildCandidates();
+    clock.lap(&StepProfile::listRebuild);
+    if (profile_) ++profile_->rebuilds;
+  }
+  computePairForces();
+  clock.lap(&StepProfile::pairForces);
+  if (fuse && !energyLedgerOn_) {
+    // Fusion 2: the gather of body i (its own incidence list, pair records that no
+    // longer change) and its closing kick. The ledger's accounting needs the half-step
+    // velocities between the two, so with the ledger on they stay apart.
+    parallelFor(pool_.get(), minIterations, n, [&](std::int64_t i) {
+      gatherForcesOf(i);
+      kick(i);
+    });
+  } else {
+    gatherForces();
+    clock.lap(&StepProfile::gather);
+    if (energyLedgerOn_) accountStepEnergy();
+    parallelFor(pool_.get(), minIterations, n, kick);
+  }
   clock.lap(&StepProfile::kick);
+  forcesCurrent_ = true;
   if (profile_) ++profile_->steps;
   time_ += dt;
   ++stepCount_;

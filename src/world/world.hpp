@@ -9,9 +9,10 @@
 //   4. pair loop: overlap geometry + contact law -> one force record per pair
 //   5. gather: each body sums its pairs in tag-key order (+ gravity)
 //   6. kick:          v += F/m dt/2
-// Steps 1, 2, 4, 5, 6 are OpenMP loops over independent records with static
-// partitions; no atomics and no reduction whose order depends on the schedule, so the
-// state is bit-identical for any thread count.
+// Steps 1, 2, 4, 5, 6 are loops over independent records, run on the World's
+// WorkerPool in static chunks (world/worker_pool.hpp); no atomics on sums and no
+// reduction whose order depends on the schedule, so the state is bit-identical for any
+// thread count. An unprofiled step makes three dispatches: 1+2+list check, 4, 5+6.
 //
 // Identity is the tag, not the storage index: pairs are keyed and sorted by
 // (lower tag, higher tag) and each body gathers in key order, so reordering storage
@@ -28,10 +29,12 @@
 #include "geometry/overlap.hpp"
 #include "world/energy_ledger.hpp"
 #include "world/step_profile.hpp"
+#include "world/worker_pool.hpp"
 
 #include <polydem/vec2.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,9 +59,9 @@ struct WorldSettings {
   Vec2 gravity{0.0, -9.81};         ///< m/s^2
   ContactParams contact;            ///< the contact law's parameters
   double verletSkin = 5e-4;         ///< extra reach of the candidate list (m)
-  int threads = 1;                  ///< OpenMP threads for the step
-  /// Loops shorter than this run on one thread whatever `threads` says (entering an
-  /// OpenMP region costs more than it saves there). Results do not depend on it.
+  int threads = 1;                  ///< threads for the step, the calling thread included
+  /// Loops shorter than this run on the calling thread whatever `threads` says (waking
+  /// the workers costs more than it saves there). Results do not depend on it.
   std::int64_t minParallelIterations = 4096;
 };
 
@@ -205,10 +208,13 @@ class World {
     f(buildX_), f(buildY_), f(vertexCount_), f(material_);
   }
   void updateWorldVertices();
+  void updateWorldVerticesOf(std::int64_t i);
+  bool movedPastHalfSkin(std::int64_t i) const;
   bool candidateListStale() const;
   void rebuildCandidates();
   void computePairForces();
   void gatherForces();
+  void gatherForcesOf(std::int64_t i);
   void computeForces(StageClock& clock);
   /// Everything after the header of a serialized state; no checks beyond sizes.
   static World readBody(ByteReader& reader, int threads);
@@ -227,6 +233,10 @@ class World {
   long listBuilds_ = 0;
   std::uint32_t nextTag_ = 0;
   StepProfile* profile_ = nullptr;  ///< not state: not serialized, not hashed
+  /// The threads of the step (not state either). Shared by copies of a World: a copy
+  /// stepped while the original steps on another thread finds the pool busy and runs
+  /// its loops inline (WorkerPool's defined behaviour), so that is safe, only slower.
+  std::shared_ptr<WorkerPool> pool_;
 
   // Bodies, structure of arrays. Hot: kinematics and forces.
   std::vector<double> x_, y_, angle_, vx_, vy_, omega_;

@@ -5,7 +5,7 @@
 // velocities of that evaluation: the pair loop itself does not change with the ledger.
 // Per pair in parallel into its own record, then one sum in key order (pairs) and tag
 // order (bodies): bit-identical on any number of threads.
-#include "world/parallel_for.hpp"
+#include "world/worker_pool.hpp"
 #include "world/world.hpp"
 
 #include <algorithm>
@@ -70,7 +70,7 @@ PairEnergy World::energyPartsOf(std::size_t p) const {
 
 void World::recordEnergyParts() {
   // The parts of the forces just evaluated: the start of the next step's trapezoid.
-  parallelFor(settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()),
+  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()),
               [&](std::int64_t p) {
                 const double stored = pairInfo_[p].area > 0.0 ? pairEnergy_[p].storedNormal : 0.0;
                 pairEnergy_[p] = energyPartsOf(static_cast<std::size_t>(p));
@@ -85,7 +85,7 @@ void World::accountStepEnergy() {
   const std::size_t pairs = pairKey_.size();
   pairStepWork_.resize(pairs);
   parallelFor(
-      settings_.threads, settings_.minParallelIterations, static_cast<std::int64_t>(pairs),
+      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairs),
       [&](std::int64_t p) {
         const std::uint32_t a = pairA_[p];
         const std::uint32_t b = pairB_[p];

@@ -14,10 +14,6 @@ POLYDEM=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 TEST_NAME=$(basename "$0" .sh)
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/polydem-${TEST_NAME}.XXXXXX")
 export POLYDEM_CACHE="$WORK/cache"
-# These tests check results, not speed. On a busy machine (ctest -j, other builds) the
-# OpenMP threads of a --threads 2 run spin at every barrier while the other thread
-# waits for a core: 2 ms per step instead of 20 us. Passive waiting keeps the runs short.
-export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 FAILURES=0
 CHECKS=0
 MS_AT_START=$(($(date +%s%N) / 1000000))

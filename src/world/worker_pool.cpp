@@ -1,0 +1,183 @@
+// WorkerPool (worker_pool.hpp has the design and the defined behaviour).
+//
+// Memory ordering. The caller writes the job (invoke_, context_, count_, chunks_,
+// errors_) and then stores claim_ with release; a thread reads the job only after an
+// acquire compare-exchange on claim_ gave it a chunk of that job, and the job cannot end
+// (so the caller cannot overwrite it) before that chunk's done_ increment. Chunk results
+// and errors_ are published by the acq_rel increment of done_, which the caller reads
+// with acquire before it returns. Sleeping: a waiter announces itself (sleepers_,
+// callerSleeping_) before its futex wait, and the notifier reads that announcement after
+// its own store of the futex word; both sides are sequentially consistent, so either the
+// notifier sees the waiter or the waiter's wait sees the new word and does not sleep.
+#include "world/worker_pool.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <system_error>
+
+#ifdef __linux__
+#include <sched.h>
+#endif
+
+namespace polydem {
+namespace {
+
+/// How long a waiting thread spins before it blocks in the kernel. Long enough to
+/// catch the next loop of a step when the other threads are running (the gap between
+/// two loops is the caller's serial work, well under a microsecond, plus the imbalance
+/// of the chunks), short enough that a thread waiting for a descheduled one gives its
+/// core back almost at once. A late wake-up costs no time beyond the futex call: the
+/// caller claims the chunks nobody has taken.
+constexpr std::chrono::nanoseconds kSpinLimit{10'000};
+
+inline void cpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+/// Spins until ready() or kSpinLimit has passed; returns ready().
+template <class Ready>
+bool spinUntil(Ready ready) {
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    for (int k = 0; k < 16; ++k) {
+      if (ready()) return true;
+      cpuRelax();
+    }
+    if (std::chrono::steady_clock::now() - start > kSpinLimit) return ready();
+  }
+}
+
+constexpr std::uint64_t packClaim(std::uint32_t sequence, int chunks, int next) {
+  return (std::uint64_t{sequence} << 32) | (std::uint64_t(static_cast<std::uint32_t>(chunks)) << 16) |
+         static_cast<std::uint32_t>(next);
+}
+
+}  // namespace
+
+WorkerPool::WorkerPool(int threads) : threads_(threads) {
+  if (threads < 1) throw std::invalid_argument("threads must be >= 1");
+  if (threads > 0xffff) throw std::invalid_argument("threads must be < 65536");
+  errors_.resize(static_cast<std::size_t>(threads));
+}
+
+WorkerPool::~WorkerPool() {
+  stop_.store(true, std::memory_order_seq_cst);
+  wake_.fetch_add(1, std::memory_order_seq_cst);
+  wake_.notify_all();
+  for (std::thread& worker : workers_) worker.join();
+}
+
+void WorkerPool::startWorkers() {
+  workers_.reserve(static_cast<std::size_t>(threads_ - 1));
+  while (static_cast<int>(workers_.size()) < threads_ - 1) {
+    try {
+      workers_.emplace_back([this, seen = sequence_] { workerMain(seen); });
+    } catch (const std::system_error&) {
+      break;  // no more threads from the system: the caller claims the chunks of the missing ones
+    }
+  }
+}
+
+void WorkerPool::run(std::int64_t count, Invoke invoke, void* context) {
+  if (count <= 0) return;
+  const int chunks = static_cast<int>(std::min<std::int64_t>(threads_, count));
+  bool idle = false;
+  if (chunks < 2 || !busy_.compare_exchange_strong(idle, true, std::memory_order_acquire)) {
+    invoke(context, 0, count);  // nested or concurrent use: inline, same iterations
+    return;
+  }
+  struct Release {
+    std::atomic<bool>& busy;
+    ~Release() { busy.store(false, std::memory_order_release); }
+  } release{busy_};
+  if (!workersStarted_) {
+    workersStarted_ = true;
+    startWorkers();
+  }
+
+  invoke_ = invoke;
+  context_ = context;
+  count_ = count;
+  chunks_ = chunks;
+  std::fill(errors_.begin(), errors_.begin() + chunks, nullptr);
+  done_.store(0, std::memory_order_relaxed);
+  const std::uint32_t sequence = ++sequence_;
+  claim_.store(packClaim(sequence, chunks, 1), std::memory_order_release);  // chunk 0 is ours
+  wake_.store(sequence, std::memory_order_seq_cst);
+  if (sleepers_.load(std::memory_order_seq_cst) > 0) wake_.notify_all();
+
+  runChunk(0);
+  claimAndRun(sequence);
+
+  const auto allDone = [&] { return done_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(chunks); };
+  if (!spinUntil(allDone)) {
+    callerSleeping_.store(true, std::memory_order_seq_cst);
+    for (std::uint32_t seen = done_.load(std::memory_order_seq_cst); seen != static_cast<std::uint32_t>(chunks);
+         seen = done_.load(std::memory_order_seq_cst))
+      done_.wait(seen, std::memory_order_seq_cst);
+    callerSleeping_.store(false, std::memory_order_relaxed);
+    (void)allDone();  // the acquire of the final count
+  }
+  for (int c = 0; c < chunks; ++c)
+    if (errors_[static_cast<std::size_t>(c)]) std::rethrow_exception(errors_[static_cast<std::size_t>(c)]);
+}
+
+void WorkerPool::claimAndRun(std::uint32_t sequence) {
+  std::uint64_t claim = claim_.load(std::memory_order_acquire);
+  for (;;) {
+    if (static_cast<std::uint32_t>(claim >> 32) != sequence) return;  // that job is over, a newer one began
+    const int chunks = static_cast<int>((claim >> 16) & 0xffff);
+    const int next = static_cast<int>(claim & 0xffff);
+    if (next >= chunks) return;
+    if (claim_.compare_exchange_weak(claim, claim + 1, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      runChunk(next);
+      claim = claim_.load(std::memory_order_acquire);
+    }
+  }
+}
+
+void WorkerPool::runChunk(int chunk) {
+  const int chunks = chunks_;  // read before done_ moves: the job may end with our increment
+  std::int64_t begin = 0;
+  std::int64_t end = 0;
+  chunkRange(count_, chunks, chunk, begin, end);
+  try {
+    invoke_(context_, begin, end);
+  } catch (...) {
+    errors_[static_cast<std::size_t>(chunk)] = std::current_exception();
+  }
+  if (done_.fetch_add(1, std::memory_order_seq_cst) + 1 == static_cast<std::uint32_t>(chunks) &&
+      callerSleeping_.load(std::memory_order_seq_cst))
+    done_.notify_all();
+}
+
+void WorkerPool::workerMain(std::uint32_t seen) {
+  for (;;) {
+    const auto woken = [&] { return wake_.load(std::memory_order_acquire) != seen; };
+    if (!spinUntil(woken)) {
+      sleepers_.fetch_add(1, std::memory_order_seq_cst);
+      while (wake_.load(std::memory_order_seq_cst) == seen) wake_.wait(seen, std::memory_order_seq_cst);
+      sleepers_.fetch_sub(1, std::memory_order_relaxed);
+    }
+    seen = wake_.load(std::memory_order_acquire);
+    if (stop_.load(std::memory_order_acquire)) return;
+    claimAndRun(seen);
+  }
+}
+
+int hardwareThreads() {
+#ifdef __linux__
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+#endif
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+}  // namespace polydem

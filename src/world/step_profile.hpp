@@ -3,9 +3,11 @@
 // A World given a StepProfile (World::setStepProfile) reads the steady clock at the
 // stage boundaries of every step and adds the intervals here; without one (the
 // default) the step reads no clock at all, the only cost is a null test per stage.
-// The stages follow the pipeline of ARCHITECTURE.md. The OpenMP loops end in a
-// barrier, so a stage's time is the time until its slowest thread is done, and the
-// stages add up to the step.
+// The stages follow the pipeline of ARCHITECTURE.md. Each parallel loop ends when its
+// last chunk is done, so a stage's time is the time until its slowest thread is done,
+// and the stages add up to the step. A profiled step runs every stage as a loop of its
+// own; an unprofiled one fuses stages 1-3 and 5-6 (World::step), so the profile's total
+// is up to two loop ends per step above the unprofiled step's time.
 //
 // Rejected: timing inside the pair loop (a clock read per pair would cost as much
 // as a rejected pair); sampling profilers for this figure (they need a build with

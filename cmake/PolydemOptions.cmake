@@ -25,6 +25,7 @@ target_link_libraries(polydem_options INTERFACE Threads::Threads)
 if(DEFINED POLYDEM_ENABLE_OPENMP)
   message(WARNING "POLYDEM_ENABLE_OPENMP is ignored: polydem no longer uses OpenMP "
                   "(the step runs on its own thread pool, src/world/worker_pool.hpp)")
+  unset(POLYDEM_ENABLE_OPENMP CACHE)  # said once, then gone from old build folders
 endif()
 
 # Environment of every test (tests/CMakeLists.txt); empty today.

@@ -114,11 +114,13 @@ void WorkerPool::run(std::int64_t count, Invoke invoke, void* context) {
   runChunk(0);
   claimAndRun(sequence);
 
-  const auto allDone = [&] { return done_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(chunks); };
+  const auto allDone = [&] {
+    return done_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(chunks);
+  };
   if (!spinUntil(allDone)) {
     callerSleeping_.store(true, std::memory_order_seq_cst);
-    for (std::uint32_t seen = done_.load(std::memory_order_seq_cst); seen != static_cast<std::uint32_t>(chunks);
-         seen = done_.load(std::memory_order_seq_cst))
+    for (std::uint32_t seen = done_.load(std::memory_order_seq_cst);
+         seen != static_cast<std::uint32_t>(chunks); seen = done_.load(std::memory_order_seq_cst))
       done_.wait(seen, std::memory_order_seq_cst);
     callerSleeping_.store(false, std::memory_order_relaxed);
     (void)allDone();  // the acquire of the final count
@@ -134,7 +136,8 @@ void WorkerPool::claimAndRun(std::uint32_t sequence) {
     const int chunks = static_cast<int>((claim >> 16) & 0xffff);
     const int next = static_cast<int>(claim & 0xffff);
     if (next >= chunks) return;
-    if (claim_.compare_exchange_weak(claim, claim + 1, std::memory_order_acq_rel, std::memory_order_acquire)) {
+    if (claim_.compare_exchange_weak(claim, claim + 1, std::memory_order_acq_rel,
+                                     std::memory_order_acquire)) {
       runChunk(next);
       claim = claim_.load(std::memory_order_acquire);
     }

@@ -73,9 +73,12 @@ class WorkerPool {
   template <class Body>
   void forEachChunk(std::int64_t count, Body&& body) {
     using BodyType = std::remove_reference_t<Body>;
-    run(count, [](void* context, std::int64_t begin, std::int64_t end) {
-      (*static_cast<BodyType*>(context))(begin, end);
-    }, const_cast<void*>(static_cast<const void*>(&body)));
+    run(
+        count,
+        [](void* context, std::int64_t begin, std::int64_t end) {
+          (*static_cast<BodyType*>(context))(begin, end);
+        },
+        const_cast<void*>(static_cast<const void*>(&body)));
   }
 
  private:
@@ -101,8 +104,8 @@ class WorkerPool {
   std::uint32_t sequence_ = 0;              ///< caller only: the last job's number
   /// sequence << 32 | chunks << 16 | next chunk to claim.
   std::atomic<std::uint64_t> claim_{0};
-  std::atomic<std::uint32_t> wake_{0};   ///< the sequence of the newest job (futex word)
-  std::atomic<std::uint32_t> done_{0};   ///< chunks of the current job finished (futex word)
+  std::atomic<std::uint32_t> wake_{0};       ///< the sequence of the newest job (futex word)
+  std::atomic<std::uint32_t> done_{0};       ///< chunks of the current job finished (futex word)
   std::atomic<int> sleepers_{0};             ///< workers blocked (or about to block) on wake_
   std::atomic<bool> callerSleeping_{false};  ///< the caller blocked (or about to) on done_
   std::atomic<bool> busy_{false};

@@ -78,7 +78,8 @@ TEST(WorkerPool, ManyLoopsReuseTheSameWorkers) {
     parallelFor(&pool, 1, 16, [&](std::int64_t i) { perIndex[static_cast<std::size_t>(i)] = i + round; });
     for (std::int64_t v : perIndex) sum[static_cast<std::size_t>(round)] += v;
   }
-  for (int round = 0; round < 20'000; ++round) ASSERT_EQ(sum[static_cast<std::size_t>(round)], 120 + 16 * round);
+  for (int round = 0; round < 20'000; ++round)
+    ASSERT_EQ(sum[static_cast<std::size_t>(round)], 120 + 16 * round);
   EXPECT_LE(pool.startedWorkers(), 2);
 }
 

@@ -24,7 +24,6 @@
 #include <cstdio>
 #include <thread>
 
-
 namespace polydem::app {
 namespace {
 

@@ -41,7 +41,8 @@ World::World(const WorldSettings& settings) : settings_(settings) {
 
 std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
                              double density, Vec2 velocity, double angularVelocity) {
-  if (bodyShape.vertices.size() < 3 || bodyShape.vertices.size() > static_cast<std::size_t>(kMaxPolygonCorners))
+  if (bodyShape.vertices.size() < 3 ||
+      bodyShape.vertices.size() > static_cast<std::size_t>(kMaxPolygonCorners))
     throw std::invalid_argument("a body needs 3 to 64 corners");
   if (!isStrictlyConvexCounterClockwise(bodyShape))
     throw std::invalid_argument("a body must be a strictly convex polygon with counter-clockwise corners");
@@ -116,7 +117,8 @@ std::size_t World::indexOf(std::uint32_t tag) const {
 
 void World::setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVelocity) {
   const std::size_t i = indexOf(tag);
-  if (motion_[i] != Motion::Driven) throw std::invalid_argument("body " + std::to_string(tag) + " is not driven");
+  if (motion_[i] != Motion::Driven)
+    throw std::invalid_argument("body " + std::to_string(tag) + " is not driven");
   vx_[i] = velocity.x;
   vy_[i] = velocity.y;
   omega_[i] = angularVelocity;
@@ -349,7 +351,8 @@ void World::rebuildCandidates() {
       if (dx * dx + dy * dy < reach * reach) addPair(static_cast<std::uint32_t>(w), circleBody_[c]);
     }
   }
-  std::sort(newPairs_.begin(), newPairs_.end(), [](const NewPair& l, const NewPair& r) { return l.key < r.key; });
+  std::sort(newPairs_.begin(), newPairs_.end(),
+            [](const NewPair& l, const NewPair& r) { return l.key < r.key; });
 
   // Merge with the old list (also sorted by key): surviving pairs keep their history.
   std::vector<PairHistory> history(newPairs_.size(), PairHistory{0.0, 0.0});
@@ -410,53 +413,55 @@ void World::computePairForces() {
   const double dt = settings_.timeStep;
   const ContactParams* const contactTable = contactTable_.data();
   const std::uint32_t materialCount = materialCount_;
-  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()), [&](std::int64_t p) {
-    const std::uint32_t a = pairA_[p];
-    const std::uint32_t b = pairB_[p];
-    const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
-    const OverlapAreaNormalLaw::Params& normalParams = params.normal;
-    const CundallStrackTangentialLaw::Params& tangentialParams = params.tangential;
-    const Vec2 centreA{x_[a], y_[a]};
-    const Vec2 centreB{x_[b], y_[b]};
-    const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a], worldVertexY_.data() + vertexBegin_[a],
-                            static_cast<int>(vertexCount_[a])};
-    const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b], worldVertexY_.data() + vertexBegin_[b],
-                            static_cast<int>(vertexCount_[b])};
-    Overlap overlap;
-    if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
-      pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
-      pairHistory_[p].previousArea = 0.0;
-      pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
-      pairInfo_[p].area = 0.0;
-      return;
-    }
-    const Vec2 rA = overlap.centroid - centreA;
-    const Vec2 rB = overlap.centroid - centreB;
-    const double lengthA = length(rA);
-    const double lengthB = length(rB);
-    // l of the paper; kept away from 0 so a pathological overlap stays finite for the
-    // blow-up diagnosis instead of turning into NaN here.
-    const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
-    const double inverseReducedMass = inverseMass_[a] + inverseMass_[b];
-    const double normalForce =
-        OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairHistory_[p].previousArea, dt,
-                                       characteristicLength, 1.0 / inverseReducedMass);
-    const Vec2 n = overlap.normal;
-    const Vec2 t = perpendicular(n);
-    const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
-    const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
-    const double slidingVelocity = dot(velocityA - velocityB, t);
-    const double inverseTangentialMass = inverseReducedMass + lengthA * lengthA * inverseInertia_[a] +
-                                         lengthB * lengthB * inverseInertia_[b];
-    const CundallStrackTangentialLaw::Result tangential = CundallStrackTangentialLaw::evaluate(
-        tangentialParams, pairHistory_[p].spring, slidingVelocity, dt, normalForce, 1.0 / inverseTangentialMass,
-        normalParams.youngModulus);
-    const Vec2 forceOnA = tangential.force * t - normalForce * n;
-    pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
-    pairHistory_[p].spring = tangential.spring;
-    pairHistory_[p].previousArea = overlap.area;
-    pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
-  });
+  parallelFor(
+      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()),
+      [&](std::int64_t p) {
+        const std::uint32_t a = pairA_[p];
+        const std::uint32_t b = pairB_[p];
+        const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
+        const OverlapAreaNormalLaw::Params& normalParams = params.normal;
+        const CundallStrackTangentialLaw::Params& tangentialParams = params.tangential;
+        const Vec2 centreA{x_[a], y_[a]};
+        const Vec2 centreB{x_[b], y_[b]};
+        const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a],
+                                worldVertexY_.data() + vertexBegin_[a], static_cast<int>(vertexCount_[a])};
+        const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b],
+                                worldVertexY_.data() + vertexBegin_[b], static_cast<int>(vertexCount_[b])};
+        Overlap overlap;
+        if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
+          pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
+          pairHistory_[p].previousArea = 0.0;
+          pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
+          pairInfo_[p].area = 0.0;
+          return;
+        }
+        const Vec2 rA = overlap.centroid - centreA;
+        const Vec2 rB = overlap.centroid - centreB;
+        const double lengthA = length(rA);
+        const double lengthB = length(rB);
+        // l of the paper; kept away from 0 so a pathological overlap stays finite for the
+        // blow-up diagnosis instead of turning into NaN here.
+        const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
+        const double inverseReducedMass = inverseMass_[a] + inverseMass_[b];
+        const double normalForce =
+            OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairHistory_[p].previousArea, dt,
+                                           characteristicLength, 1.0 / inverseReducedMass);
+        const Vec2 n = overlap.normal;
+        const Vec2 t = perpendicular(n);
+        const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
+        const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
+        const double slidingVelocity = dot(velocityA - velocityB, t);
+        const double inverseTangentialMass = inverseReducedMass + lengthA * lengthA * inverseInertia_[a] +
+                                             lengthB * lengthB * inverseInertia_[b];
+        const CundallStrackTangentialLaw::Result tangential = CundallStrackTangentialLaw::evaluate(
+            tangentialParams, pairHistory_[p].spring, slidingVelocity, dt, normalForce,
+            1.0 / inverseTangentialMass, normalParams.youngModulus);
+        const Vec2 forceOnA = tangential.force * t - normalForce * n;
+        pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
+        pairHistory_[p].spring = tangential.spring;
+        pairHistory_[p].previousArea = overlap.area;
+        pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
+      });
 }
 
 void World::gatherForcesOf(std::int64_t i) {
@@ -652,7 +657,8 @@ double World::kineticEnergy() const {
   double energy = 0.0;
   for (std::size_t i = 0; i < tag_.size(); ++i) {
     if (motion_[i] != Motion::Dynamic) continue;
-    energy += 0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * omega_[i] * omega_[i];
+    energy +=
+        0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * omega_[i] * omega_[i];
   }
   return energy;
 }
@@ -680,9 +686,10 @@ NumericalProblem World::findNumericalProblem(double maxOverlapFraction) const {
     const double values[] = {x_[i], y_[i], angle_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i], torque_[i]};
     for (double v : values) {
       if (std::isfinite(v)) continue;
-      std::snprintf(text, sizeof(text),
-                    "body %u has a non-finite state: position (%g, %g), velocity (%g, %g), omega %g, force (%g, %g)",
-                    tag_[i], x_[i], y_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i]);
+      std::snprintf(
+          text, sizeof(text),
+          "body %u has a non-finite state: position (%g, %g), velocity (%g, %g), omega %g, force (%g, %g)",
+          tag_[i], x_[i], y_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i]);
       problem.kind = NumericalProblem::Kind::NotFinite;
       problem.tagA = tag_[i];
       problem.description = when + text;
@@ -717,7 +724,8 @@ std::uint64_t World::stateHash() const {
     const std::uint32_t i = indexOfTag_[tag];
     if (i == kNoIndex) continue;
     h.add(tag);
-    for (double v : {x_[i], y_[i], angle_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i], torque_[i]}) h.add(v);
+    for (double v : {x_[i], y_[i], angle_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i], torque_[i]})
+      h.add(v);
   }
   for (std::size_t p = 0; p < pairKey_.size(); ++p) {
     if (!(pairHistory_[p].previousArea > 0.0)) continue;

@@ -55,11 +55,11 @@ enum class Motion : std::uint8_t {
 };
 
 struct WorldSettings {
-  double timeStep = 2.5e-6;         ///< dt (s)
-  Vec2 gravity{0.0, -9.81};         ///< m/s^2
-  ContactParams contact;            ///< the contact law's parameters
-  double verletSkin = 5e-4;         ///< extra reach of the candidate list (m)
-  int threads = 1;                  ///< threads for the step, the calling thread included
+  double timeStep = 2.5e-6;  ///< dt (s)
+  Vec2 gravity{0.0, -9.81};  ///< m/s^2
+  ContactParams contact;     ///< the contact law's parameters
+  double verletSkin = 5e-4;  ///< extra reach of the candidate list (m)
+  int threads = 1;           ///< threads for the step, the calling thread included
   /// Loops shorter than this run on the calling thread whatever `threads` says (waking
   /// the workers costs more than it saves there). Results do not depend on it.
   std::int64_t minParallelIterations = 4096;
@@ -68,27 +68,27 @@ struct WorldSettings {
 struct BodyState {
   std::uint32_t tag = 0;
   Motion motion = Motion::Dynamic;
-  Vec2 position;              ///< centre of mass (m)
-  double angle = 0.0;         ///< cumulative rotation (rad), never wrapped
-  Vec2 velocity;              ///< m/s
-  double angularVelocity = 0; ///< rad/s
-  Vec2 force;                 ///< N: contacts (+ gravity for dynamic bodies) of the last step
-  double torque = 0.0;        ///< N m
-  double mass = 0.0;          ///< kg (infinite for walls and driven bodies)
-  double momentOfInertia = 0; ///< kg m^2 about the centre of mass (infinite likewise)
-  double area = 0.0;          ///< m^2
-  double boundingRadius = 0;  ///< m, about the centre of mass
+  Vec2 position;               ///< centre of mass (m)
+  double angle = 0.0;          ///< cumulative rotation (rad), never wrapped
+  Vec2 velocity;               ///< m/s
+  double angularVelocity = 0;  ///< rad/s
+  Vec2 force;                  ///< N: contacts (+ gravity for dynamic bodies) of the last step
+  double torque = 0.0;         ///< N m
+  double mass = 0.0;           ///< kg (infinite for walls and driven bodies)
+  double momentOfInertia = 0;  ///< kg m^2 about the centre of mass (infinite likewise)
+  double area = 0.0;           ///< m^2
+  double boundingRadius = 0;   ///< m, about the centre of mass
 };
 
 struct ContactRecord {
-  std::uint32_t tagA = 0;      ///< lower tag
-  std::uint32_t tagB = 0;      ///< higher tag
-  double area = 0.0;           ///< overlap area (m^2)
-  Vec2 point;                  ///< overlap centroid, where the force acts (m)
-  Vec2 normal;                 ///< unit, from A to B
-  double normalForce = 0.0;    ///< F_N (N), >= 0
-  double tangentialForce = 0;  ///< F_T (N) along t = n turned +90 deg; force on A is -F_N n + F_T t
-  double tangentialSpring = 0; ///< Cundall-Strack spring S (N)
+  std::uint32_t tagA = 0;       ///< lower tag
+  std::uint32_t tagB = 0;       ///< higher tag
+  double area = 0.0;            ///< overlap area (m^2)
+  Vec2 point;                   ///< overlap centroid, where the force acts (m)
+  Vec2 normal;                  ///< unit, from A to B
+  double normalForce = 0.0;     ///< F_N (N), >= 0
+  double tangentialForce = 0;   ///< F_T (N) along t = n turned +90 deg; force on A is -F_N n + F_T t
+  double tangentialSpring = 0;  ///< Cundall-Strack spring S (N)
 };
 
 /// What findNumericalProblem found, with the tags and values for the message.
@@ -255,8 +255,8 @@ class World {
 
   // Candidate pairs sorted by key = (lower tag << 32) | higher tag.
   struct PairHistory {
-    double spring;        ///< Cundall-Strack S (N)
-    double previousArea;  ///< overlap area one step ago (m^2); 0 when not touching
+    double spring;                ///< Cundall-Strack S (N)
+    double previousArea;          ///< overlap area one step ago (m^2); 0 when not touching
     OverlapCache overlapCache{};  ///< the overlap kernel's memory of the pair (no physics)
   };
   struct PairResult {

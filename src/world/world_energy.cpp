@@ -85,8 +85,7 @@ void World::accountStepEnergy() {
   const std::size_t pairs = pairKey_.size();
   pairStepWork_.resize(pairs);
   parallelFor(
-      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairs),
-      [&](std::int64_t p) {
+      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairs), [&](std::int64_t p) {
         const std::uint32_t a = pairA_[p];
         const std::uint32_t b = pairB_[p];
         const Vec2 velocityA{vx_[a], vy_[a]};

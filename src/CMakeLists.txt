@@ -18,16 +18,35 @@ add_dependencies(polydem_version polydem_version_stamp)
 target_include_directories(polydem_version PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(polydem_version PRIVATE polydem::options)
 
-add_library(polydem_core
+# One target per layer, each linking only the layers below it (ARCHITECTURE.md, "Layers";
+# scripts/check_layers.sh refuses an #include that runs upward):
+#   geometry <- broadphase, contact (header-only) <- world <- scenario, analysis <- io
+add_library(polydem_geometry
   geometry/convex_polygon.cpp
   geometry/overlap.cpp
   geometry/overlap_cache.cpp
   geometry/overlap_features.cpp
-  broadphase/candidate_pairs.cpp
+)
+add_library(polydem::geometry ALIAS polydem_geometry)
+target_include_directories(polydem_geometry PUBLIC
+  ${PROJECT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(polydem_geometry PUBLIC polydem::options)
+
+add_library(polydem_broadphase broadphase/candidate_pairs.cpp)
+add_library(polydem::broadphase ALIAS polydem_broadphase)
+target_link_libraries(polydem_broadphase PUBLIC polydem::geometry)
+
+add_library(polydem_world
   world/worker_pool.cpp
   world/world.cpp
   world/world_serialization.cpp
   world/world_energy.cpp
+)
+add_library(polydem::world ALIAS polydem_world)
+target_link_libraries(polydem_world PUBLIC polydem::broadphase polydem::geometry)
+
+add_library(polydem_scenario
   scenario/packing.cpp
   scenario/bed.cpp
   scenario/pullout.cpp
@@ -35,11 +54,13 @@ add_library(polydem_core
   scenario/presets.cpp
   scenario/scene.cpp
 )
+add_library(polydem::scenario ALIAS polydem_scenario)
+target_link_libraries(polydem_scenario PUBLIC polydem::world)
+
+# The engine below the file formats, for the tests and tools that want all of it.
+add_library(polydem_core INTERFACE)
 add_library(polydem::core ALIAS polydem_core)
-target_include_directories(polydem_core PUBLIC
-  ${PROJECT_SOURCE_DIR}/include
-  ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(polydem_core PUBLIC polydem::options)
+target_link_libraries(polydem_core INTERFACE polydem::scenario)
 
 # Files and formats: configuration (toml++), and later CSV, VTK, images.
 find_package(tomlplusplus REQUIRED)
@@ -67,7 +88,7 @@ add_library(polydem_analysis
   analysis/fields.cpp
 )
 add_library(polydem::analysis ALIAS polydem_analysis)
-target_link_libraries(polydem_analysis PUBLIC polydem::core)
+target_link_libraries(polydem_analysis PUBLIC polydem::world)
 
 # Figures as PNG images (line plots, grain pictures, force roses): Cairo draws, PLplot
 # (extcairo device) lays out the axes of line plots; found with pkg-config as imported

@@ -37,7 +37,7 @@ polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
           validation/test_conservation.cpp)
 
-# Configuration loader and the polydem command line (issue: the pullout experiment end to end).
+# Configuration loader and the polydem command line.
 polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
 foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs sweep)
   add_test(NAME cli_${cli_test}
@@ -47,6 +47,11 @@ foreach(cli_test bad_input run_directory resume_after_kill bench settling output
     set_tests_properties(cli_${cli_test} PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
   endif()
 endforeach()
+
+# The layers of src/ (scripts/check_layers.sh): the check passes here and refuses an
+# upward include in a scratch tree.
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS unit TIMEOUT 60)
 
 # Golden tests (tests/golden/README.md): today's numbers, compared bit for bit; a change
 # of bits needs the kEngineRevision bump and the regenerated goldens together.
@@ -62,7 +67,7 @@ if(POLYDEM_TEST_ENVIRONMENT)
   set_tests_properties(cli_golden_pullout PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
 endif()
 
-# Provenance (issue 15, item 4): --version, the version and commit in run.log, run.toml,
+# Provenance: --version, the version and commit in run.log, run.toml,
 # summary.json and the figures; and `cmake --install` into a scratch prefix.
 add_test(NAME cli_provenance
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_provenance.sh $<TARGET_FILE:polydem> ${CMAKE_COMMAND}
@@ -75,8 +80,8 @@ if(POLYDEM_TEST_ENVIRONMENT)
   set_tests_properties(cli_provenance cli_install PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
 endif()
 
-# Scene mode: the examples run and their physics checked from their tables (issue:
-# scenes from files), resume, grains from other runs, bad scene files.
+# Scene mode: the examples run and their physics checked from their tables,
+# resume, grains from other runs, bad scene files.
 add_test(NAME cli_scene
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_scene.sh $<TARGET_FILE:polydem> ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(cli_scene PROPERTIES LABELS cli TIMEOUT 600)
@@ -85,13 +90,13 @@ set_tests_properties(cli_scene PROPERTIES LABELS cli TIMEOUT 600)
 polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io)
 target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/io/check_vtp.py")
 
-# The bed as a LAMMPS data file for the comparison with body/rounded/polygon (issue: performance).
+# The bed as a LAMMPS data file for the comparison with body/rounded/polygon.
 polydem_add_test(test_lammps_data LABEL unit SOURCES io/test_lammps_data.cpp LIBS polydem::io)
 
-# Force-curve analysis: peak, phases by curvature, linear fit, CSV reader (issue: analysis).
+# Force-curve analysis: peak, phases by curvature, linear fit, CSV reader.
 polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.cpp LIBS polydem::analysis)
 
-# Local porosity field and sampling-box statistics (issue: fields and boxes).
+# Local porosity field and sampling-box statistics.
 polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS polydem::analysis)
 
 # boxes.csv rows, its reader and the few-grain warnings.
@@ -103,10 +108,10 @@ polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp L
 # polydem sweep's grid, --part shares and its table read from summary.json.
 polydem_add_test(test_sweep LABEL unit SOURCES io/test_sweep.cpp LIBS polydem::io)
 
-# Cone side angle alpha of the co-moving structure (paper appendix; issue: analysis).
+# Cone side angle alpha of the co-moving structure (paper appendix).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
 
-# PNG figures: line plots, grain pictures, force roses, read back with Cairo (issue: figures).
+# PNG figures: line plots, grain pictures, force roses, read back with Cairo.
 # libpng reads the figures' text chunks back (independently of the writer's CRC code).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(POLYDEM_LIBPNG REQUIRED IMPORTED_TARGET libpng)

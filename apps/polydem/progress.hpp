@@ -1,7 +1,7 @@
 // Progress on stderr: one updating line on a terminal, a plain line every few seconds
 // otherwise (logs of batch jobs stay readable).
 //
-// Honest estimates (issue 15, item 5). Work is counted in particle-steps (steps times
+// Honest estimates. Work is counted in particle-steps (steps times
 // the grains they move), because the cost of a step grows with the grains in it: the
 // paper preset deposits 3250 grains first and then steps 12150 for the rest of the run,
 // so counting steps made the first stage look four times as expensive as it was, and

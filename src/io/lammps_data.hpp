@@ -33,7 +33,7 @@ struct LammpsBox {
 
 struct LammpsDataSettings {
   /// Rounding radius of a grain / its smallest centroid-to-edge distance. 0.05 as in
-  /// the LAMMPS runs the issue quotes (there 5 % of the circum-radius).
+  /// the LAMMPS runs measured for the comparison (there 5 % of the circum-radius).
   double roundingFraction = 0.05;
   /// Extra inset of the rounded outline (m). polydem's force is in the overlap area,
   /// so its settled corner contacts reach micrometres deep (median sqrt(2 A) 22 um in

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The layers of src/ and what each may include (ARCHITECTURE.md, "Layers"); an #include
+# of a higher layer fails. apps/, tests/, bench/ and fuzz/ sit above every layer.
+# Usage: scripts/check_layers.sh [ROOT]   (ROOT: the tree to check, default this one;
+# non-zero on a violation)
+set -euo pipefail
+cd "${1:-$(dirname "$0")/..}"
+
+declare -A allowed=(
+  [geometry]="geometry polydem"
+  [broadphase]="broadphase geometry polydem"
+  [contact]="contact geometry polydem"
+  [world]="world broadphase contact geometry polydem"
+  [analysis]="analysis world broadphase contact geometry polydem"
+  [scenario]="scenario world broadphase contact geometry polydem"
+  [version]="version"
+  [io]="io scenario analysis version world broadphase contact geometry polydem"
+)
+
+status=0
+for dir in src/*/; do
+  layer=$(basename "$dir")
+  if [[ -z ${allowed[$layer]+set} ]]; then
+    echo "check_layers: $dir is not a known layer; add it to scripts/check_layers.sh and ARCHITECTURE.md" >&2
+    status=1
+    continue
+  fi
+  while IFS=: read -r file line text; do
+    target=$(sed -E 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"([^/"]+)\/.*/\1/' <<<"$text")
+    [[ $target == "$text" ]] && continue  # an include without a folder (same directory)
+    if [[ " ${allowed[$layer]} " != *" $target "* ]]; then
+      echo "check_layers: $file:$line: layer '$layer' includes '$target/', a layer above it or beside it" >&2
+      echo "  (allowed for $layer: ${allowed[$layer]})" >&2
+      status=1
+    fi
+  done < <(grep -nE '^[[:space:]]*#[[:space:]]*include[[:space:]]*"' "$dir"*.{hpp,cpp} 2>/dev/null || true)
+done
+if [[ $status -eq 0 ]]; then echo "check_layers: every include of src/ runs downward"; fi
+exit $status

@@ -48,6 +48,12 @@ foreach(cli_test bad_input run_directory resume_after_kill bench settling output
   endif()
 endforeach()
 
+# The key reference docs/configuration.md is what `polydem config --reference` prints.
+add_test(NAME config_reference
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_reference.sh $<TARGET_FILE:polydem>
+          ${PROJECT_SOURCE_DIR}/docs/configuration.md)
+set_tests_properties(config_reference PROPERTIES LABELS cli TIMEOUT 120)
+
 # The layers of src/ (scripts/check_layers.sh): the check passes here and refuses an
 # upward include in a scratch tree.
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_layers.sh ${PROJECT_SOURCE_DIR})

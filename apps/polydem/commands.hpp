@@ -47,6 +47,9 @@ int runSceneCommand(const RunArguments& args);
 /// `polydem resume DIR` of a scene run (its run.toml is a scene).
 int resumeSceneCommand(RunDirectory& dir, int threads);
 int presetsCommand();
+/// `polydem config [--preset NAME] [--set K=V]...`: the resolved configuration as run.toml
+/// writes it (default preset when none is named); `--reference`: every key as Markdown.
+int configCommand(const std::string& preset, const std::vector<std::string>& overrides, bool reference);
 
 struct BenchArguments {
   int grains = 12000;

@@ -47,6 +47,15 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
 
   CLI::App* presets = app.add_subcommand("presets", "list the presets");
+  std::string configPreset;
+  std::vector<std::string> configOverrides;
+  bool configReferenceWanted = false;
+  CLI::App* config = app.add_subcommand(
+      "config", "print a preset with every key resolved (as run.toml), or the reference of every key");
+  config->add_option("--preset", configPreset, "the preset to print (default: default)");
+  config->add_option("--set", configOverrides, "override a key, KEY=VALUE (repeatable)");
+  config->add_flag("--reference", configReferenceWanted,
+                   "every key with unit, allowed values, default, meaning (Markdown)");
 
   std::string analyzeDirectory;
   ForceCsvArguments forceCsvArgs;
@@ -151,6 +160,7 @@ int main(int argc, char** argv) {
     if (run->parsed()) return runCommand(runArgs);
     if (resume->parsed()) return resumeCommand(resumeArgs);
     if (presets->parsed()) return presetsCommand();
+    if (config->parsed()) return configCommand(configPreset, configOverrides, configReferenceWanted);
     if (analyze->parsed()) {
       if (analyzeDirectory.empty() == forceCsvArgs.file.empty()) {
         std::fprintf(stderr, "polydem: error: analyze needs either a run directory or --force-csv FILE\n");

@@ -443,4 +443,20 @@ int presetsCommand() {
   return kExitOk;
 }
 
+int configCommand(const std::string& preset, const std::vector<std::string>& overrides, bool reference) {
+  if (reference) {
+    if (!preset.empty() || !overrides.empty())
+      throw ConfigError("config --reference lists every key; it takes no --preset or --set");
+    std::fputs(configReference().c_str(), stdout);
+    return kExitOk;
+  }
+  const std::string name = preset.empty() ? "default" : preset;
+  auto config = presetConfig(name);
+  if (!config) throw ConfigError("unknown preset '" + name + "'; `polydem presets` lists them");
+  for (const std::string& assignment : overrides) applyOverride(*config, assignment);
+  validateConfig(*config);
+  std::fputs(writeConfig(*config).c_str(), stdout);
+  return kExitOk;
+}
+
 }  // namespace polydem::app

@@ -50,6 +50,11 @@ std::string writeConfig(const RunConfig& config);
 /// order of writeConfig.
 std::vector<std::pair<std::string, std::string>> configValues(const RunConfig& config);
 
+/// The reference of every key as Markdown (docs/configuration.md is this text): per table
+/// the keys with unit, allowed values, default (RunConfig's own, the paper's setup) and
+/// meaning, generated from the key table so that it cannot drift from what is read.
+std::string configReference();
+
 /// Every key as "table.key", in the order of writeConfig.
 std::vector<std::string> configKeys();
 

@@ -159,6 +159,7 @@ struct Key {
   std::string unit;
   std::string help;
   bool required = false;  ///< a file must give it (a scene's duration and dt)
+  std::string rangeText;  ///< the allowed values in words, for the key reference; empty: any
   /// Reads `node` into the config; `shown` is the name for messages, `at` the position.
   std::function<void(Config&, const toml::node& node, const std::string& shown, const std::string& at)> read;
   std::function<std::string(const Config&)> write;
@@ -182,6 +183,8 @@ Key<Config> makeKeyOf(std::string name, Access access, std::string unit, std::st
   key.name = std::move(name);
   key.unit = std::move(unit);
   key.help = std::move(help);
+  if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) key.rangeText = describe(range);
+  if constexpr (std::is_same_v<T, std::vector<double>>) key.rangeText = "each " + describe(range);
   key.read = [access](Config& c, const toml::node& node, const std::string& shown, const std::string& at) {
     access(c) = readTomlValue<T>(node, shown, at);
   };

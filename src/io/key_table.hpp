@@ -190,6 +190,7 @@ Key<Config> makeKeyOf(std::string name, Access access, std::string unit, std::st
   };
   key.write = [access](const Config& c) { return writeTomlValue<T>(access(c)); };
   key.check = [access, range](const Config& c, const std::string& shown) {
+    (void)range;  // only numbers have a range; clang warns of the capture for the others
     const T& value = access(c);
     if constexpr (std::is_same_v<T, std::vector<double>>) {
       for (double v : value)

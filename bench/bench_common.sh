@@ -46,7 +46,7 @@ machine_description() {
   echo "- compiler: ${compiler:-unknown} ($("${compiler:-c++}" --version 2>/dev/null | head -n 1))"
   echo "- build: $build_type, flags '${flags# }' (plus the project's -ffp-contract=off)"
   echo "- polydem commit: $(git -C "$REPO_DIR" rev-parse --short HEAD 2>/dev/null)$(git -C "$REPO_DIR" diff --quiet HEAD 2>/dev/null || echo ' (with uncommitted changes)')"
-  echo "- threads: polydem's own pool (waits spin at most 10 us, then sleep; src/world/worker_pool.hpp)"
+  echo "- threads: polydem's own pool (waits spin at most 10 us, then sleep; src/world/thread_pool.hpp)"
   echo "- load average at the start: $(cut -d' ' -f1-3 /proc/loadavg) (other processes share the cores when it exceeds the core count)"
 }
 

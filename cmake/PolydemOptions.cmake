@@ -17,14 +17,14 @@ if(POLYDEM_SANITIZE)
                                                    -fno-sanitize-recover=all)
   target_link_options(polydem_options INTERFACE -fsanitize=${POLYDEM_SANITIZE})
 endif()
-# The step's threads are its own pool (src/world/worker_pool.hpp), std::thread and
+# The step's threads are its own pool (src/world/thread_pool.hpp), std::thread and
 # std::atomic: no OpenMP runtime, and the thread sanitizer sees every synchronisation
 # without a runtime-specific tool.
 find_package(Threads REQUIRED)
 target_link_libraries(polydem_options INTERFACE Threads::Threads)
 if(DEFINED POLYDEM_ENABLE_OPENMP)
   message(WARNING "POLYDEM_ENABLE_OPENMP is ignored: polydem no longer uses OpenMP "
-                  "(the step runs on its own thread pool, src/world/worker_pool.hpp)")
+                  "(the step runs on its own thread pool, src/world/thread_pool.hpp)")
   unset(POLYDEM_ENABLE_OPENMP CACHE)  # said once, then gone from old build folders
 endif()
 

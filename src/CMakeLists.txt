@@ -38,7 +38,7 @@ add_library(polydem::broadphase ALIAS polydem_broadphase)
 target_link_libraries(polydem_broadphase PUBLIC polydem::geometry)
 
 add_library(polydem_world
-  world/worker_pool.cpp
+  world/thread_pool.cpp
   world/world.cpp
   world/world_serialization.cpp
   world/world_energy.cpp

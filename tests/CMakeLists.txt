@@ -25,7 +25,7 @@ polydem_add_test(test_geometry LABEL unit
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp world/test_step_profile.cpp)
 # The step's thread pool; no timing asserted, a hang ends at the timeout.
-polydem_add_test(test_worker_pool LABEL unit SOURCES world/test_worker_pool.cpp)
+polydem_add_test(test_thread_pool LABEL unit SOURCES world/test_thread_pool.cpp)
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)

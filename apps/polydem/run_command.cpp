@@ -16,7 +16,7 @@
 #include "scenario/pullout.hpp"
 #include "version/version.hpp"
 #include "world/byte_stream.hpp"
-#include "world/worker_pool.hpp"
+#include "world/thread_pool.hpp"
 
 #include <chrono>
 #include <cmath>

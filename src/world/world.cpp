@@ -2,7 +2,7 @@
 
 #include "geometry/fast_sincos.hpp"
 #include "world/fnv_hash.hpp"
-#include "world/worker_pool.hpp"
+#include "world/thread_pool.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -36,7 +36,7 @@ World::World(const WorldSettings& settings) : settings_(settings) {
   if (!(settings.verletSkin >= 0.0)) throw std::invalid_argument("Verlet skin must be >= 0");
   if (settings.threads < 1) throw std::invalid_argument("threads must be >= 1");
   contactTable_.assign(1, settings.contact);
-  pool_ = std::make_shared<WorkerPool>(settings.threads);  // its threads start at the first parallel loop
+  pool_ = std::make_shared<ThreadPool>(settings.threads);  // its threads start at the first parallel loop
 }
 
 std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
@@ -171,7 +171,7 @@ void World::setThreads(int threads, std::int64_t minParallelIterations) {
   if (threads < 1) throw std::invalid_argument("threads must be >= 1");
   settings_.threads = threads;
   settings_.minParallelIterations = minParallelIterations;
-  if (!pool_ || pool_->threads() != threads) pool_ = std::make_shared<WorkerPool>(threads);
+  if (!pool_ || pool_->threads() != threads) pool_ = std::make_shared<ThreadPool>(threads);
 }
 
 void World::setTimeStep(double dt) {

@@ -10,7 +10,7 @@
 //   5. gather: each body sums its pairs in tag-key order (+ gravity)
 //   6. kick:          v += F/m dt/2
 // Steps 1, 2, 4, 5, 6 are loops over independent records, run on the World's
-// WorkerPool in static chunks (world/worker_pool.hpp); no atomics on sums and no
+// ThreadPool in static chunks (world/thread_pool.hpp); no atomics on sums and no
 // reduction whose order depends on the schedule, so the state is bit-identical for any
 // thread count. An unprofiled step makes three dispatches: 1+2+list check, 4, 5+6.
 //
@@ -29,7 +29,7 @@
 #include "geometry/overlap.hpp"
 #include "world/energy_ledger.hpp"
 #include "world/step_profile.hpp"
-#include "world/worker_pool.hpp"
+#include "world/thread_pool.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -235,8 +235,8 @@ class World {
   StepProfile* profile_ = nullptr;  ///< not state: not serialized, not hashed
   /// The threads of the step (not state either). Shared by copies of a World: a copy
   /// stepped while the original steps on another thread finds the pool busy and runs
-  /// its loops inline (WorkerPool's defined behaviour), so that is safe, only slower.
-  std::shared_ptr<WorkerPool> pool_;
+  /// its loops inline (ThreadPool's defined behaviour), so that is safe, only slower.
+  std::shared_ptr<ThreadPool> pool_;
 
   // Bodies, structure of arrays. Hot: kinematics and forces.
   std::vector<double> x_, y_, angle_, vx_, vy_, omega_;

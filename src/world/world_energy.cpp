@@ -5,7 +5,7 @@
 // velocities of that evaluation: the pair loop itself does not change with the ledger.
 // Per pair in parallel into its own record, then one sum in key order (pairs) and tag
 // order (bodies): bit-identical on any number of threads.
-#include "world/worker_pool.hpp"
+#include "world/thread_pool.hpp"
 #include "world/world.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// WorkerPool: the threads that run the step's loops, created once and woken per loop.
+// ThreadPool: the threads that run the step's loops, created once and woken per loop.
 //
 // A pool of `threads - 1` workers plus the calling thread. A loop of `count` iterations
 // is cut into `chunks = min(threads, count)` contiguous chunks by the static rule of
@@ -19,7 +19,7 @@
 // OMP_WAIT_POLICY=passive), and a chunk assigned to a descheduled thread waits for
 // it, so a 2-thread run beside one busy process fell to a third of a 1-thread run.
 //
-// Defined behaviour (tests/world/test_worker_pool.cpp):
+// Defined behaviour (tests/world/test_thread_pool.cpp):
 // - count 0 calls nothing; every iteration runs exactly once.
 // - An exception in a chunk stops that chunk; the other chunks run to their end; then
 //   the exception of the lowest-numbered chunk that threw is rethrown on the caller
@@ -48,13 +48,13 @@
 
 namespace polydem {
 
-class WorkerPool {
+class ThreadPool {
  public:
   /// A pool for `threads` threads in all (the caller included); no thread starts yet.
-  explicit WorkerPool(int threads);
-  ~WorkerPool();
-  WorkerPool(const WorkerPool&) = delete;
-  WorkerPool& operator=(const WorkerPool&) = delete;
+  explicit ThreadPool(int threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
 
   int threads() const { return threads_; }
   /// Workers started so far (at most threads - 1).
@@ -122,7 +122,7 @@ int hardwareThreads();
 /// (0, count) on the calling thread when the loop is too short to pay for waking the
 /// workers (fewer than `minIterations`, WorldSettings::minParallelIterations).
 template <class Body>
-inline void parallelForChunks(WorkerPool* pool, std::int64_t minIterations, std::int64_t count, Body&& body) {
+inline void parallelForChunks(ThreadPool* pool, std::int64_t minIterations, std::int64_t count, Body&& body) {
   if (count <= 0) return;
   if (pool == nullptr || pool->threads() <= 1 || count < minIterations || count < 2) {
     body(std::int64_t{0}, count);
@@ -133,7 +133,7 @@ inline void parallelForChunks(WorkerPool* pool, std::int64_t minIterations, std:
 
 /// Calls body(i) for every i in [0, count), as parallelForChunks.
 template <class Body>
-inline void parallelFor(WorkerPool* pool, std::int64_t minIterations, std::int64_t count, Body&& body) {
+inline void parallelFor(ThreadPool* pool, std::int64_t minIterations, std::int64_t count, Body&& body) {
   parallelForChunks(pool, minIterations, count, [&body](std::int64_t begin, std::int64_t end) {
     for (std::int64_t i = begin; i < end; ++i) body(i);
   });

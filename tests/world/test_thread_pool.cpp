@@ -1,8 +1,8 @@
-// WorkerPool (src/world/worker_pool.hpp): every iteration exactly once, the static chunk
+// ThreadPool (src/world/thread_pool.hpp): every iteration exactly once, the static chunk
 // rule, reuse across many loops and several Worlds, nesting, concurrent callers, the
 // exception rule, destruction at any point. Nothing here is timed; a hang would show as
 // the test's CTest timeout.
-#include "world/worker_pool.hpp"
+#include "world/thread_pool.hpp"
 #include "world_fixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -21,7 +21,7 @@ namespace {
 
 constexpr std::int64_t kMinIterations = 4096;  // WorldSettings' default inline threshold
 
-std::vector<int> visitCounts(WorkerPool* pool, std::int64_t minIterations, std::int64_t count) {
+std::vector<int> visitCounts(ThreadPool* pool, std::int64_t minIterations, std::int64_t count) {
   std::vector<std::atomic<int>> visits(static_cast<std::size_t>(count));
   parallelFor(pool, minIterations, count, [&](std::int64_t i) { visits[static_cast<std::size_t>(i)]++; });
   std::vector<int> counts;
@@ -29,9 +29,9 @@ std::vector<int> visitCounts(WorkerPool* pool, std::int64_t minIterations, std::
   return counts;
 }
 
-TEST(WorkerPool, VisitsEveryIndexExactlyOnce) {
+TEST(ThreadPool, VisitsEveryIndexExactlyOnce) {
   for (int threads : {1, 2, 3, 8}) {
-    WorkerPool pool(threads);
+    ThreadPool pool(threads);
     for (std::int64_t count : {0, 1, 2, 3, 7, 100, 4095, 4096, 4097, 100'003}) {
       for (std::int64_t minIterations : {std::int64_t{1}, kMinIterations}) {
         const std::vector<int> counts = visitCounts(&pool, minIterations, count);
@@ -43,9 +43,9 @@ TEST(WorkerPool, VisitsEveryIndexExactlyOnce) {
   EXPECT_EQ(visitCounts(nullptr, 1, 50), std::vector<int>(50, 1));  // no pool: inline
 }
 
-TEST(WorkerPool, ChunksFollowTheStaticRule) {
+TEST(ThreadPool, ChunksFollowTheStaticRule) {
   for (int threads : {2, 3, 8}) {
-    WorkerPool pool(threads);
+    ThreadPool pool(threads);
     for (std::int64_t count : {std::int64_t{2}, std::int64_t{5}, std::int64_t{8}, std::int64_t{4097}}) {
       std::mutex mutex;
       std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
@@ -69,8 +69,8 @@ TEST(WorkerPool, ChunksFollowTheStaticRule) {
   }
 }
 
-TEST(WorkerPool, ManyLoopsReuseTheSameWorkers) {
-  WorkerPool pool(3);
+TEST(ThreadPool, ManyLoopsReuseTheSameWorkers) {
+  ThreadPool pool(3);
   EXPECT_EQ(pool.startedWorkers(), 0);  // none before the first parallel loop
   std::vector<std::int64_t> sum(20'000, 0);
   for (int round = 0; round < 20'000; ++round) {
@@ -83,8 +83,8 @@ TEST(WorkerPool, ManyLoopsReuseTheSameWorkers) {
   EXPECT_LE(pool.startedWorkers(), 2);
 }
 
-TEST(WorkerPool, NestedLoopRunsInlineOnItsThread) {
-  WorkerPool pool(3);
+TEST(ThreadPool, NestedLoopRunsInlineOnItsThread) {
+  ThreadPool pool(3);
   std::vector<std::atomic<int>> visits(30 * 30);
   parallelFor(&pool, 1, 30, [&](std::int64_t i) {
     const std::thread::id outer = std::this_thread::get_id();
@@ -96,8 +96,8 @@ TEST(WorkerPool, NestedLoopRunsInlineOnItsThread) {
   for (const auto& v : visits) EXPECT_EQ(v.load(), 1);
 }
 
-TEST(WorkerPool, TwoCallersOnOnePoolBothFinish) {
-  WorkerPool pool(2);
+TEST(ThreadPool, TwoCallersOnOnePoolBothFinish) {
+  ThreadPool pool(2);
   std::vector<std::atomic<int>> a(50'000);
   std::vector<std::atomic<int>> b(50'000);
   auto loops = [&pool](std::vector<std::atomic<int>>& visits) {
@@ -112,16 +112,16 @@ TEST(WorkerPool, TwoCallersOnOnePoolBothFinish) {
   for (const auto& v : b) ASSERT_EQ(v.load(), 200);
 }
 
-TEST(WorkerPool, RethrowsTheLowestThrowingChunkAndStaysUsable) {
+TEST(ThreadPool, RethrowsTheLowestThrowingChunkAndStaysUsable) {
   for (int threads : {2, 3, 8}) {
-    WorkerPool pool(threads);
+    ThreadPool pool(threads);
     const std::int64_t count = 8000;
     std::vector<std::atomic<int>> visits(count);
     // Chunk 1 throws at its first iteration, the last chunk at its last; 2 threads:
     // both are chunk 1, which throws first.
     std::int64_t chunk1 = 0;
     std::int64_t chunk1End = 0;
-    WorkerPool::chunkRange(count, threads, 1, chunk1, chunk1End);
+    ThreadPool::chunkRange(count, threads, 1, chunk1, chunk1End);
     try {
       parallelFor(&pool, 1, count, [&](std::int64_t i) {
         if (i == chunk1) throw std::runtime_error("chunk 1");
@@ -135,10 +135,10 @@ TEST(WorkerPool, RethrowsTheLowestThrowingChunkAndStaysUsable) {
     // The chunks that did not throw ran to their end.
     std::int64_t begin = 0;
     std::int64_t end = 0;
-    WorkerPool::chunkRange(count, threads, 0, begin, end);
+    ThreadPool::chunkRange(count, threads, 0, begin, end);
     for (std::int64_t i = begin; i < end; ++i) ASSERT_EQ(visits[static_cast<std::size_t>(i)].load(), 1);
     for (int c = 2; c + 1 < threads; ++c) {
-      WorkerPool::chunkRange(count, threads, c, begin, end);
+      ThreadPool::chunkRange(count, threads, c, begin, end);
       for (std::int64_t i = begin; i < end; ++i) ASSERT_EQ(visits[static_cast<std::size_t>(i)].load(), 1);
     }
     // And the pool goes on.
@@ -146,15 +146,15 @@ TEST(WorkerPool, RethrowsTheLowestThrowingChunkAndStaysUsable) {
   }
 }
 
-TEST(WorkerPool, DestroyedAtAnyPointWithoutHanging) {
+TEST(ThreadPool, DestroyedAtAnyPointWithoutHanging) {
   for (int round = 0; round < 200; ++round) {
-    { WorkerPool unused(4); }
+    { ThreadPool unused(4); }
     {
-      WorkerPool once(4);
+      ThreadPool once(4);
       EXPECT_EQ(visitCounts(&once, 1, 5), std::vector<int>(5, 1));
     }  // destroyed right after its first loop, workers possibly still spinning or not yet started
     {
-      auto pool = std::make_unique<WorkerPool>(3);
+      auto pool = std::make_unique<ThreadPool>(3);
       EXPECT_THROW(parallelFor(pool.get(), 1, 100, [](std::int64_t) { throw std::runtime_error("x"); }),
                    std::runtime_error);
       pool.reset();  // right after a throwing loop
@@ -162,7 +162,7 @@ TEST(WorkerPool, DestroyedAtAnyPointWithoutHanging) {
   }
 }
 
-TEST(WorkerPool, WorldsOneAfterAnotherAndInsideAPoolMatchOneThread) {
+TEST(ThreadPool, WorldsOneAfterAnotherAndInsideAPoolMatchOneThread) {
   const std::vector<char> snapshot = testing::densePacking(1, 100).serialize();
   World reference = World::deserialize(snapshot.data(), snapshot.size(), 1);
   reference.advance(200);
@@ -176,7 +176,7 @@ TEST(WorkerPool, WorldsOneAfterAnotherAndInsideAPoolMatchOneThread) {
     EXPECT_EQ(world.stateHash(), expected) << threads << " threads";
   }
   // Worlds stepped inside another pool's loop: their own pools run beside it.
-  WorkerPool outer(2);
+  ThreadPool outer(2);
   std::vector<std::uint64_t> hashes(4, 0);
   parallelFor(&outer, 1, 4, [&](std::int64_t k) {
     World world = World::deserialize(snapshot.data(), snapshot.size(), 2);

@@ -1,4 +1,4 @@
-// WorkerPool (worker_pool.hpp has the design and the defined behaviour).
+// ThreadPool (thread_pool.hpp has the design and the defined behaviour).
 //
 // Memory ordering. The caller writes the job (invoke_, context_, count_, chunks_,
 // errors_) and then stores claim_ with release; a thread reads the job only after an
@@ -9,7 +9,7 @@
 // callerSleeping_) before its futex wait, and the notifier reads that announcement after
 // its own store of the futex word; both sides are sequentially consistent, so either the
 // notifier sees the waiter or the waiter's wait sees the new word and does not sleep.
-#include "world/worker_pool.hpp"
+#include "world/thread_pool.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -59,20 +59,20 @@ constexpr std::uint64_t packClaim(std::uint32_t sequence, int chunks, int next) 
 
 }  // namespace
 
-WorkerPool::WorkerPool(int threads) : threads_(threads) {
+ThreadPool::ThreadPool(int threads) : threads_(threads) {
   if (threads < 1) throw std::invalid_argument("threads must be >= 1");
   if (threads > 0xffff) throw std::invalid_argument("threads must be < 65536");
   errors_.resize(static_cast<std::size_t>(threads));
 }
 
-WorkerPool::~WorkerPool() {
+ThreadPool::~ThreadPool() {
   stop_.store(true, std::memory_order_seq_cst);
   wake_.fetch_add(1, std::memory_order_seq_cst);
   wake_.notify_all();
   for (std::thread& worker : workers_) worker.join();
 }
 
-void WorkerPool::startWorkers() {
+void ThreadPool::startWorkers() {
   workers_.reserve(static_cast<std::size_t>(threads_ - 1));
   while (static_cast<int>(workers_.size()) < threads_ - 1) {
     try {
@@ -83,7 +83,7 @@ void WorkerPool::startWorkers() {
   }
 }
 
-void WorkerPool::run(std::int64_t count, Invoke invoke, void* context) {
+void ThreadPool::run(std::int64_t count, Invoke invoke, void* context) {
   if (count <= 0) return;
   const int chunks = static_cast<int>(std::min<std::int64_t>(threads_, count));
   bool idle = false;
@@ -129,7 +129,7 @@ void WorkerPool::run(std::int64_t count, Invoke invoke, void* context) {
     if (errors_[static_cast<std::size_t>(c)]) std::rethrow_exception(errors_[static_cast<std::size_t>(c)]);
 }
 
-void WorkerPool::claimAndRun(std::uint32_t sequence) {
+void ThreadPool::claimAndRun(std::uint32_t sequence) {
   std::uint64_t claim = claim_.load(std::memory_order_acquire);
   for (;;) {
     if (static_cast<std::uint32_t>(claim >> 32) != sequence) return;  // that job is over, a newer one began
@@ -144,7 +144,7 @@ void WorkerPool::claimAndRun(std::uint32_t sequence) {
   }
 }
 
-void WorkerPool::runChunk(int chunk) {
+void ThreadPool::runChunk(int chunk) {
   const int chunks = chunks_;  // read before done_ moves: the job may end with our increment
   std::int64_t begin = 0;
   std::int64_t end = 0;
@@ -159,7 +159,7 @@ void WorkerPool::runChunk(int chunk) {
     done_.notify_all();
 }
 
-void WorkerPool::workerMain(std::uint32_t seen) {
+void ThreadPool::workerMain(std::uint32_t seen) {
   for (;;) {
     const auto woken = [&] { return wake_.load(std::memory_order_acquire) != seen; };
     if (!spinUntil(woken)) {

@@ -496,9 +496,7 @@ void World::gatherForces() {
               [this](std::int64_t i) { gatherForcesOf(i); });
 }
 
-void World::computeForces(StageClock& clock) {
-  const bool stale = candidateListStale();
-  clock.lap(&StepProfile::listCheck);
+void World::pairForcesAfterListCheck(bool stale, StageClock& clock) {
   if (stale) {
     rebuildCandidates();
     clock.lap(&StepProfile::listRebuild);
@@ -506,6 +504,12 @@ void World::computeForces(StageClock& clock) {
   }
   computePairForces();
   clock.lap(&StepProfile::pairForces);
+}
+
+void World::computeForces(StageClock& clock) {
+  const bool stale = candidateListStale();
+  clock.lap(&StepProfile::listCheck);
+  pairForcesAfterListCheck(stale, clock);
   gatherForces();
   clock.lap(&StepProfile::gather);
   forcesCurrent_ = true;
@@ -571,13 +575,7 @@ void World::step() {
     stale = candidateListStale();
     clock.lap(&StepProfile::listCheck);
   }
-  if (stale) {
-    rebuildCandidates();
-    clock.lap(&StepProfile::listRebuild);
-    if (profile_) ++profile_->rebuilds;
-  }
-  computePairForces();
-  clock.lap(&StepProfile::pairForces);
+  pairForcesAfterListCheck(stale, clock);
   if (fuse && !energyLedgerOn_) {
     // Fusion 2: the gather of body i (its own incidence list, pair records that no
     // longer change) and its closing kick. The ledger's accounting needs the half-step

@@ -215,6 +215,8 @@ class World {
   void computePairForces();
   void gatherForces();
   void gatherForcesOf(std::int64_t i);
+  /// The candidate list rebuilt if `stale`, then the pair forces (both steps' paths).
+  void pairForcesAfterListCheck(bool stale, StageClock& clock);
   void computeForces(StageClock& clock);
   /// Everything after the header of a serialized state; no checks beyond sizes.
   static World readBody(ByteReader& reader, int threads);

@@ -6,7 +6,7 @@
 // particle_steps_per_s (grains x steps / wall second) and the contacts per grain.
 // Before timing, 20 steps on T threads must hash equal to 20 steps on one thread:
 // a fast run that is not the same run does not count.
-#include "scenario/bed.hpp"
+#include "io/bed_cache.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -16,7 +16,7 @@
 namespace polydem {
 namespace {
 
-std::filesystem::path cacheDirectory() {
+std::filesystem::path benchCacheDirectory() {
   if (const char* env = std::getenv("POLYDEM_BED_CACHE")) return env;
   return POLYDEM_BENCH_CACHE_DIR;
 }
@@ -27,7 +27,7 @@ const Bed& bedOf(int grains) {
   if (found != beds.end()) return found->second;
   BedSettings settings;
   settings.grains = 2000;
-  Bed base = loadOrDepositBed(settings, cacheDirectory(), 2);
+  Bed base = loadOrDepositBed(settings, BedCache(benchCacheDirectory()), 2);
   Bed bed = grains == 2000 ? std::move(base) : replicateBed(base, grains / 2000, 2);
   bed.world.setFriction(0.5);
   // Let the copies settle against each other before anything is timed.

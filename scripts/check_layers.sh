@@ -15,6 +15,7 @@ declare -A allowed=(
   [scenario]="scenario world broadphase contact geometry polydem"
   [version]="version"
   [io]="io scenario analysis version world broadphase contact geometry polydem"
+  [run]="run io scenario analysis version world broadphase contact geometry polydem"
 )
 
 status=0

@@ -38,6 +38,7 @@ add_library(polydem::broadphase ALIAS polydem_broadphase)
 target_link_libraries(polydem_broadphase PUBLIC polydem::geometry)
 
 add_library(polydem_world
+  world/sealed_state.cpp
   world/thread_pool.cpp
   world/world.cpp
   world/world_serialization.cpp
@@ -53,6 +54,7 @@ add_library(polydem_scenario
   scenario/blow_up.cpp
   scenario/presets.cpp
   scenario/scene.cpp
+  scenario/settling.cpp
 )
 add_library(polydem::scenario ALIAS polydem_scenario)
 target_link_libraries(polydem_scenario PUBLIC polydem::world)
@@ -65,6 +67,7 @@ target_link_libraries(polydem_core INTERFACE polydem::scenario)
 # Files and formats: configuration (toml++), and later CSV, VTK, images.
 find_package(tomlplusplus REQUIRED)
 add_library(polydem_io
+  io/bed_cache.cpp
   io/config_toml.cpp
   io/key_table.cpp
   io/files.cpp
@@ -102,3 +105,17 @@ add_library(polydem::figures ALIAS polydem_figures)
 target_link_libraries(polydem_figures
   PUBLIC polydem::core PkgConfig::POLYDEM_CAIRO
   PRIVATE polydem::io polydem::version PkgConfig::POLYDEM_PLPLOT)
+
+# The run layer: one runner for every experiment (the pullout, scenes) with its
+# checkpoints, stop signals, blow-up check and messages, the choice of checkpoint on
+# resume, and the experiments' jobs. Above io; below the command line.
+add_library(polydem_run
+  run/checkpoint_choice.cpp
+  run/pullout_job.cpp
+  run/runner.cpp
+  run/scene_job.cpp
+  run/stop_signal.cpp
+  run/work_estimate.cpp
+)
+add_library(polydem::run ALIAS polydem_run)
+target_link_libraries(polydem_run PUBLIC polydem::io polydem::version)

@@ -131,7 +131,7 @@ target_include_directories(test_run_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/p
 # Honest progress: the work model in particle-steps and the smoothed rate, on a recorded
 # (synthetic) rate history of the paper preset's shape.
 polydem_add_test(test_progress LABEL unit
-  SOURCES app/test_progress.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/progress.cpp)
+  SOURCES app/test_progress.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/progress.cpp LIBS polydem::run)
 target_include_directories(test_progress PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 
 # Robustness against faults, corrupted files, blow-ups and hostile input: damaged files

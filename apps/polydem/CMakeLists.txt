@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
-add_executable(polydem main.cpp run_command.cpp checkpoint_choice.cpp bench_command.cpp analyze_command.cpp
-  compare_command.cpp overlay_figures.cpp sweep_command.cpp run_figures.cpp progress.cpp scene_command.cpp stop_signal.cpp)
-target_link_libraries(polydem PRIVATE polydem::figures polydem::io polydem::core polydem::version CLI11::CLI11)
+add_executable(polydem main.cpp run_command.cpp bench_command.cpp analyze_command.cpp
+  compare_command.cpp overlay_figures.cpp sweep_command.cpp run_figures.cpp progress.cpp scene_command.cpp)
+target_link_libraries(polydem PRIVATE polydem::run polydem::figures polydem::io polydem::core polydem::version CLI11::CLI11)
 
 include(GNUInstallDirs)
 install(TARGETS polydem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,6 +1,5 @@
 // `polydem analyze`: the force-curve analysis, on a run directory or on a measured
 // force-displacement record (a load cell's), by the same code.
-#include "checkpoint_choice.hpp"
 #include "commands.hpp"
 #include "run_figures.hpp"
 
@@ -8,6 +7,7 @@
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
+#include "run/pullout_job.hpp"
 #include "world/byte_stream.hpp"
 
 #include <algorithm>
@@ -153,7 +153,7 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
-  RunConfig config = loadRunConfig(dir);
+  RunConfig config = loadResolvedConfigFile(dir.configPath().string());
   const std::string configBefore = writeConfig(config);
   for (const std::string& assignment : overrides) {
     if (!assignment.starts_with("analysis."))
@@ -162,7 +162,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   }
   validateConfig(config);
   // Everything read and checked first: a damaged file changes nothing.
-  LoadedCheckpoint loaded = loadNewestCheckpoint(dir, config, 1);
+  LoadedPullout loaded = loadNewestPullout(dir, config, 1);
   const Pullout& run = loaded.run;
   if (run.records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
   const std::vector<std::filesystem::path> states = checkedSnapshotStates(dir);
@@ -177,7 +177,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   const ForceCurveReport report =
       analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
   warnAboutFewFitPoints(report);
-  dir.writeSummary(finishedSummary(run, config, 1), run.records(), &report);
+  dir.writeSummary(pulloutSummary(run, config, 1), run.records(), &report);
   drawRunFigures(run.records(), report, config, dir.root() / "boxes.csv", dir.root() / "fields",
                  dir.root() / "figures");
   // run.log has these from the run itself; here they go to the terminal only.

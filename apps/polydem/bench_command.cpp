@@ -24,6 +24,7 @@
 #include "commands.hpp"
 
 #include "geometry/convex_polygon.hpp"
+#include "io/bed_cache.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/lammps_data.hpp"
@@ -98,9 +99,10 @@ int benchCommand(const BenchArguments& args) {
   const int threads = args.threads > 0 ? args.threads : defaultThreads();
   BedSettings settings;
   settings.grains = args.baseGrains;
+  const BedCache cache;
   std::fprintf(stderr, "polydem bench: loading or depositing the %d-grain bed (cache %s)\n", settings.grains,
                (cacheDirectory() / "beds").c_str());
-  Bed base = loadOrDepositBed(settings, cacheDirectory() / "beds", threads);
+  Bed base = loadOrDepositBed(settings, cache, threads);
   const int copies =
       std::max(1, static_cast<int>(std::lround(static_cast<double>(args.grains) / settings.grains)));
   Bed bed = copies == 1 ? std::move(base) : replicateBed(base, copies, threads);

@@ -3,6 +3,8 @@
 // FileError and turned into exit status 2 by main.
 #pragma once
 
+#include <polydem/error.hpp>
+
 #include "io/run_directory.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/pullout_config.hpp"
@@ -12,9 +14,7 @@
 
 namespace polydem::app {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;    ///< the run failed (numerical blow-up, I/O during a run)
-inline constexpr int kExitUserError = 2;  ///< bad input: nothing was run or overwritten
+// Exit statuses: kExitOk, kExitFailure, kExitUserError (polydem/error.hpp).
 
 struct RunArguments {
   std::string preset;                  ///< --preset
@@ -45,7 +45,14 @@ int resumeCommand(const ResumeArguments& args);
 /// `polydem run SCENE.toml`: a scene file (io/scene_toml) into a run directory.
 int runSceneCommand(const RunArguments& args);
 /// `polydem resume DIR` of a scene run (its run.toml is a scene).
-int resumeSceneCommand(RunDirectory& dir, int threads);
+int resumeSceneCommand(RunDirectory& dir, const ResumeArguments& args);
+/// The key of a --set assignment "KEY=VALUE", trimmed.
+std::string keyOfAssignment(const std::string& assignment);
+/// Before a resumed run writes: checkpoints/ and snapshots/ there, the temporaries of an
+/// interrupted write removed (logged).
+void prepareForResume(RunDirectory& dir);
+/// run.log's line for a resume from `checkpoint`.
+void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads);
 int presetsCommand();
 /// `polydem config [--preset NAME] [--set K=V]...`: the resolved configuration as run.toml
 /// writes it (default preset when none is named); `--reference`: every key as Markdown.
@@ -105,8 +112,5 @@ struct SweepArguments {
 int sweepCommand(const SweepArguments& args);
 
 int defaultThreads();
-
-/// summary.json's fields for a run as its checkpoint holds it (whole-run speed).
-RunSummary finishedSummary(const Pullout& run, const RunConfig& config, int threads);
 
 }  // namespace polydem::app

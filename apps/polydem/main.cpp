@@ -16,6 +16,7 @@
 
 int main(int argc, char** argv) {
   using namespace polydem::app;
+  using polydem::kExitFailure, polydem::kExitOk, polydem::kExitUserError;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", polydem::polydemProvenance(),
                        "print the version and the commit polydem was built from");
@@ -188,15 +189,13 @@ int main(int argc, char** argv) {
       sweepArgs.seedsGiven = seedsOption->count() > 0;
       return sweepCommand(sweepArgs);
     }
-  } catch (const polydem::ConfigError& e) {
+  } catch (const polydem::UserError& e) {
+    // Bad input (configuration, scene, override, file): nothing was run or overwritten.
     std::fprintf(stderr, "polydem: error: %s\n", e.what());
     return kExitUserError;
-  } catch (const polydem::FigureError& e) {
+  } catch (const polydem::RunFailure& e) {
     std::fprintf(stderr, "polydem: error: %s\n", e.what());
     return kExitFailure;
-  } catch (const polydem::FileError& e) {
-    std::fprintf(stderr, "polydem: error: %s\n", e.what());
-    return kExitUserError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polydem: failed: %s\n", e.what());
     return kExitFailure;

@@ -1,15 +1,10 @@
 // Progress on stderr: one updating line on a terminal, a plain line every few seconds
 // otherwise (logs of batch jobs stay readable).
 //
-// Honest estimates. Work is counted in particle-steps (steps times
-// the grains they move), because the cost of a step grows with the grains in it: the
-// paper preset deposits 3250 grains first and then steps 12150 for the rest of the run,
-// so counting steps made the first stage look four times as expensive as it was, and
-// the time left swung from 5 h to 29 h and back. The job's work is the sum over its
-// stages (PulloutWork): each deposition stage at its cap (deposition.max_settle_time,
-// with its own grain count) until it has ended, the relaxation, the pull; the
-// percentage is work done / total work, and the time left is the work left over the
-// measured rate.
+// Honest estimates. Work is counted in particle-steps (run/work_estimate.hpp says why
+// and how a job's stages add up); the percentage is work done / total work, and the
+// time left is the work left over the measured rate. (Counting steps made the paper
+// preset's time left swing from 5 h to 29 h and back during deposition.)
 //
 // The rate (RateEstimator) is an exponentially weighted ratio of work to wall time,
 // time constant five minutes: sum_i w_i dW_i / sum_i w_i dt_i with w_i = exp(-age_i / tau).
@@ -19,16 +14,15 @@
 // tests replay a recorded or synthetic history (tests/app/test_progress.cpp).
 #pragma once
 
+#include "run/runner.hpp"
+#include "run/work_estimate.hpp"
+
 #include <chrono>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
-
-namespace polydem {
-class Pullout;
-struct RunConfig;
-}  // namespace polydem
 
 namespace polydem::app {
 
@@ -56,43 +50,8 @@ class RateEstimator {
   double weightedTime_ = 0.0;  ///< sum of w_i dt_i
 };
 
-/// One stage of a job in particle-steps.
-struct StageWork {
-  double steps = 0.0;   ///< the stage's steps: its cap while it may end earlier, its length once ended
-  double grains = 0.0;  ///< grains stepped in it
-  bool capped = false;  ///< `steps` is an upper bound (a deposition stage still running or to come)
-};
-
-/// Work done and total of a job, in particle-steps.
-struct WorkEstimate {
-  double done = 0.0;
-  double total = 0.0;
-  bool totalIsBound = false;  ///< total counts a stage at its cap: an upper bound
-  double fraction() const { return total > 0.0 ? done / total : 0.0; }
-};
-
-/// The stages `stages`, the first `current` of which have ended, with `stepsInCurrent`
-/// steps of stage `current` done (current == stages.size(): all done).
-WorkEstimate workOf(const std::vector<StageWork>& stages, std::size_t current, double stepsInCurrent);
-
-/// The pullout's stages as work: the two depositions (at their cap until they end),
-/// the relaxation and the pull, each with its grain count (before the second stage
-/// starts, its count is grains_below + grains_above, an upper bound: flattening removes
-/// some).
-WorkEstimate pulloutWork(const Pullout& run, const RunConfig& config);
-
-/// What one progress line shows.
-struct ProgressState {
-  std::string stage;
-  double workDone = 0.0;  ///< particle-steps (or any unit of workTotal)
-  double workTotal = 0.0;
-  bool totalIsBound = false;  ///< the time left is then "at most"
-  double simulatedSeconds = 0.0;
-  double dh = std::numeric_limits<double>::quiet_NaN();      ///< m; shown when finite
-  double forceN = std::numeric_limits<double>::quiet_NaN();  ///< the plate's force now (N); shown when finite
-  /// Shown as the speed when finite; otherwise the smoothed work rate is (work in particle-steps).
-  double particleStepsPerSecond = std::numeric_limits<double>::quiet_NaN();
-};
+/// What one progress line shows (run/work_estimate: the runner's experiments fill it).
+using ProgressState = RunProgress;
 
 class ProgressReporter {
  public:
@@ -110,6 +69,20 @@ class ProgressReporter {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point lastPrint_;
   RateEstimator rate_;
+};
+
+/// The runner's display on stderr (run/runner.hpp): messages, and the progress line of
+/// a ProgressReporter that starts from the work done when the session begins.
+class ConsoleDisplay {
+ public:
+  ConsoleDisplay();
+  ConsoleDisplay(const ConsoleDisplay&) = delete;
+  ConsoleDisplay& operator=(const ConsoleDisplay&) = delete;
+  const RunnerDisplay& display() const { return display_; }
+
+ private:
+  std::unique_ptr<ProgressReporter> progress_;
+  RunnerDisplay display_;
 };
 
 /// "3h05m", "4m10s", "12s"; "?" when unknown.

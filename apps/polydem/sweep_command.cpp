@@ -11,7 +11,7 @@
 // directory compared with it, before anything is written: bad input leaves nothing.
 #include "commands.hpp"
 #include "overlay_figures.hpp"
-#include "stop_signal.hpp"
+#include "run/stop_signal.hpp"
 
 #include "io/config_toml.hpp"
 #include "io/figures.hpp"

@@ -145,6 +145,8 @@
 // AnalysisInputError naming the file, the line and the reason.
 #pragma once
 
+#include <polydem/error.hpp>
+
 #include <cstddef>
 #include <filesystem>
 #include <limits>
@@ -156,9 +158,9 @@
 namespace polydem {
 
 /// A user error in an input file of the analysis (message: "file:line: reason").
-class AnalysisInputError : public std::runtime_error {
+class AnalysisInputError : public UserError {
  public:
-  using std::runtime_error::runtime_error;
+  using UserError::UserError;
 };
 
 struct ForceCurve {

@@ -3,14 +3,16 @@
 // it and exits with status 2; its message names the file or override, the line and the key.
 #pragma once
 
+#include <polydem/error.hpp>
+
 #include <stdexcept>
 
 namespace polydem {
 
 /// A user error in a configuration: bad syntax, unknown key, wrong type, bad value.
-class ConfigError : public std::runtime_error {
+class ConfigError : public UserError {
  public:
-  using std::runtime_error::runtime_error;
+  using UserError::UserError;
 };
 
 }  // namespace polydem

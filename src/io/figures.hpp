@@ -23,6 +23,8 @@
 // stream (plmkstrm/plend1), so figures may be drawn from several threads.
 #pragma once
 
+#include <polydem/error.hpp>
+
 #include "polydem/vec2.hpp"
 
 #include <filesystem>
@@ -35,9 +37,9 @@
 namespace polydem {
 
 /// A figure could not be drawn or written; the message names the PNG path.
-class FigureError : public std::runtime_error {
+class FigureError : public RunFailure {
  public:
-  using std::runtime_error::runtime_error;
+  using RunFailure::RunFailure;
 };
 
 /// `png` (an encoded PNG image) with a tEXt chunk `keyword` = `text` right after its IHDR

@@ -11,6 +11,8 @@
 // takes a temporary for a real file.
 #pragma once
 
+#include <polydem/error.hpp>
+
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -19,9 +21,9 @@
 namespace polydem {
 
 /// An I/O failure (disk full, permission, missing file), with the path in the message.
-class FileError : public std::runtime_error {
+class FileError : public UserError {
  public:
-  using std::runtime_error::runtime_error;
+  using UserError::UserError;
 };
 
 /// Writes `bytes` to `path` so that `path` holds either its old content or all of the

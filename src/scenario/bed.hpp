@@ -4,15 +4,14 @@
 // walls) and lets them settle under gravity until a kinetic-energy criterion holds.
 // replicateBed puts copies of a bed side by side in one wider box (as the LAMMPS
 // reference benchmark does), which gives a large dense bed at the cost of a small one.
-// A bed is cached under a key made of every setting that determines it, so the same
-// request deposits once.
+// io/bed_cache keeps deposited beds under a key of every setting that shapes them, so
+// the same request deposits once.
 #pragma once
 
 #include "scenario/packing.hpp"
 #include "world/world.hpp"
 
 #include <cstdint>
-#include <filesystem>
 
 namespace polydem {
 
@@ -39,9 +38,5 @@ Bed depositBed(const BedSettings& settings, int threads);
 /// `copies` copies of `bed` side by side in one box `copies` times as wide; grain
 /// states (positions, velocities) copied, contact history starts afresh.
 Bed replicateBed(const Bed& bed, int copies, int threads);
-
-/// The bed from `cacheDirectory` when it holds one for these settings, else deposited
-/// and stored there (written to a temporary file and renamed: never half a file).
-Bed loadOrDepositBed(const BedSettings& settings, const std::filesystem::path& cacheDirectory, int threads);
 
 }  // namespace polydem

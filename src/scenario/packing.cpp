@@ -1,5 +1,7 @@
 #include "scenario/packing.hpp"
 
+#include "scenario/settling.hpp"
+
 #include "geometry/random.hpp"
 
 #include <algorithm>
@@ -70,19 +72,15 @@ std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const Row
 }
 
 SettleResult settle(World& world, const SettleCriterion& criterion) {
+  const SettleRule rule{criterion.kineticEnergyPerGrain, criterion.maxSteps, criterion.checkInterval, 0};
   SettleResult result;
-  std::size_t dynamic = 0;
-  for (std::uint32_t tag : world.tags()) dynamic += world.body(tag).motion == Motion::Dynamic ? 1 : 0;
-  const double grains = static_cast<double>(std::max<std::size_t>(dynamic, 1));
   while (result.steps < criterion.maxSteps) {
-    const long chunk = std::min(criterion.checkInterval, criterion.maxSteps - result.steps);
-    world.advance(chunk);
-    result.steps += chunk;
-    result.kineticEnergyPerGrain = world.kineticEnergy() / grains;
-    if (result.kineticEnergyPerGrain < criterion.kineticEnergyPerGrain) {
-      result.settled = true;
-      break;
-    }
+    result.steps += advanceSettling(world, result.steps, criterion.maxSteps - result.steps, rule);
+    if (!atSettleCheck(result.steps, rule)) continue;
+    result.kineticEnergyPerGrain = kineticEnergyPerGrain(world);
+    const SettleVerdict verdict = judgeSettling(result.steps, result.kineticEnergyPerGrain, rule);
+    result.settled = verdict == SettleVerdict::Settled;
+    if (verdict != SettleVerdict::Settling) break;
   }
   return result;
 }

@@ -2,6 +2,7 @@
 
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"
+#include "world/sealed_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,13 +12,13 @@
 namespace polydem {
 namespace {
 
-constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks
+constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks (scenario/settling)
 constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
-constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'};
-// 2: records carry the cone angle; 3: the bed report (settling, height, depth, packing), the
-// pull's start time and the grains' angles then; 4: records carry the edge variant of the
-// cone angle
-constexpr std::uint32_t kFormatVersion = 4;
+// Format versions: 2: records carry the cone angle; 3: the bed report (settling, height,
+// depth, packing), the pull's start time and the grains' angles then; 4: records carry the
+// edge variant of the cone angle
+constexpr StateKind kPulloutCheckpoint{
+    {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'}, 4, "checkpoint", "a pullout checkpoint"};
 constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
@@ -96,7 +97,7 @@ void Pullout::beginStage(PulloutStage stage) {
   stageStartStep_ = world_.stepCount();
 }
 
-long Pullout::settleLimitSteps() const { return stepsFor(config_.deposition.maxSettleTime, config_.time.dt); }
+long Pullout::settleLimitSteps() const { return settleRule().limitSteps; }
 
 std::size_t Pullout::grainCount() const { return world_.bodyCount() - 3 - (hasPlate_ ? 1 : 0); }
 
@@ -109,12 +110,21 @@ double Pullout::kineticEnergyRatio() const {
   return scale > 0.0 ? world_.kineticEnergy() / scale : 0.0;
 }
 
+SettleRule Pullout::settleRule() const {
+  SettleRule rule;
+  rule.threshold = config_.deposition.settleEnergyRatio;
+  rule.limitSteps = stepsFor(config_.deposition.maxSettleTime, config_.time.dt);
+  rule.checkInterval = kSettleCheckInterval;
+  rule.firstCountingCheck = 2 * kSettleCheckInterval;
+  return rule;
+}
+
 void Pullout::advance(long maxSteps) {
   unsettledStop_.clear();
   if (stage_ == PulloutStage::DepositBelow || stage_ == PulloutStage::DepositAbove) {
     // Held at an unsettled stage's limit by an earlier session: it goes on when the
     // limit was raised (settling continues) or unsettled beds are allowed.
-    if (stageSteps() >= settleLimitSteps() && stageSteps() % kSettleCheckInterval == 0 && stageSteps() > 0) {
+    if (stageSteps() >= settleLimitSteps() && atSettleCheck(stageSteps(), settleRule())) {
       finishDeposition(false, kineticEnergyRatio());
       if (!unsettledStop_.empty()) return;
     }
@@ -124,16 +134,12 @@ void Pullout::advance(long maxSteps) {
     switch (stage_) {
       case PulloutStage::DepositBelow:
       case PulloutStage::DepositAbove: {
-        const long chunk = std::min(maxSteps, kSettleCheckInterval - stageSteps() % kSettleCheckInterval);
-        world_.advance(chunk);
-        maxSteps -= chunk;
-        if (stageSteps() % kSettleCheckInterval != 0) break;
+        const SettleRule rule = settleRule();
+        maxSteps -= advanceSettling(world_, stageSteps(), maxSteps, rule);
+        if (!atSettleCheck(stageSteps(), rule)) break;
         const double ratio = kineticEnergyRatio();
-        // A bed that has barely started falling has little kinetic energy too: settle
-        // only counts once the grains have had time to fall (two check intervals).
-        const bool settled =
-            ratio < config_.deposition.settleEnergyRatio && stageSteps() >= 2 * kSettleCheckInterval;
-        if (settled || stageSteps() >= settleLimitSteps()) finishDeposition(settled, ratio);
+        const SettleVerdict verdict = judgeSettling(stageSteps(), ratio, rule);
+        if (verdict != SettleVerdict::Settling) finishDeposition(verdict == SettleVerdict::Settled, ratio);
         break;
       }
       case PulloutStage::Relax: {
@@ -365,9 +371,7 @@ std::vector<std::string> Pullout::takeLog() {
 }
 
 std::vector<char> Pullout::serialize() const {
-  ByteWriter w;
-  w.put(kMagic);
-  w.put(kFormatVersion);
+  ByteWriter w = beginSealedState(kPulloutCheckpoint);
   w.put(walls_);
   w.put(plate_);
   w.put(static_cast<std::uint8_t>(hasPlate_));
@@ -382,10 +386,7 @@ std::vector<char> Pullout::serialize() const {
   w.putArray(pullStartAngles_.angles);
   const std::vector<char> world = world_.serialize();
   w.putArray(world);
-  Fnv1a checksum;
-  checksum.add(w.bytes().data(), w.bytes().size());
-  w.put(checksum.value());
-  return w.bytes();
+  return sealState(w);
 }
 
 BlowUp Pullout::findBlowUp() const {
@@ -397,13 +398,9 @@ BlowUp Pullout::findBlowUp() const {
 std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // Everything that shapes the deposited bed; not the friction of the pullout, the
   // plate's speed, the pull or the output (STYLE: a sweep over mu deposits once).
+  // The revisions of the engine and of the deposition protocol are the bed cache's
+  // (io/bed_cache: bedKeySeed); the state's format version is checked when it is read.
   Fnv1a h;
-  h.add(kFormatVersion);
-  // Bump when the engine's physics or the deposition protocol change: a bed deposited
-  // by other code is not the bed this code would deposit.
-  constexpr std::uint32_t kPhysicsRevision = 1;
-  h.add(kPhysicsRevision);
-  h.add(kEngineRevision);
   h.add(c.run.seed);
   h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
   h.add(c.grains.radiusSpread), h.add(c.grains.density),
@@ -481,41 +478,7 @@ CheckpointFields readCheckpointFields(ByteReader& r) {
 }  // namespace
 
 Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {
-  if (size < sizeof(kMagic) + sizeof(kFormatVersion) + sizeof(std::uint64_t))
-    throw FormatError("truncated: " + std::to_string(size) +
-                      " bytes are too short to be a polydem checkpoint");
-  ByteReader r(data, size - sizeof(std::uint64_t));
-  char magic[8];
-  for (char& c : magic) c = r.get<char>("magic");
-  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) {
-    if (std::memcmp(magic, "POLYDEMW", sizeof(magic)) == 0)
-      throw FormatError("not a checkpoint but a world state (a snapshot state-*.pdw)");
-    throw FormatError("not a polydem checkpoint (bad magic)");
-  }
-  Fnv1a checksum;
-  checksum.add(data, size - sizeof(std::uint64_t));
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
-  const bool intact = stored == checksum.value() || !kEnforceChecksums;
-  const auto version = r.get<std::uint32_t>("format version");
-  if (version != kFormatVersion) {
-    if (!intact)
-      throw FormatError("damaged: the checksum does not match (the format version field reads " +
-                        std::to_string(version) + ")");
-    throw FormatError("written by another version of polydem: checkpoint format version " +
-                      std::to_string(version) + ", this polydem reads version " +
-                      std::to_string(kFormatVersion));
-  }
-  if (!intact) {
-    try {
-      (void)readCheckpointFields(r);
-    } catch (const FormatError& e) {
-      throw FormatError(std::string("truncated or damaged: ") + e.what() +
-                        ", and the checksum does not match");
-    }
-    throw FormatError("damaged: the checksum does not match (some byte was changed)");
-  }
-  CheckpointFields f = readCheckpointFields(r);
+  CheckpointFields f = openSealedState(data, size, kPulloutCheckpoint, readCheckpointFields);
   if (static_cast<std::uint8_t>(f.stage) > static_cast<std::uint8_t>(PulloutStage::Done))
     throw FormatError("unknown stage in checkpoint");
   if (f.hasPlate != (f.stage != PulloutStage::DepositBelow))

@@ -23,6 +23,7 @@
 #include "scenario/packing.hpp"
 #include "scenario/pullout_config.hpp"
 #include "scenario/rotation_reference.hpp"
+#include "scenario/settling.hpp"
 #include "world/world.hpp"
 
 #include <cstdint>
@@ -130,8 +131,9 @@ class Pullout {
   std::vector<char> serialize() const;
   static Pullout deserialize(const RunConfig& config, const char* data, std::size_t size, int threads);
 
-  /// Key of the deposited bed: the same for configurations that differ only in what
-  /// comes after deposition (contact.mu, plate.velocity, pull, output).
+  /// Hash of every setting that shapes the deposited bed: the same for configurations
+  /// that differ only in what comes after deposition (contact.mu, plate.velocity, pull,
+  /// output). The bed cache's key adds the revisions (io/bed_cache).
   static std::uint64_t depositionKey(const RunConfig& config);
   /// True right after deposition, before the relaxation: the state worth caching.
   bool atDepositedBed() const;
@@ -162,6 +164,7 @@ class Pullout {
   void followConfig(const RunConfig& config, int threads);
   long stageSteps() const { return world_.stepCount() - stageStartStep_; }
   long settleLimitSteps() const;
+  SettleRule settleRule() const;
 
   RunConfig config_;
   World world_;

@@ -2,9 +2,10 @@
 
 #include "scenario/packing.hpp"
 #include "scenario/pullout_config.hpp"
+#include "scenario/settling.hpp"
 #include "scenario/time_step.hpp"
 #include "world/byte_stream.hpp"
-#include "world/fnv_hash.hpp"
+#include "world/sealed_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,10 +16,11 @@
 namespace polydem {
 namespace {
 
-constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks of a deposit
-constexpr double kRowGap = 1e-4;             // clearance between the loose grains of a deposit (m)
-constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr long kSettleCheckInterval =
+    1000;                         // steps between kinetic-energy checks of a deposit (scenario/settling)
+constexpr double kRowGap = 1e-4;  // clearance between the loose grains of a deposit (m)
+constexpr StateKind kSceneCheckpoint{
+    {'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'}, 1, "scene checkpoint", "a scene checkpoint"};
 
 /// The scalar state, written as one block (no padding: it goes to disk as bytes).
 struct StateHeader {
@@ -133,19 +135,16 @@ void Scene::advance(long maxSteps) {
   const std::uint32_t startDeposit = depositIndex_;
   while (maxSteps > 0 && stage_ == startStage && depositIndex_ == startDeposit && !done()) {
     if (stage_ == SceneStage::Deposit) {
-      const long inStage = world_.stepCount() - stageStartStep_;
-      const long chunk = std::min(maxSteps, kSettleCheckInterval - inStage % kSettleCheckInterval);
-      world_.advance(chunk);
-      maxSteps -= chunk;
-      const long steps = world_.stepCount() - stageStartStep_;
-      if (steps % kSettleCheckInterval != 0) continue;
-      const double energy =
-          world_.kineticEnergy() / static_cast<double>(std::max<std::size_t>(grainCount(), 1));
       const SceneDeposit& d = config_.deposits[depositIndex_];
-      // Grains that have barely started to fall have little kinetic energy too: the
-      // criterion counts from the second check on.
-      const bool settled = energy < d.settleEnergy && steps >= 2 * kSettleCheckInterval;
-      if (!settled && steps < depositLimitSteps()) continue;
+      const SettleRule rule{d.settleEnergy, depositLimitSteps(), kSettleCheckInterval,
+                            2 * kSettleCheckInterval};
+      maxSteps -= advanceSettling(world_, world_.stepCount() - stageStartStep_, maxSteps, rule);
+      const long steps = world_.stepCount() - stageStartStep_;
+      if (!atSettleCheck(steps, rule)) continue;
+      const double energy = kineticEnergyPerGrain(world_);
+      const SettleVerdict verdict = judgeSettling(steps, energy, rule);
+      if (verdict == SettleVerdict::Settling) continue;
+      const bool settled = verdict == SettleVerdict::Settled;
       log_.push_back(
           format(settled ? "deposit: settled after %.4g s: kinetic energy %.3g J per grain < %.3g J"
                          : "deposit: NOT settled after %.4g s (max_settle_time): kinetic energy %.3g J "
@@ -207,34 +206,37 @@ std::vector<std::string> Scene::takeLog() {
   return lines;
 }
 
-std::string Scene::findBlowUp() const {
+BlowUp Scene::findBlowUp() const {
+  BlowUp blowUp;
   const NumericalProblem problem = world_.findNumericalProblem(config_.maxOverlapFraction);
-  if (!problem) return "";
+  if (!problem) return blowUp;
   double lightest = std::numeric_limits<double>::infinity();
-  for (std::uint32_t tag : world_.tags()) lightest = std::min(lightest, world_.body(tag).mass);
+  for (std::uint32_t tag : world_.tags())
+    if (world_.body(tag).motion == Motion::Dynamic) lightest = std::min(lightest, world_.body(tag).mass);
   const double stiffest = config_.stiffestYoungModulus();
-  return problem.description +
-         format(
-             ". Most likely cause: scene.dt = %g s is too large for youngs_modulus = %g N/m "
-             "(stable bound sqrt(m_min/Y) = %g s for the lightest grain), or bodies start deep in "
-             "each other; reduce scene.dt (in the scene file, or with --set scene.dt=...) and run it again",
-             config_.dt, stiffest, stableTimeStep(lightest, stiffest));
+  blowUp.step = world_.stepCount();
+  blowUp.time = world_.time();
+  blowUp.what = problem.description;
+  blowUp.setting = "scene.dt";
+  blowUp.settingValue = format("%g", config_.dt);
+  blowUp.reason = format(
+      "the time step is too large for youngs_modulus = %g N/m (stable bound sqrt(m_min/Y) = %g s for the "
+      "lightest grain), or bodies start deep in each other",
+      stiffest, stableTimeStep(lightest, stiffest));
+  blowUp.suggestedValue = format("%g", 0.5 * config_.dt);
+  blowUp.changeableOnResume = true;
+  return blowUp;
 }
 
 std::vector<char> Scene::serialize() const {
-  ByteWriter w;
-  w.put(kMagic);
-  w.put(kFormatVersion);
+  ByteWriter w = beginSealedState(kSceneCheckpoint);
   w.put(StateHeader{static_cast<std::uint32_t>(stage_), depositIndex_, stageStartStep_, firstDepositTag_, 0,
                     wallSeconds_});
   w.putArray(drivenTags_);
   w.putArray(depositFirstTags_);
   w.putArray(outputMarks_);
   w.putArray(world_.serialize());
-  Fnv1a checksum;
-  checksum.add(w.bytes().data(), w.bytes().size());
-  w.put(checksum.value());
-  return w.bytes();
+  return sealState(w);
 }
 
 World Scene::worldOfState(const char* data, std::size_t size, int threads) {
@@ -249,31 +251,30 @@ Scene Scene::deserialize(const SceneConfig& config, const char* data, std::size_
 
 Scene Scene::readState(const SceneConfig& config, const char* data, std::size_t size, int threads,
                        bool worldOnly) {
-  if (size < sizeof(kMagic) + sizeof(std::uint64_t))
-    throw FormatError("too short to be a polydem scene state");
-  ByteReader r(data, size - sizeof(std::uint64_t));
-  char magic[8];
-  for (char& c : magic) c = r.get<char>("magic");
-  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
-    throw FormatError("not a polydem scene state (bad magic)");
-  const auto version = r.get<std::uint32_t>("format version");
-  if (version != kFormatVersion)
-    throw FormatError("scene state format version " + std::to_string(version) +
-                      ", this polydem reads version " + std::to_string(kFormatVersion));
-  Fnv1a checksum;
-  checksum.add(data, size - sizeof(std::uint64_t));
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
-  if (stored != checksum.value()) throw FormatError("checksum mismatch: the scene state is corrupted");
-  const auto header = r.get<StateHeader>("scene state");
-  if (header.stage > static_cast<std::uint32_t>(SceneStage::Done))
-    throw FormatError("unknown stage in the scene state");
+  struct Fields {
+    StateHeader header;
+    std::vector<std::uint32_t> drivenTags, depositFirstTags;
+    std::vector<std::uint64_t> marks;
+    std::vector<char> world;
+  };
+  Fields f = openSealedState(data, size, kSceneCheckpoint, [](ByteReader& r) {
+    Fields fields;
+    fields.header = r.get<StateHeader>("scene state");
+    fields.drivenTags = r.getArray<std::uint32_t>("driven tags");
+    fields.depositFirstTags = r.getArray<std::uint32_t>("deposit tags");
+    fields.marks = r.getArray<std::uint64_t>("output marks");
+    fields.world = r.getArray<char>("world");
+    if (r.remaining() != 0) throw FormatError("trailing bytes in the scene state");
+    if (fields.header.stage > static_cast<std::uint32_t>(SceneStage::Done))
+      throw FormatError("unknown stage in the scene state");
+    return fields;
+  });
+  const StateHeader& header = f.header;
   const auto stage = static_cast<SceneStage>(header.stage);
-  auto drivenTags = r.getArray<std::uint32_t>("driven tags");
-  auto depositFirstTags = r.getArray<std::uint32_t>("deposit tags");
-  auto marks = r.getArray<std::uint64_t>("output marks");
-  const std::vector<char> worldBytes = r.getArray<char>("world");
-  if (r.remaining() != 0) throw FormatError("trailing bytes in the scene state");
+  std::vector<std::uint32_t>& drivenTags = f.drivenTags;
+  std::vector<std::uint32_t>& depositFirstTags = f.depositFirstTags;
+  std::vector<std::uint64_t>& marks = f.marks;
+  const std::vector<char>& worldBytes = f.world;
   Scene scene(config, World::deserialize(worldBytes.data(), worldBytes.size(), threads));
   if (worldOnly) return scene;
   if (drivenTags.size() != config.driven.size())
@@ -289,10 +290,6 @@ Scene Scene::readState(const SceneConfig& config, const char* data, std::size_t 
       throw FormatError("the state lacks a driven body of the scene");
     }
   }
-  if (scene.world_.settings().timeStep != config.dt)
-    throw FormatError(
-        "the state's time step differs from scene.dt of the scene file; a scene continues with the "
-        "time step it started with");
   scene.stage_ = stage;
   scene.depositIndex_ = header.depositIndex;
   scene.stageStartStep_ = static_cast<long>(header.stageStartStep);
@@ -301,7 +298,32 @@ Scene Scene::readState(const SceneConfig& config, const char* data, std::size_t 
   scene.drivenTags_ = std::move(drivenTags);
   scene.depositFirstTags_ = std::move(depositFirstTags);
   scene.outputMarks_ = std::move(marks);
+  scene.followConfig(config);
   return scene;
+}
+
+void Scene::followConfig(const SceneConfig& config) {
+  // A resumed scene follows its run.toml: a user who changed the time step or a contact
+  // law after a blow-up (resume --set) continues with the new values (logged).
+  const double oldDt = world_.settings().timeStep;
+  if (oldDt != config.dt) {
+    // The stage clock counts steps: keep the simulated time spent in the stage, so that
+    // the scene's clock (and its driven bodies' tables) go on from the same time.
+    const double spent = static_cast<double>(world_.stepCount() - stageStartStep_) * oldDt;
+    stageStartStep_ = world_.stepCount() - static_cast<long>(std::llround(spent / config.dt));
+    log_.push_back(format("resume: time step changed from %g s to %g s (run.toml)", oldDt, config.dt));
+    world_.setTimeStep(config.dt);
+  }
+  const std::vector<ContactParams> table = config.contactTable();
+  const std::uint32_t n = world_.materialCount();
+  bool same = table.size() == static_cast<std::size_t>(n) * n;
+  for (std::uint32_t a = 0; same && a < n; ++a)
+    for (std::uint32_t b = 0; same && b < n; ++b)
+      same = std::memcmp(&table[a * n + b], &world_.contactParams(a, b), sizeof(ContactParams)) == 0;
+  if (!same) {
+    log_.push_back("resume: contact parameters changed to those of run.toml");
+    world_.setContactTable(static_cast<std::uint32_t>(config.materials.size()), table);
+  }
 }
 
 }  // namespace polydem

@@ -15,6 +15,7 @@
 // then the grains of each deposit. Grain mass is the material's density times the area.
 #pragma once
 
+#include "scenario/blow_up.hpp"
 #include "scenario/scene_config.hpp"
 #include "world/world.hpp"
 
@@ -61,8 +62,8 @@ class Scene {
 
   /// Log lines of what happened since the last call.
   std::vector<std::string> takeLog();
-  /// Empty, or the diagnosis of a numerical blow-up with the setting most likely at fault.
-  std::string findBlowUp() const;
+  /// A numerical blow-up (false if none), with the setting most likely at fault.
+  BlowUp findBlowUp() const;
 
   /// Wall-clock seconds spent in all sessions (bookkeeping, not physics).
   double wallSeconds() const { return wallSeconds_; }
@@ -82,6 +83,8 @@ class Scene {
   Scene(const SceneConfig& config, World world);
   static Scene readState(const SceneConfig& config, const char* data, std::size_t size, int threads,
                          bool worldOnly);
+  /// Applies the configuration's time step and contact laws to a deserialized scene.
+  void followConfig(const SceneConfig& config);
   void beginDeposit(std::size_t index);
   void beginRun();
   void stepRun();

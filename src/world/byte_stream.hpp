@@ -6,6 +6,8 @@
 // corrupted file gives a FormatError, never a huge allocation or a read past the end.
 #pragma once
 
+#include <polydem/error.hpp>
+
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -15,9 +17,10 @@
 
 namespace polydem {
 
-class FormatError : public std::runtime_error {
+/// A file that is not the state it claims to be (truncated, damaged, another format).
+class FormatError : public UserError {
  public:
-  using std::runtime_error::runtime_error;
+  using UserError::UserError;
 };
 
 /// Whether a checksum mismatch refuses the data. Only fuzzing builds (the fuzz preset

@@ -10,7 +10,7 @@
 // ledger). A reader refuses other versions, a wrong byte order, a bad checksum and
 // arrays whose sizes disagree, before any of it reaches the engine.
 #include "world/byte_stream.hpp"
-#include "world/fnv_hash.hpp"
+#include "world/sealed_state.hpp"
 #include "world/world.hpp"
 
 #include <algorithm>
@@ -36,17 +36,14 @@ bool overlapCacheFits(const OverlapCache& c, std::uint32_t countA, std::uint32_t
   }
 }
 
-constexpr char kMagic[8] = {'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'};
-constexpr std::uint32_t kFormatVersion = 2;
+constexpr StateKind kWorldState{{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, 2, "world state", "a world state"};
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a removed body
 
 }  // namespace
 
 std::vector<char> World::serialize() const {
-  ByteWriter w;
-  w.put(kMagic);
-  w.put(kFormatVersion);
+  ByteWriter w = beginSealedState(kWorldState);
   w.put(kByteOrderMark);
   w.put(settings_.timeStep);
   w.put(settings_.gravity);
@@ -99,57 +96,17 @@ std::vector<char> World::serialize() const {
   w.put(static_cast<std::uint8_t>(energyLedgerOn_));
   w.put(energyTotals_);
   w.putArray(pairEnergy_);
-  Fnv1a checksum;
-  checksum.add(w.bytes().data(), w.bytes().size());
-  w.put(checksum.value());
-  return w.bytes();
+  return sealState(w);
 }
 
 World World::deserialize(const char* data, std::size_t size, int threads) {
-  constexpr std::size_t kHeaderAndChecksum =
-      sizeof(kMagic) + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (size < kHeaderAndChecksum)
-    throw FormatError("truncated: " + std::to_string(size) + " bytes are too short to be a polydem state");
-  Fnv1a checksum;
-  checksum.add(data, size - sizeof(std::uint64_t));
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, data + size - sizeof(stored), sizeof(stored));
-  const bool intact = stored == checksum.value() || !kEnforceChecksums;
-  ByteReader r(data, size - sizeof(std::uint64_t));
-  char magic[8];
-  for (char& c : magic) c = r.get<char>("magic");
-  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw FormatError("not a polydem state (bad magic)");
-  const auto version = r.get<std::uint32_t>("format version");
-  if (version != kFormatVersion) {
-    // An intact file of another version was written by another polydem; a damaged
-    // one may only look like it.
-    if (!intact)
-      throw FormatError("damaged: the checksum does not match (the format version field reads " +
-                        std::to_string(version) + ")");
-    throw FormatError(
-        "written by another version of polydem: state format version " + std::to_string(version) +
-        ", this polydem reads version " + std::to_string(kFormatVersion) +
-        (version < kFormatVersion ? " (written by an older polydem: run it again, or use that polydem)"
-                                  : " (written by a newer polydem)"));
-  }
-  if (r.get<std::uint32_t>("byte order") != kByteOrderMark) {
-    if (!intact) throw FormatError("damaged: the checksum does not match (byte-order mark)");
-    throw FormatError("state written on a machine with another byte order");
-  }
-  if (!intact) {
-    // Tell a file cut short from one damaged inside: the structure of a cut file ends
-    // early. Either way nothing of it is used.
-    try {
-      (void)readBody(r, threads);
-    } catch (const FormatError& e) {
-      throw FormatError(std::string("truncated or damaged: ") + e.what() +
-                        ", and the checksum does not match");
-    }
-    throw FormatError("damaged: the checksum does not match (some byte was changed)");
-  }
-  World world = readBody(r, threads);
-  world.validateLoadedState();
-  return world;
+  return openSealedState(data, size, kWorldState, [threads](ByteReader& r) {
+    if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
+      throw FormatError("state written on a machine with another byte order");
+    World world = readBody(r, threads);
+    world.validateLoadedState();
+    return world;
+  });
 }
 
 World World::readBody(ByteReader& r, int threads) {

@@ -40,7 +40,7 @@ report_counts() {
   for kind in "${!TRIED[@]}"; do summary+=" $kind ${TRIED[$kind]};"; done
   echo "$summary"
 }
-REASONS='truncated|damaged|too short|not a polydem|not a checkpoint|another version|not a regular file|is a directory|cannot open|not valid TOML|keys are missing|unknown key|must be|out of range'
+REASONS='truncated|damaged|too short|not a polydem|not a checkpoint|not a [a-z ]* but |another version|not a regular file|is a directory|cannot open|not valid TOML|keys are missing|unknown key|must be|out of range'
 
 # refused KIND FILE WHAT DIR -- ARGS...: polydem ARGS exits with 2, names FILE and a
 # reason on a 'polydem: error:' line, and leaves DIR unchanged.

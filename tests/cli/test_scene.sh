@@ -89,6 +89,38 @@ polydem resume runs/term
 expect_status 0 "resume of a finished scene"
 expect_stderr "finished already" "resume of a finished scene"
 
+# --- the runner's behaviour, the same as the pullout's -------------------------------
+note "hexagon: SIGHUP, then resume --set scene.dt (the time step a blow-up diagnosis names)"
+start runs/hup run jobs/hexagon.toml --threads 1 --out runs/hup
+if stop_when runs/hup "$PID" 4000 0.005 HUP; then
+  check "SIGHUP exits with status 129 (got $STOP_RC)" test "$STOP_RC" -eq 129
+  check "stderr names SIGHUP" grep -q "stopped by SIGHUP; checkpoint written" runs/hup.stderr
+  expect_user_error "scene: resume --set of a key that shapes the state" \
+    "resume --set scene.gravity=[0.0, -1.0]" "cannot change on resume" "scene.dt" \
+    -- resume runs/hup --set 'scene.gravity=[0.0, -1.0]'
+  expect_user_error "scene: resume --set of an unknown key" "scene.dtt" -- resume runs/hup --set scene.dtt=1e-6
+  polydem resume runs/hup --threads 1 --set scene.dt=5e-6
+  expect_status 0 "resume --set scene.dt=5e-6"
+  check "resume --set: run.toml has the new time step" grep -qE '^dt = 5e-06 ' runs/hup/run.toml
+  check "resume --set: run.log tells the change" grep -q "time step changed from 1e-05 s to 5e-06 s" runs/hup/run.log
+  check "resume --set: finished" grep -qE '"finished": *true' runs/hup/summary.json
+else
+  fail "the hexagon ended (status $STOP_RC) before SIGHUP (checkpoint of step 4000)"
+fi
+
+note "column: a damaged newest checkpoint is refused, naming the intact older one"
+rm -rf runs/damaged && cp -r runs/column runs/damaged
+mapfile -t checkpoints < <(ls runs/damaged/checkpoints/checkpoint-*.pdc)
+if [[ ${#checkpoints[@]} -ge 2 ]]; then
+  newest=${checkpoints[-1]}
+  truncate -s 1000 "$newest"
+  expect_user_error "scene: truncated newest checkpoint" \
+    "$newest: cannot continue from this checkpoint: truncated" "The older checkpoint ${checkpoints[-2]} (step " \
+    -- resume runs/damaged
+else
+  fail "the column kept fewer than two checkpoints"
+fi
+
 # --- grains taken from a pullout run --------------------------------------------
 note "grains from a pullout run's newest checkpoint and newest snapshot"
 polydem run "${SHORT[@]}" --threads 1 --out runs/pullout

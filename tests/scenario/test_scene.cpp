@@ -98,13 +98,43 @@ TEST(Scene, ForeignOrMismatchedStatesAreRefused) {
   SceneConfig other = c;
   other.driven.clear();
   EXPECT_THROW(Scene::deserialize(other, bytes.data(), bytes.size(), 1), FormatError);
-  other = c;
-  other.dt = 2e-5;
-  EXPECT_THROW(Scene::deserialize(other, bytes.data(), bytes.size(), 1), FormatError);
   bytes[bytes.size() / 2] ^= 1;
   EXPECT_THROW(Scene::deserialize(c, bytes.data(), bytes.size(), 1), FormatError);
   const std::vector<char> world = scene.world().serialize();
   EXPECT_THROW(Scene::deserialize(c, world.data(), world.size(), 1), FormatError);
+}
+
+// A resumed scene follows its run.toml (resume --set scene.dt=... after a blow-up): the
+// scene's clock goes on from the same time in steps of the new dt, and the driven body
+// keeps to its table.
+TEST(Scene, AResumeWithAnotherTimeStepKeepsTheScenesClock) {
+  const SceneConfig c = smallPull();
+  Scene scene(c, 1);
+  while (!scene.running()) scene.advance(10000);
+  scene.advance(400);
+  ASSERT_EQ(scene.sceneSteps(), 400);
+  const std::vector<char> bytes = scene.serialize();
+  SceneConfig finer = c;
+  finer.dt = 0.5 * c.dt;
+  Scene resumed = Scene::deserialize(finer, bytes.data(), bytes.size(), 1);
+  EXPECT_EQ(resumed.world().settings().timeStep, finer.dt);
+  EXPECT_EQ(resumed.sceneSteps(), 800);
+  EXPECT_DOUBLE_EQ(resumed.sceneTime(), scene.sceneTime());
+  bool logged = false;
+  for (const std::string& line : resumed.takeLog())
+    logged |= line.find("time step changed") != std::string::npos;
+  EXPECT_TRUE(logged);
+  // On the table's ramp the plate's speed is the table's at the middle of each new step.
+  const double y0 = resumed.world().body(resumed.drivenTags()[0]).position.y;
+  resumed.advance(200);
+  const double t0 = scene.sceneTime();
+  const double t1 = t0 + 200 * finer.dt;
+  const double expected = 0.5 * 50.0 * (t1 * t1 - t0 * t0);  // v = 50 t on the ramp: the exact displacement
+  EXPECT_NEAR(resumed.world().body(resumed.drivenTags()[0]).position.y - y0, expected, 1e-12);
+  // Same time step: nothing changes and nothing is logged.
+  Scene same = Scene::deserialize(c, bytes.data(), bytes.size(), 1);
+  EXPECT_EQ(same.sceneSteps(), 400);
+  EXPECT_TRUE(same.takeLog().empty());
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
-#include "stop_signal.hpp"
+#include "run/stop_signal.hpp"
 
 #include <csignal>
 
-namespace polydem::app {
+namespace polydem {
 namespace {
 
 volatile std::sig_atomic_t stopSignal = 0;
@@ -34,4 +34,4 @@ const char* signalName(int signal) {
   }
 }
 
-}  // namespace polydem::app
+}  // namespace polydem

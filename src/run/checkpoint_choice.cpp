@@ -1,20 +1,18 @@
-#include "checkpoint_choice.hpp"
+#include "run/checkpoint_choice.hpp"
 
-#include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "world/byte_stream.hpp"
 
 #include <sys/stat.h>
 
-namespace polydem::app {
+namespace polydem {
 namespace {
 
-/// The run in `file`, or the reason it cannot be read (FileError or FormatError).
-Pullout readCheckpoint(const std::filesystem::path& file, const RunConfig& config, int threads) {
+/// The step of the state in `file`, or the reason it cannot be read (FileError or FormatError).
+long readCheckpoint(const std::filesystem::path& file, const CheckpointReader& read, bool keep) {
   struct stat info {};
   if (::stat(file.c_str(), &info) == 0 && !S_ISREG(info.st_mode)) throw FileError("not a regular file");
-  const std::vector<char> bytes = readFile(file);
-  return Pullout::deserialize(config, bytes.data(), bytes.size(), threads);
+  return read(readFile(file), keep);
 }
 
 /// readCheckpoint's reason, without the path that FileError messages start with.
@@ -27,13 +25,14 @@ std::string reasonOf(const std::exception& e, const std::filesystem::path& file)
 
 }  // namespace
 
-LoadedCheckpoint loadNewestCheckpoint(const RunDirectory& dir, const RunConfig& config, int threads) {
+std::filesystem::path chooseNewestCheckpoint(const RunDirectory& dir, const CheckpointReader& read) {
   const std::vector<std::filesystem::path> files = dir.checkpoints();
   if (files.empty()) throw FileError(dir.root().string() + ": no checkpoint to resume from in checkpoints/");
   const std::filesystem::path& newest = files.back();
   std::string reason;
   try {
-    return {readCheckpoint(newest, config, threads), newest};
+    readCheckpoint(newest, read, true);
+    return newest;
   } catch (const FileError& e) {
     reason = reasonOf(e, newest);
   } catch (const FormatError& e) {
@@ -44,7 +43,7 @@ LoadedCheckpoint loadNewestCheckpoint(const RunDirectory& dir, const RunConfig& 
     std::string olderReason;
     long olderStep = 0;
     try {
-      olderStep = readCheckpoint(*older, config, 1).world().stepCount();
+      olderStep = readCheckpoint(*older, read, false);
     } catch (const FileError& e) {
       olderReason = reasonOf(e, *older);
     } catch (const FormatError& e) {
@@ -67,6 +66,4 @@ LoadedCheckpoint loadNewestCheckpoint(const RunDirectory& dir, const RunConfig& 
   throw FileError(message);
 }
 
-RunConfig loadRunConfig(const RunDirectory& dir) { return loadResolvedConfigFile(dir.configPath().string()); }
-
-}  // namespace polydem::app
+}  // namespace polydem

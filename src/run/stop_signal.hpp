@@ -1,9 +1,8 @@
-// SIGINT, SIGTERM and SIGHUP as a request to stop between chunks of steps: the drivers of
-// `polydem run` and `polydem resume` check it, write a checkpoint and exit with
-// 128 + the signal.
+// SIGINT, SIGTERM and SIGHUP as a request to stop between chunks of steps: the runner
+// (run/runner.hpp) checks it, writes a checkpoint and exits with 128 + the signal.
 #pragma once
 
-namespace polydem::app {
+namespace polydem {
 
 /// Installs the handlers. A request made earlier in the process stands: `polydem sweep`
 /// installs them before its first run, and a signal between two of its runs stops the
@@ -14,4 +13,4 @@ int stopRequested();
 /// "SIGINT", "SIGTERM", "SIGHUP" for messages.
 const char* signalName(int signal);
 
-}  // namespace polydem::app
+}  // namespace polydem

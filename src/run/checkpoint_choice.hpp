@@ -1,5 +1,5 @@
 // Which checkpoint `polydem resume` and `polydem analyze` read, and what they say when
-// it is damaged.
+// it is damaged, for every kind of run.
 //
 // The newest checkpoint, always. When it cannot be read (truncated, a byte changed,
 // another format version, not a checkpoint at all), the command is refused with exit
@@ -12,22 +12,19 @@
 #pragma once
 
 #include "io/run_directory.hpp"
-#include "scenario/pullout.hpp"
-#include "scenario/pullout_config.hpp"
 
 #include <filesystem>
+#include <functional>
+#include <vector>
 
-namespace polydem::app {
+namespace polydem {
 
-struct LoadedCheckpoint {
-  Pullout run;
-  std::filesystem::path file;
-};
+/// Reads a checkpoint's bytes (FormatError when they are not a usable state) and returns
+/// its step; `keep` is true for the checkpoint the command goes on from (the reader keeps
+/// what it read), false for an older one only checked for the message.
+using CheckpointReader = std::function<long(const std::vector<char>& bytes, bool keep)>;
 
-/// The run in the newest checkpoint of `dir`, or FileError as described above.
-LoadedCheckpoint loadNewestCheckpoint(const RunDirectory& dir, const RunConfig& config, int threads);
+/// The newest checkpoint of `dir`, read by `read`; FileError as described above.
+std::filesystem::path chooseNewestCheckpoint(const RunDirectory& dir, const CheckpointReader& read);
 
-/// run.toml of `dir`: complete and valid, or ConfigError naming the file.
-RunConfig loadRunConfig(const RunDirectory& dir);
-
-}  // namespace polydem::app
+}  // namespace polydem

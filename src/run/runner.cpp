@@ -1,0 +1,139 @@
+#include "run/runner.hpp"
+
+#include "io/files.hpp"
+#include "run/stop_signal.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace polydem {
+namespace {
+
+/// The blow-up report: what, the setting at fault, and how to go on.
+std::string blowUpReport(const BlowUp& blowUp, const RunDirectory& dir) {
+  const std::string root = dir.root().string();
+  std::string next;
+  if (blowUp.changeableOnResume) {
+    next = "polydem resume " + root + " --set " + blowUp.setting + "=" + blowUp.suggestedValue +
+           "   (continues from the last good checkpoint; the key is updated in run.toml)";
+  } else {
+    next = "polydem run " + dir.configPath().string() + " --set " + blowUp.setting + "=" +
+           blowUp.suggestedValue + " --out NEW_DIRECTORY   (" + blowUp.setting +
+           " shapes the run from its start)";
+  }
+  char head[160];
+  std::snprintf(head, sizeof(head), "polydem: numerical blow-up, run stopped at step %ld (t = %.6g s)\n",
+                blowUp.step, blowUp.time);
+  return head + ("  what: " + blowUp.what + "\n  most likely at fault: " + blowUp.setting + " = " +
+                 blowUp.settingValue + ": " + blowUp.reason +
+                 "\n  last good checkpoint, kept: " + newestCheckpointName(dir) + "\n  to go on: " + next);
+}
+
+class Runner {
+ public:
+  Runner(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display)
+      : job_(experiment), dir_(dir), display_(display), session_(experiment.world().stepCount()) {}
+
+  int run() {
+    if (job_.begin(dir_)) checkpoint();
+    display_.begin(job_.progress(session_));
+    sayLog();
+    while (!job_.done()) {
+      job_.advance(std::min(kRunnerChunkSteps, job_.stepsToNextEvent()));
+      sayLog();
+      if (const std::string held = job_.heldReason(); !held.empty()) {
+        display_.endProgressLine();
+        checkpoint();
+        job_.writeSummary(dir_, session_, false);
+        dir_.log(held);
+        for (const std::string& line : job_.heldAdvice(dir_)) display_.say(line);
+        return kExitFailure;
+      }
+      job_.writeTables(dir_);
+      if (const BlowUp blowUp = job_.findBlowUp()) {
+        display_.endProgressLine();
+        dir_.log("numerical blow-up: " + blowUp.what + "; most likely at fault: " + blowUp.setting + " = " +
+                 blowUp.settingValue + " (" + blowUp.reason + ")");
+        job_.writeSummary(dir_, session_, false);
+        display_.say(blowUpReport(blowUp, dir_));
+        return kExitFailure;
+      }
+      job_.writeSnapshots(dir_);
+      if (job_.checkpointDue()) checkpoint();
+      display_.progress(job_.progress(session_));
+      if (const int signal = stopRequested(); signal != 0 && !job_.done()) {
+        display_.endProgressLine();
+        checkpoint();
+        job_.writeSummary(dir_, session_, false);
+        dir_.log("stopped by signal " + std::to_string(signal) + " at step " +
+                 std::to_string(job_.world().stepCount()) + "; checkpoint written");
+        display_.say(std::string("polydem: stopped by ") + signalName(signal) +
+                     "; checkpoint written. Continue with: polydem resume " + dir_.root().string());
+        return 128 + signal;
+      }
+    }
+    display_.endProgressLine();
+    checkpoint();
+    const FinishReport report = job_.finish(dir_, session_);
+    for (const std::string& warning : report.warnings) {
+      dir_.log(warning);
+      display_.say("polydem: " + warning);
+    }
+    dir_.log(report.logLine);
+    display_.say("polydem: finished; results in " + dir_.root().string());
+    return kExitOk;
+  }
+
+  /// A file that could not be written stopped the run: the message and how to go on.
+  int fileFailure(const std::exception& e) {
+    display_.endProgressLine();
+    display_.say(std::string("polydem: error: ") + e.what());
+    display_.say("polydem: run stopped at step " + std::to_string(job_.world().stepCount()) +
+                 "; the last checkpoint is intact: " + newestCheckpointName(dir_));
+    display_.say("  to go on: make room (or fix the permissions), then: polydem resume " +
+                 dir_.root().string());
+    try {
+      dir_.log(std::string("stopped: ") + e.what());
+    } catch (const std::exception&) {
+      // The log is on the same full disk: the message above is what the user gets.
+    }
+    return kExitFailure;
+  }
+
+ private:
+  void checkpoint() { dir_.writeCheckpoint(job_.world().stepCount(), job_.checkpoint(session_.elapsed())); }
+
+  void sayLog() {
+    for (const std::string& line : job_.takeLog()) {
+      display_.endProgressLine();
+      dir_.log(job_.logPrefix() + line);
+      display_.say(line);
+    }
+  }
+
+  Experiment& job_;
+  RunDirectory& dir_;
+  const RunnerDisplay& display_;
+  SessionClock session_;
+};
+
+}  // namespace
+
+std::string newestCheckpointName(const RunDirectory& dir) {
+  const std::vector<std::filesystem::path> files = dir.checkpoints();
+  return files.empty() ? std::string("(none)") : files.back().string();
+}
+
+int runExperiment(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display) {
+  installStopHandlers();
+  Runner runner(experiment, dir, display);
+  try {
+    return runner.run();
+  } catch (const FileError& e) {
+    return runner.fileFailure(e);
+  } catch (const RunFailure& e) {  // a figure that could not be drawn or written
+    return runner.fileFailure(e);
+  }
+}
+
+}  // namespace polydem

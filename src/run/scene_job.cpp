@@ -1,0 +1,146 @@
+#include "run/scene_job.hpp"
+
+#include "io/scene_toml.hpp"
+#include "run/checkpoint_choice.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace polydem {
+namespace {
+
+/// Steps from `step` to the next multiple of `interval`.
+long toNext(long step, long interval) { return interval - step % interval; }
+
+}  // namespace
+
+SceneJob::SceneJob(Scene scene, SceneOutputs outputs, int threads, bool fresh)
+    : scene_(std::move(scene)), outputs_(std::move(outputs)), threads_(threads), fresh_(fresh) {}
+
+std::unique_ptr<SceneJob> SceneJob::start(const SceneConfig& config, RunDirectory& dir, int threads,
+                                          const std::string& origin) {
+  dir.writeConfig(writeScene(config));
+  dir.log("polydem run: scene " + origin + ", " + std::to_string(threads) + " threads");
+  SceneOutputs outputs = SceneOutputs::create(dir.root());
+  return std::unique_ptr<SceneJob>(new SceneJob(Scene(config, threads), std::move(outputs), threads, true));
+}
+
+std::unique_ptr<SceneJob> SceneJob::resume(const SceneConfig& config, RunDirectory& dir, int threads,
+                                           std::filesystem::path* checkpointFile) {
+  std::optional<Scene> loaded;
+  const std::filesystem::path file =
+      chooseNewestCheckpoint(dir, [&](const std::vector<char>& bytes, bool keep) {
+        Scene scene = Scene::deserialize(config, bytes.data(), bytes.size(), keep ? threads : 1);
+        const long step = scene.world().stepCount();
+        if (keep) loaded.emplace(std::move(scene));
+        return step;
+      });
+  if (checkpointFile != nullptr) *checkpointFile = file;
+  SceneOutputs outputs = SceneOutputs::resume(
+      dir.root(), loaded->outputMarks(), loaded->stage() == SceneStage::Deposit ? -1 : loaded->sceneSteps());
+  return std::unique_ptr<SceneJob>(new SceneJob(std::move(*loaded), std::move(outputs), threads, false));
+}
+
+std::string SceneJob::logPrefix() const {
+  char prefix[48];
+  std::snprintf(prefix, sizeof(prefix), "[t = %.6g s] ", scene_.sceneTime());
+  return prefix;
+}
+
+void SceneJob::writeSnapshot(RunDirectory& dir) const {
+  dir.writeSnapshot(scene_.world().stepCount(), SnapshotTime{scene_.sceneTime()}, scene_.world());
+}
+
+bool SceneJob::begin(RunDirectory& dir) {
+  // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
+  if (scene_.running() && scene_.sceneSteps() == 0) {
+    outputs_.writeBodies(scene_);
+    outputs_.writeDue(scene_);
+    writeSnapshot(dir);
+    return true;
+  }
+  // A first checkpoint before any step: a run killed at any moment can be resumed.
+  return fresh_;
+}
+
+long SceneJob::stepsToNextEvent() const {
+  const SceneOutputSteps every = scene_.config().outputSteps();
+  if (!scene_.running()) return toNext(scene_.world().stepCount(), every.checkpoint);
+  const long step = scene_.sceneSteps();
+  long chunk = scene_.totalSteps() - step;
+  for (long interval :
+       {every.trajectory, every.contact, every.energy, every.driven, every.snapshot, every.checkpoint})
+    chunk = std::min(chunk, toNext(step, interval));
+  return chunk;
+}
+
+void SceneJob::advance(long maxSteps) {
+  const bool wasDepositing = !scene_.running() && !scene_.done();
+  scene_.advance(maxSteps);
+  clockJustStarted_ = wasDepositing && scene_.running();
+}
+
+void SceneJob::writeTables(RunDirectory& /*dir*/) {
+  if (clockJustStarted_) outputs_.writeBodies(scene_);
+  if (scene_.running() || scene_.done()) outputs_.writeDue(scene_);
+}
+
+void SceneJob::writeSnapshots(RunDirectory& dir) {
+  if (clockJustStarted_) {
+    writeSnapshot(dir);
+  } else if (scene_.running() || scene_.done()) {
+    if (scene_.sceneSteps() % scene_.config().outputSteps().snapshot == 0 || scene_.done())
+      writeSnapshot(dir);
+  }
+}
+
+bool SceneJob::checkpointDue() const {
+  const long every = scene_.config().outputSteps().checkpoint;
+  if (clockJustStarted_) return true;
+  if (scene_.done()) return false;  // the runner writes the last one
+  if (scene_.running()) return scene_.sceneSteps() % every == 0;
+  return scene_.world().stepCount() % every == 0;
+}
+
+std::vector<char> SceneJob::checkpoint(double sessionSeconds) const {
+  Scene copy = scene_;  // this session's wall time goes into the copy, not the running total
+  copy.addWallSeconds(sessionSeconds);
+  copy.setOutputMarks(outputs_.marks());
+  return copy.serialize();
+}
+
+void SceneJob::writeSummary(RunDirectory& dir, const SessionClock& session, bool finished) const {
+  writeSceneSummary(dir.root(), scene_, threads_, scene_.wallSeconds() + session.elapsed(), finished);
+}
+
+void SceneJob::writeFinishedSummary(const RunDirectory& dir) const {
+  writeSceneSummary(dir.root(), scene_, threads_, scene_.wallSeconds(), true);
+}
+
+FinishReport SceneJob::finish(RunDirectory& dir, const SessionClock& session) {
+  writeSummary(dir, session, true);
+  const EnergyBalance e = scene_.world().energyBalance();
+  char line[200];
+  std::snprintf(line, sizeof(line),
+                "finished; energy balance %.3g J (initial %.6g J, work of gravity %.6g J, "
+                "of driven bodies %.6g J)",
+                e.balance(), e.initial, e.workGravity, e.workDriven);
+  FinishReport report;
+  report.logLine = line;
+  return report;
+}
+
+RunProgress SceneJob::progress(const SessionClock& session) const {
+  RunProgress state;
+  state.stage = scene_.running() ? "scene" : scene_.done() ? "done" : "deposit";
+  state.workDone = scene_.progress();  // a fraction: the time left follows its smoothed rate
+  state.workTotal = 1.0;
+  // Scene::progress counts steps, its deposits at a quarter of their cap: no bound, and
+  // not yet particle-steps (the pullout's estimate is; see run/work_estimate.hpp).
+  state.simulatedSeconds = scene_.sceneTime();
+  state.particleStepsPerSecond =
+      session.particleStepsPerSecond(scene_.world().stepCount(), scene_.grainCount());
+  return state;
+}
+
+}  // namespace polydem

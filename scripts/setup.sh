@@ -9,6 +9,9 @@ POLYDEM_PACKAGES=(
   libboost-dev libcli11-dev libtomlplusplus-dev
   python3-vtk9
   pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core
+  # report.html: summary.json read with nlohmann's JSON, the pullout animated by ffmpeg
+  # (H.264), the page checked in headless Chromium by the test suite
+  nlohmann-json3-dev ffmpeg chromium
   # clang with its fuzzer runtime (fuzz preset), LLVM OpenMP with its Archer tool (tsan preset)
   clang libclang-rt-14-dev libomp-dev
 )

@@ -75,6 +75,7 @@ add_library(polydem_io
   io/pullout_measurements.cpp
   io/vtk_snapshot.cpp
   io/lammps_data.cpp
+  io/report_html.cpp
   io/scene_toml.cpp
   io/scene_sources.cpp
   io/scene_output.cpp

@@ -190,6 +190,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
           " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
           " step files of an earlier analysis removed)");
+  if (config.output.report) writeReportOrWarn(dir.root());
   std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;

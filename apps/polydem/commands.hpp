@@ -111,6 +111,22 @@ struct SweepArguments {
 /// the overlay figures.
 int sweepCommand(const SweepArguments& args);
 
+struct ReportArguments {
+  std::vector<std::string> directories;  ///< run or sweep directories
+  std::string out;                       ///< --out FILE.html; empty: DIR/report.html (one directory)
+  int frames = 40;                       ///< --frames: at most this many frames of the animation
+  bool noVideo = false;                  ///< --no-video
+};
+/// `polydem report`: report.html of runs and sweeps (report_command.cpp).
+int reportCommand(const ReportArguments& args);
+/// Writes the report of `directories` to `out` (empty: the first directory's report.html)
+/// and returns its path; `args` gives the frames and whether there is a video.
+std::string writeReport(const std::vector<std::string>& directories, const std::string& out,
+                        const ReportArguments& args);
+
+/// DIR/report.html with the default frames; a failure is a warning on stderr, not an error.
+void writeReportOrWarn(const std::filesystem::path& root);
+
 int defaultThreads();
 
 }  // namespace polydem::app

@@ -86,6 +86,16 @@ int main(int argc, char** argv) {
       analyze->add_option("--out", forceCsvArgs.out,
                           "with --force-csv: folder for force_displacement.png (default: the file's folder)");
 
+  ReportArguments reportArgs;
+  CLI::App* report = app.add_subcommand(
+      "report",
+      "one self-contained HTML page of runs or sweeps: settings, results, figures, the pullout animated");
+  report->add_option("directories", reportArgs.directories, "run or sweep directories")->required();
+  report->add_option("--out", reportArgs.out, "the page (default DIR/report.html for one directory)");
+  report->add_option("--frames", reportArgs.frames, "at most this many frames of the animation (default 40)")
+      ->check(CLI::Range(2, 100000));
+  report->add_flag("--no-video", reportArgs.noVideo, "no animation (faster)");
+
   std::vector<std::string> compareDirectories;
   std::string compareOut = "compare";
   CLI::App* compare =
@@ -185,6 +195,7 @@ int main(int argc, char** argv) {
     }
     if (bench->parsed()) return benchCommand(benchArgs);
     if (compare->parsed()) return compareCommand(compareDirectories, compareOut, compareLabels);
+    if (report->parsed()) return reportCommand(reportArgs);
     if (sweep->parsed()) {
       sweepArgs.seedsGiven = seedsOption->count() > 0;
       return sweepCommand(sweepArgs);

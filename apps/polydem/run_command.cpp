@@ -25,13 +25,28 @@ PulloutFigures pulloutFigures() {
   PulloutFigures figures;
   figures.step = drawStepFigures;
   figures.pullStart = drawPullStartFigures;
-  figures.end = drawRunFigures;
+  figures.end = [](const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
+                   const RunConfig& config, const std::filesystem::path& boxesCsv,
+                   const std::filesystem::path& fields, const std::filesystem::path& figuresFolder) {
+    drawRunFigures(records, report, config, boxesCsv, fields, figuresFolder);
+    if (config.output.report) writeReportOrWarn(figuresFolder.parent_path());
+  };
   return figures;
 }
 
 }  // namespace
 
 int defaultThreads() { return hardwareThreads(); }
+
+void writeReportOrWarn(const std::filesystem::path& root) {
+  // The report is a view of results already on disk: one that cannot be made (no ffmpeg
+  // codec, a full disk) costs the page, never the run.
+  try {
+    writeReport({root.string()}, "", ReportArguments{});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "polydem: warning: report.html not written: %s\n", e.what());
+  }
+}
 
 std::string readConfigText(const std::string& path) {
   try {

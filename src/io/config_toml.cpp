@@ -73,6 +73,9 @@ const KeyTable<RunConfig>& table() {
                         "simulated time between checkpoints", kPositive));
     k.push_back(makeKey("output.snapshot_interval", &R::output, &OutputConfig::snapshotInterval, "s",
                         "simulated time between snapshots", kPositive));
+    k.push_back(makeKey("output.report", &R::output, &OutputConfig::report, "",
+                        "write report.html (figures, summary, the pullout animated) at the end of the run "
+                        "and of analyze"));
     k.push_back(makeKey("analysis.field_steps_dh", &R::analysis, &AnalysisConfig::fieldStepsDh, "m",
                         "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m",
                         kPositive));
@@ -105,6 +108,14 @@ void applyTable(RunConfig& config, const toml::table& toml, const std::string& s
 
 }  // namespace
 
+namespace {
+
+/// Keys that run directories written before them lack: a run.toml without one takes its
+/// default (every other key must be there: a missing one means the file was cut short).
+bool addedAfterRunDirectoriesExisted(const std::string& key) { return key == "output.report"; }
+
+}  // namespace
+
 RunConfig parseConfig(std::string_view text, const std::string& source, const RunConfig& base) {
   RunConfig config = base;
   applyTable(config, parseToml(text, source), source);
@@ -119,7 +130,7 @@ RunConfig parseResolvedConfig(std::string_view text, const std::string& source) 
   const toml::table table = parseToml(text, source);
   std::vector<std::string> missing;
   for (const RunKey& k : keys())
-    if (!table.at_path(k.name).node()) missing.push_back(k.name);
+    if (!table.at_path(k.name).node() && !addedAfterRunDirectoriesExisted(k.name)) missing.push_back(k.name);
   if (!missing.empty()) {
     std::string list;
     for (std::size_t i = 0; i < missing.size() && i < 4; ++i)

@@ -72,6 +72,7 @@ struct PullConfig {
 struct OutputConfig {
   double checkpointInterval = 0.5;  ///< s (simulated) between checkpoints
   double snapshotInterval = 0.5;    ///< s (simulated) between snapshots
+  bool report = true;               ///< report.html at the end of the run and of `analyze`
 };
 
 struct RunInfo {

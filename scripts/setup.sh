@@ -8,6 +8,7 @@ POLYDEM_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev libcli11-dev libtomlplusplus-dev
   python3-vtk9
+  libhdf5-dev python3-h5py
   pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core
   # clang with its fuzzer runtime (fuzz preset), LLVM OpenMP with its Archer tool (tsan preset)
   clang libclang-rt-14-dev libomp-dev

@@ -83,6 +83,15 @@ add_library(polydem_io
 add_library(polydem::io ALIAS polydem_io)
 target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version PRIVATE tomlplusplus::tomlplusplus)
 
+# The HDF5 export of a run directory (io/hdf5_export.hpp): a target of its own so that
+# only the command line links libhdf5, not the tests and tools that link polydem::io.
+# FindHDF5 probes the library's wrapper with a C compile, so C must be enabled.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(polydem_hdf5 io/hdf5_export.cpp)
+add_library(polydem::hdf5 ALIAS polydem_hdf5)
+target_link_libraries(polydem_hdf5 PUBLIC polydem::io PRIVATE polydem::version HDF5::HDF5)
+
 # Read-only analysis of results (force curve phases and fits; later fields, cone angle,
 # boxes): plain data in, plain data out, never the engine's internals.
 add_library(polydem_analysis

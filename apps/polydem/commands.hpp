@@ -111,6 +111,14 @@ struct SweepArguments {
 /// the overlay figures.
 int sweepCommand(const SweepArguments& args);
 
+struct ExportArguments {
+  std::string directory;  ///< the run directory
+  bool hdf5 = false;      ///< --hdf5: the format (the only one)
+  std::string out;        ///< --out FILE; empty: DIR/run.h5
+};
+/// `polydem export DIR --hdf5`: the run directory as one HDF5 file (io/hdf5_export.hpp).
+int exportCommand(const ExportArguments& args);
+
 int defaultThreads();
 
 }  // namespace polydem::app

@@ -147,6 +147,14 @@ int main(int argc, char** argv) {
                     "write the bed as a LAMMPS data file (atom_style body rounded/polygon, mm-g-ms); "
                     "needs --no-plate");
 
+  ExportArguments exportArgs;
+  CLI::App* exportRun = app.add_subcommand(
+      "export", "write a run directory as one HDF5 file (pullout, boxes, fields, snapshots; docs/export.md)");
+  exportRun->add_option("directory", exportArgs.directory, "run directory")->required();
+  exportRun->add_flag("--hdf5", exportArgs.hdf5, "HDF5 (the only format; required)");
+  exportRun->add_option("--out", exportArgs.out,
+                        "output file (default DIR/run.h5; an existing one is replaced)");
+
   // A full disk or a file-size limit must be an error polydem reports (write fails
   // with EFBIG), not a signal that kills the run; likewise a closed pipe on stderr.
   std::signal(SIGXFSZ, SIG_IGN);
@@ -184,6 +192,7 @@ int main(int argc, char** argv) {
       return analyzeForceCsvCommand(forceCsvArgs);
     }
     if (bench->parsed()) return benchCommand(benchArgs);
+    if (exportRun->parsed()) return exportCommand(exportArgs);
     if (compare->parsed()) return compareCommand(compareDirectories, compareOut, compareLabels);
     if (sweep->parsed()) {
       sweepArgs.seedsGiven = seedsOption->count() > 0;

@@ -1,0 +1,64 @@
+// One HDF5 file of a pullout run directory (`polydem export DIR --hdf5`), for reading
+// a run in Python (h5py), MATLAB or Julia without parsing its CSV and binary files.
+// Written through the HDF5 C library; the layout (docs/export.md has it with examples):
+//
+//   /                        attributes: polydem_version (polydemProvenance() of the
+//                            exporting build), layout_version (1), run_toml (the run.toml
+//                            text), summary_json (summary.json's text, when there is one),
+//                            source (the run directory as given)
+//   /pullout/<column>        the columns of pullout.csv, 1-D float64 (empty cells NaN),
+//                            each with a `units` attribute (time_s: "s", dh_m: "m",
+//                            force_y_N: "N", alpha_deg: "deg", plate_contacts: "1", ...)
+//   /boxes/<column>          the columns of boxes.csv likewise; the box name (`box`) is a
+//                            variable-length string dataset
+//   /fields/step-<N>/<kind>/<column>
+//                            fields/step-<N>-<kind>.csv (kind: porosity, grains, chains,
+//                            box-forces), a group of column datasets
+//   /fields/<name>/<column>  any other table of fields/ (steps.csv as /fields/steps)
+//   /snapshots/<step>        one group per snapshots/state-<step>.pdw (step without the
+//                            file name's zero padding), attributes step, time_s (run
+//                            time) and, from times.csv, pull_time_s and dh_m (NaN before
+//                            the pull); two subgroups:
+//     grains/                every body in tag order (grains, walls, the plate): tag,
+//                            motion (0 dynamic, 1 fixed, 2 driven), x, y, angle, vx, vy,
+//                            omega, area, mass; corner_offsets (n + 1 entries: the corners
+//                            of body i are corner_x[corner_offsets[i]:corner_offsets[i+1]])
+//                            and corner_x, corner_y (world coordinates, counter-clockwise)
+//     contacts/              every contact with positive overlap (World::contacts(), key
+//                            order): tag_a, tag_b, point_x, point_y, normal_x, normal_y
+//                            (unit, A to B), normal_force, tangential_force, area
+//
+// A CSV column is a float64 dataset when every non-empty cell is a number, otherwise a
+// string dataset; rows cut short (a run killed mid-row) are skipped, as the readers of
+// io/ do. Only the files are read, never a running run: the caller holds the run
+// directory's lock (RunDirectory::open).
+//
+// The file is written to a temporary `<out>.<pid>.tmp` in the same folder, fsync'ed and
+// renamed over `out`, so an existing export is replaced whole or not at all.
+#pragma once
+
+#include "io/run_directory.hpp"
+
+#include <cstddef>
+#include <filesystem>
+#include <string_view>
+
+namespace polydem {
+
+struct Hdf5ExportCounts {
+  std::size_t pulloutRows = 0;
+  std::size_t boxRows = 0;
+  std::size_t fieldTables = 0;
+  std::size_t snapshots = 0;
+};
+
+/// Writes the HDF5 file of `dir` to `out` (layout above). FileError naming the file for
+/// anything that cannot be read or written, FormatError's message with the path for a
+/// damaged world state; `out` is then left as it was.
+Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const std::filesystem::path& out);
+
+/// The `units` attribute of a CSV column, from its name's suffix (time_s: "s",
+/// downflow_m_s: "m/s", force_y_N: "N"); "1" for counts and ratios.
+const char* csvColumnUnits(std::string_view column);
+
+}  // namespace polydem

@@ -1,0 +1,160 @@
+#!/usr/bin/env bash
+# `polydem export DIR --hdf5`: the HDF5 file of a short run read back with h5py holds
+# what the run directory holds (pullout.csv to its printed digits, boxes, the field
+# tables, one group per snapshot state with its grains and contacts, run.toml), an
+# existing output is replaced whole, and a folder that is not a run is refused (2).
+# Usage: test_export.sh PATH/TO/polydem
+source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
+
+# The Python that has h5py (scripts/setup.sh installs Debian's python3-h5py, which a
+# python3 of its own earlier in PATH does not see).
+PY=""
+for candidate in python3 /usr/bin/python3; do
+  if "$candidate" -c 'import h5py' 2>/dev/null; then
+    PY=$candidate
+    break
+  fi
+done
+if [[ -z $PY ]]; then
+  echo "test_export: no python3 with h5py (apt-get install python3-h5py; scripts/setup.sh)" >&2
+  exit 1
+fi
+
+D=runs/r
+note "short tiny run with two field steps"
+polydem run "${SHORT[@]}" --set 'analysis.field_steps_dh=[1e-9, 3.99e-4]' --threads 1 --out $D
+expect_status 0 "short run"
+
+note "export into the run directory"
+polydem export $D --hdf5
+expect_status 0 "export $D --hdf5"
+check "the default output is DIR/run.h5" test -s $D/run.h5
+
+# check_h5 FILE DIR: every check of the file against the run directory; prints what failed.
+check_h5() {
+  "$PY" - "$1" "$2" <<'PYEOF'
+import csv, glob, math, os, re, sys
+import h5py
+
+path, run = sys.argv[1], sys.argv[2]
+failures = []
+def expect(condition, what):
+    if not condition:
+        failures.append(what)
+
+def same(cell, value):
+    if cell == "":
+        return math.isnan(value)
+    return float(cell) == value  # the same decimal digits, parsed the same way
+
+def check_table(group, csv_path, where):
+    with open(csv_path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    expect(sorted(group.keys()) == sorted(header), f"{where}: columns {sorted(group.keys())} != {sorted(header)}")
+    for c, name in enumerate(header):
+        if name not in group:
+            continue
+        data = group[name][()]
+        expect(len(data) == len(body), f"{where}/{name}: {len(data)} values for {len(body)} rows")
+        if len(data) != len(body):
+            continue
+        if group[name].dtype.kind == "f":
+            bad = [r for r, row in enumerate(body) if not same(row[c], float(data[r]))]
+            expect(not bad, f"{where}/{name}: rows {bad[:5]} differ from the CSV")
+            expect("units" in group[name].attrs, f"{where}/{name}: no units attribute")
+        else:
+            text = [v.decode() if isinstance(v, bytes) else v for v in data]
+            expect(text == [row[c] for row in body], f"{where}/{name}: strings differ from the CSV")
+
+with h5py.File(path, "r") as h5:
+    # Root attributes.
+    expect(str(h5.attrs["polydem_version"]).startswith("polydem "), "polydem_version attribute")
+    expect(h5.attrs["run_toml"] == open(os.path.join(run, "run.toml")).read(), "run_toml is run.toml's text")
+
+    # pullout.csv to the printed precision, with units.
+    check_table(h5["pullout"], os.path.join(run, "pullout.csv"), "/pullout")
+    for name, units in [("time_s", "s"), ("dh_m", "m"), ("force_y_N", "N"), ("alpha_deg", "deg"),
+                        ("plate_contacts", "1")]:
+        expect(h5["pullout"][name].attrs.get("units") == units, f"/pullout/{name} units")
+        expect(h5["pullout"][name].dtype == "float64", f"/pullout/{name} is float64")
+
+    # boxes.csv, the box name as strings.
+    check_table(h5["boxes"], os.path.join(run, "boxes.csv"), "/boxes")
+    expect(h5["boxes"]["box"].dtype.kind == "O", "/boxes/box is a string dataset")
+
+    # Every table of fields/.
+    tables = sorted(glob.glob(os.path.join(run, "fields", "*.csv")))
+    expect(len(tables) >= 5, f"fields/ has {len(tables)} tables")
+    for table in tables:
+        stem = os.path.basename(table)[:-4]
+        m = re.match(r"(step-[^-]+)-(.+)$", stem)
+        where = f"fields/{m.group(1)}/{m.group(2)}" if m else f"fields/{stem}"
+        expect(where in h5, f"no group /{where} for {table}")
+        if where in h5:
+            check_table(h5[where], table, "/" + where)
+
+    # One group per snapshot state, grains and contacts as in its VTK files.
+    states = sorted(glob.glob(os.path.join(run, "snapshots", "state-*.pdw")))
+    steps = [int(os.path.basename(s)[6:-4]) for s in states]
+    expect(len(states) >= 2, f"{len(states)} snapshot states")
+    expect(sorted(int(k) for k in h5["snapshots"].keys()) == sorted(steps),
+           f"snapshot groups {sorted(h5['snapshots'].keys())} != states {steps}")
+    times = {int(r["step"]): r for r in csv.DictReader(open(os.path.join(run, "snapshots", "times.csv")))}
+    for step in steps:
+        g = h5["snapshots"].get(str(step))
+        if g is None:
+            continue
+        expect(int(g.attrs["step"]) == step, f"snapshot {step}: step attribute")
+        expect(abs(float(g.attrs["time_s"]) - float(times[step]["time_s"])) <= 1e-9 * max(1, abs(float(g.attrs["time_s"]))),
+               f"snapshot {step}: time_s {g.attrs['time_s']} != times.csv {times[step]['time_s']}")
+        vtp = open(os.path.join(run, "snapshots", f"grains-{step:012d}.vtp")).read()
+        bodies = int(re.search(r'NumberOfPolys="(\d+)"', vtp).group(1))
+        grains = g["grains"]
+        expect(len(grains["tag"]) == bodies, f"snapshot {step}: {len(grains['tag'])} bodies, vtp has {bodies}")
+        for name in ["x", "y", "angle", "vx", "vy", "omega", "area", "motion"]:
+            expect(len(grains[name]) == bodies, f"snapshot {step}: grains/{name} length")
+        offsets = grains["corner_offsets"][()]
+        expect(len(offsets) == bodies + 1 and offsets[-1] == len(grains["corner_x"]) == len(grains["corner_y"]),
+               f"snapshot {step}: corner offsets")
+        expect(all(offsets[i + 1] - offsets[i] >= 3 for i in range(bodies)), f"snapshot {step}: polygons")
+        cvtp = open(os.path.join(run, "snapshots", f"contacts-{step:012d}.vtp")).read()
+        contacts = int(re.search(r'NumberOfLines="(\d+)"', cvtp).group(1))
+        for name in ["tag_a", "tag_b", "point_x", "point_y", "normal_x", "normal_y", "normal_force",
+                     "tangential_force"]:
+            expect(len(g["contacts"][name]) == contacts, f"snapshot {step}: contacts/{name}: {len(g['contacts'][name])} != {contacts}")
+    summary_grains = None
+    try:
+        import json
+        summary_grains = json.load(open(os.path.join(run, "summary.json"))).get("grains")
+    except (OSError, ValueError):
+        pass
+    if summary_grains is not None and steps:
+        last = h5["snapshots"][str(steps[-1])]["grains"]
+        dynamic = int((last["motion"][()] == 0).sum())
+        expect(dynamic == summary_grains, f"last snapshot: {dynamic} grains, summary.json {summary_grains}")
+
+for f in failures:
+    print(f)
+sys.exit(1 if failures else 0)
+PYEOF
+}
+
+result=$(check_h5 $D/run.h5 $D 2>&1)
+check "run.h5 holds the run directory's data: ${result}" test -z "$result"
+
+note "an existing output is replaced, no temporary left"
+echo "not an HDF5 file" >other.h5
+polydem export $D --hdf5 --out other.h5
+expect_status 0 "export --out other.h5 over an existing file"
+result=$(check_h5 other.h5 $D 2>&1)
+check "other.h5 replaced by the export: ${result}" test -z "$result"
+check "no temporary left beside the output" test -z "$(compgen -G '*.tmp')"
+
+note "bad input"
+mkdir -p not-a-run
+expect_user_error "a missing run directory" "no-such-dir" -- export no-such-dir --hdf5
+expect_user_error "a folder without run.toml" "not-a-run" "not a run directory" -- export not-a-run --hdf5
+expect_user_error "export without a format" "--hdf5" -- export $D
+
+finish

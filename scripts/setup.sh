@@ -8,6 +8,7 @@ POLYDEM_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev libcli11-dev libtomlplusplus-dev
   python3-vtk9
+  libhdf5-dev python3-h5py
   pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core
   # report.html: summary.json read with nlohmann's JSON, the pullout animated by ffmpeg
   # (H.264), the page checked in headless Chromium by the test suite

@@ -127,6 +127,14 @@ std::string writeReport(const std::vector<std::string>& directories, const std::
 /// DIR/report.html with the default frames; a failure is a warning on stderr, not an error.
 void writeReportOrWarn(const std::filesystem::path& root);
 
+struct ExportArguments {
+  std::string directory;  ///< the run directory
+  bool hdf5 = false;      ///< --hdf5: the format (the only one)
+  std::string out;        ///< --out FILE; empty: DIR/run.h5
+};
+/// `polydem export DIR --hdf5`: the run directory as one HDF5 file (io/hdf5_export.hpp).
+int exportCommand(const ExportArguments& args);
+
 int defaultThreads();
 
 }  // namespace polydem::app

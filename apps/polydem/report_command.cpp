@@ -83,8 +83,7 @@ ReportTable summaryTable(const json& s) {
                                                  valueText(s, "force_curve/phases/smoothed_peak_dh_m", 1e3)},
       {"transition phase 1 → 2, Δh (mm)", valueText(s, "force_curve/phases/dh_1_to_2_m", 1e3)},
       {"transition phase 2 → 3, Δh (mm)", valueText(s, "force_curve/phases/dh_2_to_3_m", 1e3)},
-      {"phase-3 fit: slope (N/m), " + valueText(s, "force_curve/linear_fit/fit_error_method") + " errors",
-       slope},
+      {"phase-3 fit: slope (N/m), errors: " + valueText(s, "force_curve/linear_fit/fit_error_method"), slope},
       {"phase-3 fit: intercept (N)", intercept},
       {"phase-3 fit range Δh (mm)", valueText(s, "force_curve/linear_fit/dh_lo_m", 1e3) + " – " +
                                         valueText(s, "force_curve/linear_fit/dh_hi_m", 1e3)},

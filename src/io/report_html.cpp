@@ -24,8 +24,10 @@ constexpr const char* kScript = R"(
 function polydemCheck() {
   const images = Array.from(document.images);
   const videos = Array.from(document.querySelectorAll('video'));
-  const imageLoads = images.map(img => img.decode().then(
-      () => img.naturalWidth > 0 && img.naturalHeight > 0, () => false));
+  // After the load event every image has loaded or failed (img.decode() would wait for a
+  // rendering that a headless browser may never do).
+  const imageLoads = images.map(img => Promise.resolve(img.complete && img.naturalWidth > 0 &&
+                                                       img.naturalHeight > 0));
   const videoLoads = videos.map(v => new Promise(resolve => {
     const done = () => resolve(v.videoWidth > 0 && v.duration > 0);
     if (v.readyState >= 1) done();

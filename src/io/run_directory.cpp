@@ -22,10 +22,10 @@ namespace polydem {
 namespace fs = std::filesystem;
 namespace {
 
-const char* const kOwnedEntries[] = {"run.toml",     "pullout.csv", "summary.json", "run.log",
-                                     "checkpoints",  "snapshots",   "boxes.csv",    "figures",
-                                     "fields",       "reanalysis",  "bodies.csv",   "trajectories.csv",
-                                     "contacts.csv", "energy.csv",  "driven.csv"};
+const char* const kOwnedEntries[] = {
+    "run.toml",     "pullout.csv", "summary.json", "run.log",     "checkpoints", "snapshots",
+    "boxes.csv",    "figures",     "fields",       "reanalysis",  "bodies.csv",  "trajectories.csv",
+    "contacts.csv", "energy.csv",  "driven.csv",   "report.html", "run.h5"};
 
 /// Files named <prefix>*<suffix> in `folder`, sorted by name: the zero-padded step
 /// numbers sort by time. Temporaries (*.tmp) never match.

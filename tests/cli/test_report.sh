@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# report.html: written by `polydem run` at the end of a job and again by `analyze`;
+# `polydem report` of a run and of several; opened in headless Chromium, where the page's
+# own check must find every image and the video decoded (natural size and duration
+# non-zero), and a screenshot of it must have the expected layout; bad input refused (2).
+# Usage: test_report.sh PATH/TO/polydem
+source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+PY=/usr/bin/python3  # Debian's, with python3-vtk9 (scripts/setup.sh)
+
+# browser_check PAGE: the page's data-report-check after it has loaded in Chromium.
+browser_check() {
+  timeout 120 chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=20000 \
+    --dump-dom "file://$(cd "$(dirname "$1")" && pwd)/$(basename "$1")" 2>/dev/null |
+    grep -o 'data-report-check="[^"]*"' | head -1
+}
+
+D=runs/r
+note "a short tiny run writes report.html"
+polydem run "${SHORT[@]}" --set output.snapshot_interval=0.01 --threads 1 --out $D
+expect_status 0 "short run"
+check "report.html written by the run" test -s $D/report.html
+check "report.html is self-contained (no file references)" \
+  bash -c "! grep -qE 'src=\"(file:|/|\\.\\./)' $D/report.html"
+figures=$(ls $D/figures/*.png | wc -l)
+result=$(browser_check $D/report.html)
+check "Chromium: every image ($figures figures) and the video decode (got $result)" \
+  test "$result" == "data-report-check=\"ok images=$figures video=ok\""
+check "the page has the results table" grep -q "peak force F" $D/report.html
+check "the page has the frame readout" grep -q 'id="video0-readout"' $D/report.html
+
+note "the screenshot's layout"
+timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --virtual-time-budget=5000 \
+  --window-size=1200,1800 --screenshot="$WORK/shot.png" "file://$WORK/$D/report.html" >/dev/null 2>&1
+check "a screenshot was taken" test -s "$WORK/shot.png"
+check "the screenshot has the expected layout" "$PY" "$HERE/check_screenshot.py" "$WORK/shot.png" 1200 1800
+
+note "polydem report: --no-video, several runs, and analyze writes it again"
+polydem report $D --no-video --out runs/nv.html
+expect_status 0 "report --no-video"
+result=$(browser_check runs/nv.html)
+check "--no-video: images decode, no video (got $result)" \
+  test "$result" == "data-report-check=\"ok images=$figures video=none\""
+cp -r $D runs/r2
+polydem report $D runs/r2 --no-video --out runs/two.html
+expect_status 0 "report of two runs"
+check "two runs: two sections" test "$(grep -c '<h2>Run ' runs/two.html)" -eq 2
+rm $D/report.html
+polydem analyze $D
+expect_status 0 "analyze"
+check "analyze wrote report.html again" test -s $D/report.html
+
+note "output.report = false: no report"
+polydem run "${SHORT[@]}" --set output.report=false --threads 1 --out runs/off
+expect_status 0 "run with output.report = false"
+check "no report.html" test ! -e runs/off/report.html
+
+mkdir -p runs/empty
+expect_user_error "report of a folder that does not exist" "runs/none" -- report runs/none
+expect_user_error "report of two runs without --out" "--out" -- report $D runs/r2
+expect_user_error "report of a folder that is not a run" "runs/empty" -- report runs/empty --out x.html
+finish

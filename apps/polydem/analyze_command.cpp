@@ -51,8 +51,9 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
     return false;
   };
   auto isStepFigure = [](const std::string& name) {
-    if (!name.ends_with(".png")) return false;
-    if (name == "box_locations.png" || name.starts_with("rose_box_")) return true;
+    // Each figure is a PNG with its PDF and SVG (io/figures.hpp): all three go.
+    if (!name.ends_with(".png") && !name.ends_with(".pdf") && !name.ends_with(".svg")) return false;
+    if (name.starts_with("box_locations.") || name.starts_with("rose_box_")) return true;
     for (const char* kind : {"porosity_step_", "velocity_step_", "rotation_step_"})
       if (name.starts_with(kind)) return true;
     return false;

@@ -13,6 +13,14 @@
 namespace polydem::app {
 namespace {
 
+/// Millimetres per metre: dh is shown in mm, where its values need no exponent.
+constexpr double kMm = 1000.0;
+
+std::vector<double> inMm(std::vector<double> metres) {
+  for (double& v : metres) v *= kMm;
+  return metres;
+}
+
 struct RunCurves {
   std::vector<double> dh, force, alpha, dForce;
 };
@@ -82,7 +90,7 @@ Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, 
   const double slope = value("slope_N_per_m"), intercept = value("intercept_N");
   const double lo = value("dh_lo_m"), hi = std::min(value("dh_hi_m"), curves.dh.back());
   if (!std::isfinite(slope) || !std::isfinite(intercept) || !(hi > lo)) return line;
-  line.x = {lo, hi};
+  line.x = {lo * kMm, hi * kMm};
   line.y = {intercept + slope * lo, intercept + slope * hi};
   return line;
 }
@@ -92,32 +100,31 @@ Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, 
 std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs,
                                             const std::filesystem::path& out) {
   std::filesystem::create_directories(out);
-  LinePlot force{"Pullout force, dashed: phase-3 linear fits", "dh (m)", "F_y (N)", {}, {}, 1100, 700};
-  LinePlot alpha{"Cone side angle (positive: inward)", "dh (m)", "alpha (deg)", {}, {}, 1100, 700};
+  LinePlot force{"Pullout force, dashed: phase-3 linear fits", "Δh (mm)", "F_{y} (N)", {}, {}};
+  LinePlot alpha{"Cone side angle (positive: inward)", "Δh (mm)", "α (°)", {}, {}};
   LinePlot dForce{"Force-weighted distance of plate contacts from its centre",
-                  "dh (m)",
-                  "d_force (half plate widths)",
+                  "Δh (mm)",
+                  "d_{force} (half plate widths)",
                   {},
-                  {},
-                  1100,
-                  700};
-  LinePlot z1{"Coordination number in box 1", "dh (m)", "Z (contacts per grain)", {}, {}, 1100, 700};
-  LinePlot zc{"Coordination number in box c", "dh (m)", "Z (contacts per grain)", {}, {}, 1100, 700};
+                  {}};
+  LinePlot z1{"Coordination number in box 1", "Δh (mm)", "Z (contacts per grain)", {}, {}};
+  LinePlot zc{"Coordination number in box c", "Δh (mm)", "Z (contacts per grain)", {}, {}};
   std::vector<Series> fits;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const OverlayRun& run = runs[i];
     const RunCurves curves = readPullout(run.directory / "pullout.csv");
     const Rgb colour = paletteColour(i);
-    force.series.push_back({run.label, curves.dh, curves.force, LineStyle::Line, colour});
+    const std::vector<double> dhMm = inMm(curves.dh);
+    force.series.push_back({run.label, dhMm, curves.force, LineStyle::Line, colour});
     if (Series fit = fitLine(run.directory, curves, run.label, colour); !fit.x.empty())
       fits.push_back(std::move(fit));
-    alpha.series.push_back({run.label, curves.dh, curves.alpha, LineStyle::Markers, colour});
-    dForce.series.push_back({run.label, curves.dh, curves.dForce, LineStyle::Line, colour});
+    alpha.series.push_back({run.label, dhMm, curves.alpha, LineStyle::Markers, colour});
+    dForce.series.push_back({run.label, dhMm, curves.dForce, LineStyle::Line, colour});
     for (const BoxSeries& box : readBoxesCsv(run.directory / "boxes.csv")) {
       if (box.box == "1")
-        z1.series.push_back({run.label, box.dh, box.coordinationNumber, LineStyle::Line, colour});
+        z1.series.push_back({run.label, inMm(box.dh), box.coordinationNumber, LineStyle::Line, colour});
       if (box.box == "c")
-        zc.series.push_back({run.label, box.dh, box.coordinationNumber, LineStyle::Line, colour});
+        zc.series.push_back({run.label, inMm(box.dh), box.coordinationNumber, LineStyle::Line, colour});
     }
   }
   for (Series& fit : fits) force.series.push_back(std::move(fit));

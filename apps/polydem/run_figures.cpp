@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 
@@ -19,10 +20,18 @@ std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.
 constexpr Rgb kBoxColours[] = {
     {0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.58, 0.40, 0.74}, {0.17, 0.63, 0.17}, {1.00, 0.50, 0.05}};
 
-/// "step II, dh = 0.0125 m" from fields/steps.csv (the dh of the state measured), or
-/// "step 0 (pull start)"; a step without a row gets its name only.
+/// Millimetres per metre: the figures show dh in mm, where its values need no exponent.
+constexpr double kMm = 1000.0;
+
+std::vector<double> inMm(std::vector<double> metres) {
+  for (double& v : metres) v *= kMm;
+  return metres;
+}
+
+/// "II: Δh = 12.5 mm" from fields/steps.csv (the dh of the state measured), or
+/// "0: pull start, Δh = 0 mm"; a step without a row gets its name only.
 std::string stepTitle(const std::string& step, const std::filesystem::path& stepsCsv) {
-  if (step == PulloutMeasurements::kPullStartStep) return "0: pull start, dh = 0 m";
+  if (step == PulloutMeasurements::kPullStartStep) return "0: pull start, Δh = 0 mm";
   std::ifstream in(stepsCsv);
   std::string row;
   std::getline(in, row);
@@ -33,9 +42,36 @@ std::string stepTitle(const std::string& step, const std::filesystem::path& step
     const std::size_t b = row.find(',', a + 1);
     const std::size_t c = row.find(',', b + 1);
     if (b == std::string::npos || c == std::string::npos) break;
-    return step + ": dh = " + row.substr(b + 1, c - b - 1) + " m";
+    char text[96];
+    std::snprintf(text, sizeof(text), "%s: Δh = %.4g mm", step.c_str(),
+                  std::strtod(row.substr(b + 1, c - b - 1).c_str(), nullptr) * kMm);
+    return text;
   }
   return step;
+}
+
+/// The width (pt) of a force-chain segment carrying `force` of the step's largest
+/// `maxForce`: from a hairline to 1.8 pt, in proportion.
+double chainWidthPt(double force, double maxForce) {
+  return maxForce > 0.0 ? 0.15 + 1.65 * force / maxForce : 0.5;
+}
+
+/// The key to chainWidthPt: a quarter, half and all of the largest force (N, 2 digits).
+SegmentKey chainKey(double maxForce) {
+  SegmentKey key{"force chains, F_{N}:", {}};
+  for (const double share : {0.25, 0.5, 1.0}) {
+    // Two significant digits, without an exponent ("120 N", "2.5 N").
+    const double force = share * maxForce;
+    const double unit = std::pow(10.0, std::floor(std::log10(force)) - 1.0);
+    const double rounded = std::round(force / unit) * unit;
+    char label[48];
+    if (rounded >= 10.0)
+      std::snprintf(label, sizeof(label), "%.0f N", rounded);
+    else
+      std::snprintf(label, sizeof(label), "%.2g N", rounded);
+    key.samples.emplace_back(chainWidthPt(share * maxForce, maxForce), label);
+  }
+  return key;
 }
 
 }  // namespace
@@ -59,7 +95,6 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
     if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
 
   GrainPicture porosity, velocity, rotation;
-  for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->width = 1100;
   double maxForce = 0.0;
   for (const ContactRecord& c : world.contacts()) maxForce = std::max(maxForce, c.normalForce);
   for (std::uint32_t tag : world.tags()) {
@@ -84,31 +119,32 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
   for (const ContactRecord& c : world.contacts()) {
     const BodyState a = world.body(c.tagA);
     const BodyState b = world.body(c.tagB);
-    const double width = maxForce > 0 ? 0.3 + 3.7 * c.normalForce / maxForce : 1.0;
+    const double width = chainWidthPt(c.normalForce, maxForce);
     if (a.motion == Motion::Dynamic) velocity.segments.push_back({a.position, c.point, width});
     if (b.motion == Motion::Dynamic) velocity.segments.push_back({c.point, b.position, width});
   }
-  std::snprintf(title, sizeof(title), "Porosity at dh = %.4g m (step %s)", dh, step.c_str());
+  if (maxForce > 0.0) velocity.segmentKey = chainKey(maxForce);
+  std::snprintf(title, sizeof(title), "Porosity at Δh = %.4g mm (step %s)", dh * kMm, step.c_str());
   porosity.title = title;
   porosity.colourMap = ColourMap::Sequential;
   porosity.valueMin = 0.0;
   porosity.valueMax = 0.5;
-  porosity.colourBarLabel = "porosity n (-)";
+  porosity.colourBarLabel = "porosity n (−)";
   drawGrains(porosity, figures / ("porosity_step_" + step + ".png"));
 
-  std::snprintf(title, sizeof(title), "Vertical velocity and force chains at dh = %.4g m (step %s)", dh,
-                step.c_str());
+  std::snprintf(title, sizeof(title), "Vertical velocity and force chains at Δh = %.4g mm (step %s)",
+                dh * kMm, step.c_str());
   velocity.title = title;
   velocity.colourMap = ColourMap::Diverging;
   velocity.valueMin = -1.0;
   velocity.valueMax = 2.0;
   velocity.centre = 0.0;
-  velocity.colourBarLabel = "v_y / v_plate (-)";
+  velocity.colourBarLabel = "v_{y} / v_{plate} (−)";
   drawGrains(velocity, figures / ("velocity_step_" + step + ".png"));
 
   double largest = 0.1;
   for (double v : rotation.values) largest = std::max(largest, std::abs(v));
-  std::snprintf(title, sizeof(title), "Rotation since the pull started, at dh = %.4g m (step %s)", dh,
+  std::snprintf(title, sizeof(title), "Rotation since the pull started, at Δh = %.4g mm (step %s)", dh * kMm,
                 step.c_str());
   rotation.title = title;
   rotation.colourMap = ColourMap::Diverging;
@@ -124,33 +160,35 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
   const double end = dh.empty() ? 0.0 : dh.back();
   LinePlot curve;
   for (const auto& [name, at] : steps)
-    if (at <= end) curve.marks.push_back({at, name});
+    if (at <= end) curve.marks.push_back({at * kMm, name});
   curve.title = "Pullout force against plate displacement";
-  curve.xLabel = "dh (m)";
-  curve.yLabel = "F_y (N)";
-  curve.series.push_back({"F_y", dh, force, LineStyle::Line, std::nullopt});
+  curve.xLabel = "Δh (mm)";
+  curve.yLabel = "F_{y} (N)";
+  const std::vector<double> dhMm = inMm(dh);
+  curve.series.push_back({"F_{y}", dhMm, force, LineStyle::Line, std::nullopt});
   if (report.phases.smoothed.size() == dh.size() && !dh.empty()) {
     char name[96];
     if (report.phases.windowGrowth > 0.0)
-      std::snprintf(name, sizeof(name), "smoothed (window %.3g dh, %.3g-%.3g m)", report.phases.windowGrowth,
-                    report.phases.window, report.phases.maxWindow);
+      std::snprintf(name, sizeof(name), "smoothed (window %.3g Δh, %.3g–%.3g mm)", report.phases.windowGrowth,
+                    report.phases.window * kMm, report.phases.maxWindow * kMm);
     else
-      std::snprintf(name, sizeof(name), "smoothed (window %.3g m)", report.phases.window);
-    curve.series.push_back({name, dh, report.phases.smoothed, LineStyle::Line, Rgb{0.1, 0.1, 0.1}});
+      std::snprintf(name, sizeof(name), "smoothed (window %.3g mm)", report.phases.window * kMm);
+    curve.series.push_back({name, dhMm, report.phases.smoothed, LineStyle::Line, Rgb{0.1, 0.1, 0.1}});
   }
   const PhaseAnalysis& p = report.phases;
   if (p.found12) {
-    curve.bands.push_back({0.0, p.dh12, {0.3, 0.45, 0.9}, 0.18, "phase 1 (concave)"});
+    curve.bands.push_back({0.0, p.dh12 * kMm, {0.3, 0.45, 0.9}, 0.18, "phase 1 (concave)"});
     const double to = p.found23 ? p.dh23 : end;
-    curve.bands.push_back({p.dh12, to, {0.95, 0.6, 0.2}, 0.18, "phase 2 (convex)"});
-    if (p.found23) curve.bands.push_back({p.dh23, end, {0.3, 0.75, 0.3}, 0.18, "phase 3 (linear)"});
+    curve.bands.push_back({p.dh12 * kMm, to * kMm, {0.95, 0.6, 0.2}, 0.18, "phase 2 (convex)"});
+    if (p.found23)
+      curve.bands.push_back({p.dh23 * kMm, end * kMm, {0.3, 0.75, 0.3}, 0.18, "phase 3 (linear)"});
   }
   if (report.fit.valid) {
     const double x0 = report.fitRange.lo;
     const double x1 = std::min(report.fitRange.hi, end);
     curve.series.push_back(
         {"linear fit",
-         {x0, x1},
+         {x0 * kMm, x1 * kMm},
          {report.fit.intercept + report.fit.slope * x0, report.fit.intercept + report.fit.slope * x1},
          LineStyle::Dashed,
          Rgb{0.85, 0.1, 0.1}});
@@ -164,14 +202,14 @@ void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunC
   GrainPicture picture = boxLocationPicture(world, plateTag, config);
   char title[200];
   std::snprintf(title, sizeof(title),
-                "Sampling boxes at the pull's start (dh = %.4g m): 1, 2, 3, c move with the plate", step.dh);
+                "Sampling boxes at the pull's start (Δh = %.4g mm): 1, 2, 3, c move with the plate",
+                step.dh * kMm);
   picture.title = title;
   drawGrains(picture, figures / "box_locations.png");
 }
 
 GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const RunConfig& config) {
   GrainPicture picture;
-  picture.width = 1100;
   picture.colourBar = false;
   double top = 0.0;
   for (std::uint32_t tag : world.tags())
@@ -202,7 +240,7 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
   Outline centre;
   centre.corners = {{0.5 * config.box.width, 0.0}, {0.5 * config.box.width, top}};
   centre.colour = {0.1, 0.1, 0.1};
-  centre.widthPx = 1.5;
+  centre.widthPt = 0.7;
   centre.dashed = true;
   picture.outlines.push_back(std::move(centre));
   return picture;
@@ -216,7 +254,7 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
   bool any = false;
   for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
     RoseGrid grid;
-    grid.title = "Normal forces F_N n in box " + name + " (95 % ellipse in red)";
+    grid.title = "Normal forces F_{N} n in box " + name + " (95 % ellipse in red)";
     grids.push_back(std::move(grid));
   }
   for (const std::string& step : steps) {
@@ -244,7 +282,7 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
   for (const RoseGrid& grid : grids) all.insert(all.end(), grid.panels.begin(), grid.panels.end());
   const double extent = commonRoseExtent(all);
   char scale[120];
-  std::snprintf(scale, sizeof(scale), "; all roses of the run on one scale, +-%.3g N", extent);
+  std::snprintf(scale, sizeof(scale), "; all roses of the run on one scale, ±%.3g N", extent);
   for (RoseGrid& grid : grids) {
     grid.extent = extent;
     grid.title += scale;
@@ -264,21 +302,20 @@ void drawRoseFigures(const RunConfig& config, const std::filesystem::path& field
 }
 
 void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png) {
-  LinePlot phi{
-      "a) Orientation phi of the force ellipse's major axis (from +x)", "dh (m)", "phi (deg)", {}, {}};
+  LinePlot phi{"a) Orientation φ of the force ellipse's major axis", "Δh (mm)", "φ from +x (°)", {}, {}};
   phi.yRange = std::pair{0.0, 180.0};
   phi.horizontalLines = {90.0, 180.0};
-  LinePlot elongation{
-      "b) Elongation e = long axis / short axis of the force ellipse", "dh (m)", "e (-)", {}, {}};
-  LinePlot major{"c) Length of the ellipse's long axis (95 % contour)", "dh (m)", "long axis (N)", {}, {}};
+  LinePlot elongation{"b) Elongation e = long axis / short axis", "Δh (mm)", "e (−)", {}, {}};
+  LinePlot major{"c) Long axis of the force ellipse (95 % contour)", "Δh (mm)", "long axis (N)", {}, {}};
   std::size_t i = 0;
   for (const BoxSeries& box : boxSeries) {
     const Rgb colour = kBoxColours[i++ % std::size(kBoxColours)];
-    phi.series.push_back({box.label(), box.dh, box.phiDeg, LineStyle::Markers, colour});
-    elongation.series.push_back({box.label(), box.dh, box.elongation, LineStyle::Line, colour});
-    major.series.push_back({box.label(), box.dh, box.majorAxis, LineStyle::Line, colour});
+    const std::vector<double> dhMm = inMm(box.dh);
+    phi.series.push_back({box.label(), dhMm, box.phiDeg, LineStyle::Markers, colour});
+    elongation.series.push_back({box.label(), dhMm, box.elongation, LineStyle::Line, colour});
+    major.series.push_back({box.label(), dhMm, box.majorAxis, LineStyle::Line, colour});
   }
-  plotPanels({phi, elongation, major}, 1000, 1500, png);
+  plotPanels({phi, elongation, major}, kSingleColumnPt, kDirectionEvolutionHeightPt, png);
 }
 
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
@@ -296,34 +333,31 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
   drawForceDisplacement(dh, force, report, figures / "force_displacement.png",
                         PulloutMeasurements(config, {}).fieldSteps());
 
+  const std::vector<double> dhMm = inMm(dh);
   LinePlot alphaPlot{"Cone side angle (positive: inward)",
-                     "dh (m)",
-                     "alpha (deg)",
-                     {{"alpha (mean corners)", dh, alpha, LineStyle::Markers, std::nullopt},
-                      {"alpha_edge (outermost corners)", dh, alphaEdge, LineStyle::Markers, std::nullopt}},
-                     {},
-                     1000,
-                     600};
+                     "Δh (mm)",
+                     "α (°)",
+                     {{"α (mean corners)", dhMm, alpha, LineStyle::Markers, std::nullopt},
+                      {"α_{edge} (outermost corners)", dhMm, alphaEdge, LineStyle::Markers, std::nullopt}},
+                     {}};
   plotLines(alphaPlot, figures / "alpha.png");
   LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre",
-                     "dh (m)",
-                     "d_force (half plate widths)",
-                     {{"d_force", dh, dForce, LineStyle::Line, std::nullopt}},
-                     {},
-                     1000,
-                     600};
+                     "Δh (mm)",
+                     "d_{force} (half plate widths)",
+                     {{"d_{force}", dhMm, dForce, LineStyle::Line, std::nullopt}},
+                     {}};
   plotLines(forcePlot, figures / "d_force.png");
 
   // Z per box from boxes.csv; a box that held fewer than kFewGrainsInBox grains carries
-  // its grain range in the legend, and the title says what that means (a longer title
-  // is cut off at the image's 1000 px).
+  // its grain range in the legend, and the title says what that means (shrunk to fit
+  // the column when it is long).
   LinePlot coordination{
-      "Coordination number in the sampling boxes", "dh (m)", "Z (contacts per grain)", {}, {}, 1000, 600};
+      "Coordination number in the sampling boxes", "Δh (mm)", "Z (contacts per grain)", {}, {}};
   bool anyFew = false;
   const std::vector<BoxSeries> boxSeries = readBoxesCsv(boxesCsv);
   for (const BoxSeries& box : boxSeries) {
     coordination.series.push_back(
-        {box.label(), box.dh, box.coordinationNumber, LineStyle::Line, std::nullopt});
+        {box.label(), inMm(box.dh), box.coordinationNumber, LineStyle::Line, std::nullopt});
     anyFew = anyFew || box.fewGrains();
   }
   if (anyFew) coordination.title += " (< " + std::to_string(kFewGrainsInBox) + " grains: unreliable)";
@@ -334,22 +368,18 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
   // rides on the plate and moves up with it. Its curve is the moving mean over
   // kDownflowHalfWindow records either side (11 records) and the band one moving
   // standard deviation about it: single records jump with each discrete flow event.
-  LinePlot friction{"Effective friction in the sampling boxes",
-                    "dh (m)",
-                    "mu_eff = med(|F_T|/F_N) / mu",
-                    {},
-                    {},
-                    1000,
-                    600};
+  LinePlot friction{
+      "Effective friction in the sampling boxes", "Δh (mm)", "μ_{eff} = med(|F_{T}|/F_{N}) / μ", {}, {}};
   char title[128];
-  std::snprintf(title, sizeof(title), "Down-flow N_down |v_y<0| in the boxes (mean -+ std over %zu records)",
+  std::snprintf(title, sizeof(title), "Down-flow N_{down} |v_{y}<0| in the boxes (mean ± std, %zu records)",
                 2 * kDownflowHalfWindow + 1);
-  LinePlot downflow{title, "dh (m)", "N_down |v_y| (m/s)", {}, {}, 1000, 600};
+  LinePlot downflow{title, "Δh (mm)", "N_{down} |v_{y}| (m/s)", {}, {}};
   for (const BoxSeries& box : boxSeries) {
-    friction.series.push_back({box.label(), box.dh, box.effectiveFriction, LineStyle::Line, std::nullopt});
+    const std::vector<double> boxDhMm = inMm(box.dh);
+    friction.series.push_back({box.label(), boxDhMm, box.effectiveFriction, LineStyle::Line, std::nullopt});
     if (box.box == "c") continue;
     const MovingStatistics moving = movingMeanStd(box.downflow, kDownflowHalfWindow);
-    Series curve{box.label(), box.dh, moving.mean, LineStyle::Line, std::nullopt};
+    Series curve{box.label(), boxDhMm, moving.mean, LineStyle::Line, std::nullopt};
     for (std::size_t i = 0; i < moving.mean.size(); ++i) {
       curve.bandLow.push_back(moving.mean[i] - moving.std[i]);
       curve.bandHigh.push_back(moving.mean[i] + moving.std[i]);

@@ -16,9 +16,10 @@
 
 namespace polydem::app {
 
-/// At step `step` (I..V): porosity, v_y / v_plate with force chains, and rotation since
-/// the start of the pull (from `reference`) pictures of the bed. Titles give the dh of
-/// the state drawn. (The boxes' force roses are drawn at the end, all on one scale:
+/// At step `step` (I..V): porosity, v_y / v_plate with force chains (their widths in
+/// proportion to F_N, with a key), and rotation since the start of the pull (from
+/// `reference`) pictures of the bed, two journal columns wide. Titles give the dh of the
+/// state drawn, in mm. (The boxes' force roses are drawn at the end, all on one scale:
 /// drawRoseFigures.)
 void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
@@ -44,13 +45,17 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
 void drawRoseFigures(const RunConfig& config, const std::filesystem::path& fields,
                      const std::filesystem::path& figures);
 
+/// The height (pt) of the three panels of the direction-evolution figure, one column wide.
+inline constexpr int kDirectionEvolutionHeightPt = 420;
+
 /// The paper's direction-evolution figure from boxes.csv: a) phi, b) e, c) the long
-/// axis of the force ellipse per box against dh; undefined cells are left out.
+/// axis of the force ellipse per box against dh (mm); undefined cells are left out.
 void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png);
 
-/// The force-displacement figure: the curve, its smoothed curve (the phase detection's
-/// LOESS), the phases shaded, the linear fit over its range and the field `steps`
-/// (name, dh) within the curve's range as labelled vertical lines, into `png`.
+/// The force-displacement figure against dh in mm ("Δh (mm)"; `dh` and the steps' dh are
+/// in metres): the curve, its smoothed curve (the phase detection's LOESS), the phases
+/// shaded, the linear fit over its range and the field `steps` (name, dh) within the
+/// curve's range as labelled vertical lines, into `png` and its PDF and SVG.
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
                            const ForceCurveReport& report, const std::filesystem::path& png,
                            const std::vector<std::pair<std::string, double>>& steps = {});
@@ -60,6 +65,7 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
 /// avalanches wide, short against the phases).
 inline constexpr std::size_t kDownflowHalfWindow = 5;
 
+/// Each figure as PNG, PDF and SVG (figures.hpp), line plots one journal column wide:
 /// force_displacement.png (drawForceDisplacement, with config's field steps I..V),
 /// alpha.png (alpha and its edge variant), d_force.png, and from boxes.csv against dh:
 /// coordination.png (Z per box), mu_eff.png (mu_eff per box), downflow.png (down-flow

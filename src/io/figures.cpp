@@ -3,6 +3,8 @@
 #include "io/files.hpp"
 #include "version/version.hpp"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
 #include <cairo.h>
 #include <plplot.h>
 
@@ -11,11 +13,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <numbers>
 #include <string_view>
+#include <tuple>
 
 namespace polydem {
 namespace {
@@ -32,16 +36,22 @@ struct ContextDeleter {
 using Surface = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
 using Context = std::unique_ptr<cairo_t, ContextDeleter>;
 
-[[noreturn]] void fail(const std::filesystem::path& png, const std::string& why) {
-  throw FigureError("cannot write figure " + png.string() + ": " + why);
+[[noreturn]] void fail(const std::filesystem::path& file, const std::string& why) {
+  throw FigureError("cannot write figure " + file.string() + ": " + why);
 }
 
-void checkSize(int width, int height, const std::filesystem::path& png) {
+/// The PNG of a figure of `widthPt` x `heightPt` must be 100-16000 px a side.
+void checkSize(double widthPt, double heightPt, const std::filesystem::path& png) {
   constexpr int kMin = 100;
   constexpr int kMax = 16000;
+  const int width = pngPixels(widthPt);
+  const int height = pngPixels(heightPt);
   if (width < kMin || height < kMin || width > kMax || height > kMax) {
-    fail(png, "image size " + std::to_string(width) + " x " + std::to_string(height) + " px is outside [" +
-                  std::to_string(kMin) + ", " + std::to_string(kMax) + "]");
+    char size[160];
+    std::snprintf(size, sizeof(size), "figure size %.0f x %.0f pt (%d x %d px at %.0f dpi)", widthPt,
+                  heightPt, width, height, kPngDpi);
+    fail(png,
+         std::string(size) + " is outside [" + std::to_string(kMin) + ", " + std::to_string(kMax) + "] px");
   }
 }
 
@@ -113,9 +123,8 @@ std::string withPngText(const std::string& png, const std::string& keyword, cons
 namespace {
 
 /// Encodes the surface as PNG in memory, with polydem's version and commit in a tEXt
-/// chunk "Software" (the specification's keyword for the program that made the image),
-/// then writes it atomically (temporary + rename).
-void writePng(cairo_surface_t* surface, const std::filesystem::path& png) {
+/// chunk "Software" (the specification's keyword for the program that made the image).
+std::string encodePng(cairo_surface_t* surface, const std::filesystem::path& png) {
   cairo_surface_flush(surface);
   if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
     fail(png, std::string("drawing: ") + cairo_status_to_string(cairo_surface_status(surface)));
@@ -126,10 +135,112 @@ void writePng(cairo_surface_t* surface, const std::filesystem::path& png) {
     fail(png, std::string("PNG encoding: ") + cairo_status_to_string(status));
   }
   try {
-    writeFileAtomically(png, withPngText(bytes, "Software", polydemProvenance()));
+    return withPngText(bytes, "Software", polydemProvenance());
   } catch (const std::exception& e) {
     fail(png, e.what());
   }
+}
+
+std::string xmlEscaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+/// `svg` with <title> and <desc> as the first children of its root element (SVG 1.1,
+/// section 5.4), which viewers show and search, and which a test can read.
+std::string withSvgText(const std::string& svg, const std::string& title, const std::string& description,
+                        const std::filesystem::path& file) {
+  const std::size_t root = svg.find("<svg");
+  const std::size_t end = root == std::string::npos ? root : svg.find('>', root);
+  if (end == std::string::npos) fail(file, "Cairo's SVG has no <svg> element");
+  return svg.substr(0, end + 1) + "\n<title>" + xmlEscaped(title) + "</title>\n<desc>" +
+         xmlEscaped(description) + "</desc>" + svg.substr(end + 1);
+}
+
+/// The words of a figure for its PDF and SVG metadata: the title, and what its axes and
+/// legend say (labels in plain text, markup braces dropped).
+struct FigureText {
+  std::string title;
+  std::string description;
+};
+
+/// Writes one file of the figure `png`; a failure names the figure and the file.
+void writeOrFail(const std::filesystem::path& png, const std::filesystem::path& file,
+                 const std::string& bytes) {
+  try {
+    writeFileAtomically(file, bytes);
+  } catch (const std::exception& e) {
+    fail(png, e.what());
+  }
+}
+
+/// Draws a figure of widthPt x heightPt once into each kind of surface — PDF and SVG in
+/// points, the PNG image scaled by kPngDpi / 72 — with `draw`, which paints in points from
+/// the top left corner on a white page, and writes png, pdfBeside(png) and svgBeside(png).
+/// The PNG goes last, so its presence means the other two are there.
+void renderFigure(const std::filesystem::path& png, double widthPt, double heightPt, const FigureText& text,
+                  const std::function<void(cairo_t*)>& draw) {
+  checkSize(widthPt, heightPt, png);
+  auto paint = [&](cairo_surface_t* surface, double scale, const std::filesystem::path& file) {
+    Context context(cairo_create(surface));
+    cairo_t* cr = context.get();
+    cairo_scale(cr, scale, scale);
+    cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
+    cairo_paint(cr);
+    draw(cr);
+    if (cairo_status(cr) != CAIRO_STATUS_SUCCESS) {
+      fail(file, std::string("drawing: ") + cairo_status_to_string(cairo_status(cr)));
+    }
+  };
+  auto finishVector = [&](cairo_surface_t* surface, const std::filesystem::path& file) {
+    cairo_surface_finish(surface);
+    if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+      fail(file, std::string("encoding: ") + cairo_status_to_string(cairo_surface_status(surface)));
+    }
+  };
+
+  const std::filesystem::path pdf = pdfBeside(png);
+  std::string pdfBytes;
+  {
+    Surface surface(cairo_pdf_surface_create_for_stream(appendToString, &pdfBytes, widthPt, heightPt));
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_TITLE, text.title.c_str());
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, polydemProvenance().c_str());
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_SUBJECT, text.description.c_str());
+    paint(surface.get(), 1.0, pdf);
+    finishVector(surface.get(), pdf);
+  }
+  const std::filesystem::path svg = svgBeside(png);
+  std::string svgBytes;
+  {
+    Surface surface(cairo_svg_surface_create_for_stream(appendToString, &svgBytes, widthPt, heightPt));
+    cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PT);
+    paint(surface.get(), 1.0, svg);
+    finishVector(surface.get(), svg);
+  }
+  Surface image = makeSurface(pngPixels(widthPt), pngPixels(heightPt), png);
+  paint(image.get(), kPngDpi / 72.0, png);
+  const std::string pngBytes = encodePng(image.get(), png);
+  writeOrFail(png, pdf, pdfBytes);
+  writeOrFail(png, svg, withSvgText(svgBytes, text.title, text.description, svg));
+  writeOrFail(png, png, pngBytes);
 }
 
 void setColour(cairo_t* cr, Rgb c, double alpha = 1.0) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
@@ -188,7 +299,9 @@ std::string tickLabel(double value, double step) {
                    0, 6);
     std::snprintf(buffer.data(), buffer.size(), "%.*f", decimals, value);
   }
-  return buffer.data();
+  // A minus sign, not a hyphen: as wide as a digit, as typesetting has it.
+  const std::string label = buffer.data();
+  return label.starts_with('-') ? "\u2212" + label.substr(1) : label;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -225,33 +338,120 @@ constexpr Rgb kNanGrey{0.78, 0.78, 0.78};
 constexpr Rgb kSolidGrey{0.30, 0.30, 0.30};
 
 // ---------------------------------------------------------------------------------------
-// Cairo text.
+// Text: the markup "_{...}" (subscript) and "^{...}" (superscript), drawn with Cairo.
 
 constexpr const char* kFont = "DejaVu Sans";
 
+// Text sizes (pt) at the figure's size: ticks, legends and marks at the smallest size.
+constexpr double kTickPt = kMinTextPt;
+constexpr double kLegendPt = kMinTextPt;
+constexpr double kLabelPt = 8.5;
+constexpr double kTitlePt = 8.5;
+// Sub- and superscripts: 0.8 of their text, shifted by a third of the text's size.
+constexpr double kScriptScale = 0.8;
+
+/// A run of text at one level: 0 the baseline, -1 a subscript, +1 a superscript.
+struct TextRun {
+  std::string text;
+  int level = 0;
+};
+
+std::vector<TextRun> textRuns(const std::string& text) {
+  std::vector<TextRun> runs(1);
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if ((c == '_' || c == '^') && i + 1 < text.size() && text[i + 1] == '{') {
+      const std::size_t close = text.find('}', i + 2);
+      if (close != std::string::npos) {
+        runs.push_back({text.substr(i + 2, close - i - 2), c == '_' ? -1 : 1});
+        runs.push_back({});
+        i = close;
+        continue;
+      }
+    }
+    runs.back().text += c;
+  }
+  return runs;
+}
+
+/// `text` without its markup ("F_{y} (N)" -> "F_y (N)"), for metadata.
+std::string plainText(const std::string& text) {
+  std::string out;
+  for (const TextRun& run : textRuns(text)) {
+    out += run.level < 0 ? "_" + run.text : run.level > 0 ? "^" + run.text : run.text;
+  }
+  return out;
+}
+
 enum class Anchor { Left, Centre, Right };
 
-/// Draws `text` with its baseline-centre/left/right at (x, y); vertical centring when
-/// `middle` is set (for tick labels beside a tick).
-void drawText(cairo_t* cr, const std::string& text, double x, double y, Anchor anchor, bool middle = false) {
-  cairo_text_extents_t extents;
-  cairo_text_extents(cr, text.c_str(), &extents);
-  double dx = -extents.x_bearing;
-  if (anchor == Anchor::Centre) {
-    dx = -(extents.x_bearing + extents.width / 2.0);
-  } else if (anchor == Anchor::Right) {
-    dx = -(extents.x_bearing + extents.width);
+/// Width and ink extent of `text` at `sizePt`, with its scripts.
+struct TextSize {
+  double advance = 0.0;  ///< pt
+  double ascent = 0.0;   ///< pt above the baseline
+  double descent = 0.0;  ///< pt below the baseline
+};
+
+TextSize measureText(cairo_t* cr, const std::string& text, double sizePt) {
+  TextSize size;
+  for (const TextRun& run : textRuns(text)) {
+    if (run.text.empty()) continue;
+    const double runSize = run.level == 0 ? sizePt : kScriptScale * sizePt;
+    const double rise = run.level * sizePt / 3.0;
+    cairo_set_font_size(cr, runSize);
+    cairo_text_extents_t extents;
+    cairo_text_extents(cr, run.text.c_str(), &extents);
+    size.advance += extents.x_advance;
+    size.ascent = std::max(size.ascent, -extents.y_bearing + rise);
+    size.descent = std::max(size.descent, extents.height + extents.y_bearing - rise);
   }
-  const double dy = middle ? -(extents.y_bearing + extents.height / 2.0) : 0.0;
-  cairo_move_to(cr, x + dx, y + dy);
-  cairo_show_text(cr, text.c_str());
+  return size;
 }
 
-double textWidth(cairo_t* cr, const std::string& text) {
-  cairo_text_extents_t extents;
-  cairo_text_extents(cr, text.c_str(), &extents);
-  return extents.x_advance;
+double textWidth(cairo_t* cr, const std::string& text, double sizePt) {
+  return measureText(cr, text, sizePt).advance;
 }
+
+/// Draws `text` at `sizePt` with its baseline-left/centre/right at (x, y); vertical
+/// centring on the ink when `middle` is set (for tick labels beside a tick).
+void drawText(cairo_t* cr, const std::string& text, double sizePt, double x, double y, Anchor anchor,
+              bool middle = false) {
+  const TextSize size = measureText(cr, text, sizePt);
+  double pen = x;
+  if (anchor == Anchor::Centre) {
+    pen -= size.advance / 2.0;
+  } else if (anchor == Anchor::Right) {
+    pen -= size.advance;
+  }
+  const double baseline = middle ? y + (size.ascent - size.descent) / 2.0 : y;
+  for (const TextRun& run : textRuns(text)) {
+    if (run.text.empty()) continue;
+    const double runSize = run.level == 0 ? sizePt : kScriptScale * sizePt;
+    cairo_set_font_size(cr, runSize);
+    cairo_move_to(cr, pen, baseline - run.level * sizePt / 3.0);
+    cairo_show_text(cr, run.text.c_str());
+    cairo_text_extents_t extents;
+    cairo_text_extents(cr, run.text.c_str(), &extents);
+    pen += extents.x_advance;
+  }
+}
+
+/// A Cairo context on a small scratch image, for measuring text outside a drawing.
+class TextMeasure {
+ public:
+  TextMeasure()
+      : surface_(cairo_image_surface_create(CAIRO_FORMAT_RGB24, 8, 8)),
+        context_(cairo_create(surface_.get())) {
+    cairo_select_font_face(context_.get(), kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  }
+  [[nodiscard]] double width(const std::string& text, double sizePt) const {
+    return textWidth(context_.get(), text, sizePt);
+  }
+
+ private:
+  Surface surface_;
+  Context context_;
+};
 
 // ---------------------------------------------------------------------------------------
 // PLplot: one global library, so one figure at a time, each in a fresh stream that draws
@@ -282,19 +482,6 @@ bool extcairoAvailable() {
   return available;
 }
 
-/// PLplot reads '#' as its escape character; user text is shown literally.
-std::string plText(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    out += c;
-    if (c == '#') {
-      out += '#';
-    }
-  }
-  return out;
-}
-
 PLINT channel(double v) { return static_cast<PLINT>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); }
 
 // Colour-map-0 indices of this module's PLplot figures.
@@ -317,31 +504,42 @@ constexpr std::array<Rgb, 8> kPalette{{{0.122, 0.467, 0.706},
 
 Rgb paletteColour(std::size_t index) { return kPalette[index % kPalette.size()]; }
 
+int pngPixels(double points) { return static_cast<int>(std::lround(points * kPngDpi / 72.0)); }
+
+std::filesystem::path pdfBeside(const std::filesystem::path& png) {
+  return std::filesystem::path(png).replace_extension(".pdf");
+}
+std::filesystem::path svgBeside(const std::filesystem::path& png) {
+  return std::filesystem::path(png).replace_extension(".svg");
+}
+
 namespace {
 
-/// A PLplot stream drawing into a white Cairo image; ends the stream on destruction.
+/// A PLplot stream drawing into `cr` on a page of widthPt x heightPt points from the
+/// context's current origin; ends the stream and restores the context on destruction.
+/// PLplot draws lines and fills only: every text is Cairo's (drawText), so that one
+/// font at exact sizes and the markup serve all figures alike.
 class PlplotCanvas {
  public:
-  PlplotCanvas(int width, int height, PLINT colours, const std::filesystem::path& png)
-      : lock_(plplotMutex()),
-        surface_(makeSurface(width, height, png)),
-        context_(cairo_create(surface_.get())) {
+  PlplotCanvas(cairo_t* cr, int widthPt, int heightPt, PLINT colours, const std::filesystem::path& png)
+      : lock_(plplotMutex()), cr_(cr) {
     if (!extcairoAvailable()) {
       fail(png,
            "PLplot's extcairo device was not found (install plplot-driver-cairo, or point "
            "PLPLOT_DRV_DIR at the folder holding cairo.so)");
     }
-    cairo_set_source_rgb(context_.get(), 1.0, 1.0, 1.0);
-    cairo_paint(context_.get());
+    // extcairo multiplies its own y flip into the context's matrix and leaves it there.
+    cairo_save(cr_);
     plgstrm(&previousStream_);
     PLINT stream = 0;
     plmkstrm(&stream);
     plsdev("extcairo");
-    plspage(0.0, 0.0, width, height, 0, 0);
+    // The cairo driver's page is in device units of 1/72 in: points, as our context is.
+    plspage(0.0, 0.0, widthPt, heightPt, 0, 0);
     plscolbg(255, 255, 255);
     plscmap0n(std::max<PLINT>(16, colours));
     plinit();
-    pl_cmd(PLESC_DEVINIT, context_.get());
+    pl_cmd(PLESC_DEVINIT, cr_);
     plscol0(kPlWhite, 255, 255, 255);
     plscol0(kPlBlack, 0, 0, 0);
     plscol0(kPlGrid, 215, 215, 215);
@@ -349,35 +547,33 @@ class PlplotCanvas {
   }
   PlplotCanvas(const PlplotCanvas&) = delete;
   PlplotCanvas& operator=(const PlplotCanvas&) = delete;
-  ~PlplotCanvas() {
-    if (!ended_) {
-      plend1();
-      plsstrm(previousStream_);
-    }
-  }
+  ~PlplotCanvas() { end(); }
 
-  /// Ends the PLplot stream (flushing its drawing) and writes the PNG.
-  void finish(const std::filesystem::path& png) {
-    end();
-    writePng(surface_.get(), png);
-  }
-  /// Ends the PLplot stream; the image stays, for `surface()`.
+  /// Ends the PLplot stream (flushing its drawing); the context is as before it.
   void end() {
     if (!ended_) {
       plend1();
       plsstrm(previousStream_);
+      cairo_restore(cr_);
       ended_ = true;
     }
   }
-  [[nodiscard]] cairo_surface_t* surface() const { return surface_.get(); }
 
  private:
   std::lock_guard<std::mutex> lock_;
-  Surface surface_;
-  Context context_;
+  cairo_t* cr_;
   PLINT previousStream_ = 0;
   bool ended_ = false;
 };
+
+/// PLplot's character height (mm) for glyphs `pt` points high. The cairo driver converts
+/// millimetres at 72 dpi but Pango lays the glyph out at 96 dpi, so it comes out 4/3 as
+/// large as PLplot's own conversion says (measured: a 20 pt request drew a 26.7 pt "H").
+void plGlyphPt(double pt) { plschr(pt * 25.4 / 96.0, 1.0); }
+
+// The marker "●" at this glyph size is a dot of about 2.7 pt; curves are 1 pt wide.
+constexpr double kMarkerGlyphPt = 4.5;
+constexpr double kCurvePt = 1.0;
 
 void setPlColour(PLINT index, Rgb c, double alpha = 1.0) {
   plscol0a(index, channel(c.r), channel(c.g), channel(c.b), alpha);
@@ -420,12 +616,8 @@ void drawSeries(const Series& s) {
       return;
     }
     if (s.style == LineStyle::Markers) {
-      PLFLT defaultHeight = 0.0;
-      PLFLT height = 0.0;
-      plgchr(&defaultHeight, &height);
-      plschr(0.0, 0.45 * height / defaultHeight);  // markers smaller than the text
+      plGlyphPt(kMarkerGlyphPt);
       plstring(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), "●");
-      plschr(0.0, height / defaultHeight);
     } else if (xs.size() >= 2) {
       plline(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
     }
@@ -490,9 +682,152 @@ PLINT lineColours(const LinePlot& plot) {
   return kPlFirstFree + static_cast<PLINT>(plot.bands.size() + plot.series.size()) + 1;
 }
 
-/// Draws `plot` into the open PLplot page, in the band [bottom, top] of the page's
-/// height (fractions), `width` x `height` pixels being that band's size.
-void drawLinePanel(const LinePlot& plot, double bottom, double top, int width, int height) {
+/// One legend entry: a sample (line, dashed line, marker or colour box) and its text.
+struct LegendEntry {
+  enum class Kind { Line, Dashed, Marker, Box };
+  Kind kind = Kind::Line;
+  Rgb colour;
+  double alpha = 1.0;
+  std::string text;
+};
+
+std::vector<LegendEntry> legendEntries(const LinePlot& plot) {
+  std::vector<LegendEntry> entries;
+  std::size_t namedBands = 0;
+  for (const Band& b : plot.bands) {
+    namedBands += b.label.empty() ? 0 : 1;
+  }
+  if (plot.series.size() <= 1 && namedBands == 0) {
+    return entries;
+  }
+  for (std::size_t i = 0; i < plot.series.size(); ++i) {
+    const Series& s = plot.series[i];
+    const LegendEntry::Kind kind = s.style == LineStyle::Markers  ? LegendEntry::Kind::Marker
+                                   : s.style == LineStyle::Dashed ? LegendEntry::Kind::Dashed
+                                                                  : LegendEntry::Kind::Line;
+    entries.push_back({kind, s.colour.value_or(kPalette[i % kPalette.size()]), 1.0,
+                       s.name.empty() ? "series " + std::to_string(i + 1) : s.name});
+  }
+  for (const Band& b : plot.bands) {
+    if (!b.label.empty()) {
+      entries.push_back({LegendEntry::Kind::Box, b.colour, std::clamp(b.alpha, 0.0, 1.0), b.label});
+    }
+  }
+  return entries;
+}
+
+// Legend geometry (pt): sample length, gaps, row height.
+constexpr double kLegendSample = 14.0;
+constexpr double kLegendGap = 3.0;
+constexpr double kLegendColumnGap = 8.0;
+constexpr double kLegendRow = 1.35 * kLegendPt;
+constexpr double kLegendPad = 4.0;
+
+/// The entries in rows of `columns`, filled row by row, `columnWidth` each.
+struct LegendLayout {
+  std::vector<LegendEntry> entries;
+  int columns = 1;
+  int rows = 0;
+  double columnWidth = 0.0;
+  [[nodiscard]] double height() const { return rows == 0 ? 0.0 : 2.0 * kLegendPad + rows * kLegendRow; }
+};
+
+/// As many columns of the widest entry as fit `widthPt`; an entry wider than the figure
+/// gets a column of its own (and is the only entry that can run past the edge).
+LegendLayout legendLayout(const LinePlot& plot, double widthPt) {
+  LegendLayout layout;
+  layout.entries = legendEntries(plot);
+  if (layout.entries.empty()) {
+    return layout;
+  }
+  const TextMeasure measure;
+  double widest = 0.0;
+  for (const LegendEntry& e : layout.entries) {
+    widest = std::max(widest, measure.width(e.text, kLegendPt));
+  }
+  layout.columnWidth = kLegendSample + kLegendGap + widest + kLegendColumnGap;
+  const auto count = static_cast<int>(layout.entries.size());
+  layout.columns = std::clamp(static_cast<int>((widthPt - 2.0 * kLegendPad) / layout.columnWidth), 1, count);
+  layout.rows = (count + layout.columns - 1) / layout.columns;
+  return layout;
+}
+
+/// Draws the legend's rows with their top at y, centred in [0, widthPt].
+void drawLegend(cairo_t* cr, const LegendLayout& layout, double widthPt, double y) {
+  const double left = std::max(kLegendPad, (widthPt - layout.columns * layout.columnWidth) / 2.0);
+  for (std::size_t i = 0; i < layout.entries.size(); ++i) {
+    const LegendEntry& e = layout.entries[i];
+    const auto column = static_cast<int>(i) % layout.columns;
+    const auto row = static_cast<int>(i) / layout.columns;
+    const double x = left + column * layout.columnWidth;
+    const double middle = y + kLegendPad + (row + 0.5) * kLegendRow;
+    cairo_set_source_rgba(cr, e.colour.r, e.colour.g, e.colour.b, e.alpha);
+    switch (e.kind) {
+      case LegendEntry::Kind::Box:
+        cairo_rectangle(cr, x, middle - 0.3 * kLegendRow, kLegendSample, 0.6 * kLegendRow);
+        cairo_fill(cr);
+        break;
+      case LegendEntry::Kind::Marker:
+        cairo_arc(cr, x + kLegendSample / 2.0, middle, 1.5, 0.0, 2.0 * std::numbers::pi);
+        cairo_fill(cr);
+        break;
+      case LegendEntry::Kind::Line:
+      case LegendEntry::Kind::Dashed: {
+        const std::array<double, 2> dashes{3.0, 2.0};
+        cairo_set_dash(cr, dashes.data(), e.kind == LegendEntry::Kind::Dashed ? 2 : 0, 0.0);
+        cairo_set_line_width(cr, kCurvePt);
+        cairo_move_to(cr, x, middle);
+        cairo_line_to(cr, x + kLegendSample, middle);
+        cairo_stroke(cr);
+        cairo_set_dash(cr, nullptr, 0, 0.0);
+        break;
+      }
+    }
+    cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+    drawText(cr, e.text, kLegendPt, x + kLegendSample + kLegendGap, middle, Anchor::Left, true);
+  }
+}
+
+/// The ticks of an axis over [lo, hi], about one per `spacingPt` of its `lengthPt`, and
+/// their labels (PLplot's major ticks fall on the same multiples of the step).
+struct AxisTicks {
+  std::vector<double> values;
+  std::vector<std::string> labels;
+  double step = 1.0;
+};
+
+AxisTicks axisTicks(double lo, double hi, double lengthPt, double spacingPt) {
+  AxisTicks t;
+  const int target = std::max(2, static_cast<int>(lengthPt / spacingPt));
+  t.values = ticks(lo, hi, target);
+  t.step = t.values.size() > 1 ? t.values[1] - t.values[0] : niceStep(std::max(hi - lo, 1e-12), target);
+  for (const double v : t.values) {
+    t.labels.push_back(tickLabel(v, t.step));
+  }
+  return t;
+}
+
+// Line plot geometry (pt).
+constexpr double kTickLength = 3.0;
+constexpr double kFramePt = 0.6;
+constexpr double kGridPt = 0.4;
+constexpr double kGuidePt = 0.6;
+constexpr double kRightMargin = 10.0;
+
+/// Where a line plot's axes sit on its page (pt from the top left) and what they show.
+struct PanelLayout {
+  double x0 = 0.0, x1 = 1.0, y0 = 0.0, y1 = 1.0;  ///< data ranges
+  double left = 0.0, top = 0.0, right = 0.0, bottom = 0.0;
+  AxisTicks xTicks, yTicks;
+  double yTickWidth = 0.0;  ///< the widest y tick label (pt)
+  LegendLayout legend;
+  double widthPt = 0.0, heightPt = 0.0;  ///< the whole page, with the legend
+
+  [[nodiscard]] double toX(double x) const { return left + (x - x0) / (x1 - x0) * (right - left); }
+  [[nodiscard]] double toY(double y) const { return bottom - (y - y0) / (y1 - y0) * (bottom - top); }
+};
+
+PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt) {
   double xLo = std::numeric_limits<double>::infinity();
   double xHi = -xLo;
   double yLo = xLo;
@@ -530,217 +865,216 @@ void drawLinePanel(const LinePlot& plot, double bottom, double top, int width, i
       yHi = std::max(yHi, h);
     }
   }
-  const auto [x0, x1] = paddedRange(xLo, xHi);
-  auto [y0, y1] = paddedRange(yLo, yHi);
+  PanelLayout l;
+  std::tie(l.x0, l.x1) = paddedRange(xLo, xHi);
+  std::tie(l.y0, l.y1) = paddedRange(yLo, yHi);
   if (plot.yRange && std::isfinite(plot.yRange->first) && std::isfinite(plot.yRange->second) &&
       plot.yRange->second > plot.yRange->first) {
-    y0 = plot.yRange->first;
-    y1 = plot.yRange->second;
+    l.y0 = plot.yRange->first;
+    l.y1 = plot.yRange->second;
   }
+  l.widthPt = widthPt;
+  l.legend = legendLayout(plot, widthPt);
+  l.heightPt = heightPt + l.legend.height();
+  l.top = plot.title.empty() ? 8.0 : 6.0 + 1.4 * kTitlePt;
+  // Below the axes: ticks, their labels, the x label.
+  l.bottom = heightPt - (kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 1.3 * kLabelPt);
+  l.yTicks = axisTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
+  const TextMeasure measure;
+  for (const std::string& label : l.yTicks.labels) {
+    l.yTickWidth = std::max(l.yTickWidth, measure.width(label, kTickPt));
+  }
+  l.left = 3.0 + 1.3 * kLabelPt + 3.0 + l.yTickWidth + 2.0 + kTickLength;
+  l.right = widthPt - kRightMargin;
+  l.xTicks = axisTicks(l.x0, l.x1, std::max(10.0, l.right - l.left), 38.0);
+  return l;
+}
 
-  std::size_t namedBands = 0;
-  for (const Band& b : plot.bands) {
-    namedBands += b.label.empty() ? 0 : 1;
-  }
-  const bool legend = plot.series.size() > 1 || namedBands > 0;
+/// Draws `plot` laid out as `l` on the PLplot page at the context's origin: the lines
+/// and fills through PLplot, then every text and the legend with Cairo.
+void drawLinePanel(cairo_t* cr, const LinePlot& plot, const PanelLayout& l,
+                   const std::filesystem::path& png) {
   const PLINT bandBase = kPlFirstFree;
   const PLINT seriesBase = bandBase + static_cast<PLINT>(plot.bands.size());
   const PLINT markColour = seriesBase + static_cast<PLINT>(plot.series.size());
+  {
+    PlplotCanvas canvas(cr, static_cast<int>(std::lround(l.widthPt)),
+                        static_cast<int>(std::lround(l.heightPt)), lineColours(plot), png);
+    // PLplot's viewport in page fractions, y from the bottom.
+    plvpor(l.left / l.widthPt, l.right / l.widthPt, 1.0 - l.bottom / l.heightPt, 1.0 - l.top / l.heightPt);
+    plwind(l.x0, l.x1, l.y0, l.y1);
 
-  // Character height in mm scaled for the image: ~14 px labels at 1000 px wide.
-  // Text never smaller than at 1000 x 700 px (readable), larger on large images.
-  const double charScale = std::clamp(std::min<double>(width, height * 1.4) / 1000.0, 1.0, 2.0);
-  plschr(0.0, 0.85 * charScale);
-  // Room for the legend right of the axes, from its longest entry (about 9.5 px a
-  // character at 1000 px wide, plus the line sample and the box).
-  std::size_t longest = 0;
-  for (std::size_t i = 0; i < plot.series.size(); ++i) {
-    longest = std::max(longest, plot.series[i].name.empty() ? 8 : plot.series[i].name.size());
-  }
-  for (const Band& b : plot.bands) {
-    longest = std::max(longest, b.label.size());
-  }
-  const double legendPx = 95.0 * charScale + 9.5 * charScale * static_cast<double>(longest);
-  const double right = legend ? std::clamp(1.0 - legendPx / width, 0.55, 0.8) : 0.96;
-  // The top margin holds the title and, below it, PLplot's exponent of the y labels
-  // ("(x10^-3)" above the axis' top end), one over the other: 15 % of the panel, at
-  // least 100 px.
-  const double topMargin = std::max(0.15, 100.0 / std::max(1, height));
-  const double span = top - bottom;
-  plvpor(0.1, right, bottom + 0.12 * span, top - topMargin * span);
-  plwind(x0, x1, y0, y1);
-
-  // Bands first, under the grid and the curves.
-  for (std::size_t i = 0; i < plot.bands.size(); ++i) {
-    const Band& b = plot.bands[i];
-    if (!std::isfinite(b.x0) || !std::isfinite(b.x1)) {
-      continue;
+    // Bands first, under the grid and the curves.
+    for (std::size_t i = 0; i < plot.bands.size(); ++i) {
+      const Band& b = plot.bands[i];
+      if (!std::isfinite(b.x0) || !std::isfinite(b.x1)) {
+        continue;
+      }
+      const double a = std::clamp(std::min(b.x0, b.x1), l.x0, l.x1);
+      const double c = std::clamp(std::max(b.x0, b.x1), l.x0, l.x1);
+      if (c <= a) {
+        continue;
+      }
+      const PLINT index = bandBase + static_cast<PLINT>(i);
+      setPlColour(index, b.colour, std::clamp(b.alpha, 0.0, 1.0));
+      plcol0(index);
+      std::array<PLFLT, 4> bx{a, c, c, a};
+      std::array<PLFLT, 4> by{l.y0, l.y0, l.y1, l.y1};
+      plfill(4, bx.data(), by.data());
     }
-    const double a = std::clamp(std::min(b.x0, b.x1), x0, x1);
-    const double c = std::clamp(std::max(b.x0, b.x1), x0, x1);
-    if (c <= a) {
-      continue;
-    }
-    const PLINT index = bandBase + static_cast<PLINT>(i);
-    setPlColour(index, b.colour, std::clamp(b.alpha, 0.0, 1.0));
-    plcol0(index);
-    std::array<PLFLT, 4> bx{a, c, c, a};
-    std::array<PLFLT, 4> by{y0, y0, y1, y1};
-    plfill(4, bx.data(), by.data());
-  }
-
-  // Bands around curves, also under the grid and every curve.
-  for (std::size_t i = 0; i < plot.series.size(); ++i) {
-    const Series& s = plot.series[i];
-    if (!hasBand(s)) {
-      continue;
-    }
-    const PLINT index = seriesBase + static_cast<PLINT>(i);
-    setPlColour(index, s.colour.value_or(kPalette[i % kPalette.size()]), 0.2);
-    plcol0(index);
-    fillBand(s);
-  }
-
-  plwidth(1.0);
-  plcol0(kPlGrid);
-  plbox("g", 0.0, 0, "g", 0.0, 0);
-  plcol0(kPlBlack);
-  plwidth(1.5);
-  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  pllab(plText(plot.xLabel).c_str(), plText(plot.yLabel).c_str(), "");
-  plschr(0.0, 1.05 * charScale);
-  plmtex("t", 4.4, 0.5, 0.5, plText(plot.title).c_str());
-  plschr(0.0, 0.85 * charScale);
-
-  // Guides under the curves: dashed grey, horizontal lines and the labelled marks.
-  setPlColour(markColour, {0.35, 0.35, 0.35});
-  plcol0(markColour);
-  plwidth(1.2 * charScale);
-  pllsty(2);
-  for (const double h : plot.horizontalLines) {
-    if (!std::isfinite(h) || h < y0 || h > y1) {
-      continue;
-    }
-    std::array<PLFLT, 2> hx{x0, x1};
-    std::array<PLFLT, 2> hy{h, h};
-    plline(2, hx.data(), hy.data());
-  }
-  for (const VerticalMark& m : plot.marks) {
-    if (!std::isfinite(m.x) || m.x < x0 || m.x > x1) {
-      continue;
-    }
-    pllsty(2);
-    std::array<PLFLT, 2> mx{m.x, m.x};
-    std::array<PLFLT, 2> my{y0, y1};
-    plline(2, mx.data(), my.data());
-    pllsty(1);
-    plschr(0.0, 0.8 * charScale);
-    // Just right of the line, near the top of the axes.
-    plptex(m.x + 0.006 * (x1 - x0), y1 - 0.05 * (y1 - y0), 1.0, 0.0, 0.0, plText(m.label).c_str());
-    plschr(0.0, 0.85 * charScale);
-  }
-  pllsty(1);
-  plwidth(1.0);
-
-  for (std::size_t i = 0; i < plot.series.size(); ++i) {
-    const Series& s = plot.series[i];
-    const PLINT index = seriesBase + static_cast<PLINT>(i);
-    setPlColour(index, s.colour.value_or(kPalette[i % kPalette.size()]));
-    plcol0(index);
-    plwidth(2.0 * charScale);
-    pllsty(s.style == LineStyle::Dashed ? 2 : 1);
-    drawSeries(s);
-  }
-  pllsty(1);
-  plwidth(1.0);
-
-  if (legend) {
-    std::vector<PLINT> opts;
-    std::vector<std::string> texts;
-    std::vector<PLINT> colours;
-    std::vector<PLINT> patterns;
-    std::vector<PLFLT> boxScales;
-    std::vector<PLFLT> boxWidths;
-    std::vector<PLINT> lineStyles;
-    std::vector<PLFLT> lineWidths;
-    std::vector<PLFLT> symbolScales;
-    std::vector<PLINT> symbolNumbers;
-    std::vector<PLINT> textColours;
-    auto add = [&](PLINT opt, const std::string& text, PLINT colour, PLINT lineStyle) {
-      opts.push_back(opt);
-      texts.push_back(plText(text));
-      colours.push_back(colour);
-      patterns.push_back(0);
-      boxScales.push_back(0.8);
-      boxWidths.push_back(1.0);
-      lineStyles.push_back(lineStyle);
-      lineWidths.push_back(2.0 * charScale);
-      symbolScales.push_back(0.6);
-      symbolNumbers.push_back(2);
-      textColours.push_back(kPlBlack);
-    };
+    // Bands around curves, also under the grid and every curve.
     for (std::size_t i = 0; i < plot.series.size(); ++i) {
       const Series& s = plot.series[i];
-      const PLINT colour = seriesBase + static_cast<PLINT>(i);
-      const PLINT opt = s.style == LineStyle::Markers ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
-      add(opt, s.name.empty() ? "series " + std::to_string(i + 1) : s.name, colour,
-          s.style == LineStyle::Dashed ? 2 : 1);
-    }
-    for (std::size_t i = 0; i < plot.bands.size(); ++i) {
-      if (!plot.bands[i].label.empty()) {
-        add(PL_LEGEND_COLOR_BOX, plot.bands[i].label, bandBase + static_cast<PLINT>(i), 1);
+      if (!hasBand(s)) {
+        continue;
       }
+      const PLINT index = seriesBase + static_cast<PLINT>(i);
+      setPlColour(index, s.colour.value_or(kPalette[i % kPalette.size()]), 0.2);
+      plcol0(index);
+      fillBand(s);
     }
-    std::vector<const char*> textPtrs;
-    std::vector<const char*> symbols(texts.size(), "●");
-    for (const std::string& t : texts) {
-      textPtrs.push_back(t.c_str());
+
+    plwidth(kGridPt);
+    plcol0(kPlGrid);
+    plbox("g", l.xTicks.step, 0, "g", l.yTicks.step, 0);
+    plcol0(kPlBlack);
+    plwidth(kFramePt);
+    plbox("bcst", l.xTicks.step, 0, "bcst", l.yTicks.step, 0);
+
+    // Guides under the curves: dashed grey, horizontal lines and the marks.
+    setPlColour(markColour, {0.35, 0.35, 0.35});
+    plcol0(markColour);
+    plwidth(kGuidePt);
+    pllsty(2);
+    for (const double h : plot.horizontalLines) {
+      if (!std::isfinite(h) || h < l.y0 || h > l.y1) {
+        continue;
+      }
+      std::array<PLFLT, 2> hx{l.x0, l.x1};
+      std::array<PLFLT, 2> hy{h, h};
+      plline(2, hx.data(), hy.data());
     }
-    PLFLT legendWidth = 0.0;
-    PLFLT legendHeight = 0.0;
-    plschr(0.0, 0.8 * charScale);
-    pllegend(&legendWidth, &legendHeight, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02, 0.0, 0.06, kPlWhite, kPlBlack, 1, 0, 0,
-             static_cast<PLINT>(opts.size()), opts.data(), 0.8, 0.75, 2.0, 0.0, textColours.data(),
-             textPtrs.data(), colours.data(), patterns.data(), boxScales.data(), boxWidths.data(),
-             colours.data(), lineStyles.data(), lineWidths.data(), colours.data(), symbolScales.data(),
-             symbolNumbers.data(), symbols.data());
+    for (const VerticalMark& m : plot.marks) {
+      if (!std::isfinite(m.x) || m.x < l.x0 || m.x > l.x1) {
+        continue;
+      }
+      std::array<PLFLT, 2> mx{m.x, m.x};
+      std::array<PLFLT, 2> my{l.y0, l.y1};
+      plline(2, mx.data(), my.data());
+    }
+    pllsty(1);
+
+    for (std::size_t i = 0; i < plot.series.size(); ++i) {
+      const Series& s = plot.series[i];
+      const PLINT index = seriesBase + static_cast<PLINT>(i);
+      setPlColour(index, s.colour.value_or(kPalette[i % kPalette.size()]));
+      plcol0(index);
+      plwidth(kCurvePt);
+      pllsty(s.style == LineStyle::Dashed ? 2 : 1);
+      drawSeries(s);
+    }
+    pllsty(1);
+    plwidth(1.0);
   }
+
+  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+  for (std::size_t i = 0; i < l.xTicks.values.size(); ++i) {
+    drawText(cr, l.xTicks.labels[i], kTickPt, l.toX(l.xTicks.values[i]),
+             l.bottom + kTickLength + 2.0 + 0.95 * kTickPt, Anchor::Centre);
+  }
+  for (std::size_t i = 0; i < l.yTicks.values.size(); ++i) {
+    drawText(cr, l.yTicks.labels[i], kTickPt, l.left - kTickLength - 2.0, l.toY(l.yTicks.values[i]),
+             Anchor::Right, true);
+  }
+  const double labelBaseline = l.bottom + kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 0.95 * kLabelPt;
+  drawText(cr, plot.xLabel, kLabelPt, (l.left + l.right) / 2.0, labelBaseline, Anchor::Centre);
+  cairo_save(cr);
+  cairo_translate(cr, 3.0 + 0.95 * kLabelPt, (l.top + l.bottom) / 2.0);
+  cairo_rotate(cr, -std::numbers::pi / 2.0);
+  drawText(cr, plot.yLabel, kLabelPt, 0.0, 0.0, Anchor::Centre);
+  cairo_restore(cr);
+  if (!plot.title.empty()) {
+    // A long title is set smaller to fit the column, down to the smallest text.
+    const double room = l.widthPt - 8.0;
+    const double natural = textWidth(cr, plot.title, kTitlePt);
+    const double size = natural > room ? std::max(kMinTextPt, kTitlePt * room / natural) : kTitlePt;
+    drawText(cr, plot.title, size, l.widthPt / 2.0, 4.0 + kTitlePt, Anchor::Centre);
+  }
+  // The marks' labels just right of their lines, near the top of the axes.
+  cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+  for (const VerticalMark& m : plot.marks) {
+    if (std::isfinite(m.x) && m.x >= l.x0 && m.x <= l.x1) {
+      drawText(cr, m.label, kTickPt, l.toX(m.x) + 1.5, l.top + 1.2 * kTickPt, Anchor::Left);
+    }
+  }
+  if (!l.legend.entries.empty()) {
+    drawLegend(cr, l.legend, l.widthPt, l.heightPt - l.legend.height());
+  }
+}
+
+/// The words of a line plot for the PDF's and SVG's metadata.
+std::string panelDescription(const LinePlot& plot) {
+  std::string text = "x: " + plainText(plot.xLabel) + "; y: " + plainText(plot.yLabel);
+  const std::vector<LegendEntry> entries = legendEntries(plot);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    text += (i == 0 ? "; legend: " : ", ") + plainText(entries[i].text);
+  }
+  return text;
 }
 
 }  // namespace
 
-void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
-  checkSize(plot.width, plot.height, png);
-  PlplotCanvas canvas(plot.width, plot.height, lineColours(plot), png);
-  drawLinePanel(plot, 0.0, 1.0, plot.width, plot.height);
-  canvas.finish(png);
+std::pair<double, double> linePlotSize(const LinePlot& plot) {
+  return {plot.widthPt, plot.heightPt + legendLayout(plot, plot.widthPt).height()};
 }
 
-void plotPanels(const std::vector<LinePlot>& panels, int width, int height,
+void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
+  checkSize(plot.widthPt, plot.heightPt, png);
+  const PanelLayout layout = panelLayout(plot, plot.widthPt, plot.heightPt);
+  renderFigure(png, layout.widthPt, layout.heightPt, {plainText(plot.title), panelDescription(plot)},
+               [&](cairo_t* cr) { drawLinePanel(cr, plot, layout, png); });
+}
+
+std::pair<double, double> panelsSize(const std::vector<LinePlot>& panels, int widthPt, int heightPt) {
+  double height = 0.0;
+  const auto count = static_cast<int>(std::max<std::size_t>(1, panels.size()));
+  for (int i = 0; i < static_cast<int>(panels.size()); ++i) {
+    const int share = heightPt * (i + 1) / count - heightPt * i / count;
+    height += share + legendLayout(panels[static_cast<std::size_t>(i)], widthPt).height();
+  }
+  return {widthPt, height};
+}
+
+void plotPanels(const std::vector<LinePlot>& panels, int widthPt, int heightPt,
                 const std::filesystem::path& png) {
-  checkSize(width, height, png);
+  checkSize(widthPt, heightPt, png);
   if (panels.empty()) {
     fail(png, "no panels to draw");
   }
-  // Each panel on a page of its own, as plotLines draws it (PLplot sizes text and the
-  // legend from the page, which a tall page would distort), then composed with Cairo.
-  Surface surface = makeSurface(width, height, png);
-  Context context(cairo_create(surface.get()));
-  cairo_set_source_rgb(context.get(), 1.0, 1.0, 1.0);
-  cairo_paint(context.get());
+  // Each panel on a PLplot page of its own, one below the other in the same context.
+  std::vector<PanelLayout> layouts;
+  std::string title;
+  std::string description;
   const auto count = static_cast<int>(panels.size());
   for (int i = 0; i < count; ++i) {
-    const int y0 = height * i / count;
-    const int y1 = height * (i + 1) / count;
-    checkSize(width, y1 - y0, png);
-    PlplotCanvas canvas(width, y1 - y0, lineColours(panels[static_cast<std::size_t>(i)]), png);
-    drawLinePanel(panels[static_cast<std::size_t>(i)], 0.0, 1.0, width, y1 - y0);
-    canvas.end();
-    cairo_set_source_surface(context.get(), canvas.surface(), 0.0, y0);
-    cairo_paint(context.get());
+    const LinePlot& panel = panels[static_cast<std::size_t>(i)];
+    const int share = heightPt * (i + 1) / count - heightPt * i / count;
+    layouts.push_back(panelLayout(panel, widthPt, share));
+    title += (i == 0 ? "" : " | ") + plainText(panel.title);
+    description += (i == 0 ? "" : " | ") + panelDescription(panel);
   }
-  writePng(surface.get(), png);
+  const auto [width, height] = panelsSize(panels, widthPt, heightPt);
+  renderFigure(png, width, height, {title, description}, [&](cairo_t* cr) {
+    double y = 0.0;
+    for (std::size_t i = 0; i < panels.size(); ++i) {
+      cairo_save(cr);
+      cairo_translate(cr, 0.0, y);
+      drawLinePanel(cr, panels[i], layouts[i], png);
+      cairo_restore(cr);
+      y += layouts[i].heightPt;
+    }
+  });
 }
 
 // ---------------------------------------------------------------------------------------
@@ -778,47 +1112,81 @@ namespace {
 constexpr PLINT kRosePoints = kPlFirstFree;
 constexpr PLINT kRoseEllipse = kPlFirstFree + 1;
 constexpr PLINT kRoseColours = kPlFirstFree + 2;
+constexpr double kRoseGridTitlePt = 16.0;
 
-/// Draws one rose on axes [-extent, extent]^2 into the square viewport that fits the
-/// page fractions [left, right] x [bottom, top]; `legend`: the legend box in its top
-/// right corner (a single rose), else the vector count goes into the title.
-void drawRosePanel(const RosePlot& rose, double extent, double left, double right, double bottom, double top,
-                   double charScale, bool legend) {
-  plschr(0.0, 0.85 * charScale);
-  plvpas(left, right, bottom, top, 1.0);
-  plwind(-extent, extent, -extent, extent);
+/// A rose's square axes (pt from the page's top left) and their ticks.
+struct RoseLayout {
+  double left = 0.0;
+  double top = 0.0;
+  double side = 0.0;
+  double extent = 1.0;
+  AxisTicks ticks;
+};
+
+/// The largest square axes that fit the cell [cellLeft, +cellWidth] x [cellTop, +cellHeight]
+/// with room for a title above and the tick and axis labels left of and below them.
+RoseLayout roseLayout(double extent, double cellLeft, double cellTop, double cellWidth, double cellHeight) {
+  RoseLayout l;
+  l.extent = extent;
+  const double below = kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 1.3 * kLabelPt;
+  const double above = 6.0 + 1.4 * kTitlePt;
+  // The tick labels' width depends on the ticks, and they on the side: two passes.
+  double side = std::min(cellWidth, cellHeight) - below - above;
+  double labelWidth = 0.0;
+  const TextMeasure measure;
+  for (int pass = 0; pass < 2; ++pass) {
+    l.ticks = axisTicks(-extent, extent, std::max(10.0, side), 30.0);
+    labelWidth = 0.0;
+    for (const std::string& label : l.ticks.labels) {
+      labelWidth = std::max(labelWidth, measure.width(label, kTickPt));
+    }
+    const double leftRoom = 3.0 + 1.3 * kLabelPt + 3.0 + labelWidth + 2.0 + kTickLength;
+    side = std::max(10.0, std::min(cellWidth - leftRoom - kRightMargin, cellHeight - below - above));
+    l.left = cellLeft + leftRoom + std::max(0.0, (cellWidth - leftRoom - kRightMargin - side) / 2.0);
+  }
+  l.side = side;
+  l.top = cellTop + above;
+  return l;
+}
+
+[[nodiscard]] double roseX(const RoseLayout& l, double x) {
+  return l.left + (x + l.extent) / (2.0 * l.extent) * l.side;
+}
+[[nodiscard]] double roseY(const RoseLayout& l, double y) {
+  return l.top + l.side - (y + l.extent) / (2.0 * l.extent) * l.side;
+}
+
+std::vector<Vec2> finiteVectors(const RosePlot& rose) {
+  std::vector<Vec2> out;
+  for (const Vec2& v : rose.vectors) {
+    if (std::isfinite(v.x) && std::isfinite(v.y)) out.push_back(v);
+  }
+  return out;
+}
+
+/// The rose's lines, points and ellipse into the open PLplot page of pageW x pageH.
+void drawRoseLines(const RosePlot& rose, const RoseLayout& l, double pageW, double pageH) {
+  plvpor(l.left / pageW, (l.left + l.side) / pageW, 1.0 - (l.top + l.side) / pageH, 1.0 - l.top / pageH);
+  plwind(-l.extent, l.extent, -l.extent, l.extent);
   plcol0(kPlGrid);
-  plwidth(1.0);
-  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plwidth(kGridPt);
+  plbox("g", l.ticks.step, 0, "g", l.ticks.step, 0);
   plcol0(kPlBlack);
-  plwidth(1.5);
-  plbox("bcnsta", 0.0, 0, "bcnstav", 0.0, 0);
-  pllab("F_x (N)", "F_y (N)", "");
+  plwidth(kFramePt);
+  plbox("bcsta", l.ticks.step, 0, "bcsta", l.ticks.step, 0);
 
   setPlColour(kRosePoints, kPalette[0], 0.6);
   plcol0(kRosePoints);
   std::vector<PLFLT> xs;
   std::vector<PLFLT> ys;
-  for (const Vec2& v : rose.vectors) {
-    if (std::isfinite(v.x) && std::isfinite(v.y)) {
-      xs.push_back(v.x);
-      ys.push_back(v.y);
-    }
+  for (const Vec2& v : finiteVectors(rose)) {
+    xs.push_back(v.x);
+    ys.push_back(v.y);
   }
-  plschr(0.0, 0.4 * charScale);  // plstring glyphs follow the character height
+  plGlyphPt(0.8 * kMarkerGlyphPt);
   if (!xs.empty()) {
     plstring(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), "●");
   }
-  plschr(0.0, 0.85 * charScale);
-  if (xs.empty() && !rose.emptyNote.empty()) {
-    plcol0(kPlBlack);
-    plptex(0.0, 0.5 * extent, 1.0, 0.0, 0.5, plText(rose.emptyNote).c_str());
-  }
-
-  std::vector<PLINT> opts{PL_LEGEND_SYMBOL};
-  std::string pointsText = "F_N n (" + std::to_string(xs.size()) + " vectors)";
-  std::vector<const char*> texts{pointsText.c_str()};
-  std::vector<PLINT> colours{kRosePoints};
   if (rose.ellipse) {
     const Ellipse& e = *rose.ellipse;
     const double angle = e.angleDeg * std::numbers::pi / 180.0;
@@ -834,60 +1202,94 @@ void drawRosePanel(const RosePlot& rose, double extent, double left, double righ
     }
     setPlColour(kRoseEllipse, kPalette[1]);
     plcol0(kRoseEllipse);
-    plwidth(2.5 * charScale);
+    plwidth(1.2 * kCurvePt);
     plline(kSteps + 1, ex.data(), ey.data());
     plwidth(1.0);
-    opts.push_back(PL_LEGEND_LINE);
-    texts.push_back("95 % ellipse");
-    colours.push_back(kRoseEllipse);
   }
-  plcol0(kPlBlack);
-  plschr(0.0, (legend ? 1.05 : 0.85) * charScale);
-  const std::string title = legend || rose.vectors.empty()
-                                ? rose.title
-                                : rose.title + " (" + std::to_string(xs.size()) + " vectors)";
-  plmtex("t", 1.5, 0.5, 0.5, plText(title).c_str());
-  plschr(0.0, 0.85 * charScale);
+}
+
+/// The rose's texts with Cairo: ticks, axis labels, title, the empty note and, for a
+/// rose on its own (`legend`), the legend inside the axes' top right corner; in a grid
+/// the vector count goes into the title instead.
+void drawRoseText(cairo_t* cr, const RosePlot& rose, const RoseLayout& l, bool legend) {
+  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+  const double bottom = l.top + l.side;
+  for (std::size_t i = 0; i < l.ticks.values.size(); ++i) {
+    const double v = l.ticks.values[i];
+    drawText(cr, l.ticks.labels[i], kTickPt, roseX(l, v), bottom + kTickLength + 2.0 + 0.95 * kTickPt,
+             Anchor::Centre);
+    drawText(cr, l.ticks.labels[i], kTickPt, l.left - kTickLength - 2.0, roseY(l, v), Anchor::Right, true);
+  }
+  double labelWidth = 0.0;
+  for (const std::string& label : l.ticks.labels)
+    labelWidth = std::max(labelWidth, textWidth(cr, label, kTickPt));
+  drawText(cr, "F_{x} (N)", kLabelPt, l.left + l.side / 2.0,
+           bottom + kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 0.95 * kLabelPt, Anchor::Centre);
+  cairo_save(cr);
+  cairo_translate(cr, l.left - kTickLength - 2.0 - labelWidth - 3.0 - 0.3 * kLabelPt, l.top + l.side / 2.0);
+  cairo_rotate(cr, -std::numbers::pi / 2.0);
+  drawText(cr, "F_{y} (N)", kLabelPt, 0.0, 0.0, Anchor::Centre);
+  cairo_restore(cr);
+  const std::size_t count = finiteVectors(rose).size();
+  const std::string title =
+      legend || rose.vectors.empty() ? rose.title : rose.title + " (" + std::to_string(count) + " vectors)";
+  drawText(cr, title, kTitlePt, l.left + l.side / 2.0, l.top - 5.0, Anchor::Centre);
+  if (count == 0 && !rose.emptyNote.empty()) {
+    drawText(cr, rose.emptyNote, kLabelPt, l.left + l.side / 2.0, l.top + 0.25 * l.side, Anchor::Centre);
+  }
   if (!legend) {
     return;
   }
-  const auto n = static_cast<PLINT>(opts.size());
-  std::vector<PLINT> textColours(opts.size(), kPlBlack);
-  std::vector<PLINT> zeros(opts.size(), 0);
-  std::vector<PLINT> ones(opts.size(), 1);
-  std::vector<PLINT> symbolNumbers(opts.size(), 1);
-  std::vector<PLFLT> unit(opts.size(), 1.0);
-  std::vector<PLFLT> symbolScales(opts.size(), 0.6);
-  std::vector<PLFLT> lineWidths(opts.size(), 2.5 * charScale);
-  std::vector<const char*> symbols(opts.size(), "●");
-  PLFLT legendWidth = 0.0;
-  PLFLT legendHeight = 0.0;
-  plschr(0.0, 0.8 * charScale);
-  pllegend(&legendWidth, &legendHeight, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           PL_POSITION_INSIDE | PL_POSITION_RIGHT | PL_POSITION_TOP, 0.01, 0.01, 0.06, kPlWhite, kPlBlack, 1,
-           0, 0, n, opts.data(), 0.8, 0.75, 2.0, 0.0, textColours.data(), texts.data(), colours.data(),
-           zeros.data(), unit.data(), unit.data(), colours.data(), ones.data(), lineWidths.data(),
-           colours.data(), symbolScales.data(), symbolNumbers.data(), symbols.data());
+  std::vector<LegendEntry> entries{
+      {LegendEntry::Kind::Marker, kPalette[0], 0.6, "F_{N} n (" + std::to_string(count) + " vectors)"}};
+  if (rose.ellipse) entries.push_back({LegendEntry::Kind::Line, kPalette[1], 1.0, "95 % ellipse"});
+  LegendLayout layout;
+  layout.entries = entries;
+  layout.rows = static_cast<int>(entries.size());
+  double widest = 0.0;
+  for (const LegendEntry& e : entries) widest = std::max(widest, textWidth(cr, e.text, kLegendPt));
+  layout.columnWidth = kLegendSample + kLegendGap + widest + kLegendPad;
+  const double boxLeft = l.left + l.side - 2.0 - layout.columnWidth - kLegendPad;
+  const double boxTop = l.top + 2.0;
+  cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
+  cairo_rectangle(cr, boxLeft, boxTop, layout.columnWidth + kLegendPad, layout.height());
+  cairo_fill_preserve(cr);
+  cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+  cairo_set_line_width(cr, 0.5);
+  cairo_stroke(cr);
+  cairo_save(cr);
+  cairo_translate(cr, boxLeft, boxTop);
+  drawLegend(cr, layout, layout.columnWidth + kLegendPad, 0.0);
+  cairo_restore(cr);
 }
 
-constexpr int kRoseGridTitlePx = 60;
+std::string roseDescription(const RosePlot& rose) {
+  return plainText(rose.title) + ": x: F_x (N); y: F_y (N); " + std::to_string(finiteVectors(rose).size()) +
+         " vectors" + (rose.ellipse ? ", 95 % ellipse" : "");
+}
 
 }  // namespace
 
 void drawRose(const RosePlot& rose, const std::filesystem::path& png) {
-  checkSize(rose.size, rose.size, png);
+  checkSize(rose.sizePt, rose.sizePt, png);
   const double extent = rose.extent > 0.0 && std::isfinite(rose.extent) ? rose.extent : roseExtent(rose);
-  PlplotCanvas canvas(rose.size, rose.size, kRoseColours, png);
-  const double charScale = std::clamp(rose.size / 700.0, 1.0, 2.0);
-  drawRosePanel(rose, extent, 0.15, 0.95, 0.12, 0.9, charScale, true);
-  canvas.finish(png);
+  const double size = rose.sizePt;
+  const RoseLayout layout = roseLayout(extent, 0.0, 0.0, size, size);
+  renderFigure(png, size, size, {plainText(rose.title), roseDescription(rose)}, [&](cairo_t* cr) {
+    {
+      PlplotCanvas canvas(cr, rose.sizePt, rose.sizePt, kRoseColours, png);
+      drawRoseLines(rose, layout, size, size);
+    }
+    drawRoseText(cr, rose, layout, true);
+  });
 }
 
 std::pair<int, int> roseGridSize(const RoseGrid& grid) {
   const int columns = std::max(1, grid.columns);
   const int count = std::max<int>(1, static_cast<int>(grid.panels.size()));
   const int rows = (count + columns - 1) / columns;
-  return {columns * grid.panelSize, rows * grid.panelSize + kRoseGridTitlePx};
+  return {columns * grid.panelSizePt, rows * grid.panelSizePt + static_cast<int>(kRoseGridTitlePt)};
 }
 
 void drawRoseGrid(const RoseGrid& grid, const std::filesystem::path& png) {
@@ -899,39 +1301,46 @@ void drawRoseGrid(const RoseGrid& grid, const std::filesystem::path& png) {
   const double extent =
       grid.extent > 0.0 && std::isfinite(grid.extent) ? grid.extent : commonRoseExtent(grid.panels);
   const int columns = std::max(1, grid.columns);
-  PlplotCanvas canvas(width, height, kRoseColours, png);
-  const double charScale = std::clamp(grid.panelSize / 600.0, 0.8, 2.0);
-  const double cellW = 1.0 / columns;
-  const double cellH = static_cast<double>(grid.panelSize) / height;
+  std::vector<RoseLayout> layouts;
+  std::string description = plainText(grid.title);
   for (std::size_t i = 0; i < grid.panels.size(); ++i) {
     const auto column = static_cast<int>(i) % columns;
     const auto row = static_cast<int>(i) / columns;
-    const double left = cellW * column;
-    const double top = 1.0 - static_cast<double>(kRoseGridTitlePx) / height - cellH * row;
-    drawRosePanel(grid.panels[i], extent, left + 0.18 * cellW, left + 0.95 * cellW, top - 0.84 * cellH,
-                  top - 0.09 * cellH, charScale, false);
+    layouts.push_back(roseLayout(extent, column * grid.panelSizePt, kRoseGridTitlePt + row * grid.panelSizePt,
+                                 grid.panelSizePt, grid.panelSizePt));
+    description += " | " + roseDescription(grid.panels[i]);
   }
-  // The figure's title over the whole page.
-  plvpor(0.0, 1.0, 0.0, 1.0);
-  plwind(0.0, 1.0, 0.0, 1.0);
-  plcol0(kPlBlack);
-  plschr(0.0, 1.1 * charScale);
-  plmtex("t", -1.8, 0.5, 0.5, plText(grid.title).c_str());
-  canvas.finish(png);
+  renderFigure(png, width, height, {plainText(grid.title), description}, [&](cairo_t* cr) {
+    {
+      PlplotCanvas canvas(cr, width, height, kRoseColours, png);
+      for (std::size_t i = 0; i < grid.panels.size(); ++i) {
+        drawRoseLines(grid.panels[i], layouts[i], width, height);
+      }
+    }
+    for (std::size_t i = 0; i < grid.panels.size(); ++i) {
+      drawRoseText(cr, grid.panels[i], layouts[i], false);
+    }
+    // The figure's title over the whole page.
+    cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+    drawText(cr, grid.title, kTitlePt, width / 2.0, 4.0 + kTitlePt, Anchor::Centre);
+  });
 }
 
 // ---------------------------------------------------------------------------------------
 // Grain pictures (Cairo).
 
 namespace {
-constexpr double kMarginLeft = 90.0;
-constexpr double kMarginRight = 180.0;
-constexpr double kMarginRightNoBar = 40.0;
-constexpr double kMarginTop = 50.0;
-constexpr double kMarginBottom = 65.0;
-constexpr double kMinPlotHeight = 260.0;
-constexpr double kBarGap = 28.0;
-constexpr double kBarWidth = 22.0;
+// Margins (pt): the y axis' labels on the left, the colour bar and its label on the
+// right, the title above, the x axis' labels (and the segment key) below.
+constexpr double kMarginLeft = 40.0;
+constexpr double kMarginRight = 62.0;
+constexpr double kMarginRightNoBar = 12.0;
+constexpr double kMarginTop = 20.0;
+constexpr double kMarginBottom = 30.0;
+constexpr double kKeyRow = 14.0;
+constexpr double kMinPlotHeight = 90.0;
+constexpr double kBarGap = 10.0;
+constexpr double kBarWidth = 9.0;
 }  // namespace
 
 GrainFrame grainFrame(const GrainPicture& picture) {
@@ -985,17 +1394,17 @@ GrainFrame grainFrame(const GrainPicture& picture) {
   yHi += pad;
 
   GrainFrame f;
-  f.width = picture.width;
+  f.width = picture.widthPt;
   const double marginRight = picture.colourBar ? kMarginRight : kMarginRightNoBar;
-  const double areaWidth = std::max(1.0, picture.width - kMarginLeft - marginRight);
+  const double areaWidth = std::max(1.0, picture.widthPt - kMarginLeft - marginRight);
   double scale = areaWidth / (xHi - xLo);
-  const double maxPlotHeight = 3.0 * picture.width;
+  const double maxPlotHeight = 3.0 * picture.widthPt;
   if ((yHi - yLo) * scale > maxPlotHeight) {
     scale = maxPlotHeight / (yHi - yLo);
   }
   const double plotHeight = (yHi - yLo) * scale;
   const double areaHeight = std::max(plotHeight, kMinPlotHeight);
-  f.height = static_cast<int>(std::lround(kMarginTop + areaHeight + kMarginBottom));
+  f.height = std::round(kMarginTop + areaHeight + kMarginBottom + (picture.segmentKey ? kKeyRow : 0.0));
   f.scale = scale;
   f.plotLeft = kMarginLeft + (areaWidth - (xHi - xLo) * scale) / 2.0;
   f.plotTop = kMarginTop + (areaHeight - plotHeight) / 2.0;
@@ -1003,7 +1412,7 @@ GrainFrame grainFrame(const GrainPicture& picture) {
   f.plotBottom = f.plotTop + plotHeight;
   f.offsetX = f.plotLeft - scale * xLo;
   f.offsetY = f.plotTop + scale * yHi;
-  f.barLeft = picture.width - marginRight + kBarGap;
+  f.barLeft = picture.widthPt - marginRight + kBarGap;
   f.barRight = f.barLeft + kBarWidth;
   f.barTop = kMarginTop + 0.05 * areaHeight;
   f.barBottom = kMarginTop + 0.95 * areaHeight;
@@ -1018,7 +1427,7 @@ void polygonPath(cairo_t* cr, const GrainFrame& f, const std::vector<Vec2>& corn
     if (!std::isfinite(corner.x) || !std::isfinite(corner.y)) {
       continue;
     }
-    const Vec2 p = f.toPixel(corner);
+    const Vec2 p = f.toPoint(corner);
     if (first) {
       cairo_move_to(cr, p.x, p.y);
       first = false;
@@ -1030,45 +1439,40 @@ void polygonPath(cairo_t* cr, const GrainFrame& f, const std::vector<Vec2>& corn
 }
 
 void drawMetreAxes(cairo_t* cr, const GrainFrame& f) {
-  constexpr double kTick = 6.0;
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-  cairo_set_line_width(cr, 1.0);
+  cairo_set_line_width(cr, kFramePt);
   cairo_rectangle(cr, f.plotLeft, f.plotTop, f.plotRight - f.plotLeft, f.plotBottom - f.plotTop);
   cairo_stroke(cr);
-  cairo_set_font_size(cr, 14.0);
   const double xLo = (f.plotLeft - f.offsetX) / f.scale;
   const double xHi = (f.plotRight - f.offsetX) / f.scale;
   const double yLo = (f.offsetY - f.plotBottom) / f.scale;
   const double yHi = (f.offsetY - f.plotTop) / f.scale;
-  const int xTarget = std::max(2, static_cast<int>((f.plotRight - f.plotLeft) / 110.0));
-  const int yTarget = std::max(2, static_cast<int>((f.plotBottom - f.plotTop) / 70.0));
-  const std::vector<double> xs = ticks(xLo, xHi, xTarget);
-  const std::vector<double> ys = ticks(yLo, yHi, yTarget);
-  const double xStep = xs.size() > 1 ? xs[1] - xs[0] : std::max(xHi - xLo, 1e-12);
-  const double yStep = ys.size() > 1 ? ys[1] - ys[0] : std::max(yHi - yLo, 1e-12);
-  for (const double x : xs) {
-    const double px = f.offsetX + f.scale * x;
+  const AxisTicks xs = axisTicks(xLo, xHi, f.plotRight - f.plotLeft, 45.0);
+  const AxisTicks ys = axisTicks(yLo, yHi, f.plotBottom - f.plotTop, 28.0);
+  for (std::size_t i = 0; i < xs.values.size(); ++i) {
+    const double px = f.offsetX + f.scale * xs.values[i];
     cairo_move_to(cr, px, f.plotBottom);
-    cairo_line_to(cr, px, f.plotBottom + kTick);
+    cairo_line_to(cr, px, f.plotBottom + kTickLength);
     cairo_stroke(cr);
-    drawText(cr, tickLabel(x, xStep), px, f.plotBottom + kTick + 16.0, Anchor::Centre);
+    drawText(cr, xs.labels[i], kTickPt, px, f.plotBottom + kTickLength + 2.0 + 0.95 * kTickPt,
+             Anchor::Centre);
   }
   double widest = 0.0;
-  for (const double y : ys) {
-    const double py = f.offsetY - f.scale * y;
+  for (std::size_t i = 0; i < ys.values.size(); ++i) {
+    const double py = f.offsetY - f.scale * ys.values[i];
     cairo_move_to(cr, f.plotLeft, py);
-    cairo_line_to(cr, f.plotLeft - kTick, py);
+    cairo_line_to(cr, f.plotLeft - kTickLength, py);
     cairo_stroke(cr);
-    const std::string label = tickLabel(y, yStep);
-    widest = std::max(widest, textWidth(cr, label));
-    drawText(cr, label, f.plotLeft - kTick - 4.0, py, Anchor::Right, true);
+    widest = std::max(widest, textWidth(cr, ys.labels[i], kTickPt));
+    drawText(cr, ys.labels[i], kTickPt, f.plotLeft - kTickLength - 2.0, py, Anchor::Right, true);
   }
-  cairo_set_font_size(cr, 15.0);
-  drawText(cr, "x (m)", (f.plotLeft + f.plotRight) / 2.0, f.plotBottom + kTick + 40.0, Anchor::Centre);
+  drawText(cr, "x (m)", kLabelPt, (f.plotLeft + f.plotRight) / 2.0,
+           f.plotBottom + kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 0.95 * kLabelPt, Anchor::Centre);
   cairo_save(cr);
-  cairo_translate(cr, std::max(16.0, f.plotLeft - kTick - 12.0 - widest), (f.plotTop + f.plotBottom) / 2.0);
+  cairo_translate(cr, std::max(1.0 * kLabelPt, f.plotLeft - kTickLength - 5.0 - widest - 0.3 * kLabelPt),
+                  (f.plotTop + f.plotBottom) / 2.0);
   cairo_rotate(cr, -std::numbers::pi / 2.0);
-  drawText(cr, "y (m)", 0.0, 0.0, Anchor::Centre);
+  drawText(cr, "y (m)", kLabelPt, 0.0, 0.0, Anchor::Centre);
   cairo_restore(cr);
 }
 
@@ -1076,64 +1480,70 @@ void drawColourBar(cairo_t* cr, const GrainFrame& f, const GrainPicture& picture
   constexpr int kSteps = 256;
   const double height = f.barBottom - f.barTop;
   const double range = picture.valueMax - picture.valueMin;
-  for (int i = 0; i < kSteps; ++i) {
-    const double value = picture.valueMin + range * (i + 0.5) / kSteps;
-    setColour(cr, colourOf(picture.colourMap, value, picture.valueMin, picture.valueMax, picture.centre));
-    const double y0 = f.barBottom - height * (i + 1) / kSteps;
-    cairo_rectangle(cr, f.barLeft, std::floor(y0), f.barRight - f.barLeft, height / kSteps + 1.0);
-    cairo_fill(cr);
+  // One gradient with a stop per step: smooth in the PNG, one object in the PDF and SVG
+  // (rectangles per step showed seams where their anti-aliased edges met).
+  cairo_pattern_t* gradient = cairo_pattern_create_linear(0.0, f.barBottom, 0.0, f.barTop);
+  for (int i = 0; i <= kSteps; ++i) {
+    const double t = static_cast<double>(i) / kSteps;
+    const Rgb c = colourOf(picture.colourMap, picture.valueMin + range * t, picture.valueMin,
+                           picture.valueMax, picture.centre);
+    cairo_pattern_add_color_stop_rgb(gradient, t, c.r, c.g, c.b);
   }
+  cairo_set_source(cr, gradient);
+  cairo_rectangle(cr, f.barLeft, f.barTop, f.barRight - f.barLeft, height);
+  cairo_fill(cr);
+  cairo_pattern_destroy(gradient);
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-  cairo_set_line_width(cr, 1.0);
+  cairo_set_line_width(cr, kFramePt);
   cairo_rectangle(cr, f.barLeft, f.barTop, f.barRight - f.barLeft, height);
   cairo_stroke(cr);
-  cairo_set_font_size(cr, 13.0);
-  const std::vector<double> vs =
-      ticks(picture.valueMin, picture.valueMax, std::max(2, static_cast<int>(height / 55.0)));
-  const double step = vs.size() > 1 ? vs[1] - vs[0] : range;
+  const AxisTicks vs = axisTicks(picture.valueMin, picture.valueMax, height, 24.0);
   double widest = 0.0;
-  for (const double v : vs) {
-    const double py = f.barBottom - height * (v - picture.valueMin) / range;
+  for (std::size_t i = 0; i < vs.values.size(); ++i) {
+    const double py = f.barBottom - height * (vs.values[i] - picture.valueMin) / range;
     cairo_move_to(cr, f.barRight, py);
-    cairo_line_to(cr, f.barRight + 5.0, py);
+    cairo_line_to(cr, f.barRight + kTickLength, py);
     cairo_stroke(cr);
-    const std::string label = tickLabel(v, step);
-    widest = std::max(widest, textWidth(cr, label));
-    drawText(cr, label, f.barRight + 8.0, py, Anchor::Left, true);
+    widest = std::max(widest, textWidth(cr, vs.labels[i], kTickPt));
+    drawText(cr, vs.labels[i], kTickPt, f.barRight + kTickLength + 2.0, py, Anchor::Left, true);
   }
-  cairo_set_font_size(cr, 15.0);
   cairo_save(cr);
-  cairo_translate(cr, f.barRight + 8.0 + widest + 22.0, (f.barTop + f.barBottom) / 2.0);
+  cairo_translate(cr, f.barRight + kTickLength + 2.0 + widest + 3.0 + 0.8 * kLabelPt,
+                  (f.barTop + f.barBottom) / 2.0);
   cairo_rotate(cr, -std::numbers::pi / 2.0);
-  drawText(cr, picture.colourBarLabel, 0.0, 0.0, Anchor::Centre);
+  drawText(cr, picture.colourBarLabel, kLabelPt, 0.0, 0.0, Anchor::Centre);
   cairo_restore(cr);
 }
 
-}  // namespace
+/// The key to the segments' widths in a row below the x axis' label: its title, then
+/// each sample line with its label.
+void drawSegmentKey(cairo_t* cr, const GrainFrame& f, const SegmentKey& key) {
+  const double y = f.height - 0.5 * kKeyRow - 2.0;
+  double x = f.plotLeft;
+  cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+  drawText(cr, key.title, kLegendPt, x, y, Anchor::Left, true);
+  x += textWidth(cr, key.title, kLegendPt) + 6.0;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (const auto& [width, label] : key.samples) {
+    if (!(width > 0.0)) continue;
+    cairo_set_line_width(cr, width);
+    cairo_move_to(cr, x, y);
+    cairo_line_to(cr, x + kLegendSample, y);
+    cairo_stroke(cr);
+    x += kLegendSample + kLegendGap;
+    drawText(cr, label, kLegendPt, x, y, Anchor::Left, true);
+    x += textWidth(cr, label, kLegendPt) + 2.0 * kLegendColumnGap;
+  }
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+}
 
-void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
-  if (picture.values.size() != picture.polygons.size()) {
-    fail(png, std::to_string(picture.values.size()) + " values for " +
-                  std::to_string(picture.polygons.size()) + " polygons");
-  }
-  if (!(picture.valueMax > picture.valueMin) || !std::isfinite(picture.valueMin) ||
-      !std::isfinite(picture.valueMax)) {
-    fail(png, "the colour range [valueMin, valueMax] is empty or not finite");
-  }
-  const GrainFrame f = grainFrame(picture);
-  checkSize(f.width, f.height, png);
-  Surface surface = makeSurface(f.width, f.height, png);
-  Context context(cairo_create(surface.get()));
-  cairo_t* cr = context.get();
-  cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
-  cairo_paint(cr);
+void drawGrainPicture(cairo_t* cr, const GrainPicture& picture, const GrainFrame& f) {
   cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-
   cairo_save(cr);
   cairo_rectangle(cr, f.plotLeft, f.plotTop, f.plotRight - f.plotLeft, f.plotBottom - f.plotTop);
   cairo_clip(cr);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-  constexpr double outline = 0.5;  // px: thin, yet visible between touching grains
+  constexpr double outline = 0.2;  // pt: thin, yet visible between touching grains
   for (std::size_t i = 0; i < picture.polygons.size(); ++i) {
     if (picture.polygons[i].size() < 3) {
       continue;
@@ -1156,19 +1566,19 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
     setColour(cr, kSolidGrey);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-    cairo_set_line_width(cr, 0.8);
+    cairo_set_line_width(cr, 0.35);
     cairo_stroke(cr);
   }
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
   for (const Segment& s : picture.segments) {
-    if (!(s.widthPx > 0.0) || !std::isfinite(s.a.x) || !std::isfinite(s.a.y) || !std::isfinite(s.b.x) ||
+    if (!(s.widthPt > 0.0) || !std::isfinite(s.a.x) || !std::isfinite(s.a.y) || !std::isfinite(s.b.x) ||
         !std::isfinite(s.b.y)) {
       continue;
     }
-    const Vec2 a = f.toPixel(s.a);
-    const Vec2 b = f.toPixel(s.b);
-    cairo_set_line_width(cr, s.widthPx);
+    const Vec2 a = f.toPoint(s.a);
+    const Vec2 b = f.toPoint(s.b);
+    cairo_set_line_width(cr, s.widthPt);
     cairo_move_to(cr, a.x, a.y);
     cairo_line_to(cr, b.x, b.y);
     cairo_stroke(cr);
@@ -1176,13 +1586,13 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
   for (const Outline& o : picture.outlines) {
-    if (o.corners.size() < 2 || !(o.widthPx > 0.0)) {
+    if (o.corners.size() < 2 || !(o.widthPt > 0.0)) {
       continue;
     }
     polygonPath(cr, f, o.corners);
     setColour(cr, o.colour);
-    cairo_set_line_width(cr, o.widthPx);
-    const std::array<double, 2> dashes{8.0, 5.0};
+    cairo_set_line_width(cr, o.widthPt);
+    const std::array<double, 2> dashes{3.6, 2.2};
     cairo_set_dash(cr, dashes.data(), o.dashed ? 2 : 0, 0.0);
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0.0);
@@ -1196,18 +1606,16 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
       left = std::min(left, c.x);
       topY = std::max(topY, c.y);
     }
-    const Vec2 corner = f.toPixel({left, topY});
-    cairo_set_font_size(cr, 16.0);
-    cairo_text_extents_t extents;
-    cairo_text_extents(cr, o.label.c_str(), &extents);
-    const double pad = 3.0;
-    const double x = corner.x + o.widthPx + pad;
-    const double y = corner.y + o.widthPx + pad;
+    const Vec2 corner = f.toPoint({left, topY});
+    const TextSize size = measureText(cr, o.label, kLabelPt);
+    const double pad = 1.2;
+    const double x = corner.x + o.widthPt + pad;
+    const double y = corner.y + o.widthPt + pad;
     cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.85);
-    cairo_rectangle(cr, x - 1.0, y - 1.0, extents.x_advance + 2.0 * pad, extents.height + 2.0 * pad);
+    cairo_rectangle(cr, x - 0.5, y - 0.5, size.advance + 2.0 * pad, size.ascent + size.descent + 2.0 * pad);
     cairo_fill(cr);
     setColour(cr, o.colour);
-    drawText(cr, o.label, x + pad - 1.0, y + pad - 1.0 - extents.y_bearing, Anchor::Left);
+    drawText(cr, o.label, kLabelPt, x + pad - 0.5, y + pad - 0.5 + size.ascent, Anchor::Left);
   }
   cairo_restore(cr);
 
@@ -1215,12 +1623,32 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
   if (picture.colourBar) {
     drawColourBar(cr, f, picture);
   }
+  if (picture.segmentKey) {
+    drawSegmentKey(cr, f, *picture.segmentKey);
+  }
   if (!picture.title.empty()) {
     cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-    cairo_set_font_size(cr, 18.0);
-    drawText(cr, picture.title, (f.plotLeft + f.plotRight) / 2.0, kMarginTop - 18.0, Anchor::Centre);
+    drawText(cr, picture.title, kTitlePt, (f.plotLeft + f.plotRight) / 2.0, kMarginTop - 7.0, Anchor::Centre);
   }
-  writePng(surface.get(), png);
+}
+
+}  // namespace
+
+void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
+  if (picture.values.size() != picture.polygons.size()) {
+    fail(png, std::to_string(picture.values.size()) + " values for " +
+                  std::to_string(picture.polygons.size()) + " polygons");
+  }
+  if (!(picture.valueMax > picture.valueMin) || !std::isfinite(picture.valueMin) ||
+      !std::isfinite(picture.valueMax)) {
+    fail(png, "the colour range [valueMin, valueMax] is empty or not finite");
+  }
+  const GrainFrame f = grainFrame(picture);
+  std::string description = "x (m); y (m)";
+  if (picture.colourBar) description += "; colour: " + plainText(picture.colourBarLabel);
+  if (picture.segmentKey) description += "; line width: " + plainText(picture.segmentKey->title);
+  renderFigure(png, f.width, f.height, {plainText(picture.title), description},
+               [&](cairo_t* cr) { drawGrainPicture(cr, picture, f); });
 }
 
 }  // namespace polydem

@@ -1,24 +1,42 @@
-// Figures as PNG images: line plots, grain pictures and force-direction roses.
+// Figures for publication: line plots, grain pictures and force-direction roses, each
+// written as PNG and, beside it, as PDF and SVG (same stem, ".pdf", ".svg").
 //
-// Plain data in, one PNG file out; this module never sees the World or the run directory.
+// Plain data in, three files out; this module never sees the World or the run directory.
 //   plotLines   curves against a common x (force-displacement, alpha, d_force, Z, mu_eff
 //               and down-flow per box) with shaded phase bands, shaded bands about
-//               curves, real axes, tick labels and a legend — PLplot
-//               (extcairo device, drawing into our own Cairo image surface).
+//               curves, real axes, tick labels and a legend below the axes — PLplot
+//               (extcairo device, drawing into our own Cairo context).
 //   drawGrains  filled polygons coloured by a value (porosity, v_y, rotation) through a
-//               colour map, walls/plate in dark grey, force-chain segments on top, a colour
-//               bar and axes in metres — Cairo directly (PLplot has no per-polygon colour
-//               map with exact equal-aspect world framing that is simpler than this).
+//               colour map, walls/plate in dark grey, force-chain segments on top with a
+//               key to their widths, a colour bar and axes in metres — Cairo directly
+//               (PLplot has no per-polygon colour map with exact equal-aspect world framing
+//               that is simpler than this).
 //   drawRose    scatter of 2D force vectors with equal axes and an optional 95 % ellipse —
 //               PLplot.
-// Every image is rendered into memory (cairo_surface_write_to_png_stream) and written with
-// writeFileAtomically, so a reader never sees a half-written PNG. Each PNG carries
-// polydem's version and commit in a tEXt chunk "Software" (withPngText: neither Cairo nor
-// PLplot writes PNG metadata, so the chunk is inserted into Cairo's encoded bytes).
 //
-// Rejected: PLplot's own pngcairo device, because it writes the file itself (no temporary
-// file + rename, and its errors end in exit()); gnuplot or matplotlib as child processes,
-// because a figure would then depend on a program found at run time.
+// Sizes are those of a journal page, in points (1 pt = 1/72 in): one column is
+// kSingleColumnPt (85 mm) wide, a figure of several panels or a picture of the bed
+// kDoubleColumnPt (174 mm); no text is smaller than kMinTextPt at that size (sub- and
+// superscripts are 0.8 of their text). The layout is drawn once per output through one
+// drawing function into a Cairo surface of each kind: PDF and SVG at that size, the PNG a
+// raster of the same layout at kPngDpi (a column is 1004 px wide). Every file is rendered
+// into memory and written with writeFileAtomically, so a reader never sees a half-written
+// figure. Each PNG carries polydem's version and commit in a tEXt chunk "Software"
+// (withPngText: neither Cairo nor PLplot writes PNG metadata, so the chunk is inserted
+// into Cairo's encoded bytes); the PDF carries it as its Creator, and the SVG carries the
+// figure's title and its axis labels as <title> and <desc> (Cairo writes text as glyph
+// outlines, so without them an SVG holds no searchable text).
+//
+// Text markup in titles, labels and legend entries: "_{...}" is a subscript, "^{...}" a
+// superscript, everything else is literal UTF-8 (Greek letters as they are: "Δh (mm)",
+// "μ_{eff}"); a "_" or "^" without a brace stays as it is.
+//
+// Rejected: PLplot's own pngcairo/pdfcairo/svgcairo devices, because they write the file
+// themselves (no temporary file + rename, and their errors end in exit()) and would draw
+// each format through another device; PLplot's automatic axis labels, because they move a
+// common factor into an exponent beside the axis ("(x10^-2)"), which a reader of a
+// printed figure misses: tick labels are ours (plslabelfunc). Gnuplot or matplotlib as
+// child processes, because a figure would then depend on a program found at run time.
 // PLplot keeps global state: its calls are serialised by a mutex, each figure in its own
 // stream (plmkstrm/plend1), so figures may be drawn from several threads.
 #pragma once
@@ -34,7 +52,7 @@
 
 namespace polydem {
 
-/// A figure could not be drawn or written; the message names the PNG path.
+/// A figure could not be drawn or written; the message names the file.
 class FigureError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -44,6 +62,20 @@ class FigureError : public std::runtime_error {
 /// chunk. FigureError when `png` does not start with a signature and IHDR, or when the
 /// keyword is empty, longer than 79 characters, or either holds a NUL.
 std::string withPngText(const std::string& png, const std::string& keyword, const std::string& text);
+
+/// One column of a journal page: 85 mm (241 pt; whole points, as PLplot's page is).
+inline constexpr int kSingleColumnPt = 241;
+/// Two columns, for figures of several panels and pictures of the bed: 174 mm (493 pt).
+inline constexpr int kDoubleColumnPt = 493;
+/// The resolution of the PNG files: 300 dpi, so that 7 pt text is 29 px high.
+inline constexpr double kPngDpi = 300.0;
+/// The smallest text of any figure at its size in points.
+inline constexpr double kMinTextPt = 7.0;
+/// The PNG length (px) of `points` of a figure at kPngDpi, rounded.
+int pngPixels(double points);
+/// The PDF and SVG files written beside the PNG `png`: the same stem, ".pdf" and ".svg".
+std::filesystem::path pdfBeside(const std::filesystem::path& png);
+std::filesystem::path svgBeside(const std::filesystem::path& png);
 
 /// A colour, each channel in [0, 1].
 struct Rgb {
@@ -85,16 +117,17 @@ struct VerticalMark {
   std::string label;
 };
 
-/// A line plot. Labels carry their unit, e.g. "dh (m)", "F_y (N)". A legend is drawn when
-/// there is more than one series or any band has a label.
+/// A line plot. Labels carry their unit, e.g. "Δh (mm)", "F_{y} (N)". A legend is drawn
+/// below the axes, in as many columns as fit the width, when there is more than one series
+/// or any band has a label; it adds its rows to the figure's height, so it is never cut.
 struct LinePlot {
   std::string title;
   std::string xLabel;
   std::string yLabel;
   std::vector<Series> series;
   std::vector<Band> bands;
-  int width = 1000;                       ///< pixels
-  int height = 700;                       ///< pixels
+  int widthPt = kSingleColumnPt;          ///< points
+  int heightPt = 170;                     ///< points, without the legend below the axes
   std::vector<VerticalMark> marks{};      ///< labelled vertical lines (a mark outside x is left out)
   std::vector<double> horizontalLines{};  ///< dashed grey guides at these y, not in the legend
   std::optional<std::pair<double, double>> yRange{};  ///< fixed y axis [lo, hi]; else from the data
@@ -104,13 +137,22 @@ struct LinePlot {
 /// (so that a second curve, a fit say, can be drawn in the same colour).
 Rgb paletteColour(std::size_t index);
 
-/// Draws `plot` into the PNG file `png`. FigureError naming the path on failure.
+/// The size (width, height in points) plotLines gives `plot`: its widthPt, and its
+/// heightPt plus the rows of its legend.
+std::pair<double, double> linePlotSize(const LinePlot& plot);
+
+/// Draws `plot` into the PNG file `png` and its PDF and SVG beside it. FigureError naming
+/// the file on failure.
 void plotLines(const LinePlot& plot, const std::filesystem::path& png);
 
-/// Several line plots stacked top to bottom in one image of width x height pixels, each
-/// in an equal share of the height with its own title (e.g. "a) ..."), axes and legend;
-/// their width and height fields are ignored. FigureError when `panels` is empty.
-void plotPanels(const std::vector<LinePlot>& panels, int width, int height, const std::filesystem::path& png);
+/// Several line plots stacked top to bottom in one figure widthPt wide, each panel
+/// heightPt / panels.size() high plus the rows of its own legend, with its own title (e.g.
+/// "a) ..."), axes and legend; their own size fields are ignored. FigureError when
+/// `panels` is empty.
+void plotPanels(const std::vector<LinePlot>& panels, int widthPt, int heightPt,
+                const std::filesystem::path& png);
+/// The size (width, height in points) plotPanels gives those panels.
+std::pair<double, double> panelsSize(const std::vector<LinePlot>& panels, int widthPt, int heightPt);
 
 enum class ColourMap {
   Sequential,  ///< viridis-like, dark purple (min) -> yellow (max); for porosity
@@ -122,21 +164,28 @@ enum class ColourMap {
 /// so the centre value (e.g. v_plate, or zero rotation) is white.
 Rgb colourOf(ColourMap map, double value, double valueMin, double valueMax, double centre);
 
-/// A straight segment in the world frame (m), drawn in black, `widthPx` pixels wide.
+/// A straight segment in the world frame (m), drawn in black, `widthPt` points wide.
 struct Segment {
   Vec2 a;
   Vec2 b;
-  double widthPx = 1.0;
+  double widthPt = 0.5;
 };
 
-/// A closed outline in the world frame (m), e.g. a sampling box, drawn `widthPx` pixels
+/// What the segments' widths mean: sample lines of these widths (points), each with its
+/// label (e.g. "100 N"), after `title` (e.g. "F_{N}"), in a row below the x axis.
+struct SegmentKey {
+  std::string title;
+  std::vector<std::pair<double, std::string>> samples;
+};
+
+/// A closed outline in the world frame (m), e.g. a sampling box, drawn `widthPt` points
 /// wide in `colour` (dashed when `dashed`), with `label` (if any) inside its top-left corner.
 /// Its corners take part in the picture's framing.
 struct Outline {
   std::vector<Vec2> corners;
   std::string label;
   Rgb colour{0.85, 0.1, 0.1};
-  double widthPx = 2.5;
+  double widthPt = 1.1;
   bool dashed = false;
 };
 
@@ -149,35 +198,42 @@ struct GrainPicture {
   double valueMin = 0.0;
   double valueMax = 1.0;
   double centre = 0.0;            ///< the white value of the diverging map
-  std::string colourBarLabel;     ///< with its unit, e.g. "v_y - v_plate (m/s)"
+  std::string colourBarLabel;     ///< with its unit, e.g. "v_{y} / v_{plate} (-)"
   std::vector<Segment> segments;  ///< force chains, on top of everything
   std::string title;
-  int width = 1000;                 ///< pixels; the height follows from the aspect ratio of the scene
-  std::vector<Outline> outlines{};  ///< e.g. the sampling boxes, on top of the segments
-  bool colourBar = true;            ///< false: no colour bar (grains of one colour)
+  int widthPt = kDoubleColumnPt;           ///< points; the height follows from the aspect ratio of the scene
+  std::vector<Outline> outlines{};         ///< e.g. the sampling boxes, on top of the segments
+  bool colourBar = true;                   ///< false: no colour bar (grains of one colour)
+  std::optional<SegmentKey> segmentKey{};  ///< the key to the force chains' widths
 };
 
-/// Where the world of a GrainPicture lands in its image: pixel = offset + scale * world,
-/// y pointing down in pixels. Exposed so tests (and callers) can locate a grain.
+/// Where the world of a GrainPicture lands in its figure: point = offset + scale * world,
+/// y pointing down. Exposed so tests (and callers) can locate a grain; in the PNG, every
+/// length is kPngDpi / 72 times as many pixels (toPngPixel).
 struct GrainFrame {
-  int width = 0;         ///< image width (px)
-  int height = 0;        ///< image height (px)
-  double scale = 1.0;    ///< px per metre
-  double offsetX = 0.0;  ///< px of world x = 0
-  double offsetY = 0.0;  ///< px of world y = 0 (world y grows upward, pixel y downward)
-  double plotLeft = 0.0, plotTop = 0.0, plotRight = 0.0, plotBottom = 0.0;  ///< axes box (px)
-  double barLeft = 0.0, barTop = 0.0, barRight = 0.0, barBottom = 0.0;      ///< colour bar (px)
+  double width = 0.0;    ///< figure width (pt)
+  double height = 0.0;   ///< figure height (pt)
+  double scale = 1.0;    ///< pt per metre
+  double offsetX = 0.0;  ///< pt of world x = 0
+  double offsetY = 0.0;  ///< pt of world y = 0 (world y grows upward, figure y downward)
+  double plotLeft = 0.0, plotTop = 0.0, plotRight = 0.0, plotBottom = 0.0;  ///< axes box (pt)
+  double barLeft = 0.0, barTop = 0.0, barRight = 0.0, barBottom = 0.0;      ///< colour bar (pt)
 
-  [[nodiscard]] Vec2 toPixel(Vec2 world) const {
+  [[nodiscard]] Vec2 toPoint(Vec2 world) const {
     return {offsetX + scale * world.x, offsetY - scale * world.y};
+  }
+  [[nodiscard]] Vec2 toPngPixel(Vec2 world) const {
+    const Vec2 p = toPoint(world);
+    return {p.x * kPngDpi / 72.0, p.y * kPngDpi / 72.0};
   }
 };
 
 /// The layout drawGrains uses for `picture` (bounding box of all polygons and segments).
 GrainFrame grainFrame(const GrainPicture& picture);
 
-/// Draws `picture` into the PNG file `png`. FigureError naming the path on failure, or
-/// when values.size() != polygons.size() or valueMax <= valueMin.
+/// Draws `picture` into the PNG file `png` and its PDF and SVG beside it. FigureError
+/// naming the file on failure, or when values.size() != polygons.size() or
+/// valueMax <= valueMin.
 void drawGrains(const GrainPicture& picture, const std::filesystem::path& png);
 
 /// An ellipse: centre (N), semi-axes (N) along its own axes, `angleDeg` the angle of the
@@ -189,13 +245,14 @@ struct Ellipse {
   double angleDeg = 0.0;
 };
 
-/// Contact force vectors F_N n as points, with equal axes "F_x (N)", "F_y (N)", and the
+/// Contact force vectors F_N n as points, with equal axes "F_x (N)", "F_y (N)" (x and y as
+/// subscripts), and the
 /// optional 95 % contour of their distribution.
 struct RosePlot {
   std::string title;
   std::vector<Vec2> vectors;       ///< N
   std::optional<Ellipse> ellipse;  ///< drawn as the 95 % contour
-  int size = 700;                  ///< pixels, square image
+  int sizePt = kSingleColumnPt;    ///< points, square figure
   /// Half-width of both axes (N): they span [-extent, extent]. 0: roseExtent(*this).
   double extent = 0.0;
   /// Text drawn in the middle of an empty rose instead of nothing (e.g. "not reached").
@@ -212,21 +269,23 @@ double roseExtent(const RosePlot& rose);
 /// largest roseDataExtent over all of them plus 10 %, or 1 N when all are empty.
 double commonRoseExtent(const std::vector<RosePlot>& roses);
 
-/// Draws `rose` into the PNG file `png`. FigureError naming the path on failure.
+/// Draws `rose` into the PNG file `png` and its PDF and SVG beside it. FigureError naming
+/// the file on failure.
 void drawRose(const RosePlot& rose, const std::filesystem::path& png);
 
-/// Roses side by side, `columns` to a row, each square panel `panelSize` pixels, all on
+/// Roses side by side, `columns` to a row, each square panel `panelSizePt` points, all on
 /// the axis half-width `extent` (N) — 0: commonRoseExtent(panels) — with `title` over the
-/// whole figure. Image: columns * panelSize wide, rows * panelSize + title band high
-/// (roseGridSize). The panels' own size and extent fields are ignored.
+/// whole figure. Figure: columns * panelSizePt wide (two journal columns by default),
+/// rows * panelSizePt + title band high (roseGridSize). The panels' own size and extent
+/// fields are ignored.
 struct RoseGrid {
   std::string title;
   std::vector<RosePlot> panels;
   int columns = 3;
-  int panelSize = 500;
+  int panelSizePt = kDoubleColumnPt / 3;
   double extent = 0.0;
 };
-/// The image size (width, height in px) drawRoseGrid gives `grid`.
+/// The figure size (width, height in points) drawRoseGrid gives `grid`.
 std::pair<int, int> roseGridSize(const RoseGrid& grid);
 /// FigureError naming the path on failure, or when there are no panels.
 void drawRoseGrid(const RoseGrid& grid, const std::filesystem::path& png);

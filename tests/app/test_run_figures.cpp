@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -109,14 +110,41 @@ TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
   // Box 1 at step 0 holds its two vectors; box c at step II its two; step I not reached.
   EXPECT_EQ(grids[0].panels[0].vectors.size(), 2u);
   EXPECT_EQ(grids[3].panels[2].vectors.size(), 2u);
-  EXPECT_EQ(grids[3].panels[2].title, "II: dh = 0.0026 m");
+  EXPECT_EQ(grids[3].panels[2].title, "II: Δh = 2.6 mm");
   EXPECT_TRUE(grids[0].panels[1].vectors.empty());
   EXPECT_EQ(grids[0].panels[1].emptyNote, "not reached");
   EXPECT_EQ(grids[4].panels[0].emptyNote, "no contacts in the box");  // b at step 0
 
   drawRoseFigures(config, dir_, dir_ / "figures");
-  for (const char* name : {"1", "2", "3", "c", "b"})
-    EXPECT_GT(fs::file_size(dir_ / "figures" / ("rose_box_" + std::string(name) + ".png")), 1000u);
+  for (const char* name : {"1", "2", "3", "c", "b"}) {
+    const fs::path png = dir_ / "figures" / ("rose_box_" + std::string(name) + ".png");
+    EXPECT_GT(fs::file_size(png), 1000u);
+    EXPECT_GT(fs::file_size(pdfBeside(png)), 1000u);
+    EXPECT_GT(fs::file_size(svgBeside(png)), 1000u);
+  }
+}
+
+TEST_F(RoseFigures, ForceDisplacementIsAgainstDhInMillimetresInThreeFormats) {
+  std::vector<double> dh, force;
+  for (int i = 0; i <= 100; ++i) {
+    dh.push_back(0.002 * i);  // m
+    force.push_back(3000.0 * (1.0 - std::exp(-dh.back() / 0.01)) + 8000.0 * dh.back());
+  }
+  const fs::path png = dir_ / "force_displacement.png";
+  drawForceDisplacement(dh, force, ForceCurveReport{}, png, {{"I", 0.01}, {"II", 0.05}});
+  ASSERT_TRUE(fs::exists(png));
+  const std::vector<char> pdf = readFile(pdfBeside(png));
+  EXPECT_TRUE(std::string(pdf.begin(), pdf.end()).starts_with("%PDF-"));
+  const std::vector<char> bytes = readFile(svgBeside(png));
+  const std::string svg(bytes.begin(), bytes.end());
+  // The x axis' label names millimetres (no "(x10^-2)" factor on metres), in the SVG's
+  // description of its axes; the figure is one journal column wide.
+  const std::size_t desc = svg.find("<desc>");
+  ASSERT_NE(desc, std::string::npos);
+  const std::string description = svg.substr(desc, svg.find("</desc>") - desc);
+  EXPECT_NE(description.find("x: Δh (mm)"), std::string::npos) << description;
+  EXPECT_NE(description.find("y: F_y (N)"), std::string::npos) << description;
+  EXPECT_NE(svg.find("width=\"241pt\""), std::string::npos);
 }
 
 TEST_F(RoseFigures, NoStepFileNoRoses) {

@@ -33,6 +33,21 @@ check_png() {
     check "$1 ($2: ${size:-not a PNG})" test "${size%% *}" = "$3"
   fi
 }
+# check_png_tall DESCRIPTION FILE WIDTH MIN_HEIGHT: a PNG of that width and at least that
+# height (a legend below the axes adds rows, as many as its entries need at the font's widths).
+check_png_tall() {
+  local size
+  size=$(png_size "$2" 2>/dev/null)
+  check "$1 ($2: ${size:-not a PNG})" test -n "$size" -a "${size%% *}" = "$3" -a "${size##* }" -ge "$4"
+}
+# check_vector_beside DESCRIPTION FILE.png: FILE.pdf is a PDF and FILE.svg an SVG in pt.
+check_vector_beside() {
+  check "$1: ${2%.png}.pdf is a PDF" bash -c "head -c 5 '${2%.png}.pdf' | grep -q '%PDF-'"
+  check "$1: ${2%.png}.svg is an SVG sized in pt" python3 -c "
+import sys, xml.etree.ElementTree as E
+r = E.parse(sys.argv[1]).getroot()
+sys.exit(0 if r.tag.endswith('svg') and r.get('width', '').endswith('pt') and r.get('height', '').endswith('pt') else 1)" "${2%.png}.svg"
+}
 # less_than A B: A < B as numbers.
 less_than() { python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < float(sys.argv[2]) else 1)" "$1" "$2"; }
 # close A B [TOL]: |A - B| <= TOL * max(1, |B|).
@@ -79,32 +94,42 @@ done
 check "fields: the boxes' rose vectors at the pull's start" test -s $D/fields/step-0-box-forces.csv
 check "fields: the boxes' rose vectors at step II" test -s $D/fields/step-II-box-forces.csv
 for box in 1 2 3 c b; do
-  # Steps 0, I and II of this run: one row of three panels.
-  check_png "rose of box $box: steps 0, I, II in one figure" $D/figures/rose_box_$box.png 1500 560
+  # Steps 0, I and II of this run: one row of three panels, 3 x 164 pt wide and 164 pt + the
+  # title's 16 pt high, at 300 dpi.
+  check_png "rose of box $box: steps 0, I, II in one figure" $D/figures/rose_box_$box.png 2050 750
+  check_vector_beside "rose of box $box" $D/figures/rose_box_$box.png
 done
 check "no single-step rose files any more" bash -c "! ls $D/figures/rose_box_*_step_* 2>/dev/null | grep -q ."
-check_png "direction evolution (phi, e, long axis)" $D/figures/direction_evolution.png 1000 1500
-check_png "box locations on the bed" $D/figures/box_locations.png 1100
-check_png "force curve" $D/figures/force_displacement.png 1000 700
-check_png "down-flow" $D/figures/downflow.png 1000 600
+# One journal column (85 mm = 241 pt, 1004 px) for the line plots, two (174 mm = 493 pt,
+# 2054 px) for the bed; heights in px of the axes' part, legends below add to them.
+check_png_tall "direction evolution (phi, e, long axis)" $D/figures/direction_evolution.png 1004 1750
+check_png "box locations on the bed" $D/figures/box_locations.png 2054
+check_png_tall "force curve" $D/figures/force_displacement.png 1004 708
+check_png_tall "down-flow" $D/figures/downflow.png 1004 708
+for figure in direction_evolution box_locations force_displacement downflow velocity_step_II; do
+  check_vector_beside "$figure" $D/figures/$figure.png
+done
 
 # --- 3. analyze DIR ----------------------------------------------------------------
 mkdir -p $D/reanalysis/fields $D/reanalysis/figures
 touch $D/reanalysis/fields/step-IX-grains.csv $D/reanalysis/figures/rotation_step_IX.png \
-  $D/reanalysis/fields/step-IX-box-forces.csv $D/reanalysis/figures/rose_box_q.png
+  $D/reanalysis/fields/step-IX-box-forces.csv $D/reanalysis/figures/rose_box_q.png \
+  $D/reanalysis/figures/rotation_step_IX.svg $D/reanalysis/figures/rose_box_q.pdf
 echo mine > $D/reanalysis/fields/notes.txt
 polydem analyze $D --set analysis.smoothing_window_fraction=0.25
 expect_status 0 "analyze"
 R=$D/reanalysis
 check "analyze removed the step files of an earlier analysis" test ! -e $R/fields/step-IX-grains.csv -a ! -e $R/figures/rotation_step_IX.png \
   -a ! -e $R/fields/step-IX-box-forces.csv -a ! -e $R/figures/rose_box_q.png
+check "analyze removed the PDF and SVG of an earlier analysis' step figures" \
+  test ! -e $R/figures/rotation_step_IX.svg -a ! -e $R/figures/rose_box_q.pdf
 check "analyze left a file of the user's alone" grep -qx mine $R/fields/notes.txt
 for box in 1 2 3 c b; do
-  check_png "analyze: rose of box $box" $D/figures/rose_box_$box.png 1500 560
-  check_png "re-analysis: rose of box $box" $R/figures/rose_box_$box.png 1500 560
+  check_png "analyze: rose of box $box" $D/figures/rose_box_$box.png 2050 750
+  check_png "re-analysis: rose of box $box" $R/figures/rose_box_$box.png 2050 750
 done
-check_png "analyze: direction evolution" $D/figures/direction_evolution.png 1000 1500
-check_png "re-analysis: box locations from the pull's first snapshot" $R/figures/box_locations.png 1100
+check_png_tall "analyze: direction evolution" $D/figures/direction_evolution.png 1004 1750
+check_png "re-analysis: box locations from the pull's first snapshot" $R/figures/box_locations.png 2054
 check "re-analysis: the boxes' rose vectors at the pull's start" test -s $R/fields/step-0-box-forces.csv
 check "analyze wrote step II" test -s $R/fields/step-II-grains.csv -a -s $R/figures/rotation_step_II.png
 # Step II of the re-analysis is the final snapshot: the state of the last record.

@@ -27,6 +27,8 @@ check "$D/boxes.csv has a header and five rows per record" \
 for figure in force_displacement alpha d_force coordination mu_eff downflow porosity_step_I velocity_step_I rotation_step_I \
   rose_box_c direction_evolution box_locations; do
   check "$D/figures/$figure.png is a PNG" bash -c "head -c 8 '$D/figures/$figure.png' | od -An -tx1 | grep -q '89 50 4e 47'"
+  check "$D/figures/$figure.pdf is a PDF" bash -c "head -c 5 '$D/figures/$figure.pdf' | grep -q '%PDF-'"
+  check "$D/figures/$figure.svg is an SVG" grep -q '<svg' "$D/figures/$figure.svg"
 done
 for kind in porosity grains chains box-forces; do
   check "$D/fields/step-I-$kind.csv exists (dh passed step I)" test -s "$D/fields/step-I-$kind.csv"
@@ -199,6 +201,7 @@ polydem compare "$D" runs/again --out runs/compared
 expect_status 0 "compare"
 for figure in force_displacement alpha; do
   check "compare wrote $figure.png" test -s "runs/compared/$figure.png"
+  check "compare wrote $figure.pdf and $figure.svg" test -s "runs/compared/$figure.pdf" -a -s "runs/compared/$figure.svg"
 done
 polydem compare "$D"
 expect_status 2 "compare of a single run"

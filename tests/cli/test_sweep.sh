@@ -38,6 +38,7 @@ check "sweep.md has the runs and the spread across them" \
   bash -c 'grep -q "| mu=0.25 | 0.25 | finished |" whole/sweep.md && grep -q "## Across the runs" whole/sweep.md && grep -q "+-" whole/sweep.md'
 for figure in force_displacement alpha d_force coordination_box_1 coordination_box_c; do
   check "figures/$figure.png" test -s "whole/figures/$figure.png"
+  check "figures/$figure.pdf and .svg" test -s "whole/figures/$figure.pdf" -a -s "whole/figures/$figure.svg"
 done
 
 note "the same sweep again: every point is finished, nothing is run"
@@ -143,6 +144,7 @@ expect_status 0 "compare --label contact.mu"
 check "compare labels the runs by contact.mu" grep -q "contact.mu = 0.25" last.out
 for figure in force_displacement alpha d_force coordination_box_1 coordination_box_c; do
   check "compare wrote $figure.png" test -s "compared/$figure.png"
+  check "compare wrote $figure.pdf and $figure.svg" test -s "compared/$figure.pdf" -a -s "compared/$figure.svg"
 done
 expect_user_error "compare --label of an unknown key" "--label" "unknown key 'contact.muu'" -- \
   compare whole/mu=0.25 whole/mu=0.5 --label contact.muu --out compared-bad

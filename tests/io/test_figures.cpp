@@ -1,6 +1,7 @@
-// PNG figures: each kind is written into a temporary folder and read back with Cairo —
-// valid PNG of the expected pixel size, not blank, colour bar shows different colours, and
-// a grain at valueMax carries the colour map's top colour at its centre pixel.
+// Figures: each kind is written into a temporary folder and read back — the PNG with Cairo
+// (valid, of the size of its layout at kPngDpi, not blank, colour bar shows different
+// colours, a grain at valueMax carries the colour map's top colour at its centre pixel),
+// the PDF and SVG beside it (a PDF header, an SVG that parses as XML with the size in pt).
 // With POLYDEM_FIGURE_EXAMPLES=DIR set, the figures are kept in DIR for a human to look at.
 #include "io/figures.hpp"
 #include "version/version.hpp"
@@ -8,6 +9,8 @@
 #include <cairo.h>
 #include <gtest/gtest.h>
 #include <png.h>
+#include <boost/property_tree/ptree.hpp>
+#include <boost/property_tree/xml_parser.hpp>
 
 #include <cmath>
 #include <csetjmp>
@@ -19,6 +22,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -110,15 +114,79 @@ bool differs(Pixel a, Pixel b) {
   return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b) > 30;
 }
 
-/// Only `png` in the folder: the temporary file was renamed, not left behind.
+/// Only figures in the folder: the temporary files were renamed, not left behind; and
+/// `png` has its PDF and SVG beside it.
 void expectOnlyFile(const fs::path& dir, const fs::path& png) {
   for (const auto& entry : fs::directory_iterator(dir)) {
     const fs::path p = entry.path();
-    if (p.extension() != ".png") {
+    if (p.extension() != ".png" && p.extension() != ".pdf" && p.extension() != ".svg") {
       ADD_FAILURE() << "left behind: " << p;
     }
   }
   EXPECT_TRUE(fs::is_regular_file(png));
+  EXPECT_TRUE(fs::is_regular_file(pdfBeside(png)));
+  EXPECT_TRUE(fs::is_regular_file(svgBeside(png)));
+}
+
+std::string readText(const fs::path& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  std::string out;
+  if (file == nullptr) return out;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0) out.append(buffer, n);
+  std::fclose(file);
+  return out;
+}
+
+/// The SVG beside `png` parsed as XML (Boost's parser throws on a document that is not
+/// well-formed): its root is <svg>, and its width and height in pt are returned.
+struct SvgSize {
+  bool ok = false;
+  double widthPt = 0.0;
+  double heightPt = 0.0;
+  std::string description;
+};
+
+SvgSize readSvg(const fs::path& png) {
+  SvgSize size;
+  std::istringstream in(readText(svgBeside(png)));
+  boost::property_tree::ptree tree;
+  try {
+    boost::property_tree::read_xml(in, tree);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << svgBeside(png) << " is not XML: " << e.what();
+    return size;
+  }
+  const auto root = tree.get_child_optional("svg");
+  if (!root) {
+    ADD_FAILURE() << svgBeside(png) << " has no <svg> root";
+    return size;
+  }
+  auto points = [&](const char* name) {
+    const std::string value = root->get<std::string>(std::string("<xmlattr>.") + name, "");
+    EXPECT_TRUE(value.ends_with("pt")) << name << "=" << value;
+    return value.ends_with("pt") ? std::stod(value.substr(0, value.size() - 2)) : 0.0;
+  };
+  size.widthPt = points("width");
+  size.heightPt = points("height");
+  size.description = root->get<std::string>("desc", "");
+  size.ok = true;
+  return size;
+}
+
+/// The PNG, the PDF and the SVG of a figure of widthPt x heightPt: the PNG at kPngDpi,
+/// the PDF a PDF, the SVG XML of that size in points.
+void expectThreeFormats(const fs::path& png, double widthPt, double heightPt) {
+  const Image image(png);
+  ASSERT_TRUE(image.ok()) << png;
+  EXPECT_EQ(image.width(), pngPixels(widthPt)) << png;
+  EXPECT_EQ(image.height(), pngPixels(heightPt)) << png;
+  EXPECT_TRUE(readText(pdfBeside(png)).starts_with("%PDF-")) << pdfBeside(png);
+  const SvgSize svg = readSvg(png);
+  ASSERT_TRUE(svg.ok);
+  EXPECT_NEAR(svg.widthPt, widthPt, 0.01) << png;
+  EXPECT_NEAR(svg.heightPt, heightPt, 0.01) << png;
 }
 
 std::vector<Vec2> square(Vec2 centre, double half) {
@@ -173,8 +241,13 @@ TEST_F(FiguresTest, LinePlotIsAValidPngOfTheRequestedSize) {
   expectOnlyFile(dir_, png);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), 1000);
-  EXPECT_EQ(image.height(), 700);
+  // One journal column at 300 dpi: 241 pt = 85 mm = 1004 px; the legend's rows below.
+  const auto [width, height] = linePlotSize(forceCurvePlot());
+  EXPECT_EQ(width, kSingleColumnPt);
+  EXPECT_GT(height, forceCurvePlot().heightPt);
+  EXPECT_EQ(image.width(), 1004);
+  EXPECT_EQ(image.height(), pngPixels(height));
+  expectThreeFormats(png, width, height);
   EXPECT_GT(image.variance(), 0.0);
   // The corner is background, the curve is coloured somewhere in the middle band.
   const Pixel corner = image.at(2, 2);
@@ -191,14 +264,15 @@ TEST_F(FiguresTest, LinePlotWithOneSeriesAndOtherSizeAndEmptyData) {
                   {10.0, 20.0, 25.0, 1.0, 27.0},
                   LineStyle::Line,
                   Rgb{0.0, 0.0, 0.0}}};
-  plot.width = 640;
-  plot.height = 480;
+  plot.widthPt = 320;
+  plot.heightPt = 200;
   const fs::path png = dir_ / "alpha.png";
   plotLines(plot, png);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), 640);
-  EXPECT_EQ(image.height(), 480);
+  EXPECT_EQ(image.width(), pngPixels(320));  // one series: no legend
+  EXPECT_EQ(image.height(), pngPixels(200));
+  expectThreeFormats(png, 320, 200);
   EXPECT_GT(image.variance(), 0.0);
 
   LinePlot empty;
@@ -218,7 +292,7 @@ TEST_F(FiguresTest, GrainAtValueMaxHasTheTopColourAtItsCentre) {
   picture.colourBarLabel = "porosity n (-)";
   picture.title = "Local porosity";
   picture.solidPolygons = {{{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.02}, {0.0, 0.02}}};
-  picture.width = 800;
+  picture.widthPt = 360;
   const fs::path png = dir_ / "porosity_square.png";
   drawGrains(picture, png);
   expectOnlyFile(dir_, png);
@@ -226,25 +300,27 @@ TEST_F(FiguresTest, GrainAtValueMaxHasTheTopColourAtItsCentre) {
   const GrainFrame frame = grainFrame(picture);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), 800);
-  EXPECT_EQ(image.height(), frame.height);
+  EXPECT_EQ(image.width(), pngPixels(360));
+  EXPECT_EQ(image.height(), pngPixels(frame.height));
+  expectThreeFormats(png, frame.width, frame.height);
   EXPECT_GT(image.variance(), 0.0);
 
-  const Vec2 centre = frame.toPixel({0.5, 0.5});
+  const Vec2 centre = frame.toPngPixel({0.5, 0.5});
   const Rgb top = colourOf(ColourMap::Sequential, 1.0, 0.0, 1.0, 0.0);
   expectColour(image.at(static_cast<int>(centre.x), static_cast<int>(centre.y)), top);
   // NaN grain in grey (equal channels).
-  const Vec2 grey = frame.toPixel({0.1, 0.1});
+  const Vec2 grey = frame.toPngPixel({0.1, 0.1});
   const Pixel g = image.at(static_cast<int>(grey.x), static_cast<int>(grey.y));
   EXPECT_EQ(g.r, g.g);
   EXPECT_EQ(g.g, g.b);
   EXPECT_LT(g.r, 240);
 
   // The colour bar runs from the bottom colour to the top colour.
-  const int barX = static_cast<int>((frame.barLeft + frame.barRight) / 2.0);
-  const Pixel barTop = image.at(barX, static_cast<int>(frame.barTop + 3.0));
-  const Pixel barMiddle = image.at(barX, static_cast<int>((frame.barTop + frame.barBottom) / 2.0));
-  const Pixel barBottom = image.at(barX, static_cast<int>(frame.barBottom - 3.0));
+  const double px = kPngDpi / 72.0;
+  const int barX = static_cast<int>(px * (frame.barLeft + frame.barRight) / 2.0);
+  const Pixel barTop = image.at(barX, static_cast<int>(px * frame.barTop + 3.0));
+  const Pixel barMiddle = image.at(barX, static_cast<int>(px * (frame.barTop + frame.barBottom) / 2.0));
+  const Pixel barBottom = image.at(barX, static_cast<int>(px * frame.barBottom - 3.0));
   EXPECT_TRUE(differs(barTop, barBottom));
   EXPECT_TRUE(differs(barTop, barMiddle));
   EXPECT_TRUE(differs(barMiddle, barBottom));
@@ -269,17 +345,18 @@ TEST_F(FiguresTest, DivergingMapIsWhiteAtItsCentreAndRedAtTheTop) {
   picture.valueMin = -1.0;
   picture.valueMax = 2.0;
   picture.centre = 0.1;
-  picture.colourBarLabel = "v_y / v_plate (-)";
+  picture.colourBarLabel = "v_{y} / v_{plate} (−)";
   const fs::path png = dir_ / "velocity_square.png";
   drawGrains(picture, png);
   const GrainFrame frame = grainFrame(picture);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), 1000);
-  EXPECT_EQ(image.height(), frame.height);
-  const Vec2 c = frame.toPixel({0.0, 0.0});
+  EXPECT_EQ(frame.width, kDoubleColumnPt);  // the default: two journal columns
+  EXPECT_EQ(image.width(), pngPixels(kDoubleColumnPt));
+  EXPECT_EQ(image.height(), pngPixels(frame.height));
+  const Vec2 c = frame.toPngPixel({0.0, 0.0});
   expectColour(image.at(static_cast<int>(c.x), static_cast<int>(c.y)), top);
-  const Vec2 w = frame.toPixel({1.5, 0.0});
+  const Vec2 w = frame.toPngPixel({1.5, 0.0});
   expectColour(image.at(static_cast<int>(w.x), static_cast<int>(w.y)), white);
 }
 
@@ -311,7 +388,7 @@ GrainPicture bedPicture(ColourMap map) {
       }
       if (unit(random) < 0.35 && centre.y > 0.21) {
         const Vec2 below{centre.x + 0.02 * (unit(random) - 0.5), centre.y - 1.8 * r};
-        picture.segments.push_back({centre, below, 0.5 + 4.0 * unit(random)});
+        picture.segments.push_back({centre, below, 0.15 + 1.65 * unit(random)});
       }
     }
   }
@@ -322,17 +399,17 @@ GrainPicture bedPicture(ColourMap map) {
   if (map == ColourMap::Sequential) {
     picture.valueMin = 0.1;
     picture.valueMax = 0.4;
-    picture.colourBarLabel = "porosity n (-)";
-    picture.title = "Local porosity at dh = 0.03 m (step III)";
+    picture.colourBarLabel = "porosity n (−)";
+    picture.title = "Local porosity at Δh = 30 mm (step III)";
   } else {
     picture.colourMap = ColourMap::Diverging;
     picture.valueMin = -0.2;
     picture.valueMax = 1.2;
     picture.centre = 0.0;
-    picture.colourBarLabel = "v_y / v_plate (-)";
-    picture.title = "Vertical velocity at dh = 0.03 m (step III)";
+    picture.colourBarLabel = "v_{y} / v_{plate} (−)";
+    picture.title = "Vertical velocity at Δh = 30 mm (step III)";
+    picture.segmentKey = SegmentKey{"force chains, F_{N}:", {{0.56, "25 N"}, {0.98, "50 N"}, {1.8, "100 N"}}};
   }
-  picture.width = 1100;
   return picture;
 }
 
@@ -343,8 +420,12 @@ TEST_F(FiguresTest, BedPicturesWithForceChains) {
     drawGrains(picture, png);
     const Image image(png);
     ASSERT_TRUE(image.ok());
-    EXPECT_EQ(image.width(), 1100);
-    EXPECT_EQ(image.height(), grainFrame(picture).height);
+    const GrainFrame frame = grainFrame(picture);
+    expectThreeFormats(png, frame.width, frame.height);
+    // The key to the chains' widths takes a row of its own below the x axis.
+    GrainPicture withoutKey = picture;
+    withoutKey.segmentKey.reset();
+    EXPECT_GT(frame.height, grainFrame(withoutKey).height + (picture.segmentKey ? 10.0 : -1.0));
     EXPECT_GT(image.variance(), 0.0);
   }
 }
@@ -366,17 +447,16 @@ TEST_F(FiguresTest, RoseWithEllipse) {
   expectOnlyFile(dir_, png);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), 700);
-  EXPECT_EQ(image.height(), 700);
+  expectThreeFormats(png, kSingleColumnPt, kSingleColumnPt);
   EXPECT_GT(image.variance(), 0.0);
 
   RosePlot empty;
-  empty.size = 400;
+  empty.sizePt = 180;
   const fs::path emptyPng = dir_ / "rose_empty.png";
   drawRose(empty, emptyPng);
   const Image emptyImage(emptyPng);
   ASSERT_TRUE(emptyImage.ok());
-  EXPECT_EQ(emptyImage.width(), 400);
+  EXPECT_EQ(emptyImage.width(), pngPixels(180));
 }
 
 TEST(RoseScale, CommonExtentIsTheLargestComponentOfAllRosesPlusTenPercent) {
@@ -401,7 +481,7 @@ TEST(RoseScale, CommonExtentIsTheLargestComponentOfAllRosesPlusTenPercent) {
 TEST_F(FiguresTest, RoseGridHasOnePanelPerRoseAtTheGridSize) {
   RoseGrid grid;
   grid.title = "Normal forces in box 1; all roses on one scale";
-  grid.panelSize = 300;
+  grid.panelSizePt = 150;
   for (int i = 0; i < 6; ++i) {
     RosePlot rose;
     rose.title = "step " + std::to_string(i);
@@ -414,15 +494,15 @@ TEST_F(FiguresTest, RoseGridHasOnePanelPerRoseAtTheGridSize) {
     grid.panels.push_back(rose);
   }
   const auto [width, height] = roseGridSize(grid);
-  EXPECT_EQ(width, 900);
-  EXPECT_GT(height, 600);
+  EXPECT_EQ(width, 450);
+  EXPECT_GT(height, 300);
   const fs::path png = dir_ / "rose_box_1.png";
   drawRoseGrid(grid, png);
   expectOnlyFile(dir_, png);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), width);
-  EXPECT_EQ(image.height(), height);
+  expectThreeFormats(png, width, height);
+  EXPECT_EQ(roseGridSize(RoseGrid{}).first, 3 * (kDoubleColumnPt / 3));  // two columns by default
   EXPECT_GT(image.variance(), 0.0);
   EXPECT_THROW(drawRoseGrid(RoseGrid{}, dir_ / "none.png"), FigureError);
 }
@@ -442,14 +522,16 @@ TEST_F(FiguresTest, StackedPanelsWithMarksGuidesAndAFixedRange) {
              {}};
   e.marks = {{0.005, "I"}, {0.015, "II"}, {1.0, "outside"}};
   const fs::path png = dir_ / "direction_evolution.png";
-  plotPanels({phi, e}, 800, 1000, png);
+  plotPanels({phi, e}, kSingleColumnPt, 300, png);
   expectOnlyFile(dir_, png);
   const Image image(png);
   ASSERT_TRUE(image.ok());
-  EXPECT_EQ(image.width(), 800);
-  EXPECT_EQ(image.height(), 1000);
+  const auto [width, height] = panelsSize({phi, e}, kSingleColumnPt, 300);
+  EXPECT_EQ(width, kSingleColumnPt);
+  EXPECT_EQ(height, 300);  // one series a panel: no legends
+  expectThreeFormats(png, width, height);
   EXPECT_GT(image.variance(), 0.0);
-  EXPECT_THROW(plotPanels({}, 800, 1000, dir_ / "none.png"), FigureError);
+  EXPECT_THROW(plotPanels({}, kSingleColumnPt, 300, dir_ / "none.png"), FigureError);
 }
 
 TEST_F(FiguresTest, OutlinesAreDrawnWhereTheirCornersAre) {
@@ -461,7 +543,7 @@ TEST_F(FiguresTest, OutlinesAreDrawnWhereTheirCornersAre) {
   Outline box;
   box.corners = square({0.3, 0.3}, 0.1);
   box.colour = green;
-  box.widthPx = 4.0;
+  box.widthPt = 2.0;
   box.label = "1";
   picture.outlines = {box};
   const fs::path png = dir_ / "box_locations.png";
@@ -469,12 +551,12 @@ TEST_F(FiguresTest, OutlinesAreDrawnWhereTheirCornersAre) {
   const Image image(png);
   ASSERT_TRUE(image.ok());
   const GrainFrame f = grainFrame(picture);
-  EXPECT_EQ(image.width(), f.width);
-  EXPECT_EQ(image.height(), f.height);
+  EXPECT_EQ(image.width(), pngPixels(f.width));
+  EXPECT_EQ(image.height(), pngPixels(f.height));
   // The middle of the outline's right and bottom edges, and not its inside.
-  const Vec2 right = f.toPixel({0.4, 0.3});
-  const Vec2 bottom = f.toPixel({0.3, 0.2});
-  const Vec2 inside = f.toPixel({0.33, 0.27});
+  const Vec2 right = f.toPngPixel({0.4, 0.3});
+  const Vec2 bottom = f.toPngPixel({0.3, 0.2});
+  const Vec2 inside = f.toPngPixel({0.33, 0.27});
   expectColour(image.at(static_cast<int>(right.x), static_cast<int>(right.y)), green, 10);
   expectColour(image.at(static_cast<int>(bottom.x), static_cast<int>(bottom.y)), green, 10);
   EXPECT_TRUE(differs(image.at(static_cast<int>(inside.x), static_cast<int>(inside.y)), {0, 204, 0}));
@@ -512,9 +594,71 @@ TEST_F(FiguresTest, SeriesBandIsShadedInItsColourAboutTheCurve) {
     }
     return count;
   };
-  const int run = 700 * 6 / 100;
+  const int run = with.height() * 6 / 100;
   EXPECT_GT(tinted(with), run * 8 / 10);
   EXPECT_LT(tinted(without), run * 2 / 10);
+}
+
+TEST_F(FiguresTest, ManyLegendEntriesGoBelowTheAxesInRowsThatAddToTheHeight) {
+  // A sweep's overlay: 12 runs and their 12 fits. The legend takes rows below the axes,
+  // so the axes keep their height and no entry is cut off at the figure's edge.
+  auto overlay = [](int runs) {
+    LinePlot plot;
+    plot.xLabel = "Δh (mm)";
+    plot.yLabel = "F_{y} (N)";
+    for (int i = 0; i < runs; ++i) {
+      const double mu = 0.1 * (i + 1);
+      Series run{"μ = " + std::to_string(mu).substr(0, 3) + ", seed 1",
+                 {0.0, 100.0},
+                 {0.0, 100.0 * mu},
+                 LineStyle::Line,
+                 std::nullopt};
+      Series fit{run.name + ": fit", {50.0, 100.0}, {50.0 * mu, 100.0 * mu}, LineStyle::Dashed, std::nullopt};
+      plot.series.push_back(run);
+      plot.series.push_back(fit);
+    }
+    return plot;
+  };
+  const LinePlot few = overlay(1);
+  const LinePlot many = overlay(12);
+  EXPECT_GT(linePlotSize(few).second, few.heightPt);
+  EXPECT_GT(linePlotSize(many).second, linePlotSize(few).second + 5.0 * 1.35 * kMinTextPt);
+  const fs::path png = dir_ / "force_displacement.png";
+  plotLines(many, png);
+  expectThreeFormats(png, linePlotSize(many).first, linePlotSize(many).second);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  // The legend is drawn in the added rows (ink there), and a white margin stays below it.
+  auto inkInRows = [&](int from, int to) {
+    int ink = 0;
+    for (int y = from; y < to; ++y) {
+      for (int x = 0; x < image.width(); ++x) {
+        const Pixel p = image.at(x, y);
+        ink += p.r + p.g + p.b < 3 * 200 ? 1 : 0;
+      }
+    }
+    return ink;
+  };
+  EXPECT_GT(inkInRows(pngPixels(many.heightPt), image.height() - 8), 1000);
+  EXPECT_EQ(inkInRows(image.height() - 4, image.height()), 0);
+  // Every entry is named in the SVG's description.
+  const SvgSize svg = readSvg(png);
+  EXPECT_NE(svg.description.find("μ = 1.2, seed 1: fit"), std::string::npos) << svg.description;
+}
+
+TEST_F(FiguresTest, SvgDescribesTheAxesWithTheirMarkupAsPlainText) {
+  LinePlot plot = forceCurvePlot();
+  plot.xLabel = "Δh (mm)";
+  plot.yLabel = "F_{y} (N)";
+  const fs::path png = dir_ / "labels.png";
+  plotLines(plot, png);
+  const SvgSize svg = readSvg(png);
+  EXPECT_NE(svg.description.find("x: Δh (mm); y: F_y (N)"), std::string::npos) << svg.description;
+  // The PDF's Info dictionary has the title and a Creator (polydem's version, which Cairo
+  // writes in UTF-16 hex because of its parentheses).
+  const std::string pdf = readText(pdfBeside(png));
+  EXPECT_NE(pdf.find("/Title (Pullout force against plate displacement)"), std::string::npos);
+  EXPECT_NE(pdf.find("/Creator"), std::string::npos);
 }
 
 TEST_F(FiguresTest, UnwritablePathThrowsFigureErrorNamingIt) {
@@ -538,7 +682,7 @@ TEST_F(FiguresTest, UnwritablePathThrowsFigureErrorNamingIt) {
   picture.values = {0.5};
   picture.valueMax = picture.valueMin;
   EXPECT_THROW(drawGrains(picture, dir_ / "bad.png"), FigureError);
-  plot.width = 10;
+  plot.widthPt = 10;
   EXPECT_THROW(plotLines(plot, dir_ / "bad.png"), FigureError);
 }
 

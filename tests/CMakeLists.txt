@@ -117,12 +117,15 @@ polydem_add_test(test_sweep LABEL unit SOURCES io/test_sweep.cpp LIBS polydem::i
 # Cone side angle alpha of the co-moving structure (paper appendix).
 polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp LIBS polydem::analysis)
 
-# PNG figures: line plots, grain pictures, force roses, read back with Cairo.
-# libpng reads the figures' text chunks back (independently of the writer's CRC code).
+# Figures: line plots, grain pictures, force roses, the PNG read back with Cairo, the SVG
+# with Boost's XML parser. libpng reads the figures' text chunks back (independently of the
+# writer's CRC code); zlib (libpng's own) inflates the PDF's content streams for their
+# font sizes.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(POLYDEM_LIBPNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(POLYDEM_ZLIB REQUIRED IMPORTED_TARGET zlib)
 polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures polydem::version
-                 PkgConfig::POLYDEM_LIBPNG)
+                 PkgConfig::POLYDEM_LIBPNG PkgConfig::POLYDEM_ZLIB Boost::headers)
 # The run's figures as the command line composes them: box locations, common rose scale.
 polydem_add_test(test_run_figures LABEL unit
   SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp

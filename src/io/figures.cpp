@@ -347,8 +347,10 @@ constexpr double kTickPt = kMinTextPt;
 constexpr double kLegendPt = kMinTextPt;
 constexpr double kLabelPt = 8.5;
 constexpr double kTitlePt = 8.5;
-// Sub- and superscripts: 0.8 of their text, shifted by a third of the text's size.
+// Sub- and superscripts: 0.8 of their text but never below the smallest text, shifted by a
+// third of the text's size.
 constexpr double kScriptScale = 0.8;
+double scriptPt(double sizePt) { return std::max(kMinTextPt, kScriptScale * sizePt); }
 
 /// A run of text at one level: 0 the baseline, -1 a subscript, +1 a superscript.
 struct TextRun {
@@ -396,7 +398,7 @@ TextSize measureText(cairo_t* cr, const std::string& text, double sizePt) {
   TextSize size;
   for (const TextRun& run : textRuns(text)) {
     if (run.text.empty()) continue;
-    const double runSize = run.level == 0 ? sizePt : kScriptScale * sizePt;
+    const double runSize = run.level == 0 ? sizePt : scriptPt(sizePt);
     const double rise = run.level * sizePt / 3.0;
     cairo_set_font_size(cr, runSize);
     cairo_text_extents_t extents;
@@ -426,7 +428,7 @@ void drawText(cairo_t* cr, const std::string& text, double sizePt, double x, dou
   const double baseline = middle ? y + (size.ascent - size.descent) / 2.0 : y;
   for (const TextRun& run : textRuns(text)) {
     if (run.text.empty()) continue;
-    const double runSize = run.level == 0 ? sizePt : kScriptScale * sizePt;
+    const double runSize = run.level == 0 ? sizePt : scriptPt(sizePt);
     cairo_set_font_size(cr, runSize);
     cairo_move_to(cr, pen, baseline - run.level * sizePt / 3.0);
     cairo_show_text(cr, run.text.c_str());
@@ -566,14 +568,25 @@ class PlplotCanvas {
   bool ended_ = false;
 };
 
-/// PLplot's character height (mm) for glyphs `pt` points high. The cairo driver converts
-/// millimetres at 72 dpi but Pango lays the glyph out at 96 dpi, so it comes out 4/3 as
-/// large as PLplot's own conversion says (measured: a 20 pt request drew a 26.7 pt "H").
-void plGlyphPt(double pt) { plschr(pt * 25.4 / 96.0, 1.0); }
-
-// The marker "●" at this glyph size is a dot of about 2.7 pt; curves are 1 pt wide.
-constexpr double kMarkerGlyphPt = 4.5;
+// Curves are 1 pt wide, markers dots of 1.35 pt radius (Cairo's, not PLplot's text glyphs,
+// so that no glyph below the smallest text size is in a figure).
 constexpr double kCurvePt = 1.0;
+constexpr double kMarkerRadius = 1.35;
+
+/// Filled dots at the points (already in points on the page), clipped to the axes box.
+void drawMarkers(cairo_t* cr, const std::vector<Vec2>& points, double radius, Rgb colour, double alpha,
+                 double left, double top, double right, double bottom) {
+  cairo_save(cr);
+  cairo_rectangle(cr, left, top, right - left, bottom - top);
+  cairo_clip(cr);
+  setColour(cr, colour, alpha);
+  for (const Vec2& p : points) {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, p.x, p.y, radius, 0.0, 2.0 * std::numbers::pi);
+  }
+  cairo_fill(cr);
+  cairo_restore(cr);
+}
 
 void setPlColour(PLINT index, Rgb c, double alpha = 1.0) {
   plscol0a(index, channel(c.r), channel(c.g), channel(c.b), alpha);
@@ -606,7 +619,7 @@ void fillBand(const Series& s) {
   flush(s.x.size());
 }
 
-/// Draws y(x) as runs of finite points: lines broken at NaN, or markers.
+/// Draws y(x) as runs of finite points, lines broken at NaN (markers are Cairo's: drawMarkers).
 void drawSeries(const Series& s) {
   const std::size_t n = std::min(s.x.size(), s.y.size());
   std::vector<PLFLT> xs;
@@ -615,10 +628,7 @@ void drawSeries(const Series& s) {
     if (xs.empty()) {
       return;
     }
-    if (s.style == LineStyle::Markers) {
-      plGlyphPt(kMarkerGlyphPt);
-      plstring(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), "●");
-    } else if (xs.size() >= 2) {
+    if (s.style != LineStyle::Markers && xs.size() >= 2) {
       plline(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
     }
     xs.clear();
@@ -768,7 +778,7 @@ void drawLegend(cairo_t* cr, const LegendLayout& layout, double widthPt, double 
         cairo_fill(cr);
         break;
       case LegendEntry::Kind::Marker:
-        cairo_arc(cr, x + kLegendSample / 2.0, middle, 1.5, 0.0, 2.0 * std::numbers::pi);
+        cairo_arc(cr, x + kLegendSample / 2.0, middle, kMarkerRadius, 0.0, 2.0 * std::numbers::pi);
         cairo_fill(cr);
         break;
       case LegendEntry::Kind::Line:
@@ -827,7 +837,9 @@ struct PanelLayout {
   [[nodiscard]] double toY(double y) const { return bottom - (y - y0) / (y1 - y0) * (bottom - top); }
 };
 
-PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt) {
+/// `minLeft`: the axes start at least this far from the left edge (pt), so that panels
+/// stacked one above the other share their left edge.
+PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt, double minLeft = 0.0) {
   double xLo = std::numeric_limits<double>::infinity();
   double xHi = -xLo;
   double yLo = xLo;
@@ -876,7 +888,7 @@ PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt) {
   l.widthPt = widthPt;
   l.legend = legendLayout(plot, widthPt);
   l.heightPt = heightPt + l.legend.height();
-  l.top = plot.title.empty() ? 8.0 : 6.0 + 1.4 * kTitlePt;
+  l.top = (plot.title.empty() ? 8.0 : 6.0 + 1.4 * kTitlePt) + (plot.marks.empty() ? 0.0 : 1.2 * kTickPt);
   // Below the axes: ticks, their labels, the x label.
   l.bottom = heightPt - (kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 1.3 * kLabelPt);
   l.yTicks = axisTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
@@ -884,7 +896,7 @@ PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt) {
   for (const std::string& label : l.yTicks.labels) {
     l.yTickWidth = std::max(l.yTickWidth, measure.width(label, kTickPt));
   }
-  l.left = 3.0 + 1.3 * kLabelPt + 3.0 + l.yTickWidth + 2.0 + kTickLength;
+  l.left = std::max(minLeft, 3.0 + 1.3 * kLabelPt + 3.0 + l.yTickWidth + 2.0 + kTickLength);
   l.right = widthPt - kRightMargin;
   l.xTicks = axisTicks(l.x0, l.x1, std::max(10.0, l.right - l.left), 38.0);
   return l;
@@ -977,6 +989,18 @@ void drawLinePanel(cairo_t* cr, const LinePlot& plot, const PanelLayout& l,
     plwidth(1.0);
   }
 
+  for (std::size_t i = 0; i < plot.series.size(); ++i) {
+    const Series& s = plot.series[i];
+    if (s.style != LineStyle::Markers) {
+      continue;
+    }
+    std::vector<Vec2> points;
+    for (std::size_t k = 0; k < std::min(s.x.size(), s.y.size()); ++k) {
+      if (std::isfinite(s.x[k]) && std::isfinite(s.y[k])) points.push_back({l.toX(s.x[k]), l.toY(s.y[k])});
+    }
+    drawMarkers(cr, points, kMarkerRadius, s.colour.value_or(kPalette[i % kPalette.size()]), 1.0, l.left,
+                l.top, l.right, l.bottom);
+  }
   cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
   for (std::size_t i = 0; i < l.xTicks.values.size(); ++i) {
@@ -1001,11 +1025,12 @@ void drawLinePanel(cairo_t* cr, const LinePlot& plot, const PanelLayout& l,
     const double size = natural > room ? std::max(kMinTextPt, kTitlePt * room / natural) : kTitlePt;
     drawText(cr, plot.title, size, l.widthPt / 2.0, 4.0 + kTitlePt, Anchor::Centre);
   }
-  // The marks' labels just right of their lines, near the top of the axes.
+  // The marks' labels above the axes, centred on their lines (beside a dashed line, "II"
+  // read as three strokes).
   cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
   for (const VerticalMark& m : plot.marks) {
     if (std::isfinite(m.x) && m.x >= l.x0 && m.x <= l.x1) {
-      drawText(cr, m.label, kTickPt, l.toX(m.x) + 1.5, l.top + 1.2 * kTickPt, Anchor::Left);
+      drawText(cr, m.label, kTickPt, l.toX(m.x), l.top - 2.0, Anchor::Centre);
     }
   }
   if (!l.legend.entries.empty()) {
@@ -1064,6 +1089,14 @@ void plotPanels(const std::vector<LinePlot>& panels, int widthPt, int heightPt,
     title += (i == 0 ? "" : " | ") + plainText(panel.title);
     description += (i == 0 ? "" : " | ") + panelDescription(panel);
   }
+  // One left edge for all axes: that of the panel with the widest tick labels.
+  double left = 0.0;
+  for (const PanelLayout& l : layouts) left = std::max(left, l.left);
+  for (int i = 0; i < count; ++i) {
+    const int share = heightPt * (i + 1) / count - heightPt * i / count;
+    layouts[static_cast<std::size_t>(i)] =
+        panelLayout(panels[static_cast<std::size_t>(i)], widthPt, share, left);
+  }
   const auto [width, height] = panelsSize(panels, widthPt, heightPt);
   renderFigure(png, width, height, {title, description}, [&](cairo_t* cr) {
     double y = 0.0;
@@ -1109,9 +1142,9 @@ double commonRoseExtent(const std::vector<RosePlot>& roses) {
 
 namespace {
 
-constexpr PLINT kRosePoints = kPlFirstFree;
-constexpr PLINT kRoseEllipse = kPlFirstFree + 1;
-constexpr PLINT kRoseColours = kPlFirstFree + 2;
+constexpr PLINT kRoseEllipse = kPlFirstFree;
+constexpr PLINT kRoseColours = kPlFirstFree + 1;
+constexpr double kRoseMarkerRadius = 1.1;
 constexpr double kRoseGridTitlePt = 16.0;
 
 /// A rose's square axes (pt from the page's top left) and their ticks.
@@ -1175,18 +1208,6 @@ void drawRoseLines(const RosePlot& rose, const RoseLayout& l, double pageW, doub
   plwidth(kFramePt);
   plbox("bcsta", l.ticks.step, 0, "bcsta", l.ticks.step, 0);
 
-  setPlColour(kRosePoints, kPalette[0], 0.6);
-  plcol0(kRosePoints);
-  std::vector<PLFLT> xs;
-  std::vector<PLFLT> ys;
-  for (const Vec2& v : finiteVectors(rose)) {
-    xs.push_back(v.x);
-    ys.push_back(v.y);
-  }
-  plGlyphPt(0.8 * kMarkerGlyphPt);
-  if (!xs.empty()) {
-    plstring(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), "●");
-  }
   if (rose.ellipse) {
     const Ellipse& e = *rose.ellipse;
     const double angle = e.angleDeg * std::numbers::pi / 180.0;
@@ -1212,6 +1233,10 @@ void drawRoseLines(const RosePlot& rose, const RoseLayout& l, double pageW, doub
 /// rose on its own (`legend`), the legend inside the axes' top right corner; in a grid
 /// the vector count goes into the title instead.
 void drawRoseText(cairo_t* cr, const RosePlot& rose, const RoseLayout& l, bool legend) {
+  std::vector<Vec2> points;
+  for (const Vec2& v : finiteVectors(rose)) points.push_back({roseX(l, v.x), roseY(l, v.y)});
+  drawMarkers(cr, points, kRoseMarkerRadius, kPalette[0], 0.6, l.left, l.top, l.left + l.side,
+              l.top + l.side);
   cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
   const double bottom = l.top + l.side;

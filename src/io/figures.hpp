@@ -17,7 +17,8 @@
 // Sizes are those of a journal page, in points (1 pt = 1/72 in): one column is
 // kSingleColumnPt (85 mm) wide, a figure of several panels or a picture of the bed
 // kDoubleColumnPt (174 mm); no text is smaller than kMinTextPt at that size (sub- and
-// superscripts are 0.8 of their text). The layout is drawn once per output through one
+// superscripts are 0.8 of their text, but not smaller than that either). Markers are
+// drawn dots, not glyphs. The layout is drawn once per output through one
 // drawing function into a Cairo surface of each kind: PDF and SVG at that size, the PNG a
 // raster of the same layout at kPngDpi (a column is 1004 px wide). Every file is rendered
 // into memory and written with writeFileAtomically, so a reader never sees a half-written
@@ -147,7 +148,8 @@ void plotLines(const LinePlot& plot, const std::filesystem::path& png);
 
 /// Several line plots stacked top to bottom in one figure widthPt wide, each panel
 /// heightPt / panels.size() high plus the rows of its own legend, with its own title (e.g.
-/// "a) ..."), axes and legend; their own size fields are ignored. FigureError when
+/// "a) ..."), axes and legend, all axes with one left edge; their own size fields are
+/// ignored. FigureError when
 /// `panels` is empty.
 void plotPanels(const std::vector<LinePlot>& panels, int widthPt, int heightPt,
                 const std::filesystem::path& png);

@@ -9,9 +9,11 @@
 #include <cairo.h>
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 #include <boost/property_tree/ptree.hpp>
 #include <boost/property_tree/xml_parser.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <csetjmp>
 #include <cstdint>
@@ -22,6 +24,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -659,6 +662,84 @@ TEST_F(FiguresTest, SvgDescribesTheAxesWithTheirMarkupAsPlainText) {
   const std::string pdf = readText(pdfBeside(png));
   EXPECT_NE(pdf.find("/Title (Pullout force against plate displacement)"), std::string::npos);
   EXPECT_NE(pdf.find("/Creator"), std::string::npos);
+}
+
+/// The font sizes (pt) of every run of text in the PDF beside `png`: Cairo sets each run
+/// with "1 Tf" and its size in the text matrix "a b c d e f Tm" (size = |(a, b)|, rotated
+/// text too), in Flate-compressed content streams.
+std::vector<double> pdfTextSizes(const fs::path& png) {
+  const std::string pdf = readText(pdfBeside(png));
+  std::vector<double> sizes;
+  const std::regex tm(R"(([-\d.]+) ([-\d.]+) ([-\d.]+) ([-\d.]+) ([-\d.]+) ([-\d.]+) Tm)");
+  for (std::size_t at = pdf.find("stream"); at != std::string::npos; at = pdf.find("stream", at + 1)) {
+    std::size_t begin = at + 6;
+    if (pdf.compare(begin, 2, "\r\n") == 0)
+      begin += 2;
+    else if (pdf[begin] == '\n')
+      begin += 1;
+    else
+      continue;  // "endstream"
+    const std::size_t end = pdf.find("endstream", begin);
+    if (end == std::string::npos) break;
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK) continue;
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(pdf.data() + begin));
+    z.avail_in = static_cast<uInt>(end - begin);
+    std::string out;
+    char buffer[16384];
+    int status = Z_OK;
+    while (status == Z_OK) {
+      z.next_out = reinterpret_cast<Bytef*>(buffer);
+      z.avail_out = sizeof buffer;
+      status = inflate(&z, Z_NO_FLUSH);
+      out.append(buffer, sizeof buffer - z.avail_out);
+    }
+    inflateEnd(&z);
+    for (auto it = std::sregex_iterator(out.begin(), out.end(), tm); it != std::sregex_iterator(); ++it) {
+      sizes.push_back(std::hypot(std::stod((*it)[1]), std::stod((*it)[2])));
+    }
+    at = end;
+  }
+  return sizes;
+}
+
+TEST_F(FiguresTest, NoTextOfAnyFigureIsSmallerThanSevenPoints) {
+  // At the figures' own size (the PDF's points), sub- and superscripts included.
+  const fs::path lines = dir_ / "force_displacement.png";
+  LinePlot curve = forceCurvePlot();
+  curve.xLabel = "Δh (mm)";
+  curve.yLabel = "F_{y} (N)";
+  curve.marks = {{0.05, "I"}, {0.1, "II"}};
+  plotLines(curve, lines);
+  const fs::path bed = dir_ / "velocity.png";
+  drawGrains(bedPicture(ColourMap::Diverging), bed);
+  RosePlot rose;
+  rose.title = "box c";
+  rose.vectors = {{1.0, 0.5}, {-0.3, 0.8}, {0.2, -0.9}};
+  rose.ellipse = Ellipse{{0.0, 0.0}, 1.0, 0.5, 30.0};
+  const fs::path single = dir_ / "rose.png";
+  drawRose(rose, single);
+  RoseGrid grid;
+  grid.title = "Normal forces F_{N} n in box c";
+  grid.panels = {rose, rose, RosePlot{}};
+  const fs::path roses = dir_ / "rose_box_c.png";
+  drawRoseGrid(grid, roses);
+  LinePlot phi{"a) φ",
+               "Δh (mm)",
+               "φ (°)",
+               {{"box 1", {0.0, 1.0}, {10.0, 20.0}, LineStyle::Markers, std::nullopt}},
+               {}};
+  LinePlot e{
+      "b) e", "Δh (mm)", "e (−)", {{"box 1", {0.0, 1.0}, {1.0, 2.0}, LineStyle::Line, std::nullopt}}, {}};
+  phi.series.push_back(phi.series[0]);
+  const fs::path panels = dir_ / "direction_evolution.png";
+  plotPanels({phi, e}, kSingleColumnPt, 300, panels);
+  for (const fs::path& png : {lines, bed, single, roses, panels}) {
+    const std::vector<double> sizes = pdfTextSizes(png);
+    ASSERT_GT(sizes.size(), 5U) << png;
+    EXPECT_GE(*std::min_element(sizes.begin(), sizes.end()), kMinTextPt - 1e-9) << png;
+    EXPECT_LE(*std::max_element(sizes.begin(), sizes.end()), 9.0) << png;
+  }
 }
 
 TEST_F(FiguresTest, UnwritablePathThrowsFigureErrorNamingIt) {

@@ -53,7 +53,9 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
   auto isStepFigure = [](const std::string& name) {
     // Each figure is a PNG with its PDF and SVG (io/figures.hpp): all three go.
     if (!name.ends_with(".png") && !name.ends_with(".pdf") && !name.ends_with(".svg")) return false;
-    if (name.starts_with("box_locations.") || name.starts_with("rose_box_")) return true;
+    if (name.starts_with("box_locations.") || name.starts_with("rose_box_") ||
+        name.starts_with("fields_steps."))
+      return true;
     for (const char* kind : {"porosity_step_", "velocity_step_", "rotation_step_"})
       if (name.starts_with(kind)) return true;
     return false;

@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <optional>
+#include <set>
 
 namespace polydem::app {
 namespace {
@@ -74,7 +76,130 @@ SegmentKey chainKey(double maxForce) {
   return key;
 }
 
+/// The comma-separated fields of each row of `csv` after its header; empty when the file
+/// cannot be read.
+std::vector<std::vector<std::string>> csvRows(const std::filesystem::path& csv) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::size_t start = 0;
+    for (std::size_t comma = line.find(',');; comma = line.find(',', start)) {
+      fields.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+double number(const std::string& field) {
+  return field.empty() ? std::numeric_limits<double>::quiet_NaN() : std::strtod(field.c_str(), nullptr);
+}
+
+/// The dh (m) of `step` in steps.csv, NaN without a row.
+double stepDh(const std::string& step, const std::filesystem::path& stepsCsv) {
+  for (const auto& row : csvRows(stepsCsv))
+    if (row.size() >= 3 && row[0] == step) return number(row[2]);
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace
+
+GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
+                             const PulloutMeasurements::FieldStep& current,
+                             const RotationReference& reference, const std::filesystem::path& fields) {
+  const std::filesystem::path stepsCsv = fields / "steps.csv";
+  const double currentDh = stepDh(current.name, stepsCsv);
+  const double dhNow = std::isfinite(currentDh) ? currentDh : current.dh;
+  struct StepData {
+    std::string name;
+    std::vector<std::vector<std::string>> grains, chains;
+    double dh = 0.0;
+  };
+  std::vector<StepData> steps;
+  double maxForce = 0.0;
+  double top = 0.0;
+  for (const auto& [name, nominal] : PulloutMeasurements(config, {}).fieldSteps()) {
+    const std::filesystem::path grains = fields / ("step-" + name + "-grains.csv");
+    if (!std::filesystem::exists(grains)) continue;
+    StepData step{name, csvRows(grains), csvRows(fields / ("step-" + name + "-chains.csv")),
+                  stepDh(name, stepsCsv)};
+    if (!std::isfinite(step.dh)) step.dh = nominal;
+    for (const auto& row : step.chains)
+      if (row.size() >= 7 && std::isfinite(number(row[6]))) maxForce = std::max(maxForce, number(row[6]));
+    for (const auto& row : step.grains)
+      if (row.size() >= 3 && std::isfinite(number(row[2]))) top = std::max(top, number(row[2]));
+    steps.push_back(std::move(step));
+  }
+  if (steps.empty()) return {};
+
+  std::set<std::uint32_t> present;
+  for (std::uint32_t tag : world.tags()) present.insert(tag);
+  GrainPanels figure;
+  figure.title =
+      "Vertical velocity v_{y} / v_{plate} and force chains at the steps, on one colour and force scale";
+  for (const StepData& step : steps) {
+    GrainPicture p;
+    p.title = stepTitle(step.name, stepsCsv);
+    p.colourMap = ColourMap::Diverging;
+    p.valueMin = -1.0;
+    p.valueMax = 2.0;
+    p.centre = 0.0;
+    p.colourBarLabel = "v_{y} / v_{plate} (−)";
+    if (maxForce > 0.0) p.segmentKey = chainKey(maxForce);
+    // Each grain is rigid: its shape at the step is today's turned back by the rotation
+    // between then and now about its centroid, moved to the centroid of then.
+    for (const auto& row : step.grains) {
+      if (row.size() < 5) continue;
+      const auto tag = static_cast<std::uint32_t>(std::strtoul(row[0].c_str(), nullptr, 10));
+      if (!present.contains(tag)) continue;
+      const BodyState b = world.body(tag);
+      if (b.motion != Motion::Dynamic) continue;
+      const std::optional<double> now = reference.rotation(tag, b.angle);
+      const double then = number(row[4]);
+      const double turn = now && std::isfinite(then) ? then - *now : 0.0;
+      const Vec2 centre{number(row[1]), number(row[2])};
+      std::vector<Vec2> shape = corners(world, tag);
+      for (Vec2& v : shape) {
+        const Vec2 d{v.x - b.position.x, v.y - b.position.y};
+        v = {centre.x + std::cos(turn) * d.x - std::sin(turn) * d.y,
+             centre.y + std::sin(turn) * d.x + std::cos(turn) * d.y};
+      }
+      p.polygons.push_back(std::move(shape));
+      p.values.push_back(number(row[3]));
+    }
+    for (std::uint32_t tag : world.tags()) {
+      const BodyState b = world.body(tag);
+      if (b.motion == Motion::Dynamic) continue;
+      std::vector<Vec2> shape = corners(world, tag);
+      // The plate was lower then by the displacement since; walls are cut above the bed.
+      const double shift = b.motion == Motion::Driven ? step.dh - dhNow : 0.0;
+      for (Vec2& v : shape) v.y = std::min(v.y + shift, top + 0.1 * config.box.width);
+      p.solidPolygons.push_back(std::move(shape));
+    }
+    for (const auto& row : step.chains) {
+      if (row.size() < 7) continue;
+      const double width = chainWidthPt(number(row[6]), maxForce);
+      const Vec2 a{number(row[0]), number(row[1])}, c{number(row[2]), number(row[3])},
+          b{number(row[4]), number(row[5])};
+      p.segments.push_back({a, c, width});
+      p.segments.push_back({c, b, width});
+    }
+    figure.panels.push_back(std::move(p));
+  }
+  return figure;
+}
+
+void drawFieldStepsFigure(const World& world, const RunConfig& config,
+                          const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
+                          const std::filesystem::path& fields, const std::filesystem::path& png) {
+  const GrainPanels figure = fieldStepsFigure(world, config, current, reference, fields);
+  if (!figure.panels.empty()) drawGrainPanels(figure, png);
+}
 
 void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunConfig& config,
                      const PulloutMeasurements::FieldStep& fieldStep, const RotationReference& reference,
@@ -152,6 +277,8 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
   rotation.valueMax = std::min(largest, 3.2);
   rotation.colourBarLabel = "rotation since pull start (rad), CCW > 0";
   drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
+  drawFieldStepsFigure(world, config, fieldStep, reference, figures.parent_path() / "fields",
+                       figures / "fields_steps.png");
 }
 
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,

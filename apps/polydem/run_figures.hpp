@@ -19,11 +19,27 @@ namespace polydem::app {
 /// At step `step` (I..V): porosity, v_y / v_plate with force chains (their widths in
 /// proportion to F_N, with a key), and rotation since the start of the pull (from
 /// `reference`) pictures of the bed, two journal columns wide. Titles give the dh of the
-/// state drawn, in mm. (The boxes' force roses are drawn at the end, all on one scale:
+/// state drawn, in mm. Then drawFieldStepsFigure with the steps so far, from the fields/
+/// folder beside `figures`. (The boxes' force roses are drawn at the end, all on one scale:
 /// drawRoseFigures.)
 void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
                      const std::filesystem::path& figures);
+
+/// The v_y / v_plate pictures with force chains of every step I..V measured so far, one
+/// panel each, on one colour scale and one force-chain width scale (the largest F_N of all
+/// those steps), from `fields` (the steps' grains, chains and steps.csv) and the grains'
+/// shapes in `world` at step `current` (each turned back by its rotation between that step
+/// and now; the plate lowered by the displacement since). No panels when no step's
+/// grains.csv exists.
+GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
+                             const PulloutMeasurements::FieldStep& current,
+                             const RotationReference& reference, const std::filesystem::path& fields);
+/// figures/fields_steps.png (and its PDF and SVG): fieldStepsFigure side by side
+/// (drawGrainPanels); nothing when it has no panels.
+void drawFieldStepsFigure(const World& world, const RunConfig& config,
+                          const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
+                          const std::filesystem::path& fields, const std::filesystem::path& png);
 
 /// At the pull's start (`step` "0"): figures/box_locations.png, boxLocationPicture with
 /// the dh of the state in its title.

@@ -1368,7 +1368,11 @@ constexpr double kBarGap = 10.0;
 constexpr double kBarWidth = 9.0;
 }  // namespace
 
-GrainFrame grainFrame(const GrainPicture& picture) {
+namespace {
+
+/// The world box (m) of a picture's polygons, segments and outlines, padded by 0.5 %
+/// so that outlines on the edge of the scene stay visible: {xLo, xHi, yLo, yHi}.
+std::array<double, 4> worldBox(const GrainPicture& picture) {
   double xLo = std::numeric_limits<double>::infinity();
   double xHi = -xLo;
   double yLo = xLo;
@@ -1417,7 +1421,13 @@ GrainFrame grainFrame(const GrainPicture& picture) {
   xHi += pad;
   yLo -= pad;
   yHi += pad;
+  return {xLo, xHi, yLo, yHi};
+}
 
+}  // namespace
+
+GrainFrame grainFrame(const GrainPicture& picture) {
+  const auto [xLo, xHi, yLo, yHi] = worldBox(picture);
   GrainFrame f;
   f.width = picture.widthPt;
   const double marginRight = picture.colourBar ? kMarginRight : kMarginRightNoBar;
@@ -1463,7 +1473,9 @@ void polygonPath(cairo_t* cr, const GrainFrame& f, const std::vector<Vec2>& corn
   cairo_close_path(cr);
 }
 
-void drawMetreAxes(cairo_t* cr, const GrainFrame& f) {
+/// The axes box, ticks and labels; `yAxis` false: the y ticks only, without their labels
+/// (a panel beside the first).
+void drawMetreAxes(cairo_t* cr, const GrainFrame& f, bool yAxis = true) {
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
   cairo_set_line_width(cr, kFramePt);
   cairo_rectangle(cr, f.plotLeft, f.plotTop, f.plotRight - f.plotLeft, f.plotBottom - f.plotTop);
@@ -1472,7 +1484,9 @@ void drawMetreAxes(cairo_t* cr, const GrainFrame& f) {
   const double xHi = (f.plotRight - f.offsetX) / f.scale;
   const double yLo = (f.offsetY - f.plotBottom) / f.scale;
   const double yHi = (f.offsetY - f.plotTop) / f.scale;
-  const AxisTicks xs = axisTicks(xLo, xHi, f.plotRight - f.plotLeft, 45.0);
+  // A tick every 45 pt, but at least four over a narrow panel.
+  const AxisTicks xs =
+      axisTicks(xLo, xHi, f.plotRight - f.plotLeft, std::min(45.0, (f.plotRight - f.plotLeft) / 4.0));
   const AxisTicks ys = axisTicks(yLo, yHi, f.plotBottom - f.plotTop, 28.0);
   for (std::size_t i = 0; i < xs.values.size(); ++i) {
     const double px = f.offsetX + f.scale * xs.values[i];
@@ -1488,8 +1502,14 @@ void drawMetreAxes(cairo_t* cr, const GrainFrame& f) {
     cairo_move_to(cr, f.plotLeft, py);
     cairo_line_to(cr, f.plotLeft - kTickLength, py);
     cairo_stroke(cr);
+    if (!yAxis) continue;
     widest = std::max(widest, textWidth(cr, ys.labels[i], kTickPt));
     drawText(cr, ys.labels[i], kTickPt, f.plotLeft - kTickLength - 2.0, py, Anchor::Right, true);
+  }
+  if (!yAxis) {
+    drawText(cr, "x (m)", kLabelPt, (f.plotLeft + f.plotRight) / 2.0,
+             f.plotBottom + kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 0.95 * kLabelPt, Anchor::Centre);
+    return;
   }
   drawText(cr, "x (m)", kLabelPt, (f.plotLeft + f.plotRight) / 2.0,
            f.plotBottom + kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 0.95 * kLabelPt, Anchor::Centre);
@@ -1562,7 +1582,8 @@ void drawSegmentKey(cairo_t* cr, const GrainFrame& f, const SegmentKey& key) {
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
 }
 
-void drawGrainPicture(cairo_t* cr, const GrainPicture& picture, const GrainFrame& f) {
+/// The grains, walls, segments and outlines, clipped to the axes box.
+void drawGrainContent(cairo_t* cr, const GrainPicture& picture, const GrainFrame& f) {
   cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_save(cr);
   cairo_rectangle(cr, f.plotLeft, f.plotTop, f.plotRight - f.plotLeft, f.plotBottom - f.plotTop);
@@ -1643,7 +1664,10 @@ void drawGrainPicture(cairo_t* cr, const GrainPicture& picture, const GrainFrame
     drawText(cr, o.label, kLabelPt, x + pad - 0.5, y + pad - 0.5 + size.ascent, Anchor::Left);
   }
   cairo_restore(cr);
+}
 
+void drawGrainPicture(cairo_t* cr, const GrainPicture& picture, const GrainFrame& f) {
+  drawGrainContent(cr, picture, f);
   drawMetreAxes(cr, f);
   if (picture.colourBar) {
     drawColourBar(cr, f, picture);
@@ -1659,7 +1683,9 @@ void drawGrainPicture(cairo_t* cr, const GrainPicture& picture, const GrainFrame
 
 }  // namespace
 
-void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
+namespace {
+
+void checkPicture(const GrainPicture& picture, const std::filesystem::path& png) {
   if (picture.values.size() != picture.polygons.size()) {
     fail(png, std::to_string(picture.values.size()) + " values for " +
                   std::to_string(picture.polygons.size()) + " polygons");
@@ -1668,6 +1694,97 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
       !std::isfinite(picture.valueMax)) {
     fail(png, "the colour range [valueMin, valueMax] is empty or not finite");
   }
+}
+
+// Panels side by side: the gap between two axes boxes and the row of their titles (pt).
+constexpr double kPanelGap = 6.0;
+constexpr double kPanelTitleRow = 1.4 * kLabelPt;
+
+}  // namespace
+
+std::vector<GrainFrame> grainPanelFrames(const GrainPanels& figure) {
+  std::vector<GrainFrame> frames;
+  if (figure.panels.empty()) return frames;
+  double xLo = std::numeric_limits<double>::infinity();
+  double xHi = -xLo;
+  double yLo = xLo;
+  double yHi = -xLo;
+  for (const GrainPicture& p : figure.panels) {
+    const auto box = worldBox(p);
+    xLo = std::min(xLo, box[0]);
+    xHi = std::max(xHi, box[1]);
+    yLo = std::min(yLo, box[2]);
+    yHi = std::max(yHi, box[3]);
+  }
+  const GrainPicture& first = figure.panels.front();
+  const auto n = static_cast<double>(figure.panels.size());
+  const double marginRight = first.colourBar ? kMarginRight : kMarginRightNoBar;
+  const double boxWidth =
+      std::max(1.0, (figure.widthPt - kMarginLeft - marginRight - (n - 1.0) * kPanelGap) / n);
+  double scale = boxWidth / (xHi - xLo);
+  scale = std::min(scale, 3.0 * boxWidth / (yHi - yLo));  // a tall scene no more than 3 widths high
+  const double plotHeight = (yHi - yLo) * scale;
+  const double top = kMarginTop + kPanelTitleRow;
+  const double height = std::round(top + std::max(plotHeight, 0.5 * kMinPlotHeight) + kMarginBottom +
+                                   (first.segmentKey ? kKeyRow : 0.0));
+  for (std::size_t i = 0; i < figure.panels.size(); ++i) {
+    GrainFrame f;
+    f.width = figure.widthPt;
+    f.height = height;
+    f.scale = scale;
+    f.plotLeft = kMarginLeft + static_cast<double>(i) * (boxWidth + kPanelGap);
+    f.plotRight = f.plotLeft + (xHi - xLo) * scale;
+    f.plotTop = top;
+    f.plotBottom = top + plotHeight;
+    f.offsetX = f.plotLeft - scale * xLo;
+    f.offsetY = f.plotTop + scale * yHi;
+    f.barLeft = figure.widthPt - marginRight + kBarGap;
+    f.barRight = f.barLeft + kBarWidth;
+    f.barTop = f.plotTop + 0.05 * plotHeight;
+    f.barBottom = f.plotTop + 0.95 * plotHeight;
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+void drawGrainPanels(const GrainPanels& figure, const std::filesystem::path& png) {
+  if (figure.panels.empty()) {
+    fail(png, "no panels to draw");
+  }
+  for (const GrainPicture& p : figure.panels) checkPicture(p, png);
+  const std::vector<GrainFrame> frames = grainPanelFrames(figure);
+  const GrainPicture& first = figure.panels.front();
+  std::string description = "panels:";
+  for (const GrainPicture& p : figure.panels) {
+    // Appended piece by piece: GCC 12's -Wrestrict misreads " " + std::string here.
+    description += ' ';
+    description += plainText(p.title);
+    description += ';';
+  }
+  description += " x (m); y (m)";
+  if (first.colourBar) description += "; colour: " + plainText(first.colourBarLabel);
+  if (first.segmentKey) description += "; line width: " + plainText(first.segmentKey->title);
+  renderFigure(
+      png, frames[0].width, frames[0].height, {plainText(figure.title), description}, [&](cairo_t* cr) {
+        for (std::size_t i = 0; i < figure.panels.size(); ++i) {
+          const GrainFrame& f = frames[i];
+          drawGrainContent(cr, figure.panels[i], f);
+          cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+          drawMetreAxes(cr, f, i == 0);
+          drawText(cr, figure.panels[i].title, kLabelPt, (f.plotLeft + f.plotRight) / 2.0, f.plotTop - 4.0,
+                   Anchor::Centre);
+        }
+        if (first.colourBar) drawColourBar(cr, frames[0], first);
+        if (first.segmentKey) drawSegmentKey(cr, frames[0], *first.segmentKey);
+        if (!figure.title.empty()) {
+          cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+          drawText(cr, figure.title, kTitlePt, figure.widthPt / 2.0, kMarginTop - 7.0, Anchor::Centre);
+        }
+      });
+}
+
+void drawGrains(const GrainPicture& picture, const std::filesystem::path& png) {
+  checkPicture(picture, png);
   const GrainFrame f = grainFrame(picture);
   std::string description = "x (m); y (m)";
   if (picture.colourBar) description += "; colour: " + plainText(picture.colourBarLabel);

@@ -238,6 +238,26 @@ GrainFrame grainFrame(const GrainPicture& picture);
 /// valueMax <= valueMin.
 void drawGrains(const GrainPicture& picture, const std::filesystem::path& png);
 
+/// Grain pictures side by side (e.g. the fields at the steps I..V), each with its own title
+/// above it, all on one length scale (the bounding box of all of them) and one y axis (on
+/// the left of the first), with one colour bar and one segment key: those of the first
+/// panel, which stand for all — give every panel the same colour map, range and segment
+/// widths. `title` goes over the whole figure, two journal columns wide by default.
+struct GrainPanels {
+  std::string title;
+  std::vector<GrainPicture> panels;
+  int widthPt = kDoubleColumnPt;
+};
+
+/// Where each panel's world lands (all in the one figure: width and height are the
+/// figure's, the colour bar is in the first frame).
+std::vector<GrainFrame> grainPanelFrames(const GrainPanels& figure);
+
+/// Draws `figure` into the PNG file `png` and its PDF and SVG beside it. FigureError naming
+/// the file on failure, when there are no panels, or when a panel's values do not match its
+/// polygons or the first panel's range is empty.
+void drawGrainPanels(const GrainPanels& figure, const std::filesystem::path& png);
+
 /// An ellipse: centre (N), semi-axes (N) along its own axes, `angleDeg` the angle of the
 /// first axis from +x, counter-clockwise, in degrees.
 struct Ellipse {

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -70,6 +71,64 @@ TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
   EXPECT_EQ(picture.polygons.size(), 2u);       // the grains
   EXPECT_EQ(picture.solidPolygons.size(), 2u);  // the wall and the plate
   EXPECT_FALSE(picture.colourBar);
+}
+
+TEST(RunFigures, FieldStepsRebuildEachStepsGrainsFromTodaysShapesOnOneForceScale) {
+  const RunConfig config = smallConfig();
+  WorldSettings settings;
+  settings.gravity = {0.0, 0.0};
+  World world(settings);
+  world.addWall(rectangle({0.0, -0.02}, {0.4, 0.0}));
+  world.addDrivenBody(rectangle({0.15, 0.1}, {0.25, 0.11}), {0.0, 0.01});
+  const std::uint32_t grain =
+      world.addGrain(rectangle({-0.005, -0.005}, {0.005, 0.005}), {0.1, 0.15}, 0.0, 1000.0);
+  const RotationReference reference = RotationReference::of(world);  // rotation now: 0
+  const fs::path fields = fs::temp_directory_path() / ("polydem_field_steps_" + std::to_string(::getpid()));
+  fs::create_directories(fields);
+  // Step I (dh 1 mm): the grain elsewhere, turned by 45 degrees since; step II (dh 3 mm,
+  // now) where it is. Chains of 10 N and 40 N: one width scale, 40 N the widest.
+  writeFileAtomically(fields / "steps.csv",
+                      "step,nominal_dh_m,dh_m,time_s\nI,0.001,0.001,0.1\nII,0.003,0.003,0.3\n");
+  writeFileAtomically(fields / "step-I-grains.csv", "tag,x_m,y_m,vy_relative,rotation_rad,contacts\n" +
+                                                        std::to_string(grain) +
+                                                        ",0.2,0.14,1.5,0.785398163397,1\n");
+  writeFileAtomically(fields / "step-II-grains.csv", "tag,x_m,y_m,vy_relative,rotation_rad,contacts\n" +
+                                                         std::to_string(grain) + ",0.1,0.15,0.5,0,1\n");
+  writeFileAtomically(
+      fields / "step-I-chains.csv",
+      "xa_m,ya_m,x_contact_m,y_contact_m,xb_m,yb_m,normal_force_N\n0.2,0.04,0.2,0.035,0.2,0.035,10\n");
+  writeFileAtomically(
+      fields / "step-II-chains.csv",
+      "xa_m,ya_m,x_contact_m,y_contact_m,xb_m,yb_m,normal_force_N\n0.1,0.05,0.1,0.045,0.1,0.045,40\n");
+  const PulloutMeasurements::FieldStep now{"II", 0.003, 0.003, 0.3};
+  const GrainPanels figure = fieldStepsFigure(world, config, now, reference, fields);
+  ASSERT_EQ(figure.panels.size(), 2u);
+  const GrainPicture& first = figure.panels[0];
+  EXPECT_EQ(first.title, "I: Δh = 1 mm");
+  ASSERT_EQ(first.polygons.size(), 1u);
+  EXPECT_DOUBLE_EQ(first.values[0], 1.5);
+  double right = -1.0;
+  for (const Vec2& c : first.polygons[0]) right = std::max(right, c.x);
+  EXPECT_NEAR(right, 0.2 + 0.005 * std::sqrt(2.0), 1e-9);  // a square turned by 45 degrees
+  // The plate 2 mm lower at step I than now (and below the ceiling the walls are cut at).
+  double plateTop = -1.0;
+  for (const auto& solid : first.solidPolygons)
+    for (const Vec2& c : solid)
+      if (c.x > 0.14 && c.x < 0.26) plateTop = std::max(plateTop, c.y);
+  EXPECT_NEAR(plateTop, 0.108, 1e-12);
+  // One force scale: 40 N of step II is the widest line of both panels, and both keys agree.
+  ASSERT_EQ(first.segments.size(), 2u);
+  ASSERT_EQ(figure.panels[1].segments.size(), 2u);
+  EXPECT_LT(first.segments[0].widthPt, figure.panels[1].segments[0].widthPt);
+  ASSERT_TRUE(first.segmentKey && figure.panels[1].segmentKey);
+  EXPECT_EQ(first.segmentKey->samples.back().second, "40 N");
+  EXPECT_DOUBLE_EQ(figure.panels[1].segmentKey->samples.back().first, figure.panels[1].segments[0].widthPt);
+  drawFieldStepsFigure(world, config, now, reference, fields, fields / "fields_steps.png");
+  EXPECT_TRUE(fs::exists(fields / "fields_steps.png"));
+  EXPECT_TRUE(fs::exists(fields / "fields_steps.pdf"));
+  EXPECT_TRUE(fs::exists(fields / "fields_steps.svg"));
+  std::error_code ignored;
+  fs::remove_all(fields, ignored);
 }
 
 class RoseFigures : public ::testing::Test {

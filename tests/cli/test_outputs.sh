@@ -106,7 +106,8 @@ check_png_tall "direction evolution (phi, e, long axis)" $D/figures/direction_ev
 check_png "box locations on the bed" $D/figures/box_locations.png 2054
 check_png_tall "force curve" $D/figures/force_displacement.png 1004 708
 check_png_tall "down-flow" $D/figures/downflow.png 1004 708
-for figure in direction_evolution box_locations force_displacement downflow velocity_step_II; do
+check_png "steps I and II side by side" $D/figures/fields_steps.png 2054
+for figure in direction_evolution box_locations force_displacement downflow velocity_step_II fields_steps; do
   check_vector_beside "$figure" $D/figures/$figure.png
 done
 

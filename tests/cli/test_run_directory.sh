@@ -25,7 +25,7 @@ check "$D/snapshots has ParaView indexes" test -s "$D/snapshots/grains.pvd" -a -
 check "$D/boxes.csv has a header and five rows per record" \
   test "$(($(wc -l < "$D/boxes.csv") - 1))" -eq "$((5 * ($(wc -l < "$D/pullout.csv") - 1)))"
 for figure in force_displacement alpha d_force coordination mu_eff downflow porosity_step_I velocity_step_I rotation_step_I \
-  rose_box_c direction_evolution box_locations; do
+  rose_box_c direction_evolution box_locations fields_steps; do
   check "$D/figures/$figure.png is a PNG" bash -c "head -c 8 '$D/figures/$figure.png' | od -An -tx1 | grep -q '89 50 4e 47'"
   check "$D/figures/$figure.pdf is a PDF" bash -c "head -c 5 '$D/figures/$figure.pdf' | grep -q '%PDF-'"
   check "$D/figures/$figure.svg is an SVG" grep -q '<svg' "$D/figures/$figure.svg"

@@ -178,6 +178,8 @@ SvgSize readSvg(const fs::path& png) {
   return size;
 }
 
+std::vector<double> pdfTextSizes(const fs::path& png);
+
 /// The PNG, the PDF and the SVG of a figure of widthPt x heightPt: the PNG at kPngDpi,
 /// the PDF a PDF, the SVG XML of that size in points.
 void expectThreeFormats(const fs::path& png, double widthPt, double heightPt) {
@@ -431,6 +433,41 @@ TEST_F(FiguresTest, BedPicturesWithForceChains) {
     EXPECT_GT(frame.height, grainFrame(withoutKey).height + (picture.segmentKey ? 10.0 : -1.0));
     EXPECT_GT(image.variance(), 0.0);
   }
+}
+
+TEST_F(FiguresTest, GrainPanelsShareOneScaleOneColourBarAndOneKey) {
+  // The steps side by side: one length scale over the bounding box of all panels (the
+  // second panel's scene is larger), one y axis, the first panel's colour bar and key.
+  GrainPanels figure;
+  figure.title = "v_{y} at the steps";
+  for (int i = 0; i < 3; ++i) {
+    GrainPicture p = bedPicture(ColourMap::Diverging);
+    p.title = "step " + std::to_string(i + 1);
+    if (i == 1) p.solidPolygons.push_back(square({0.5, 0.8}, 0.05));
+    figure.panels.push_back(p);
+  }
+  const std::vector<GrainFrame> frames = grainPanelFrames(figure);
+  ASSERT_EQ(frames.size(), 3U);
+  for (const GrainFrame& f : frames) {
+    EXPECT_DOUBLE_EQ(f.scale, frames[0].scale);
+    EXPECT_DOUBLE_EQ(f.plotTop, frames[0].plotTop);
+    EXPECT_DOUBLE_EQ(f.plotBottom - f.plotTop, frames[0].plotBottom - frames[0].plotTop);
+    EXPECT_EQ(f.width, kDoubleColumnPt);
+  }
+  EXPECT_GT(frames[1].plotLeft, frames[0].plotRight);
+  EXPECT_LT(frames[2].plotRight, frames[0].barLeft);
+  // The same world point in each panel is one panel pitch apart.
+  const double pitch = frames[1].plotLeft - frames[0].plotLeft;
+  EXPECT_NEAR(frames[2].toPoint({0.5, 0.3}).x - frames[1].toPoint({0.5, 0.3}).x, pitch, 1e-9);
+  const fs::path png = dir_ / "fields_steps.png";
+  drawGrainPanels(figure, png);
+  expectOnlyFile(dir_, png);
+  expectThreeFormats(png, frames[0].width, frames[0].height);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_GT(image.variance(), 0.0);
+  for (const double size : pdfTextSizes(png)) EXPECT_GE(size, kMinTextPt - 1e-9);
+  EXPECT_THROW(drawGrainPanels(GrainPanels{}, dir_ / "none.png"), FigureError);
 }
 
 TEST_F(FiguresTest, RoseWithEllipse) {

@@ -896,7 +896,8 @@ PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt, d
   for (const std::string& label : l.yTicks.labels) {
     l.yTickWidth = std::max(l.yTickWidth, measure.width(label, kTickPt));
   }
-  l.left = std::max(minLeft, 3.0 + 1.3 * kLabelPt + 3.0 + l.yTickWidth + 2.0 + kTickLength);
+  // The y label, a gap that keeps its subscripts off the tick labels, the tick labels.
+  l.left = std::max(minLeft, 3.0 + 1.3 * kLabelPt + 5.0 + l.yTickWidth + 2.0 + kTickLength);
   l.right = widthPt - kRightMargin;
   l.xTicks = axisTicks(l.x0, l.x1, std::max(10.0, l.right - l.left), 38.0);
   return l;
@@ -1016,7 +1017,11 @@ void drawLinePanel(cairo_t* cr, const LinePlot& plot, const PanelLayout& l,
   cairo_save(cr);
   cairo_translate(cr, 3.0 + 0.95 * kLabelPt, (l.top + l.bottom) / 2.0);
   cairo_rotate(cr, -std::numbers::pi / 2.0);
-  drawText(cr, plot.yLabel, kLabelPt, 0.0, 0.0, Anchor::Centre);
+  // A y label longer than the axes are high is set smaller, down to the smallest text.
+  const double yRoom = l.bottom - l.top + 12.0;
+  const double yNatural = textWidth(cr, plot.yLabel, kLabelPt);
+  drawText(cr, plot.yLabel, yNatural > yRoom ? std::max(kMinTextPt, kLabelPt * yRoom / yNatural) : kLabelPt,
+           0.0, 0.0, Anchor::Centre);
   cairo_restore(cr);
   if (!plot.title.empty()) {
     // A long title is set smaller to fit the column, down to the smallest text.

@@ -16,13 +16,30 @@
 
 namespace polydem::app {
 
-/// At step `step` (I..V): porosity, v_y / v_plate with force chains, and rotation since
-/// the start of the pull (from `reference`) pictures of the bed. Titles give the dh of
-/// the state drawn. (The boxes' force roses are drawn at the end, all on one scale:
+/// At step `step` (I..V): porosity, v_y / v_plate with force chains (their widths in
+/// proportion to F_N, with a key), and rotation since the start of the pull (from
+/// `reference`) pictures of the bed, two journal columns wide. Titles give the dh of the
+/// state drawn, in mm. Then drawFieldStepsFigure with the steps so far, from the fields/
+/// folder beside `figures`. (The boxes' force roses are drawn at the end, all on one scale:
 /// drawRoseFigures.)
 void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
                      const std::filesystem::path& figures);
+
+/// The v_y / v_plate pictures with force chains of every step I..V measured so far, one
+/// panel each, on one colour scale and one force-chain width scale (the largest F_N of all
+/// those steps), from `fields` (the steps' grains, chains and steps.csv) and the grains'
+/// shapes in `world` at step `current` (each turned back by its rotation between that step
+/// and now; the plate lowered by the displacement since). No panels when no step's
+/// grains.csv exists.
+GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
+                             const PulloutMeasurements::FieldStep& current,
+                             const RotationReference& reference, const std::filesystem::path& fields);
+/// figures/fields_steps.png (and its PDF and SVG): fieldStepsFigure side by side
+/// (drawGrainPanels); nothing when it has no panels.
+void drawFieldStepsFigure(const World& world, const RunConfig& config,
+                          const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
+                          const std::filesystem::path& fields, const std::filesystem::path& png);
 
 /// At the pull's start (`step` "0"): figures/box_locations.png, boxLocationPicture with
 /// the dh of the state in its title.
@@ -44,13 +61,17 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
 void drawRoseFigures(const RunConfig& config, const std::filesystem::path& fields,
                      const std::filesystem::path& figures);
 
+/// The height (pt) of the three panels of the direction-evolution figure, one column wide.
+inline constexpr int kDirectionEvolutionHeightPt = 420;
+
 /// The paper's direction-evolution figure from boxes.csv: a) phi, b) e, c) the long
-/// axis of the force ellipse per box against dh; undefined cells are left out.
+/// axis of the force ellipse per box against dh (mm); undefined cells are left out.
 void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png);
 
-/// The force-displacement figure: the curve, its smoothed curve (the phase detection's
-/// LOESS), the phases shaded, the linear fit over its range and the field `steps`
-/// (name, dh) within the curve's range as labelled vertical lines, into `png`.
+/// The force-displacement figure against dh in mm ("Δh (mm)"; `dh` and the steps' dh are
+/// in metres): the curve, its smoothed curve (the phase detection's LOESS), the phases
+/// shaded, the linear fit over its range and the field `steps` (name, dh) within the
+/// curve's range as labelled vertical lines, into `png` and its PDF and SVG.
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
                            const ForceCurveReport& report, const std::filesystem::path& png,
                            const std::vector<std::pair<std::string, double>>& steps = {});
@@ -60,6 +81,7 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
 /// avalanches wide, short against the phases).
 inline constexpr std::size_t kDownflowHalfWindow = 5;
 
+/// Each figure as PNG, PDF and SVG (figures.hpp), line plots one journal column wide:
 /// force_displacement.png (drawForceDisplacement, with config's field steps I..V),
 /// alpha.png (alpha and its edge variant), d_force.png, and from boxes.csv against dh:
 /// coordination.png (Z per box), mu_eff.png (mu_eff per box), downflow.png (down-flow

@@ -5,6 +5,7 @@
 // encoded as H.264 by ffmpeg). `polydem run` writes DIR/report.html at the end of a job
 // and `polydem analyze` again (output.report = false turns both off).
 #include "commands.hpp"
+#include "run_figures.hpp"
 
 #include "io/config_toml.hpp"
 #include "io/figures.hpp"
@@ -170,7 +171,7 @@ long stepOfState(const fs::path& state) {
 void drawFrame(const World& world, const RunConfig& config, double ceiling, const std::string& title,
                const fs::path& png) {
   GrainPicture p;
-  p.width = 1000;
+  p.widthPt = kSingleColumnPt;  // 1004 px at 300 dpi: a frame of a video, not a page figure
   double maxForce = 0.0;
   for (const ContactRecord& c : world.contacts()) maxForce = std::max(maxForce, c.normalForce);
   for (std::uint32_t tag : world.tags()) {
@@ -187,7 +188,7 @@ void drawFrame(const World& world, const RunConfig& config, double ceiling, cons
   for (const ContactRecord& c : world.contacts()) {
     const BodyState a = world.body(c.tagA);
     const BodyState b = world.body(c.tagB);
-    const double width = maxForce > 0 ? 0.3 + 3.7 * c.normalForce / maxForce : 1.0;
+    const double width = chainWidthPt(c.normalForce, maxForce);
     if (a.motion == Motion::Dynamic) p.segments.push_back({a.position, c.point, width});
     if (b.motion == Motion::Dynamic) p.segments.push_back({c.point, b.position, width});
   }
@@ -196,7 +197,7 @@ void drawFrame(const World& world, const RunConfig& config, double ceiling, cons
   p.valueMin = -1.0;
   p.valueMax = 2.0;
   p.centre = 0.0;
-  p.colourBarLabel = "v_y / v_plate (-)";
+  p.colourBarLabel = "v_{y} / v_{plate} (−)";
   drawGrains(p, png);
 }
 

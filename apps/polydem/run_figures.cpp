@@ -52,12 +52,6 @@ std::string stepTitle(const std::string& step, const std::filesystem::path& step
   return step;
 }
 
-/// The width (pt) of a force-chain segment carrying `force` of the step's largest
-/// `maxForce`: from a hairline to 1.8 pt, in proportion.
-double chainWidthPt(double force, double maxForce) {
-  return maxForce > 0.0 ? 0.15 + 1.65 * force / maxForce : 0.5;
-}
-
 /// The key to chainWidthPt: a quarter, half and all of the largest force (N, 2 digits).
 SegmentKey chainKey(double maxForce) {
   SegmentKey key{"force chains, F_{N}:", {}};
@@ -108,6 +102,10 @@ double stepDh(const std::string& step, const std::filesystem::path& stepsCsv) {
 }
 
 }  // namespace
+
+double chainWidthPt(double force, double maxForce) {
+  return maxForce > 0.0 ? 0.15 + 1.65 * force / maxForce : 0.5;
+}
 
 GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
                              const PulloutMeasurements::FieldStep& current,

@@ -16,6 +16,10 @@
 
 namespace polydem::app {
 
+/// The width (pt) of a force-chain segment carrying `force` of the step's largest
+/// `maxForce`: from a hairline to 1.8 pt, in proportion.
+double chainWidthPt(double force, double maxForce);
+
 /// At step `step` (I..V): porosity, v_y / v_plate with force chains (their widths in
 /// proportion to F_N, with a key), and rotation since the start of the pull (from
 /// `reference`) pictures of the bed, two journal columns wide. Titles give the dh of the

@@ -6,8 +6,8 @@
 //   1. kick + drift:  v += F/m dt/2, x += v dt (driven bodies: x += v_prescribed dt)
 //   2. world-frame corners of every moving body, once
 //   3. Verlet list rebuilt when any body has moved more than half the skin
-//   4. pair loop: overlap geometry + contact law -> one contact record per pair
-//   5. gather: each body sums its pairs' forces in tag-key order (+ gravity)
+//   4. pair loop: overlap geometry + contact law -> one force record per pair
+//   5. gather: each body sums its pairs in tag-key order (+ gravity)
 //   6. kick:          v += F/m dt/2
 // Steps 1, 2, 4, 5, 6 are loops over independent records, run on the World's
 // ThreadPool in static chunks (world/thread_pool.hpp); no atomics on sums and no
@@ -171,7 +171,7 @@ class World {
   ConvexPolygon localShape(std::uint32_t tag) const;
   /// Contacts with positive overlap, in key order.
   std::vector<ContactRecord> contacts() const;
-  std::size_t candidatePairCount() const { return pairA_.size(); }
+  std::size_t candidatePairCount() const { return pairKey_.size(); }
   std::size_t contactCount() const;
   long candidateListBuilds() const { return listBuilds_; }
 
@@ -255,32 +255,25 @@ class World {
   std::vector<double> localVertexX_, localVertexY_;  ///< body frame, centroid at origin
   std::vector<double> worldVertexX_, worldVertexY_;
 
-  // Candidate pairs sorted by key = (lower tag << 32) | higher tag. The key is not
-  // stored: it is (tag_[pairA_[p]] << 32) | tag_[pairB_[p]], needed only by the list
-  // rebuild, the hash and the file. Nor is the force record: the gather computes a
-  // pair's force and torques from its ContactInfo with the same operations the pair loop
-  // used (bit for bit the same; positions do not change between the two), and an open
-  // pair (area 0) adds nothing. Per pair: 8 + 16 + 56 = 80 bytes.
+  // Candidate pairs sorted by key = (lower tag << 32) | higher tag.
   struct PairHistory {
     double spring;                ///< Cundall-Strack S (N)
+    double previousArea;          ///< overlap area one step ago (m^2); 0 when not touching
     OverlapCache overlapCache{};  ///< the overlap kernel's memory of the pair (no physics)
   };
+  struct PairResult {
+    double forceX, forceY;  ///< force on A (N); B receives the opposite
+    double torqueA, torqueB;
+  };
   struct ContactInfo {
-    /// Overlap area at the last evaluation (m^2), which the next one uses for dA/dt;
-    /// 0 when not touching (then the rest is stale and unused).
     double area;
     Vec2 point, normal;
     double normalForce, tangentialForce;
   };
-  std::uint64_t keyOfPair(std::size_t p) const;
-  /// Force on A and the torques on A and B of a touching pair, as the pair loop computed them.
-  struct PairForce {
-    Vec2 forceOnA;
-    double torqueA, torqueB;
-  };
-  PairForce forceOfPair(std::size_t p) const;
+  std::vector<std::uint64_t> pairKey_;
   std::vector<std::uint32_t> pairA_, pairB_;  ///< storage indices of the lower and higher tag
   std::vector<PairHistory> pairHistory_;
+  std::vector<PairResult> pairResult_;
   std::vector<ContactInfo> pairInfo_;
   // Each body's pairs in key order: entry = pair index << 1 | (1 if the body is B).
   std::vector<std::uint32_t> incidenceBegin_, incidence_;
@@ -296,11 +289,16 @@ class World {
   std::vector<PairEnergy> pairEnergy_;
   std::vector<PairStepWork> pairStepWork_;  ///< scratch of one step, not state
 
-  // The list rebuild's buffers, given back after each build (it is rare, and peak
-  // memory is what limits the size of a run).
+  // Scratch reused between rebuilds (no allocation once sizes settle).
   CellList cellList_;
-  std::vector<std::uint64_t> newKeys_;
-  std::vector<std::uint32_t> sourceOfPair_;  ///< new pair -> old pair with its history, or none
+  std::vector<CandidatePair> candidateScratch_;
+  std::vector<double> circleX_, circleY_, circleR_;
+  std::vector<std::uint32_t> circleBody_;
+  struct NewPair {
+    std::uint64_t key;
+    std::uint32_t a, b;
+  };
+  std::vector<NewPair> newPairs_;
 };
 
 template <class Predicate>

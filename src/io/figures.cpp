@@ -1,6 +1,7 @@
 #include "io/figures.hpp"
 
 #include "io/files.hpp"
+#include "io/report_html.hpp"  // htmlEscaped: the same five characters as XML
 #include "version/version.hpp"
 
 #include <cairo-pdf.h>
@@ -141,29 +142,6 @@ std::string encodePng(cairo_surface_t* surface, const std::filesystem::path& png
   }
 }
 
-std::string xmlEscaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 /// `svg` with <title> and <desc> as the first children of its root element (SVG 1.1,
 /// section 5.4), which viewers show and search, and which a test can read.
 std::string withSvgText(const std::string& svg, const std::string& title, const std::string& description,
@@ -171,8 +149,8 @@ std::string withSvgText(const std::string& svg, const std::string& title, const 
   const std::size_t root = svg.find("<svg");
   const std::size_t end = root == std::string::npos ? root : svg.find('>', root);
   if (end == std::string::npos) fail(file, "Cairo's SVG has no <svg> element");
-  return svg.substr(0, end + 1) + "\n<title>" + xmlEscaped(title) + "</title>\n<desc>" +
-         xmlEscaped(description) + "</desc>" + svg.substr(end + 1);
+  return svg.substr(0, end + 1) + "\n<title>" + htmlEscaped(title) + "</title>\n<desc>" +
+         htmlEscaped(description) + "</desc>" + svg.substr(end + 1);
 }
 
 /// The words of a figure for its PDF and SVG metadata: the title, and what its axes and

@@ -125,7 +125,7 @@ add_library(polydem_run
   run/runner.cpp
   run/scene_job.cpp
   run/stop_signal.cpp
-  run/work_estimate.cpp
+  run/run_progress.cpp
 )
 add_library(polydem::run ALIAS polydem_run)
 target_link_libraries(polydem_run PUBLIC polydem::io polydem::version)

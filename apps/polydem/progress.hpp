@@ -1,7 +1,7 @@
 // Progress on stderr: one updating line on a terminal, a plain line every few seconds
 // otherwise (logs of batch jobs stay readable).
 //
-// Honest estimates. Work is counted in particle-steps (run/work_estimate.hpp says why
+// Honest estimates. Work is counted in particle-steps (run/run_progress.hpp says why
 // and how a job's stages add up); the percentage is work done / total work, and the
 // time left is the work left over the measured rate. (Counting steps made the paper
 // preset's time left swing from 5 h to 29 h and back during deposition.)
@@ -14,8 +14,8 @@
 // tests replay a recorded or synthetic history (tests/app/test_progress.cpp).
 #pragma once
 
+#include "run/run_progress.hpp"
 #include "run/runner.hpp"
-#include "run/work_estimate.hpp"
 
 #include <chrono>
 #include <cstddef>
@@ -50,7 +50,7 @@ class RateEstimator {
   double weightedTime_ = 0.0;  ///< sum of w_i dt_i
 };
 
-/// What one progress line shows (run/work_estimate: the runner's experiments fill it).
+/// What one progress line shows (run/run_progress: the runner's experiments fill it).
 using ProgressState = RunProgress;
 
 class ProgressReporter {

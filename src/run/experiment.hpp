@@ -12,7 +12,7 @@
 #pragma once
 
 #include "io/run_directory.hpp"
-#include "run/work_estimate.hpp"
+#include "run/run_progress.hpp"
 #include "scenario/blow_up.hpp"
 #include "world/world.hpp"
 

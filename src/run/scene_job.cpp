@@ -136,7 +136,7 @@ RunProgress SceneJob::progress(const SessionClock& session) const {
   state.workDone = scene_.progress();  // a fraction: the time left follows its smoothed rate
   state.workTotal = 1.0;
   // Scene::progress counts steps, its deposits at a quarter of their cap: no bound, and
-  // not yet particle-steps (the pullout's estimate is; see run/work_estimate.hpp).
+  // not yet particle-steps (the pullout's estimate is; see run/run_progress.hpp).
   state.simulatedSeconds = scene_.sceneTime();
   state.particleStepsPerSecond =
       session.particleStepsPerSecond(scene_.world().stepCount(), scene_.grainCount());

@@ -1,4 +1,4 @@
-#include "run/work_estimate.hpp"
+#include "run/run_progress.hpp"
 
 #include "scenario/pullout.hpp"
 

@@ -7,6 +7,7 @@
 
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "io/key_table.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
 #include "run/pullout_job.hpp"
@@ -107,12 +108,7 @@ bool changeableOnResume(const std::string& key) {
   return key == "deposition.max_settle_time" || key == "deposition.allow_unsettled";
 }
 
-std::string keyOfAssignment(const std::string& assignment) {
-  std::string key = assignment.substr(0, assignment.find('='));
-  key.erase(0, key.find_first_not_of(" \t"));
-  key.erase(key.find_last_not_of(" \t") + 1);
-  return key;
-}
+std::string keyOfAssignment(const std::string& assignment) { return parseOverride(assignment).name; }
 
 void prepareForResume(RunDirectory& dir) {
   if (const std::size_t removed = dir.prepareForWriting(); removed > 0)

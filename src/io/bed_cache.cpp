@@ -8,7 +8,7 @@
 namespace polydem {
 namespace {
 
-constexpr StateKind kBedEntry{{'P', 'O', 'L', 'Y', 'B', 'E', 'D', 'S'}, 1, "cached bed", "a cached test bed"};
+constexpr StateKind kBedEntry{{'P', 'O', 'L', 'Y', 'B', 'E', 'D', 'S'}, 1, "cached bed"};
 
 std::uint64_t testBedKey(const BedSettings& s) {
   Fnv1a h = bedKeySeed();

@@ -42,9 +42,7 @@ class Runner {
       job_.advance(std::min(kRunnerChunkSteps, job_.stepsToNextEvent()));
       sayLog();
       if (const std::string held = job_.heldReason(); !held.empty()) {
-        display_.endProgressLine();
-        checkpoint();
-        job_.writeSummary(dir_, session_, false);
+        stopWithCheckpoint();
         dir_.log(held);
         for (const std::string& line : job_.heldAdvice(dir_)) display_.say(line);
         return kExitFailure;
@@ -62,9 +60,7 @@ class Runner {
       if (job_.checkpointDue()) checkpoint();
       display_.progress(job_.progress(session_));
       if (const int signal = stopRequested(); signal != 0 && !job_.done()) {
-        display_.endProgressLine();
-        checkpoint();
-        job_.writeSummary(dir_, session_, false);
+        stopWithCheckpoint();
         dir_.log("stopped by signal " + std::to_string(signal) + " at step " +
                  std::to_string(job_.world().stepCount()) + "; checkpoint written");
         display_.say(std::string("polydem: stopped by ") + signalName(signal) +
@@ -101,6 +97,13 @@ class Runner {
   }
 
  private:
+  /// A stop the run can be resumed from: the progress line ended, a checkpoint, the summary.
+  void stopWithCheckpoint() {
+    display_.endProgressLine();
+    checkpoint();
+    job_.writeSummary(dir_, session_, false);
+  }
+
   void checkpoint() { dir_.writeCheckpoint(job_.world().stepCount(), job_.checkpoint(session_.elapsed())); }
 
   void sayLog() {

@@ -12,13 +12,11 @@
 namespace polydem {
 namespace {
 
-constexpr long kSettleCheckInterval = 1000;  // steps between kinetic-energy checks (scenario/settling)
-constexpr double kRowGap = 1e-4;             // clearance between loose grains (m)
+constexpr double kRowGap = 1e-4;  // clearance between loose grains (m)
 // Format versions: 2: records carry the cone angle; 3: the bed report (settling, height,
 // depth, packing), the pull's start time and the grains' angles then; 4: records carry the
 // edge variant of the cone angle
-constexpr StateKind kPulloutCheckpoint{
-    {'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'}, 4, "checkpoint", "a pullout checkpoint"};
+constexpr StateKind kPulloutCheckpoint{{'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'}, 4, "checkpoint"};
 constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 WorldSettings worldSettingsOf(const RunConfig& c, int threads) {
@@ -111,12 +109,8 @@ double Pullout::kineticEnergyRatio() const {
 }
 
 SettleRule Pullout::settleRule() const {
-  SettleRule rule;
-  rule.threshold = config_.deposition.settleEnergyRatio;
-  rule.limitSteps = stepsFor(config_.deposition.maxSettleTime, config_.time.dt);
-  rule.checkInterval = kSettleCheckInterval;
-  rule.firstCountingCheck = 2 * kSettleCheckInterval;
-  return rule;
+  return depositSettleRule(config_.deposition.settleEnergyRatio,
+                           stepsFor(config_.deposition.maxSettleTime, config_.time.dt));
 }
 
 void Pullout::advance(long maxSteps) {

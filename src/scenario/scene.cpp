@@ -16,11 +16,8 @@
 namespace polydem {
 namespace {
 
-constexpr long kSettleCheckInterval =
-    1000;                         // steps between kinetic-energy checks of a deposit (scenario/settling)
 constexpr double kRowGap = 1e-4;  // clearance between the loose grains of a deposit (m)
-constexpr StateKind kSceneCheckpoint{
-    {'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'}, 1, "scene checkpoint", "a scene checkpoint"};
+constexpr StateKind kSceneCheckpoint{{'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'}, 1, "scene checkpoint"};
 
 /// The scalar state, written as one block (no padding: it goes to disk as bytes).
 struct StateHeader {
@@ -136,8 +133,7 @@ void Scene::advance(long maxSteps) {
   while (maxSteps > 0 && stage_ == startStage && depositIndex_ == startDeposit && !done()) {
     if (stage_ == SceneStage::Deposit) {
       const SceneDeposit& d = config_.deposits[depositIndex_];
-      const SettleRule rule{d.settleEnergy, depositLimitSteps(), kSettleCheckInterval,
-                            2 * kSettleCheckInterval};
+      const SettleRule rule = depositSettleRule(d.settleEnergy, depositLimitSteps());
       maxSteps -= advanceSettling(world_, world_.stepCount() - stageStartStep_, maxSteps, rule);
       const long steps = world_.stepCount() - stageStartStep_;
       if (!atSettleCheck(steps, rule)) continue;

@@ -33,6 +33,15 @@ enum class SettleVerdict {
   AtLimit,   ///< the limit passed first
 };
 
+/// Steps between the checks of a deposit (the pullout's stages, a scene's deposits).
+inline constexpr long kDepositCheckInterval = 1000;
+
+/// The rule of a deposit: checked every kDepositCheckInterval steps, the first check
+/// never counting (the grains have barely started to fall).
+inline SettleRule depositSettleRule(double threshold, long limitSteps) {
+  return {threshold, limitSteps, kDepositCheckInterval, 2 * kDepositCheckInterval};
+}
+
 /// Advances a settling stage that has run `stageSteps` steps by up to `maxSteps` steps,
 /// never past its next check; returns the steps done.
 long advanceSettling(World& world, long stageSteps, long maxSteps, const SettleRule& rule);

@@ -22,8 +22,7 @@ namespace polydem {
 struct StateKind {
   char magic[8];
   std::uint32_t version;
-  const char* name;         ///< in messages: "not a polydem <name>", "<name> format version 3"
-  const char* description;  ///< what a file of this kind is, for "not a <other> but <description>"
+  const char* name;  ///< in messages: "not a polydem <name>", "<name> format version 3"
 };
 
 /// A writer holding the envelope's header of `kind`; put the payload, then sealState.

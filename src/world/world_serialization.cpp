@@ -36,7 +36,7 @@ bool overlapCacheFits(const OverlapCache& c, std::uint32_t countA, std::uint32_t
   }
 }
 
-constexpr StateKind kWorldState{{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, 2, "world state", "a world state"};
+constexpr StateKind kWorldState{{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, 2, "world state"};
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a removed body
 

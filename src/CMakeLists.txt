@@ -51,6 +51,7 @@ add_library(polydem_scenario
   scenario/packing.cpp
   scenario/bed.cpp
   scenario/pullout.cpp
+  scenario/scenario_run.cpp
   scenario/blow_up.cpp
   scenario/presets.cpp
   scenario/scene.cpp

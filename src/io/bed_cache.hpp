@@ -27,7 +27,8 @@ namespace polydem {
 
 /// Bump when a deposition protocol changes (rows, flattening, the settle rule), so that
 /// no cached bed of the old protocol is used.
-inline constexpr std::uint32_t kBedProtocolRevision = 3;
+// (4: the bed is a ScenarioRun state.)
+inline constexpr std::uint32_t kBedProtocolRevision = 4;
 
 /// A hash holding the engine and protocol revisions: the start of every bed key.
 Fnv1a bedKeySeed();

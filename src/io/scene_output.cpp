@@ -125,8 +125,9 @@ void SceneOutputs::writeDue(const Scene& scene) {
     for (std::size_t k = 0; k < scene.drivenTags().size(); ++k) {
       const BodyState b = world.body(scene.drivenTags()[k]);
       // The prescribed velocity at this time (the world holds the one of the last step's middle).
-      const Vec2 v = scene.drivenVelocityAt(k, t);
-      const double w = scene.drivenAngularVelocityAt(k, t);
+      const DrivenVelocity prescribed = scene.drivenVelocity(k);
+      const Vec2 v = prescribed.velocity;
+      const double w = prescribed.angular;
       std::snprintf(row, sizeof(row), "%.12g,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t,
                     b.tag, b.position.x, b.position.y, b.angle, v.x, v.y, w, b.force.x, b.force.y, b.torque);
       driven_ << row;

@@ -68,12 +68,11 @@ World worldOfStateBytes(const std::vector<char>& bytes) {
   if (bytes.size() < magicSize) throw FormatError("too short to be a polydem state");
   const std::string magic(bytes.data(), magicSize);
   if (magic == "POLYDEMW") return World::deserialize(bytes.data(), bytes.size(), 1);
-  if (magic == "POLYPULL") {
-    // Only the bodies are taken: the run's own configuration does not matter here.
-    return Pullout::deserialize(RunConfig{}, bytes.data(), bytes.size(), 1).world();
-  }
-  if (magic == "POLYSCEN") return Scene::worldOfState(bytes.data(), bytes.size(), 1);
-  throw FormatError("not a polydem state, pullout checkpoint or scene checkpoint");
+  if (magic == "POLYRUNS") return ScenarioRun::worldOfState(bytes.data(), bytes.size(), 1);
+  if (magic == "POLYPULL" || magic == "POLYSCEN")
+    throw FormatError("a checkpoint of an older polydem (before pullouts and scenes shared one state): "
+                      "take the grains from one of its snapshots' state-*.pdw files instead");
+  throw FormatError("not a polydem state or checkpoint");
 }
 
 }  // namespace

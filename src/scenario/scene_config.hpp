@@ -9,6 +9,8 @@
 
 #include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
+#include "scenario/piecewise_table.hpp"
+#include "scenario/protocol.hpp"
 #include "scenario/time_step.hpp"
 
 #include <polydem/vec2.hpp>
@@ -20,26 +22,6 @@
 #include <vector>
 
 namespace polydem {
-
-/// A value given at times t_0 < t_1 < ... (s), linear between them or held from each
-/// time to the next ("constant"); before t_0 the first value, after the last the last.
-template <class T>
-struct PiecewiseTable {
-  std::vector<double> times;
-  std::vector<T> values;
-  bool linear = true;
-
-  T at(double t) const {
-    if (values.empty()) return T{};
-    if (t <= times.front()) return values.front();
-    if (t >= times.back()) return values.back();
-    // First time strictly after t; t lies in [times[k-1], times[k]).
-    const auto k = static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
-    if (!linear) return values[k - 1];
-    const double f = (t - times[k - 1]) / (times[k] - times[k - 1]);
-    return values[k - 1] + f * (values[k] - values[k - 1]);
-  }
-};
 
 struct SceneMaterial {
   std::string name;
@@ -121,6 +103,9 @@ struct SceneConfig {
   std::vector<SceneWall> walls;
   std::vector<SceneDriven> driven;
   std::vector<SceneDeposit> deposits;
+  /// The scene file's [[stage]] list and what it records; empty stages: the deposits,
+  /// then one drive for `duration` (scenario/scene: sceneProtocol).
+  Protocol protocol;
   SceneOutput output;
 
   long totalSteps() const { return stepsFor(duration, dt); }

@@ -123,6 +123,7 @@ target_link_libraries(polydem_figures
 add_library(polydem_run
   run/checkpoint_choice.cpp
   run/pullout_job.cpp
+  run/record_tables.cpp
   run/runner.cpp
   run/scene_job.cpp
   run/stop_signal.cpp

@@ -57,6 +57,10 @@ int presetsCommand();
 /// `polydem config [--preset NAME] [--set K=V]...`: the resolved configuration as run.toml
 /// writes it (default preset when none is named); `--reference`: every key as Markdown.
 int configCommand(const std::string& preset, const std::vector<std::string>& overrides, bool reference);
+/// `polydem scene --preset NAME [--set K=V]...`: the pullout of a preset as a scene file
+/// (its bodies, protocol and records) on stdout; `polydem run` of it writes the same
+/// pullout.csv and boxes.csv.
+int sceneCommand(const std::string& preset, const std::vector<std::string>& overrides);
 
 struct BenchArguments {
   int grains = 12000;

@@ -58,6 +58,13 @@ int main(int argc, char** argv) {
   config->add_flag("--reference", configReferenceWanted,
                    "every key with unit, allowed values, default, meaning (Markdown)");
 
+  std::string scenePreset;
+  std::vector<std::string> sceneOverrides;
+  CLI::App* scene = app.add_subcommand(
+      "scene", "print a preset's pullout as a scene file (bodies, protocol, records); `polydem run` runs it");
+  scene->add_option("--preset", scenePreset, "the preset (default: default)");
+  scene->add_option("--set", sceneOverrides, "override a key of the pullout's configuration, KEY=VALUE (repeatable)");
+
   std::string analyzeDirectory;
   ForceCsvArguments forceCsvArgs;
   CLI::App* analyze =
@@ -180,6 +187,7 @@ int main(int argc, char** argv) {
     if (resume->parsed()) return resumeCommand(resumeArgs);
     if (presets->parsed()) return presetsCommand();
     if (config->parsed()) return configCommand(configPreset, configOverrides, configReferenceWanted);
+    if (scene->parsed()) return sceneCommand(scenePreset, sceneOverrides);
     if (analyze->parsed()) {
       if (analyzeDirectory.empty() == forceCsvArgs.file.empty()) {
         std::fprintf(stderr, "polydem: error: analyze needs either a run directory or --force-csv FILE\n");

@@ -11,6 +11,7 @@
 #include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
 #include "run/pullout_job.hpp"
+#include "run/record_tables.hpp"
 #include "run/runner.hpp"
 #include "scenario/presets.hpp"
 #include "version/version.hpp"
@@ -161,9 +162,7 @@ int resumeCommand(const ResumeArguments& args) {
     std::fprintf(stderr, "polydem: %s is finished already\n", args.directory.c_str());
     return kExitOk;
   }
-  const std::vector<PulloutRecord>& records = job->run().records();
-  dir.rewritePullout(records);
-  dir.rewriteBoxes(records.size() * PulloutMeasurements::kBoxCount);
+  RecordTables::resume(dir, job->run().records());
   logResume(dir, loaded.file, threads);
   ConsoleDisplay console;
   return runExperiment(*job, dir, console.display());
@@ -187,6 +186,16 @@ int configCommand(const std::string& preset, const std::vector<std::string>& ove
   for (const std::string& assignment : overrides) applyOverride(*config, assignment);
   validateConfig(*config);
   std::fputs(writeConfig(*config).c_str(), stdout);
+  return kExitOk;
+}
+
+int sceneCommand(const std::string& preset, const std::vector<std::string>& overrides) {
+  const std::string name = preset.empty() ? "default" : preset;
+  auto config = presetConfig(name);
+  if (!config) throw ConfigError("unknown preset '" + name + "'; `polydem presets` lists them");
+  for (const std::string& assignment : overrides) applyOverride(*config, assignment);
+  validateConfig(*config);
+  std::fputs(writeScene(pulloutAsScene(*config)).c_str(), stdout);
   return kExitOk;
 }
 

@@ -20,8 +20,11 @@ namespace {
 /// checked and written. The bodies, materials, deposits, gravity and duration shape the
 /// state already in the checkpoint.
 bool sceneKeyChangeableOnResume(const std::string& key) {
+  // A held deposit goes on with a longer settle limit or when allowed unsettled.
+  const bool settling = key.starts_with("stage[") &&
+                        (key.ends_with(".max_settle_time") || key.ends_with(".allow_unsettled"));
   return key == "scene.dt" || key == "scene.max_overlap_fraction" || key.starts_with("output.") ||
-         key.starts_with("contact[");
+         key.starts_with("contact[") || key.starts_with("analysis.") || settling;
 }
 
 }  // namespace
@@ -52,8 +55,9 @@ int resumeSceneCommand(RunDirectory& dir, const ResumeArguments& args) {
       (void)loadSceneFile(path, {assignment});  // unknown keys and bad values first, with their own message
       throw ConfigError("resume --set " + assignment + ": '" + key +
                         "' shapes the state already in the checkpoint and cannot change on resume; only "
-                        "scene.dt, scene.max_overlap_fraction, output.* and contact[N].* can (start a new "
-                        "run for the others)");
+                        "scene.dt, scene.max_overlap_fraction, output.*, contact[N].*, analysis.* and a "
+                        "deposit stage's max_settle_time and allow_unsettled can (start a new run for the "
+                        "others)");
     }
   }
   SceneConfig config;

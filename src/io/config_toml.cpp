@@ -76,19 +76,11 @@ const KeyTable<RunConfig>& table() {
     k.push_back(makeKey("output.report", &R::output, &OutputConfig::report, "",
                         "write report.html (figures, summary, the pullout animated) at the end of the run "
                         "and of analyze"));
-    k.push_back(makeKey("analysis.field_steps_dh", &R::analysis, &AnalysisConfig::fieldStepsDh, "m",
-                        "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m",
-                        kPositive));
-    k.push_back(makeKey("analysis.smoothing_window_fraction", &R::analysis,
-                        &AnalysisConfig::smoothingWindowFraction, "",
-                        "one LOESS window of the phase detection as a fraction of the dh range; 0 = the "
-                        "window that grows with dh "
-                        "(0.5 dh, from plate width / 800 to plate width / 10)",
-                        {0.0, 0.5, false}));
-    k.push_back(makeKey("analysis.box_side", &R::analysis, &AnalysisConfig::boxSide, "m",
-                        "side of the sampling boxes 1, 2, 3 (c and b twice as wide); 0 = the paper's 0.1 m "
-                        "scaled by plate width / 0.4 m",
-                        {0.0, 1e3, false}));
+    // The analysis keys are a scene's too (io/key_table analysisKeys).
+    KeyTable<RunConfig> analysis;
+    analysis.addAll(
+        "analysis.", analysisKeys(), [](auto& c) -> auto& { return c.analysis; });
+    for (const RunKey& key : analysis.keys()) k.push_back(key);
     k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
                         "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
     return KeyTable<RunConfig>(std::move(k));

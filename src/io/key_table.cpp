@@ -166,4 +166,22 @@ const KeyTable<GrainShapeSettings>& grainShapeKeys() {
   return keys;
 }
 
+const KeyTable<AnalysisConfig>& analysisKeys() {
+  using A = AnalysisConfig;
+  static const KeyTable<AnalysisConfig> keys({
+      makeKey("field_steps_dh", &A::fieldStepsDh, "m",
+              "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m", kPositive),
+      makeKey("smoothing_window_fraction", &A::smoothingWindowFraction, "",
+              "one LOESS window of the phase detection as a fraction of the dh range; 0 = the "
+              "window that grows with dh "
+              "(0.5 dh, from plate width / 800 to plate width / 10)",
+              {0.0, 0.5, false}),
+      makeKey("box_side", &A::boxSide, "m",
+              "side of the sampling boxes 1, 2, 3 (c and b twice as wide); 0 = the paper's 0.1 m "
+              "scaled by plate width / 0.4 m",
+              {0.0, 1e3, false}),
+  });
+  return keys;
+}
+
 }  // namespace polydem

@@ -28,6 +28,8 @@
 #include "geometry/convex_polygon.hpp"
 #include "geometry/overlap.hpp"
 
+#include "scenario/pullout_config.hpp"
+
 #include <polydem/vec2.hpp>
 
 #include <toml++/toml.h>
@@ -280,6 +282,7 @@ class KeyTable {
       key.unit = k.unit;
       key.help = k.help;
       key.required = k.required;
+      key.rangeText = k.rangeText;
       key.read = [access, read = k.read](Config& c, const toml::node& n, const std::string& shown,
                                          const std::string& at) { read(access(c), n, shown, at); };
       key.write = [access, write = k.write](const Config& c) { return write(access(c)); };
@@ -392,5 +395,9 @@ class KeyTable {
 /// The shape keys of random grains (min_corners, max_corners, mean_radius,
 /// radius_spread, shape): the pullout's [grains] and a scene's [[deposit]] alike.
 const KeyTable<GrainShapeSettings>& grainShapeKeys();
+
+/// The measurement settings of a pullout's records (field_steps_dh,
+/// smoothing_window_fraction, box_side): the pullout's [analysis] and a scene's alike.
+const KeyTable<AnalysisConfig>& analysisKeys();
 
 }  // namespace polydem

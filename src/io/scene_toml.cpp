@@ -66,6 +66,8 @@ const KeyTable<SceneConfig>& sceneKeys() {
                     kPositive));
       k.retire("output." + std::string(tables[i]) + "_interval", retiredIntervalMessage(tables[i]));
     }
+    k.addAll(
+        "analysis.", analysisKeys(), [](auto& c) -> auto& { return c.analysis; });
     return k;
   }();
   return keys;
@@ -114,6 +116,101 @@ const KeyTable<SceneDeposit>& depositKeys() {
   return keys;
 }
 
+/// The keys of each kind of [[stage]] (scenario/protocol.hpp), besides 'kind' and the
+/// material names and motions read by hand.
+const KeyTable<DepositStage>& depositStageKeys() {
+  static const KeyTable<DepositStage> keys = [] {
+    using D = DepositStage;
+    KeyTable<DepositStage> k;
+    k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
+    k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
+    k.add(makeKey("first_index", &D::firstIndex, "", "grain i has the shape of stream first_index + i",
+                  {0, 9.2e18}));
+    k.addAll(
+        "", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
+    k.add(required(makeKey("left", &D::left, "m", "")));
+    k.add(required(makeKey("right", &D::right, "m", "")));
+    k.add(makeKey("bottom", &D::bottom, "m", "lower edge of the first row, unless on_top_of"));
+    k.add(makeKey("on_top_of", &D::onTopOfDriven, "",
+                  "index of a driven body ([[driven]], then those placed): the rows start 'gap' above it; -1 "
+                  "= from 'bottom'",
+                  {-1, 1e6}));
+    k.add(makeKey("gap", &D::gap, "m", "clearance between the loose grains", kPositive));
+    k.add(makeChoiceKey<D>(
+        "settle_measure", [](auto& d) -> auto& { return d.measure; },
+        std::vector<std::pair<std::string, SettleMeasure>>{{"energy_per_grain", SettleMeasure::EnergyPerGrain},
+                                                           {"energy_ratio", SettleMeasure::EnergyRatio}},
+        "\"energy_per_grain\" (J) or \"energy_ratio\" (kinetic energy / (M g r_mean))"));
+    k.add(makeKey("settle_threshold", &D::settleThreshold, "", "settled below this value of the measure",
+                  kPositive));
+    k.add(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive));
+    k.add(makeKey("allow_unsettled", &D::allowUnsettled, "",
+                  "go on after max_settle_time; false: the run stops there"));
+    return k;
+  }();
+  return keys;
+}
+
+const KeyTable<LevelAndPlaceStage>& levelStageKeys() {
+  using L = LevelAndPlaceStage;
+  static const KeyTable<LevelAndPlaceStage> keys({
+      required(makeKey("left", &L::left, "m", "the levelled region")),
+      required(makeKey("right", &L::right, "m", "")),
+      required(makeKey("column_width", &L::columnWidth, "m", "the surface's columns", kPositive)),
+      required(makeKey("width", &L::width, "m", "the rectangle laid on the level", kPositive)),
+      required(makeKey("thickness", &L::thickness, "m", "", kPositive)),
+  });
+  return keys;
+}
+
+const KeyTable<SetFrictionStage>& frictionStageKeys() {
+  static const KeyTable<SetFrictionStage> keys(
+      {required(makeKey("mu", &SetFrictionStage::friction, "", "of every pair of materials", kNonNegative))});
+  return keys;
+}
+
+const KeyTable<HoldStage>& holdStageKeys() {
+  static const KeyTable<HoldStage> keys(
+      {required(makeKey("duration", &HoldStage::duration, "s", "driven bodies at rest", kPositive))});
+  return keys;
+}
+
+const KeyTable<DriveStage>& driveStageKeys() {
+  static const KeyTable<DriveStage> keys({
+      required(makeKey("duration", &DriveStage::duration, "s", "stage time of the [[stage.motion]] tables",
+                       kPositive)),
+      makeKey("rest_at_end", &DriveStage::restAtEnd, "", "stop the driven bodies when the stage ends"),
+  });
+  return keys;
+}
+
+const KeyTable<BodyRecordSchedule>& bodyRecordKeys() {
+  using B = BodyRecordSchedule;
+  static const KeyTable<BodyRecordSchedule> keys({
+      required(makeKey("stage", &B::stage, "", "index of the drive [[stage]]", {0, 1e6})),
+      required(makeKey("body", &B::driven, "", "index of the driven body", {0, 1e6})),
+      required(makeKey("interval", &B::interval, "s", "stage time between rows of pullout.csv", kPositive)),
+  });
+  return keys;
+}
+
+const KeyTable<BedReportSchedule>& bedRecordKeys() {
+  using B = BedReportSchedule;
+  static const KeyTable<BedReportSchedule> keys({
+      required(makeKey("left", &B::left, "m", "the bed's region")),
+      required(makeKey("right", &B::right, "m", "")),
+      required(makeKey("column_width", &B::columnWidth, "m", "the surface's columns", kPositive)),
+      required(makeKey("body", &B::driven, "", "index of the buried driven body (placed by level_and_place)",
+                       {0, 1e6})),
+  });
+  return keys;
+}
+
+const std::vector<std::string>& stageKinds() {
+  static const std::vector<std::string> kinds = {"deposit", "level_and_place", "set_friction", "hold", "drive"};
+  return kinds;
+}
+
 /// The keys of each kind of element that the Reader reads by hand (shapes, tables over
 /// time, materials); with the element's KeyTable, every key the element may have.
 const std::vector<std::string>& handReadKeys(const std::string& kind) {
@@ -130,6 +227,8 @@ const std::vector<std::string>& handReadKeys(const std::string& kind) {
        {"vertices", "corners", "radius", "phase", "rectangle", "position", "angle", "velocity", "omega",
         "interpolation", "material", "source"}},
       {"deposit", {"material"}},
+      {"stage", {"kind", "material", "motion"}},
+      {"record", {"kind"}},
   };
   for (const auto& [name, keys] : kinds)
     if (name == kind) return keys;
@@ -144,13 +243,24 @@ std::vector<std::string> elementKeys(const std::string& kind) {
                                        : kind == "contact" ? contactKeys().names()
                                        : kind == "deposit" ? depositKeys().names()
                                                            : std::vector<std::string>{};
+  if (kind == "stage")
+    for (const std::vector<std::string>& each :
+         {depositStageKeys().names(), levelStageKeys().names(), frictionStageKeys().names(),
+          holdStageKeys().names(), driveStageKeys().names()})
+      described.insert(described.end(), each.begin(), each.end());
+  if (kind == "record")
+    for (const std::vector<std::string>& each : {bodyRecordKeys().names(), bedRecordKeys().names()})
+      described.insert(described.end(), each.begin(), each.end());
   names.insert(names.end(), described.begin(), described.end());
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
   return names;
 }
 
 const std::vector<std::string>& elementKinds() {
   static const std::vector<std::string> kinds = {"material",        "contact", "grain",  "grains_csv",
-                                                 "grains_from_run", "wall",    "driven", "deposit"};
+                                                 "grains_from_run", "wall",    "driven", "deposit",
+                                                 "stage",           "record"};
   return kinds;
 }
 
@@ -171,6 +281,10 @@ class Reader {
         path_(kind + "[" + std::to_string(index) + "]"),
         source_(source),
         known_(elementKeys(kind)) {}
+  /// An element of an array of tables inside an element ("stage[3].motion[0]"), with its keys.
+  Reader(const toml::table& table, const std::string& parent, std::size_t index, const std::string& source,
+         std::vector<std::string> known)
+      : table_(table), path_(parent + "[" + std::to_string(index) + "]"), source_(source), known_(std::move(known)) {}
 
   const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
@@ -358,6 +472,43 @@ ConvexPolygon shapeOf(Reader& r, bool allowRectangle) {
   return rectangle(lo, hi);
 }
 
+/// A driven body's motion: interpolation, velocity ([vx, vy] or [[t, vx, vy], ...]) and
+/// omega (a number or [[t, omega], ...]); at rest where not given.
+void readMotion(Reader& r, PiecewiseTable<Vec2>& velocity, PiecewiseTable<double>& angularVelocity) {
+  const bool linear = r.string("interpolation", "linear", {"linear", "constant"}) == "linear";
+  velocity.linear = angularVelocity.linear = linear;
+  if (const toml::node* n = r.node("velocity")) {
+    const toml::array* array = n->as_array();
+    if (array != nullptr && !array->empty() && array->get(0)->is_array()) {
+      for (const std::vector<double>& row : r.rows(*n, "velocity", 3, "[[t, vx, vy], ...] (s, m/s)")) {
+        velocity.times.push_back(row[0]);
+        velocity.values.push_back({row[1], row[2]});
+      }
+    } else {
+      const std::vector<double> v = r.numbers(*n, "velocity", 2, "[vx, vy] (m/s) or [[t, vx, vy], ...]");
+      velocity.times = {0.0};
+      velocity.values = {{v[0], v[1]}};
+    }
+  } else {
+    velocity.times = {0.0};
+    velocity.values = {{0.0, 0.0}};
+  }
+  if (const toml::node* n = r.node("omega")) {
+    if (const std::optional<double> w = Reader::asNumber(*n)) {
+      angularVelocity.times = {0.0};
+      angularVelocity.values = {*w};
+    } else {
+      for (const std::vector<double>& row : r.rows(*n, "omega", 2, "[[t, omega], ...] (s, rad/s)")) {
+        angularVelocity.times.push_back(row[0]);
+        angularVelocity.values.push_back(row[1]);
+      }
+    }
+  } else {
+    angularVelocity.times = {0.0};
+    angularVelocity.values = {0.0};
+  }
+}
+
 /// The array of tables `name`, or empty; a single [name] table is refused.
 const toml::array* arrayOfTables(const toml::table& root, const std::string& name,
                                  const std::string& source) {
@@ -378,7 +529,7 @@ class SceneParser {
     for (const auto& [rawKey, n] : root) {
       const std::string key(rawKey.str());
       std::vector<std::string> known = elementKinds();
-      known.insert(known.begin(), {"scene", "output"});
+      known.insert(known.begin(), {"scene", "output", "analysis"});
       if (std::find(known.begin(), known.end(), key) == known.end())
         throw ConfigError(position(n, source_) + ": unknown key " + singleQuoted(key) +
                           didYouMean(key, known));
@@ -394,7 +545,15 @@ class SceneParser {
     readWalls(root);
     readDriven(root);
     readDeposits(root);
+    readStages(root);
+    readRecords(root);
     readOutput(root.get_as<toml::table>("output"));
+    if (const toml::table* analysis = root.get_as<toml::table>("analysis")) {
+      if (!config_.protocol.bodyRecords)
+        throw ConfigError(position(analysis->source(), source_) +
+                          ": [analysis] measures the body records: it needs a [[record]] of kind \"body\"");
+      sceneKeys().read(config_, *analysis, "analysis", source_, true);
+    }
     return config_;
   }
 
@@ -674,38 +833,7 @@ class SceneParser {
             "applies to a regular polygon only ('corners'); 'vertices' and 'rectangle' are in world "
             "coordinates");
       }
-      const bool linear = r.string("interpolation", "linear", {"linear", "constant"}) == "linear";
-      d.velocity.linear = d.angularVelocity.linear = linear;
-      if (const toml::node* n = r.node("velocity")) {
-        const toml::array* array = n->as_array();
-        if (array != nullptr && !array->empty() && array->get(0)->is_array()) {
-          for (const std::vector<double>& row : r.rows(*n, "velocity", 3, "[[t, vx, vy], ...] (s, m/s)")) {
-            d.velocity.times.push_back(row[0]);
-            d.velocity.values.push_back({row[1], row[2]});
-          }
-        } else {
-          const std::vector<double> v = r.numbers(*n, "velocity", 2, "[vx, vy] (m/s) or [[t, vx, vy], ...]");
-          d.velocity.times = {0.0};
-          d.velocity.values = {{v[0], v[1]}};
-        }
-      } else {
-        d.velocity.times = {0.0};
-        d.velocity.values = {{0.0, 0.0}};
-      }
-      if (const toml::node* n = r.node("omega")) {
-        if (const std::optional<double> w = Reader::asNumber(*n)) {
-          d.angularVelocity.times = {0.0};
-          d.angularVelocity.values = {*w};
-        } else {
-          for (const std::vector<double>& row : r.rows(*n, "omega", 2, "[[t, omega], ...] (s, rad/s)")) {
-            d.angularVelocity.times.push_back(row[0]);
-            d.angularVelocity.values.push_back(row[1]);
-          }
-        }
-      } else {
-        d.angularVelocity.times = {0.0};
-        d.angularVelocity.values = {0.0};
-      }
+      readMotion(r, d.velocity, d.angularVelocity);
       d.material = materialIndex(r);
       r.finish();
       config_.driven.push_back(d);
@@ -730,10 +858,165 @@ class SceneParser {
     }
   }
 
+  void readStages(const toml::table& root) {
+    const toml::array* list = arrayOfTables(root, "stage", source_);
+    if (list == nullptr) return;
+    if (!config_.deposits.empty())
+      throw ConfigError(position(*list->get(0)->as_table(), source_) +
+                        ": a scene gives its deposits as [[deposit]] or as [[stage]] kind = \"deposit\", not "
+                        "both: with a [[stage]] list, every stage is in it");
+    std::size_t placed = 0;
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const toml::table& t = *list->get(i)->as_table();
+      Reader r(t, "stage", i, source_);
+      if (!r.has("kind"))
+        throw ConfigError(r.here() + ": " + r.path() + " needs 'kind', one of deposit, level_and_place, "
+                          "set_friction, hold, drive");
+      const std::string kind = r.string("kind", "", stageKinds());
+      const std::size_t driven = config_.driven.size() + placed;
+      if (kind == "deposit") {
+        DepositStage d;
+        r.read(depositStageKeys(), d);
+        if (d.shape.maxCorners < d.shape.minCorners) throw r.keyError("max_corners", "is below 'min_corners'");
+        if (d.shape.meanRadius * (1.0 + d.shape.radiusSpread) * 4.0 > d.right - d.left)
+          throw r.keyError("right", "- 'left' is narrower than two grains");
+        if (d.onTopOfDriven >= static_cast<int>(driven))
+          throw r.keyError("on_top_of", "names driven body " + std::to_string(d.onTopOfDriven) + "; before this "
+                           "stage the scene has " + std::to_string(driven));
+        d.material = materialIndex(r);
+        config_.protocol.stages.emplace_back(d);
+      } else if (kind == "level_and_place") {
+        LevelAndPlaceStage l;
+        r.read(levelStageKeys(), l);
+        if (!(l.right > l.left)) throw r.keyError("right", "must be above 'left'");
+        l.material = materialIndex(r);
+        config_.protocol.stages.emplace_back(l);
+        ++placed;
+      } else if (kind == "set_friction") {
+        SetFrictionStage f;
+        r.read(frictionStageKeys(), f);
+        config_.protocol.stages.emplace_back(f);
+      } else if (kind == "hold") {
+        HoldStage h;
+        r.read(holdStageKeys(), h);
+        config_.protocol.stages.emplace_back(h);
+      } else {
+        DriveStage d;
+        r.read(driveStageKeys(), d);
+        if (const toml::node* n = r.node("motion")) {
+          const toml::array* motions = n->as_array();
+          if (motions == nullptr || !motions->is_array_of_tables())
+            throw r.error(*n, "key " + r.keyName("motion") + " must be an array of tables: write "
+                              "[[stage.motion]] after the [[stage]]");
+          for (std::size_t m = 0; m < motions->size(); ++m) {
+            Reader mr(*motions->get(m)->as_table(), r.path() + ".motion", m, source_, {"body", "velocity",
+                      "omega", "interpolation"});
+            DrivenMotion motion;
+            motion.driven = mr.value<std::uint32_t>("body", 0, Range{0, 1e6});
+            if (!mr.has("body")) throw ConfigError(mr.here() + ": " + mr.path() + " needs 'body' (a driven body's index)");
+            if (motion.driven >= driven)
+              throw mr.keyError("body", "names driven body " + std::to_string(motion.driven) + "; the scene "
+                                "has " + std::to_string(driven) + " at this stage");
+            readMotion(mr, motion.velocity, motion.angularVelocity);
+            mr.finish();
+            d.motions.push_back(std::move(motion));
+          }
+        }
+        config_.protocol.stages.emplace_back(std::move(d));
+      }
+      r.finish();
+    }
+    // The clock of a staged scene runs through its hold and drive stages.
+    double clocked = 0.0;
+    for (const ProtocolStage& stage : config_.protocol.stages) {
+      if (const auto* h = std::get_if<HoldStage>(&stage)) clocked += h->duration;
+      if (const auto* d = std::get_if<DriveStage>(&stage)) clocked += d->duration;
+    }
+    if (!(std::abs(clocked - config_.duration) <= 1e-9 * clocked))
+      throw ConfigError(source_ + ": scene.duration = " + formatTomlDouble(config_.duration) +
+                        " s, but the hold and drive stages of [[stage]] last " + formatTomlDouble(clocked) +
+                        " s: with a [[stage]] list, scene.duration is their sum");
+  }
+
+  void readRecords(const toml::table& root) {
+    const toml::array* list = arrayOfTables(root, "record", source_);
+    if (list == nullptr) return;
+    const std::vector<ProtocolStage>& stages = config_.protocol.stages;
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const toml::table& t = *list->get(i)->as_table();
+      Reader r(t, "record", i, source_);
+      const std::string kind = r.string("kind", "", {"body", "bed"});
+      if (kind.empty()) throw ConfigError(r.here() + ": " + r.path() + " needs 'kind', \"body\" or \"bed\"");
+      std::size_t driven = config_.driven.size();
+      for (const ProtocolStage& stage : stages) driven += std::holds_alternative<LevelAndPlaceStage>(stage);
+      if (kind == "body") {
+        if (config_.protocol.bodyRecords) throw r.keyError("kind", "= \"body\" is given twice: one body is recorded");
+        BodyRecordSchedule b;
+        r.read(bodyRecordKeys(), b);
+        if (b.stage >= stages.size() || !std::holds_alternative<DriveStage>(stages[b.stage]))
+          throw r.keyError("stage", "must be the index of a [[stage]] of kind \"drive\"");
+        if (b.driven >= driven) throw r.keyError("body", "is not the index of a driven body of the scene");
+        config_.protocol.bodyRecords = b;
+      } else {
+        if (config_.protocol.bedReport) throw r.keyError("kind", "= \"bed\" is given twice");
+        BedReportSchedule b;
+        r.read(bedRecordKeys(), b);
+        if (!(b.right > b.left)) throw r.keyError("right", "must be above 'left'");
+        if (b.driven < config_.driven.size() || b.driven >= driven)
+          throw r.keyError("body", "must be the index of a body placed by a level_and_place [[stage]]");
+        config_.protocol.bedReport = b;
+      }
+      r.finish();
+    }
+  }
+
   const std::string& source_;
   fs::path base_;
   SceneConfig config_;
 };
+
+/// A driven body's motion as readMotion reads it.
+std::string motionText(const PiecewiseTable<Vec2>& velocity, const PiecewiseTable<double>& angularVelocity) {
+  std::ostringstream out;
+    out << "interpolation = \"" << (velocity.linear ? "linear" : "constant") << "\"\n";
+    out << "velocity = [";
+    for (std::size_t k = 0; k < velocity.times.size(); ++k)
+      out << (k ? ", " : "") << "[" << formatTomlDouble(velocity.times[k]) << ", "
+          << formatTomlDouble(velocity.values[k].x) << ", " << formatTomlDouble(velocity.values[k].y)
+          << "]";
+    out << "]   # [t (s), vx, vy (m/s)]\n";
+    out << "omega = [";
+    for (std::size_t k = 0; k < angularVelocity.times.size(); ++k)
+      out << (k ? ", " : "") << "[" << formatTomlDouble(angularVelocity.times[k]) << ", "
+          << formatTomlDouble(angularVelocity.values[k]) << "]";
+    out << "]   # [t (s), omega (rad/s)]\n";
+  return out.str();
+}
+
+/// The [[stage]] list and the [[record]] tables of a staged scene.
+std::string protocolText(const SceneConfig& c) {
+  std::ostringstream out;
+  const auto material = [&](std::uint32_t m) { return "material = " + tomlBasicString(c.materials[m].name) + "\n"; };
+  for (const ProtocolStage& stage : c.protocol.stages) {
+    out << "\n[[stage]]\nkind = " << tomlBasicString(stageKindName(stage)) << "\n";
+    if (const auto* d = std::get_if<DepositStage>(&stage)) out << depositStageKeys().write(*d) << material(d->material);
+    if (const auto* l = std::get_if<LevelAndPlaceStage>(&stage)) out << levelStageKeys().write(*l) << material(l->material);
+    if (const auto* f = std::get_if<SetFrictionStage>(&stage)) out << frictionStageKeys().write(*f);
+    if (const auto* h = std::get_if<HoldStage>(&stage)) out << holdStageKeys().write(*h);
+    if (const auto* d = std::get_if<DriveStage>(&stage)) {
+      out << driveStageKeys().write(*d);
+      for (const DrivenMotion& m : d->motions)
+        out << "\n[[stage.motion]]\nbody = " << m.driven << "\n" << motionText(m.velocity, m.angularVelocity);
+    }
+  }
+  if (c.protocol.bodyRecords)
+    out << "\n[[record]]   # pullout.csv and boxes.csv: the force on one driven body in one drive stage\n"
+        << "kind = \"body\"\n" << bodyRecordKeys().write(*c.protocol.bodyRecords);
+  if (c.protocol.bedReport)
+    out << "\n[[record]]   # the bed report at the end of the deposits\n"
+        << "kind = \"bed\"\n" << bedRecordKeys().write(*c.protocol.bedReport);
+  return out.str();
+}
 
 std::string point(Vec2 p) { return "[" + formatTomlDouble(p.x) + ", " + formatTomlDouble(p.y) + "]"; }
 
@@ -820,10 +1103,20 @@ void validateScene(const SceneConfig& c) {
       if (mass < lightest) lightest = mass, lightestWhat = "deposit[" + std::to_string(i) + "]";
     }
   }
+  for (std::size_t i = 0; i < c.protocol.stages.size(); ++i) {
+    const auto* d = std::get_if<DepositStage>(&c.protocol.stages[i]);
+    for (int k = 0; d != nullptr && k < d->grains; ++k) {
+      const double area = massProperties(randomGrain(d->shape, static_cast<std::uint64_t>(d->seed),
+                                                     static_cast<std::uint64_t>(d->firstIndex + k)))
+                              .area;
+      const double mass = c.materials[d->material].density * area;
+      if (mass < lightest) lightest = mass, lightestWhat = "stage[" + std::to_string(i) + "]";
+    }
+  }
   if (!std::isfinite(lightest))
     throw ConfigError(
-        "the scene has no grain to simulate: give [[grain]], [[grains_csv]], [[grains_from_run]] or "
-        "[[deposit]]");
+        "the scene has no grain to simulate: give [[grain]], [[grains_csv]], [[grains_from_run]], "
+        "[[deposit]] or a [[stage]] of kind \"deposit\"");
   checkStableTimeStep("scene.dt", c.dt, lightest, lightestWhat, c.stiffestYoungModulus());
 }
 
@@ -861,18 +1154,7 @@ std::string writeScene(const SceneConfig& c) {
     out << "\n[[driven]]\n";
     out << "source = " << tomlBasicString(d.source) << "\n";
     out << "vertices = " << points(d.shape.vertices) << "\n";
-    out << "interpolation = \"" << (d.velocity.linear ? "linear" : "constant") << "\"\n";
-    out << "velocity = [";
-    for (std::size_t k = 0; k < d.velocity.times.size(); ++k)
-      out << (k ? ", " : "") << "[" << formatTomlDouble(d.velocity.times[k]) << ", "
-          << formatTomlDouble(d.velocity.values[k].x) << ", " << formatTomlDouble(d.velocity.values[k].y)
-          << "]";
-    out << "]   # [t (s), vx, vy (m/s)]\n";
-    out << "omega = [";
-    for (std::size_t k = 0; k < d.angularVelocity.times.size(); ++k)
-      out << (k ? ", " : "") << "[" << formatTomlDouble(d.angularVelocity.times[k]) << ", "
-          << formatTomlDouble(d.angularVelocity.values[k]) << "]";
-    out << "]   # [t (s), omega (rad/s)]\n";
+    out << motionText(d.velocity, d.angularVelocity);
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
   }
   for (const SceneDeposit& d : c.deposits) {
@@ -880,6 +1162,8 @@ std::string writeScene(const SceneConfig& c) {
     out << depositKeys().write(d);
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
   }
+  out << protocolText(c);
+  if (c.protocol.bodyRecords) out << "\n[analysis]   # how the body records are measured\n" << sceneKeys().write(c, "analysis.");
   return out.str();
 }
 

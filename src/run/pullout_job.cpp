@@ -85,8 +85,7 @@ std::unique_ptr<PulloutJob> PulloutJob::start(const RunConfig& config, RunDirect
                                               PulloutFigures figures, const RunnerDisplay& display) {
   dir.writeConfig(writeConfig(config));
   dir.log("polydem run: preset " + config.run.preset + ", " + std::to_string(threads) + " threads");
-  dir.rewritePullout({});
-  dir.rewriteBoxes(0);
+  RecordTables::create(dir);
   std::optional<Pullout> cached = loadDepositedBed(config, threads, dir, display);
   Pullout run = cached ? std::move(*cached) : Pullout(config, threads);
   return std::unique_ptr<PulloutJob>(
@@ -118,25 +117,22 @@ std::string PulloutJob::logPrefix() const {
 
 bool PulloutJob::begin(RunDirectory& dir) {
   dir_ = &dir;
-  measurements_.emplace(config_, dir.root() / "fields",
-                        run_.records().empty() ? -1.0 : run_.records().back().dh);
+  tables_.emplace(config_, dir, run_.records());
+  PulloutMeasurements& measurements = tables_->measurements();
   // The run fills its reference when the pull starts; the pointer stays valid.
-  measurements_->setRotationReference(&run_.rotationReference());
+  measurements.setRotationReference(&run_.rotationReference());
   const std::filesystem::path figuresFolder = dir.root() / "figures";
   if (figures_.step)
-    measurements_->setFieldStepHook([this, figuresFolder](const World& world, std::uint32_t plate,
+    measurements.setFieldStepHook([this, figuresFolder](const World& world, std::uint32_t plate,
                                                           const PulloutMeasurements::FieldStep& step) {
       figures_.step(world, plate, config_, step, run_.rotationReference(), figuresFolder);
     });
   if (figures_.pullStart)
-    measurements_->setPullStartHook([this, figuresFolder](const World& world, std::uint32_t plate,
+    measurements.setPullStartHook([this, figuresFolder](const World& world, std::uint32_t plate,
                                                           const PulloutMeasurements::FieldStep& step) {
       figures_.pullStart(world, plate, config_, step, figuresFolder);
     });
-  run_.setRecordObserver([this](const World& world, std::uint32_t plate, PulloutRecord& record) {
-    measurements_->measure(world, plate, record);
-  });
-  recordsWritten_ = run_.records().size();
+  run_.setRecordObserver(tables_->observer());
   // A first checkpoint before any step: a run killed at any moment can be resumed.
   return fresh_;
 }
@@ -185,10 +181,7 @@ std::vector<std::string> PulloutJob::heldAdvice(const RunDirectory& dir) const {
 }
 
 void PulloutJob::writeTables(RunDirectory& dir) {
-  if (run_.records().size() <= recordsWritten_) return;
-  dir.appendPullout(run_.records(), recordsWritten_);
-  dir.appendBoxes(measurements_->takeBoxRows());
-  recordsWritten_ = run_.records().size();
+  tables_->write(dir, run_.records());
 }
 
 void PulloutJob::writeSnapshots(RunDirectory& dir) {

@@ -8,6 +8,7 @@
 
 #include "analysis/force_curve.hpp"
 #include "io/pullout_measurements.hpp"
+#include "run/record_tables.hpp"
 #include "io/run_directory.hpp"
 #include "run/experiment.hpp"
 #include "run/runner.hpp"
@@ -85,8 +86,7 @@ class PulloutJob : public Experiment {
   PulloutFigures figures_;
   bool fresh_;  ///< a new run: a first checkpoint before any step
   RunDirectory* dir_ = nullptr;
-  std::optional<PulloutMeasurements> measurements_;
-  std::size_t recordsWritten_ = 0;
+  std::optional<RecordTables> tables_;
 };
 
 /// The run in the newest checkpoint of `dir` and that checkpoint's file; FileError as

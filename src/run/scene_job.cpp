@@ -2,6 +2,7 @@
 
 #include "io/scene_toml.hpp"
 #include "run/checkpoint_choice.hpp"
+#include "run/runner.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -22,6 +23,7 @@ std::unique_ptr<SceneJob> SceneJob::start(const SceneConfig& config, RunDirector
   dir.writeConfig(writeScene(config));
   dir.log("polydem run: scene " + origin + ", " + std::to_string(threads) + " threads");
   SceneOutputs outputs = SceneOutputs::create(dir.root());
+  if (config.protocol.bodyRecords) RecordTables::create(dir);
   return std::unique_ptr<SceneJob>(new SceneJob(Scene(config, threads), std::move(outputs), threads, true));
 }
 
@@ -38,6 +40,7 @@ std::unique_ptr<SceneJob> SceneJob::resume(const SceneConfig& config, RunDirecto
   if (checkpointFile != nullptr) *checkpointFile = file;
   SceneOutputs outputs = SceneOutputs::resume(
       dir.root(), loaded->outputMarks(), loaded->stage() == SceneStage::Deposit ? -1 : loaded->sceneSteps());
+  if (config.protocol.bodyRecords) RecordTables::resume(dir, loaded->records());
   return std::unique_ptr<SceneJob>(new SceneJob(std::move(*loaded), std::move(outputs), threads, false));
 }
 
@@ -51,7 +54,26 @@ void SceneJob::writeSnapshot(RunDirectory& dir) const {
   dir.writeSnapshot(scene_.world().stepCount(), SnapshotTime{scene_.sceneTime()}, scene_.world());
 }
 
+std::string SceneJob::heldReason() const {
+  const std::string reason = scene_.heldReason();
+  return reason.empty() ? reason : "stopped: " + reason;
+}
+
+std::vector<std::string> SceneJob::heldAdvice(const RunDirectory& dir) const {
+  const std::string root = dir.root().string();
+  const std::string stage = "stage[" + std::to_string(scene_.scenarioRun().stageIndex()) + "]";
+  return {"polydem: stopped: " + scene_.heldReason(), "  checkpoint written: " + newestCheckpointName(dir),
+          "  to settle longer:   polydem resume " + root + " --set " + stage + ".max_settle_time=SECONDS",
+          "  to go on anyway:    polydem resume " + root + " --set " + stage + ".allow_unsettled=true"};
+}
+
 bool SceneJob::begin(RunDirectory& dir) {
+  if (scene_.config().protocol.bodyRecords) {
+    records_.emplace(bodyRecordSettings(scene_.config()), dir, scene_.records());
+    // The run fills its reference when the records begin; the pointer stays valid.
+    records_->measurements().setRotationReference(&scene_.rotationReference());
+    scene_.setRecordObserver(records_->observer());
+  }
   // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
   if (scene_.running() && scene_.sceneSteps() == 0) {
     outputs_.writeBodies(scene_);
@@ -80,7 +102,8 @@ void SceneJob::advance(long maxSteps) {
   clockJustStarted_ = wasDepositing && scene_.running();
 }
 
-void SceneJob::writeTables(RunDirectory& /*dir*/) {
+void SceneJob::writeTables(RunDirectory& dir) {
+  if (records_) records_->write(dir, scene_.records());
   if (clockJustStarted_) outputs_.writeBodies(scene_);
   if (scene_.running() || scene_.done()) outputs_.writeDue(scene_);
 }

@@ -4,6 +4,7 @@
 
 #include "io/run_directory.hpp"
 #include "io/scene_output.hpp"
+#include "run/record_tables.hpp"
 #include "run/experiment.hpp"
 #include "scenario/scene.hpp"
 
@@ -37,6 +38,8 @@ class SceneJob : public Experiment {
   long stepsToNextEvent() const override;
   void advance(long maxSteps) override;
   std::vector<std::string> takeLog() override { return scene_.takeLog(); }
+  std::string heldReason() const override;
+  std::vector<std::string> heldAdvice(const RunDirectory& dir) const override;
   void writeTables(RunDirectory& dir) override;
   BlowUp findBlowUp() const override { return scene_.findBlowUp(); }
   void writeSnapshots(RunDirectory& dir) override;
@@ -58,6 +61,7 @@ class SceneJob : public Experiment {
   int threads_;
   bool fresh_;                     ///< a new run: a first checkpoint before any step
   bool clockJustStarted_ = false;  ///< the last chunk ended the deposits: the scene's clock is at 0
+  std::optional<RecordTables> records_;  ///< pullout.csv and boxes.csv of a protocol with body records
 };
 
 }  // namespace polydem

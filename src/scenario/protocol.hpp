@@ -48,7 +48,7 @@ enum class SettleMeasure : std::uint8_t {
 struct DepositStage {
   int grains = 100;
   std::int64_t seed = 1;
-  std::uint64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
+  std::int64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
   GrainShapeSettings shape;
   double left = 0.0;   ///< m
   double right = 0.1;  ///< m

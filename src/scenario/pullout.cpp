@@ -80,7 +80,7 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   below.allowUnsettled = c.deposition.allowUnsettled;
   DepositStage above = below;
   above.grains = c.deposition.grainsAbove;
-  above.firstIndex = static_cast<std::uint64_t>(c.deposition.grainsBelow);
+  above.firstIndex = c.deposition.grainsBelow;
   above.onTopOfDriven = static_cast<int>(kPlate);
   // Columns four mean radii wide: the surface the plate is laid on and the bed report measure.
   const double columnWidth = 4.0 * c.grains.meanRadius;
@@ -103,6 +103,18 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   s.protocol.bodyRecords = BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
   s.protocol.bedReport = BedReportSchedule{0.0, w, columnWidth, kPlate};
   return s;
+}
+
+SceneConfig pulloutAsScene(const RunConfig& config) {
+  PulloutScenario s = pulloutScenario(config);
+  SceneConfig scene = std::move(s.scene);
+  scene.protocol = std::move(s.protocol);
+  scene.analysis = config.analysis;
+  SceneOutput& o = scene.output;
+  o.snapshotPeriod = config.output.snapshotInterval;
+  o.checkpointPeriod = config.output.checkpointInterval;
+  o.trajectoryPeriod = o.contactPeriod = o.energyPeriod = o.drivenPeriod = scene.duration;
+  return scene;
 }
 
 namespace {

@@ -46,6 +46,10 @@ struct PulloutScenario {
   Protocol protocol;
 };
 PulloutScenario pulloutScenario(const RunConfig& config);
+/// The same as a scene file's settings (`polydem scene --preset NAME`): the scene with
+/// the protocol, the records and [analysis] in it, snapshots and checkpoints at the
+/// configuration's intervals, the scene's own tables at the clock's start and end only.
+SceneConfig pulloutAsScene(const RunConfig& config);
 
 class Pullout {
  public:

@@ -174,7 +174,7 @@ void ScenarioRun::beginDeposit(const DepositStage& d) {
   fill.gap = d.gap;
   fill.bottom = bottom;
   fill.left = d.left;
-  fill.firstIndex = d.firstIndex;
+  fill.firstIndex = static_cast<std::uint64_t>(d.firstIndex);
   depositFirstTags_.push_back(static_cast<std::uint32_t>(world_.bodyCount()));
   for (std::uint32_t tag : addGrainsInRows(world_, d.right - d.left, fill)) world_.setMaterial(tag, d.material);
   log_.push_back(format("deposit %.0f: dropped %.0f grains in rows from %g m up (friction %g)",

@@ -49,6 +49,37 @@ Protocol sceneProtocol(const SceneConfig& config) {
   return protocol;
 }
 
+RunConfig bodyRecordSettings(const SceneConfig& config) {
+  RunConfig settings;
+  const Protocol& protocol = config.protocol;
+  settings.analysis = config.analysis;
+  settings.contact.mu = config.defaultContact.tangential.friction;
+  if (!protocol.bodyRecords) return settings;
+  const BodyRecordSchedule& records = *protocol.bodyRecords;
+  std::size_t placed = config.driven.size();
+  bool meanRadiusSet = false;
+  for (std::size_t k = 0; k < protocol.stages.size() && k <= records.stage; ++k) {
+    const ProtocolStage& stage = protocol.stages[k];
+    if (const auto* d = std::get_if<DepositStage>(&stage); d != nullptr && !meanRadiusSet) {
+      settings.grains.meanRadius = d->shape.meanRadius;
+      settings.box.width = d->right - d->left;
+      meanRadiusSet = true;
+    }
+    if (const auto* l = std::get_if<LevelAndPlaceStage>(&stage)) {
+      if (placed++ == records.driven) {
+        settings.plate.width = l->width;
+        settings.plate.thickness = l->thickness;
+      }
+    }
+    if (const auto* f = std::get_if<SetFrictionStage>(&stage)) settings.contact.mu = f->friction;
+    if (const auto* v = std::get_if<DriveStage>(&stage); v != nullptr && k == records.stage)
+      for (const DrivenMotion& m : v->motions)
+        if (m.driven == records.driven) settings.plate.velocity = m.velocity.at(0.0).y;
+  }
+  if (protocol.bedReport) settings.box.width = protocol.bedReport->right - protocol.bedReport->left;
+  return settings;
+}
+
 Scene::Scene(const SceneConfig& config, int threads)
     : config_(config), run_(config, sceneProtocol(config), threads) {}
 

@@ -32,6 +32,12 @@ enum class SceneStage : std::uint8_t { Deposit = 0, Run = 1, Done = 2 };
 /// The protocol of a scene: its [[stage]] list, else its deposits and one drive.
 Protocol sceneProtocol(const SceneConfig& config);
 
+/// What the measurements of a scene's body records need, in the pullout's terms: the
+/// region of its bed report as the box (width), the body placed by level_and_place as
+/// the plate (width, thickness), its velocity in the recorded drive stage, the friction
+/// then, the first deposit's mean radius and the scene's [analysis].
+RunConfig bodyRecordSettings(const SceneConfig& config);
+
 class Scene {
  public:
   /// Builds the world; the configuration must be valid (io/scene_toml checks it).
@@ -63,6 +69,12 @@ class Scene {
   std::string sourceOf(std::uint32_t tag) const { return run_.sourceOf(tag); }
   /// The scenario run underneath.
   const ScenarioRun& scenarioRun() const { return run_; }
+  /// The body records of a protocol that makes them (pullout.csv's rows), and the
+  /// grains' angles when they began.
+  const std::vector<PulloutRecord>& records() const { return run_.records(); }
+  const RotationReference& rotationReference() const { return run_.rotationReference(); }
+  /// Observer of every body record from now on (not part of the state).
+  void setRecordObserver(RecordObserver observer) { run_.setRecordObserver(std::move(observer)); }
 
   /// Log lines of what happened since the last call.
   std::vector<std::string> takeLog() { return run_.takeLog(); }

@@ -11,6 +11,7 @@
 #include "geometry/convex_polygon.hpp"
 #include "scenario/piecewise_table.hpp"
 #include "scenario/protocol.hpp"
+#include "scenario/pullout_config.hpp"
 #include "scenario/time_step.hpp"
 
 #include <polydem/vec2.hpp>
@@ -106,6 +107,9 @@ struct SceneConfig {
   /// The scene file's [[stage]] list and what it records; empty stages: the deposits,
   /// then one drive for `duration` (scenario/scene: sceneProtocol).
   Protocol protocol;
+  /// How the body records are measured (the boxes, the field steps): [analysis], read
+  /// only with a [[record]] of kind "body".
+  AnalysisConfig analysis;
   SceneOutput output;
 
   long totalSteps() const { return stepsFor(duration, dt); }

@@ -40,13 +40,31 @@ else
     test "$(cat "$GOLDEN/engine_revision" 2>/dev/null)" = "$REVISION"
 fi
 
-for threads in 1 2; do
+# The same job as a scene file (`polydem scene`): its protocol run by the scene machinery
+# writes the same bytes; and resumed from its older kept checkpoint, in the pull, too.
+note "the job as a scene file, run, then resumed from the middle of the pull"
+polydem scene "${GOLDEN_JOB[@]}"
+expect_status 0 "polydem scene"
+cp "$WORK/last.out" tiny-scene.toml
+check "the scene file has the pullout's protocol" grep -q 'kind = "level_and_place"' tiny-scene.toml
+polydem run tiny-scene.toml --set output.checkpoint_period=0.005 --threads 1 --out runs/scene
+expect_status 0 "the scene file runs"
+cp -r runs/scene runs/scene-resumed
+for c in runs/scene-resumed/checkpoints/checkpoint-*.pdc; do
+  step=$(basename "$c" .pdc | sed 's/checkpoint-0*//')
+  [[ $step -gt 25000 ]] && rm "$c"
+done
+polydem resume runs/scene-resumed --threads 2
+expect_status 0 "the scene resumed from step 25000 (of 26000)"
+check "the resume began in the pull" grep -q "checkpoint-000000025000" runs/scene-resumed/run.log
+
+for run in t1 t2 scene scene-resumed; do
   for f in "${FILES[@]}"; do
-    if cmp -s runs/t$threads/$f "$GOLDEN/$f"; then
+    if cmp -s runs/$run/$f "$GOLDEN/$f"; then
       pass
     else
-      fail "$f on $threads thread(s) differs from $GOLDEN/$f (tests/golden/README.md); first lines that differ:"
-      diff "$GOLDEN/$f" runs/t$threads/$f 2>&1 | head -8 | sed 's/^/    /' >&2
+      fail "$f of runs/$run differs from $GOLDEN/$f (tests/golden/README.md); first lines that differ:"
+      diff "$GOLDEN/$f" runs/$run/$f 2>&1 | head -8 | sed 's/^/    /' >&2
     fi
   done
 done

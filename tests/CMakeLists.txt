@@ -29,7 +29,7 @@ polydem_add_test(test_thread_pool LABEL unit SOURCES world/test_thread_pool.cpp)
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
-polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp io/test_scene_toml.cpp LIBS polydem::io)
+polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp scenario/test_scenario_run.cpp io/test_scene_toml.cpp LIBS polydem::io)
 # Blow-ups provoked and diagnosed; checkpoints damaged, foreign, resumed with new settings.
 polydem_add_test(test_settling LABEL unit SOURCES scenario/test_settling.cpp)
 polydem_add_test(test_report_html LABEL unit SOURCES io/test_report_html.cpp LIBS polydem::io)

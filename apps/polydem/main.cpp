@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
   CLI::App* scene = app.add_subcommand(
       "scene", "print a preset's pullout as a scene file (bodies, protocol, records); `polydem run` runs it");
   scene->add_option("--preset", scenePreset, "the preset (default: default)");
-  scene->add_option("--set", sceneOverrides, "override a key of the pullout's configuration, KEY=VALUE (repeatable)");
+  scene->add_option("--set", sceneOverrides,
+                    "override a key of the pullout's configuration, KEY=VALUE (repeatable)");
 
   std::string analyzeDirectory;
   ForceCsvArguments forceCsvArgs;

@@ -21,8 +21,8 @@ namespace {
 /// state already in the checkpoint.
 bool sceneKeyChangeableOnResume(const std::string& key) {
   // A held deposit goes on with a longer settle limit or when allowed unsettled.
-  const bool settling = key.starts_with("stage[") &&
-                        (key.ends_with(".max_settle_time") || key.ends_with(".allow_unsettled"));
+  const bool settling =
+      key.starts_with("stage[") && (key.ends_with(".max_settle_time") || key.ends_with(".allow_unsettled"));
   return key == "scene.dt" || key == "scene.max_overlap_fraction" || key.starts_with("output.") ||
          key.starts_with("contact[") || key.starts_with("analysis.") || settling;
 }

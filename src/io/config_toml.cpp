@@ -31,15 +31,11 @@ const KeyTable<RunConfig>& table() {
     grains.add(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
     grains.addAll("grains.", grainShapeKeys(), shape, {"shape"});
     k.insert(k.end(), grains.keys().begin(), grains.keys().end());
-    k.push_back(
-        makeKey("contact.youngs_modulus", &R::contact, &ContactConfig::youngModulus, "N/m", "Y", kPositive));
-    k.push_back(makeKey("contact.damping", &R::contact, &ContactConfig::damping, "", "gamma", kNonNegative));
-    k.push_back(makeKey("contact.mu", &R::contact, &ContactConfig::mu, "",
-                        "friction coefficient of the pullout", kNonNegative));
-    k.push_back(makeKey("contact.tangential_stiffness_ratio", &R::contact,
-                        &ContactConfig::tangentialStiffnessRatio, "", "k_t / Y", kNonNegative));
-    k.push_back(makeKey("contact.tangential_damping", &R::contact, &ContactConfig::tangentialDamping, "",
-                        "c_t in F_T = S - c_t sqrt(k_t m_t) v_t", kNonNegative));
+    // The contact keys are a scene's [[contact]] keys (io/key_table contactLawKeys).
+    KeyTable<RunConfig> contact;
+    contact.addAll(
+        "contact.", contactLawKeys(), [](auto& c) -> auto& { return c.contact; });
+    k.insert(k.end(), contact.keys().begin(), contact.keys().end());
     k.push_back(makeKey("time.dt", &R::time, &TimeConfig::dt, "s", "time step", kPositive));
     k.push_back(makeKey("broadphase.skin", &R::broadphase, &BroadPhaseConfig::skin, "m", "Verlet skin",
                         kNonNegative));
@@ -205,7 +201,7 @@ void validateConfig(const RunConfig& c) {
                       " m of wall height while loose, 'box.height' is " + formatTomlDouble(c.box.height) +
                       " m");
 
-  checkStableTimeStep("time.dt", c.time.dt, lightest, "", c.contact.youngModulus);
+  checkStableTimeStep("time.dt", c.time.dt, lightest, "", c.contact.normal.youngModulus);
 }
 
 std::string writeConfig(const RunConfig& config) {

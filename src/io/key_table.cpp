@@ -166,6 +166,22 @@ const KeyTable<GrainShapeSettings>& grainShapeKeys() {
   return keys;
 }
 
+const KeyTable<ContactParams>& contactLawKeys() {
+  using N = OverlapAreaNormalLaw::Params;
+  using T = CundallStrackTangentialLaw::Params;
+  static const KeyTable<ContactParams> keys({
+      makeKey("youngs_modulus", &ContactParams::normal, &N::youngModulus, "N/m", "Y", kPositive),
+      makeKey("damping", &ContactParams::normal, &N::damping, "", "gamma", kNonNegative),
+      makeKey("mu", &ContactParams::tangential, &T::friction, "",
+              "friction coefficient (the pullout's: during the pull)", kNonNegative),
+      makeKey("tangential_stiffness_ratio", &ContactParams::tangential, &T::stiffnessRatio, "", "k_t / Y",
+              kNonNegative),
+      makeKey("tangential_damping", &ContactParams::tangential, &T::tangentialDamping, "",
+              "c_t in F_T = S - c_t sqrt(k_t m_t) v_t", kNonNegative),
+  });
+  return keys;
+}
+
 const KeyTable<AnalysisConfig>& analysisKeys() {
   using A = AnalysisConfig;
   static const KeyTable<AnalysisConfig> keys({

@@ -396,6 +396,10 @@ class KeyTable {
 /// radius_spread, shape): the pullout's [grains] and a scene's [[deposit]] alike.
 const KeyTable<GrainShapeSettings>& grainShapeKeys();
 
+/// The contact law's parameters (youngs_modulus, damping, mu, tangential_stiffness_ratio,
+/// tangential_damping): the pullout's [contact] and a scene's [[contact]] alike.
+const KeyTable<ContactParams>& contactLawKeys();
+
 /// The measurement settings of a pullout's records (field_steps_dh,
 /// smoothing_window_fraction, box_side): the pullout's [analysis] and a scene's alike.
 const KeyTable<AnalysisConfig>& analysisKeys();

@@ -137,7 +137,7 @@ std::string PulloutMeasurements::boxForcesCsv(const World& world, std::uint32_t 
   std::string text = std::string(kBoxForcesHeader) + "\n";
   char line[160];
   for (const auto& [name, box] : boxes(world, plateTag))
-    for (const Vec2& f : boxStatistics(box, world, config_.contact.mu).forceVectors) {
+    for (const Vec2& f : boxStatistics(box, world, config_.contact.tangential.friction).forceVectors) {
       std::snprintf(line, sizeof(line), "%s,%.9g,%.9g\n", name.c_str(), f.x, f.y);
       text += line;
     }
@@ -165,8 +165,8 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
   record.alphaEdgeDeg = cone.valid ? cone.edgeAlphaDeg : std::numeric_limits<double>::quiet_NaN();
 
   for (const auto& [name, box] : boxes(world, plateTag))
-    rows_.push_back(
-        formatBoxRow(record.time, record.dh, name, boxStatistics(box, world, config_.contact.mu)));
+    rows_.push_back(formatBoxRow(record.time, record.dh, name,
+                                 boxStatistics(box, world, config_.contact.tangential.friction)));
 }
 
 std::string PulloutMeasurements::formatBoxRow(double time, double dh, const std::string& box,

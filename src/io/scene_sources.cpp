@@ -70,8 +70,9 @@ World worldOfStateBytes(const std::vector<char>& bytes) {
   if (magic == "POLYDEMW") return World::deserialize(bytes.data(), bytes.size(), 1);
   if (magic == "POLYRUNS") return ScenarioRun::worldOfState(bytes.data(), bytes.size(), 1);
   if (magic == "POLYPULL" || magic == "POLYSCEN")
-    throw FormatError("a checkpoint of an older polydem (before pullouts and scenes shared one state): "
-                      "take the grains from one of its snapshots' state-*.pdw files instead");
+    throw FormatError(
+        "a checkpoint of an older polydem (before pullouts and scenes shared one state): "
+        "take the grains from one of its snapshots' state-*.pdw files instead");
   throw FormatError("not a polydem state or checkpoint");
 }
 

@@ -81,23 +81,6 @@ const KeyTable<SceneMaterial>& materialKeys() {
   return keys;
 }
 
-/// The contact law's parameters, in the default [[contact]] and in each pair's.
-const KeyTable<ContactParams>& contactKeys() {
-  static const KeyTable<ContactParams> keys({
-      makeKey("youngs_modulus", &ContactParams::normal, &OverlapAreaNormalLaw::Params::youngModulus, "N/m",
-              "Y", kPositive),
-      makeKey("damping", &ContactParams::normal, &OverlapAreaNormalLaw::Params::damping, "", "gamma",
-              kNonNegative),
-      makeKey("mu", &ContactParams::tangential, &CundallStrackTangentialLaw::Params::friction, "", "",
-              kNonNegative),
-      makeKey("tangential_stiffness_ratio", &ContactParams::tangential,
-              &CundallStrackTangentialLaw::Params::stiffnessRatio, "", "k_t / Y", kNonNegative),
-      makeKey("tangential_damping", &ContactParams::tangential,
-              &CundallStrackTangentialLaw::Params::tangentialDamping, "", "c_t", kNonNegative),
-  });
-  return keys;
-}
-
 const KeyTable<SceneDeposit>& depositKeys() {
   static const KeyTable<SceneDeposit> keys = [] {
     using D = SceneDeposit;
@@ -138,8 +121,9 @@ const KeyTable<DepositStage>& depositStageKeys() {
     k.add(makeKey("gap", &D::gap, "m", "clearance between the loose grains", kPositive));
     k.add(makeChoiceKey<D>(
         "settle_measure", [](auto& d) -> auto& { return d.measure; },
-        std::vector<std::pair<std::string, SettleMeasure>>{{"energy_per_grain", SettleMeasure::EnergyPerGrain},
-                                                           {"energy_ratio", SettleMeasure::EnergyRatio}},
+        std::vector<std::pair<std::string, SettleMeasure>>{
+            {"energy_per_grain", SettleMeasure::EnergyPerGrain},
+            {"energy_ratio", SettleMeasure::EnergyRatio}},
         "\"energy_per_grain\" (J) or \"energy_ratio\" (kinetic energy / (M g r_mean))"));
     k.add(makeKey("settle_threshold", &D::settleThreshold, "", "settled below this value of the measure",
                   kPositive));
@@ -207,7 +191,8 @@ const KeyTable<BedReportSchedule>& bedRecordKeys() {
 }
 
 const std::vector<std::string>& stageKinds() {
-  static const std::vector<std::string> kinds = {"deposit", "level_and_place", "set_friction", "hold", "drive"};
+  static const std::vector<std::string> kinds = {"deposit", "level_and_place", "set_friction", "hold",
+                                                 "drive"};
   return kinds;
 }
 
@@ -240,7 +225,7 @@ const std::vector<std::string>& handReadKeys(const std::string& kind) {
 std::vector<std::string> elementKeys(const std::string& kind) {
   std::vector<std::string> names = handReadKeys(kind);
   std::vector<std::string> described = kind == "material"  ? materialKeys().names()
-                                       : kind == "contact" ? contactKeys().names()
+                                       : kind == "contact" ? contactLawKeys().names()
                                        : kind == "deposit" ? depositKeys().names()
                                                            : std::vector<std::string>{};
   if (kind == "stage")
@@ -284,7 +269,10 @@ class Reader {
   /// An element of an array of tables inside an element ("stage[3].motion[0]"), with its keys.
   Reader(const toml::table& table, const std::string& parent, std::size_t index, const std::string& source,
          std::vector<std::string> known)
-      : table_(table), path_(parent + "[" + std::to_string(index) + "]"), source_(source), known_(std::move(known)) {}
+      : table_(table),
+        path_(parent + "[" + std::to_string(index) + "]"),
+        source_(source),
+        known_(std::move(known)) {}
 
   const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
@@ -629,7 +617,7 @@ class SceneParser {
         throw ConfigError(r.here() +
                           ": a second [[contact]] without 'materials'; only one default is allowed");
       haveDefault = true;
-      r.read(contactKeys(), config_.defaultContact);
+      r.read(contactLawKeys(), config_.defaultContact);
       r.finish();
     }
     for (std::size_t i = 0; i < list->size(); ++i) {
@@ -659,7 +647,7 @@ class SceneParser {
         if (other.materialA == pair.materialA && other.materialB == pair.materialB)
           throw r.error(
               n, "key " + r.keyName("materials") + ": this pair of materials has a [[contact]] already");
-      r.read(contactKeys(), pair.params);
+      r.read(contactLawKeys(), pair.params);
       r.finish();
       config_.contactPairs.push_back(pair);
     }
@@ -870,19 +858,23 @@ class SceneParser {
       const toml::table& t = *list->get(i)->as_table();
       Reader r(t, "stage", i, source_);
       if (!r.has("kind"))
-        throw ConfigError(r.here() + ": " + r.path() + " needs 'kind', one of deposit, level_and_place, "
+        throw ConfigError(r.here() + ": " + r.path() +
+                          " needs 'kind', one of deposit, level_and_place, "
                           "set_friction, hold, drive");
       const std::string kind = r.string("kind", "", stageKinds());
       const std::size_t driven = config_.driven.size() + placed;
       if (kind == "deposit") {
         DepositStage d;
         r.read(depositStageKeys(), d);
-        if (d.shape.maxCorners < d.shape.minCorners) throw r.keyError("max_corners", "is below 'min_corners'");
+        if (d.shape.maxCorners < d.shape.minCorners)
+          throw r.keyError("max_corners", "is below 'min_corners'");
         if (d.shape.meanRadius * (1.0 + d.shape.radiusSpread) * 4.0 > d.right - d.left)
           throw r.keyError("right", "- 'left' is narrower than two grains");
         if (d.onTopOfDriven >= static_cast<int>(driven))
-          throw r.keyError("on_top_of", "names driven body " + std::to_string(d.onTopOfDriven) + "; before this "
-                           "stage the scene has " + std::to_string(driven));
+          throw r.keyError("on_top_of", "names driven body " + std::to_string(d.onTopOfDriven) +
+                                            "; before this "
+                                            "stage the scene has " +
+                                            std::to_string(driven));
         d.material = materialIndex(r);
         config_.protocol.stages.emplace_back(d);
       } else if (kind == "level_and_place") {
@@ -906,17 +898,21 @@ class SceneParser {
         if (const toml::node* n = r.node("motion")) {
           const toml::array* motions = n->as_array();
           if (motions == nullptr || !motions->is_array_of_tables())
-            throw r.error(*n, "key " + r.keyName("motion") + " must be an array of tables: write "
-                              "[[stage.motion]] after the [[stage]]");
+            throw r.error(*n, "key " + r.keyName("motion") +
+                                  " must be an array of tables: write "
+                                  "[[stage.motion]] after the [[stage]]");
           for (std::size_t m = 0; m < motions->size(); ++m) {
-            Reader mr(*motions->get(m)->as_table(), r.path() + ".motion", m, source_, {"body", "velocity",
-                      "omega", "interpolation"});
+            Reader mr(*motions->get(m)->as_table(), r.path() + ".motion", m, source_,
+                      {"body", "velocity", "omega", "interpolation"});
             DrivenMotion motion;
             motion.driven = mr.value<std::uint32_t>("body", 0, Range{0, 1e6});
-            if (!mr.has("body")) throw ConfigError(mr.here() + ": " + mr.path() + " needs 'body' (a driven body's index)");
+            if (!mr.has("body"))
+              throw ConfigError(mr.here() + ": " + mr.path() + " needs 'body' (a driven body's index)");
             if (motion.driven >= driven)
-              throw mr.keyError("body", "names driven body " + std::to_string(motion.driven) + "; the scene "
-                                "has " + std::to_string(driven) + " at this stage");
+              throw mr.keyError("body", "names driven body " + std::to_string(motion.driven) +
+                                            "; the scene "
+                                            "has " +
+                                            std::to_string(driven) + " at this stage");
             readMotion(mr, motion.velocity, motion.angularVelocity);
             mr.finish();
             d.motions.push_back(std::move(motion));
@@ -950,7 +946,8 @@ class SceneParser {
       std::size_t driven = config_.driven.size();
       for (const ProtocolStage& stage : stages) driven += std::holds_alternative<LevelAndPlaceStage>(stage);
       if (kind == "body") {
-        if (config_.protocol.bodyRecords) throw r.keyError("kind", "= \"body\" is given twice: one body is recorded");
+        if (config_.protocol.bodyRecords)
+          throw r.keyError("kind", "= \"body\" is given twice: one body is recorded");
         BodyRecordSchedule b;
         r.read(bodyRecordKeys(), b);
         if (b.stage >= stages.size() || !std::holds_alternative<DriveStage>(stages[b.stage]))
@@ -978,29 +975,32 @@ class SceneParser {
 /// A driven body's motion as readMotion reads it.
 std::string motionText(const PiecewiseTable<Vec2>& velocity, const PiecewiseTable<double>& angularVelocity) {
   std::ostringstream out;
-    out << "interpolation = \"" << (velocity.linear ? "linear" : "constant") << "\"\n";
-    out << "velocity = [";
-    for (std::size_t k = 0; k < velocity.times.size(); ++k)
-      out << (k ? ", " : "") << "[" << formatTomlDouble(velocity.times[k]) << ", "
-          << formatTomlDouble(velocity.values[k].x) << ", " << formatTomlDouble(velocity.values[k].y)
-          << "]";
-    out << "]   # [t (s), vx, vy (m/s)]\n";
-    out << "omega = [";
-    for (std::size_t k = 0; k < angularVelocity.times.size(); ++k)
-      out << (k ? ", " : "") << "[" << formatTomlDouble(angularVelocity.times[k]) << ", "
-          << formatTomlDouble(angularVelocity.values[k]) << "]";
-    out << "]   # [t (s), omega (rad/s)]\n";
+  out << "interpolation = \"" << (velocity.linear ? "linear" : "constant") << "\"\n";
+  out << "velocity = [";
+  for (std::size_t k = 0; k < velocity.times.size(); ++k)
+    out << (k ? ", " : "") << "[" << formatTomlDouble(velocity.times[k]) << ", "
+        << formatTomlDouble(velocity.values[k].x) << ", " << formatTomlDouble(velocity.values[k].y) << "]";
+  out << "]   # [t (s), vx, vy (m/s)]\n";
+  out << "omega = [";
+  for (std::size_t k = 0; k < angularVelocity.times.size(); ++k)
+    out << (k ? ", " : "") << "[" << formatTomlDouble(angularVelocity.times[k]) << ", "
+        << formatTomlDouble(angularVelocity.values[k]) << "]";
+  out << "]   # [t (s), omega (rad/s)]\n";
   return out.str();
 }
 
 /// The [[stage]] list and the [[record]] tables of a staged scene.
 std::string protocolText(const SceneConfig& c) {
   std::ostringstream out;
-  const auto material = [&](std::uint32_t m) { return "material = " + tomlBasicString(c.materials[m].name) + "\n"; };
+  const auto material = [&](std::uint32_t m) {
+    return "material = " + tomlBasicString(c.materials[m].name) + "\n";
+  };
   for (const ProtocolStage& stage : c.protocol.stages) {
     out << "\n[[stage]]\nkind = " << tomlBasicString(stageKindName(stage)) << "\n";
-    if (const auto* d = std::get_if<DepositStage>(&stage)) out << depositStageKeys().write(*d) << material(d->material);
-    if (const auto* l = std::get_if<LevelAndPlaceStage>(&stage)) out << levelStageKeys().write(*l) << material(l->material);
+    if (const auto* d = std::get_if<DepositStage>(&stage))
+      out << depositStageKeys().write(*d) << material(d->material);
+    if (const auto* l = std::get_if<LevelAndPlaceStage>(&stage))
+      out << levelStageKeys().write(*l) << material(l->material);
     if (const auto* f = std::get_if<SetFrictionStage>(&stage)) out << frictionStageKeys().write(*f);
     if (const auto* h = std::get_if<HoldStage>(&stage)) out << holdStageKeys().write(*h);
     if (const auto* d = std::get_if<DriveStage>(&stage)) {
@@ -1011,10 +1011,12 @@ std::string protocolText(const SceneConfig& c) {
   }
   if (c.protocol.bodyRecords)
     out << "\n[[record]]   # pullout.csv and boxes.csv: the force on one driven body in one drive stage\n"
-        << "kind = \"body\"\n" << bodyRecordKeys().write(*c.protocol.bodyRecords);
+        << "kind = \"body\"\n"
+        << bodyRecordKeys().write(*c.protocol.bodyRecords);
   if (c.protocol.bedReport)
     out << "\n[[record]]   # the bed report at the end of the deposits\n"
-        << "kind = \"bed\"\n" << bedRecordKeys().write(*c.protocol.bedReport);
+        << "kind = \"bed\"\n"
+        << bedRecordKeys().write(*c.protocol.bedReport);
   return out.str();
 }
 
@@ -1127,12 +1129,12 @@ std::string writeScene(const SceneConfig& c) {
   out << "\n[output]\n" << sceneKeys().write(c, "output.");
   for (const SceneMaterial& m : c.materials) out << "\n[[material]]\n" << materialKeys().write(m);
   out << "\n[[contact]]   # the default of every pair of materials\n"
-      << contactKeys().write(c.defaultContact);
+      << contactLawKeys().write(c.defaultContact);
   for (const SceneContactPair& p : c.contactPairs) {
     out << "\n[[contact]]\n";
     out << "materials = [" << tomlBasicString(c.materials[p.materialA].name) << ", "
         << tomlBasicString(c.materials[p.materialB].name) << "]\n";
-    out << contactKeys().write(p.params);
+    out << contactLawKeys().write(p.params);
   }
   for (const SceneGrain& g : c.grains) {
     out << "\n[[grain]]\n";
@@ -1163,7 +1165,8 @@ std::string writeScene(const SceneConfig& c) {
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
   }
   out << protocolText(c);
-  if (c.protocol.bodyRecords) out << "\n[analysis]   # how the body records are measured\n" << sceneKeys().write(c, "analysis.");
+  if (c.protocol.bodyRecords)
+    out << "\n[analysis]   # how the body records are measured\n" << sceneKeys().write(c, "analysis.");
   return out.str();
 }
 

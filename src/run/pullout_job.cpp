@@ -124,12 +124,12 @@ bool PulloutJob::begin(RunDirectory& dir) {
   const std::filesystem::path figuresFolder = dir.root() / "figures";
   if (figures_.step)
     measurements.setFieldStepHook([this, figuresFolder](const World& world, std::uint32_t plate,
-                                                          const PulloutMeasurements::FieldStep& step) {
+                                                        const PulloutMeasurements::FieldStep& step) {
       figures_.step(world, plate, config_, step, run_.rotationReference(), figuresFolder);
     });
   if (figures_.pullStart)
     measurements.setPullStartHook([this, figuresFolder](const World& world, std::uint32_t plate,
-                                                          const PulloutMeasurements::FieldStep& step) {
+                                                        const PulloutMeasurements::FieldStep& step) {
       figures_.pullStart(world, plate, config_, step, figuresFolder);
     });
   run_.setRecordObserver(tables_->observer());
@@ -180,9 +180,7 @@ std::vector<std::string> PulloutJob::heldAdvice(const RunDirectory& dir) const {
           "  to pull it anyway:  polydem resume " + root + " --set deposition.allow_unsettled=true"};
 }
 
-void PulloutJob::writeTables(RunDirectory& dir) {
-  tables_->write(dir, run_.records());
-}
+void PulloutJob::writeTables(RunDirectory& dir) { tables_->write(dir, run_.records()); }
 
 void PulloutJob::writeSnapshots(RunDirectory& dir) {
   // Besides the periodic ones: the pull's first state (dh = 0) and its last.

@@ -8,9 +8,9 @@
 
 #include "analysis/force_curve.hpp"
 #include "io/pullout_measurements.hpp"
-#include "run/record_tables.hpp"
 #include "io/run_directory.hpp"
 #include "run/experiment.hpp"
+#include "run/record_tables.hpp"
 #include "run/runner.hpp"
 #include "scenario/pullout.hpp"
 

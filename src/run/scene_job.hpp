@@ -4,8 +4,8 @@
 
 #include "io/run_directory.hpp"
 #include "io/scene_output.hpp"
-#include "run/record_tables.hpp"
 #include "run/experiment.hpp"
+#include "run/record_tables.hpp"
 #include "scenario/scene.hpp"
 
 #include <filesystem>
@@ -59,8 +59,8 @@ class SceneJob : public Experiment {
   Scene scene_;
   SceneOutputs outputs_;
   int threads_;
-  bool fresh_;                     ///< a new run: a first checkpoint before any step
-  bool clockJustStarted_ = false;  ///< the last chunk ended the deposits: the scene's clock is at 0
+  bool fresh_;                           ///< a new run: a first checkpoint before any step
+  bool clockJustStarted_ = false;        ///< the last chunk ended the deposits: the scene's clock is at 0
   std::optional<RecordTables> records_;  ///< pullout.csv and boxes.csv of a protocol with body records
 };
 

@@ -96,13 +96,13 @@ BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpConte
     blowUp.changeableOnResume = false;
     return blowUp;
   }
-  const double bound = stableTimeStep(lightest, config.contact.youngModulus);
+  const double bound = stableTimeStep(lightest, config.contact.normal.youngModulus);
   blowUp.setting = "time.dt";
   blowUp.settingValue = settingNumber(config.time.dt);
-  blowUp.reason =
-      "the time step is too large for contact.youngs_modulus = " + number(config.contact.youngModulus) +
-      " N/m: dt is " + number(config.time.dt / bound) + " x sqrt(m_min / Y) = " + number(bound) +
-      " s for the lightest grain (m_min = " + number(lightest) + " kg)";
+  blowUp.reason = "the time step is too large for contact.youngs_modulus = " +
+                  number(config.contact.normal.youngModulus) + " N/m: dt is " +
+                  number(config.time.dt / bound) + " x sqrt(m_min / Y) = " + number(bound) +
+                  " s for the lightest grain (m_min = " + number(lightest) + " kg)";
   blowUp.suggestedValue = number(0.5 * config.time.dt);
   return blowUp;
 }

@@ -71,7 +71,7 @@ RunConfig scaledDefault() {
 RunConfig tiny() {
   RunConfig c;
   c.run.preset = "tiny";
-  c.contact.youngModulus = 1e8;
+  c.contact.normal.youngModulus = 1e8;
   c.time.dt = 5e-6;
   c.broadphase.skin = 1e-3;
   c.box.width = 0.12;

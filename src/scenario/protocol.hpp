@@ -50,8 +50,8 @@ struct DepositStage {
   std::int64_t seed = 1;
   std::int64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
   GrainShapeSettings shape;
-  double left = 0.0;   ///< m
-  double right = 0.1;  ///< m
+  double left = 0.0;    ///< m
+  double right = 0.1;   ///< m
   double bottom = 0.0;  ///< m, lower edge of the first row (unless onTopOfDriven >= 0)
   /// >= 0: the rows start `gap` above the top of this driven body (index in the run's
   /// driven bodies: the scene's, then those placed by level_and_place).

@@ -11,7 +11,7 @@
 namespace polydem {
 namespace {
 
-constexpr double kRowGap = 1e-4;  // clearance between loose grains (m)
+constexpr double kRowGap = 1e-4;   // clearance between loose grains (m)
 constexpr double kGravity = 9.81;  // m/s^2, downwards
 
 // The protocol's stages, in order (pulloutScenario).
@@ -53,13 +53,9 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   scene.gravity = {0.0, -kGravity};
   scene.skin = c.broadphase.skin;
   scene.maxOverlapFraction = c.health.maxOverlapFraction;
-  scene.materials = {{"grains", c.grains.density}};
-  ContactParams& contact = scene.defaultContact;
-  contact.normal.youngModulus = c.contact.youngModulus;
-  contact.normal.damping = c.contact.damping;
-  contact.tangential.friction = c.deposition.friction;
-  contact.tangential.stiffnessRatio = c.contact.tangentialStiffnessRatio;
-  contact.tangential.tangentialDamping = c.contact.tangentialDamping;
+  scene.materials = {{"default", c.grains.density}};  // the material of every body that names none
+  scene.defaultContact = c.contact;
+  scene.defaultContact.tangential.friction = c.deposition.friction;
   // Left, bottom and right walls around [0, width] x [0, height] (as packing's addBox).
   const double w = c.box.width, h = c.box.height, t = c.box.wallThickness;
   scene.walls = {{rectangle({-t, -t}, {0.0, h}), 0, "wall[left]"},
@@ -97,10 +93,11 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   s.protocol.stages = {below,
                        LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0},
                        above,
-                       SetFrictionStage{c.contact.mu},
+                       SetFrictionStage{c.contact.tangential.friction},
                        HoldStage{c.deposition.relaxTime},
                        pull};
-  s.protocol.bodyRecords = BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
+  s.protocol.bodyRecords =
+      BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
   s.protocol.bedReport = BedReportSchedule{0.0, w, columnWidth, kPlate};
   return s;
 }
@@ -182,7 +179,8 @@ double Pullout::pullTime() const {
 
 double Pullout::progress() const {
   // Expected steps: each deposition stage a quarter of its limit, relax, pull.
-  const double settle = 0.25 * static_cast<double>(stepsFor(config_.deposition.maxSettleTime, config_.time.dt));
+  const double settle =
+      0.25 * static_cast<double>(stepsFor(config_.deposition.maxSettleTime, config_.time.dt));
   const double relax = static_cast<double>(stepsFor(config_.deposition.relaxTime, config_.time.dt));
   const double pull = static_cast<double>(stepsFor(config_.pull.duration, config_.time.dt));
   const double total = 2.0 * settle + relax + pull;
@@ -212,8 +210,8 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
   const PulloutScenario s = pulloutScenario(config);
   Pullout run(config, ScenarioRun::deserialize(s.scene, s.protocol, data, size, threads));
   const std::size_t stage = run.run_.stageIndex();
-  if (stage != kDepositBelowStage && stage != kDepositAboveStage && stage != kRelaxStage && stage != kPullStage &&
-      stage != s.protocol.stages.size())
+  if (stage != kDepositBelowStage && stage != kDepositAboveStage && stage != kRelaxStage &&
+      stage != kPullStage && stage != s.protocol.stages.size())
     throw FormatError("the checkpoint rests in an instant stage of the pullout");
   return run;
 }
@@ -228,8 +226,9 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
   h.add(c.grains.radiusSpread), h.add(c.grains.density),
       h.add(static_cast<std::uint32_t>(grainShapeOf(c.grains).rule));
-  h.add(c.contact.youngModulus), h.add(c.contact.damping), h.add(c.contact.tangentialStiffnessRatio);
-  h.add(c.contact.tangentialDamping), h.add(c.time.dt), h.add(c.broadphase.skin);
+  h.add(c.contact.normal.youngModulus), h.add(c.contact.normal.damping),
+      h.add(c.contact.tangential.stiffnessRatio);
+  h.add(c.contact.tangential.tangentialDamping), h.add(c.time.dt), h.add(c.broadphase.skin);
   h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
   h.add(c.plate.width), h.add(c.plate.thickness);
   h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);

@@ -71,7 +71,9 @@ class Pullout {
   /// Steps done in the current stage (for progress estimates).
   long stageStepCount() const { return run_.stageSteps(); }
   double pullDisplacement() const;  ///< dh now (m); 0 before the pull
-  double plateStartHeight() const { return run_.recordStartHeight(); }  ///< plate centre's y (m) when the pull started
+  double plateStartHeight() const {
+    return run_.recordStartHeight();
+  }  ///< plate centre's y (m) when the pull started
   /// Time since the pull started (s), on the clock of the records; NaN before the pull.
   double pullTime() const;
   /// World time (s) at which the pull started; NaN before the pull.

@@ -6,6 +6,7 @@
 // (SPEC.md section 2) except where a field says otherwise.
 #pragma once
 
+#include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
 #include "scenario/time_step.hpp"
 
@@ -25,13 +26,10 @@ struct GrainConfig : GrainShapeSettings {
   double density = 5000.0;  ///< rho (kg/m^2)
 };
 
-struct ContactConfig {
-  double youngModulus = 1e9;                  ///< Y (N/m)
-  double damping = 0.5;                       ///< gamma (dimensionless)
-  double mu = 0.5;                            ///< friction coefficient during the pullout
-  double tangentialStiffnessRatio = 2.0 / 7;  ///< k_t / Y
-  double tangentialDamping = 0.25;            ///< c_t in F_T = S - c_t sqrt(k_t m_t) v_t
-};
+/// The contact law's parameters, in the engine's own struct (the same vocabulary as a
+/// scene's [[contact]]): contact.mu is `tangential.friction`, the friction of the pull;
+/// deposition.friction replaces it while the bed is deposited.
+using ContactConfig = ContactParams;
 
 struct TimeConfig {
   double dt = 2.5e-6;  ///< time step (s)

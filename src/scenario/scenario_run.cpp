@@ -77,7 +77,8 @@ SurfaceProfile surfaceProfile(const World& world, double left, double right, dou
     double& columnTop =
         profile.columnTop[static_cast<std::size_t>(surfaceColumn(b.position.x, left, width, columns))];
     columnTop = std::max(columnTop, top);
-    if (profile.topOfTag.size() <= tag) profile.topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
+    if (profile.topOfTag.size() <= tag)
+      profile.topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
     profile.topOfTag[tag] = top;
   }
   return profile;
@@ -175,8 +176,10 @@ void ScenarioRun::beginDeposit(const DepositStage& d) {
   fill.bottom = bottom;
   fill.left = d.left;
   fill.firstIndex = static_cast<std::uint64_t>(d.firstIndex);
-  depositFirstTags_.push_back(static_cast<std::uint32_t>(world_.bodyCount()));
-  for (std::uint32_t tag : addGrainsInRows(world_, d.right - d.left, fill)) world_.setMaterial(tag, d.material);
+  const std::vector<std::uint32_t> tags = addGrainsInRows(world_, d.right - d.left, fill);
+  for (std::uint32_t tag : tags) world_.setMaterial(tag, d.material);
+  // Tags are never reused, so a deposit's grains are the tags from its first on, up to the next's.
+  depositFirstTags_.push_back(tags.empty() ? std::numeric_limits<std::uint32_t>::max() : tags.front());
   log_.push_back(format("deposit %.0f: dropped %.0f grains in rows from %g m up (friction %g)",
                         static_cast<double>(depositOrdinal()), static_cast<double>(d.grains), bottom,
                         world_.contactParams(d.material, d.material).tangential.friction));
@@ -197,9 +200,10 @@ void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
       rectangle({centre - halfWidth, level}, {centre + halfWidth, level + stage.thickness}), {0.0, 0.0}));
   world_.setMaterial(drivenTags_.back(), stage.material);
   placedSizes_.push_back({stage.width, stage.thickness});
-  log_.push_back(format("level_and_place: levelled the surface at %.4g m (removed %.0f grains), a %g m wide "
-                        "body laid on it",
-                        level, static_cast<double>(removed), stage.width));
+  log_.push_back(
+      format("level_and_place: levelled the surface at %.4g m (removed %.0f grains), a %g m wide "
+             "body laid on it",
+             level, static_cast<double>(removed), stage.width));
 }
 
 void ScenarioRun::beginDrive(const DriveStage& drive) {
@@ -257,7 +261,8 @@ long ScenarioRun::settleLimitSteps() const {
 int ScenarioRun::depositOrdinal() const {
   if (done() || !std::holds_alternative<DepositStage>(protocol_.stages[stage_])) return -1;
   int ordinal = 0;
-  for (std::size_t k = 0; k < stage_; ++k) ordinal += std::holds_alternative<DepositStage>(protocol_.stages[k]);
+  for (std::size_t k = 0; k < stage_; ++k)
+    ordinal += std::holds_alternative<DepositStage>(protocol_.stages[k]);
   return ordinal;
 }
 
@@ -328,7 +333,8 @@ void ScenarioRun::advance(long maxSteps) {
     if (isRecordedStage() && stageSteps() == next) record();
     if (stageSteps() >= total) {
       if (drive != nullptr && drive->restAtEnd)
-        for (const DrivenMotion& m : drive->motions) world_.setDrivenVelocity(drivenTags_[m.driven], {0.0, 0.0});
+        for (const DrivenMotion& m : drive->motions)
+          world_.setDrivenVelocity(drivenTags_[m.driven], {0.0, 0.0});
       std::string line = stageKindName(stage);
       line.append(format(": done after %.6g s; kinetic energy %.3g J per grain",
                          static_cast<double>(total) * scene_.dt, kineticEnergyPerGrain(world_)));
@@ -347,9 +353,10 @@ void ScenarioRun::finishDeposit(bool settled, double measure) {
     return;
   }
   const char* unit = measureUnit(deposit.measure);
-  std::string line = settled ? format("deposit: settled after %.4g s: kinetic energy %.3g", seconds, measure)
-                             : format("deposit: NOT settled after %.4g s (max_settle_time): kinetic energy %.3g",
-                                      seconds, measure);
+  std::string line = settled
+                         ? format("deposit: settled after %.4g s: kinetic energy %.3g", seconds, measure)
+                         : format("deposit: NOT settled after %.4g s (max_settle_time): kinetic energy %.3g",
+                                  seconds, measure);
   line.append(unit);
   line.append(settled ? format(" < %.3g", deposit.settleThreshold)
                       : format(", criterion %.3g; going on (allow_unsettled)", deposit.settleThreshold));
@@ -373,7 +380,8 @@ void ScenarioRun::finishDeposit(bool settled, double measure) {
 void ScenarioRun::measureBed() {
   const BedReportSchedule& where = *protocol_.bedReport;
   // The mean over the surface profile's columns is the surface height.
-  const std::vector<double> columnTop = surfaceProfile(world_, where.left, where.right, where.columnWidth).columnTop;
+  const std::vector<double> columnTop =
+      surfaceProfile(world_, where.left, where.right, where.columnWidth).columnTop;
   double area = 0.0;
   double highest = 0.0;
   std::int64_t grains = 0;
@@ -403,9 +411,10 @@ void ScenarioRun::measureBed() {
   bed_.highestGrainCentre = highest;
   log_.push_back(format("deposit: bed of %.0f grains, %.4g m high (mean surface), packing fraction %.4g",
                         static_cast<double>(bed_.grains), bed_.bedHeight, bed_.packingFraction));
-  log_.push_back(format("deposit: buried body's centre at %.4g m: %.4g m below the mean surface, at %.4g %% "
-                        "of the bed height (highest grain centre at %.4g m)",
-                        buriedY, bed_.plateDepth, 100.0 * bed_.plateHeightFraction, bed_.highestGrainCentre));
+  log_.push_back(
+      format("deposit: buried body's centre at %.4g m: %.4g m below the mean surface, at %.4g %% "
+             "of the bed height (highest grain centre at %.4g m)",
+             buriedY, bed_.plateDepth, 100.0 * bed_.plateHeightFraction, bed_.highestGrainCentre));
 }
 
 void ScenarioRun::record() {
@@ -525,11 +534,13 @@ void checkFields(const StateFields& f) {
   const StateHeader& h = f.header;
   if (!std::isfinite(h.wallSeconds) || h.wallSeconds < 0.0 || !std::isfinite(h.recordStartY))
     throw FormatError("invalid run clock or record start in the checkpoint");
-  if (f.bed.settledBelow > 1 || f.bed.settledAbove > 1) throw FormatError("invalid settle flag in the checkpoint");
+  if (f.bed.settledBelow > 1 || f.bed.settledAbove > 1)
+    throw FormatError("invalid settle flag in the checkpoint");
   for (double v : {f.bed.bedHeight, f.bed.plateDepth, f.bed.plateHeightFraction, f.bed.packingFraction,
                    f.bed.highestGrainCentre, f.bed.settleSecondsBelow, f.bed.settleSecondsAbove,
                    f.bed.energyRatioBelow, f.bed.energyRatioAbove})
-    if (!std::isfinite(v)) throw FormatError("the bed report of the checkpoint holds a value that is not finite");
+    if (!std::isfinite(v))
+      throw FormatError("the bed report of the checkpoint holds a value that is not finite");
   for (const PulloutRecord& record : f.records)  // the cone angle is NaN where it was not measurable
     if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
         !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg) ||
@@ -538,7 +549,8 @@ void checkFields(const StateFields& f) {
   for (const Vec2& size : f.placedSizes)
     if (!(size.x > 0.0) || !(size.y > 0.0) || !std::isfinite(size.x) || !std::isfinite(size.y))
       throw FormatError("a placed body of the checkpoint has no size");
-  if (!f.reference.wellFormed()) throw FormatError("the rotation reference of the checkpoint is inconsistent");
+  if (!f.reference.wellFormed())
+    throw FormatError("the rotation reference of the checkpoint is inconsistent");
   // Records, their start time and the rotation reference begin together.
   const bool started = !f.records.empty();
   if (started ? !std::isfinite(h.recordStartTime) : !std::isnan(h.recordStartTime) || !f.reference.empty())

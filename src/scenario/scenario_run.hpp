@@ -80,7 +80,7 @@ using RecordObserver = std::function<void(const World& world, std::uint32_t tag,
 
 /// A driven body's prescribed motion at one instant.
 struct DrivenVelocity {
-  Vec2 velocity;          ///< m/s
+  Vec2 velocity;         ///< m/s
   double angular = 0.0;  ///< rad/s
 };
 

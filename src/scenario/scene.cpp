@@ -43,8 +43,8 @@ Protocol sceneProtocol(const SceneConfig& config) {
   DriveStage drive;
   drive.duration = config.duration;
   for (std::size_t k = 0; k < config.driven.size(); ++k)
-    drive.motions.push_back({static_cast<std::uint32_t>(k), config.driven[k].velocity,
-                             config.driven[k].angularVelocity});
+    drive.motions.push_back(
+        {static_cast<std::uint32_t>(k), config.driven[k].velocity, config.driven[k].angularVelocity});
   protocol.stages.emplace_back(drive);
   return protocol;
 }
@@ -53,7 +53,7 @@ RunConfig bodyRecordSettings(const SceneConfig& config) {
   RunConfig settings;
   const Protocol& protocol = config.protocol;
   settings.analysis = config.analysis;
-  settings.contact.mu = config.defaultContact.tangential.friction;
+  settings.contact.tangential.friction = config.defaultContact.tangential.friction;
   if (!protocol.bodyRecords) return settings;
   const BodyRecordSchedule& records = *protocol.bodyRecords;
   std::size_t placed = config.driven.size();
@@ -71,7 +71,8 @@ RunConfig bodyRecordSettings(const SceneConfig& config) {
         settings.plate.thickness = l->thickness;
       }
     }
-    if (const auto* f = std::get_if<SetFrictionStage>(&stage)) settings.contact.mu = f->friction;
+    if (const auto* f = std::get_if<SetFrictionStage>(&stage))
+      settings.contact.tangential.friction = f->friction;
     if (const auto* v = std::get_if<DriveStage>(&stage); v != nullptr && k == records.stage)
       for (const DrivenMotion& m : v->motions)
         if (m.driven == records.driven) settings.plate.velocity = m.velocity.at(0.0).y;
@@ -94,9 +95,12 @@ double Scene::progress() const {
   std::vector<double> expected;
   for (const ProtocolStage& s : stages) {
     double steps = 0.0;
-    if (const auto* d = std::get_if<DepositStage>(&s)) steps = 0.25 * static_cast<double>(stepsFor(d->maxSettleTime, config_.dt));
-    if (const auto* h = std::get_if<HoldStage>(&s)) steps = static_cast<double>(stepsFor(h->duration, config_.dt));
-    if (const auto* v = std::get_if<DriveStage>(&s)) steps = static_cast<double>(stepsFor(v->duration, config_.dt));
+    if (const auto* d = std::get_if<DepositStage>(&s))
+      steps = 0.25 * static_cast<double>(stepsFor(d->maxSettleTime, config_.dt));
+    if (const auto* h = std::get_if<HoldStage>(&s))
+      steps = static_cast<double>(stepsFor(h->duration, config_.dt));
+    if (const auto* v = std::get_if<DriveStage>(&s))
+      steps = static_cast<double>(stepsFor(v->duration, config_.dt));
     expected.push_back(steps);
   }
   double total = 0.0;

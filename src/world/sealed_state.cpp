@@ -15,8 +15,10 @@ struct KnownKind {
 constexpr KnownKind kKnownKinds[] = {
     {{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, "a world state (a snapshot state-*.pdw)"},
     {{'P', 'O', 'L', 'Y', 'R', 'U', 'N', 'S'}, "a run checkpoint"},
-    {{'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'}, "a pullout checkpoint of an older polydem, which this one no longer reads"},
-    {{'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'}, "a scene checkpoint of an older polydem, which this one no longer reads"},
+    {{'P', 'O', 'L', 'Y', 'P', 'U', 'L', 'L'},
+     "a pullout checkpoint of an older polydem, which this one no longer reads"},
+    {{'P', 'O', 'L', 'Y', 'S', 'C', 'E', 'N'},
+     "a scene checkpoint of an older polydem, which this one no longer reads"},
     {{'P', 'O', 'L', 'Y', 'B', 'E', 'D', 'S'}, "a cached test bed"},
 };
 

@@ -82,9 +82,10 @@ TEST_P(PresetRoundTrip, ParseOfWriteReproducesThePresetExactly) {
     EXPECT_EQ(writeConfig(parsed), written);
     EXPECT_EQ(parsed.run.preset, original.run.preset);
     EXPECT_EQ(parsed.run.seed, original.run.seed);
-    EXPECT_EQ(bits(parsed.contact.mu), bits(original.contact.mu));
-    EXPECT_EQ(bits(parsed.contact.youngModulus), bits(original.contact.youngModulus));
-    EXPECT_EQ(bits(parsed.contact.tangentialStiffnessRatio), bits(original.contact.tangentialStiffnessRatio));
+    EXPECT_EQ(bits(parsed.contact.tangential.friction), bits(original.contact.tangential.friction));
+    EXPECT_EQ(bits(parsed.contact.normal.youngModulus), bits(original.contact.normal.youngModulus));
+    EXPECT_EQ(bits(parsed.contact.tangential.stiffnessRatio),
+              bits(original.contact.tangential.stiffnessRatio));
     EXPECT_EQ(bits(parsed.time.dt), bits(original.time.dt));
     EXPECT_EQ(bits(parsed.box.width), bits(original.box.width));
     EXPECT_EQ(bits(parsed.plate.velocity), bits(original.plate.velocity));
@@ -119,21 +120,21 @@ TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
 
 TEST(RoundTrip, AwkwardDoublesSurviveExactly) {
   RunConfig c = preset("tiny");
-  c.contact.mu = 0.1 + 0.2;  // 0.30000000000000004
-  c.contact.damping = 1.0 / 3.0;
+  c.contact.tangential.friction = 0.1 + 0.2;  // 0.30000000000000004
+  c.contact.normal.damping = 1.0 / 3.0;
   c.plate.velocity = -0.0;    // sign of zero is kept
   c.grains.density = 5e-324;  // smallest subnormal
   c.box.wallThickness = 1e300;
-  c.contact.youngModulus = 123456789.0;  // integral value, must stay a TOML float
+  c.contact.normal.youngModulus = 123456789.0;  // integral value, must stay a TOML float
   c.deposition.relaxTime = 0.0;
   c.run.seed = std::numeric_limits<std::int64_t>::max();
   const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
-  EXPECT_EQ(bits(parsed.contact.mu), bits(c.contact.mu));
-  EXPECT_EQ(bits(parsed.contact.damping), bits(c.contact.damping));
+  EXPECT_EQ(bits(parsed.contact.tangential.friction), bits(c.contact.tangential.friction));
+  EXPECT_EQ(bits(parsed.contact.normal.damping), bits(c.contact.normal.damping));
   EXPECT_EQ(bits(parsed.plate.velocity), bits(-0.0));
   EXPECT_EQ(bits(parsed.grains.density), bits(c.grains.density));
   EXPECT_EQ(bits(parsed.box.wallThickness), bits(c.box.wallThickness));
-  EXPECT_EQ(bits(parsed.contact.youngModulus), bits(c.contact.youngModulus));
+  EXPECT_EQ(bits(parsed.contact.normal.youngModulus), bits(c.contact.normal.youngModulus));
   EXPECT_EQ(bits(parsed.deposition.relaxTime), bits(0.0));
   EXPECT_EQ(parsed.run.seed, c.run.seed);
   EXPECT_EQ(writeConfig(parsed), writeConfig(c));
@@ -150,9 +151,9 @@ TEST(RoundTrip, NumbersAreWrittenInTheirShortestExactForm) {
   for (std::size_t i = 0; i < std::size(values); ++i) {
     EXPECT_EQ(formatTomlDouble(values[i]), shortest[i]) << i;
     RunConfig c = preset("tiny");
-    c.contact.damping = values[i];
+    c.contact.normal.damping = values[i];
     const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
-    EXPECT_EQ(bits(parsed.contact.damping), bits(values[i])) << shortest[i];
+    EXPECT_EQ(bits(parsed.contact.normal.damping), bits(values[i])) << shortest[i];
   }
 }
 
@@ -217,12 +218,12 @@ TEST(RoundTrip, AbsentKeysKeepTheBase) {
   const RunConfig tiny = preset("tiny");
   const RunConfig parsed = parseConfig("[contact]\nmu = 0.25\n", "job.toml", tiny);
   RunConfig expected = tiny;
-  expected.contact.mu = 0.25;
+  expected.contact.tangential.friction = 0.25;
   EXPECT_EQ(writeConfig(parsed), writeConfig(expected));
   EXPECT_EQ(writeConfig(parseConfig("", "empty.toml", tiny)), writeConfig(tiny));
   // Dotted keys and integers for floats are ordinary TOML.
   const RunConfig dotted = parseConfig("contact.mu = 1\ntime.dt = 2e-6\n", "job.toml", tiny);
-  EXPECT_EQ(dotted.contact.mu, 1.0);
+  EXPECT_EQ(dotted.contact.tangential.friction, 1.0);
   EXPECT_EQ(dotted.time.dt, 2e-6);
 }
 
@@ -330,31 +331,31 @@ TEST(BrokenToml, VariousSyntaxErrors) {
 
 TEST(OutOfRange, FrictionBelowZero) {
   RunConfig c = preset("tiny");
-  c.contact.mu = -0.1;
+  c.contact.tangential.friction = -0.1;
   const std::string message = validateError(c);
   EXPECT_CONTAINS(message, "'contact.mu'");
   EXPECT_CONTAINS(message, "out of range");
-  c.contact.mu = 0.0;  // the boundary is allowed
+  c.contact.tangential.friction = 0.0;  // the boundary is allowed
   EXPECT_NO_THROW(validateConfig(c));
 }
 
 TEST(OutOfRange, YoungsModulusMustBePositive) {
   RunConfig c = preset("tiny");
-  c.contact.youngModulus = 0.0;
+  c.contact.normal.youngModulus = 0.0;
   EXPECT_CONTAINS(validateError(c), "'contact.youngs_modulus'");
-  c.contact.youngModulus = -1e8;
+  c.contact.normal.youngModulus = -1e8;
   EXPECT_CONTAINS(validateError(c), "'contact.youngs_modulus'");
 }
 
 TEST(OutOfRange, DampingBelowZero) {
   RunConfig c = preset("tiny");
-  c.contact.damping = -0.01;
+  c.contact.normal.damping = -0.01;
   EXPECT_CONTAINS(validateError(c), "'contact.damping'");
 }
 
 TEST(OutOfRange, NotFiniteValues) {
   RunConfig c = preset("tiny");
-  c.contact.mu = std::numeric_limits<double>::quiet_NaN();
+  c.contact.tangential.friction = std::numeric_limits<double>::quiet_NaN();
   EXPECT_CONTAINS(validateError(c), "'contact.mu'");
   c = preset("tiny");
   c.pull.duration = std::numeric_limits<double>::infinity();
@@ -440,7 +441,7 @@ TEST(OutOfRange, TimeStepAboveTheStableBound) {
   // The bound is sqrt(m_min / Y) with the m_min and Y the message quotes.
   ASSERT_TRUE(std::regex_search(message, match, std::regex(R"(m_min = ([0-9.eE+-]+) kg)"))) << message;
   const double lightest = std::strtod(match[1].str().c_str(), nullptr);
-  EXPECT_NEAR(bound, std::sqrt(lightest / c.contact.youngModulus), 1e-12 * bound);
+  EXPECT_NEAR(bound, std::sqrt(lightest / c.contact.normal.youngModulus), 1e-12 * bound);
   // The tiny preset's step is well inside the bound, and the bound is where it says.
   EXPECT_LT(preset("tiny").time.dt, bound);
   c.time.dt = bound * (1 - 1e-9);
@@ -449,7 +450,7 @@ TEST(OutOfRange, TimeStepAboveTheStableBound) {
   EXPECT_CONTAINS(validateError(c), "stable bound");
   // Stiffer contacts lower the bound.
   RunConfig stiff = preset("tiny");
-  stiff.contact.youngModulus = 1e12;
+  stiff.contact.normal.youngModulus = 1e12;
   EXPECT_CONTAINS(validateError(stiff), "stable bound");
 }
 
@@ -459,15 +460,15 @@ TEST(OutOfRange, TimeStepAboveTheStableBound) {
 TEST(Override, SetsTheValue) {
   RunConfig c = preset("tiny");
   applyOverride(c, "contact.mu=0.25");
-  EXPECT_EQ(c.contact.mu, 0.25);
+  EXPECT_EQ(c.contact.tangential.friction, 0.25);
   applyOverride(c, "  contact.mu =  0.125 ");
-  EXPECT_EQ(c.contact.mu, 0.125);
+  EXPECT_EQ(c.contact.tangential.friction, 0.125);
   applyOverride(c, "deposition.grains_above=17");
   EXPECT_EQ(c.deposition.grainsAbove, 17);
   applyOverride(c, "time.dt=4e-6");
   EXPECT_EQ(c.time.dt, 4e-6);
   applyOverride(c, "contact.mu=1");  // an integer for a float
-  EXPECT_EQ(c.contact.mu, 1.0);
+  EXPECT_EQ(c.contact.tangential.friction, 1.0);
 }
 
 TEST(Override, OnlyTheNamedKeyChanges) {
@@ -475,7 +476,7 @@ TEST(Override, OnlyTheNamedKeyChanges) {
   RunConfig c = tiny;
   applyOverride(c, "contact.mu=0.25");
   RunConfig expected = tiny;
-  expected.contact.mu = 0.25;
+  expected.contact.tangential.friction = 0.25;
   EXPECT_EQ(writeConfig(c), writeConfig(expected));
 }
 
@@ -484,7 +485,7 @@ TEST(Override, MissingEqualsIsAnError) {
   const std::string message = configErrorOf([&] { applyOverride(c, "contact.mu"); });
   EXPECT_CONTAINS(message, "contact.mu");
   EXPECT_CONTAINS(message, "key=value");
-  EXPECT_EQ(c.contact.mu, preset("tiny").contact.mu);
+  EXPECT_EQ(c.contact.tangential.friction, preset("tiny").contact.tangential.friction);
 }
 
 TEST(Override, UnknownKeyIsAnErrorWithSuggestion) {
@@ -559,7 +560,7 @@ TEST_F(ConfigFile, DirectoryIsNotAConfigurationFile) {
 TEST_F(ConfigFile, LoadsAndReportsErrorsWithThePath) {
   const auto good = write("good.toml", "[run]\npreset = \"tiny\"\n\n[contact]\nmu = 0.3\n");
   const RunConfig c = loadConfigFile(good.string(), preset("tiny"));
-  EXPECT_EQ(c.contact.mu, 0.3);
+  EXPECT_EQ(c.contact.tangential.friction, 0.3);
   const auto bad = write("bad.toml", "[run]\npreset = \"tiny\"\n\n[contact]\nmue = 0.3\n");
   const std::string message = configErrorOf([&] { loadConfigFile(bad.string(), preset("tiny")); });
   EXPECT_CONTAINS(message, bad.string() + ":5:");

@@ -3,6 +3,8 @@
 // same world bit for bit.
 #include "io/config_toml.hpp"
 #include "io/scene_toml.hpp"
+#include "scenario/presets.hpp"
+#include "scenario/pullout.hpp"
 #include "scenario/scene.hpp"
 #include "scenario/time_step.hpp"
 
@@ -385,6 +387,55 @@ TEST(SceneToml, StableTimeStepIsThePulloutsBound) {
             std::string::npos)
       << message;
   EXPECT_NE(message.find("grain[0], m_min = "), std::string::npos) << message;
+}
+
+TEST(SceneToml, ThePulloutAsASceneFileIsAFixedPointWithItsProtocol) {
+  const RunConfig tiny = *presetConfig("tiny");
+  const std::string text = writeScene(pulloutAsScene(tiny));
+  const SceneConfig parsed = parseScene(text, "tiny.toml", ".");
+  EXPECT_EQ(writeScene(parsed), text);
+  const Protocol expected = pulloutScenario(tiny).protocol;
+  ASSERT_EQ(parsed.protocol.stages.size(), expected.stages.size());
+  for (std::size_t k = 0; k < expected.stages.size(); ++k)
+    EXPECT_EQ(parsed.protocol.stages[k].index(), expected.stages[k].index()) << "stage " << k;
+  const auto& above = std::get<DepositStage>(parsed.protocol.stages[2]);
+  EXPECT_EQ(above.onTopOfDriven, 0);
+  EXPECT_EQ(above.firstIndex, tiny.deposition.grainsBelow);
+  EXPECT_EQ(above.measure, SettleMeasure::EnergyRatio);
+  ASSERT_TRUE(parsed.protocol.bodyRecords);
+  EXPECT_EQ(parsed.protocol.bodyRecords->stage, 5U);
+  EXPECT_EQ(parsed.protocol.bodyRecords->interval, tiny.pull.recordInterval);
+  ASSERT_TRUE(parsed.protocol.bedReport);
+  // The measurements of the records see the pullout's plate, box and friction.
+  const RunConfig settings = bodyRecordSettings(parsed);
+  EXPECT_EQ(settings.plate.width, tiny.plate.width);
+  EXPECT_EQ(settings.plate.velocity, tiny.plate.velocity);
+  EXPECT_EQ(settings.box.width, tiny.box.width);
+  EXPECT_EQ(settings.contact.tangential.friction, tiny.contact.tangential.friction);
+  EXPECT_EQ(settings.grains.meanRadius, tiny.grains.meanRadius);
+}
+
+TEST(SceneToml, StagesAndRecordsAreChecked) {
+  const std::string text = writeScene(pulloutAsScene(*presetConfig("tiny")));
+  const auto refused = [&](const std::string& from, const std::string& to, const std::string& message) {
+    std::string changed = text;
+    const std::size_t at = changed.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    changed.replace(at, from.size(), to);
+    try {
+      parseScene(changed, "tiny.toml", ".");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  refused("kind = \"hold\"", "kind = \"wait\"", "must be one of");
+  refused("on_top_of = 0", "on_top_of = 1", "stage[2].on_top_of");
+  refused("kind = \"hold\"\nduration = 0.01", "kind = \"hold\"\nduration = 0.07", "scene.duration");
+  refused("stage = 5", "stage = 4", "of kind \"drive\"");
+  refused("kind = \"set_friction\"\nmu", "kind = \"set_friction\"\nfriction",
+          "stage[3] needs the key 'stage[3].mu'");
+  refused("[[record]]   # pullout.csv", "[[recorded]]   # pullout.csv", "unknown key 'recorded'");
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ struct Scene {
   static WorldSettings settingsOf(const RunConfig& c) {
     WorldSettings s;
     s.timeStep = c.time.dt;
-    s.contact.normal.youngModulus = c.contact.youngModulus;
+    s.contact.normal.youngModulus = c.contact.normal.youngModulus;
     s.verletSkin = c.broadphase.skin;
     return s;
   }

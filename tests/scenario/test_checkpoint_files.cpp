@@ -144,8 +144,8 @@ TEST(CheckpointResume, FrictionOfTheRunTomlAppliesFromTheRelaxationOn) {
   RunConfig c = smallRun();
   EXPECT_EQ(
       Pullout::deserialize(c, bytes.data(), bytes.size(), 1).world().settings().contact.tangential.friction,
-      c.contact.mu);
-  c.contact.mu = 0.125;
+      c.contact.tangential.friction);
+  c.contact.tangential.friction = 0.125;
   Pullout resumed = Pullout::deserialize(c, bytes.data(), bytes.size(), 1);
   EXPECT_EQ(resumed.world().settings().contact.tangential.friction, 0.125);
   EXPECT_TRUE(resumed.settingsChangedOnResume());

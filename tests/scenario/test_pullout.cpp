@@ -127,7 +127,7 @@ TEST(Pullout, CheckpointRoundTripContinuesBitIdentically) {
 TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
   RunConfig a = smallTiny();
   RunConfig b = a;
-  b.contact.mu = 0.1;
+  b.contact.tangential.friction = 0.1;
   b.plate.velocity = 0.001;
   b.pull.duration = 3.0;
   EXPECT_EQ(Pullout::depositionKey(a), Pullout::depositionKey(b));

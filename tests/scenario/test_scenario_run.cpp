@@ -1,0 +1,178 @@
+// ScenarioRun: a protocol of every stage kind run in order (a level, a second deposit on
+// the placed body, friction switched, a hold, a drive with body records), a save/restore
+// in the middle of the drive that continues bit for bit, a held unsettled deposit that
+// goes on once allowed, and states refused by a protocol they do not belong to.
+#include "scenario/scenario_run.hpp"
+#include "world/byte_stream.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace polydem {
+namespace {
+
+constexpr double kWidth = 0.06;
+
+SceneConfig box() {
+  SceneConfig c;
+  c.dt = 1e-5;
+  c.skin = 1e-3;
+  c.defaultContact.normal.youngModulus = 1e7;
+  c.defaultContact.tangential.friction = 0.0;
+  c.walls.push_back({rectangle({-0.01, -0.01}, {0.0, 0.3}), 0, "left"});
+  c.walls.push_back({rectangle({0.0, -0.01}, {kWidth, 0.0}), 0, "bottom"});
+  c.walls.push_back({rectangle({kWidth, -0.01}, {kWidth + 0.01, 0.3}), 0, "right"});
+  return c;
+}
+
+DepositStage deposit(int grains, std::int64_t firstIndex) {
+  DepositStage d;
+  d.grains = grains;
+  d.firstIndex = firstIndex;
+  d.shape.meanRadius = 0.003;
+  d.left = 0.0;
+  d.right = kWidth;
+  d.measure = SettleMeasure::EnergyRatio;
+  d.settleThreshold = 1e-4;
+  d.maxSettleTime = 0.03;
+  return d;
+}
+
+/// deposit, level_and_place, deposit on the plate, set_friction, hold, drive up.
+Protocol pullProtocol() {
+  Protocol p;
+  DepositStage above = deposit(20, 20);
+  above.onTopOfDriven = 0;
+  DriveStage drive;
+  drive.duration = 0.004;
+  DrivenMotion up;
+  up.velocity = {{0.0}, {{0.0, 0.05}}, true};
+  up.angularVelocity = {{0.0}, {0.0}, true};
+  drive.motions = {up};
+  drive.restAtEnd = true;
+  p.stages = {deposit(20, 0),
+              LevelAndPlaceStage{0.0, kWidth, 0.012, 0.02, 0.004, 0},
+              above,
+              SetFrictionStage{0.4},
+              HoldStage{0.002},
+              drive};
+  p.bodyRecords = BodyRecordSchedule{5, 0, 0.001};
+  p.bedReport = BedReportSchedule{0.0, kWidth, 0.012, 0};
+  return p;
+}
+
+void runToEnd(ScenarioRun& run) {
+  while (!run.done()) run.advance(777);
+}
+
+TEST(ScenarioRun, RunsEveryStageKindInOrder) {
+  ScenarioRun run(box(), pullProtocol(), 1);
+  EXPECT_EQ(run.stageIndex(), 0U);
+  EXPECT_TRUE(run.drivenTags().empty());
+  while (run.stageIndex() == 0) run.advance(100000);
+  // level_and_place ran at once: the plate is the first driven body, the second deposit began.
+  ASSERT_EQ(run.stageIndex(), 2U);
+  ASSERT_EQ(run.drivenTags().size(), 1U);
+  const BodyState plate = run.world().body(run.drivenTags()[0]);
+  EXPECT_EQ(plate.motion, Motion::Driven);
+  EXPECT_NEAR(plate.position.x, 0.5 * kWidth, 1e-12);
+  // Every grain of the second deposit starts above the plate's top.
+  for (std::uint32_t tag : run.world().tags()) {
+    const BodyState b = run.world().body(tag);
+    if (b.motion == Motion::Dynamic && run.sourceOf(tag) == "deposit[1]") {
+      EXPECT_GT(b.position.y, plate.position.y + 0.002);
+    }
+  }
+  while (run.stageIndex() == 2) run.advance(100000);
+  // The deposits ended: the bed report is measured, the friction switched, the hold began.
+  EXPECT_TRUE(run.bed().measured());
+  EXPECT_GT(run.bed().packingFraction, 0.3);
+  EXPECT_EQ(run.stageIndex(), 4U);
+  EXPECT_TRUE(run.clockStarted());
+  EXPECT_EQ(run.world().contactParams(0, 0).tangential.friction, 0.4);
+  EXPECT_TRUE(run.records().empty());
+  runToEnd(run);
+  // Records at the drive's start and every millisecond of it: 0, 1, ..., 4 ms.
+  ASSERT_EQ(run.records().size(), 5U);
+  for (std::size_t k = 0; k < run.records().size(); ++k) {
+    EXPECT_NEAR(run.records()[k].time, 1e-3 * static_cast<double>(k), 1e-12);
+    EXPECT_NEAR(run.records()[k].dh, 0.05e-3 * static_cast<double>(k), 1e-12);
+  }
+  EXPECT_FALSE(run.rotationReference().empty());
+  EXPECT_EQ(run.clockSteps(), run.clockedSteps());
+  // rest_at_end: the plate stopped.
+  EXPECT_EQ(run.world().body(run.drivenTags()[0]).velocity.y, 0.0);
+}
+
+TEST(ScenarioRun, ResumedInTheDriveEndsBitForBitOnAnyThreadCount) {
+  ScenarioRun whole(box(), pullProtocol(), 1);
+  runToEnd(whole);
+  ScenarioRun first(box(), pullProtocol(), 1);
+  while (first.stageIndex() < 5 || first.stageSteps() < 150) first.advance(50);
+  const std::vector<char> state = first.serialize();
+  ScenarioRun resumed = ScenarioRun::deserialize(box(), pullProtocol(), state.data(), state.size(), 2);
+  EXPECT_FALSE(resumed.settingsChanged());
+  runToEnd(resumed);
+  EXPECT_EQ(resumed.world().stateHash(), whole.world().stateHash());
+  ASSERT_EQ(resumed.records().size(), whole.records().size());
+  for (std::size_t k = 0; k < whole.records().size(); ++k) {
+    EXPECT_EQ(resumed.records()[k].forceY, whole.records()[k].forceY);
+    EXPECT_EQ(resumed.records()[k].dForce, whole.records()[k].dForce);
+  }
+}
+
+TEST(ScenarioRun, AStateOfAnotherProtocolIsRefused) {
+  ScenarioRun run(box(), pullProtocol(), 1);
+  while (run.stageIndex() < 4) run.advance(100000);
+  const std::vector<char> state = run.serialize();
+  Protocol shorter = pullProtocol();
+  shorter.stages.resize(2);
+  shorter.bodyRecords.reset();
+  EXPECT_THROW(ScenarioRun::deserialize(box(), shorter, state.data(), state.size(), 1), FormatError);
+  Protocol noPlate = pullProtocol();
+  noPlate.stages[1] = HoldStage{0.001};  // no level_and_place: no driven body before stage 4
+  EXPECT_THROW(ScenarioRun::deserialize(box(), noPlate, state.data(), state.size(), 1), FormatError);
+}
+
+TEST(ScenarioRun, AnUnsettledDepositHoldsTheRunUntilAllowed) {
+  Protocol strict = pullProtocol();
+  auto& first = std::get<DepositStage>(strict.stages[0]);
+  first.settleThreshold = 1e-30;  // never met
+  first.maxSettleTime = 0.005;
+  first.allowUnsettled = false;
+  ScenarioRun run(box(), strict, 1);
+  for (int k = 0; k < 10; ++k) run.advance(1000);
+  ASSERT_TRUE(run.held());
+  EXPECT_EQ(run.held().deposit, 0);
+  EXPECT_EQ(run.stageIndex(), 0U);
+  const long held = run.world().stepCount();
+  run.advance(1000);
+  EXPECT_EQ(run.world().stepCount(), held) << "a held run takes no step";
+  // Resumed with the deposit allowed to go on, it leaves the stage.
+  const std::vector<char> state = run.serialize();
+  std::get<DepositStage>(strict.stages[0]).allowUnsettled = true;
+  ScenarioRun resumed = ScenarioRun::deserialize(box(), strict, state.data(), state.size(), 1);
+  resumed.advance(1000);
+  EXPECT_FALSE(resumed.held());
+  EXPECT_EQ(resumed.stageIndex(), 2U);
+  EXPECT_EQ(resumed.bed().settledBelow, 0U);
+}
+
+TEST(ScenarioRun, ANewTimeStepOnResumeKeepsTheStageTimes) {
+  ScenarioRun run(box(), pullProtocol(), 1);
+  while (run.stageIndex() < 5 || run.stageSteps() < 100) run.advance(50);
+  const std::vector<char> state = run.serialize();
+  SceneConfig finer = box();
+  finer.dt = 0.5e-5;
+  ScenarioRun resumed = ScenarioRun::deserialize(finer, pullProtocol(), state.data(), state.size(), 1);
+  EXPECT_TRUE(resumed.settingsChanged());
+  EXPECT_EQ(resumed.stageSteps(), 200);
+  runToEnd(resumed);
+  ASSERT_EQ(resumed.records().size(), 5U);
+  EXPECT_NEAR(resumed.records().back().time, 0.004, 1e-12);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -11,6 +11,7 @@
 #include "io/figures.hpp"
 #include "io/files.hpp"
 #include "io/report_html.hpp"
+#include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
 #include "version/version.hpp"
 #include "world/world.hpp"
@@ -140,33 +141,6 @@ std::vector<ReportImage> imagesIn(const fs::path& folder) {
   return images;
 }
 
-/// snapshots/times.csv: step -> (run time, dh) of each snapshot.
-std::map<long, std::pair<double, double>> snapshotTimes(const fs::path& csv) {
-  std::map<long, std::pair<double, double>> times;
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::stringstream row(line);
-    std::string step, time, pullTime, dh;
-    std::getline(row, step, ',');
-    std::getline(row, time, ',');
-    std::getline(row, pullTime, ',');
-    std::getline(row, dh, ',');
-    try {
-      times[std::stol(step)] = {std::stod(time), dh.empty() ? std::nan("") : std::stod(dh)};
-    } catch (const std::exception&) {
-      // A cut last row (a killed run): left out.
-    }
-  }
-  return times;
-}
-
-long stepOfState(const fs::path& state) {
-  const std::string stem = state.stem().string();  // state-000000026000
-  return std::stol(stem.substr(stem.find('-') + 1));
-}
-
 /// One frame: the grains coloured by v_y / v_plate, the force chains, walls cut at `ceiling`.
 void drawFrame(const World& world, const RunConfig& config, double ceiling, const std::string& title,
                const fs::path& png) {
@@ -210,14 +184,7 @@ std::string shellQuoted(const std::string& text) {
 /// The pullout animated from the run's snapshots, or a note why not.
 std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& config, int frames,
                                         std::vector<std::string>& notes) {
-  std::vector<fs::path> states;
-  std::error_code listError;
-  for (const auto& entry : fs::directory_iterator(root / "snapshots", listError)) {
-    const std::string name = entry.path().filename().string();
-    if (name.starts_with("state-") && entry.path().extension() == ".pdw" && !isTemporaryFileName(name))
-      states.push_back(entry.path());
-  }
-  std::sort(states.begin(), states.end());  // zero-padded steps: by name is by step
+  std::vector<fs::path> states = snapshotStatesIn(root);
   if (states.size() < 2) {
     notes.push_back("No animation: the run has fewer than two snapshots.");
     return std::nullopt;
@@ -233,7 +200,7 @@ std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& c
           std::llround(static_cast<double>(i) * static_cast<double>(states.size() - 1) / (frames - 1)))]);
     states = chosen;
   }
-  const std::map<long, std::pair<double, double>> times = snapshotTimes(root / "snapshots" / "times.csv");
+  const std::map<long, SnapshotTime> times = readSnapshotTimes(root);
   const fs::path work = fs::temp_directory_path() / ("polydem-report-" + std::to_string(::getpid()));
   fs::create_directories(work);
   ReportVideo video;
@@ -249,9 +216,9 @@ std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& c
             ceiling = std::max(ceiling, world.body(tag).position.y);
         ceiling += 0.1 * config.box.width;
       }
-      const auto found = times.find(stepOfState(states[i]));
-      const double t = found != times.end() ? found->second.first : world.time();
-      const double dh = found != times.end() ? found->second.second : std::nan("");
+      const auto found = times.find(snapshotStateStep(states[i]));
+      const double t = found != times.end() ? found->second.time : world.time();
+      const double dh = found != times.end() ? found->second.dh : std::nan("");
       std::string label = "t = " + number(t, "%.4f") + " s";
       label += std::isfinite(dh) ? ", Δh = " + number(1e3 * dh, "%.2f") + " mm" : " (before the pull)";
       video.frameLabels.push_back(label);

@@ -236,19 +236,8 @@ void writeTable(const Writer& writer, hid_t parent, const CsvTable& table) {
   }
 }
 
-/// The step of snapshots/state-<step>.pdw.
-long stepOfState(const fs::path& path) {
-  const std::string stem = path.stem().string();  // state-000000012000
-  long step = 0;
-  const char* begin = stem.data() + std::strlen("state-");
-  const auto [ptr, error] = std::from_chars(begin, stem.data() + stem.size(), step);
-  if (error != std::errc() || ptr != stem.data() + stem.size())
-    throw FileError(path.string() + ": not a snapshot state name (state-<step>.pdw)");
-  return step;
-}
-
 void writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
-                   const std::map<long, std::pair<double, double>>& pullTimes) {
+                   const std::map<long, SnapshotTime>& times) {
   const std::vector<char> bytes = readFile(path);
   World world = [&] {
     try {
@@ -257,14 +246,14 @@ void writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
       throw FormatError(path.string() + ": cannot export this snapshot: " + e.what());
     }
   }();
-  const long step = stepOfState(path);
+  const long step = snapshotStateStep(path);
   Handle group = writer.group(parent, std::to_string(step));
   writer.int64Attribute(group.get(), "step", world.stepCount());
   writer.doubleAttribute(group.get(), "time_s", world.time());
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const auto times = pullTimes.find(step);
-  writer.doubleAttribute(group.get(), "pull_time_s", times == pullTimes.end() ? nan : times->second.first);
-  writer.doubleAttribute(group.get(), "dh_m", times == pullTimes.end() ? nan : times->second.second);
+  const auto found = times.find(step);
+  const SnapshotTime time = found != times.end() ? found->second : SnapshotTime{};  // NaN pull times
+  writer.doubleAttribute(group.get(), "pull_time_s", time.pullTime);
+  writer.doubleAttribute(group.get(), "dh_m", time.dh);
 
   std::vector<std::uint32_t> tags = world.tags();
   std::sort(tags.begin(), tags.end());
@@ -330,30 +319,6 @@ void writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
   writer.doubles(c, "normal_force", normalForce, "N");
   writer.doubles(c, "tangential_force", tangentialForce, "N");
   writer.doubles(c, "area", overlap, "m^2");
-}
-
-/// step -> (pull time, dh) of snapshots/times.csv; empty without the file.
-std::map<long, std::pair<double, double>> snapshotPullTimes(const fs::path& path) {
-  std::map<long, std::pair<double, double>> times;
-  std::error_code error;
-  if (!fs::is_regular_file(path, error)) return times;
-  const CsvTable table = parseCsv(readText(path));
-  auto column = [&](const char* name) -> const std::vector<std::string>* {
-    const auto it = std::find(table.names.begin(), table.names.end(), name);
-    return it == table.names.end() ? nullptr
-                                   : &table.columns[static_cast<std::size_t>(it - table.names.begin())];
-  };
-  const auto* steps = column("step");
-  const auto* pull = column("pull_time_s");
-  const auto* dh = column("dh_m");
-  if (steps == nullptr || pull == nullptr || dh == nullptr) return times;
-  for (std::size_t r = 0; r < table.rows; ++r) {
-    const std::optional<double> step = numberOf((*steps)[r]);
-    const std::optional<double> t = numberOf((*pull)[r]);
-    const std::optional<double> d = numberOf((*dh)[r]);
-    if (step && std::isfinite(*step) && t && d) times[static_cast<long>(*step)] = {*t, *d};
-  }
-  return times;
 }
 
 /// The group path of a table of fields/: step-<N>-<kind>.csv -> {step-<N>, kind},
@@ -430,7 +395,7 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
   const bool hasSummary = fs::is_regular_file(root / "summary.json", error);
   const std::string summary = hasSummary ? readText(root / "summary.json") : std::string();
   const std::vector<fs::path> states = dir.snapshotStates();
-  const auto pullTimes = snapshotPullTimes(root / "snapshots" / "times.csv");
+  const std::map<long, SnapshotTime> times = readSnapshotTimes(root);
 
   // Failures are exceptions with the file's name, not the library's printed error stack.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -459,7 +424,7 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
     counts.fieldTables = writeFields(writer, f, root / "fields");
     {
       Handle snapshots = writer.group(f, "snapshots");
-      for (const fs::path& state : states) writeSnapshot(writer, snapshots.get(), state, pullTimes);
+      for (const fs::path& state : states) writeSnapshot(writer, snapshots.get(), state, times);
       counts.snapshots = states.size();
     }
     writer.check(file.close(), "closing " + temporary.string());

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -308,8 +309,43 @@ void RunDirectory::writeCheckpoint(long step, const std::vector<char>& bytes) co
 
 std::vector<fs::path> RunDirectory::checkpoints() const { return checkpointsIn(root_ / "checkpoints"); }
 
-std::vector<fs::path> RunDirectory::snapshotStates() const {
-  return filesIn(root_ / "snapshots", "state-", ".pdw");
+std::map<long, SnapshotTime> readSnapshotTimes(const fs::path& root) {
+  std::map<long, SnapshotTime> times;
+  std::ifstream in(root / "snapshots" / "times.csv");
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    if (fields.size() < 2) continue;
+    try {
+      SnapshotTime t;
+      const long step = std::stol(fields[0]);
+      t.time = std::stod(fields[1]);
+      if (fields.size() >= 4 && !fields[2].empty() && !fields[3].empty())
+        t.pullTime = std::stod(fields[2]), t.dh = std::stod(fields[3]);
+      times[step] = t;  // a later row of the same step replaces an earlier one
+    } catch (const std::exception&) {
+      continue;  // the header, or a line cut by a crash
+    }
+  }
+  return times;
+}
+
+std::vector<fs::path> snapshotStatesIn(const fs::path& root) {
+  return filesIn(root / "snapshots", "state-", ".pdw");
+}
+
+long snapshotStateStep(const fs::path& state) {
+  const std::string name = state.filename().string();  // state-000000012000.pdw
+  if (name.starts_with("state-") && name.ends_with(".pdw")) {
+    const char* begin = name.data() + std::strlen("state-");
+    const char* end = name.data() + name.size() - std::strlen(".pdw");
+    long step = 0;
+    const auto [ptr, error] = std::from_chars(begin, end, step);
+    if (begin < end && error == std::errc() && ptr == end) return step;
+  }
+  throw FileError(state.string() + ": not a snapshot state name (state-<step>.pdw)");
 }
 
 void RunDirectory::writeSnapshot(long step, const SnapshotTime& time, const World& world,
@@ -321,60 +357,31 @@ void RunDirectory::writeSnapshot(long step, const SnapshotTime& time, const Worl
   // The indexes list every snapshot on disk, so a resumed run extends them. The times
   // of each entry are kept in times.csv, since the step alone does not give them once
   // the time step has changed on a resume, and the pull's clock is not known before it
-  // starts.
-  struct Entry {
-    long step = 0;
-    double time = 0.0;
-    double pullTime = std::numeric_limits<double>::quiet_NaN();
-    double dh = std::numeric_limits<double>::quiet_NaN();
-  };
-  std::vector<Entry> entries;
-  const fs::path times = folder / "times.csv";
-  {
-    std::ifstream in(times);
-    std::string line;
-    while (std::getline(in, line)) {
-      std::vector<std::string> fields;
-      std::stringstream row(line);
-      for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-      if (fields.size() < 2) continue;
-      try {
-        Entry e{std::stol(fields[0]), std::stod(fields[1])};
-        if (fields.size() >= 4 && !fields[2].empty() && !fields[3].empty())
-          e.pullTime = std::stod(fields[2]), e.dh = std::stod(fields[3]);
-        entries.push_back(e);
-      } catch (const std::exception&) {
-        continue;  // the header, or a line cut by a crash
-      }
-    }
-  }
-  entries.push_back({step, time.time, time.pullTime, time.dh});
-  // The newest entry of a step wins (stable sort keeps the file's order within a step).
-  std::stable_sort(entries.begin(), entries.end(),
-                   [](const Entry& a, const Entry& b) { return a.step < b.step; });
-  std::vector<Entry> unique;
-  for (const Entry& e : entries) {
-    if (!unique.empty() && unique.back().step == e.step)
-      unique.back() = e;
-    else
-      unique.push_back(e);
-  }
+  // starts. The newest entry of a step wins.
+  std::map<long, SnapshotTime> entries = readSnapshotTimes(root_);
+  entries[step] = time;
   auto optional = [](double value) { return std::isfinite(value) ? formatTime(value) : std::string(); };
   std::string text = std::string(kSnapshotTimesHeader) + "\n";
-  for (const Entry& e : unique)
-    text += std::to_string(e.step) + ',' + formatTime(e.time) + ',' + optional(e.pullTime) + ',' +
-            optional(e.dh) + '\n';
-  writeFileAtomically(times, text);
+  for (const auto& [entryStep, e] : entries)
+    text.append(std::to_string(entryStep))
+        .append(1, ',')
+        .append(formatTime(e.time))
+        .append(1, ',')
+        .append(optional(e.pullTime))
+        .append(1, ',')
+        .append(optional(e.dh))
+        .append(1, '\n');
+  writeFileAtomically(folder / "times.csv", text);
   // The pull's start on the run's clock, from the newest entry that has both.
   double pullStart = 0.0;
-  for (const Entry& e : unique)
+  for (const auto& [entryStep, e] : entries)
     if (std::isfinite(e.pullTime)) pullStart = e.time - e.pullTime;
   std::vector<std::pair<double, std::string>> grains, contacts;
-  for (const Entry& e : unique) {
-    if (!fs::exists(folder / stepName("grains-", e.step, ".vtp"))) continue;
+  for (const auto& [entryStep, e] : entries) {
+    if (!fs::exists(folder / stepName("grains-", entryStep, ".vtp"))) continue;
     const double t = std::isfinite(e.pullTime) ? e.pullTime : e.time - pullStart;
-    grains.emplace_back(t, stepName("grains-", e.step, ".vtp"));
-    contacts.emplace_back(t, stepName("contacts-", e.step, ".vtp"));
+    grains.emplace_back(t, stepName("grains-", entryStep, ".vtp"));
+    contacts.emplace_back(t, stepName("contacts-", entryStep, ".vtp"));
   }
   writePvd(folder / "grains.pvd", grains);
   writePvd(folder / "contacts.pvd", contacts);

@@ -36,6 +36,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,17 @@ struct SnapshotTime {
   double pullTime = std::numeric_limits<double>::quiet_NaN();  ///< s since the pull started; NaN before
   double dh = std::numeric_limits<double>::quiet_NaN();  ///< plate displacement (m); NaN before the pull
 };
+
+/// snapshots/times.csv of the run directory `root`: step -> its times, the pull's two
+/// NaN where the row leaves them empty. The newest row of a step wins; the header and a
+/// row cut by a crash are left out; no file, no rows. Reads without the lock (report
+/// and export read a run that may be running).
+std::map<long, SnapshotTime> readSnapshotTimes(const std::filesystem::path& root);
+/// The snapshots' world states snapshots/state-*.pdw of the run directory `root`, oldest
+/// first (temporaries left out). Reads without the lock.
+std::vector<std::filesystem::path> snapshotStatesIn(const std::filesystem::path& root);
+/// The step of a snapshot state snapshots/state-<step>.pdw; FileError for another name.
+long snapshotStateStep(const std::filesystem::path& state);
 
 struct RunSummary {
   std::string preset;
@@ -107,7 +119,7 @@ class RunDirectory {
   /// Every checkpoint-*.pdc in checkpoints/, oldest first (whatever kind of file).
   std::vector<std::filesystem::path> checkpoints() const;
   /// The snapshots' world states snapshots/state-*.pdw, oldest first.
-  std::vector<std::filesystem::path> snapshotStates() const;
+  std::vector<std::filesystem::path> snapshotStates() const { return snapshotStatesIn(root_); }
   /// Snapshot at `step`: the full state (state-<step>.pdw, for analysis) and the
   /// ParaView files grains-<step>.vtp (rotation measured from `reference`) and
   /// contacts-<step>.vtp, with times.csv and the grains.pvd and contacts.pvd indexes

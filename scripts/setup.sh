@@ -6,7 +6,7 @@ set -euo pipefail
 POLYDEM_PACKAGES=(
   cmake ninja-build g++ clang-format
   libgtest-dev libgmock-dev libbenchmark-dev
-  libboost-dev libcli11-dev libtomlplusplus-dev
+  libboost-dev libcli11-dev libtomlplusplus-dev zlib1g-dev
   python3-vtk9
   libhdf5-dev python3-h5py
   pkg-config libcairo2-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core

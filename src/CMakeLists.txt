@@ -64,7 +64,7 @@ add_library(polydem_core INTERFACE)
 add_library(polydem::core ALIAS polydem_core)
 target_link_libraries(polydem_core INTERFACE polydem::scenario)
 
-# Files and formats: configuration (toml++), and later CSV, VTK, images.
+# Files and formats: configuration (toml++), CSV, VTK (zlib), run directories.
 find_package(tomlplusplus REQUIRED)
 add_library(polydem_io
   io/bed_cache.cpp
@@ -82,7 +82,10 @@ add_library(polydem_io
   io/sweep.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
-target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version PRIVATE tomlplusplus::tomlplusplus)
+# zlib compresses the binary VTK snapshots (io/vtk_snapshot).
+find_package(ZLIB REQUIRED)
+target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version
+  PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB)
 
 # The HDF5 export of a run directory (io/hdf5_export.hpp): a target of its own so that
 # only the command line links libhdf5, not the tests and tools that link polydem::io.

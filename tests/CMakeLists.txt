@@ -95,7 +95,9 @@ add_test(NAME cli_scene
 set_tests_properties(cli_scene PROPERTIES LABELS cli TIMEOUT 600)
 
 # ParaView snapshots, read back with VTK (python3-vtk9) by io/check_vtp.py.
-polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io)
+# The binary files' appended section is also decoded by the test itself, with zlib.
+find_package(ZLIB REQUIRED)
+polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io ZLIB::ZLIB)
 target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/io/check_vtp.py")
 
 # The bed as a LAMMPS data file for the comparison with body/rounded/polygon.

@@ -76,6 +76,7 @@ const KeyTable<RunConfig>& table() {
     k.push_back(makeKey("output.report", &R::output, &OutputConfig::report, "",
                         "write report.html (figures, summary, the pullout animated) at the end of the run "
                         "and of analyze"));
+    k.push_back(vtkFormatKey<RunConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
     k.push_back(makeKey("analysis.field_steps_dh", &R::analysis, &AnalysisConfig::fieldStepsDh, "m",
                         "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m",
                         kPositive));
@@ -112,7 +113,9 @@ namespace {
 
 /// Keys that run directories written before them lack: a run.toml without one takes its
 /// default (every other key must be there: a missing one means the file was cut short).
-bool addedAfterRunDirectoriesExisted(const std::string& key) { return key == "output.report"; }
+bool addedAfterRunDirectoriesExisted(const std::string& key) {
+  return key == "output.report" || key == "output.vtk_format";
+}
 
 }  // namespace
 

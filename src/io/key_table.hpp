@@ -27,6 +27,7 @@
 
 #include "geometry/convex_polygon.hpp"
 #include "geometry/overlap.hpp"
+#include "scenario/vtk_format.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -388,6 +389,20 @@ class KeyTable {
   std::vector<Key<Config>> keys_;
   std::vector<std::pair<std::string, std::string>> retired_;
 };
+
+/// output.vtk_format, the encoding of the snapshots' .vtp files, in the pullout's file
+/// and in a scene's alike: the field `access(config)`.
+template <class Config, class Access>
+Key<Config> vtkFormatKey(Access access) {
+  Key<Config> key = makeChoiceKey<Config>(
+      "output.vtk_format", access,
+      std::vector<std::pair<std::string, VtkFormat>>{{"binary", VtkFormat::Binary},
+                                                     {"ascii", VtkFormat::Ascii}},
+      "snapshot .vtp files: \"binary\" (VTK XML appended data, zlib-compressed: exact doubles, about half "
+      "the size) or \"ascii\" (text, 9 significant digits)");
+  key.rangeText = "\"binary\", \"ascii\"";
+  return key;
+}
 
 /// The shape keys of random grains (min_corners, max_corners, mean_radius,
 /// radius_spread, shape): the pullout's [grains] and a scene's [[deposit]] alike.

@@ -348,12 +348,12 @@ long snapshotStateStep(const fs::path& state) {
   throw FileError(state.string() + ": not a snapshot state name (state-<step>.pdw)");
 }
 
-void RunDirectory::writeSnapshot(long step, const SnapshotTime& time, const World& world,
+void RunDirectory::writeSnapshot(long step, const SnapshotTime& time, const World& world, VtkFormat format,
                                  const RotationReference* reference) const {
   const fs::path folder = root_ / "snapshots";
   writeFileAtomically(folder / stepName("state-", step, ".pdw"), world.serialize());
-  writeGrainsVtp(world, folder / stepName("grains-", step, ".vtp"), reference);
-  writeContactsVtp(world, folder / stepName("contacts-", step, ".vtp"));
+  writeGrainsVtp(world, folder / stepName("grains-", step, ".vtp"), reference, format);
+  writeContactsVtp(world, folder / stepName("contacts-", step, ".vtp"), format);
   // The indexes list every snapshot on disk, so a resumed run extends them. The times
   // of each entry are kept in times.csv, since the step alone does not give them once
   // the time step has changed on a resume, and the pull's clock is not known before it

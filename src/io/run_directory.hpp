@@ -32,6 +32,7 @@
 
 #include "analysis/force_curve.hpp"
 #include "scenario/pullout.hpp"
+#include "scenario/vtk_format.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -122,10 +123,10 @@ class RunDirectory {
   std::vector<std::filesystem::path> snapshotStates() const { return snapshotStatesIn(root_); }
   /// Snapshot at `step`: the full state (state-<step>.pdw, for analysis) and the
   /// ParaView files grains-<step>.vtp (rotation measured from `reference`) and
-  /// contacts-<step>.vtp, with times.csv and the grains.pvd and contacts.pvd indexes
-  /// over every snapshot so far rewritten. A second snapshot of the same step (the
-  /// pull's start or end on a periodic snapshot) replaces the first.
-  void writeSnapshot(long step, const SnapshotTime& time, const World& world,
+  /// contacts-<step>.vtp in `format`, with times.csv and the grains.pvd and contacts.pvd
+  /// indexes over every snapshot so far rewritten. A second snapshot of the same step
+  /// (the pull's start or end on a periodic snapshot) replaces the first.
+  void writeSnapshot(long step, const SnapshotTime& time, const World& world, VtkFormat format,
                      const RotationReference* reference = nullptr) const;
   static constexpr const char* kSnapshotTimesHeader = "step,time_s,pull_time_s,dh_m";
 

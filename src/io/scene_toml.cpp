@@ -66,6 +66,7 @@ const KeyTable<SceneConfig>& sceneKeys() {
                     kPositive));
       k.retire("output." + std::string(tables[i]) + "_interval", retiredIntervalMessage(tables[i]));
     }
+    k.add(vtkFormatKey<SceneConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
     return k;
   }();
   return keys;

@@ -17,15 +17,26 @@
 // A .pvd collection lists the files of a series with their times, so ParaView opens the
 // series as one time-dependent data set (one .pvd per series: grains.pvd, contacts.pvd).
 //
-// ASCII, so the files are readable and diffable; numbers are written with 9 significant
-// digits (locale-independent) and bodies in tag order, so a snapshot does not depend
-// on the storage order. About 360 bytes per grain and 170 per contact (a 12000-grain
-// bed: 4.4 MB of grains per snapshot, plus the contacts).
+// Two encodings (scenario/vtk_format.hpp, the key output.vtk_format):
+//   binary  the default: VTK XML "appended" data, raw, every array compressed with zlib
+//           in blocks of 32 KiB as VTK's own writers do (file version 1.0,
+//           header_type="UInt64", compressor="vtkZLibDataCompressor"; each array's
+//           offset points past the '_' into [nblocks][blocksize][lastblocksize]
+//           [compressed sizes...] and the blocks' zlib streams). Doubles are their own
+//           8 bytes: what ParaView reads is the World bit for bit.
+//   ascii   readable and diffable; numbers with 9 significant digits (locale-independent).
+//           About 360 bytes per grain and 170 per contact (a 12000-grain bed: 4.6 MB of
+//           grains per snapshot and 3.4 MB of contacts, against 2.4 MB and 1.5 MB binary).
+// Bodies are written in tag order in both, so a snapshot does not depend on the storage
+// order. Rejected: base64-encoded binary (a third larger, and no reader needs text),
+// uncompressed raw data (the connectivity 0, 1, 2, ... and z = 0 compress to nearly
+// nothing; the doubles themselves hardly at all) and Float32 (not the World's values).
 // Only World's public API is used: tags(), body(tag), worldShape(tag), contacts().
 // Every file is written with writeFileAtomically: a reader never sees a partial file.
 #pragma once
 
 #include "scenario/rotation_reference.hpp"
+#include "scenario/vtk_format.hpp"
 #include "world/world.hpp"
 
 #include <filesystem>
@@ -35,19 +46,21 @@
 
 namespace polydem {
 
-/// The grains file's text: every body as a polygon, in tag order; `rotation` measured
-/// from `reference` when one is given.
-std::string grainsVtp(const World& world, const RotationReference* reference = nullptr);
+/// The grains file (text, and in binary the appended bytes): every body as a polygon, in tag order;
+/// `rotation` measured from `reference` when one is given.
+std::string grainsVtp(const World& world, const RotationReference* reference = nullptr,
+                      VtkFormat format = VtkFormat::Binary);
 /// The contacts file's text: one polyline per contact of world.contacts(), in key order.
-std::string contactsVtp(const World& world);
+std::string contactsVtp(const World& world, VtkFormat format = VtkFormat::Binary);
 /// A .pvd collection of (time in s, file name relative to the .pvd's folder), in the given order.
 std::string pvdCollection(const std::vector<std::pair<double, std::string>>& entries);
 
-/// grainsVtp(world, reference), written atomically to `path`; FileError on failure.
+/// grainsVtp(world, reference, format), written atomically to `path`; FileError on failure.
 void writeGrainsVtp(const World& world, const std::filesystem::path& path,
-                    const RotationReference* reference = nullptr);
-/// contactsVtp(world), written atomically to `path`; FileError on failure.
-void writeContactsVtp(const World& world, const std::filesystem::path& path);
+                    const RotationReference* reference = nullptr, VtkFormat format = VtkFormat::Binary);
+/// contactsVtp(world, format), written atomically to `path`; FileError on failure.
+void writeContactsVtp(const World& world, const std::filesystem::path& path,
+                      VtkFormat format = VtkFormat::Binary);
 /// pvdCollection(entries), written atomically to `path`; FileError on failure.
 void writePvd(const std::filesystem::path& path, const std::vector<std::pair<double, std::string>>& entries);
 

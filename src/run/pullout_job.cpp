@@ -196,7 +196,8 @@ void PulloutJob::writeSnapshots(RunDirectory& dir) {
   const long now = run_.world().stepCount();
   if (now % stepsFor(config_.output.snapshotInterval, config_.time.dt) == 0 || run_.atPullStart() ||
       run_.done())
-    dir.writeSnapshot(now, snapshotTimeOf(run_), run_.world(), &run_.rotationReference());
+    dir.writeSnapshot(now, snapshotTimeOf(run_), run_.world(), config_.output.vtkFormat,
+                      &run_.rotationReference());
 }
 
 bool PulloutJob::checkpointDue() const {

@@ -48,7 +48,8 @@ std::string SceneJob::logPrefix() const {
 }
 
 void SceneJob::writeSnapshot(RunDirectory& dir) const {
-  dir.writeSnapshot(scene_.world().stepCount(), SnapshotTime{scene_.sceneTime()}, scene_.world());
+  dir.writeSnapshot(scene_.world().stepCount(), SnapshotTime{scene_.sceneTime()}, scene_.world(),
+                    scene_.config().output.vtkFormat);
 }
 
 bool SceneJob::begin(RunDirectory& dir) {

@@ -8,6 +8,7 @@
 
 #include "geometry/convex_polygon.hpp"
 #include "scenario/time_step.hpp"
+#include "scenario/vtk_format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -70,9 +71,10 @@ struct PullConfig {
 };
 
 struct OutputConfig {
-  double checkpointInterval = 0.5;  ///< s (simulated) between checkpoints
-  double snapshotInterval = 0.5;    ///< s (simulated) between snapshots
-  bool report = true;               ///< report.html at the end of the run and of `analyze`
+  double checkpointInterval = 0.5;          ///< s (simulated) between checkpoints
+  double snapshotInterval = 0.5;            ///< s (simulated) between snapshots
+  bool report = true;                       ///< report.html at the end of the run and of `analyze`
+  VtkFormat vtkFormat = VtkFormat::Binary;  ///< encoding of the snapshots' .vtp files
 };
 
 struct RunInfo {

@@ -10,6 +10,7 @@
 #include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
 #include "scenario/time_step.hpp"
+#include "scenario/vtk_format.hpp"
 
 #include <polydem/vec2.hpp>
 
@@ -94,12 +95,13 @@ struct SceneDeposit {
 /// Time between rows of each table, in seconds of scene time as the pullout's output
 /// intervals are (counted in whole steps of dt, at least one: SceneConfig::stepsOf).
 struct SceneOutput {
-  double trajectoryPeriod = 1e-4;  ///< s between rows of trajectories.csv
-  double contactPeriod = 1e-4;     ///< s between rows of contacts.csv
-  double energyPeriod = 1e-4;      ///< s between rows of energy.csv
-  double drivenPeriod = 1e-4;      ///< s between rows of driven.csv
-  double snapshotPeriod = 1e-3;    ///< s between VTK snapshots
-  double checkpointPeriod = 1e-3;  ///< s (simulated, deposits included) between checkpoints
+  double trajectoryPeriod = 1e-4;           ///< s between rows of trajectories.csv
+  double contactPeriod = 1e-4;              ///< s between rows of contacts.csv
+  double energyPeriod = 1e-4;               ///< s between rows of energy.csv
+  double drivenPeriod = 1e-4;               ///< s between rows of driven.csv
+  double snapshotPeriod = 1e-3;             ///< s between VTK snapshots
+  double checkpointPeriod = 1e-3;           ///< s (simulated, deposits included) between checkpoints
+  VtkFormat vtkFormat = VtkFormat::Binary;  ///< encoding of the snapshots' .vtp files
 };
 
 /// SceneOutput in whole steps of the scene's dt.

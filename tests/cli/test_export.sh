@@ -6,17 +6,17 @@
 # Usage: test_export.sh PATH/TO/polydem
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 
-# The Python that has h5py (scripts/setup.sh installs Debian's python3-h5py, which a
-# python3 of its own earlier in PATH does not see).
+# The Python that has h5py and VTK (scripts/setup.sh installs Debian's python3-h5py and
+# python3-vtk9, which a python3 of its own earlier in PATH does not see).
 PY=""
 for candidate in python3 /usr/bin/python3; do
-  if "$candidate" -c 'import h5py' 2>/dev/null; then
+  if "$candidate" -c 'import h5py, vtk' 2>/dev/null; then
     PY=$candidate
     break
   fi
 done
 if [[ -z $PY ]]; then
-  echo "test_export: no python3 with h5py (apt-get install python3-h5py; scripts/setup.sh)" >&2
+  echo "test_export: no python3 with h5py and vtk (apt-get install python3-h5py python3-vtk9; scripts/setup.sh)" >&2
   exit 1
 fi
 
@@ -35,6 +35,8 @@ check_h5() {
   "$PY" - "$1" "$2" <<'PYEOF'
 import csv, glob, math, os, re, sys
 import h5py
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
 
 path, run = sys.argv[1], sys.argv[2]
 failures = []
@@ -46,6 +48,13 @@ def same(cell, value):
     if cell == "":
         return math.isnan(value)
     return float(cell) == value  # the same decimal digits, parsed the same way
+
+def read_vtp(path):
+    """The snapshot file as VTK reads it (binary appended zlib or ASCII alike)."""
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    return reader.GetOutput()
 
 def check_table(group, csv_path, where):
     with open(csv_path, newline="") as f:
@@ -108,9 +117,22 @@ with h5py.File(path, "r") as h5:
         expect(int(g.attrs["step"]) == step, f"snapshot {step}: step attribute")
         expect(abs(float(g.attrs["time_s"]) - float(times[step]["time_s"])) <= 1e-9 * max(1, abs(float(g.attrs["time_s"]))),
                f"snapshot {step}: time_s {g.attrs['time_s']} != times.csv {times[step]['time_s']}")
-        vtp = open(os.path.join(run, "snapshots", f"grains-{step:012d}.vtp")).read()
-        bodies = int(re.search(r'NumberOfPolys="(\d+)"', vtp).group(1))
+        # The ParaView files, read by VTK, hold the same bodies and the same doubles.
+        vtp = read_vtp(os.path.join(run, "snapshots", f"grains-{step:012d}.vtp"))
+        bodies = vtp.GetNumberOfPolys()
         grains = g["grains"]
+        expect(bodies > 0, f"snapshot {step}: VTK reads no polygons")
+        expect(vtp.GetNumberOfPoints() == len(grains["corner_x"]),
+               f"snapshot {step}: vtp has {vtp.GetNumberOfPoints()} points, {len(grains['corner_x'])} corners")
+        if vtp.GetNumberOfPoints() == len(grains["corner_x"]):
+            corners = vtk_to_numpy(vtp.GetPoints().GetData())
+            expect((corners[:, 0] == grains["corner_x"][()]).all() and (corners[:, 1] == grains["corner_y"][()]).all(),
+                   f"snapshot {step}: vtp corners differ from corner_x, corner_y")
+        if bodies == len(grains["tag"]):
+            velocity = vtk_to_numpy(vtp.GetCellData().GetArray("velocity"))
+            expect((velocity[:, 1] == grains["vy"][()]).all(), f"snapshot {step}: vtp velocity differs from vy")
+            expect((vtk_to_numpy(vtp.GetCellData().GetArray("tag")) == grains["tag"][()]).all(),
+                   f"snapshot {step}: vtp tags differ")
         expect(len(grains["tag"]) == bodies, f"snapshot {step}: {len(grains['tag'])} bodies, vtp has {bodies}")
         for name in ["x", "y", "angle", "vx", "vy", "omega", "area", "motion"]:
             expect(len(grains[name]) == bodies, f"snapshot {step}: grains/{name} length")
@@ -118,8 +140,11 @@ with h5py.File(path, "r") as h5:
         expect(len(offsets) == bodies + 1 and offsets[-1] == len(grains["corner_x"]) == len(grains["corner_y"]),
                f"snapshot {step}: corner offsets")
         expect(all(offsets[i + 1] - offsets[i] >= 3 for i in range(bodies)), f"snapshot {step}: polygons")
-        cvtp = open(os.path.join(run, "snapshots", f"contacts-{step:012d}.vtp")).read()
-        contacts = int(re.search(r'NumberOfLines="(\d+)"', cvtp).group(1))
+        cvtp = read_vtp(os.path.join(run, "snapshots", f"contacts-{step:012d}.vtp"))
+        contacts = cvtp.GetNumberOfLines()
+        if contacts and contacts == len(g["contacts"]["normal_force"]):
+            expect((vtk_to_numpy(cvtp.GetCellData().GetArray("normal_force")) == g["contacts"]["normal_force"][()]).all(),
+                   f"snapshot {step}: vtp normal_force differs")
         for name in ["tag_a", "tag_b", "point_x", "point_y", "normal_x", "normal_y", "normal_force",
                      "tangential_force"]:
             expect(len(g["contacts"][name]) == contacts, f"snapshot {step}: contacts/{name}: {len(g['contacts'][name])} != {contacts}")

@@ -50,10 +50,16 @@ polydem analyze $D
 expect_status 0 "analyze"
 check "analyze wrote report.html again" test -s $D/report.html
 
-note "output.report = false: no report"
-polydem run "${SHORT[@]}" --set output.report=false --threads 1 --out runs/off
-expect_status 0 "run with output.report = false"
+note "output.report = false: no report; output.vtk_format = ascii: text snapshots"
+polydem run "${SHORT[@]}" --set output.report=false --set output.vtk_format=ascii --threads 1 --out runs/off
+expect_status 0 "run with output.report = false, output.vtk_format = ascii"
 check "no report.html" test ! -e runs/off/report.html
+check "the default snapshots are binary, zlib-compressed" \
+  grep -q 'compressor="vtkZLibDataCompressor"' "$(ls $D/snapshots/grains-*.vtp | tail -1)"
+check "output.vtk_format = ascii: text snapshots" grep -q 'format="ascii"' "$(ls runs/off/snapshots/grains-*.vtp | tail -1)"
+check "output.vtk_format = ascii: no appended data" \
+  bash -c "! grep -q AppendedData runs/off/snapshots/contacts-*.vtp"
+check "run.toml records output.vtk_format" grep -qE '^vtk_format = "ascii"' runs/off/run.toml
 
 mkdir -p runs/empty
 expect_user_error "report of a folder that does not exist" "runs/none" -- report runs/none

@@ -226,6 +226,30 @@ TEST(RoundTrip, AbsentKeysKeepTheBase) {
   EXPECT_EQ(dotted.time.dt, 2e-6);
 }
 
+// output.vtk_format: binary by default, "ascii" on request, another word refused; a
+// run.toml written before the key existed (without it) still loads, as binary, while a
+// run.toml missing any older key is refused as cut short.
+TEST(VtkFormatKey, DefaultsToBinaryAndOldRunTomlWithoutItResumes) {
+  const RunConfig tiny = preset("tiny");
+  EXPECT_EQ(tiny.output.vtkFormat, VtkFormat::Binary);
+  EXPECT_EQ(parseConfig("[output]\nvtk_format = \"ascii\"\n", "job.toml", tiny).output.vtkFormat,
+            VtkFormat::Ascii);
+  EXPECT_CONTAINS(parseError("[output]\nvtk_format = \"zlib\"\n"),
+                  "key 'output.vtk_format' = \"zlib\" must be one of \"binary\", \"ascii\"");
+  RunConfig ascii = tiny;
+  ascii.output.vtkFormat = VtkFormat::Ascii;
+  const std::string written = writeConfig(ascii);
+  EXPECT_CONTAINS(written, "vtk_format = \"ascii\"");
+  EXPECT_EQ(parseResolvedConfig(written, "run.toml").output.vtkFormat, VtkFormat::Ascii);
+
+  const std::regex line("\nvtk_format = [^\n]*");
+  const std::string old = std::regex_replace(written, line, "");
+  ASSERT_EQ(old.find("vtk_format"), std::string::npos);
+  EXPECT_EQ(parseResolvedConfig(old, "run.toml").output.vtkFormat, VtkFormat::Binary);
+  const std::string cut = std::regex_replace(written, std::regex("\nsnapshot_interval = [^\n]*"), "");
+  EXPECT_CONTAINS(configErrorOf([&] { parseResolvedConfig(cut, "run.toml"); }), "'output.snapshot_interval'");
+}
+
 TEST(PresetNamedIn, ReadsRunPreset) {
   EXPECT_EQ(presetNamedIn("[run]\npreset = \"tiny\"\n", "job.toml"), "tiny");
   EXPECT_EQ(presetNamedIn("[contact]\nmu = 0.3\n", "job.toml"), "");

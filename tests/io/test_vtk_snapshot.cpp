@@ -3,25 +3,35 @@
 // is compared with the World it was written from: every corner, every cell value, every
 // contact line, and the .pvd index of a series.
 //
-// Size: the tests print bytes per body and per contact (about 360 for the paper's
-// grains, 6 to 13 corners, and about 170): a 12000-grain bed is about 4.4 MB of grains
-// per snapshot, plus about 4 MB of contacts at two contacts per grain.
+// Both encodings are read back by VTK; the binary one (appended, zlib) exactly, and its
+// appended section is also decoded here by the file format's rules (block header, zlib
+// blocks) to hold every double bit for bit.
+//
+// Size: the tests print bytes per body and per contact (ASCII: about 360 for the paper's
+// grains, 6 to 13 corners, and about 170; binary about 230 and 110). The bench's
+// 12000-grain bed measured 4.6 MB of grains and 3.4 MB of contacts per snapshot in
+// ASCII, 2.4 MB and 1.5 MB binary.
 #include "io/vtk_snapshot.hpp"
 
 #include "io/files.hpp"
 #include "scenario/packing.hpp"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -119,6 +129,80 @@ std::vector<DumpedCell> readDump(const fs::path& path) {
 }
 #define EXPECT_CLOSE(read, exact) EXPECT_PRED_FORMAT2(close, read, exact)
 
+/// The format a test writes; binary values must read back exactly, ASCII ones within 9 digits.
+VtkFormat gFormat = VtkFormat::Binary;
+::testing::AssertionResult asWritten(const char* readExpr, const char* exactExpr, double read, double exact) {
+  if (gFormat == VtkFormat::Ascii) return close(readExpr, exactExpr, read, exact);
+  if (std::bit_cast<std::uint64_t>(read) == std::bit_cast<std::uint64_t>(exact))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << readExpr << " = " << read << " is not bit for bit " << exactExpr << " = " << exact;
+}
+#define EXPECT_AS_WRITTEN(read, exact) EXPECT_PRED_FORMAT2(asWritten, read, exact)
+
+const char* formatName(VtkFormat format) { return format == VtkFormat::Binary ? "binary" : "ascii"; }
+
+/// One DataArray of a binary file, decoded by the VTK XML file format's rules.
+struct DecodedArray {
+  std::string type;
+  int components = 0;
+  std::vector<std::uint64_t> header;  ///< nblocks, blocksize, lastblocksize, compressed sizes
+  std::string bytes;                  ///< the data, uncompressed
+  template <class T>
+  std::vector<T> as() const {
+    EXPECT_EQ(bytes.size() % sizeof(T), 0u);
+    std::vector<T> values(bytes.size() / sizeof(T));
+    std::memcpy(values.data(), bytes.data(), values.size() * sizeof(T));
+    return values;
+  }
+};
+
+/// Every array of a binary .vtp by name: the XML up to <AppendedData encoding="raw">, whose
+/// data starts after the '_'; each array at its offset from there is a UInt64 header
+/// [nblocks][blocksize][lastblocksize][compressed size of each block], then the blocks.
+std::map<std::string, DecodedArray> decodeAppended(const std::string& file) {
+  std::map<std::string, DecodedArray> arrays;
+  const std::size_t section = file.find("<AppendedData encoding=\"raw\">");
+  EXPECT_NE(section, std::string::npos);
+  if (section == std::string::npos) return arrays;
+  const std::size_t data = file.find('_', section) + 1;
+  const std::string xml = file.substr(0, section);
+  EXPECT_NE(xml.find("header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  const std::regex element(
+      "<DataArray type=\"(\\w+)\" Name=\"(\\w+)\" NumberOfComponents=\"(\\d+)\" format=\"appended\" "
+      "offset=\"(\\d+)\"/>");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), element); it != std::sregex_iterator(); ++it) {
+    DecodedArray array;
+    array.type = (*it)[1];
+    array.components = std::stoi((*it)[3]);
+    std::size_t at = data + std::stoul((*it)[4]);
+    auto word = [&] {
+      std::uint64_t value = 0;
+      std::memcpy(&value, file.data() + at, sizeof(value));
+      at += sizeof(value);
+      return value;
+    };
+    const std::uint64_t blocks = word(), blockSize = word(), lastSize = word();
+    array.header = {blocks, blockSize, lastSize};
+    for (std::uint64_t b = 0; b < blocks; ++b) array.header.push_back(word());
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const std::uint64_t expected = b + 1 == blocks && lastSize != 0 ? lastSize : blockSize;
+      std::string block(expected, '\0');
+      uLongf length = static_cast<uLongf>(expected);
+      const std::uint64_t compressed = array.header[3 + b];
+      EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(block.data()), &length,
+                           reinterpret_cast<const Bytef*>(file.data() + at), static_cast<uLong>(compressed)),
+                Z_OK)
+          << (*it)[2] << " block " << b;
+      EXPECT_EQ(length, expected) << (*it)[2] << " block " << b;
+      array.bytes += block;
+      at += compressed;
+    }
+    arrays[(*it)[2]] = std::move(array);
+  }
+  return arrays;
+}
+
 std::vector<std::uint32_t> sortedTags(const World& world) {
   std::vector<std::uint32_t> tags = world.tags();
   std::sort(tags.begin(), tags.end());
@@ -195,9 +279,17 @@ TEST_F(VtkSnapshot, RotationIsMeasuredFromTheReference) {
   }
 }
 
-TEST_F(VtkSnapshot, GrainsFileReadsBackInVtkAsTheWorld) {
+class VtkSnapshotFormats : public VtkSnapshot, public ::testing::WithParamInterface<VtkFormat> {
+ protected:
+  void SetUp() override {
+    VtkSnapshot::SetUp();
+    gFormat = GetParam();
+  }
+};
+
+TEST_P(VtkSnapshotFormats, GrainsFileReadsBackInVtkAsTheWorld) {
   const World& world = scene();
-  writeGrainsVtp(world, path("grains.vtp"));
+  writeGrainsVtp(world, path("grains.vtp"), nullptr, GetParam());
   const std::vector<std::uint32_t> tags = sortedTags(world);
   std::size_t corners = 0;
   for (std::uint32_t tag : tags) corners += world.worldShape(tag).vertices.size();
@@ -223,16 +315,16 @@ TEST_F(VtkSnapshot, GrainsFileReadsBackInVtkAsTheWorld) {
     const DumpedCell& cell = cells[i];
     ASSERT_EQ(cell.points.size(), shape.vertices.size());
     for (std::size_t k = 0; k < shape.vertices.size(); ++k) {
-      EXPECT_CLOSE(cell.points[k].x, shape.vertices[k].x);
-      EXPECT_CLOSE(cell.points[k].y, shape.vertices[k].y);
+      EXPECT_AS_WRITTEN(cell.points[k].x, shape.vertices[k].x);
+      EXPECT_AS_WRITTEN(cell.points[k].y, shape.vertices[k].y);
     }
     EXPECT_EQ(cell.values.at("tag")[0], tags[i]);
-    EXPECT_CLOSE(cell.values.at("velocity")[0], body.velocity.x);
-    EXPECT_CLOSE(cell.values.at("velocity")[1], body.velocity.y);
+    EXPECT_AS_WRITTEN(cell.values.at("velocity")[0], body.velocity.x);
+    EXPECT_AS_WRITTEN(cell.values.at("velocity")[1], body.velocity.y);
     EXPECT_EQ(cell.values.at("velocity")[2], 0.0);
-    EXPECT_CLOSE(cell.values.at("angular_velocity")[0], body.angularVelocity);
-    EXPECT_CLOSE(cell.values.at("rotation")[0], body.angle);
-    EXPECT_CLOSE(cell.values.at("angle")[0], body.angle);
+    EXPECT_AS_WRITTEN(cell.values.at("angular_velocity")[0], body.angularVelocity);
+    EXPECT_AS_WRITTEN(cell.values.at("rotation")[0], body.angle);
+    EXPECT_AS_WRITTEN(cell.values.at("angle")[0], body.angle);
     EXPECT_EQ(cell.values.at("contact_count")[0], contactCount[tags[i]]);
     const int motion = static_cast<int>(cell.values.at("motion")[0]);
     EXPECT_EQ(motion, body.motion == Motion::Dynamic ? 0 : body.motion == Motion::Fixed ? 1 : 2);
@@ -245,13 +337,14 @@ TEST_F(VtkSnapshot, GrainsFileReadsBackInVtkAsTheWorld) {
   EXPECT_TRUE(rotationBeyondPi) << "the cumulative angle is written unwrapped";
 
   const auto bytes = fs::file_size(path("grains.vtp"));
-  std::cout << "[ size     ] grains.vtp: " << bytes << " bytes for " << tags.size() << " bodies, " << corners
-            << " corners: " << bytes / tags.size() << " bytes per body\n";
+  std::cout << "[ size     ] grains.vtp (" << formatName(GetParam()) << "): " << bytes << " bytes for "
+            << tags.size() << " bodies, " << corners << " corners: " << bytes / tags.size()
+            << " bytes per body\n";
 }
 
-TEST_F(VtkSnapshot, ContactsFileReadsBackInVtkAsTheContactNetwork) {
+TEST_P(VtkSnapshotFormats, ContactsFileReadsBackInVtkAsTheContactNetwork) {
   const World& world = scene();
-  writeContactsVtp(world, path("contacts.vtp"));
+  writeContactsVtp(world, path("contacts.vtp"), GetParam());
   const std::vector<ContactRecord> contacts = world.contacts();
   ASSERT_FALSE(contacts.empty());
   const std::string arguments = "vtp " + quoted(path("contacts.vtp")) + " --polys 0 --lines " +
@@ -273,21 +366,104 @@ TEST_F(VtkSnapshot, ContactsFileReadsBackInVtkAsTheContactNetwork) {
     const DumpedCell& cell = cells[i];
     ASSERT_EQ(cell.points.size(), expected.size());
     for (std::size_t k = 0; k < expected.size(); ++k) {
-      EXPECT_CLOSE(cell.points[k].x, expected[k].x);
-      EXPECT_CLOSE(cell.points[k].y, expected[k].y);
+      EXPECT_AS_WRITTEN(cell.points[k].x, expected[k].x);
+      EXPECT_AS_WRITTEN(cell.points[k].y, expected[k].y);
     }
-    EXPECT_CLOSE(cell.values.at("normal_force")[0], c.normalForce);
-    EXPECT_CLOSE(cell.values.at("tangential_force")[0], c.tangentialForce);
-    EXPECT_CLOSE(cell.values.at("normal")[0], c.normal.x);
-    EXPECT_CLOSE(cell.values.at("normal")[1], c.normal.y);
+    EXPECT_AS_WRITTEN(cell.values.at("normal_force")[0], c.normalForce);
+    EXPECT_AS_WRITTEN(cell.values.at("tangential_force")[0], c.tangentialForce);
+    EXPECT_AS_WRITTEN(cell.values.at("normal")[0], c.normal.x);
+    EXPECT_AS_WRITTEN(cell.values.at("normal")[1], c.normal.y);
     EXPECT_EQ(cell.values.at("normal")[2], 0.0);
-    EXPECT_CLOSE(cell.values.at("area")[0], c.area);
+    EXPECT_AS_WRITTEN(cell.values.at("area")[0], c.area);
     EXPECT_EQ(cell.values.at("tag_a")[0], c.tagA);
     EXPECT_EQ(cell.values.at("tag_b")[0], c.tagB);
   }
   const auto bytes = fs::file_size(path("contacts.vtp"));
-  std::cout << "[ size     ] contacts.vtp: " << bytes << " bytes for " << contacts.size()
-            << " contacts: " << bytes / contacts.size() << " bytes per contact\n";
+  std::cout << "[ size     ] contacts.vtp (" << formatName(GetParam()) << "): " << bytes << " bytes for "
+            << contacts.size() << " contacts: " << bytes / contacts.size() << " bytes per contact\n";
+}
+
+TEST_P(VtkSnapshotFormats, WorldWithoutContactsGivesValidEmptyContactsFile) {
+  World world(WorldSettings{});
+  addBox(world, 0.1, 0.1, 0.01);
+  world.step();
+  writeGrainsVtp(world, path("grains.vtp"), nullptr, GetParam());
+  writeContactsVtp(world, path("contacts.vtp"), GetParam());
+  EXPECT_EQ(
+      runChecker("vtp " + quoted(path("grains.vtp")) + " --polys 3 --lines 0 --points 12" + kGrainArrays), 0);
+  EXPECT_EQ(
+      runChecker("vtp " + quoted(path("contacts.vtp")) + " --polys 0 --lines 0 --points 0" + kContactArrays),
+      0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, VtkSnapshotFormats, ::testing::Values(VtkFormat::Binary, VtkFormat::Ascii),
+                         [](const auto& instance) { return std::string(formatName(instance.param)); });
+
+// The appended section decoded here, by the format's rules rather than by VTK: the block
+// header of every array, and every value the World's own bytes. 1500 grains give arrays
+// of several 32 KiB blocks and a partial last one.
+TEST_F(VtkSnapshot, BinaryFileHoldsTheWorldBitForBit) {
+  World world = scene();
+  RowFillSettings fill;
+  fill.grains = 1500;
+  fill.bottom = 0.5;
+  fill.velocityJitter = 0.3;
+  fill.firstIndex = 100;
+  addGrainsInRows(world, 2.0, fill);
+  world.step();
+  const std::string file = grainsVtp(world, nullptr, VtkFormat::Binary);
+  const std::map<std::string, DecodedArray> arrays = decodeAppended(file);
+  for (const char* name : {"Points", "velocity", "angular_velocity", "angle", "rotation", "contact_count",
+                           "tag", "motion", "connectivity", "offsets"})
+    ASSERT_EQ(arrays.count(name), 1u) << name;
+
+  const std::vector<std::uint32_t> tags = sortedTags(world);
+  std::vector<double> points, velocity, omega, angle;
+  std::vector<std::int64_t> offsets;
+  for (std::uint32_t tag : tags) {
+    const BodyState body = world.body(tag);
+    for (const Vec2& v : world.worldShape(tag).vertices) points.insert(points.end(), {v.x, v.y, 0.0});
+    offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
+    velocity.insert(velocity.end(), {body.velocity.x, body.velocity.y, 0.0});
+    omega.push_back(body.angularVelocity);
+    angle.push_back(body.angle);
+  }
+  auto bitsOf = [](const std::vector<double>& values) {
+    std::vector<std::uint64_t> bits;
+    for (double v : values) bits.push_back(std::bit_cast<std::uint64_t>(v));
+    return bits;
+  };
+  EXPECT_EQ(bitsOf(arrays.at("Points").as<double>()), bitsOf(points));
+  EXPECT_EQ(bitsOf(arrays.at("velocity").as<double>()), bitsOf(velocity));
+  EXPECT_EQ(bitsOf(arrays.at("angular_velocity").as<double>()), bitsOf(omega));
+  EXPECT_EQ(bitsOf(arrays.at("angle").as<double>()), bitsOf(angle));
+  EXPECT_EQ(bitsOf(arrays.at("rotation").as<double>()), bitsOf(angle));  // no reference: the angle
+  EXPECT_EQ(arrays.at("tag").as<std::uint32_t>(), tags);
+  EXPECT_EQ(arrays.at("offsets").as<std::int64_t>(), offsets);
+  const std::vector<std::int64_t> connectivity = arrays.at("connectivity").as<std::int64_t>();
+  ASSERT_EQ(connectivity.size(), points.size() / 3);
+  for (std::size_t i = 0; i < connectivity.size(); ++i)
+    ASSERT_EQ(connectivity[i], static_cast<std::int64_t>(i));
+  EXPECT_EQ(arrays.at("Points").type, "Float64");
+  EXPECT_EQ(arrays.at("Points").components, 3);
+  EXPECT_EQ(arrays.at("tag").type, "UInt32");
+
+  // The block header: [nblocks, blocksize, lastblocksize, compressed sizes...].
+  const DecodedArray& corners = arrays.at("Points");
+  const std::uint64_t bytes = corners.bytes.size();
+  ASSERT_GT(bytes, 3u * 32768u) << "the test wants several blocks";
+  EXPECT_EQ(corners.header[1], 32768u);
+  EXPECT_EQ(corners.header[0], (bytes + 32767) / 32768);
+  EXPECT_EQ(corners.header[2], bytes % 32768);
+  EXPECT_EQ(corners.header.size(), 3 + corners.header[0]);
+  std::cout << "[ size     ] grains.vtp of " << tags.size() << " bodies: " << file.size() << " bytes binary, "
+            << grainsVtp(world, nullptr, VtkFormat::Ascii).size() << " bytes ASCII\n";
+
+  // VTK reads it too, with the same counts.
+  writeFileAtomically(path("grains.vtp"), file);
+  EXPECT_EQ(runChecker("vtp " + quoted(path("grains.vtp")) + " --polys " + std::to_string(tags.size()) +
+                       " --points " + std::to_string(points.size() / 3) + kGrainArrays),
+            0);
 }
 
 TEST_F(VtkSnapshot, PvdIndexListsTheSeriesAndVtkReadsEveryFile) {
@@ -326,19 +502,6 @@ TEST_F(VtkSnapshot, PvdEscapesFileNamesAndKeepsTimesExact) {
   EXPECT_NE(text.find("timestep=\"0.30000000000000004\""), std::string::npos) << text;
 }
 
-TEST_F(VtkSnapshot, WorldWithoutContactsGivesValidEmptyContactsFile) {
-  World world(WorldSettings{});
-  addBox(world, 0.1, 0.1, 0.01);
-  world.step();
-  writeGrainsVtp(world, path("grains.vtp"));
-  writeContactsVtp(world, path("contacts.vtp"));
-  EXPECT_EQ(
-      runChecker("vtp " + quoted(path("grains.vtp")) + " --polys 3 --lines 0 --points 12" + kGrainArrays), 0);
-  EXPECT_EQ(
-      runChecker("vtp " + quoted(path("contacts.vtp")) + " --polys 0 --lines 0 --points 0" + kContactArrays),
-      0);
-}
-
 TEST_F(VtkSnapshot, StorageOrderDoesNotChangeTheFiles) {
   const World& world = scene();
   const std::vector<char> state = world.serialize();
@@ -347,8 +510,10 @@ TEST_F(VtkSnapshot, StorageOrderDoesNotChangeTheFiles) {
   std::reverse(order.begin(), order.end());
   std::rotate(order.begin(), order.begin() + 7, order.end());
   shuffled.reorderStorage(order);
-  EXPECT_EQ(grainsVtp(shuffled), grainsVtp(world));
-  EXPECT_EQ(contactsVtp(shuffled), contactsVtp(world));
+  for (VtkFormat format : {VtkFormat::Binary, VtkFormat::Ascii}) {
+    EXPECT_EQ(grainsVtp(shuffled, nullptr, format), grainsVtp(world, nullptr, format)) << formatName(format);
+    EXPECT_EQ(contactsVtp(shuffled, format), contactsVtp(world, format)) << formatName(format);
+  }
 }
 
 TEST_F(VtkSnapshot, CheckerRejectsWrongCountsAndDamagedFiles) {

@@ -115,6 +115,9 @@ polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS po
 # summary.json's stable cone angle on synthetic records.
 polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp LIBS polydem::io)
 
+# The snapshot index: times.csv written and read back, the state files and their steps.
+polydem_add_test(test_run_directory LABEL unit SOURCES io/test_run_directory.cpp LIBS polydem::io)
+
 # polydem sweep's grid, --part shares and its table read from summary.json.
 polydem_add_test(test_sweep LABEL unit SOURCES io/test_sweep.cpp LIBS polydem::io)
 

@@ -110,6 +110,7 @@ SceneConfig pulloutAsScene(const RunConfig& config) {
   SceneOutput& o = scene.output;
   o.snapshotPeriod = config.output.snapshotInterval;
   o.checkpointPeriod = config.output.checkpointInterval;
+  o.vtkFormat = config.output.vtkFormat;
   o.trajectoryPeriod = o.contactPeriod = o.energyPeriod = o.drivenPeriod = scene.duration;
   return scene;
 }

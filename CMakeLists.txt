@@ -19,8 +19,8 @@ if(POLYDEM_FUZZ)
 endif()
 add_subdirectory(apps/polydem)
 
-# `cmake --install build/release --prefix DIR`: bin/polydem (from apps/polydem), the
-# examples, and the documentation with the licence (README, "Installing").
+# `cmake --install build/release --prefix DIR`: bin/polydem and bin/polydem-export-hdf5 (from
+# apps/polydem), the examples, and the documentation with the licence (README, "Installing").
 include(GNUInstallDirs)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/polydem/examples)
 install(FILES README.md ARCHITECTURE.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

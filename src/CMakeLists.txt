@@ -85,7 +85,8 @@ add_library(polydem::io ALIAS polydem_io)
 target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version PRIVATE tomlplusplus::tomlplusplus)
 
 # The HDF5 export of a run directory (io/hdf5_export.hpp): a target of its own so that
-# only the command line links libhdf5, not the tests and tools that link polydem::io.
+# only polydem-export-hdf5 (apps/polydem) links libhdf5, not polydem itself nor the tests
+# and tools that link polydem::io.
 # FindHDF5 probes the library's wrapper with a C compile, so C must be enabled.
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)

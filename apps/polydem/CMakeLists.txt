@@ -4,7 +4,13 @@ add_executable(polydem main.cpp run_command.cpp bench_command.cpp analyze_comman
   compare_command.cpp overlay_figures.cpp sweep_command.cpp run_figures.cpp progress.cpp scene_command.cpp
   report_command.cpp export_command.cpp)
 target_link_libraries(polydem PRIVATE polydem::run polydem::figures polydem::io polydem::core polydem::version
-  polydem::hdf5 CLI11::CLI11 nlohmann_json::nlohmann_json)
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# The HDF5 writer of `polydem export --hdf5`, a program of its own beside polydem (in the
+# build tree and installed), which polydem runs from its own folder (export_command.cpp):
+# only it links libhdf5, which polydem would otherwise load at every start.
+add_executable(polydem-export-hdf5 export_hdf5_main.cpp)
+target_link_libraries(polydem-export-hdf5 PRIVATE polydem::hdf5)
 
 include(GNUInstallDirs)
-install(TARGETS polydem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS polydem polydem-export-hdf5 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -157,4 +157,22 @@ expect_user_error "a missing run directory" "no-such-dir" -- export no-such-dir 
 expect_user_error "a folder without run.toml" "not-a-run" "not a run directory" -- export not-a-run --hdf5
 expect_user_error "export without a format" "--hdf5" -- export $D
 
+note "libhdf5 is loaded by the exporter only"
+EXPORTER=$(dirname "$POLYDEM")/polydem-export-hdf5
+check "polydem-export-hdf5 is built beside polydem" test -x "$EXPORTER"
+if command -v ldd >/dev/null; then
+  check "polydem does not link libhdf5" bash -c "! ldd '$POLYDEM' | grep -q libhdf5"
+  check "polydem-export-hdf5 links libhdf5" bash -c "ldd '$EXPORTER' | grep -q libhdf5"
+fi
+
+note "a polydem without its exporter beside it"
+mkdir -p lonely
+cp "$POLYDEM" lonely/polydem
+"$WORK/lonely/polydem" export $D --hdf5 --out lonely.h5 >"$WORK/last.out" 2>"$WORK/last.err"
+RC=$?
+expect_status 1 "export without polydem-export-hdf5 is a run failure"
+expect_stderr "lonely/polydem-export-hdf5: the HDF5 exporter is missing" "the missing exporter is named"
+check "nothing written without the exporter" test ! -e lonely.h5
+rm -rf lonely
+
 finish

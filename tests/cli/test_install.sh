@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `cmake --install BUILD --prefix DIR` (README, "Installing"): the binary, the examples,
 # the documentation and the licence land where they should, and the installed binary
-# runs and prints the same version line as the build tree's.
+# runs and prints the same version line as the build tree's; the HDF5 exporter is
+# installed beside it.
 # Usage: test_install.sh PATH/TO/polydem PATH/TO/cmake BUILD_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 CMAKE=$2
@@ -19,6 +20,7 @@ for file in bin/polydem share/doc/polydem/README.md share/doc/polydem/ARCHITECTU
   check "installed: $file" test -s "$PREFIX/$file"
 done
 check "bin/polydem is executable" test -x "$PREFIX/bin/polydem"
+check "bin/polydem-export-hdf5 (run by polydem export --hdf5) is executable" test -x "$PREFIX/bin/polydem-export-hdf5"
 for example in "$SOURCE"/examples/*; do
   check "installed: example $(basename "$example")" cmp "$example" "$PREFIX/share/polydem/examples/$(basename "$example")"
 done

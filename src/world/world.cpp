@@ -190,9 +190,13 @@ void World::removeMarked(const std::vector<char>& removeByIndex) {
       if (newIndex[i] != kNoIndex) array[newIndex[i]] = array[i];
     array.resize(kept);
   };
-  // Corner arrays are ragged: rebuild them.
+  // Corner arrays are ragged: rebuild them (reserved to size: no growth slack).
+  std::size_t keptCorners = 0;
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (newIndex[i] != kNoIndex) keptCorners += vertexCount_[i];
   std::vector<double> lx, ly;
   std::vector<std::uint32_t> begin;
+  lx.reserve(keptCorners), ly.reserve(keptCorners), begin.reserve(kept);
   for (std::size_t i = 0; i < tag_.size(); ++i) {
     if (newIndex[i] == kNoIndex) continue;
     begin.push_back(static_cast<std::uint32_t>(lx.size()));
@@ -210,14 +214,14 @@ void World::removeMarked(const std::vector<char>& removeByIndex) {
   localVertexY_ = std::move(ly);
   worldVertexX_.assign(localVertexX_.size(), 0.0);
   worldVertexY_.assign(localVertexY_.size(), 0.0);
+  worldVertexX_.shrink_to_fit(), worldVertexY_.shrink_to_fit();
 
   // Drop the pairs of removed bodies, keep the history of the others.
   std::size_t p = 0;
-  for (std::size_t q = 0; q < pairKey_.size(); ++q) {
+  for (std::size_t q = 0; q < pairA_.size(); ++q) {
     const std::uint32_t a = newIndex[pairA_[q]];
     const std::uint32_t b = newIndex[pairB_[q]];
     if (a == kNoIndex || b == kNoIndex) continue;
-    pairKey_[p] = pairKey_[q];
     pairA_[p] = a;
     pairB_[p] = b;
     pairHistory_[p] = pairHistory_[q];
@@ -226,7 +230,7 @@ void World::removeMarked(const std::vector<char>& removeByIndex) {
     if (energyLedgerOn_) pairEnergy_[p] = pairEnergy_[q];
     ++p;
   }
-  pairKey_.resize(p), pairA_.resize(p), pairB_.resize(p);
+  pairA_.resize(p), pairB_.resize(p);
   pairHistory_.resize(p), pairInfo_.resize(p), pairResult_.resize(p);
   if (energyLedgerOn_) pairEnergy_.resize(p);
   forcesCurrent_ = false;
@@ -266,7 +270,7 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
   worldVertexX_ = std::move(wx), worldVertexY_ = std::move(wy);
   for (std::size_t k = 0; k < n; ++k) indexOfTag_[tag_[k]] = static_cast<std::uint32_t>(k);
   // Pairs stay in key order; only their storage indices change.
-  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+  for (std::size_t p = 0; p < pairA_.size(); ++p) {
     pairA_[p] = newIndex[pairA_[p]];
     pairB_[p] = newIndex[pairB_[p]];
   }
@@ -310,24 +314,29 @@ bool World::candidateListStale() const {
 
 void World::rebuildCandidates() {
   const double skin = settings_.verletSkin;
-  circleX_.clear(), circleY_.clear(), circleR_.clear(), circleBody_.clear();
+  std::vector<double> circleX, circleY, circleR;
+  std::vector<std::uint32_t> circleBody;
+  for (auto* v : {&circleX, &circleY, &circleR}) v->reserve(tag_.size());
+  circleBody.reserve(tag_.size());
   for (std::size_t i = 0; i < tag_.size(); ++i) {
     if (motion_[i] != Motion::Dynamic) continue;
-    circleX_.push_back(x_[i]);
-    circleY_.push_back(y_[i]);
-    circleR_.push_back(radius_[i]);
-    circleBody_.push_back(static_cast<std::uint32_t>(i));
+    circleX.push_back(x_[i]);
+    circleY.push_back(y_[i]);
+    circleR.push_back(radius_[i]);
+    circleBody.push_back(static_cast<std::uint32_t>(i));
   }
-  const CircleSet circles{circleX_.data(), circleY_.data(), circleR_.data(),
-                          static_cast<std::uint32_t>(circleX_.size())};
-  cellList_.findPairs(circles, skin, candidateScratch_);
-
-  newPairs_.clear();
+  const CircleSet circles{circleX.data(), circleY.data(), circleR.data(),
+                          static_cast<std::uint32_t>(circleX.size())};
+  // Keys straight away: the list holds 8 bytes per candidate while it is built.
+  newKeys_.clear();
+  newKeys_.reserve(pairA_.size() + pairA_.size() / 8 + 16);
   auto addPair = [this](std::uint32_t i, std::uint32_t j) {
-    if (tag_[i] > tag_[j]) std::swap(i, j);
-    newPairs_.push_back({pairKey(tag_[i], tag_[j]), i, j});
+    newKeys_.push_back(tag_[i] < tag_[j] ? pairKey(tag_[i], tag_[j]) : pairKey(tag_[j], tag_[i]));
   };
-  for (const CandidatePair& c : candidateScratch_) addPair(circleBody_[c.first], circleBody_[c.second]);
+  cellList_.forEachPair(circles, skin, [&](std::uint32_t first, std::uint32_t second) {
+    addPair(circleBody[first], circleBody[second]);
+  });
+  cellList_.release();
 
   // Walls and driven bodies: grain circle against the body's box widened by the skin
   // (a turning body uses its bounding circle's box).
@@ -344,45 +353,69 @@ void World::rebuildCandidates() {
         lo[1] = std::min(lo[1], worldVertexY_[k]), hi[1] = std::max(hi[1], worldVertexY_[k]);
       }
     }
-    for (std::size_t c = 0; c < circleBody_.size(); ++c) {
-      const double reach = circleR_[c] + skin;
-      const double dx = std::max({lo[0] - circleX_[c], 0.0, circleX_[c] - hi[0]});
-      const double dy = std::max({lo[1] - circleY_[c], 0.0, circleY_[c] - hi[1]});
-      if (dx * dx + dy * dy < reach * reach) addPair(static_cast<std::uint32_t>(w), circleBody_[c]);
+    for (std::size_t c = 0; c < circleBody.size(); ++c) {
+      const double reach = circleR[c] + skin;
+      const double dx = std::max({lo[0] - circleX[c], 0.0, circleX[c] - hi[0]});
+      const double dy = std::max({lo[1] - circleY[c], 0.0, circleY[c] - hi[1]});
+      if (dx * dx + dy * dy < reach * reach) addPair(static_cast<std::uint32_t>(w), circleBody[c]);
     }
   }
-  std::sort(newPairs_.begin(), newPairs_.end(),
-            [](const NewPair& l, const NewPair& r) { return l.key < r.key; });
+  circleX = {}, circleY = {}, circleR = {}, circleBody = {};
+  // Keys are unique (each pair is found once), so any sort gives this order.
+  std::sort(newKeys_.begin(), newKeys_.end());
 
   // Merge with the old list (also sorted by key): surviving pairs keep their history.
-  std::vector<PairHistory> history(newPairs_.size(), PairHistory{0.0, 0.0});
-  std::vector<ContactInfo> info(newPairs_.size(), ContactInfo{});
-  std::vector<PairEnergy> energy(energyLedgerOn_ ? newPairs_.size() : 0);
+  // The records move within their own arrays instead of into new ones, so that the
+  // old and the new list are never both held. Sources increase with the new index
+  // (both lists are sorted), so the records that move to a lower or the same index can
+  // go in ascending order and the others in descending order, and neither pass
+  // overwrites a record that is still to move; new pairs start from zero after both.
+  const std::size_t oldCount = pairA_.size();
+  const std::size_t newCount = newKeys_.size();
+  sourceOfPair_.resize(newCount);
   {
     std::size_t old = 0;
-    for (std::size_t p = 0; p < newPairs_.size(); ++p) {
-      while (old < pairKey_.size() && pairKey_[old] < newPairs_[p].key) ++old;
-      if (old < pairKey_.size() && pairKey_[old] == newPairs_[p].key) {
-        history[p] = pairHistory_[old];
-        info[p] = pairInfo_[old];
-        if (energyLedgerOn_) energy[p] = pairEnergy_[old];
-      }
+    for (std::size_t p = 0; p < newCount; ++p) {
+      while (old < oldCount && keyOfPair(old) < newKeys_[p]) ++old;
+      sourceOfPair_[p] =
+          old < oldCount && keyOfPair(old) == newKeys_[p] ? static_cast<std::uint32_t>(old) : kNoIndex;
     }
   }
-  pairEnergy_ = std::move(energy);
+  auto moveRecords = [&](auto& records, const auto& fresh) {
+    // Growing by an eighth (not resize's doubling): the list changes by a few per cent
+    // between builds, and a reallocation holds the old and the new array at once.
+    if (records.capacity() < newCount) records.reserve(newCount + newCount / 8);
+    if (records.size() < newCount) records.resize(newCount, fresh);
+    for (std::size_t p = 0; p < newCount; ++p)
+      if (sourceOfPair_[p] != kNoIndex && sourceOfPair_[p] >= p) records[p] = records[sourceOfPair_[p]];
+    for (std::size_t p = newCount; p-- > 0;)
+      if (sourceOfPair_[p] != kNoIndex && sourceOfPair_[p] < p) records[p] = records[sourceOfPair_[p]];
+    for (std::size_t p = 0; p < newCount; ++p)
+      if (sourceOfPair_[p] == kNoIndex) records[p] = fresh;
+    records.resize(newCount);
+  };
   // A pair that touched and left the list had opened (bodies moved apart by more than
   // the skin), so dropping its history is what the law asks for.
-  pairHistory_ = std::move(history);
-  pairInfo_ = std::move(info);
-  pairKey_.resize(newPairs_.size());
-  pairA_.resize(newPairs_.size());
-  pairB_.resize(newPairs_.size());
-  pairResult_.assign(newPairs_.size(), PairResult{0.0, 0.0, 0.0, 0.0});
-  for (std::size_t p = 0; p < newPairs_.size(); ++p) {
-    pairKey_[p] = newPairs_[p].key;
-    pairA_[p] = newPairs_[p].a;
-    pairB_[p] = newPairs_[p].b;
+  moveRecords(pairHistory_, PairHistory{0.0});
+  moveRecords(pairInfo_, ContactInfo{});
+  if (energyLedgerOn_) moveRecords(pairEnergy_, PairEnergy{});
+  for (auto* indices : {&pairA_, &pairB_}) {
+    if (indices->capacity() < newCount) indices->reserve(newCount + newCount / 8);
+    indices->resize(newCount);
   }
+  // Force records start from zero (the next pair loop writes every one), so the old
+  // ones need not be kept while a larger array is allocated.
+  if (pairResult_.capacity() < newCount) {
+    pairResult_ = {};
+    pairResult_.reserve(newCount + newCount / 8);
+  }
+  pairResult_.assign(newCount, PairResult{0.0, 0.0, 0.0, 0.0});
+  for (std::size_t p = 0; p < newCount; ++p) {
+    pairA_[p] = indexOfTag_[newKeys_[p] >> 32];
+    pairB_[p] = indexOfTag_[newKeys_[p] & 0xffffffffU];
+  }
+  newKeys_ = {};
+  sourceOfPair_ = {};
 
   rebuildIncidence();
   buildX_ = x_;
@@ -391,18 +424,22 @@ void World::rebuildCandidates() {
   ++listBuilds_;
 }
 
+std::uint64_t World::keyOfPair(std::size_t p) const { return pairKey(tag_[pairA_[p]], tag_[pairB_[p]]); }
+
 void World::rebuildIncidence() {
   // CSR lists; filling in key order keeps every body's list in key order.
   const std::size_t n = tag_.size();
   incidenceBegin_.assign(n + 1, 0);
-  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+  for (std::size_t p = 0; p < pairA_.size(); ++p) {
     ++incidenceBegin_[pairA_[p] + 1];
     ++incidenceBegin_[pairB_[p] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) incidenceBegin_[i + 1] += incidenceBegin_[i];
+  if (incidence_.capacity() < incidenceBegin_[n])
+    incidence_.reserve(incidenceBegin_[n] + incidenceBegin_[n] / 8);
   incidence_.resize(incidenceBegin_[n]);
   std::vector<std::uint32_t> cursor(incidenceBegin_.begin(), incidenceBegin_.end() - 1);
-  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+  for (std::size_t p = 0; p < pairA_.size(); ++p) {
     const auto entry = static_cast<std::uint32_t>(p << 1);
     incidence_[cursor[pairA_[p]]++] = entry;
     incidence_[cursor[pairB_[p]]++] = entry | 1U;
@@ -414,7 +451,7 @@ void World::computePairForces() {
   const ContactParams* const contactTable = contactTable_.data();
   const std::uint32_t materialCount = materialCount_;
   parallelFor(
-      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()),
+      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairA_.size()),
       [&](std::int64_t p) {
         const std::uint32_t a = pairA_[p];
         const std::uint32_t b = pairB_[p];
@@ -430,7 +467,6 @@ void World::computePairForces() {
         Overlap overlap;
         if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
           pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
-          pairHistory_[p].previousArea = 0.0;
           pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
           pairInfo_[p].area = 0.0;
           return;
@@ -444,7 +480,7 @@ void World::computePairForces() {
         const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
         const double inverseReducedMass = inverseMass_[a] + inverseMass_[b];
         const double normalForce =
-            OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairHistory_[p].previousArea, dt,
+            OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairInfo_[p].area, dt,
                                            characteristicLength, 1.0 / inverseReducedMass);
         const Vec2 n = overlap.normal;
         const Vec2 t = perpendicular(n);
@@ -459,7 +495,6 @@ void World::computePairForces() {
         const Vec2 forceOnA = tangential.force * t - normalForce * n;
         pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
         pairHistory_[p].spring = tangential.spring;
-        pairHistory_[p].previousArea = overlap.area;
         pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
       });
 }
@@ -636,7 +671,7 @@ ConvexPolygon World::worldShape(std::uint32_t tag) const {
 
 std::vector<ContactRecord> World::contacts() const {
   std::vector<ContactRecord> result;
-  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+  for (std::size_t p = 0; p < pairA_.size(); ++p) {
     const ContactInfo& c = pairInfo_[p];
     if (!(c.area > 0.0)) continue;
     result.push_back({tag_[pairA_[p]], tag_[pairB_[p]], c.area, c.point, c.normal, c.normalForce,
@@ -694,7 +729,7 @@ NumericalProblem World::findNumericalProblem(double maxOverlapFraction) const {
       return problem;
     }
   }
-  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
+  for (std::size_t p = 0; p < pairA_.size(); ++p) {
     const double area = pairInfo_[p].area;
     if (!(area > 0.0)) continue;
     const double smaller = std::min(area_[pairA_[p]], area_[pairB_[p]]);
@@ -725,11 +760,11 @@ std::uint64_t World::stateHash() const {
     for (double v : {x_[i], y_[i], angle_[i], vx_[i], vy_[i], omega_[i], fx_[i], fy_[i], torque_[i]})
       h.add(v);
   }
-  for (std::size_t p = 0; p < pairKey_.size(); ++p) {
-    if (!(pairHistory_[p].previousArea > 0.0)) continue;
-    h.add(pairKey_[p]);
+  for (std::size_t p = 0; p < pairA_.size(); ++p) {
+    if (!(pairInfo_[p].area > 0.0)) continue;
+    h.add(keyOfPair(p));
     h.add(pairHistory_[p].spring);
-    h.add(pairHistory_[p].previousArea);
+    h.add(pairInfo_[p].area);
   }
   for (std::uint32_t tag = 0; tag < indexOfTag_.size(); ++tag)
     if (indexOfTag_[tag] != kNoIndex) h.add(material_[indexOfTag_[tag]]);

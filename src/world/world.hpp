@@ -171,7 +171,7 @@ class World {
   ConvexPolygon localShape(std::uint32_t tag) const;
   /// Contacts with positive overlap, in key order.
   std::vector<ContactRecord> contacts() const;
-  std::size_t candidatePairCount() const { return pairKey_.size(); }
+  std::size_t candidatePairCount() const { return pairA_.size(); }
   std::size_t contactCount() const;
   long candidateListBuilds() const { return listBuilds_; }
 
@@ -255,10 +255,14 @@ class World {
   std::vector<double> localVertexX_, localVertexY_;  ///< body frame, centroid at origin
   std::vector<double> worldVertexX_, worldVertexY_;
 
-  // Candidate pairs sorted by key = (lower tag << 32) | higher tag.
+  // Candidate pairs sorted by key = (lower tag << 32) | higher tag. The key is not
+  // stored: it is (tag_[pairA_[p]] << 32) | tag_[pairB_[p]], needed only by the list
+  // rebuild, the hash and the file. The force record is: the gather reads it, and
+  // computing it there again from the ContactInfo (same bits) made the gather 17 ns per
+  // particle-step slower (6.6 -> 24 ns) to save its 32 bytes (bench/results/memory.md).
+  // Per pair: 8 + 16 + 32 + 56 = 112 bytes.
   struct PairHistory {
     double spring;                ///< Cundall-Strack S (N)
-    double previousArea;          ///< overlap area one step ago (m^2); 0 when not touching
     OverlapCache overlapCache{};  ///< the overlap kernel's memory of the pair (no physics)
   };
   struct PairResult {
@@ -266,11 +270,13 @@ class World {
     double torqueA, torqueB;
   };
   struct ContactInfo {
+    /// Overlap area at the last evaluation (m^2), which the next one uses for dA/dt;
+    /// 0 when not touching (then the rest is stale and unused).
     double area;
     Vec2 point, normal;
     double normalForce, tangentialForce;
   };
-  std::vector<std::uint64_t> pairKey_;
+  std::uint64_t keyOfPair(std::size_t p) const;
   std::vector<std::uint32_t> pairA_, pairB_;  ///< storage indices of the lower and higher tag
   std::vector<PairHistory> pairHistory_;
   std::vector<PairResult> pairResult_;
@@ -289,16 +295,11 @@ class World {
   std::vector<PairEnergy> pairEnergy_;
   std::vector<PairStepWork> pairStepWork_;  ///< scratch of one step, not state
 
-  // Scratch reused between rebuilds (no allocation once sizes settle).
+  // The list rebuild's buffers, given back after each build (it is rare, and peak
+  // memory is what limits the size of a run).
   CellList cellList_;
-  std::vector<CandidatePair> candidateScratch_;
-  std::vector<double> circleX_, circleY_, circleR_;
-  std::vector<std::uint32_t> circleBody_;
-  struct NewPair {
-    std::uint64_t key;
-    std::uint32_t a, b;
-  };
-  std::vector<NewPair> newPairs_;
+  std::vector<std::uint64_t> newKeys_;
+  std::vector<std::uint32_t> sourceOfPair_;  ///< new pair -> old pair with its history, or none
 };
 
 template <class Predicate>

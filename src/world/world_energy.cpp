@@ -40,7 +40,7 @@ void World::enableEnergyLedger() {
   }
   energyLedgerOn_ = true;
   energyTotals_ = EnergyTotals{};
-  pairEnergy_.assign(pairKey_.size(), PairEnergy{});
+  pairEnergy_.assign(pairA_.size(), PairEnergy{});
   recordEnergyParts();
   energyTotals_.initial = energyBalance().total();
 }
@@ -70,7 +70,7 @@ PairEnergy World::energyPartsOf(std::size_t p) const {
 
 void World::recordEnergyParts() {
   // The parts of the forces just evaluated: the start of the next step's trapezoid.
-  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairKey_.size()),
+  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairA_.size()),
               [&](std::int64_t p) {
                 const double stored = pairInfo_[p].area > 0.0 ? pairEnergy_[p].storedNormal : 0.0;
                 pairEnergy_[p] = energyPartsOf(static_cast<std::size_t>(p));
@@ -82,7 +82,7 @@ void World::accountStepEnergy() {
   // Called right after the force evaluation of a step: positions are x(n+1), the
   // velocities still v(n+1/2), and pairEnergy_ holds the parts of F(n).
   const double halfDt = 0.5 * settings_.timeStep;
-  const std::size_t pairs = pairKey_.size();
+  const std::size_t pairs = pairA_.size();
   pairStepWork_.resize(pairs);
   parallelFor(
       pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairs), [&](std::int64_t p) {

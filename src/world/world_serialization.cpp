@@ -36,6 +36,15 @@ bool overlapCacheFits(const OverlapCache& c, std::uint32_t countA, std::uint32_t
   }
 }
 
+// The pair history as the file holds it (the layout of version 2): with the previous
+// area, which the engine keeps once, as ContactInfo::area.
+struct StoredPairHistory {
+  double spring;
+  double previousArea;
+  OverlapCache overlapCache;
+};
+static_assert(sizeof(StoredPairHistory) == 24);
+
 constexpr StateKind kWorldState{{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, 2, "world state"};
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a removed body
@@ -82,10 +91,14 @@ std::vector<char> World::serialize() const {
   w.putArray(motion_);
   w.putArray(vertexBegin_);
   w.putArray(vertexCount_);
-  w.putArray(pairKey_);
+  const std::size_t pairs = pairA_.size();
+  w.put(static_cast<std::uint64_t>(pairs));
+  for (std::size_t p = 0; p < pairs; ++p) w.put(keyOfPair(p));
   w.putArray(pairA_);
   w.putArray(pairB_);
-  w.putArray(pairHistory_);
+  w.put(static_cast<std::uint64_t>(pairs));
+  for (std::size_t p = 0; p < pairs; ++p)
+    w.put(StoredPairHistory{pairHistory_[p].spring, pairInfo_[p].area, pairHistory_[p].overlapCache});
   w.putArray(pairResult_);
   w.putArray(pairInfo_);
   w.putArray(incidenceBegin_);
@@ -163,12 +176,34 @@ World World::readBody(ByteReader& r, int threads) {
   world.motion_ = r.getArray<Motion>("motion");
   world.vertexBegin_ = r.getArray<std::uint32_t>("vertex offsets");
   world.vertexCount_ = r.getArray<std::uint32_t>("vertex counts");
-  world.pairKey_ = r.getArray<std::uint64_t>("pair keys");
-  world.pairA_ = r.getArray<std::uint32_t>("pair A");
-  world.pairB_ = r.getArray<std::uint32_t>("pair B");
-  world.pairHistory_ = r.getArray<PairHistory>("pair history");
-  world.pairResult_ = r.getArray<PairResult>("pair forces");
-  world.pairInfo_ = r.getArray<ContactInfo>("contact info");
+  {
+    const auto keys = r.getArray<std::uint64_t>("pair keys");
+    world.pairA_ = r.getArray<std::uint32_t>("pair A");
+    world.pairB_ = r.getArray<std::uint32_t>("pair B");
+    const auto history = r.getArray<StoredPairHistory>("pair history");
+    world.pairResult_ = r.getArray<PairResult>("pair forces");
+    world.pairInfo_ = r.getArray<ContactInfo>("contact info");
+    // The key and the previous area are not kept apart (world.hpp): check them here,
+    // against what the engine will compute from the rest.
+    const std::size_t pairs = keys.size();
+    if (world.pairA_.size() != pairs || world.pairB_.size() != pairs || history.size() != pairs ||
+        world.pairResult_.size() != pairs || world.pairInfo_.size() != pairs)
+      throw FormatError("pair arrays of different lengths");
+    world.pairHistory_.resize(pairs);
+    for (std::size_t p = 0; p < pairs; ++p) {
+      if (world.pairA_[p] >= world.tag_.size() || world.pairB_[p] >= world.tag_.size())
+        throw FormatError("pair refers to a missing body");
+      if (keys[p] != world.keyOfPair(p)) throw FormatError("pair key inconsistent with its bodies");
+      const StoredPairHistory& h = history[p];
+      for (double v : {h.spring, h.previousArea})
+        if (!std::isfinite(v))
+          throw FormatError("a contact holds a value that is not finite (NaN or infinity)");
+      // The engine writes both from one value.
+      if (std::memcmp(&h.previousArea, &world.pairInfo_[p].area, sizeof(double)) != 0)
+        throw FormatError("pair history and contact info disagree on the overlap area");
+      world.pairHistory_[p] = {h.spring, h.overlapCache};
+    }
+  }
   world.incidenceBegin_ = r.getArray<std::uint32_t>("incidence offsets");
   world.incidence_ = r.getArray<std::uint32_t>("incidence");
   world.material_ = r.getArray<std::uint32_t>("materials");
@@ -234,9 +269,9 @@ void World::validateLoadedState() const {
     if (!massValid || !(area_[i] > 0.0) || !(radius_[i] > 0.0))
       throw FormatError("invalid mass or shape of a body");
   }
-  const std::size_t pairs = pairKey_.size();
-  if (pairA_.size() != pairs || pairB_.size() != pairs || pairHistory_.size() != pairs ||
-      pairResult_.size() != pairs || pairInfo_.size() != pairs)
+  const std::size_t pairs = pairA_.size();
+  if (pairB_.size() != pairs || pairHistory_.size() != pairs || pairResult_.size() != pairs ||
+      pairInfo_.size() != pairs)
     throw FormatError("pair arrays of different lengths");
   if (pairEnergy_.size() != (energyLedgerOn_ ? pairs : 0))
     throw FormatError("pair energy array of a wrong length");
@@ -249,14 +284,13 @@ void World::validateLoadedState() const {
     const std::uint32_t high = tag_[pairB_[p]];
     if (motion_[pairA_[p]] != Motion::Dynamic && motion_[pairB_[p]] != Motion::Dynamic)
       throw FormatError("pair of two bodies that do not move under forces");
-    if (low >= high || pairKey_[p] != ((static_cast<std::uint64_t>(low) << 32) | high) ||
-        (p > 0 && pairKey_[p - 1] >= pairKey_[p]))
+    if (low >= high || (p > 0 && keyOfPair(p - 1) >= keyOfPair(p)))
       throw FormatError("pair list out of order or inconsistent with its bodies");
     const PairHistory& h = pairHistory_[p];
     const PairResult& f = pairResult_[p];
     const ContactInfo& c = pairInfo_[p];
-    for (double v : {h.spring, h.previousArea, f.forceX, f.forceY, f.torqueA, f.torqueB, c.area, c.point.x,
-                     c.point.y, c.normal.x, c.normal.y, c.normalForce, c.tangentialForce})
+    for (double v : {h.spring, f.forceX, f.forceY, f.torqueA, f.torqueB, c.area, c.point.x, c.point.y,
+                     c.normal.x, c.normal.y, c.normalForce, c.tangentialForce})
       if (!std::isfinite(v))
         throw FormatError("a contact holds a value that is not finite (NaN or infinity)");
   }

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
                  "  the HDF5 export of a run directory; run by `polydem export DIRECTORY --hdf5`\n");
     return kExitUserError;
   }
-  try {
+  return polydem::exitStatusOf([&] {
     // open() refuses a missing folder and one without run.toml, naming it, and holds the
     // run's lock so that a run still writing is not exported half-way.
     const polydem::RunDirectory dir = polydem::RunDirectory::open(argv[1]);
@@ -39,14 +39,5 @@ int main(int argc, char** argv) {
     std::printf("%s: %zu pullout rows, %zu box rows, %zu field tables, %zu snapshots\n", out.string().c_str(),
                 counts.pulloutRows, counts.boxRows, counts.fieldTables, counts.snapshots);
     return kExitOk;
-  } catch (const polydem::UserError& e) {
-    std::fprintf(stderr, "polydem: error: %s\n", e.what());
-    return kExitUserError;
-  } catch (const polydem::RunFailure& e) {
-    std::fprintf(stderr, "polydem: error: %s\n", e.what());
-    return kExitFailure;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "polydem: failed: %s\n", e.what());
-    return kExitFailure;
-  }
+  });
 }

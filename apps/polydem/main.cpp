@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : kExitUserError;
   }
-  try {
+  return polydem::exitStatusOf([&]() -> int {
     if (run->parsed()) return runCommand(runArgs);
     if (resume->parsed()) return resumeCommand(resumeArgs);
     if (presets->parsed()) return presetsCommand();
@@ -218,16 +218,6 @@ int main(int argc, char** argv) {
       sweepArgs.seedsGiven = seedsOption->count() > 0;
       return sweepCommand(sweepArgs);
     }
-  } catch (const polydem::UserError& e) {
-    // Bad input (configuration, scene, override, file): nothing was run or overwritten.
-    std::fprintf(stderr, "polydem: error: %s\n", e.what());
-    return kExitUserError;
-  } catch (const polydem::RunFailure& e) {
-    std::fprintf(stderr, "polydem: error: %s\n", e.what());
-    return kExitFailure;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "polydem: failed: %s\n", e.what());
-    return kExitFailure;
-  }
-  return kExitOk;
+    return kExitOk;
+  });
 }

@@ -1,5 +1,5 @@
 // The two kinds of error polydem reports to its user, each with its exit status, mapped
-// once by the command line (apps/polydem/main.cpp):
+// once (exitStatusOf, used by the command line's main and by polydem-export-hdf5's):
 //
 //   UserError   bad input: a configuration, scene, override, checkpoint or data file
 //               that cannot be used as given. Nothing was run or overwritten; exit 2.
@@ -12,6 +12,8 @@
 // (disk full) turns that FileError into a RunFailure where it happens (src/run/runner).
 #pragma once
 
+#include <cstdio>
+#include <exception>
 #include <stdexcept>
 
 namespace polydem {
@@ -30,5 +32,25 @@ class RunFailure : public std::runtime_error {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;    ///< RunFailure, or an unforeseen exception
 inline constexpr int kExitUserError = 2;  ///< UserError: nothing was run or overwritten
+
+/// Runs `command` (returning an exit status) and maps what it throws to the exit status
+/// and message of its kind: "polydem: error: ..." (exit 2 or 1), "polydem: failed: ..."
+/// for anything unforeseen (exit 1).
+template <class Command>
+int exitStatusOf(Command&& command) {
+  try {
+    return command();
+  } catch (const UserError& e) {
+    // Bad input (configuration, scene, override, file): nothing was run or overwritten.
+    std::fprintf(stderr, "polydem: error: %s\n", e.what());
+    return kExitUserError;
+  } catch (const RunFailure& e) {
+    std::fprintf(stderr, "polydem: error: %s\n", e.what());
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "polydem: failed: %s\n", e.what());
+    return kExitFailure;
+  }
+}
 
 }  // namespace polydem

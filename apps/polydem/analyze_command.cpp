@@ -7,6 +7,7 @@
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
+#include "io/scene_toml.hpp"
 #include "run/pullout_job.hpp"
 #include "world/byte_stream.hpp"
 
@@ -156,6 +157,10 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
+  if (isSceneText(readConfigText(dir.configPath().string()), dir.configPath().string()))
+    throw ConfigError(directory +
+                      " is a scene's run ([scene] in its run.toml): analyze reads a pullout's run; a scene's "
+                      "pullout.csv and boxes.csv (its body records) are written as the run goes");
   RunConfig config = loadResolvedConfigFile(dir.configPath().string());
   const std::string configBefore = writeConfig(config);
   for (const std::string& assignment : overrides) {

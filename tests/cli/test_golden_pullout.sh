@@ -57,6 +57,9 @@ done
 polydem resume runs/scene-resumed --threads 2
 expect_status 0 "the scene resumed from step 25000 (of 26000)"
 check "the resume began in the pull" grep -q "checkpoint-000000025000" runs/scene-resumed/run.log
+polydem analyze runs/scene
+expect_status 2 "analyze of a scene's run"
+expect_stderr "is a scene's run" "analyze says what the folder is"
 
 for run in t1 t2 scene scene-resumed; do
   for f in "${FILES[@]}"; do

@@ -8,12 +8,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 PY=/usr/bin/python3  # Debian's, with python3-vtk9 (scripts/setup.sh)
 
-# browser_check PAGE: the page's data-report-check after it has loaded in Chromium.
-browser_check() {
-  timeout 120 chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=20000 \
-    --dump-dom "file://$(cd "$(dirname "$1")" && pwd)/$(basename "$1")" 2>/dev/null |
-    grep -o 'data-report-check="[^"]*"' | head -1
-}
+source "$HERE/browser_check.sh"
 
 D=runs/r
 note "a short tiny run writes report.html"

@@ -1,8 +1,9 @@
 // `polydem report DIR... [--out FILE.html] [--frames N] [--no-video]`: one self-contained
 // HTML page (io/report_html) per run or sweep: the settings that matter, the summary
 // table, every figure, and the pullout animated from the run's snapshots (the grains
-// coloured by v_y / v_plate with the force chains, one frame per snapshot up to --frames,
-// encoded as H.264 by ffmpeg). `polydem run` writes DIR/report.html at the end of a job
+// coloured by v_y / v_plate with the force chains, one frame per snapshot of the pull up to --frames,
+// encoded as H.264 by ffmpeg; output.snapshot_interval = pull.record_interval gives one frame
+// per record). `polydem run` writes DIR/report.html at the end of a job
 // and `polydem analyze` again (output.report = false turns both off).
 #include "commands.hpp"
 #include "run_figures.hpp"
@@ -194,6 +195,15 @@ std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& c
     notes.push_back("No animation: ffmpeg is not installed.");
     return std::nullopt;
   }
+  const std::map<long, SnapshotTime> times = readSnapshotTimes(root);
+  // The pullout is the pull: the states of the deposition (loose rows falling from twice
+  // the bed's height) are shown only when the pull has fewer than two.
+  std::vector<fs::path> pulling;
+  for (const fs::path& state : states) {
+    const auto found = times.find(snapshotStateStep(state));
+    if (found != times.end() && std::isfinite(found->second.dh)) pulling.push_back(state);
+  }
+  if (pulling.size() >= 2) states = pulling;
   if (static_cast<int>(states.size()) > frames) {  // evenly spaced, first and last kept
     std::vector<fs::path> chosen;
     for (int i = 0; i < frames; ++i)
@@ -201,22 +211,24 @@ std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& c
           std::llround(static_cast<double>(i) * static_cast<double>(states.size() - 1) / (frames - 1)))]);
     states = chosen;
   }
-  const std::map<long, SnapshotTime> times = readSnapshotTimes(root);
   const fs::path work = fs::temp_directory_path() / ("polydem-report-" + std::to_string(::getpid()));
   fs::create_directories(work);
   ReportVideo video;
   video.framesPerSecond = 4.0;
-  double ceiling = 0.0;
   try {
+    // One view for every frame: up to the highest grain centre of any, and a margin.
+    double ceiling = 0.0;
+    for (const fs::path& state : states) {
+      const std::vector<char> bytes = readFile(state);
+      const World world = World::deserialize(bytes.data(), bytes.size(), 1);
+      for (std::uint32_t tag : world.tags())
+        if (world.body(tag).motion == Motion::Dynamic)
+          ceiling = std::max(ceiling, world.body(tag).position.y);
+    }
+    ceiling += 0.1 * config.box.width;
     for (std::size_t i = 0; i < states.size(); ++i) {
       const std::vector<char> bytes = readFile(states[i]);
       const World world = World::deserialize(bytes.data(), bytes.size(), 1);
-      if (i == 0) {
-        for (std::uint32_t tag : world.tags())
-          if (world.body(tag).motion == Motion::Dynamic)
-            ceiling = std::max(ceiling, world.body(tag).position.y);
-        ceiling += 0.1 * config.box.width;
-      }
       const auto found = times.find(snapshotStateStep(states[i]));
       const double t = found != times.end() ? found->second.time : world.time();
       const double dh = found != times.end() ? found->second.dh : std::nan("");

@@ -178,29 +178,6 @@ double Pullout::pullTime() const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-double Pullout::progress() const {
-  // Expected steps: each deposition stage a quarter of its limit, relax, pull.
-  const double settle =
-      0.25 * static_cast<double>(stepsFor(config_.deposition.maxSettleTime, config_.time.dt));
-  const double relax = static_cast<double>(stepsFor(config_.deposition.relaxTime, config_.time.dt));
-  const double pull = static_cast<double>(stepsFor(config_.pull.duration, config_.time.dt));
-  const double total = 2.0 * settle + relax + pull;
-  const double inStage = static_cast<double>(run_.stageSteps());
-  switch (stage()) {
-    case PulloutStage::DepositBelow:
-      return std::min(inStage, settle) / total;
-    case PulloutStage::DepositAbove:
-      return (settle + std::min(inStage, settle)) / total;
-    case PulloutStage::Relax:
-      return (2.0 * settle + inStage) / total;
-    case PulloutStage::Pull:
-      return (2.0 * settle + relax + inStage) / total;
-    case PulloutStage::Done:
-      return 1.0;
-  }
-  return 0.0;
-}
-
 BlowUp Pullout::findBlowUp() const {
   BlowUpContext context;
   context.pulling = stage() == PulloutStage::Pull;

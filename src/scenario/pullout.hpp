@@ -67,7 +67,7 @@ class Pullout {
   bool done() const { return run_.done(); }
   PulloutStage stage() const;
   /// Fraction of the whole job done (0..1), by the expected steps of each stage.
-  double progress() const;
+  double progress() const { return run_.progress(); }
   /// Steps done in the current stage (for progress estimates).
   long stageStepCount() const { return run_.stageSteps(); }
   double pullDisplacement() const;  ///< dh now (m); 0 before the pull

@@ -23,8 +23,6 @@ struct StateHeader {
   std::uint64_t stage;
   std::int64_t stageStartStep;
   std::int64_t clockStartStep;
-  std::uint32_t firstDepositTag;
-  std::uint32_t unused;
   double wallSeconds;
   double recordStartY;
   double recordStartTime;
@@ -112,7 +110,6 @@ ScenarioRun::ScenarioRun(const SceneConfig& scene, const Protocol& protocol, int
     drivenTags_.push_back(world_.addDrivenBody(d.shape, {0.0, 0.0}, 0.0));
     world_.setMaterial(drivenTags_.back(), d.material);
   }
-  firstDepositTag_ = static_cast<std::uint32_t>(world_.bodyCount());
   enterStage(0);
 }
 
@@ -235,21 +232,38 @@ DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {
   return {};
 }
 
+long ScenarioRun::clockedStepsOf(const ProtocolStage& stage, double dt) {
+  if (const auto* hold = std::get_if<HoldStage>(&stage)) return stepsFor(hold->duration, dt);
+  if (const auto* drive = std::get_if<DriveStage>(&stage)) return stepsFor(drive->duration, dt);
+  return 0;
+}
+
 long ScenarioRun::clockedSteps() const {
   long steps = 0;
-  for (const ProtocolStage& stage : protocol_.stages) {
-    if (const auto* hold = std::get_if<HoldStage>(&stage)) steps += stepsFor(hold->duration, scene_.dt);
-    if (const auto* drive = std::get_if<DriveStage>(&stage)) steps += stepsFor(drive->duration, scene_.dt);
-  }
+  for (const ProtocolStage& stage : protocol_.stages) steps += clockedStepsOf(stage, scene_.dt);
   return steps;
 }
 
 long ScenarioRun::stageLengthSteps() const {
-  if (done()) return 0;
-  const ProtocolStage& stage = protocol_.stages[stage_];
-  if (const auto* hold = std::get_if<HoldStage>(&stage)) return stepsFor(hold->duration, scene_.dt);
-  if (const auto* drive = std::get_if<DriveStage>(&stage)) return stepsFor(drive->duration, scene_.dt);
-  return 0;
+  return done() ? 0 : clockedStepsOf(protocol_.stages[stage_], scene_.dt);
+}
+
+double ScenarioRun::progress() const {
+  // Expected steps: each deposit a quarter of its limit, the clocked stages in full.
+  std::vector<double> expected;
+  double total = 0.0;
+  for (const ProtocolStage& stage : protocol_.stages) {
+    const auto* deposit = std::get_if<DepositStage>(&stage);
+    expected.push_back(deposit != nullptr
+                           ? 0.25 * static_cast<double>(stepsFor(deposit->maxSettleTime, scene_.dt))
+                           : static_cast<double>(clockedStepsOf(stage, scene_.dt)));
+    total += expected.back();
+  }
+  if (done() || total <= 0.0) return 1.0;
+  double doneSteps = 0.0;
+  for (std::size_t k = 0; k < stage_; ++k) doneSteps += expected[k];
+  doneSteps += std::min(static_cast<double>(stageSteps()), expected[stage_]);
+  return doneSteps / total;
 }
 
 long ScenarioRun::settleLimitSteps() const {
@@ -487,8 +501,8 @@ void ScenarioRun::restartBookkeeping() {
 
 std::vector<char> ScenarioRun::serialize() const {
   ByteWriter w = beginSealedState(kRunCheckpoint);
-  w.put(StateHeader{static_cast<std::uint64_t>(stage_), stageStartStep_, clockStartStep_, firstDepositTag_, 0,
-                    wallSeconds_, recordStartY_, recordStartTime_});
+  w.put(StateHeader{static_cast<std::uint64_t>(stage_), stageStartStep_, clockStartStep_, wallSeconds_,
+                    recordStartY_, recordStartTime_});
   w.putArray(drivenTags_);
   w.putArray(placedSizes_);
   w.putArray(depositFirstTags_);
@@ -599,7 +613,6 @@ ScenarioRun ScenarioRun::deserialize(const SceneConfig& scene, const Protocol& p
   run.stage_ = h.stage;
   run.stageStartStep_ = h.stageStartStep;
   run.clockStartStep_ = h.clockStartStep;
-  run.firstDepositTag_ = h.firstDepositTag;
   run.wallSeconds_ = h.wallSeconds;
   run.recordStartY_ = h.recordStartY;
   run.recordStartTime_ = h.recordStartTime;

@@ -111,6 +111,11 @@ class ScenarioRun {
   long clockedSteps() const;
   /// Steps of the present stage when it is clocked (hold, drive), else 0.
   long stageLengthSteps() const;
+  /// Steps of a hold or drive stage at time step dt; 0 for the other kinds.
+  static long clockedStepsOf(const ProtocolStage& stage, double dt);
+  /// Fraction of the whole protocol done (0..1): each deposit counted as a quarter of
+  /// its settle limit, the clocked stages in full.
+  double progress() const;
   /// Steps of the present deposit's settle limit (0 outside a deposit).
   long settleLimitSteps() const;
   /// Ordinal of the present deposit (-1 outside a deposit).
@@ -186,7 +191,6 @@ class ScenarioRun {
   long clockStartStep_ = kNoClock;
   std::vector<std::uint32_t> drivenTags_;
   std::vector<Vec2> placedSizes_;  ///< width and thickness of each body placed by level_and_place
-  std::uint32_t firstDepositTag_ = 0;
   std::vector<std::uint32_t> depositFirstTags_;
   std::vector<PulloutRecord> records_;
   double recordStartY_ = 0.0;

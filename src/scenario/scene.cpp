@@ -89,29 +89,6 @@ SceneStage Scene::stage() const {
   return run_.clockStarted() ? SceneStage::Run : SceneStage::Deposit;
 }
 
-double Scene::progress() const {
-  // Expected steps: each deposit a quarter of its limit, the clocked stages in full.
-  const std::vector<ProtocolStage>& stages = run_.protocol().stages;
-  std::vector<double> expected;
-  for (const ProtocolStage& s : stages) {
-    double steps = 0.0;
-    if (const auto* d = std::get_if<DepositStage>(&s))
-      steps = 0.25 * static_cast<double>(stepsFor(d->maxSettleTime, config_.dt));
-    if (const auto* h = std::get_if<HoldStage>(&s))
-      steps = static_cast<double>(stepsFor(h->duration, config_.dt));
-    if (const auto* v = std::get_if<DriveStage>(&s))
-      steps = static_cast<double>(stepsFor(v->duration, config_.dt));
-    expected.push_back(steps);
-  }
-  double total = 0.0;
-  for (double e : expected) total += e;
-  if (run_.done() || total <= 0.0) return 1.0;
-  double done = 0.0;
-  for (std::size_t k = 0; k < run_.stageIndex(); ++k) done += expected[k];
-  done += std::min(static_cast<double>(run_.stageSteps()), expected[run_.stageIndex()]);
-  return done / total;
-}
-
 BlowUp Scene::findBlowUp() const {
   BlowUp blowUp;
   const World& world = run_.world();

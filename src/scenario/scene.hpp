@@ -56,7 +56,7 @@ class Scene {
   double sceneTime() const { return static_cast<double>(sceneSteps()) * config_.dt; }
   long totalSteps() const { return run_.clockedSteps(); }
   /// Fraction of the whole job done (0..1); a deposit counts as a quarter of its limit.
-  double progress() const;
+  double progress() const { return run_.progress(); }
 
   const World& world() const { return run_.world(); }
   const SceneConfig& config() const { return config_; }

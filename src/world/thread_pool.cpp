@@ -1,11 +1,13 @@
 // ThreadPool (thread_pool.hpp has the design and the defined behaviour).
 //
-// Memory ordering. The caller writes the job (invoke_, context_, count_, chunks_,
-// errors_) and then stores claim_ with release; a thread reads the job only after an
-// acquire compare-exchange on claim_ gave it a chunk of that job, and the job cannot end
-// (so the caller cannot overwrite it) before that chunk's done_ increment. Chunk results
-// and errors_ are published by the acq_rel increment of done_, which the caller reads
-// with acquire before it returns. Sleeping: a waiter announces itself (sleepers_,
+// Memory ordering. The caller writes the job (invoke_, context_, count_, granules_,
+// errors_) and then stores each lane's claim word with release; a thread reads
+// the job only after an acquire compare-exchange on a claim word gave it a granule of
+// that job, and the job cannot end (so the caller cannot overwrite it) before that
+// granule's done_ increment. Every claim word carries the job's sequence, so a thread
+// still busy with an older job never claims a granule of a newer one. Granule results
+// and errors_ are published by the increment of done_, which the caller reads with
+// acquire before it returns. Sleeping: a waiter announces itself (sleepers_,
 // callerSleeping_) before its futex wait, and the notifier reads that announcement after
 // its own store of the futex word; both sides are sequentially consistent, so either the
 // notifier sees the waiter or the waiter's wait sees the new word and does not sleep.
@@ -52,9 +54,9 @@ bool spinUntil(Ready ready) {
   }
 }
 
-constexpr std::uint64_t packClaim(std::uint32_t sequence, int chunks, int next) {
-  return (std::uint64_t{sequence} << 32) | (std::uint64_t(static_cast<std::uint32_t>(chunks)) << 16) |
-         static_cast<std::uint32_t>(next);
+constexpr std::uint64_t packClaim(std::uint32_t sequence, int front, int back) {
+  return (std::uint64_t{sequence} << 32) | (std::uint64_t(static_cast<std::uint32_t>(front)) << 16) |
+         static_cast<std::uint32_t>(back);
 }
 
 }  // namespace
@@ -62,7 +64,8 @@ constexpr std::uint64_t packClaim(std::uint32_t sequence, int chunks, int next) 
 ThreadPool::ThreadPool(int threads) : threads_(threads) {
   if (threads < 1) throw std::invalid_argument("threads must be >= 1");
   if (threads > 0xffff) throw std::invalid_argument("threads must be < 65536");
-  errors_.resize(static_cast<std::size_t>(threads));
+  lanes_ = std::vector<Lane>(static_cast<std::size_t>(threads));
+  errors_.resize(static_cast<std::size_t>(threads) * kGranulesPerLane);
 }
 
 ThreadPool::~ThreadPool() {
@@ -76,18 +79,19 @@ void ThreadPool::startWorkers() {
   workers_.reserve(static_cast<std::size_t>(threads_ - 1));
   while (static_cast<int>(workers_.size()) < threads_ - 1) {
     try {
-      workers_.emplace_back([this, seen = sequence_] { workerMain(seen); });
+      const int thread = static_cast<int>(workers_.size()) + 1;
+      workers_.emplace_back([this, thread, seen = sequence_] { workerMain(thread, seen); });
     } catch (const std::system_error&) {
-      break;  // no more threads from the system: the caller claims the chunks of the missing ones
+      break;  // no more threads from the system: the others steal the lanes of the missing ones
     }
   }
 }
 
 void ThreadPool::run(std::int64_t count, Invoke invoke, void* context) {
   if (count <= 0) return;
-  const int chunks = static_cast<int>(std::min<std::int64_t>(threads_, count));
+  const int lanes = static_cast<int>(std::min<std::int64_t>(threads_, count));
   bool idle = false;
-  if (chunks < 2 || !busy_.compare_exchange_strong(idle, true, std::memory_order_acquire)) {
+  if (lanes < 2 || !busy_.compare_exchange_strong(idle, true, std::memory_order_acquire)) {
     invoke(context, 0, count);  // nested or concurrent use: inline, same iterations
     return;
   }
@@ -103,63 +107,93 @@ void ThreadPool::run(std::int64_t count, Invoke invoke, void* context) {
   invoke_ = invoke;
   context_ = context;
   count_ = count;
-  chunks_ = chunks;
-  std::fill(errors_.begin(), errors_.begin() + chunks, nullptr);
+  std::fill(errors_.begin(), errors_.begin() + std::ptrdiff_t{lanes} * kGranulesPerLane, nullptr);
   done_.store(0, std::memory_order_relaxed);
   const std::uint32_t sequence = ++sequence_;
-  claim_.store(packClaim(sequence, chunks, 1), std::memory_order_release);  // chunk 0 is ours
+  const auto granulesOfLane = [&](int l) {
+    std::int64_t begin = 0;
+    std::int64_t end = 0;
+    chunkRange(count, lanes, l, begin, end);
+    return granulesOf(end - begin);
+  };
+  std::uint32_t granules = 0;
+  for (int l = 0; l < lanes; ++l) granules += static_cast<std::uint32_t>(granulesOfLane(l));
+  granules_ = granules;
+  // Lanes past the job's (fewer iterations than threads) are published empty.
+  for (int l = 0; l < threads_; ++l)
+    lanes_[static_cast<std::size_t>(l)].claim.store(packClaim(sequence, 0, l < lanes ? granulesOfLane(l) : 0),
+                                                    std::memory_order_release);
   wake_.store(sequence, std::memory_order_seq_cst);
   if (sleepers_.load(std::memory_order_seq_cst) > 0) wake_.notify_all();
 
-  runChunk(0);
-  claimAndRun(sequence);
+  claimAndRun(0, sequence);
 
-  const auto allDone = [&] {
-    return done_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(chunks);
-  };
+  const auto allDone = [&] { return done_.load(std::memory_order_acquire) == granules; };
   if (!spinUntil(allDone)) {
     callerSleeping_.store(true, std::memory_order_seq_cst);
-    for (std::uint32_t seen = done_.load(std::memory_order_seq_cst);
-         seen != static_cast<std::uint32_t>(chunks); seen = done_.load(std::memory_order_seq_cst))
+    for (std::uint32_t seen = done_.load(std::memory_order_seq_cst); seen != granules;
+         seen = done_.load(std::memory_order_seq_cst))
       done_.wait(seen, std::memory_order_seq_cst);
     callerSleeping_.store(false, std::memory_order_relaxed);
     (void)allDone();  // the acquire of the final count
   }
-  for (int c = 0; c < chunks; ++c)
-    if (errors_[static_cast<std::size_t>(c)]) std::rethrow_exception(errors_[static_cast<std::size_t>(c)]);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(lanes) * kGranulesPerLane; ++k)
+    if (errors_[k]) std::rethrow_exception(errors_[k]);
 }
 
-void ThreadPool::claimAndRun(std::uint32_t sequence) {
-  std::uint64_t claim = claim_.load(std::memory_order_acquire);
+bool ThreadPool::claim(int lane, std::uint32_t sequence, bool fromFront, int& granule) {
+  std::atomic<std::uint64_t>& word = lanes_[static_cast<std::size_t>(lane)].claim;
+  std::uint64_t claim = word.load(std::memory_order_acquire);
   for (;;) {
-    if (static_cast<std::uint32_t>(claim >> 32) != sequence) return;  // that job is over, a newer one began
-    const int chunks = static_cast<int>((claim >> 16) & 0xffff);
-    const int next = static_cast<int>(claim & 0xffff);
-    if (next >= chunks) return;
-    if (claim_.compare_exchange_weak(claim, claim + 1, std::memory_order_acq_rel,
-                                     std::memory_order_acquire)) {
-      runChunk(next);
-      claim = claim_.load(std::memory_order_acquire);
+    if (static_cast<std::uint32_t>(claim >> 32) != sequence) return false;  // not this job's lane
+    const int front = static_cast<int>((claim >> 16) & 0xffff);
+    const int back = static_cast<int>(claim & 0xffff);
+    if (front >= back) return false;
+    const std::uint64_t claimed =
+        fromFront ? packClaim(sequence, front + 1, back) : packClaim(sequence, front, back - 1);
+    if (word.compare_exchange_weak(claim, claimed, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      granule = fromFront ? front : back - 1;
+      return true;
     }
   }
 }
 
-void ThreadPool::runChunk(int chunk) {
-  const int chunks = chunks_;  // read before done_ moves: the job may end with our increment
+void ThreadPool::claimAndRun(int thread, std::uint32_t sequence) {
+  int granule = 0;
+  // Our own lane first, front to back (a thread whose number is past the job's lanes
+  // finds its lane empty and only steals).
+  while (claim(thread, sequence, true, granule)) runGranule(thread, granule);
+  // Then the others' lanes from their back, the next thread's first, until a whole
+  // round finds nothing left.
+  for (bool found = true; found;) {
+    found = false;
+    for (int k = 1; k < threads_; ++k) {
+      const int lane = (thread + k) % threads_;
+      while (claim(lane, sequence, false, granule)) {
+        runGranule(lane, granule);
+        found = true;
+      }
+    }
+  }
+}
+
+void ThreadPool::runGranule(int lane, int granule) {
+  const std::uint32_t granules = granules_;  // read before done_ moves: the job may end with our increment
   std::int64_t begin = 0;
   std::int64_t end = 0;
-  chunkRange(count_, chunks, chunk, begin, end);
+  granuleRange(count_, threads_, lane, granule, begin, end);
   try {
     invoke_(context_, begin, end);
   } catch (...) {
-    errors_[static_cast<std::size_t>(chunk)] = std::current_exception();
+    errors_[static_cast<std::size_t>(lane) * kGranulesPerLane + static_cast<std::size_t>(granule)] =
+        std::current_exception();
   }
-  if (done_.fetch_add(1, std::memory_order_seq_cst) + 1 == static_cast<std::uint32_t>(chunks) &&
+  if (done_.fetch_add(1, std::memory_order_seq_cst) + 1 == granules &&
       callerSleeping_.load(std::memory_order_seq_cst))
     done_.notify_all();
 }
 
-void ThreadPool::workerMain(std::uint32_t seen) {
+void ThreadPool::workerMain(int thread, std::uint32_t seen) {
   for (;;) {
     const auto woken = [&] { return wake_.load(std::memory_order_acquire) != seen; };
     if (!spinUntil(woken)) {
@@ -169,7 +203,7 @@ void ThreadPool::workerMain(std::uint32_t seen) {
     }
     seen = wake_.load(std::memory_order_acquire);
     if (stop_.load(std::memory_order_acquire)) return;
-    claimAndRun(seen);
+    claimAndRun(thread, seen);
   }
 }
 

@@ -1,41 +1,49 @@
 // ThreadPool: the threads that run the step's loops, created once and woken per loop.
 //
 // A pool of `threads - 1` workers plus the calling thread. A loop of `count` iterations
-// is cut into `chunks = min(threads, count)` contiguous chunks by the static rule of
-// OpenMP's schedule(static) (chunk c gets count / chunks iterations, one more for the
-// first count % chunks chunks), so chunk boundaries depend only on (count, threads) and
-// never on timing. The calling thread runs chunk 0; chunks 1.. are claimed, each exactly
-// once, by whichever thread gets to them first: a worker that was woken, or the caller
-// once chunk 0 is done. Iteration i does the same work whoever runs it, so the results
-// are bit-identical for any thread count and any schedule (STYLE.md).
+// is cut into `lanes = min(threads, count)` contiguous lanes by the static rule of
+// OpenMP's schedule(static) (lane l gets count / lanes iterations, one more for the first
+// count % lanes lanes), and each lane into up to kGranulesPerLane granules by the same
+// rule. Every boundary depends only on (count, threads), never on timing.
+//
+// Thread t owns lane t (the caller is thread 0, worker k is thread k + 1) and takes its
+// granules from the front, in order; a thread whose own lane is empty steals granules of
+// the other lanes from their back. On an idle machine the owners do nearly all of their
+// lanes, so a thread's bodies and pairs stay in its core's cache from loop to loop and
+// from step to step, and the steals at the lanes' ends even out what the static rule
+// balances only statistically (the pair loop's cost per pair varies). On a shared machine
+// a thread whose core is taken by another process leaves most of its lane to the others
+// instead of making them wait for it. Iteration i does the same work whoever runs it, so
+// the results are bit-identical for any thread count and any schedule (STYLE.md).
 //
 // Waking: the caller publishes the job and bumps a generation counter; workers spin on
 // it for at most kSpinLimit, then block in the futex behind std::atomic::wait. The
-// caller waits for the last chunk the same way. Why this is safe on a shared machine
-// without any setting: a waiting thread burns at most a few microseconds of a core
-// before it sleeps, and a worker that is not running (its core taken by another
-// process) delays nothing, because the caller takes its chunk. OpenMP's barriers did
-// the opposite: libgomp spins for up to ~1e5 iterations at every region end (unless
-// OMP_WAIT_POLICY=passive), and a chunk assigned to a descheduled thread waits for
-// it, so a 2-thread run beside one busy process fell to a third of a 1-thread run.
+// caller waits for the last granule the same way. A waiting thread therefore burns at
+// most a few microseconds of a core before it sleeps, safe on a shared machine without
+// any setting. OpenMP's barriers did the opposite: libgomp spins for up to ~1e5
+// iterations at every region end (unless OMP_WAIT_POLICY=passive), and a chunk assigned
+// to a descheduled thread waits for it, so a 2-thread run beside one busy process fell
+// to a third of a 1-thread run.
 //
 // Defined behaviour (tests/world/test_thread_pool.cpp):
 // - count 0 calls nothing; every iteration runs exactly once.
-// - An exception in a chunk stops that chunk; the other chunks run to their end; then
-//   the exception of the lowest-numbered chunk that threw is rethrown on the caller
-//   (the same one whatever the schedule). The pool stays usable.
-// - A run that finds the pool busy (a run inside a running chunk, or another thread's
+// - An exception in a granule stops that granule; the other granules run to their end;
+//   then the exception of the lowest-numbered granule that threw (in iteration order) is
+//   rethrown on the caller (the same one whatever the schedule). The pool stays usable.
+// - A run that finds the pool busy (a run inside a running granule, or another thread's
 //   run on the same pool, e.g. two copies of a World stepped at once) runs all its
 //   iterations inline on its own thread: never a deadlock, same results.
 // - Workers start at the first run that needs them; if the system refuses a thread,
-//   the pool goes on with those it has (the caller claims their chunks).
+//   the pool goes on with those it has (the others steal the lanes of the missing ones).
 // - The destructor wakes and joins the workers; it never waits for work, because a
-//   run returns only when all its chunks are done.
+//   run returns only when all its granules are done.
 //
 // Rejected: OpenMP regions (above); std::barrier (every thread must arrive, so a
-// descheduled worker stalls the caller; no bounded spin of our choosing); a task queue
-// with finer dynamic chunks (would balance the pair loop better, but changes which
-// iterations share a chunk, and needs allocation per loop); one process-wide pool
+// descheduled worker stalls the caller; no bounded spin of our choosing); one chunk per
+// thread claimed by whoever comes first (the scheme before this one: a worker
+// descheduled inside its chunk held the whole half of the loop); fine chunks claimed from
+// one shared counter (balances, but deals each thread other bodies every loop: measured
+// 20 % slower on 2 idle cores, bench/results/worker-pool.md); one process-wide pool
 // (several Worlds stepped from different threads would contend for it).
 #pragma once
 
@@ -60,6 +68,11 @@ class ThreadPool {
   /// Workers started so far (at most threads - 1).
   int startedWorkers() const { return static_cast<int>(workers_.size()); }
 
+  /// Most granules a lane is cut into, and the fewest iterations a granule is given
+  /// (a claim is one compare-exchange on a lane's cache line).
+  static constexpr int kGranulesPerLane = 16;
+  static constexpr std::int64_t kMinGranuleIterations = 64;
+
   /// Chunk c of the static partition of `count` iterations into `chunks` chunks.
   static void chunkRange(std::int64_t count, int chunks, int c, std::int64_t& begin, std::int64_t& end) {
     const std::int64_t base = count / chunks;
@@ -68,7 +81,26 @@ class ThreadPool {
     end = begin + base + (c < extra ? 1 : 0);
   }
 
-  /// Calls body(begin, end) once for every chunk of [0, count), on the pool's threads;
+  /// Granules of a lane of `laneSize` iterations.
+  static int granulesOf(std::int64_t laneSize) {
+    const std::int64_t byMinimum = laneSize / kMinGranuleIterations;
+    return static_cast<int>(byMinimum < 1 ? 1
+                                          : (byMinimum > kGranulesPerLane ? kGranulesPerLane : byMinimum));
+  }
+
+  /// Granule g of lane `lane` when `count` iterations run on `threads` threads.
+  static void granuleRange(std::int64_t count, int threads, int lane, int g, std::int64_t& begin,
+                           std::int64_t& end) {
+    const int lanes = static_cast<int>(count < threads ? count : threads);
+    std::int64_t laneBegin = 0;
+    std::int64_t laneEnd = 0;
+    chunkRange(count, lanes, lane, laneBegin, laneEnd);
+    chunkRange(laneEnd - laneBegin, granulesOf(laneEnd - laneBegin), g, begin, end);
+    begin += laneBegin;
+    end += laneBegin;
+  }
+
+  /// Calls body(begin, end) once for every granule of [0, count), on the pool's threads;
   /// returns when all are done.
   template <class Body>
   void forEachChunk(std::int64_t count, Body&& body) {
@@ -84,28 +116,35 @@ class ThreadPool {
  private:
   using Invoke = void (*)(void* context, std::int64_t begin, std::int64_t end);
 
+  /// One lane's claim word, alone on its cache line: sequence << 32 | front << 16 | back,
+  /// the granules [front, back) not yet claimed in job `sequence`.
+  struct alignas(64) Lane {
+    std::atomic<std::uint64_t> claim{0};
+  };
+
   void run(std::int64_t count, Invoke invoke, void* context);
   void startWorkers();
-  void workerMain(std::uint32_t seen);
-  /// Claims and runs chunks of job `sequence` until none is left; false if the job
-  /// was already over.
-  void claimAndRun(std::uint32_t sequence);
-  void runChunk(int chunk);
+  void workerMain(int thread, std::uint32_t seen);
+  /// Runs granules of job `sequence` as thread `thread` until none is left to claim.
+  void claimAndRun(int thread, std::uint32_t sequence);
+  /// Claims a granule of `lane` in job `sequence`, from the front or from the back.
+  bool claim(int lane, std::uint32_t sequence, bool fromFront, int& granule);
+  void runGranule(int lane, int granule);
 
   const int threads_;
   std::vector<std::thread> workers_;
-  // The job; written by the caller before it publishes `claim_`, read by a thread only
-  // after it has claimed a chunk of that job (the job cannot end before that chunk).
+  std::vector<Lane> lanes_;
+  // The job; written by the caller before it publishes the lanes' claim words, read by a
+  // thread only after it has claimed a granule of that job (the job cannot end before
+  // that granule is done).
   Invoke invoke_ = nullptr;
   void* context_ = nullptr;
   std::int64_t count_ = 0;
-  int chunks_ = 0;
-  std::vector<std::exception_ptr> errors_;  ///< per chunk
-  std::uint32_t sequence_ = 0;              ///< caller only: the last job's number
-  /// sequence << 32 | chunks << 16 | next chunk to claim.
-  std::atomic<std::uint64_t> claim_{0};
+  std::uint32_t granules_ = 0;               ///< in all lanes of the current job
+  std::vector<std::exception_ptr> errors_;   ///< per granule, lane * kGranulesPerLane + g
+  std::uint32_t sequence_ = 0;               ///< caller only: the last job's number
   std::atomic<std::uint32_t> wake_{0};       ///< the sequence of the newest job (futex word)
-  std::atomic<std::uint32_t> done_{0};       ///< chunks of the current job finished (futex word)
+  std::atomic<std::uint32_t> done_{0};       ///< granules of the current job finished (futex word)
   std::atomic<int> sleepers_{0};             ///< workers blocked (or about to block) on wake_
   std::atomic<bool> callerSleeping_{false};  ///< the caller blocked (or about to) on done_
   std::atomic<bool> busy_{false};
@@ -118,7 +157,7 @@ class ThreadPool {
 /// machine because waiting threads sleep after a few microseconds (above).
 int hardwareThreads();
 
-/// Calls body(begin, end) over [0, count) in the pool's static chunks, or once with
+/// Calls body(begin, end) over [0, count) in the pool's granules, or once with
 /// (0, count) on the calling thread when the loop is too short to pay for waking the
 /// workers (fewer than `minIterations`, WorldSettings::minParallelIterations).
 template <class Body>

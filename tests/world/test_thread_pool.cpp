@@ -1,7 +1,7 @@
-// ThreadPool (src/world/thread_pool.hpp): every iteration exactly once, the static chunk
-// rule, reuse across many loops and several Worlds, nesting, concurrent callers, the
-// exception rule, destruction at any point. Nothing here is timed; a hang would show as
-// the test's CTest timeout.
+// ThreadPool (src/world/thread_pool.hpp): every iteration exactly once, the static granule
+// rule, a stuck thread's lane finished by the others, reuse across many loops and several Worlds, nesting,
+// concurrent callers, the exception rule, destruction at any point. Nothing here is timed; a hang would show
+// as the test's CTest timeout.
 #include "world/thread_pool.hpp"
 #include "world_fixtures.hpp"
 
@@ -43,10 +43,11 @@ TEST(ThreadPool, VisitsEveryIndexExactlyOnce) {
   EXPECT_EQ(visitCounts(nullptr, 1, 50), std::vector<int>(50, 1));  // no pool: inline
 }
 
-TEST(ThreadPool, ChunksFollowTheStaticRule) {
+TEST(ThreadPool, GranulesFollowTheStaticRule) {
   for (int threads : {2, 3, 8}) {
     ThreadPool pool(threads);
-    for (std::int64_t count : {std::int64_t{2}, std::int64_t{5}, std::int64_t{8}, std::int64_t{4097}}) {
+    for (std::int64_t count :
+         {std::int64_t{2}, std::int64_t{5}, std::int64_t{8}, std::int64_t{4097}, std::int64_t{100'003}}) {
       std::mutex mutex;
       std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
       pool.forEachChunk(count, [&](std::int64_t begin, std::int64_t end) {
@@ -54,18 +55,47 @@ TEST(ThreadPool, ChunksFollowTheStaticRule) {
         ranges.emplace_back(begin, end);
       });
       std::sort(ranges.begin(), ranges.end());
-      // OpenMP's schedule(static): min(threads, count) chunks, the first count % chunks
-      // of them one iteration longer.
-      const auto chunks = std::min<std::int64_t>(threads, count);
+      // OpenMP's schedule(static) twice: min(threads, count) lanes, the first
+      // count % lanes of them one iteration longer, and each lane cut the same way into
+      // one granule per kMinGranuleIterations, at most kGranulesPerLane.
+      const auto lanes = std::min<std::int64_t>(threads, count);
       std::vector<std::pair<std::int64_t, std::int64_t>> expected;
       std::int64_t begin = 0;
-      for (std::int64_t c = 0; c < chunks; ++c) {
-        const std::int64_t size = count / chunks + (c < count % chunks ? 1 : 0);
-        expected.emplace_back(begin, begin + size);
-        begin += size;
+      for (std::int64_t l = 0; l < lanes; ++l) {
+        const std::int64_t laneSize = count / lanes + (l < count % lanes ? 1 : 0);
+        const std::int64_t granules = std::clamp<std::int64_t>(laneSize / ThreadPool::kMinGranuleIterations,
+                                                               1, ThreadPool::kGranulesPerLane);
+        for (std::int64_t g = 0; g < granules; ++g) {
+          const std::int64_t size = laneSize / granules + (g < laneSize % granules ? 1 : 0);
+          expected.emplace_back(begin, begin + size);
+          begin += size;
+        }
       }
+      EXPECT_EQ(begin, count);
       EXPECT_EQ(ranges, expected) << threads << " threads, count " << count;
     }
+  }
+}
+
+TEST(ThreadPool, AThreadStuckInAGranuleLeavesTheRestToTheOthers) {
+  // The first granule of the last lane waits until every other iteration is done: with
+  // one chunk per thread its owner would hold the rest of its lane and this would hang
+  // (a worker descheduled by another process is the real case).
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    const std::int64_t count = 20'000;
+    std::int64_t stuck = 0;
+    std::int64_t stuckEnd = 0;
+    ThreadPool::granuleRange(count, threads, threads - 1, 0, stuck, stuckEnd);
+    std::atomic<std::int64_t> doneElsewhere{0};
+    std::vector<std::atomic<int>> visits(count);
+    pool.forEachChunk(count, [&](std::int64_t begin, std::int64_t end) {
+      if (begin == stuck)
+        while (doneElsewhere.load() != count - (stuckEnd - stuck)) std::this_thread::yield();
+      for (std::int64_t i = begin; i < end; ++i) visits[static_cast<std::size_t>(i)]++;
+      if (begin != stuck) doneElsewhere += end - begin;
+    });
+    for (const auto& v : visits) ASSERT_EQ(v.load(), 1);
   }
 }
 
@@ -117,8 +147,8 @@ TEST(ThreadPool, RethrowsTheLowestThrowingChunkAndStaysUsable) {
     ThreadPool pool(threads);
     const std::int64_t count = 8000;
     std::vector<std::atomic<int>> visits(count);
-    // Chunk 1 throws at its first iteration, the last chunk at its last; 2 threads:
-    // both are chunk 1, which throws first.
+    // Lane 1 throws at its first iteration, the last lane at its last; 2 threads: both
+    // are lane 1, whose first granule throws first.
     std::int64_t chunk1 = 0;
     std::int64_t chunk1End = 0;
     ThreadPool::chunkRange(count, threads, 1, chunk1, chunk1End);
@@ -132,7 +162,7 @@ TEST(ThreadPool, RethrowsTheLowestThrowingChunkAndStaysUsable) {
     } catch (const std::runtime_error& e) {
       EXPECT_STREQ(e.what(), "chunk 1");
     }
-    // The chunks that did not throw ran to their end.
+    // The granules that did not throw ran to their end.
     std::int64_t begin = 0;
     std::int64_t end = 0;
     ThreadPool::chunkRange(count, threads, 0, begin, end);

@@ -12,11 +12,16 @@
 #
 # Writes bench/results/polydem-bench.csv (every `polydem bench` row, with its repetition)
 # and bench/results/machine.md (machine, build, date, the medians and the checks), and
-# prints whether the cost per particle-step stays within 20 % across the sizes (per
-# thread count) and whether the peak memory at the largest size is at most 2 KB per grain.
+# prints the checks: the cost per particle-step within 15 % across the sizes (per thread
+# count), the peak memory at most 1.5 KB per grain from 12000 grains up, and per size the
+# speed of 2 threads against 1 (at least 1.9x on an idle machine, at least 0.9x with
+# --busy).
+#
+# --busy keeps one core busy (`yes > /dev/null`) through every run, as another user's job
+# would, and writes polydem-bench-busy.csv and machine-busy.md instead.
 #
 # Usage: bench/run_bench.sh [--sizes "2000 12000 50000 200000"] [--threads "1 2"]
-#                           [--steps 100] [--warmup 100] [--seconds 15]
+#                           [--steps 100] [--warmup 100] [--seconds 15] [--busy]
 # Environment: POLYDEM (binary; default: the release build, -O3, built if needed).
 # The first run deposits the 2000-grain base bed into the cache if it is not there yet.
 set -euo pipefail
@@ -28,6 +33,7 @@ steps=100
 warmup=100
 seconds=15
 max_repeats=30
+busy=0
 while [[ $# -gt 0 ]]; do
   case $1 in
     --sizes) sizes=$2; shift 2 ;;
@@ -35,17 +41,26 @@ while [[ $# -gt 0 ]]; do
     --steps) steps=$2; shift 2 ;;
     --warmup) warmup=$2; shift 2 ;;
     --seconds) seconds=$2; shift 2 ;;
-    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
+    --busy) busy=1; shift ;;
+    -h | --help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "run_bench: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 
 polydem=$(polydem_binary)
 mkdir -p "$RESULTS_DIR"
-csv="$RESULTS_DIR/polydem-bench.csv"
+suffix=""
+((busy)) && suffix="-busy"
+csv="$RESULTS_DIR/polydem-bench$suffix.csv"
 machine=$(machine_description "$polydem")  # before the runs: the load average is the machine's, not ours
 partial=$(mktemp "${TMPDIR:-/tmp}/polydem-bench.XXXXXX")
-trap 'rm -f "$partial" "$partial.row" "$partial.err"' EXIT
+busy_pid=""
+trap 'rm -f "$partial" "$partial.row" "$partial.err"; [[ -z "$busy_pid" ]] || kill "$busy_pid" 2>/dev/null' EXIT
+if ((busy)); then
+  yes >/dev/null &
+  busy_pid=$!
+  machine+=$'\n'"- busy: one \`yes > /dev/null\` ran through every run"
+fi
 
 header_written=0
 for grains in $sizes; do
@@ -72,9 +87,10 @@ done
 mv "$partial" "$csv"
 
 # Medians per size and thread count, and the checks.
-report=$(python3 - "$csv" <<'EOF'
+report=$(python3 - "$csv" "$busy" <<'EOF'
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
+busy = sys.argv[2] == "1"
 stages = ["kick_drift_ns", "world_vertices_ns", "list_check_ns", "list_rebuild_ns", "pair_forces_ns", "gather_ns",
           "kick_ns"]
 groups = {}
@@ -97,10 +113,20 @@ for threads, points in sorted(cost.items()):
     values = [ns for _, ns in points]
     spread = max(values) / min(values)
     print(f"- cost per particle-step on {threads} thread(s): {min(values):.1f} to {max(values):.1f} ns across "
-          f"{len(values)} sizes, max/min {spread:.3f}: within 20 %: {'yes' if spread <= 1.2 else 'NO'}")
-largest = max(g for g, _ in groups)
-worst = max(float(r["bytes_per_grain"]) for (g, _), runs in groups.items() if g == largest for r in runs)
-print(f"- peak memory at {largest} grains: {worst:.0f} bytes per grain (at most 2048): {'yes' if worst <= 2048 else 'NO'}")
+          f"{len(values)} sizes, max/min {spread:.3f}: within 15 %: {'yes' if spread <= 1.15 else 'NO'}")
+for grains in sorted({g for g, _ in groups}):
+    if grains < 10000:
+        continue
+    worst = max(float(r["bytes_per_grain"]) for (g, _), runs in groups.items() if g == grains for r in runs)
+    print(f"- peak memory at {grains} grains: {worst:.0f} bytes per grain (at most 1536): "
+          f"{'yes' if worst <= 1536 else 'NO'}")
+target = 0.9 if busy else 1.9
+for grains in sorted({g for g, _ in groups}):
+    if (grains, 1) not in groups or (grains, 2) not in groups:
+        continue
+    ratio = median(groups[(grains, 2)], "particle_steps_per_s") / median(groups[(grains, 1)], "particle_steps_per_s")
+    print(f"- {grains} grains{' beside a busy core' if busy else ''}: 2 threads {ratio:.2f}x of 1 "
+          f"(at least {target}): {'yes' if ratio >= target else 'NO'}")
 EOF
 )
 
@@ -108,12 +134,12 @@ EOF
   echo "# polydem bench: machine, build and medians of polydem-bench.csv"
   echo
   echo "$machine"
-  echo "- command: bench/run_bench.sh --sizes \"$sizes\" --threads \"$thread_counts\" --steps $steps --warmup $warmup --seconds $seconds"
+  echo "- command: bench/run_bench.sh --sizes \"$sizes\" --threads \"$thread_counts\" --steps $steps --warmup $warmup --seconds $seconds$( ((busy)) && echo " --busy")"
   echo
   echo "## Medians (stage columns: ns per particle-step)"
   echo
   echo "$report"
-} >"$RESULTS_DIR/machine.md"
+} >"$RESULTS_DIR/machine$suffix.md"
 
 echo "$report"
-echo "(written: ${csv#"$REPO_DIR"/} and ${RESULTS_DIR#"$REPO_DIR"/}/machine.md)"
+echo "(written: ${csv#"$REPO_DIR"/} and ${RESULTS_DIR#"$REPO_DIR"/}/machine$suffix.md)"

@@ -22,6 +22,17 @@ endif()
 # without a runtime-specific tool.
 find_package(Threads REQUIRED)
 target_link_libraries(polydem_options INTERFACE Threads::Threads)
+# The pool's loops can run on oneTBB instead, for the measurement that chose the pool
+# (bench/results/worker-pool.md): -DPOLYDEM_THREADING=tbb, with libtbb-dev installed.
+set(POLYDEM_THREADING "pool" CACHE STRING "what runs the step's parallel loops: pool or tbb")
+set_property(CACHE POLYDEM_THREADING PROPERTY STRINGS pool tbb)
+if(POLYDEM_THREADING STREQUAL "tbb")
+  find_package(TBB REQUIRED)
+  target_link_libraries(polydem_options INTERFACE TBB::tbb)
+  target_compile_definitions(polydem_options INTERFACE POLYDEM_THREADING_TBB=1)
+elseif(NOT POLYDEM_THREADING STREQUAL "pool")
+  message(FATAL_ERROR "POLYDEM_THREADING must be pool or tbb, not '${POLYDEM_THREADING}'")
+endif()
 if(DEFINED POLYDEM_ENABLE_OPENMP)
   message(WARNING "POLYDEM_ENABLE_OPENMP is ignored: polydem no longer uses OpenMP "
                   "(the step runs on its own thread pool, src/world/thread_pool.hpp)")

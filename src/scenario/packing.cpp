@@ -60,6 +60,11 @@ std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const Row
   constexpr std::uint64_t kPlacementStream = 0x5eed0fa11ULL;
   std::vector<std::uint32_t> tags;
   tags.reserve(static_cast<std::size_t>(settings.grains));
+  // A dry run counts the corners, so that the world's arrays are allocated once.
+  std::size_t corners = 0;
+  layRows(width, settings,
+          [&](std::uint64_t, const RowSlot& slot) { corners += slot.shape.vertices.size(); });
+  world.reserve(world.bodyCount() + static_cast<std::size_t>(settings.grains), world.cornerCount() + corners);
   layRows(width, settings, [&](std::uint64_t index, const RowSlot& slot) {
     SplitMix64 rng = SplitMix64::forStream(settings.seed ^ kPlacementStream, index);
     const double angle = 2.0 * std::numbers::pi * rng.uniform();

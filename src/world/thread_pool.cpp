@@ -15,7 +15,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <stdexcept>
+#include <string_view>
 #include <system_error>
 
 #ifdef __linux__
@@ -66,6 +68,10 @@ ThreadPool::ThreadPool(int threads) : threads_(threads) {
   if (threads > 0xffff) throw std::invalid_argument("threads must be < 65536");
   lanes_ = std::vector<Lane>(static_cast<std::size_t>(threads));
   errors_.resize(static_cast<std::size_t>(threads) * kGranulesPerLane);
+#ifdef POLYDEM_THREADING_TBB
+  const char* partitioner = std::getenv("POLYDEM_TBB_PARTITIONER");
+  tbbStaticPartitioner_ = partitioner != nullptr && std::string_view(partitioner) == "static";
+#endif
 }
 
 ThreadPool::~ThreadPool() {

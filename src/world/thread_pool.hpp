@@ -47,12 +47,20 @@
 // (several Worlds stepped from different threads would contend for it).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <exception>
 #include <thread>
 #include <type_traits>
 #include <vector>
+
+#ifdef POLYDEM_THREADING_TBB
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/partitioner.h>
+#include <oneapi/tbb/task_arena.h>
+#endif
 
 namespace polydem {
 
@@ -104,6 +112,9 @@ class ThreadPool {
   /// returns when all are done.
   template <class Body>
   void forEachChunk(std::int64_t count, Body&& body) {
+#ifdef POLYDEM_THREADING_TBB
+    runOnTbb(count, body);
+#else
     using BodyType = std::remove_reference_t<Body>;
     run(
         count,
@@ -111,6 +122,7 @@ class ThreadPool {
           (*static_cast<BodyType*>(context))(begin, end);
         },
         const_cast<void*>(static_cast<const void*>(&body)));
+#endif
   }
 
  private:
@@ -150,6 +162,29 @@ class ThreadPool {
   std::atomic<bool> busy_{false};
   std::atomic<bool> stop_{false};
   bool workersStarted_ = false;
+
+#ifdef POLYDEM_THREADING_TBB
+  // The build that measures oneTBB against the pool (cmake -DPOLYDEM_THREADING=tbb). The
+  // same granules' size, in an arena of `threads` threads; POLYDEM_TBB_PARTITIONER=static
+  // gives TBB's static partitioner (one range per thread, no stealing), anything else its
+  // default auto partitioner (work stealing). Not the pool's defined behaviour: an
+  // exception cancels the rest of the loop, and a nested loop may run on other threads.
+  template <class Body>
+  void runOnTbb(std::int64_t count, Body& body) {
+    const std::int64_t grain =
+        std::max<std::int64_t>(kMinGranuleIterations, count / (std::int64_t{threads_} * kGranulesPerLane));
+    const tbb::blocked_range<std::int64_t> range(0, count, static_cast<std::size_t>(grain));
+    const auto rangeBody = [&body](const tbb::blocked_range<std::int64_t>& r) { body(r.begin(), r.end()); };
+    arena_.execute([&] {
+      if (tbbStaticPartitioner_)
+        tbb::parallel_for(range, rangeBody, tbb::static_partitioner());
+      else
+        tbb::parallel_for(range, rangeBody, tbb::auto_partitioner());
+    });
+  }
+  tbb::task_arena arena_{threads_};
+  bool tbbStaticPartitioner_ = false;
+#endif
 };
 
 /// The threads this process may run on (its CPU affinity mask, as omp_get_num_procs

@@ -39,6 +39,16 @@ World::World(const WorldSettings& settings) : settings_(settings) {
   pool_ = std::make_shared<ThreadPool>(settings.threads);  // its threads start at the first parallel loop
 }
 
+void World::reserve(std::size_t bodies, std::size_t corners) {
+  for (auto* v : {&x_, &y_, &angle_, &vx_, &vy_, &omega_, &fx_, &fy_, &torque_, &inverseMass_,
+                  &inverseInertia_, &mass_, &inertia_, &area_, &radius_, &buildX_, &buildY_})
+    v->reserve(bodies);
+  for (auto* v : {&tag_, &material_, &vertexBegin_, &vertexCount_}) v->reserve(bodies);
+  motion_.reserve(bodies);
+  indexOfTag_.reserve(nextTag_ + (bodies > tag_.size() ? bodies - tag_.size() : 0));
+  for (auto* v : {&localVertexX_, &localVertexY_, &worldVertexX_, &worldVertexY_}) v->reserve(corners);
+}
+
 std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
                              double density, Vec2 velocity, double angularVelocity) {
   if (bodyShape.vertices.size() < 3 ||
@@ -47,6 +57,13 @@ std::uint32_t World::addBody(const ConvexPolygon& bodyShape, Vec2 position, doub
   if (!isStrictlyConvexCounterClockwise(bodyShape))
     throw std::invalid_argument("a body must be a strictly convex polygon with counter-clockwise corners");
   const MassProperties props = massProperties(bodyShape);
+  // Growth by an eighth, not push_back's doubling: a bed is built one body at a time and
+  // a doubled array (the corners of 12000 grains are 0.9 MB each) would leave the old
+  // one in the heap and half of the new one unused.
+  const std::size_t corners = localVertexX_.size() + bodyShape.vertices.size();
+  if (tag_.size() == tag_.capacity() || corners > localVertexX_.capacity())
+    reserve(std::max(tag_.capacity(), tag_.size() + tag_.size() / 8 + 16),
+            std::max(localVertexX_.capacity(), corners + corners / 8 + 64));
   const std::uint32_t tag = nextTag_++;
   indexOfTag_.resize(nextTag_, kNoIndex);
   indexOfTag_[tag] = static_cast<std::uint32_t>(tag_.size());
@@ -190,31 +207,28 @@ void World::removeMarked(const std::vector<char>& removeByIndex) {
       if (newIndex[i] != kNoIndex) array[newIndex[i]] = array[i];
     array.resize(kept);
   };
-  // Corner arrays are ragged: rebuild them (reserved to size: no growth slack).
-  std::size_t keptCorners = 0;
-  for (std::size_t i = 0; i < tag_.size(); ++i)
-    if (newIndex[i] != kNoIndex) keptCorners += vertexCount_[i];
-  std::vector<double> lx, ly;
-  std::vector<std::uint32_t> begin;
-  lx.reserve(keptCorners), ly.reserve(keptCorners), begin.reserve(kept);
+  // Corner arrays are ragged, stored in body order: compacted in place too, keeping their
+  // capacity (a body added next, like a plate after the grains that made room for it,
+  // then needs no new array).
+  std::uint32_t cornerCursor = 0;
   for (std::size_t i = 0; i < tag_.size(); ++i) {
     if (newIndex[i] == kNoIndex) continue;
-    begin.push_back(static_cast<std::uint32_t>(lx.size()));
-    for (std::uint32_t k = 0; k < vertexCount_[i]; ++k) {
-      lx.push_back(localVertexX_[vertexBegin_[i] + k]);
-      ly.push_back(localVertexY_[vertexBegin_[i] + k]);
+    const std::uint32_t from = vertexBegin_[i];
+    vertexBegin_[newIndex[i]] = cornerCursor;
+    for (std::uint32_t k = 0; k < vertexCount_[i]; ++k, ++cornerCursor) {
+      localVertexX_[cornerCursor] = localVertexX_[from + k];
+      localVertexY_[cornerCursor] = localVertexY_[from + k];
     }
   }
+  vertexBegin_.resize(kept);
   for (std::size_t i = 0; i < tag_.size(); ++i)
     if (newIndex[i] == kNoIndex) indexOfTag_[tag_[i]] = kNoIndex;
   forEachBodyArray(compact);
   for (std::size_t i = 0; i < tag_.size(); ++i) indexOfTag_[tag_[i]] = static_cast<std::uint32_t>(i);
-  vertexBegin_ = std::move(begin);
-  localVertexX_ = std::move(lx);
-  localVertexY_ = std::move(ly);
-  worldVertexX_.assign(localVertexX_.size(), 0.0);
-  worldVertexY_.assign(localVertexY_.size(), 0.0);
-  worldVertexX_.shrink_to_fit(), worldVertexY_.shrink_to_fit();
+  for (auto* corners : {&localVertexX_, &localVertexY_, &worldVertexX_, &worldVertexY_})
+    corners->resize(cornerCursor);
+  std::fill(worldVertexX_.begin(), worldVertexX_.end(), 0.0);
+  std::fill(worldVertexY_.begin(), worldVertexY_.end(), 0.0);
 
   // Drop the pairs of removed bodies, keep the history of the others.
   std::size_t p = 0;

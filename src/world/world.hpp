@@ -115,6 +115,11 @@ class World {
   /// A kinematically driven body, corners in world coordinates.
   std::uint32_t addDrivenBody(const ConvexPolygon& worldShape, Vec2 velocity, double angularVelocity = 0.0);
   void setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVelocity = 0.0);
+  /// Room for `bodies` bodies with `corners` corners in all, so that adding them
+  /// allocates each array once: growth by doubling would leave the freed smaller arrays
+  /// in the heap (a third of the peak memory of a 12000-grain bed built grain by grain).
+  /// Never changes a result.
+  void reserve(std::size_t bodies, std::size_t corners);
   /// Friction coefficient of all contacts from now on (deposition is frictionless), for
   /// every pair of materials.
   void setFriction(double mu);
@@ -163,6 +168,7 @@ class World {
   double time() const { return time_; }
   long stepCount() const { return stepCount_; }
   std::size_t bodyCount() const { return tag_.size(); }
+  std::size_t cornerCount() const { return localVertexX_.size(); }
   std::vector<std::uint32_t> tags() const;  ///< in storage order
   BodyState body(std::uint32_t tag) const;
   /// Corners of the body in world coordinates, as of the last step.

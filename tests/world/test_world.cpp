@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace polydem {
 namespace {
@@ -85,9 +87,25 @@ TEST(World, RemovingBodiesKeepsTheOthersAndTheirContacts) {
   World world = testing::densePacking(1, 200);
   const std::size_t before = world.bodyCount();
   const auto contactsBefore = world.contacts();
+  std::vector<std::pair<std::uint32_t, ConvexPolygon>> shapesBefore;
+  for (std::uint32_t tag : world.tags())
+    if (tag % 10 != 3) shapesBefore.emplace_back(tag, world.localShape(tag));
   world.removeBodiesIf([](std::uint32_t tag) { return tag % 10 == 3; });
   EXPECT_EQ(world.bodyCount(), before - 20);
   EXPECT_THROW(world.body(13), std::out_of_range);
+  // The corner arrays are compacted in place: every kept body keeps its corners, also
+  // after a body is added into the room the removed ones left.
+  const std::uint32_t added = world.addGrain(regularPolygon(7, 0.004), {0.0, 0.5}, 0.3, 2600.0);
+  EXPECT_EQ(world.localShape(added).vertices.size(), 7U);
+  for (const auto& [tag, shape] : shapesBefore) {
+    const ConvexPolygon now = world.localShape(tag);
+    ASSERT_EQ(now.vertices.size(), shape.vertices.size()) << "tag " << tag;
+    for (std::size_t k = 0; k < now.vertices.size(); ++k) {
+      EXPECT_EQ(now.vertices[k].x, shape.vertices[k].x) << "tag " << tag;
+      EXPECT_EQ(now.vertices[k].y, shape.vertices[k].y) << "tag " << tag;
+    }
+  }
+  world.removeBodiesIf([added](std::uint32_t tag) { return tag == added; });
   // Contacts between kept bodies keep their spring.
   std::size_t kept = 0;
   for (const ContactRecord& c : world.contacts()) {
@@ -101,6 +119,20 @@ TEST(World, RemovingBodiesKeepsTheOthersAndTheirContacts) {
   EXPECT_GT(kept, 0U);
   world.advance(100);  // and the world steps on
   EXPECT_TRUE(std::isfinite(world.kineticEnergy()));
+}
+
+TEST(World, ReservingRoomChangesNoResult) {
+  const auto build = [](bool reserve) {
+    World world{WorldSettings{}};
+    if (reserve) world.reserve(60, 60 * 9);
+    addBox(world, 0.2, 0.4, 0.02);
+    for (int k = 0; k < 50; ++k)
+      world.addGrain(regularPolygon(6 + k % 5, 0.008), {0.02 + 0.035 * (k % 5), 0.02 + 0.02 * (k / 5)},
+                     0.1 * k, 2600.0);
+    world.advance(300);
+    return world.stateHash();
+  };
+  EXPECT_EQ(build(true), build(false));
 }
 
 TEST(World, ContactTableMustBeSymmetricAndCoverEveryMaterial) {

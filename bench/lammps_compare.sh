@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # polydem against LAMMPS's body/rounded/polygon on the same deposited bed, for the same
-# dt and number of steps, on 1 core and on 2 (polydem: OpenMP threads; LAMMPS: MPI ranks).
+# dt and number of steps, on 1 core and on 2 (polydem: threads of its pool; LAMMPS: MPI ranks).
 #
 # polydem writes the bed it times (`polydem bench --no-plate --write-lammps`: the same
 # grains' corners, positions, velocities and walls, in mm-g-ms) and LAMMPS runs it with
@@ -118,7 +118,7 @@ EOF
   echo
   echo "$grains-grain bed (the cached 2000-grain bed side by side, no plate), dt 2.5e-6 s,"
   echo "$warmup untimed + $steps timed steps, $repeats interleaved repeat(s). polydem: overlap-area law,"
-  echo "Cundall-Strack friction mu = 0.5, OpenMP threads; $lammps_version:"
+  echo "Cundall-Strack friction mu = 0.5, its own thread pool; $lammps_version:"
   echo "k_n 1e8 N/m, c_n 1000 kg/s, c_t 500 kg/s, no friction, units lj as mm-g-ms, MPI ranks"
   echo "(bench/lammps/in.compare). Particle-steps per second = grains x timed steps / wall s;"
   echo "every run is in lammps-compare.csv."

@@ -17,9 +17,10 @@ POLYDEM_PACKAGES=(
   clang libclang-rt-14-dev libomp-dev
 )
 
-# Optional: only bench/lammps_compare.sh needs them (LAMMPS with its BODY package and
-# mpirun); it installs them itself. Neither the build nor the tests use them.
-POLYDEM_BENCH_PACKAGES=(lammps)
+# Optional: only bench/lammps_compare.sh needs LAMMPS (with its BODY package and mpirun)
+# and installs it itself; libtbb-dev is for the oneTBB build of the comparison
+# (-DPOLYDEM_THREADING=tbb). Neither the default build nor the tests use them.
+POLYDEM_BENCH_PACKAGES=(lammps libtbb-dev)
 
 # polydem_missing_packages PACKAGE...: those not installed (default: POLYDEM_PACKAGES).
 polydem_missing_packages() {

@@ -79,7 +79,7 @@ PairSet makePairs(bool touching) {
   return set;
 }
 
-template <bool (*Kernel)(PolygonView, Vec2, PolygonView, Vec2, Overlap&)>
+template <bool (*Kernel)(const PolygonView&, Vec2, const PolygonView&, Vec2, Overlap&)>
 void runKernel(benchmark::State& state, bool touching) {
   static const PairSet touchingPairs = makePairs(true);
   static const PairSet separatePairs = makePairs(false);

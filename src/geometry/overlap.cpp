@@ -169,8 +169,8 @@ Chain chainAround(int extreme, int n, InSlab inSlab) {
 
 namespace detail {
 
-OverlapSearch searchOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out,
-                            CrossingEdges& edges) {
+OverlapSearch searchOverlap(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                            Overlap& out, CrossingEdges& edges) {
   assert(a.count >= 3 && a.count <= kMaxPolygonCorners);
   assert(b.count >= 3 && b.count <= kMaxPolygonCorners);
   const Vec2 d = centreB - centreA;
@@ -234,12 +234,13 @@ OverlapSearch searchOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 cen
 
 }  // namespace detail
 
-bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
+bool convexOverlap(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB, Overlap& out) {
   detail::CrossingEdges edges;
   return detail::searchOverlap(a, centreA, b, centreB, out, edges) != detail::OverlapSearch::kNone;
 }
 
-bool convexOverlapFullClip(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out) {
+bool convexOverlapFullClip(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                           Overlap& out) {
   WorkPolygon subject;
   for (int i = 0; i < a.count; ++i) {
     subject.x[i] = a.x[i] - centreA.x;

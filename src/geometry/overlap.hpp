@@ -46,6 +46,10 @@ namespace polydem {
 inline constexpr int kMaxPolygonCorners = 64;
 
 /// Corners of a polygon in world coordinates, counter-clockwise, as parallel arrays.
+/// Passed by reference across translation units: by value it is copied through memory,
+/// and the copy's 8-byte read of `count` and the padding after it cannot be forwarded
+/// from the 4-byte store that just wrote `count` (a store-forwarding stall: a fifth of
+/// the pair loop's own samples in `perf`, 7-10 % of a step).
 struct PolygonView {
   const double* x = nullptr;
   const double* y = nullptr;
@@ -83,17 +87,18 @@ static_assert(sizeof(OverlapCache) == 8);
 
 /// Overlap of A and B (centres of mass c_A, c_B). Returns false, leaving `out`
 /// untouched, when the polygons do not overlap with positive area.
-bool convexOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out);
+bool convexOverlap(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB, Overlap& out);
 
 /// The same result (bit for bit, except within rounding of a degenerate configuration),
 /// starting from what `cache` remembers of the pair and updating it: a persistent contact whose crossing
 /// edges are unchanged costs two segment crossings and a small polygon, a separated pair a walk of two or
 /// three corners along a cached separating edge. Anything else takes convexOverlap's path.
-bool convexOverlapCached(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, OverlapCache& cache,
-                         Overlap& out);
+bool convexOverlapCached(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                         OverlapCache& cache, Overlap& out);
 
 /// The same result from plain Sutherland-Hodgman clipping of all of A by all of B,
 /// with no early rejection. Reference twin for tests and benchmarks.
-bool convexOverlapFullClip(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out);
+bool convexOverlapFullClip(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                           Overlap& out);
 
 }  // namespace polydem

@@ -25,7 +25,7 @@ using detail::previousIndex;
 
 /// How far corner k of `other` lies inside the line of `owner`'s edge (> 0 inside, in
 /// units of the edge's length times distance).
-inline double depthInside(PolygonView owner, int edge, PolygonView other, int k) {
+inline double depthInside(const PolygonView& owner, int edge, const PolygonView& other, int k) {
   const int e1 = nextIndex(edge, owner.count);
   const double ex = owner.x[e1] - owner.x[edge];
   const double ey = owner.y[e1] - owner.y[edge];
@@ -34,7 +34,7 @@ inline double depthInside(PolygonView owner, int edge, PolygonView other, int k)
 
 /// The corner of `other` deepest inside the line of `owner`'s edge, by a walk from
 /// `support` (the depth along a convex outline has a single maximum); returns its depth.
-double deepestCorner(PolygonView owner, int edge, PolygonView other, int& support) {
+double deepestCorner(const PolygonView& owner, int edge, const PolygonView& other, int& support) {
   int k = support;
   double depth = depthInside(owner, edge, other, k);
   for (int steps = 0; steps < other.count; ++steps) {
@@ -56,7 +56,8 @@ double deepestCorner(PolygonView owner, int edge, PolygonView other, int& suppor
 
 /// Among the edges of `owner` facing `towards`, the one with the widest gap to all of
 /// `other`, as a distance; 0 when no edge has every corner of `other` strictly outside.
-double widestSeparatingEdge(PolygonView owner, PolygonView other, Vec2 towards, int& edge, int& support) {
+double widestSeparatingEdge(const PolygonView& owner, const PolygonView& other, Vec2 towards, int& edge,
+                            int& support) {
   double widest = 0.0;
   for (int e = 0; e < owner.count; ++e) {
     const int e1 = nextIndex(e, owner.count);
@@ -78,7 +79,7 @@ double widestSeparatingEdge(PolygonView owner, PolygonView other, Vec2 towards, 
 
 /// The separating edge with the widest gap (it stays separating the longest), or
 /// kUnknown when no edge separates strictly (the outlines touch).
-OverlapCache separation(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB) {
+OverlapCache separation(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB) {
   int edgeA = 0, supportA = 0, edgeB = 0, supportB = 0;
   const double gapA = widestSeparatingEdge(a, b, centreB - centreA, edgeA, supportA);
   const double gapB = widestSeparatingEdge(b, a, centreA - centreB, edgeB, supportB);
@@ -97,8 +98,8 @@ OverlapCache separation(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB
 
 }  // namespace
 
-bool convexOverlapCached(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, OverlapCache& cache,
-                         Overlap& out) {
+bool convexOverlapCached(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                         OverlapCache& cache, Overlap& out) {
   switch (cache.kind) {
     case OverlapCache::kTouching:
       if (detail::overlapFromCrossingEdges(a, centreA, b, centreB,

@@ -30,7 +30,7 @@ inline double side(double p0x, double p0y, double p1x, double p1y, double qx, do
 /// the point) finds the one whose angle holds the point, usually at once, and the
 /// point is inside p if it is inside that triangle's edge: three or four side tests
 /// instead of one per edge.
-inline bool strictlyInside(PolygonView p, Vec2 centre, int start, double qx, double qy) {
+inline bool strictlyInside(const PolygonView& p, Vec2 centre, int start, double qx, double qy) {
   const double dx = qx - centre.x;
   const double dy = qy - centre.y;
   // > 0 when the point lies counter-clockwise of the ray through corner k.
@@ -57,7 +57,7 @@ struct Crossing {
   double sideB0, sideB1;  ///< B's edge ends relative to A's edge line
 };
 
-inline Crossing crossingSides(PolygonView a, int i, PolygonView b, int j) {
+inline Crossing crossingSides(const PolygonView& a, int i, const PolygonView& b, int j) {
   const int i1 = nextIndex(i, a.count);
   const int j1 = nextIndex(j, b.count);
   return {side(b.x[j], b.y[j], b.x[j1], b.y[j1], a.x[i], a.y[i]),
@@ -67,7 +67,7 @@ inline Crossing crossingSides(PolygonView a, int i, PolygonView b, int j) {
 }
 
 /// The crossing point on A's edge i, relative to `origin`.
-inline Vec2 crossingPoint(PolygonView a, int i, const Crossing& c, Vec2 origin) {
+inline Vec2 crossingPoint(const PolygonView& a, int i, const Crossing& c, Vec2 origin) {
   const int i1 = nextIndex(i, a.count);
   const double t = c.sideA0 / (c.sideA0 - c.sideA1);
   return {(a.x[i] - origin.x) + t * (a.x[i1] - a.x[i]), (a.y[i] - origin.y) + t * (a.y[i1] - a.y[i])};
@@ -75,8 +75,8 @@ inline Vec2 crossingPoint(PolygonView a, int i, const Crossing& c, Vec2 origin) 
 
 }  // namespace
 
-bool overlapFromCrossingEdges(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, CrossingEdges edges,
-                              Overlap& out) {
+bool overlapFromCrossingEdges(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                              CrossingEdges edges, Overlap& out) {
   const Crossing entry = crossingSides(a, edges.entryA, b, edges.entryB);
   if (!(entry.sideA0 < 0.0 && entry.sideA1 > 0.0 && entry.sideB0 > 0.0 && entry.sideB1 < 0.0)) return false;
   const Crossing exit = crossingSides(a, edges.exitA, b, edges.exitB);

@@ -25,13 +25,13 @@ enum class OverlapSearch {
 
 /// convexOverlap's search, saying which kind of overlap it found; `edges` are set for
 /// kGeneric only.
-OverlapSearch searchOverlap(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, Overlap& out,
-                            CrossingEdges& edges);
+OverlapSearch searchOverlap(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                            Overlap& out, CrossingEdges& edges);
 
 /// The overlap of A and B if `edges` are the crossing edges of a generic overlap of
 /// them (every test strict); otherwise false, with `out` untouched.
-bool overlapFromCrossingEdges(PolygonView a, Vec2 centreA, PolygonView b, Vec2 centreB, CrossingEdges edges,
-                              Overlap& out);
+bool overlapFromCrossingEdges(const PolygonView& a, Vec2 centreA, const PolygonView& b, Vec2 centreB,
+                              CrossingEdges edges, Overlap& out);
 
 /// Twice the signed area and the centroid of the polygon (x[i], y[i]), by a fan from
 /// corner 0 (coordinates relative to some origin near the polygon keep it accurate).

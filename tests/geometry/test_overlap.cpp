@@ -586,7 +586,7 @@ TEST(ConvexOverlapRandomPairs, SwappingArgumentsMirrorsSlivers) {
 
 constexpr double L = 0x1p-8;
 
-using Kernel = bool (*)(PolygonView, Vec2, PolygonView, Vec2, Overlap&);
+using Kernel = bool (*)(const PolygonView&, Vec2, const PolygonView&, Vec2, Overlap&);
 struct NamedKernel {
   const char* name;
   Kernel kernel;

@@ -23,7 +23,7 @@ endif()
 find_package(Threads REQUIRED)
 target_link_libraries(polydem_options INTERFACE Threads::Threads)
 # The pool's loops can run on oneTBB instead, for the measurement that chose the pool
-# (bench/results/worker-pool.md): -DPOLYDEM_THREADING=tbb, with libtbb-dev installed.
+# (worker-pool.md in bench/results): -DPOLYDEM_THREADING=tbb, with libtbb-dev installed.
 set(POLYDEM_THREADING "pool" CACHE STRING "what runs the step's parallel loops: pool or tbb")
 set_property(CACHE POLYDEM_THREADING PROPERTY STRINGS pool tbb)
 if(POLYDEM_THREADING STREQUAL "tbb")

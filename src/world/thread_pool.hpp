@@ -43,7 +43,7 @@
 // thread claimed by whoever comes first (the scheme before this one: a worker
 // descheduled inside its chunk held the whole half of the loop); fine chunks claimed from
 // one shared counter (balances, but deals each thread other bodies every loop: measured
-// 20 % slower on 2 idle cores, bench/results/worker-pool.md); one process-wide pool
+// 20 % slower on 2 idle cores, worker-pool.md in bench/results); one process-wide pool
 // (several Worlds stepped from different threads would contend for it).
 #pragma once
 

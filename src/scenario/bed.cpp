@@ -37,16 +37,12 @@ Bed replicateBed(const Bed& bed, int copies, int threads) {
   worldSettings.threads = threads;
   const double wallHeight = bed.world.body(bed.walls.left).position.y * 2.0 + kWallThickness;
   Bed result{World(worldSettings), {}, bed.width * copies};
-  std::size_t grains = 0;
-  std::size_t corners = 0;
-  for (std::uint32_t tag : bed.world.tags()) {
-    if (bed.world.body(tag).motion != Motion::Dynamic) continue;
-    ++grains;
-    corners += bed.world.localShape(tag).vertices.size();
-  }
+  // Room for every copy at once; an upper bound, since each copy counts the base's few
+  // walls too.
   const auto copiesCount = static_cast<std::size_t>(copies);
   constexpr std::size_t kWallRoom = 8;  // the box's walls, four corners each
-  result.world.reserve(kWallRoom + copiesCount * grains, 4 * kWallRoom + copiesCount * corners);
+  result.world.reserve(kWallRoom + copiesCount * bed.world.bodyCount(),
+                       4 * kWallRoom + copiesCount * bed.world.cornerCount());
   result.walls = addBox(result.world, result.width, wallHeight, kWallThickness);
   for (int copy = 0; copy < copies; ++copy) {
     const Vec2 shift{copy * bed.width, 0.0};

@@ -169,17 +169,11 @@ void ThreadPool::claimAndRun(int thread, std::uint32_t sequence) {
   // Our own lane first, front to back (a thread whose number is past the job's lanes
   // finds its lane empty and only steals).
   while (claim(thread, sequence, true, granule)) runGranule(thread, granule);
-  // Then the others' lanes from their back, the next thread's first, until a whole
-  // round finds nothing left.
-  for (bool found = true; found;) {
-    found = false;
-    for (int k = 1; k < threads_; ++k) {
-      const int lane = (thread + k) % threads_;
-      while (claim(lane, sequence, false, granule)) {
-        runGranule(lane, granule);
-        found = true;
-      }
-    }
+  // Then the others' lanes from their back, the next thread's first. One pass drains
+  // them all: a lane only shrinks during a job, so one seen empty stays empty.
+  for (int k = 1; k < threads_; ++k) {
+    const int lane = (thread + k) % threads_;
+    while (claim(lane, sequence, false, granule)) runGranule(lane, granule);
   }
 }
 

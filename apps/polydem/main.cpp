@@ -12,7 +12,56 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <string>
+
+namespace {
+
+/// A whole number of at least `least`, refused with the option's own range (CLI11's
+/// NonNegativeNumber writes its upper end as the largest double, 309 digits).
+CLI::Validator atLeast(long long least, const std::string& meaning) {
+  return CLI::Validator(
+      [least, meaning](std::string& text) -> std::string {
+        long long value = 0;
+        std::size_t used = 0;
+        try {
+          value = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || value < least)
+          return "'" + text + "' is not a whole number >= " + std::to_string(least) + meaning;
+        return {};
+      },
+      "INT>=" + std::to_string(least));
+}
+
+/// A number above zero (CLI11's PositiveNumber writes its range with the largest double).
+CLI::Validator aboveZero() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        std::size_t used = 0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !(value > 0.0)) return "'" + text + "' is not a number > 0";
+        return {};
+      },
+      "NUMBER>0");
+}
+
+/// The command's usage on stderr and the user-error status: what a bare command gets.
+int usage(const CLI::App& command, const char* missing) {
+  std::fputs(command.help().c_str(), stderr);
+  if (missing != nullptr) std::fprintf(stderr, "\npolydem: error: %s\n", missing);
+  return polydem::kExitUserError;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace polydem::app;
@@ -20,7 +69,7 @@ int main(int argc, char** argv) {
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", polydem::polydemProvenance(),
                        "print the version and the commit polydem was built from");
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
 
   RunArguments runArgs;
   CLI::App* run = app.add_subcommand("run", "run a pullout job or a scene into a run directory");
@@ -33,14 +82,14 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   run->add_option("--out", runArgs.out, "run directory (default out/<preset>, for a scene out/<file name>)");
   run->add_option("--threads", runArgs.threads, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(atLeast(0, " (0: all cores)"));
   run->add_flag("--force", runArgs.force, "overwrite an existing run directory");
 
   ResumeArguments resumeArgs;
   CLI::App* resume = app.add_subcommand("resume", "continue a stopped run from its newest checkpoint");
-  resume->add_option("directory", resumeArgs.directory, "run directory")->required();
+  resume->add_option("directory", resumeArgs.directory, "run directory");
   resume->add_option("--threads", resumeArgs.threads, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(atLeast(0, " (0: all cores)"));
   resume
       ->add_option("--set", resumeArgs.overrides,
                    "change a key of run.toml and continue with it, e.g. --set time.dt=1e-6 after a blow-up "
@@ -87,7 +136,7 @@ int main(int argc, char** argv) {
               "--plate-width", forceCsvArgs.plateWidth,
               "with --force-csv: plate width w (m) that scales the fit range [0.08, 0.2] m x w/0.4 and the "
               "smoothing window (0.5 dh within [w/80, w/20])")
-          ->check(CLI::PositiveNumber);
+          ->check(aboveZero());
   CLI::Option* fitRangeOption = analyze->add_option(
       "--fit-range", forceCsvArgs.fitRange, "with --force-csv: the linear fit's dh range LO:HI in metres");
   CLI::Option* analyzeOutOption =
@@ -141,22 +190,22 @@ int main(int argc, char** argv) {
       "K/N: run only the K-th of N shares of the points (point i when i mod N = K-1), e.g. for a job "
       "array");
   sweep->add_option("--threads", sweepArgs.threads, "threads per run (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(atLeast(0, " (0: all cores)"));
 
   BenchArguments benchArgs;
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
-  bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(CLI::PositiveNumber);
+  bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(atLeast(1, ""));
   bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(atLeast(0, " (0: all cores)"));
   CLI::Option* benchSteps =
-      bench->add_option("--steps", benchArgs.steps, "timed steps (default 200)")->check(CLI::PositiveNumber);
+      bench->add_option("--steps", benchArgs.steps, "timed steps (default 200)")->check(atLeast(1, ""));
   bench
       ->add_option("--seconds", benchArgs.seconds,
                    "instead of --steps: as many steps as last about this long at the warm-up's pace")
-      ->check(CLI::PositiveNumber)
+      ->check(aboveZero())
       ->excludes(benchSteps);
   bench->add_option("--warmup", benchArgs.warmup, "untimed steps before the timed ones (default 100)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(atLeast(0, ""));
   bench->add_flag("--profile", benchArgs.profile, "wall time per stage of the step (ns per particle-step)");
   bench->add_flag("!--no-plate", benchArgs.plate, "the bed alone, without the moving plate");
   bench->add_option("--base-grains", benchArgs.baseGrains, "grains of the deposited bed that is replicated")
@@ -177,6 +226,23 @@ int main(int argc, char** argv) {
   // with EFBIG), not a signal that kills the run; likewise a closed pipe on stderr.
   std::signal(SIGXFSZ, SIG_IGN);
   std::signal(SIGPIPE, SIG_IGN);
+  // A bare `polydem` prints its usage, as every tool of the field does, and an unknown
+  // command is named with the commands there are (CLI11 would say only that one is
+  // required, or that the word was not expected).
+  if (argc < 2) return usage(app, "give a command; `polydem COMMAND --help` tells more");
+  if (argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* command : app.get_subcommands({})) {
+      known = known || command->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + command->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "polydem: error: unknown command '%s'; the commands are: %s\n", argv[1],
+                   names.c_str());
+      return kExitUserError;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -184,8 +250,15 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitUserError;
   }
   return polydem::exitStatusOf([&]() -> int {
-    if (run->parsed()) return runCommand(runArgs);
-    if (resume->parsed()) return resumeCommand(resumeArgs);
+    if (run->parsed()) {
+      if (runArgs.configFile.empty() && runArgs.preset.empty())
+        return usage(*run, "run needs what to run: --preset NAME (`polydem presets` lists them) or a file");
+      return runCommand(runArgs);
+    }
+    if (resume->parsed()) {
+      if (resumeArgs.directory.empty()) return usage(*resume, "resume needs the run directory to continue");
+      return resumeCommand(resumeArgs);
+    }
     if (presets->parsed()) return presetsCommand();
     if (config->parsed()) return configCommand(configPreset, configOverrides, configReferenceWanted);
     if (scene->parsed()) return sceneCommand(scenePreset, sceneOverrides);
@@ -218,6 +291,6 @@ int main(int argc, char** argv) {
       sweepArgs.seedsGiven = seedsOption->count() > 0;
       return sweepCommand(sweepArgs);
     }
-    return kExitOk;
+    return usage(app, "give a command; `polydem COMMAND --help` tells more");
   });
 }

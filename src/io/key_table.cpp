@@ -193,8 +193,8 @@ const KeyTable<AnalysisConfig>& analysisKeys() {
               "(0.5 dh, from plate width / 800 to plate width / 10)",
               {0.0, 0.5, false}),
       makeKey("box_side", &A::boxSide, "m",
-              "side of the sampling boxes 1, 2, 3 (c and b twice as wide); 0 = the paper's 0.1 m "
-              "scaled by plate width / 0.4 m",
+              "side of the sampling boxes 1, 2, 3 (b twice as wide; c spans the plate's top between box 2 "
+              "and its mirror image); 0 = the paper's 0.1 m scaled by plate width / 0.4 m",
               {0.0, 1e3, false}),
   });
   return keys;

@@ -17,13 +17,17 @@ namespace polydem {
 std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(Vec2 lo, Vec2 hi) const {
   const double side =
       config_.analysis.boxSide > 0.0 ? config_.analysis.boxSide : 0.1 * (config_.plate.width / 0.4);
-  const double centreX = 0.5 * (lo.x + hi.x);
   const double middle = 0.5 * config_.box.width;
+  // Box c spans the plate's top between box 2 and its mirror image, so that c and 2 are
+  // adjacent as in the paper (there c is half the plate, 0.2 m, and 2 is 0.1 m) whatever
+  // the box side; at the paper's side (plate width / 4) c is the plate's middle half.
+  const double cLeft = std::min(lo.x + side, 0.5 * (lo.x + hi.x));
+  const double cRight = std::max(hi.x - side, 0.5 * (lo.x + hi.x));
   return {
       {"1", {hi.x, hi.y, hi.x + side, hi.y + side}},
       {"2", {hi.x - side, hi.y, hi.x, hi.y + side}},
       {"3", {hi.x, lo.y - side, hi.x + side, lo.y}},
-      {"c", {centreX - side, hi.y, centreX + side, hi.y + side}},
+      {"c", {cLeft, hi.y, cRight, hi.y + side}},
       {"b", {middle - side, 0.0, middle + side, side}},
   };
 }

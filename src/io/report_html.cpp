@@ -28,10 +28,12 @@ function polydemCheck() {
   // rendering that a headless browser may never do).
   const imageLoads = images.map(img => Promise.resolve(img.complete && img.naturalWidth > 0 &&
                                                        img.naturalHeight > 0));
+  // A video counts once its first frame is decoded (HAVE_CURRENT_DATA), so that whoever
+  // reads the check (a test's screenshot) sees the frame, not an empty box.
   const videoLoads = videos.map(v => new Promise(resolve => {
     const done = () => resolve(v.videoWidth > 0 && v.duration > 0);
-    if (v.readyState >= 1) done();
-    else { v.addEventListener('loadedmetadata', done); v.addEventListener('error', () => resolve(false)); }
+    if (v.readyState >= 2) done();
+    else { v.addEventListener('loadeddata', done); v.addEventListener('error', () => resolve(false)); }
   }));
   Promise.all([Promise.all(imageLoads), Promise.all(videoLoads)]).then(([im, vi]) => {
     const badImages = im.filter(ok => !ok).length, badVideos = vi.filter(ok => !ok).length;
@@ -148,7 +150,7 @@ std::string reportHtml(const std::string& title, const std::vector<ReportSection
         labels += jsonString(video.frameLabels[i]);
       }
       labels += "]";
-      html += "<figure class=\"wide\"><video id=\"" + id + "\" controls loop muted playsinline data-fps=\"" +
+      html += "<figure class=\"wide\"><video id=\"" + id + "\" controls loop muted playsinline preload=\"auto\" data-fps=\"" +
               std::to_string(video.framesPerSecond) + "\" data-labels=\"" + htmlEscaped(labels) +
               "\" src=\"data:video/mp4;base64," + base64(video.mp4) +
               "\"></video>\n<figcaption>The pullout: grains coloured by v<sub>y</sub> / v<sub>plate</sub>, "

@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# browser_check PAGE: the page's data-report-check attribute after it has loaded in
-# headless Chromium ("ok images=N video=ok" when every image and the video decoded).
+# browser_check PAGE [SHOT.png WIDTHxHEIGHT]: the page's data-report-check attribute once
+# its own check has run in headless Chromium ("ok images=N video=ok" when every image
+# loaded and every video's first frame decoded); with SHOT, a screenshot of the window
+# taken after that. report_browser.py waits on the page's events, never a fixed time.
 # Sourced by test_report.sh; run on its own to check any run's report:
 #   tests/cli/browser_check.sh out/default/report.html
 browser_check() {
-  timeout 120 chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=20000 \
-    --dump-dom "file://$(cd "$(dirname "$1")" && pwd)/$(basename "$1")" 2>/dev/null |
-    grep -o 'data-report-check="[^"]*"' | head -1
+  local here
+  here=$(dirname "${BASH_SOURCE[0]}")
+  if [[ $# -ge 2 ]]; then
+    /usr/bin/python3 "$here/report_browser.py" "$1" --screenshot "$2" --size "${3:-1200x1800}"
+  else
+    /usr/bin/python3 "$here/report_browser.py" "$1"
+  fi
 }
 
 if [[ ${BASH_SOURCE[0]} == "$0" ]]; then

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # report.html: written by `polydem run` at the end of a job and again by `analyze`;
 # `polydem report` of a run and of several; opened in headless Chromium, where the page's
-# own check must find every image and the video decoded (natural size and duration
-# non-zero), and a screenshot of it must have the expected layout; bad input refused (2).
+# own check must find every image and the video's first frame decoded, and a screenshot
+# taken after that check must have the expected layout; bad input refused (2).
 # Usage: test_report.sh PATH/TO/polydem
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -25,8 +25,9 @@ check "the page has the results table" grep -q "peak force F" $D/report.html
 check "the page has the frame readout" grep -q 'id="video0-readout"' $D/report.html
 
 note "the screenshot's layout"
-timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --virtual-time-budget=5000 \
-  --window-size=1200,1800 --screenshot="$WORK/shot.png" "file://$WORK/$D/report.html" >/dev/null 2>&1
+result=$(browser_check $D/report.html "$WORK/shot.png" 1200x1800)
+check "Chromium: the screenshot is taken once the page's check passed (got $result)" \
+  test "$result" == "data-report-check=\"ok images=$figures video=ok\""
 check "a screenshot was taken" test -s "$WORK/shot.png"
 check "the screenshot has the expected layout" "$PY" "$HERE/check_screenshot.py" "$WORK/shot.png" 1200 1800
 

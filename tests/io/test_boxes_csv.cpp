@@ -186,5 +186,37 @@ TEST(BoxesCsv, BoxForcesFileGivesEachBoxItsRoseVectors) {
   EXPECT_TRUE(readBoxForcesCsv("no-such-file.csv").empty());
 }
 
+// The paper's boxes on its 0.4 m plate: 2 is 0.1 m wide at the plate's right end, c the
+// middle 0.2 m, so the two touch. They must touch at any box side (the half preset's
+// 0.06 m on a 0.2 m plate made c 0.12 m wide and overlap 2 by 0.02 m).
+TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
+  for (const auto& [plateWidth, side] : {std::pair{0.4, 0.0}, std::pair{0.2, 0.06}, std::pair{0.2, 0.03},
+                                         std::pair{0.08, 0.0}}) {
+    RunConfig config;
+    config.box.width = 1.0;
+    config.plate.width = plateWidth;
+    config.analysis.boxSide = side;
+    const double s = side > 0.0 ? side : 0.1 * plateWidth / 0.4;
+    const Vec2 lo{0.5 - 0.5 * plateWidth, 0.3}, hi{0.5 + 0.5 * plateWidth, 0.31};
+    const auto boxes = PulloutMeasurements(config, {}).boxes(lo, hi);
+    auto named = [&](const char* name) {
+      return std::find_if(boxes.begin(), boxes.end(), [&](const auto& b) { return b.first == name; })->second;
+    };
+    const Box c = named("c"), two = named("2"), one = named("1");
+    EXPECT_NEAR(c.xMax, two.xMin, 1e-12) << "plate " << plateWidth << ", side " << side;
+    EXPECT_NEAR(c.xMin, lo.x + s, 1e-12);
+    EXPECT_NEAR(0.5 * (c.xMin + c.xMax), 0.5, 1e-12);  // centred on the plate
+    EXPECT_NEAR(two.xMax - two.xMin, s, 1e-12);
+    EXPECT_NEAR(one.xMin, hi.x, 1e-12);
+    EXPECT_NEAR(c.yMax - c.yMin, s, 1e-12);
+  }
+  // At the paper's side c is half the plate.
+  RunConfig paper;
+  const double w = paper.plate.width;
+  const auto boxes = PulloutMeasurements(paper, {}).boxes({0.3, 0.2}, {0.3 + w, 0.2 + 0.02});
+  const Box c = std::find_if(boxes.begin(), boxes.end(), [](const auto& b) { return b.first == "c"; })->second;
+  EXPECT_NEAR(c.xMax - c.xMin, 0.5 * w, 1e-12);
+}
+
 }  // namespace
 }  // namespace polydem

@@ -45,10 +45,25 @@ polydem_install_missing() {
     command -v sudo >/dev/null || { echo "polydem: need root or sudo to install: $missing" >&2; return 1; }
     sudo="sudo"
   fi
+  # Another apt (unattended upgrades, often, on a new machine) may hold the locks: wait
+  # for it rather than fail. dpkg's lock has apt's own timeout; the package lists' lock
+  # has none, so update is retried while its failure is the lock's.
+  local waited=0 log
+  log=$(mktemp)
+  until $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q -o DPkg::Lock::Timeout=900 2>"$log"; do
+    if ! grep -q "Could not get lock\|Unable to lock" "$log" || [ "$waited" -ge 900 ]; then
+      cat "$log" >&2
+      rm -f "$log"
+      return 1
+    fi
+    [ "$waited" -eq 0 ] && echo "polydem: waiting for another apt to release its lock" >&2
+    sleep 5
+    waited=$((waited + 5))
+  done
+  rm -f "$log"
   # shellcheck disable=SC2086
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q
-  # shellcheck disable=SC2086
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $missing
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+    -o DPkg::Lock::Timeout=900 $missing
 }
 
 polydem_install_missing

@@ -52,7 +52,9 @@ std::string keyOfAssignment(const std::string& assignment);
 /// interrupted write removed (logged).
 void prepareForResume(RunDirectory& dir);
 /// run.log's line for a resume from `checkpoint`.
-void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads);
+/// Logs the resume in run.log and says on stderr, before the first progress line, which
+/// checkpoint (file, step, simulated time) the run continues from.
+void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads, const World& world);
 int presetsCommand();
 /// `polydem config [--preset NAME] [--set K=V]...`: the resolved configuration as run.toml
 /// writes it (default preset when none is named); `--reference`: every key as Markdown.

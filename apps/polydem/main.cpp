@@ -65,7 +65,7 @@ int usage(const CLI::App& command, const char* missing) {
 
 int main(int argc, char** argv) {
   using namespace polydem::app;
-  using polydem::kExitFailure, polydem::kExitOk, polydem::kExitUserError;
+  using polydem::kExitFailure, polydem::kExitUserError;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", polydem::polydemProvenance(),
                        "print the version and the commit polydem was built from");
@@ -246,8 +246,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUserError;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::fprintf(stderr, "polydem: error: %s\n(`polydem COMMAND --help` lists a command's options)\n",
+                 e.what());
+    return kExitUserError;
   }
   return polydem::exitStatusOf([&]() -> int {
     if (run->parsed()) {

@@ -17,6 +17,8 @@
 #include "version/version.hpp"
 #include "world/thread_pool.hpp"
 
+#include <polydem/counted.hpp>
+
 #include <cstdio>
 
 namespace polydem::app {
@@ -116,9 +118,12 @@ void prepareForResume(RunDirectory& dir) {
     dir.log("removed " + std::to_string(removed) + " temporary file(s) left by an interrupted write");
 }
 
-void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads) {
-  dir.log("polydem resume from " + checkpoint.filename().string() + ", " + std::to_string(threads) +
-          " threads, by " + polydemProvenance());
+void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads, const World& world) {
+  dir.log("polydem resume from " + checkpoint.filename().string() + ", " + counted(threads, "thread") +
+          ", by " + polydemProvenance());
+  std::fprintf(stderr, "polydem: resuming %s from %s: step %ld, t = %.6g s, %s\n", dir.root().c_str(),
+               (std::filesystem::path(checkpoint.parent_path().filename()) / checkpoint.filename()).c_str(),
+               world.stepCount(), world.time(), counted(threads, "thread").c_str());
 }
 
 int resumeCommand(const ResumeArguments& args) {
@@ -163,7 +168,7 @@ int resumeCommand(const ResumeArguments& args) {
     return kExitOk;
   }
   RecordTables::resume(dir, job->run().records());
-  logResume(dir, loaded.file, threads);
+  logResume(dir, loaded.file, threads, job->world());
   ConsoleDisplay console;
   return runExperiment(*job, dir, console.display());
 }

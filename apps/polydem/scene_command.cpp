@@ -82,7 +82,7 @@ int resumeSceneCommand(RunDirectory& dir, const ResumeArguments& args) {
     std::fprintf(stderr, "polydem: %s is finished already\n", dir.root().c_str());
     return kExitOk;
   }
-  logResume(dir, checkpoint, threads);
+  logResume(dir, checkpoint, threads, job->world());
   ConsoleDisplay console;
   return runExperiment(*job, dir, console.display());
 }

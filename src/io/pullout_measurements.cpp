@@ -24,10 +24,8 @@ std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(Vec2 lo, Vec
   const double cLeft = std::min(lo.x + side, 0.5 * (lo.x + hi.x));
   const double cRight = std::max(hi.x - side, 0.5 * (lo.x + hi.x));
   return {
-      {"1", {hi.x, hi.y, hi.x + side, hi.y + side}},
-      {"2", {hi.x - side, hi.y, hi.x, hi.y + side}},
-      {"3", {hi.x, lo.y - side, hi.x + side, lo.y}},
-      {"c", {cLeft, hi.y, cRight, hi.y + side}},
+      {"1", {hi.x, hi.y, hi.x + side, hi.y + side}},    {"2", {hi.x - side, hi.y, hi.x, hi.y + side}},
+      {"3", {hi.x, lo.y - side, hi.x + side, lo.y}},    {"c", {cLeft, hi.y, cRight, hi.y + side}},
       {"b", {middle - side, 0.0, middle + side, side}},
   };
 }

@@ -150,7 +150,8 @@ std::string reportHtml(const std::string& title, const std::vector<ReportSection
         labels += jsonString(video.frameLabels[i]);
       }
       labels += "]";
-      html += "<figure class=\"wide\"><video id=\"" + id + "\" controls loop muted playsinline preload=\"auto\" data-fps=\"" +
+      html += "<figure class=\"wide\"><video id=\"" + id +
+              "\" controls loop muted playsinline preload=\"auto\" data-fps=\"" +
               std::to_string(video.framesPerSecond) + "\" data-labels=\"" + htmlEscaped(labels) +
               "\" src=\"data:video/mp4;base64," + base64(video.mp4) +
               "\"></video>\n<figcaption>The pullout: grains coloured by v<sub>y</sub> / v<sub>plate</sub>, "

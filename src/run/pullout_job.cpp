@@ -1,5 +1,7 @@
 #include "run/pullout_job.hpp"
 
+#include <polydem/counted.hpp>
+
 #include "io/bed_cache.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
@@ -84,7 +86,7 @@ PulloutJob::PulloutJob(const RunConfig& config, Pullout run, int threads, Pullou
 std::unique_ptr<PulloutJob> PulloutJob::start(const RunConfig& config, RunDirectory& dir, int threads,
                                               PulloutFigures figures, const RunnerDisplay& display) {
   dir.writeConfig(writeConfig(config));
-  dir.log("polydem run: preset " + config.run.preset + ", " + std::to_string(threads) + " threads");
+  dir.log("polydem run: preset " + config.run.preset + ", " + counted(threads, "thread"));
   RecordTables::create(dir);
   std::optional<Pullout> cached = loadDepositedBed(config, threads, dir, display);
   Pullout run = cached ? std::move(*cached) : Pullout(config, threads);

@@ -1,5 +1,7 @@
 #include "run/scene_job.hpp"
 
+#include <polydem/counted.hpp>
+
 #include "io/scene_toml.hpp"
 #include "run/checkpoint_choice.hpp"
 #include "run/runner.hpp"
@@ -21,7 +23,7 @@ SceneJob::SceneJob(Scene scene, SceneOutputs outputs, int threads, bool fresh)
 std::unique_ptr<SceneJob> SceneJob::start(const SceneConfig& config, RunDirectory& dir, int threads,
                                           const std::string& origin) {
   dir.writeConfig(writeScene(config));
-  dir.log("polydem run: scene " + origin + ", " + std::to_string(threads) + " threads");
+  dir.log("polydem run: scene " + origin + ", " + counted(threads, "thread"));
   SceneOutputs outputs = SceneOutputs::create(dir.root());
   if (config.protocol.bodyRecords) RecordTables::create(dir);
   return std::unique_ptr<SceneJob>(new SceneJob(Scene(config, threads), std::move(outputs), threads, true));

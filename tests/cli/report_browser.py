@@ -11,6 +11,7 @@ only bounds a page that never finishes (default 120 s); exit 1 then, or on any e
 """
 import argparse
 import base64
+import fcntl
 import json
 import os
 import pathlib
@@ -47,13 +48,17 @@ class DevTools:
     def __init__(self, chromium_args, deadline):
         to_browser_r, self._to_browser = os.pipe()
         self._from_browser, from_browser_w = os.pipe()
-        # The child sees the two pipe ends as its fds 3 and 4.
+        # The child sees the two pipe ends as its fds 3 and 4. Both are first copied above
+        # fd 10 so that neither dup2 overwrites the other's source; the copies and every
+        # other descriptor of this process close on exec (Python opens them close-on-exec).
         def child_fds():
-            os.dup2(to_browser_r, 3)
-            os.dup2(from_browser_w, 4)
-        self._process = subprocess.Popen(chromium_args, pass_fds=(to_browser_r, from_browser_w),
-                                         preexec_fn=child_fds, stdin=subprocess.DEVNULL,
-                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            read_end = fcntl.fcntl(to_browser_r, fcntl.F_DUPFD_CLOEXEC, 10)
+            write_end = fcntl.fcntl(from_browser_w, fcntl.F_DUPFD_CLOEXEC, 10)
+            os.dup2(read_end, 3, inheritable=True)
+            os.dup2(write_end, 4, inheritable=True)
+        self._process = subprocess.Popen(chromium_args, close_fds=False, preexec_fn=child_fds,
+                                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                         stderr=subprocess.DEVNULL)
         os.close(to_browser_r)
         os.close(from_browser_w)
         self._deadline = deadline

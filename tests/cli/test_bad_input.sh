@@ -120,15 +120,21 @@ mkdir -p runs/empty
 expect_user_error "resume of a folder that is not a run directory" \
   "runs/empty" "run.toml" \
   -- resume runs/empty
-# CLI11's own errors do not have the 'polydem: error:' prefix; only the status is asserted.
-polydem frobnicate
-expect_status 2 "unknown subcommand"
+# Bare commands print their usage and exit 2, starting nothing (a bare `polydem run`
+# used to start a full default run into out/default).
+expect_user_error "bare polydem: usage" "Usage:" "run" "resume" "give a command" --
+expect_user_error "bare run: usage, nothing started" "Usage:" "--preset" "run needs what to run" -- run
+check "bare run created no out/" test ! -e out
+expect_user_error "bare resume: usage" "Usage:" "resume needs the run directory" -- resume
+expect_user_error "unknown command: the commands named" "unknown command 'frobnicate'" \
+  "run, resume" -- frobnicate
 polydem run --preset tiny --no-such-option
 expect_status 2 "unknown option"
-polydem
-expect_status 2 "no subcommand"
-polydem run "${SHORT[@]}" --threads -3 --out runs/a
-expect_status 2 "negative --threads"
+# Ranges in the option's own terms, not CLI11's largest double.
+expect_user_error "negative --threads" "'-3' is not a whole number >= 0" -- \
+  run "${SHORT[@]}" --threads -3 --out runs/a
+check "the --threads message is one short line" test "$(wc -c <last.err)" -lt 200
+expect_user_error "bench --steps 0" "'0' is not a whole number >= 1" -- bench --steps 0
 check "negative --threads created nothing" test ! -e runs/a
 
 # An existing run directory: refused without --force, its files unchanged; refused

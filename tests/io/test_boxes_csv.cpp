@@ -190,8 +190,8 @@ TEST(BoxesCsv, BoxForcesFileGivesEachBoxItsRoseVectors) {
 // middle 0.2 m, so the two touch. They must touch at any box side (the half preset's
 // 0.06 m on a 0.2 m plate made c 0.12 m wide and overlap 2 by 0.02 m).
 TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
-  for (const auto& [plateWidth, side] : {std::pair{0.4, 0.0}, std::pair{0.2, 0.06}, std::pair{0.2, 0.03},
-                                         std::pair{0.08, 0.0}}) {
+  for (const auto& [plateWidth, side] :
+       {std::pair{0.4, 0.0}, std::pair{0.2, 0.06}, std::pair{0.2, 0.03}, std::pair{0.08, 0.0}}) {
     RunConfig config;
     config.box.width = 1.0;
     config.plate.width = plateWidth;
@@ -214,7 +214,8 @@ TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
   RunConfig paper;
   const double w = paper.plate.width;
   const auto boxes = PulloutMeasurements(paper, {}).boxes({0.3, 0.2}, {0.3 + w, 0.2 + 0.02});
-  const Box c = std::find_if(boxes.begin(), boxes.end(), [](const auto& b) { return b.first == "c"; })->second;
+  const Box c =
+      std::find_if(boxes.begin(), boxes.end(), [](const auto& b) { return b.first == "c"; })->second;
   EXPECT_NEAR(c.xMax - c.xMin, 0.5 * w, 1e-12);
 }
 

@@ -20,7 +20,7 @@ endif()
 add_subdirectory(apps/polydem)
 
 # `cmake --install build/release --prefix DIR`: bin/polydem and bin/polydem-export-hdf5 (from
-# apps/polydem), the examples, and the documentation with the licence (README, "Installing").
+# apps/polydem), the examples, and the documentation with the licence (docs/building.md, "Installing").
 include(GNUInstallDirs)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/polydem/examples)
 install(FILES README.md ARCHITECTURE.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

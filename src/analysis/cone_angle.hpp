@@ -1,8 +1,8 @@
 // Cone side angle alpha: the inclination of the co-moving structure above the plate.
 //
-// The paper's appendix ("Computing the inclination alpha of the failure surface") and
-// SPEC.md section 3, on plain data (grains, contacts, plate) so that it is tested
-// without the engine; a World overload builds that data from a running simulation.
+// The paper's appendix ("Computing the inclination alpha of the failure surface"), on
+// plain data (grains, contacts, plate) so that it is tested without the engine; a World
+// overload builds that data from a running simulation.
 //
 // Algorithm, in the appendix's order:
 //   1. drop grains below the plate: centroid y < plate top y;

@@ -1,4 +1,4 @@
-// Local porosity on a grid and the statistics of the sampling boxes (SPEC.md section 3).
+// Local porosity on a grid and the statistics of the sampling boxes (the paper, "Results").
 //
 // Read-only analysis on plain data: grain outlines in world coordinates and contact
 // records in, numbers out. The World overloads only gather that data.
@@ -23,7 +23,7 @@
 // Sampling boxes. A Box is the half-open rectangle [xMin, xMax) x [yMin, yMax):
 // adjacent boxes never both claim a centroid or contact point on their common edge.
 //   - Coordination number Z: the mean number of contacts per grain over the grains
-//     whose CENTROID lies in the box and that have at least 2 contacts (SPEC.md: grains
+//     whose CENTROID lies in the box and that have at least 2 contacts (grains
 //     with 0 or 1 contacts are rattlers and carry no load). A grain's count includes ALL
 //     its contacts in the contact list: with grains outside the box, with walls and with
 //     the plate, since the box selects grains, not contacts; a contact between two

@@ -88,7 +88,7 @@ ConvexPolygon regularPolygon(int corners, double radius, double phase) {
 
 namespace {
 
-/// The first round's rule: sorted uniform angles on the circle. Draws whose corners leave
+/// The random-angles rule: sorted uniform angles on the circle. Draws whose corners leave
 /// an angular gap of 180 degrees or more are rejected, since the circle would then not be
 /// the shape's circum-circle.
 ConvexPolygon cornersAtRandomAngles(SplitMix64& rng, int corners, double radius) {

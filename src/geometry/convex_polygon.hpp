@@ -47,13 +47,13 @@ ConvexPolygon rectangle(Vec2 lo, Vec2 hi);
 /// Regular n-gon with circum-radius `radius` centred on the origin, first corner at `phase`.
 ConvexPolygon regularPolygon(int corners, double radius, double phase = 0.0);
 
-/// How a grain's corners are placed (SPEC.md section 1).
+/// How a grain's corners are placed (the paper leaves it open; the authors' programs fix it).
 enum class GrainShapeRule : std::uint8_t {
   /// The authors' own programs: n corners at equal parametric angles 2 pi k / n on an
   /// ellipse with long half-axis R and short half-axis (0.8 + 0.2 u) R, u uniform in
   /// [0, 1], turned by a random angle. Mean area about 0.89 pi r_mean^2.
   Ellipse = 0,
-  /// The first round's rule, kept for comparison: n corners at sorted uniform random
+  /// The random-angles rule, kept for comparison: n corners at sorted uniform random
   /// angles on the circle of radius R. Makes slivers (mean area about 0.80 pi r_mean^2).
   RandomAngles = 1,
 };
@@ -72,7 +72,7 @@ struct GrainShapeSettings {
 /// rule has no simple closed form); used by tests and to size beds.
 double expectedEllipseGrainArea(const GrainShapeSettings& settings);
 
-/// A random grain as SPEC.md section 1 defines it: n corners (uniform in
+/// A random grain of the paper's kind (section "Methodology"): n corners (uniform in
 /// [minCorners, maxCorners]), circum-radius R (uniform in the spread), corners placed by
 /// `settings.rule`. The result is centred on its centroid; its largest corner distance
 /// from the centroid is R for the ellipse rule. The stream is keyed by (seed, tag):

@@ -13,7 +13,7 @@
 // Every vertex of the clipped polygon remembers whether the edge arriving at it lies
 // on A's outline or on a clipping line of B. Where the label changes, A's and B's
 // outlines cross: those are the two crossing points whose line is the contact tangent
-// (SPEC.md section 1). The labels are combinatorial, so a corner lying exactly on an
+// (Matuttis & Chen 2014). The labels are combinatorial, so a corner lying exactly on an
 // edge or two coincident edges do not make the crossing points jump.
 //
 // Degenerate cases: a vertex on a clipping line counts as inside, so coincident edges

@@ -75,7 +75,7 @@ bool isTemporaryFileName(const std::string& fileName) {
 std::string nameBeforeTemporarySuffix(const std::string& fileName) {
   if (!isTemporaryFileName(fileName)) return fileName;
   std::string name = fileName.substr(0, fileName.size() - std::strlen(kTemporarySuffix));
-  // "<name>.<pid>": drop the pid (older versions wrote "<name>.tmp" without one).
+  // "<name>.<pid>": drop the pid (a bare "<name>.tmp" has none).
   const std::size_t dot = name.rfind('.');
   if (dot != std::string::npos && dot + 1 < name.size() &&
       name.find_first_not_of("0123456789", dot + 1) == std::string::npos)

@@ -1,6 +1,6 @@
 // What a pullout run measures at every record besides the plate force: the cone
 // angle alpha (into pullout.csv) and the sampling boxes 1, 2, 3, c and b (rows of
-// boxes.csv), following SPEC.md section 3 and the paper.
+// boxes.csv), following the paper's sections "Results" and appendix.
 //
 // Boxes, with s = plate width / 0.4 m scaling the paper's sizes and the plate's
 // current position (boxes 1, 2, 3, c move with it; b stays at the bottom); a box side

@@ -1,4 +1,4 @@
-// The run directory of SPEC.md section 4 and everything written into it.
+// The run directory (docs/outputs.md) and everything written into it.
 //
 //   run.toml        fully resolved configuration
 //   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg

@@ -555,7 +555,7 @@ class SceneParser {
     o.trajectoryPeriod = o.contactPeriod = o.energyPeriod = o.drivenPeriod = config_.duration / 100;
     o.snapshotPeriod = o.checkpointPeriod = config_.duration / 10;
     if (t == nullptr) return;
-    // The step counts of before: refused with the period in seconds they meant.
+    // Step counts (output.*_interval): refused with the period in seconds they mean.
     for (const auto& [rawKey, n] : *t) {
       const std::string key(rawKey.str());
       const std::size_t cut = key.rfind("_interval");

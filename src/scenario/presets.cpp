@@ -3,14 +3,14 @@
 namespace polydem {
 namespace {
 
-/// SPEC.md section 2: ~12000 grains, plate 0.4 x 0.02 m at 0.75 m depth and 26.7 % of the
-/// bed height, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct defaults are these but for
-/// the box width and the grain counts, which the paper does not give exactly and which are
-/// set from a measured deposition (README, "The paper preset's bed"): in a 1 m box, 3250 +
-/// 8900 grains of the ellipse rule settle at a packing fraction of 0.859 into a bed 0.985 m
-/// high with the plate 0.716 m deep at 27.3 %; the paper's "3000, then ~9000" would put the
-/// plate at about 25 % (flattening removes some 130 grains), and 0.96 m of width lifts the
-/// surface to the paper's depth.
+/// The paper's setup (section "Setup"): ~12000 grains, plate 0.4 x 0.02 m at 0.75 m depth
+/// and 26.7 % of the bed height, mu = 0.5, v_plate = 0.01 m/s for 20 s. The struct
+/// defaults are these but for the box width and the grain counts, which the paper does not
+/// give exactly and which are set from a measured deposition (docs/deposition.md, "The
+/// paper preset's bed"): in a 1 m box, 3250 + 8900 grains of the ellipse rule settle at a
+/// packing fraction of 0.859 into a bed 0.985 m high with the plate 0.716 m deep at 27.3 %;
+/// the paper's "3000, then ~9000" would put the plate at about 25 % (flattening removes
+/// some 130 grains), and 0.96 m of width lifts the surface to the paper's depth.
 RunConfig paper() {
   RunConfig c;
   c.run.preset = "paper";

@@ -1,6 +1,6 @@
 // The pullout experiment of the paper as a resumable state machine.
 //
-// Stages (SPEC.md section 2):
+// Stages (the paper, section "Setup"):
 //   DepositBelow  grains_below grains dropped in rows into the empty box, frictionless
 //                 (deposition.friction), settled by the kinetic-energy criterion; then the
 //                 top is flattened (grains reaching above the lowest point of the surface

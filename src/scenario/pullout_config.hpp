@@ -3,7 +3,7 @@
 // This tree is the one place the settings live: presets fill it, the TOML loader
 // (io/config_toml) parses files into it and writes it back as run.toml, and the
 // scenario code reads it. Physics code never sees a file. Defaults are the paper's
-// (SPEC.md section 2) except where a field says otherwise.
+// (section "Setup" and its table of numerical parameters) except where a field says otherwise.
 #pragma once
 
 #include "contact/contact_law.hpp"
@@ -20,9 +20,9 @@
 namespace polydem {
 
 /// The grains of the bed: the geometry layer's shape settings (corners, r_mean, spread
-/// and the corner placement `rule`, SPEC.md section 1: "ellipse", the authors' rule and
-/// the default, or "random-angles", the first round's) with their density. One struct
-/// of shape settings for the pullout and a scene's [[deposit]] alike.
+/// and the corner placement `rule`: "ellipse", the authors' rule and the default, or
+/// "random-angles", kept for comparison) with their density. One struct of shape settings
+/// for the pullout and a scene's [[deposit]] alike.
 struct GrainConfig : GrainShapeSettings {
   double density = 5000.0;  ///< rho (kg/m^2)
 };

@@ -44,7 +44,7 @@ struct PulloutRecord {
 static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 3 * sizeof(double),
               "PulloutRecord is written to checkpoints as bytes: it must have no padding");
 
-/// The deposited bed as measured when the deposits end (SPEC.md section 2), kept in the
+/// The deposited bed as measured when the deposits end (docs/deposition.md), kept in the
 /// state so that a run from a cached bed reports it too. Heights from the region's floor
 /// (y = 0). "Below" and "above" are the first and second deposit.
 struct BedReport {

@@ -20,7 +20,7 @@
 //
 // Rejected: atomic force accumulation (schedule-dependent sums); a contact map
 // (hash lookups in the hot loop); a separate wall-contact code path (walls and the
-// plate are bodies of infinite mass under the same law, SPEC.md section 1).
+// plate are bodies of infinite mass under the same law, as in Matuttis & Chen 2014).
 #pragma once
 
 #include "broadphase/candidate_pairs.hpp"

@@ -250,8 +250,8 @@ TEST(GaussianFit, VectorsAlongYGiveNinetyDegreesAndHugeElongation) {
 }
 
 TEST(GaussianFit, OneContactAtAnyAngleHasNoMinorAxis) {
-  // +F and -F of a single contact lie on one line; the eigenvalue difference used to
-  // leave lambdaMin ~ eps lambdaMax, an elongation of about 1e8, instead of none.
+  // +F and -F of a single contact lie on one line: lambdaMin is exactly 0, not the
+  // lambdaMin ~ eps lambdaMax of a rounded eigenvalue difference (an elongation of about 1e8).
   for (int i = 0; i < 90; ++i) {
     const double angle = 0.0173 + i * kPi / 90.0;
     const GaussianFit fit = fitGaussian(symmetrised({{3.7 * std::cos(angle), 3.7 * std::sin(angle)}}));

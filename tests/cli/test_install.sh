@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `cmake --install BUILD --prefix DIR` (README, "Installing"): the binary, the examples,
+# `cmake --install BUILD --prefix DIR` (docs/building.md, "Installing"): the binary, the examples,
 # the documentation and the licence land where they should, and the installed binary
 # runs and prints the same version line as the build tree's; the HDF5 exporter is
 # installed beside it.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A short tiny run produces the run directory of SPEC.md section 4, and its run.toml
+# A short tiny run produces the run directory of docs/outputs.md, and its run.toml
 # reproduces the run exactly. Usage: test_run_directory.sh PATH/TO/polydem
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 

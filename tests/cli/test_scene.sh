@@ -329,7 +329,7 @@ polydem run runs/set/run.toml --threads 1 --out runs/set-again
 expect_status 0 "the run.toml of a scene run with --set"
 check "--set: run.toml is a fixed point" cmp runs/set/run.toml runs/set-again/run.toml
 
-# Output intervals are seconds; the step counts of before are refused naming the new key.
+# Output intervals are seconds; step counts (output.*_interval) are refused naming the key to use.
 cat >jobs/step_intervals.toml <<'EOF'
 [scene]
 duration = 0.01

@@ -1,5 +1,5 @@
 // Unit tests of src/geometry/convex_polygon: mass properties against closed forms and
-// Boost.Geometry, and the random grain shapes of SPEC.md section 1.
+// Boost.Geometry, and the random grain shapes (docs/deposition.md, "Grains").
 //
 // Same setting as test_overlap.cpp (both files are one executable: the Boost templates
 // must be instantiated with the same configuration in both translation units).
@@ -203,7 +203,7 @@ TEST(RandomGrain, CornerCountCoversSixToThirteen) {
   EXPECT_EQ(seen.size(), 8u);
 }
 
-/// The first round's rule: random sorted angles on the circle.
+/// The random-angles rule: random sorted angles on the circle.
 GrainShapeSettings randomAngles() {
   GrainShapeSettings settings;
   settings.rule = GrainShapeRule::RandomAngles;
@@ -376,7 +376,7 @@ TEST(EllipseGrain, CircumRadiusIsTheLongHalfAxisAndAspectTheShortOne) {
 
 TEST(EllipseGrain, MeanAreaIsTheRulesExpectedValue) {
   // E[A] = E[(n/2) sin(2 pi/n)] E[b/a] E[R^2] = 0.9147 pi * 0.9 * (1 + 0.5^2/3) r_mean^2
-  //      = 0.892 pi r_mean^2 (SPEC.md section 1: "about 0.89").
+  //      = 0.892 pi r_mean^2.
   const GrainShapeSettings settings;
   const double expected = meanRegularPolygonFactor() * 0.9 * (1.0 + 0.25 / 3.0) * kMeanRadius * kMeanRadius;
   EXPECT_NEAR(expectedEllipseGrainArea(settings), expected, 1e-15);
@@ -392,7 +392,7 @@ TEST(EllipseGrain, MeanAreaIsTheRulesExpectedValue) {
 TEST(EllipseGrain, NoSliversUnlikeTheRandomAngleRule) {
   // Shortest edge of the ellipse rule: 2 * 0.8 R sin(pi / 13) = 0.38 R at the least. The
   // random-angle rule makes about a quarter of its edges shorter than 0.2 R and a mean
-  // area near 0.80 pi r_mean^2 (SPEC.md section 1).
+  // area near 0.80 pi r_mean^2.
   auto statistics = [](const GrainShapeSettings& settings, double& shortFraction, double& meanArea) {
     long edges = 0, shortEdges = 0;
     double area = 0.0;

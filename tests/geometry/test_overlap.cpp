@@ -1,4 +1,4 @@
-// Unit tests of src/geometry/overlap: the contact geometry of SPEC.md section 1 (overlap
+// Unit tests of src/geometry/overlap: the contact geometry of Matuttis & Chen 2014 (overlap
 // area, its centroid, the outline crossing points and the normal they define).
 //
 // Two references. (1) Boost.Geometry's polygon intersection, an independent
@@ -86,7 +86,7 @@ ReferenceOverlap boostOverlap(const ConvexPolygon& a, const ConvexPolygon& b) {
 }
 
 /// Reference overlap in quadruple precision (113-bit significand): Sutherland-Hodgman
-/// on the given doubles with the crossing-point rule of SPEC.md section 1 (a corner of
+/// on the given doubles with the crossing-point rule of the contact law (a corner of
 /// the clipped polygon where the arriving and departing edges lie on different outlines).
 /// Its own rounding, ~1e-34 relative, is far below every tolerance here, so within
 /// them it is the exact overlap of the inputs. (An exact rational version gave the same

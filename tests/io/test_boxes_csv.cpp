@@ -73,7 +73,8 @@ TEST(BoxesCsv, RowHasTheGrainCountAndAnEmptyCellForAnUndefinedElongation) {
   const std::vector<GrainSample> grains{grainAt(1, {0.03, 0.05}), grainAt(2, {0.05, 0.05}),
                                         grainAt(3, {0.07, 0.05})};
   // One contact at an awkward angle: +F and -F lie on one line, so the ellipse has no
-  // minor axis. Rounding used to leave lambdaMin ~ eps lambdaMax, an elongation of 1e8.
+  // minor axis: the cell is empty, not the elongation of 1e8 that lambdaMin ~ eps lambdaMax
+  // from rounding would give.
   const double angle = 0.3 * std::numbers::pi + 0.1;
   const Vec2 normal{std::cos(angle), std::sin(angle)};
   const std::vector<ContactSample> one{{1, 2, {0.04, 0.05}, normal, 3.7}};

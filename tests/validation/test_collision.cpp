@@ -1,5 +1,5 @@
-// Validation: two-body collisions (SPEC.md section 6, "two-grain collision: energy kept
-// with gamma = 0; restitution falls monotonically with gamma"; section 1, force signs).
+// Validation: two-body collisions (two-grain collision: energy kept with gamma = 0;
+// restitution falls monotonically with gamma; the signs of the contact forces).
 //
 // Stiffness: Y = 1e7 N/m instead of 1e9 N/m (see validation_support.hpp); a collision
 // with gamma = 0 keeps energy whatever Y is, and e(gamma) depends on gamma only (the
@@ -122,7 +122,7 @@ TEST(CentredImpact, FrictionlessElasticKeepsEnergyMomentumAndNoSpin) {
   report("impact_v_small_after", r.velocitySmallAfter.x);
   report("impact_v_big_after", r.velocityBigAfter.x);
 
-  // SPEC tolerance 1e-3. With gamma = 0 the force F(d) = Y h d / l(d) depends on the
+  // Tolerance 1e-3. With gamma = 0 the force F(d) = Y h d / l(d) depends on the
   // penetration only, so it is conservative and velocity Verlet brings the energy back
   // up to O((omega dt)^2) effects at the kinks of the force at contact onset and end.
   EXPECT_LT(std::abs(energyError), 1e-3);
@@ -169,13 +169,13 @@ TEST(CentredImpact, RestitutionFallsMonotonicallyWithDamping) {
 }
 
 // ---------------------------------------------------------------------------------
-// Random grains (SPEC shapes, r_mean = 0.005 m) colliding off-centre at random
+// Random grains (the paper's shapes, r_mean = 0.005 m) colliding off-centre at random
 // orientations and spins (surface speed up to the approach speed). Y = 1e7 N/m;
 // dt = 0.04 of the Verlet bound 2 sqrt(m_min / Y) of the lighter grain (a corner hit on
 // a light grain has an effective mass below m through the lever arm, hence the extra
 // margin below the usual 0.1); a contact then takes ~100-400 steps.
 //
-// What a frictionless elastic collision of polygons keeps. The SPEC law puts
+// What a frictionless elastic collision of polygons keeps. The contact law puts
 // F = Y A / l along the chord normal at the overlap centroid. Its power is
 // -F n . v_rel(C), while the area changes as dA/dt = c n . v_rel(M) (c the chord, M its
 // midpoint), so the work is -int Y A / (l c) dA plus a lever-arm term: the law is not
@@ -186,7 +186,7 @@ TEST(CentredImpact, RestitutionFallsMonotonicallyWithDamping) {
 // property of the law. On corner-on-face contacts it is of the order of the overlap
 // depth over the grain size and grows with the impact speed; on corner-on-corner
 // contacts it does not vanish with the depth (see the test below). The engine's force
-// and torque equal an independent evaluation of the law (full-clip overlap + SPEC
+// and torque equal an independent evaluation of the law (full-clip overlap + the law's
 // formula) to ~1e-11.
 //
 // Speed for the test: dimensionless depth v sqrt(m/Y) / r is what matters, so 0.02 m/s
@@ -382,7 +382,7 @@ EnergyStatistics frictionlessStatistics(const std::vector<RandomCollision>& runs
 // speed (the worst pair: 7.4e-2 at a fifth of the speed). Where two corners cross, the
 // chord, hence the normal, is set by both wedges and turns as the corners slide past
 // each other (0.23 rad on the worst pair): the loading and unloading paths differ at
-// any depth. That is the SPEC law (the engine's force equals an independent
+// any depth. That is the contact law (the engine's force equals an independent
 // evaluation of it), not integration error; gains and losses cancel on average (net
 // -4e-4 over the 600).
 TEST(RandomGrainCollisions, FrictionlessElasticKeepsEnergy) {

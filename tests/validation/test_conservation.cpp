@@ -1,5 +1,5 @@
-// Validation: "momentum kept in an isolated system; a settled column's wall forces carry
-// its weight" (SPEC.md section 6).
+// Validation: momentum is kept in an isolated system, and a settled column's wall forces
+// carry its weight.
 //
 // Stiffness: Y = 1e7 N/m (momentum balance and the weight balance hold for any Y),
 // dt = 0.1 (column) or 0.05 (the faster cluster impacts) of the Verlet stability bound

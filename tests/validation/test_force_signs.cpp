@@ -1,5 +1,5 @@
-// Validation: the signs of the contact forces (SPEC.md section 1: "the normal force
-// pushes the bodies apart and friction opposes sliding: a test must show both signs").
+// Validation: the signs of the contact forces: the normal force pushes the bodies apart
+// and friction opposes sliding, and both signs are shown.
 //
 // Checked on the engine's own outputs: body(tag).force (the gathered force of the last
 // step) and world.contacts() (the per-contact record), not on the law alone.

@@ -1,8 +1,8 @@
-// Validation: a block on an incline slides exactly when tan(theta) > mu (SPEC.md
-// section 6), with the kinetic friction of Coulomb's law, a = g (sin theta - mu cos theta).
+// Validation: a block on an incline slides exactly when tan(theta) > mu, with
+// the kinetic friction of Coulomb's law, a = g (sin theta - mu cos theta).
 //
 // Set-up: a square block (side 0.01 m, 0.5 kg) on a long fixed plane wall (1 m long,
-// 0.5 m thick so that its centroid is far away and l ~ 4 |r_block|, SPEC.md section 1).
+// 0.5 m thick so that its centroid is far away and l ~ 4 |r_block|, as for any long wall).
 // Two equivalent ways to tilt: (a) keep the wall horizontal and turn gravity by theta
 // (exact, normal along +y); (b) turn the wall and the block by -theta under vertical
 // gravity (exercises a contact normal off the axes). Both are the same system seen in

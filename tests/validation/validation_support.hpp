@@ -1,4 +1,4 @@
-// Small helpers shared by the physics validation tests (SPEC.md section 6).
+// Small helpers shared by the physics validation tests.
 //
 // Stiffness and time step. The validated physics (energy balance of a collision,
 // restitution, friction threshold, momentum, weight balance) does not depend on Y, so
@@ -44,7 +44,7 @@ inline WorldSettings makeSettings(double dt, Vec2 gravity, double youngModulus, 
 }
 
 /// The force that contact `c` exerts on body `tag` (one of its two bodies):
-/// on A: -F_N n + F_T t, on B the opposite (SPEC.md section 1), t = n turned +90 deg.
+/// on A: -F_N n + F_T t, on B the opposite (Matuttis & Chen 2014), t = n turned +90 deg.
 inline Vec2 contactForceOn(const ContactRecord& c, std::uint32_t tag) {
   const Vec2 onA = c.tangentialForce * perpendicular(c.normal) - c.normalForce * c.normal;
   return tag == c.tagA ? onA : -onA;

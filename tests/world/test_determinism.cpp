@@ -1,5 +1,5 @@
 // Bit-identity: thread count, storage order and a save/restore round trip must not
-// change a single bit of the state (SPEC.md section 6; STYLE.md "Parallel and still
+// change a single bit of the state (STYLE.md "Parallel and still
 // bit-identical").
 #include "world_fixtures.hpp"
 

@@ -15,6 +15,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -112,11 +113,13 @@ class Writer {
                const char* units) const {
     dataset(parent, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, values, units);
   }
-  void uint32s(hid_t parent, const std::string& name, const std::vector<std::uint32_t>& values) const {
-    dataset(parent, name, H5T_NATIVE_UINT32, H5T_STD_U32LE, values, nullptr);
+  void uint32s(hid_t parent, const std::string& name, const std::vector<std::uint32_t>& values,
+               const char* units = nullptr) const {
+    dataset(parent, name, H5T_NATIVE_UINT32, H5T_STD_U32LE, values, units);
   }
-  void int64s(hid_t parent, const std::string& name, const std::vector<std::int64_t>& values) const {
-    dataset(parent, name, H5T_NATIVE_INT64, H5T_STD_I64LE, values, nullptr);
+  void int64s(hid_t parent, const std::string& name, const std::vector<std::int64_t>& values,
+              const char* units = nullptr) const {
+    dataset(parent, name, H5T_NATIVE_INT64, H5T_STD_I64LE, values, units);
   }
   void strings(hid_t parent, const std::string& name, const std::vector<std::string>& values) const {
     std::vector<const char*> pointers;
@@ -133,6 +136,19 @@ class Writer {
                              H5Aclose, std::string("attribute ") + name);
     const char* text = value.c_str();
     check(H5Awrite(attribute.get(), type.get(), &text), std::string("attribute ") + name);
+  }
+  /// A 1-D attribute of variable-length strings (h5py reads it as an array of str).
+  void stringsAttribute(hid_t object, const char* name, const std::vector<std::string>& values) const {
+    std::vector<const char*> pointers;
+    pointers.reserve(values.size());
+    for (const std::string& value : values) pointers.push_back(value.c_str());
+    const Handle type = stringType();
+    const hsize_t size = values.size();
+    Handle space = check(H5Screate_simple(1, &size, nullptr), H5Sclose, std::string("attribute ") + name);
+    Handle attribute = check(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                             H5Aclose, std::string("attribute ") + name);
+    if (!values.empty())
+      check(H5Awrite(attribute.get(), type.get(), pointers.data()), std::string("attribute ") + name);
   }
   template <class T>
   void scalarAttribute(hid_t object, const char* name, hid_t memoryType, hid_t fileType, T value) const {
@@ -202,42 +218,110 @@ CsvTable parseCsv(const std::string& text) {
   return table;
 }
 
-/// The cell as a number: NaN for an empty cell, nothing for text.
-std::optional<double> numberOf(const std::string& cell) {
-  if (cell.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double value = 0.0;
-  const char* end = cell.data() + cell.size();
-  const auto [ptr, error] = std::from_chars(cell.data(), end, value);
-  if (error != std::errc() || ptr != end) return std::nullopt;
-  return value;
+/// The cells as numbers, NaN for an empty cell; nothing if one is text.
+std::optional<std::vector<double>> numbersOf(const std::vector<std::string>& cells) {
+  std::vector<double> numbers;
+  numbers.reserve(cells.size());
+  for (const std::string& cell : cells) {
+    double value = std::numeric_limits<double>::quiet_NaN();
+    const char* end = cell.data() + cell.size();
+    if (!cell.empty()) {
+      const auto [ptr, error] = std::from_chars(cell.data(), end, value);
+      if (error != std::errc() || ptr != end) return std::nullopt;
+    }
+    numbers.push_back(value);
+  }
+  return numbers;
 }
 
-/// The table's columns as datasets of `parent`: float64 with units where every cell
-/// is a number or empty, strings otherwise.
+/// The cells as integers of type T; nothing if one is empty, fractional or out of range.
+template <class T>
+std::optional<std::vector<T>> integersOf(const std::vector<std::string>& cells) {
+  std::vector<T> integers;
+  integers.reserve(cells.size());
+  for (const std::string& cell : cells) {
+    T value{};
+    const char* end = cell.data() + cell.size();
+    const auto [ptr, error] = std::from_chars(cell.data(), end, value);
+    if (cell.empty() || error != std::errc() || ptr != end) return std::nullopt;
+    integers.push_back(value);
+  }
+  return integers;
+}
+
+enum class ColumnType { ByCells, Int64, UInt32, Text };
+
+/// The CSV columns whose type is fixed by name, so that it is the same in every run
+/// rather than following how the cells happen to look: the counts are integers (they
+/// index, compare and sum as counts in NumPy and pandas; tag is uint32 as in
+/// /snapshots/<step>/grains), and the names are text even where every name in a file
+/// is a digit (box-forces rows of boxes 1-3 only; a field step named 6). Any other
+/// column goes by its cells, float64 where all are numbers: a float that prints as "0"
+/// in every row (a force before the pull) stays float64.
+ColumnType columnType(std::string_view column) {
+  static constexpr std::pair<std::string_view, ColumnType> kFixed[] = {
+      {"plate_contacts", ColumnType::Int64},
+      {"grains", ColumnType::Int64},
+      {"grains_counted", ColumnType::Int64},
+      {"contacts", ColumnType::Int64},
+      {"tag", ColumnType::UInt32},
+      {"box", ColumnType::Text},
+      {"step", ColumnType::Text},
+  };
+  for (const auto& [name, type] : kFixed)
+    if (column == name) return type;
+  return ColumnType::ByCells;
+}
+
+/// One CSV column as a dataset of `parent` (columnType): integers for a column of counts
+/// whose every cell is one, strings for a column of names; otherwise float64 where every
+/// cell is a number or empty (a count column that is not all integers, a file edited by
+/// hand, lands here too), strings else. Numbers carry units.
+void writeColumn(const Writer& writer, hid_t parent, const std::string& name,
+                 const std::vector<std::string>& cells) {
+  const char* units = csvColumnUnits(name);
+  const ColumnType type = columnType(name);
+  if (type == ColumnType::Int64)
+    if (const auto integers = integersOf<std::int64_t>(cells))
+      return writer.int64s(parent, name, *integers, units);
+  if (type == ColumnType::UInt32)
+    if (const auto integers = integersOf<std::uint32_t>(cells))
+      return writer.uint32s(parent, name, *integers, units);
+  if (type != ColumnType::Text)
+    if (const auto numbers = numbersOf(cells)) return writer.doubles(parent, name, *numbers, units);
+  writer.strings(parent, name, cells);
+}
+
+/// The table's columns as datasets of `parent`, and their names in the CSV's order as
+/// the group's `columns` attribute (the datasets themselves list in name order).
 void writeTable(const Writer& writer, hid_t parent, const CsvTable& table) {
+  std::vector<std::string> written;
   for (std::size_t c = 0; c < table.names.size(); ++c) {
     const std::string& name = table.names[c];
     if (name.empty()) continue;
-    std::vector<double> numbers;
-    numbers.reserve(table.rows);
-    bool numeric = true;
-    for (const std::string& cell : table.columns[c]) {
-      const std::optional<double> value = numberOf(cell);
-      if (!value) {
-        numeric = false;
-        break;
-      }
-      numbers.push_back(*value);
-    }
-    if (numeric)
-      writer.doubles(parent, name, numbers, csvColumnUnits(name));
-    else
-      writer.strings(parent, name, table.columns[c]);
+    writeColumn(writer, parent, name, table.columns[c]);
+    written.push_back(name);
   }
+  writer.stringsAttribute(parent, "columns", written);
 }
 
-void writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
-                   const std::map<long, SnapshotTime>& times) {
+/// The name of a snapshot's group: its step zero-padded to the width of the snapshot
+/// file names, so that name order (h5py's, HDF5's) is step order and so time order.
+std::string snapshotGroupName(long step) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%0*ld", kSnapshotGroupDigits, step);
+  return name;
+}
+
+/// A snapshot's row of /snapshot_index.
+struct SnapshotRow {
+  std::string group;
+  std::int64_t step = 0;
+  SnapshotTime time;
+};
+
+SnapshotRow writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
+                          const std::map<long, SnapshotTime>& times) {
   const std::vector<char> bytes = readFile(path);
   World world = [&] {
     try {
@@ -247,11 +331,13 @@ void writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
     }
   }();
   const long step = snapshotStateStep(path);
-  Handle group = writer.group(parent, std::to_string(step));
+  const std::string name = snapshotGroupName(step);
+  Handle group = writer.group(parent, name);
   writer.int64Attribute(group.get(), "step", world.stepCount());
   writer.doubleAttribute(group.get(), "time_s", world.time());
   const auto found = times.find(step);
-  const SnapshotTime time = found != times.end() ? found->second : SnapshotTime{};  // NaN pull times
+  SnapshotTime time = found != times.end() ? found->second : SnapshotTime{};  // NaN pull times
+  time.time = world.time();
   writer.doubleAttribute(group.get(), "pull_time_s", time.pullTime);
   writer.doubleAttribute(group.get(), "dh_m", time.dh);
 
@@ -319,6 +405,32 @@ void writeSnapshot(const Writer& writer, hid_t parent, const fs::path& path,
   writer.doubles(c, "normal_force", normalForce, "N");
   writer.doubles(c, "tangential_force", tangentialForce, "N");
   writer.doubles(c, "area", overlap, "m^2");
+  return {name, world.stepCount(), time};
+}
+
+/// /snapshot_index: one row per snapshot group in name order (time order), a table like
+/// /pullout, so that a reader has every snapshot's step and times without opening its group.
+void writeSnapshotIndex(const Writer& writer, hid_t root, std::vector<SnapshotRow> rows) {
+  std::sort(rows.begin(), rows.end(),
+            [](const SnapshotRow& a, const SnapshotRow& b) { return a.group < b.group; });
+  std::vector<std::string> groups;
+  std::vector<std::int64_t> steps;
+  std::vector<double> time, pullTime, dh;
+  for (const SnapshotRow& row : rows) {
+    groups.push_back(row.group);
+    steps.push_back(row.step);
+    time.push_back(row.time.time);
+    pullTime.push_back(row.time.pullTime);
+    dh.push_back(row.time.dh);
+  }
+  Handle index = writer.group(root, "snapshot_index");
+  const hid_t i = index.get();
+  writer.strings(i, "group", groups);
+  writer.int64s(i, "step", steps);
+  writer.doubles(i, "time_s", time, "s");
+  writer.doubles(i, "pull_time_s", pullTime, "s");
+  writer.doubles(i, "dh_m", dh, "m");
+  writer.stringsAttribute(i, "columns", {"group", "step", "time_s", "pull_time_s", "dh_m"});
 }
 
 /// The group path of a table of fields/: step-<N>-<kind>.csv -> {step-<N>, kind},
@@ -407,7 +519,7 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
                                H5Fclose, "cannot create " + temporary.string());
     const hid_t f = file.get();
     writer.stringAttribute(f, "polydem_version", polydemProvenance());
-    writer.int64Attribute(f, "layout_version", 1);
+    writer.int64Attribute(f, "layout_version", kHdf5LayoutVersion);
     writer.stringAttribute(f, "run_toml", config);
     if (hasSummary) writer.stringAttribute(f, "summary_json", summary);
     writer.stringAttribute(f, "source", root.string());
@@ -424,7 +536,10 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
     counts.fieldTables = writeFields(writer, f, root / "fields");
     {
       Handle snapshots = writer.group(f, "snapshots");
-      for (const fs::path& state : states) writeSnapshot(writer, snapshots.get(), state, times);
+      std::vector<SnapshotRow> rows;
+      for (const fs::path& state : states)
+        rows.push_back(writeSnapshot(writer, snapshots.get(), state, times));
+      writeSnapshotIndex(writer, f, std::move(rows));
       counts.snapshots = states.size();
     }
     writer.check(file.close(), "closing " + temporary.string());

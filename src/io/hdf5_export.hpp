@@ -3,22 +3,23 @@
 // Written through the HDF5 C library; the layout (docs/export.md has it with examples):
 //
 //   /                        attributes: polydem_version (polydemProvenance() of the
-//                            exporting build), layout_version (1), run_toml (the run.toml
-//                            text), summary_json (summary.json's text, when there is one),
-//                            source (the run directory as given)
-//   /pullout/<column>        the columns of pullout.csv, 1-D float64 (empty cells NaN),
-//                            each with a `units` attribute (time_s: "s", dh_m: "m",
-//                            force_y_N: "N", alpha_deg: "deg", plate_contacts: "1", ...)
+//                            exporting build), layout_version (kHdf5LayoutVersion),
+//                            run_toml (the run.toml text), summary_json (summary.json's
+//                            text, when there is one), source (the run directory as given)
+//   /pullout/<column>        the columns of pullout.csv, 1-D, each with a `units`
+//                            attribute (time_s: "s", dh_m: "m", force_y_N: "N",
+//                            alpha_deg: "deg", plate_contacts: "1", ...)
 //   /boxes/<column>          the columns of boxes.csv likewise; the box name (`box`) is a
 //                            variable-length string dataset
 //   /fields/step-<N>/<kind>/<column>
 //                            fields/step-<N>-<kind>.csv (kind: porosity, grains, chains,
 //                            box-forces), a group of column datasets
 //   /fields/<name>/<column>  any other table of fields/ (steps.csv as /fields/steps)
-//   /snapshots/<step>        one group per snapshots/state-<step>.pdw (step without the
-//                            file name's zero padding), attributes step, time_s (run
-//                            time) and, from times.csv, pull_time_s and dh_m (NaN before
-//                            the pull); two subgroups:
+//   /snapshots/<step>        one group per snapshots/state-<step>.pdw, the step
+//                            zero-padded to kSnapshotGroupDigits as in the file name (name
+//                            order is time order), attributes step, time_s (run time) and,
+//                            from times.csv, pull_time_s and dh_m (NaN before the pull);
+//                            two subgroups:
 //     grains/                every body in tag order (grains, walls, the plate): tag,
 //                            motion (0 dynamic, 1 fixed, 2 driven), x, y, angle, vx, vy,
 //                            omega, area, mass; corner_offsets (n + 1 entries: the corners
@@ -27,10 +28,15 @@
 //     contacts/              every contact with positive overlap (World::contacts(), key
 //                            order): tag_a, tag_b, point_x, point_y, normal_x, normal_y
 //                            (unit, A to B), normal_force, tangential_force, area
+//   /snapshot_index/<column> one row per snapshot group in time order: group (its name),
+//                            step, time_s, pull_time_s, dh_m
 //
-// A CSV column is a float64 dataset when every non-empty cell is a number, otherwise a
-// string dataset; rows cut short (a run killed mid-row) are skipped, as the readers of
-// io/ do. Only the files are read, never a running run: the caller holds the run
+// A CSV column of counts (plate_contacts, grains, grains_counted, contacts: int64; tag:
+// uint32) is an integer dataset when every cell is an integer, a column of names (box,
+// step) a string dataset; any other column is float64 when every non-empty cell is a
+// number (empty cells NaN), otherwise a string dataset. Every table group (and /snapshot_index) has a
+// `columns` attribute, its column names in the file's order. Rows cut short (a run killed mid-row) are
+// skipped, as the readers of io/ do. Only the files are read, never a running run: the caller holds the run
 // directory's lock (RunDirectory::open).
 //
 // The file is written to a temporary `<out>.<pid>.tmp` in the same folder, fsync'ed and
@@ -40,10 +46,19 @@
 #include "io/run_directory.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
 
 namespace polydem {
+
+/// The root's `layout_version`, raised when a reader of the previous layout would
+/// misread the file. 2: snapshot groups zero-padded, /snapshot_index, count columns as
+/// integers, a `columns` attribute on every table.
+inline constexpr std::int64_t kHdf5LayoutVersion = 2;
+/// The digits of a snapshot group's name (/snapshots/000000012000), those of the
+/// snapshot file names: name order is step order up to 10^12 steps.
+inline constexpr int kSnapshotGroupDigits = 12;
 
 struct Hdf5ExportCounts {
   std::size_t pulloutRows = 0;

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # `polydem export DIR --hdf5`: the HDF5 file of a short run read back with h5py holds
-# what the run directory holds (pullout.csv to its printed digits, boxes, the field
-# tables, one group per snapshot state with its grains and contacts, run.toml), an
-# existing output is replaced whole, and a folder that is not a run is refused (2).
+# what the run directory holds (pullout.csv to its printed digits in its column order,
+# counts as integers, boxes, the field tables, one group per snapshot state in time
+# order with its grains and contacts, run.toml), an existing output is replaced whole,
+# and a folder that is not a run is refused (2).
 # Usage: test_export.sh PATH/TO/polydem
-source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
+TESTS=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "$TESTS/cli_common.sh"
 
 # The Python that has h5py and VTK (scripts/setup.sh installs Debian's python3-h5py and
 # python3-vtk9, which a python3 of its own earlier in PATH does not see).
@@ -31,9 +33,12 @@ expect_status 0 "export $D --hdf5"
 check "the default output is DIR/run.h5" test -s $D/run.h5
 
 # check_h5 FILE DIR: every check of the file against the run directory; prints what failed.
+# check_hdf5.py has the tables and the snapshots' order; this the snapshots' contents
+# against their ParaView files.
 check_h5() {
+  "$PY" "$TESTS/check_hdf5.py" "$1" "$2" || return
   "$PY" - "$1" "$2" <<'PYEOF'
-import csv, glob, math, os, re, sys
+import csv, glob, os, sys
 import h5py
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
@@ -44,11 +49,6 @@ def expect(condition, what):
     if not condition:
         failures.append(what)
 
-def same(cell, value):
-    if cell == "":
-        return math.isnan(value)
-    return float(cell) == value  # the same decimal digits, parsed the same way
-
 def read_vtp(path):
     """The snapshot file as VTK reads it (binary appended zlib or ASCII alike)."""
     reader = vtk.vtkXMLPolyDataReader()
@@ -56,62 +56,18 @@ def read_vtp(path):
     reader.Update()
     return reader.GetOutput()
 
-def check_table(group, csv_path, where):
-    with open(csv_path, newline="") as f:
-        rows = list(csv.reader(f))
-    header, body = rows[0], rows[1:]
-    expect(sorted(group.keys()) == sorted(header), f"{where}: columns {sorted(group.keys())} != {sorted(header)}")
-    for c, name in enumerate(header):
-        if name not in group:
-            continue
-        data = group[name][()]
-        expect(len(data) == len(body), f"{where}/{name}: {len(data)} values for {len(body)} rows")
-        if len(data) != len(body):
-            continue
-        if group[name].dtype.kind == "f":
-            bad = [r for r, row in enumerate(body) if not same(row[c], float(data[r]))]
-            expect(not bad, f"{where}/{name}: rows {bad[:5]} differ from the CSV")
-            expect("units" in group[name].attrs, f"{where}/{name}: no units attribute")
-        else:
-            text = [v.decode() if isinstance(v, bytes) else v for v in data]
-            expect(text == [row[c] for row in body], f"{where}/{name}: strings differ from the CSV")
-
 with h5py.File(path, "r") as h5:
     # Root attributes.
     expect(str(h5.attrs["polydem_version"]).startswith("polydem "), "polydem_version attribute")
     expect(h5.attrs["run_toml"] == open(os.path.join(run, "run.toml")).read(), "run_toml is run.toml's text")
 
-    # pullout.csv to the printed precision, with units.
-    check_table(h5["pullout"], os.path.join(run, "pullout.csv"), "/pullout")
-    for name, units in [("time_s", "s"), ("dh_m", "m"), ("force_y_N", "N"), ("alpha_deg", "deg"),
-                        ("plate_contacts", "1")]:
-        expect(h5["pullout"][name].attrs.get("units") == units, f"/pullout/{name} units")
-        expect(h5["pullout"][name].dtype == "float64", f"/pullout/{name} is float64")
-
-    # boxes.csv, the box name as strings.
-    check_table(h5["boxes"], os.path.join(run, "boxes.csv"), "/boxes")
-    expect(h5["boxes"]["box"].dtype.kind == "O", "/boxes/box is a string dataset")
-
-    # Every table of fields/.
-    tables = sorted(glob.glob(os.path.join(run, "fields", "*.csv")))
-    expect(len(tables) >= 5, f"fields/ has {len(tables)} tables")
-    for table in tables:
-        stem = os.path.basename(table)[:-4]
-        m = re.match(r"(step-[^-]+)-(.+)$", stem)
-        where = f"fields/{m.group(1)}/{m.group(2)}" if m else f"fields/{stem}"
-        expect(where in h5, f"no group /{where} for {table}")
-        if where in h5:
-            check_table(h5[where], table, "/" + where)
-
     # One group per snapshot state, grains and contacts as in its VTK files.
     states = sorted(glob.glob(os.path.join(run, "snapshots", "state-*.pdw")))
     steps = [int(os.path.basename(s)[6:-4]) for s in states]
     expect(len(states) >= 2, f"{len(states)} snapshot states")
-    expect(sorted(int(k) for k in h5["snapshots"].keys()) == sorted(steps),
-           f"snapshot groups {sorted(h5['snapshots'].keys())} != states {steps}")
     times = {int(r["step"]): r for r in csv.DictReader(open(os.path.join(run, "snapshots", "times.csv")))}
     for step in steps:
-        g = h5["snapshots"].get(str(step))
+        g = h5["snapshots"].get(f"{step:012d}")
         if g is None:
             continue
         expect(int(g.attrs["step"]) == step, f"snapshot {step}: step attribute")
@@ -155,7 +111,7 @@ with h5py.File(path, "r") as h5:
     except (OSError, ValueError):
         pass
     if summary_grains is not None and steps:
-        last = h5["snapshots"][str(steps[-1])]["grains"]
+        last = h5["snapshots"][f"{steps[-1]:012d}"]["grains"]
         dynamic = int((last["motion"][()] == 0).sum())
         expect(dynamic == summary_grains, f"last snapshot: {dynamic} grains, summary.json {summary_grains}")
 

@@ -227,6 +227,20 @@ DhRange parseFitRange(const std::string& text) {
   return range;
 }
 
+ForceCsvColumns parseColumns(const std::string& text) {
+  const std::size_t comma = text.find(',');
+  const ForceCsvColumns columns{text.substr(0, comma),
+                                comma == std::string::npos ? std::string() : text.substr(comma + 1)};
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos || columns.dh.empty() ||
+      columns.force.empty())
+    throw ConfigError("--columns " + text +
+                      ": give the header names of the dh and the force column, DH,FORCE, e.g. --columns "
+                      "dh_mm,force_kN");
+  if (columns.dh == columns.force)
+    throw ConfigError("--columns " + text + ": dh and force must be two different columns");
+  return columns;
+}
+
 int analyzeForceCsvCommand(const ForceCsvArguments& args) {
   // Options first, so that a mistake costs nothing: only what applies to a force curve.
   RunConfig config;
@@ -242,9 +256,10 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
     throw ConfigError("give either --fit-range or --plate-width (which scales the paper's range), not both");
   const DhRange range =
       args.fitRange.empty() ? paperLinearFitRange(args.plateWidth) : parseFitRange(args.fitRange);
+  const ForceCsvColumns columns = args.columns.empty() ? ForceCsvColumns{} : parseColumns(args.columns);
   ForceCurve curve;
   try {
-    curve = readForceCsv(args.file);
+    curve = readForceCsv(args.file, columns);
   } catch (const AnalysisInputError& e) {
     throw FileError(e.what());
   }
@@ -264,8 +279,11 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
   RunConfig geometry = config;
   geometry.plate.width = args.plateWidth;
   drawForceDisplacement(curve.dh, curve.force, report, png, PulloutMeasurements(geometry, {}).fieldSteps());
-  std::fprintf(stderr, "polydem analyze: %zu samples (dh read in %s, force in %s); figure %s\n",
-               curve.dh.size(), curve.dhUnit.c_str(), curve.forceUnit.c_str(), png.c_str());
+  // The peak in the file's own units: a unit read wrongly shows at once.
+  std::fprintf(stderr, "polydem analyze: %zu samples of %s and %s; peak %.6g %s at dh = %.6g %s; figure %s\n",
+               curve.dh.size(), curve.dhColumn.c_str(), curve.forceColumn.c_str(),
+               report.phases.peakForce / curve.forceToNewtons, curve.forceUnit.c_str(),
+               report.phases.peakDh / curve.dhToMetres, curve.dhUnit.c_str(), png.c_str());
   std::printf("%s\n", forceCurveJson(report, 0).c_str());
   return kExitOk;
 }

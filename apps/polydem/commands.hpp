@@ -79,18 +79,21 @@ int benchCommand(const BenchArguments& args);
 /// figures; `overrides` (key=value) change its run.toml's settings for this analysis.
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides);
 struct ForceCsvArguments {
-  std::string file;                    ///< --force-csv FILE
-  std::vector<std::string> overrides;  ///< --set: analysis.smoothing_window_fraction only
-  double plateWidth = 0.4;             ///< --plate-width (m): scales the paper's fit range
+  std::string file;                      ///< --force-csv FILE
+  std::vector<std::string> overrides;    ///< --set: analysis.smoothing_window_fraction only
+  double plateWidth = kPaperPlateWidth;  ///< --plate-width (m): scales the paper's fit range
   bool plateWidthGiven = false;
   std::string fitRange;  ///< --fit-range LO:HI (m); empty: the scaled paper range
   std::string out;       ///< --out DIR for force_displacement.png; empty: FILE's folder
+  std::string columns;   ///< --columns DH,FORCE: header names of the two columns to read
 };
 /// Phases and linear fit of a measured force-displacement file, as JSON on stdout, and
 /// its force_displacement.png.
 int analyzeForceCsvCommand(const ForceCsvArguments& args);
 /// "LO:HI" in metres as a range; ConfigError naming --fit-range for anything else.
 DhRange parseFitRange(const std::string& text);
+/// "DH,FORCE" as the two header names; ConfigError naming --columns for anything else.
+ForceCsvColumns parseColumns(const std::string& text);
 /// Fewer samples than this in the linear fit's range draw a warning.
 inline constexpr std::size_t kFewFitPoints = 20;
 

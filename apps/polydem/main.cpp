@@ -61,11 +61,29 @@ int usage(const CLI::App& command, const char* missing) {
   return polydem::kExitUserError;
 }
 
+/// A number as a help text quotes it ("%g").
+std::string helpNumber(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
+/// --plate-width's help, built from the constants the analysis uses, so that it cannot
+/// drift from them.
+std::string plateWidthHelp() {
+  using namespace polydem;
+  return "with --force-csv: plate width w (m, default " + helpNumber(kPaperPlateWidth) +
+         ", the paper's) that scales the fit range [" + helpNumber(kPaperFitLo) + ", " +
+         helpNumber(kPaperFitHi) + "] m x w/" + helpNumber(kPaperPlateWidth) + " and the smoothing window (" +
+         helpNumber(kPulloutWindowGrowth) + " dh within [w/" + helpNumber(kPulloutMinWindowDivisor) + ", w/" +
+         helpNumber(kPulloutMaxWindowDivisor) + "])";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace polydem::app;
-  using polydem::kExitFailure, polydem::kExitOk, polydem::kExitUserError;
+  using polydem::kExitFailure, polydem::kExitUserError;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", polydem::polydemProvenance(),
                        "print the version and the commit polydem was built from");
@@ -120,10 +138,10 @@ int main(int argc, char** argv) {
   CLI::App* analyze =
       app.add_subcommand("analyze", "force-curve phases and linear fit of a run, or of a measured curve");
   analyze->add_option("directory", analyzeDirectory, "run directory: results go into its summary.json");
-  analyze->add_option(
-      "--force-csv", forceCsvArgs.file,
-      "a measured force-displacement CSV (dh, force; or a pullout.csv); units from the header "
-      "(dh_m, dh_mm, force_N, force_kN; none: m and N)");
+  analyze->add_option("--force-csv", forceCsvArgs.file,
+                      "a measured force-displacement CSV (or a pullout.csv) whose header names the columns "
+                      "with their units, e.g. dh_mm,force_kN (" +
+                          polydem::forceCsvUnits() + "); delimited by ',', ';', tabs or blanks");
   std::vector<std::string> analyzeOverrides;
   analyze
       ->add_option("--set", analyzeOverrides,
@@ -131,14 +149,13 @@ int main(int argc, char** argv) {
                    "e.g. --set analysis.smoothing_window_fraction=0.2")
       ->allow_extra_args(false);
   CLI::Option* plateWidthOption =
-      analyze
-          ->add_option(
-              "--plate-width", forceCsvArgs.plateWidth,
-              "with --force-csv: plate width w (m) that scales the fit range [0.08, 0.2] m x w/0.4 and the "
-              "smoothing window (0.5 dh within [w/80, w/20])")
-          ->check(aboveZero());
+      analyze->add_option("--plate-width", forceCsvArgs.plateWidth, plateWidthHelp())->check(aboveZero());
   CLI::Option* fitRangeOption = analyze->add_option(
       "--fit-range", forceCsvArgs.fitRange, "with --force-csv: the linear fit's dh range LO:HI in metres");
+  CLI::Option* columnsOption = analyze->add_option(
+      "--columns", forceCsvArgs.columns,
+      "with --force-csv: the header names of the dh and the force column of a wider file, DH,FORCE "
+      "(e.g. dh_mm,force_kN)");
   CLI::Option* analyzeOutOption =
       analyze->add_option("--out", forceCsvArgs.out,
                           "with --force-csv: folder for force_displacement.png (default: the file's folder)");
@@ -269,7 +286,7 @@ int main(int argc, char** argv) {
       }
       if (forceCsvArgs.file.empty()) {
         // A run directory's plate width, fit range and folders come from its run.toml.
-        for (const CLI::Option* option : {plateWidthOption, fitRangeOption, analyzeOutOption})
+        for (const CLI::Option* option : {plateWidthOption, fitRangeOption, columnsOption, analyzeOutOption})
           if (option->count() > 0) {
             std::fprintf(stderr,
                          "polydem: error: analyze %s applies only with --force-csv; a run directory's "

@@ -166,23 +166,43 @@ class AnalysisInputError : public UserError {
 struct ForceCurve {
   std::vector<double> dh;     ///< m, plate displacement, non-decreasing
   std::vector<double> force;  ///< N, resistance (pullout.csv's force_y_N)
-  std::string dhUnit = "m";   ///< the unit the file gave dh in (converted to m above)
+  std::string dhColumn;       ///< the header names the values were read from (dh_mm, force_kN)
+  std::string forceColumn;
+  std::string dhUnit = "m";  ///< the unit the file gave dh in (converted to m above)
   std::string forceUnit = "N";
+  double dhToMetres = 1.0;  ///< the file's dh unit in m, to quote values in the file's units
+  double forceToNewtons = 1.0;
 };
 
-/// Reads a force curve from CSV: polydem's pullout.csv (the columns dh_m and force_y_N,
-/// found by header name, other columns ignored), or a file of two columns dh, force
-/// (comma or whitespace separated) with or without a header row. Blank lines and lines
-/// starting with '#' are skipped; CRLF line ends are accepted.
-/// Units: a header name's unit is what follows its last '_': dh in m, cm, mm or um,
-/// force in N, kN or mN (dh_mm, force_kN); values are converted to m and N. A name
-/// without '_' and a file without a header are taken as m and N. Throws
-/// AnalysisInputError for an unreadable file, no data rows, a row with the wrong number
-/// of fields, a value that is not a finite number, dh decreasing, or a unit it does not
-/// know (naming the column and the units it knows).
-ForceCurve readForceCsv(const std::filesystem::path& path);
+/// The two columns of a wider file to read (`analyze --columns DH,FORCE`), by header
+/// name; empty: polydem's pullout.csv or a file of two columns.
+struct ForceCsvColumns {
+  std::string dh;
+  std::string force;
+};
+
+/// "dh in m, cm, mm or um; force in N, kN or mN": the units readForceCsv knows, for
+/// messages and help texts.
+std::string forceCsvUnits();
+
+/// Reads a force curve from CSV. The first row that is neither blank nor a comment
+/// ('#') must be a header naming the columns with their units: a file of numbers alone
+/// is refused (its units would be a guess). The columns read are `columns` when given,
+/// else polydem's pullout.csv's dh_m and force_y_N (other columns ignored), else the two
+/// columns of a two-column file; a wider file needs `columns`. The delimiter is the
+/// header's: ';', a tab or ',' (in that order of precedence), else runs of blanks.
+/// CRLF line ends are accepted.
+/// Units: a header name's unit is in trailing brackets ("dh [mm]") or else what follows
+/// its last '_' (dh_mm, force_kN): dh in m, cm, mm or um, force in N, kN or mN; values
+/// are converted to m and N. Messages quote values as the file writes them. Throws
+/// AnalysisInputError (naming the file, the line and the reason) for an unreadable file,
+/// a missing header, a column not found, a name without a unit or with one it does not
+/// know, no data rows, a row with the wrong number of fields, a value that is not a
+/// finite number (a decimal comma is named as such), or dh decreasing.
+ForceCurve readForceCsv(const std::filesystem::path& path, const ForceCsvColumns& columns = {});
 /// The same for text in memory; `source` names it in messages.
-ForceCurve parseForceCsv(std::string_view text, const std::string& source);
+ForceCurve parseForceCsv(std::string_view text, const std::string& source,
+                         const ForceCsvColumns& columns = {});
 
 struct LinearFit {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -218,7 +238,13 @@ struct DhRange {
   double hi = 0.0;  ///< m
 };
 
-/// The paper's linear-fit range dh in [0.08, 0.2] m, scaled by plateWidth / 0.4 m.
+/// The paper's plate and its linear-fit range (m), which paperLinearFitRange scales.
+inline constexpr double kPaperPlateWidth = 0.4;
+inline constexpr double kPaperFitLo = 0.08;
+inline constexpr double kPaperFitHi = 0.2;
+
+/// The paper's linear-fit range dh in [kPaperFitLo, kPaperFitHi], scaled by plateWidth /
+/// kPaperPlateWidth.
 DhRange paperLinearFitRange(double plateWidth);
 
 struct PhaseSettings {
@@ -270,6 +296,13 @@ struct PhaseAnalysis {
 /// dh or settings out of range; a degenerate curve gives found flags false and a note.
 PhaseAnalysis analysePhases(const std::vector<double>& dh, const std::vector<double>& force,
                             const PhaseSettings& settings = {});
+
+/// The pullout's smoothing window (header comment, "Window of a pullout"): this fraction
+/// of the displacement, between plateWidth / kPulloutMinWindowDivisor and plateWidth /
+/// kPulloutMaxWindowDivisor. Named so that help texts quote what the code uses.
+inline constexpr double kPulloutWindowGrowth = 0.5;
+inline constexpr double kPulloutMinWindowDivisor = 800.0;
+inline constexpr double kPulloutMaxWindowDivisor = 10.0;
 
 /// The smoothing of a pullout's force curve, from the physics of the pullout (header
 /// comment, "Window of a pullout"): a window growing with dh, half the displacement

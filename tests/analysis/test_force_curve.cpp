@@ -583,18 +583,18 @@ TEST_F(ForceCsv, ReadsPolydemsPulloutCsvByColumnName) {
   EXPECT_EQ(d.force, (std::vector<double>{5.0, 6.0}));
 }
 
-TEST_F(ForceCsv, ReadsTwoColumnFilesWithAndWithoutHeader) {
+TEST_F(ForceCsv, ReadsTwoColumnFilesWithAHeader) {
   const std::vector<double> dh = {0.0, 0.01, 0.02}, force = {10.0, 20.5, -3e2};
-  for (const char* text : {"0,10\n0.01,20.5\n0.02,-3e2\n",      // bare
-                           "dh,F\n0,10\n0.01,20.5\n0.02,-3e2",  // header, no final newline
+  for (const char* text : {"dh_m,force_N\n0,10\n0.01,20.5\n0.02,-3e2\n",
+                           "dh_m,F_N\n0,10\n0.01,20.5\n0.02,-3e2",  // no final newline
                            "# measured\n\n dh [m] , F [N]\r\n0, 10\r\n0.01 ,+20.5\r\n\r\n0.02,-3e2\r\n",
-                           "0\t10\n0.01   20.5\n  0.02 -3e2\n"}) {  // whitespace separated
+                           "dh_m force_N\n0\t10\n0.01   20.5\n  0.02 -3e2\n"}) {  // blanks
     const ForceCurve c = readForceCsv(write("two.csv", text));
     EXPECT_EQ(c.dh, dh) << text;
     EXPECT_EQ(c.force, force) << text;
   }
   // The parser without a file.
-  EXPECT_EQ(parseForceCsv("1,2\n3,4\n", "memory").force, (std::vector<double>{2.0, 4.0}));
+  EXPECT_EQ(parseForceCsv("dh_m,force_N\n1,2\n3,4\n", "memory").force, (std::vector<double>{2.0, 4.0}));
 }
 
 // The unit of a two-column file is read from its header: dh_mm is millimetres, not
@@ -629,14 +629,13 @@ TEST_F(ForceCsv, BadRowsNameTheFileLineAndReason) {
   expectError(pullout + "0.006,1.2e-4,100\n", ":5:", "3 fields, expected 8");
   expectError(pullout + "0.006,1e-5,100,1,1,1,,\n", ":5:", "smaller than 8e-05 on line 4");
   expectError(pullout + "0.006,1.2e-4,nan,1,1,1,,\n", ":5:", "not a finite number");
-  expectError("0,1\n0.1,2\n0.2,inf\n", ":3:", "force is not a finite number: \"inf\"");
-  expectError("0,1\n0.1,2,3\n", ":2:", "3 fields, expected 2");
-  expectError("0,1,2\n", ":1:", "the first row has 3 numbers");
-  expectError("time_s,dh_m,force_x_N\n0,0,1\n", ":1:", "no force_y_N column");
-  expectError("a,b,c\n0,0,1\n", ":1:", "no dh_m column");
-  expectError("dh,F\n# comment\n0,1\n0.1,1e999\n", ":4:", "F is not a finite number");
+  expectError("dh_m,force_N\n0,1\n0.1,2\n0.2,inf\n", ":4:", "force_N is not a finite number: \"inf\"");
+  expectError("dh_m,force_N\n0,1\n0.1,2,3\n", ":3:", "3 fields, expected 2");
+  expectError("0,1,2\n", ":1:", "no header");
+  expectError("time_s,dh_m,force_x_N\n0,0,1\n", ":1:", "the header has 3 columns");
+  expectError("dh_m,F_N\n# comment\n0,1\n0.1,1e999\n", ":4:", "F_N is not a finite number");
   EXPECT_NE(errorOf("").find("no data rows"), std::string::npos);
-  EXPECT_NE(errorOf("dh,F\n\n").find("no data rows"), std::string::npos);
+  EXPECT_NE(errorOf("dh_m,force_N\n\n").find("no data rows"), std::string::npos);
   // Files that cannot be read.
   try {
     readForceCsv(write("x.csv", "").parent_path() / "missing.csv");
@@ -645,6 +644,124 @@ TEST_F(ForceCsv, BadRowsNameTheFileLineAndReason) {
     EXPECT_NE(std::string(e.what()).find("missing.csv: cannot open"), std::string::npos) << e.what();
   }
   EXPECT_THROW(readForceCsv(write("y.csv", "").parent_path()), AnalysisInputError);
+}
+
+/// The message of the AnalysisInputError that parsing `text` throws ("" if none).
+std::string parseError(const std::string& text, const ForceCsvColumns& columns = {}) {
+  try {
+    parseForceCsv(text, "memory", columns);
+  } catch (const AnalysisInputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// A file of numbers alone would be read in units nobody stated (a curve in mm and kN
+// read as m and N gives a plausible but wrong answer): it is refused, saying what header
+// to write, in the file's own delimiter, with the units known.
+TEST(ForceCsvText, RefusesAFileWithoutAHeader) {
+  const std::string bare = parseError("# a load cell\n0,1\n0.01,2\n");
+  EXPECT_TRUE(contains(bare, "memory:2: no header")) << bare;
+  EXPECT_TRUE(contains(bare, "e.g. dh_mm,force_kN (dh in m, cm, mm or um; force in N, kN or mN)")) << bare;
+  EXPECT_FALSE(contains(bare, "--columns")) << bare;
+  EXPECT_TRUE(contains(parseError("0,5;1,25\n"), "e.g. dh_mm;force_kN")) << parseError("0,5;1,25\n");
+  EXPECT_TRUE(contains(parseError("0 1\n"), "e.g. dh_mm force_kN"));
+  const std::string wide = parseError("0,0,1\n1,0.01,2\n");
+  EXPECT_TRUE(contains(wide, "no header") && contains(wide, "--columns DH,FORCE")) << wide;
+  // A header must give the units too.
+  const std::string unitless = parseError("dh,force_N\n0,1\n");
+  EXPECT_TRUE(
+      contains(unitless, "memory:1: the dh column 'dh' names no unit; name it dh_m, dh_cm, dh_mm or dh_um"))
+      << unitless;
+  EXPECT_TRUE(contains(parseError("dh_mm,F\n0,1\n"), "the force column 'F' names no unit"));
+}
+
+// --columns DH,FORCE picks two columns of a wider file by header name, and their units
+// still come from the names.
+TEST(ForceCsvText, PicksColumnsByName) {
+  const std::string text = "time_s,dh_mm,force_kN\n0,0,1\n1,10,2.5\n2,20,2\n";
+  const ForceCurve c = parseForceCsv(text, "memory", {"dh_mm", "force_kN"});
+  ASSERT_EQ(c.dh.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.dh[1], 0.01);
+  EXPECT_DOUBLE_EQ(c.force[1], 2500.0);
+  EXPECT_EQ(c.dhColumn, "dh_mm");
+  EXPECT_EQ(c.forceColumn, "force_kN");
+  EXPECT_EQ(c.dhUnit, "mm");
+  EXPECT_EQ(c.forceUnit, "kN");
+  EXPECT_DOUBLE_EQ(c.dhToMetres, 1e-3);
+  EXPECT_DOUBLE_EQ(c.forceToNewtons, 1e3);
+  // In any order, and in polydem's pullout.csv too.
+  EXPECT_EQ(parseForceCsv("force_kN,dh_mm,t_s\n1,0,0\n2,10,1\n", "memory", {"dh_mm", "force_kN"}).force,
+            (std::vector<double>{1000.0, 2000.0}));
+  EXPECT_EQ(parseForceCsv(kPulloutCsv, "memory", {"dh_m", "force_x_N"}).force,
+            (std::vector<double>{71.4324623, 80.7634041, 69.1}));
+  // An unknown name lists the header's columns; a wider file without --columns suggests it.
+  const std::string unknown = parseError(text, {"dh", "force_kN"});
+  EXPECT_TRUE(contains(unknown,
+                       "memory:1: --columns names 'dh', which the header does not have; its 3 "
+                       "columns: time_s, dh_mm, force_kN"))
+      << unknown;
+  const std::string unpicked = parseError(text);
+  EXPECT_TRUE(contains(unpicked,
+                       "memory:1: the header has 3 columns (time_s, dh_mm, force_kN); pick dh and "
+                       "force with --columns DH,FORCE"))
+      << unpicked;
+  // The units are the picked names': a time column is no displacement.
+  EXPECT_TRUE(
+      contains(parseError(text, {"time_s", "force_kN"}), "'time_s' is in 's', a unit polydem does not know"));
+}
+
+TEST(ForceCsvText, ReadsTheHeadersDelimiter) {
+  const std::vector<double> dh = {0.0, 0.01}, force = {1000.0, 2000.0};
+  for (const char* text : {"dh_mm;force_kN\n0;1\n10;2\n",                // semicolons
+                           "dh [mm]\tforce [kN]\n0\t1\n10\t 2\n",        // tabs (names with blanks)
+                           "t_s\tdh_mm\tforce_kN\n0\t0\t1\n1\t10\t2\n",  // tabs, three columns
+                           "dh_mm  force_kN\n0 1\n10\t2\n"}) {           // runs of blanks
+    const bool wide = std::string(text).starts_with("t_s");
+    const ForceCurve c =
+        parseForceCsv(text, "memory", wide ? ForceCsvColumns{"dh_mm", "force_kN"} : ForceCsvColumns{});
+    ASSERT_EQ(c.dh.size(), 2u) << text;
+    EXPECT_DOUBLE_EQ(c.dh[1], dh[1]) << text;
+    EXPECT_EQ(c.force, force) << text;
+  }
+}
+
+// A decimal comma is named as such, with the number as polydem reads it.
+TEST(ForceCsvText, NamesADecimalComma) {
+  const std::string semicolon = parseError("dh_mm;force_kN\n0,5;1\n");
+  EXPECT_TRUE(contains(semicolon,
+                       "memory:2: dh_mm \"0,5\" has a decimal comma; polydem reads decimal points: "
+                       "write 0.5"))
+      << semicolon;
+  EXPECT_TRUE(contains(parseError("dh_mm\tforce_kN\n0.5\t1,25\n"), "force_kN \"1,25\" has a decimal comma"));
+  // In a comma file the decimal commas split the numbers: the row has too many fields.
+  const std::string comma = parseError("dh_mm,force_kN\n0,5,1,25\n");
+  EXPECT_TRUE(contains(comma,
+                       "memory:2: 4 fields, expected 2; if \"0,5\" is one number with a decimal comma, "
+                       "write 0.5"))
+      << comma;
+  EXPECT_EQ(parseError("dh_mm;force_kN\nabc;1\n"), "memory:2: dh_mm is not a finite number: \"abc\"");
+}
+
+// Values are quoted as the file writes them, in its units, not converted to metres.
+TEST(ForceCsvText, QuotesValuesInTheFilesUnits) {
+  const std::string unsorted = parseError("dh_mm,force_kN\n0,1\n10,2\n# a note\n5,3\n");
+  EXPECT_EQ(unsorted, "memory:5: dh_mm = 5 is smaller than 10 on line 3; the curve must be sorted by dh");
+}
+
+TEST(ForceCsvText, CountsInTheRightNumber) {
+  const std::string one = parseError("displacement\n1\n");
+  EXPECT_TRUE(contains(one, "memory:1: the header has 1 column (displacement); a force curve needs two"))
+      << one;
+  EXPECT_EQ(parseError("dh_mm,force_kN\n1\n"), "memory:2: 1 field, expected 2");
+  EXPECT_TRUE(contains(parseError("dh_mm,force_kN\n1,2,3\n"), "memory:2: 3 fields, expected 2"));
+  EXPECT_TRUE(contains(parseError("a_mm,b_kN,c_s,d_s\n1,2,3,4\n"), "the header has 4 columns"));
+  EXPECT_TRUE(contains(parseError("t_s,dh_mm,force_kN\n0,1,2\n", {"dh", "force_kN"}), "its 3 columns: "));
+  EXPECT_TRUE(contains(parseError("dh_mm\n0\n", {"dh", "force_kN"}), "its 1 column: dh_mm"));
 }
 
 TEST_F(ForceCsv, AReadCurveFeedsTheAnalysis) {

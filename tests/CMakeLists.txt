@@ -83,7 +83,10 @@ add_test(NAME cli_provenance
 add_test(NAME cli_install
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_install.sh $<TARGET_FILE:polydem> ${CMAKE_COMMAND}
           ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_provenance cli_install PROPERTIES LABELS cli TIMEOUT 300)
+# scripts/setup.sh waits for apt's lock (stand-ins for apt-get and dpkg-query).
+add_test(NAME cli_setup_lock
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_setup_lock.sh $<TARGET_FILE:polydem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_provenance cli_install cli_setup_lock PROPERTIES LABELS cli TIMEOUT 300)
 if(POLYDEM_TEST_ENVIRONMENT)
   set_tests_properties(cli_provenance cli_install PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
 endif()

@@ -101,7 +101,7 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
                                                 const PulloutMeasurements::FieldStep& step) {
     drawPullStartFigures(world, plateTag, config, step, out / "figures");
   });
-  std::string alpha = "time_s,dh_m,alpha_deg,alpha_edge_deg\n";
+  std::string alpha = std::string("time_s,dh_m,") + kAlphaColumns + "\n";
   std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
   std::size_t used = 0;
   for (const std::filesystem::path& path : states) {
@@ -123,17 +123,7 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
     measurements.measure(*world, plate, record);
     char line[96];
     std::snprintf(line, sizeof(line), "%.9g,%.9g,", record.time, record.dh);
-    alpha += line;
-    if (std::isfinite(record.alphaDeg)) {
-      std::snprintf(line, sizeof(line), "%.6g", record.alphaDeg);
-      alpha += line;
-    }
-    alpha += ",";
-    if (std::isfinite(record.alphaEdgeDeg)) {
-      std::snprintf(line, sizeof(line), "%.6g", record.alphaEdgeDeg);
-      alpha += line;
-    }
-    alpha += "\n";
+    alpha += line + formatAlphaCells(record) + "\n";
     for (const std::string& row : measurements.takeBoxRows()) boxes += row + "\n";
     ++used;
   }

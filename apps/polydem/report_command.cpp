@@ -90,8 +90,9 @@ ReportTable summaryTable(const json& s) {
       {"phase-3 fit: intercept (N)", intercept},
       {"phase-3 fit range Δh (mm)", valueText(s, "force_curve/linear_fit/dh_lo_m", 1e3) + " – " +
                                         valueText(s, "force_curve/linear_fit/dh_hi_m", 1e3)},
-      {"cone angle α_stable (°), ± std",
-       valueText(s, "alpha_stable_deg") + " ± " + valueText(s, "alpha_stable_std_deg")},
+      {"cone angle α_stable (°), ± standard error",
+       valueText(s, "alpha_stable_deg") + " ± " + valueText(s, "alpha_stable_sem_deg")},
+      {"spread of single records of α past the threshold (°)", valueText(s, "alpha_stable_std_deg")},
       {"α_stable, outermost-corner variant (°)", valueText(s, "alpha_edge_stable_deg")},
       {"bed height (m)", valueText(s, "bed_height_m")},
       {"plate depth below the surface (m)", valueText(s, "plate_depth_m")},

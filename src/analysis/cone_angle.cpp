@@ -47,6 +47,12 @@ double edgeAngle(const std::vector<ConeEdgePoint>& profile, double inwardSign) {
   return std::atan2(inwardSign * (high.x - low.x), high.y - low.y);
 }
 
+/// The main text's reading of one side: from the plate's upper corner (cornerX, topY)
+/// to the highest bin's mean, + inward.
+double plateCornerAngle(const ConeProfilePoint& highest, double cornerX, double topY, double inwardSign) {
+  return std::atan2(inwardSign * (highest.meanX - cornerX), highest.meanY - topY);
+}
+
 constexpr double kDegrees = 180.0 / std::numbers::pi;
 
 }  // namespace
@@ -148,17 +154,22 @@ ConeAngleResult computeConeAngle(const std::vector<ConeGrain>& grains,
     result.alphaLeftDeg = kDegrees * sideAngle(result.left, +1.0, 1.0);
     result.surfaceAlphaLeftDeg = kDegrees * sideAngle(result.left, +1.0, 2.0);
     result.edgeAlphaLeftDeg = kDegrees * edgeAngle(result.leftEdge, +1.0);
+    result.plateAlphaLeftDeg =
+        kDegrees * plateCornerAngle(result.left.back(), plate.centreX - plate.halfWidth, plate.topY, +1.0);
   }
   if (rightValid) {
     result.alphaRightDeg = kDegrees * sideAngle(result.right, -1.0, 1.0);
     result.surfaceAlphaRightDeg = kDegrees * sideAngle(result.right, -1.0, 2.0);
     result.edgeAlphaRightDeg = kDegrees * edgeAngle(result.rightEdge, -1.0);
+    result.plateAlphaRightDeg =
+        kDegrees * plateCornerAngle(result.right.back(), plate.centreX + plate.halfWidth, plate.topY, -1.0);
   }
   result.valid = leftValid && rightValid;
   if (result.valid) {
     result.alphaDeg = 0.5 * (result.alphaLeftDeg + result.alphaRightDeg);
     result.surfaceAlphaDeg = 0.5 * (result.surfaceAlphaLeftDeg + result.surfaceAlphaRightDeg);
     result.edgeAlphaDeg = 0.5 * (result.edgeAlphaLeftDeg + result.edgeAlphaRightDeg);
+    result.plateAlphaDeg = 0.5 * (result.plateAlphaLeftDeg + result.plateAlphaRightDeg);
   }
   return result;
 }
@@ -180,6 +191,25 @@ StableAngle stableAngle(const std::vector<double>& dh, const std::vector<double>
     if (dh[i] >= dhMin && std::isfinite(angleDeg[i]))
       squares += (angleDeg[i] - s.meanDeg) * (angleDeg[i] - s.meanDeg);
   s.stdDeg = std::sqrt(squares / static_cast<double>(s.count - 1));
+
+  std::vector<double> finite;
+  for (std::size_t i = 0; i < dh.size(); ++i)
+    if (dh[i] >= dhMin && std::isfinite(angleDeg[i])) finite.push_back(angleDeg[i]);
+  const std::size_t perBatch = finite.size() / kStableAngleBatches;
+  if (perBatch < 2) return s;
+  std::vector<double> means(kStableAngleBatches, 0.0);
+  for (std::size_t b = 0; b < kStableAngleBatches; ++b) {
+    for (std::size_t k = 0; k < perBatch; ++k) means[b] += finite[b * perBatch + k];
+    means[b] /= static_cast<double>(perBatch);
+  }
+  double grand = 0.0;
+  for (double m : means) grand += m;
+  grand /= static_cast<double>(kStableAngleBatches);
+  double spread = 0.0;
+  for (double m : means) spread += (m - grand) * (m - grand);
+  const double batches = static_cast<double>(kStableAngleBatches);
+  s.semDeg = std::sqrt(spread / (batches - 1.0) / batches);
+  s.batches = kStableAngleBatches;
   return s;
 }
 

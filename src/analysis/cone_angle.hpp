@@ -47,8 +47,15 @@
 // of the particle vertices by height", so alphaDeg (the mean) stays the paper's
 // measure, and the edge variant is a second reading of the same structure in which a
 // single grain at the top or bottom bin decides (noisier, but no factor of two).
-// Rejected: anchoring the line at the plate's corners (the main text mentions it, the
-// appendix, which details the method, does not).
+// Plate-corner reading (pullout.csv alpha_plate_deg): the main text's "the mean
+// horizontal coordinate, together with the upper two vertices of the plate, provides
+// an approximation of the cone side angle". Per side, the line from the plate's upper
+// corner on that side (centre -+ half width, top) to the highest bin's mean (x, y) of
+// step 4, its angle to the vertical signed as in step 5, and the mean of the two sides.
+// Valid under the same condition as alpha (two bins per side). It reads the mean, not
+// the surface: a structure with vertical sides standing exactly on the plate reads
+// atan((w/4) / H) inward (w plate width, H the structure's height), not 0; an outward
+// cone reads less, and negative once its top mean lies outside the plate's corner.
 //
 // Stable value (summary.json alpha_stable_deg): the paper reports one alpha_stable
 // "at the end of phase 2 (dh >= 0.05 m)"; stableAngle() is the mean and sample
@@ -86,8 +93,8 @@ struct ConePlate {
   std::uint32_t tag = 0;   ///< the plate's tag as it appears in the contacts
   double centreX = 0.0;    ///< m, splits left from right
   double topY = 0.0;       ///< m, height origin of the bins and the "below" filter
-  double halfWidth = 0.0;  ///< m; not used by the angle (the appendix line runs between bin
-                           ///< means), passed through for plots that draw the plate
+  double halfWidth = 0.0;  ///< m; the plate's upper corners for the plate-corner reading (the
+                           ///< appendix line runs between bin means and does not use it)
   double velocityY = 0.0;  ///< v_plate (m/s)
 };
 
@@ -123,6 +130,9 @@ struct ConeAngleResult {
   double edgeAlphaDeg = kNaN;           ///< outermost corner per bin: mean of the two sides
   double edgeAlphaLeftDeg = kNaN;       ///< left side by its outermost corners, + inward
   double edgeAlphaRightDeg = kNaN;      ///< right side by its outermost corners, + inward
+  double plateAlphaDeg = kNaN;          ///< plate corner to the highest mean: mean of the two sides
+  double plateAlphaLeftDeg = kNaN;      ///< left side from the plate's upper left corner, + inward
+  double plateAlphaRightDeg = kNaN;     ///< right side from the plate's upper right corner, + inward
   std::size_t grainsAbovePlate = 0;     ///< after step 1
   std::size_t grainsCoMoving = 0;       ///< after steps 1-2
   std::size_t grainsKept = 0;           ///< after steps 1-3: the structure
@@ -133,12 +143,28 @@ struct ConeAngleResult {
   std::vector<ConeEdgePoint> rightEdge;
 };
 
-/// Mean and sample standard deviation of the angles at dh >= dhMin.
+/// Mean, spread and standard error of the angles at dh >= dhMin.
+///
+/// stdDeg is the spread of single records; it is not an uncertainty of the mean.
+/// semDeg is: successive records see the same structure and are strongly correlated, so
+/// std / sqrt(n) would be far too small. It is the batch-means estimate (Flyvbjerg and
+/// Petersen's blocking, at one block length): the finite angles, in record order, cut
+/// into kStableAngleBatches consecutive batches of equal length (the last n mod B
+/// dropped), and the standard error of the batch means, std(means) / sqrt(B). Batches
+/// longer than the correlation time have independent means, so the estimate holds for
+/// any correlation shorter than n / B records; it is NaN with fewer than 2 records per
+/// batch.
 struct StableAngle {
   std::size_t count = 0;                   ///< finite angles at dh >= dhMin (NaN angles are skipped)
   double meanDeg = ConeAngleResult::kNaN;  ///< NaN when count == 0
   double stdDeg = ConeAngleResult::kNaN;   ///< sample (n - 1) standard deviation; NaN when count < 2
+  double semDeg = ConeAngleResult::kNaN;   ///< standard error of meanDeg by batch means
+  std::size_t batches = 0;                 ///< batches behind semDeg (0 when it is NaN)
 };
+/// Batches of the standard error: 10 keeps the batch means' own scatter (a chi-square of
+/// 9 degrees of freedom: +-24 % at one sigma) acceptable while each batch, a tenth of
+/// the stable range, spans many correlation times of the paper's records.
+inline constexpr std::size_t kStableAngleBatches = 10;
 /// `dh` and `angleDeg` are parallel (the records' dh and alpha); throws
 /// std::invalid_argument when their sizes differ.
 StableAngle stableAngle(const std::vector<double>& dh, const std::vector<double>& angleDeg, double dhMin);

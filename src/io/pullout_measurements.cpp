@@ -165,6 +165,9 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
   const ConeAngleResult cone = computeConeAngle(world, plateTag, ConeAngleSettings{});
   record.alphaDeg = cone.valid ? cone.alphaDeg : std::numeric_limits<double>::quiet_NaN();
   record.alphaEdgeDeg = cone.valid ? cone.edgeAlphaDeg : std::numeric_limits<double>::quiet_NaN();
+  record.alphaPlateDeg = cone.valid ? cone.plateAlphaDeg : std::numeric_limits<double>::quiet_NaN();
+  record.alphaLeftDeg = cone.alphaLeftDeg;  // each side by itself: NaN only where that side has no line
+  record.alphaRightDeg = cone.alphaRightDeg;
 
   for (const auto& [name, box] : boxes(world, plateTag))
     rows_.push_back(formatBoxRow(record.time, record.dh, name,

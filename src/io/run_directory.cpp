@@ -73,21 +73,26 @@ std::string stepName(const char* prefix, long step, const char* suffix) {
 
 }  // namespace
 
+std::string formatAlphaCells(const PulloutRecord& r) {
+  std::string text;
+  char cell[32];
+  bool first = true;
+  for (const double angle : {r.alphaDeg, r.alphaEdgeDeg, r.alphaPlateDeg, r.alphaLeftDeg, r.alphaRightDeg}) {
+    if (!first) text += ',';
+    first = false;
+    if (std::isfinite(angle)) {  // empty when the cone is not measurable (no co-moving structure)
+      std::snprintf(cell, sizeof(cell), "%.6g", angle);
+      text += cell;
+    }
+  }
+  return text;
+}
+
 std::string formatPulloutRow(const PulloutRecord& r) {
   char row[256];
   std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX,
                 r.plateContacts, r.dForce);
-  std::string text = row;
-  if (std::isfinite(r.alphaDeg)) {
-    std::snprintf(row, sizeof(row), "%.6g", r.alphaDeg);
-    text += row;  // empty when the cone is not measurable (no co-moving structure)
-  }
-  text += ',';
-  if (std::isfinite(r.alphaEdgeDeg)) {
-    std::snprintf(row, sizeof(row), "%.6g", r.alphaEdgeDeg);
-    text += row;
-  }
-  return text;
+  return row + formatAlphaCells(r);
 }
 
 RunDirectory RunDirectory::create(const fs::path& root, bool force) {
@@ -262,20 +267,26 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
          << "],\n";
   }
   {
-    std::vector<double> dh, alpha, alphaEdge;
+    std::vector<double> dh, alpha, alphaEdge, alphaPlate;
     for (const PulloutRecord& r : records) {
       dh.push_back(r.dh);
       alpha.push_back(r.alphaDeg);
       alphaEdge.push_back(r.alphaEdgeDeg);
+      alphaPlate.push_back(r.alphaPlateDeg);
     }
     const double from = alphaStableFromDh(s.plateWidth);
     const StableAngle stable = stableAngle(dh, alpha, from);
     const StableAngle stableEdge = stableAngle(dh, alphaEdge, from);
+    const StableAngle stablePlate = stableAngle(dh, alphaPlate, from);
     json << "  \"alpha_stable_from_dh_m\": " << jsonNumber(from) << ",\n";
     json << "  \"alpha_stable_deg\": " << jsonNumber(stable.meanDeg) << ",\n";
     json << "  \"alpha_stable_std_deg\": " << jsonNumber(stable.stdDeg) << ",\n";
+    json << "  \"alpha_stable_sem_deg\": " << jsonNumber(stable.semDeg) << ",\n";
+    json << "  \"alpha_stable_sem_batches\": " << stable.batches << ",\n";
     json << "  \"alpha_stable_records\": " << stable.count << ",\n";
     json << "  \"alpha_edge_stable_deg\": " << jsonNumber(stableEdge.meanDeg) << ",\n";
+    json << "  \"alpha_plate_stable_deg\": " << jsonNumber(stablePlate.meanDeg) << ",\n";
+    json << "  \"alpha_plate_stable_sem_deg\": " << jsonNumber(stablePlate.semDeg) << ",\n";
   }
   if (peak != nullptr) {
     json << "  \"peak_force_N\": " << peak->forceY << ",\n";

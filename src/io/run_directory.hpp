@@ -1,7 +1,8 @@
 // The run directory (docs/outputs.md) and everything written into it.
 //
 //   run.toml        fully resolved configuration
-//   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg
+//   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force and the cone angle's
+//                   readings alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
 //                   normal-force ellipse (io/pullout_measurements.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
@@ -150,6 +151,12 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
 /// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
 std::string formatPulloutRow(const PulloutRecord& record);
 inline constexpr const char* kPulloutHeader =
-    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg";
+    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,"
+    "alpha_left_deg,alpha_right_deg";
+/// The cone-angle cells of a record, in kAlphaColumns' order, each empty where that
+/// reading is not measurable (no comma before the first or after the last).
+std::string formatAlphaCells(const PulloutRecord& record);
+inline constexpr const char* kAlphaColumns =
+    "alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg";
 
 }  // namespace polydem

@@ -267,6 +267,7 @@ constexpr ResultColumn kResultColumns[] = {
     {"fit_points", "force_curve.linear_fit.points"},
     {"alpha_stable_deg", "alpha_stable_deg"},
     {"alpha_stable_std_deg", "alpha_stable_std_deg"},
+    {"alpha_stable_sem_deg", "alpha_stable_sem_deg"},
 };
 
 /// Columns drawn with their error in the markdown: value, error column.
@@ -282,7 +283,9 @@ constexpr ValueWithError kMarkdownColumns[] = {
     {"dh_2_to_3_m", nullptr, "dh 2->3 (m)"},
     {"fit_slope_N_per_m", "fit_slope_error_N_per_m", "phase 3: a (N/m)"},
     {"fit_intercept_N", "fit_intercept_error_N", "phase 3: b (N)"},
-    {"alpha_stable_deg", "alpha_stable_std_deg", "alpha_stable (deg)"},
+    // The stable angle with its standard error (not the records' spread, which is no
+    // uncertainty of the mean); the runs' own spread is in "Across the runs".
+    {"alpha_stable_deg", "alpha_stable_sem_deg", "alpha_stable (deg) +- s.e."},
 };
 
 std::string shortNumber(double value) {

@@ -15,7 +15,8 @@ namespace polydem {
 namespace {
 
 // Format versions: 1: the first (the pullout's and the scenes' states were two kinds before).
-constexpr StateKind kRunCheckpoint{{'P', 'O', 'L', 'Y', 'R', 'U', 'N', 'S'}, 1, "checkpoint"};
+// Version 2: records carry the plate-corner and per-side cone angles.
+constexpr StateKind kRunCheckpoint{{'P', 'O', 'L', 'Y', 'R', 'U', 'N', 'S'}, 2, "checkpoint"};
 constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 /// The scalar state, written as one block (no padding: it goes to disk as bytes).
@@ -558,7 +559,8 @@ void checkFields(const StateFields& f) {
   for (const PulloutRecord& record : f.records)  // the cone angle is NaN where it was not measurable
     if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
         !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg) ||
-        std::isinf(record.alphaEdgeDeg))
+        std::isinf(record.alphaEdgeDeg) || std::isinf(record.alphaPlateDeg) ||
+        std::isinf(record.alphaLeftDeg) || std::isinf(record.alphaRightDeg))
       throw FormatError("a record of the checkpoint holds a value that is not finite");
   for (const Vec2& size : f.placedSizes)
     if (!(size.x > 0.0) || !(size.y > 0.0) || !std::isfinite(size.x) || !std::isfinite(size.y))

@@ -40,8 +40,12 @@ struct PulloutRecord {
       std::numeric_limits<double>::quiet_NaN();  ///< cone side angle (deg), set by the record observer
   double alphaEdgeDeg =
       std::numeric_limits<double>::quiet_NaN();  ///< its outermost-corner variant (deg), set likewise
+  double alphaPlateDeg =
+      std::numeric_limits<double>::quiet_NaN();  ///< the plate-corner reading (deg), set likewise
+  double alphaLeftDeg = std::numeric_limits<double>::quiet_NaN();   ///< alphaDeg's left side (deg)
+  double alphaRightDeg = std::numeric_limits<double>::quiet_NaN();  ///< alphaDeg's right side (deg)
 };
-static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 3 * sizeof(double),
+static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 6 * sizeof(double),
               "PulloutRecord is written to checkpoints as bytes: it must have no padding");
 
 /// The deposited bed as measured when the deposits end (docs/deposition.md), kept in the

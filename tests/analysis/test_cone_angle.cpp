@@ -31,6 +31,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <numbers>
 #include <utility>
@@ -251,6 +252,86 @@ TEST(ConeAngle, StableAngleIsTheMeanAndSampleStdPastTheThreshold) {
   EXPECT_TRUE(std::isnan(none.meanDeg));
   EXPECT_TRUE(std::isnan(none.stdDeg));
   EXPECT_THROW(stableAngle(dh, {1.0}, 0.05), std::invalid_argument);
+}
+
+// A stationary AR(1) series x_t = phi x_(t-1) + e_t (e normal, sd 1) has variance
+// 1 / (1 - phi^2) and, for n >> the correlation time, a mean with standard error
+// sqrt(var / n) sqrt((1 + phi) / (1 - phi)). The batch-means error must find that, not
+// the std / sqrt(n) of independent records; on white noise the two agree.
+TEST(ConeAngle, StableAngleStandardErrorAllowsForCorrelatedRecords) {
+  auto series = [](double phi, std::size_t n, std::uint64_t seed) {
+    std::uint64_t state = seed;
+    auto uniform = [&state]() {  // splitmix64: the same numbers on every platform
+      state += 0x9e3779b97f4a7c15ULL;
+      std::uint64_t z = state;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      return (static_cast<double>((z ^ (z >> 31)) >> 11) + 0.5) * 0x1.0p-53;
+    };
+    std::vector<double> x(n);
+    double previous = 0.0;
+    for (std::size_t t = 0; t < n; ++t) {
+      const double e = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * std::numbers::pi * uniform());
+      previous = phi * previous + e;
+      x[t] = 20.0 + previous;
+    }
+    return x;
+  };
+  const std::size_t n = 200000;
+  const std::vector<double> dh(n, 1.0);
+  for (const double phi : {0.0, 0.9}) {
+    // The error of a single batch-means estimate scatters by ~24 % (9 degrees of
+    // freedom): its mean over several independent series is compared.
+    double semSum = 0.0;
+    const int seriesCount = 8;
+    for (int k = 0; k < seriesCount; ++k) {
+      const StableAngle s = stableAngle(dh, series(phi, n, 1234 + static_cast<std::uint64_t>(k)), 0.5);
+      ASSERT_EQ(s.count, n);
+      EXPECT_EQ(s.batches, kStableAngleBatches);
+      semSum += s.semDeg;
+      // The spread of single records is the process's own sd, whatever the correlation.
+      EXPECT_NEAR(s.stdDeg, std::sqrt(1.0 / (1.0 - phi * phi)), 0.05 * std::sqrt(1.0 / (1.0 - phi * phi)));
+    }
+    const double expected =
+        std::sqrt(1.0 / (1.0 - phi * phi) / static_cast<double>(n)) * std::sqrt((1.0 + phi) / (1.0 - phi));
+    EXPECT_NEAR(semSum / seriesCount, expected, 0.15 * expected) << "phi = " << phi;
+  }
+  // Too few records for batches of two: no standard error.
+  const StableAngle few = stableAngle(std::vector<double>(19, 1.0), std::vector<double>(19, 3.0), 0.5);
+  EXPECT_EQ(few.count, 19u);
+  EXPECT_TRUE(std::isnan(few.semDeg));
+  EXPECT_EQ(few.batches, 0u);
+  const StableAngle enough = stableAngle(std::vector<double>(20, 1.0), std::vector<double>(20, 3.0), 0.5);
+  EXPECT_EQ(enough.semDeg, 0.0);
+}
+
+// The main text's reading: from each upper plate corner to the highest bin's mean. On
+// the pile the plate's corners are at -+ halfWidth, top 0; the highest bin holds the top
+// row's top corners, at height rows * side, whose mean |x| is meanOfSide(top row).
+TEST(ConeAngle, PlateCornerReadingRunsFromThePlatesCornersToTheHighestMean) {
+  for (const PileShape& shape :
+       {PileShape{26, 25, 15, 25, 15}, PileShape{20, 25, 0, 25, 0}, PileShape{24, 20, -12, 25, 5}}) {
+    const Pile pile = buildPile(shape);
+    const ConeAngleResult r = run(pile);
+    ASSERT_TRUE(r.valid);
+    const double height = shape.rows * kSide;
+    auto expected = [&](int bottom, int inset) {
+      const int top = widthOfRow(bottom, inset, shape.rows, shape.rows - 1);
+      return kDeg * std::atan2(pile.plate.halfWidth - meanOfSide(top), height);
+    };
+    EXPECT_NEAR(r.plateAlphaLeftDeg, expected(shape.leftBottom, shape.leftInset), 1e-9);
+    EXPECT_NEAR(r.plateAlphaRightDeg, expected(shape.rightBottom, shape.rightInset), 1e-9);
+    EXPECT_NEAR(r.plateAlphaDeg, 0.5 * (r.plateAlphaLeftDeg + r.plateAlphaRightDeg), 1e-12);
+  }
+  // Vertical sides on the plate: the reading leans inward by about atan((w/4) / H), where
+  // the appendix's alpha is 0.
+  const ConeAngleResult column = run(buildPile({20, 25, 0, 25, 0}));
+  EXPECT_NEAR(column.alphaDeg, 0.0, 1e-9);
+  EXPECT_GT(column.plateAlphaDeg, 0.0);
+  // A strongly outward side reads negative: its top mean lies outside the plate's corner.
+  const ConeAngleResult outward = run(buildPile({24, 20, -30, 20, -30}));
+  EXPECT_LT(outward.plateAlphaLeftDeg, 0.0);
+  EXPECT_LT(outward.plateAlphaRightDeg, 0.0);
 }
 
 TEST(ConeAngle, AsymmetricSidesAverage) {

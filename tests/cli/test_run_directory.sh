@@ -37,10 +37,10 @@ done
 # pullout.csv: the header, then rows of as many fields, increasing time and dh.
 check "pullout.csv header starts with the contract's columns" \
   test "$(head -1 "$D/pullout.csv" | cut -c1-${#PULLOUT_HEADER})" == "$PULLOUT_HEADER"
-check "pullout.csv header ends with the edge variant of alpha" \
-  bash -c "head -1 '$D/pullout.csv' | grep -qE ',alpha_edge_deg$'"
-check "pullout.csv alpha_edge_deg cells are numbers or empty" \
-  awk -F, 'NR > 1 && $NF != "" && $NF !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/ { exit 1 }' "$D/pullout.csv"
+check "pullout.csv header ends with the cone angle's readings" \
+  bash -c "head -1 '$D/pullout.csv' | grep -qE ',alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg$'"
+check "pullout.csv alpha cells are numbers or empty" \
+  awk -F, 'NR > 1 { for (i = NF - 4; i <= NF; ++i) if ($i != "" && $i !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/) exit 1 }' "$D/pullout.csv"
 rows=$(csv_rows "$D/pullout.csv")
 check "pullout.csv has at least 2 rows (has $rows)" test "$rows" -ge 2
 # 0.02 s of pull recorded every 0.0025 s, both ends included.
@@ -80,9 +80,16 @@ for key in ("slope_error_ols_N_per_m", "intercept_error_ols_N", "residual_lag1_a
 # record there has a finite alpha, else the mean of those records' alpha.
 def num(x):
     return float(x) if x != "" else float("nan")
-for key in ("alpha_stable_deg", "alpha_stable_std_deg", "alpha_edge_stable_deg", "alpha_stable_from_dh_m"):
+for key in ("alpha_stable_deg", "alpha_stable_std_deg", "alpha_stable_sem_deg", "alpha_edge_stable_deg",
+            "alpha_plate_stable_deg", "alpha_stable_from_dh_m"):
     assert key in s, (key, s)
-for column, key in (("alpha_deg", "alpha_stable_deg"), ("alpha_edge_deg", "alpha_edge_stable_deg")):
+# The mean of the two sides is alpha wherever both sides have a line.
+for r in rows:
+    if r["alpha_deg"] != "":
+        assert abs(num(r["alpha_deg"]) - 0.5 * (num(r["alpha_left_deg"]) + num(r["alpha_right_deg"]))) <= 1e-4 * (
+            1 + abs(num(r["alpha_deg"]))), r
+for column, key in (("alpha_deg", "alpha_stable_deg"), ("alpha_edge_deg", "alpha_edge_stable_deg"),
+                    ("alpha_plate_deg", "alpha_plate_stable_deg")):
     stable = [num(r[column]) for r in rows if float(r["dh_m"]) >= s["alpha_stable_from_dh_m"]]
     stable = [a for a in stable if a == a]
     if stable:
@@ -189,7 +196,7 @@ for file in alpha.csv boxes.csv; do
   check "analyze re-analysed the snapshots into reanalysis/$file" test -s "$D/reanalysis/$file"
 done
 check "reanalysis/alpha.csv carries the edge variant" \
-  test "$(head -1 "$D/reanalysis/alpha.csv")" == "time_s,dh_m,alpha_deg,alpha_edge_deg"
+  test "$(head -1 "$D/reanalysis/alpha.csv")" == "time_s,dh_m,alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg"
 check "reanalysis/boxes.csv has the run's boxes.csv header" \
   test "$(head -1 "$D/reanalysis/boxes.csv")" == "$(head -1 "$D/boxes.csv")"
 check "analyze wrote summary.json with the stable alpha" grep -q '"alpha_stable_deg"' "$D/summary.json"

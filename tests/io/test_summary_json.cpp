@@ -73,6 +73,9 @@ TEST_F(SummaryJson, StableAlphaOverTheScaledRange) {
   EXPECT_NEAR(std::stod(valueOf(json, "alpha_stable_deg")), 12.0, 1e-9) << json;
   EXPECT_NEAR(std::stod(valueOf(json, "alpha_stable_std_deg")), 2.0, 1e-9) << json;
   EXPECT_EQ(valueOf(json, "alpha_stable_records"), "3") << json;
+  // Three records make no batches: no standard error of the mean.
+  EXPECT_EQ(valueOf(json, "alpha_stable_sem_deg"), "null") << json;
+  EXPECT_EQ(valueOf(json, "alpha_stable_sem_batches"), "0") << json;
   EXPECT_NEAR(std::stod(valueOf(json, "alpha_edge_stable_deg")), 22.0, 1e-9) << json;
 }
 

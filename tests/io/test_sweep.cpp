@@ -143,9 +143,9 @@ TEST(SweepTable, ReadsSummaryJsonAsRunDirectoryWritesIt) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "point,contact.mu,status,peak_force_N,peak_dh_m,dh_1_to_2_m,dh_2_to_3_m,fit_slope_N_per_m,"
             "fit_slope_error_N_per_m,fit_intercept_N,fit_intercept_error_N,fit_points,alpha_stable_deg,"
-            "alpha_stable_std_deg");
+            "alpha_stable_std_deg,alpha_stable_sem_deg");
   EXPECT_NE(csv.find("\nmu=0.5,0.5,finished,2396.5,0.007,"), std::string::npos);
-  EXPECT_NE(csv.find("\nmu=1.0,1.0,pending,,,,,,,,,,,\n"), std::string::npos);
+  EXPECT_NE(csv.find("\nmu=1.0,1.0,pending,,,,,,,,,,,,\n"), std::string::npos);
   const std::string md = sweepMarkdown(axes, points, results);
   // Peaks 1396.5 and 2396.5: mean 1896.5, sample std 1000/sqrt(2) = 707.11.
   EXPECT_NE(md.find("| peak F (N) | 1896.5 +- 707.11 | 1396.5 | 2396.5 | 2 |"), std::string::npos) << md;

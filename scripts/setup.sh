@@ -13,6 +13,8 @@ POLYDEM_PACKAGES=(
   # report.html: summary.json read with nlohmann's JSON, the pullout animated by ffmpeg
   # (H.264), the page checked in headless Chromium by the test suite
   nlohmann-json3-dev ffmpeg chromium
+  # the figures' PDFs rasterised (pdftoppm) to compare with their PNGs, by the test suite
+  poppler-utils
   # clang with its fuzzer runtime (fuzz preset), LLVM OpenMP with its Archer tool (tsan preset)
   clang libclang-rt-14-dev libomp-dev
 )

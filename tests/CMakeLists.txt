@@ -39,9 +39,11 @@ polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp
           validation/test_conservation.cpp)
 
-# Configuration loader and the polydem command line.
+# Configuration loader and the polydem command line (figure_pdf: each figure's PDF against
+# its PNG, rasterised by poppler).
 polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
-foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs sweep export report)
+foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs sweep export report
+         figure_pdf)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
@@ -133,7 +135,8 @@ pkg_check_modules(POLYDEM_LIBPNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(POLYDEM_ZLIB REQUIRED IMPORTED_TARGET zlib)
 polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures polydem::version
                  PkgConfig::POLYDEM_LIBPNG PkgConfig::POLYDEM_ZLIB Boost::headers)
-# The run's figures as the command line composes them: box locations, common rose scale.
+# The run's figures as the command line composes them: box locations, common rose scale,
+# one colour per box in every figure, phi unwrapped.
 polydem_add_test(test_run_figures LABEL unit
   SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
   LIBS polydem::figures polydem::io polydem::analysis)

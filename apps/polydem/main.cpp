@@ -65,7 +65,7 @@ int usage(const CLI::App& command, const char* missing) {
 
 int main(int argc, char** argv) {
   using namespace polydem::app;
-  using polydem::kExitFailure, polydem::kExitOk, polydem::kExitUserError;
+  using polydem::kExitFailure, polydem::kExitUserError;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", polydem::polydemProvenance(),
                        "print the version and the commit polydem was built from");

@@ -1,6 +1,7 @@
 // `polydem report DIR... [--out FILE.html] [--frames N] [--no-video]`: one self-contained
 // HTML page (io/report_html) per run or sweep: the settings that matter, the summary
-// table, every figure, and the pullout animated from the run's snapshots (the grains
+// table, every figure in reading order with a caption that says what it shows
+// (runFigureOrder), and the pullout animated from the run's snapshots (the grains
 // coloured by v_y / v_plate with the force chains, one frame per snapshot of the pull up to --frames,
 // encoded as H.264 by ffmpeg; output.snapshot_interval = pull.record_interval gives one frame
 // per record). `polydem run` writes DIR/report.html at the end of a job
@@ -11,6 +12,7 @@
 #include "io/config_toml.hpp"
 #include "io/figures.hpp"
 #include "io/files.hpp"
+#include "io/pullout_measurements.hpp"
 #include "io/report_html.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
@@ -130,8 +132,88 @@ ReportTable settingsTable(const RunConfig& c) {
   return t;
 }
 
-/// Every PNG of `folder`, sorted by name, as images captioned with their file name.
-std::vector<ReportImage> imagesIn(const fs::path& folder) {
+/// A figure of the report: its file in figures/ and what it shows.
+struct FigureCaption {
+  std::string file;
+  std::string caption;
+  bool beforeVideos = false;  ///< before the animation: the force curve, the run's result
+};
+
+/// A run's figures in reading order: the force curve (before the animation of the pull)
+/// and the plate's other measures, then the fields at the steps (porosity, velocity, the velocity with force
+/// chains side by side, rotation; each at the steps in their order), then the sampling boxes (where they are,
+/// then what was measured in them).
+std::vector<FigureCaption> runFigureOrder(const RunConfig& config) {
+  std::vector<FigureCaption> order{
+      {"force_displacement.png",
+       "Force on the plate against its displacement Δh, with the smoothed curve, the phases shaded, "
+       "the linear fit of phase 3 (dashed) and the field steps marked.",
+       true},
+      {"alpha.png",
+       "Cone side angle α of the grains moving with the plate against Δh, from the mean corners and "
+       "from the outermost corners of the cone (positive: inward)."},
+      {"d_force.png",
+       "Force-weighted distance of the plate's contacts from its centre, in half plate widths, "
+       "against Δh."},
+  };
+  const PulloutMeasurements measurements(config, {});
+  std::vector<std::string> steps;
+  for (const auto& [name, dh] : measurements.fieldSteps()) steps.push_back(name);
+  for (const std::string& step : steps)
+    order.push_back(
+        {"porosity_step_" + step + ".png",
+         "Porosity of the bed at step " + step + ", per grain that of the cell its centre lies in."});
+  for (const std::string& step : steps)
+    order.push_back({"velocity_step_" + step + ".png",
+                     "Vertical velocity v_y / v_plate of the grains at step " + step +
+                         ", with the force chains (line width in proportion to the normal force)."});
+  order.push_back(
+      {"fields_steps.png",
+       "Vertical velocity and force chains at every step side by side, on one colour and one force "
+       "scale."});
+  for (const std::string& step : steps)
+    order.push_back(
+        {"rotation_step_" + step + ".png", "Rotation of each grain since the pull started, at step " + step +
+                                               " (counter-clockwise positive)."});
+  order.push_back(
+      {"box_locations.png",
+       "The sampling boxes at the pull's start, each in the colour it has in every figure below."});
+  order.push_back({"coordination.png", "Coordination number Z (contacts per grain) in each box against Δh."});
+  order.push_back(
+      {"mu_eff.png",
+       "Effective friction μ_eff, the median of |F_T| / F_N over the contacts in each box divided "
+       "by μ, against Δh."});
+  order.push_back({"downflow.png",
+                   "Down-flow of the grains moving down in each box but c against Δh: moving mean and one "
+                   "moving standard deviation about it."});
+  order.push_back({"direction_evolution.png",
+                   "The force ellipse of each box against Δh: orientation φ of its long axis (unwrapped), "
+                   "elongation (log scale) and length of the long axis."});
+  for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0}))
+    order.push_back({"rose_box_" + name + ".png",
+                     "Normal contact forces F_N n in box " + name +
+                         " at the pull's start and at each step, with their 95 % ellipse, all roses on one "
+                         "scale."});
+  return order;
+}
+
+/// A sweep's overlays (overlay_figures) in reading order.
+std::vector<FigureCaption> sweepFigureOrder() {
+  return {
+      {"force_displacement.png",
+       "Force on the plate against its displacement Δh for every run, with each run's linear fit of "
+       "phase 3 (dashed)."},
+      {"alpha.png", "Cone side angle α against Δh for every run (positive: inward)."},
+      {"d_force.png",
+       "Force-weighted distance of the plate's contacts from its centre against Δh for every run."},
+      {"coordination_box_1.png", "Coordination number Z in box 1 against Δh for every run."},
+      {"coordination_box_c.png", "Coordination number Z in box c against Δh for every run."},
+  };
+}
+
+/// The PNGs of `folder`: those of `order` first, in its order with its captions, then any
+/// other by name, captioned with its file name (so that no figure is left out).
+std::vector<ReportImage> imagesIn(const fs::path& folder, const std::vector<FigureCaption>& order) {
   std::vector<fs::path> files;
   std::error_code error;
   for (const auto& entry : fs::directory_iterator(folder, error))
@@ -139,6 +221,12 @@ std::vector<ReportImage> imagesIn(const fs::path& folder) {
       files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   std::vector<ReportImage> images;
+  for (const FigureCaption& figure : order) {
+    const auto found = std::find(files.begin(), files.end(), folder / figure.file);
+    if (found == files.end()) continue;
+    images.push_back({figure.caption, textOf(*found), figure.beforeVideos});
+    files.erase(found);
+  }
   for (const fs::path& file : files) images.push_back({file.filename().string(), textOf(file)});
   return images;
 }
@@ -242,7 +330,10 @@ std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& c
     const fs::path mp4 = work / "pullout.mp4";
     const std::string command = "ffmpeg -v error -y -framerate 4 -i " +
                                 shellQuoted((work / "frame-%04d.png").string()) +
-                                " -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' -c:v libx264 -pix_fmt yuv420p "
+                                // White room below the frame, a sixth of its height, for the
+                                // browser's controls, which would cover the x axis' label.
+                                " -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2,pad=iw:ih+2*trunc(ih/12):0:0:white'"
+                                " -c:v libx264 -pix_fmt yuv420p "
                                 "-movflags +faststart " +
                                 shellQuoted(mp4.string()) + " </dev/null";
     if (std::system(command.c_str()) != 0)
@@ -284,7 +375,7 @@ std::vector<ReportSection> runSections(const fs::path& root, const ReportArgumen
   if (!args.noVideo)
     if (std::optional<ReportVideo> video = pulloutVideo(root, config, args.frames, section.notes))
       section.videos.push_back(std::move(*video));
-  section.images = imagesIn(root / "figures");
+  section.images = imagesIn(root / "figures", runFigureOrder(config));
   if (section.images.empty()) section.notes.push_back("No figures yet: the run has not finished.");
   return {section};
 }
@@ -309,7 +400,7 @@ std::vector<ReportSection> sweepSections(const fs::path& root) {
     first = false;
   }
   section.tables.push_back(table);
-  section.images = imagesIn(root / "figures");
+  section.images = imagesIn(root / "figures", sweepFigureOrder());
   return {section};
 }
 

@@ -12,15 +12,12 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <string_view>
 
 namespace polydem::app {
 namespace {
 
 std::vector<Vec2> corners(const World& world, std::uint32_t tag) { return world.worldShape(tag).vertices; }
-
-/// Distinct colours of the sampling boxes' outlines, in the order of their definition.
-constexpr Rgb kBoxColours[] = {
-    {0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.58, 0.40, 0.74}, {0.17, 0.63, 0.17}, {1.00, 0.50, 0.05}};
 
 /// Millimetres per metre: the figures show dh in mm, where its values need no exponent.
 constexpr double kMm = 1000.0;
@@ -102,6 +99,12 @@ double stepDh(const std::string& step, const std::filesystem::path& stepsCsv) {
 }
 
 }  // namespace
+
+Rgb boxColour(std::string_view box) {
+  for (const BoxColour& entry : kBoxColours)
+    if (entry.box == box) return entry.colour;
+  return kUnknownBoxColour;
+}
 
 double chainWidthPt(double force, double maxForce) {
   return maxForce > 0.0 ? 0.15 + 1.65 * force / maxForce : 0.5;
@@ -353,12 +356,11 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
     for (Vec2& v : shape) v.y = std::min(v.y, ceiling);
     picture.solidPolygons.push_back(std::move(shape));
   }
-  std::size_t i = 0;
   for (const auto& [name, box] : boxes) {
     Outline o;
     o.corners = {{box.xMin, box.yMin}, {box.xMax, box.yMin}, {box.xMax, box.yMax}, {box.xMin, box.yMax}};
     o.label = name;
-    o.colour = kBoxColours[i++ % std::size(kBoxColours)];
+    o.colour = boxColour(name);
     picture.outlines.push_back(std::move(o));
   }
   // The centre of the plate and of the box, dashed (the paper's sample-box figure).
@@ -379,7 +381,7 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
   bool any = false;
   for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
     RoseGrid grid;
-    grid.title = "Normal forces F_{N} n in box " + name + " (95 % ellipse in red)";
+    grid.title = "Normal forces F_{N} n in box " + name + " (95 % ellipse in black)";
     grids.push_back(std::move(grid));
   }
   for (const std::string& step : steps) {
@@ -391,6 +393,7 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
     for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
       RosePlot rose;
       rose.title = stepTitle(step, fields / "steps.csv");
+      rose.colour = boxColour(name);
       rose.emptyNote = reached ? "no contacts in the box" : "not reached";
       for (const auto& [box2, vectors] : roses)
         if (box2 == name) rose.vectors = vectors;
@@ -426,21 +429,98 @@ void drawRoseFigures(const RunConfig& config, const std::filesystem::path& field
     drawRoseGrid(grids[i++], figures / ("rose_box_" + name + ".png"));
 }
 
-void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png) {
-  LinePlot phi{"a) Orientation φ of the force ellipse's major axis", "Δh (mm)", "φ from +x (°)", {}, {}};
-  phi.yRange = std::pair{0.0, 180.0};
-  phi.horizontalLines = {90.0, 180.0};
-  LinePlot elongation{"b) Elongation e = long axis / short axis", "Δh (mm)", "e (−)", {}, {}};
+std::vector<double> unwrappedOrientationDeg(const std::vector<double>& phiDeg) {
+  std::vector<double> out = phiDeg;
+  // An axis at phi is also the axis at phi +- 180: each value takes the half turn nearest
+  // the last finite one, so that a box turning through 0/180 stays one curve.
+  double previous = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> finite;
+  for (double& v : out) {
+    if (!std::isfinite(v)) continue;
+    if (std::isfinite(previous)) v -= 180.0 * std::round((v - previous) / 180.0);
+    previous = v;
+    finite.push_back(v);
+  }
+  if (finite.empty()) return out;
+  // Whole half turns put the median in [0, 180), where a reader looks for an angle from +x.
+  const auto middle = finite.begin() + static_cast<std::ptrdiff_t>(finite.size() / 2);
+  std::nth_element(finite.begin(), middle, finite.end());
+  const double shift = -180.0 * std::floor(*middle / 180.0);
+  for (double& v : out)
+    if (std::isfinite(v)) v += shift;
+  return out;
+}
+
+std::vector<LinePlot> directionEvolutionPanels(const std::vector<BoxSeries>& boxSeries) {
+  LinePlot phi{
+      "a) Orientation φ of the force ellipse's major axis (unwrapped)", "Δh (mm)", "φ from +x (°)", {}, {}};
+  // The guides at 0, 90 and 180 degrees also keep that range in view; an unwrapped box may
+  // run past it.
+  phi.horizontalLines = {0.0, 90.0, 180.0};
+  phi.yTickStep = 45.0;
+  // Log scale: a box with two contacts has a needle of an ellipse (e up to 1e5 and more),
+  // which on a linear axis flattens every other box's curve.
+  LinePlot elongation{"b) Elongation e = long axis / short axis (log scale)", "Δh (mm)", "e (−)", {}, {}};
+  elongation.yLog = true;
   LinePlot major{"c) Long axis of the force ellipse (95 % contour)", "Δh (mm)", "long axis (N)", {}, {}};
-  std::size_t i = 0;
   for (const BoxSeries& box : boxSeries) {
-    const Rgb colour = kBoxColours[i++ % std::size(kBoxColours)];
+    const Rgb colour = boxColour(box.box);
     const std::vector<double> dhMm = inMm(box.dh);
-    phi.series.push_back({box.label(), dhMm, box.phiDeg, LineStyle::Markers, colour});
+    phi.series.push_back(
+        {box.label(), dhMm, unwrappedOrientationDeg(box.phiDeg), LineStyle::Markers, colour});
     elongation.series.push_back({box.label(), dhMm, box.elongation, LineStyle::Line, colour});
     major.series.push_back({box.label(), dhMm, box.majorAxis, LineStyle::Line, colour});
   }
-  plotPanels({phi, elongation, major}, kSingleColumnPt, kDirectionEvolutionHeightPt, png);
+  return {phi, elongation, major};
+}
+
+void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png) {
+  plotPanels(directionEvolutionPanels(boxSeries), kSingleColumnPt, kDirectionEvolutionHeightPt, png);
+}
+
+LinePlot coordinationPlot(const std::vector<BoxSeries>& boxSeries) {
+  // A box that held fewer than kFewGrainsInBox grains carries its grain range in the
+  // legend, and the title says what that means (shrunk to fit the column when it is long).
+  LinePlot coordination{
+      "Coordination number in the sampling boxes", "Δh (mm)", "Z (contacts per grain)", {}, {}};
+  bool anyFew = false;
+  for (const BoxSeries& box : boxSeries) {
+    coordination.series.push_back(
+        {box.label(), inMm(box.dh), box.coordinationNumber, LineStyle::Line, boxColour(box.box)});
+    anyFew = anyFew || box.fewGrains();
+  }
+  if (anyFew) coordination.title += " (< " + std::to_string(kFewGrainsInBox) + " grains: unreliable)";
+  return coordination;
+}
+
+LinePlot frictionPlot(const std::vector<BoxSeries>& boxSeries) {
+  LinePlot friction{
+      "Effective friction in the sampling boxes", "Δh (mm)", "μ_{eff} = med(|F_{T}|/F_{N}) / μ", {}, {}};
+  for (const BoxSeries& box : boxSeries)
+    friction.series.push_back(
+        {box.label(), inMm(box.dh), box.effectiveFriction, LineStyle::Line, boxColour(box.box)});
+  return friction;
+}
+
+LinePlot downflowPlot(const std::vector<BoxSeries>& boxSeries) {
+  char title[128];
+  std::snprintf(title, sizeof(title), "Down-flow N_{down} |v_{y}<0| in the boxes (mean ± std, %zu records)",
+                2 * kDownflowHalfWindow + 1);
+  LinePlot downflow{title, "Δh (mm)", "N_{down} |v_{y}| (m/s)", {}, {}};
+  for (const BoxSeries& box : boxSeries) {
+    // Box c rides on the plate and moves up with it: the paper leaves it out.
+    if (box.box == "c") continue;
+    // The moving mean and one moving standard deviation about it: single records jump
+    // with each discrete flow event.
+    const MovingStatistics moving = movingMeanStd(box.downflow, kDownflowHalfWindow);
+    Series curve{box.label(), inMm(box.dh), moving.mean, LineStyle::Line, boxColour(box.box)};
+    for (std::size_t i = 0; i < moving.mean.size(); ++i) {
+      curve.bandLow.push_back(moving.mean[i] - moving.std[i]);
+      curve.bandHigh.push_back(moving.mean[i] + moving.std[i]);
+    }
+    downflow.series.push_back(std::move(curve));
+  }
+  return downflow;
 }
 
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
@@ -473,46 +553,12 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                      {}};
   plotLines(forcePlot, figures / "d_force.png");
 
-  // Z per box from boxes.csv; a box that held fewer than kFewGrainsInBox grains carries
-  // its grain range in the legend, and the title says what that means (shrunk to fit
-  // the column when it is long).
-  LinePlot coordination{
-      "Coordination number in the sampling boxes", "Δh (mm)", "Z (contacts per grain)", {}, {}};
-  bool anyFew = false;
+  // Per box from boxes.csv: Z, and mu_eff and the down-flow, the paper's "Mobilization of
+  // friction" and "Particle flow" figures.
   const std::vector<BoxSeries> boxSeries = readBoxesCsv(boxesCsv);
-  for (const BoxSeries& box : boxSeries) {
-    coordination.series.push_back(
-        {box.label(), inMm(box.dh), box.coordinationNumber, LineStyle::Line, std::nullopt});
-    anyFew = anyFew || box.fewGrains();
-  }
-  if (anyFew) coordination.title += " (< " + std::to_string(kFewGrainsInBox) + " grains: unreliable)";
-  plotLines(coordination, figures / "coordination.png");
-
-  // mu_eff and the down-flow per box, the paper's "Mobilization of friction" and
-  // "Particle flow" figures. The down-flow leaves out box c, as the paper does: it
-  // rides on the plate and moves up with it. Its curve is the moving mean over
-  // kDownflowHalfWindow records either side (11 records) and the band one moving
-  // standard deviation about it: single records jump with each discrete flow event.
-  LinePlot friction{
-      "Effective friction in the sampling boxes", "Δh (mm)", "μ_{eff} = med(|F_{T}|/F_{N}) / μ", {}, {}};
-  char title[128];
-  std::snprintf(title, sizeof(title), "Down-flow N_{down} |v_{y}<0| in the boxes (mean ± std, %zu records)",
-                2 * kDownflowHalfWindow + 1);
-  LinePlot downflow{title, "Δh (mm)", "N_{down} |v_{y}| (m/s)", {}, {}};
-  for (const BoxSeries& box : boxSeries) {
-    const std::vector<double> boxDhMm = inMm(box.dh);
-    friction.series.push_back({box.label(), boxDhMm, box.effectiveFriction, LineStyle::Line, std::nullopt});
-    if (box.box == "c") continue;
-    const MovingStatistics moving = movingMeanStd(box.downflow, kDownflowHalfWindow);
-    Series curve{box.label(), boxDhMm, moving.mean, LineStyle::Line, std::nullopt};
-    for (std::size_t i = 0; i < moving.mean.size(); ++i) {
-      curve.bandLow.push_back(moving.mean[i] - moving.std[i]);
-      curve.bandHigh.push_back(moving.mean[i] + moving.std[i]);
-    }
-    downflow.series.push_back(std::move(curve));
-  }
-  plotLines(friction, figures / "mu_eff.png");
-  plotLines(downflow, figures / "downflow.png");
+  plotLines(coordinationPlot(boxSeries), figures / "coordination.png");
+  plotLines(frictionPlot(boxSeries), figures / "mu_eff.png");
+  plotLines(downflowPlot(boxSeries), figures / "downflow.png");
   drawDirectionEvolution(boxSeries, figures / "direction_evolution.png");
   drawRoseFigures(config, fields, figures);
 }

@@ -8,13 +8,32 @@
 #include "scenario/pullout.hpp"
 #include "world/world.hpp"
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 namespace polydem::app {
+
+/// A sampling box's colour: one for the box in every figure (its outline in the box
+/// location picture, its curves, its roses), so that a reader can follow a box by colour.
+struct BoxColour {
+  std::string_view box;
+  Rgb colour;
+};
+/// The boxes of PulloutMeasurements::boxes, in the order of their definition.
+inline constexpr std::array<BoxColour, 5> kBoxColours{{{"1", {0.84, 0.15, 0.16}},
+                                                       {"2", {0.12, 0.47, 0.71}},
+                                                       {"3", {0.58, 0.40, 0.74}},
+                                                       {"c", {0.17, 0.63, 0.17}},
+                                                       {"b", {1.00, 0.50, 0.05}}}};
+/// The colour of a box not in kBoxColours.
+inline constexpr Rgb kUnknownBoxColour{0.35, 0.35, 0.35};
+/// `box`'s colour in kBoxColours, kUnknownBoxColour for a name not in it.
+Rgb boxColour(std::string_view box);
 
 /// The width (pt) of a force-chain segment carrying `force` of the step's largest
 /// `maxForce`: from a hairline to 1.8 pt, in proportion.
@@ -58,7 +77,8 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
 /// The roses of every sampling box at the pull's start (step 0) and at the steps I..V,
 /// from fields/step-<N>-box-forces.csv under `fields` (a step without its file:
 /// "not reached"), one grid per box in the order of their definition, all with
-/// commonRoseExtent over every rose of the run, which their titles state. Empty when no
+/// commonRoseExtent over every rose of the run, which their titles state; each box's points
+/// in its colour (boxColour). Empty when no
 /// step file exists.
 std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem::path& fields);
 /// figures/rose_box_<name>.png of roseFigures (nothing when there is no step file).
@@ -68,8 +88,19 @@ void drawRoseFigures(const RunConfig& config, const std::filesystem::path& field
 /// The height (pt) of the three panels of the direction-evolution figure, one column wide.
 inline constexpr int kDirectionEvolutionHeightPt = 420;
 
-/// The paper's direction-evolution figure from boxes.csv: a) phi, b) e, c) the long
-/// axis of the force ellipse per box against dh (mm); undefined cells are left out.
+/// `phiDeg` (the orientation of an ellipse's axis, defined up to half turns) with each
+/// finite value moved by whole half turns to lie within 90 degrees of the finite one before
+/// it, then the whole series by whole half turns so that its median is in [0, 180); NaN
+/// stays NaN.
+std::vector<double> unwrappedOrientationDeg(const std::vector<double>& phiDeg);
+
+/// The panels of the direction-evolution figure, per box in its colour: a) phi unwrapped
+/// (unwrappedOrientationDeg) as markers, b) the elongation e on a log axis, c) the long
+/// axis of the force ellipse, against dh (mm).
+std::vector<LinePlot> directionEvolutionPanels(const std::vector<BoxSeries>& boxSeries);
+
+/// The paper's direction-evolution figure from boxes.csv: directionEvolutionPanels stacked
+/// one column wide; undefined cells are left out.
 void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png);
 
 /// The force-displacement figure against dh in mm ("Δh (mm)"; `dh` and the steps' dh are
@@ -85,12 +116,20 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
 /// avalanches wide, short against the phases).
 inline constexpr std::size_t kDownflowHalfWindow = 5;
 
+/// Z per box against dh (mm), each box in its colour; a box with fewer than
+/// kFewGrainsInBox grains says so in its legend entry and the title.
+LinePlot coordinationPlot(const std::vector<BoxSeries>& boxSeries);
+/// mu_eff per box against dh (mm), each box in its colour.
+LinePlot frictionPlot(const std::vector<BoxSeries>& boxSeries);
+/// The down-flow per box but c against dh (mm), each box in its colour: the moving mean
+/// -+ one moving standard deviation over kDownflowHalfWindow records either side.
+LinePlot downflowPlot(const std::vector<BoxSeries>& boxSeries);
+
 /// Each figure as PNG, PDF and SVG (figures.hpp), line plots one journal column wide:
 /// force_displacement.png (drawForceDisplacement, with config's field steps I..V),
 /// alpha.png (alpha and its edge variant), d_force.png, and from boxes.csv against dh:
-/// coordination.png (Z per box), mu_eff.png (mu_eff per box), downflow.png (down-flow
-/// per box but c, moving mean -+ one moving standard deviation over kDownflowHalfWindow
-/// records either side) and direction_evolution.png (drawDirectionEvolution); then the
+/// coordination.png (coordinationPlot), mu_eff.png (frictionPlot), downflow.png
+/// (downflowPlot) and direction_evolution.png (drawDirectionEvolution); then the
 /// roses from `fields` (drawRoseFigures).
 void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
                     const RunConfig& config, const std::filesystem::path& boxesCsv,

@@ -414,6 +414,9 @@ void drawText(cairo_t* cr, const std::string& text, double sizePt, double x, dou
     cairo_text_extents(cr, run.text.c_str(), &extents);
     pen += extents.x_advance;
   }
+  // cairo_show_text leaves the current point after the text; a cairo_arc drawn next would
+  // join it to the arc's start with a line, which a PDF viewer draws as a hairline.
+  cairo_new_path(cr);
 }
 
 /// A Cairo context on a small scratch image, for measuring text outside a drawing.
@@ -756,6 +759,7 @@ void drawLegend(cairo_t* cr, const LegendLayout& layout, double widthPt, double 
         cairo_fill(cr);
         break;
       case LegendEntry::Kind::Marker:
+        cairo_new_sub_path(cr);  // no line from a current point to the dot
         cairo_arc(cr, x + kLegendSample / 2.0, middle, kMarkerRadius, 0.0, 2.0 * std::numbers::pi);
         cairo_fill(cr);
         break;
@@ -815,6 +819,63 @@ struct PanelLayout {
   [[nodiscard]] double toY(double y) const { return bottom - (y - y0) / (y1 - y0) * (bottom - top); }
 };
 
+/// log10 of `y`, NaN where it has none (y <= 0 or not finite).
+double log10OrNaN(double y) {
+  return std::isfinite(y) && y > 0.0 ? std::log10(y) : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<double> log10OrNaN(std::vector<double> ys) {
+  for (double& y : ys) y = log10OrNaN(y);
+  return ys;
+}
+
+/// `plot` with its y values (curves, bands about them, guides and a fixed range) in
+/// log10 when it has a log y axis: the axes are then linear in what they are given.
+LinePlot onLinearAxes(const LinePlot& plot) {
+  if (!plot.yLog) return plot;
+  LinePlot out = plot;
+  for (Series& s : out.series) {
+    s.y = log10OrNaN(s.y);
+    s.bandLow = log10OrNaN(s.bandLow);
+    s.bandHigh = log10OrNaN(s.bandHigh);
+  }
+  out.horizontalLines = log10OrNaN(out.horizontalLines);
+  if (out.yRange) out.yRange = std::pair{log10OrNaN(out.yRange->first), log10OrNaN(out.yRange->second)};
+  return out;
+}
+
+/// "10^{k}", with a minus sign for k < 0.
+std::string decadeLabel(int k) {
+  return "10^{" + (k < 0 ? "\u2212" + std::to_string(-k) : std::to_string(k)) + "}";
+}
+
+/// The ticks of a log axis over [lo, hi] (in log10, whole decades): at the decades, every
+/// one or every few so that about one falls per `spacingPt` of `lengthPt`.
+AxisTicks decadeTicks(double lo, double hi, double lengthPt, double spacingPt) {
+  AxisTicks t;
+  const int first = static_cast<int>(std::lround(lo));
+  const int last = static_cast<int>(std::lround(hi));
+  const int target = std::max(2, static_cast<int>(lengthPt / spacingPt));
+  const int step = std::max(1, (last - first + target - 1) / target);
+  t.step = step;
+  for (int k = first; k <= last; k += step) {
+    t.values.push_back(k);
+    t.labels.push_back(decadeLabel(k));
+  }
+  return t;
+}
+
+/// The multiples of `step` in [lo, hi] as ticks.
+AxisTicks fixedStepTicks(double lo, double hi, double step) {
+  AxisTicks t;
+  t.step = step;
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) {
+    t.values.push_back(k * step == 0.0 ? 0.0 : k * step);
+    t.labels.push_back(tickLabel(t.values.back(), step));
+  }
+  return t;
+}
+
 /// `minLeft`: the axes start at least this far from the left edge (pt), so that panels
 /// stacked one above the other share their left edge.
 PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt, double minLeft = 0.0) {
@@ -869,7 +930,20 @@ PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt, d
   l.top = (plot.title.empty() ? 8.0 : 6.0 + 1.4 * kTitlePt) + (plot.marks.empty() ? 0.0 : 1.2 * kTickPt);
   // Below the axes: ticks, their labels, the x label.
   l.bottom = heightPt - (kTickLength + 2.0 + 1.25 * kTickPt + 2.0 + 1.3 * kLabelPt);
-  l.yTicks = axisTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
+  if (plot.yLog) {
+    // Whole decades, so that the axis starts and ends at a labelled tick.
+    l.y0 = std::isfinite(yLo) ? std::floor(yLo) : 0.0;
+    l.y1 = std::isfinite(yHi) ? std::max(std::ceil(yHi), l.y0 + 1.0) : l.y0 + 1.0;
+    if (plot.yRange && plot.yRange->second > plot.yRange->first) {
+      l.y0 = plot.yRange->first;
+      l.y1 = plot.yRange->second;
+    }
+    l.yTicks = decadeTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
+  } else if (plot.yTickStep > 0.0 && std::isfinite(plot.yTickStep)) {
+    l.yTicks = fixedStepTicks(l.y0, l.y1, plot.yTickStep);
+  } else {
+    l.yTicks = axisTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
+  }
   const TextMeasure measure;
   for (const std::string& label : l.yTicks.labels) {
     l.yTickWidth = std::max(l.yTickWidth, measure.width(label, kTickPt));
@@ -925,12 +999,13 @@ void drawLinePanel(cairo_t* cr, const LinePlot& plot, const PanelLayout& l,
       fillBand(s);
     }
 
+    // A log axis ("l"): major ticks at the decades, minor ticks at 2..9 of each.
     plwidth(kGridPt);
     plcol0(kPlGrid);
-    plbox("g", l.xTicks.step, 0, "g", l.yTicks.step, 0);
+    plbox("g", l.xTicks.step, 0, plot.yLog ? "gl" : "g", l.yTicks.step, 0);
     plcol0(kPlBlack);
     plwidth(kFramePt);
-    plbox("bcst", l.xTicks.step, 0, "bcst", l.yTicks.step, 0);
+    plbox("bcst", l.xTicks.step, 0, plot.yLog ? "bcstl" : "bcst", l.yTicks.step, 0);
 
     // Guides under the curves: dashed grey, horizontal lines and the marks.
     setPlColour(markColour, {0.35, 0.35, 0.35});
@@ -1037,8 +1112,9 @@ std::pair<double, double> linePlotSize(const LinePlot& plot) {
   return {plot.widthPt, plot.heightPt + legendLayout(plot, plot.widthPt).height()};
 }
 
-void plotLines(const LinePlot& plot, const std::filesystem::path& png) {
-  checkSize(plot.widthPt, plot.heightPt, png);
+void plotLines(const LinePlot& given, const std::filesystem::path& png) {
+  checkSize(given.widthPt, given.heightPt, png);
+  const LinePlot plot = onLinearAxes(given);
   const PanelLayout layout = panelLayout(plot, plot.widthPt, plot.heightPt);
   renderFigure(png, layout.widthPt, layout.heightPt, {plainText(plot.title), panelDescription(plot)},
                [&](cairo_t* cr) { drawLinePanel(cr, plot, layout, png); });
@@ -1054,12 +1130,14 @@ std::pair<double, double> panelsSize(const std::vector<LinePlot>& panels, int wi
   return {widthPt, height};
 }
 
-void plotPanels(const std::vector<LinePlot>& panels, int widthPt, int heightPt,
+void plotPanels(const std::vector<LinePlot>& given, int widthPt, int heightPt,
                 const std::filesystem::path& png) {
   checkSize(widthPt, heightPt, png);
-  if (panels.empty()) {
+  if (given.empty()) {
     fail(png, "no panels to draw");
   }
+  std::vector<LinePlot> panels;
+  for (const LinePlot& panel : given) panels.push_back(onLinearAxes(panel));
   // Each panel on a PLplot page of its own, one below the other in the same context.
   std::vector<PanelLayout> layouts;
   std::string title;
@@ -1128,6 +1206,8 @@ namespace {
 constexpr PLINT kRoseEllipse = kPlFirstFree;
 constexpr PLINT kRoseColours = kPlFirstFree + 1;
 constexpr double kRoseMarkerRadius = 1.1;
+// Black: it stands out from points of any box's colour.
+constexpr Rgb kRoseEllipseColour{0.0, 0.0, 0.0};
 constexpr double kRoseGridTitlePt = 16.0;
 
 /// A rose's square axes (pt from the page's top left) and their ticks.
@@ -1204,7 +1284,7 @@ void drawRoseLines(const RosePlot& rose, const RoseLayout& l, double pageW, doub
       ex[static_cast<std::size_t>(i)] = e.centre.x + a * std::cos(angle) - b * std::sin(angle);
       ey[static_cast<std::size_t>(i)] = e.centre.y + a * std::sin(angle) + b * std::cos(angle);
     }
-    setPlColour(kRoseEllipse, kPalette[1]);
+    setPlColour(kRoseEllipse, kRoseEllipseColour);
     plcol0(kRoseEllipse);
     plwidth(1.2 * kCurvePt);
     plline(kSteps + 1, ex.data(), ey.data());
@@ -1218,7 +1298,7 @@ void drawRoseLines(const RosePlot& rose, const RoseLayout& l, double pageW, doub
 void drawRoseText(cairo_t* cr, const RosePlot& rose, const RoseLayout& l, bool legend) {
   std::vector<Vec2> points;
   for (const Vec2& v : finiteVectors(rose)) points.push_back({roseX(l, v.x), roseY(l, v.y)});
-  drawMarkers(cr, points, kRoseMarkerRadius, kPalette[0], 0.6, l.left, l.top, l.left + l.side,
+  drawMarkers(cr, points, kRoseMarkerRadius, rose.colour, 0.6, l.left, l.top, l.left + l.side,
               l.top + l.side);
   cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
@@ -1250,8 +1330,8 @@ void drawRoseText(cairo_t* cr, const RosePlot& rose, const RoseLayout& l, bool l
     return;
   }
   std::vector<LegendEntry> entries{
-      {LegendEntry::Kind::Marker, kPalette[0], 0.6, "F_{N} n (" + std::to_string(count) + " vectors)"}};
-  if (rose.ellipse) entries.push_back({LegendEntry::Kind::Line, kPalette[1], 1.0, "95 % ellipse"});
+      {LegendEntry::Kind::Marker, rose.colour, 0.6, "F_{N} n (" + std::to_string(count) + " vectors)"}};
+  if (rose.ellipse) entries.push_back({LegendEntry::Kind::Line, kRoseEllipseColour, 1.0, "95 % ellipse"});
   LegendLayout layout;
   layout.entries = entries;
   layout.rows = static_cast<int>(entries.size());

@@ -134,6 +134,10 @@ struct LinePlot {
   std::vector<VerticalMark> marks{};      ///< labelled vertical lines (a mark outside x is left out)
   std::vector<double> horizontalLines{};  ///< dashed grey guides at these y, not in the legend
   std::optional<std::pair<double, double>> yRange{};  ///< fixed y axis [lo, hi]; else from the data
+  /// y on a log10 axis over whole decades, labelled at the decades (y <= 0 is left out; a
+  /// yRange is then in y, not in its logarithm). For data that span decades.
+  bool yLog = false;
+  double yTickStep = 0.0;  ///< y ticks at the multiples of this step (e.g. 45 degrees); 0: chosen
 };
 
 /// The colour a Series without its own colour gets as the `index`-th curve of a plot
@@ -269,6 +273,9 @@ struct Ellipse {
   double angleDeg = 0.0;
 };
 
+/// The colour of a rose's points unless it has its own: the first of the line palette.
+inline constexpr Rgb kRosePointColour{0.122, 0.467, 0.706};
+
 /// Contact force vectors F_N n as points, with equal axes "F_x (N)", "F_y (N)" (x and y as
 /// subscripts), and the
 /// optional 95 % contour of their distribution.
@@ -281,6 +288,8 @@ struct RosePlot {
   double extent = 0.0;
   /// Text drawn in the middle of an empty rose instead of nothing (e.g. "not reached").
   std::string emptyNote{};
+  /// The points' colour (e.g. that of the sampling box); the ellipse is black.
+  Rgb colour = kRosePointColour;
 };
 
 /// The largest |F_x| or |F_y| of the rose's finite vectors and of its ellipse's bounding

@@ -10,8 +10,9 @@ h1 { font-size: 1.6em; } h2 { font-size: 1.3em; border-bottom: 1px solid #ccc; m
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
 td, th { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: left; }
 th { background: #f0f0f0; }
-figure { display: inline-block; margin: 0.5em; vertical-align: top; max-width: 100%; }
+figure { display: inline-block; margin: 0.5em; vertical-align: top; max-width: min(100%, 520px); }
 figure img { max-width: 520px; width: 100%; border: 1px solid #eee; }
+figure.wide { max-width: 100%; }
 figure.wide img, figure video { max-width: 1050px; }
 figcaption { font-size: 0.85em; color: #555; }
 .readout { font-family: "DejaVu Sans Mono", monospace; }
@@ -82,6 +83,15 @@ void appendTable(std::string& html, const ReportTable& table) {
   html += "</table>\n";
 }
 
+/// The images of `section` whose beforeVideos is `beforeVideos`, in their order.
+void appendImages(std::string& html, const ReportSection& section, bool beforeVideos) {
+  for (const ReportImage& image : section.images)
+    if (image.beforeVideos == beforeVideos)
+      html += "<figure><img alt=\"" + htmlEscaped(image.caption) + "\" src=\"data:image/png;base64," +
+              base64(image.png) + "\">\n<figcaption>" + htmlEscaped(image.caption) +
+              "</figcaption></figure>\n";
+}
+
 }  // namespace
 
 std::string base64(const std::string& bytes) {
@@ -142,6 +152,7 @@ std::string reportHtml(const std::string& title, const std::vector<ReportSection
     html += "<section>\n<h2>" + htmlEscaped(section.title) + "</h2>\n";
     for (const std::string& note : section.notes) html += "<p>" + htmlEscaped(note) + "</p>\n";
     for (const ReportTable& table : section.tables) appendTable(html, table);
+    appendImages(html, section, true);
     for (const ReportVideo& video : section.videos) {
       const std::string id = "video" + std::to_string(videoIndex++);
       std::string labels = "[";
@@ -150,17 +161,15 @@ std::string reportHtml(const std::string& title, const std::vector<ReportSection
         labels += jsonString(video.frameLabels[i]);
       }
       labels += "]";
-      html += "<figure class=\"wide\"><video id=\"" + id + "\" controls loop muted playsinline preload=\"auto\" data-fps=\"" +
+      html += "<figure class=\"wide\"><video id=\"" + id +
+              "\" controls loop muted playsinline preload=\"auto\" data-fps=\"" +
               std::to_string(video.framesPerSecond) + "\" data-labels=\"" + htmlEscaped(labels) +
               "\" src=\"data:video/mp4;base64," + base64(video.mp4) +
               "\"></video>\n<figcaption>The pullout: grains coloured by v<sub>y</sub> / v<sub>plate</sub>, "
               "force chains as lines. <span class=\"readout\" id=\"" +
               id + "-readout\"></span></figcaption></figure>\n";
     }
-    for (const ReportImage& image : section.images)
-      html += "<figure><img alt=\"" + htmlEscaped(image.caption) + "\" src=\"data:image/png;base64," +
-              base64(image.png) + "\">\n<figcaption>" + htmlEscaped(image.caption) +
-              "</figcaption></figure>\n";
+    appendImages(html, section, false);
     html += "</section>\n";
   }
   html += "<footer>Written by " + htmlEscaped(provenance) + ".</footer>\n</body>\n</html>\n";

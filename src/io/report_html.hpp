@@ -23,7 +23,8 @@ struct ReportTable {
 
 struct ReportImage {
   std::string caption;
-  std::string png;  ///< the PNG file's bytes
+  std::string png;            ///< the PNG file's bytes
+  bool beforeVideos = false;  ///< shown before the section's videos (e.g. the force curve)
 };
 
 /// The pullout animated: an H.264 MP4 and, per frame, its readout line.
@@ -42,7 +43,8 @@ struct ReportSection {
 };
 
 /// The page of `sections`, titled `title`, with `provenance` (polydem's version and commit)
-/// in its footer.
+/// in its footer. A section shows its notes, tables, the images marked beforeVideos, its
+/// videos, then its other images, each group in its order.
 std::string reportHtml(const std::string& title, const std::vector<ReportSection>& sections,
                        const std::string& provenance);
 

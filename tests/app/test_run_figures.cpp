@@ -1,6 +1,7 @@
 // The run's figures as the command line composes them (apps/polydem/run_figures.cpp):
 // the box-location picture outlines exactly the sampling boxes of PulloutMeasurements,
-// and the roses of a run share one scale, the largest force of any box at any step.
+// the roses of a run share one scale, the largest force of any box at any step, every
+// figure of the boxes draws a box in its one colour, and the orientation phi is unwrapped.
 #include "run_figures.hpp"
 
 #include "geometry/convex_polygon.hpp"
@@ -32,6 +33,89 @@ RunConfig smallConfig() {
   return config;
 }
 
+bool sameColour(Rgb a, Rgb b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+
+TEST(BoxColours, EveryBoxOfTheDefinitionHasItsOwnColour) {
+  const auto boxes = PulloutMeasurements(smallConfig(), {}).boxes(Vec2{0.0, 0.0}, Vec2{0.1, 0.01});
+  ASSERT_EQ(boxes.size(), kBoxColours.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    EXPECT_EQ(kBoxColours[i].box, boxes[i].first);
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_FALSE(sameColour(kBoxColours[i].colour, kBoxColours[j].colour)) << i << " " << j;
+    EXPECT_FALSE(sameColour(kBoxColours[i].colour, kUnknownBoxColour)) << i;
+  }
+  EXPECT_TRUE(sameColour(boxColour("2"), kBoxColours[1].colour));
+  EXPECT_TRUE(sameColour(boxColour("not a box"), kUnknownBoxColour));
+}
+
+/// boxes.csv's series of every box of the definition, in an order other than theirs (so
+/// that a colour by position would show), with a few rows of made-up values.
+std::vector<BoxSeries> everyBoxSeries() {
+  std::vector<BoxSeries> series;
+  for (const char* name : {"b", "3", "c", "1", "2"}) {
+    BoxSeries s;
+    s.box = name;
+    s.dh = {0.0, 0.001, 0.002};
+    s.coordinationNumber = {3.0, 3.5, 4.0};
+    s.grains = {30, 30, 30};
+    s.effectiveFriction = {0.2, 0.4, 0.5};
+    s.downflow = {0.0, 0.01, 0.02};
+    s.contacts = {40, 40, 40};
+    s.phiDeg = {10.0, 175.0, 5.0};
+    s.elongation = {1.5, 2.4e5, 3.0};
+    s.majorAxis = {10.0, 20.0, 30.0};
+    series.push_back(std::move(s));
+  }
+  return series;
+}
+
+/// Each curve of `plot` is in the colour of the box its legend names ("box 1").
+void expectBoxColours(const LinePlot& plot, std::size_t curves) {
+  EXPECT_EQ(plot.series.size(), curves) << plot.title;
+  for (const Series& s : plot.series) {
+    ASSERT_TRUE(s.name.starts_with("box ")) << s.name;
+    ASSERT_TRUE(s.colour.has_value()) << plot.title << ": " << s.name;
+    EXPECT_TRUE(sameColour(*s.colour, boxColour(s.name.substr(4)))) << plot.title << ": " << s.name;
+  }
+}
+
+TEST(BoxColours, EveryFigureOfTheBoxesDrawsEachBoxInItsColour) {
+  const std::vector<BoxSeries> series = everyBoxSeries();
+  expectBoxColours(coordinationPlot(series), 5);
+  expectBoxColours(frictionPlot(series), 5);
+  expectBoxColours(downflowPlot(series), 4);  // not box c
+  for (const LinePlot& panel : directionEvolutionPanels(series)) expectBoxColours(panel, 5);
+}
+
+TEST(DirectionEvolution, OrientationIsUnwrappedByHalfTurnsAndCentredOnItsMedian) {
+  const double nan = std::nan("");
+  auto expectSeries = [](const std::vector<double>& got, const std::vector<double>& expected) {
+    ASSERT_EQ(got.size(), expected.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      if (std::isnan(expected[i]))
+        EXPECT_TRUE(std::isnan(got[i])) << i;
+      else
+        EXPECT_NEAR(got[i], expected[i], 1e-12) << i;
+    }
+  };
+  // Through 180/0 and back, across a gap: one curve; its median (182) moved into [0, 180).
+  expectSeries(unwrappedOrientationDeg({170.0, 178.0, 3.0, 10.0, nan, 175.0, 2.0}),
+               {-10.0, -2.0, 3.0, 10.0, nan, -5.0, 2.0});
+  // Through 0 downwards: the median (2) is already in [0, 180).
+  expectSeries(unwrappedOrientationDeg({5.0, 2.0, 179.0, 176.0}), {5.0, 2.0, -1.0, -4.0});
+  // Steps below 90 degrees are turns of the axis, not wraps.
+  expectSeries(unwrappedOrientationDeg({10.0, 50.0, 90.0, 130.0, 170.0}), {10.0, 50.0, 90.0, 130.0, 170.0});
+  expectSeries(unwrappedOrientationDeg({nan, nan}), {nan, nan});
+  EXPECT_TRUE(unwrappedOrientationDeg({}).empty());
+
+  const std::vector<LinePlot> panels = directionEvolutionPanels(everyBoxSeries());
+  ASSERT_EQ(panels.size(), 3u);
+  expectSeries(panels[0].series[0].y, {10.0, -5.0, 5.0});  // 175 is -5 beside 10 and 5
+  EXPECT_FALSE(panels[0].yRange.has_value());              // an unwrapped box may leave [0, 180]
+  EXPECT_TRUE(panels[1].yLog);                             // e spans decades
+  EXPECT_FALSE(panels[2].yLog);
+}
+
 TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
   const RunConfig config = smallConfig();
   WorldSettings settings;
@@ -51,6 +135,7 @@ TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
     const auto& [name, box] = boxes[i];
     const Outline& o = picture.outlines[i];
     EXPECT_EQ(o.label, name);
+    EXPECT_TRUE(sameColour(o.colour, boxColour(name))) << name;
     ASSERT_EQ(o.corners.size(), 4u);
     for (const Vec2& c : o.corners) {
       EXPECT_TRUE(c.x == box.xMin || c.x == box.xMax) << name;
@@ -173,6 +258,11 @@ TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
   EXPECT_TRUE(grids[0].panels[1].vectors.empty());
   EXPECT_EQ(grids[0].panels[1].emptyNote, "not reached");
   EXPECT_EQ(grids[4].panels[0].emptyNote, "no contacts in the box");  // b at step 0
+  // Each box's points in its colour, in every panel.
+  const auto boxes = PulloutMeasurements(config, {}).boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0});
+  for (std::size_t i = 0; i < grids.size(); ++i)
+    for (const RosePlot& rose : grids[i].panels)
+      EXPECT_TRUE(sameColour(rose.colour, boxColour(boxes[i].first))) << boxes[i].first;
 
   drawRoseFigures(config, dir_, dir_ / "figures");
   for (const char* name : {"1", "2", "3", "c", "b"}) {

@@ -24,6 +24,35 @@ check "Chromium: every image ($figures figures) and the video decode (got $resul
 check "the page has the results table" grep -q "peak force F" $D/report.html
 check "the page has the frame readout" grep -q 'id="video0-readout"' $D/report.html
 
+note "the figures in reading order, with captions that say what they show"
+grep -o '<figcaption>[^<]*' $D/report.html | sed 's/<figcaption>//' >"$WORK/captions"
+# caption_at PREFIX: the place (line) of the first caption starting with PREFIX, 0 if none.
+caption_at() {
+  local at
+  at=$(awk -v prefix="$1" 'index($0, prefix) == 1 { print NR; exit }' "$WORK/captions")
+  echo "${at:-0}"
+}
+# in_order PREFIX...: each caption is there and comes after the one before it.
+in_order() {
+  local last=0 at
+  for prefix in "$@"; do
+    at=$(caption_at "$prefix")
+    [[ $at -gt $last ]] || { echo "caption '$prefix' at $at, not after $last" >&2; return 1; }
+    last=$at
+  done
+}
+check "the force-displacement curve comes first, captioned" \
+  test "$(caption_at 'Force on the plate against its displacement Δh')" -eq 1
+check "then the animation, the plate's curves, the fields by step, the boxes' figures" in_order \
+  'Force on the plate' 'The pullout' 'Cone side angle' 'Force-weighted distance' 'Porosity of the bed at step I' \
+  'Vertical velocity v_y / v_plate of the grains at step I' 'Vertical velocity and force chains at every step' \
+  'Rotation of each grain since the pull started, at step I' "The sampling boxes at the pull's start" \
+  'Coordination number Z' 'Effective friction' 'Down-flow' 'The force ellipse of each box' \
+  'Normal contact forces F_N n in box 1' 'Normal contact forces F_N n in box b'
+check "every figure has a caption ($figures figures, the animation)" \
+  test "$(wc -l <"$WORK/captions")" -eq $((figures + 1))
+check "no caption is a file name" bash -c "! grep -q '\.png' '$WORK/captions'"
+
 note "the screenshot's layout"
 result=$(browser_check $D/report.html "$WORK/shot.png" 1200x1800)
 check "Chromium: the screenshot is taken once the page's check passed (got $result)" \

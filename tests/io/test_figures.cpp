@@ -574,6 +574,49 @@ TEST_F(FiguresTest, StackedPanelsWithMarksGuidesAndAFixedRange) {
   EXPECT_THROW(plotPanels({}, kSingleColumnPt, 300, dir_ / "none.png"), FigureError);
 }
 
+/// Columns of `image` with a pixel of `colour` (within a small tolerance) in its upper half.
+int columnsInUpperHalf(const Image& image, Rgb colour) {
+  const Pixel wanted{static_cast<int>(std::round(colour.r * 255.0)),
+                     static_cast<int>(std::round(colour.g * 255.0)),
+                     static_cast<int>(std::round(colour.b * 255.0))};
+  int columns = 0;
+  for (int x = 0; x < image.width(); ++x) {
+    bool found = false;
+    for (int y = 0; y < image.height() / 2 && !found; ++y) found = !differs(image.at(x, y), wanted);
+    columns += found ? 1 : 0;
+  }
+  return columns;
+}
+
+TEST_F(FiguresTest, LogAxisSpreadsTheDecadesEvenlyAndLeavesOutWhatHasNoLogarithm) {
+  // y = 10^x over four decades: on a log axis a straight line from the bottom to the top
+  // of the axes, half of it in the upper half; on a linear axis the curve hugs the bottom
+  // until the last decade rises steeply.
+  const Rgb colour{0.8, 0.1, 0.1};
+  LinePlot plot{"e",
+                "x",
+                "e (-)",
+                {{"e", {0.0, 1.0, 2.0, 3.0, 4.0}, {1.0, 10.0, 100.0, 1e3, 1e4}, LineStyle::Line, colour}},
+                {}};
+  const fs::path linearPng = dir_ / "linear.png";
+  plotLines(plot, linearPng);
+  plot.yLog = true;
+  // A zero and a negative value have no logarithm: left out, not an error.
+  plot.series[0].x.insert(plot.series[0].x.end(), {5.0, 6.0});
+  plot.series[0].y.insert(plot.series[0].y.end(), {0.0, -1.0});
+  const fs::path logPng = dir_ / "log.png";
+  plotLines(plot, logPng);
+  expectThreeFormats(logPng, kSingleColumnPt, plot.heightPt);
+  const Image logImage(logPng);
+  const Image linearImage(linearPng);
+  ASSERT_TRUE(logImage.ok());
+  ASSERT_TRUE(linearImage.ok());
+  const int logColumns = columnsInUpperHalf(logImage, colour);
+  const int linearColumns = columnsInUpperHalf(linearImage, colour);
+  EXPECT_GT(logColumns, 2 * linearColumns) << logColumns << " " << linearColumns;
+  EXPECT_GT(linearColumns, 0);
+}
+
 TEST_F(FiguresTest, OutlinesAreDrawnWhereTheirCornersAre) {
   GrainPicture picture;
   picture.polygons = {square({0.5, 0.5}, 0.4)};

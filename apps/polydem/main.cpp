@@ -83,7 +83,7 @@ std::string plateWidthHelp() {
 
 int main(int argc, char** argv) {
   using namespace polydem::app;
-  using polydem::kExitFailure, polydem::kExitUserError;
+  using polydem::kExitUserError;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
   app.set_version_flag("--version", polydem::polydemProvenance(),
                        "print the version and the commit polydem was built from");

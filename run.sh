@@ -12,7 +12,7 @@ if [ $# -eq 0 ]; then
   cat >&2 <<'MESSAGE'
 polydem: running the default job: 480 grains, the paper's physics with the geometry
 scaled by 1/5 (a smoke test of the whole pipeline, too small for the paper's phases),
-a few minutes on 2 cores. Results go to out/default (figures in out/default/figures,
+about 1.5 minutes on 2 cores. Results go to out/default (figures in out/default/figures,
 the page out/default/report.html). `./run.sh presets` lists the presets; `./run.sh run
 --preset half` is the smallest bed that shows the paper's phases.
 MESSAGE

@@ -527,12 +527,13 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                     const RunConfig& config, const std::filesystem::path& boxesCsv,
                     const std::filesystem::path& fields, const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
-  std::vector<double> dh, force, alpha, alphaEdge, dForce;
+  std::vector<double> dh, force, alpha, alphaEdge, alphaPlate, dForce;
   for (const PulloutRecord& r : records) {
     dh.push_back(r.dh);
     force.push_back(r.forceY);
     alpha.push_back(r.alphaDeg);
     alphaEdge.push_back(r.alphaEdgeDeg);
+    alphaPlate.push_back(r.alphaPlateDeg);
     dForce.push_back(r.dForce);
   }
   drawForceDisplacement(dh, force, report, figures / "force_displacement.png",
@@ -543,7 +544,8 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                      "Δh (mm)",
                      "α (°)",
                      {{"α (mean corners)", dhMm, alpha, LineStyle::Markers, std::nullopt},
-                      {"α_{edge} (outermost corners)", dhMm, alphaEdge, LineStyle::Markers, std::nullopt}},
+                      {"α_{edge} (outermost corners)", dhMm, alphaEdge, LineStyle::Markers, std::nullopt},
+                      {"α_{plate} (plate corner to top mean)", dhMm, alphaPlate, LineStyle::Markers, std::nullopt}},
                      {}};
   plotLines(alphaPlot, figures / "alpha.png");
   LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre",

@@ -23,7 +23,7 @@ RunConfig paper() {
 /// The paper's grains, contact law and plate speed with the geometry halved: box 0.48 m,
 /// plate 0.2 x 0.01 m (20 grain diameters), the grain counts by 1/4 so that the plate
 /// sits at about half the paper's depth, and 10 s of pull (dh = 0.1 m, the paper's
-/// 0.2 m halved). About 1.5e10 particle-steps: under an hour on two cores. The smallest
+/// 0.2 m halved). About 1.2e10 particle-steps of pull: about 40 minutes on two cores. The smallest
 /// bed on which the paper's three phases and its sampling boxes (>= 20 grains) appear.
 RunConfig half() {
   RunConfig c;
@@ -94,17 +94,21 @@ RunConfig tiny() {
 
 std::vector<PresetInfo> presets() {
   return {
-      {"tiny", "240 grains, soft contacts (Y = 1e8 N/m), 5 mm of pull: seconds, for tests and checks"},
+      {"tiny",
+       "240 grains, soft contacts (Y = 1e8 N/m), 5 mm of pull: 15 seconds, for tests and checks; none of the "
+       "paper's physics"},
       {"default",
        "smoke test: 480 grains, the paper's physics with the geometry scaled by 1/5, too small for its "
-       "phases: under 5 minutes on 2 cores"},
+       "phases (sampling boxes of 0-12 grains): about 1.5 minutes on 2 cores"},
       {"half",
-       "the paper's physics with the geometry halved: ~3000 grains, plate 0.2 m at ~0.37 m depth, 10 s at "
-       "0.01 m/s; its three phases in under an hour on 2 cores"},
+       "the paper's physics with the geometry halved: ~3000 grains, box 0.48 m, plate 0.2 x 0.01 m at ~0.37 "
+       "m "
+       "depth, 10 s at 0.01 m/s; steps I-V, the fit range and the alpha_stable threshold scale with the "
+       "plate (x 0.5), the sampling boxes are 0.06 m; the grains keep their size, so the plate is 20 grain "
+       "diameters, not 40: its three phases in about 40 minutes on 2 cores"},
       {"paper",
        "the paper's setup: ~12000 grains (3250 + 8900), 0.96 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at "
-       "0.01 "
-       "m/s"},
+       "0.01 m/s: about 3.1 hours on 2 cores"},
   };
 }
 

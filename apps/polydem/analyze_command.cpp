@@ -1,5 +1,6 @@
-// `polydem analyze`: the force-curve analysis, on a run directory or on a measured
-// force-displacement record (a load cell's), by the same code.
+// `polydem analyze`: the force-curve analysis, on a run directory (a pullout's, or a
+// scene's with body records) or on a measured force-displacement record (a load cell's),
+// by the same code.
 #include "commands.hpp"
 #include "run_figures.hpp"
 
@@ -9,10 +10,12 @@
 #include "io/pullout_measurements.hpp"
 #include "io/scene_toml.hpp"
 #include "run/pullout_job.hpp"
+#include "run/scene_job.hpp"
 #include "world/byte_stream.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 
 #include <cstdio>
@@ -20,6 +23,14 @@
 namespace polydem::app {
 
 namespace {
+
+/// A run whose body records analyze reads, a pullout's or a scene's: its state at the
+/// newest checkpoint, the recorded body and the settings its records were measured with.
+struct RecordedRun {
+  const ScenarioRun& run;
+  std::uint32_t body;  ///< tag of the recorded driven body (the pullout's plate)
+  const RunConfig& settings;
+};
 
 /// Every snapshot world state in snapshots/, read and checked before anything is
 /// written: a damaged one refuses the whole analysis (FileError naming it), so that
@@ -82,14 +93,15 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
 
 /// Cone angle, boxes and the step fields again from the world states in snapshots/,
 /// into reanalysis/ (the run's own fields/ and boxes.csv were measured at the exact
-/// record times and stay as they are). Snapshots before the pull are skipped. Times
-/// and dh are those of each state, on the pull's clock; rotations are measured from
-/// the grains' angles at the start of the pull, which the checkpoint holds.
-std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
-                               const std::vector<std::filesystem::path>& states,
+/// record times and stay as they are). Snapshots before the pull (the records' start)
+/// are skipped. Times and dh are those of each state, on the pull's clock; rotations are
+/// measured from the grains' angles at the start of the pull, which the checkpoint holds.
+std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<std::filesystem::path>& states,
                                const std::filesystem::path& out) {
-  const std::uint32_t plate = run.plateTag();
-  const double plateStartY = run.plateStartHeight();
+  const RunConfig& config = recorded.settings;
+  const ScenarioRun& run = recorded.run;
+  const std::uint32_t plate = recorded.body;
+  const double plateStartY = run.recordStartHeight();
   std::filesystem::create_directories(out);
   PulloutMeasurements measurements(config, out / "fields");
   measurements.setRotationReference(&run.rotationReference());
@@ -115,11 +127,11 @@ std::size_t reanalyseSnapshots(const RunConfig& config, const Pullout& run,
     const std::vector<std::uint32_t> tags = world->tags();
     if (std::find(tags.begin(), tags.end(), plate) == tags.end()) continue;  // before the plate was laid
     const BodyState p = world->body(plate);
-    if (p.motion != Motion::Driven) continue;               // not this run's plate
-    if (!(world->time() >= run.pullStartTime())) continue;  // deposition or relaxation
+    if (p.motion != Motion::Driven) continue;                 // not this run's plate
+    if (!(world->time() >= run.recordStartTime())) continue;  // deposition or relaxation
     PulloutRecord record;
     record.dh = p.position.y - plateStartY;
-    record.time = world->time() - run.pullStartTime();
+    record.time = world->time() - run.recordStartTime();
     measurements.measure(*world, plate, record);
     char line[96];
     std::snprintf(line, sizeof(line), "%.9g,%.9g,", record.time, record.dh);
@@ -153,14 +165,77 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
                report.fit.points < 3 ? " (no errors with fewer than 3)" : "");
 }
 
+/// The force curve's phases and fit into summary.json (by `writeSummary`, given the
+/// report), figures/ from the records and reanalysis/ from `states`: the analysis of a
+/// run's body records, the same for a pullout and a scene. Everything is read and checked
+/// before: this writes.
+int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
+                       const std::vector<std::filesystem::path>& states,
+                       const std::function<void(const ForceCurveReport&)>& writeSummary) {
+  const RunConfig& config = recorded.settings;
+  const std::vector<PulloutRecord>& records = recorded.run.records();
+  const ForceCurveReport report =
+      analyseRecords(records, config.plate.width, config.analysis.smoothingWindowFraction);
+  warnAboutFewFitPoints(report);
+  writeSummary(report);
+  drawRunFigures(records, report, config, dir.root() / "boxes.csv", dir.root() / "fields",
+                 dir.root() / "figures");
+  // run.log has these from the run itself; here they go to the terminal only.
+  for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
+    std::fprintf(stderr, "polydem analyze: %s\n", line.c_str());
+  const std::filesystem::path out = dir.root() / "reanalysis";
+  const std::size_t removed = removeOldStepOutputs(out);
+  const std::size_t used = reanalyseSnapshots(recorded, states, out);
+  drawRoseFigures(config, out / "fields", out / "figures");
+  dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
+          " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
+          " step files of an earlier analysis removed)");
+  if (config.output.report) writeReportOrWarn(dir.root());
+  std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
+  std::printf("%s\n", forceCurveJson(report, 0).c_str());
+  return kExitOk;
+}
+
+/// `polydem analyze DIR` of a scene's run: its body records as a pullout's are, with the
+/// settings they were measured with (bodyRecordSettings); `overrides` change [analysis].
+int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vector<std::string>& overrides) {
+  const std::string path = dir.configPath().string();
+  for (const std::string& assignment : overrides)
+    if (!assignment.starts_with("analysis."))
+      throw ConfigError("analyze --set " + assignment + ": only analysis.* keys can change after the run");
+  const SceneConfig config = loadSceneFile(path, overrides);
+  if (!config.protocol.bodyRecords)
+    throw ConfigError(directory +
+                      " is a scene's run without body records: analyze reads the force on a recorded driven "
+                      "body (pullout.csv), which a scene makes with a [[record]] of kind \"body\" "
+                      "(docs/scenes.md)");
+  // Everything read and checked first: a damaged file changes nothing.
+  const LoadedScene loaded = loadNewestScene(dir, config, 1);
+  const Scene& scene = loaded.scene;
+  if (scene.records().size() < 2)
+    throw FileError(directory + ": the body records have not started; nothing to analyse");
+  const std::vector<std::filesystem::path> states = checkedSnapshotStates(dir);
+  // The changed analysis settings go into run.toml, as for a pullout.
+  if (const std::string configAfter = writeScene(config);
+      !overrides.empty() && configAfter != readConfigText(path)) {
+    dir.writeConfig(configAfter);
+    for (const std::string& assignment : overrides)
+      dir.log("polydem analyze --set " + assignment + ": run.toml updated");
+  }
+  const RunConfig settings = bodyRecordSettings(config);
+  const std::uint32_t body = scene.drivenTags()[config.protocol.bodyRecords->driven];
+  return analyseRecordedRun(
+      dir, {scene.scenarioRun(), body, settings}, states, [&](const ForceCurveReport& report) {
+        writeSceneSummary(dir.root(), scene, 1, scene.wallSeconds(), scene.done(), &report);
+      });
+}
+
 }  // namespace
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
   if (isSceneText(readConfigText(dir.configPath().string()), dir.configPath().string()))
-    throw ConfigError(directory +
-                      " is a scene's run ([scene] in its run.toml): analyze reads a pullout's run; a scene's "
-                      "pullout.csv and boxes.csv (its body records) are written as the run goes");
+    return analyzeScene(dir, directory, overrides);
   RunConfig config = loadResolvedConfigFile(dir.configPath().string());
   const std::string configBefore = writeConfig(config);
   for (const std::string& assignment : overrides) {
@@ -182,26 +257,10 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
     for (const std::string& assignment : overrides)
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
-  const ForceCurveReport report =
-      analyseRecords(run.records(), config.plate.width, config.analysis.smoothingWindowFraction);
-  warnAboutFewFitPoints(report);
-  dir.writeSummary(pulloutSummary(run, config, 1), run.records(), &report);
-  drawRunFigures(run.records(), report, config, dir.root() / "boxes.csv", dir.root() / "fields",
-                 dir.root() / "figures");
-  // run.log has these from the run itself; here they go to the terminal only.
-  for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
-    std::fprintf(stderr, "polydem analyze: %s\n", line.c_str());
-  const std::filesystem::path out = dir.root() / "reanalysis";
-  const std::size_t removed = removeOldStepOutputs(out);
-  const std::size_t used = reanalyseSnapshots(config, run, states, out);
-  drawRoseFigures(config, out / "fields", out / "figures");
-  dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
-          " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
-          " step files of an earlier analysis removed)");
-  if (config.output.report) writeReportOrWarn(dir.root());
-  std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
-  std::printf("%s\n", forceCurveJson(report, 0).c_str());
-  return kExitOk;
+  return analyseRecordedRun(dir, {run.scenarioRun(), run.plateTag(), config}, states,
+                            [&](const ForceCurveReport& report) {
+                              dir.writeSummary(pulloutSummary(run, config, 1), run.records(), &report);
+                            });
 }
 
 DhRange parseFitRange(const std::string& text) {

@@ -6,6 +6,7 @@
 #include <polydem/error.hpp>
 
 #include "io/run_directory.hpp"
+#include "run/record_tables.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/pullout_config.hpp"
 
@@ -38,6 +39,11 @@ struct ResumeArguments {
   int threads = 0;                     ///< 0: all cores
   std::vector<std::string> overrides;  ///< --set key=value: time.*, contact.*, health.*, output.*, analysis.*
 };
+
+/// The figures of a run's body records (run_figures.hpp), a pullout's or a scene's: the
+/// step pictures as the fields are measured, the force curve and the boxes' series at the
+/// end, and report.html when the settings ask for it.
+PulloutFigures pulloutFigures();
 
 int runCommand(const RunArguments& args);
 /// Continues a run from its newest checkpoint, after applying `overrides` to run.toml.

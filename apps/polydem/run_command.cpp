@@ -1,6 +1,6 @@
 // `polydem run` and `polydem resume` of a pullout: the configuration resolved and
 // checked, then the run driven by the runner (run/runner.hpp) as a PulloutJob, with its
-// figures composed here. Scenes: scene_command.cpp.
+// figures composed here (a scene's body records get the same). Scenes: scene_command.cpp.
 #include "commands.hpp"
 #include "progress.hpp"
 #include "run_figures.hpp"
@@ -22,9 +22,7 @@
 #include <cstdio>
 
 namespace polydem::app {
-namespace {
 
-/// The figures of a pullout run (run_figures.hpp).
 PulloutFigures pulloutFigures() {
   PulloutFigures figures;
   figures.step = drawStepFigures;
@@ -37,8 +35,6 @@ PulloutFigures pulloutFigures() {
   };
   return figures;
 }
-
-}  // namespace
 
 int defaultThreads() { return hardwareThreads(); }
 

@@ -1,7 +1,7 @@
 // `polydem run SCENE.toml` and `polydem resume DIR` of a scene: the scene file read and
 // checked, then the scene driven by the runner (run/runner.hpp) as a SceneJob, in the
 // same run directory layout, with the same stop, resume, damaged-checkpoint and --set
-// behaviour as the pullout.
+// behaviour as the pullout, and the pullout's figures of its body records (pulloutFigures).
 #include "commands.hpp"
 #include "progress.hpp"
 
@@ -42,7 +42,7 @@ int runSceneCommand(const RunArguments& args) {
   RunDirectory dir = RunDirectory::create(out, args.force);
   std::string origin = args.configFile;
   for (const std::string& o : args.overrides) origin += " --set " + o;
-  std::unique_ptr<SceneJob> job = SceneJob::start(config, dir, threads, origin);
+  std::unique_ptr<SceneJob> job = SceneJob::start(config, dir, threads, origin, pulloutFigures());
   ConsoleDisplay console;
   return runExperiment(*job, dir, console.display());
 }
@@ -69,7 +69,7 @@ int resumeSceneCommand(RunDirectory& dir, const ResumeArguments& args) {
   }
   const int threads = args.threads > 0 ? args.threads : defaultThreads();
   std::filesystem::path checkpoint;
-  std::unique_ptr<SceneJob> job = SceneJob::resume(config, dir, threads, &checkpoint);
+  std::unique_ptr<SceneJob> job = SceneJob::resume(config, dir, threads, &checkpoint, pulloutFigures());
   // Everything is read and checked: from here on the run directory may change.
   if (!args.overrides.empty()) {
     dir.writeConfig(writeScene(config));

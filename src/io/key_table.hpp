@@ -371,11 +371,19 @@ class KeyTable {
 
   /// "leaf = value" lines, a comment with the help and unit at column 44, of every key
   /// whose name starts with `prefix` (the leaf is the name after it).
-  std::string write(const Config& c, const std::string& prefix = "") const {
+  std::string write(const Config& c, const std::string& prefix = "") const { return write(c, prefix, {}); }
+  /// As write(), but each key named in `given` (leaf, TOML text) with that text as its
+  /// value: a scene's reference by name where the field holds a position.
+  std::string write(const Config& c, const std::string& prefix,
+                    const std::vector<std::pair<std::string, std::string>>& given) const {
     std::string out;
     for (const Key<Config>& k : keys_) {
       if (k.name.rfind(prefix, 0) != 0) continue;
-      out += commented(k.name.substr(prefix.size()) + " = " + k.write(c), k) + "\n";
+      const std::string leaf = k.name.substr(prefix.size());
+      std::string value = k.write(c);
+      for (const auto& [name, text] : given)
+        if (name == leaf) value = text;
+      out += commented(leaf + " = " + value, k) + "\n";
     }
     return out;
   }

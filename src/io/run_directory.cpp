@@ -232,9 +232,6 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
 
 void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records,
                                 const ForceCurveReport* report) const {
-  const PulloutRecord* peak = nullptr;
-  for (const PulloutRecord& r : records)
-    if (peak == nullptr || r.forceY > peak->forceY) peak = &r;
   std::ostringstream json;
   json.precision(10);
   json << "{\n";
@@ -261,6 +258,18 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
     json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove
          << "],\n";
   }
+  json << recordResultsJson(records, s.plateWidth, report);
+  json << "\n}\n";
+  writeFileAtomically(root_ / "summary.json", json.str());
+}
+
+std::string recordResultsJson(const std::vector<PulloutRecord>& records, double plateWidth,
+                              const ForceCurveReport* report) {
+  const PulloutRecord* peak = nullptr;
+  for (const PulloutRecord& r : records)
+    if (peak == nullptr || r.forceY > peak->forceY) peak = &r;
+  std::ostringstream json;
+  json.precision(10);
   {
     std::vector<double> dh, alpha, alphaEdge;
     for (const PulloutRecord& r : records) {
@@ -268,7 +277,7 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
       alpha.push_back(r.alphaDeg);
       alphaEdge.push_back(r.alphaEdgeDeg);
     }
-    const double from = alphaStableFromDh(s.plateWidth);
+    const double from = alphaStableFromDh(plateWidth);
     const StableAngle stable = stableAngle(dh, alpha, from);
     const StableAngle stableEdge = stableAngle(dh, alphaEdge, from);
     json << "  \"alpha_stable_from_dh_m\": " << jsonNumber(from) << ",\n";
@@ -285,8 +294,7 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
     json << "  \"peak_dh_m\": null";
   }
   if (report != nullptr) json << ",\n  \"force_curve\": " << forceCurveJson(*report, 2);
-  json << "\n}\n";
-  writeFileAtomically(root_ / "summary.json", json.str());
+  return json.str();
 }
 
 void RunDirectory::log(const std::string& line) {

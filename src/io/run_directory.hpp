@@ -142,6 +142,13 @@ class RunDirectory {
 /// The report as a JSON object (no trailing newline), `indent` spaces deep.
 std::string forceCurveJson(const ForceCurveReport& report, int indent);
 
+/// What summary.json says of a run's body records, as its lines (two spaces deep, no
+/// trailing comma or newline): alpha where it is stable (from alphaStableFromDh), the
+/// peak force and its dh (null without records), and with `report` the force curve's
+/// phases and fit. The pullout's summary and a scene's with body records alike.
+std::string recordResultsJson(const std::vector<PulloutRecord>& records, double plateWidth,
+                              const ForceCurveReport* report);
+
 /// Phases and fit of a run's records: fit over the paper's [0.08, 0.2] m scaled by
 /// the plate width.
 ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth,

@@ -2,6 +2,7 @@
 
 #include "io/files.hpp"
 #include "io/json_text.hpp"
+#include "io/run_directory.hpp"
 #include "version/version.hpp"
 
 #include <algorithm>
@@ -161,7 +162,7 @@ void SceneOutputs::writeBodies(const Scene& scene) const {
 }
 
 void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, double wallSeconds,
-                       bool finished) {
+                       bool finished, const ForceCurveReport* report) {
   const EnergyBalance e = scene.world().energyBalance();
   // The scale of the balance: all the energy that went through the scene.
   const double scale = std::max({std::abs(e.initial), std::abs(e.workGravity), std::abs(e.workDriven),
@@ -192,8 +193,12 @@ void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, do
   json << "    \"elastic_unreturned\": " << jsonNumber(e.elasticUnreturned) << ",\n";
   json << "    \"balance\": " << jsonNumber(e.balance()) << ",\n";
   json << "    \"balance_relative\": " << jsonNumber(scale > 0.0 ? e.balance() / scale : 0.0) << "\n";
-  json << "  }\n";
-  json << "}\n";
+  json << "  }";
+  // A scene that records a driven body: what the pullout's summary says of its records.
+  if (scene.config().protocol.bodyRecords)
+    json << ",\n  \"records\": " << scene.records().size() << ",\n"
+         << recordResultsJson(scene.records(), bodyRecordSettings(scene.config()).plate.width, report);
+  json << "\n}\n";
   writeFileAtomically(root / "summary.json", json.str());
 }
 

@@ -9,7 +9,8 @@
 //   driven.csv        time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s,force_x_N,force_y_N,
 //                     torque_N_m   (the force and torque the other bodies exert on each driven body)
 //   bodies.csv        tag,kind,material,mass_kg,moment_of_inertia_kg_m2,area_m2,source
-//   summary.json      what ran, for how long, and the final energy balance
+//   summary.json      what ran, for how long, and the final energy balance (and with body
+//                     records the force curve's results, as the pullout's summary has them)
 //
 // Each table has its own interval in steps of scene time, and every table also gets the
 // last step. Rows are appended and flushed as they come; a checkpoint records the files'
@@ -18,6 +19,7 @@
 // stopped. Numbers are written with 12 significant digits (energies with 15).
 #pragma once
 
+#include "analysis/force_curve.hpp"
 #include "scenario/scene.hpp"
 
 #include <cstdint>
@@ -52,9 +54,10 @@ class SceneOutputs {
   long lastStep_ = -1;
 };
 
-/// summary.json of a scene run.
+/// summary.json of a scene run; a scene with body records also gets what the pullout's
+/// summary says of them (recordResultsJson), with `report` its force curve's phases and fit.
 void writeSceneSummary(const std::filesystem::path& root, const Scene& scene, int threads, double wallSeconds,
-                       bool finished);
+                       bool finished, const ForceCurveReport* report = nullptr);
 
 inline constexpr const char* kTrajectoriesHeader = "time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s";
 inline constexpr const char* kContactsHeader =

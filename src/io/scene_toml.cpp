@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -116,8 +117,8 @@ const KeyTable<DepositStage>& depositStageKeys() {
     k.add(required(makeKey("right", &D::right, "m", "")));
     k.add(makeKey("bottom", &D::bottom, "m", "lower edge of the first row, unless on_top_of"));
     k.add(makeKey("on_top_of", &D::onTopOfDriven, "",
-                  "index of a driven body ([[driven]], then those placed): the rows start 'gap' above it; -1 "
-                  "= from 'bottom'",
+                  "a driven body by name, or by index ([[driven]], then those placed): the rows start 'gap' "
+                  "above it; -1 = from 'bottom'",
                   {-1, 1e6}));
     k.add(makeKey("gap", &D::gap, "m", "clearance between the loose grains", kPositive));
     k.add(makeChoiceKey<D>(
@@ -172,8 +173,8 @@ const KeyTable<DriveStage>& driveStageKeys() {
 const KeyTable<BodyRecordSchedule>& bodyRecordKeys() {
   using B = BodyRecordSchedule;
   static const KeyTable<BodyRecordSchedule> keys({
-      required(makeKey("stage", &B::stage, "", "index of the drive [[stage]]", {0, 1e6})),
-      required(makeKey("body", &B::driven, "", "index of the driven body", {0, 1e6})),
+      required(makeKey("stage", &B::stage, "", "the drive [[stage]], by name or index", {0, 1e6})),
+      required(makeKey("body", &B::driven, "", "the driven body, by name or index", {0, 1e6})),
       required(makeKey("interval", &B::interval, "s", "stage time between rows of pullout.csv", kPositive)),
   });
   return keys;
@@ -185,8 +186,8 @@ const KeyTable<BedReportSchedule>& bedRecordKeys() {
       required(makeKey("left", &B::left, "m", "the bed's region")),
       required(makeKey("right", &B::right, "m", "")),
       required(makeKey("column_width", &B::columnWidth, "m", "the surface's columns", kPositive)),
-      required(makeKey("body", &B::driven, "", "index of the buried driven body (placed by level_and_place)",
-                       {0, 1e6})),
+      required(makeKey("body", &B::driven, "",
+                       "the buried driven body (placed by level_and_place), by name or index", {0, 1e6})),
   });
   return keys;
 }
@@ -210,10 +211,10 @@ const std::vector<std::string>& handReadKeys(const std::string& kind) {
       {"grains_from_run", {"run", "file", "state", "window", "offset", "material", "keep_velocities"}},
       {"wall", {"vertices", "rectangle", "segment", "thickness", "material", "source"}},
       {"driven",
-       {"vertices", "corners", "radius", "phase", "rectangle", "position", "angle", "velocity", "omega",
-        "interpolation", "material", "source"}},
-      {"deposit", {"material"}},
-      {"stage", {"kind", "material", "motion"}},
+       {"name", "vertices", "corners", "radius", "phase", "rectangle", "position", "angle", "velocity",
+        "omega", "interpolation", "material", "source"}},
+      {"deposit", {"name", "material"}},
+      {"stage", {"name", "kind", "material", "motion", "body_name"}},
       {"record", {"kind"}},
   };
   for (const auto& [name, keys] : kinds)
@@ -257,6 +258,14 @@ double signedArea(const std::vector<Vec2>& corners) {
   return 0.5 * twice;
 }
 
+/// What a key that refers to an element by name may name: the elements of one kind
+/// ("driven body") by position, each with its name ("" for one that has none or that the
+/// key may not refer to).
+struct Referents {
+  std::string kind;
+  std::vector<std::string> names;
+};
+
 /// Reads the keys of one element of an array of tables ("contact[0]"), checking types
 /// and ranges as the key tables do; finish() refuses the keys that were never asked
 /// for, naming the nearest known one.
@@ -297,17 +306,53 @@ class Reader {
   }
 
   /// Every key of `keys` that the element gives, read into `element` and checked at
-  /// once; a required one that it lacks is an error.
+  /// once; a required one that it lacks is an error. A key of `references` (key, what it
+  /// refers to) holds a position, or a name that stands for the position of its element.
   template <class Element>
-  void read(const KeyTable<Element>& keys, Element& element) {
+  void read(const KeyTable<Element>& keys, Element& element,
+            const std::vector<std::pair<std::string, const Referents*>>& references = {}) {
     for (const Key<Element>& k : keys.keys()) {
       const toml::node* n = node(k.name);
       if (n == nullptr) {
         if (k.required) throw ConfigError(here() + ": " + path_ + " needs the key " + keyName(k.name));
         continue;
       }
-      keys.readKey(element, k, *n, path_ + "." + k.name, source_, true);
+      const Referents* to = nullptr;
+      for (const auto& [key, referents] : references)
+        if (key == k.name) to = referents;
+      if (to != nullptr && n->is_string()) {
+        const toml::value<std::int64_t> resolved(positionOfName(k.name, *n, *to));
+        keys.readKey(element, k, resolved, path_ + "." + k.name, source_, true);
+      } else {
+        keys.readKey(element, k, *n, path_ + "." + k.name, source_, true);
+      }
     }
+  }
+
+  /// A key read by hand that refers to one of `to`: the position given, or the position
+  /// of the element with the name given; nullopt when the element does not give the key.
+  std::optional<std::int64_t> reference(const std::string& key, const Referents& to, Range range) {
+    const toml::node* n = node(key);
+    if (n == nullptr) return std::nullopt;
+    if (n->is_string()) return positionOfName(key, *n, to);
+    return value<std::int64_t>(key, 0, range);
+  }
+
+  /// The position of the element of `to` that the string at `n` names; an error naming the
+  /// names there are when none has it.
+  std::int64_t positionOfName(const std::string& key, const toml::node& n, const Referents& to) const {
+    const std::string name = n.as_string()->get();
+    std::vector<std::string> named;
+    for (std::size_t i = 0; i < to.names.size(); ++i) {
+      if (to.names[i] == name && !name.empty()) return static_cast<std::int64_t>(i);
+      if (!to.names[i].empty()) named.push_back(to.names[i]);
+    }
+    std::string choices;
+    for (const std::string& each : named) choices += (choices.empty() ? "" : ", ") + tomlBasicString(each);
+    throw error(n, "key " + keyName(key) + " = " + tomlBasicString(name) + " is not the name of a " +
+                       to.kind +
+                       (named.empty() ? ": no " + to.kind + " has a name here (refer to it by its index)"
+                                      : "; the names here are " + choices + didYouMean(name, named)));
   }
 
   static std::optional<double> asNumber(const toml::node& n) {
@@ -604,6 +649,24 @@ class SceneParser {
     throw r.keyError(key, "= \"" + name + "\" is not a [[material]] of this scene" + didYouMean(name, names));
   }
 
+  /// The value of `key`, the element's name, "" when it has none; a name that an element
+  /// of the same `kind` was given before is an error naming both.
+  std::string elementName(Reader& r, const std::string& key, const std::string& kind) {
+    if (!r.has(key)) return "";
+    const std::string name = r.string(key, "");
+    if (name.empty()) throw r.keyError(key, "must not be empty");
+    const std::string given = r.keyName(key) + " at " + position(*r.node(key), source_);
+    const auto [earlier, isNew] = namedAt_.emplace(kind + "\n" + name, given);
+    if (!isNew)
+      throw r.keyError(key, "= " + tomlBasicString(name) + " names a second " + kind + ": " +
+                                earlier->second + " has that name already; each " + kind +
+                                " needs a name of its own");
+    return name;
+  }
+
+  /// The driven bodies a key may refer to here: those of [[driven]] and those placed so far.
+  Referents drivenBodies() const { return {"driven body", config_.names.driven}; }
+
   void readContacts(const toml::table& root) {
     const toml::array* list = arrayOfTables(root, "contact", source_);
     if (list == nullptr) return;
@@ -824,6 +887,7 @@ class SceneParser {
       }
       readMotion(r, d.velocity, d.angularVelocity);
       d.material = materialIndex(r);
+      config_.names.driven.push_back(elementName(r, "name", "driven body"));
       r.finish();
       config_.driven.push_back(d);
     }
@@ -842,6 +906,7 @@ class SceneParser {
       if (d.shape.meanRadius * (1.0 + d.shape.radiusSpread) * 4.0 > d.right - d.left)
         throw r.keyError("right", "- 'left' is narrower than two grains");
       d.material = materialIndex(r);
+      config_.names.deposits.push_back(elementName(r, "name", "deposit"));
       r.finish();
       config_.deposits.push_back(d);
     }
@@ -863,10 +928,12 @@ class SceneParser {
                           " needs 'kind', one of deposit, level_and_place, "
                           "set_friction, hold, drive");
       const std::string kind = r.string("kind", "", stageKinds());
+      config_.names.stages.push_back(elementName(r, "name", "stage"));
       const std::size_t driven = config_.driven.size() + placed;
+      const Referents bodies = drivenBodies();
       if (kind == "deposit") {
         DepositStage d;
-        r.read(depositStageKeys(), d);
+        r.read(depositStageKeys(), d, {{"on_top_of", &bodies}});
         if (d.shape.maxCorners < d.shape.minCorners)
           throw r.keyError("max_corners", "is below 'min_corners'");
         if (d.shape.meanRadius * (1.0 + d.shape.radiusSpread) * 4.0 > d.right - d.left)
@@ -884,6 +951,7 @@ class SceneParser {
         if (!(l.right > l.left)) throw r.keyError("right", "must be above 'left'");
         l.material = materialIndex(r);
         config_.protocol.stages.emplace_back(l);
+        config_.names.driven.push_back(elementName(r, "body_name", "driven body"));
         ++placed;
       } else if (kind == "set_friction") {
         SetFrictionStage f;
@@ -906,9 +974,11 @@ class SceneParser {
             Reader mr(*motions->get(m)->as_table(), r.path() + ".motion", m, source_,
                       {"body", "velocity", "omega", "interpolation"});
             DrivenMotion motion;
-            motion.driven = mr.value<std::uint32_t>("body", 0, Range{0, 1e6});
-            if (!mr.has("body"))
-              throw ConfigError(mr.here() + ": " + mr.path() + " needs 'body' (a driven body's index)");
+            const std::optional<std::int64_t> body = mr.reference("body", bodies, Range{0, 1e6});
+            if (!body)
+              throw ConfigError(mr.here() + ": " + mr.path() +
+                                " needs 'body' (a driven body's name or index)");
+            motion.driven = static_cast<std::uint32_t>(*body);
             if (motion.driven >= driven)
               throw mr.keyError("body", "names driven body " + std::to_string(motion.driven) +
                                             "; the scene "
@@ -946,11 +1016,13 @@ class SceneParser {
       if (kind.empty()) throw ConfigError(r.here() + ": " + r.path() + " needs 'kind', \"body\" or \"bed\"");
       std::size_t driven = config_.driven.size();
       for (const ProtocolStage& stage : stages) driven += std::holds_alternative<LevelAndPlaceStage>(stage);
+      const Referents bodies = drivenBodies();
       if (kind == "body") {
         if (config_.protocol.bodyRecords)
           throw r.keyError("kind", "= \"body\" is given twice: one body is recorded");
         BodyRecordSchedule b;
-        r.read(bodyRecordKeys(), b);
+        const Referents drives = driveStages();
+        r.read(bodyRecordKeys(), b, {{"stage", &drives}, {"body", &bodies}});
         if (b.stage >= stages.size() || !std::holds_alternative<DriveStage>(stages[b.stage]))
           throw r.keyError("stage", "must be the index of a [[stage]] of kind \"drive\"");
         if (b.driven >= driven) throw r.keyError("body", "is not the index of a driven body of the scene");
@@ -958,7 +1030,8 @@ class SceneParser {
       } else {
         if (config_.protocol.bedReport) throw r.keyError("kind", "= \"bed\" is given twice");
         BedReportSchedule b;
-        r.read(bedRecordKeys(), b);
+        const Referents placed = placedBodies();
+        r.read(bedRecordKeys(), b, {{"body", &placed}});
         if (!(b.right > b.left)) throw r.keyError("right", "must be above 'left'");
         if (b.driven < config_.driven.size() || b.driven >= driven)
           throw r.keyError("body", "must be the index of a body placed by a level_and_place [[stage]]");
@@ -968,9 +1041,25 @@ class SceneParser {
     }
   }
 
+  /// The stages a body record may name: those of kind drive.
+  Referents driveStages() const {
+    Referents drives{"drive stage", config_.names.stages};
+    for (std::size_t k = 0; k < drives.names.size(); ++k)
+      if (!std::holds_alternative<DriveStage>(config_.protocol.stages[k])) drives.names[k].clear();
+    return drives;
+  }
+
+  /// The bodies a bed record may name: those placed by level_and_place.
+  Referents placedBodies() const {
+    Referents placed{"body placed by a level_and_place stage", config_.names.driven};
+    for (std::size_t k = 0; k < config_.driven.size(); ++k) placed.names[k].clear();
+    return placed;
+  }
+
   const std::string& source_;
   fs::path base_;
   SceneConfig config_;
+  std::map<std::string, std::string> namedAt_;  ///< kind and name -> where the name was given
 };
 
 /// A driven body's motion as readMotion reads it.
@@ -990,34 +1079,56 @@ std::string motionText(const PiecewiseTable<Vec2>& velocity, const PiecewiseTabl
   return out.str();
 }
 
-/// The [[stage]] list and the [[record]] tables of a staged scene.
+/// A reference to element `index` of `names` as a scene file writes it: by its name when
+/// it has one, else by its index (a negative index, "none", as it is).
+std::string referenceText(const std::vector<std::string>& names, std::int64_t index) {
+  const std::string name = index >= 0 ? SceneNames::of(names, static_cast<std::size_t>(index)) : "";
+  return name.empty() ? std::to_string(index) : tomlBasicString(name);
+}
+
+/// "KEY = \"NAME\"\n" when `name` is given, else nothing.
+std::string nameLine(const std::string& key, const std::string& name) {
+  return name.empty() ? std::string() : key + " = " + tomlBasicString(name) + "\n";
+}
+
+/// The [[stage]] list and the [[record]] tables of a staged scene, referring to stages and
+/// bodies by name where they have one.
 std::string protocolText(const SceneConfig& c) {
   std::ostringstream out;
   const auto material = [&](std::uint32_t m) {
     return "material = " + tomlBasicString(c.materials[m].name) + "\n";
   };
-  for (const ProtocolStage& stage : c.protocol.stages) {
-    out << "\n[[stage]]\nkind = " << tomlBasicString(stageKindName(stage)) << "\n";
+  const std::vector<std::string>& bodies = c.names.driven;
+  std::size_t placed = c.driven.size();
+  for (std::size_t k = 0; k < c.protocol.stages.size(); ++k) {
+    const ProtocolStage& stage = c.protocol.stages[k];
+    out << "\n[[stage]]\n" << nameLine("name", SceneNames::of(c.names.stages, k));
+    out << "kind = " << tomlBasicString(stageKindName(stage)) << "\n";
     if (const auto* d = std::get_if<DepositStage>(&stage))
-      out << depositStageKeys().write(*d) << material(d->material);
+      out << depositStageKeys().write(*d, "", {{"on_top_of", referenceText(bodies, d->onTopOfDriven)}})
+          << material(d->material);
     if (const auto* l = std::get_if<LevelAndPlaceStage>(&stage))
-      out << levelStageKeys().write(*l) << material(l->material);
+      out << levelStageKeys().write(*l) << material(l->material)
+          << nameLine("body_name", SceneNames::of(bodies, placed++));  // the name of the body it places
     if (const auto* f = std::get_if<SetFrictionStage>(&stage)) out << frictionStageKeys().write(*f);
     if (const auto* h = std::get_if<HoldStage>(&stage)) out << holdStageKeys().write(*h);
     if (const auto* d = std::get_if<DriveStage>(&stage)) {
       out << driveStageKeys().write(*d);
       for (const DrivenMotion& m : d->motions)
-        out << "\n[[stage.motion]]\nbody = " << m.driven << "\n" << motionText(m.velocity, m.angularVelocity);
+        out << "\n[[stage.motion]]\nbody = " << referenceText(bodies, m.driven) << "\n"
+            << motionText(m.velocity, m.angularVelocity);
     }
   }
-  if (c.protocol.bodyRecords)
+  if (const auto& b = c.protocol.bodyRecords)
     out << "\n[[record]]   # pullout.csv and boxes.csv: the force on one driven body in one drive stage\n"
         << "kind = \"body\"\n"
-        << bodyRecordKeys().write(*c.protocol.bodyRecords);
-  if (c.protocol.bedReport)
+        << bodyRecordKeys().write(*b, "",
+                                  {{"stage", referenceText(c.names.stages, b->stage)},
+                                   {"body", referenceText(bodies, b->driven)}});
+  if (const auto& b = c.protocol.bedReport)
     out << "\n[[record]]   # the bed report at the end of the deposits\n"
         << "kind = \"bed\"\n"
-        << bedRecordKeys().write(*c.protocol.bedReport);
+        << bedRecordKeys().write(*b, "", {{"body", referenceText(bodies, b->driven)}});
   return out.str();
 }
 
@@ -1153,15 +1264,17 @@ std::string writeScene(const SceneConfig& c) {
     out << "vertices = " << points(w.shape.vertices) << "\n";
     out << "material = " << tomlBasicString(c.materials[w.material].name) << "\n";
   }
-  for (const SceneDriven& d : c.driven) {
-    out << "\n[[driven]]\n";
+  for (std::size_t k = 0; k < c.driven.size(); ++k) {
+    const SceneDriven& d = c.driven[k];
+    out << "\n[[driven]]\n" << nameLine("name", SceneNames::of(c.names.driven, k));
     out << "source = " << tomlBasicString(d.source) << "\n";
     out << "vertices = " << points(d.shape.vertices) << "\n";
     out << motionText(d.velocity, d.angularVelocity);
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
   }
-  for (const SceneDeposit& d : c.deposits) {
-    out << "\n[[deposit]]\n";
+  for (std::size_t k = 0; k < c.deposits.size(); ++k) {
+    const SceneDeposit& d = c.deposits[k];
+    out << "\n[[deposit]]\n" << nameLine("name", SceneNames::of(c.names.deposits, k));
     out << depositKeys().write(d);
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
   }

@@ -120,20 +120,9 @@ std::string PulloutJob::logPrefix() const {
 bool PulloutJob::begin(RunDirectory& dir) {
   dir_ = &dir;
   tables_.emplace(config_, dir, run_.records());
-  PulloutMeasurements& measurements = tables_->measurements();
-  // The run fills its reference when the pull starts; the pointer stays valid.
-  measurements.setRotationReference(&run_.rotationReference());
-  const std::filesystem::path figuresFolder = dir.root() / "figures";
-  if (figures_.step)
-    measurements.setFieldStepHook([this, figuresFolder](const World& world, std::uint32_t plate,
-                                                        const PulloutMeasurements::FieldStep& step) {
-      figures_.step(world, plate, config_, step, run_.rotationReference(), figuresFolder);
-    });
-  if (figures_.pullStart)
-    measurements.setPullStartHook([this, figuresFolder](const World& world, std::uint32_t plate,
-                                                        const PulloutMeasurements::FieldStep& step) {
-      figures_.pullStart(world, plate, config_, step, figuresFolder);
-    });
+  // The run fills its reference when the pull starts; the reference stays where it is.
+  tables_->measurements().setRotationReference(&run_.rotationReference());
+  tables_->drawFiguresOfSteps(figures_, run_.rotationReference(), dir.root() / "figures");
   run_.setRecordObserver(tables_->observer());
   // A first checkpoint before any step: a run killed at any moment can be resumed.
   return fresh_;

@@ -2,8 +2,9 @@
 // measurements (pullout.csv, boxes.csv, fields at steps I-V), its snapshots, the bed
 // cache, summary.json and the final analysis and figures.
 //
-// The figures are drawn by functions the caller gives (PulloutFigures): the command line
-// composes them from the figures module, and a caller without figures (a test) gives none.
+// The figures are drawn by functions the caller gives (PulloutFigures, run/record_tables):
+// the command line composes them from the figures module, and a caller without figures (a
+// test) gives none.
 #pragma once
 
 #include "analysis/force_curve.hpp"
@@ -22,24 +23,6 @@
 #include <vector>
 
 namespace polydem {
-
-/// The figures of a pullout run, each optional.
-struct PulloutFigures {
-  /// At each field step I..V: pictures of the bed into `figures`.
-  std::function<void(const World& world, std::uint32_t plate, const RunConfig& config,
-                     const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
-                     const std::filesystem::path& figures)>
-      step;
-  /// At the pull's start.
-  std::function<void(const World& world, std::uint32_t plate, const RunConfig& config,
-                     const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures)>
-      pullStart;
-  /// At the end, from the records, the analysis, boxes.csv and the fields folder.
-  std::function<void(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                     const RunConfig& config, const std::filesystem::path& boxesCsv,
-                     const std::filesystem::path& fields, const std::filesystem::path& figures)>
-      end;
-};
 
 class PulloutJob : public Experiment {
  public:

@@ -14,8 +14,24 @@ void RecordTables::resume(RunDirectory& dir, const std::vector<PulloutRecord>& r
 
 RecordTables::RecordTables(const RunConfig& settings, const RunDirectory& dir,
                            const std::vector<PulloutRecord>& records)
-    : written_(records.size()) {
+    : settings_(settings), written_(records.size()) {
   measurements_.emplace(settings, dir.root() / "fields", records.empty() ? -1.0 : records.back().dh);
+}
+
+void RecordTables::drawFiguresOfSteps(const PulloutFigures& figures, const RotationReference& reference,
+                                      const std::filesystem::path& folder) {
+  if (figures.step)
+    measurements_->setFieldStepHook(
+        [this, step = figures.step, &reference, folder](const World& world, std::uint32_t plate,
+                                                        const PulloutMeasurements::FieldStep& at) {
+          step(world, plate, settings_, at, reference, folder);
+        });
+  if (figures.pullStart)
+    measurements_->setPullStartHook(
+        [this, pullStart = figures.pullStart, folder](const World& world, std::uint32_t plate,
+                                                      const PulloutMeasurements::FieldStep& at) {
+          pullStart(world, plate, settings_, at, folder);
+        });
 }
 
 RecordObserver RecordTables::observer() {

@@ -5,6 +5,7 @@
 // boxes.csv is cut to the rows of those records (kBoxCount per record).
 #pragma once
 
+#include "analysis/force_curve.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
 #include "scenario/pullout_config.hpp"
@@ -12,10 +13,30 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <vector>
 
 namespace polydem {
+
+/// The figures of a run's body records (a pullout's, or a scene's that records a driven
+/// body), each optional: drawn by functions the caller gives.
+struct PulloutFigures {
+  /// At each field step I..V: pictures of the bed into `figures`.
+  std::function<void(const World& world, std::uint32_t plate, const RunConfig& config,
+                     const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
+                     const std::filesystem::path& figures)>
+      step;
+  /// At the pull's start (the records' first).
+  std::function<void(const World& world, std::uint32_t plate, const RunConfig& config,
+                     const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures)>
+      pullStart;
+  /// At the end, from the records, the analysis, boxes.csv and the fields folder.
+  std::function<void(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
+                     const RunConfig& config, const std::filesystem::path& boxesCsv,
+                     const std::filesystem::path& fields, const std::filesystem::path& figures)>
+      end;
+};
 
 class RecordTables {
  public:
@@ -30,12 +51,18 @@ class RecordTables {
   RecordTables(const RunConfig& settings, const RunDirectory& dir, const std::vector<PulloutRecord>& records);
 
   PulloutMeasurements& measurements() { return *measurements_; }
+  /// From now on, `figures.step` and `figures.pullStart` drawn into `folder` when the
+  /// measurements reach a field step and the records' start, with these settings and the
+  /// run's rotation reference (which must outlive this).
+  void drawFiguresOfSteps(const PulloutFigures& figures, const RotationReference& reference,
+                          const std::filesystem::path& folder);
   /// The record observer: what PulloutMeasurements::measure fills.
   RecordObserver observer();
   /// Appends the records made since the last call, with their boxes' rows.
   void write(RunDirectory& dir, const std::vector<PulloutRecord>& records);
 
  private:
+  RunConfig settings_;
   std::optional<PulloutMeasurements> measurements_;
   std::size_t written_ = 0;
 };

@@ -17,33 +17,45 @@ long toNext(long step, long interval) { return interval - step % interval; }
 
 }  // namespace
 
-SceneJob::SceneJob(Scene scene, SceneOutputs outputs, int threads, bool fresh)
-    : scene_(std::move(scene)), outputs_(std::move(outputs)), threads_(threads), fresh_(fresh) {}
+SceneJob::SceneJob(Scene scene, SceneOutputs outputs, int threads, bool fresh, PulloutFigures figures)
+    : scene_(std::move(scene)),
+      outputs_(std::move(outputs)),
+      threads_(threads),
+      fresh_(fresh),
+      figures_(std::move(figures)),
+      recordSettings_(bodyRecordSettings(scene_.config())) {}
 
 std::unique_ptr<SceneJob> SceneJob::start(const SceneConfig& config, RunDirectory& dir, int threads,
-                                          const std::string& origin) {
+                                          const std::string& origin, PulloutFigures figures) {
   dir.writeConfig(writeScene(config));
   dir.log("polydem run: scene " + origin + ", " + counted(threads, "thread"));
   SceneOutputs outputs = SceneOutputs::create(dir.root());
   if (config.protocol.bodyRecords) RecordTables::create(dir);
-  return std::unique_ptr<SceneJob>(new SceneJob(Scene(config, threads), std::move(outputs), threads, true));
+  return std::unique_ptr<SceneJob>(
+      new SceneJob(Scene(config, threads), std::move(outputs), threads, true, std::move(figures)));
+}
+
+LoadedScene loadNewestScene(const RunDirectory& dir, const SceneConfig& config, int threads) {
+  std::optional<Scene> loaded;
+  std::filesystem::path file = chooseNewestCheckpoint(dir, [&](const std::vector<char>& bytes, bool keep) {
+    Scene scene = Scene::deserialize(config, bytes.data(), bytes.size(), keep ? threads : 1);
+    const long step = scene.world().stepCount();
+    if (keep) loaded.emplace(std::move(scene));
+    return step;
+  });
+  return {std::move(*loaded), std::move(file)};
 }
 
 std::unique_ptr<SceneJob> SceneJob::resume(const SceneConfig& config, RunDirectory& dir, int threads,
-                                           std::filesystem::path* checkpointFile) {
-  std::optional<Scene> loaded;
-  const std::filesystem::path file =
-      chooseNewestCheckpoint(dir, [&](const std::vector<char>& bytes, bool keep) {
-        Scene scene = Scene::deserialize(config, bytes.data(), bytes.size(), keep ? threads : 1);
-        const long step = scene.world().stepCount();
-        if (keep) loaded.emplace(std::move(scene));
-        return step;
-      });
-  if (checkpointFile != nullptr) *checkpointFile = file;
-  SceneOutputs outputs = SceneOutputs::resume(
-      dir.root(), loaded->outputMarks(), loaded->stage() == SceneStage::Deposit ? -1 : loaded->sceneSteps());
-  if (config.protocol.bodyRecords) RecordTables::resume(dir, loaded->records());
-  return std::unique_ptr<SceneJob>(new SceneJob(std::move(*loaded), std::move(outputs), threads, false));
+                                           std::filesystem::path* checkpointFile, PulloutFigures figures) {
+  LoadedScene loaded = loadNewestScene(dir, config, threads);
+  if (checkpointFile != nullptr) *checkpointFile = loaded.file;
+  const Scene& scene = loaded.scene;
+  SceneOutputs outputs = SceneOutputs::resume(dir.root(), scene.outputMarks(),
+                                              scene.stage() == SceneStage::Deposit ? -1 : scene.sceneSteps());
+  if (config.protocol.bodyRecords) RecordTables::resume(dir, scene.records());
+  return std::unique_ptr<SceneJob>(
+      new SceneJob(std::move(loaded.scene), std::move(outputs), threads, false, std::move(figures)));
 }
 
 std::string SceneJob::logPrefix() const {
@@ -72,9 +84,10 @@ std::vector<std::string> SceneJob::heldAdvice(const RunDirectory& dir) const {
 
 bool SceneJob::begin(RunDirectory& dir) {
   if (scene_.config().protocol.bodyRecords) {
-    records_.emplace(bodyRecordSettings(scene_.config()), dir, scene_.records());
+    records_.emplace(recordSettings_, dir, scene_.records());
     // The run fills its reference when the records begin; the pointer stays valid.
     records_->measurements().setRotationReference(&scene_.rotationReference());
+    records_->drawFiguresOfSteps(figures_, scene_.rotationReference(), dir.root() / "figures");
     scene_.setRecordObserver(records_->observer());
   }
   // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
@@ -140,20 +153,36 @@ void SceneJob::writeSummary(RunDirectory& dir, const SessionClock& session, bool
 }
 
 void SceneJob::writeFinishedSummary(const RunDirectory& dir) const {
-  writeSceneSummary(dir.root(), scene_, threads_, scene_.wallSeconds(), true);
+  const std::optional<ForceCurveReport> report = forceCurve();
+  writeSceneSummary(dir.root(), scene_, threads_, scene_.wallSeconds(), true, report ? &*report : nullptr);
+}
+
+std::optional<ForceCurveReport> SceneJob::forceCurve() const {
+  if (!scene_.config().protocol.bodyRecords) return std::nullopt;
+  return analyseRecords(scene_.records(), recordSettings_.plate.width,
+                        recordSettings_.analysis.smoothingWindowFraction);
 }
 
 FinishReport SceneJob::finish(RunDirectory& dir, const SessionClock& session) {
-  writeSummary(dir, session, true);
+  const std::optional<ForceCurveReport> report = forceCurve();
+  writeSceneSummary(dir.root(), scene_, threads_, scene_.wallSeconds() + session.elapsed(), true,
+                    report ? &*report : nullptr);
+  FinishReport finished;
+  // The body records' figures, as the pullout's, and its warning of sparse boxes.
+  if (report) {
+    if (figures_.end)
+      figures_.end(scene_.records(), *report, recordSettings_, dir.root() / "boxes.csv",
+                   dir.root() / "fields", dir.root() / "figures");
+    finished.warnings = fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv"));
+  }
   const EnergyBalance e = scene_.world().energyBalance();
   char line[200];
   std::snprintf(line, sizeof(line),
                 "finished; energy balance %.3g J (initial %.6g J, work of gravity %.6g J, "
                 "of driven bodies %.6g J)",
                 e.balance(), e.initial, e.workGravity, e.workDriven);
-  FinishReport report;
-  report.logLine = line;
-  return report;
+  finished.logLine = line;
+  return finished;
 }
 
 RunProgress SceneJob::progress(const SessionClock& session) const {

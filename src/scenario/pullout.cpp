@@ -106,6 +106,11 @@ SceneConfig pulloutAsScene(const RunConfig& config) {
   PulloutScenario s = pulloutScenario(config);
   SceneConfig scene = std::move(s.scene);
   scene.protocol = std::move(s.protocol);
+  // The stages (in pulloutScenario's order) by what they do, the plate by its name: the
+  // scene file refers to them by these.
+  scene.names.stages = {"deposit below plate", "place plate", "deposit above plate",
+                        "set friction",        "relax",       "pull"};
+  scene.names.driven = {"plate"};
   scene.analysis = config.analysis;
   SceneOutput& o = scene.output;
   o.snapshotPeriod = config.output.snapshotInterval;

@@ -54,8 +54,21 @@ RunConfig bodyRecordSettings(const SceneConfig& config) {
   const Protocol& protocol = config.protocol;
   settings.analysis = config.analysis;
   settings.contact.tangential.friction = config.defaultContact.tangential.friction;
+  // A scene has no output.report: its report.html is `polydem report DIR`'s.
+  settings.output.report = false;
   if (!protocol.bodyRecords) return settings;
   const BodyRecordSchedule& records = *protocol.bodyRecords;
+  if (records.driven < config.driven.size()) {
+    // A [[driven]] body is the plate by its extent at t = 0: the sampling boxes, field
+    // steps and fit range scale with its width as the pullout's with the plate's.
+    const std::vector<Vec2>& corners = config.driven[records.driven].shape.vertices;
+    const auto [left, right] =
+        std::minmax_element(corners.begin(), corners.end(), [](Vec2 a, Vec2 b) { return a.x < b.x; });
+    const auto [bottom, top] =
+        std::minmax_element(corners.begin(), corners.end(), [](Vec2 a, Vec2 b) { return a.y < b.y; });
+    settings.plate.width = right->x - left->x;
+    settings.plate.thickness = top->y - bottom->y;
+  }
   std::size_t placed = config.driven.size();
   bool meanRadiusSet = false;
   for (std::size_t k = 0; k < protocol.stages.size() && k <= records.stage; ++k) {

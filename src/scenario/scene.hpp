@@ -33,9 +33,10 @@ enum class SceneStage : std::uint8_t { Deposit = 0, Run = 1, Done = 2 };
 Protocol sceneProtocol(const SceneConfig& config);
 
 /// What the measurements of a scene's body records need, in the pullout's terms: the
-/// region of its bed report as the box (width), the body placed by level_and_place as
-/// the plate (width, thickness), its velocity in the recorded drive stage, the friction
-/// then, the first deposit's mean radius and the scene's [analysis].
+/// region of its bed report as the box (width), the recorded body as the plate (width,
+/// thickness: a level_and_place stage's rectangle, or a [[driven]] body's extent at
+/// t = 0), its velocity in the recorded drive stage, the friction then, the first
+/// deposit's mean radius and the scene's [analysis]; no report.html.
 RunConfig bodyRecordSettings(const SceneConfig& config);
 
 class Scene {

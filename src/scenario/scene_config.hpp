@@ -92,6 +92,22 @@ struct SceneOutputSteps {
   long trajectory = 1, contact = 1, energy = 1, driven = 1, snapshot = 1, checkpoint = 1;
 };
 
+/// The names a scene file gives its stages, driven bodies and deposits ("" where it gives
+/// none), each unique within its kind. A file refers to a stage or a driven body by its
+/// name or by its position; the run goes by position, the names are for the run.toml
+/// written back and for messages.
+struct SceneNames {
+  std::vector<std::string> stages;  ///< one per stage of protocol.stages
+  std::vector<std::string>
+      driven;  ///< one per driven body: the [[driven]] ones, then one per level_and_place
+  std::vector<std::string> deposits;  ///< one per [[deposit]]
+
+  /// names[index], or "" when there is none.
+  static std::string of(const std::vector<std::string>& names, std::size_t index) {
+    return index < names.size() ? names[index] : std::string();
+  }
+};
+
 struct SceneConfig {
   std::string name;
   double duration = 0.01;           ///< s of scene time (after any deposits)
@@ -113,6 +129,7 @@ struct SceneConfig {
   /// only with a [[record]] of kind "body".
   AnalysisConfig analysis;
   SceneOutput output;
+  SceneNames names;
 
   long totalSteps() const { return stepsFor(duration, dt); }
   /// Whole steps of an interval of scene time (s), at least one.

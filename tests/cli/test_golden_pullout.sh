@@ -57,9 +57,11 @@ done
 polydem resume runs/scene-resumed --threads 2
 expect_status 0 "the scene resumed from step 25000 (of 26000)"
 check "the resume began in the pull" grep -q "checkpoint-000000025000" runs/scene-resumed/run.log
+check "the scene file refers to the plate by name" grep -q '^body = "plate" ' tiny-scene.toml
+check "the scene run has the pullout's force figure" test -s runs/scene/figures/force_displacement.png
 polydem analyze runs/scene
-expect_status 2 "analyze of a scene's run"
-expect_stderr "is a scene's run" "analyze says what the folder is"
+expect_status 0 "analyze of the scene's run"
+check "analyze of the scene's run: summary.json has the force curve" grep -q '"force_curve"' runs/scene/summary.json
 
 for run in t1 t2 scene scene-resumed; do
   for f in "${FILES[@]}"; do

@@ -2,7 +2,9 @@
 # Scene mode: `polydem run SCENE.toml --out DIR` on the examples (their physics checked
 # by check_scene.py from the tables they write), a scene's run.toml runs again to the
 # same bytes, thread counts and a kill/resume change no byte, grains taken from a
-# pullout run, and bad scene files refused with status 2 and nothing written.
+# pullout run, a scene with body records analysed and drawn as a pullout (at the end of
+# the run and by `polydem analyze`), stages and bodies referred to by name, and bad scene
+# files refused with status 2 and nothing written.
 # Usage: test_scene.sh PATH/TO/polydem PATH/TO/examples
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 EXAMPLES=$(cd "$2" && pwd)
@@ -155,6 +157,79 @@ check "grains from the checkpoint and the snapshot (bodies.csv: $(grep -c ',grai
 check "every grain names the run it came from" test "$from_checkpoint" -eq "$(grep -c ',grain,' runs/from-run/bodies.csv)"
 check "one wall" test "$(grep -c ',wall,' runs/from-run/bodies.csv)" -eq 1
 
+# --- body records: the pullout's analysis and figures; stages and bodies by name ------
+note "a bar pulled out of a bed, its stages and body referred to by name: figures, summary, analyze"
+cat >jobs/bar.toml <<'EOF'
+[scene]
+duration = 0.03
+dt = 1e-5
+
+[[contact]]
+youngs_modulus = 1e7
+
+[[wall]]
+rectangle = [[-0.01, -0.01], [0.0, 0.3]]
+[[wall]]
+rectangle = [[0.0, -0.01], [0.08, 0.0]]
+[[wall]]
+rectangle = [[0.08, -0.01], [0.09, 0.3]]
+
+[[driven]]
+name = "bar"
+rectangle = [[0.03, 0.0], [0.05, 0.005]]
+
+[[stage]]
+name = "bed"
+kind = "deposit"
+grains = 40
+mean_radius = 0.003
+left = 0.0
+right = 0.08
+on_top_of = "bar"
+max_settle_time = 0.1
+
+[[stage]]
+name = "pull"
+kind = "drive"
+duration = 0.03
+
+[[stage.motion]]
+body = "bar"
+velocity = [0.0, 0.05]
+
+[[record]]
+kind = "body"
+stage = "pull"
+body = "bar"
+interval = 0.001
+EOF
+polydem run jobs/bar.toml --threads 1 --out runs/bar
+expect_status 0 "a scene with a body record"
+for figure in force_displacement alpha d_force coordination mu_eff downflow direction_evolution box_locations; do
+  check "bar: figures/$figure.png" test -s "runs/bar/figures/$figure.png"
+done
+for key in '"records": [0-9]+' '"peak_force_N": [0-9]' '"force_curve"' '"dh_1_to_2_m"' '"slope_N_per_m"'; do
+  check "bar: summary.json has $key" grep -qE "$key" runs/bar/summary.json
+done
+check "bar: run.toml keeps the names" grep -q '^name = "pull"' runs/bar/run.toml
+check "bar: run.toml refers to the body by name" grep -q '^body = "bar" ' runs/bar/run.toml
+check "bar: run.toml refers to the stage by name" grep -q '^stage = "pull" ' runs/bar/run.toml
+rm runs/bar/figures/force_displacement.png
+polydem analyze runs/bar
+expect_status 0 "analyze of a scene's run"
+check "analyze of a scene: the force curve on stdout" grep -q '"linear_fit"' "$WORK/last.out"
+check "analyze of a scene: figures drawn again" test -s runs/bar/figures/force_displacement.png
+check "analyze of a scene: snapshots re-analysed" test -s runs/bar/reanalysis/alpha.csv
+check "analyze of a scene: summary.json still a scene's" grep -q '"kind": "scene"' runs/bar/summary.json
+polydem analyze runs/bar --set analysis.smoothing_window_fraction=0.2
+expect_status 0 "analyze --set of a scene's run"
+check "analyze --set: in run.toml" grep -qE '^smoothing_window_fraction = 0.2 ' runs/bar/run.toml
+expect_user_error "analyze --set of a scene's key" "only analysis.* keys" \
+  -- analyze runs/bar --set scene.dt=1e-6
+expect_user_error "analyze of a scene without body records" \
+  "runs/impact is a scene's run without body records" '[[record]] of kind "body"' \
+  -- analyze runs/impact
+
 # --- bad scene files --------------------------------------------------------------
 # Line numbers are asserted, so keep these layouts.
 cat >jobs/unknown_key.toml <<'EOF'
@@ -242,6 +317,39 @@ dt = 1e-6
 [grain]
 corners = 6
 EOF
+cat >jobs/unknown_name.toml <<'EOF'
+[scene]
+duration = 0.01
+dt = 1e-6
+[[grain]]
+corners = 6
+radius = 0.01
+position = [0.0, 0.1]
+[[driven]]
+name = "bar"
+rectangle = [[0.0, 0.0], [1.0, 0.01]]
+[[stage]]
+name = "pull"
+kind = "drive"
+duration = 0.01
+[[stage.motion]]
+body = "baz"
+EOF
+cat >jobs/duplicate_name.toml <<'EOF'
+[scene]
+duration = 0.01
+dt = 1e-6
+[[grain]]
+corners = 6
+radius = 0.01
+position = [0.0, 0.1]
+[[driven]]
+name = "bar"
+rectangle = [[0.0, 0.0], [1.0, 0.01]]
+[[driven]]
+name = "bar"
+rectangle = [[0.0, 0.5], [1.0, 0.51]]
+EOF
 cat >jobs/missing_csv.toml <<'EOF'
 [scene]
 duration = 0.01
@@ -285,6 +393,14 @@ expect_user_error "scene: times of a table that do not increase" \
 expect_user_error "scene: [grain] instead of [[grain]]" \
   "jobs/single_grain_table.toml:4:" "write [[grain]]" \
   -- run jobs/single_grain_table.toml --out runs/bad
+expect_user_error "scene: a name that no driven body has" \
+  "jobs/unknown_name.toml:16:8: key 'stage[0].motion[0].body' = \"baz\" is not the name of a driven body" \
+  "the names here are \"bar\"; did you mean 'bar'?" \
+  -- run jobs/unknown_name.toml --out runs/bad
+expect_user_error "scene: two driven bodies of one name" \
+  "jobs/duplicate_name.toml:12:8: key 'driven[1].name' = \"bar\" names a second driven body" \
+  "'driven[0].name' at jobs/duplicate_name.toml:9:8 has that name already" \
+  -- run jobs/duplicate_name.toml --out runs/bad
 expect_user_error "scene: missing grains CSV" \
   "nowhere.csv" "cannot open" \
   -- run jobs/missing_csv.toml --out runs/bad

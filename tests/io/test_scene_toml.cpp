@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -430,12 +431,149 @@ TEST(SceneToml, StagesAndRecordsAreChecked) {
     }
   };
   refused("kind = \"hold\"", "kind = \"wait\"", "must be one of");
-  refused("on_top_of = 0", "on_top_of = 1", "stage[2].on_top_of");
+  refused("on_top_of = \"plate\"", "on_top_of = 1", "stage[2].on_top_of");
   refused("kind = \"hold\"\nduration = 0.01", "kind = \"hold\"\nduration = 0.07", "scene.duration");
-  refused("stage = 5", "stage = 4", "of kind \"drive\"");
+  refused("stage = \"pull\"", "stage = 4", "of kind \"drive\"");
   refused("kind = \"set_friction\"\nmu", "kind = \"set_friction\"\nfriction",
           "stage[3] needs the key 'stage[3].mu'");
   refused("[[record]]   # pullout.csv", "[[recorded]]   # pullout.csv", "unknown key 'recorded'");
+}
+
+// --- Names: stages, driven bodies and deposits referred to by name or by position ---
+
+/// The tiny preset's pullout as a scene file, with each `from` replaced by its `to`
+/// (every occurrence).
+std::string tinySceneWith(const std::vector<std::pair<std::string, std::string>>& changes) {
+  std::string text = writeScene(pulloutAsScene(*presetConfig("tiny")));
+  for (const auto& [from, to] : changes) {
+    std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    for (; at != std::string::npos; at = text.find(from, at + to.size())) text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+/// The 1-based line of the first `needle` in `text`, as "FILE:LINE:".
+std::string lineOf(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << needle;
+  return "tiny.toml:" + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n')) + ":";
+}
+
+std::string errorOfTiny(const std::string& text) {
+  try {
+    parseScene(text, "tiny.toml", ".");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(SceneNames, ThePresetRefersByNameAndTheNamesStandForThePositions) {
+  const std::string text = tinySceneWith({});
+  for (const char* line : {"name = \"pull\"\nkind = \"drive\"", "body_name = \"plate\"",
+                           "on_top_of = \"plate\"", "stage = \"pull\"", "[[stage.motion]]\nbody = \"plate\""})
+    EXPECT_NE(text.find(line), std::string::npos) << line;
+  const SceneConfig c = parseScene(text, "tiny.toml", ".");
+  EXPECT_EQ(c.names.stages,
+            (std::vector<std::string>{"deposit below plate", "place plate", "deposit above plate",
+                                      "set friction", "relax", "pull"}));
+  EXPECT_EQ(c.names.driven, std::vector<std::string>{"plate"});
+  ASSERT_TRUE(c.protocol.bodyRecords);
+  EXPECT_EQ(c.protocol.bodyRecords->stage, 5U);
+  EXPECT_EQ(c.protocol.bodyRecords->driven, 0U);
+  EXPECT_EQ(c.protocol.bedReport->driven, 0U);
+  EXPECT_EQ(std::get<DepositStage>(c.protocol.stages[2]).onTopOfDriven, 0);
+  EXPECT_EQ(std::get<DriveStage>(c.protocol.stages[5]).motions.at(0).driven, 0U);
+  // run.toml keeps the names and the references by name.
+  EXPECT_EQ(writeScene(c), text);
+}
+
+TEST(SceneNames, PositionsAreStillAcceptedAndGiveTheSameScene) {
+  const SceneConfig byName = parseScene(tinySceneWith({}), "tiny.toml", ".");
+  const std::string byPosition = tinySceneWith({{"stage = \"pull\"", "stage = 5"},
+                                                {"body = \"plate\"", "body = 0"},
+                                                {"on_top_of = \"plate\"", "on_top_of = 0"}});
+  EXPECT_EQ(byPosition.find("body = \"plate\""), std::string::npos);
+  EXPECT_EQ(byPosition.find("on_top_of = \"plate\""), std::string::npos);
+  const SceneConfig c = parseScene(byPosition, "tiny.toml", ".");
+  EXPECT_EQ(c.protocol.bodyRecords->stage, byName.protocol.bodyRecords->stage);
+  EXPECT_EQ(c.protocol.bodyRecords->driven, byName.protocol.bodyRecords->driven);
+  EXPECT_EQ(std::get<DepositStage>(c.protocol.stages[2]).onTopOfDriven, 0);
+  // Written back, a reference to an element with a name is by its name.
+  EXPECT_EQ(writeScene(c), writeScene(byName));
+  // Without names, the references are positions again.
+  const std::string unnamed = tinySceneWith({{"stage = \"pull\"", "stage = 5"},
+                                             {"body = \"plate\"", "body = 0"},
+                                             {"on_top_of = \"plate\"", "on_top_of = 0"},
+                                             {"body_name = \"plate\"\n", ""}});
+  const std::string written = writeScene(parseScene(unnamed, "tiny.toml", "."));
+  EXPECT_NE(written.find("\nbody = 0 "), std::string::npos);
+  EXPECT_NE(written.find("\non_top_of = 0 "), std::string::npos);
+}
+
+TEST(SceneNames, ADuplicateNameIsAnErrorNamingBoth) {
+  const std::string stages = tinySceneWith({{"name = \"relax\"", "name = \"pull\""}});
+  std::string message = errorOfTiny(stages);
+  EXPECT_NE(message.find(lineOf(stages, "name = \"pull\"\nkind = \"drive\"") +
+                         "8: key 'stage[5].name' = \"pull\" names a second stage: 'stage[4].name' at " +
+                         lineOf(stages, "name = \"pull\"\nkind = \"hold\"") + "8 has that name already"),
+            std::string::npos)
+      << message;
+
+  // A [[driven]] body and a placed one share the names of driven bodies.
+  const std::string bodies =
+      tinySceneWith({{"\n[[stage]]\nname = \"deposit below plate\"",
+                      "\n[[driven]]\nname = \"plate\"\nrectangle = [[0.0, 0.5], [0.01, 0.51]]\n"
+                      "\n[[stage]]\nname = \"deposit below plate\""}});
+  message = errorOfTiny(bodies);
+  EXPECT_NE(
+      message.find("key 'stage[1].body_name' = \"plate\" names a second driven body: 'driven[0].name' at " +
+                   lineOf(bodies, "name = \"plate\"\nrectangle")),
+      std::string::npos)
+      << message;
+
+  const std::string deposit =
+      "[[deposit]]\nname = \"bed\"\ngrains = 10\nleft = 0.0\nright = 0.1\nbottom = 0.0\n";
+  message = errorOf("[scene]\nduration = 0.001\ndt = 1e-6\n" + deposit + deposit);
+  EXPECT_NE(message.find("key 'deposit[1].name' = \"bed\" names a second deposit: 'deposit[0].name' at "),
+            std::string::npos)
+      << message;
+  EXPECT_NE(errorOf("[scene]\nduration = 0.001\ndt = 1e-6\n[[deposit]]\nname = \"\"\ngrains = 10\n"
+                    "left = 0.0\nright = 0.1\nbottom = 0.0\n")
+                .find("key 'deposit[0].name' must not be empty"),
+            std::string::npos);
+}
+
+TEST(SceneNames, AnUnknownNameIsAnErrorNamingTheChoicesThere) {
+  std::string text = tinySceneWith({{"stage = \"pull\"", "stage = \"pul\""}});
+  EXPECT_EQ(errorOfTiny(text), lineOf(text, "stage = \"pul\"") +
+                                   "9: key 'record[0].stage' = \"pul\" is not the name of a drive stage; the "
+                                   "names here are \"pull\"; did you mean 'pull'?");
+  // A stage that is not a drive is not among the choices of a body record's stage.
+  text = tinySceneWith({{"stage = \"pull\"", "stage = \"relax\""}});
+  EXPECT_NE(
+      errorOfTiny(text).find("'record[0].stage' = \"relax\" is not the name of a drive stage; the names "
+                             "here are \"pull\""),
+      std::string::npos);
+  text = tinySceneWith({{"[[stage.motion]]\nbody = \"plate\"", "[[stage.motion]]\nbody = \"plat\""}});
+  EXPECT_NE(
+      errorOfTiny(text).find("key 'stage[5].motion[0].body' = \"plat\" is not the name of a driven body; "
+                             "the names here are \"plate\"; did you mean 'plate'?"),
+      std::string::npos);
+  // Before the plate is placed, no driven body has a name.
+  text = tinySceneWith({{"on_top_of = -1", "on_top_of = \"plate\""}});
+  EXPECT_NE(
+      errorOfTiny(text).find("key 'stage[0].on_top_of' = \"plate\" is not the name of a driven body: no "
+                             "driven body has a name here"),
+      std::string::npos);
+  text =
+      tinySceneWith({{"column_width = 0.02                         # the surface's columns (m)\nbody = "
+                      "\"plate\"",
+                      "column_width = 0.02\nbody = \"lid\""}});
+  EXPECT_NE(errorOfTiny(text).find("key 'record[1].body' = \"lid\" is not the name of a body placed by a "
+                                   "level_and_place stage; the names here are \"plate\""),
+            std::string::npos);
 }
 
 }  // namespace

@@ -258,11 +258,7 @@ void drawFrame(const World& world, const RunConfig& config, double ceiling, cons
     if (b.motion == Motion::Dynamic) p.segments.push_back({c.point, b.position, width});
   }
   p.title = title;
-  p.colourMap = ColourMap::Diverging;
-  p.valueMin = -1.0;
-  p.valueMax = 2.0;
-  p.centre = 0.0;
-  p.colourBarLabel = "v_{y} / v_{plate} (−)";
+  useVelocityKey(p);
   drawGrains(p, png);
 }
 

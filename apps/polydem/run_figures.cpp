@@ -146,11 +146,7 @@ GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
   for (const StepData& step : steps) {
     GrainPicture p;
     p.title = stepTitle(step.name, stepsCsv);
-    p.colourMap = ColourMap::Diverging;
-    p.valueMin = -1.0;
-    p.valueMax = 2.0;
-    p.centre = 0.0;
-    p.colourBarLabel = "v_{y} / v_{plate} (−)";
+    useVelocityKey(p);
     if (maxForce > 0.0) p.segmentKey = chainKey(maxForce);
     // Each grain is rigid: its shape at the step is today's turned back by the rotation
     // between then and now about its centroid, moved to the centroid of then.
@@ -210,7 +206,7 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
   // The state's own dh: the first record (or snapshot) at or past the step's nominal dh.
   const double dh = fieldStep.dh;
   char title[200];
-  // Porosity per grain: of the cell (one mean diameter) its centroid lies in.
+  // Porosity per grain: the coarse-grained field at the cell its centroid lies in.
   const PulloutMeasurements measurements(config, {});
   const PorosityField field = measurements.bedPorosity(world);
   const double cell = field.cellSize;
@@ -261,11 +257,7 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
   std::snprintf(title, sizeof(title), "Vertical velocity and force chains at Δh = %.4g mm (step %s)",
                 dh * kMm, step.c_str());
   velocity.title = title;
-  velocity.colourMap = ColourMap::Diverging;
-  velocity.valueMin = -1.0;
-  velocity.valueMax = 2.0;
-  velocity.centre = 0.0;
-  velocity.colourBarLabel = "v_{y} / v_{plate} (−)";
+  useVelocityKey(velocity);
   drawGrains(velocity, figures / ("velocity_step_" + step + ".png"));
 
   double largest = 0.1;
@@ -540,13 +532,14 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                         PulloutMeasurements(config, {}).fieldSteps());
 
   const std::vector<double> dhMm = inMm(dh);
-  LinePlot alphaPlot{"Cone side angle (positive: inward)",
-                     "Δh (mm)",
-                     "α (°)",
-                     {{"α (mean corners)", dhMm, alpha, LineStyle::Markers, std::nullopt},
-                      {"α_{edge} (outermost corners)", dhMm, alphaEdge, LineStyle::Markers, std::nullopt},
-                      {"α_{plate} (plate corner to top mean)", dhMm, alphaPlate, LineStyle::Markers, std::nullopt}},
-                     {}};
+  LinePlot alphaPlot{
+      "Cone side angle (positive: inward)",
+      "Δh (mm)",
+      "α (°)",
+      {{"α (mean corners)", dhMm, alpha, LineStyle::Markers, std::nullopt},
+       {"α_{edge} (outermost corners)", dhMm, alphaEdge, LineStyle::Markers, std::nullopt},
+       {"α_{plate} (plate corner to top mean)", dhMm, alphaPlate, LineStyle::Markers, std::nullopt}},
+      {}};
   plotLines(alphaPlot, figures / "alpha.png");
   LinePlot forcePlot{"Force-weighted distance of plate contacts from its centre",
                      "Δh (mm)",
@@ -563,6 +556,14 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
   plotLines(downflowPlot(boxSeries), figures / "downflow.png");
   drawDirectionEvolution(boxSeries, figures / "direction_evolution.png");
   drawRoseFigures(config, fields, figures);
+}
+
+void useVelocityKey(GrainPicture& picture) {
+  picture.colourMap = ColourMap::CoMoving;
+  picture.valueMin = -1.0;
+  picture.valueMax = 2.0;
+  picture.centre = 1.0;
+  picture.colourBarLabel = "v_{y} / v_{plate} (−)";
 }
 
 }  // namespace polydem::app

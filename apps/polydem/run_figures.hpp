@@ -135,4 +135,8 @@ void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveR
                     const RunConfig& config, const std::filesystem::path& boxesCsv,
                     const std::filesystem::path& fields, const std::filesystem::path& figures);
 
+/// The paper's colour key of v_y on `picture`: values in units of v_plate from -1 to 2,
+/// green at 1 (moving with the plate), yellow faster, blue slower or downward.
+void useVelocityKey(GrainPicture& picture);
+
 }  // namespace polydem::app

@@ -184,6 +184,62 @@ PorosityField porosityField(const std::vector<ConvexPolygon>& grainsWorld, doubl
   return field;
 }
 
+PorosityField coarseGrainedPorosity(const PorosityField& fine, int halfCells,
+                                    const std::vector<bool>& masked) {
+  if (halfCells < 0) throw std::invalid_argument("coarseGrainedPorosity: negative window");
+  const std::size_t cells = static_cast<std::size_t>(fine.nx) * static_cast<std::size_t>(fine.ny);
+  if (!masked.empty() && masked.size() != cells)
+    throw std::invalid_argument("coarseGrainedPorosity: the mask does not match the grid");
+  auto isMasked = [&](int ix, int iy) { return !masked.empty() && masked[fine.index(ix, iy)]; };
+  // Summed-area tables of the unmasked cells' solid area and count: each window is then
+  // four lookups, whatever its size.
+  const auto stride = static_cast<std::size_t>(fine.nx) + 1;
+  std::vector<double> solidSum(stride * (static_cast<std::size_t>(fine.ny) + 1), 0.0);
+  std::vector<double> countSum(solidSum.size(), 0.0);
+  for (int iy = 0; iy < fine.ny; ++iy)
+    for (int ix = 0; ix < fine.nx; ++ix) {
+      const bool open = !isMasked(ix, iy);
+      const std::size_t at = (static_cast<std::size_t>(iy) + 1) * stride + static_cast<std::size_t>(ix) + 1;
+      solidSum[at] = (open ? fine.solid(ix, iy) : 0.0) + solidSum[at - 1] + solidSum[at - stride] -
+                     solidSum[at - stride - 1];
+      countSum[at] =
+          (open ? 1.0 : 0.0) + countSum[at - 1] + countSum[at - stride] - countSum[at - stride - 1];
+    }
+  auto windowSum = [&](const std::vector<double>& table, int x0, int y0, int x1, int y1) {
+    // cells [x0, x1) x [y0, y1)
+    const auto at = [&](int x, int y) {
+      return table[static_cast<std::size_t>(y) * stride + static_cast<std::size_t>(x)];
+    };
+    return at(x1, y1) - at(x0, y1) - at(x1, y0) + at(x0, y0);
+  };
+  PorosityField coarse = fine;
+  const double cellArea = fine.cellSize * fine.cellSize;
+  for (int iy = 0; iy < fine.ny; ++iy)
+    for (int ix = 0; ix < fine.nx; ++ix) {
+      const int x0 = std::max(0, ix - halfCells), x1 = std::min(fine.nx, ix + halfCells + 1);
+      const int y0 = std::max(0, iy - halfCells), y1 = std::min(fine.ny, iy + halfCells + 1);
+      const double count = windowSum(countSum, x0, y0, x1, y1);
+      const double solid = windowSum(solidSum, x0, y0, x1, y1);
+      const std::size_t k = fine.index(ix, iy);
+      coarse.solidArea[k] = solid;
+      coarse.porosity[k] =
+          count > 0.5 ? 1.0 - solid / (count * cellArea) : std::numeric_limits<double>::quiet_NaN();
+    }
+  return coarse;
+}
+
+std::vector<bool> cellsCoveredBy(const PorosityField& field, const std::vector<ConvexPolygon>& bodies) {
+  std::vector<bool> covered(static_cast<std::size_t>(field.nx) * static_cast<std::size_t>(field.ny), false);
+  for (const ConvexPolygon& body : bodies)
+    for (int iy = 0; iy < field.ny; ++iy)
+      for (int ix = 0; ix < field.nx; ++ix) {
+        const Vec2 lo{field.xMin + ix * field.cellSize, field.yMin + iy * field.cellSize};
+        const Vec2 hi{lo.x + field.cellSize, lo.y + field.cellSize};
+        if (clippedArea(body, lo, hi) > 0.0) covered[field.index(ix, iy)] = true;
+      }
+  return covered;
+}
+
 PorosityField porosityField(const World& world, double xMin, double yMin, double cellSize, int nx, int ny) {
   return porosityField(dynamicGrainShapes(world), xMin, yMin, cellSize, nx, ny);
 }

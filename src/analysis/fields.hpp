@@ -99,6 +99,22 @@ PorosityField porosityField(const std::vector<ConvexPolygon>& grainsWorld, doubl
 /// The same over the dynamic grains of `world` (walls and the plate are not grains).
 PorosityField porosityField(const World& world, double xMin, double yMin, double cellSize, int nx, int ny);
 
+/// The field coarse-grained over a square window of (2 halfCells + 1) x (2 halfCells + 1)
+/// cells centred on each cell: n = 1 - sum A_s / sum A_cell over the window's cells that
+/// are not masked (a ratio of exact areas, so a homogeneous packing reads its own
+/// porosity at any window, and the window's grains count by their area inside it).
+/// Masked cells (those a body that is not a grain covers, e.g. the plate) take no part in
+/// any window, so the plate does not read as solid grains or as pores around it; a masked
+/// cell gets the value of its own window's unmasked cells, NaN when it has none. Cells
+/// near the grid's edge use the part of their window inside the grid. `masked` is empty
+/// (nothing masked) or one flag per cell in the field's layout; solidArea is summed the
+/// same way. Throws std::invalid_argument for halfCells < 0 or a mask of the wrong size.
+PorosityField coarseGrainedPorosity(const PorosityField& fine, int halfCells,
+                                    const std::vector<bool>& masked);
+
+/// One flag per cell of `field`'s grid: the cell overlaps one of `bodies` (world frame).
+std::vector<bool> cellsCoveredBy(const PorosityField& field, const std::vector<ConvexPolygon>& bodies);
+
 /// Area of `polygon` (convex, counter-clockwise) inside [lo.x, hi.x] x [lo.y, hi.y] (m^2),
 /// exact to rounding; 0 when they do not overlap or the rectangle is empty.
 double clippedArea(const ConvexPolygon& polygon, Vec2 lo, Vec2 hi);

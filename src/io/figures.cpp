@@ -302,6 +302,12 @@ constexpr Rgb kLightBlue{0.263, 0.576, 0.765};
 constexpr Rgb kWhite{1.0, 1.0, 1.0};
 constexpr Rgb kLightRed{0.839, 0.376, 0.302};
 constexpr Rgb kRed{0.404, 0.0, 0.122};
+// The paper's key of v_y: blue (down or slower), green (with the plate), yellow (faster).
+constexpr Rgb kCoMovingSlow{0.129, 0.4, 0.675};
+constexpr Rgb kCoMovingSlower{0.263, 0.647, 0.655};
+constexpr Rgb kCoMovingGreen{0.2, 0.63, 0.17};
+constexpr Rgb kCoMovingFaster{0.7, 0.84, 0.2};
+constexpr Rgb kCoMovingFast{0.99, 0.85, 0.1};
 
 Rgb mix(Rgb a, Rgb b, double t) {
   return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
@@ -655,12 +661,15 @@ Rgb colourOf(ColourMap map, double value, double valueMin, double valueMax, doub
     return mix(kViridis[i], kViridis[i + 1], scaled - static_cast<double>(i));
   }
   centre = std::clamp(centre, valueMin, valueMax);
+  const bool coMoving = map == ColourMap::CoMoving;
   if (value <= centre) {
     const double t = centre > valueMin ? (centre - value) / (centre - valueMin) : 0.0;
-    return threeStops(kWhite, kLightBlue, kBlue, t);
+    return coMoving ? threeStops(kCoMovingGreen, kCoMovingSlower, kCoMovingSlow, t)
+                    : threeStops(kWhite, kLightBlue, kBlue, t);
   }
   const double t = valueMax > centre ? (value - centre) / (valueMax - centre) : 0.0;
-  return threeStops(kWhite, kLightRed, kRed, t);
+  return coMoving ? threeStops(kCoMovingGreen, kCoMovingFaster, kCoMovingFast, t)
+                  : threeStops(kWhite, kLightRed, kRed, t);
 }
 
 // ---------------------------------------------------------------------------------------

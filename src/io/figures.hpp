@@ -164,12 +164,15 @@ std::pair<double, double> panelsSize(const std::vector<LinePlot>& panels, int wi
 
 enum class ColourMap {
   Sequential,  ///< viridis-like, dark purple (min) -> yellow (max); for porosity
-  Diverging,   ///< blue (min) -> white (centre) -> red (max); for velocity or rotation
+  Diverging,   ///< blue (min) -> white (centre) -> red (max); for rotation
+  CoMoving,    ///< blue (min) -> green (centre) -> yellow (max): the paper's key for v_y,
+               ///< green moving with the plate, yellow faster, blue slower or downward
 };
 
 /// The colour of `value` in `map` over [valueMin, valueMax]; values outside are clamped.
 /// Diverging: [valueMin, centre] maps to blue..white and [centre, valueMax] to white..red,
-/// so the centre value (e.g. v_plate, or zero rotation) is white.
+/// so the centre value (e.g. zero rotation) is white. CoMoving likewise with blue..green
+/// and green..yellow, so the centre (v_plate) is green.
 Rgb colourOf(ColourMap map, double value, double valueMin, double valueMax, double centre);
 
 /// A straight segment in the world frame (m), drawn in black, `widthPt` points wide.
@@ -205,7 +208,7 @@ struct GrainPicture {
   ColourMap colourMap = ColourMap::Sequential;
   double valueMin = 0.0;
   double valueMax = 1.0;
-  double centre = 0.0;            ///< the white value of the diverging map
+  double centre = 0.0;            ///< the centre value of a diverging or co-moving map
   std::string colourBarLabel;     ///< with its unit, e.g. "v_{y} / v_{plate} (-)"
   std::vector<Segment> segments;  ///< force chains, on top of everything
   std::string title;

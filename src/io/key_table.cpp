@@ -196,6 +196,10 @@ const KeyTable<AnalysisConfig>& analysisKeys() {
               "side of the sampling boxes 1, 2, 3 (b twice as wide; c spans the plate's top between box 2 "
               "and its mirror image); 0 = the paper's 0.1 m scaled by plate width / 0.4 m",
               {0.0, 1e3, false}),
+      makeKey("porosity_width", &A::porosityWidth, "m",
+              "side of the window the porosity field is coarse-grained over (cells of one mean grain "
+              "radius, the plate masked); 0 = three mean grain diameters",
+              {0.0, 1e3, false}),
   });
   return keys;
 }

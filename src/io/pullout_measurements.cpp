@@ -45,12 +45,22 @@ std::vector<std::pair<std::string, double>> PulloutMeasurements::fieldSteps() co
 
 PorosityField PulloutMeasurements::bedPorosity(const World& world) const {
   double top = 0.0;
-  for (std::uint32_t tag : world.tags())
-    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
-  const double cell = 2.0 * config_.grains.meanRadius;
+  std::vector<ConvexPolygon> driven;  // the plate: masked, neither grains nor pores
+  for (std::uint32_t tag : world.tags()) {
+    const BodyState body = world.body(tag);
+    if (body.motion == Motion::Dynamic) top = std::max(top, body.position.y);
+    if (body.motion == Motion::Driven) driven.push_back(world.worldShape(tag));
+  }
+  // Cells of one mean radius, exact areas, then the window: single cells of a grain's
+  // size swing between 0 and 1 with each grain in or out; the paper's field is smooth.
+  const double cell = config_.grains.meanRadius;
   const int nx = std::max(1, static_cast<int>(std::ceil(config_.box.width / cell)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((top + cell) / cell)));
-  return porosityField(world, 0.0, 0.0, cell, nx, ny);
+  const int ny = std::max(1, static_cast<int>(std::ceil((top + 2.0 * cell) / cell)));
+  const PorosityField fine = porosityField(world, 0.0, 0.0, cell, nx, ny);
+  const double width =
+      config_.analysis.porosityWidth > 0.0 ? config_.analysis.porosityWidth : 6.0 * config_.grains.meanRadius;
+  const int halfCells = std::max(0, static_cast<int>(std::lround(0.5 * (width / cell - 1.0))));
+  return coarseGrainedPorosity(fine, halfCells, cellsCoveredBy(fine, driven));
 }
 
 void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag,
@@ -63,7 +73,10 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
   for (int iy = 0; iy < field.ny; ++iy) {
     for (int ix = 0; ix < field.nx; ++ix) {
       const Vec2 c = field.cellCentre(ix, iy);
-      std::snprintf(line, sizeof(line), "%.6g,%.6g,%.6g\n", c.x, c.y, field.cell(ix, iy));
+      if (std::isfinite(field.cell(ix, iy)))
+        std::snprintf(line, sizeof(line), "%.6g,%.6g,%.6g\n", c.x, c.y, field.cell(ix, iy));
+      else  // a masked cell with no open cell in its window
+        std::snprintf(line, sizeof(line), "%.6g,%.6g,\n", c.x, c.y);
       text += line;
     }
   }
@@ -169,9 +182,39 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
   record.alphaLeftDeg = cone.alphaLeftDeg;  // each side by itself: NaN only where that side has no line
   record.alphaRightDeg = cone.alphaRightDeg;
 
+  const SideWallForces walls = sideWallForces(world, config_.box.width);
+  record.wallLeftFx = walls.left;
+  record.wallRightFx = walls.right;
+
   for (const auto& [name, box] : boxes(world, plateTag))
     rows_.push_back(formatBoxRow(record.time, record.dh, name,
                                  boxStatistics(box, world, config_.contact.tangential.friction)));
+}
+
+SideWallForces sideWallForces(const World& world, double boxWidth) {
+  // A fixed body entirely left of x = 0 is a left wall, one entirely right of the box
+  // width a right wall (the bottom spans the box between them); the tolerance allows
+  // for the rounding of corners placed at exactly 0 and the width.
+  const double tolerance = 1e-9 * std::max(1.0, boxWidth);
+  SideWallForces walls;
+  double left = 0.0, right = 0.0;
+  bool anyLeft = false, anyRight = false;
+  for (const std::uint32_t tag : world.tags()) {
+    const BodyState body = world.body(tag);
+    if (body.motion != Motion::Fixed) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec2& v : world.worldShape(tag).vertices) lo = std::min(lo, v.x), hi = std::max(hi, v.x);
+    if (hi <= tolerance) {
+      left -= body.force.x;  // outward (towards -x) positive
+      anyLeft = true;
+    } else if (lo >= boxWidth - tolerance) {
+      right += body.force.x;
+      anyRight = true;
+    }
+  }
+  if (anyLeft) walls.left = left;
+  if (anyRight) walls.right = right;
+  return walls;
 }
 
 std::string PulloutMeasurements::formatBoxRow(double time, double dh, const std::string& box,

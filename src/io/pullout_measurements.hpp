@@ -48,6 +48,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -170,5 +171,14 @@ std::vector<std::pair<std::string, std::vector<Vec2>>> readBoxForcesCsv(const st
 /// One line per box that ever held fewer than kFewGrainsInBox grains, naming the box
 /// and its smallest and largest grain count; none when every box had enough.
 std::vector<std::string> fewGrainWarnings(const std::vector<BoxSeries>& series);
+
+/// The horizontal force of the grains on the box's side walls (N), outward positive:
+/// the fixed bodies entirely left of x = 0 and entirely right of x = boxWidth. NaN for
+/// a side without such a wall.
+struct SideWallForces {
+  double left = std::numeric_limits<double>::quiet_NaN();
+  double right = std::numeric_limits<double>::quiet_NaN();
+};
+SideWallForces sideWallForces(const World& world, double boxWidth);
 
 }  // namespace polydem

@@ -92,7 +92,15 @@ std::string formatPulloutRow(const PulloutRecord& r) {
   char row[256];
   std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX,
                 r.plateContacts, r.dForce);
-  return row + formatAlphaCells(r);
+  std::string text = row + formatAlphaCells(r);
+  for (const double force : {r.wallLeftFx, r.wallRightFx, r.wallLeftDfx, r.wallRightDfx}) {
+    text += ',';
+    if (std::isfinite(force)) {  // empty without side walls
+      std::snprintf(row, sizeof(row), "%.9g", force);
+      text += row;
+    }
+  }
+  return text;
 }
 
 RunDirectory RunDirectory::create(const fs::path& root, bool force) {

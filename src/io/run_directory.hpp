@@ -2,7 +2,9 @@
 //
 //   run.toml        fully resolved configuration
 //   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force and the cone angle's
-//                   readings alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg
+//                   readings alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg,
+//                   the side walls' horizontal forces wall_{left,right}_fx_N and their
+//                   changes since dh = 0 wall_{left,right}_dfx_N
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
 //                   normal-force ellipse (io/pullout_measurements.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
@@ -159,7 +161,7 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
 std::string formatPulloutRow(const PulloutRecord& record);
 inline constexpr const char* kPulloutHeader =
     "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,"
-    "alpha_left_deg,alpha_right_deg";
+    "alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N";
 /// The cone-angle cells of a record, in kAlphaColumns' order, each empty where that
 /// reading is not measurable (no comma before the first or after the last).
 std::string formatAlphaCells(const PulloutRecord& record);

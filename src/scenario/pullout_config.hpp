@@ -100,6 +100,9 @@ struct AnalysisConfig {
   /// m, side of the sampling boxes 1, 2, 3 and height of c and b (c and b are twice as
   /// wide); 0: the paper's 0.1 m scaled by plate width / 0.4 m.
   double boxSide = 0.0;
+  /// m, side of the square window over which the porosity field is coarse-grained
+  /// (fields/step-*-porosity.csv and the porosity figures); 0: three mean grain diameters.
+  double porosityWidth = 0.0;
 };
 
 /// The shape settings of the geometry layer for these grains.

@@ -15,7 +15,8 @@ namespace polydem {
 namespace {
 
 // Format versions: 1: the first (the pullout's and the scenes' states were two kinds before).
-// Version 2: records carry the plate-corner and per-side cone angles.
+// Version 2: records carry the plate-corner and per-side cone angles and the side walls'
+// horizontal forces.
 constexpr StateKind kRunCheckpoint{{'P', 'O', 'L', 'Y', 'R', 'U', 'N', 'S'}, 2, "checkpoint"};
 constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
@@ -459,6 +460,11 @@ void ScenarioRun::record() {
   }
   r.dForce = total > 0.0 ? weighted / total / halfWidth : 0.0;
   if (observer_) observer_(world_, tag, r);
+  // The walls' change is against the pull's start, the first record (kept in the state,
+  // so a resumed run measures from the same one).
+  const PulloutRecord& first = records_.empty() ? r : records_.front();
+  r.wallLeftDfx = r.wallLeftFx - first.wallLeftFx;
+  r.wallRightDfx = r.wallRightFx - first.wallRightFx;
   records_.push_back(r);
 }
 

@@ -44,8 +44,15 @@ struct PulloutRecord {
       std::numeric_limits<double>::quiet_NaN();  ///< the plate-corner reading (deg), set likewise
   double alphaLeftDeg = std::numeric_limits<double>::quiet_NaN();   ///< alphaDeg's left side (deg)
   double alphaRightDeg = std::numeric_limits<double>::quiet_NaN();  ///< alphaDeg's right side (deg)
+  /// Horizontal force of the grains on the left and right side walls, outward positive
+  /// (N), set by the record observer (NaN without side walls); and their change since
+  /// the first record (dh = 0), set when the record is taken.
+  double wallLeftFx = std::numeric_limits<double>::quiet_NaN();
+  double wallRightFx = std::numeric_limits<double>::quiet_NaN();
+  double wallLeftDfx = std::numeric_limits<double>::quiet_NaN();
+  double wallRightDfx = std::numeric_limits<double>::quiet_NaN();
 };
-static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 6 * sizeof(double),
+static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 10 * sizeof(double),
               "PulloutRecord is written to checkpoints as bytes: it must have no padding");
 
 /// The deposited bed as measured when the deposits end (docs/deposition.md), kept in the

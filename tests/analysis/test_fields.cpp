@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -78,6 +79,59 @@ TEST(PorosityField, LatticeWithPitchSizedCells) {
       EXPECT_NEAR(shifted.cell(ix, iy), expected, 1e-13);
     }
   }
+}
+
+// A field of known porosity: a square lattice (fraction (s/p)^2 solid) on cells of a
+// third of the pitch. Single cells read anything from 0 to 1; every window of 3 x 3
+// cells is one whole pitch and reads the lattice's porosity exactly, wherever it sits.
+TEST(CoarseGrainedPorosity, AWindowOfOnePitchReadsTheLatticesPorosityEverywhere) {
+  const double pitch = 0.009;
+  const double side = 0.006;
+  const auto squares = squareLattice(12, side, pitch);
+  const double expected = 1.0 - side * side / (pitch * pitch);
+  const int n = 36;
+  const PorosityField fine = porosityField(squares, 0.0, 0.0, pitch / 3.0, n, n);
+  double lowest = 1.0, highest = 0.0;
+  for (const double v : fine.porosity) lowest = std::min(lowest, v), highest = std::max(highest, v);
+  EXPECT_LT(lowest, 1e-9);  // cells inside a square
+  EXPECT_GT(highest, 0.5);  // cells in a gap
+  const PorosityField coarse = coarseGrainedPorosity(fine, 1, {});
+  for (int iy = 1; iy < n - 1; ++iy)
+    for (int ix = 1; ix < n - 1; ++ix) EXPECT_NEAR(coarse.cell(ix, iy), expected, 1e-9) << ix << " " << iy;
+  // A window of zero half width is the fine field itself.
+  const PorosityField same = coarseGrainedPorosity(fine, 0, {});
+  for (std::size_t k = 0; k < fine.porosity.size(); ++k)
+    EXPECT_NEAR(same.porosity[k], fine.porosity[k], 1e-12);
+  EXPECT_THROW(coarseGrainedPorosity(fine, -1, {}), std::invalid_argument);
+  EXPECT_THROW(coarseGrainedPorosity(fine, 1, std::vector<bool>(3, false)), std::invalid_argument);
+}
+
+// The plate is masked: cells it covers count neither as solid nor as room, so a bed of
+// uniform porosity reads uniform up to the plate and across it, where without the mask
+// the plate reads as solid grains.
+TEST(CoarseGrainedPorosity, MaskedCellsOfThePlateTakeNoPartInAnyWindow) {
+  PorosityField field;
+  field.nx = 20;
+  field.ny = 20;
+  field.cellSize = 0.01;
+  const double cellArea = field.cellSize * field.cellSize;
+  field.solidArea.assign(400, 0.4 * cellArea);
+  field.porosity.assign(400, 0.6);
+  const ConvexPolygon plate = rectangle({0.05, 0.08}, {0.15, 0.1});  // 10 x 2 cells
+  const std::vector<bool> masked = cellsCoveredBy(field, {plate});
+  std::size_t count = 0;
+  for (int iy = 0; iy < 20; ++iy)
+    for (int ix = 0; ix < 20; ++ix) {
+      const bool inside = ix >= 5 && ix < 15 && iy >= 8 && iy < 10;
+      EXPECT_EQ(masked[field.index(ix, iy)], inside) << ix << " " << iy;
+      count += masked[field.index(ix, iy)] ? 1 : 0;
+      if (inside) field.solidArea[field.index(ix, iy)] = cellArea;  // the plate, were it counted
+    }
+  EXPECT_EQ(count, 20u);
+  const PorosityField with = coarseGrainedPorosity(field, 2, masked);
+  for (const double v : with.porosity) EXPECT_NEAR(v, 0.6, 1e-12);
+  const PorosityField without = coarseGrainedPorosity(field, 2, {});
+  EXPECT_LT(without.cell(10, 7), 0.55);  // next to the plate, its "solid" leaks in
 }
 
 TEST(PorosityField, HalfPitchCellsOffsetByAQuarterPitch) {

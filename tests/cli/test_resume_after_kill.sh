@@ -16,8 +16,18 @@ JOB=("${SHORT[@]}" --set pull.duration=0.2)
 resume_and_compare() {
   local dir=$1 what=$2
   shift 2
+  local newest
+  newest=$(compgen -G "$dir/checkpoints/checkpoint-*.pdc" | LC_ALL=C sort | tail -1)
   polydem resume "$dir" "$@"
   expect_status 0 "$what: resume"
+  # Before its first progress line the resume says which checkpoint it continues from.
+  expect_stderr "polydem: resuming $dir from checkpoints/${newest##*/}: step $((10#$(basename "$newest" .pdc | sed 's/checkpoint-//'))), t = " \
+    "$what: resume names its checkpoint and step"
+  local said progress
+  said=$(grep -n -m1 '^polydem: resuming' "$WORK/last.err" | cut -d: -f1)
+  progress=$(grep -n -m1 '^\[' "$WORK/last.err" | cut -d: -f1)
+  check "$what: ... before any progress line (line ${said:-none}, progress from ${progress:-none})" \
+    test "${said:-1000001}" -le "${progress:-1000000}"
   check "$what: resumed pullout.csv is byte-identical to the uninterrupted run's" \
     cmp runs/reference/pullout.csv "$dir/pullout.csv"
   check "$what: resumed boxes.csv is byte-identical to the uninterrupted run's" \

@@ -37,10 +37,9 @@ done
 # pullout.csv: the header, then rows of as many fields, increasing time and dh.
 check "pullout.csv header starts with the contract's columns" \
   test "$(head -1 "$D/pullout.csv" | cut -c1-${#PULLOUT_HEADER})" == "$PULLOUT_HEADER"
-check "pullout.csv header ends with the cone angle's readings" \
-  bash -c "head -1 '$D/pullout.csv' | grep -qE ',alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg$'"
-check "pullout.csv alpha cells are numbers or empty" \
-  awk -F, 'NR > 1 { for (i = NF - 4; i <= NF; ++i) if ($i != "" && $i !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/) exit 1 }' "$D/pullout.csv"
+check "pullout.csv header is the contract's, whole" test "$(head -1 "$D/pullout.csv")" == "$PULLOUT_HEADER"
+check "pullout.csv alpha and wall cells are numbers or empty" \
+  awk -F, 'NR > 1 { for (i = 7; i <= NF; ++i) if ($i != "" && $i !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/) exit 1 }' "$D/pullout.csv"
 rows=$(csv_rows "$D/pullout.csv")
 check "pullout.csv has at least 2 rows (has $rows)" test "$rows" -ge 2
 # 0.02 s of pull recorded every 0.0025 s, both ends included.
@@ -83,6 +82,14 @@ def num(x):
 for key in ("alpha_stable_deg", "alpha_stable_std_deg", "alpha_stable_sem_deg", "alpha_edge_stable_deg",
             "alpha_plate_stable_deg", "alpha_stable_from_dh_m"):
     assert key in s, (key, s)
+# The side walls are only ever pushed outward (contacts push; their normals are
+# horizontal), and their change is measured from the first record.
+for r in rows:
+    for side in ("left", "right"):
+        assert num(r[f"wall_{side}_fx_N"]) >= 0.0, r
+        change = num(r[f"wall_{side}_fx_N"]) - num(rows[0][f"wall_{side}_fx_N"])
+        assert abs(num(r[f"wall_{side}_dfx_N"]) - change) <= 1e-6 * (1 + abs(change)), r
+assert num(rows[0]["wall_left_dfx_N"]) == 0.0 and num(rows[0]["wall_right_dfx_N"]) == 0.0, rows[0]
 # The mean of the two sides is alpha wherever both sides have a line.
 for r in rows:
     if r["alpha_deg"] != "":

@@ -2,6 +2,7 @@
 // undefined elongation), its reader, and the warnings for boxes with a handful of grains.
 #include "geometry/convex_polygon.hpp"
 #include "io/pullout_measurements.hpp"
+#include "world/world.hpp"
 
 #include <gtest/gtest.h>
 
@@ -218,6 +219,44 @@ TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
   const Box c =
       std::find_if(boxes.begin(), boxes.end(), [](const auto& b) { return b.first == "c"; })->second;
   EXPECT_NEAR(c.xMax - c.xMin, 0.5 * w, 1e-12);
+}
+
+}  // namespace
+}  // namespace polydem
+
+namespace polydem {
+namespace {
+
+// The side walls' horizontal force: a grain pressed into the left wall pushes it outward
+// (towards -x) by the contact's normal force, which the left wall reports positive; the
+// right wall, touched by nothing, carries nothing; a box without a right wall has none.
+TEST(SideWalls, ForceOfTheGrainsOnEachSideWallOutwardPositive) {
+  const double width = 0.2, height = 0.2, thickness = 0.02;
+  WorldSettings settings;
+  settings.gravity = {0.0, 0.0};
+  World world(settings);
+  world.addWall(rectangle({-thickness, -thickness}, {0.0, height}));
+  world.addWall(rectangle({0.0, -thickness}, {width, 0.0}));
+  const std::uint32_t right = world.addWall(rectangle({width, -thickness}, {width + thickness, height}));
+  const ConvexPolygon square = rectangle({-0.005, -0.005}, {0.005, 0.005});
+  // Centre 4.9 mm from the left wall: 0.1 mm into it, clear of the floor.
+  world.addGrain(square, {0.0049, 0.1}, 0.0, 1000.0);
+  world.step();
+  const std::vector<ContactRecord> contacts = world.contacts();
+  ASSERT_EQ(contacts.size(), 1u);
+  ASSERT_GT(contacts[0].normalForce, 0.0);
+  EXPECT_NEAR(std::abs(contacts[0].normal.x), 1.0, 1e-9);  // a face-to-face contact: the normal is horizontal
+
+  const SideWallForces walls = sideWallForces(world, width);
+  EXPECT_NEAR(walls.left, contacts[0].normalForce, 1e-9 * contacts[0].normalForce);
+  EXPECT_EQ(walls.right, 0.0);
+
+  // Without the right wall that side has no force at all.
+  world.removeBodiesIf([right](std::uint32_t tag) { return tag == right; });
+  world.step();
+  const SideWallForces one = sideWallForces(world, width);
+  EXPECT_GT(one.left, 0.0);
+  EXPECT_TRUE(std::isnan(one.right));
 }
 
 }  // namespace

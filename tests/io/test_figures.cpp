@@ -333,6 +333,24 @@ TEST_F(FiguresTest, GrainAtValueMaxHasTheTopColourAtItsCentre) {
   expectColour(barBottom, colourOf(ColourMap::Sequential, 0.0, 0.0, 1.0, 0.0), 6);
 }
 
+// The paper's key of v_y: green for grains moving with the plate (v_y = v_plate, the
+// map's centre), yellow for faster, blue for slower or downward.
+TEST_F(FiguresTest, CoMovingMapIsGreenWithThePlateYellowFasterBlueSlower) {
+  const Rgb with = colourOf(ColourMap::CoMoving, 1.0, -1.0, 2.0, 1.0);
+  EXPECT_GT(with.g, with.r);
+  EXPECT_GT(with.g, with.b);
+  const Rgb faster = colourOf(ColourMap::CoMoving, 2.0, -1.0, 2.0, 1.0);
+  EXPECT_GT(faster.r, 0.8);
+  EXPECT_GT(faster.g, 0.7);
+  EXPECT_LT(faster.b, 0.3);
+  for (const double slower : {0.0, -1.0}) {  // at rest, and moving down as fast as the plate up
+    const Rgb c = colourOf(ColourMap::CoMoving, slower, -1.0, 2.0, 1.0);
+    EXPECT_GT(c.b, c.r) << slower;
+  }
+  const Rgb down = colourOf(ColourMap::CoMoving, -1.0, -1.0, 2.0, 1.0);
+  EXPECT_GT(down.b, down.g);
+}
+
 TEST_F(FiguresTest, DivergingMapIsWhiteAtItsCentreAndRedAtTheTop) {
   const Rgb white = colourOf(ColourMap::Diverging, 0.1, -1.0, 2.0, 0.1);
   EXPECT_DOUBLE_EQ(white.r, 1.0);

@@ -304,7 +304,7 @@ constexpr Rgb kLightRed{0.839, 0.376, 0.302};
 constexpr Rgb kRed{0.404, 0.0, 0.122};
 // The paper's key of v_y: blue (down or slower), green (with the plate), yellow (faster).
 constexpr Rgb kCoMovingSlow{0.129, 0.4, 0.675};
-constexpr Rgb kCoMovingSlower{0.263, 0.647, 0.655};
+constexpr Rgb kCoMovingSlower{0.3, 0.6, 0.85};
 constexpr Rgb kCoMovingGreen{0.2, 0.63, 0.17};
 constexpr Rgb kCoMovingFaster{0.7, 0.84, 0.2};
 constexpr Rgb kCoMovingFast{0.99, 0.85, 0.1};

@@ -430,8 +430,8 @@ std::string sweepMarkdown(const std::vector<SweepAxis>& axes, const std::vector<
      << finished << " of " << points.size()
      << " runs finished. Each row is one run directory, read from its summary.json: the peak "
         "force and its dh, the phase transitions of the force curve, the phase-3 linear fit "
-        "F = a dh + b with its standard errors, and the stable cone angle with its standard "
-        "deviation.\n\n";
+        "F = a dh + b with its standard errors, and the stable cone angle with the standard "
+        "error of its mean (batch means; not the spread of single records).\n\n";
   std::vector<std::string> header{"run"};
   for (const SweepAxis& axis : axes) header.push_back(axis.key);
   header.emplace_back("status");

@@ -1,4 +1,4 @@
-// The figures of a pullout run (SPEC.md section 4, figures/): drawn by the command line
+// The figures of a pullout run (figures/ of the run directory, docs/outputs.md): drawn by the command line
 // from what the run measured, with the figures module.
 #pragma once
 

@@ -1,6 +1,6 @@
 // The pullout force curve F(dh): its peak, the three phases by curvature, a linear fit.
 //
-// Read-only computations on plain vectors (SPEC.md section 3; paper, "Pullout resistance
+// Read-only computations on plain vectors (the paper, "Pullout resistance
 // of the plate"); nothing here touches the engine, so a measured curve from a file and a
 // curve from a run are analysed alike.
 //

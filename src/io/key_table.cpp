@@ -161,7 +161,8 @@ const KeyTable<GrainShapeSettings>& grainShapeKeys() {
           "shape", [](auto& g) -> auto& { return g.rule; },
           std::vector<std::pair<std::string, GrainShapeRule>>{
               {"ellipse", GrainShapeRule::Ellipse}, {"random-angles", GrainShapeRule::RandomAngles}},
-          "corner placement: \"ellipse\" (the authors' rule) or \"random-angles\" (first round's)"),
+          "corner placement: \"ellipse\" (the authors' rule) or \"random-angles\" (corners at random "
+          "angles)"),
   });
   return keys;
 }

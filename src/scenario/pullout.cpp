@@ -201,7 +201,7 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
 
 std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // Everything that shapes the deposited bed; not the friction of the pullout, the
-  // plate's speed, the pull or the output (STYLE: a sweep over mu deposits once).
+  // plate's speed, the pull or the output (so a sweep over mu deposits once).
   // The revisions of the engine and of the deposition protocol are the bed cache's
   // (io/bed_cache: bedKeySeed); the state's format version is checked when it is read.
   Fnv1a h;

@@ -14,7 +14,7 @@
 // balances only statistically (the pair loop's cost per pair varies). On a shared machine
 // a thread whose core is taken by another process leaves most of its lane to the others
 // instead of making them wait for it. Iteration i does the same work whoever runs it, so
-// the results are bit-identical for any thread count and any schedule (STYLE.md).
+// the results are bit-identical for any thread count and any schedule.
 //
 // Waking: the caller publishes the job and bumps a generation counter; workers spin on
 // it for at most kSpinLimit, then block in the futex behind std::atomic::wait. The

@@ -1,6 +1,6 @@
 // Bit-identity: thread count, storage order and a save/restore round trip must not
-// change a single bit of the state (STYLE.md "Parallel and still
-// bit-identical").
+// change a single bit of the state: every parallel loop writes only its own
+// iteration's results, and every sum runs in a fixed order.
 #include "world_fixtures.hpp"
 
 #include <gtest/gtest.h>

@@ -256,17 +256,11 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
 DhRange parseFitRange(const std::string& text) {
   const std::size_t colon = text.find(':');
   auto number = [&](const std::string& part, const char* which) {
-    double value = 0.0;
-    std::size_t used = 0;
-    try {
-      value = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (part.empty() || used != part.size() || !std::isfinite(value))
+    const std::optional<double> value = wholeNumber(part);
+    if (!value || !std::isfinite(*value))
       throw ConfigError("--fit-range " + text + ": " + which + " '" + part +
                         "' is not a number; give LO:HI in metres, e.g. --fit-range 0.08:0.2");
-    return value;
+    return *value;
   };
   if (colon == std::string::npos || text.find(':', colon + 1) != std::string::npos)
     throw ConfigError("--fit-range " + text + ": give LO:HI in metres, e.g. --fit-range 0.08:0.2");

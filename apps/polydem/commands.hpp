@@ -10,10 +10,24 @@
 #include "scenario/pullout.hpp"
 #include "scenario/pullout_config.hpp"
 
+#include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace polydem::app {
+
+/// `text` read whole as a number (std::stod, nothing left over), or nothing: the one
+/// reading of a numeric option's value for the checks of the command line.
+inline std::optional<double> wholeNumber(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
 
 // Exit statuses: kExitOk, kExitFailure, kExitUserError (polydem/error.hpp).
 

@@ -41,14 +41,8 @@ CLI::Validator atLeast(long long least, const std::string& meaning) {
 CLI::Validator aboveZero() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        double value = 0.0;
-        std::size_t used = 0;
-        try {
-          value = std::stod(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || !(value > 0.0)) return "'" + text + "' is not a number > 0";
+        const std::optional<double> value = polydem::app::wholeNumber(text);
+        if (!value || !(*value > 0.0)) return "'" + text + "' is not a number > 0";
         return {};
       },
       "NUMBER>0");

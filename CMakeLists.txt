@@ -8,6 +8,7 @@ option(POLYDEM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(POLYDEM_FUZZ "Build the libFuzzer targets only (clang; checksums not enforced: never for real files)" OFF)
 
 include(cmake/PolydemOptions.cmake)
+include(cmake/PolydemPython.cmake)
 
 add_subdirectory(src)
 if(POLYDEM_FUZZ)
@@ -18,6 +19,9 @@ if(POLYDEM_FUZZ)
   return()
 endif()
 add_subdirectory(apps/polydem)
+if(POLYDEM_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # `cmake --install build/release --prefix DIR`: bin/polydem and bin/polydem-export-hdf5 (from
 # apps/polydem), the examples, and the documentation with the licence (docs/building.md, "Installing").

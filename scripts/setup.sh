@@ -15,6 +15,10 @@ POLYDEM_PACKAGES=(
   nlohmann-json3-dev ffmpeg chromium
   # the figures' PDFs rasterised (pdftoppm) to compare with their PNGs, by the test suite
   poppler-utils
+  # the Python module (python/, docs/python.md) for Debian's python3, its tests (pytest) and
+  # its examples and notebook, which the suite runs (matplotlib, nbclient, the kernel)
+  pybind11-dev python3-pybind11 python3-numpy python3-pandas python3-pytest
+  python3-matplotlib python3-nbclient python3-nbformat python3-ipykernel
   # clang with its fuzzer runtime (fuzz preset), LLVM OpenMP with its Archer tool (tsan preset)
   clang libclang-rt-14-dev libomp-dev
 )

@@ -126,10 +126,12 @@ target_link_libraries(polydem_figures
 # resume, and the experiments' jobs. Above io; below the command line.
 add_library(polydem_run
   run/checkpoint_choice.cpp
+  run/launch.cpp
   run/pullout_job.cpp
   run/record_tables.cpp
   run/runner.cpp
   run/scene_job.cpp
+  run/sweep_launch.cpp
   run/stop_signal.cpp
   run/run_progress.cpp
 )

@@ -164,3 +164,23 @@ foreach(cli_test damaged_files faults blow_up)
     set_tests_properties(cli_${cli_test} PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
   endif()
 endforeach()
+
+# The Python module (python/, docs/python.md), tested with pytest against the command
+# line's files: one CTest entry per file, so that they run side by side. A build without
+# the module (the sanitizer presets: an instrumented extension cannot be loaded by an
+# uninstrumented interpreter) reports them skipped.
+foreach(python_test runs simulation errors examples docs)
+  if(POLYDEM_PYTHON)
+    add_test(NAME python_${python_test}
+      COMMAND ${POLYDEM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${python_test}.py)
+    # No bytecode written into the source tree.
+    set(python_environment PYTHONPATH=${PROJECT_BINARY_DIR}/python POLYDEM_EXE=$<TARGET_FILE:polydem>
+        POLYDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR} PYTHONDONTWRITEBYTECODE=1 ${POLYDEM_TEST_ENVIRONMENT})
+    set_tests_properties(python_${python_test} PROPERTIES LABELS python TIMEOUT 300
+      ENVIRONMENT "${python_environment}")
+  else()
+    add_test(NAME python_${python_test} COMMAND sh -c "echo 'no Python module in this build'; exit 77")
+    set_tests_properties(python_${python_test} PROPERTIES LABELS python SKIP_RETURN_CODE 77)
+  endif()
+endforeach()

@@ -1,9 +1,15 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# The progress line and messages on the console (progress.hpp), which the Python module
+# (python/) shows too.
+add_library(polydem_console STATIC progress.cpp)
+target_include_directories(polydem_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(polydem_console PUBLIC polydem::run)
+
 add_executable(polydem main.cpp run_command.cpp bench_command.cpp analyze_command.cpp
-  compare_command.cpp overlay_figures.cpp sweep_command.cpp run_figures.cpp progress.cpp scene_command.cpp
+  compare_command.cpp overlay_figures.cpp sweep_command.cpp run_figures.cpp
   report_command.cpp export_command.cpp)
-target_link_libraries(polydem PRIVATE polydem::run polydem::figures polydem::io polydem::core polydem::version
+target_link_libraries(polydem PRIVATE polydem_console polydem::run polydem::figures polydem::io polydem::core polydem::version
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # The HDF5 writer of `polydem export --hdf5`, a program of its own beside polydem (in the

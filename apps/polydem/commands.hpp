@@ -6,7 +6,9 @@
 #include <polydem/error.hpp>
 
 #include "io/run_directory.hpp"
+#include "run/launch.hpp"
 #include "run/record_tables.hpp"
+#include "run/sweep_launch.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/pullout_config.hpp"
 
@@ -31,28 +33,9 @@ inline std::optional<double> wholeNumber(const std::string& text) {
 
 // Exit statuses: kExitOk, kExitFailure, kExitUserError (polydem/error.hpp).
 
-struct RunArguments {
-  std::string preset;                  ///< --preset
-  std::string configFile;              ///< positional FILE.toml
-  std::vector<std::string> overrides;  ///< --set key=value
-  std::string out;                     ///< --out
-  int threads = 0;                     ///< 0: all cores
-  bool force = false;
-};
-
-/// Resolves the configuration (preset, file, overrides) and validates it.
-RunConfig resolveConfig(const RunArguments& args);
-/// The text of a configuration file; ConfigError naming it when it cannot be read.
-std::string readConfigText(const std::string& path);
-/// Whether `polydem resume --set` may change `key` (it does not shape the state a
-/// checkpoint holds).
-bool changeableOnResume(const std::string& key);
-
-struct ResumeArguments {
-  std::string directory;
-  int threads = 0;                     ///< 0: all cores
-  std::vector<std::string> overrides;  ///< --set key=value: time.*, contact.*, health.*, output.*, analysis.*
-};
+/// `polydem run` and `polydem resume` take what run/launch.hpp runs.
+using RunArguments = RunRequest;
+using ResumeArguments = ResumeRequest;
 
 /// The figures of a run's body records (run_figures.hpp), a pullout's or a scene's: the
 /// step pictures as the fields are measured, the force curve and the boxes' series at the
@@ -62,19 +45,6 @@ PulloutFigures pulloutFigures();
 int runCommand(const RunArguments& args);
 /// Continues a run from its newest checkpoint, after applying `overrides` to run.toml.
 int resumeCommand(const ResumeArguments& args);
-/// `polydem run SCENE.toml`: a scene file (io/scene_toml) into a run directory.
-int runSceneCommand(const RunArguments& args);
-/// `polydem resume DIR` of a scene run (its run.toml is a scene).
-int resumeSceneCommand(RunDirectory& dir, const ResumeArguments& args);
-/// The key of a --set assignment "KEY=VALUE", trimmed.
-std::string keyOfAssignment(const std::string& assignment);
-/// Before a resumed run writes: checkpoints/ and snapshots/ there, the temporaries of an
-/// interrupted write removed (logged).
-void prepareForResume(RunDirectory& dir);
-/// run.log's line for a resume from `checkpoint`.
-/// Logs the resume in run.log and says on stderr, before the first progress line, which
-/// checkpoint (file, step, simulated time) the run continues from.
-void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads, const World& world);
 int presetsCommand();
 /// `polydem config [--preset NAME] [--set K=V]...`: the resolved configuration as run.toml
 /// writes it (default preset when none is named); `--reference`: every key as Markdown.
@@ -125,16 +95,7 @@ inline constexpr std::size_t kFewFitPoints = 20;
 int compareCommand(const std::vector<std::string>& directories, const std::string& out,
                    const std::vector<std::string>& labelKeys);
 
-struct SweepArguments {
-  std::string preset;             ///< --preset
-  std::string configFile;         ///< positional FILE.toml
-  std::vector<std::string> sets;  ///< --set KEY=VALUE (every run) or KEY=V1,V2,... (an axis)
-  std::string seeds;              ///< --seeds LIST: a run.seed axis
-  bool seedsGiven = false;
-  std::string out;   ///< --out DIR
-  std::string part;  ///< --part K/N; empty: every point
-  int threads = 0;   ///< 0: all cores
-};
+using SweepArguments = SweepRequest;
 /// `polydem sweep`: one run directory per point of the grid (io/sweep.hpp), each run
 /// or resumed as `polydem run` and `polydem resume` do, then sweep.csv, sweep.md and
 /// the overlay figures.

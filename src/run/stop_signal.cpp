@@ -21,6 +21,8 @@ void installStopHandlers() {
 
 int stopRequested() { return stopSignal; }
 
+void clearStopRequest() { stopSignal = 0; }
+
 const char* signalName(int signal) {
   switch (signal) {
     case SIGINT:

@@ -10,6 +10,9 @@ namespace polydem {
 void installStopHandlers();
 /// The signal that asked to stop, or 0.
 int stopRequested();
+/// Forgets a request that was answered: a process that goes on after a stopped run (the
+/// Python module in an interpreter) starts its next run without one.
+void clearStopRequest();
 /// "SIGINT", "SIGTERM", "SIGHUP" for messages.
 const char* signalName(int signal);
 

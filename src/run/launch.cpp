@@ -1,0 +1,210 @@
+#include "run/launch.hpp"
+
+#include "io/config_toml.hpp"
+#include "io/files.hpp"
+#include "io/key_table.hpp"
+#include "io/scene_toml.hpp"
+#include "run/pullout_job.hpp"
+#include "run/scene_job.hpp"
+#include "scenario/presets.hpp"
+#include "version/version.hpp"
+#include "world/thread_pool.hpp"
+
+#include <polydem/counted.hpp>
+
+#include <cstdio>
+
+namespace polydem {
+namespace {
+
+int threadsOf(int requested) { return requested > 0 ? requested : hardwareThreads(); }
+
+/// The keys of a scene that `polydem resume --set` may change: how it is integrated,
+/// checked and written. The bodies, materials, deposits, gravity and duration shape the
+/// state already in the checkpoint.
+bool sceneKeyChangeableOnResume(const std::string& key) {
+  // A held deposit goes on with a longer settle limit or when allowed unsettled.
+  const bool settling =
+      key.starts_with("stage[") && (key.ends_with(".max_settle_time") || key.ends_with(".allow_unsettled"));
+  return key == "scene.dt" || key == "scene.max_overlap_fraction" || key.starts_with("output.") ||
+         key.starts_with("contact[") || key.starts_with("analysis.") || settling;
+}
+
+int runScene(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display) {
+  if (!request.preset.empty())
+    throw ConfigError(request.configFile +
+                      ": is a scene file ([scene]); --preset applies to pullout configurations, a scene file "
+                      "holds all its settings (change one with --set, e.g. --set scene.dt=1e-6)");
+  // The overrides are recorded in the run.toml written below: it is the scene as run.
+  const SceneConfig config = loadSceneFile(request.configFile, request.overrides);
+  const int threads = threadsOf(request.threads);
+  std::string out = request.out;
+  if (out.empty()) out = "out/" + std::filesystem::path(request.configFile).stem().string();
+  RunDirectory dir = RunDirectory::create(out, request.force);
+  std::string origin = request.configFile;
+  for (const std::string& o : request.overrides) origin += " --set " + o;
+  std::unique_ptr<SceneJob> job = SceneJob::start(config, dir, threads, origin, figures);
+  return runExperiment(*job, dir, display);
+}
+
+int resumeScene(RunDirectory& dir, const ResumeRequest& request, const PulloutFigures& figures,
+                const RunnerDisplay& display) {
+  const std::string path = dir.configPath().string();
+  for (const std::string& assignment : request.overrides) {
+    const std::string key = keyOfAssignment(assignment);
+    if (!sceneKeyChangeableOnResume(key)) {
+      (void)loadSceneFile(path, {assignment});  // unknown keys and bad values first, with their own message
+      throw ConfigError("resume --set " + assignment + ": '" + key +
+                        "' shapes the state already in the checkpoint and cannot change on resume; only "
+                        "scene.dt, scene.max_overlap_fraction, output.*, contact[N].*, analysis.* and a "
+                        "deposit stage's max_settle_time and allow_unsettled can (start a new run for the "
+                        "others)");
+    }
+  }
+  SceneConfig config;
+  try {
+    config = loadSceneFile(path, request.overrides);
+  } catch (const ConfigError& e) {
+    if (request.overrides.empty()) throw;
+    throw ConfigError(std::string("resume --set: ") + e.what());
+  }
+  const int threads = threadsOf(request.threads);
+  std::filesystem::path checkpoint;
+  std::unique_ptr<SceneJob> job = SceneJob::resume(config, dir, threads, &checkpoint, figures);
+  // Everything is read and checked: from here on the run directory may change.
+  if (!request.overrides.empty()) {
+    dir.writeConfig(writeScene(config));
+    for (const std::string& assignment : request.overrides)
+      dir.log("polydem resume --set " + assignment + ": run.toml updated");
+  }
+  prepareForResume(dir);
+  if (job->done()) {
+    job->writeFinishedSummary(dir);
+    std::fprintf(stderr, "polydem: %s is finished already\n", dir.root().c_str());
+    return kExitOk;
+  }
+  logResume(dir, checkpoint, threads, job->world());
+  return runExperiment(*job, dir, display);
+}
+
+}  // namespace
+
+std::string readConfigText(const std::string& path) {
+  try {
+    const std::vector<char> bytes = readFile(path);
+    return std::string(bytes.begin(), bytes.end());
+  } catch (const FileError& e) {
+    throw ConfigError(std::string(e.what()));
+  }
+}
+
+RunConfig resolveConfig(const RunRequest& request) {
+  if (!request.preset.empty() && !request.configFile.empty())
+    throw ConfigError(
+        "give either --preset or a configuration file, not both (a file can name its preset in "
+        "[run] preset)");
+  RunConfig config;
+  if (!request.configFile.empty()) {
+    const std::string text = readConfigText(request.configFile);
+    std::string base = presetNamedIn(text, request.configFile);
+    if (base.empty()) base = "default";
+    const auto preset = presetConfig(base);
+    if (!preset) throw ConfigError(request.configFile + ": unknown preset '" + base + "' in [run] preset");
+    config = parseConfig(text, request.configFile, *preset);
+  } else {
+    const std::string name = request.preset.empty() ? "default" : request.preset;
+    const auto preset = presetConfig(name);
+    if (!preset) throw ConfigError("unknown preset '" + name + "'; `polydem presets` lists them");
+    config = *preset;
+  }
+  for (const std::string& assignment : request.overrides) applyOverride(config, assignment);
+  validateConfig(config);
+  return config;
+}
+
+int runRequested(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display) {
+  if (!request.configFile.empty()) {
+    const std::string text = readConfigText(request.configFile);
+    if (isSceneText(text, request.configFile)) return runScene(request, figures, display);
+  }
+  const RunConfig config = resolveConfig(request);
+  const int threads = threadsOf(request.threads);
+  const std::string out = request.out.empty() ? "out/" + config.run.preset : request.out;
+  RunDirectory dir = RunDirectory::create(out, request.force);
+  std::unique_ptr<PulloutJob> job = PulloutJob::start(config, dir, threads, figures, display);
+  return runExperiment(*job, dir, display);
+}
+
+/// The tables `polydem resume --set` may change: how the run is integrated, checked,
+/// written and analysed. The others (grains, box, plate, deposition, pull, seed) shape
+/// the state already in the checkpoint; changing them takes a new run.
+bool changeableOnResume(const std::string& key) {
+  for (const char* table : {"time.", "contact.", "health.", "output.", "analysis."})
+    if (key.starts_with(table)) return true;
+  // A run held at an unsettled deposition stage goes on from where it stopped: settling
+  // longer gives the bed a longer limit would have given from the start.
+  return key == "deposition.max_settle_time" || key == "deposition.allow_unsettled";
+}
+
+std::string keyOfAssignment(const std::string& assignment) { return parseOverride(assignment).name; }
+
+void prepareForResume(RunDirectory& dir) {
+  if (const std::size_t removed = dir.prepareForWriting(); removed > 0)
+    dir.log("removed " + std::to_string(removed) + " temporary file(s) left by an interrupted write");
+}
+
+void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads, const World& world) {
+  dir.log("polydem resume from " + checkpoint.filename().string() + ", " + counted(threads, "thread") +
+          ", by " + polydemProvenance());
+  std::fprintf(stderr, "polydem: resuming %s from %s: step %ld, t = %.6g s, %s\n", dir.root().c_str(),
+               (std::filesystem::path(checkpoint.parent_path().filename()) / checkpoint.filename()).c_str(),
+               world.stepCount(), world.time(), counted(threads, "thread").c_str());
+}
+
+int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
+                    const RunnerDisplay& display) {
+  RunDirectory dir = RunDirectory::open(request.directory);
+  {
+    const std::string text = readConfigText(dir.configPath().string());
+    if (isSceneText(text, dir.configPath().string())) return resumeScene(dir, request, figures, display);
+  }
+  RunConfig config = loadResolvedConfigFile(dir.configPath().string());
+  const std::string configBefore = writeConfig(config);
+  for (const std::string& assignment : request.overrides) {
+    const std::string key = keyOfAssignment(assignment);
+    applyOverride(config, assignment);  // unknown keys and bad values first, with their own message
+    if (!changeableOnResume(key))
+      throw ConfigError(
+          "resume --set " + assignment + ": '" + key +
+          "' shapes the state already in the checkpoint and cannot change on resume; only time.*, "
+          "contact.*, health.*, output.*, analysis.*, deposition.max_settle_time and "
+          "deposition.allow_unsettled can (start a new run for the others)");
+  }
+  if (!request.overrides.empty()) {
+    try {
+      validateConfig(config);
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("resume --set: ") + e.what());
+    }
+  }
+  const int threads = threadsOf(request.threads);
+  LoadedPullout loaded = loadNewestPullout(dir, config, threads);
+  std::unique_ptr<PulloutJob> job = PulloutJob::resume(config, std::move(loaded.run), threads, figures);
+  // Everything is read and checked: from here on the run directory may change.
+  if (const std::string configAfter = writeConfig(config); configAfter != configBefore) {
+    dir.writeConfig(configAfter);
+    for (const std::string& assignment : request.overrides)
+      dir.log("polydem resume --set " + assignment + ": run.toml updated");
+  }
+  prepareForResume(dir);
+  if (job->done()) {
+    job->completeFinishedOutputs(dir);
+    std::fprintf(stderr, "polydem: %s is finished already\n", request.directory.c_str());
+    return kExitOk;
+  }
+  RecordTables::resume(dir, job->run().records());
+  logResume(dir, loaded.file, threads, job->world());
+  return runExperiment(*job, dir, display);
+}
+
+}  // namespace polydem

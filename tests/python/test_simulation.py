@@ -1,0 +1,135 @@
+"""polydem.Simulation and polydem.Scene: a scene stepped from Python holds the bits of
+`polydem run` of that scene, however its steps are split."""
+
+import numpy as np
+import pytest
+
+import polydem
+from conftest import EXAMPLES
+
+IMPACT = EXAMPLES / "two_grain_impact.toml"
+
+
+def final_cli_world(cli, scene, out):
+    """The world at the end of `polydem run scene` (its last snapshot, taken at the end)."""
+    cli("run", scene, "--out", out, "--threads", 2)
+    snaps = polydem.Run(out).snapshots()
+    return snaps[-1]
+
+
+@pytest.mark.parametrize("example", ["two_grain_impact.toml", "square_on_incline.toml"])
+def test_stepped_to_its_end_it_is_polydem_run_bit_for_bit(example, cli, tmp_path):
+    last = final_cli_world(cli, EXAMPLES / example, tmp_path / "cli")
+    sim = polydem.Simulation(polydem.Scene.from_file(EXAMPLES / example), threads=2)
+    sim.run()
+    assert sim.done and sim.step_count == last.step
+    np.testing.assert_array_equal(sim.positions, last.positions)
+    np.testing.assert_array_equal(sim.velocities, last.velocities)
+    np.testing.assert_array_equal(sim.angles, last.angles)
+    np.testing.assert_array_equal(sim.angular_velocities, last.angular_velocities)
+    assert sim.world.state_hash() == last.world.state_hash()
+
+
+def test_any_split_of_the_steps_gives_the_same_bits():
+    whole = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    whole.step(1500)
+    split = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=2)
+    while split.step_count < 1500:
+        split.step(min(7, 1500 - split.step_count))
+    assert split.world.state_hash() == whole.world.state_hash()
+
+
+def test_arrays_in_tag_order():
+    sim = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    sim.step(10)
+    assert sim.time == pytest.approx(10 * 1e-6)
+    assert list(sim.tags) == [0, 1]
+    assert sim.positions.shape == (2, 2) and sim.velocities.shape == (2, 2) and sim.forces.shape == (2, 2)
+    assert sim.angles.shape == (2,)
+    assert sim.positions[0, 0] < 0 < sim.positions[1, 0]  # the file's first grain starts on the left
+    assert sim.velocities[0, 0] == pytest.approx(1.0, abs=1e-3)
+    assert [p.shape for p in sim.polygons] == [(6, 2), (6, 2)]
+
+
+def test_contacts_are_a_structured_array_and_the_forces_balance():
+    sim = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    contacts = sim.contacts()
+    assert contacts.dtype.names == (
+        "a", "b", "area", "point_x", "point_y", "normal_x", "normal_y",
+        "normal_force", "tangential_force", "tangential_spring",
+    )
+    while len(contacts) == 0:
+        sim.step(50)
+        contacts = sim.contacts()
+    c = contacts[0]
+    assert (c["a"], c["b"]) == (0, 1) and c["area"] > 0 and c["normal_force"] > 0
+    assert np.hypot(c["normal_x"], c["normal_y"]) == pytest.approx(1.0)
+    # No gravity: the two grains' forces are equal and opposite.
+    np.testing.assert_allclose(sim.forces[0], -sim.forces[1], atol=1e-9 * abs(sim.forces).max())
+
+
+def test_energy_ledger_of_the_drive():
+    sim = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    sim.run()
+    e = sim.energy()
+    assert e["ledger"] and e["initial"] > 0
+    assert e["kinetic"] == pytest.approx(e["kinetic_translational"] + e["kinetic_rotational"])
+    assert abs(e["balance"]) < 1e-3 * e["initial"]
+
+
+def test_checkpoint_and_load_go_on_bit_for_bit(tmp_path):
+    whole = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    whole.step(1200)
+    sim = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    sim.step(500)
+    sim.save_checkpoint(tmp_path / "sim.zip")
+    again = polydem.Simulation.load(tmp_path / "sim.zip", threads=2)
+    assert again.step_count == 500
+    again.step(700)
+    assert again.world.state_hash() == whole.world.state_hash()
+
+
+def test_load_of_a_damaged_checkpoint_is_a_file_error(tmp_path):
+    (tmp_path / "bad.zip").write_bytes(b"not a checkpoint")
+    with pytest.raises(polydem.FileError):
+        polydem.Simulation.load(tmp_path / "bad.zip")
+
+
+def test_write_vtk_is_the_snapshot_of_polydem_run(cli, tmp_path):
+    last = final_cli_world(cli, IMPACT, tmp_path / "cli")
+    sim = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    sim.run()
+    sim.write_vtk(tmp_path / "contacts.vtp", contacts=True)
+    cli_file = tmp_path / "cli" / "snapshots" / f"contacts-{last.step:012d}.vtp"
+    assert (tmp_path / "contacts.vtp").read_bytes() == cli_file.read_bytes()
+    sim.write_vtk(tmp_path / "grains.vtp")
+    assert (tmp_path / "grains.vtp").read_bytes().startswith(b"<?xml")
+
+
+def test_every_calls_a_measurement_on_the_simulated_clock():
+    sim = polydem.Simulation(polydem.Scene.from_file(IMPACT), threads=1)
+    gap = sim.every(5e-4, lambda s: {"separation": float(np.hypot(*(s.positions[1] - s.positions[0])))})
+    sim.run()
+    table = gap.table
+    assert list(table["step"]) == [500, 1000, 1500, 2000]
+    assert list(table.columns) == ["step", "time_s", "separation"]
+    assert (table["separation"] > 0).all()
+
+
+def test_a_preset_as_a_scene():
+    scene = polydem.Scene.from_preset("tiny", set={"deposition.grains_below": 20, "deposition.grains_above": 40})
+    sim = polydem.Simulation(scene, threads=1)
+    sim.step(100)
+    assert sim.stage == "deposit" and sim.step_count == 100
+    assert len(sim.driven_tags) == 0 or all(t in list(sim.tags) for t in sim.driven_tags)
+    assert "[scene]" in scene.to_toml()
+
+
+def test_a_blow_up_raises_blow_up_error_with_its_diagnosis():
+    scene = polydem.Scene.from_file(IMPACT, set={"scene.max_overlap_fraction": 1e-9})
+    sim = polydem.Simulation(scene, threads=1)
+    with pytest.raises(polydem.BlowUpError) as raised:
+        sim.run()
+    assert isinstance(raised.value, RuntimeError)
+    assert raised.value.setting and raised.value.what
+    assert raised.value.step == sim.step_count

@@ -37,10 +37,6 @@ duration = {duration}
 dt = 1e-5
 gravity = [0.0, -9.81]
 
-[output]
-snapshot_period = 0.0
-checkpoint_period = 0.0
-
 [[material]]
 name = "grain"
 density = 2000.0

@@ -98,7 +98,7 @@ def sweep(preset_or_file, set=None, out=None, seeds=None, part=None, threads=0, 
         int(threads),
         progress,
     )
-    return pandas.read_csv(Path(out) / "sweep.csv")
+    return pandas.read_csv(Path(out) / "sweep.csv", float_precision="round_trip")
 
 
 class Snapshot:
@@ -159,7 +159,9 @@ class Run:
         path = self._path(name)
         if not path.is_file():
             raise _polydem.FileError(f"{path}: no such file")
-        return pandas.read_csv(path, **options)
+        # round_trip: each number the double its text names (pandas' fast parser can be
+        # one unit in the last place off).
+        return pandas.read_csv(path, float_precision="round_trip", **options)
 
     @property
     def pullout(self):

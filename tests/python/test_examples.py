@@ -51,7 +51,9 @@ def test_mu_sweep_script_and_sweep_against_the_command_line(tmp_path, cli):
 
 def test_sweep_returns_sweep_csv(tmp_path):
     table = polydem.sweep("tiny", set=dict(SHORT, **{"contact.mu": [0.25, 0.5]}), out=tmp_path / "s", progress=False)
-    pd.testing.assert_frame_equal(table, pd.read_csv(tmp_path / "s" / "sweep.csv"))
+    pd.testing.assert_frame_equal(
+        table, pd.read_csv(tmp_path / "s" / "sweep.csv", float_precision="round_trip"), check_exact=True
+    )
     with pytest.raises(polydem.ConfigError, match="nothing to sweep"):
         polydem.sweep("tiny", set=SHORT, out=tmp_path / "none")
 

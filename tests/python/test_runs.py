@@ -19,10 +19,17 @@ from conftest import SHORT, set_arguments
 
 @pytest.fixture(scope="module")
 def short_runs(tmp_path_factory, cli):
-    """The short pullout by the command line and by Python, side by side."""
+    """The short pullout by the command line and by Python, side by side, each with a
+    bed cache of its own: both deposit, so both write the deposition's snapshots too."""
     root = tmp_path_factory.mktemp("runs")
-    cli("run", "--preset", "tiny", *set_arguments(SHORT), "--out", root / "cli", "--threads", 2)
-    run = polydem.run("tiny", out=root / "python", set=SHORT, threads=2, progress=False)
+    shared = os.environ["POLYDEM_CACHE"]
+    try:
+        os.environ["POLYDEM_CACHE"] = str(root / "cli-cache")
+        cli("run", "--preset", "tiny", *set_arguments(SHORT), "--out", root / "cli", "--threads", 2)
+        os.environ["POLYDEM_CACHE"] = str(root / "python-cache")
+        run = polydem.run("tiny", out=root / "python", set=SHORT, threads=2, progress=False)
+    finally:
+        os.environ["POLYDEM_CACHE"] = shared
     return root / "cli", run
 
 
@@ -48,7 +55,9 @@ def test_run_reads_the_tables_as_written(short_runs):
     cli_dir, run = short_runs
     header = (cli_dir / "pullout.csv").read_text().splitlines()[0].split(",")
     assert list(run.pullout.columns) == header
-    pd.testing.assert_frame_equal(run.pullout, pd.read_csv(cli_dir / "pullout.csv"))
+    pd.testing.assert_frame_equal(
+        run.pullout, pd.read_csv(cli_dir / "pullout.csv", float_precision="round_trip"), check_exact=True
+    )
     assert len(run.pullout) == len((cli_dir / "pullout.csv").read_text().splitlines()) - 1
     boxes = run.boxes
     assert set(boxes["box"]) <= {"1", "2", "3", "c", "b"}
@@ -69,7 +78,7 @@ def test_snapshots_in_time_order_with_their_states(short_runs, cli):
     snaps = run.snapshots()
     assert snaps, "the short run writes snapshots"
     assert [s.step for s in snaps] == sorted(s.step for s in snaps)
-    times = pd.read_csv(cli_dir / "snapshots" / "times.csv")
+    times = pd.read_csv(cli_dir / "snapshots" / "times.csv", float_precision="round_trip")
     assert [s.step for s in snaps] == list(times["step"])
     assert [s.time for s in snaps] == list(times["time_s"])
     last = snaps[-1]
@@ -129,8 +138,8 @@ def test_ctrl_c_stops_with_a_checkpoint_and_resume_finishes_the_same_run(tmp_pat
     if child.returncode == 0:
         pytest.skip("the run ended before the signal came")
     assert child.returncode == 42, stderr
-    assert "stopped by SIGINT; checkpoint written" in stderr
     run = polydem.Run(out)
+    assert "stopped by signal 2" in (out / "run.log").read_text()
     assert run.summary["finished"] is False
     run.resume(threads=1, progress=False)
     assert run.summary["finished"] is True

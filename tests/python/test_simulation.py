@@ -128,8 +128,12 @@ def test_a_preset_as_a_scene():
 def test_a_blow_up_raises_blow_up_error_with_its_diagnosis():
     scene = polydem.Scene.from_file(IMPACT, set={"scene.max_overlap_fraction": 1e-9})
     sim = polydem.Simulation(scene, threads=1)
+    # The state is checked after every call (and every 2000 steps): this overlap lasts
+    # only while the grains touch, so the steps are taken a few at a time.
     with pytest.raises(polydem.BlowUpError) as raised:
-        sim.run()
+        while not sim.done:
+            sim.step(10)
     assert isinstance(raised.value, RuntimeError)
-    assert raised.value.setting and raised.value.what
+    assert raised.value.setting == "scene.dt" and raised.value.suggested_value == "5e-07"
+    assert "overlap" in raised.value.what
     assert raised.value.step == sim.step_count

@@ -15,6 +15,17 @@ namespace {
 
 using RunKey = Key<RunConfig>;
 
+RunKey plateDuringUpperKey() {
+  RunKey key = makeChoiceKey<RunConfig>(
+      "deposition.plate_during_upper", [](auto& c) -> auto& { return c.deposition.plateFree; },
+      std::vector<std::pair<std::string, bool>>{{"held", false}, {"free", true}},
+      "the plate while the grains above it are deposited and relaxed: \"held\" where it was laid (it "
+      "carries their weight) or \"free\" (a rigid body of the grains' density, resting on the bed below); "
+      "driven from the pull on");
+  key.rangeText = "\"held\", \"free\"";
+  return key;
+}
+
 const KeyTable<RunConfig>& table() {
   static const KeyTable<RunConfig> keys = [] {
     std::vector<RunKey> k;
@@ -60,6 +71,7 @@ const KeyTable<RunConfig>& table() {
                         "relaxation after friction is switched on", kNonNegative));
     k.push_back(makeKey("deposition.friction", &R::deposition, &DepositionConfig::friction, "",
                         "mu while depositing", kNonNegative));
+    k.push_back(plateDuringUpperKey());
     k.push_back(makeKey("deposition.allow_unsettled", &R::deposition, &DepositionConfig::allowUnsettled, "",
                         "pull a bed that did not settle within max_settle_time"));
     k.push_back(makeKey("pull.duration", &R::pull, &PullConfig::duration, "s", "time of pulling", kPositive));
@@ -102,7 +114,7 @@ namespace {
 /// Keys that run directories written before them lack: a run.toml without one takes its
 /// default (every other key must be there: a missing one means the file was cut short).
 bool addedAfterRunDirectoriesExisted(const std::string& key) {
-  return key == "output.report" || key == "output.vtk_format";
+  return key == "output.report" || key == "output.vtk_format" || key == "deposition.plate_during_upper";
 }
 
 }  // namespace

@@ -145,6 +145,9 @@ const KeyTable<LevelAndPlaceStage>& levelStageKeys() {
       required(makeKey("column_width", &L::columnWidth, "m", "the surface's columns", kPositive)),
       required(makeKey("width", &L::width, "m", "the rectangle laid on the level", kPositive)),
       required(makeKey("thickness", &L::thickness, "m", "", kPositive)),
+      makeKey("free", &L::free, "",
+              "the rectangle moves under gravity and contacts (its material's density) until a drive "
+              "stage drives it; false: held where it was laid"),
   });
   return keys;
 }

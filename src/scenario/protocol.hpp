@@ -8,11 +8,13 @@
 //                    an unsettled deposit holds the run unless allowed to go on
 //   level_and_place  the surface of the grains in [left, right] levelled at its lowest
 //                    column (grains reaching above it removed) and a rectangle laid on it,
-//                    centred, as a new driven body
+//                    centred, as a new driven body: held, or free (moving under gravity
+//                    and contacts) until a drive stage drives it
 //   set_friction     the friction coefficient of every contact law changed
-//   hold             time passes with the driven bodies at rest
+//   hold             time passes with the driven bodies at rest (a free one moves on)
 //   drive            time passes with driven bodies moving by their velocity tables
-//                    (scene time from the stage's start)
+//                    (scene time from the stage's start); a free body it moves is driven
+//                    from the stage's start on
 // The instant kinds (level_and_place, set_friction) take no step. The scene's clock (the
 // tables of a scene run, its duration) starts with the first hold or drive stage.
 //
@@ -71,6 +73,9 @@ struct LevelAndPlaceStage {
   double width = 0.04;       ///< m, the rectangle laid on the level
   double thickness = 0.002;  ///< m
   std::uint32_t material = 0;
+  /// The rectangle is a rigid body under gravity and its contacts (its material's density)
+  /// until a drive stage drives it; false: it is held where it was laid.
+  bool free = false;
 };
 
 struct SetFrictionStage {

@@ -91,7 +91,7 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   pull.motions = {plate};
   pull.restAtEnd = true;
   s.protocol.stages = {below,
-                       LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0},
+                       LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0, c.deposition.plateFree},
                        above,
                        SetFrictionStage{c.contact.tangential.friction},
                        HoldStage{c.deposition.relaxTime},
@@ -201,7 +201,7 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
 
 std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // Everything that shapes the deposited bed; not the friction of the pullout, the
-  // plate's speed, the pull or the output (so a sweep over mu deposits once).
+  // relaxation, the plate's speed, the pull or the output (so a sweep over mu deposits once).
   // The revisions of the engine and of the deposition protocol are the bed cache's
   // (io/bed_cache: bedKeySeed); the state's format version is checked when it is read.
   Fnv1a h;
@@ -215,7 +215,10 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
   h.add(c.plate.width), h.add(c.plate.thickness);
   h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);
-  h.add(c.deposition.maxSettleTime), h.add(c.deposition.relaxTime), h.add(c.deposition.friction);
+  // Not the relaxation: the bed is cached where it begins (atDepositedBed).
+  h.add(c.deposition.maxSettleTime), h.add(c.deposition.friction);
+  // Added to the key only when set, so that the beds cached before the setting keep theirs.
+  if (c.deposition.plateFree) h.add(std::uint32_t{1});
   return h.value();
 }
 

@@ -61,6 +61,10 @@ struct DepositionConfig {
   bool allowUnsettled = false;
   double relaxTime = 0.05;  ///< after friction is switched on (s, simulated)
   double friction = 0.0;    ///< mu while depositing (the paper: frictionless)
+  /// The plate while the grains above it are deposited and relaxed: held where it was
+  /// laid (it carries their weight), or free, a rigid body of the grains' density under
+  /// gravity and contacts that rests on the bed below; driven from the pull on either way.
+  bool plateFree = false;
 };
 
 struct PullConfig {

@@ -64,14 +64,16 @@ struct SurfaceProfile {
   std::vector<double> topOfTag;
 };
 
-SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth) {
+/// `driven`: the run's driven bodies, which are no grains even while free.
+SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth,
+                              const std::vector<std::uint32_t>& driven) {
   const double width = right - left;
   const int columns = std::max(1, static_cast<int>(width / columnWidth));
   SurfaceProfile profile;
   profile.columnTop.assign(static_cast<std::size_t>(columns), 0.0);
   for (std::uint32_t tag : world.tags()) {
     const BodyState b = world.body(tag);
-    if (b.motion != Motion::Dynamic) continue;
+    if (b.motion != Motion::Dynamic || std::find(driven.begin(), driven.end(), tag) != driven.end()) continue;
     double top = -std::numeric_limits<double>::infinity();
     for (const Vec2& v : world.worldShape(tag).vertices) top = std::max(top, v.y);
     double& columnTop =
@@ -82,6 +84,16 @@ SurfaceProfile surfaceProfile(const World& world, double left, double right, dou
     profile.topOfTag[tag] = top;
   }
   return profile;
+}
+
+/// Whether a drive stage up to `stage` (included: entering it drives its bodies) moves
+/// the driven body `driven`.
+bool drivenBefore(const Protocol& protocol, std::size_t driven, std::size_t stage) {
+  for (std::size_t k = 0; k <= stage && k < protocol.stages.size(); ++k)
+    if (const auto* drive = std::get_if<DriveStage>(&protocol.stages[k]))
+      for (const DrivenMotion& m : drive->motions)
+        if (m.driven == driven) return true;
+  return false;
 }
 
 const char* measureUnit(SettleMeasure measure) {
@@ -132,7 +144,8 @@ void ScenarioRun::enterStage(std::size_t index) {
     log_.push_back(format("set_friction: mu = %g", friction->friction));
     enterStage(index + 1);
   } else if (std::holds_alternative<HoldStage>(stage)) {
-    for (std::uint32_t tag : drivenTags_) world_.setDrivenVelocity(tag, {0.0, 0.0});
+    for (std::uint32_t tag : drivenTags_)
+      if (world_.body(tag).motion == Motion::Driven) world_.setDrivenVelocity(tag, {0.0, 0.0});
   } else if (const auto* drive = std::get_if<DriveStage>(&stage)) {
     beginDrive(*drive);
   }
@@ -185,7 +198,7 @@ void ScenarioRun::beginDeposit(const DepositStage& d) {
 }
 
 void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
-  const SurfaceProfile profile = surfaceProfile(world_, stage.left, stage.right, stage.columnWidth);
+  const SurfaceProfile profile = surfaceProfile(world_, stage.left, stage.right, stage.columnWidth, drivenTags_);
   const double level = *std::min_element(profile.columnTop.begin(), profile.columnTop.end());
   std::size_t removed = 0;
   world_.removeBodiesIf([&](std::uint32_t tag) {
@@ -198,6 +211,7 @@ void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
   drivenTags_.push_back(world_.addDrivenBody(
       rectangle({centre - halfWidth, level}, {centre + halfWidth, level + stage.thickness}), {0.0, 0.0}));
   world_.setMaterial(drivenTags_.back(), stage.material);
+  if (stage.free) world_.releaseDrivenBody(drivenTags_.back(), scene_.materials[stage.material].density);
   placedSizes_.push_back({stage.width, stage.thickness});
   log_.push_back(
       format("level_and_place: levelled the surface at %.4g m (removed %.0f grains), a %g m wide "
@@ -206,7 +220,9 @@ void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
 }
 
 void ScenarioRun::beginDrive(const DriveStage& drive) {
-  // Velocities of the first step (see stepDrive).
+  // A free body is driven from here on; velocities of the first step (see stepDrive).
+  for (const DrivenMotion& m : drive.motions)
+    if (world_.body(drivenTags_[m.driven]).motion == Motion::Dynamic) world_.driveBody(drivenTags_[m.driven]);
   for (const DrivenMotion& m : drive.motions)
     world_.setDrivenVelocity(drivenTags_[m.driven], m.velocity.at(0.5 * scene_.dt),
                              m.angularVelocity.at(0.5 * scene_.dt));
@@ -397,13 +413,13 @@ void ScenarioRun::measureBed() {
   const BedReportSchedule& where = *protocol_.bedReport;
   // The mean over the surface profile's columns is the surface height.
   const std::vector<double> columnTop =
-      surfaceProfile(world_, where.left, where.right, where.columnWidth).columnTop;
+      surfaceProfile(world_, where.left, where.right, where.columnWidth, drivenTags_).columnTop;
   double area = 0.0;
   double highest = 0.0;
   std::int64_t grains = 0;
   for (std::uint32_t tag : world_.tags()) {
     const BodyState b = world_.body(tag);
-    if (b.motion != Motion::Dynamic) continue;
+    if (!isGrain(tag)) continue;
     ++grains;
     area += b.area;
     highest = std::max(highest, b.position.y);
@@ -472,8 +488,13 @@ void ScenarioRun::record() {
 
 std::size_t ScenarioRun::grainCount() const {
   std::size_t count = 0;
-  for (std::uint32_t tag : world_.tags()) count += world_.body(tag).motion == Motion::Dynamic ? 1 : 0;
+  for (std::uint32_t tag : world_.tags()) count += isGrain(tag) ? 1 : 0;
   return count;
+}
+
+bool ScenarioRun::isGrain(std::uint32_t tag) const {
+  return world_.body(tag).motion == Motion::Dynamic &&
+         std::find(drivenTags_.begin(), drivenTags_.end(), tag) == drivenTags_.end();
 }
 
 std::string ScenarioRun::sourceOf(std::uint32_t tag) const {
@@ -610,9 +631,16 @@ ScenarioRun ScenarioRun::deserialize(const SceneConfig& scene, const Protocol& p
     throw FormatError("the checkpoint has " + std::to_string(f.drivenTags.size()) +
                       " driven bodies, its protocol at this stage " +
                       std::to_string(scene.driven.size() + placedBefore));
-  for (std::uint32_t tag : f.drivenTags) {
+  // A body placed free is dynamic until the drive stage that moves it.
+  std::vector<bool> mayBeFree(scene.driven.size(), false);
+  for (std::size_t k = 0; k < protocol.stages.size(); ++k)
+    if (const auto* level = std::get_if<LevelAndPlaceStage>(&protocol.stages[k]))
+      mayBeFree.push_back(level->free && !drivenBefore(protocol, mayBeFree.size(), h.stage));
+  for (std::size_t k = 0; k < f.drivenTags.size(); ++k) {
+    const std::uint32_t tag = f.drivenTags[k];
     try {
-      if (run.world_.body(tag).motion != Motion::Driven)
+      const Motion motion = run.world_.body(tag).motion;
+      if (motion != Motion::Driven && !(motion == Motion::Dynamic && mayBeFree[k]))
         throw FormatError("a driven body of the checkpoint is not driven");
     } catch (const std::out_of_range&) {
       throw FormatError("the checkpoint lacks a driven body of its protocol");

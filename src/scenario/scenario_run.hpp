@@ -135,6 +135,8 @@ class ScenarioRun {
   /// Tags of the driven bodies: the scene's, then those placed by level_and_place.
   const std::vector<std::uint32_t>& drivenTags() const { return drivenTags_; }
   std::size_t grainCount() const;
+  /// A dynamic body that is no driven one (a driven body placed free is dynamic for a while).
+  bool isGrain(std::uint32_t tag) const;
   /// The velocity prescribed for driven body `driven` (index) at the present step.
   DrivenVelocity prescribedVelocity(std::size_t driven) const;
   /// Where body `tag` came from ("grain[2]", "grains.csv:17", "wall[0]", "deposit[0]").

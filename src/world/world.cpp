@@ -141,6 +141,44 @@ void World::setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVe
   omega_[i] = angularVelocity;
 }
 
+double World::bodyKineticEnergy(std::size_t i) const {
+  return 0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * omega_[i] * omega_[i];
+}
+
+void World::releaseDrivenBody(std::uint32_t tag, double density) {
+  const std::size_t i = indexOf(tag);
+  if (motion_[i] != Motion::Driven)
+    throw std::invalid_argument("body " + std::to_string(tag) + " is not driven");
+  if (!(density > 0.0)) throw std::invalid_argument("the density of a released body must be positive");
+  const double inertia = density * massProperties(localShape(tag)).polarMomentOfArea;
+  motion_[i] = Motion::Dynamic;
+  mass_[i] = density * area_[i];
+  inertia_[i] = inertia;
+  inverseMass_[i] = 1.0 / mass_[i];
+  inverseInertia_[i] = 1.0 / inertia;
+  // Its force from now on includes its weight. The pair forces of the last evaluation
+  // stay as they are (their damping saw the infinite mass): recomputing them here would
+  // make the step after this differ from the same step after a checkpoint of this state.
+  fx_[i] += mass_[i] * settings_.gravity.x;
+  fy_[i] += mass_[i] * settings_.gravity.y;
+  if (energyLedgerOn_)  // the driver hands its motion over: what it carries was put in by it
+    energyTotals_.workDriven += bodyKineticEnergy(i);
+}
+
+void World::driveBody(std::uint32_t tag) {
+  const std::size_t i = indexOf(tag);
+  if (motion_[i] != Motion::Dynamic)
+    throw std::invalid_argument("body " + std::to_string(tag) + " is not dynamic");
+  if (energyLedgerOn_) energyTotals_.workDriven -= bodyKineticEnergy(i);
+  // The force on a driven body is what its contacts exert, without its weight (as
+  // releaseDrivenBody, the pair forces stay those of the last evaluation).
+  fx_[i] -= mass_[i] * settings_.gravity.x;
+  fy_[i] -= mass_[i] * settings_.gravity.y;
+  motion_[i] = Motion::Driven;
+  mass_[i] = inertia_[i] = kInfinity;
+  inverseMass_[i] = inverseInertia_[i] = 0.0;
+}
+
 void World::setFriction(double mu) {
   if (!(mu >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
   settings_.contact.tangential.friction = mu;

@@ -115,6 +115,14 @@ class World {
   /// A kinematically driven body, corners in world coordinates.
   std::uint32_t addDrivenBody(const ConvexPolygon& worldShape, Vec2 velocity, double angularVelocity = 0.0);
   void setDrivenVelocity(std::uint32_t tag, Vec2 velocity, double angularVelocity = 0.0);
+  /// A driven body set free: from now on it moves under gravity and its contacts, with
+  /// the mass and moment of inertia of its shape at `density` (kg/m^2), from its present
+  /// velocity. A buried plate left to find its own support is one.
+  void releaseDrivenBody(std::uint32_t tag, double density);
+  /// A dynamic body made driven (infinite mass, moving by setDrivenVelocity from now on,
+  /// its present velocity until then). With the energy ledger on, the kinetic energy it
+  /// takes out of the world is booked as work of the driven bodies, so the balance holds.
+  void driveBody(std::uint32_t tag);
   /// Room for `bodies` bodies with `corners` corners in all, so that adding them
   /// allocates each array once: growth by doubling would leave the freed smaller arrays
   /// in the heap (a third of the peak memory of a 12000-grain bed built grain by grain).
@@ -203,6 +211,7 @@ class World {
   std::uint32_t addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
                         double density, Vec2 velocity, double angularVelocity);
   std::size_t indexOf(std::uint32_t tag) const;
+  double bodyKineticEnergy(std::size_t index) const;  ///< a dynamic body's, translation and rotation
   void removeMarked(const std::vector<char>& removeByIndex);
   void rebuildIncidence();
   /// Calls f on every array with one entry per body (not the ragged corner arrays or

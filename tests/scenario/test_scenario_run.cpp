@@ -176,3 +176,57 @@ TEST(ScenarioRun, ANewTimeStepOnResumeKeepsTheStageTimes) {
 
 }  // namespace
 }  // namespace polydem
+
+namespace polydem {
+namespace {
+
+Protocol freePlateProtocol() {
+  Protocol p = pullProtocol();
+  std::get<LevelAndPlaceStage>(p.stages[1]).free = true;
+  return p;
+}
+
+TEST(ScenarioRun, AFreePlateRestsOnTheBedUntilTheDriveDrivesIt) {
+  ScenarioRun run(box(), freePlateProtocol(), 1);
+  while (run.stageIndex() < 2) run.advance(100000);
+  const std::uint32_t plate = run.drivenTags()[0];
+  const BodyState laid = run.world().body(plate);
+  // Free: a rigid body of its material's density (the default material's, 5000 kg/m^2).
+  EXPECT_EQ(laid.motion, Motion::Dynamic);
+  EXPECT_NEAR(laid.mass, 5000.0 * 0.02 * 0.004, 1e-12);
+  const std::size_t grains = run.grainCount();
+  while (run.stageIndex() == 2) run.advance(100000);
+  // The plate is no grain in the bed report or the counts, though it is dynamic.
+  EXPECT_EQ(run.grainCount(), grains);  // the second deposit's grains were dropped as it began
+  EXPECT_EQ(run.bed().grains, static_cast<std::int64_t>(run.grainCount()));
+  // It sank into the bed below under its weight and that of the grains dropped on it (a
+  // held plate stays where it was laid, exactly).
+  const BodyState resting = run.world().body(plate);
+  EXPECT_EQ(resting.motion, Motion::Dynamic);
+  EXPECT_LT(resting.position.y, laid.position.y - 1e-6);
+  // Through the hold it stays free; the drive drives it at the table's velocity.
+  while (run.stageIndex() < 5) run.advance(1000);
+  EXPECT_EQ(run.world().body(plate).motion, Motion::Driven);
+  const double start = run.world().body(plate).position.y;
+  runToEnd(run);
+  EXPECT_NEAR(run.world().body(plate).position.y - start, 0.05 * 0.004, 1e-9);
+  ASSERT_EQ(run.records().size(), 5U);
+  EXPECT_NEAR(run.records().back().dh, 0.05 * 0.004, 1e-9);
+}
+
+TEST(ScenarioRun, AFreePlateResumesBitForBitFromItsFreeState) {
+  ScenarioRun whole(box(), freePlateProtocol(), 1);
+  runToEnd(whole);
+  ScenarioRun first(box(), freePlateProtocol(), 1);
+  while (first.stageIndex() < 4 || first.stageSteps() < 50) first.advance(25);
+  ASSERT_EQ(first.world().body(first.drivenTags()[0]).motion, Motion::Dynamic);
+  const std::vector<char> state = first.serialize();
+  ScenarioRun resumed = ScenarioRun::deserialize(box(), freePlateProtocol(), state.data(), state.size(), 2);
+  runToEnd(resumed);
+  EXPECT_EQ(resumed.world().stateHash(), whole.world().stateHash());
+  // A held plate's protocol refuses the state with a free (dynamic) plate.
+  EXPECT_THROW(ScenarioRun::deserialize(box(), pullProtocol(), state.data(), state.size(), 1), FormatError);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -207,3 +207,40 @@ TEST(World, MaterialsSurviveRemovalReorderingAndSerialization) {
 
 }  // namespace
 }  // namespace polydem
+
+namespace polydem {
+namespace {
+
+TEST(World, AReleasedDrivenBodyFallsAndADrivenOneStopsResponding) {
+  World world{WorldSettings{}};
+  world.enableEnergyLedger();
+  const ConvexPolygon shape = rectangle({-0.02, 0.995}, {0.02, 1.005});
+  const std::uint32_t plate = world.addDrivenBody(shape, {0.0, 0.1});
+  world.advance(100);
+  EXPECT_THROW(world.driveBody(plate), std::invalid_argument);  // already driven
+  // Released: the mass and inertia of its shape at the density, falling from its velocity.
+  world.releaseDrivenBody(plate, 5000.0);
+  const BodyState released = world.body(plate);
+  EXPECT_EQ(released.motion, Motion::Dynamic);
+  EXPECT_NEAR(released.mass, 5000.0 * 0.04 * 0.01, 1e-12);
+  EXPECT_NEAR(released.momentOfInertia, released.mass * (0.04 * 0.04 + 0.01 * 0.01) / 12.0, 1e-15);
+  const double y0 = released.position.y, t0 = world.time();
+  world.advance(2000);
+  const double t = world.time() - t0;
+  EXPECT_NEAR(world.body(plate).position.y, y0 + 0.1 * t - 0.5 * 9.81 * t * t, 1e-12);
+  // Driven again: it keeps its velocity until told otherwise, and gravity no longer acts.
+  const double vy = world.body(plate).velocity.y;
+  world.driveBody(plate);
+  EXPECT_EQ(world.body(plate).motion, Motion::Driven);
+  EXPECT_EQ(world.body(plate).force.y, 0.0);  // no contacts, and no weight any more
+  world.advance(1000);
+  EXPECT_DOUBLE_EQ(world.body(plate).velocity.y, vy);
+  // The ledger books what the driver handed over and took back: it still balances.
+  const EnergyBalance e = world.energyBalance();
+  EXPECT_EQ(e.kineticTranslational, 0.0);
+  EXPECT_NEAR(e.balance(), 0.0, 1e-9 * std::abs(e.workGravity));
+  EXPECT_THROW(world.releaseDrivenBody(plate, 0.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace polydem

@@ -90,12 +90,13 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   plate.angularVelocity.values = {0.0};
   pull.motions = {plate};
   pull.restAtEnd = true;
-  s.protocol.stages = {below,
-                       LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0, c.deposition.plateFree},
-                       above,
-                       SetFrictionStage{c.contact.tangential.friction},
-                       HoldStage{c.deposition.relaxTime},
-                       pull};
+  s.protocol.stages = {
+      below,
+      LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0, c.deposition.plateFree},
+      above,
+      SetFrictionStage{c.contact.tangential.friction},
+      HoldStage{c.deposition.relaxTime},
+      pull};
   s.protocol.bodyRecords =
       BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
   s.protocol.bedReport = BedReportSchedule{0.0, w, columnWidth, kPlate};

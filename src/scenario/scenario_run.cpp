@@ -198,7 +198,8 @@ void ScenarioRun::beginDeposit(const DepositStage& d) {
 }
 
 void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
-  const SurfaceProfile profile = surfaceProfile(world_, stage.left, stage.right, stage.columnWidth, drivenTags_);
+  const SurfaceProfile profile =
+      surfaceProfile(world_, stage.left, stage.right, stage.columnWidth, drivenTags_);
   const double level = *std::min_element(profile.columnTop.begin(), profile.columnTop.end());
   std::size_t removed = 0;
   world_.removeBodiesIf([&](std::uint32_t tag) {

@@ -3,6 +3,7 @@
 // whose message names the key (and, for file input, the file and line).
 #include "io/config_toml.hpp"
 #include "scenario/presets.hpp"
+#include "scenario/pullout.hpp"
 
 #include <gtest/gtest.h>
 
@@ -618,6 +619,33 @@ TEST(ConfigLists, FieldStepsParseRoundTripAndAreChecked) {
   RunConfig negative = base;
   applyOverride(negative, "analysis.field_steps_dh=[0.01, -0.02]");
   EXPECT_THROW(validateConfig(negative), ConfigError);
+}
+
+}  // namespace
+}  // namespace polydem
+
+namespace polydem {
+namespace {
+
+TEST(PlateDuringUpper, ReadsHeldOrFreeAndNamesTheKeyOtherwise) {
+  RunConfig c = preset("tiny");
+  EXPECT_FALSE(c.deposition.plateFree);  // held, as every preset
+  c.deposition.plateFree = true;
+  const std::string text = writeConfig(c);
+  EXPECT_NE(text.find("plate_during_upper = \"free\""), std::string::npos);
+  EXPECT_TRUE(parseConfig(text, "run.toml", RunConfig{}).deposition.plateFree);
+  try {
+    parseConfig("[deposition]\nplate_during_upper = \"loose\"\n", "job.toml", RunConfig{});
+    FAIL() << "an unknown word was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("deposition.plate_during_upper"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("\"held\", \"free\""), std::string::npos) << e.what();
+  }
+  // The free plate deposits a bed of its own; the relaxation after it does not.
+  RunConfig relaxed = preset("tiny");
+  relaxed.deposition.relaxTime = 1.0;
+  EXPECT_EQ(Pullout::depositionKey(relaxed), Pullout::depositionKey(preset("tiny")));
+  EXPECT_NE(Pullout::depositionKey(c), Pullout::depositionKey(preset("tiny")));
 }
 
 }  // namespace

@@ -210,9 +210,13 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
   h.add(c.grains.radiusSpread), h.add(c.grains.density),
       h.add(static_cast<std::uint32_t>(grainShapeOf(c.grains).rule));
-  h.add(c.contact.normal.youngModulus), h.add(c.contact.normal.damping),
-      h.add(c.contact.tangential.stiffnessRatio);
-  h.add(c.contact.tangential.tangentialDamping), h.add(c.time.dt), h.add(c.broadphase.skin);
+  h.add(c.contact.normal.youngModulus), h.add(c.contact.normal.damping);
+  // The tangential law acts only with friction: a frictionless deposit's bed is the same
+  // for every k_t and c_t (test_world: FrictionlessContactsIgnoreTheTangentialLaw), and a
+  // sweep over them deposits once; the pull runs with the configuration's law.
+  if (c.deposition.friction != 0.0)
+    h.add(c.contact.tangential.stiffnessRatio), h.add(c.contact.tangential.tangentialDamping);
+  h.add(c.time.dt), h.add(c.broadphase.skin);
   h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
   h.add(c.plate.width), h.add(c.plate.thickness);
   h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);

@@ -244,3 +244,44 @@ TEST(World, AReleasedDrivenBodyFallsAndADrivenOneStopsResponding) {
 
 }  // namespace
 }  // namespace polydem
+
+namespace polydem {
+namespace {
+
+/// Three grains tumbling into a narrow box and onto each other, frictionless.
+World frictionlessPile(double stiffnessRatio, double tangentialDamping) {
+  WorldSettings settings;
+  settings.contact.tangential.friction = 0.0;
+  settings.contact.tangential.stiffnessRatio = stiffnessRatio;
+  settings.contact.tangential.tangentialDamping = tangentialDamping;
+  World world(settings);
+  world.addWall(rectangle({-0.02, -0.01}, {0.02, 0.0}));
+  world.addWall(rectangle({-0.03, -0.01}, {-0.02, 0.1}));
+  world.addWall(rectangle({0.02, -0.01}, {0.03, 0.1}));
+  world.addGrain(regularPolygon(6, 0.005), {0.0, 0.006}, 0.1, 5000.0, {0.05, 0.0}, 3.0);
+  world.addGrain(regularPolygon(7, 0.004), {0.003, 0.018}, 0.4, 5000.0, {-0.1, -0.2}, -5.0);
+  world.addGrain(regularPolygon(9, 0.006), {-0.004, 0.031}, 0.0, 5000.0, {0.0, -0.3}, 1.0);
+  world.advance(100000);
+  return world;
+}
+
+TEST(World, FrictionlessContactsIgnoreTheTangentialLaw) {
+  // The bed cache leaves k_t and c_t out of a frictionless deposit's key on this.
+  const World reference = frictionlessPile(2.0 / 7.0, 0.25);
+  // Held up by the floor and by each other (in free fall they would be 0.3 m lower).
+  for (std::uint32_t tag : reference.tags())
+    if (reference.body(tag).motion == Motion::Dynamic) EXPECT_GT(reference.body(tag).position.y, 0.0);
+  for (const auto& [ratio, damping] : {std::pair{1.0 / 7.0, 0.0}, std::pair{4.0 / 7.0, 0.5}}) {
+    const World other = frictionlessPile(ratio, damping);
+    for (std::uint32_t tag : reference.tags()) {
+      const BodyState a = reference.body(tag), b = other.body(tag);
+      EXPECT_EQ(a.position.x, b.position.x);
+      EXPECT_EQ(a.position.y, b.position.y);
+      EXPECT_EQ(a.angle, b.angle);
+      EXPECT_EQ(a.angularVelocity, b.angularVelocity);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace polydem

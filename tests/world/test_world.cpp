@@ -269,8 +269,11 @@ TEST(World, FrictionlessContactsIgnoreTheTangentialLaw) {
   // The bed cache leaves k_t and c_t out of a frictionless deposit's key on this.
   const World reference = frictionlessPile(2.0 / 7.0, 0.25);
   // Held up by the floor and by each other (in free fall they would be 0.3 m lower).
-  for (std::uint32_t tag : reference.tags())
-    if (reference.body(tag).motion == Motion::Dynamic) EXPECT_GT(reference.body(tag).position.y, 0.0);
+  for (std::uint32_t tag : reference.tags()) {
+    if (reference.body(tag).motion == Motion::Dynamic) {
+      EXPECT_GT(reference.body(tag).position.y, 0.0);
+    }
+  }
   for (const auto& [ratio, damping] : {std::pair{1.0 / 7.0, 0.0}, std::pair{4.0 / 7.0, 0.5}}) {
     const World other = frictionlessPile(ratio, damping);
     for (std::uint32_t tag : reference.tags()) {

@@ -90,12 +90,13 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   plate.angularVelocity.values = {0.0};
   pull.motions = {plate};
   pull.restAtEnd = true;
-  s.protocol.stages = {below,
-                       LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0},
-                       above,
-                       SetFrictionStage{c.contact.tangential.friction},
-                       HoldStage{c.deposition.relaxTime},
-                       pull};
+  s.protocol.stages = {
+      below,
+      LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0, c.deposition.plateFree},
+      above,
+      SetFrictionStage{c.contact.tangential.friction},
+      HoldStage{c.deposition.relaxTime},
+      pull};
   s.protocol.bodyRecords =
       BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
   s.protocol.bedReport = BedReportSchedule{0.0, w, columnWidth, kPlate};
@@ -201,7 +202,7 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
 
 std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // Everything that shapes the deposited bed; not the friction of the pullout, the
-  // plate's speed, the pull or the output (so a sweep over mu deposits once).
+  // relaxation, the plate's speed, the pull or the output (so a sweep over mu deposits once).
   // The revisions of the engine and of the deposition protocol are the bed cache's
   // (io/bed_cache: bedKeySeed); the state's format version is checked when it is read.
   Fnv1a h;
@@ -209,13 +210,20 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
   h.add(c.grains.radiusSpread), h.add(c.grains.density),
       h.add(static_cast<std::uint32_t>(grainShapeOf(c.grains).rule));
-  h.add(c.contact.normal.youngModulus), h.add(c.contact.normal.damping),
-      h.add(c.contact.tangential.stiffnessRatio);
-  h.add(c.contact.tangential.tangentialDamping), h.add(c.time.dt), h.add(c.broadphase.skin);
+  h.add(c.contact.normal.youngModulus), h.add(c.contact.normal.damping);
+  // The tangential law acts only with friction: a frictionless deposit's bed is the same
+  // for every k_t and c_t (test_world: FrictionlessContactsIgnoreTheTangentialLaw), and a
+  // sweep over them deposits once; the pull runs with the configuration's law.
+  if (c.deposition.friction != 0.0)
+    h.add(c.contact.tangential.stiffnessRatio), h.add(c.contact.tangential.tangentialDamping);
+  h.add(c.time.dt), h.add(c.broadphase.skin);
   h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
   h.add(c.plate.width), h.add(c.plate.thickness);
   h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);
-  h.add(c.deposition.maxSettleTime), h.add(c.deposition.relaxTime), h.add(c.deposition.friction);
+  // Not the relaxation: the bed is cached where it begins (atDepositedBed).
+  h.add(c.deposition.maxSettleTime), h.add(c.deposition.friction);
+  // Added to the key only when set, so that the beds cached before the setting keep theirs.
+  if (c.deposition.plateFree) h.add(std::uint32_t{1});
   return h.value();
 }
 

@@ -20,11 +20,13 @@ python=${POLYDEM_PYTHON_EXECUTABLE:-/usr/bin/python3}
 
 source "$root/scripts/setup.sh"
 
-cmake --preset release -S "$root" >/dev/null
+[[ -f $root/build/release/CMakeCache.txt ]] || (cd "$root" && cmake --preset release >/dev/null)
 cmake --build "$root/build/release" --target _polydem -j "$(nproc 2>/dev/null || echo 2)"
 
 if [[ ! -x $target/bin/python ]]; then
-  "$python" -m venv --system-site-packages "$target"
+  # No pip: every package comes from Debian (and Debian's python3 has no ensurepip
+  # without python3-venv).
+  "$python" -m venv --system-site-packages --without-pip "$target"
 fi
 site=$("$target/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 echo "$root/build/release/python" >"$site/polydem.pth"

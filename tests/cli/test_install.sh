@@ -21,8 +21,8 @@ for file in bin/polydem share/doc/polydem/README.md share/doc/polydem/ARCHITECTU
 done
 check "bin/polydem is executable" test -x "$PREFIX/bin/polydem"
 check "bin/polydem-export-hdf5 (run by polydem export --hdf5) is executable" test -x "$PREFIX/bin/polydem-export-hdf5"
-for example in "$SOURCE"/examples/*; do
-  check "installed: example $(basename "$example")" cmp "$example" "$PREFIX/share/polydem/examples/$(basename "$example")"
+for example in "$SOURCE"/examples/*; do  # examples/python is a folder of them
+  check "installed: example $(basename "$example")" diff -r "$example" "$PREFIX/share/polydem/examples/$(basename "$example")"
 done
 check "the licence is MIT" grep -q "MIT License" "$PREFIX/share/doc/polydem/LICENSE"
 

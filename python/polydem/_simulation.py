@@ -154,6 +154,18 @@ class Simulation:
         """Kinetic energy and the energy ledger where it is on (a scene's drive stage)."""
         return self._sim.world.energy()
 
+    def set_velocity(self, tag, velocity, omega=0.0):
+        """Drives the driven body `tag` at `velocity` (m/s, a pair) and `omega` (rad/s) in
+        the scene's drive stages from the next step on, in place of its table (until
+        follow_table). Not saved by save_checkpoint: a loaded simulation follows its tables.
+        ConfigError for a body that is not driven."""
+        vx, vy = velocity
+        self._sim.set_velocity(int(tag), (float(vx), float(vy)), float(omega))
+
+    def follow_table(self, tag):
+        """Gives the driven body `tag` back to its table of velocities."""
+        self._sim.follow_table(int(tag))
+
     def source_of(self, tag):
         """Where body `tag` came from ("grain[2]", "wall[0]", "deposit[0]")."""
         return self._sim.source_of(int(tag))

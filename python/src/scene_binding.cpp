@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,17 @@ class Simulation {
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     }
     return scene_->world().stepCount() - before;
+  }
+
+  /// Steers driven body `tag` (nullopt: back to its table); ConfigError for a body that is
+  /// not driven.
+  void steer(std::uint32_t tag, std::optional<DrivenVelocity> velocity) {
+    const std::vector<std::uint32_t>& driven = scene_->drivenTags();
+    const auto it = std::find(driven.begin(), driven.end(), tag);
+    if (it == driven.end())
+      throw ConfigError("set_velocity: body " + std::to_string(tag) + " (" + scene_->sourceOf(tag) +
+                        ") is not a driven body; the driven bodies' tags are in driven_tags");
+    scene_->steerDriven(static_cast<std::size_t>(it - driven.begin()), velocity);
   }
 
   const Scene& scene() const { return *scene_; }
@@ -127,6 +139,15 @@ void bindScenes(py::module_& module) {
       .def_property_readonly("total_steps", [](const Simulation& s) { return s.scene().totalSteps(); })
       .def_property_readonly("threads", &Simulation::threads)
       .def_property_readonly("driven_tags", [](const Simulation& s) { return s.scene().drivenTags(); })
+      .def(
+          "set_velocity",
+          [](Simulation& s, std::uint32_t tag, std::pair<double, double> velocity, double omega) {
+            s.steer(tag, DrivenVelocity{{velocity.first, velocity.second}, omega});
+          },
+          py::arg("tag"), py::arg("velocity"), py::arg("omega"))
+      .def(
+          "follow_table", [](Simulation& s, std::uint32_t tag) { s.steer(tag, std::nullopt); },
+          py::arg("tag"))
       .def("source_of", [](const Simulation& s, std::uint32_t tag) { return s.scene().sourceOf(tag); })
       .def("state",
            [](const Simulation& s) {

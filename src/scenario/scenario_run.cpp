@@ -235,7 +235,14 @@ void ScenarioRun::stepDrive(const DriveStage& drive) {
   const double middle = (static_cast<double>(stageSteps()) + 0.5) * scene_.dt;
   for (const DrivenMotion& m : drive.motions)
     world_.setDrivenVelocity(drivenTags_[m.driven], m.velocity.at(middle), m.angularVelocity.at(middle));
+  for (std::size_t i = 0; i < steered_.size(); ++i)
+    if (steered_[i]) world_.setDrivenVelocity(drivenTags_[i], steered_[i]->velocity, steered_[i]->angular);
   world_.step();
+}
+
+void ScenarioRun::steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity) {
+  if (steered_.size() < drivenTags_.size()) steered_.resize(drivenTags_.size());
+  steered_.at(driven) = velocity;
 }
 
 DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -141,6 +142,11 @@ class ScenarioRun {
   DrivenVelocity prescribedVelocity(std::size_t driven) const;
   /// Where body `tag` came from ("grain[2]", "grains.csv:17", "wall[0]", "deposit[0]").
   std::string sourceOf(std::uint32_t tag) const;
+  /// Drives body `driven` (index) at `velocity` in every drive stage from now on, in place
+  /// of its table; nullopt gives it back to its table. For a caller that steers the scene
+  /// between steps (the Python module); not part of the state, so a resumed run follows
+  /// its tables again.
+  void steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity);
 
   const std::vector<PulloutRecord>& records() const { return records_; }
   /// The recorded body's centre height when its records began (m).
@@ -203,6 +209,7 @@ class ScenarioRun {
   long stageStartStep_ = 0;
   long clockStartStep_ = kNoClock;
   std::vector<std::uint32_t> drivenTags_;
+  std::vector<std::optional<DrivenVelocity>> steered_;  ///< by index of drivenTags_ (steerDriven)
   std::vector<Vec2> placedSizes_;  ///< width and thickness of each body placed by level_and_place
   std::vector<std::uint32_t> depositFirstTags_;
   std::vector<PulloutRecord> records_;

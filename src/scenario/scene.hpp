@@ -66,6 +66,11 @@ class Scene {
   std::size_t grainCount() const { return run_.grainCount(); }
   /// Velocity and angular velocity prescribed for driven body `index` now.
   DrivenVelocity drivenVelocity(std::size_t index) const { return run_.prescribedVelocity(index); }
+  /// Drives body `index` of drivenTags() at `velocity` in the drive stages from now on
+  /// (ScenarioRun::steerDriven); nullopt: its table again.
+  void steerDriven(std::size_t index, std::optional<DrivenVelocity> velocity) {
+    run_.steerDriven(index, velocity);
+  }
   /// Where body `tag` came from ("grain[2]", "grains.csv:17", "wall[0]", "deposit[0]").
   std::string sourceOf(std::uint32_t tag) const { return run_.sourceOf(tag); }
   /// The scenario run underneath.

@@ -137,3 +137,48 @@ def test_a_blow_up_raises_blow_up_error_with_its_diagnosis():
     assert raised.value.setting == "scene.dt" and raised.value.suggested_value == "5e-07"
     assert "overlap" in raised.value.what
     assert raised.value.step == sim.step_count
+
+
+PUSHER = """[scene]
+duration = 0.01
+dt = 1e-6
+gravity = [0.0, 0.0]
+
+[[material]]
+name = "m"
+density = 5000.0
+
+[[contact]]
+youngs_modulus = 1e8
+damping = 0.3
+mu = 0.5
+
+[[grain]]
+corners = 6
+radius = 0.01
+position = [0.0, 0.0]
+material = "m"
+
+[[driven]]
+corners = 4
+radius = 0.01
+position = [0.05, 0.0]
+velocity = [0.0, 0.0]
+material = "m"
+"""
+
+
+def test_set_velocity_steers_a_driven_body():
+    sim = polydem.Simulation(polydem.Scene.from_toml(PUSHER), threads=1)
+    (driven,) = sim.driven_tags
+    start, start_angle = sim.positions[driven].copy(), sim.angles[driven]
+    sim.set_velocity(driven, (-1.0, 0.0), omega=2.0)
+    sim.step(1000)
+    np.testing.assert_allclose(sim.positions[driven] - start, [-1e-3, 0.0], atol=1e-12)
+    assert sim.angles[driven] - start_angle == pytest.approx(2e-3)
+    sim.follow_table(driven)  # the table's constant [0, 0]
+    held = sim.positions[driven].copy()
+    sim.step(100)
+    np.testing.assert_array_equal(sim.positions[driven], held)
+    with pytest.raises(polydem.ConfigError, match="not a driven body"):
+        sim.set_velocity(0, (1.0, 0.0))

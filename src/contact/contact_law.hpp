@@ -8,7 +8,8 @@
 //             F_N = max(0, F_el + F_diss): never attractive.
 // Tangential: Cundall-Strack spring S <- S - k_t v_t dt, |S| <= mu F_N (sign kept),
 //             acting force F_T = S - c_t sqrt(k_t m_t) v_t, |F_T| <= mu F_N,
-//             1/m_t = 1/m_A + 1/m_B + |r_A|^2/I_A + |r_B|^2/I_B, k_t = kappa Y.
+//             1/m_t = 1/m_A + 1/m_B + |r_A|^2/I_A + |r_B|^2/I_B, k_t = kappa Y;
+//             or Haff-Werner F_T = -min(gamma_t |v_t|, mu F_N) sign(v_t), chosen per world.
 //
 // Each role is a small value type with its Params (units on every field) and an
 // `evaluate` that is inlined into the pair loop; no virtual call per contact. A body of
@@ -17,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace polydem {
 
@@ -69,9 +71,39 @@ struct CundallStrackTangentialLaw {
   }
 };
 
+/// Viscous-regularised Coulomb friction (Haff & Werner 1986): no spring, no memory,
+/// F_T = -min(gamma_t |v_t|, mu F_N) sign(v_t). Below the regularising speed
+/// mu F_N / gamma_t a contact creeps instead of sticking; above it, it slides as Coulomb.
+/// mu is the friction role's (CundallStrackTangentialLaw::Params::friction), so that
+/// set_friction and the pullout's switch act on either law.
+struct HaffWernerTangentialLaw {
+  struct Params {
+    double viscosity = 0.0;  ///< gamma_t (N s/m^2: force per unit depth per m/s of sliding)
+  };
+
+  /// slidingVelocity v_t in m/s; normalForce F_N in N; friction mu. The spring stays 0.
+  static CundallStrackTangentialLaw::Result evaluate(const Params& p, double friction, double slidingVelocity,
+                                                     double normalForce) {
+    const double limit = friction * normalForce;
+    const double viscous = p.viscosity * std::abs(slidingVelocity);
+    return {-std::copysign(std::min(viscous, limit), slidingVelocity), 0.0};
+  }
+};
+
+/// Which tangential law the contacts of a world use: one per world, so the pair loop is
+/// compiled once per law with no branch per contact. 8 bytes wide, so that ContactParams
+/// has no padding (the contact table is compared with memcmp).
+enum class TangentialLawKind : std::uint64_t {
+  CundallStrack = 0,
+  HaffWerner = 1,
+};
+
 struct ContactParams {
   OverlapAreaNormalLaw::Params normal;
-  CundallStrackTangentialLaw::Params tangential;
+  CundallStrackTangentialLaw::Params tangential;  ///< mu for every law; k_t, c_t for Cundall-Strack
+  HaffWernerTangentialLaw::Params viscous;        ///< gamma_t for Haff-Werner
+  TangentialLawKind tangentialLaw = TangentialLawKind::CundallStrack;
 };
+static_assert(sizeof(ContactParams) == 7 * sizeof(double), "ContactParams must have no padding");
 
 }  // namespace polydem

@@ -114,7 +114,9 @@ namespace {
 /// Keys that run directories written before them lack: a run.toml without one takes its
 /// default (every other key must be there: a missing one means the file was cut short).
 bool addedAfterRunDirectoriesExisted(const std::string& key) {
-  return key == "output.report" || key == "output.vtk_format" || key == "deposition.plate_during_upper";
+  return key == "output.report" || key == "output.vtk_format" || key == "deposition.plate_during_upper" ||
+         key == "contact.tangential_law" || key == "contact.tangential_viscosity" ||
+         key == "analysis.porosity_width";
 }
 
 }  // namespace

@@ -167,6 +167,37 @@ const KeyTable<GrainShapeSettings>& grainShapeKeys() {
   return keys;
 }
 
+namespace {
+
+Key<ContactParams> tangentialLawKey() {
+  Key<ContactParams> key = makeChoiceKey<ContactParams>(
+      "tangential_law", [](auto& c) -> auto& { return c.tangentialLaw; },
+      std::vector<std::pair<std::string, TangentialLawKind>>{
+          {"cundall-strack", TangentialLawKind::CundallStrack},
+          {"haff-werner", TangentialLawKind::HaffWerner}},
+      "\"cundall-strack\" (a spring S with c_t damping, capped at mu F_N) or \"haff-werner\" (F_T = "
+      "-min(gamma_t |v_t|, mu F_N) sign(v_t), no spring)");
+  key.rangeText = "\"cundall-strack\", \"haff-werner\"";
+  return key;
+}
+
+Key<ContactParams> tangentialViscosityKey() {
+  Key<ContactParams> key = makeKey(
+      "tangential_viscosity", &ContactParams::viscous, &HaffWernerTangentialLaw::Params::viscosity, "N s/m^2",
+      "gamma_t of the haff-werner law (> 0 with it; unused by cundall-strack)", kNonNegative);
+  const auto range = key.check;
+  key.check = [range](const ContactParams& c, const std::string& shown) {
+    range(c, shown);
+    if (c.tangentialLaw == TangentialLawKind::HaffWerner && !(c.viscous.viscosity > 0.0))
+      throw ConfigError("key " + singleQuoted(shown) +
+                        " = 0: tangential_law = \"haff-werner\" needs a positive viscosity gamma_t (its "
+                        "force is gamma_t |v_t| below the Coulomb limit)");
+  };
+  return key;
+}
+
+}  // namespace
+
 const KeyTable<ContactParams>& contactLawKeys() {
   using N = OverlapAreaNormalLaw::Params;
   using T = CundallStrackTangentialLaw::Params;
@@ -179,6 +210,8 @@ const KeyTable<ContactParams>& contactLawKeys() {
               kNonNegative),
       makeKey("tangential_damping", &ContactParams::tangential, &T::tangentialDamping, "",
               "c_t in F_T = S - c_t sqrt(k_t m_t) v_t", kNonNegative),
+      tangentialLawKey(),
+      tangentialViscosityKey(),
   });
   return keys;
 }

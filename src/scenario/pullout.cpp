@@ -214,8 +214,12 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   // The tangential law acts only with friction: a frictionless deposit's bed is the same
   // for every k_t and c_t (test_world: FrictionlessContactsIgnoreTheTangentialLaw), and a
   // sweep over them deposits once; the pull runs with the configuration's law.
-  if (c.deposition.friction != 0.0)
+  if (c.deposition.friction != 0.0) {
     h.add(c.contact.tangential.stiffnessRatio), h.add(c.contact.tangential.tangentialDamping);
+    // The other law's settings only when chosen: the Cundall-Strack beds keep their keys.
+    if (c.contact.tangentialLaw != TangentialLawKind::CundallStrack)
+      h.add(c.contact.tangentialLaw), h.add(c.contact.viscous.viscosity);
+  }
   h.add(c.time.dt), h.add(c.broadphase.skin);
   h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
   h.add(c.plate.width), h.add(c.plate.thickness);

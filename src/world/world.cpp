@@ -27,6 +27,12 @@ void checkContactParams(const ContactParams& params) {
   if (!(params.normal.youngModulus > 0.0)) throw std::invalid_argument("Young's modulus must be positive");
   if (!(params.normal.damping >= 0.0)) throw std::invalid_argument("damping must be >= 0");
   if (!(params.tangential.friction >= 0.0)) throw std::invalid_argument("friction coefficient must be >= 0");
+  if (params.tangentialLaw != TangentialLawKind::CundallStrack &&
+      params.tangentialLaw != TangentialLawKind::HaffWerner)
+    throw std::invalid_argument("unknown tangential law");
+  if (params.tangentialLaw == TangentialLawKind::HaffWerner &&
+      !(params.viscous.viscosity > 0.0 && std::isfinite(params.viscous.viscosity)))
+    throw std::invalid_argument("the Haff-Werner law needs a positive tangential viscosity");
 }
 
 }  // namespace
@@ -200,6 +206,8 @@ void World::setContactTable(std::uint32_t materialCount, const std::vector<Conta
       if (std::memcmp(&table[i * materialCount + j], &table[j * materialCount + i], sizeof(ContactParams)) !=
           0)
         throw std::invalid_argument("the contact table must be symmetric");
+      if (table[i * materialCount + j].tangentialLaw != table.front().tangentialLaw)
+        throw std::invalid_argument("every pair of materials must use the same tangential law");
     }
   }
   for (std::uint32_t m : material_)
@@ -498,7 +506,38 @@ void World::rebuildIncidence() {
   }
 }
 
+namespace {
+
+// The tangential laws as the pair loop calls them: each a style with one evaluate, so
+// that computePairForcesWith<Style> is the whole loop compiled for one law.
+struct CundallStrackStyle {
+  static CundallStrackTangentialLaw::Result evaluate(const ContactParams& p, double spring, double sliding,
+                                                     double dt, double normalForce, double tangentialMass) {
+    return CundallStrackTangentialLaw::evaluate(p.tangential, spring, sliding, dt, normalForce,
+                                                tangentialMass, p.normal.youngModulus);
+  }
+};
+
+struct HaffWernerStyle {
+  static CundallStrackTangentialLaw::Result evaluate(const ContactParams& p, double, double sliding, double,
+                                                     double normalForce, double) {
+    return HaffWernerTangentialLaw::evaluate(p.viscous, p.tangential.friction, sliding, normalForce);
+  }
+};
+
+}  // namespace
+
 void World::computePairForces() {
+  // One law per world (setContactTable): the choice is made once per step, not per pair.
+  if (contactTable_.front().tangentialLaw == TangentialLawKind::HaffWerner) {
+    computePairForcesWith<HaffWernerStyle>();
+  } else {
+    computePairForcesWith<CundallStrackStyle>();
+  }
+}
+
+template <class TangentialStyle>
+void World::computePairForcesWith() {
   const double dt = settings_.timeStep;
   const ContactParams* const contactTable = contactTable_.data();
   const std::uint32_t materialCount = materialCount_;
@@ -509,7 +548,6 @@ void World::computePairForces() {
         const std::uint32_t b = pairB_[p];
         const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
         const OverlapAreaNormalLaw::Params& normalParams = params.normal;
-        const CundallStrackTangentialLaw::Params& tangentialParams = params.tangential;
         const Vec2 centreA{x_[a], y_[a]};
         const Vec2 centreB{x_[b], y_[b]};
         const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a],
@@ -541,9 +579,8 @@ void World::computePairForces() {
         const double slidingVelocity = dot(velocityA - velocityB, t);
         const double inverseTangentialMass = inverseReducedMass + lengthA * lengthA * inverseInertia_[a] +
                                              lengthB * lengthB * inverseInertia_[b];
-        const CundallStrackTangentialLaw::Result tangential = CundallStrackTangentialLaw::evaluate(
-            tangentialParams, pairHistory_[p].spring, slidingVelocity, dt, normalForce,
-            1.0 / inverseTangentialMass, normalParams.youngModulus);
+        const CundallStrackTangentialLaw::Result tangential = TangentialStyle::evaluate(
+            params, pairHistory_[p].spring, slidingVelocity, dt, normalForce, 1.0 / inverseTangentialMass);
         const Vec2 forceOnA = tangential.force * t - normalForce * n;
         pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
         pairHistory_[p].spring = tangential.spring;

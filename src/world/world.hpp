@@ -228,6 +228,8 @@ class World {
   bool candidateListStale() const;
   void rebuildCandidates();
   void computePairForces();
+  template <class TangentialStyle>
+  void computePairForcesWith();
   void gatherForces();
   void gatherForcesOf(std::int64_t i);
   /// The candidate list rebuilt if `stale`, then the pair forces (both steps' paths).

@@ -6,9 +6,9 @@
 //   material count, contact table | energy ledger flag, totals, per-pair parts
 //   u64 FNV-1a of all bytes before it
 //
-// Version 2 (1 had no overlap cache in the pair history, no materials and no energy
-// ledger). A reader refuses other versions, a wrong byte order, a bad checksum and
-// arrays whose sizes disagree, before any of it reaches the engine.
+// Version 3 (2 had no tangential law in the contact parameters; 1 had no overlap cache
+// in the pair history, no materials and no energy ledger). A reader refuses other versions, a wrong byte
+// order, a bad checksum and arrays whose sizes disagree, before any of it reaches the engine.
 #include "world/byte_stream.hpp"
 #include "world/sealed_state.hpp"
 #include "world/world.hpp"
@@ -45,7 +45,7 @@ struct StoredPairHistory {
 };
 static_assert(sizeof(StoredPairHistory) == 24);
 
-constexpr StateKind kWorldState{{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, 2, "world state"};
+constexpr StateKind kWorldState{{'P', 'O', 'L', 'Y', 'D', 'E', 'M', 'W'}, 3, "world state"};
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a removed body
 
@@ -137,7 +137,10 @@ World World::readBody(ByteReader& r, int threads) {
       std::isfinite(c.normal.damping) && c.tangential.friction >= 0.0 &&
       std::isfinite(c.tangential.friction) && c.tangential.stiffnessRatio >= 0.0 &&
       std::isfinite(c.tangential.stiffnessRatio) && c.tangential.tangentialDamping >= 0.0 &&
-      std::isfinite(c.tangential.tangentialDamping);
+      std::isfinite(c.tangential.tangentialDamping) && c.viscous.viscosity >= 0.0 &&
+      std::isfinite(c.viscous.viscosity) &&
+      (c.tangentialLaw == TangentialLawKind::CundallStrack ||
+       c.tangentialLaw == TangentialLawKind::HaffWerner);
   if (!settingsValid) throw FormatError("invalid settings (time step, gravity, contact law or skin)");
   World world(settings);
   world.time_ = r.get<double>("time");
@@ -230,6 +233,16 @@ void World::validateLoadedState() const {
     throw FormatError("body arrays of different lengths");
   if (materialCount_ < 1 || contactTable_.size() != static_cast<std::size_t>(materialCount_) * materialCount_)
     throw FormatError("contact table does not match the material count");
+  for (const ContactParams& c : contactTable_) {
+    // The pair loop trusts the law's tag and its parameters (World::setContactTable's rules).
+    if (c.tangentialLaw != contactTable_.front().tangentialLaw ||
+        (c.tangentialLaw != TangentialLawKind::CundallStrack &&
+         c.tangentialLaw != TangentialLawKind::HaffWerner))
+      throw FormatError("invalid tangential law in the contact table");
+    if (c.tangentialLaw == TangentialLawKind::HaffWerner &&
+        !(c.viscous.viscosity > 0.0 && std::isfinite(c.viscous.viscosity)))
+      throw FormatError("invalid tangential viscosity in the contact table");
+  }
   for (std::uint32_t m : material_)
     if (m >= materialCount_) throw FormatError("a body's material is not in the contact table");
   const std::size_t corners = localVertexX_.size();

@@ -223,9 +223,9 @@ for offset in $(offsets "$size" "$OFFSETS"); do
   refused snapshot "$STATE" "state byte $offset ^ 255" runs/ref -- analyze runs/ref
   restore "$STATE"
 done
-other_version "$STATE" 3
-refused snapshot "$STATE" "state of format version 3" runs/ref -- analyze runs/ref
-expect_stderr "written by another version of polydem" "state of format version 3"
+other_version "$STATE" 9
+refused snapshot "$STATE" "state of format version 9" runs/ref -- analyze runs/ref
+expect_stderr "written by another version of polydem" "state of format version 9"
 restore
 cp "$NEWEST" "$STATE"
 refused snapshot "$STATE" "a checkpoint in place of a state" runs/ref -- analyze runs/ref

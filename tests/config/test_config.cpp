@@ -650,3 +650,31 @@ TEST(PlateDuringUpper, ReadsHeldOrFreeAndNamesTheKeyOtherwise) {
 
 }  // namespace
 }  // namespace polydem
+
+namespace polydem {
+namespace {
+
+TEST(TangentialLaw, HaffWernerNeedsItsViscosityAndShapesAFrictionalBedOnly) {
+  const RunConfig c =
+      parseConfig("[contact]\ntangential_law = \"haff-werner\"\ntangential_viscosity = 2000.0\n", "job.toml",
+                  preset("tiny"));
+  EXPECT_EQ(c.contact.tangentialLaw, TangentialLawKind::HaffWerner);
+  EXPECT_EQ(c.contact.viscous.viscosity, 2000.0);
+  EXPECT_EQ(parseConfig(writeConfig(c), "run.toml", RunConfig{}).contact.tangentialLaw,
+            TangentialLawKind::HaffWerner);
+  try {
+    RunConfig bad = parseConfig("[contact]\ntangential_law = \"haff-werner\"\n", "job.toml", preset("tiny"));
+    validateConfig(bad);
+    FAIL() << "a Haff-Werner law without viscosity was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("contact.tangential_viscosity"), std::string::npos) << e.what();
+  }
+  // A frictionless deposit is the same bed under either law; a frictional one is not.
+  EXPECT_EQ(Pullout::depositionKey(c), Pullout::depositionKey(preset("tiny")));
+  RunConfig frictional = c, frictionalSpring = preset("tiny");
+  frictional.deposition.friction = frictionalSpring.deposition.friction = 0.3;
+  EXPECT_NE(Pullout::depositionKey(frictional), Pullout::depositionKey(frictionalSpring));
+}
+
+}  // namespace
+}  // namespace polydem

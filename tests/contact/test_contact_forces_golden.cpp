@@ -134,7 +134,9 @@ void appendBody(std::string& out, const char* name, const BodyState& b) {
           b.force.x, b.force.y, b.torque);
 }
 
-void writePairCases(std::string& out) {
+/// Cases of the pair loop; viscosity > 0 runs them with the Haff-Werner law of that
+/// gamma_t instead of Cundall-Strack (the same bodies, drawn from the same streams).
+void writePairCases(std::string& out, double viscosity = 0.0) {
   out += "# pair: case kind steps Y gamma mu; then per contact: tags, A, point, n, F_N, F_T, S;\n";
   out += "#       then both bodies after the steps: position, angle, velocity, omega, force, torque\n";
   constexpr double kDensity = 5000.0;  // kg/m^2, the paper's
@@ -154,6 +156,10 @@ void writePairCases(std::string& out) {
     // small ones slide and the large ones stick.
     settings.contact.tangential.friction = i % 9 == 0 ? 0.0 : std::pow(10.0, rng.uniform(-2.5, 0.0));
     settings.timeStep = 2e-6;  // ~0.01 of the Verlet bound 2 sqrt(m / Y) of these grains
+    if (viscosity > 0.0) {
+      settings.contact.tangentialLaw = TangentialLawKind::HaffWerner;
+      settings.contact.viscous.viscosity = viscosity;
+    }
     World world(settings);
     const ConvexPolygon shapeA = randomGrain(shapes, kSeed, 2 * index);
     const double direction = 2.0 * std::numbers::pi * rng.uniform();
@@ -199,6 +205,23 @@ void writePairCases(std::string& out) {
   EXPECT_GE(touching, kPairCases - 2) << "too few cases in contact: the case generator needs a look";
 }
 
+void writeHaffWernerLawCases(std::string& out) {
+  out += "# haff-werner: case v_t_m_per_s F_N_N mu gamma_t -> F_T_N\n";
+  for (int i = 0; i < kLawCases; ++i) {
+    SplitMix64 rng = SplitMix64::forStream(kSeed + 3, static_cast<std::uint64_t>(i));
+    const double friction = i % 7 == 0 ? 0.0 : rng.uniform(0.0, 1.2);
+    HaffWernerTangentialLaw::Params p;
+    p.viscosity = std::pow(10.0, rng.uniform(1.0, 5.0));
+    const double normalForce = rng.uniform(0.0, 500.0);
+    // Sliding speeds on both sides of the regularising speed mu F_N / gamma_t, and 0.
+    const double slidingVelocity =
+        i % 11 == 0 ? 0.0 : rng.uniform(-1.0, 1.0) * std::pow(10.0, rng.uniform(-4.0, 0.0));
+    const double force = HaffWernerTangentialLaw::evaluate(p, friction, slidingVelocity, normalForce).force;
+    appendf(out, "haff-werner %d %.17g %.17g %.17g %.17g -> %.17g\n", i, slidingVelocity, normalForce,
+            friction, p.viscosity, force);
+  }
+}
+
 TEST(GoldenContactForces, LawsAndPairLoopMatchTheGoldenFile) {
   std::string text;
   appendf(text, "# polydem contact forces golden, kEngineRevision %u (tests/golden/README.md)\n",
@@ -207,6 +230,16 @@ TEST(GoldenContactForces, LawsAndPairLoopMatchTheGoldenFile) {
   writeTangentialLawCases(text);
   writePairCases(text);
   testing::expectMatchesGoldenFile("contact_forces.txt", text);
+}
+
+TEST(GoldenContactForces, HaffWernerLawAndPairLoopMatchTheirGoldenFile) {
+  // The second tangential law beside the first, whose file it leaves as it is.
+  std::string text;
+  appendf(text, "# polydem Haff-Werner contact forces golden, kEngineRevision %u (tests/golden/README.md)\n",
+          kEngineRevision);
+  writeHaffWernerLawCases(text);
+  writePairCases(text, 2000.0);  // gamma_t: regularising speeds mu F_N / gamma_t of 1e-4 to 1e-2 m/s
+  testing::expectMatchesGoldenFile("contact_forces_haff_werner.txt", text);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Validation: a block on an incline slides exactly when tan(theta) > mu, with
-// the kinetic friction of Coulomb's law, a = g (sin theta - mu cos theta).
+// the kinetic friction of Coulomb's law, a = g (sin theta - mu cos theta); with the
+// Haff-Werner law it creeps at its viscous terminal speed below that angle.
 //
 // Set-up: a square block (side 0.01 m, 0.5 kg) on a long fixed plane wall (1 m long,
 // 0.5 m thick so that its centroid is far away and l ~ 4 |r_block|, as for any long wall).
@@ -46,13 +47,16 @@ struct InclineResult {
   double maxSlidingVelocityTimesForce = -1e300;  // max of v . F_T(on block), sliding only
   double maxAbsAngleChange = 0.0;                // rotation of the block over the window (rad)
   double creepBound = 0.0;                       // m g sin(theta) / k_t (m)
-  double drift = 0.0;  // mean position along the slope, second half of the window minus first (m)
+  double drift = 0.0;         // mean position along the slope, second half of the window minus first (m)
+  double meanVelocity = 0.0;  // displacement / the window's time (m/s)
+  double mass = 0.0;          // kg (per metre of depth)
   int samples = 0;
   int samplesWithoutContact = 0;
 };
 
-/// tanRatio = tan(theta) / mu; beta = turn of the whole system (0: tilted gravity).
-InclineResult runIncline(double tanRatio, bool turnedWall) {
+/// tanRatio = tan(theta) / mu; beta = turn of the whole system (0: tilted gravity);
+/// viscosity > 0: the Haff-Werner law with that gamma_t instead of Cundall-Strack.
+InclineResult runIncline(double tanRatio, bool turnedWall, double viscosity = 0.0) {
   InclineResult r;
   r.theta = std::atan(tanRatio * kMu);
   const double beta = turnedWall ? -r.theta : 0.0;
@@ -60,7 +64,12 @@ InclineResult runIncline(double tanRatio, bool turnedWall) {
   const Vec2 normal = rotate({0.0, 1.0}, beta);  // out of the plane
   const Vec2 gravity = turnedWall ? Vec2{0.0, -kG} : Vec2{kG * std::sin(r.theta), -kG * std::cos(r.theta)};
 
-  World world(makeSettings(kDt, gravity, kY, /*gamma=*/0.5, kMu));
+  WorldSettings settings = makeSettings(kDt, gravity, kY, /*gamma=*/0.5, kMu);
+  if (viscosity > 0.0) {
+    settings.contact.tangentialLaw = TangentialLawKind::HaffWerner;
+    settings.contact.viscous.viscosity = viscosity;
+  }
+  World world(settings);
   const std::uint32_t wall = world.addWall(transformed(rectangle({-0.5, -0.5}, {0.5, 0.0}), beta, {}));
   // Light contact: the block's face sunk by the equilibrium depth d0 = F_N l / (Y h),
   // F_N = m g cos(theta), l = 4 |r_A||r_B|/(|r_A|+|r_B|) with |r_A| ~ h/2, |r_B| ~ 0.25 m.
@@ -78,6 +87,7 @@ InclineResult runIncline(double tanRatio, bool turnedWall) {
   // measure over 0.2 s.
   world.advance(5000);
   const BodyState start = world.body(block);
+  const double startTime = world.time();
   std::vector<double> times, velocities, positions;
   for (int sample = 0; sample < 200; ++sample) {
     world.advance(100);
@@ -101,6 +111,8 @@ InclineResult runIncline(double tanRatio, bool turnedWall) {
     if (!touching) ++r.samplesWithoutContact;
   }
   r.displacement = dot(world.body(block).position - start.position, down);
+  r.meanVelocity = r.displacement / (world.time() - startTime);
+  r.mass = mass;
   double firstHalf = 0.0, secondHalf = 0.0;
   for (std::size_t k = 0; k < positions.size(); ++k)
     (2 * k < positions.size() ? firstHalf : secondHalf) += positions[k];
@@ -184,6 +196,49 @@ TEST_P(InclineSliding, BlockSlidesWithCoulombAcceleration) {
 
 INSTANTIATE_TEST_SUITE_P(Incline, InclineSliding,
                          ::testing::Combine(::testing::Values(1.05, 1.2, 1.5), ::testing::Bool()));
+
+// Haff-Werner (gamma_t = 1000 N s/m^2): no spring, so below the friction angle the block
+// does not stick but creeps at the speed where the viscous force balances the slope,
+// v* = m g sin(theta) / gamma_t (1.2e-3 m/s at tan theta = 0.5 mu, 1.8e-3 at 0.8 mu,
+// reached within m / gamma_t = 0.5 ms), always below the Coulomb limit's speed
+// mu m g cos(theta) / gamma_t (because tan theta < mu). Above the friction angle the
+// viscous force reaches mu F_N at about 2e-3 m/s, within the transient, and the block
+// slides with Coulomb's acceleration as with the spring law.
+constexpr double kViscosity = 1000.0;
+
+class InclineHaffWernerCreep : public ::testing::TestWithParam<std::tuple<double, bool>> {};
+
+TEST_P(InclineHaffWernerCreep, BlockCreepsAtTheViscousTerminalSpeed) {
+  const auto [ratio, turned] = GetParam();
+  const InclineResult r = runIncline(ratio, turned, kViscosity);
+  const double terminal = r.mass * kG * std::sin(r.theta) / kViscosity;
+  reportCase(r, "haff_werner_" + caseName(ratio, turned));
+  report("haff_werner_" + caseName(ratio, turned) + "_terminal_speed_m_s", terminal);
+  report("haff_werner_" + caseName(ratio, turned) + "_mean_speed_m_s", r.meanVelocity);
+  EXPECT_EQ(r.samplesWithoutContact, 0);
+  EXPECT_NEAR(r.meanVelocity, terminal, 0.02 * terminal);
+  EXPECT_LT(std::abs(r.fittedAcceleration), 1e-3 * kG);
+  EXPECT_LT(r.maxTangentialDownSlope, 0.0);  // the viscous force holds it back, up the slope
+}
+
+INSTANTIATE_TEST_SUITE_P(Incline, InclineHaffWernerCreep,
+                         ::testing::Combine(::testing::Values(0.5, 0.8), ::testing::Bool()));
+
+class InclineHaffWernerSliding : public ::testing::TestWithParam<std::tuple<double, bool>> {};
+
+TEST_P(InclineHaffWernerSliding, BlockSlidesWithCoulombAcceleration) {
+  const auto [ratio, turned] = GetParam();
+  const InclineResult r = runIncline(ratio, turned, kViscosity);
+  reportCase(r, "haff_werner_" + caseName(ratio, turned));
+  EXPECT_EQ(r.samplesWithoutContact, 0);
+  EXPECT_GT(r.displacement, 0.1 * kSide);
+  EXPECT_NEAR(r.fittedAcceleration, r.expectedAcceleration, 0.05 * r.expectedAcceleration);
+  EXPECT_LT(r.maxSlidingVelocityTimesForce, 0.0);
+  EXPECT_LT(r.maxAbsAngleChange, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Incline, InclineHaffWernerSliding,
+                         ::testing::Combine(::testing::Values(1.2, 1.5), ::testing::Bool()));
 
 }  // namespace
 }  // namespace polydem::validation

@@ -91,34 +91,74 @@ TEST(EnergyLedger, DampedFrictionalSpinningImpactCloses) {
   EXPECT_LT(std::abs(e.balance()), 1e-12 * initial);
 }
 
-TEST(EnergyLedger, SlidingBlockDissipatesCoulombFrictionTimesDistance) {
-  // A square sliding down a slope of tan(theta) = 1.5 mu (gravity tilted, the wall
-  // flat): friction dissipates mu m g cos(theta) per metre of sliding, gravity gives
-  // m g sin(theta) per metre.
-  constexpr double kMu = 0.5;
-  const double theta = std::atan(1.5 * kMu);
+/// A square sliding down a slope of tan(theta) = 1.5 mu (gravity tilted, the wall flat)
+/// for 0.2 s after 0.05 s of settling, the ledger started between: its balance and the
+/// distance slid. viscosity > 0: the Haff-Werner law with that gamma_t.
+struct SlidingBlock {
+  EnergyBalance energy;
+  double distance = 0.0;  // m down the slope
+  double worst = 0.0;     // largest |balance| over the run, over E0
+  double mass = 0.0;
+  double theta = 0.0;
+};
+
+constexpr double kSlidingMu = 0.5;
+
+SlidingBlock slideBlock(double viscosity = 0.0) {
+  SlidingBlock r;
+  r.theta = std::atan(1.5 * kSlidingMu);
   const double g = 9.81;
-  World world(softSettings(1e-5, 0.5, kMu, {g * std::sin(theta), -g * std::cos(theta)}));
+  WorldSettings s = softSettings(1e-5, 0.5, kSlidingMu, {g * std::sin(r.theta), -g * std::cos(r.theta)});
+  if (viscosity > 0.0) {
+    s.contact.tangentialLaw = TangentialLawKind::HaffWerner;
+    s.contact.viscous.viscosity = viscosity;
+  }
+  World world(s);
   world.addWall(rectangle({-0.5, -0.5}, {0.5, 0.0}));
   const double side = 0.01;
-  const double mass = kDensity * side * side;
+  r.mass = kDensity * side * side;
   const double l = 4.0 * 0.005 * 0.25 / 0.255;
-  const double sink = mass * g * std::cos(theta) * l / (1e7 * side);
+  const double sink = r.mass * g * std::cos(r.theta) * l / (1e7 * side);
   const std::uint32_t block =
       world.addGrain(rectangle({-0.005, -0.005}, {0.005, 0.005}), {0.0, 0.005 - sink}, 0.0, kDensity);
   world.advance(5000);  // the placement's bounce dies out and sliding sets in
   world.enableEnergyLedger();
   const double x0 = world.body(block).position.x;
-  const double worst = worstBalance(world, 20000, world.energyBalance().initial);
-  const EnergyBalance e = world.energyBalance();
-  const double distance = world.body(block).position.x - x0;
-  report("sliding_distance_m", distance);
+  r.worst = worstBalance(world, 20000, world.energyBalance().initial);
+  r.energy = world.energyBalance();
+  r.distance = world.body(block).position.x - x0;
+  return r;
+}
+
+TEST(EnergyLedger, SlidingBlockDissipatesCoulombFrictionTimesDistance) {
+  // Friction dissipates mu m g cos(theta) per metre of sliding, gravity gives
+  // m g sin(theta) per metre.
+  const SlidingBlock r = slideBlock();
+  const EnergyBalance& e = r.energy;
+  const double g = 9.81;
+  report("sliding_distance_m", r.distance);
   report("sliding_friction_J", e.dissipatedFriction);
-  report("sliding_friction_expected_J", kMu * mass * g * std::cos(theta) * distance);
-  report("sliding_worst_balance_over_E0", worst);
-  EXPECT_GT(distance, 0.01);
-  EXPECT_NEAR(e.workGravity, mass * g * std::sin(theta) * distance, 1e-3 * e.workGravity);
-  EXPECT_NEAR(e.dissipatedFriction, kMu * mass * g * std::cos(theta) * distance, 0.01 * e.dissipatedFriction);
+  report("sliding_friction_expected_J", kSlidingMu * r.mass * g * std::cos(r.theta) * r.distance);
+  report("sliding_worst_balance_over_E0", r.worst);
+  EXPECT_GT(r.distance, 0.01);
+  EXPECT_NEAR(e.workGravity, r.mass * g * std::sin(r.theta) * r.distance, 1e-3 * e.workGravity);
+  EXPECT_NEAR(e.dissipatedFriction, kSlidingMu * r.mass * g * std::cos(r.theta) * r.distance,
+              0.01 * e.dissipatedFriction);
+  EXPECT_LT(std::abs(e.balance()), 1e-6 * e.workGravity);
+}
+
+TEST(EnergyLedger, HaffWernerSlidingClosesWithItsFrictionBookedAsDamping) {
+  // The Haff-Werner law has no spring: its whole tangential force is the "tangential
+  // damping" part, so what Coulomb sliding dissipates is booked there, and the friction
+  // line (the spring's capped-off energy) stays 0.
+  const SlidingBlock r = slideBlock(1000.0);
+  const EnergyBalance& e = r.energy;
+  const double g = 9.81;
+  report("haff_werner_sliding_worst_balance_over_E0", r.worst);
+  EXPECT_GT(r.distance, 0.01);
+  EXPECT_EQ(e.dissipatedFriction, 0.0);
+  EXPECT_NEAR(e.dissipatedDamping, kSlidingMu * r.mass * g * std::cos(r.theta) * r.distance,
+              0.02 * e.dissipatedDamping);
   EXPECT_LT(std::abs(e.balance()), 1e-6 * e.workGravity);
 }
 

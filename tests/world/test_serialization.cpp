@@ -66,7 +66,7 @@ TEST(Serialization, OtherVersionAndForeignFilesAreNamed) {
   checksum.add(bytes.data(), bytes.size() - sizeof(std::uint64_t));
   const std::uint64_t value = checksum.value();
   std::memcpy(bytes.data() + bytes.size() - sizeof(value), &value, sizeof(value));
-  EXPECT_NE(errorOf(bytes).find("state format version 1, this polydem reads version 2"), std::string::npos);
+  EXPECT_NE(errorOf(bytes).find("state format version 1, this polydem reads version 3"), std::string::npos);
   EXPECT_NE(errorOf(bytes).find("older polydem"), std::string::npos);
   const std::string text = "[contact]\nmu = 0.5\n this is a configuration file, not a state";
   EXPECT_NE(errorOf(std::vector<char>(text.begin(), text.end())).find("not a polydem world state"),

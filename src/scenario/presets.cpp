@@ -102,10 +102,12 @@ std::vector<PresetInfo> presets() {
        "phases (sampling boxes of 0-12 grains): about 1.5 minutes on 2 cores"},
       {"half",
        "the paper's physics with the geometry halved: ~3000 grains, box 0.48 m, plate 0.2 x 0.01 m at ~0.37 "
-       "m "
-       "depth, 10 s at 0.01 m/s; steps I-V, the fit range and the alpha_stable threshold scale with the "
-       "plate (x 0.5), the sampling boxes are 0.06 m; the grains keep their size, so the plate is 20 grain "
-       "diameters, not 40: its three phases in about 40 minutes on 2 cores"},
+       "m depth, 10 s at 0.01 m/s. Scaled by 0.5 with the plate: box, plate, depth, pull distance, steps "
+       "I-V, the fit range, the alpha_stable threshold and box c. Not scaled: the grains (the plate is 20 "
+       "diameters, not 40), time step, contact law and plate speed; boxes 1-3 are 0.06 m, not 0.05, so that "
+       "each holds >= 20 grains. Measured at mu = 0.5: peak at dh = 2.9 mm (scaled step II: 5 mm), 1->2 "
+       "at 6.2 mm, 2->3 at 31.5 mm (before scaled step IV, 37.5 mm): the phases come earlier than the "
+       "plate's scaling puts them. About 40 minutes on 2 cores"},
       {"paper",
        "the paper's setup: ~12000 grains (3250 + 8900), 0.96 m box, plate 0.4 x 0.02 m, mu = 0.5, 20 s at "
        "0.01 m/s: about 3.1 hours on 2 cores"},

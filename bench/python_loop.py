@@ -34,7 +34,7 @@ def main():
         subprocess.run([args.polydem, "run", args.scene, "--out", os.path.join(work, "cli"), "--threads",
                         str(args.threads)], check=True, capture_output=True)
         cli_wall = time.perf_counter() - start
-        cli_last = polydem.Run(os.path.join(work, "cli")).snapshots()[-1]
+        cli_hash = polydem.Run(os.path.join(work, "cli")).snapshots()[-1].world.state_hash()
 
     sim = polydem.Simulation(polydem.Scene.from_file(args.scene), threads=args.threads)
     particle_steps = 0
@@ -43,7 +43,7 @@ def main():
         grains = int((sim.world.motions == 0).sum())
         particle_steps += grains * sim.step(1000)
     py_wall = time.perf_counter() - start
-    same = sim.world.state_hash() == cli_last.world.state_hash()
+    same = sim.world.state_hash() == cli_hash
     load = os.getloadavg()[0]
     print("how,threads,steps,wall_s,particle_steps_per_s,same_final_state,load_average")
     print(f"polydem run,{args.threads},{sim.step_count},{cli_wall:.3f},{particle_steps / cli_wall:.4g},{same},{load:.2f}")

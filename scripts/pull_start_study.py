@@ -9,6 +9,7 @@ and the plate force against dh, one line per run. Standard library otherwise.
 """
 import argparse
 import csv
+import json
 import math
 import pathlib
 import sys
@@ -47,7 +48,8 @@ def main():
     args = parser.parse_args()
     runs = []
     for folder in sorted(pathlib.Path(args.sweep).iterdir()):
-        if (folder / "boxes.csv").exists() and (folder / "run.toml").exists():
+        summary = folder / "summary.json"
+        if summary.exists() and json.load(open(summary)).get("finished") is True:
             runs.append(read_run(folder))
     if not runs:
         sys.exit(f"pull_start_study: no finished run directories in {args.sweep}")

@@ -39,6 +39,7 @@ target_link_libraries(polydem_broadphase PUBLIC polydem::geometry)
 
 add_library(polydem_world
   world/sealed_state.cpp
+  world/surface_profile.cpp
   world/thread_pool.cpp
   world/world.cpp
   world/world_serialization.cpp
@@ -104,6 +105,7 @@ add_library(polydem_analysis
   analysis/force_curve.cpp
   analysis/cone_angle.cpp
   analysis/fields.cpp
+  analysis/surface_shape.cpp
 )
 add_library(polydem::analysis ALIAS polydem_analysis)
 target_link_libraries(polydem_analysis PUBLIC polydem::world)

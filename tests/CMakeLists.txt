@@ -114,6 +114,9 @@ polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.c
 # Local porosity field and sampling-box statistics.
 polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS polydem::analysis)
 
+# The free surfaces: backfill below the plate, the heap, the co-moving width at the surface.
+polydem_add_test(test_surface_shape LABEL unit SOURCES analysis/test_surface_shape.cpp LIBS polydem::analysis)
+
 # boxes.csv rows, its reader and the few-grain warnings.
 polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS polydem::io)
 

@@ -1,6 +1,7 @@
 #include "io/pullout_measurements.hpp"
 
 #include "analysis/cone_angle.hpp"
+#include "analysis/surface_shape.hpp"
 #include "io/files.hpp"
 
 #include <algorithm>
@@ -137,14 +138,19 @@ void PulloutMeasurements::writeFields(const World& world, std::uint32_t plateTag
   writeFileAtomically(index, text);
 }
 
-std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World& world,
-                                                                    std::uint32_t plateTag) const {
+std::pair<Vec2, Vec2> plateRectangle(const World& world, std::uint32_t plateTag) {
   Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   Vec2 hi{-lo.x, -lo.y};
   for (const Vec2& v : world.worldShape(plateTag).vertices) {
     lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
     hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
   }
+  return {lo, hi};
+}
+
+std::vector<std::pair<std::string, Box>> PulloutMeasurements::boxes(const World& world,
+                                                                    std::uint32_t plateTag) const {
+  const auto [lo, hi] = plateRectangle(world, plateTag);
   return boxes(lo, hi);
 }
 
@@ -185,10 +191,31 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
   const SideWallForces walls = sideWallForces(world, config_.box.width);
   record.wallLeftFx = walls.left;
   record.wallRightFx = walls.right;
+  measureSurfaces(world, plateTag, record);
 
   for (const auto& [name, box] : boxes(world, plateTag))
     rows_.push_back(formatBoxRow(record.time, record.dh, name,
                                  boxStatistics(box, world, config_.contact.tangential.friction)));
+}
+
+void PulloutMeasurements::measureSurfaces(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
+  // Columns one mean grain diameter wide: narrower ones would read the gaps between
+  // grains as dips of the surface.
+  const double column = 2.0 * config_.grains.meanRadius;
+  const auto [lo, hi] = plateRectangle(world, plateTag);
+  const BackfillSlopes backfill = backfillSlopes(world, lo, hi, record.dh, column);
+  record.backfillLeftDeg = backfill.leftDeg;
+  record.backfillRightDeg = backfill.rightDeg;
+  const SurfaceProfile profile = surfaceProfile(world, 0.0, config_.box.width, wholeColumnWidth(column));
+  if (!std::isfinite(startSurface_)) {
+    double sum = 0.0;
+    for (double top : profile.columnTop) sum += top;
+    startSurface_ = sum / static_cast<double>(profile.columnTop.size());
+  }
+  const SurfaceHeap heap = surfaceHeap(profile, 0.0, config_.box.width, startSurface_, column);
+  record.surfaceMean = heap.meanHeight;
+  record.heapHeight = heap.maxHeight - startSurface_;
+  record.heapSlopeDeg = heap.slopeDeg;
 }
 
 SideWallForces sideWallForces(const World& world, double boxWidth) {
@@ -378,6 +405,26 @@ std::vector<std::pair<std::string, std::vector<Vec2>>> parseBoxForcesCsv(std::st
     it->second.push_back(f);
   }
   return roses;
+}
+
+double comovingSurfaceWidthAtStep(const std::filesystem::path& grainsCsv, double boxWidth,
+                                  double meanRadius) {
+  std::ifstream in(grainsCsv, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line)) return std::numeric_limits<double>::quiet_NaN();
+  // tag,x_m,y_m,vy_relative,rotation_rad,contacts
+  std::vector<SurfaceGrain> grains;
+  while (std::getline(in, line)) {
+    const std::vector<std::string_view> fields = splitCommas(line);
+    SurfaceGrain g;
+    if (fields.size() < 4 || !parseWhole(fields[1], g.x) || !parseWhole(fields[2], g.y) ||
+        !parseWhole(fields[3], g.vyRelative))
+      continue;
+    grains.push_back(g);
+  }
+  if (grains.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const double diameter = 2.0 * meanRadius;
+  return comovingSurfaceWidth(grains, 0.0, boxWidth, diameter, 2.0 * diameter);
 }
 
 std::vector<std::pair<std::string, std::vector<Vec2>>> readBoxForcesCsv(const std::filesystem::path& path) {

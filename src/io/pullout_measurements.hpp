@@ -21,6 +21,10 @@
 // preset the boxes hold a handful of grains, so a box under kFewGrainsInBox is flagged once
 // in run.log (fewGrainWarnings) and in the legend of figures/coordination.png.
 //
+// backfill_left_deg, backfill_right_deg, surface_mean_m, heap_height_m and heap_slope_deg
+// are the free surfaces of analysis/surface_shape.hpp, in columns one mean grain diameter
+// wide, the heap measured from the mean surface of the first record.
+//
 // alpha_deg is the appendix's definition read literally (ConeAngleResult::alphaDeg);
 // alpha_edge_deg its variant by the outermost corner per height bin
 // (ConeAngleResult::edgeAlphaDeg); both empty when there is no co-moving structure on
@@ -58,9 +62,15 @@ namespace polydem {
 class PulloutMeasurements {
  public:
   /// `fieldsDirectory`: where the step I-V fields go; `lastDh`: dh of the last record
-  /// already made (a resumed run), so that a step is written once.
-  PulloutMeasurements(const RunConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0)
-      : config_(config), fieldsDirectory_(std::move(fieldsDirectory)), lastDh_(lastDh) {}
+  /// already made (a resumed run), so that a step is written once; `startSurface`: the
+  /// mean surface height of the first record (m) that the heap is measured from, NaN
+  /// when the first record is still to come (it then sets it).
+  PulloutMeasurements(const RunConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0,
+                      double startSurface = std::numeric_limits<double>::quiet_NaN())
+      : config_(config),
+        fieldsDirectory_(std::move(fieldsDirectory)),
+        lastDh_(lastDh),
+        startSurface_(startSurface) {}
 
   /// A step I-V as it was measured: its name, the dh it stands for, and the dh and pull
   /// time of the state it was measured on (the first record or snapshot at or past it).
@@ -88,7 +98,8 @@ class PulloutMeasurements {
   void setRotationReference(const RotationReference* reference) { rotationReference_ = reference; }
   static constexpr const char* kStepsHeader = "step,nominal_dh_m,dh_m,time_s";
 
-  /// The record observer: fills record.alphaDeg and alphaEdgeDeg and queues the boxes' rows.
+  /// The record observer: fills the cone angle, the side walls' forces and the free
+  /// surfaces (backfill, surface, heap) of `record` and queues the boxes' rows.
   void measure(const World& world, std::uint32_t plateTag, PulloutRecord& record);
   /// Rows of boxes.csv measured since the last call.
   std::vector<std::string> takeBoxRows();
@@ -117,16 +128,27 @@ class PulloutMeasurements {
   static std::string formatBoxRow(double time, double dh, const std::string& box, const BoxStatistics& stats);
 
  private:
+  void measureSurfaces(const World& world, std::uint32_t plateTag, PulloutRecord& record);
   void writeFields(const World& world, std::uint32_t plateTag, const FieldStep& step) const;
 
   RunConfig config_;
   std::filesystem::path fieldsDirectory_;
   double lastDh_;
+  double startSurface_;
   std::vector<std::string> rows_;
   FieldStepHook fieldStepHook_;
   FieldStepHook pullStartHook_;
   const RotationReference* rotationReference_ = nullptr;
 };
+
+/// The bounding box (lower-left, upper-right corner) of the plate `plateTag` as it is now.
+std::pair<Vec2, Vec2> plateRectangle(const World& world, std::uint32_t plateTag);
+
+/// The width of the co-moving zone at the surface (m, analysis/surface_shape.hpp:
+/// comovingSurfaceWidth over [0, boxWidth], columns one mean grain diameter wide, a top
+/// layer two diameters deep) of the grains of a step's fields/step-<N>-grains.csv; NaN
+/// when the file is missing or holds no grain.
+double comovingSurfaceWidthAtStep(const std::filesystem::path& grainsCsv, double boxWidth, double meanRadius);
 
 /// Fewer grain centres than this in a sampling box make its statistics (Z above all: a
 /// mean over the grains with >= 2 contacts) averages over a handful of grains; such a

@@ -100,6 +100,15 @@ std::string formatPulloutRow(const PulloutRecord& r) {
       text += row;
     }
   }
+  // Empty where not measurable: no cavity below the plate yet, no heap.
+  for (const double surface :
+       {r.backfillLeftDeg, r.backfillRightDeg, r.surfaceMean, r.heapHeight, r.heapSlopeDeg}) {
+    text += ',';
+    if (std::isfinite(surface)) {
+      std::snprintf(row, sizeof(row), "%.6g", surface);
+      text += row;
+    }
+  }
   return text;
 }
 
@@ -270,6 +279,18 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
          << "],\n";
     json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove
          << "],\n";
+  }
+  if (!s.fieldSteps.empty()) {
+    // One width per step, null where the step's fields were not written (not reached).
+    json << "  \"comoving_surface_width_steps\": [";
+    for (std::size_t i = 0; i < s.fieldSteps.size(); ++i)
+      json << (i ? ", " : "") << jsonString(s.fieldSteps[i]);
+    json << "],\n  \"comoving_surface_width_m\": [";
+    for (std::size_t i = 0; i < s.fieldSteps.size(); ++i)
+      json << (i ? ", " : "")
+           << jsonNumber(comovingSurfaceWidthAtStep(
+                  root_ / "fields" / ("step-" + s.fieldSteps[i] + "-grains.csv"), s.boxWidth, s.meanRadius));
+    json << "],\n";
   }
   json << recordResultsJson(records, s.plateWidth, report);
   json << "\n}\n";

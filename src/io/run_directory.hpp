@@ -4,14 +4,17 @@
 //   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force and the cone angle's
 //                   readings alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg,
 //                   the side walls' horizontal forces wall_{left,right}_fx_N and their
-//                   changes since dh = 0 wall_{left,right}_dfx_N
+//                   changes since dh = 0 wall_{left,right}_dfx_N, the free surfaces
+//                   backfill_{left,right}_deg, surface_mean_m, heap_height_m, heap_slope_deg
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
 //                   normal-force ellipse (io/pullout_measurements.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
 //                   the force-curve phases and the phase-3 fit with HAC errors; the
 //                   stable cone angle alpha_stable_deg, alpha_stable_std_deg and
 //                   alpha_edge_stable_deg (mean and sample std over dh >= 0.05 m scaled
-//                   by plate width / 0.4 m; null without a finite angle there)
+//                   by plate width / 0.4 m; null without a finite angle there); the
+//                   width of the co-moving zone at the surface at each step I-V
+//                   comoving_surface_width_m (analysis/surface_shape.hpp)
 //   run.log         what happened, stage by stage
 //   checkpoints/    checkpoint-<step>.pdc, the newest two kept, each written atomically
 //                   (if the newest is ever damaged, the one before is still there)
@@ -76,6 +79,11 @@ struct RunSummary {
   bool finished = false;
   BedReport bed;            ///< the deposited bed (measured() false before deposition ends)
   double plateWidth = 0.4;  ///< m: scales the dh from which alpha is stable (the paper's 0.05 m)
+  /// The field steps (I..V) whose co-moving width at the surface summary.json gives, read
+  /// from fields/step-<name>-grains.csv (null for a step not reached); none: no such key.
+  std::vector<std::string> fieldSteps;
+  double meanRadius = 0.0;  ///< m: the grains' mean radius, the columns' scale
+  double boxWidth = 0.0;    ///< m: the box the surface spans
 };
 
 /// The paper's dh from which alpha is stable, 0.05 m, scaled by plate width / 0.4 m (the
@@ -161,7 +169,8 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
 std::string formatPulloutRow(const PulloutRecord& record);
 inline constexpr const char* kPulloutHeader =
     "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,"
-    "alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N";
+    "alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N,"
+    "backfill_left_deg,backfill_right_deg,surface_mean_m,heap_height_m,heap_slope_deg";
 /// The cone-angle cells of a record, in kAlphaColumns' order, each empty where that
 /// reading is not measurable (no comma before the first or after the last).
 std::string formatAlphaCells(const PulloutRecord& record);

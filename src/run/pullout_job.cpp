@@ -5,6 +5,7 @@
 #include "io/bed_cache.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "io/pullout_measurements.hpp"
 #include "run/checkpoint_choice.hpp"
 
 #include <algorithm>
@@ -77,6 +78,9 @@ RunSummary pulloutSummary(const Pullout& run, const RunConfig& config, int threa
   s.finished = run.done();
   s.bed = run.bed();
   s.plateWidth = config.plate.width;
+  for (const auto& [name, dh] : PulloutMeasurements(config, {}).fieldSteps()) s.fieldSteps.push_back(name);
+  s.meanRadius = config.grains.meanRadius;
+  s.boxWidth = config.box.width;
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "run/record_tables.hpp"
 
+#include <limits>
+
 namespace polydem {
 
 void RecordTables::create(RunDirectory& dir) {
@@ -15,7 +17,9 @@ void RecordTables::resume(RunDirectory& dir, const std::vector<PulloutRecord>& r
 RecordTables::RecordTables(const RunConfig& settings, const RunDirectory& dir,
                            const std::vector<PulloutRecord>& records)
     : settings_(settings), written_(records.size()) {
-  measurements_.emplace(settings, dir.root() / "fields", records.empty() ? -1.0 : records.back().dh);
+  measurements_.emplace(
+      settings, dir.root() / "fields", records.empty() ? -1.0 : records.back().dh,
+      records.empty() ? std::numeric_limits<double>::quiet_NaN() : records.front().surfaceMean);
 }
 
 void RecordTables::drawFiguresOfSteps(const PulloutFigures& figures, const RotationReference& reference,

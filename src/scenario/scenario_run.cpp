@@ -5,6 +5,7 @@
 #include "scenario/time_step.hpp"
 #include "world/byte_stream.hpp"
 #include "world/sealed_state.hpp"
+#include "world/surface_profile.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,8 +17,9 @@ namespace {
 
 // Format versions: 1: the first (the pullout's and the scenes' states were two kinds before).
 // Version 2: records carry the plate-corner and per-side cone angles and the side walls'
-// horizontal forces.
-constexpr StateKind kRunCheckpoint{{'P', 'O', 'L', 'Y', 'R', 'U', 'N', 'S'}, 2, "checkpoint"};
+// horizontal forces. Version 3: records carry the backfill slopes, the mean surface and
+// the heap.
+constexpr StateKind kRunCheckpoint{{'P', 'O', 'L', 'Y', 'R', 'U', 'N', 'S'}, 3, "checkpoint"};
 constexpr long kMaxStageSteps = 1L << 53;  // exact in a double, no overflow in stage arithmetic
 
 /// The scalar state, written as one block (no padding: it goes to disk as bytes).
@@ -44,44 +46,6 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, do
   char buffer[640];
   std::snprintf(buffer, sizeof(buffer), fmt, a, b, c, d);
   return buffer;
-}
-
-/// The column (of `columns` across [left, left + width]) that holds x; a grain outside
-/// the region (or a non-finite x, which the blow-up check reports) counts in the nearest
-/// edge column. Clamped as a double: converting an out-of-range double to int is undefined.
-int surfaceColumn(double x, double left, double width, int columns) {
-  const double column = (x - left) / width * columns;
-  if (!(column >= 0.0)) return 0;
-  if (column >= columns - 1.0) return columns - 1;
-  return static_cast<int>(column);
-}
-
-/// The top of the grains in columns `columnWidth` wide across [left, right] (the highest
-/// grain corner in each) and each grain's top, by tag: what levelling and the bed report
-/// measure.
-struct SurfaceProfile {
-  std::vector<double> columnTop;
-  std::vector<double> topOfTag;
-};
-
-SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth) {
-  const double width = right - left;
-  const int columns = std::max(1, static_cast<int>(width / columnWidth));
-  SurfaceProfile profile;
-  profile.columnTop.assign(static_cast<std::size_t>(columns), 0.0);
-  for (std::uint32_t tag : world.tags()) {
-    const BodyState b = world.body(tag);
-    if (b.motion != Motion::Dynamic) continue;
-    double top = -std::numeric_limits<double>::infinity();
-    for (const Vec2& v : world.worldShape(tag).vertices) top = std::max(top, v.y);
-    double& columnTop =
-        profile.columnTop[static_cast<std::size_t>(surfaceColumn(b.position.x, left, width, columns))];
-    columnTop = std::max(columnTop, top);
-    if (profile.topOfTag.size() <= tag)
-      profile.topOfTag.resize(tag + 1, -std::numeric_limits<double>::infinity());
-    profile.topOfTag[tag] = top;
-  }
-  return profile;
 }
 
 const char* measureUnit(SettleMeasure measure) {
@@ -566,7 +530,9 @@ void checkFields(const StateFields& f) {
     if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
         !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg) ||
         std::isinf(record.alphaEdgeDeg) || std::isinf(record.alphaPlateDeg) ||
-        std::isinf(record.alphaLeftDeg) || std::isinf(record.alphaRightDeg))
+        std::isinf(record.alphaLeftDeg) || std::isinf(record.alphaRightDeg) ||
+        std::isinf(record.backfillLeftDeg) || std::isinf(record.backfillRightDeg) ||
+        std::isinf(record.surfaceMean) || std::isinf(record.heapHeight) || std::isinf(record.heapSlopeDeg))
       throw FormatError("a record of the checkpoint holds a value that is not finite");
   for (const Vec2& size : f.placedSizes)
     if (!(size.x > 0.0) || !(size.y > 0.0) || !std::isfinite(size.x) || !std::isfinite(size.y))

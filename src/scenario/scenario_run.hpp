@@ -51,8 +51,17 @@ struct PulloutRecord {
   double wallRightFx = std::numeric_limits<double>::quiet_NaN();
   double wallLeftDfx = std::numeric_limits<double>::quiet_NaN();
   double wallRightDfx = std::numeric_limits<double>::quiet_NaN();
+  /// The free surfaces (analysis/surface_shape.hpp), set by the record observer: the
+  /// backfill below the plate per side (deg from the horizontal; NaN before a cavity
+  /// opens), the bed's mean surface height (m), the heap's height above the surface at
+  /// the first record (m) and its slope (deg; NaN without a heap).
+  double backfillLeftDeg = std::numeric_limits<double>::quiet_NaN();
+  double backfillRightDeg = std::numeric_limits<double>::quiet_NaN();
+  double surfaceMean = std::numeric_limits<double>::quiet_NaN();
+  double heapHeight = std::numeric_limits<double>::quiet_NaN();
+  double heapSlopeDeg = std::numeric_limits<double>::quiet_NaN();
 };
-static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 10 * sizeof(double),
+static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 15 * sizeof(double),
               "PulloutRecord is written to checkpoints as bytes: it must have no padding");
 
 /// The deposited bed as measured when the deposits end (docs/deposition.md), kept in the

@@ -94,5 +94,46 @@ TEST_F(SummaryJson, StableAlphaIsNullWithoutAFiniteAngleInTheRange) {
   EXPECT_EQ(valueOf(summaryOf({}, 0.4), "alpha_stable_deg"), "null");
 }
 
+// The co-moving width at the surface from the steps' grains: step II's file holds a bed
+// 0.5 m wide whose top two layers over [0.1, 0.3] move with the plate; step I's file is
+// there but empty of grains, and steps III-V were not reached.
+TEST_F(SummaryJson, ComovingSurfaceWidthPerFieldStep) {
+  RunDirectory dir = RunDirectory::create(root_, true);
+  fs::create_directories(root_ / "fields");
+  {
+    std::ofstream grains(root_ / "fields" / "step-II-grains.csv");
+    grains << "tag,x_m,y_m,vy_relative,rotation_rad,contacts\n";
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 50; ++i) {
+        const double x = (i + 0.5) * 0.01, y = (j + 0.5) * 0.01;
+        grains << i + 50 * j << "," << x << "," << y << "," << (j >= 4 && x > 0.1 && x < 0.3 ? 1.02 : -0.01)
+               << ",0,2\n";
+      }
+    std::ofstream(root_ / "fields" / "step-I-grains.csv")
+        << "tag,x_m,y_m,vy_relative,rotation_rad,contacts\n";
+  }
+  RunSummary summary;
+  summary.fieldSteps = {"I", "II", "III", "IV", "V"};
+  summary.meanRadius = 0.005;
+  summary.boxWidth = 0.5;
+  dir.writeSummary(summary, {});
+  std::ifstream in(root_ / "summary.json");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string json = text.str();
+  EXPECT_NE(json.find("\"comoving_surface_width_steps\": [\"I\", \"II\", \"III\", \"IV\", \"V\"]"),
+            std::string::npos)
+      << json;
+  const std::size_t at = json.find("\"comoving_surface_width_m\": [");
+  ASSERT_NE(at, std::string::npos) << json;
+  std::istringstream values(json.substr(json.find('[', at) + 1));
+  std::string first, second;
+  std::getline(values, first, ',');
+  std::getline(values, second, ',');
+  EXPECT_EQ(first, "null") << json;
+  EXPECT_NEAR(std::stod(second), 0.2, 1e-9) << json;
+  EXPECT_NE(json.find("0.2, null, null, null]"), std::string::npos) << json;
+}
+
 }  // namespace
 }  // namespace polydem

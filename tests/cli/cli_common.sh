@@ -42,7 +42,7 @@ SHORT=(--preset tiny
   --set deposition.grains_above=40
   --set output.checkpoint_interval=0.005)
 
-PULLOUT_HEADER='time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N'
+PULLOUT_HEADER='time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N,backfill_left_deg,backfill_right_deg,surface_mean_m,heap_height_m,heap_slope_deg'
 
 pass() { CHECKS=$((CHECKS + 1)); }
 fail() {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 
 namespace polydem::app {
@@ -49,6 +50,7 @@ int compareCommand(const std::vector<std::string>& directories, const std::strin
   // The legend: the --label keys' values, else the settings that differ between the
   // runs, else the folder names.
   std::vector<OverlayRun> runs;
+  const std::string valueKey = labelKeys.empty() ? "contact.mu" : labelKeys.front();
   for (std::size_t i = 0; i < directories.size(); ++i) {
     std::string label;
     for (const std::string& key : labelKeys)
@@ -59,9 +61,15 @@ int compareCommand(const std::vector<std::string>& directories, const std::strin
       for (const auto& other : settings) differs = differs || other.at(key) != value;
       if (differs && key != "run.preset") label += (label.empty() ? "" : ", ") + key + " = " + value;
     }
-    runs.push_back({directories[i], label.empty() ? directories[i] : label});
+    // The figures against the setting: the first --label key's value, else mu.
+    const std::string& value = settings[i].at(valueKey);
+    char* end = nullptr;
+    const double number = std::strtod(value.c_str(), &end);
+    runs.push_back(
+        {directories[i], label.empty() ? directories[i] : label,
+         end != value.c_str() && *end == '\0' ? number : std::numeric_limits<double>::quiet_NaN()});
   }
-  const std::vector<std::string> figures = drawOverlayFigures(runs, out);
+  const std::vector<std::string> figures = drawOverlayFigures(runs, out, valueKey);
   std::printf("compare: %zu runs ->", runs.size());
   for (const std::string& figure : figures) std::printf(" %s/%s", out.c_str(), figure.c_str());
   std::printf("\n");

@@ -49,24 +49,6 @@ std::string stepTitle(const std::string& step, const std::filesystem::path& step
   return step;
 }
 
-/// The key to chainWidthPt: a quarter, half and all of the largest force (N, 2 digits).
-SegmentKey chainKey(double maxForce) {
-  SegmentKey key{"force chains, F_{N}:", {}};
-  for (const double share : {0.25, 0.5, 1.0}) {
-    // Two significant digits, without an exponent ("120 N", "2.5 N").
-    const double force = share * maxForce;
-    const double unit = std::pow(10.0, std::floor(std::log10(force)) - 1.0);
-    const double rounded = std::round(force / unit) * unit;
-    char label[48];
-    if (rounded >= 10.0)
-      std::snprintf(label, sizeof(label), "%.0f N", rounded);
-    else
-      std::snprintf(label, sizeof(label), "%.2g N", rounded);
-    key.samples.emplace_back(chainWidthPt(share * maxForce, maxForce), label);
-  }
-  return key;
-}
-
 /// The comma-separated fields of each row of `csv` after its header; empty when the file
 /// cannot be read.
 std::vector<std::vector<std::string>> csvRows(const std::filesystem::path& csv) {
@@ -106,13 +88,40 @@ Rgb boxColour(std::string_view box) {
   return kUnknownBoxColour;
 }
 
+// A quarter, half and all of the largest force (N, 2 digits).
+SegmentKey chainKey(double maxForce) {
+  SegmentKey key{"force chains, F_{N}:", {}};
+  for (const double share : {0.25, 0.5, 1.0}) {
+    // Two significant digits, without an exponent ("120 N", "2.5 N").
+    const double force = share * maxForce;
+    const double unit = std::pow(10.0, std::floor(std::log10(force)) - 1.0);
+    const double rounded = std::round(force / unit) * unit;
+    char label[48];
+    if (rounded >= 10.0)
+      std::snprintf(label, sizeof(label), "%.0f N", rounded);
+    else
+      std::snprintf(label, sizeof(label), "%.2g N", rounded);
+    key.samples.emplace_back(chainWidthPt(share * maxForce, maxForce), label);
+  }
+  return key;
+}
+
 double chainWidthPt(double force, double maxForce) {
   return maxForce > 0.0 ? 0.15 + 1.65 * force / maxForce : 0.5;
 }
 
+double largestChainForce(const std::filesystem::path& fields, const std::vector<std::string>& steps) {
+  double largest = 0.0;
+  for (const std::string& step : steps)
+    for (const auto& row : csvRows(fields / ("step-" + step + "-chains.csv")))
+      if (row.size() >= 7 && std::isfinite(number(row[6]))) largest = std::max(largest, number(row[6]));
+  return largest;
+}
+
 GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
                              const PulloutMeasurements::FieldStep& current,
-                             const RotationReference& reference, const std::filesystem::path& fields) {
+                             const RotationReference& reference, const std::filesystem::path& fields,
+                             const std::vector<std::string>& only, double forceScale) {
   const std::filesystem::path stepsCsv = fields / "steps.csv";
   const double currentDh = stepDh(current.name, stepsCsv);
   const double dhNow = std::isfinite(currentDh) ? currentDh : current.dh;
@@ -124,7 +133,15 @@ GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
   std::vector<StepData> steps;
   double maxForce = 0.0;
   double top = 0.0;
-  for (const auto& [name, nominal] : PulloutMeasurements(config, {}).fieldSteps()) {
+  std::vector<std::pair<std::string, double>> wanted = PulloutMeasurements(config, {}).fieldSteps();
+  if (!only.empty()) {
+    std::vector<std::pair<std::string, double>> chosen;
+    for (const std::string& name : only)
+      for (const auto& step : wanted)
+        if (step.first == name) chosen.push_back(step);
+    wanted = std::move(chosen);
+  }
+  for (const auto& [name, nominal] : wanted) {
     const std::filesystem::path grains = fields / ("step-" + name + "-grains.csv");
     if (!std::filesystem::exists(grains)) continue;
     StepData step{name, csvRows(grains), csvRows(fields / ("step-" + name + "-chains.csv")),
@@ -137,6 +154,7 @@ GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
     steps.push_back(std::move(step));
   }
   if (steps.empty()) return {};
+  if (forceScale > 0.0) maxForce = forceScale;
 
   std::set<std::uint32_t> present;
   for (std::uint32_t tag : world.tags()) present.insert(tag);
@@ -443,7 +461,7 @@ std::vector<double> unwrappedOrientationDeg(const std::vector<double>& phiDeg) {
   return out;
 }
 
-std::vector<LinePlot> directionEvolutionPanels(const std::vector<BoxSeries>& boxSeries) {
+std::vector<LinePlot> directionEvolutionAxes() {
   LinePlot phi{
       "a) Orientation φ of the force ellipse's major axis (unwrapped)", "Δh (mm)", "φ from +x (°)", {}, {}};
   // The guides at 0, 90 and 180 degrees also keep that range in view; an unwrapped box may
@@ -455,6 +473,14 @@ std::vector<LinePlot> directionEvolutionPanels(const std::vector<BoxSeries>& box
   LinePlot elongation{"b) Elongation e = long axis / short axis (log scale)", "Δh (mm)", "e (−)", {}, {}};
   elongation.yLog = true;
   LinePlot major{"c) Long axis of the force ellipse (95 % contour)", "Δh (mm)", "long axis (N)", {}, {}};
+  return {phi, elongation, major};
+}
+
+std::vector<LinePlot> directionEvolutionPanels(const std::vector<BoxSeries>& boxSeries) {
+  std::vector<LinePlot> panels = directionEvolutionAxes();
+  LinePlot& phi = panels[0];
+  LinePlot& elongation = panels[1];
+  LinePlot& major = panels[2];
   for (const BoxSeries& box : boxSeries) {
     const Rgb colour = boxColour(box.box);
     const std::vector<double> dhMm = inMm(box.dh);
@@ -463,7 +489,7 @@ std::vector<LinePlot> directionEvolutionPanels(const std::vector<BoxSeries>& box
     elongation.series.push_back({box.label(), dhMm, box.elongation, LineStyle::Line, colour});
     major.series.push_back({box.label(), dhMm, box.majorAxis, LineStyle::Line, colour});
   }
-  return {phi, elongation, major};
+  return panels;
 }
 
 void drawDirectionEvolution(const std::vector<BoxSeries>& boxSeries, const std::filesystem::path& png) {

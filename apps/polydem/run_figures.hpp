@@ -55,9 +55,17 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
 /// shapes in `world` at step `current` (each turned back by its rotation between that step
 /// and now; the plate lowered by the displacement since). No panels when no step's
 /// grains.csv exists.
+/// With `steps`, only those steps (in that order; one not measured is left out); with
+/// `maxForce` > 0, the chain widths on that scale instead (several runs on one scale).
 GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
                              const PulloutMeasurements::FieldStep& current,
-                             const RotationReference& reference, const std::filesystem::path& fields);
+                             const RotationReference& reference, const std::filesystem::path& fields,
+                             const std::vector<std::string>& steps = {}, double maxForce = 0.0);
+/// The largest F_N of the force chains of `steps` in `fields` (step-<N>-chains.csv); 0
+/// when none is there.
+double largestChainForce(const std::filesystem::path& fields, const std::vector<std::string>& steps);
+/// The key to the chain widths of a figure whose largest force is `maxForce` (N).
+SegmentKey chainKey(double maxForce);
 /// figures/fields_steps.png (and its PDF and SVG): fieldStepsFigure side by side
 /// (drawGrainPanels); nothing when it has no panels.
 void drawFieldStepsFigure(const World& world, const RunConfig& config,
@@ -93,6 +101,11 @@ inline constexpr int kDirectionEvolutionHeightPt = 420;
 /// it, then the whole series by whole half turns so that its median is in [0, 180); NaN
 /// stays NaN.
 std::vector<double> unwrappedOrientationDeg(const std::vector<double>& phiDeg);
+
+/// The three panels of the direction-evolution figure without curves: their titles, axes
+/// and guides (a) phi with guides at 0, 90 and 180 degrees, b) e on a log axis, c) the long
+/// axis), for one run's boxes and for the spread across runs alike.
+std::vector<LinePlot> directionEvolutionAxes();
 
 /// The panels of the direction-evolution figure, per box in its colour: a) phi unwrapped
 /// (unwrappedOrientationDeg) as markers, b) the elongation e on a log axis, c) the long

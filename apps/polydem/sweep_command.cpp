@@ -21,7 +21,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 
 namespace polydem::app {
@@ -69,6 +71,13 @@ PointState inspect(const fs::path& folder, const RunConfig& config) {
   return RunDirectory::open(folder).checkpoints().empty() ? PointState::Started : PointState::Resumable;
 }
 
+/// `text` as a number when the whole of it is one, else NaN.
+double numberOrNan(const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  return end != text.c_str() && *end == '\0' ? value : std::numeric_limits<double>::quiet_NaN();
+}
+
 std::string legendOf(const std::vector<SweepAxis>& axes, const SweepPoint& point) {
   std::string label;
   for (std::size_t a = 0; a < axes.size(); ++a)
@@ -89,13 +98,14 @@ void writeTable(const fs::path& out, const std::vector<SweepAxis>& axes,
       std::fprintf(stderr, "polydem: sweep: %s (taken as not finished)\n", e.what());
       result.status = RunResult::Status::Stopped;
     }
+    // The figures against the setting take the first axis's value (a seed axis too).
     if (result.status == RunResult::Status::Finished)
-      finished.push_back({out / point.name, legendOf(axes, point)});
+      finished.push_back({out / point.name, legendOf(axes, point), numberOrNan(point.values.front())});
     results.push_back(std::move(result));
   }
   writeFileAtomically(out / "sweep.csv", sweepCsv(axes, points, results));
   writeFileAtomically(out / "sweep.md", sweepMarkdown(axes, points, results));
-  if (!finished.empty()) drawOverlayFigures(finished, out / "figures");
+  if (!finished.empty()) drawOverlayFigures(finished, out / "figures", axes.front().key);
   std::printf("sweep: %zu of %zu runs finished; table in %s and %s\n", finished.size(), points.size(),
               (out / "sweep.csv").c_str(), (out / "sweep.md").c_str());
 }

@@ -1789,22 +1789,27 @@ std::vector<GrainFrame> grainPanelFrames(const GrainPanels& figure) {
     yHi = std::max(yHi, box[3]);
   }
   const GrainPicture& first = figure.panels.front();
-  const auto n = static_cast<double>(figure.panels.size());
+  const std::size_t perRow =
+      figure.columns > 0 ? static_cast<std::size_t>(figure.columns) : figure.panels.size();
+  const std::size_t rows = (figure.panels.size() + perRow - 1) / perRow;
+  const auto n = static_cast<double>(perRow);
   const double marginRight = first.colourBar ? kMarginRight : kMarginRightNoBar;
   const double boxWidth =
       std::max(1.0, (figure.widthPt - kMarginLeft - marginRight - (n - 1.0) * kPanelGap) / n);
   double scale = boxWidth / (xHi - xLo);
   scale = std::min(scale, 3.0 * boxWidth / (yHi - yLo));  // a tall scene no more than 3 widths high
   const double plotHeight = (yHi - yLo) * scale;
-  const double top = kMarginTop + kPanelTitleRow;
-  const double height = std::round(top + std::max(plotHeight, 0.5 * kMinPlotHeight) + kMarginBottom +
-                                   (first.segmentKey ? kKeyRow : 0.0));
+  // Each row: its panels' titles, the axes box, the x axis below it.
+  const double rowHeight = kPanelTitleRow + std::max(plotHeight, 0.5 * kMinPlotHeight) + kMarginBottom;
+  const double height =
+      std::round(kMarginTop + static_cast<double>(rows) * rowHeight + (first.segmentKey ? kKeyRow : 0.0));
   for (std::size_t i = 0; i < figure.panels.size(); ++i) {
+    const double top = kMarginTop + kPanelTitleRow + static_cast<double>(i / perRow) * rowHeight;
     GrainFrame f;
     f.width = figure.widthPt;
     f.height = height;
     f.scale = scale;
-    f.plotLeft = kMarginLeft + static_cast<double>(i) * (boxWidth + kPanelGap);
+    f.plotLeft = kMarginLeft + static_cast<double>(i % perRow) * (boxWidth + kPanelGap);
     f.plotRight = f.plotLeft + (xHi - xLo) * scale;
     f.plotTop = top;
     f.plotBottom = top + plotHeight;
@@ -1842,7 +1847,9 @@ void drawGrainPanels(const GrainPanels& figure, const std::filesystem::path& png
           const GrainFrame& f = frames[i];
           drawGrainContent(cr, figure.panels[i], f);
           cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-          drawMetreAxes(cr, f, i == 0);
+          drawMetreAxes(
+              cr, f,
+              i % (figure.columns > 0 ? static_cast<std::size_t>(figure.columns) : frames.size()) == 0);
           drawText(cr, figure.panels[i].title, kLabelPt, (f.plotLeft + f.plotRight) / 2.0, f.plotTop - 4.0,
                    Anchor::Centre);
         }

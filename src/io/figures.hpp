@@ -252,10 +252,13 @@ void drawGrains(const GrainPicture& picture, const std::filesystem::path& png);
 /// the left of the first), with one colour bar and one segment key: those of the first
 /// panel, which stand for all — give every panel the same colour map, range and segment
 /// widths. `title` goes over the whole figure, two journal columns wide by default.
+/// With `columns` > 0 the panels fill rows of that many, top to bottom (e.g. one row per
+/// run of a comparison), each row with its own y axis; 0: all in one row.
 struct GrainPanels {
   std::string title;
   std::vector<GrainPicture> panels;
   int widthPt = kDoubleColumnPt;
+  int columns = 0;
 };
 
 /// Where each panel's world lands (all in the one figure: width and height are the

@@ -43,7 +43,7 @@ polydem_add_test(test_validation LABEL validation
 # its PNG, rasterised by poppler).
 polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
 foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs sweep export report
-         force_csv figure_pdf)
+         force_csv figure_pdf crossmu)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)

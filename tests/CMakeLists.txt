@@ -147,6 +147,12 @@ polydem_add_test(test_run_figures LABEL unit
   SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
   LIBS polydem::figures polydem::io polydem::analysis)
 target_include_directories(test_run_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
+# The cross-run figures' statistics: median and min-max across runs, the steady-state mean.
+polydem_add_test(test_overlay_figures LABEL unit
+  SOURCES app/test_overlay_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/overlay_figures.cpp
+          ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
+  LIBS polydem::figures polydem::io polydem::analysis)
+target_include_directories(test_overlay_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 # Honest progress: the work model in particle-steps and the smoothed rate, on a recorded
 # (synthetic) rate history of the paper preset's shape.
 polydem_add_test(test_progress LABEL unit

@@ -488,6 +488,39 @@ TEST_F(FiguresTest, GrainPanelsShareOneScaleOneColourBarAndOneKey) {
   EXPECT_THROW(drawGrainPanels(GrainPanels{}, dir_ / "none.png"), FigureError);
 }
 
+TEST_F(FiguresTest, GrainPanelsInRowsOfTwo) {
+  // Two runs' steps II and V: two rows of two panels, row by row, on one scale; the second
+  // row lies wholly below the first, its panels under theirs, and the figure is taller
+  // than one row by a whole row.
+  GrainPanels figure;
+  figure.columns = 2;
+  for (int i = 0; i < 4; ++i) {
+    GrainPicture p = bedPicture(ColourMap::CoMoving);
+    p.title = "run " + std::to_string(i / 2) + ", step " + (i % 2 == 0 ? "II" : "V");
+    figure.panels.push_back(p);
+  }
+  const std::vector<GrainFrame> frames = grainPanelFrames(figure);
+  ASSERT_EQ(frames.size(), 4U);
+  GrainPanels oneRow = figure;
+  oneRow.panels.resize(2);
+  const std::vector<GrainFrame> single = grainPanelFrames(oneRow);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(frames[i].scale, single[0].scale);
+    EXPECT_DOUBLE_EQ(frames[i].plotLeft, single[i % 2].plotLeft) << i;
+  }
+  EXPECT_DOUBLE_EQ(frames[1].plotTop, frames[0].plotTop);
+  EXPECT_GT(frames[2].plotTop, frames[0].plotBottom);
+  EXPECT_DOUBLE_EQ(frames[3].plotTop, frames[2].plotTop);
+  const double rowPitch = frames[2].plotTop - frames[0].plotTop;
+  EXPECT_NEAR(frames[0].height - single[0].height, rowPitch, 1.0);
+  const fs::path png = dir_ / "rows.png";
+  drawGrainPanels(figure, png);
+  expectThreeFormats(png, frames[0].width, frames[0].height);
+  const Image image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_GT(image.variance(), 0.0);
+}
+
 TEST_F(FiguresTest, RoseWithEllipse) {
   RosePlot rose;
   rose.title = "Contact normal forces, box c";

@@ -306,7 +306,7 @@ TEST(Pullout, CheckpointOfTheFormerFormatIsRefusedAsAnotherVersion) {
   const RunConfig c = smallTiny();
   Pullout run(c, 1);
   std::vector<char> bytes = run.serialize();
-  const std::uint32_t former = 1;  // records without the plate-corner, per-side and wall readings
+  const std::uint32_t former = 2;  // records without the backfill, surface and heap
   std::memcpy(bytes.data() + 8, &former, sizeof(former));
   Fnv1a checksum;
   checksum.add(bytes.data(), bytes.size() - sizeof(std::uint64_t));
@@ -314,7 +314,7 @@ TEST(Pullout, CheckpointOfTheFormerFormatIsRefusedAsAnotherVersion) {
   std::memcpy(bytes.data() + bytes.size() - sizeof(value), &value, sizeof(value));
   try {
     (void)Pullout::deserialize(c, bytes.data(), bytes.size(), 1);
-    FAIL() << "a checkpoint of format version 1 was read";
+    FAIL() << "a checkpoint of format version 2 was read";
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("written by another version of polydem"), std::string::npos)
         << e.what();

@@ -16,7 +16,7 @@ int surfaceColumn(double x, double left, double width, int columns) {
 namespace {
 
 SurfaceProfile profileOf(const World& world, double left, double right, double columnWidth, double ceiling,
-                         bool insideOnly) {
+                         bool insideOnly, const std::vector<std::uint32_t>& excluded) {
   const double width = right - left;
   const int columns = std::max(1, static_cast<int>(width / columnWidth));
   SurfaceProfile profile;
@@ -25,6 +25,7 @@ SurfaceProfile profileOf(const World& world, double left, double right, double c
     const BodyState b = world.body(tag);
     if (b.motion != Motion::Dynamic || !(b.position.y < ceiling)) continue;
     if (insideOnly && !(b.position.x >= left && b.position.x < right)) continue;
+    if (std::find(excluded.begin(), excluded.end(), tag) != excluded.end()) continue;
     double top = -std::numeric_limits<double>::infinity();
     for (const Vec2& v : world.worldShape(tag).vertices) top = std::max(top, v.y);
     double& columnTop =
@@ -39,13 +40,14 @@ SurfaceProfile profileOf(const World& world, double left, double right, double c
 
 }  // namespace
 
-SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth) {
-  return profileOf(world, left, right, columnWidth, std::numeric_limits<double>::infinity(), false);
+SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth,
+                              const std::vector<std::uint32_t>& excluded) {
+  return profileOf(world, left, right, columnWidth, std::numeric_limits<double>::infinity(), false, excluded);
 }
 
 SurfaceProfile surfaceProfileBelow(const World& world, double left, double right, double columnWidth,
                                    double ceiling) {
-  return profileOf(world, left, right, columnWidth, ceiling, true);
+  return profileOf(world, left, right, columnWidth, ceiling, true, {});
 }
 
 }  // namespace polydem

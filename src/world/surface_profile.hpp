@@ -5,6 +5,7 @@
 
 #include "world/world.hpp"
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -33,8 +34,10 @@ inline double wholeColumnWidth(double columnWidth) { return columnWidth * (1.0 -
 
 /// The profile over [left, right] in as many whole columns about `columnWidth` wide as fit
 /// (at least one; the width is shared out evenly). Every grain counts, one outside
-/// [left, right] in the nearest edge column (levelling a box: none may stand above the level).
-SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth);
+/// [left, right] in the nearest edge column (levelling a box: none may stand above the level),
+/// except the dynamic bodies of `excluded` (driven bodies set free, which are no grains).
+SurfaceProfile surfaceProfile(const World& world, double left, double right, double columnWidth,
+                              const std::vector<std::uint32_t>& excluded = {});
 
 /// The same of only the grains whose centre lies in [left, right) and below `ceiling`: the
 /// surface under the plate, without the grains on top of it or beside it.

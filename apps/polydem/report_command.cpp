@@ -209,6 +209,17 @@ std::vector<FigureCaption> sweepFigureOrder() {
        "Force-weighted distance of the plate's contacts from its centre against Δh for every run."},
       {"coordination_box_1.png", "Coordination number Z in box 1 against Δh for every run."},
       {"coordination_box_c.png", "Coordination number Z in box c against Δh for every run."},
+      {"alpha_sides.png", "Cone side angle α on the left and on the right of the plate centre against Δh."},
+      {"mu_eff_box_1.png", "Effective friction μ_eff in box 1 against Δh for every run."},
+      {"mu_eff_box_c.png", "Effective friction μ_eff in box c against Δh for every run."},
+      {"direction_evolution.png",
+       "Force ellipse per box: orientation φ, elongation e and long axis, the median over the runs with "
+       "the smallest to largest shaded."},
+      {"coordination_steady.png",
+       "Steady-state Z in boxes 1 and c (mean ± std from the phase-3 fit range on) against the swept "
+       "setting."},
+      {"velocity_steps_II_V.png",
+       "v_y / v_plate and force chains at steps II and V, one row per run, on one colour and force scale."},
   };
 }
 

@@ -43,7 +43,7 @@ polydem_add_test(test_validation LABEL validation
 # its PNG, rasterised by poppler).
 polydem_add_test(test_config LABEL unit SOURCES config/test_config.cpp LIBS polydem::io)
 foreach(cli_test bad_input run_directory resume_after_kill bench settling outputs sweep export report
-         force_csv figure_pdf)
+         force_csv figure_pdf crossmu)
   add_test(NAME cli_${cli_test}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${cli_test}.sh $<TARGET_FILE:polydem>)
   set_tests_properties(cli_${cli_test} PROPERTIES LABELS cli TIMEOUT 300)
@@ -114,6 +114,9 @@ polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.c
 # Local porosity field and sampling-box statistics.
 polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS polydem::analysis)
 
+# The free surfaces: backfill below the plate, the heap, the co-moving width at the surface.
+polydem_add_test(test_surface_shape LABEL unit SOURCES analysis/test_surface_shape.cpp LIBS polydem::analysis)
+
 # boxes.csv rows, its reader and the few-grain warnings.
 polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS polydem::io)
 
@@ -144,6 +147,12 @@ polydem_add_test(test_run_figures LABEL unit
   SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
   LIBS polydem::figures polydem::io polydem::analysis)
 target_include_directories(test_run_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
+# The cross-run figures' statistics: median and min-max across runs, the steady-state mean.
+polydem_add_test(test_overlay_figures LABEL unit
+  SOURCES app/test_overlay_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/overlay_figures.cpp
+          ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
+  LIBS polydem::figures polydem::io polydem::analysis)
+target_include_directories(test_overlay_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 # Honest progress: the work model in particle-steps and the smoothed rate, on a recorded
 # (synthetic) rate history of the paper preset's shape.
 polydem_add_test(test_progress LABEL unit

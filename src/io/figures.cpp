@@ -949,7 +949,12 @@ PanelLayout panelLayout(const LinePlot& plot, double widthPt, double heightPt, d
     }
     l.yTicks = decadeTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
   } else if (plot.yTickStep > 0.0 && std::isfinite(plot.yTickStep)) {
-    l.yTicks = fixedStepTicks(l.y0, l.y1, plot.yTickStep);
+    // Multiples of the step, doubled until the labels stand 22 pt apart (the spacing the
+    // chosen ticks keep): an unwrapped angle may span many half turns.
+    double step = plot.yTickStep;
+    const double span = std::max(10.0, l.bottom - l.top);
+    while (l.y1 > l.y0 && span * step / (l.y1 - l.y0) < 22.0) step *= 2.0;
+    l.yTicks = fixedStepTicks(l.y0, l.y1, step);
   } else {
     l.yTicks = axisTicks(l.y0, l.y1, std::max(10.0, l.bottom - l.top), 22.0);
   }

@@ -226,8 +226,7 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);
   // Not the relaxation: the bed is cached where it begins (atDepositedBed).
   h.add(c.deposition.maxSettleTime), h.add(c.deposition.friction);
-  // Added to the key only when set, so that the beds cached before the setting keep theirs.
-  if (c.deposition.plateFree) h.add(std::uint32_t{1});
+  h.add(static_cast<std::uint32_t>(c.deposition.plateFree));
   return h.value();
 }
 

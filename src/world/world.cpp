@@ -778,9 +778,7 @@ std::size_t World::contactCount() const {
 double World::kineticEnergy() const {
   double energy = 0.0;
   for (std::size_t i = 0; i < tag_.size(); ++i) {
-    if (motion_[i] != Motion::Dynamic) continue;
-    energy +=
-        0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * omega_[i] * omega_[i];
+    if (motion_[i] == Motion::Dynamic) energy += bodyKineticEnergy(i);
   }
   return energy;
 }

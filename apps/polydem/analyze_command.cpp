@@ -29,7 +29,7 @@ namespace {
 struct RecordedRun {
   const ScenarioRun& run;
   std::uint32_t body;  ///< tag of the recorded driven body (the pullout's plate)
-  const RunConfig& settings;
+  const PulloutConfig& settings;
 };
 
 /// Every snapshot world state in snapshots/, read and checked before anything is
@@ -98,7 +98,7 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
 /// measured from the grains' angles at the start of the pull, which the checkpoint holds.
 std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<std::filesystem::path>& states,
                                const std::filesystem::path& out) {
-  const RunConfig& config = recorded.settings;
+  const PulloutConfig& config = recorded.settings;
   const ScenarioRun& run = recorded.run;
   const std::uint32_t plate = recorded.body;
   const double plateStartY = run.recordStartHeight();
@@ -129,7 +129,7 @@ std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<st
     const BodyState p = world->body(plate);
     if (p.motion != Motion::Driven) continue;                 // not this run's plate
     if (!(world->time() >= run.recordStartTime())) continue;  // deposition or relaxation
-    PulloutRecord record;
+    DrivenBodyRecord record;
     record.dh = p.position.y - plateStartY;
     record.time = world->time() - run.recordStartTime();
     measurements.measure(*world, plate, record);
@@ -162,8 +162,8 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
 int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
                        const std::vector<std::filesystem::path>& states,
                        const std::function<void(const ForceCurveReport&)>& writeSummary) {
-  const RunConfig& config = recorded.settings;
-  const std::vector<PulloutRecord>& records = recorded.run.records();
+  const PulloutConfig& config = recorded.settings;
+  const std::vector<DrivenBodyRecord>& records = recorded.run.records();
   const ForceCurveReport report =
       analyseRecords(records, config.plate.width, config.analysis.smoothingWindowFraction);
   warnAboutFewFitPoints(report);
@@ -212,7 +212,7 @@ int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vec
     for (const std::string& assignment : overrides)
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
-  const RunConfig settings = bodyRecordSettings(config);
+  const PulloutConfig settings = bodyRecordSettings(config);
   const std::uint32_t body = scene.drivenTags()[config.protocol.bodyRecords->driven];
   return analyseRecordedRun(
       dir, {scene.scenarioRun(), body, settings}, states, [&](const ForceCurveReport& report) {
@@ -226,7 +226,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   RunDirectory dir = RunDirectory::open(directory);
   if (isSceneText(readConfigText(dir.configPath().string()), dir.configPath().string()))
     return analyzeScene(dir, directory, overrides);
-  RunConfig config = loadResolvedConfigFile(dir.configPath().string());
+  PulloutConfig config = loadResolvedConfigFile(dir.configPath().string());
   const std::string configBefore = writeConfig(config);
   for (const std::string& assignment : overrides) {
     if (!assignment.starts_with("analysis."))
@@ -286,7 +286,7 @@ ForceCsvColumns parseColumns(const std::string& text) {
 
 int analyzeForceCsvCommand(const ForceCsvArguments& args) {
   // Options first, so that a mistake costs nothing: only what applies to a force curve.
-  RunConfig config;
+  PulloutConfig config;
   for (const std::string& assignment : args.overrides) {
     if (!assignment.starts_with("analysis.smoothing_window_fraction"))
       throw ConfigError("analyze --force-csv --set " + assignment +
@@ -319,7 +319,7 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
     throw FileError(folder.string() + ": cannot create the folder for the figure: " + error.message());
   const std::filesystem::path png = folder / "force_displacement.png";
   // The paper's steps I-V, scaled by the plate width (the default: the paper's 0.4 m).
-  RunConfig geometry = config;
+  PulloutConfig geometry = config;
   geometry.plate.width = args.plateWidth;
   drawForceDisplacement(curve.dh, curve.force, report, png, PulloutMeasurements(geometry, {}).fieldSteps());
   // The peak in the file's own units: a unit read wrongly shows at once.

@@ -49,12 +49,6 @@ long peakResidentBytes() {
   return usage.ru_maxrss * 1024L;  // Linux reports KiB
 }
 
-std::size_t dynamicBodies(const World& world) {
-  std::size_t count = 0;
-  for (std::uint32_t tag : world.tags()) count += world.body(tag).motion == Motion::Dynamic ? 1 : 0;
-  return count;
-}
-
 double topOf(const World& world, std::uint32_t tag) {
   double top = -1e300;
   for (const Vec2& v : world.worldShape(tag).vertices) top = std::max(top, v.y);
@@ -64,9 +58,7 @@ double topOf(const World& world, std::uint32_t tag) {
 /// The plate: grains whose bounding circle meets its rectangle make room for it.
 void addPlate(Bed& bed) {
   World& world = bed.world;
-  double top = 0.0;
-  for (std::uint32_t tag : world.tags())
-    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+  const double top = world.highestGrainCentre();
   const Vec2 lo{0.3 * bed.width, 0.25 * top};
   const Vec2 hi{0.7 * bed.width, 0.25 * top + 0.02};
   world.removeBodiesIf([&](std::uint32_t tag) {
@@ -111,7 +103,7 @@ int benchCommand(const BenchArguments& args) {
   world.setFriction(0.5);
   if (args.plate) addPlate(bed);
   if (!args.lammpsFile.empty()) writeLammps(bed, args.lammpsFile);
-  const std::size_t grains = dynamicBodies(world);
+  const std::size_t grains = world.grainCount();
 
   // Warm-up: candidate list, first contacts, caches; with --seconds it also sets the pace.
   auto start = std::chrono::steady_clock::now();

@@ -19,7 +19,7 @@ namespace {
 
 /// Each key's value as a legend shows it: numbers with 6 digits (run.toml writes as
 /// many as it takes to reproduce them exactly).
-std::map<std::string, std::string> settingsOf(const RunConfig& config) {
+std::map<std::string, std::string> settingsOf(const PulloutConfig& config) {
   std::map<std::string, std::string> values;
   for (auto [key, value] : configValues(config)) {
     char* end = nullptr;
@@ -46,7 +46,7 @@ int compareCommand(const std::vector<std::string>& directories, const std::strin
   std::vector<std::map<std::string, std::string>> settings;
   for (const std::string& directory : directories)
     settings.push_back(
-        settingsOf(loadConfigFile((std::filesystem::path(directory) / "run.toml").string(), RunConfig{})));
+        settingsOf(loadConfigFile((std::filesystem::path(directory) / "run.toml").string(), PulloutConfig{})));
   // The legend: the --label keys' values, else the settings that differ between the
   // runs, else the folder names.
   std::vector<OverlayRun> runs;

@@ -134,7 +134,7 @@ struct DrawnState {
 /// The newest readable checkpoint of the run; else (a checkpoint of another version) its
 /// newest snapshot, whose grains are then drawn as they are turned at that snapshot (the
 /// turn since each step is unknown without the pull's start angles). None without either.
-std::optional<DrawnState> newestState(const std::filesystem::path& directory, const RunConfig& config) {
+std::optional<DrawnState> newestState(const std::filesystem::path& directory, const PulloutConfig& config) {
   std::vector<std::filesystem::path> checkpoints;
   std::error_code error;
   for (const auto& entry : std::filesystem::directory_iterator(directory / "checkpoints", error))
@@ -170,7 +170,7 @@ std::optional<DrawnState> newestState(const std::filesystem::path& directory, co
 bool drawVelocityRows(const std::vector<OverlayRun>& runs, const std::filesystem::path& png) {
   struct Row {
     const OverlayRun* run;
-    RunConfig config;
+    PulloutConfig config;
     DrawnState state;
   };
   std::vector<Row> rows;
@@ -178,7 +178,7 @@ bool drawVelocityRows(const std::vector<OverlayRun>& runs, const std::filesystem
   for (const OverlayRun& run : runs) {
     std::error_code error;
     if (!std::filesystem::exists(run.directory / "run.toml", error)) continue;
-    RunConfig config = loadResolvedConfigFile((run.directory / "run.toml").string());
+    PulloutConfig config = loadResolvedConfigFile((run.directory / "run.toml").string());
     std::optional<DrawnState> state = newestState(run.directory, config);
     if (!state) {
       std::fprintf(stderr, "polydem: %s: no checkpoint or snapshot to draw its steps II and V from\n",
@@ -207,9 +207,7 @@ bool drawVelocityRows(const std::vector<OverlayRun>& runs, const std::filesystem
         if (maxForce > 0.0) panel.segmentKey = chainKey(maxForce);
         panel.title = step + ": not reached";
         // Walls cut above the bed, as the steps' panels draw them.
-        double top = 0.0;
-        for (std::uint32_t tag : world.tags())
-          if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+        const double top = world.highestGrainCentre();
         for (std::uint32_t tag : world.tags()) {
           if (world.body(tag).motion == Motion::Dynamic) continue;
           std::vector<Vec2> shape = world.worldShape(tag).vertices;

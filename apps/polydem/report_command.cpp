@@ -109,7 +109,7 @@ ReportTable summaryTable(const json& s) {
   return t;
 }
 
-ReportTable settingsTable(const RunConfig& c) {
+ReportTable settingsTable(const PulloutConfig& c) {
   ReportTable t;
   t.title = "Settings";
   t.rows = {
@@ -144,7 +144,7 @@ struct FigureCaption {
 /// and the plate's other measures, then the fields at the steps (porosity, velocity, the velocity with force
 /// chains side by side, rotation; each at the steps in their order), then the sampling boxes (where they are,
 /// then what was measured in them).
-std::vector<FigureCaption> runFigureOrder(const RunConfig& config) {
+std::vector<FigureCaption> runFigureOrder(const PulloutConfig& config) {
   std::vector<FigureCaption> order{
       {"force_displacement.png",
        "Force on the plate against its displacement Δh, with the smoothed curve, the phases shaded, "
@@ -244,7 +244,7 @@ std::vector<ReportImage> imagesIn(const fs::path& folder, const std::vector<Figu
 }
 
 /// One frame: the grains coloured by v_y / v_plate, the force chains, walls cut at `ceiling`.
-void drawFrame(const World& world, const RunConfig& config, double ceiling, const std::string& title,
+void drawFrame(const World& world, const PulloutConfig& config, double ceiling, const std::string& title,
                const fs::path& png) {
   GrainPicture p;
   p.widthPt = kSingleColumnPt;  // 1004 px at 300 dpi: a frame of a video, not a page figure
@@ -280,7 +280,7 @@ std::string shellQuoted(const std::string& text) {
 }
 
 /// The pullout animated from the run's snapshots, or a note why not.
-std::optional<ReportVideo> pulloutVideo(const fs::path& root, const RunConfig& config, int frames,
+std::optional<ReportVideo> pulloutVideo(const fs::path& root, const PulloutConfig& config, int frames,
                                         std::vector<std::string>& notes) {
   std::vector<fs::path> states = snapshotStatesIn(root);
   if (states.size() < 2) {
@@ -377,7 +377,7 @@ std::vector<ReportSection> runSections(const fs::path& root, const ReportArgumen
     section.tables.push_back(t);
     return {section};
   }
-  const RunConfig config = loadResolvedConfigFile(configPath.string());
+  const PulloutConfig config = loadResolvedConfigFile(configPath.string());
   section.tables.push_back(settingsTable(config));
   section.tables.push_back(summaryTable(summary));
   if (!args.noVideo)

@@ -20,8 +20,8 @@ PulloutFigures pulloutFigures() {
   PulloutFigures figures;
   figures.step = drawStepFigures;
   figures.pullStart = drawPullStartFigures;
-  figures.end = [](const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                   const RunConfig& config, const std::filesystem::path& boxesCsv,
+  figures.end = [](const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
+                   const PulloutConfig& config, const std::filesystem::path& boxesCsv,
                    const std::filesystem::path& fields, const std::filesystem::path& figuresFolder) {
     drawRunFigures(records, report, config, boxesCsv, fields, figuresFolder);
     if (config.output.report) writeReportOrWarn(figuresFolder.parent_path());

@@ -118,7 +118,7 @@ double largestChainForce(const std::filesystem::path& fields, const std::vector<
   return largest;
 }
 
-GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
+GrainPanels fieldStepsFigure(const World& world, const PulloutConfig& config,
                              const PulloutMeasurements::FieldStep& current,
                              const RotationReference& reference, const std::filesystem::path& fields,
                              const std::vector<std::string>& only, double forceScale) {
@@ -209,14 +209,14 @@ GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
   return figure;
 }
 
-void drawFieldStepsFigure(const World& world, const RunConfig& config,
+void drawFieldStepsFigure(const World& world, const PulloutConfig& config,
                           const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
                           const std::filesystem::path& fields, const std::filesystem::path& png) {
   const GrainPanels figure = fieldStepsFigure(world, config, current, reference, fields);
   if (!figure.panels.empty()) drawGrainPanels(figure, png);
 }
 
-void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunConfig& config,
+void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const PulloutConfig& config,
                      const PulloutMeasurements::FieldStep& fieldStep, const RotationReference& reference,
                      const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
@@ -230,9 +230,7 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const RunCo
   const double cell = field.cellSize;
   const int nx = field.nx;
   const int ny = field.ny;
-  double top = 0.0;
-  for (std::uint32_t tag : world.tags())
-    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+  const double top = world.highestGrainCentre();
 
   GrainPicture porosity, velocity, rotation;
   double maxForce = 0.0;
@@ -334,7 +332,7 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
   plotLines(curve, png);
 }
 
-void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+void drawPullStartFigures(const World& world, std::uint32_t plateTag, const PulloutConfig& config,
                           const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
   GrainPicture picture = boxLocationPicture(world, plateTag, config);
@@ -346,12 +344,10 @@ void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunC
   drawGrains(picture, figures / "box_locations.png");
 }
 
-GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const RunConfig& config) {
+GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const PulloutConfig& config) {
   GrainPicture picture;
   picture.colourBar = false;
-  double top = 0.0;
-  for (std::uint32_t tag : world.tags())
-    if (world.body(tag).motion == Motion::Dynamic) top = std::max(top, world.body(tag).position.y);
+  double top = world.highestGrainCentre();
   const PulloutMeasurements measurements(config, {});
   const auto boxes = measurements.boxes(world, plateTag);
   for (const auto& [name, box] : boxes) top = std::max(top, box.yMax);
@@ -383,7 +379,7 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
   return picture;
 }
 
-std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem::path& fields) {
+std::vector<RoseGrid> roseFigures(const PulloutConfig& config, const std::filesystem::path& fields) {
   std::vector<std::string> steps{PulloutMeasurements::kPullStartStep};
   const PulloutMeasurements measurements(config, {});
   for (const auto& [name, dh] : measurements.fieldSteps()) steps.push_back(name);
@@ -428,7 +424,7 @@ std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem
   return grids;
 }
 
-void drawRoseFigures(const RunConfig& config, const std::filesystem::path& fields,
+void drawRoseFigures(const PulloutConfig& config, const std::filesystem::path& fields,
                      const std::filesystem::path& figures) {
   const std::vector<RoseGrid> grids = roseFigures(config, fields);
   if (grids.empty()) return;
@@ -541,12 +537,12 @@ LinePlot downflowPlot(const std::vector<BoxSeries>& boxSeries) {
   return downflow;
 }
 
-void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                    const RunConfig& config, const std::filesystem::path& boxesCsv,
+void drawRunFigures(const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
+                    const PulloutConfig& config, const std::filesystem::path& boxesCsv,
                     const std::filesystem::path& fields, const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
   std::vector<double> dh, force, alpha, alphaEdge, alphaPlate, dForce;
-  for (const PulloutRecord& r : records) {
+  for (const DrivenBodyRecord& r : records) {
     dh.push_back(r.dh);
     force.push_back(r.forceY);
     alpha.push_back(r.alphaDeg);

@@ -45,7 +45,7 @@ double chainWidthPt(double force, double maxForce);
 /// state drawn, in mm. Then drawFieldStepsFigure with the steps so far, from the fields/
 /// folder beside `figures`. (The boxes' force roses are drawn at the end, all on one scale:
 /// drawRoseFigures.)
-void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+void drawStepFigures(const World& world, std::uint32_t plateTag, const PulloutConfig& config,
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
                      const std::filesystem::path& figures);
 
@@ -57,7 +57,7 @@ void drawStepFigures(const World& world, std::uint32_t plateTag, const RunConfig
 /// grains.csv exists.
 /// With `steps`, only those steps (in that order; one not measured is left out); with
 /// `maxForce` > 0, the chain widths on that scale instead (several runs on one scale).
-GrainPanels fieldStepsFigure(const World& world, const RunConfig& config,
+GrainPanels fieldStepsFigure(const World& world, const PulloutConfig& config,
                              const PulloutMeasurements::FieldStep& current,
                              const RotationReference& reference, const std::filesystem::path& fields,
                              const std::vector<std::string>& steps = {}, double maxForce = 0.0);
@@ -68,19 +68,19 @@ double largestChainForce(const std::filesystem::path& fields, const std::vector<
 SegmentKey chainKey(double maxForce);
 /// figures/fields_steps.png (and its PDF and SVG): fieldStepsFigure side by side
 /// (drawGrainPanels); nothing when it has no panels.
-void drawFieldStepsFigure(const World& world, const RunConfig& config,
+void drawFieldStepsFigure(const World& world, const PulloutConfig& config,
                           const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
                           const std::filesystem::path& fields, const std::filesystem::path& png);
 
 /// At the pull's start (`step` "0"): figures/box_locations.png, boxLocationPicture with
 /// the dh of the state in its title.
-void drawPullStartFigures(const World& world, std::uint32_t plateTag, const RunConfig& config,
+void drawPullStartFigures(const World& world, std::uint32_t plateTag, const PulloutConfig& config,
                           const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures);
 
 /// The bed's grains in grey, walls and plate dark, each sampling box of
 /// PulloutMeasurements::boxes(world, plateTag) outlined in its own colour and labelled
 /// with its name, in the order of their definition, then the dashed centre line.
-GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const RunConfig& config);
+GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const PulloutConfig& config);
 
 /// The roses of every sampling box at the pull's start (step 0) and at the steps I..V,
 /// from fields/step-<N>-box-forces.csv under `fields` (a step without its file:
@@ -88,9 +88,9 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
 /// commonRoseExtent over every rose of the run, which their titles state; each box's points
 /// in its colour (boxColour). Empty when no
 /// step file exists.
-std::vector<RoseGrid> roseFigures(const RunConfig& config, const std::filesystem::path& fields);
+std::vector<RoseGrid> roseFigures(const PulloutConfig& config, const std::filesystem::path& fields);
 /// figures/rose_box_<name>.png of roseFigures (nothing when there is no step file).
-void drawRoseFigures(const RunConfig& config, const std::filesystem::path& fields,
+void drawRoseFigures(const PulloutConfig& config, const std::filesystem::path& fields,
                      const std::filesystem::path& figures);
 
 /// The height (pt) of the three panels of the direction-evolution figure, one column wide.
@@ -144,8 +144,8 @@ LinePlot downflowPlot(const std::vector<BoxSeries>& boxSeries);
 /// coordination.png (coordinationPlot), mu_eff.png (frictionPlot), downflow.png
 /// (downflowPlot) and direction_evolution.png (drawDirectionEvolution); then the
 /// roses from `fields` (drawRoseFigures).
-void drawRunFigures(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                    const RunConfig& config, const std::filesystem::path& boxesCsv,
+void drawRunFigures(const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
+                    const PulloutConfig& config, const std::filesystem::path& boxesCsv,
                     const std::filesystem::path& fields, const std::filesystem::path& figures);
 
 /// The paper's colour key of v_y on `picture`: values in units of v_plate from -1 to 2,

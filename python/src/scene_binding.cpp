@@ -31,7 +31,7 @@ struct SceneSpec {
 };
 
 SceneSpec presetScene(const std::string& name, const std::vector<std::string>& overrides) {
-  std::optional<RunConfig> config = presetConfig(name);
+  std::optional<PulloutConfig> config = presetConfig(name);
   if (!config) throw ConfigError("unknown preset '" + name + "'; `polydem presets` lists them");
   for (const std::string& assignment : overrides) applyOverride(*config, assignment);
   validateConfig(*config);
@@ -136,7 +136,7 @@ void bindScenes(py::module_& module) {
       .def_property_readonly("done", [](const Simulation& s) { return s.scene().done(); })
       .def_property_readonly("stage", [](const Simulation& s) { return stageName(s.scene().stage()); })
       .def_property_readonly("scene_time", [](const Simulation& s) { return s.scene().sceneTime(); })
-      .def_property_readonly("total_steps", [](const Simulation& s) { return s.scene().totalSteps(); })
+      .def_property_readonly("total_steps", [](const Simulation& s) { return s.scene().clockStepsTotal(); })
       .def_property_readonly("threads", &Simulation::threads)
       .def_property_readonly("driven_tags", [](const Simulation& s) { return s.scene().drivenTags(); })
       .def(

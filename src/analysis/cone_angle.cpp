@@ -228,9 +228,8 @@ ConeInputs coneInputsFromWorld(const World& world, std::uint32_t plateTag) {
   }
   inputs.plate = {plateTag, 0.5 * (minX + maxX), maxY, 0.5 * (maxX - minX), plateBody.velocity.y};
 
-  for (const std::uint32_t tag : world.tags()) {
+  for (const std::uint32_t tag : world.grainTags()) {
     const BodyState body = world.body(tag);
-    if (body.motion != Motion::Dynamic) continue;
     inputs.grains.push_back({tag, world.worldShape(tag), body.position, body.velocity});
   }
   for (const ContactRecord& c : world.contacts())

@@ -113,11 +113,7 @@ bool cellRange(double lo, double hi, double origin, double cellSize, int count, 
 
 std::vector<ConvexPolygon> dynamicGrainShapes(const World& world) {
   std::vector<ConvexPolygon> shapes;
-  for (const std::uint32_t tag : world.tags()) {
-    if (world.body(tag).motion == Motion::Dynamic) {
-      shapes.push_back(world.worldShape(tag));
-    }
-  }
+  for (const std::uint32_t tag : world.grainTags()) shapes.push_back(world.worldShape(tag));
   return shapes;
 }
 
@@ -371,11 +367,9 @@ BoxStatistics boxStatistics(const Box& box, const std::vector<GrainSample>& grai
 
 BoxStatistics boxStatistics(const Box& box, const World& world, double frictionCoefficient) {
   std::vector<GrainSample> grains;
-  for (const std::uint32_t tag : world.tags()) {
+  for (const std::uint32_t tag : world.grainTags()) {
     const BodyState body = world.body(tag);
-    if (body.motion == Motion::Dynamic) {
-      grains.push_back({tag, world.worldShape(tag), body.position, body.velocity});
-    }
+    grains.push_back({tag, world.worldShape(tag), body.position, body.velocity});
   }
   std::vector<ContactSample> contacts;
   for (const ContactRecord& record : world.contacts()) {

@@ -13,10 +13,10 @@
 namespace polydem {
 namespace {
 
-using RunKey = Key<RunConfig>;
+using RunKey = Key<PulloutConfig>;
 
 RunKey plateDuringUpperKey() {
-  RunKey key = makeChoiceKey<RunConfig>(
+  RunKey key = makeChoiceKey<PulloutConfig>(
       "deposition.plate_during_upper", [](auto& c) -> auto& { return c.deposition.plateFree; },
       std::vector<std::pair<std::string, bool>>{{"held", false}, {"free", true}},
       "the plate while the grains above it are deposited and relaxed: \"held\" where it was laid (it "
@@ -26,24 +26,24 @@ RunKey plateDuringUpperKey() {
   return key;
 }
 
-const KeyTable<RunConfig>& table() {
-  static const KeyTable<RunConfig> keys = [] {
+const KeyTable<PulloutConfig>& table() {
+  static const KeyTable<PulloutConfig> keys = [] {
     std::vector<RunKey> k;
-    using R = RunConfig;
+    using R = PulloutConfig;
     k.push_back(
         makeKey("run.preset", &R::run, &RunInfo::preset, "", "preset this configuration started from"));
     k.push_back(
         makeKey("run.seed", &R::run, &RunInfo::seed, "", "seed of grain shapes and placement", kNonNegative));
     // The grains' shape keys are a [[deposit]]'s too (io/key_table grainShapeKeys).
     auto shape = [](auto& c) -> auto& { return c.grains; };
-    KeyTable<RunConfig> grains;
+    KeyTable<PulloutConfig> grains;
     grains.addAll("grains.", grainShapeKeys(), shape,
                   {"min_corners", "max_corners", "mean_radius", "radius_spread"});
     grains.add(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
     grains.addAll("grains.", grainShapeKeys(), shape, {"shape"});
     k.insert(k.end(), grains.keys().begin(), grains.keys().end());
     // The contact keys are a scene's [[contact]] keys (io/key_table contactLawKeys).
-    KeyTable<RunConfig> contact;
+    KeyTable<PulloutConfig> contact;
     contact.addAll(
         "contact.", contactLawKeys(), [](auto& c) -> auto& { return c.contact; });
     k.insert(k.end(), contact.keys().begin(), contact.keys().end());
@@ -84,15 +84,15 @@ const KeyTable<RunConfig>& table() {
     k.push_back(makeKey("output.report", &R::output, &OutputConfig::report, "",
                         "write report.html (figures, summary, the pullout animated) at the end of the run "
                         "and of analyze"));
-    k.push_back(vtkFormatKey<RunConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
+    k.push_back(vtkFormatKey<PulloutConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
     // The analysis keys are a scene's too (io/key_table analysisKeys).
-    KeyTable<RunConfig> analysis;
+    KeyTable<PulloutConfig> analysis;
     analysis.addAll(
         "analysis.", analysisKeys(), [](auto& c) -> auto& { return c.analysis; });
     for (const RunKey& key : analysis.keys()) k.push_back(key);
     k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
                         "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
-    return KeyTable<RunConfig>(std::move(k));
+    return KeyTable<PulloutConfig>(std::move(k));
   }();
   return keys;
 }
@@ -103,7 +103,7 @@ toml::table parseToml(std::string_view text, const std::string& source) {
   return parseTomlText(text, source);
 }
 
-void applyTable(RunConfig& config, const toml::table& toml, const std::string& source) {
+void applyTable(PulloutConfig& config, const toml::table& toml, const std::string& source) {
   table().read(config, toml, "", source, false);
 }
 
@@ -121,17 +121,17 @@ bool addedAfterRunDirectoriesExisted(const std::string& key) {
 
 }  // namespace
 
-RunConfig parseConfig(std::string_view text, const std::string& source, const RunConfig& base) {
-  RunConfig config = base;
+PulloutConfig parseConfig(std::string_view text, const std::string& source, const PulloutConfig& base) {
+  PulloutConfig config = base;
   applyTable(config, parseToml(text, source), source);
   return config;
 }
 
-RunConfig loadConfigFile(const std::string& path, const RunConfig& base) {
+PulloutConfig loadConfigFile(const std::string& path, const PulloutConfig& base) {
   return parseConfig(readConfigFile(path, "configuration file"), path, base);
 }
 
-RunConfig parseResolvedConfig(std::string_view text, const std::string& source) {
+PulloutConfig parseResolvedConfig(std::string_view text, const std::string& source) {
   const toml::table table = parseToml(text, source);
   std::vector<std::string> missing;
   for (const RunKey& k : keys())
@@ -147,7 +147,7 @@ RunConfig parseResolvedConfig(std::string_view text, const std::string& source) 
         "); polydem writes every key into a run directory's run.toml, so this one was cut short "
         "or damaged: restore the missing keys");
   }
-  RunConfig config;
+  PulloutConfig config;
   applyTable(config, table, source);
   try {
     validateConfig(config);
@@ -157,7 +157,7 @@ RunConfig parseResolvedConfig(std::string_view text, const std::string& source) 
   return config;
 }
 
-RunConfig loadResolvedConfigFile(const std::string& path) {
+PulloutConfig loadResolvedConfigFile(const std::string& path) {
   // A run directory's run.toml is a file polydem wrote: a device or a pipe there is damage.
   std::error_code error;
   if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
@@ -174,11 +174,11 @@ std::string presetNamedIn(std::string_view text, const std::string& source) {
   return "";
 }
 
-void applyOverride(RunConfig& config, std::string_view assignment) {
+void applyOverride(PulloutConfig& config, std::string_view assignment) {
   table().applyOverride(config, parseOverride(assignment), false);
 }
 
-void validateConfig(const RunConfig& c) {
+void validateConfig(const PulloutConfig& c) {
   table().check(c);
   // run.preset names the base a file starts from, so it must be one that exists:
   // otherwise the run.toml written for the run could not be given back to `run`.
@@ -221,7 +221,7 @@ void validateConfig(const RunConfig& c) {
   checkStableTimeStep("time.dt", c.time.dt, lightest, "", c.contact.normal.youngModulus);
 }
 
-std::string writeConfig(const RunConfig& config) {
+std::string writeConfig(const PulloutConfig& config) {
   std::ostringstream out;
   out << "# polydem run configuration, fully resolved: `polydem run FILE` reproduces the run.\n";
   std::string section;
@@ -231,13 +231,13 @@ std::string writeConfig(const RunConfig& config) {
       out << "\n[" << table << "]\n";
       section = table;
     }
-    out << KeyTable<RunConfig>::commented(k.name.substr(k.name.find('.') + 1) + " = " + k.write(config), k)
+    out << KeyTable<PulloutConfig>::commented(k.name.substr(k.name.find('.') + 1) + " = " + k.write(config), k)
         << "\n";
   }
   return out.str();
 }
 
-std::vector<std::pair<std::string, std::string>> configValues(const RunConfig& config) {
+std::vector<std::pair<std::string, std::string>> configValues(const PulloutConfig& config) {
   std::vector<std::pair<std::string, std::string>> values;
   for (const RunKey& k : keys()) values.emplace_back(k.name, k.write(config));
   return values;
@@ -246,7 +246,7 @@ std::vector<std::pair<std::string, std::string>> configValues(const RunConfig& c
 std::vector<std::string> configKeys() { return table().names(); }
 
 std::string configReference() {
-  const RunConfig defaults;
+  const PulloutConfig defaults;
   std::string out =
       "# Configuration keys of a pullout job\n\n"
       "Generated by `polydem config --reference` from the key table that reads the files, so it lists "

@@ -1,4 +1,4 @@
-// TOML <-> RunConfig: parsing with clear errors, overrides, and the resolved run.toml.
+// TOML <-> PulloutConfig: parsing with clear errors, overrides, and the resolved run.toml.
 //
 // Every key is declared once in a table (config_toml.cpp, an io/key_table KeyTable,
 // the same machinery as the scene file's) with its unit, help text and allowed range;
@@ -21,37 +21,37 @@ namespace polydem {
 
 /// Values from the TOML `text` applied on top of `base`. `source` names the text in
 /// messages (the file name). Keys that are absent keep base's values.
-RunConfig parseConfig(std::string_view text, const std::string& source, const RunConfig& base);
+PulloutConfig parseConfig(std::string_view text, const std::string& source, const PulloutConfig& base);
 
 /// Reads and parses a file; a missing or unreadable file is a ConfigError.
-RunConfig loadConfigFile(const std::string& path, const RunConfig& base);
+PulloutConfig loadConfigFile(const std::string& path, const PulloutConfig& base);
 
 /// A run.toml as polydem writes it (writeConfig): parsed, with every key required,
 /// then validated. A missing key means the file was cut short or damaged, since
 /// polydem writes them all; every error is a ConfigError that names `path`.
-RunConfig loadResolvedConfigFile(const std::string& path);
+PulloutConfig loadResolvedConfigFile(const std::string& path);
 /// loadResolvedConfigFile of a text; `source` names it in messages.
-RunConfig parseResolvedConfig(std::string_view text, const std::string& source);
+PulloutConfig parseResolvedConfig(std::string_view text, const std::string& source);
 
 /// The preset named in a file's [run] preset key, or "" when it names none.
 std::string presetNamedIn(std::string_view text, const std::string& source);
 
 /// Applies one "key=value" override (value in TOML syntax; a bare word is a string).
-void applyOverride(RunConfig& config, std::string_view assignment);
+void applyOverride(PulloutConfig& config, std::string_view assignment);
 
 /// Range checks of every key, then the checks that involve several keys.
-void validateConfig(const RunConfig& config);
+void validateConfig(const PulloutConfig& config);
 
 /// The fully resolved configuration as TOML, every key written, units as comments.
 /// parseConfig(writeConfig(c)) == c, exactly (doubles are written with 17 digits).
-std::string writeConfig(const RunConfig& config);
+std::string writeConfig(const PulloutConfig& config);
 
 /// Every key ("table.key") with its value as run.toml writes it (TOML text), in the
 /// order of writeConfig.
-std::vector<std::pair<std::string, std::string>> configValues(const RunConfig& config);
+std::vector<std::pair<std::string, std::string>> configValues(const PulloutConfig& config);
 
 /// The reference of every key as Markdown (docs/configuration.md is this text): per table
-/// the keys with unit, allowed values, default (RunConfig's own, the paper's setup) and
+/// the keys with unit, allowed values, default (PulloutConfig's own, the paper's setup) and
 /// meaning, generated from the key table so that it cannot drift from what is read.
 std::string configReference();
 

@@ -215,7 +215,7 @@ Key<Config> makeKey(std::string name, T Config::*field, std::string unit, std::s
       range);
 }
 
-/// A key of a member of a member: makeKey("contact.mu", &RunConfig::contact, &ContactConfig::mu, ...).
+/// A key of a member of a member: makeKey("contact.mu", &PulloutConfig::contact, &ContactConfig::mu, ...).
 template <class Config, class Section, class T>
 Key<Config> makeKey(std::string name, Section Config::*section, T Section::*field, std::string unit,
                     std::string help, Range range = {}) {

@@ -45,13 +45,10 @@ std::vector<std::pair<std::string, double>> PulloutMeasurements::fieldSteps() co
 }
 
 PorosityField PulloutMeasurements::bedPorosity(const World& world) const {
-  double top = 0.0;
+  const double top = world.highestGrainCentre();
   std::vector<ConvexPolygon> driven;  // the plate: masked, neither grains nor pores
-  for (std::uint32_t tag : world.tags()) {
-    const BodyState body = world.body(tag);
-    if (body.motion == Motion::Dynamic) top = std::max(top, body.position.y);
-    if (body.motion == Motion::Driven) driven.push_back(world.worldShape(tag));
-  }
+  for (std::uint32_t tag : world.tags())
+    if (world.body(tag).motion == Motion::Driven) driven.push_back(world.worldShape(tag));
   // Cells of one mean radius, exact areas, then the window: single cells of a grain's
   // size swing between 0 and 1 with each grain in or out; the paper's field is smooth.
   const double cell = config_.grains.meanRadius;
@@ -165,7 +162,7 @@ std::string PulloutMeasurements::boxForcesCsv(const World& world, std::uint32_t 
   return text;
 }
 
-void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
+void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, DrivenBodyRecord& record) {
   if (record.dh >= 0.0 && lastDh_ < 0.0) {
     const FieldStep start{kPullStartStep, 0.0, record.dh, record.time};
     std::filesystem::create_directories(fieldsDirectory_);
@@ -198,7 +195,7 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Pu
                                  boxStatistics(box, world, config_.contact.tangential.friction)));
 }
 
-void PulloutMeasurements::measureSurfaces(const World& world, std::uint32_t plateTag, PulloutRecord& record) {
+void PulloutMeasurements::measureSurfaces(const World& world, std::uint32_t plateTag, DrivenBodyRecord& record) {
   // Columns one mean grain diameter wide: narrower ones would read the gaps between
   // grains as dips of the surface.
   const double column = 2.0 * config_.grains.meanRadius;

@@ -65,7 +65,7 @@ class PulloutMeasurements {
   /// already made (a resumed run), so that a step is written once; `startSurface`: the
   /// mean surface height of the first record (m) that the heap is measured from, NaN
   /// when the first record is still to come (it then sets it).
-  PulloutMeasurements(const RunConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0,
+  PulloutMeasurements(const PulloutConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0,
                       double startSurface = std::numeric_limits<double>::quiet_NaN())
       : config_(config),
         fieldsDirectory_(std::move(fieldsDirectory)),
@@ -100,7 +100,7 @@ class PulloutMeasurements {
 
   /// The record observer: fills the cone angle, the side walls' forces and the free
   /// surfaces (backfill, surface, heap) of `record` and queues the boxes' rows.
-  void measure(const World& world, std::uint32_t plateTag, PulloutRecord& record);
+  void measure(const World& world, std::uint32_t plateTag, DrivenBodyRecord& record);
   /// Rows of boxes.csv measured since the last call.
   std::vector<std::string> takeBoxRows();
 
@@ -128,10 +128,10 @@ class PulloutMeasurements {
   static std::string formatBoxRow(double time, double dh, const std::string& box, const BoxStatistics& stats);
 
  private:
-  void measureSurfaces(const World& world, std::uint32_t plateTag, PulloutRecord& record);
+  void measureSurfaces(const World& world, std::uint32_t plateTag, DrivenBodyRecord& record);
   void writeFields(const World& world, std::uint32_t plateTag, const FieldStep& step) const;
 
-  RunConfig config_;
+  PulloutConfig config_;
   std::filesystem::path fieldsDirectory_;
   double lastDh_;
   double startSurface_;

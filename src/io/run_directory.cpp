@@ -73,7 +73,7 @@ std::string stepName(const char* prefix, long step, const char* suffix) {
 
 }  // namespace
 
-std::string formatAlphaCells(const PulloutRecord& r) {
+std::string formatAlphaCells(const DrivenBodyRecord& r) {
   std::string text;
   char cell[32];
   bool first = true;
@@ -88,10 +88,10 @@ std::string formatAlphaCells(const PulloutRecord& r) {
   return text;
 }
 
-std::string formatPulloutRow(const PulloutRecord& r) {
+std::string formatPulloutRow(const DrivenBodyRecord& r) {
   char row[256];
-  std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%d,%.6g,", r.time, r.dh, r.forceY, r.forceX,
-                r.plateContacts, r.dForce);
+  std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%lld,%.6g,", r.time, r.dh, r.forceY, r.forceX,
+                static_cast<long long>(r.contacts), r.dForce);
   std::string text = row + formatAlphaCells(r);
   for (const double force : {r.wallLeftFx, r.wallRightFx, r.wallLeftDfx, r.wallRightDfx}) {
     text += ',';
@@ -167,9 +167,9 @@ void RunDirectory::writeConfig(const std::string& toml) const {
   writeFileAtomically(configPath(), "# written by " + polydemProvenance() + "\n" + toml);
 }
 
-void RunDirectory::rewritePullout(const std::vector<PulloutRecord>& records) {
+void RunDirectory::rewritePullout(const std::vector<DrivenBodyRecord>& records) {
   std::string text = std::string(kPulloutHeader) + "\n";
-  for (const PulloutRecord& r : records) text += formatPulloutRow(r) + "\n";
+  for (const DrivenBodyRecord& r : records) text += formatPulloutRow(r) + "\n";
   if (pullout_.is_open()) pullout_.close();
   writeFileAtomically(root_ / "pullout.csv", text);
   pullout_.open(root_ / "pullout.csv", std::ios::app | std::ios::binary);
@@ -197,7 +197,7 @@ void RunDirectory::appendBoxes(const std::vector<std::string>& rows) {
   if (!boxes_) throw FileError((root_ / "boxes.csv").string() + ": cannot write (disk full?)");
 }
 
-void RunDirectory::appendPullout(const std::vector<PulloutRecord>& records, std::size_t from) {
+void RunDirectory::appendPullout(const std::vector<DrivenBodyRecord>& records, std::size_t from) {
   for (std::size_t i = from; i < records.size(); ++i) pullout_ << formatPulloutRow(records[i]) << '\n';
   pullout_.flush();
   if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot write (disk full?)");
@@ -241,10 +241,10 @@ std::string forceCurveJson(const ForceCurveReport& r, int indent) {
   return json.str();
 }
 
-ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth,
+ForceCurveReport analyseRecords(const std::vector<DrivenBodyRecord>& records, double plateWidth,
                                 double smoothingWindowFraction) {
   std::vector<double> dh, force;
-  for (const PulloutRecord& r : records) {
+  for (const DrivenBodyRecord& r : records) {
     dh.push_back(r.dh);
     force.push_back(r.forceY);
   }
@@ -252,7 +252,7 @@ ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, doubl
                            pulloutPhaseSettings(plateWidth, smoothingWindowFraction));
 }
 
-void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRecord>& records,
+void RunDirectory::writeSummary(const RunSummary& s, const std::vector<DrivenBodyRecord>& records,
                                 const ForceCurveReport* report) const {
   std::ostringstream json;
   json.precision(10);
@@ -297,16 +297,16 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<PulloutRe
   writeFileAtomically(root_ / "summary.json", json.str());
 }
 
-std::string recordResultsJson(const std::vector<PulloutRecord>& records, double plateWidth,
+std::string recordResultsJson(const std::vector<DrivenBodyRecord>& records, double plateWidth,
                               const ForceCurveReport* report) {
-  const PulloutRecord* peak = nullptr;
-  for (const PulloutRecord& r : records)
+  const DrivenBodyRecord* peak = nullptr;
+  for (const DrivenBodyRecord& r : records)
     if (peak == nullptr || r.forceY > peak->forceY) peak = &r;
   std::ostringstream json;
   json.precision(10);
   {
     std::vector<double> dh, alpha, alphaEdge, alphaPlate;
-    for (const PulloutRecord& r : records) {
+    for (const DrivenBodyRecord& r : records) {
       dh.push_back(r.dh);
       alpha.push_back(r.alphaDeg);
       alphaEdge.push_back(r.alphaEdgeDeg);

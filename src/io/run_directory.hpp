@@ -114,16 +114,16 @@ class RunDirectory {
 
   void writeConfig(const std::string& toml) const;
   /// Rewrites pullout.csv with exactly `records`, then keeps it open for appending.
-  void rewritePullout(const std::vector<PulloutRecord>& records);
+  void rewritePullout(const std::vector<DrivenBodyRecord>& records);
   /// Appends records[from...] and flushes.
-  void appendPullout(const std::vector<PulloutRecord>& records, std::size_t from);
+  void appendPullout(const std::vector<DrivenBodyRecord>& records, std::size_t from);
   /// summary.json; with `report`, also the phase transitions and the linear fit.
   /// Rewrites boxes.csv with its header and its first `keepRows` rows (those measured
   /// up to the checkpoint a run resumes from), then keeps it open for appending.
   void rewriteBoxes(std::size_t keepRows);
   void appendBoxes(const std::vector<std::string>& rows);
 
-  void writeSummary(const RunSummary& summary, const std::vector<PulloutRecord>& records,
+  void writeSummary(const RunSummary& summary, const std::vector<DrivenBodyRecord>& records,
                     const ForceCurveReport* report = nullptr) const;
   void log(const std::string& line);
 
@@ -157,23 +157,23 @@ std::string forceCurveJson(const ForceCurveReport& report, int indent);
 /// trailing comma or newline): alpha where it is stable (from alphaStableFromDh), the
 /// peak force and its dh (null without records), and with `report` the force curve's
 /// phases and fit. The pullout's summary and a scene's with body records alike.
-std::string recordResultsJson(const std::vector<PulloutRecord>& records, double plateWidth,
+std::string recordResultsJson(const std::vector<DrivenBodyRecord>& records, double plateWidth,
                               const ForceCurveReport* report);
 
 /// Phases and fit of a run's records: fit over the paper's [0.08, 0.2] m scaled by
 /// the plate width.
-ForceCurveReport analyseRecords(const std::vector<PulloutRecord>& records, double plateWidth,
+ForceCurveReport analyseRecords(const std::vector<DrivenBodyRecord>& records, double plateWidth,
                                 double smoothingWindowFraction);
 
 /// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
-std::string formatPulloutRow(const PulloutRecord& record);
+std::string formatPulloutRow(const DrivenBodyRecord& record);
 inline constexpr const char* kPulloutHeader =
     "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,"
     "alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N,"
     "backfill_left_deg,backfill_right_deg,surface_mean_m,heap_height_m,heap_slope_deg";
 /// The cone-angle cells of a record, in kAlphaColumns' order, each empty where that
 /// reading is not measurable (no comma before the first or after the last).
-std::string formatAlphaCells(const PulloutRecord& record);
+std::string formatAlphaCells(const DrivenBodyRecord& record);
 inline constexpr const char* kAlphaColumns =
     "alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg";
 

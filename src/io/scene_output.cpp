@@ -84,10 +84,10 @@ std::vector<std::uint64_t> SceneOutputs::marks() const {
 
 void SceneOutputs::writeDue(const Scene& scene) {
   if (scene.stage() == SceneStage::Deposit) return;
-  const long step = scene.sceneSteps();
+  const long step = scene.clockStepsDone();
   if (step == lastStep_) return;
   lastStep_ = step;
-  const bool last = step >= scene.totalSteps();
+  const bool last = step >= scene.clockStepsTotal();
   const SceneOutputSteps intervals = scene.config().outputSteps();
   const World& world = scene.world();
   const double t = scene.sceneTime();
@@ -177,7 +177,7 @@ void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, do
   json << "  \"grains\": " << scene.grainCount() << ",\n";
   json << "  \"bodies\": " << scene.world().bodyCount() << ",\n";
   json << "  \"steps\": " << scene.world().stepCount() << ",\n";
-  json << "  \"scene_steps\": " << scene.sceneSteps() << ",\n";
+  json << "  \"scene_steps\": " << scene.clockStepsDone() << ",\n";
   json << "  \"scene_seconds\": " << jsonNumber(scene.sceneTime()) << ",\n";
   json << "  \"wall_seconds\": " << jsonNumber(wallSeconds) << ",\n";
   json << "  \"threads\": " << threads << ",\n";

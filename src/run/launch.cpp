@@ -98,12 +98,12 @@ std::string readConfigText(const std::string& path) {
   }
 }
 
-RunConfig resolveConfig(const RunRequest& request) {
+PulloutConfig resolveConfig(const RunRequest& request) {
   if (!request.preset.empty() && !request.configFile.empty())
     throw ConfigError(
         "give either --preset or a configuration file, not both (a file can name its preset in "
         "[run] preset)");
-  RunConfig config;
+  PulloutConfig config;
   if (!request.configFile.empty()) {
     const std::string text = readConfigText(request.configFile);
     std::string base = presetNamedIn(text, request.configFile);
@@ -127,7 +127,7 @@ int runRequested(const RunRequest& request, const PulloutFigures& figures, const
     const std::string text = readConfigText(request.configFile);
     if (isSceneText(text, request.configFile)) return runScene(request, figures, display);
   }
-  const RunConfig config = resolveConfig(request);
+  const PulloutConfig config = resolveConfig(request);
   const int threads = threadsOf(request.threads);
   const std::string out = request.out.empty() ? "out/" + config.run.preset : request.out;
   RunDirectory dir = RunDirectory::create(out, request.force);
@@ -168,7 +168,7 @@ int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
     const std::string text = readConfigText(dir.configPath().string());
     if (isSceneText(text, dir.configPath().string())) return resumeScene(dir, request, figures, display);
   }
-  RunConfig config = loadResolvedConfigFile(dir.configPath().string());
+  PulloutConfig config = loadResolvedConfigFile(dir.configPath().string());
   const std::string configBefore = writeConfig(config);
   for (const std::string& assignment : request.overrides) {
     const std::string key = keyOfAssignment(assignment);

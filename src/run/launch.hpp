@@ -45,7 +45,7 @@ int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
                     const RunnerDisplay& display);
 
 /// Resolves the pullout configuration (preset, file, overrides) and validates it.
-RunConfig resolveConfig(const RunRequest& request);
+PulloutConfig resolveConfig(const RunRequest& request);
 /// The text of a configuration file; ConfigError naming it when it cannot be read.
 std::string readConfigText(const std::string& path);
 /// Whether `polydem resume --set` may change `key` of a pullout (it does not shape the

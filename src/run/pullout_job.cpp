@@ -29,7 +29,7 @@ SnapshotTime snapshotTimeOf(const Pullout& run) {
 /// The run from the cached deposited bed of this configuration, if there is one. A
 /// damaged entry (or one from an older polydem) is removed, so that this run's bed
 /// replaces it.
-std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, RunDirectory& dir,
+std::optional<Pullout> loadDepositedBed(const PulloutConfig& config, int threads, RunDirectory& dir,
                                         const RunnerDisplay& display) {
   const BedCache cache;
   const std::uint64_t key = pulloutBedKey(config);
@@ -59,13 +59,13 @@ std::optional<Pullout> loadDepositedBed(const RunConfig& config, int threads, Ru
 
 }  // namespace
 
-std::uint64_t pulloutBedKey(const RunConfig& config) {
+std::uint64_t pulloutBedKey(const PulloutConfig& config) {
   Fnv1a h = bedKeySeed();
   h.add(Pullout::depositionKey(config));
   return h.value();
 }
 
-RunSummary pulloutSummary(const Pullout& run, const RunConfig& config, int threads) {
+RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads) {
   RunSummary s;
   s.preset = config.run.preset;
   s.grains = run.grainCount();
@@ -84,10 +84,10 @@ RunSummary pulloutSummary(const Pullout& run, const RunConfig& config, int threa
   return s;
 }
 
-PulloutJob::PulloutJob(const RunConfig& config, Pullout run, int threads, PulloutFigures figures, bool fresh)
+PulloutJob::PulloutJob(const PulloutConfig& config, Pullout run, int threads, PulloutFigures figures, bool fresh)
     : config_(config), run_(std::move(run)), threads_(threads), figures_(std::move(figures)), fresh_(fresh) {}
 
-std::unique_ptr<PulloutJob> PulloutJob::start(const RunConfig& config, RunDirectory& dir, int threads,
+std::unique_ptr<PulloutJob> PulloutJob::start(const PulloutConfig& config, RunDirectory& dir, int threads,
                                               PulloutFigures figures, const RunnerDisplay& display) {
   dir.writeConfig(writeConfig(config));
   dir.log("polydem run: preset " + config.run.preset + ", " + counted(threads, "thread"));
@@ -98,13 +98,13 @@ std::unique_ptr<PulloutJob> PulloutJob::start(const RunConfig& config, RunDirect
       new PulloutJob(config, std::move(run), threads, std::move(figures), true));
 }
 
-std::unique_ptr<PulloutJob> PulloutJob::resume(const RunConfig& config, Pullout run, int threads,
+std::unique_ptr<PulloutJob> PulloutJob::resume(const PulloutConfig& config, Pullout run, int threads,
                                                PulloutFigures figures) {
   return std::unique_ptr<PulloutJob>(
       new PulloutJob(config, std::move(run), threads, std::move(figures), false));
 }
 
-LoadedPullout loadNewestPullout(const RunDirectory& dir, const RunConfig& config, int threads) {
+LoadedPullout loadNewestPullout(const RunDirectory& dir, const PulloutConfig& config, int threads) {
   std::optional<Pullout> loaded;
   std::filesystem::path file = chooseNewestCheckpoint(dir, [&](const std::vector<char>& bytes, bool keep) {
     Pullout run = Pullout::deserialize(config, bytes.data(), bytes.size(), keep ? threads : 1);

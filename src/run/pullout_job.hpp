@@ -28,10 +28,10 @@ class PulloutJob : public Experiment {
  public:
   /// A new run in the new (empty) run directory `dir`: run.toml, the table headers, and
   /// the run from the cached deposited bed of this configuration when there is one.
-  static std::unique_ptr<PulloutJob> start(const RunConfig& config, RunDirectory& dir, int threads,
+  static std::unique_ptr<PulloutJob> start(const PulloutConfig& config, RunDirectory& dir, int threads,
                                            PulloutFigures figures, const RunnerDisplay& display);
   /// `run` (from loadNewestPullout) going on with `config`, run.toml after any `resume --set`.
-  static std::unique_ptr<PulloutJob> resume(const RunConfig& config, Pullout run, int threads,
+  static std::unique_ptr<PulloutJob> resume(const PulloutConfig& config, Pullout run, int threads,
                                             PulloutFigures figures);
 
   const Pullout& run() const { return run_; }
@@ -59,11 +59,11 @@ class PulloutJob : public Experiment {
   bool completeFinishedOutputs(RunDirectory& dir);
 
  private:
-  PulloutJob(const RunConfig& config, Pullout run, int threads, PulloutFigures figures, bool fresh);
+  PulloutJob(const PulloutConfig& config, Pullout run, int threads, PulloutFigures figures, bool fresh);
   RunSummary summaryOf(const SessionClock* session, bool finished) const;
   void cacheDepositedBed();
 
-  RunConfig config_;
+  PulloutConfig config_;
   Pullout run_;
   int threads_;
   PulloutFigures figures_;
@@ -78,13 +78,13 @@ struct LoadedPullout {
   Pullout run;
   std::filesystem::path file;
 };
-LoadedPullout loadNewestPullout(const RunDirectory& dir, const RunConfig& config, int threads);
+LoadedPullout loadNewestPullout(const RunDirectory& dir, const PulloutConfig& config, int threads);
 
 /// summary.json's fields for a run as its checkpoint holds it (whole-run speed).
-RunSummary pulloutSummary(const Pullout& run, const RunConfig& config, int threads);
+RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads);
 
 /// Key of the pullout's deposited bed in the bed cache (io/bed_cache): the same for
 /// configurations that differ only in what comes after deposition.
-std::uint64_t pulloutBedKey(const RunConfig& config);
+std::uint64_t pulloutBedKey(const PulloutConfig& config);
 
 }  // namespace polydem

@@ -9,13 +9,13 @@ void RecordTables::create(RunDirectory& dir) {
   dir.rewriteBoxes(0);
 }
 
-void RecordTables::resume(RunDirectory& dir, const std::vector<PulloutRecord>& records) {
+void RecordTables::resume(RunDirectory& dir, const std::vector<DrivenBodyRecord>& records) {
   dir.rewritePullout(records);
   dir.rewriteBoxes(records.size() * PulloutMeasurements::kBoxCount);
 }
 
-RecordTables::RecordTables(const RunConfig& settings, const RunDirectory& dir,
-                           const std::vector<PulloutRecord>& records)
+RecordTables::RecordTables(const PulloutConfig& settings, const RunDirectory& dir,
+                           const std::vector<DrivenBodyRecord>& records)
     : settings_(settings), written_(records.size()) {
   measurements_.emplace(
       settings, dir.root() / "fields", records.empty() ? -1.0 : records.back().dh,
@@ -39,12 +39,12 @@ void RecordTables::drawFiguresOfSteps(const PulloutFigures& figures, const Rotat
 }
 
 RecordObserver RecordTables::observer() {
-  return [this](const World& world, std::uint32_t tag, PulloutRecord& record) {
+  return [this](const World& world, std::uint32_t tag, DrivenBodyRecord& record) {
     measurements_->measure(world, tag, record);
   };
 }
 
-void RecordTables::write(RunDirectory& dir, const std::vector<PulloutRecord>& records) {
+void RecordTables::write(RunDirectory& dir, const std::vector<DrivenBodyRecord>& records) {
   if (records.size() <= written_) return;
   dir.appendPullout(records, written_);
   dir.appendBoxes(measurements_->takeBoxRows());

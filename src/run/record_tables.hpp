@@ -23,17 +23,17 @@ namespace polydem {
 /// body), each optional: drawn by functions the caller gives.
 struct PulloutFigures {
   /// At each field step I..V: pictures of the bed into `figures`.
-  std::function<void(const World& world, std::uint32_t plate, const RunConfig& config,
+  std::function<void(const World& world, std::uint32_t plate, const PulloutConfig& config,
                      const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
                      const std::filesystem::path& figures)>
       step;
   /// At the pull's start (the records' first).
-  std::function<void(const World& world, std::uint32_t plate, const RunConfig& config,
+  std::function<void(const World& world, std::uint32_t plate, const PulloutConfig& config,
                      const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures)>
       pullStart;
   /// At the end, from the records, the analysis, boxes.csv and the fields folder.
-  std::function<void(const std::vector<PulloutRecord>& records, const ForceCurveReport& report,
-                     const RunConfig& config, const std::filesystem::path& boxesCsv,
+  std::function<void(const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
+                     const PulloutConfig& config, const std::filesystem::path& boxesCsv,
                      const std::filesystem::path& fields, const std::filesystem::path& figures)>
       end;
 };
@@ -44,11 +44,11 @@ class RecordTables {
   static void create(RunDirectory& dir);
   /// The tables of a run resumed with `records` (its checkpoint's): pullout.csv rewritten
   /// from them, boxes.csv cut to their rows.
-  static void resume(RunDirectory& dir, const std::vector<PulloutRecord>& records);
+  static void resume(RunDirectory& dir, const std::vector<DrivenBodyRecord>& records);
 
   /// Measures with `settings` (plate, box, mu, analysis) into `dir`'s fields folder; the
   /// records already written are `records` (a resumed run).
-  RecordTables(const RunConfig& settings, const RunDirectory& dir, const std::vector<PulloutRecord>& records);
+  RecordTables(const PulloutConfig& settings, const RunDirectory& dir, const std::vector<DrivenBodyRecord>& records);
 
   PulloutMeasurements& measurements() { return *measurements_; }
   /// From now on, `figures.step` and `figures.pullStart` drawn into `folder` when the
@@ -59,10 +59,10 @@ class RecordTables {
   /// The record observer: what PulloutMeasurements::measure fills.
   RecordObserver observer();
   /// Appends the records made since the last call, with their boxes' rows.
-  void write(RunDirectory& dir, const std::vector<PulloutRecord>& records);
+  void write(RunDirectory& dir, const std::vector<DrivenBodyRecord>& records);
 
  private:
-  RunConfig settings_;
+  PulloutConfig settings_;
   std::optional<PulloutMeasurements> measurements_;
   std::size_t written_ = 0;
 };

@@ -21,7 +21,7 @@ WorkEstimate workOf(const std::vector<StageWork>& stages, std::size_t current, d
   return w;
 }
 
-WorkEstimate pulloutWork(const Pullout& run, const RunConfig& config) {
+WorkEstimate pulloutWork(const Pullout& run, const PulloutConfig& config) {
   const double dt = config.time.dt;
   const double cap = static_cast<double>(stepsFor(config.deposition.maxSettleTime, dt));
   const double below = config.deposition.grainsBelow;
@@ -39,7 +39,7 @@ WorkEstimate pulloutWork(const Pullout& run, const RunConfig& config) {
   stages[2] = {static_cast<double>(stepsFor(config.deposition.relaxTime, dt)), bedGrains, false};
   stages[3] = {static_cast<double>(stepsFor(config.pull.duration, dt)), bedGrains, false};
   const std::size_t current = static_cast<std::size_t>(stage);  // DepositBelow .. Done = 0 .. 4
-  return workOf(stages, current, static_cast<double>(run.stageStepCount()));
+  return workOf(stages, current, static_cast<double>(run.stageStepsDone()));
 }
 
 }  // namespace polydem

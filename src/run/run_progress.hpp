@@ -18,7 +18,7 @@
 namespace polydem {
 
 class Pullout;
-struct RunConfig;
+struct PulloutConfig;
 
 /// One stage of a job in particle-steps.
 struct StageWork {
@@ -43,7 +43,7 @@ WorkEstimate workOf(const std::vector<StageWork>& stages, std::size_t current, d
 /// the relaxation and the pull, each with its grain count (before the second stage
 /// starts, its count is grains_below + grains_above, an upper bound: flattening removes
 /// some).
-WorkEstimate pulloutWork(const Pullout& run, const RunConfig& config);
+WorkEstimate pulloutWork(const Pullout& run, const PulloutConfig& config);
 
 /// What one progress line shows.
 struct RunProgress {

@@ -52,7 +52,7 @@ std::unique_ptr<SceneJob> SceneJob::resume(const SceneConfig& config, RunDirecto
   if (checkpointFile != nullptr) *checkpointFile = loaded.file;
   const Scene& scene = loaded.scene;
   SceneOutputs outputs = SceneOutputs::resume(dir.root(), scene.outputMarks(),
-                                              scene.stage() == SceneStage::Deposit ? -1 : scene.sceneSteps());
+                                              scene.stage() == SceneStage::Deposit ? -1 : scene.clockStepsDone());
   if (config.protocol.bodyRecords) RecordTables::resume(dir, scene.records());
   return std::unique_ptr<SceneJob>(
       new SceneJob(std::move(loaded.scene), std::move(outputs), threads, false, std::move(figures)));
@@ -91,7 +91,7 @@ bool SceneJob::begin(RunDirectory& dir) {
     scene_.setRecordObserver(records_->observer());
   }
   // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
-  if (scene_.running() && scene_.sceneSteps() == 0) {
+  if (scene_.running() && scene_.clockStepsDone() == 0) {
     outputs_.writeBodies(scene_);
     outputs_.writeDue(scene_);
     writeSnapshot(dir);
@@ -104,8 +104,8 @@ bool SceneJob::begin(RunDirectory& dir) {
 long SceneJob::stepsToNextEvent() const {
   const SceneOutputSteps every = scene_.config().outputSteps();
   if (!scene_.running()) return toNext(scene_.world().stepCount(), every.checkpoint);
-  const long step = scene_.sceneSteps();
-  long chunk = scene_.totalSteps() - step;
+  const long step = scene_.clockStepsDone();
+  long chunk = scene_.clockStepsTotal() - step;
   for (long interval :
        {every.trajectory, every.contact, every.energy, every.driven, every.snapshot, every.checkpoint})
     chunk = std::min(chunk, toNext(step, interval));
@@ -128,7 +128,7 @@ void SceneJob::writeSnapshots(RunDirectory& dir) {
   if (clockJustStarted_) {
     writeSnapshot(dir);
   } else if (scene_.running() || scene_.done()) {
-    if (scene_.sceneSteps() % scene_.config().outputSteps().snapshot == 0 || scene_.done())
+    if (scene_.clockStepsDone() % scene_.config().outputSteps().snapshot == 0 || scene_.done())
       writeSnapshot(dir);
   }
 }
@@ -137,7 +137,7 @@ bool SceneJob::checkpointDue() const {
   const long every = scene_.config().outputSteps().checkpoint;
   if (clockJustStarted_) return true;
   if (scene_.done()) return false;  // the runner writes the last one
-  if (scene_.running()) return scene_.sceneSteps() % every == 0;
+  if (scene_.running()) return scene_.clockStepsDone() % every == 0;
   return scene_.world().stepCount() % every == 0;
 }
 

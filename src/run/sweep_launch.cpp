@@ -46,7 +46,7 @@ bool onlyTemporaries(const fs::path& folder) {
 /// checkpoint to go on from, resumable, or finished. ConfigError when it holds a run
 /// whose settings are not the point's (other than those a resume may change) or
 /// something that is not a run directory.
-PointState inspect(const fs::path& folder, const RunConfig& config) {
+PointState inspect(const fs::path& folder, const PulloutConfig& config) {
   std::error_code error;
   if (!fs::exists(folder, error)) return PointState::Absent;
   if (!fs::exists(folder / "run.toml", error)) {
@@ -54,7 +54,7 @@ PointState inspect(const fs::path& folder, const RunConfig& config) {
     throw ConfigError("sweep: " + folder.string() +
                       " exists and is not a run directory (no run.toml); give another --out or move it away");
   }
-  const RunConfig existing = loadResolvedConfigFile((folder / "run.toml").string());
+  const PulloutConfig existing = loadResolvedConfigFile((folder / "run.toml").string());
   const auto ours = configValues(config);
   const auto theirs = configValues(existing);
   for (std::size_t i = 0; i < ours.size(); ++i)
@@ -146,7 +146,7 @@ int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
     PlannedPoint p{
         point, {args.preset, args.configFile, everyRun, (out / point.name).string(), args.threads, false}};
     for (const std::string& assignment : point.assignments(axes)) p.run.overrides.push_back(assignment);
-    RunConfig config;
+    PulloutConfig config;
     try {
       config = resolveConfig(p.run);
     } catch (const ConfigError& e) {

@@ -46,9 +46,8 @@ Bed replicateBed(const Bed& bed, int copies, int threads) {
   result.walls = addBox(result.world, result.width, wallHeight, kWallThickness);
   for (int copy = 0; copy < copies; ++copy) {
     const Vec2 shift{copy * bed.width, 0.0};
-    for (std::uint32_t tag : bed.world.tags()) {
+    for (std::uint32_t tag : bed.world.grainTags()) {
       const BodyState b = bed.world.body(tag);
-      if (b.motion != Motion::Dynamic) continue;
       result.world.addGrain(bed.world.localShape(tag), b.position + shift, b.angle, b.mass / b.area,
                             b.velocity, b.angularVelocity);
     }

@@ -27,7 +27,7 @@ std::string settingNumber(double value) {
 
 /// The first grain whose centre is outside the box (beyond a wall's outer face, or
 /// above twice the wall height), as words; "" if none.
-std::string grainOutsideTheBox(const World& world, const RunConfig& config) {
+std::string grainOutsideTheBox(const World& world, const PulloutConfig& config) {
   const double t = config.box.wallThickness;
   for (std::uint32_t tag : world.tags()) {
     const BodyState b = world.body(tag);
@@ -47,7 +47,7 @@ std::string grainOutsideTheBox(const World& world, const RunConfig& config) {
 
 }  // namespace
 
-BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpContext& context) {
+BlowUp findBlowUp(const World& world, const PulloutConfig& config, const BlowUpContext& context) {
   BlowUp blowUp;
   blowUp.step = world.stepCount();
   blowUp.time = world.time();

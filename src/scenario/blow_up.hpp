@@ -44,6 +44,6 @@ struct BlowUpContext {
 };
 
 /// The first blow-up in `world`, diagnosed; false (empty `what`) when there is none.
-BlowUp findBlowUp(const World& world, const RunConfig& config, const BlowUpContext& context);
+BlowUp findBlowUp(const World& world, const PulloutConfig& config, const BlowUpContext& context);
 
 }  // namespace polydem

@@ -11,8 +11,8 @@ namespace {
 /// packing fraction of 0.859 into a bed 0.985 m high with the plate 0.716 m deep at 27.3 %;
 /// the paper's "3000, then ~9000" would put the plate at about 25 % (flattening removes
 /// some 130 grains), and 0.96 m of width lifts the surface to the paper's depth.
-RunConfig paper() {
-  RunConfig c;
+PulloutConfig paper() {
+  PulloutConfig c;
   c.run.preset = "paper";
   c.box.width = 0.96;
   c.deposition.grainsBelow = 3250;
@@ -25,8 +25,8 @@ RunConfig paper() {
 /// sits at about half the paper's depth, and 10 s of pull (dh = 0.1 m, the paper's
 /// 0.2 m halved). About 1.2e10 particle-steps of pull: about 40 minutes on two cores. The smallest
 /// bed on which the paper's three phases and its sampling boxes (>= 20 grains) appear.
-RunConfig half() {
-  RunConfig c;
+PulloutConfig half() {
+  PulloutConfig c;
   c.run.preset = "half";
   c.box.width = 0.48;
   c.box.height = 1.5;
@@ -47,8 +47,8 @@ RunConfig half() {
 /// plate 0.08 m; grain counts by 1/25), pulled at 0.02 m/s, the top of the paper's
 /// rate-independent range, over 0.04 m = the paper's 0.2 m scaled. About 5e8
 /// particle-steps: within 5 minutes on two cores, deposition included.
-RunConfig scaledDefault() {
-  RunConfig c;
+PulloutConfig scaledDefault() {
+  PulloutConfig c;
   c.run.preset = "default";
   c.box.width = 0.2;
   c.box.height = 0.7;
@@ -68,8 +68,8 @@ RunConfig scaledDefault() {
 
 /// A few hundred grains with a softer contact law (Y = 1e8 N/m, so dt can be 5e-6 s)
 /// and a short pull: the whole job in seconds, for tests and checks.
-RunConfig tiny() {
-  RunConfig c;
+PulloutConfig tiny() {
+  PulloutConfig c;
   c.run.preset = "tiny";
   c.contact.normal.youngModulus = 1e8;
   c.time.dt = 5e-6;
@@ -114,7 +114,7 @@ std::vector<PresetInfo> presets() {
   };
 }
 
-std::optional<RunConfig> presetConfig(const std::string& name) {
+std::optional<PulloutConfig> presetConfig(const std::string& name) {
   if (name == "tiny") return tiny();
   if (name == "default") return scaledDefault();
   if (name == "half") return half();

@@ -17,6 +17,6 @@ struct PresetInfo {
 std::vector<PresetInfo> presets();
 
 /// The configuration of a preset, or nothing for an unknown name.
-std::optional<RunConfig> presetConfig(const std::string& name);
+std::optional<PulloutConfig> presetConfig(const std::string& name);
 
 }  // namespace polydem

@@ -45,7 +45,7 @@ const char* stageName(PulloutStage stage) {
   return "?";
 }
 
-PulloutScenario pulloutScenario(const RunConfig& c) {
+PulloutScenario pulloutScenario(const PulloutConfig& c) {
   PulloutScenario s;
   SceneConfig& scene = s.scene;
   scene.name = "pullout (preset " + c.run.preset + ")";
@@ -103,7 +103,7 @@ PulloutScenario pulloutScenario(const RunConfig& c) {
   return s;
 }
 
-SceneConfig pulloutAsScene(const RunConfig& config) {
+SceneConfig pulloutAsScene(const PulloutConfig& config) {
   PulloutScenario s = pulloutScenario(config);
   SceneConfig scene = std::move(s.scene);
   scene.protocol = std::move(s.protocol);
@@ -123,14 +123,14 @@ SceneConfig pulloutAsScene(const RunConfig& config) {
 
 namespace {
 
-ScenarioRun newRun(const RunConfig& config, int threads) {
+ScenarioRun newRun(const PulloutConfig& config, int threads) {
   const PulloutScenario s = pulloutScenario(config);
   return ScenarioRun(s.scene, s.protocol, threads);
 }
 
 }  // namespace
 
-Pullout::Pullout(const RunConfig& config, int threads) : config_(config), run_(newRun(config, threads)) {}
+Pullout::Pullout(const PulloutConfig& config, int threads) : config_(config), run_(newRun(config, threads)) {}
 
 PulloutStage Pullout::stage() const {
   switch (run_.stageIndex()) {
@@ -177,7 +177,7 @@ double Pullout::pullDisplacement() const {
 
 double Pullout::pullTime() const {
   const PulloutStage now = stage();
-  if (now == PulloutStage::Pull) return static_cast<double>(run_.stageSteps()) * config_.time.dt;
+  if (now == PulloutStage::Pull) return static_cast<double>(run_.stageStepsDone()) * config_.time.dt;
   // Done begins at the last record, whose time is the pull's whole number of steps.
   if (now == PulloutStage::Done)
     return static_cast<double>(stepsFor(config_.pull.duration, config_.time.dt)) * config_.time.dt;
@@ -190,7 +190,7 @@ BlowUp Pullout::findBlowUp() const {
   return polydem::findBlowUp(world(), config_, context);
 }
 
-Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::size_t size, int threads) {
+Pullout Pullout::deserialize(const PulloutConfig& config, const char* data, std::size_t size, int threads) {
   const PulloutScenario s = pulloutScenario(config);
   Pullout run(config, ScenarioRun::deserialize(s.scene, s.protocol, data, size, threads));
   const std::size_t stage = run.run_.stageIndex();
@@ -200,7 +200,7 @@ Pullout Pullout::deserialize(const RunConfig& config, const char* data, std::siz
   return run;
 }
 
-std::uint64_t Pullout::depositionKey(const RunConfig& c) {
+std::uint64_t Pullout::depositionKey(const PulloutConfig& c) {
   // Everything that shapes the deposited bed; not the friction of the pullout, the
   // relaxation, the plate's speed, the pull or the output (so a sweep over mu deposits once).
   // The revisions of the engine and of the deposition protocol are the bed cache's
@@ -230,7 +230,7 @@ std::uint64_t Pullout::depositionKey(const RunConfig& c) {
   return h.value();
 }
 
-Pullout Pullout::fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads) {
+Pullout Pullout::fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size, int threads) {
   Pullout run = deserialize(config, data, size, threads);
   if (!run.atDepositedBed())
     throw FormatError("not a deposited bed (the state is not at the end of deposition)");

@@ -45,16 +45,16 @@ struct PulloutScenario {
   SceneConfig scene;
   Protocol protocol;
 };
-PulloutScenario pulloutScenario(const RunConfig& config);
+PulloutScenario pulloutScenario(const PulloutConfig& config);
 /// The same as a scene file's settings (`polydem scene --preset NAME`): the scene with
 /// the protocol, the records and [analysis] in it, snapshots and checkpoints at the
 /// configuration's intervals, the scene's own tables at the clock's start and end only.
-SceneConfig pulloutAsScene(const RunConfig& config);
+SceneConfig pulloutAsScene(const PulloutConfig& config);
 
 class Pullout {
  public:
   /// Builds the box and drops the first grains. The configuration must be valid.
-  Pullout(const RunConfig& config, int threads);
+  Pullout(const PulloutConfig& config, int threads);
 
   /// Advances by up to `maxSteps` steps; returns early at a stage transition, so that
   /// the caller sees every stage begin. New records are appended to records().
@@ -69,7 +69,7 @@ class Pullout {
   /// Fraction of the whole job done (0..1), by the expected steps of each stage.
   double progress() const { return run_.progress(); }
   /// Steps done in the current stage (for progress estimates).
-  long stageStepCount() const { return run_.stageSteps(); }
+  long stageStepsDone() const { return run_.stageStepsDone(); }
   double pullDisplacement() const;  ///< dh now (m); 0 before the pull
   double plateStartHeight() const {
     return run_.recordStartHeight();
@@ -79,14 +79,14 @@ class Pullout {
   /// World time (s) at which the pull started; NaN before the pull.
   double pullStartTime() const { return run_.recordStartTime(); }
   /// True right at the start of the pull, when its first record has just been made.
-  bool atPullStart() const { return stage() == PulloutStage::Pull && run_.stageSteps() == 0; }
+  bool atPullStart() const { return stage() == PulloutStage::Pull && run_.stageStepsDone() == 0; }
   /// Every grain's angle at the start of the pull: the rotation field is measured from
   /// it (empty before the pull). Part of the checkpoint.
   const RotationReference& rotationReference() const { return run_.rotationReference(); }
   const World& world() const { return run_.world(); }
   std::uint32_t plateTag() const;
   std::size_t grainCount() const { return run_.grainCount(); }
-  const std::vector<PulloutRecord>& records() const { return run_.records(); }
+  const std::vector<DrivenBodyRecord>& records() const { return run_.records(); }
   /// The bed as it was at the end of deposition (measured() is false before).
   const BedReport& bed() const { return run_.bed(); }
   /// Non-empty while the run is held at the end of a deposition stage that did not
@@ -107,25 +107,25 @@ class Pullout {
   void addWallSeconds(double seconds) { run_.addWallSeconds(seconds); }
 
   std::vector<char> serialize() const { return run_.serialize(); }
-  static Pullout deserialize(const RunConfig& config, const char* data, std::size_t size, int threads);
+  static Pullout deserialize(const PulloutConfig& config, const char* data, std::size_t size, int threads);
 
   /// Hash of every setting that shapes the deposited bed: the same for configurations
   /// that differ only in what comes after deposition (contact.mu, plate.velocity, pull,
   /// output). The bed cache's key adds the revisions (io/bed_cache).
-  static std::uint64_t depositionKey(const RunConfig& config);
+  static std::uint64_t depositionKey(const PulloutConfig& config);
   /// True right after deposition, before the relaxation: the state worth caching.
-  bool atDepositedBed() const { return stage() == PulloutStage::Relax && run_.stageSteps() == 0; }
+  bool atDepositedBed() const { return stage() == PulloutStage::Relax && run_.stageStepsDone() == 0; }
   /// True when deserialize() changed the time step or the contact law to follow the
   /// configuration: the bed of such a run is not the one its settings would deposit,
   /// so it must not be cached under their key.
   bool settingsChangedOnResume() const { return run_.settingsChanged(); }
   /// A run continuing from a cached deposited bed, with this configuration's mu.
-  static Pullout fromDepositedBed(const RunConfig& config, const char* data, std::size_t size, int threads);
+  static Pullout fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size, int threads);
 
  private:
-  Pullout(const RunConfig& config, ScenarioRun run) : config_(config), run_(std::move(run)) {}
+  Pullout(const PulloutConfig& config, ScenarioRun run) : config_(config), run_(std::move(run)) {}
 
-  RunConfig config_;
+  PulloutConfig config_;
   ScenarioRun run_;
 };
 

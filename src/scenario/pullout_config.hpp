@@ -112,7 +112,7 @@ struct AnalysisConfig {
 /// The shape settings of the geometry layer for these grains.
 inline const GrainShapeSettings& grainShapeOf(const GrainConfig& g) { return g; }
 
-struct RunConfig {
+struct PulloutConfig {
   RunInfo run;
   BroadPhaseConfig broadphase;
   GrainConfig grains;

@@ -93,7 +93,7 @@ ScenarioRun::ScenarioRun(const SceneConfig& scene, const Protocol& protocol, int
 
 void ScenarioRun::enterStage(std::size_t index) {
   stage_ = index;
-  if (done()) return;  // stageSteps() goes on counting the last stage's steps
+  if (done()) return;  // stageStepsDone() goes on counting the last stage's steps
   stageStartStep_ = world_.stepCount();
   const ProtocolStage& stage = protocol_.stages[index];
   if (const auto* deposit = std::get_if<DepositStage>(&stage)) {
@@ -116,8 +116,8 @@ void ScenarioRun::enterStage(std::size_t index) {
     clockStartStep_ = world_.stepCount();
     if (protocol_.energyLedger) world_.enableEnergyLedger();
     log_.push_back(format("clock: %.0f grains, the scene's clock starts (%.6g s in %.0f steps)",
-                          static_cast<double>(grainCount()), static_cast<double>(clockedSteps()) * scene_.dt,
-                          static_cast<double>(clockedSteps())));
+                          static_cast<double>(grainCount()), static_cast<double>(clockStepsTotal()) * scene_.dt,
+                          static_cast<double>(clockStepsTotal())));
   }
   if (isClocked(stage) && isRecordedStage()) {
     const std::uint32_t tag = drivenTags_[protocol_.bodyRecords->driven];
@@ -194,7 +194,7 @@ void ScenarioRun::beginDrive(const DriveStage& drive) {
 void ScenarioRun::stepDrive(const DriveStage& drive) {
   // The velocity of a driven body over a step is its table's value at the middle of the
   // step: for a piecewise-linear table that is the exact mean, so the displacement is exact.
-  const double middle = (static_cast<double>(stageSteps()) + 0.5) * scene_.dt;
+  const double middle = (static_cast<double>(stageStepsDone()) + 0.5) * scene_.dt;
   for (const DrivenMotion& m : drive.motions)
     world_.setDrivenVelocity(drivenTags_[m.driven], m.velocity.at(middle), m.angularVelocity.at(middle));
   for (std::size_t i = 0; i < steered_.size(); ++i)
@@ -214,26 +214,26 @@ DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {
   if (protocol_.stages.empty()) return {};
   const auto* drive = std::get_if<DriveStage>(&protocol_.stages[k]);
   if (drive == nullptr || (done() && drive->restAtEnd)) return {};
-  const double t = static_cast<double>(stageSteps()) * scene_.dt;
+  const double t = static_cast<double>(stageStepsDone()) * scene_.dt;
   for (const DrivenMotion& m : drive->motions)
     if (m.driven == driven) return {m.velocity.at(t), m.angularVelocity.at(t)};
   return {};
 }
 
-long ScenarioRun::clockedStepsOf(const ProtocolStage& stage, double dt) {
+long ScenarioRun::stepsOfClockedStage(const ProtocolStage& stage, double dt) {
   if (const auto* hold = std::get_if<HoldStage>(&stage)) return stepsFor(hold->duration, dt);
   if (const auto* drive = std::get_if<DriveStage>(&stage)) return stepsFor(drive->duration, dt);
   return 0;
 }
 
-long ScenarioRun::clockedSteps() const {
+long ScenarioRun::clockStepsTotal() const {
   long steps = 0;
-  for (const ProtocolStage& stage : protocol_.stages) steps += clockedStepsOf(stage, scene_.dt);
+  for (const ProtocolStage& stage : protocol_.stages) steps += stepsOfClockedStage(stage, scene_.dt);
   return steps;
 }
 
-long ScenarioRun::stageLengthSteps() const {
-  return done() ? 0 : clockedStepsOf(protocol_.stages[stage_], scene_.dt);
+long ScenarioRun::stageStepsTotal() const {
+  return done() ? 0 : stepsOfClockedStage(protocol_.stages[stage_], scene_.dt);
 }
 
 double ScenarioRun::progress() const {
@@ -244,13 +244,13 @@ double ScenarioRun::progress() const {
     const auto* deposit = std::get_if<DepositStage>(&stage);
     expected.push_back(deposit != nullptr
                            ? 0.25 * static_cast<double>(stepsFor(deposit->maxSettleTime, scene_.dt))
-                           : static_cast<double>(clockedStepsOf(stage, scene_.dt)));
+                           : static_cast<double>(stepsOfClockedStage(stage, scene_.dt)));
     total += expected.back();
   }
   if (done() || total <= 0.0) return 1.0;
   double doneSteps = 0.0;
   for (std::size_t k = 0; k < stage_; ++k) doneSteps += expected[k];
-  doneSteps += std::min(static_cast<double>(stageSteps()), expected[stage_]);
+  doneSteps += std::min(static_cast<double>(stageStepsDone()), expected[stage_]);
   return doneSteps / total;
 }
 
@@ -270,9 +270,7 @@ int ScenarioRun::depositOrdinal() const {
 
 double ScenarioRun::settleMeasure(const DepositStage& deposit) const {
   if (deposit.measure == SettleMeasure::EnergyPerGrain) return kineticEnergyPerGrain(world_);
-  double mass = 0.0;
-  for (std::uint32_t tag : world_.tags())
-    if (world_.body(tag).motion == Motion::Dynamic) mass += world_.body(tag).mass;
+  const double mass = world_.grainMass();
   const double gravity = std::hypot(scene_.gravity.x, scene_.gravity.y);
   const double scale = mass * gravity * deposit.shape.meanRadius;  // N * (m_mean g r_mean)
   return scale > 0.0 ? world_.kineticEnergy() / scale : 0.0;
@@ -284,7 +282,7 @@ void ScenarioRun::advance(long maxSteps) {
     // Held at an unsettled deposit's limit by an earlier session: it goes on when the
     // limit was raised (settling continues) or unsettled deposits are allowed.
     const SettleRule rule = depositSettleRule(deposit->settleThreshold, settleLimitSteps());
-    if (stageSteps() >= rule.limitSteps && atSettleCheck(stageSteps(), rule)) {
+    if (stageStepsDone() >= rule.limitSteps && atSettleCheck(stageStepsDone(), rule)) {
       finishDeposit(false, settleMeasure(*deposit));
       if (hold_) return;
     }
@@ -294,14 +292,14 @@ void ScenarioRun::advance(long maxSteps) {
     const ProtocolStage& stage = protocol_.stages[stage_];
     if (const auto* deposit = std::get_if<DepositStage>(&stage)) {
       const SettleRule rule = depositSettleRule(deposit->settleThreshold, settleLimitSteps());
-      maxSteps -= advanceSettling(world_, stageSteps(), maxSteps, rule);
-      if (!atSettleCheck(stageSteps(), rule)) continue;
+      maxSteps -= advanceSettling(world_, stageStepsDone(), maxSteps, rule);
+      if (!atSettleCheck(stageStepsDone(), rule)) continue;
       const double measure = settleMeasure(*deposit);
-      const SettleVerdict verdict = judgeSettling(stageSteps(), measure, rule);
+      const SettleVerdict verdict = judgeSettling(stageStepsDone(), measure, rule);
       if (verdict != SettleVerdict::Settling) finishDeposit(verdict == SettleVerdict::Settled, measure);
       continue;
     }
-    if (stageSteps() == 0 && bed_.measured()) {
+    if (stageStepsDone() == 0 && bed_.measured()) {
       // A bed from the cache carries its settling: an unsettled one goes on only when allowed.
       bool allowed = true;
       int ordinal = 0;
@@ -318,13 +316,13 @@ void ScenarioRun::advance(long maxSteps) {
       }
     }
     // remaining <= 0 only after a resume with a larger time step: the stage is over.
-    const long total = stageLengthSteps();
+    const long total = stageStepsTotal();
     long next = total;
     if (isRecordedStage()) {
       const long every = stepsFor(protocol_.bodyRecords->interval, scene_.dt);
-      next = std::min(total, (stageSteps() / every + 1) * every);
+      next = std::min(total, (stageStepsDone() / every + 1) * every);
     }
-    const long chunk = std::min(maxSteps, std::max(0L, next - stageSteps()));
+    const long chunk = std::min(maxSteps, std::max(0L, next - stageStepsDone()));
     const auto* drive = std::get_if<DriveStage>(&stage);
     if (drive != nullptr) {
       for (long s = 0; s < chunk; ++s) stepDrive(*drive);
@@ -332,8 +330,8 @@ void ScenarioRun::advance(long maxSteps) {
       world_.advance(chunk);
     }
     maxSteps -= chunk;
-    if (isRecordedStage() && stageSteps() == next) record();
-    if (stageSteps() >= total) {
+    if (isRecordedStage() && stageStepsDone() == next) record();
+    if (stageStepsDone() >= total) {
       if (drive != nullptr && drive->restAtEnd)
         for (const DrivenMotion& m : drive->motions)
           world_.setDrivenVelocity(drivenTags_[m.driven], {0.0, 0.0});
@@ -348,7 +346,7 @@ void ScenarioRun::advance(long maxSteps) {
 
 void ScenarioRun::finishDeposit(bool settled, double measure) {
   const auto& deposit = std::get<DepositStage>(protocol_.stages[stage_]);
-  const double seconds = static_cast<double>(stageSteps()) * scene_.dt;
+  const double seconds = static_cast<double>(stageStepsDone()) * scene_.dt;
   const int ordinal = depositOrdinal();
   if (!settled && !deposit.allowUnsettled) {
     hold_ = {ordinal, seconds, measure, deposit.settleThreshold, false};
@@ -431,8 +429,8 @@ void ScenarioRun::record() {
     for (const Vec2& v : world_.worldShape(tag).vertices) lo = std::min(lo, v.x), hi = std::max(hi, v.x);
     halfWidth = 0.5 * (hi - lo);
   }
-  PulloutRecord r;
-  r.time = static_cast<double>(stageSteps()) * scene_.dt;
+  DrivenBodyRecord r;
+  r.time = static_cast<double>(stageStepsDone()) * scene_.dt;
   r.dh = body.position.y - recordStartY_;
   r.forceY = -body.force.y;
   r.forceX = -body.force.x;
@@ -440,7 +438,7 @@ void ScenarioRun::record() {
   double total = 0.0;
   for (const ContactRecord& c : world_.contacts()) {
     if (c.tagA != tag && c.tagB != tag) continue;
-    ++r.plateContacts;
+    ++r.contacts;
     weighted += c.normalForce * std::abs(c.point.x - body.position.x);
     total += c.normalForce;
   }
@@ -448,7 +446,7 @@ void ScenarioRun::record() {
   if (observer_) observer_(world_, tag, r);
   // The walls' change is against the pull's start, the first record (kept in the state,
   // so a resumed run measures from the same one).
-  const PulloutRecord& first = records_.empty() ? r : records_.front();
+  const DrivenBodyRecord& first = records_.empty() ? r : records_.front();
   r.wallLeftDfx = r.wallLeftFx - first.wallLeftFx;
   r.wallRightDfx = r.wallRightFx - first.wallRightFx;
   records_.push_back(r);
@@ -519,7 +517,7 @@ struct StateFields {
   StateHeader header{};
   std::vector<std::uint32_t> drivenTags, depositFirstTags;
   std::vector<Vec2> placedSizes;
-  std::vector<PulloutRecord> records;
+  std::vector<DrivenBodyRecord> records;
   BedReport bed;
   RotationReference reference;
   std::vector<std::uint64_t> marks;
@@ -532,7 +530,7 @@ StateFields readStateFields(ByteReader& r) {
   f.drivenTags = r.getArray<std::uint32_t>("driven tags");
   f.placedSizes = r.getArray<Vec2>("placed bodies");
   f.depositFirstTags = r.getArray<std::uint32_t>("deposit tags");
-  f.records = r.getArray<PulloutRecord>("records");
+  f.records = r.getArray<DrivenBodyRecord>("records");
   f.bed = r.get<BedReport>("bed report");
   f.reference.tags = r.getArray<std::uint32_t>("rotation reference tags");
   f.reference.angles = r.getArray<double>("rotation reference angles");
@@ -553,7 +551,7 @@ void checkFields(const StateFields& f) {
                    f.bed.energyRatioBelow, f.bed.energyRatioAbove})
     if (!std::isfinite(v))
       throw FormatError("the bed report of the checkpoint holds a value that is not finite");
-  for (const PulloutRecord& record : f.records)  // the cone angle is NaN where it was not measurable
+  for (const DrivenBodyRecord& record : f.records)  // the cone angle is NaN where it was not measurable
     if (!std::isfinite(record.time) || !std::isfinite(record.dh) || !std::isfinite(record.forceY) ||
         !std::isfinite(record.forceX) || !std::isfinite(record.dForce) || std::isinf(record.alphaDeg) ||
         std::isinf(record.alphaEdgeDeg) || std::isinf(record.alphaPlateDeg) ||

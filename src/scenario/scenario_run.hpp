@@ -25,17 +25,19 @@
 
 namespace polydem {
 
-/// One record of the recorded driven body (a row of pullout.csv).
+/// One record of the recorded driven body (a row of pullout.csv in a pullout, of the
+/// body records' table in a scene).
 ///
 /// Sign convention: force_y and force_x are the force needed to hold the body on its
 /// path, i.e. minus the force the grains exert on it; a bed's resistance is positive.
-struct PulloutRecord {
+struct DrivenBodyRecord {
   double time = 0.0;    ///< s since the recorded stage started
   double dh = 0.0;      ///< the body's displacement upwards since then (m)
   double forceY = 0.0;  ///< N, resistance (see above for the sign)
   double forceX = 0.0;  ///< N
-  std::int32_t plateContacts = 0;
-  std::int32_t unused = 0;  ///< keeps the struct free of padding: it is written to checkpoints as bytes
+  /// Contacts of the body (64 bits: the struct is written to checkpoints as bytes, and a
+  /// 32-bit count would leave padding).
+  std::int64_t contacts = 0;
   double dForce = 0.0;  ///< force-weighted mean |distance| of its contacts from its centre, in half widths
   double alphaDeg =
       std::numeric_limits<double>::quiet_NaN();  ///< cone side angle (deg), set by the record observer
@@ -62,8 +64,8 @@ struct PulloutRecord {
   double heapHeight = std::numeric_limits<double>::quiet_NaN();
   double heapSlopeDeg = std::numeric_limits<double>::quiet_NaN();
 };
-static_assert(sizeof(PulloutRecord) == 4 * sizeof(double) + 2 * sizeof(std::int32_t) + 15 * sizeof(double),
-              "PulloutRecord is written to checkpoints as bytes: it must have no padding");
+static_assert(sizeof(DrivenBodyRecord) == 20 * sizeof(double),
+              "DrivenBodyRecord is written to checkpoints as bytes: it must have no padding");
 
 /// The deposited bed as measured when the deposits end (docs/deposition.md), kept in the
 /// state so that a run from a cached bed reports it too. Heights from the region's floor
@@ -97,7 +99,7 @@ struct UnsettledHold {
 
 /// Called with the world at every body record, before it is stored: the analysis layer
 /// (which the scenario does not depend on) fills what it measures, such as the cone angle.
-using RecordObserver = std::function<void(const World& world, std::uint32_t tag, PulloutRecord& record)>;
+using RecordObserver = std::function<void(const World& world, std::uint32_t tag, DrivenBodyRecord& record)>;
 
 /// A driven body's prescribed motion at one instant.
 struct DrivenVelocity {
@@ -123,17 +125,17 @@ class ScenarioRun {
   std::size_t stageIndex() const { return stage_; }
   bool done() const { return stage_ >= protocol_.stages.size(); }
   /// Steps of the present stage so far (when done: of the last stage).
-  long stageSteps() const { return world_.stepCount() - stageStartStep_; }
+  long stageStepsDone() const { return world_.stepCount() - stageStartStep_; }
   /// Whether the scene's clock runs (the first hold or drive stage began).
   bool clockStarted() const { return clockStartStep_ != kNoClock; }
   /// Steps of the scene's clock (0 before it starts).
-  long clockSteps() const { return clockStarted() ? world_.stepCount() - clockStartStep_ : 0; }
+  long clockStepsDone() const { return clockStarted() ? world_.stepCount() - clockStartStep_ : 0; }
   /// Steps of every clocked stage together: the scene's whole clock.
-  long clockedSteps() const;
+  long clockStepsTotal() const;
   /// Steps of the present stage when it is clocked (hold, drive), else 0.
-  long stageLengthSteps() const;
+  long stageStepsTotal() const;
   /// Steps of a hold or drive stage at time step dt; 0 for the other kinds.
-  static long clockedStepsOf(const ProtocolStage& stage, double dt);
+  static long stepsOfClockedStage(const ProtocolStage& stage, double dt);
   /// Fraction of the whole protocol done (0..1): each deposit counted as a quarter of
   /// its settle limit, the clocked stages in full.
   double progress() const;
@@ -157,7 +159,7 @@ class ScenarioRun {
   /// its tables again.
   void steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity);
 
-  const std::vector<PulloutRecord>& records() const { return records_; }
+  const std::vector<DrivenBodyRecord>& records() const { return records_; }
   /// The recorded body's centre height when its records began (m).
   double recordStartHeight() const { return recordStartY_; }
   /// World time when the records began; NaN before.
@@ -221,7 +223,7 @@ class ScenarioRun {
   std::vector<std::optional<DrivenVelocity>> steered_;  ///< by index of drivenTags_ (steerDriven)
   std::vector<Vec2> placedSizes_;  ///< width and thickness of each body placed by level_and_place
   std::vector<std::uint32_t> depositFirstTags_;
-  std::vector<PulloutRecord> records_;
+  std::vector<DrivenBodyRecord> records_;
   double recordStartY_ = 0.0;
   double recordStartTime_ = std::numeric_limits<double>::quiet_NaN();
   RotationReference rotationReference_;

@@ -49,8 +49,8 @@ Protocol sceneProtocol(const SceneConfig& config) {
   return protocol;
 }
 
-RunConfig bodyRecordSettings(const SceneConfig& config) {
-  RunConfig settings;
+PulloutConfig bodyRecordSettings(const SceneConfig& config) {
+  PulloutConfig settings;
   const Protocol& protocol = config.protocol;
   settings.analysis = config.analysis;
   settings.contact.tangential.friction = config.defaultContact.tangential.friction;

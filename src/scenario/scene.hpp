@@ -37,7 +37,7 @@ Protocol sceneProtocol(const SceneConfig& config);
 /// thickness: a level_and_place stage's rectangle, or a [[driven]] body's extent at
 /// t = 0), its velocity in the recorded drive stage, the friction then, the first
 /// deposit's mean radius and the scene's [analysis]; no report.html.
-RunConfig bodyRecordSettings(const SceneConfig& config);
+PulloutConfig bodyRecordSettings(const SceneConfig& config);
 
 class Scene {
  public:
@@ -52,10 +52,10 @@ class Scene {
   bool done() const { return run_.done(); }
   bool running() const { return stage() == SceneStage::Run; }
   /// Steps of scene time so far (0 until the clock starts).
-  long sceneSteps() const { return run_.clockSteps(); }
-  /// Scene time (s): sceneSteps() * dt.
-  double sceneTime() const { return static_cast<double>(sceneSteps()) * config_.dt; }
-  long totalSteps() const { return run_.clockedSteps(); }
+  long clockStepsDone() const { return run_.clockStepsDone(); }
+  /// Scene time (s): clockStepsDone() * dt.
+  double sceneTime() const { return static_cast<double>(clockStepsDone()) * config_.dt; }
+  long clockStepsTotal() const { return run_.clockStepsTotal(); }
   /// Fraction of the whole job done (0..1); a deposit counts as a quarter of its limit.
   double progress() const { return run_.progress(); }
 
@@ -77,7 +77,7 @@ class Scene {
   const ScenarioRun& scenarioRun() const { return run_; }
   /// The body records of a protocol that makes them (pullout.csv's rows), and the
   /// grains' angles when they began.
-  const std::vector<PulloutRecord>& records() const { return run_.records(); }
+  const std::vector<DrivenBodyRecord>& records() const { return run_.records(); }
   const RotationReference& rotationReference() const { return run_.rotationReference(); }
   /// Observer of every body record from now on (not part of the state).
   void setRecordObserver(RecordObserver observer) { run_.setRecordObserver(std::move(observer)); }

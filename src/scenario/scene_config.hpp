@@ -131,7 +131,7 @@ struct SceneConfig {
   SceneOutput output;
   SceneNames names;
 
-  long totalSteps() const { return stepsFor(duration, dt); }
+  long durationSteps() const { return stepsFor(duration, dt); }
   /// Whole steps of an interval of scene time (s), at least one.
   long stepsOf(double seconds) const { return stepsFor(seconds, dt); }
   SceneOutputSteps outputSteps() const {

@@ -20,9 +20,7 @@ SettleVerdict judgeSettling(long stageSteps, double measure, const SettleRule& r
 }
 
 double kineticEnergyPerGrain(const World& world) {
-  std::size_t dynamic = 0;
-  for (std::uint32_t tag : world.tags()) dynamic += world.body(tag).motion == Motion::Dynamic ? 1 : 0;
-  return world.kineticEnergy() / static_cast<double>(std::max<std::size_t>(dynamic, 1));
+  return world.kineticEnergy() / static_cast<double>(std::max<std::size_t>(world.grainCount(), 1));
 }
 
 }  // namespace polydem

@@ -21,9 +21,9 @@ SurfaceProfile profileOf(const World& world, double left, double right, double c
   const int columns = std::max(1, static_cast<int>(width / columnWidth));
   SurfaceProfile profile;
   profile.columnTop.assign(static_cast<std::size_t>(columns), 0.0);
-  for (std::uint32_t tag : world.tags()) {
+  for (std::uint32_t tag : world.grainTags()) {
     const BodyState b = world.body(tag);
-    if (b.motion != Motion::Dynamic || !(b.position.y < ceiling)) continue;
+    if (!(b.position.y < ceiling)) continue;
     if (insideOnly && !(b.position.x >= left && b.position.x < right)) continue;
     if (std::find(excluded.begin(), excluded.end(), tag) != excluded.end()) continue;
     double top = -std::numeric_limits<double>::infinity();

@@ -727,6 +727,32 @@ void World::advance(long steps) {
 
 std::vector<std::uint32_t> World::tags() const { return tag_; }
 
+std::vector<std::uint32_t> World::grainTags() const {
+  std::vector<std::uint32_t> grains;
+  grains.reserve(tag_.size());
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (motion_[i] == Motion::Dynamic) grains.push_back(tag_[i]);
+  return grains;
+}
+
+std::size_t World::grainCount() const {
+  return static_cast<std::size_t>(std::count(motion_.begin(), motion_.end(), Motion::Dynamic));
+}
+
+double World::highestGrainCentre() const {
+  double top = 0.0;
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (motion_[i] == Motion::Dynamic) top = std::max(top, y_[i]);
+  return top;
+}
+
+double World::grainMass() const {
+  double mass = 0.0;
+  for (std::size_t i = 0; i < tag_.size(); ++i)
+    if (motion_[i] == Motion::Dynamic) mass += mass_[i];
+  return mass;
+}
+
 BodyState World::body(std::uint32_t tag) const {
   const std::size_t i = indexOf(tag);
   BodyState s;

@@ -178,6 +178,13 @@ class World {
   std::size_t bodyCount() const { return tag_.size(); }
   std::size_t cornerCount() const { return localVertexX_.size(); }
   std::vector<std::uint32_t> tags() const;  ///< in storage order
+  /// Tags of the grains (the dynamic bodies), in storage order.
+  std::vector<std::uint32_t> grainTags() const;
+  std::size_t grainCount() const;
+  /// The highest grain centre (m); 0 without grains (a bed's floor).
+  double highestGrainCentre() const;
+  /// Total mass of the grains (kg).
+  double grainMass() const;
   BodyState body(std::uint32_t tag) const;
   /// Corners of the body in world coordinates, as of the last step.
   ConvexPolygon worldShape(std::uint32_t tag) const;

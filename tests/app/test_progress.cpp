@@ -65,7 +65,7 @@ TEST(WorkOf, CappedStagesAreBoundsUntilTheyEnd) {
 }
 
 TEST(PulloutWork, CountsEachStageWithItsOwnGrainsAndTheDepositionsAtTheirCap) {
-  const RunConfig config = *presetConfig("tiny");
+  const PulloutConfig config = *presetConfig("tiny");
   Pullout run(config, 1);
   const double cap = static_cast<double>(stepsFor(config.deposition.maxSettleTime, config.time.dt));
   const double below = config.deposition.grainsBelow;

@@ -25,8 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-RunConfig smallConfig() {
-  RunConfig config;
+PulloutConfig smallConfig() {
+  PulloutConfig config;
   config.box.width = 0.4;
   config.plate.width = 0.1;  // s = 0.25: boxes of 0.025 m
   config.plate.thickness = 0.01;
@@ -117,7 +117,7 @@ TEST(DirectionEvolution, OrientationIsUnwrappedByHalfTurnsAndCentredOnItsMedian)
 }
 
 TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
-  const RunConfig config = smallConfig();
+  const PulloutConfig config = smallConfig();
   WorldSettings settings;
   settings.gravity = {0.0, 0.0};
   World world(settings);
@@ -159,7 +159,7 @@ TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
 }
 
 TEST(RunFigures, FieldStepsRebuildEachStepsGrainsFromTodaysShapesOnOneForceScale) {
-  const RunConfig config = smallConfig();
+  const PulloutConfig config = smallConfig();
   WorldSettings settings;
   settings.gravity = {0.0, 0.0};
   World world(settings);
@@ -230,7 +230,7 @@ class RoseFigures : public ::testing::Test {
 };
 
 TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
-  const RunConfig config = smallConfig();
+  const PulloutConfig config = smallConfig();
   // Step 0: box 1 has F up to 30 N; step II: box c has the run's largest, |F_y| = 250 N;
   // steps I, III-V were not reached (no file).
   writeFileAtomically(dir_ / "step-0-box-forces.csv", "box,fx_N,fy_N\n1,30,-10\n1,-30,10\n2,5,5\n2,-5,-5\n");

@@ -37,7 +37,7 @@ namespace {
 #define EXPECT_CONTAINS(text, part) EXPECT_PRED_FORMAT2(contains, text, part)
 #define EXPECT_NOT_CONTAINS(text, part) EXPECT_PRED_FORMAT2(lacks, text, part)
 
-RunConfig preset(const std::string& name) {
+PulloutConfig preset(const std::string& name) {
   const auto config = presetConfig(name);
   if (!config) throw std::runtime_error("no preset " + name);
   return *config;
@@ -58,11 +58,11 @@ std::string configErrorOf(F&& f) {
   return "";
 }
 
-std::string parseError(const std::string& text, const RunConfig& base = preset("tiny")) {
+std::string parseError(const std::string& text, const PulloutConfig& base = preset("tiny")) {
   return configErrorOf([&] { parseConfig(text, "job.toml", base); });
 }
 
-std::string validateError(const RunConfig& config) {
+std::string validateError(const PulloutConfig& config) {
   return configErrorOf([&] { validateConfig(config); });
 }
 
@@ -74,12 +74,12 @@ std::uint64_t bits(double value) { return std::bit_cast<std::uint64_t>(value); }
 class PresetRoundTrip : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PresetRoundTrip, ParseOfWriteReproducesThePresetExactly) {
-  const RunConfig original = preset(GetParam());
+  const PulloutConfig original = preset(GetParam());
   const std::string written = writeConfig(original);
   // Parsed onto a base that differs in almost every key (the struct defaults are the
   // paper's; tiny differs from those), so a key that writeConfig forgets shows up.
-  for (const RunConfig& base : {RunConfig{}, preset("tiny"), preset("paper")}) {
-    const RunConfig parsed = parseConfig(written, "run.toml", base);
+  for (const PulloutConfig& base : {PulloutConfig{}, preset("tiny"), preset("paper")}) {
+    const PulloutConfig parsed = parseConfig(written, "run.toml", base);
     EXPECT_EQ(writeConfig(parsed), written);
     EXPECT_EQ(parsed.run.preset, original.run.preset);
     EXPECT_EQ(parsed.run.seed, original.run.seed);
@@ -100,7 +100,7 @@ TEST_P(PresetRoundTrip, ParseOfWriteReproducesThePresetExactly) {
 }
 
 TEST_P(PresetRoundTrip, PresetIsValidAndNamesItself) {
-  const RunConfig config = preset(GetParam());
+  const PulloutConfig config = preset(GetParam());
   EXPECT_NO_THROW(validateConfig(config));
   EXPECT_EQ(config.run.preset, GetParam());
 }
@@ -120,7 +120,7 @@ TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
 }
 
 TEST(RoundTrip, AwkwardDoublesSurviveExactly) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.contact.tangential.friction = 0.1 + 0.2;  // 0.30000000000000004
   c.contact.normal.damping = 1.0 / 3.0;
   c.plate.velocity = -0.0;    // sign of zero is kept
@@ -129,7 +129,7 @@ TEST(RoundTrip, AwkwardDoublesSurviveExactly) {
   c.contact.normal.youngModulus = 123456789.0;  // integral value, must stay a TOML float
   c.deposition.relaxTime = 0.0;
   c.run.seed = std::numeric_limits<std::int64_t>::max();
-  const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
+  const PulloutConfig parsed = parseConfig(writeConfig(c), "run.toml", PulloutConfig{});
   EXPECT_EQ(bits(parsed.contact.tangential.friction), bits(c.contact.tangential.friction));
   EXPECT_EQ(bits(parsed.contact.normal.damping), bits(c.contact.normal.damping));
   EXPECT_EQ(bits(parsed.plate.velocity), bits(-0.0));
@@ -151,9 +151,9 @@ TEST(RoundTrip, NumbersAreWrittenInTheirShortestExactForm) {
       "-0.0", "0.30000000000000004", "1e+22",   "123456789.0", "0.005",  "1.7976931348623157e+308"};
   for (std::size_t i = 0; i < std::size(values); ++i) {
     EXPECT_EQ(formatTomlDouble(values[i]), shortest[i]) << i;
-    RunConfig c = preset("tiny");
+    PulloutConfig c = preset("tiny");
     c.contact.normal.damping = values[i];
-    const RunConfig parsed = parseConfig(writeConfig(c), "run.toml", RunConfig{});
+    const PulloutConfig parsed = parseConfig(writeConfig(c), "run.toml", PulloutConfig{});
     EXPECT_EQ(bits(parsed.contact.normal.damping), bits(values[i])) << shortest[i];
   }
 }
@@ -178,20 +178,20 @@ TEST(RoundTrip, PresetRunTomlHasShortNumbersAndSpacedComments) {
 }
 
 TEST(RoundTrip, StringsWithQuotesAndBackslashesSurvive) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   for (const std::string label :
        {"my \"special\" run", "C:\\runs\\a", "tab\there", "line\nbreak", "ümlaut"}) {
     c.run.preset = label;
     const std::string written = writeConfig(c);
-    RunConfig parsed;
-    ASSERT_NO_THROW(parsed = parseConfig(written, "run.toml", RunConfig{})) << written;
+    PulloutConfig parsed;
+    ASSERT_NO_THROW(parsed = parseConfig(written, "run.toml", PulloutConfig{})) << written;
     EXPECT_EQ(parsed.run.preset, label);
     EXPECT_EQ(writeConfig(parsed), written);
   }
 }
 
 TEST(RoundTrip, EveryKeyIsWrittenOnceAndAcceptedBack) {
-  const RunConfig tiny = preset("tiny");
+  const PulloutConfig tiny = preset("tiny");
   const std::string written = writeConfig(tiny);
   const std::vector<std::string> names = configKeys();
   ASSERT_GE(names.size(), 20u);
@@ -209,21 +209,21 @@ TEST(RoundTrip, EveryKeyIsWrittenOnceAndAcceptedBack) {
     std::string value = written.substr(valueBegin, written.find('#', valueBegin) - valueBegin);
     value.erase(value.find_last_not_of(' ') + 1);
     // Writing the key back through --set leaves the configuration as it was.
-    RunConfig overridden = tiny;
+    PulloutConfig overridden = tiny;
     ASSERT_NO_THROW(applyOverride(overridden, name + "=" + value)) << name << "=" << value;
     EXPECT_EQ(writeConfig(overridden), written) << name;
   }
 }
 
 TEST(RoundTrip, AbsentKeysKeepTheBase) {
-  const RunConfig tiny = preset("tiny");
-  const RunConfig parsed = parseConfig("[contact]\nmu = 0.25\n", "job.toml", tiny);
-  RunConfig expected = tiny;
+  const PulloutConfig tiny = preset("tiny");
+  const PulloutConfig parsed = parseConfig("[contact]\nmu = 0.25\n", "job.toml", tiny);
+  PulloutConfig expected = tiny;
   expected.contact.tangential.friction = 0.25;
   EXPECT_EQ(writeConfig(parsed), writeConfig(expected));
   EXPECT_EQ(writeConfig(parseConfig("", "empty.toml", tiny)), writeConfig(tiny));
   // Dotted keys and integers for floats are ordinary TOML.
-  const RunConfig dotted = parseConfig("contact.mu = 1\ntime.dt = 2e-6\n", "job.toml", tiny);
+  const PulloutConfig dotted = parseConfig("contact.mu = 1\ntime.dt = 2e-6\n", "job.toml", tiny);
   EXPECT_EQ(dotted.contact.tangential.friction, 1.0);
   EXPECT_EQ(dotted.time.dt, 2e-6);
 }
@@ -232,13 +232,13 @@ TEST(RoundTrip, AbsentKeysKeepTheBase) {
 // run.toml written before the key existed (without it) still loads, as binary, while a
 // run.toml missing any older key is refused as cut short.
 TEST(VtkFormatKey, DefaultsToBinaryAndOldRunTomlWithoutItResumes) {
-  const RunConfig tiny = preset("tiny");
+  const PulloutConfig tiny = preset("tiny");
   EXPECT_EQ(tiny.output.vtkFormat, VtkFormat::Binary);
   EXPECT_EQ(parseConfig("[output]\nvtk_format = \"ascii\"\n", "job.toml", tiny).output.vtkFormat,
             VtkFormat::Ascii);
   EXPECT_CONTAINS(parseError("[output]\nvtk_format = \"zlib\"\n"),
                   "key 'output.vtk_format' = \"zlib\" must be one of \"binary\", \"ascii\"");
-  RunConfig ascii = tiny;
+  PulloutConfig ascii = tiny;
   ascii.output.vtkFormat = VtkFormat::Ascii;
   const std::string written = writeConfig(ascii);
   EXPECT_CONTAINS(written, "vtk_format = \"ascii\"");
@@ -355,7 +355,7 @@ TEST(BrokenToml, VariousSyntaxErrors) {
 // Values out of range (validateConfig names the key)
 
 TEST(OutOfRange, FrictionBelowZero) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.contact.tangential.friction = -0.1;
   const std::string message = validateError(c);
   EXPECT_CONTAINS(message, "'contact.mu'");
@@ -365,7 +365,7 @@ TEST(OutOfRange, FrictionBelowZero) {
 }
 
 TEST(OutOfRange, YoungsModulusMustBePositive) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.contact.normal.youngModulus = 0.0;
   EXPECT_CONTAINS(validateError(c), "'contact.youngs_modulus'");
   c.contact.normal.youngModulus = -1e8;
@@ -373,13 +373,13 @@ TEST(OutOfRange, YoungsModulusMustBePositive) {
 }
 
 TEST(OutOfRange, DampingBelowZero) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.contact.normal.damping = -0.01;
   EXPECT_CONTAINS(validateError(c), "'contact.damping'");
 }
 
 TEST(OutOfRange, NotFiniteValues) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.contact.tangential.friction = std::numeric_limits<double>::quiet_NaN();
   EXPECT_CONTAINS(validateError(c), "'contact.mu'");
   c = preset("tiny");
@@ -391,7 +391,7 @@ TEST(OutOfRange, NotFiniteValues) {
 }
 
 TEST(OutOfRange, CornersAndCounts) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.grains.minCorners = 2;
   EXPECT_CONTAINS(validateError(c), "'grains.min_corners'");
   c = preset("tiny");
@@ -412,7 +412,7 @@ TEST(OutOfRange, CornersAndCounts) {
 }
 
 TEST(OutOfRange, MaxCornersBelowMinCorners) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.grains.minCorners = 8;
   c.grains.maxCorners = 7;
   const std::string message = validateError(c);
@@ -423,7 +423,7 @@ TEST(OutOfRange, MaxCornersBelowMinCorners) {
 }
 
 TEST(OutOfRange, PlateWiderThanTheBox) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.plate.width = c.box.width * 1.5;
   std::string message = validateError(c);
   EXPECT_CONTAINS(message, "'plate.width'");
@@ -433,14 +433,14 @@ TEST(OutOfRange, PlateWiderThanTheBox) {
 }
 
 TEST(OutOfRange, BoxNarrowerThanTwoGrains) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.box.width = 0.02;
   c.plate.width = 0.01;
   EXPECT_CONTAINS(validateError(c), "'box.width'");
 }
 
 TEST(OutOfRange, MoreGrainsThanFit) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.deposition.grainsAbove = 100000;
   c.box.height = 0.3;
   const std::string message = validateError(c);
@@ -448,13 +448,13 @@ TEST(OutOfRange, MoreGrainsThanFit) {
   EXPECT_CONTAINS(message, "'box.height'");
   EXPECT_CONTAINS(message, "100060 grains");
   // The same grains fit in a tall enough box.
-  RunConfig few = preset("tiny");
+  PulloutConfig few = preset("tiny");
   few.box.height = 0.05;
   EXPECT_CONTAINS(validateError(few), "more grains than fit");
 }
 
 TEST(OutOfRange, TimeStepAboveTheStableBound) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   c.time.dt = 1e-3;
   const std::string message = validateError(c);
   EXPECT_CONTAINS(message, "'time.dt'");
@@ -474,7 +474,7 @@ TEST(OutOfRange, TimeStepAboveTheStableBound) {
   c.time.dt = bound * (1 + 1e-9);
   EXPECT_CONTAINS(validateError(c), "stable bound");
   // Stiffer contacts lower the bound.
-  RunConfig stiff = preset("tiny");
+  PulloutConfig stiff = preset("tiny");
   stiff.contact.normal.youngModulus = 1e12;
   EXPECT_CONTAINS(validateError(stiff), "stable bound");
 }
@@ -483,7 +483,7 @@ TEST(OutOfRange, TimeStepAboveTheStableBound) {
 // --set overrides
 
 TEST(Override, SetsTheValue) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   applyOverride(c, "contact.mu=0.25");
   EXPECT_EQ(c.contact.tangential.friction, 0.25);
   applyOverride(c, "  contact.mu =  0.125 ");
@@ -497,16 +497,16 @@ TEST(Override, SetsTheValue) {
 }
 
 TEST(Override, OnlyTheNamedKeyChanges) {
-  const RunConfig tiny = preset("tiny");
-  RunConfig c = tiny;
+  const PulloutConfig tiny = preset("tiny");
+  PulloutConfig c = tiny;
   applyOverride(c, "contact.mu=0.25");
-  RunConfig expected = tiny;
+  PulloutConfig expected = tiny;
   expected.contact.tangential.friction = 0.25;
   EXPECT_EQ(writeConfig(c), writeConfig(expected));
 }
 
 TEST(Override, MissingEqualsIsAnError) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   const std::string message = configErrorOf([&] { applyOverride(c, "contact.mu"); });
   EXPECT_CONTAINS(message, "contact.mu");
   EXPECT_CONTAINS(message, "key=value");
@@ -514,7 +514,7 @@ TEST(Override, MissingEqualsIsAnError) {
 }
 
 TEST(Override, UnknownKeyIsAnErrorWithSuggestion) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   std::string message = configErrorOf([&] { applyOverride(c, "contact.mue=0.3"); });
   EXPECT_CONTAINS(message, "unknown key 'contact.mue'");
   EXPECT_CONTAINS(message, "did you mean 'contact.mu'");
@@ -528,7 +528,7 @@ TEST(Override, UnknownKeyIsAnErrorWithSuggestion) {
 }
 
 TEST(Override, BareWordIsAString) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   applyOverride(c, "run.preset=my-sweep");
   EXPECT_EQ(c.run.preset, "my-sweep");
   applyOverride(c, "run.preset=\"quoted name\"");
@@ -545,7 +545,7 @@ TEST(Override, BareWordIsAString) {
 }
 
 TEST(Override, ValueOutOfRangeIsCaughtByValidation) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   applyOverride(c, "contact.mu=-0.5");  // well-typed: parsing accepts it
   EXPECT_CONTAINS(validateError(c), "'contact.mu'");
 }
@@ -573,18 +573,18 @@ class ConfigFile : public ::testing::Test {
 
 TEST_F(ConfigFile, MissingFileNamesTheFile) {
   const std::string path = (folder_ / "no-such-job.toml").string();
-  const std::string message = configErrorOf([&] { loadConfigFile(path, RunConfig{}); });
+  const std::string message = configErrorOf([&] { loadConfigFile(path, PulloutConfig{}); });
   EXPECT_CONTAINS(message, path);
 }
 
 TEST_F(ConfigFile, DirectoryIsNotAConfigurationFile) {
-  const std::string message = configErrorOf([&] { loadConfigFile(folder_.string(), RunConfig{}); });
+  const std::string message = configErrorOf([&] { loadConfigFile(folder_.string(), PulloutConfig{}); });
   EXPECT_CONTAINS(message, folder_.string());
 }
 
 TEST_F(ConfigFile, LoadsAndReportsErrorsWithThePath) {
   const auto good = write("good.toml", "[run]\npreset = \"tiny\"\n\n[contact]\nmu = 0.3\n");
-  const RunConfig c = loadConfigFile(good.string(), preset("tiny"));
+  const PulloutConfig c = loadConfigFile(good.string(), preset("tiny"));
   EXPECT_EQ(c.contact.tangential.friction, 0.3);
   const auto bad = write("bad.toml", "[run]\npreset = \"tiny\"\n\n[contact]\nmue = 0.3\n");
   const std::string message = configErrorOf([&] { loadConfigFile(bad.string(), preset("tiny")); });
@@ -594,18 +594,18 @@ TEST_F(ConfigFile, LoadsAndReportsErrorsWithThePath) {
 
 TEST_F(ConfigFile, WrittenRunTomlLoadsBack) {
   for (const char* name : {"tiny", "default", "half", "paper"}) {
-    const RunConfig original = preset(name);
+    const PulloutConfig original = preset(name);
     const auto path = write(std::string(name) + ".toml", writeConfig(original));
-    EXPECT_EQ(writeConfig(loadConfigFile(path.string(), RunConfig{})), writeConfig(original)) << name;
+    EXPECT_EQ(writeConfig(loadConfigFile(path.string(), PulloutConfig{})), writeConfig(original)) << name;
   }
 }
 
 TEST(ConfigLists, FieldStepsParseRoundTripAndAreChecked) {
-  const RunConfig base = *presetConfig("tiny");
-  RunConfig c = parseConfig("[analysis]\nfield_steps_dh = [0.001, 2, 0.004]\n", "job.toml", base);
+  const PulloutConfig base = *presetConfig("tiny");
+  PulloutConfig c = parseConfig("[analysis]\nfield_steps_dh = [0.001, 2, 0.004]\n", "job.toml", base);
   ASSERT_EQ(c.analysis.fieldStepsDh.size(), 3U);
   EXPECT_EQ(c.analysis.fieldStepsDh[1], 2.0);  // an integer element is a number
-  const RunConfig again = parseConfig(writeConfig(c), "run.toml", RunConfig{});
+  const PulloutConfig again = parseConfig(writeConfig(c), "run.toml", PulloutConfig{});
   EXPECT_EQ(again.analysis.fieldStepsDh, c.analysis.fieldStepsDh);
   EXPECT_TRUE(parseConfig(writeConfig(base), "run.toml", c).analysis.fieldStepsDh.empty());  // [] is written
   try {
@@ -616,7 +616,7 @@ TEST(ConfigLists, FieldStepsParseRoundTripAndAreChecked) {
     EXPECT_NE(std::string(e.what()).find("list"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parseConfig("[analysis]\nfield_steps_dh = [0.01, \"x\"]\n", "job.toml", base), ConfigError);
-  RunConfig negative = base;
+  PulloutConfig negative = base;
   applyOverride(negative, "analysis.field_steps_dh=[0.01, -0.02]");
   EXPECT_THROW(validateConfig(negative), ConfigError);
 }
@@ -628,21 +628,21 @@ namespace polydem {
 namespace {
 
 TEST(PlateDuringUpper, ReadsHeldOrFreeAndNamesTheKeyOtherwise) {
-  RunConfig c = preset("tiny");
+  PulloutConfig c = preset("tiny");
   EXPECT_FALSE(c.deposition.plateFree);  // held, as every preset
   c.deposition.plateFree = true;
   const std::string text = writeConfig(c);
   EXPECT_NE(text.find("plate_during_upper = \"free\""), std::string::npos);
-  EXPECT_TRUE(parseConfig(text, "run.toml", RunConfig{}).deposition.plateFree);
+  EXPECT_TRUE(parseConfig(text, "run.toml", PulloutConfig{}).deposition.plateFree);
   try {
-    parseConfig("[deposition]\nplate_during_upper = \"loose\"\n", "job.toml", RunConfig{});
+    parseConfig("[deposition]\nplate_during_upper = \"loose\"\n", "job.toml", PulloutConfig{});
     FAIL() << "an unknown word was accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("deposition.plate_during_upper"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("\"held\", \"free\""), std::string::npos) << e.what();
   }
   // The free plate deposits a bed of its own; the relaxation after it does not.
-  RunConfig relaxed = preset("tiny");
+  PulloutConfig relaxed = preset("tiny");
   relaxed.deposition.relaxTime = 1.0;
   EXPECT_EQ(Pullout::depositionKey(relaxed), Pullout::depositionKey(preset("tiny")));
   EXPECT_NE(Pullout::depositionKey(c), Pullout::depositionKey(preset("tiny")));
@@ -655,15 +655,15 @@ namespace polydem {
 namespace {
 
 TEST(TangentialLaw, HaffWernerNeedsItsViscosityAndShapesAFrictionalBedOnly) {
-  const RunConfig c =
+  const PulloutConfig c =
       parseConfig("[contact]\ntangential_law = \"haff-werner\"\ntangential_viscosity = 2000.0\n", "job.toml",
                   preset("tiny"));
   EXPECT_EQ(c.contact.tangentialLaw, TangentialLawKind::HaffWerner);
   EXPECT_EQ(c.contact.viscous.viscosity, 2000.0);
-  EXPECT_EQ(parseConfig(writeConfig(c), "run.toml", RunConfig{}).contact.tangentialLaw,
+  EXPECT_EQ(parseConfig(writeConfig(c), "run.toml", PulloutConfig{}).contact.tangentialLaw,
             TangentialLawKind::HaffWerner);
   try {
-    RunConfig bad = parseConfig("[contact]\ntangential_law = \"haff-werner\"\n", "job.toml", preset("tiny"));
+    PulloutConfig bad = parseConfig("[contact]\ntangential_law = \"haff-werner\"\n", "job.toml", preset("tiny"));
     validateConfig(bad);
     FAIL() << "a Haff-Werner law without viscosity was accepted";
   } catch (const ConfigError& e) {
@@ -671,7 +671,7 @@ TEST(TangentialLaw, HaffWernerNeedsItsViscosityAndShapesAFrictionalBedOnly) {
   }
   // A frictionless deposit is the same bed under either law; a frictional one is not.
   EXPECT_EQ(Pullout::depositionKey(c), Pullout::depositionKey(preset("tiny")));
-  RunConfig frictional = c, frictionalSpring = preset("tiny");
+  PulloutConfig frictional = c, frictionalSpring = preset("tiny");
   frictional.deposition.friction = frictionalSpring.deposition.friction = 0.3;
   EXPECT_NE(Pullout::depositionKey(frictional), Pullout::depositionKey(frictionalSpring));
 }

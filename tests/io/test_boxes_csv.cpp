@@ -194,7 +194,7 @@ TEST(BoxesCsv, BoxForcesFileGivesEachBoxItsRoseVectors) {
 TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
   for (const auto& [plateWidth, side] :
        {std::pair{0.4, 0.0}, std::pair{0.2, 0.06}, std::pair{0.2, 0.03}, std::pair{0.08, 0.0}}) {
-    RunConfig config;
+    PulloutConfig config;
     config.box.width = 1.0;
     config.plate.width = plateWidth;
     config.analysis.boxSide = side;
@@ -213,7 +213,7 @@ TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
     EXPECT_NEAR(c.yMax - c.yMin, s, 1e-12);
   }
   // At the paper's side c is half the plate.
-  RunConfig paper;
+  PulloutConfig paper;
   const double w = paper.plate.width;
   const auto boxes = PulloutMeasurements(paper, {}).boxes({0.3, 0.2}, {0.3 + w, 0.2 + 0.02});
   const Box c =

@@ -269,7 +269,7 @@ TEST(SceneToml, MessagesAreThoseOfThePulloutConfiguration) {
                  "0.0 and <= 0.9"),
       std::string::npos)
       << scene;
-  RunConfig pullout = parseConfig("[grains]\nradius_spread = 0.95\n", "run.toml", RunConfig{});
+  PulloutConfig pullout = parseConfig("[grains]\nradius_spread = 0.95\n", "run.toml", PulloutConfig{});
   try {
     validateConfig(pullout);
     ADD_FAILURE() << "no error";
@@ -283,7 +283,7 @@ TEST(SceneToml, MessagesAreThoseOfThePulloutConfiguration) {
           .find("key 'deposit[0].shape' = \"round\" must be one of \"ellipse\", \"random-angles\""),
       std::string::npos);
   try {
-    parseConfig("[grains]\nshape = \"round\"\n", "run.toml", RunConfig{});
+    parseConfig("[grains]\nshape = \"round\"\n", "run.toml", PulloutConfig{});
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -391,7 +391,7 @@ TEST(SceneToml, StableTimeStepIsThePulloutsBound) {
 }
 
 TEST(SceneToml, ThePulloutAsASceneFileIsAFixedPointWithItsProtocol) {
-  const RunConfig tiny = *presetConfig("tiny");
+  const PulloutConfig tiny = *presetConfig("tiny");
   const std::string text = writeScene(pulloutAsScene(tiny));
   const SceneConfig parsed = parseScene(text, "tiny.toml", ".");
   EXPECT_EQ(writeScene(parsed), text);
@@ -408,7 +408,7 @@ TEST(SceneToml, ThePulloutAsASceneFileIsAFixedPointWithItsProtocol) {
   EXPECT_EQ(parsed.protocol.bodyRecords->interval, tiny.pull.recordInterval);
   ASSERT_TRUE(parsed.protocol.bedReport);
   // The measurements of the records see the pullout's plate, box and friction.
-  const RunConfig settings = bodyRecordSettings(parsed);
+  const PulloutConfig settings = bodyRecordSettings(parsed);
   EXPECT_EQ(settings.plate.width, tiny.plate.width);
   EXPECT_EQ(settings.plate.velocity, tiny.plate.velocity);
   EXPECT_EQ(settings.box.width, tiny.box.width);

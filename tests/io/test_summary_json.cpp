@@ -28,7 +28,7 @@ class SummaryJson : public ::testing::Test {
   void TearDown() override { fs::remove_all(root_); }
 
   /// summary.json of `records` for a plate `plateWidth` wide.
-  std::string summaryOf(const std::vector<PulloutRecord>& records, double plateWidth) {
+  std::string summaryOf(const std::vector<DrivenBodyRecord>& records, double plateWidth) {
     {
       RunDirectory dir = RunDirectory::create(root_, true);
       RunSummary summary;
@@ -52,8 +52,8 @@ class SummaryJson : public ::testing::Test {
   fs::path root_;
 };
 
-PulloutRecord record(double dh, double alpha, double alphaEdge) {
-  PulloutRecord r;
+DrivenBodyRecord record(double dh, double alpha, double alphaEdge) {
+  DrivenBodyRecord r;
   r.dh = dh;
   r.alphaDeg = alpha;
   r.alphaEdgeDeg = alphaEdge;
@@ -65,7 +65,7 @@ TEST_F(SummaryJson, StableAlphaOverTheScaledRange) {
   // alpha is 10, 14, NaN, 12 (mean 12, sample std 2) and the edge variant 20, 22, 24, NaN
   // (mean 22).
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const std::vector<PulloutRecord> records{record(0.0, -50.0, -60.0), record(0.02, -30.0, -40.0),
+  const std::vector<DrivenBodyRecord> records{record(0.0, -50.0, -60.0), record(0.02, -30.0, -40.0),
                                            record(0.025, 10.0, 20.0), record(0.03, 14.0, 22.0),
                                            record(0.035, nan, 24.0),  record(0.04, 12.0, nan)};
   const std::string json = summaryOf(records, 0.2);

@@ -114,9 +114,9 @@ TEST(SweepTable, ReadsSummaryJsonAsRunDirectoryWritesIt) {
   std::vector<RunResult> results;
   for (std::size_t i = 0; i < 2; ++i) {
     RunDirectory dir = RunDirectory::create(root / points[i].name, false);
-    std::vector<PulloutRecord> records;
+    std::vector<DrivenBodyRecord> records;
     for (int r = 0; r <= 300; ++r) {
-      PulloutRecord record;
+      DrivenBodyRecord record;
       record.dh = 0.001 * r;
       record.forceY = 1000.0 * static_cast<double>(i + 1) - 500.0 * record.dh + (r == 7 ? 400.0 : 0.0);
       record.alphaDeg = 10.0 + static_cast<double>(i);

@@ -20,7 +20,7 @@ namespace {
 /// The tiny preset's contact law and box, with one octagon of circum-radius 5 mm at
 /// `position`, flat side down (its bottom 4.62 mm below its centre).
 struct Scene {
-  RunConfig config = *presetConfig("tiny");
+  PulloutConfig config = *presetConfig("tiny");
   World world;
   std::uint32_t grain = 0;
   Scene(Vec2 position, Vec2 velocity, double wallThickness = 0.05) : world(settingsOf(config)) {
@@ -29,7 +29,7 @@ struct Scene {
     grain = world.addGrain(regularPolygon(8, 0.005, std::numbers::pi / 8), position, 0.0,
                            config.grains.density, velocity);
   }
-  static WorldSettings settingsOf(const RunConfig& c) {
+  static WorldSettings settingsOf(const PulloutConfig& c) {
     WorldSettings s;
     s.timeStep = c.time.dt;
     s.contact.normal.youngModulus = c.contact.normal.youngModulus;

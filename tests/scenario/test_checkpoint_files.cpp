@@ -17,8 +17,8 @@
 namespace polydem {
 namespace {
 
-RunConfig smallRun() {
-  RunConfig c = *presetConfig("tiny");
+PulloutConfig smallRun() {
+  PulloutConfig c = *presetConfig("tiny");
   c.box.width = 0.06;
   c.plate.width = 0.02;
   c.deposition.grainsBelow = 12;
@@ -106,9 +106,9 @@ TEST(CheckpointFile, OtherKindsOfFilesAreNamed) {
 }
 
 TEST(CheckpointResume, SmallerTimeStepKeepsTheRecordTimesAndThePullDuration) {
-  const RunConfig c = smallRun();
+  const PulloutConfig c = smallRun();
   const std::vector<char>& bytes = pullCheckpoint();
-  RunConfig finer = c;
+  PulloutConfig finer = c;
   finer.time.dt = 0.5 * c.time.dt;
   Pullout resumed = Pullout::deserialize(finer, bytes.data(), bytes.size(), 1);
   const std::vector<std::string> log = resumed.takeLog();
@@ -124,7 +124,7 @@ TEST(CheckpointResume, SmallerTimeStepKeepsTheRecordTimesAndThePullDuration) {
 }
 
 TEST(CheckpointResume, LargerTimeStepInTheRelaxationDoesNotHang) {
-  RunConfig c = smallRun();
+  PulloutConfig c = smallRun();
   Pullout run(c, 1);
   runUntil(run, PulloutStage::Relax);
   run.advance(300);  // of 400 relaxation steps
@@ -141,7 +141,7 @@ TEST(CheckpointResume, LargerTimeStepInTheRelaxationDoesNotHang) {
 
 TEST(CheckpointResume, FrictionOfTheRunTomlAppliesFromTheRelaxationOn) {
   const std::vector<char>& bytes = pullCheckpoint();
-  RunConfig c = smallRun();
+  PulloutConfig c = smallRun();
   EXPECT_EQ(
       Pullout::deserialize(c, bytes.data(), bytes.size(), 1).world().settings().contact.tangential.friction,
       c.contact.tangential.friction);

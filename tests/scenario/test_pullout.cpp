@@ -23,8 +23,8 @@
 namespace polydem {
 namespace {
 
-RunConfig smallTiny() {
-  RunConfig c = *presetConfig("tiny");
+PulloutConfig smallTiny() {
+  PulloutConfig c = *presetConfig("tiny");
   c.box.width = 0.08;
   c.plate.width = 0.03;
   c.deposition.grainsBelow = 40;
@@ -41,7 +41,7 @@ void runUntil(Pullout& run, PulloutStage stage) {
 }
 
 TEST(Pullout, DepositionBuildsADenseBedWithTheCentredPlateInside) {
-  const RunConfig c = smallTiny();
+  const PulloutConfig c = smallTiny();
   Pullout run(c, 1);
   runUntil(run, PulloutStage::Relax);
   ASSERT_TRUE(run.atDepositedBed());
@@ -86,7 +86,7 @@ TEST(Pullout, DepositionBuildsADenseBedWithTheCentredPlateInside) {
 }
 
 TEST(Pullout, PullMovesThePlateAtItsVelocityAndRecordsTheForce) {
-  const RunConfig c = smallTiny();
+  const PulloutConfig c = smallTiny();
   Pullout run(c, 1);
   runUntil(run, PulloutStage::Done);
   const auto& records = run.records();
@@ -100,11 +100,11 @@ TEST(Pullout, PullMovesThePlateAtItsVelocityAndRecordsTheForce) {
   }
   // Pulling against the overburden: the bed resists with more than its weight above.
   EXPECT_GT(records.back().forceY, 0.0);
-  EXPECT_GT(records.back().plateContacts, 0);
+  EXPECT_GT(records.back().contacts, 0);
 }
 
 TEST(Pullout, CheckpointRoundTripContinuesBitIdentically) {
-  const RunConfig c = smallTiny();
+  const PulloutConfig c = smallTiny();
   Pullout straight(c, 1);
   runUntil(straight, PulloutStage::Pull);
   const std::vector<char> bytes = straight.serialize();
@@ -113,36 +113,36 @@ TEST(Pullout, CheckpointRoundTripContinuesBitIdentically) {
   runUntil(resumed, PulloutStage::Done);
   ASSERT_EQ(straight.records().size(), resumed.records().size());
   for (std::size_t i = 0; i < straight.records().size(); ++i) {
-    const PulloutRecord& a = straight.records()[i];
-    const PulloutRecord& b = resumed.records()[i];
+    const DrivenBodyRecord& a = straight.records()[i];
+    const DrivenBodyRecord& b = resumed.records()[i];
     EXPECT_EQ(a.forceY, b.forceY) << "record " << i;
     EXPECT_EQ(a.forceX, b.forceX) << "record " << i;
     EXPECT_EQ(a.dh, b.dh) << "record " << i;
     EXPECT_EQ(a.dForce, b.dForce) << "record " << i;
-    EXPECT_EQ(a.plateContacts, b.plateContacts) << "record " << i;
+    EXPECT_EQ(a.contacts, b.contacts) << "record " << i;
   }
   EXPECT_EQ(straight.world().stateHash(), resumed.world().stateHash());
 }
 
 TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
-  RunConfig a = smallTiny();
-  RunConfig b = a;
+  PulloutConfig a = smallTiny();
+  PulloutConfig b = a;
   b.contact.tangential.friction = 0.1;
   b.plate.velocity = 0.001;
   b.pull.duration = 3.0;
   EXPECT_EQ(Pullout::depositionKey(a), Pullout::depositionKey(b));
   b.grains.density = 2000.0;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(b));
-  RunConfig shape = a;
+  PulloutConfig shape = a;
   shape.grains.rule = GrainShapeRule::RandomAngles;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(shape));
-  RunConfig criterion = a;
+  PulloutConfig criterion = a;
   criterion.deposition.settleEnergyRatio = 1e-3;
   EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(criterion));
 }
 
 TEST(Pullout, SettledBedReportsItsHeightDepthAndPacking) {
-  const RunConfig c = smallTiny();
+  const PulloutConfig c = smallTiny();
   Pullout run(c, 1);
   runUntil(run, PulloutStage::Relax);
   const BedReport& bed = run.bed();
@@ -172,7 +172,7 @@ TEST(Pullout, TinyPresetSettlesBothStagesWithinItsLimit) {
   // A preset must pull a bed at rest: both stages meet the criterion, each well before
   // deposition.max_settle_time (the default preset does the same: 0.82 s and 0.87 s of
   // its 1.5 s, measured by hand; too long a deposition for the unit tests).
-  const RunConfig c = *presetConfig("tiny");
+  const PulloutConfig c = *presetConfig("tiny");
   Pullout run(c, 2);
   runUntil(run, PulloutStage::Relax);
   ASSERT_TRUE(run.unsettledStop().empty()) << run.unsettledStop();
@@ -182,7 +182,7 @@ TEST(Pullout, TinyPresetSettlesBothStagesWithinItsLimit) {
 }
 
 TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
-  RunConfig c = smallTiny();
+  PulloutConfig c = smallTiny();
   c.deposition.maxSettleTime = 0.02;  // far too short for the grains to come to rest
   Pullout run(c, 1);
   for (int i = 0; i < 100 && run.unsettledStop().empty(); ++i) run.advance(5000);
@@ -199,7 +199,7 @@ TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
 
   // Resumed with unsettled beds allowed: the stage ends where it stood, and the bed
   // report says it did not settle.
-  RunConfig allowed = c;
+  PulloutConfig allowed = c;
   allowed.deposition.allowUnsettled = true;
   Pullout pulled = Pullout::deserialize(allowed, bytes.data(), bytes.size(), 1);
   pulled.advance(1);
@@ -210,7 +210,7 @@ TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
 
   // Resumed with a longer limit: settling goes on, and the bed is bit for bit the one
   // that limit gives from the start.
-  RunConfig longer = c;
+  PulloutConfig longer = c;
   longer.deposition.maxSettleTime = 1.5;
   Pullout resumed = Pullout::deserialize(longer, bytes.data(), bytes.size(), 1);
   Pullout straight(longer, 1);
@@ -234,7 +234,7 @@ TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
 // first record, although the grains' absolute angles (placement angle and spin during
 // deposition) are far from zero then.
 TEST(Pullout, RotationFieldIsZeroAtTheFirstRecordOfThePull) {
-  RunConfig c = smallTiny();
+  PulloutConfig c = smallTiny();
   c.analysis.fieldStepsDh = {0.0};  // step I at the first record (dh = 0; the file format requires > 0)
   const std::filesystem::path folder =
       std::filesystem::temp_directory_path() / ("polydem_rotation_" + std::to_string(::getpid()));
@@ -244,7 +244,7 @@ TEST(Pullout, RotationFieldIsZeroAtTheFirstRecordOfThePull) {
   measurements.setRotationReference(&run.rotationReference());
   double largestAngle = 0.0;
   std::size_t grainsSeen = 0;
-  run.setRecordObserver([&](const World& world, std::uint32_t plate, PulloutRecord& record) {
+  run.setRecordObserver([&](const World& world, std::uint32_t plate, DrivenBodyRecord& record) {
     if (run.records().empty()) {
       for (std::uint32_t tag : world.tags()) {
         const BodyState b = world.body(tag);
@@ -280,7 +280,7 @@ TEST(Pullout, RotationFieldIsZeroAtTheFirstRecordOfThePull) {
 }
 
 TEST(Pullout, PullStartAnglesSurviveACheckpointBitForBit) {
-  const RunConfig c = smallTiny();
+  const PulloutConfig c = smallTiny();
   Pullout run(c, 1);
   EXPECT_TRUE(run.rotationReference().empty());
   EXPECT_TRUE(std::isnan(run.pullTime()));
@@ -303,7 +303,7 @@ TEST(Pullout, PullStartAnglesSurviveACheckpointBitForBit) {
 }
 
 TEST(Pullout, CheckpointOfTheFormerFormatIsRefusedAsAnotherVersion) {
-  const RunConfig c = smallTiny();
+  const PulloutConfig c = smallTiny();
   Pullout run(c, 1);
   std::vector<char> bytes = run.serialize();
   const std::uint32_t former = 2;  // records without the backfill, surface and heap

@@ -101,7 +101,7 @@ TEST(ScenarioRun, RunsEveryStageKindInOrder) {
     EXPECT_NEAR(run.records()[k].dh, 0.05e-3 * static_cast<double>(k), 1e-12);
   }
   EXPECT_FALSE(run.rotationReference().empty());
-  EXPECT_EQ(run.clockSteps(), run.clockedSteps());
+  EXPECT_EQ(run.clockStepsDone(), run.clockStepsTotal());
   // rest_at_end: the plate stopped.
   EXPECT_EQ(run.world().body(run.drivenTags()[0]).velocity.y, 0.0);
 }
@@ -110,7 +110,7 @@ TEST(ScenarioRun, ResumedInTheDriveEndsBitForBitOnAnyThreadCount) {
   ScenarioRun whole(box(), pullProtocol(), 1);
   runToEnd(whole);
   ScenarioRun first(box(), pullProtocol(), 1);
-  while (first.stageIndex() < 5 || first.stageSteps() < 150) first.advance(50);
+  while (first.stageIndex() < 5 || first.stageStepsDone() < 150) first.advance(50);
   const std::vector<char> state = first.serialize();
   ScenarioRun resumed = ScenarioRun::deserialize(box(), pullProtocol(), state.data(), state.size(), 2);
   EXPECT_FALSE(resumed.settingsChanged());
@@ -162,13 +162,13 @@ TEST(ScenarioRun, AnUnsettledDepositHoldsTheRunUntilAllowed) {
 
 TEST(ScenarioRun, ANewTimeStepOnResumeKeepsTheStageTimes) {
   ScenarioRun run(box(), pullProtocol(), 1);
-  while (run.stageIndex() < 5 || run.stageSteps() < 100) run.advance(50);
+  while (run.stageIndex() < 5 || run.stageStepsDone() < 100) run.advance(50);
   const std::vector<char> state = run.serialize();
   SceneConfig finer = box();
   finer.dt = 0.5e-5;
   ScenarioRun resumed = ScenarioRun::deserialize(finer, pullProtocol(), state.data(), state.size(), 1);
   EXPECT_TRUE(resumed.settingsChanged());
-  EXPECT_EQ(resumed.stageSteps(), 200);
+  EXPECT_EQ(resumed.stageStepsDone(), 200);
   runToEnd(resumed);
   ASSERT_EQ(resumed.records().size(), 5U);
   EXPECT_NEAR(resumed.records().back().time, 0.004, 1e-12);
@@ -218,7 +218,7 @@ TEST(ScenarioRun, AFreePlateResumesBitForBitFromItsFreeState) {
   ScenarioRun whole(box(), freePlateProtocol(), 1);
   runToEnd(whole);
   ScenarioRun first(box(), freePlateProtocol(), 1);
-  while (first.stageIndex() < 4 || first.stageSteps() < 50) first.advance(25);
+  while (first.stageIndex() < 4 || first.stageStepsDone() < 50) first.advance(25);
   ASSERT_EQ(first.world().body(first.drivenTags()[0]).motion, Motion::Dynamic);
   const std::vector<char> state = first.serialize();
   ScenarioRun resumed = ScenarioRun::deserialize(box(), freePlateProtocol(), state.data(), state.size(), 2);

@@ -54,15 +54,15 @@ void runToEnd(Scene& s) {
 TEST(Scene, DepositsSettleBeforeTheClockThenTheDrivenBodyFollowsItsTable) {
   Scene scene(smallPull(), 1);
   EXPECT_EQ(scene.stage(), SceneStage::Deposit);
-  EXPECT_EQ(scene.sceneSteps(), 0);
+  EXPECT_EQ(scene.clockStepsDone(), 0);
   EXPECT_EQ(scene.grainCount(), 40U);
   while (!scene.running()) scene.advance(10000);
-  EXPECT_EQ(scene.sceneSteps(), 0);
+  EXPECT_EQ(scene.clockStepsDone(), 0);
   EXPECT_TRUE(scene.world().energyLedgerEnabled());
   EXPECT_EQ(scene.sourceOf(scene.world().tags().back()), "deposit[0]");
   const double y0 = scene.world().body(scene.drivenTags()[0]).position.y;
   runToEnd(scene);
-  EXPECT_EQ(scene.sceneSteps(), 2000);
+  EXPECT_EQ(scene.clockStepsDone(), 2000);
   // Midpoint velocities integrate the ramp exactly: 0.5 * 0.01 * 0.5 + 0.01 * 0.5 m.
   EXPECT_NEAR(scene.world().body(scene.drivenTags()[0]).position.y - y0, 0.0075, 1e-12);
   const EnergyBalance e = scene.world().energyBalance();
@@ -112,13 +112,13 @@ TEST(Scene, AResumeWithAnotherTimeStepKeepsTheScenesClock) {
   Scene scene(c, 1);
   while (!scene.running()) scene.advance(10000);
   scene.advance(400);
-  ASSERT_EQ(scene.sceneSteps(), 400);
+  ASSERT_EQ(scene.clockStepsDone(), 400);
   const std::vector<char> bytes = scene.serialize();
   SceneConfig finer = c;
   finer.dt = 0.5 * c.dt;
   Scene resumed = Scene::deserialize(finer, bytes.data(), bytes.size(), 1);
   EXPECT_EQ(resumed.world().settings().timeStep, finer.dt);
-  EXPECT_EQ(resumed.sceneSteps(), 800);
+  EXPECT_EQ(resumed.clockStepsDone(), 800);
   EXPECT_DOUBLE_EQ(resumed.sceneTime(), scene.sceneTime());
   bool logged = false;
   for (const std::string& line : resumed.takeLog())
@@ -133,7 +133,7 @@ TEST(Scene, AResumeWithAnotherTimeStepKeepsTheScenesClock) {
   EXPECT_NEAR(resumed.world().body(resumed.drivenTags()[0]).position.y - y0, expected, 1e-12);
   // Same time step: nothing changes and nothing is logged.
   Scene same = Scene::deserialize(c, bytes.data(), bytes.size(), 1);
-  EXPECT_EQ(same.sceneSteps(), 400);
+  EXPECT_EQ(same.clockStepsDone(), 400);
   EXPECT_TRUE(same.takeLog().empty());
 }
 

@@ -45,8 +45,8 @@ int compareCommand(const std::vector<std::string>& directories, const std::strin
       throw ConfigError("compare --label " + key + ": unknown key '" + key + "'" + didYouMean(key, known));
   std::vector<std::map<std::string, std::string>> settings;
   for (const std::string& directory : directories)
-    settings.push_back(
-        settingsOf(loadConfigFile((std::filesystem::path(directory) / "run.toml").string(), PulloutConfig{})));
+    settings.push_back(settingsOf(
+        loadConfigFile((std::filesystem::path(directory) / "run.toml").string(), PulloutConfig{})));
   // The legend: the --label keys' values, else the settings that differ between the
   // runs, else the folder names.
   std::vector<OverlayRun> runs;

@@ -231,7 +231,8 @@ std::string writeConfig(const PulloutConfig& config) {
       out << "\n[" << table << "]\n";
       section = table;
     }
-    out << KeyTable<PulloutConfig>::commented(k.name.substr(k.name.find('.') + 1) + " = " + k.write(config), k)
+    out << KeyTable<PulloutConfig>::commented(k.name.substr(k.name.find('.') + 1) + " = " + k.write(config),
+                                              k)
         << "\n";
   }
   return out.str();

@@ -195,7 +195,8 @@ void PulloutMeasurements::measure(const World& world, std::uint32_t plateTag, Dr
                                  boxStatistics(box, world, config_.contact.tangential.friction)));
 }
 
-void PulloutMeasurements::measureSurfaces(const World& world, std::uint32_t plateTag, DrivenBodyRecord& record) {
+void PulloutMeasurements::measureSurfaces(const World& world, std::uint32_t plateTag,
+                                          DrivenBodyRecord& record) {
   // Columns one mean grain diameter wide: narrower ones would read the gaps between
   // grains as dips of the surface.
   const double column = 2.0 * config_.grains.meanRadius;

@@ -65,8 +65,8 @@ class PulloutMeasurements {
   /// already made (a resumed run), so that a step is written once; `startSurface`: the
   /// mean surface height of the first record (m) that the heap is measured from, NaN
   /// when the first record is still to come (it then sets it).
-  PulloutMeasurements(const PulloutConfig& config, std::filesystem::path fieldsDirectory, double lastDh = -1.0,
-                      double startSurface = std::numeric_limits<double>::quiet_NaN())
+  PulloutMeasurements(const PulloutConfig& config, std::filesystem::path fieldsDirectory,
+                      double lastDh = -1.0, double startSurface = std::numeric_limits<double>::quiet_NaN())
       : config_(config),
         fieldsDirectory_(std::move(fieldsDirectory)),
         lastDh_(lastDh),

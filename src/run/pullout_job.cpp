@@ -84,7 +84,8 @@ RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int t
   return s;
 }
 
-PulloutJob::PulloutJob(const PulloutConfig& config, Pullout run, int threads, PulloutFigures figures, bool fresh)
+PulloutJob::PulloutJob(const PulloutConfig& config, Pullout run, int threads, PulloutFigures figures,
+                       bool fresh)
     : config_(config), run_(std::move(run)), threads_(threads), figures_(std::move(figures)), fresh_(fresh) {}
 
 std::unique_ptr<PulloutJob> PulloutJob::start(const PulloutConfig& config, RunDirectory& dir, int threads,

@@ -48,7 +48,8 @@ class RecordTables {
 
   /// Measures with `settings` (plate, box, mu, analysis) into `dir`'s fields folder; the
   /// records already written are `records` (a resumed run).
-  RecordTables(const PulloutConfig& settings, const RunDirectory& dir, const std::vector<DrivenBodyRecord>& records);
+  RecordTables(const PulloutConfig& settings, const RunDirectory& dir,
+               const std::vector<DrivenBodyRecord>& records);
 
   PulloutMeasurements& measurements() { return *measurements_; }
   /// From now on, `figures.step` and `figures.pullStart` drawn into `folder` when the

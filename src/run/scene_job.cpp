@@ -51,8 +51,8 @@ std::unique_ptr<SceneJob> SceneJob::resume(const SceneConfig& config, RunDirecto
   LoadedScene loaded = loadNewestScene(dir, config, threads);
   if (checkpointFile != nullptr) *checkpointFile = loaded.file;
   const Scene& scene = loaded.scene;
-  SceneOutputs outputs = SceneOutputs::resume(dir.root(), scene.outputMarks(),
-                                              scene.stage() == SceneStage::Deposit ? -1 : scene.clockStepsDone());
+  SceneOutputs outputs = SceneOutputs::resume(
+      dir.root(), scene.outputMarks(), scene.stage() == SceneStage::Deposit ? -1 : scene.clockStepsDone());
   if (config.protocol.bodyRecords) RecordTables::resume(dir, scene.records());
   return std::unique_ptr<SceneJob>(
       new SceneJob(std::move(loaded.scene), std::move(outputs), threads, false, std::move(figures)));

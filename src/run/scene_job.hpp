@@ -65,8 +65,8 @@ class SceneJob : public Experiment {
   int threads_;
   bool fresh_;
   PulloutFigures figures_;
-  PulloutConfig recordSettings_;  ///< how the body records are measured (bodyRecordSettings) ///< a new run: a
-                              ///< first checkpoint before any step
+  PulloutConfig recordSettings_;  ///< how the body records are measured (bodyRecordSettings) ///< a new run:
+                                  ///< a first checkpoint before any step
   bool clockJustStarted_ = false;        ///< the last chunk ended the deposits: the scene's clock is at 0
   std::optional<RecordTables> records_;  ///< pullout.csv and boxes.csv of a protocol with body records
 };

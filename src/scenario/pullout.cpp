@@ -230,7 +230,8 @@ std::uint64_t Pullout::depositionKey(const PulloutConfig& c) {
   return h.value();
 }
 
-Pullout Pullout::fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size, int threads) {
+Pullout Pullout::fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size,
+                                  int threads) {
   Pullout run = deserialize(config, data, size, threads);
   if (!run.atDepositedBed())
     throw FormatError("not a deposited bed (the state is not at the end of deposition)");

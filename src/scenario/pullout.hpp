@@ -120,7 +120,8 @@ class Pullout {
   /// so it must not be cached under their key.
   bool settingsChangedOnResume() const { return run_.settingsChanged(); }
   /// A run continuing from a cached deposited bed, with this configuration's mu.
-  static Pullout fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size, int threads);
+  static Pullout fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size,
+                                  int threads);
 
  private:
   Pullout(const PulloutConfig& config, ScenarioRun run) : config_(config), run_(std::move(run)) {}

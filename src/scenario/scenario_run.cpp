@@ -116,7 +116,8 @@ void ScenarioRun::enterStage(std::size_t index) {
     clockStartStep_ = world_.stepCount();
     if (protocol_.energyLedger) world_.enableEnergyLedger();
     log_.push_back(format("clock: %.0f grains, the scene's clock starts (%.6g s in %.0f steps)",
-                          static_cast<double>(grainCount()), static_cast<double>(clockStepsTotal()) * scene_.dt,
+                          static_cast<double>(grainCount()),
+                          static_cast<double>(clockStepsTotal()) * scene_.dt,
                           static_cast<double>(clockStepsTotal())));
   }
   if (isClocked(stage) && isRecordedStage()) {

@@ -663,7 +663,8 @@ TEST(TangentialLaw, HaffWernerNeedsItsViscosityAndShapesAFrictionalBedOnly) {
   EXPECT_EQ(parseConfig(writeConfig(c), "run.toml", PulloutConfig{}).contact.tangentialLaw,
             TangentialLawKind::HaffWerner);
   try {
-    PulloutConfig bad = parseConfig("[contact]\ntangential_law = \"haff-werner\"\n", "job.toml", preset("tiny"));
+    PulloutConfig bad =
+        parseConfig("[contact]\ntangential_law = \"haff-werner\"\n", "job.toml", preset("tiny"));
     validateConfig(bad);
     FAIL() << "a Haff-Werner law without viscosity was accepted";
   } catch (const ConfigError& e) {

@@ -66,8 +66,8 @@ TEST_F(SummaryJson, StableAlphaOverTheScaledRange) {
   // (mean 22).
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<DrivenBodyRecord> records{record(0.0, -50.0, -60.0), record(0.02, -30.0, -40.0),
-                                           record(0.025, 10.0, 20.0), record(0.03, 14.0, 22.0),
-                                           record(0.035, nan, 24.0),  record(0.04, 12.0, nan)};
+                                              record(0.025, 10.0, 20.0), record(0.03, 14.0, 22.0),
+                                              record(0.035, nan, 24.0),  record(0.04, 12.0, nan)};
   const std::string json = summaryOf(records, 0.2);
   EXPECT_EQ(std::stod(valueOf(json, "alpha_stable_from_dh_m")), 0.025) << json;
   EXPECT_NEAR(std::stod(valueOf(json, "alpha_stable_deg")), 12.0, 1e-9) << json;

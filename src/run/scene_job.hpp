@@ -63,10 +63,9 @@ class SceneJob : public Experiment {
   Scene scene_;
   SceneOutputs outputs_;
   int threads_;
-  bool fresh_;
+  bool fresh_;  ///< a new run: a first checkpoint before any step
   PulloutFigures figures_;
-  PulloutConfig recordSettings_;  ///< how the body records are measured (bodyRecordSettings) ///< a new run:
-                                  ///< a first checkpoint before any step
+  PulloutConfig recordSettings_;         ///< how the body records are measured (bodyRecordSettings)
   bool clockJustStarted_ = false;        ///< the last chunk ended the deposits: the scene's clock is at 0
   std::optional<RecordTables> records_;  ///< pullout.csv and boxes.csv of a protocol with body records
 };

@@ -81,12 +81,15 @@ add_library(polydem_io
   io/scene_toml.cpp
   io/scene_sources.cpp
   io/scene_output.cpp
+  io/summary_json.cpp
   io/sweep.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
 # zlib compresses the binary VTK snapshots (io/vtk_snapshot).
 find_package(ZLIB REQUIRED)
-target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version
+# nlohmann's JSON writes and reads summary.json (io/summary_json); its type is in that header.
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB)
 
 # The HDF5 export of a run directory (io/hdf5_export.hpp): a target of its own so that

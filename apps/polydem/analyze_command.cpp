@@ -9,6 +9,7 @@
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/scene_toml.hpp"
+#include "io/summary_json.hpp"
 #include "run/pullout_job.hpp"
 #include "run/scene_job.hpp"
 #include "world/byte_stream.hpp"
@@ -182,7 +183,7 @@ int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
           " step files of an earlier analysis removed)");
   if (config.output.report) writeReportOrWarn(dir.root());
   std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
-  std::printf("%s\n", forceCurveJson(report, 0).c_str());
+  std::printf("%s\n", forceCurveJson(report).dump(2).c_str());
   return kExitOk;
 }
 
@@ -327,7 +328,7 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
                curve.dh.size(), curve.dhColumn.c_str(), curve.forceColumn.c_str(),
                report.phases.peakForce / curve.forceToNewtons, curve.forceUnit.c_str(),
                report.phases.peakDh / curve.dhToMetres, curve.dhUnit.c_str(), png.c_str());
-  std::printf("%s\n", forceCurveJson(report, 0).c_str());
+  std::printf("%s\n", forceCurveJson(report).dump(2).c_str());
   return kExitOk;
 }
 

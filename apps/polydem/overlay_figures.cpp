@@ -6,6 +6,7 @@
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
+#include "io/summary_json.hpp"
 #include "io/sweep.hpp"
 
 #include <algorithm>

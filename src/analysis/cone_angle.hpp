@@ -191,4 +191,8 @@ ConeInputs coneInputsFromWorld(const World& world, std::uint32_t plateTag);
 ConeAngleResult computeConeAngle(const World& world, std::uint32_t plateTag,
                                  const ConeAngleSettings& settings = {});
 
+/// The paper's dh from which alpha is stable, 0.05 m, scaled by plate width / 0.4 m (the
+/// scale first, as for the boxes and steps I-V: a 0.2 m plate gives exactly 0.025 m).
+inline double alphaStableFromDh(double plateWidth) { return 0.05 * (plateWidth / 0.4); }
+
 }  // namespace polydem

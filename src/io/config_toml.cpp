@@ -1,6 +1,7 @@
 #include "io/config_toml.hpp"
 
 #include "geometry/convex_polygon.hpp"
+#include "io/bed_cache.hpp"
 #include "io/key_table.hpp"
 #include "scenario/presets.hpp"
 
@@ -14,6 +15,20 @@ namespace polydem {
 namespace {
 
 using RunKey = Key<PulloutConfig>;
+
+/// `key`, marked as one `polydem resume --set` may change (how the run is integrated,
+/// checked, written and analysed: not the state a checkpoint holds).
+RunKey resumable(RunKey key) {
+  key.resumable = true;
+  return key;
+}
+
+/// `key`, marked as one whose value shapes the deposited bed when `when(config)`.
+RunKey shapesBed(
+    RunKey key, std::function<bool(const PulloutConfig&)> when = [](const PulloutConfig&) { return true; }) {
+  key.shapesBed = std::move(when);
+  return key;
+}
 
 RunKey plateDuringUpperKey() {
   RunKey key = makeChoiceKey<PulloutConfig>(
@@ -32,8 +47,8 @@ const KeyTable<PulloutConfig>& table() {
     using R = PulloutConfig;
     k.push_back(
         makeKey("run.preset", &R::run, &RunInfo::preset, "", "preset this configuration started from"));
-    k.push_back(
-        makeKey("run.seed", &R::run, &RunInfo::seed, "", "seed of grain shapes and placement", kNonNegative));
+    k.push_back(shapesBed(makeKey("run.seed", &R::run, &RunInfo::seed, "",
+                                  "seed of grain shapes and placement", kNonNegative)));
     // The grains' shape keys are a [[deposit]]'s too (io/key_table grainShapeKeys).
     auto shape = [](auto& c) -> auto& { return c.grains; };
     KeyTable<PulloutConfig> grains;
@@ -41,63 +56,94 @@ const KeyTable<PulloutConfig>& table() {
                   {"min_corners", "max_corners", "mean_radius", "radius_spread"});
     grains.add(makeKey("grains.density", &R::grains, &GrainConfig::density, "kg/m^2", "rho", kPositive));
     grains.addAll("grains.", grainShapeKeys(), shape, {"shape"});
-    k.insert(k.end(), grains.keys().begin(), grains.keys().end());
+    for (const RunKey& key : grains.keys()) k.push_back(shapesBed(key));
     // The contact keys are a scene's [[contact]] keys (io/key_table contactLawKeys).
     KeyTable<PulloutConfig> contact;
     contact.addAll(
         "contact.", contactLawKeys(), [](auto& c) -> auto& { return c.contact; });
-    k.insert(k.end(), contact.keys().begin(), contact.keys().end());
-    k.push_back(makeKey("time.dt", &R::time, &TimeConfig::dt, "s", "time step", kPositive));
-    k.push_back(makeKey("broadphase.skin", &R::broadphase, &BroadPhaseConfig::skin, "m", "Verlet skin",
-                        kNonNegative));
-    k.push_back(makeKey("box.width", &R::box, &BoxConfig::width, "m", "inner width", kPositive));
-    k.push_back(makeKey("box.height", &R::box, &BoxConfig::height, "m", "wall height", kPositive));
+    // The pull's friction is not the deposit's (deposition.friction); the tangential law acts
+    // only with friction, so a frictionless deposit's bed is the same for every k_t and c_t
+    // (test_world: FrictionlessContactsIgnoreTheTangentialLaw) and a sweep over them deposits
+    // once; the other law's settings count only where it is chosen.
+    auto frictional = [](const PulloutConfig& c) { return c.deposition.friction != 0.0; };
+    auto otherLaw = [](const PulloutConfig& c) {
+      return c.deposition.friction != 0.0 && c.contact.tangentialLaw != TangentialLawKind::CundallStrack;
+    };
+    for (const RunKey& key : contact.keys()) {
+      const std::string name = key.name.substr(std::string("contact.").size());
+      if (name == "youngs_modulus" || name == "damping")
+        k.push_back(resumable(shapesBed(key)));
+      else if (name == "tangential_stiffness_ratio" || name == "tangential_damping")
+        k.push_back(resumable(shapesBed(key, frictional)));
+      else if (name == "tangential_law" || name == "tangential_viscosity")
+        k.push_back(resumable(shapesBed(key, otherLaw)));
+      else
+        k.push_back(resumable(key));
+    }
     k.push_back(
-        makeKey("box.wall_thickness", &R::box, &BoxConfig::wallThickness, "m", "wall thickness", kPositive));
-    k.push_back(makeKey("plate.width", &R::plate, &PlateConfig::width, "m", "plate width", kPositive));
+        resumable(shapesBed(makeKey("time.dt", &R::time, &TimeConfig::dt, "s", "time step", kPositive))));
+    k.push_back(shapesBed(makeKey("broadphase.skin", &R::broadphase, &BroadPhaseConfig::skin, "m",
+                                  "Verlet skin", kNonNegative)));
+    k.push_back(shapesBed(makeKey("box.width", &R::box, &BoxConfig::width, "m", "inner width", kPositive)));
+    k.push_back(shapesBed(makeKey("box.height", &R::box, &BoxConfig::height, "m", "wall height", kPositive)));
+    k.push_back(shapesBed(
+        makeKey("box.wall_thickness", &R::box, &BoxConfig::wallThickness, "m", "wall thickness", kPositive)));
     k.push_back(
-        makeKey("plate.thickness", &R::plate, &PlateConfig::thickness, "m", "plate thickness", kPositive));
+        shapesBed(makeKey("plate.width", &R::plate, &PlateConfig::width, "m", "plate width", kPositive)));
+    k.push_back(shapesBed(
+        makeKey("plate.thickness", &R::plate, &PlateConfig::thickness, "m", "plate thickness", kPositive)));
     k.push_back(makeKey("plate.velocity", &R::plate, &PlateConfig::velocity, "m/s", "v_plate, upwards", {}));
-    k.push_back(makeKey("deposition.grains_below", &R::deposition, &DepositionConfig::grainsBelow, "",
-                        "grains dropped before the plate is placed", {1, 5e6}));
-    k.push_back(makeKey("deposition.grains_above", &R::deposition, &DepositionConfig::grainsAbove, "",
-                        "grains dropped on top of the plate", {0, 5e6}));
-    k.push_back(makeKey("deposition.settle_energy_ratio", &R::deposition,
-                        &DepositionConfig::settleEnergyRatio, "m g r_mean",
-                        "settled when kinetic energy per grain is below this", kPositive));
-    k.push_back(makeKey("deposition.max_settle_time", &R::deposition, &DepositionConfig::maxSettleTime, "s",
-                        "longest settling of one stage", kPositive));
+    k.push_back(shapesBed(makeKey("deposition.grains_below", &R::deposition, &DepositionConfig::grainsBelow,
+                                  "", "grains dropped before the plate is placed", {1, 5e6})));
+    k.push_back(shapesBed(makeKey("deposition.grains_above", &R::deposition, &DepositionConfig::grainsAbove,
+                                  "", "grains dropped on top of the plate", {0, 5e6})));
+    k.push_back(shapesBed(makeKey("deposition.settle_energy_ratio", &R::deposition,
+                                  &DepositionConfig::settleEnergyRatio, "m g r_mean",
+                                  "settled when kinetic energy per grain is below this", kPositive)));
+    // A run held at an unsettled deposition stage goes on from where it stopped: settling
+    // longer gives the bed a longer limit would have given from the start.
+    k.push_back(resumable(
+        shapesBed(makeKey("deposition.max_settle_time", &R::deposition, &DepositionConfig::maxSettleTime, "s",
+                          "longest settling of one stage", kPositive))));
     k.push_back(makeKey("deposition.relax_time", &R::deposition, &DepositionConfig::relaxTime, "s",
                         "relaxation after friction is switched on", kNonNegative));
-    k.push_back(makeKey("deposition.friction", &R::deposition, &DepositionConfig::friction, "",
-                        "mu while depositing", kNonNegative));
-    k.push_back(plateDuringUpperKey());
-    k.push_back(makeKey("deposition.allow_unsettled", &R::deposition, &DepositionConfig::allowUnsettled, "",
-                        "pull a bed that did not settle within max_settle_time"));
+    k.push_back(shapesBed(makeKey("deposition.friction", &R::deposition, &DepositionConfig::friction, "",
+                                  "mu while depositing", kNonNegative)));
+    k.push_back(shapesBed(plateDuringUpperKey()));
+    k.push_back(
+        resumable(makeKey("deposition.allow_unsettled", &R::deposition, &DepositionConfig::allowUnsettled, "",
+                          "pull a bed that did not settle within max_settle_time")));
     k.push_back(makeKey("pull.duration", &R::pull, &PullConfig::duration, "s", "time of pulling", kPositive));
     k.push_back(makeKey("pull.record_interval", &R::pull, &PullConfig::recordInterval, "s",
                         "time between rows of pullout.csv", kPositive));
-    k.push_back(makeKey("output.checkpoint_interval", &R::output, &OutputConfig::checkpointInterval, "s",
-                        "simulated time between checkpoints", kPositive));
-    k.push_back(makeKey("output.snapshot_interval", &R::output, &OutputConfig::snapshotInterval, "s",
-                        "simulated time between snapshots", kPositive));
-    k.push_back(makeKey("output.report", &R::output, &OutputConfig::report, "",
-                        "write report.html (figures, summary, the pullout animated) at the end of the run "
-                        "and of analyze"));
-    k.push_back(vtkFormatKey<PulloutConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
+    k.push_back(resumable(makeKey("output.checkpoint_interval", &R::output, &OutputConfig::checkpointInterval,
+                                  "s", "simulated time between checkpoints", kPositive)));
+    k.push_back(resumable(makeKey("output.snapshot_interval", &R::output, &OutputConfig::snapshotInterval,
+                                  "s", "simulated time between snapshots", kPositive)));
+    k.push_back(resumable(makeKey("output.report", &R::output, &OutputConfig::report, "",
+                                  "write report.html (figures, summary, the pullout animated) at the end of "
+                                  "the run and of analyze")));
+    k.push_back(resumable(vtkFormatKey<PulloutConfig>([](auto& c) -> auto& { return c.output.vtkFormat; })));
     // The analysis keys are a scene's too (io/key_table analysisKeys).
     KeyTable<PulloutConfig> analysis;
     analysis.addAll(
         "analysis.", analysisKeys(), [](auto& c) -> auto& { return c.analysis; });
-    for (const RunKey& key : analysis.keys()) k.push_back(key);
-    k.push_back(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
-                        "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true}));
+    for (const RunKey& key : analysis.keys()) k.push_back(resumable(key));
+    k.push_back(
+        resumable(makeKey("health.max_overlap_fraction", &R::health, &HealthConfig::maxOverlapFraction, "",
+                          "overlap / smaller grain area that stops the run as a blow-up", {0.0, 1.0, true})));
     return KeyTable<PulloutConfig>(std::move(k));
   }();
   return keys;
 }
 
 const std::vector<RunKey>& keys() { return table().keys(); }
+
+const RunKey* findKey(const std::string& name) {
+  for (const RunKey& key : keys())
+    if (key.name == name) return &key;
+  return nullptr;
+}
 
 toml::table parseToml(std::string_view text, const std::string& source) {
   return parseTomlText(text, source);
@@ -275,6 +321,23 @@ std::string configReference() {
            (k.rangeText.empty() ? "-" : k.rangeText) + " | `" + k.write(defaults) + "` | " + help + " |\n";
   }
   return out;
+}
+
+bool resumableKey(const std::string& key) {
+  const RunKey* found = findKey(key);
+  return found != nullptr && found->resumable;
+}
+
+std::uint64_t pulloutBedKey(const PulloutConfig& config) {
+  Fnv1a h = bedKeySeed();
+  for (const RunKey& key : keys()) {
+    if (!key.shapesBed || !key.shapesBed(config)) continue;
+    // Name and value as run.toml writes them (doubles in their shortest exact form), each
+    // ended by a zero byte so that no two lists of keys run into the same bytes.
+    const std::string entry = key.name + "=" + key.write(config);
+    h.add(entry.data(), entry.size() + 1);
+  }
+  return h.value();
 }
 
 }  // namespace polydem

@@ -12,6 +12,7 @@
 #include "io/toml_text.hpp"
 #include "scenario/pullout_config.hpp"
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -57,5 +58,16 @@ std::string configReference();
 
 /// Every key as "table.key", in the order of writeConfig.
 std::vector<std::string> configKeys();
+
+/// Whether `polydem resume --set` may change `key` of a pullout: it does not shape the
+/// state a checkpoint holds (the key table marks each key; false for an unknown one).
+bool resumableKey(const std::string& key);
+
+/// Key of the pullout's deposited bed in the bed cache (io/bed_cache): the revisions of
+/// the engine and of the deposition protocol, and the name and value of every key that
+/// shapes the bed in `config` (the key table marks them). Configurations that differ only
+/// in what comes after deposition (the pull's friction, the relaxation, the pull, the
+/// output) share it, so a sweep over mu deposits once.
+std::uint64_t pulloutBedKey(const PulloutConfig& config);
 
 }  // namespace polydem

@@ -168,6 +168,11 @@ struct Key {
   std::function<std::string(const Config&)> write;
   /// Range check of the value: a ConfigError "key 'SHOWN' = ... is out of range".
   std::function<void(const Config&, const std::string& shown)> check;
+  /// `polydem resume --set` may change it: it does not shape the state a checkpoint holds.
+  bool resumable = false;
+  /// Whether its value, in this configuration, shapes the deposited bed (and so is part
+  /// of the bed cache's key); empty: never.
+  std::function<bool(const Config&)> shapesBed;
 };
 
 /// `key`, marked as one that a file must give.
@@ -290,6 +295,9 @@ class KeyTable {
       key.check = [access, check = k.check](const Config& c, const std::string& shown) {
         check(access(c), shown);
       };
+      key.resumable = k.resumable;
+      if (k.shapesBed)
+        key.shapesBed = [access, shapes = k.shapesBed](const Config& c) { return shapes(access(c)); };
       keys_.push_back(std::move(key));
     }
   }

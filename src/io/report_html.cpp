@@ -1,5 +1,7 @@
 #include "io/report_html.hpp"
 
+#include "io/summary_json.hpp"
+
 namespace polydem {
 namespace {
 
@@ -52,15 +54,6 @@ function polydemCheck() {
 }
 window.addEventListener('load', polydemCheck);
 )";
-
-std::string jsonString(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 void appendTable(std::string& html, const ReportTable& table) {
   if (!table.title.empty()) html += "<h3>" + htmlEscaped(table.title) + "</h3>\n";
@@ -158,7 +151,7 @@ std::string reportHtml(const std::string& title, const std::vector<ReportSection
       std::string labels = "[";
       for (std::size_t i = 0; i < video.frameLabels.size(); ++i) {
         if (i > 0) labels += ',';
-        labels += jsonString(video.frameLabels[i]);
+        labels += Json(video.frameLabels[i]).dump();
       }
       labels += "]";
       html += "<figure class=\"wide\"><video id=\"" + id +

@@ -2,8 +2,8 @@
 
 #include "analysis/cone_angle.hpp"
 #include "io/files.hpp"
-#include "io/json_text.hpp"
 #include "io/pullout_measurements.hpp"
+#include "io/summary_json.hpp"
 #include "io/vtk_snapshot.hpp"
 #include "version/version.hpp"
 
@@ -203,44 +203,6 @@ void RunDirectory::appendPullout(const std::vector<DrivenBodyRecord>& records, s
   if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot write (disk full?)");
 }
 
-std::string forceCurveJson(const ForceCurveReport& r, int indent) {
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  const PhaseAnalysis& p = r.phases;
-  std::ostringstream json;
-  json << "{\n";
-  json << pad << "  \"phases\": {\n";
-  json << pad << "    \"peak_found\": " << (p.peakFound ? "true" : "false") << ",\n";
-  json << pad << "    \"smoothed_peak_force_N\": " << jsonNumber(p.smoothedPeakForce) << ",\n";
-  json << pad << "    \"smoothed_peak_dh_m\": " << jsonNumber(p.smoothedPeakDh) << ",\n";
-  json << pad << "    \"dh_1_to_2_m\": " << (p.found12 ? jsonNumber(p.dh12) : "null") << ",\n";
-  json << pad << "    \"dh_2_to_3_m\": " << (p.found23 ? jsonNumber(p.dh23) : "null") << ",\n";
-  json << pad << "    \"smoothing_window_m\": " << jsonNumber(p.window) << ",\n";
-  json << pad << "    \"smoothing_window_max_m\": " << jsonNumber(p.maxWindow) << ",\n";
-  json << pad << "    \"smoothing_window_growth\": " << jsonNumber(p.windowGrowth) << ",\n";
-  json << pad << "    \"noise_std_N\": " << jsonNumber(p.noiseStd) << ",\n";
-  json << pad << "    \"noise_lag1_autocorrelation\": " << jsonNumber(p.noiseLag1Autocorrelation) << ",\n";
-  json << pad << "    \"noise_correlation_factor\": " << jsonNumber(p.noiseCorrelationFactor) << ",\n";
-  json << pad << "    \"note\": " << jsonString(p.note) << "\n";
-  json << pad << "  },\n";
-  json << pad << "  \"linear_fit\": {\n";
-  json << pad << "    \"dh_lo_m\": " << jsonNumber(r.fitRange.lo) << ",\n";
-  json << pad << "    \"dh_hi_m\": " << jsonNumber(r.fitRange.hi) << ",\n";
-  json << pad << "    \"points\": " << r.fit.points << ",\n";
-  json << pad << "    \"slope_N_per_m\": " << jsonNumber(r.fit.slope) << ",\n";
-  json << pad << "    \"slope_error_N_per_m\": " << jsonNumber(r.fit.slopeError) << ",\n";
-  json << pad << "    \"intercept_N\": " << jsonNumber(r.fit.intercept) << ",\n";
-  json << pad << "    \"intercept_error_N\": " << jsonNumber(r.fit.interceptError) << ",\n";
-  json << pad << "    \"fit_error_method\": " << jsonString(fitErrorMethod(r.fit)) << ",\n";
-  json << pad << "    \"slope_error_ols_N_per_m\": " << jsonNumber(r.fit.olsSlopeError) << ",\n";
-  json << pad << "    \"intercept_error_ols_N\": " << jsonNumber(r.fit.olsInterceptError) << ",\n";
-  json << pad << "    \"residual_lag1_autocorrelation\": " << jsonNumber(r.fit.residualLag1Autocorrelation)
-       << ",\n";
-  json << pad << "    \"effective_samples\": " << jsonNumber(r.fit.effectiveSamples) << "\n";
-  json << pad << "  }\n";
-  json << pad << "}";
-  return json.str();
-}
-
 ForceCurveReport analyseRecords(const std::vector<DrivenBodyRecord>& records, double plateWidth,
                                 double smoothingWindowFraction) {
   std::vector<double> dh, force;
@@ -254,87 +216,26 @@ ForceCurveReport analyseRecords(const std::vector<DrivenBodyRecord>& records, do
 
 void RunDirectory::writeSummary(const RunSummary& s, const std::vector<DrivenBodyRecord>& records,
                                 const ForceCurveReport* report) const {
-  std::ostringstream json;
-  json.precision(10);
-  json << "{\n";
-  json << "  \"preset\": \"" << s.preset << "\",\n";
-  json << "  \"polydem_version\": " << jsonString(polydemVersion()) << ",\n";
-  json << "  \"polydem_commit\": " << jsonString(polydemCommit()) << ",\n";
-  json << "  \"finished\": " << (s.finished ? "true" : "false") << ",\n";
-  json << "  \"grains\": " << s.grains << ",\n";
-  json << "  \"steps\": " << s.steps << ",\n";
-  json << "  \"simulated_seconds\": " << s.simulatedSeconds << ",\n";
-  json << "  \"wall_seconds\": " << s.wallSeconds << ",\n";
-  json << "  \"threads\": " << s.threads << ",\n";
-  json << "  \"particle_steps_per_second\": " << s.particleStepsPerSecond << ",\n";
-  json << "  \"records\": " << records.size() << ",\n";
-  if (s.bed.measured()) {
-    json << "  \"bed_height_m\": " << s.bed.bedHeight << ",\n";
-    json << "  \"plate_depth_m\": " << s.bed.plateDepth << ",\n";
-    json << "  \"plate_height_fraction\": " << s.bed.plateHeightFraction << ",\n";
-    json << "  \"packing_fraction\": " << s.bed.packingFraction << ",\n";
-    json << "  \"bed_grains\": " << s.bed.grains << ",\n";
-    json << "  \"bed_settled\": " << (s.bed.settled() ? "true" : "false") << ",\n";
-    json << "  \"settle_seconds\": [" << s.bed.settleSecondsBelow << ", " << s.bed.settleSecondsAbove
-         << "],\n";
-    json << "  \"settle_energy_ratio\": [" << s.bed.energyRatioBelow << ", " << s.bed.energyRatioAbove
-         << "],\n";
-  }
+  Json summary = summaryHeader("pullout", s.finished);
+  summary["preset"] = s.preset;
+  summary["grains"] = s.grains;
+  summary["steps"] = s.steps;
+  summary["simulated_seconds"] = jsonNumber(s.simulatedSeconds);
+  summary["wall_seconds"] = jsonNumber(s.wallSeconds);
+  summary["threads"] = s.threads;
+  summary["particle_steps_per_second"] = jsonNumber(s.particleStepsPerSecond);
+  addBedReport(summary, s.bed);
   if (!s.fieldSteps.empty()) {
     // One width per step, null where the step's fields were not written (not reached).
-    json << "  \"comoving_surface_width_steps\": [";
-    for (std::size_t i = 0; i < s.fieldSteps.size(); ++i)
-      json << (i ? ", " : "") << jsonString(s.fieldSteps[i]);
-    json << "],\n  \"comoving_surface_width_m\": [";
-    for (std::size_t i = 0; i < s.fieldSteps.size(); ++i)
-      json << (i ? ", " : "")
-           << jsonNumber(comovingSurfaceWidthAtStep(
-                  root_ / "fields" / ("step-" + s.fieldSteps[i] + "-grains.csv"), s.boxWidth, s.meanRadius));
-    json << "],\n";
+    Json widths = Json::array();
+    for (const std::string& step : s.fieldSteps)
+      widths.push_back(jsonNumber(comovingSurfaceWidthAtStep(
+          root_ / "fields" / ("step-" + step + "-grains.csv"), s.boxWidth, s.meanRadius)));
+    summary["comoving_surface_width_steps"] = s.fieldSteps;
+    summary["comoving_surface_width_m"] = std::move(widths);
   }
-  json << recordResultsJson(records, s.plateWidth, report);
-  json << "\n}\n";
-  writeFileAtomically(root_ / "summary.json", json.str());
-}
-
-std::string recordResultsJson(const std::vector<DrivenBodyRecord>& records, double plateWidth,
-                              const ForceCurveReport* report) {
-  const DrivenBodyRecord* peak = nullptr;
-  for (const DrivenBodyRecord& r : records)
-    if (peak == nullptr || r.forceY > peak->forceY) peak = &r;
-  std::ostringstream json;
-  json.precision(10);
-  {
-    std::vector<double> dh, alpha, alphaEdge, alphaPlate;
-    for (const DrivenBodyRecord& r : records) {
-      dh.push_back(r.dh);
-      alpha.push_back(r.alphaDeg);
-      alphaEdge.push_back(r.alphaEdgeDeg);
-      alphaPlate.push_back(r.alphaPlateDeg);
-    }
-    const double from = alphaStableFromDh(plateWidth);
-    const StableAngle stable = stableAngle(dh, alpha, from);
-    const StableAngle stableEdge = stableAngle(dh, alphaEdge, from);
-    const StableAngle stablePlate = stableAngle(dh, alphaPlate, from);
-    json << "  \"alpha_stable_from_dh_m\": " << jsonNumber(from) << ",\n";
-    json << "  \"alpha_stable_deg\": " << jsonNumber(stable.meanDeg) << ",\n";
-    json << "  \"alpha_stable_std_deg\": " << jsonNumber(stable.stdDeg) << ",\n";
-    json << "  \"alpha_stable_sem_deg\": " << jsonNumber(stable.semDeg) << ",\n";
-    json << "  \"alpha_stable_sem_batches\": " << stable.batches << ",\n";
-    json << "  \"alpha_stable_records\": " << stable.count << ",\n";
-    json << "  \"alpha_edge_stable_deg\": " << jsonNumber(stableEdge.meanDeg) << ",\n";
-    json << "  \"alpha_plate_stable_deg\": " << jsonNumber(stablePlate.meanDeg) << ",\n";
-    json << "  \"alpha_plate_stable_sem_deg\": " << jsonNumber(stablePlate.semDeg) << ",\n";
-  }
-  if (peak != nullptr) {
-    json << "  \"peak_force_N\": " << peak->forceY << ",\n";
-    json << "  \"peak_dh_m\": " << peak->dh;
-  } else {
-    json << "  \"peak_force_N\": null,\n";
-    json << "  \"peak_dh_m\": null";
-  }
-  if (report != nullptr) json << ",\n  \"force_curve\": " << forceCurveJson(*report, 2);
-  return json.str();
+  addRecordResults(summary, records, s.plateWidth, report);
+  writeSummaryFile(root_, summary);
 }
 
 void RunDirectory::log(const std::string& line) {

@@ -86,10 +86,6 @@ struct RunSummary {
   double boxWidth = 0.0;    ///< m: the box the surface spans
 };
 
-/// The paper's dh from which alpha is stable, 0.05 m, scaled by plate width / 0.4 m (the
-/// scale first, as for the boxes and steps I-V: a 0.2 m plate gives exactly 0.025 m).
-inline double alphaStableFromDh(double plateWidth) { return 0.05 * (plateWidth / 0.4); }
-
 class RunDirectory {
  public:
   /// A new run directory. An existing non-empty `root` is refused (FileError) unless
@@ -149,16 +145,6 @@ class RunDirectory {
   std::ofstream boxes_;
   std::ofstream log_;
 };
-
-/// The report as a JSON object (no trailing newline), `indent` spaces deep.
-std::string forceCurveJson(const ForceCurveReport& report, int indent);
-
-/// What summary.json says of a run's body records, as its lines (two spaces deep, no
-/// trailing comma or newline): alpha where it is stable (from alphaStableFromDh), the
-/// peak force and its dh (null without records), and with `report` the force curve's
-/// phases and fit. The pullout's summary and a scene's with body records alike.
-std::string recordResultsJson(const std::vector<DrivenBodyRecord>& records, double plateWidth,
-                              const ForceCurveReport* report);
 
 /// Phases and fit of a run's records: fit over the paper's [0.08, 0.2] m scaled by
 /// the plate width.

@@ -1,8 +1,8 @@
 #include "io/scene_output.hpp"
 
 #include "io/files.hpp"
-#include "io/json_text.hpp"
 #include "io/run_directory.hpp"
+#include "io/summary_json.hpp"
 #include "version/version.hpp"
 
 #include <algorithm>
@@ -167,39 +167,32 @@ void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, do
   // The scale of the balance: all the energy that went through the scene.
   const double scale = std::max({std::abs(e.initial), std::abs(e.workGravity), std::abs(e.workDriven),
                                  std::abs(e.dissipatedDamping) + std::abs(e.dissipatedFriction), e.total()});
-  std::ostringstream json;
-  json << "{\n";
-  json << "  \"kind\": \"scene\",\n";
-  json << "  \"name\": " << jsonString(scene.config().name) << ",\n";
-  json << "  \"polydem_version\": " << jsonString(polydemVersion()) << ",\n";
-  json << "  \"polydem_commit\": " << jsonString(polydemCommit()) << ",\n";
-  json << "  \"finished\": " << (finished ? "true" : "false") << ",\n";
-  json << "  \"grains\": " << scene.grainCount() << ",\n";
-  json << "  \"bodies\": " << scene.world().bodyCount() << ",\n";
-  json << "  \"steps\": " << scene.world().stepCount() << ",\n";
-  json << "  \"scene_steps\": " << scene.clockStepsDone() << ",\n";
-  json << "  \"scene_seconds\": " << jsonNumber(scene.sceneTime()) << ",\n";
-  json << "  \"wall_seconds\": " << jsonNumber(wallSeconds) << ",\n";
-  json << "  \"threads\": " << threads << ",\n";
-  json << "  \"energy_J\": {\n";
-  json << "    \"initial\": " << jsonNumber(e.initial) << ",\n";
-  json << "    \"kinetic_translational\": " << jsonNumber(e.kineticTranslational) << ",\n";
-  json << "    \"kinetic_rotational\": " << jsonNumber(e.kineticRotational) << ",\n";
-  json << "    \"elastic_stored\": " << jsonNumber(e.elasticStored) << ",\n";
-  json << "    \"work_gravity\": " << jsonNumber(e.workGravity) << ",\n";
-  json << "    \"work_driven\": " << jsonNumber(e.workDriven) << ",\n";
-  json << "    \"dissipated_damping\": " << jsonNumber(e.dissipatedDamping) << ",\n";
-  json << "    \"dissipated_friction\": " << jsonNumber(e.dissipatedFriction) << ",\n";
-  json << "    \"elastic_unreturned\": " << jsonNumber(e.elasticUnreturned) << ",\n";
-  json << "    \"balance\": " << jsonNumber(e.balance()) << ",\n";
-  json << "    \"balance_relative\": " << jsonNumber(scale > 0.0 ? e.balance() / scale : 0.0) << "\n";
-  json << "  }";
+  Json summary = summaryHeader("scene", finished);
+  summary["name"] = scene.config().name;
+  summary["grains"] = scene.grainCount();
+  summary["bodies"] = scene.world().bodyCount();
+  summary["steps"] = scene.world().stepCount();
+  summary["scene_steps"] = scene.clockStepsDone();
+  summary["scene_seconds"] = jsonNumber(scene.sceneTime());
+  summary["wall_seconds"] = jsonNumber(wallSeconds);
+  summary["threads"] = threads;
+  Json energy = Json::object();
+  energy["initial"] = jsonNumber(e.initial);
+  energy["kinetic_translational"] = jsonNumber(e.kineticTranslational);
+  energy["kinetic_rotational"] = jsonNumber(e.kineticRotational);
+  energy["elastic_stored"] = jsonNumber(e.elasticStored);
+  energy["work_gravity"] = jsonNumber(e.workGravity);
+  energy["work_driven"] = jsonNumber(e.workDriven);
+  energy["dissipated_damping"] = jsonNumber(e.dissipatedDamping);
+  energy["dissipated_friction"] = jsonNumber(e.dissipatedFriction);
+  energy["elastic_unreturned"] = jsonNumber(e.elasticUnreturned);
+  energy["balance"] = jsonNumber(e.balance());
+  energy["balance_relative"] = jsonNumber(scale > 0.0 ? e.balance() / scale : 0.0);
+  summary["energy_J"] = std::move(energy);
   // A scene that records a driven body: what the pullout's summary says of its records.
   if (scene.config().protocol.bodyRecords)
-    json << ",\n  \"records\": " << scene.records().size() << ",\n"
-         << recordResultsJson(scene.records(), bodyRecordSettings(scene.config()).plate.width, report);
-  json << "\n}\n";
-  writeFileAtomically(root / "summary.json", json.str());
+    addRecordResults(summary, scene.records(), bodyRecordSettings(scene.config()).plate.width, report);
+  writeSummaryFile(root, summary);
 }
 
 }  // namespace polydem

@@ -55,7 +55,7 @@ class SceneOutputs {
 };
 
 /// summary.json of a scene run; a scene with body records also gets what the pullout's
-/// summary says of them (recordResultsJson), with `report` its force curve's phases and fit.
+/// summary says of them (addRecordResults), with `report` its force curve's phases and fit.
 void writeSceneSummary(const std::filesystem::path& root, const Scene& scene, int threads, double wallSeconds,
                        bool finished, const ForceCurveReport* report = nullptr);
 

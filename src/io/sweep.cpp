@@ -1,5 +1,7 @@
 #include "io/sweep.hpp"
 
+#include "io/summary_json.hpp"
+
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 
@@ -148,107 +150,6 @@ SweepPart parseSweepPart(std::string_view text) {
 
 namespace {
 
-/// A recursive-descent reader of the JSON polydem writes, into "a.b" -> text.
-class JsonFlattener {
- public:
-  JsonFlattener(std::string_view text, const std::string& source) : text_(text), source_(source) {}
-  std::map<std::string, std::string> run() {
-    value("");
-    skipSpace();
-    if (at_ != text_.size()) fail("text after the JSON value");
-    return std::move(out_);
-  }
-
- private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw FileError(source_ + ": not JSON as polydem writes it (" + what + " at byte " + std::to_string(at_) +
-                    ")");
-  }
-  void skipSpace() {
-    while (at_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[at_])) != 0) ++at_;
-  }
-  char peek() {
-    skipSpace();
-    if (at_ >= text_.size()) fail("unexpected end");
-    return text_[at_];
-  }
-  void expect(char c) {
-    if (peek() != c) fail(std::string("expected '") + c + "'");
-    ++at_;
-  }
-  std::string string() {
-    expect('"');
-    std::string s;
-    while (at_ < text_.size() && text_[at_] != '"') {
-      if (text_[at_] == '\\' && at_ + 1 < text_.size()) ++at_;
-      s += text_[at_++];
-    }
-    if (at_ >= text_.size()) fail("unterminated string");
-    ++at_;
-    return s;
-  }
-  static std::string join(const std::string& path, const std::string& name) {
-    return path.empty() ? name : path + "." + name;
-  }
-  void value(const std::string& path) {
-    const char c = peek();
-    if (c == '{') {
-      ++at_;
-      if (peek() == '}') {
-        ++at_;
-        return;
-      }
-      for (;;) {
-        const std::string name = string();
-        expect(':');
-        value(join(path, name));
-        if (peek() == ',') {
-          ++at_;
-          continue;
-        }
-        expect('}');
-        return;
-      }
-    }
-    if (c == '[') {
-      ++at_;
-      if (peek() == ']') {
-        ++at_;
-        return;
-      }
-      for (std::size_t i = 0;; ++i) {
-        value(join(path, std::to_string(i)));
-        if (peek() == ',') {
-          ++at_;
-          continue;
-        }
-        expect(']');
-        return;
-      }
-    }
-    if (c == '"') {
-      out_[path] = string();
-      return;
-    }
-    const std::size_t begin = at_;
-    while (at_ < text_.size() && std::string_view(",}] \t\r\n").find(text_[at_]) == std::string_view::npos)
-      ++at_;
-    const std::string word(text_.substr(begin, at_ - begin));
-    if (word.empty()) fail("expected a value");
-    if (word != "true" && word != "false" && word != "null") {
-      char* end = nullptr;
-      (void)std::strtod(word.c_str(), &end);
-      if (*end != '\0') fail("'" + word + "' is not a value");
-    }
-    out_[path] = word;
-  }
-
-  std::string_view text_;
-  std::string source_;
-  std::size_t at_ = 0;
-  std::map<std::string, std::string> out_;
-};
-
 struct ResultColumn {
   const char* column;  ///< in sweep.csv
   const char* path;    ///< in summary.json
@@ -349,10 +250,6 @@ std::string markdownRule(std::size_t columns) {
 }
 
 }  // namespace
-
-std::map<std::string, std::string> flattenJson(std::string_view text, const std::string& source) {
-  return JsonFlattener(text, source).run();
-}
 
 const char* statusName(RunResult::Status status) {
   switch (status) {

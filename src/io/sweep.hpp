@@ -86,9 +86,4 @@ std::string sweepCsv(const std::vector<SweepAxis>& axes, const std::vector<Sweep
 std::string sweepMarkdown(const std::vector<SweepAxis>& axes, const std::vector<SweepPoint>& points,
                           const std::vector<RunResult>& results);
 
-/// The flat form of a JSON text: "a.b.c" -> the value's text (numbers as written,
-/// strings unquoted, true/false/null as words; arrays by index, "a.0"). FileError
-/// naming `source` when it is not JSON.
-std::map<std::string, std::string> flattenJson(std::string_view text, const std::string& source);
-
 }  // namespace polydem

@@ -135,17 +135,6 @@ int runRequested(const RunRequest& request, const PulloutFigures& figures, const
   return runExperiment(*job, dir, display);
 }
 
-/// The tables `polydem resume --set` may change: how the run is integrated, checked,
-/// written and analysed. The others (grains, box, plate, deposition, pull, seed) shape
-/// the state already in the checkpoint; changing them takes a new run.
-bool changeableOnResume(const std::string& key) {
-  for (const char* table : {"time.", "contact.", "health.", "output.", "analysis."})
-    if (key.starts_with(table)) return true;
-  // A run held at an unsettled deposition stage goes on from where it stopped: settling
-  // longer gives the bed a longer limit would have given from the start.
-  return key == "deposition.max_settle_time" || key == "deposition.allow_unsettled";
-}
-
 std::string keyOfAssignment(const std::string& assignment) { return parseOverride(assignment).name; }
 
 void prepareForResume(RunDirectory& dir) {
@@ -173,7 +162,7 @@ int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
   for (const std::string& assignment : request.overrides) {
     const std::string key = keyOfAssignment(assignment);
     applyOverride(config, assignment);  // unknown keys and bad values first, with their own message
-    if (!changeableOnResume(key))
+    if (!resumableKey(key))
       throw ConfigError(
           "resume --set " + assignment + ": '" + key +
           "' shapes the state already in the checkpoint and cannot change on resume; only time.*, "

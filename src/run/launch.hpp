@@ -48,9 +48,6 @@ int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
 PulloutConfig resolveConfig(const RunRequest& request);
 /// The text of a configuration file; ConfigError naming it when it cannot be read.
 std::string readConfigText(const std::string& path);
-/// Whether `polydem resume --set` may change `key` of a pullout (it does not shape the
-/// state a checkpoint holds).
-bool changeableOnResume(const std::string& key);
 /// The key of a --set assignment "KEY=VALUE", trimmed.
 std::string keyOfAssignment(const std::string& assignment);
 /// Before a resumed run writes: checkpoints/ and snapshots/ there, the temporaries of an

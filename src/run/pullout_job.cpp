@@ -59,12 +59,6 @@ std::optional<Pullout> loadDepositedBed(const PulloutConfig& config, int threads
 
 }  // namespace
 
-std::uint64_t pulloutBedKey(const PulloutConfig& config) {
-  Fnv1a h = bedKeySeed();
-  h.add(Pullout::depositionKey(config));
-  return h.value();
-}
-
 RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads) {
   RunSummary s;
   s.preset = config.run.preset;

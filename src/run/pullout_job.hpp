@@ -83,8 +83,4 @@ LoadedPullout loadNewestPullout(const RunDirectory& dir, const PulloutConfig& co
 /// summary.json's fields for a run as its checkpoint holds it (whole-run speed).
 RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads);
 
-/// Key of the pullout's deposited bed in the bed cache (io/bed_cache): the same for
-/// configurations that differ only in what comes after deposition.
-std::uint64_t pulloutBedKey(const PulloutConfig& config);
-
 }  // namespace polydem

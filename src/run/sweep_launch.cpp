@@ -58,7 +58,7 @@ PointState inspect(const fs::path& folder, const PulloutConfig& config) {
   const auto ours = configValues(config);
   const auto theirs = configValues(existing);
   for (std::size_t i = 0; i < ours.size(); ++i)
-    if (ours[i].second != theirs[i].second && !changeableOnResume(ours[i].first))
+    if (ours[i].second != theirs[i].second && !resumableKey(ours[i].first))
       throw ConfigError("sweep: " + folder.string() + " holds a run with other settings (" + ours[i].first +
                         " = " + theirs[i].second + " there, " + ours[i].second +
                         " for this sweep); give another --out or move it away");

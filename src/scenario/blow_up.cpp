@@ -26,14 +26,14 @@ std::string settingNumber(double value) {
 }
 
 /// The first grain whose centre is outside the box (beyond a wall's outer face, or
-/// above twice the wall height), as words; "" if none.
-std::string grainOutsideTheBox(const World& world, const PulloutConfig& config) {
-  const double t = config.box.wallThickness;
-  for (std::uint32_t tag : world.tags()) {
+/// above twice the wall height), as words; "" if none or without a box.
+std::string grainOutsideTheBox(const World& world, const BlowUpSettings& settings) {
+  if (settings.wallThickness.key.empty()) return "";
+  const double t = settings.wallThickness.value;
+  for (std::uint32_t tag : world.grainTags()) {
     const BodyState b = world.body(tag);
-    if (b.motion != Motion::Dynamic) continue;
-    const bool belowOrBeside = b.position.x < -t || b.position.x > config.box.width + t || b.position.y < -t;
-    const bool above = b.position.y > 2.0 * config.box.height;
+    const bool belowOrBeside = b.position.x < -t || b.position.x > settings.boxWidth + t || b.position.y < -t;
+    const bool above = b.position.y > 2.0 * settings.boxHeight;
     if (!belowOrBeside && !above) continue;
     char text[320];
     std::snprintf(text, sizeof(text),
@@ -45,65 +45,80 @@ std::string grainOutsideTheBox(const World& world, const PulloutConfig& config) 
   return "";
 }
 
+/// The diagnosis names `setting` as the one at fault.
+void blame(BlowUp& blowUp, const NamedSetting& setting) {
+  blowUp.setting = setting.key;
+  blowUp.settingValue = settingNumber(setting.value);
+}
+
 }  // namespace
 
-BlowUp findBlowUp(const World& world, const PulloutConfig& config, const BlowUpContext& context) {
+BlowUpSettings blowUpSettingsOf(const PulloutConfig& config, bool pulling) {
+  BlowUpSettings s;
+  s.timeStep = {"time.dt", config.time.dt};
+  s.maxOverlapFraction = {"health.max_overlap_fraction", config.health.maxOverlapFraction};
+  s.youngModulus = {"contact.youngs_modulus", config.contact.normal.youngModulus};
+  s.wallThickness = {"box.wall_thickness", config.box.wallThickness};
+  s.boxWidth = config.box.width;
+  s.boxHeight = config.box.height;
+  s.drivenVelocity = {"plate.velocity", config.plate.velocity};
+  s.pulling = pulling;
+  s.smallestRadius = config.grains.meanRadius * (1.0 - config.grains.radiusSpread);
+  s.meanRadius = config.grains.meanRadius;
+  return s;
+}
+
+BlowUp findBlowUp(const World& world, const BlowUpSettings& settings) {
   BlowUp blowUp;
   blowUp.step = world.stepCount();
   blowUp.time = world.time();
-  const NumericalProblem problem = world.findNumericalProblem(config.health.maxOverlapFraction);
-  blowUp.what = problem ? problem.description : grainOutsideTheBox(world, config);
+  const NumericalProblem problem = world.findNumericalProblem(settings.maxOverlapFraction.value);
+  blowUp.what = problem ? problem.description : grainOutsideTheBox(world, settings);
   if (blowUp.what.empty()) return blowUp;
 
   double lightest = std::numeric_limits<double>::infinity();
-  for (std::uint32_t tag : world.tags()) {
-    const BodyState b = world.body(tag);
-    if (b.motion == Motion::Dynamic) lightest = std::min(lightest, b.mass);
-  }
-  const double smallestRadius = config.grains.meanRadius * (1.0 - config.grains.radiusSpread);
-  const double plateStep = std::abs(config.plate.velocity) * config.time.dt;
+  for (std::uint32_t tag : world.grainTags()) lightest = std::min(lightest, world.body(tag).mass);
+  const double smallestRadius = settings.smallestRadius;
+  const double drivenStep = std::abs(settings.drivenVelocity.value) * settings.timeStep.value;
 
   // Nothing blew up: the limit is stricter than what a settled bed overlaps.
-  if (problem.kind == NumericalProblem::Kind::Overlap && config.health.maxOverlapFraction < 0.01 &&
+  if (problem.kind == NumericalProblem::Kind::Overlap && settings.maxOverlapFraction.value < 0.01 &&
       problem.overlapFraction < 0.05) {
-    blowUp.setting = "health.max_overlap_fraction";
-    blowUp.settingValue = settingNumber(config.health.maxOverlapFraction);
+    blame(blowUp, settings.maxOverlapFraction);
     blowUp.reason =
         "the limit is below the overlaps of a settled bed (about 0.1 % of a grain's area); this one, " +
         number(100.0 * problem.overlapFraction) + " %, is no sign of a blow-up";
     blowUp.suggestedValue = "0.2";
     return blowUp;
   }
-  if (context.pulling && plateStep > 0.01 * smallestRadius) {
-    blowUp.setting = "plate.velocity";
-    blowUp.settingValue = settingNumber(config.plate.velocity);
+  if (!settings.drivenVelocity.key.empty() && settings.pulling && drivenStep > 0.01 * smallestRadius) {
+    blame(blowUp, settings.drivenVelocity);
     blowUp.reason =
-        "the plate moves " + number(plateStep) + " m per step, " +
-        number(100.0 * plateStep / smallestRadius) +
+        "the plate moves " + number(drivenStep) + " m per step, " +
+        number(100.0 * drivenStep / smallestRadius) +
         " % of the smallest grain radius: the grains cannot follow it (the paper pulls at 0.01 m/s)";
-    blowUp.suggestedValue = number(std::copysign(0.01, config.plate.velocity));
+    blowUp.suggestedValue = number(std::copysign(0.01, settings.drivenVelocity.value));
     blowUp.changeableOnResume = false;
     return blowUp;
   }
-  if (config.box.wallThickness < smallestRadius) {
-    blowUp.setting = "box.wall_thickness";
-    blowUp.settingValue = settingNumber(config.box.wallThickness);
+  if (!settings.wallThickness.key.empty() && settings.wallThickness.value < smallestRadius) {
+    blame(blowUp, settings.wallThickness);
     blowUp.reason =
         "walls thinner than the smallest grain radius (" + number(smallestRadius) +
         " m) are unsafe: a grain can pass through them, and the contact law's length l, measured to "
         "the wall's centre just under its surface, becomes tiny, so the contact force explodes";
-    blowUp.suggestedValue = number(std::max(4.0 * config.grains.meanRadius, 0.01));
+    blowUp.suggestedValue = number(std::max(4.0 * settings.meanRadius, 0.01));
     blowUp.changeableOnResume = false;
     return blowUp;
   }
-  const double bound = stableTimeStep(lightest, config.contact.normal.youngModulus);
-  blowUp.setting = "time.dt";
-  blowUp.settingValue = settingNumber(config.time.dt);
-  blowUp.reason = "the time step is too large for contact.youngs_modulus = " +
-                  number(config.contact.normal.youngModulus) + " N/m: dt is " +
-                  number(config.time.dt / bound) + " x sqrt(m_min / Y) = " + number(bound) +
-                  " s for the lightest grain (m_min = " + number(lightest) + " kg)";
-  blowUp.suggestedValue = number(0.5 * config.time.dt);
+  const double dt = settings.timeStep.value;
+  const double bound = stableTimeStep(lightest, settings.youngModulus.value);
+  blame(blowUp, settings.timeStep);
+  blowUp.reason = "the time step is too large for " + settings.youngModulus.key + " = " +
+                  number(settings.youngModulus.value) + " N/m: dt is " + number(dt / bound) +
+                  " x sqrt(m_min / Y) = " + number(bound) +
+                  " s for the lightest grain (m_min = " + number(lightest) + " kg)" + settings.timeStepAlso;
+  blowUp.suggestedValue = number(0.5 * dt);
   return blowUp;
 }
 

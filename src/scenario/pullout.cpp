@@ -185,9 +185,7 @@ double Pullout::pullTime() const {
 }
 
 BlowUp Pullout::findBlowUp() const {
-  BlowUpContext context;
-  context.pulling = stage() == PulloutStage::Pull;
-  return polydem::findBlowUp(world(), config_, context);
+  return polydem::findBlowUp(world(), blowUpSettingsOf(config_, stage() == PulloutStage::Pull));
 }
 
 Pullout Pullout::deserialize(const PulloutConfig& config, const char* data, std::size_t size, int threads) {
@@ -198,36 +196,6 @@ Pullout Pullout::deserialize(const PulloutConfig& config, const char* data, std:
       stage != kPullStage && stage != s.protocol.stages.size())
     throw FormatError("the checkpoint rests in an instant stage of the pullout");
   return run;
-}
-
-std::uint64_t Pullout::depositionKey(const PulloutConfig& c) {
-  // Everything that shapes the deposited bed; not the friction of the pullout, the
-  // relaxation, the plate's speed, the pull or the output (so a sweep over mu deposits once).
-  // The revisions of the engine and of the deposition protocol are the bed cache's
-  // (io/bed_cache: bedKeySeed); the state's format version is checked when it is read.
-  Fnv1a h;
-  h.add(c.run.seed);
-  h.add(c.grains.minCorners), h.add(c.grains.maxCorners), h.add(c.grains.meanRadius);
-  h.add(c.grains.radiusSpread), h.add(c.grains.density),
-      h.add(static_cast<std::uint32_t>(grainShapeOf(c.grains).rule));
-  h.add(c.contact.normal.youngModulus), h.add(c.contact.normal.damping);
-  // The tangential law acts only with friction: a frictionless deposit's bed is the same
-  // for every k_t and c_t (test_world: FrictionlessContactsIgnoreTheTangentialLaw), and a
-  // sweep over them deposits once; the pull runs with the configuration's law.
-  if (c.deposition.friction != 0.0) {
-    h.add(c.contact.tangential.stiffnessRatio), h.add(c.contact.tangential.tangentialDamping);
-    // The other law's settings only when chosen: the Cundall-Strack beds keep their keys.
-    if (c.contact.tangentialLaw != TangentialLawKind::CundallStrack)
-      h.add(c.contact.tangentialLaw), h.add(c.contact.viscous.viscosity);
-  }
-  h.add(c.time.dt), h.add(c.broadphase.skin);
-  h.add(c.box.width), h.add(c.box.height), h.add(c.box.wallThickness);
-  h.add(c.plate.width), h.add(c.plate.thickness);
-  h.add(c.deposition.grainsBelow), h.add(c.deposition.grainsAbove), h.add(c.deposition.settleEnergyRatio);
-  // Not the relaxation: the bed is cached where it begins (atDepositedBed).
-  h.add(c.deposition.maxSettleTime), h.add(c.deposition.friction);
-  h.add(static_cast<std::uint32_t>(c.deposition.plateFree));
-  return h.value();
 }
 
 Pullout Pullout::fromDepositedBed(const PulloutConfig& config, const char* data, std::size_t size,

@@ -109,10 +109,6 @@ class Pullout {
   std::vector<char> serialize() const { return run_.serialize(); }
   static Pullout deserialize(const PulloutConfig& config, const char* data, std::size_t size, int threads);
 
-  /// Hash of every setting that shapes the deposited bed: the same for configurations
-  /// that differ only in what comes after deposition (contact.mu, plate.velocity, pull,
-  /// output). The bed cache's key adds the revisions (io/bed_cache).
-  static std::uint64_t depositionKey(const PulloutConfig& config);
   /// True right after deposition, before the relaxation: the state worth caching.
   bool atDepositedBed() const { return stage() == PulloutStage::Relax && run_.stageStepsDone() == 0; }
   /// True when deserialize() changed the time step or the contact law to follow the

@@ -103,26 +103,12 @@ SceneStage Scene::stage() const {
 }
 
 BlowUp Scene::findBlowUp() const {
-  BlowUp blowUp;
-  const World& world = run_.world();
-  const NumericalProblem problem = world.findNumericalProblem(config_.maxOverlapFraction);
-  if (!problem) return blowUp;
-  double lightest = std::numeric_limits<double>::infinity();
-  for (std::uint32_t tag : world.tags())
-    if (world.body(tag).motion == Motion::Dynamic) lightest = std::min(lightest, world.body(tag).mass);
-  const double stiffest = config_.stiffestYoungModulus();
-  blowUp.step = world.stepCount();
-  blowUp.time = world.time();
-  blowUp.what = problem.description;
-  blowUp.setting = "scene.dt";
-  blowUp.settingValue = format("%g", config_.dt);
-  blowUp.reason = format(
-      "the time step is too large for youngs_modulus = %g N/m (stable bound sqrt(m_min/Y) = %g s for the "
-      "lightest grain), or bodies start deep in each other",
-      stiffest, stableTimeStep(lightest, stiffest));
-  blowUp.suggestedValue = format("%g", 0.5 * config_.dt);
-  blowUp.changeableOnResume = true;
-  return blowUp;
+  BlowUpSettings settings;
+  settings.timeStep = {"scene.dt", config_.dt};
+  settings.maxOverlapFraction = {"scene.max_overlap_fraction", config_.maxOverlapFraction};
+  settings.youngModulus = {"the stiffest [[contact]]'s youngs_modulus", config_.stiffestYoungModulus()};
+  settings.timeStepAlso = ", or bodies start deep in each other";
+  return polydem::findBlowUp(run_.world(), settings);
 }
 
 std::string Scene::heldReason() const {

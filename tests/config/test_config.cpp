@@ -644,8 +644,8 @@ TEST(PlateDuringUpper, ReadsHeldOrFreeAndNamesTheKeyOtherwise) {
   // The free plate deposits a bed of its own; the relaxation after it does not.
   PulloutConfig relaxed = preset("tiny");
   relaxed.deposition.relaxTime = 1.0;
-  EXPECT_EQ(Pullout::depositionKey(relaxed), Pullout::depositionKey(preset("tiny")));
-  EXPECT_NE(Pullout::depositionKey(c), Pullout::depositionKey(preset("tiny")));
+  EXPECT_EQ(pulloutBedKey(relaxed), pulloutBedKey(preset("tiny")));
+  EXPECT_NE(pulloutBedKey(c), pulloutBedKey(preset("tiny")));
 }
 
 }  // namespace
@@ -671,10 +671,48 @@ TEST(TangentialLaw, HaffWernerNeedsItsViscosityAndShapesAFrictionalBedOnly) {
     EXPECT_NE(std::string(e.what()).find("contact.tangential_viscosity"), std::string::npos) << e.what();
   }
   // A frictionless deposit is the same bed under either law; a frictional one is not.
-  EXPECT_EQ(Pullout::depositionKey(c), Pullout::depositionKey(preset("tiny")));
+  EXPECT_EQ(pulloutBedKey(c), pulloutBedKey(preset("tiny")));
   PulloutConfig frictional = c, frictionalSpring = preset("tiny");
   frictional.deposition.friction = frictionalSpring.deposition.friction = 0.3;
-  EXPECT_NE(Pullout::depositionKey(frictional), Pullout::depositionKey(frictionalSpring));
+  EXPECT_NE(pulloutBedKey(frictional), pulloutBedKey(frictionalSpring));
+}
+
+}  // namespace
+}  // namespace polydem
+
+namespace polydem {
+namespace {
+
+TEST(KeyTable, TheBedKeyFollowsTheKeysThatShapeTheBedAndNoOthers) {
+  const PulloutConfig a = preset("tiny");
+  PulloutConfig after = a;  // what comes after deposition
+  after.contact.tangential.friction = 0.1;
+  after.plate.velocity = 0.001;
+  after.pull.duration = 3.0;
+  after.deposition.relaxTime = 0.5;
+  after.output.snapshotInterval = 0.3;
+  after.analysis.boxSide = 0.07;
+  EXPECT_EQ(pulloutBedKey(a), pulloutBedKey(after));
+  PulloutConfig density = a, shape = a, criterion = a, seed = a, box = a, skin = a;
+  density.grains.density = 2000.0;
+  shape.grains.rule = GrainShapeRule::RandomAngles;
+  criterion.deposition.settleEnergyRatio = 1e-3;
+  seed.run.seed += 1;
+  box.box.width *= 1.01;
+  skin.broadphase.skin *= 2.0;
+  for (const PulloutConfig* changed : {&density, &shape, &criterion, &seed, &box, &skin})
+    EXPECT_NE(pulloutBedKey(a), pulloutBedKey(*changed));
+}
+
+TEST(KeyTable, ResumeMayChangeHowARunIsIntegratedWrittenAndAnalysedOnly) {
+  for (const char* key :
+       {"time.dt", "contact.mu", "contact.tangential_law", "health.max_overlap_fraction", "output.report",
+        "output.vtk_format", "analysis.box_side", "deposition.max_settle_time", "deposition.allow_unsettled"})
+    EXPECT_TRUE(resumableKey(key)) << key;
+  for (const char* key :
+       {"run.seed", "grains.density", "box.width", "plate.velocity", "pull.duration", "deposition.relax_time",
+        "deposition.friction", "deposition.plate_during_upper", "no.such_key"})
+    EXPECT_FALSE(resumableKey(key)) << key;
 }
 
 }  // namespace

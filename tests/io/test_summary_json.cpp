@@ -2,6 +2,7 @@
 // of its edge variant over the records at dh >= 0.05 m scaled by plate width / 0.4 m, on
 // a synthetic record series whose answer is known; null where no record there has one.
 #include "io/run_directory.hpp"
+#include "io/summary_json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -120,19 +121,13 @@ TEST_F(SummaryJson, ComovingSurfaceWidthPerFieldStep) {
   std::ifstream in(root_ / "summary.json");
   std::ostringstream text;
   text << in.rdbuf();
-  const std::string json = text.str();
-  EXPECT_NE(json.find("\"comoving_surface_width_steps\": [\"I\", \"II\", \"III\", \"IV\", \"V\"]"),
-            std::string::npos)
-      << json;
-  const std::size_t at = json.find("\"comoving_surface_width_m\": [");
-  ASSERT_NE(at, std::string::npos) << json;
-  std::istringstream values(json.substr(json.find('[', at) + 1));
-  std::string first, second;
-  std::getline(values, first, ',');
-  std::getline(values, second, ',');
-  EXPECT_EQ(first, "null") << json;
-  EXPECT_NEAR(std::stod(second), 0.2, 1e-9) << json;
-  EXPECT_NE(json.find("0.2, null, null, null]"), std::string::npos) << json;
+  const Json json = Json::parse(text.str());
+  EXPECT_EQ(json.at("comoving_surface_width_steps"), Json({"I", "II", "III", "IV", "V"})) << json;
+  const Json& widths = json.at("comoving_surface_width_m");
+  ASSERT_EQ(widths.size(), 5u) << json;
+  EXPECT_TRUE(widths[0].is_null()) << json;  // step I: no grains in its file
+  EXPECT_NEAR(widths[1].get<double>(), 0.2, 1e-9) << json;
+  for (std::size_t i = 2; i < 5; ++i) EXPECT_TRUE(widths[i].is_null()) << json;  // not reached
 }
 
 }  // namespace

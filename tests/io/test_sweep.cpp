@@ -5,6 +5,7 @@
 
 #include "io/config_toml.hpp"
 #include "io/run_directory.hpp"
+#include "io/summary_json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -96,7 +97,7 @@ TEST(SweepPart, SharesAreRoundRobinAndCoverEveryPointOnce) {
 TEST(FlattenJson, NestedObjectsArraysAndWords) {
   const auto json =
       flattenJson(R"({"a": 1.5e-3, "b": {"c": null, "d": [1, 2]}, "e": "x\"y", "f": true})", "t");
-  EXPECT_EQ(json.at("a"), "1.5e-3");
+  EXPECT_EQ(json.at("a"), "0.0015");  // numbers to ten significant digits
   EXPECT_EQ(json.at("b.c"), "null");
   EXPECT_EQ(json.at("b.d.1"), "2");
   EXPECT_EQ(json.at("e"), "x\"y");

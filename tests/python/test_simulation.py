@@ -134,7 +134,8 @@ def test_a_blow_up_raises_blow_up_error_with_its_diagnosis():
         while not sim.done:
             sim.step(10)
     assert isinstance(raised.value, RuntimeError)
-    assert raised.value.setting == "scene.dt" and raised.value.suggested_value == "5e-07"
+    # A limit far below a settled bed's overlaps is itself the setting at fault.
+    assert raised.value.setting == "scene.max_overlap_fraction" and raised.value.suggested_value == "0.2"
     assert "overlap" in raised.value.what
     assert raised.value.step == sim.step_count
 

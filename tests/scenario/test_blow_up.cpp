@@ -36,7 +36,7 @@ struct Scene {
     s.verletSkin = c.broadphase.skin;
     return s;
   }
-  BlowUp check(bool pulling = false) const { return findBlowUp(world, config, BlowUpContext{pulling}); }
+  BlowUp check(bool pulling = false) const { return findBlowUp(world, blowUpSettingsOf(config, pulling)); }
 };
 
 bool contains(const std::string& text, const std::string& part) {

@@ -124,23 +124,6 @@ TEST(Pullout, CheckpointRoundTripContinuesBitIdentically) {
   EXPECT_EQ(straight.world().stateHash(), resumed.world().stateHash());
 }
 
-TEST(Pullout, DepositionKeyIgnoresWhatComesAfterDeposition) {
-  PulloutConfig a = smallTiny();
-  PulloutConfig b = a;
-  b.contact.tangential.friction = 0.1;
-  b.plate.velocity = 0.001;
-  b.pull.duration = 3.0;
-  EXPECT_EQ(Pullout::depositionKey(a), Pullout::depositionKey(b));
-  b.grains.density = 2000.0;
-  EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(b));
-  PulloutConfig shape = a;
-  shape.grains.rule = GrainShapeRule::RandomAngles;
-  EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(shape));
-  PulloutConfig criterion = a;
-  criterion.deposition.settleEnergyRatio = 1e-3;
-  EXPECT_NE(Pullout::depositionKey(a), Pullout::depositionKey(criterion));
-}
-
 TEST(Pullout, SettledBedReportsItsHeightDepthAndPacking) {
   const PulloutConfig c = smallTiny();
   Pullout run(c, 1);

@@ -16,6 +16,9 @@ declare -A allowed=(
   [version]="version"
   [io]="io scenario analysis version world broadphase contact geometry polydem"
   [run]="run io scenario analysis version world broadphase contact geometry polydem"
+  # Plain data in, files out: of the layers below, only io's atomic files and XML escaping
+  # and the version, never the engine.
+  [figures]="figures io version polydem"
 )
 
 status=0

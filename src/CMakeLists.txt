@@ -21,6 +21,7 @@ target_link_libraries(polydem_version PRIVATE polydem::options)
 # One target per layer, each linking only the layers below it (ARCHITECTURE.md, "Layers";
 # scripts/check_layers.sh refuses an #include that runs upward):
 #   geometry <- broadphase, contact (header-only) <- world <- scenario, analysis <- io
+#   <- run, figures
 add_library(polydem_geometry
   geometry/convex_polygon.cpp
   geometry/overlap.cpp
@@ -110,14 +111,28 @@ add_library(polydem_analysis
 add_library(polydem::analysis ALIAS polydem_analysis)
 target_link_libraries(polydem_analysis PUBLIC polydem::world)
 
-# Figures as PNG images (line plots, grain pictures, force roses): Cairo draws, PLplot
-# (extcairo device) lays out the axes of line plots; found with pkg-config as imported
-# targets. Cairo is public: tests read the PNGs back with it. GLOBAL so that the imported
-# targets resolve in the folders that link polydem::figures.
+# The figures layer (figures/figures.hpp): line plots, grain pictures and force roses as
+# PNG, PDF and SVG. Cairo draws, PLplot (extcairo device) draws the lines and fills of plots
+# with axes; found with pkg-config as imported targets. Cairo is public: tests read the PNGs
+# back with it. GLOBAL so that the imported targets resolve in the folders that link
+# polydem::figures. Above io (atomic files, XML escaping), beside run; only the command
+# line links it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(POLYDEM_CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
 pkg_check_modules(POLYDEM_PLPLOT REQUIRED IMPORTED_TARGET GLOBAL plplot)
-add_library(polydem_figures io/figures.cpp)
+add_library(polydem_figures
+  figures/axes.cpp
+  figures/colour_map.cpp
+  figures/grain_layout.cpp
+  figures/grain_picture.cpp
+  figures/legend.cpp
+  figures/line_plot.cpp
+  figures/plplot_canvas.cpp
+  figures/png_text.cpp
+  figures/rose_plot.cpp
+  figures/surface.cpp
+  figures/text.cpp
+)
 add_library(polydem::figures ALIAS polydem_figures)
 target_link_libraries(polydem_figures
   PUBLIC polydem::core PkgConfig::POLYDEM_CAIRO

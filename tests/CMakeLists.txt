@@ -139,7 +139,7 @@ polydem_add_test(test_cone_angle LABEL unit SOURCES analysis/test_cone_angle.cpp
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(POLYDEM_LIBPNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(POLYDEM_ZLIB REQUIRED IMPORTED_TARGET zlib)
-polydem_add_test(test_figures LABEL unit SOURCES io/test_figures.cpp LIBS polydem::figures polydem::version
+polydem_add_test(test_figures LABEL unit SOURCES figures/test_figures.cpp LIBS polydem::figures polydem::version
                  PkgConfig::POLYDEM_LIBPNG PkgConfig::POLYDEM_ZLIB Boost::headers)
 # The run's figures as the command line composes them: box locations, common rose scale,
 # one colour per box in every figure, phi unwrapped.

@@ -63,7 +63,7 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
     return false;
   };
   auto isStepFigure = [](const std::string& name) {
-    // Each figure is a PNG with its PDF and SVG (io/figures.hpp): all three go.
+    // Each figure is a PNG with its PDF and SVG (figures/figures.hpp): all three go.
     if (!name.ends_with(".png") && !name.ends_with(".pdf") && !name.ends_with(".svg")) return false;
     if (name.starts_with("box_locations.") || name.starts_with("rose_box_") ||
         name.starts_with("fields_steps."))

@@ -4,8 +4,8 @@
 #include "commands.hpp"
 #include "overlay_figures.hpp"
 
+#include "figures/figures.hpp"
 #include "io/config_toml.hpp"
-#include "io/figures.hpp"
 #include "io/files.hpp"
 
 #include <algorithm>

@@ -3,8 +3,8 @@
 // message naming the key or file; nothing is run or overwritten.
 #include "commands.hpp"
 
+#include "figures/figures.hpp"
 #include "io/config_toml.hpp"
-#include "io/figures.hpp"
 #include "io/files.hpp"
 #include "version/version.hpp"
 

@@ -1,8 +1,8 @@
 #include "overlay_figures.hpp"
 #include "run_figures.hpp"
 
+#include "figures/figures.hpp"
 #include "io/config_toml.hpp"
-#include "io/figures.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"

@@ -9,8 +9,8 @@
 #include "commands.hpp"
 #include "run_figures.hpp"
 
+#include "figures/figures.hpp"
 #include "io/config_toml.hpp"
-#include "io/figures.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "io/report_html.hpp"

@@ -1,7 +1,7 @@
 #include "run_figures.hpp"
 
 #include "analysis/fields.hpp"
-#include "io/figures.hpp"
+#include "figures/figures.hpp"
 #include "io/pullout_measurements.hpp"
 
 #include <algorithm>

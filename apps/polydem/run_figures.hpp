@@ -3,7 +3,7 @@
 #pragma once
 
 #include "analysis/force_curve.hpp"
-#include "io/figures.hpp"
+#include "figures/figures.hpp"
 #include "io/pullout_measurements.hpp"
 #include "scenario/pullout.hpp"
 #include "world/world.hpp"

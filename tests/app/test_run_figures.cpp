@@ -4,8 +4,8 @@
 // figure of the boxes draws a box in its one colour, and the orientation phi is unwrapped.
 #include "run_figures.hpp"
 
+#include "figures/figures.hpp"
 #include "geometry/convex_polygon.hpp"
-#include "io/figures.hpp"
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "world/world.hpp"

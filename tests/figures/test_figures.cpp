@@ -3,7 +3,7 @@
 // colours, a grain at valueMax carries the colour map's top colour at its centre pixel),
 // the PDF and SVG beside it (a PDF header, an SVG that parses as XML with the size in pt).
 // With POLYDEM_FIGURE_EXAMPLES=DIR set, the figures are kept in DIR for a human to look at.
-#include "io/figures.hpp"
+#include "figures/figures.hpp"
 #include "version/version.hpp"
 
 #include <cairo.h>

@@ -4,8 +4,6 @@
 // key in them.
 #pragma once
 
-#include "figures/text.hpp"
-
 namespace polydem::figures_detail {
 
 // Margins (pt): the y axis' labels on the left, the colour bar and its label on the

@@ -78,7 +78,11 @@ add_library(polydem_io
   io/vtk_snapshot.cpp
   io/lammps_data.cpp
   io/report_html.cpp
-  io/scene_toml.cpp
+  io/scene_keys.cpp
+  io/scene_element_reader.cpp
+  io/scene_overrides.cpp
+  io/scene_reader.cpp
+  io/scene_writer.cpp
   io/scene_sources.cpp
   io/scene_output.cpp
   io/sweep.cpp

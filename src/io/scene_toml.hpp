@@ -10,6 +10,9 @@
 // holds every body explicitly, and writeScene() writes them all: `polydem run` of that
 // run.toml builds the same scene without the files it came from (the shapes to
 // rounding: corners are written in the body frame with 17 digits).
+//
+// The keys are described once in io/scene_keys; io/scene_reader.cpp reads (with
+// io/scene_element_reader and io/scene_overrides), io/scene_writer.cpp writes.
 #pragma once
 
 #include "scenario/scene_config.hpp"

@@ -18,6 +18,12 @@
 // The instant kinds (level_and_place, set_friction) take no step. The scene's clock (the
 // tables of a scene run, its duration) starts with the first hold or drive stage.
 //
+// Each kind declares its name as scene files spell it (kName) and how it passes time
+// (kTiming); code that decides by kind does so with std::visit, over an Overloaded set
+// where each kind must say what it does (a kind left out does not compile), or through
+// these declarations. A question about one kind's data (is stage k a drive, and what
+// does it move?) stays a std::get_if: the other kinds have no answer to give there.
+//
 // Measurements scheduled by the protocol, besides those of the run's own tables:
 //   body records     the force on one driven body and its contacts, at the start of one
 //                    drive stage and every `interval` of it (and at its end); the grains'
@@ -33,13 +39,23 @@
 
 #include <polydem/vec2.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <variant>
 #include <vector>
 
 namespace polydem {
+
+/// How a stage kind passes time.
+enum class StageTiming : std::uint8_t {
+  Settling,  ///< steps until a settle criterion holds, before the scene's clock (deposit)
+  Instant,   ///< takes no step: the next stage begins at once
+  Clocked,   ///< lasts its `duration` (s) on the scene's clock
+};
 
 /// What a deposit's settle criterion measures.
 enum class SettleMeasure : std::uint8_t {
@@ -48,6 +64,8 @@ enum class SettleMeasure : std::uint8_t {
 };
 
 struct DepositStage {
+  static constexpr const char* kName = "deposit";
+  static constexpr StageTiming kTiming = StageTiming::Settling;
   int grains = 100;
   std::int64_t seed = 1;
   std::int64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
@@ -67,6 +85,8 @@ struct DepositStage {
 };
 
 struct LevelAndPlaceStage {
+  static constexpr const char* kName = "level_and_place";
+  static constexpr StageTiming kTiming = StageTiming::Instant;
   double left = 0.0;         ///< m, the levelled region
   double right = 0.1;        ///< m
   double columnWidth = 0.0;  ///< m, the surface's columns (their count: whole columns in the region, >= 1)
@@ -79,10 +99,14 @@ struct LevelAndPlaceStage {
 };
 
 struct SetFrictionStage {
+  static constexpr const char* kName = "set_friction";
+  static constexpr StageTiming kTiming = StageTiming::Instant;
   double friction = 0.5;
 };
 
 struct HoldStage {
+  static constexpr const char* kName = "hold";
+  static constexpr StageTiming kTiming = StageTiming::Clocked;
   double duration = 0.0;  ///< s
 };
 
@@ -94,6 +118,8 @@ struct DrivenMotion {
 };
 
 struct DriveStage {
+  static constexpr const char* kName = "drive";
+  static constexpr StageTiming kTiming = StageTiming::Clocked;
   double duration = 0.0;  ///< s
   std::vector<DrivenMotion> motions;
   bool restAtEnd = false;  ///< the driven bodies stopped when the stage ends
@@ -123,14 +149,56 @@ struct Protocol {
   bool energyLedger = false;  ///< the energy ledger runs from the scene's clock start on
 };
 
-/// The stage kind's name, as scene files spell it.
-const char* stageKindName(const ProtocolStage& stage);
+/// The overload set of a std::visit over the stage kinds, one callable per kind:
+/// std::visit(Overloaded{[](const DepositStage&) {...}, ...}, stage).
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
 
-inline bool isInstant(const ProtocolStage& stage) {
-  return std::holds_alternative<LevelAndPlaceStage>(stage) || std::holds_alternative<SetFrictionStage>(stage);
+/// Calls `f(std::type_identity<Kind>{})` for every stage kind, in the order of ProtocolStage.
+template <class F>
+void forEachStageKind(F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (f(std::type_identity<std::variant_alternative_t<I, ProtocolStage>>{}), ...);
+  }
+  (std::make_index_sequence<std::variant_size_v<ProtocolStage>>{});
 }
-inline bool isClocked(const ProtocolStage& stage) {
-  return std::holds_alternative<HoldStage>(stage) || std::holds_alternative<DriveStage>(stage);
+
+/// The stage kind's name, as scene files spell it.
+inline const char* stageKindName(const ProtocolStage& stage) {
+  return std::visit([](const auto& s) { return std::remove_cvref_t<decltype(s)>::kName; }, stage);
+}
+
+/// A stage of the kind that scene files call `name`, with its defaults; nullopt when no
+/// kind has that name.
+inline std::optional<ProtocolStage> stageOfKind(const std::string& name) {
+  std::optional<ProtocolStage> stage;
+  forEachStageKind([&](auto kind) {
+    using Kind = typename decltype(kind)::type;
+    if (name == Kind::kName) stage.emplace(Kind{});
+  });
+  return stage;
+}
+
+inline StageTiming stageTiming(const ProtocolStage& stage) {
+  return std::visit([](const auto& s) { return std::remove_cvref_t<decltype(s)>::kTiming; }, stage);
+}
+inline bool isInstant(const ProtocolStage& stage) { return stageTiming(stage) == StageTiming::Instant; }
+inline bool isClocked(const ProtocolStage& stage) { return stageTiming(stage) == StageTiming::Clocked; }
+
+/// The time a clocked stage lasts (s); 0 for a stage off the clock.
+inline double clockedDuration(const ProtocolStage& stage) {
+  return std::visit(
+      [](const auto& s) {
+        if constexpr (std::remove_cvref_t<decltype(s)>::kTiming == StageTiming::Clocked)
+          return s.duration;
+        else
+          return 0.0;
+      },
+      stage);
 }
 
 }  // namespace polydem

@@ -64,11 +64,6 @@ const char* measureUnit(SettleMeasure measure) {
 
 }  // namespace
 
-const char* stageKindName(const ProtocolStage& stage) {
-  static constexpr const char* kNames[] = {"deposit", "level_and_place", "set_friction", "hold", "drive"};
-  return kNames[stage.index()];
-}
-
 ScenarioRun::ScenarioRun(const SceneConfig& scene, const Protocol& protocol, World world)
     : scene_(scene), protocol_(protocol), world_(std::move(world)) {}
 
@@ -96,20 +91,24 @@ void ScenarioRun::enterStage(std::size_t index) {
   if (done()) return;  // stageStepsDone() goes on counting the last stage's steps
   stageStartStep_ = world_.stepCount();
   const ProtocolStage& stage = protocol_.stages[index];
-  if (const auto* deposit = std::get_if<DepositStage>(&stage)) {
-    beginDeposit(*deposit);
-  } else if (const auto* level = std::get_if<LevelAndPlaceStage>(&stage)) {
-    levelAndPlace(*level);
+  // What entering each kind does; a clocked kind then steps in advance().
+  std::visit(Overloaded{
+                 [&](const DepositStage& deposit) { beginDeposit(deposit); },
+                 [&](const LevelAndPlaceStage& level) { levelAndPlace(level); },
+                 [&](const SetFrictionStage& friction) {
+                   world_.setFriction(friction.friction);
+                   log_.push_back(format("set_friction: mu = %g", friction.friction));
+                 },
+                 [&](const HoldStage&) {
+                   for (std::uint32_t tag : drivenTags_)
+                     if (world_.body(tag).motion == Motion::Driven) world_.setDrivenVelocity(tag, {0.0, 0.0});
+                 },
+                 [&](const DriveStage& drive) { beginDrive(drive); },
+             },
+             stage);
+  if (isInstant(stage)) {
     enterStage(index + 1);
-  } else if (const auto* friction = std::get_if<SetFrictionStage>(&stage)) {
-    world_.setFriction(friction->friction);
-    log_.push_back(format("set_friction: mu = %g", friction->friction));
-    enterStage(index + 1);
-  } else if (std::holds_alternative<HoldStage>(stage)) {
-    for (std::uint32_t tag : drivenTags_)
-      if (world_.body(tag).motion == Motion::Driven) world_.setDrivenVelocity(tag, {0.0, 0.0});
-  } else if (const auto* drive = std::get_if<DriveStage>(&stage)) {
-    beginDrive(*drive);
+    return;
   }
   if (isClocked(stage) && !clockStarted()) {
     // The ledger from this state on, the driven bodies' first velocities included.
@@ -222,9 +221,7 @@ DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {
 }
 
 long ScenarioRun::stepsOfClockedStage(const ProtocolStage& stage, double dt) {
-  if (const auto* hold = std::get_if<HoldStage>(&stage)) return stepsFor(hold->duration, dt);
-  if (const auto* drive = std::get_if<DriveStage>(&stage)) return stepsFor(drive->duration, dt);
-  return 0;
+  return isClocked(stage) ? stepsFor(clockedDuration(stage), dt) : 0;
 }
 
 long ScenarioRun::clockStepsTotal() const {

@@ -72,23 +72,29 @@ PulloutConfig bodyRecordSettings(const SceneConfig& config) {
   std::size_t placed = config.driven.size();
   bool meanRadiusSet = false;
   for (std::size_t k = 0; k < protocol.stages.size() && k <= records.stage; ++k) {
-    const ProtocolStage& stage = protocol.stages[k];
-    if (const auto* d = std::get_if<DepositStage>(&stage); d != nullptr && !meanRadiusSet) {
-      settings.grains.meanRadius = d->shape.meanRadius;
-      settings.box.width = d->right - d->left;
-      meanRadiusSet = true;
-    }
-    if (const auto* l = std::get_if<LevelAndPlaceStage>(&stage)) {
-      if (placed++ == records.driven) {
-        settings.plate.width = l->width;
-        settings.plate.thickness = l->thickness;
-      }
-    }
-    if (const auto* f = std::get_if<SetFrictionStage>(&stage))
-      settings.contact.tangential.friction = f->friction;
-    if (const auto* v = std::get_if<DriveStage>(&stage); v != nullptr && k == records.stage)
-      for (const DrivenMotion& m : v->motions)
-        if (m.driven == records.driven) settings.plate.velocity = m.velocity.at(0.0).y;
+    std::visit(Overloaded{
+                   [&](const DepositStage& d) {
+                     if (meanRadiusSet) return;
+                     settings.grains.meanRadius = d.shape.meanRadius;
+                     settings.box.width = d.right - d.left;
+                     meanRadiusSet = true;
+                   },
+                   [&](const LevelAndPlaceStage& l) {
+                     if (placed++ != records.driven) return;
+                     settings.plate.width = l.width;
+                     settings.plate.thickness = l.thickness;
+                   },
+                   [&](const SetFrictionStage& f) { settings.contact.tangential.friction = f.friction; },
+                   [&](const DriveStage& v) {
+                     if (k != records.stage) return;
+                     for (const DrivenMotion& m : v.motions)
+                       if (m.driven == records.driven) settings.plate.velocity = m.velocity.at(0.0).y;
+                   },
+                   // The other kinds (hold) leave the settings as they are: a new kind that
+                   // changes the plate, the grains, the box or the friction says so here.
+                   [](const auto&) {},
+               },
+               protocol.stages[k]);
   }
   if (protocol.bedReport) settings.box.width = protocol.bedReport->right - protocol.bedReport->left;
   return settings;

@@ -1,0 +1,261 @@
+// The key descriptions of a scene file (io/scene_keys.hpp): a KeyTable for [scene],
+// [output] and [analysis], one for each kind of element and one for each kind of
+// [[stage]], and the keys of each kind of element that are read by hand.
+#include "io/scene_keys.hpp"
+
+#include <algorithm>
+#include <utility>
+#include <variant>
+
+namespace polydem {
+namespace {
+
+// ---- [[stage]]: one table per stage kind -----------------------------------------------
+
+/// The [[stage]] keys of one stage kind, as a table over ProtocolStage, and the keys of
+/// that kind that the reader reads by hand ('name' and 'kind' aside: every kind has them).
+struct StageTable {
+  KeyTable<ProtocolStage> keys;
+  std::vector<std::string> readByHand;
+};
+
+template <class Kind>
+StageTable stageTable(const KeyTable<Kind>& keys, std::vector<std::string> readByHand) {
+  StageTable table;
+  table.keys.addAll(
+      "", keys, [](auto& stage) -> auto& { return std::get<Kind>(stage); });
+  table.readByHand = std::move(readByHand);
+  return table;
+}
+
+const StageTable& tableOf(const DepositStage&) {
+  static const StageTable table = [] {
+    using D = DepositStage;
+    KeyTable<DepositStage> k;
+    k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
+    k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
+    k.add(makeKey("first_index", &D::firstIndex, "", "grain i has the shape of stream first_index + i",
+                  {0, 9.2e18}));
+    k.addAll(
+        "", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
+    k.add(required(makeKey("left", &D::left, "m", "")));
+    k.add(required(makeKey("right", &D::right, "m", "")));
+    k.add(makeKey("bottom", &D::bottom, "m", "lower edge of the first row, unless on_top_of"));
+    k.add(makeKey("on_top_of", &D::onTopOfDriven, "",
+                  "a driven body by name, or by index ([[driven]], then those placed): the rows start 'gap' "
+                  "above it; -1 = from 'bottom'",
+                  {-1, 1e6}));
+    k.add(makeKey("gap", &D::gap, "m", "clearance between the loose grains", kPositive));
+    k.add(makeChoiceKey<D>(
+        "settle_measure", [](auto& d) -> auto& { return d.measure; },
+        std::vector<std::pair<std::string, SettleMeasure>>{
+            {"energy_per_grain", SettleMeasure::EnergyPerGrain},
+            {"energy_ratio", SettleMeasure::EnergyRatio}},
+        "\"energy_per_grain\" (J) or \"energy_ratio\" (kinetic energy / (M g r_mean))"));
+    k.add(makeKey("settle_threshold", &D::settleThreshold, "", "settled below this value of the measure",
+                  kPositive));
+    k.add(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive));
+    k.add(makeKey("allow_unsettled", &D::allowUnsettled, "",
+                  "go on after max_settle_time; false: the run stops there"));
+    return stageTable(k, {"material"});
+  }();
+  return table;
+}
+
+const StageTable& tableOf(const LevelAndPlaceStage&) {
+  using L = LevelAndPlaceStage;
+  static const StageTable table = stageTable(
+      KeyTable<LevelAndPlaceStage>({
+          required(makeKey("left", &L::left, "m", "the levelled region")),
+          required(makeKey("right", &L::right, "m", "")),
+          required(makeKey("column_width", &L::columnWidth, "m", "the surface's columns", kPositive)),
+          required(makeKey("width", &L::width, "m", "the rectangle laid on the level", kPositive)),
+          required(makeKey("thickness", &L::thickness, "m", "", kPositive)),
+          makeKey("free", &L::free, "",
+                  "the rectangle moves under gravity and contacts (its material's density) until a drive "
+                  "stage drives it; false: held where it was laid"),
+      }),
+      {"material", "body_name"});
+  return table;
+}
+
+const StageTable& tableOf(const SetFrictionStage&) {
+  static const StageTable table =
+      stageTable(KeyTable<SetFrictionStage>({required(makeKey("mu", &SetFrictionStage::friction, "",
+                                                              "of every pair of materials", kNonNegative))}),
+                 {});
+  return table;
+}
+
+const StageTable& tableOf(const HoldStage&) {
+  static const StageTable table = stageTable(
+      KeyTable<HoldStage>(
+          {required(makeKey("duration", &HoldStage::duration, "s", "driven bodies at rest", kPositive))}),
+      {});
+  return table;
+}
+
+const StageTable& tableOf(const DriveStage&) {
+  static const StageTable table = stageTable(
+      KeyTable<DriveStage>({
+          required(makeKey("duration", &DriveStage::duration, "s",
+                           "stage time of the [[stage.motion]] tables", kPositive)),
+          makeKey("rest_at_end", &DriveStage::restAtEnd, "", "stop the driven bodies when the stage ends"),
+      }),
+      {"motion"});
+  return table;
+}
+
+// ---- the keys of each kind of element --------------------------------------------------
+
+/// The keys of each kind of element that the reader reads by hand (shapes, tables over
+/// time, materials); with the element's KeyTable, every key the element may have.
+const std::vector<std::string>& handReadKeys(const std::string& kind) {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> kinds = {
+      {"material", {}},
+      {"contact", {"materials"}},
+      {"grain",
+       {"vertices", "corners", "radius", "phase", "frame", "position", "angle", "velocity", "omega",
+        "material", "source"}},
+      {"grains_csv", {"file", "material", "velocity", "omega"}},
+      {"grains_from_run", {"run", "file", "state", "window", "offset", "material", "keep_velocities"}},
+      {"wall", {"vertices", "rectangle", "segment", "thickness", "material", "source"}},
+      {"driven",
+       {"name", "vertices", "corners", "radius", "phase", "rectangle", "position", "angle", "velocity",
+        "omega", "interpolation", "material", "source"}},
+      {"deposit", {"name", "material"}},
+      {"stage", {"name", "kind"}},  // and those of each stage kind (its StageTable)
+      {"record", {"kind"}},
+  };
+  for (const auto& [name, keys] : kinds)
+    if (name == kind) return keys;
+  static const std::vector<std::string> none;
+  return none;
+}
+
+}  // namespace
+
+std::string retiredIntervalMessage(const std::string& table) {
+  return "counted steps and is no longer read: output intervals are seconds of scene time, as in the "
+         "pullout's configuration; write 'output." +
+         table + "_period' (s) instead";
+}
+
+const KeyTable<SceneConfig>& sceneKeys() {
+  static const KeyTable<SceneConfig> keys = [] {
+    using S = SceneConfig;
+    using O = SceneOutput;
+    KeyTable<SceneConfig> k;
+    k.add(makeKey("scene.name", &S::name, "", "free text"));
+    k.add(
+        required(makeKey("scene.duration", &S::duration, "s", "scene time, after any deposits", kPositive)));
+    k.add(required(makeKey("scene.dt", &S::dt, "s", "time step", kPositive)));
+    k.add(makeKey("scene.gravity", &S::gravity, "m/s^2", "any vector"));
+    k.add(makeKey("scene.skin", &S::skin, "m", "Verlet skin", kNonNegative));
+    k.add(makeKey("scene.max_overlap_fraction", &S::maxOverlapFraction, "",
+                  "overlap / smaller area that stops the run as a blow-up", {0.0, 1.0, true}));
+    const char* tables[] = {"trajectory", "contact", "energy", "driven", "snapshot", "checkpoint"};
+    double O::*fields[] = {&O::trajectoryPeriod, &O::contactPeriod,  &O::energyPeriod,
+                           &O::drivenPeriod,     &O::snapshotPeriod, &O::checkpointPeriod};
+    const char* helps[] = {"scene time between rows of trajectories.csv",
+                           "scene time between rows of contacts.csv",
+                           "scene time between rows of energy.csv",
+                           "scene time between rows of driven.csv",
+                           "scene time between snapshots",
+                           "simulated time between checkpoints"};
+    for (std::size_t i = 0; i < 6; ++i) {
+      k.add(makeKey("output." + std::string(tables[i]) + "_period", &S::output, fields[i], "s", helps[i],
+                    kPositive));
+      k.retire("output." + std::string(tables[i]) + "_interval", retiredIntervalMessage(tables[i]));
+    }
+    k.add(vtkFormatKey<SceneConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
+    k.addAll(
+        "analysis.", analysisKeys(), [](auto& c) -> auto& { return c.analysis; });
+    return k;
+  }();
+  return keys;
+}
+
+const KeyTable<SceneMaterial>& materialKeys() {
+  static const KeyTable<SceneMaterial> keys({
+      required(makeKey("name", &SceneMaterial::name, "", "")),
+      makeKey("density", &SceneMaterial::density, "kg/m^2", "", kPositive),
+  });
+  return keys;
+}
+
+const KeyTable<SceneDeposit>& depositKeys() {
+  static const KeyTable<SceneDeposit> keys = [] {
+    using D = SceneDeposit;
+    KeyTable<SceneDeposit> k;
+    k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
+    k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
+    k.addAll(
+        "", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
+    k.add(required(makeKey("left", &D::left, "m", "")));
+    k.add(required(makeKey("right", &D::right, "m", "")));
+    k.add(required(makeKey("bottom", &D::bottom, "m", "")));
+    k.add(makeKey("settle_energy", &D::settleEnergy, "J per grain", "", kPositive));
+    k.add(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive));
+    return k;
+  }();
+  return keys;
+}
+
+const KeyTable<BodyRecordSchedule>& bodyRecordKeys() {
+  using B = BodyRecordSchedule;
+  static const KeyTable<BodyRecordSchedule> keys({
+      required(makeKey("stage", &B::stage, "", "the drive [[stage]], by name or index", {0, 1e6})),
+      required(makeKey("body", &B::driven, "", "the driven body, by name or index", {0, 1e6})),
+      required(makeKey("interval", &B::interval, "s", "stage time between rows of pullout.csv", kPositive)),
+  });
+  return keys;
+}
+
+const KeyTable<BedReportSchedule>& bedRecordKeys() {
+  using B = BedReportSchedule;
+  static const KeyTable<BedReportSchedule> keys({
+      required(makeKey("left", &B::left, "m", "the bed's region")),
+      required(makeKey("right", &B::right, "m", "")),
+      required(makeKey("column_width", &B::columnWidth, "m", "the surface's columns", kPositive)),
+      required(makeKey("body", &B::driven, "",
+                       "the buried driven body (placed by level_and_place), by name or index", {0, 1e6})),
+  });
+  return keys;
+}
+
+const KeyTable<ProtocolStage>& stageKeys(const ProtocolStage& stage) {
+  return std::visit([](const auto& kind) -> const KeyTable<ProtocolStage>& { return tableOf(kind).keys; },
+                    stage);
+}
+
+const std::vector<std::string>& elementKinds() {
+  static const std::vector<std::string> kinds = {"material",        "contact", "grain",  "grains_csv",
+                                                 "grains_from_run", "wall",    "driven", "deposit",
+                                                 "stage",           "record"};
+  return kinds;
+}
+
+std::vector<std::string> elementKeys(const std::string& kind) {
+  std::vector<std::string> names = handReadKeys(kind);
+  std::vector<std::string> described = kind == "material"  ? materialKeys().names()
+                                       : kind == "contact" ? contactLawKeys().names()
+                                       : kind == "deposit" ? depositKeys().names()
+                                                           : std::vector<std::string>{};
+  if (kind == "stage")
+    forEachStageKind([&](auto each) {
+      const StageTable& table = tableOf(typename decltype(each)::type{});
+      const std::vector<std::string> keys = table.keys.names();
+      described.insert(described.end(), keys.begin(), keys.end());
+      names.insert(names.end(), table.readByHand.begin(), table.readByHand.end());
+    });
+  if (kind == "record")
+    for (const std::vector<std::string>& each : {bodyRecordKeys().names(), bedRecordKeys().names()})
+      described.insert(described.end(), each.begin(), each.end());
+  names.insert(names.end(), described.begin(), described.end());
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  return names;
+}
+
+}  // namespace polydem

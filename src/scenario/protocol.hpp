@@ -19,10 +19,11 @@
 // tables of a scene run, its duration) starts with the first hold or drive stage.
 //
 // Each kind declares its name as scene files spell it (kName) and how it passes time
-// (kTiming); code that decides by kind does so with std::visit, over an Overloaded set
-// where each kind must say what it does (a kind left out does not compile), or through
-// these declarations. A question about one kind's data (is stage k a drive, and what
-// does it move?) stays a std::get_if: the other kinds have no answer to give there.
+// (kTiming); code that decides by kind does so with std::visit, through these
+// declarations or over an Overloaded set of one case per kind, so that a kind left out
+// does not compile (where most kinds have nothing to add, a default case says so). A
+// question about one kind's data (is stage k a drive, and what does it move?) stays a
+// std::get_if: the other kinds have no answer to give there.
 //
 // Measurements scheduled by the protocol, besides those of the run's own tables:
 //   body records     the force on one driven body and its contacts, at the start of one

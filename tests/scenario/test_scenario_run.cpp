@@ -1,7 +1,8 @@
 // ScenarioRun: a protocol of every stage kind run in order (a level, a second deposit on
 // the placed body, friction switched, a hold, a drive with body records), a save/restore
 // in the middle of the drive that continues bit for bit, a held unsettled deposit that
-// goes on once allowed, and states refused by a protocol they do not belong to.
+// goes on once allowed, and states refused by a protocol they do not belong to; the stage
+// kinds found by the names they declare, and which of them take steps on the clock.
 #include "scenario/scenario_run.hpp"
 #include "world/byte_stream.hpp"
 
@@ -9,6 +10,10 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
 
 namespace polydem {
 namespace {
@@ -65,6 +70,36 @@ Protocol pullProtocol() {
 
 void runToEnd(ScenarioRun& run) {
   while (!run.done()) run.advance(777);
+}
+
+TEST(Protocol, EveryStageKindIsFoundByTheNameItDeclares) {
+  std::vector<std::string> names;
+  forEachStageKind([&](auto kind) {
+    using Kind = typename decltype(kind)::type;
+    const std::optional<ProtocolStage> stage = stageOfKind(Kind::kName);
+    ASSERT_TRUE(stage.has_value()) << Kind::kName;
+    EXPECT_TRUE(std::holds_alternative<Kind>(*stage)) << Kind::kName;
+    EXPECT_STREQ(stageKindName(*stage), Kind::kName);
+    names.push_back(Kind::kName);
+  });
+  EXPECT_EQ(names, (std::vector<std::string>{"deposit", "level_and_place", "set_friction", "hold", "drive"}));
+  EXPECT_FALSE(stageOfKind("drvie").has_value());
+  EXPECT_FALSE(stageOfKind("").has_value());
+}
+
+TEST(Protocol, TheClockRunsThroughTheHoldAndDriveStagesOnly) {
+  for (const ProtocolStage& stage : pullProtocol().stages) {
+    const bool clocked =
+        std::holds_alternative<HoldStage>(stage) || std::holds_alternative<DriveStage>(stage);
+    const bool instant =
+        std::holds_alternative<LevelAndPlaceStage>(stage) || std::holds_alternative<SetFrictionStage>(stage);
+    EXPECT_EQ(isClocked(stage), clocked) << stageKindName(stage);
+    EXPECT_EQ(isInstant(stage), instant) << stageKindName(stage);
+    EXPECT_EQ(ScenarioRun::stepsOfClockedStage(stage, 1e-5) > 0, clocked) << stageKindName(stage);
+  }
+  EXPECT_EQ(clockedDuration(HoldStage{0.002}), 0.002);
+  EXPECT_EQ(clockedDuration(SetFrictionStage{0.4}), 0.0);
+  EXPECT_EQ(ScenarioRun::stepsOfClockedStage(HoldStage{0.002}, 1e-5), 200);
 }
 
 TEST(ScenarioRun, RunsEveryStageKindInOrder) {

@@ -40,8 +40,8 @@
 //
 // Rejected: OpenMP regions (above); std::barrier (every thread must arrive, so a
 // descheduled worker stalls the caller; no bounded spin of our choosing); one chunk per
-// thread claimed by whoever comes first (the scheme before this one: a worker
-// descheduled inside its chunk held the whole half of the loop); fine chunks claimed from
+// thread claimed by whoever comes first (a worker descheduled inside its chunk holds the
+// whole half of the loop); fine chunks claimed from
 // one shared counter (balances, but deals each thread other bodies every loop: measured
 // 20 % slower on 2 idle cores, worker-pool.md in bench/results); one process-wide pool
 // (several Worlds stepped from different threads would contend for it).

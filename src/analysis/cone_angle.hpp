@@ -27,40 +27,11 @@
 // A side with fewer than two non-empty bins has no line: the result is then not valid
 // and alpha is NaN (that side's angle too; the other side's angle is still given).
 //
-// What alpha measures. The mean x of ALL corners of a side at a height is, for a
-// structure filled from the centre line out to its surface x_s(h), about halfway,
-// (c + x_s)/2. Its line is therefore half as steep as the surface:
-//     tan(alpha) = tan(alpha_surface) / 2      (e.g. a 30 deg cone gives alpha = 16.1 deg).
-// alpha is the paper's definition read literally and is what the result's `alphaDeg`
-// holds. Because the half-way relation is exact for a filled structure, the result
-// also carries the surface estimate x_s = 2 mean - c (same line end points, doubled
-// horizontal run), surfaceAlphaDeg = atan(2 tan(alpha)) per side, which equals the
-// slope of the structure's outer boundary for a filled structure. Both have the same
-// sign, which is all the paper draws conclusions from ("whether the co-moving
-// structure is pointing outward or inwards").
-//
-// Edge variant (pullout.csv alpha_edge_deg). The same steps 1-3, 5 and 6, but each
-// bin of step 4 gives its OUTERMOST corner (smallest x on the left, largest on the
-// right; its own x and y) instead of the mean: the line then runs along the
-// structure's outer boundary, from the lowest to the highest bin's outermost corner.
-// It is not the appendix's alpha: the appendix says "the average horizontal position
-// of the particle vertices by height", so alphaDeg (the mean) stays the paper's
-// measure, and the edge variant is a second reading of the same structure in which a
-// single grain at the top or bottom bin decides (noisier, but no factor of two).
-// Plate-corner reading (pullout.csv alpha_plate_deg): the main text's "the mean
-// horizontal coordinate, together with the upper two vertices of the plate, provides
-// an approximation of the cone side angle". Per side, the line from the plate's upper
-// corner on that side (centre -+ half width, top) to the highest bin's mean (x, y) of
-// step 4, its angle to the vertical signed as in step 5, and the mean of the two sides.
-// Valid under the same condition as alpha (two bins per side). It reads the mean, not
-// the surface: a structure with vertical sides standing exactly on the plate reads
-// atan((w/4) / H) inward (w plate width, H the structure's height), not 0; an outward
-// cone reads less, and negative once its top mean lies outside the plate's corner.
-//
-// Stable value (summary.json alpha_stable_deg): the paper reports one alpha_stable
-// "at the end of phase 2 (dh >= 0.05 m)"; stableAngle() is the mean and sample
-// standard deviation of the finite angles of the records at or past that dh (scaled by
-// plate width / 0.4 m by the caller).
+// The mean of a filled structure's corners lies halfway to its surface, so alpha's line
+// is about half as steep as the surface (tan alpha = tan(surface) / 2); the result also
+// gives the surface's estimate (surfaceAlphaDeg). The edge variant (each bin's outermost
+// corner), the main text's plate-corner reading and the stable mean with its standard
+// error are defined in docs/measurements.md, "The cone angle".
 #pragma once
 
 #include "geometry/convex_polygon.hpp"

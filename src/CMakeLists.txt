@@ -43,6 +43,8 @@ add_library(polydem_world
   world/surface_profile.cpp
   world/thread_pool.cpp
   world/world.cpp
+  world/world_bodies.cpp
+  world/world_queries.cpp
   world/world_serialization.cpp
   world/world_energy.cpp
 )
@@ -111,6 +113,7 @@ target_link_libraries(polydem_hdf5 PUBLIC polydem::io PRIVATE polydem::version H
 # boxes): plain data in, plain data out, never the engine's internals.
 add_library(polydem_analysis
   analysis/force_curve.cpp
+  analysis/force_csv.cpp
   analysis/cone_angle.cpp
   analysis/fields.cpp
   analysis/surface_shape.cpp

@@ -1,3 +1,8 @@
+// ScenarioRun: the stage machine, the bed's measurement when the deposits end, and the
+// saved state with its validation. One file over 600 lines on purpose: the reading of a
+// state (deserialize, followSettings) checks exactly the invariants the stage machine keeps
+// (which stage may hold a free placed body, which clocks run, what each stage's records
+// hold), with the same private helpers; split, each half would have to restate them.
 #include "scenario/scenario_run.hpp"
 
 #include "scenario/packing.hpp"

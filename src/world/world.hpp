@@ -34,6 +34,7 @@
 #include <polydem/vec2.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -215,6 +216,8 @@ class World {
   static World deserialize(const char* data, std::size_t size, int threads);
 
  private:
+  /// indexOfTag_ of a tag whose body was removed (or a pair without a source).
+  static constexpr std::uint32_t kNoIndex = std::numeric_limits<std::uint32_t>::max();
   std::uint32_t addBody(const ConvexPolygon& bodyShape, Vec2 position, double angle, Motion motion,
                         double density, Vec2 velocity, double angularVelocity);
   std::size_t indexOf(std::uint32_t tag) const;

@@ -15,7 +15,6 @@
 namespace polydem {
 namespace {
 
-constexpr std::uint32_t kNoIndex = std::numeric_limits<std::uint32_t>::max();
 
 /// Velocity of the material point at `arm` from the centre of a body (m/s).
 inline Vec2 pointVelocity(Vec2 velocity, double angularVelocity, Vec2 arm) {

@@ -159,6 +159,13 @@ polydem_add_test(test_progress LABEL unit
   SOURCES app/test_progress.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/progress.cpp LIBS polydem::run)
 target_include_directories(test_progress PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 
+# The run layer: the runner against a scripted experiment (the order of its calls, each
+# way a run ends), the choice of checkpoint, and the pullout and scene jobs stopped,
+# resumed and compared byte for byte with whole runs (each test its own bed cache).
+polydem_add_test(test_run LABEL unit
+  SOURCES run/test_runner.cpp run/test_checkpoint_choice.cpp run/test_jobs.cpp LIBS polydem::run)
+target_compile_definitions(test_run PRIVATE POLYDEM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
 # Robustness against faults, corrupted files, blow-ups and hostile input: damaged files
 # refused by resume and analyze; signals during writes and a full disk, with a small
 # write(2) wrapper preloaded into polydem (tests only); blow-ups provoked and resumed.

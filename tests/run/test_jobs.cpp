@@ -45,7 +45,7 @@ std::map<std::string, std::string> treeOf(const fs::path& root) {
   return tree;
 }
 
-/// A display that says nothing and raises SIGTERM the first time `stopWhen` is true of
+/// A display that keeps what is said and raises SIGTERM the first time `stopWhen` is true of
 /// a chunk's progress, as a signal from outside would arrive between two chunks.
 struct StoppingDisplay {
   std::function<bool(const RunProgress&)> stopWhen = [](const RunProgress&) { return false; };
@@ -149,9 +149,9 @@ TEST_F(Jobs, APulloutStoppedInTheDepositionAndResumedMatchesAWholeRun) {
   stopping.stopWhen = [](const RunProgress& p) { return p.stage == "deposit" && p.simulatedSeconds > 0.03; };
   ASSERT_EQ(runTiny("stopped", stopping), 128 + SIGTERM);
   ASSERT_TRUE(stopping.raised);
-  EXPECT_EQ(readText(fs::path(out("stopped")) / "pullout.csv").find('\n') + 1,
-            readText(fs::path(out("stopped")) / "pullout.csv").size())
-      << "only the header before the pull";
+  // Stopped before the pull: pullout.csv holds its header only.
+  const std::string stoppedCsv = readText(fs::path(out("stopped")) / "pullout.csv");
+  EXPECT_EQ(std::count(stoppedCsv.begin(), stoppedCsv.end(), '\n'), 1) << stoppedCsv;
   ASSERT_EQ(resume("stopped"), kExitOk);
 
   for (const char* file : {"pullout.csv", "boxes.csv"}) expectSameFile("whole", "stopped", file);

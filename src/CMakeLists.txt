@@ -151,10 +151,9 @@ target_link_libraries(polydem_figures
 add_library(polydem_run
   run/checkpoint_choice.cpp
   run/launch.cpp
-  run/pullout_job.cpp
   run/record_tables.cpp
   run/runner.cpp
-  run/scene_job.cpp
+  run/scenario_job.cpp
   run/sweep_launch.cpp
   run/stop_signal.cpp
   run/run_progress.cpp

@@ -10,8 +10,8 @@
 #include "io/pullout_measurements.hpp"
 #include "io/scene_toml.hpp"
 #include "io/summary_json.hpp"
-#include "run/pullout_job.hpp"
-#include "run/scene_job.hpp"
+#include "run/checkpoint_choice.hpp"
+#include "run/scenario_job.hpp"
 #include "world/byte_stream.hpp"
 
 #include <algorithm>
@@ -201,8 +201,8 @@ int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vec
                       "body (pullout.csv), which a scene makes with a [[record]] of kind \"body\" "
                       "(docs/scenes.md)");
   // Everything read and checked first: a damaged file changes nothing.
-  const LoadedScene loaded = loadNewestScene(dir, config, 1);
-  const Scene& scene = loaded.scene;
+  const LoadedRun<Scene> loaded = loadNewestRun<Scene>(dir, config, 1);
+  const Scene& scene = loaded.run;
   if (scene.records().size() < 2)
     throw FileError(directory + ": the body records have not started; nothing to analyse");
   const std::vector<std::filesystem::path> states = checkedSnapshotStates(dir);
@@ -236,7 +236,7 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
   }
   validateConfig(config);
   // Everything read and checked first: a damaged file changes nothing.
-  LoadedPullout loaded = loadNewestPullout(dir, config, 1);
+  const LoadedRun<Pullout> loaded = loadNewestRun<Pullout>(dir, config, 1);
   const Pullout& run = loaded.run;
   if (run.records().size() < 2) throw FileError(directory + ": the pull has not started; nothing to analyse");
   const std::vector<std::filesystem::path> states = checkedSnapshotStates(dir);

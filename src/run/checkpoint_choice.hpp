@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace polydem {
@@ -26,5 +27,26 @@ using CheckpointReader = std::function<long(const std::vector<char>& bytes, bool
 
 /// The newest checkpoint of `dir`, read by `read`; FileError as described above.
 std::filesystem::path chooseNewestCheckpoint(const RunDirectory& dir, const CheckpointReader& read);
+
+/// A run read from the newest checkpoint of its directory, and that checkpoint's file.
+template <class Run>
+struct LoadedRun {
+  Run run;
+  std::filesystem::path file;
+};
+
+/// The run (a Pullout, a Scene: Run::deserialize(config, data, size, threads)) in the
+/// newest checkpoint of `dir`, going on with `config`; FileError as described above.
+template <class Run, class Config>
+LoadedRun<Run> loadNewestRun(const RunDirectory& dir, const Config& config, int threads) {
+  std::optional<Run> loaded;
+  std::filesystem::path file = chooseNewestCheckpoint(dir, [&](const std::vector<char>& bytes, bool keep) {
+    Run run = Run::deserialize(config, bytes.data(), bytes.size(), keep ? threads : 1);
+    const long step = run.world().stepCount();
+    if (keep) loaded.emplace(std::move(run));
+    return step;
+  });
+  return {std::move(*loaded), std::move(file)};
+}
 
 }  // namespace polydem

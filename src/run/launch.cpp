@@ -4,8 +4,7 @@
 #include "io/files.hpp"
 #include "io/key_table.hpp"
 #include "io/scene_toml.hpp"
-#include "run/pullout_job.hpp"
-#include "run/scene_job.hpp"
+#include "run/scenario_job.hpp"
 #include "scenario/presets.hpp"
 #include "version/version.hpp"
 #include "world/thread_pool.hpp"
@@ -13,6 +12,7 @@
 #include <polydem/counted.hpp>
 
 #include <cstdio>
+#include <optional>
 
 namespace polydem {
 namespace {
@@ -30,6 +30,15 @@ bool sceneKeyChangeableOnResume(const std::string& key) {
          key.starts_with("contact[") || key.starts_with("analysis.") || settling;
 }
 
+/// A new run of `config` in `dir`: run.toml, the first line of run.log, the job's run.
+int runNew(RunDirectory& dir, const std::string& runToml, const std::string& what, const JobConfig& config,
+           int threads, const PulloutFigures& figures, const RunnerDisplay& display) {
+  dir.writeConfig(runToml);
+  dir.log("polydem run: " + what + ", " + counted(threads, "thread"));
+  std::unique_ptr<ScenarioJob> job = ScenarioJob::start(config, dir, threads, figures, display);
+  return runExperiment(*job, dir, display);
+}
+
 int runScene(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display) {
   if (!request.preset.empty())
     throw ConfigError(request.configFile +
@@ -43,48 +52,75 @@ int runScene(const RunRequest& request, const PulloutFigures& figures, const Run
   RunDirectory dir = RunDirectory::create(out, request.force);
   std::string origin = request.configFile;
   for (const std::string& o : request.overrides) origin += " --set " + o;
-  std::unique_ptr<SceneJob> job = SceneJob::start(config, dir, threads, origin, figures);
-  return runExperiment(*job, dir, display);
+  return runNew(dir, writeScene(config), "scene " + origin, config, threads, figures, display);
 }
 
-int resumeScene(RunDirectory& dir, const ResumeRequest& request, const PulloutFigures& figures,
-                const RunnerDisplay& display) {
-  const std::string path = dir.configPath().string();
-  for (const std::string& assignment : request.overrides) {
+/// run.toml of a run to resume, with the `resume --set` assignments: the settings to go
+/// on with, and run.toml's new text when the assignments change it.
+struct ResumedConfig {
+  JobConfig config;
+  std::optional<std::string> rewritten;
+};
+
+/// The refusal of a --set that resume may not change; `changeable` lists those it may.
+ConfigError notOnResume(const std::string& assignment, const std::string& key,
+                        const std::string& changeable) {
+  return ConfigError("resume --set " + assignment + ": '" + key +
+                     "' shapes the state already in the checkpoint and cannot change on resume; only " +
+                     changeable + " can (start a new run for the others)");
+}
+
+/// A pullout's run.toml: each key says in the key table whether it may change
+/// (resumableKey); every assignment is applied in turn, unknown keys and bad values
+/// refused with their own message first; run.toml is rewritten when its text changes.
+ResumedConfig pulloutToResume(const std::string& path, const std::vector<std::string>& overrides) {
+  PulloutConfig config = loadResolvedConfigFile(path);
+  const std::string before = writeConfig(config);
+  for (const std::string& assignment : overrides) {
+    const std::string key = keyOfAssignment(assignment);
+    applyOverride(config, assignment);
+    if (!resumableKey(key))
+      throw notOnResume(assignment, key,
+                        "time.*, contact.*, health.*, output.*, analysis.*, deposition.max_settle_time and "
+                        "deposition.allow_unsettled");
+  }
+  if (!overrides.empty()) {
+    try {
+      validateConfig(config);
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("resume --set: ") + e.what());
+    }
+  }
+  std::string after = writeConfig(config);
+  ResumedConfig resumed{std::move(config), std::nullopt};
+  if (after != before) resumed.rewritten = std::move(after);
+  return resumed;
+}
+
+/// A scene's run.toml: the keys sceneKeyChangeableOnResume lets through, read with the
+/// scene file (an unknown key or bad value of another refused with its own message
+/// first); run.toml is rewritten after any assignment.
+ResumedConfig sceneToResume(const std::string& path, const std::vector<std::string>& overrides) {
+  for (const std::string& assignment : overrides) {
     const std::string key = keyOfAssignment(assignment);
     if (!sceneKeyChangeableOnResume(key)) {
-      (void)loadSceneFile(path, {assignment});  // unknown keys and bad values first, with their own message
-      throw ConfigError("resume --set " + assignment + ": '" + key +
-                        "' shapes the state already in the checkpoint and cannot change on resume; only "
-                        "scene.dt, scene.max_overlap_fraction, output.*, contact[N].*, analysis.* and a "
-                        "deposit stage's max_settle_time and allow_unsettled can (start a new run for the "
-                        "others)");
+      (void)loadSceneFile(path, {assignment});
+      throw notOnResume(
+          assignment, key,
+          "scene.dt, scene.max_overlap_fraction, output.*, contact[N].*, analysis.* and a deposit "
+          "stage's max_settle_time and allow_unsettled");
     }
   }
   SceneConfig config;
   try {
-    config = loadSceneFile(path, request.overrides);
+    config = loadSceneFile(path, overrides);
   } catch (const ConfigError& e) {
-    if (request.overrides.empty()) throw;
+    if (overrides.empty()) throw;
     throw ConfigError(std::string("resume --set: ") + e.what());
   }
-  const int threads = threadsOf(request.threads);
-  std::filesystem::path checkpoint;
-  std::unique_ptr<SceneJob> job = SceneJob::resume(config, dir, threads, &checkpoint, figures);
-  // Everything is read and checked: from here on the run directory may change.
-  if (!request.overrides.empty()) {
-    dir.writeConfig(writeScene(config));
-    for (const std::string& assignment : request.overrides)
-      dir.log("polydem resume --set " + assignment + ": run.toml updated");
-  }
-  prepareForResume(dir);
-  if (job->done()) {
-    job->writeFinishedSummary(dir);
-    std::fprintf(stderr, "polydem: %s is finished already\n", dir.root().c_str());
-    return kExitOk;
-  }
-  logResume(dir, checkpoint, threads, job->world());
-  return runExperiment(*job, dir, display);
+  ResumedConfig resumed{config, std::nullopt};
+  if (!overrides.empty()) resumed.rewritten = writeScene(config);
+  return resumed;
 }
 
 }  // namespace
@@ -131,8 +167,7 @@ int runRequested(const RunRequest& request, const PulloutFigures& figures, const
   const int threads = threadsOf(request.threads);
   const std::string out = request.out.empty() ? "out/" + config.run.preset : request.out;
   RunDirectory dir = RunDirectory::create(out, request.force);
-  std::unique_ptr<PulloutJob> job = PulloutJob::start(config, dir, threads, figures, display);
-  return runExperiment(*job, dir, display);
+  return runNew(dir, writeConfig(config), "preset " + config.run.preset, config, threads, figures, display);
 }
 
 std::string keyOfAssignment(const std::string& assignment) { return parseOverride(assignment).name; }
@@ -153,46 +188,27 @@ void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int t
 int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
                     const RunnerDisplay& display) {
   RunDirectory dir = RunDirectory::open(request.directory);
-  {
-    const std::string text = readConfigText(dir.configPath().string());
-    if (isSceneText(text, dir.configPath().string())) return resumeScene(dir, request, figures, display);
-  }
-  PulloutConfig config = loadResolvedConfigFile(dir.configPath().string());
-  const std::string configBefore = writeConfig(config);
-  for (const std::string& assignment : request.overrides) {
-    const std::string key = keyOfAssignment(assignment);
-    applyOverride(config, assignment);  // unknown keys and bad values first, with their own message
-    if (!resumableKey(key))
-      throw ConfigError(
-          "resume --set " + assignment + ": '" + key +
-          "' shapes the state already in the checkpoint and cannot change on resume; only time.*, "
-          "contact.*, health.*, output.*, analysis.*, deposition.max_settle_time and "
-          "deposition.allow_unsettled can (start a new run for the others)");
-  }
-  if (!request.overrides.empty()) {
-    try {
-      validateConfig(config);
-    } catch (const ConfigError& e) {
-      throw ConfigError(std::string("resume --set: ") + e.what());
-    }
-  }
+  const std::string path = dir.configPath().string();
+  const ResumedConfig resumed = isSceneText(readConfigText(path), path)
+                                    ? sceneToResume(path, request.overrides)
+                                    : pulloutToResume(path, request.overrides);
   const int threads = threadsOf(request.threads);
-  LoadedPullout loaded = loadNewestPullout(dir, config, threads);
-  std::unique_ptr<PulloutJob> job = PulloutJob::resume(config, std::move(loaded.run), threads, figures);
+  std::filesystem::path checkpoint;
+  std::unique_ptr<ScenarioJob> job = ScenarioJob::resume(resumed.config, dir, threads, figures, &checkpoint);
   // Everything is read and checked: from here on the run directory may change.
-  if (const std::string configAfter = writeConfig(config); configAfter != configBefore) {
-    dir.writeConfig(configAfter);
+  if (resumed.rewritten) {
+    dir.writeConfig(*resumed.rewritten);
     for (const std::string& assignment : request.overrides)
       dir.log("polydem resume --set " + assignment + ": run.toml updated");
   }
   prepareForResume(dir);
   if (job->done()) {
     job->completeFinishedOutputs(dir);
-    std::fprintf(stderr, "polydem: %s is finished already\n", request.directory.c_str());
+    std::fprintf(stderr, "polydem: %s is finished already\n", dir.root().c_str());
     return kExitOk;
   }
-  RecordTables::resume(dir, job->run().records());
-  logResume(dir, loaded.file, threads, job->world());
+  job->resumeRecordTables(dir);
+  logResume(dir, checkpoint, threads, job->world());
   return runExperiment(*job, dir, display);
 }
 

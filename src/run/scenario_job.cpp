@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 namespace polydem {
 namespace {
@@ -143,7 +144,7 @@ OutputPlan pulloutPlan(const PulloutConfig& config) {
       "stopped before the pull",
       {"  a bed that is still moving would load the plate with the grains' motion, not their weight"},
       "deposition",
-      "to pull it anyway"};
+      "to pull it anyway:  "};
   return plan;
 }
 
@@ -157,7 +158,7 @@ OutputPlan scenePlan(const SceneConfig& config) {
   plan.snapshotEvery = every.snapshot;
   plan.checkpointEvery = every.checkpoint;
   plan.vtkFormat = config.output.vtkFormat;
-  plan.held = {"stopped", {}, "", "to go on anyway"};
+  plan.held = {"stopped", {}, "", "to go on anyway:    "};
   return plan;
 }
 
@@ -213,17 +214,15 @@ std::unique_ptr<ScenarioJob> ScenarioJob::resume(const JobConfig& config, RunDir
                                                  std::filesystem::path* checkpointFile) {
   OutputPlan plan = planOf(config);
   std::filesystem::path file;
-  JobRun run = std::visit(Overloaded{[&](const PulloutConfig& c) -> JobRun {
-                                       LoadedRun<Pullout> loaded = loadNewestRun<Pullout>(dir, c, threads);
-                                       file = std::move(loaded.file);
-                                       return std::move(loaded.run);
-                                     },
-                                     [&](const SceneConfig& c) -> JobRun {
-                                       LoadedRun<Scene> loaded = loadNewestRun<Scene>(dir, c, threads);
-                                       file = std::move(loaded.file);
-                                       return std::move(loaded.run);
-                                     }},
-                          config);
+  JobRun run = std::visit(
+      [&](const auto& c) -> JobRun {
+        using Run =
+            std::conditional_t<std::is_same_v<std::decay_t<decltype(c)>, PulloutConfig>, Pullout, Scene>;
+        LoadedRun<Run> loaded = loadNewestRun<Run>(dir, c, threads);
+        file = std::move(loaded.file);
+        return std::move(loaded.run);
+      },
+      config);
   std::optional<SceneOutputs> outputs;
   if (plan.sceneTables) {
     const Scene& scene = std::get<Scene>(run);
@@ -352,17 +351,11 @@ std::vector<std::string> ScenarioJob::heldAdvice(const RunDirectory& dir) const 
   const std::string table = plan_.held.settleTable.empty()
                                 ? "stage[" + std::to_string(scenarioRun().stageIndex()) + "]"
                                 : plan_.held.settleTable;
-  // The commands in one column, after their labels.
-  auto label = [](std::string text) {
-    text = "  " + text + ":";
-    text.resize(std::max<std::size_t>(text.size() + 1, 22), ' ');
-    return text;
-  };
   std::vector<std::string> advice{"polydem: " + heldReason()};
   advice.insert(advice.end(), plan_.held.why.begin(), plan_.held.why.end());
   advice.push_back("  checkpoint written: " + newestCheckpointName(dir));
-  advice.push_back(label("to settle longer") + resume + table + ".max_settle_time=SECONDS");
-  advice.push_back(label(plan_.held.goOnAnyway) + resume + table + ".allow_unsettled=true");
+  advice.push_back("  to settle longer:   " + resume + table + ".max_settle_time=SECONDS");
+  advice.push_back("  " + plan_.held.goOnAnyway + resume + table + ".allow_unsettled=true");
   return advice;
 }
 

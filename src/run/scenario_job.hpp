@@ -10,11 +10,11 @@
 // The job owns the run, its tables and the figures the caller gives (PulloutFigures:
 // the command line composes them, a caller without figures gives none).
 //
-// Rejected: one Experiment class per kind (the pullout's, the scene's). They are the same
-// loop over the same ScenarioRun with other tables and schedules, and two classes kept
-// two copies of the checkpoints, the record tables, the hold, the summary and the finish
-// that had to be changed together; and a ScenarioRun alone behind the job, since the
-// scene's tables and both summaries read the vocabulary (Scene, Pullout), not the run.
+// Rejected: one Experiment class per kind (the pullout's, the scene's): the same loop
+// over the same ScenarioRun with other tables and schedules, in two copies of the
+// checkpoints, the record tables, the hold, the summary and the finish to be changed
+// together. Rejected too: a bare ScenarioRun behind the job, since the scene's tables and
+// both summaries read the vocabulary (Scene, Pullout), not the run.
 #pragma once
 
 #include "io/run_directory.hpp"
@@ -67,7 +67,8 @@ struct OutputPlan {
   std::optional<std::uint64_t> bedCacheKey;
 
   /// The words of a hold: "polydem: <stop>: <reason>", `why`, then the two resumes that
-  /// go on: a longer settle, or on without it (`goOnAnyway`).
+  /// go on: a longer settle, or on without it (after the label `goOnAnyway`, padded to
+  /// the column of the commands).
   struct Held {
     std::string stop;
     std::vector<std::string> why;

@@ -15,7 +15,6 @@
 namespace polydem {
 namespace {
 
-
 /// Velocity of the material point at `arm` from the centre of a body (m/s).
 inline Vec2 pointVelocity(Vec2 velocity, double angularVelocity, Vec2 arm) {
   return velocity + crossScalar(angularVelocity, arm);

@@ -13,7 +13,7 @@
 #include <cstdint>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const polydem::RunConfig config = *polydem::presetConfig("tiny");
+  static const polydem::PulloutConfig config = *polydem::presetConfig("tiny");
   try {
     polydem::Pullout run =
         polydem::Pullout::deserialize(config, reinterpret_cast<const char*>(data), size, 1);

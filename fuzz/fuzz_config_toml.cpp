@@ -14,20 +14,20 @@
 namespace {
 
 using polydem::ConfigError;
-using polydem::RunConfig;
+using polydem::PulloutConfig;
 
 /// validateConfig draws every grain's shape: beyond a few thousand grains an input
 /// only measures that loop, so such inputs skip it.
-bool cheapToValidate(const RunConfig& c) {
+bool cheapToValidate(const PulloutConfig& c) {
   return c.deposition.grainsBelow >= 0 && c.deposition.grainsAbove >= 0 &&
          static_cast<long>(c.deposition.grainsBelow) + c.deposition.grainsAbove <= 2000;
 }
 
-void checkRoundTrip(const RunConfig& config) {
+void checkRoundTrip(const PulloutConfig& config) {
   const std::string written = polydem::writeConfig(config);
-  RunConfig again;
+  PulloutConfig again;
   try {
-    again = polydem::parseConfig(written, "run.toml", RunConfig{});
+    again = polydem::parseConfig(written, "run.toml", PulloutConfig{});
   } catch (const ConfigError&) {
     __builtin_trap();  // writeConfig wrote what parseConfig refuses
   }
@@ -59,7 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // The first line as a --set override of the default preset.
   try {
-    RunConfig config = *polydem::presetConfig("default");
+    PulloutConfig config = *polydem::presetConfig("default");
     polydem::applyOverride(config, text.substr(0, text.find('\n')));
     checkRoundTrip(config);
   } catch (const ConfigError&) {

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   write(corpus / "config_toml" / "inline.toml",
         "time = { dt = 1e-6 }\nplate.velocity = -0.01\n'box'.width = 0.5\n");
 
-  RunConfig c = *presetConfig("tiny");
+  PulloutConfig c = *presetConfig("tiny");
   c.deposition.grainsBelow = 6;
   c.deposition.grainsAbove = 4;
   c.deposition.maxSettleTime = 0.01;

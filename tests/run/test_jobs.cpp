@@ -4,11 +4,12 @@
 // that shapes the checkpointed state is refused before anything is written.
 #include "io/config_toml.hpp"
 #include "io/scene_toml.hpp"
+#include "run/checkpoint_choice.hpp"
 #include "run/launch.hpp"
-#include "run/pullout_job.hpp"
-#include "run/scene_job.hpp"
 #include "run/stop_signal.hpp"
 #include "run_test_support.hpp"
+#include "scenario/pullout.hpp"
+#include "scenario/scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -117,16 +118,16 @@ class Jobs : public ::testing::Test {
   std::uint64_t pulloutStateHash(const std::string& name) const {
     const RunDirectory dir = RunDirectory::open(out(name));
     const PulloutConfig config = loadResolvedConfigFile(dir.configPath().string());
-    const LoadedPullout loaded = loadNewestPullout(dir, config, 1);
+    const LoadedRun<Pullout> loaded = loadNewestRun<Pullout>(dir, config, 1);
     EXPECT_TRUE(loaded.run.done());
     return loaded.run.world().stateHash();
   }
   std::uint64_t sceneStateHash(const std::string& name) const {
     const RunDirectory dir = RunDirectory::open(out(name));
     const SceneConfig config = loadSceneFile(dir.configPath().string());
-    const LoadedScene loaded = loadNewestScene(dir, config, 1);
-    EXPECT_TRUE(loaded.scene.done());
-    return loaded.scene.world().stateHash();
+    const LoadedRun<Scene> loaded = loadNewestRun<Scene>(dir, config, 1);
+    EXPECT_TRUE(loaded.run.done());
+    return loaded.run.world().stateHash();
   }
 
   void expectSameFile(const std::string& a, const std::string& b, const std::string& file) const {

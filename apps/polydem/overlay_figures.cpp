@@ -89,15 +89,6 @@ RunCurves readPullout(const std::filesystem::path& path) {
   return run;
 }
 
-/// The numbers of a run's summary.json by their flattened key; empty without the file.
-std::map<std::string, std::string> summaryOf(const std::filesystem::path& directory) {
-  std::error_code error;
-  const std::filesystem::path file = directory / "summary.json";
-  if (!std::filesystem::exists(file, error)) return {};
-  const std::vector<char> bytes = readFile(file);
-  return flattenJson(std::string_view(bytes.data(), bytes.size()), file.string());
-}
-
 /// The linear fit's `name` in a summary's keys; NaN when it is missing or null.
 double fitValue(const std::map<std::string, std::string>& json, const char* name) {
   const auto it = json.find(std::string("force_curve.linear_fit.") + name);
@@ -111,7 +102,7 @@ Series fitLine(const std::filesystem::path& directory, const RunCurves& curves, 
                Rgb colour) {
   Series line{label + ": fit", {}, {}, LineStyle::Dashed, colour};
   if (curves.dh.empty()) return line;
-  const std::map<std::string, std::string> json = summaryOf(directory);
+  const std::map<std::string, std::string> json = readFlatSummary(directory);
   auto value = [&](const char* name) { return fitValue(json, name); };
   const double slope = value("slope_N_per_m"), intercept = value("intercept_N");
   const double lo = value("dh_lo_m"), hi = std::min(value("dh_hi_m"), curves.dh.back());
@@ -322,7 +313,7 @@ std::vector<std::string> drawOverlayFigures(const std::vector<OverlayRun>& runs,
     dForce.series.push_back({run.label, dhMm, curves.dForce, LineStyle::Line, colour});
     // The steady state: from the start of the phase-3 fit range (summary.json's, the
     // paper's 0.08 m scaled by the plate width) to the run's end.
-    const double steadyFrom = fitValue(summaryOf(run.directory), "dh_lo_m");
+    const double steadyFrom = fitValue(readFlatSummary(run.directory), "dh_lo_m");
     for (const BoxSeries& box : readBoxesCsv(run.directory / "boxes.csv")) {
       if (box.box == "1" || box.box == "c") {
         LinePlot& z = box.box == "1" ? z1 : zc;

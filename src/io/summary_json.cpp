@@ -140,4 +140,12 @@ std::map<std::string, std::string> flattenJson(std::string_view text, const std:
   return out;
 }
 
+std::map<std::string, std::string> readFlatSummary(const std::filesystem::path& runDirectory) {
+  const std::filesystem::path file = runDirectory / "summary.json";
+  std::error_code error;
+  if (!std::filesystem::exists(file, error)) return {};
+  const std::vector<char> bytes = readFile(file);
+  return flattenJson(std::string_view(bytes.data(), bytes.size()), file.string());
+}
+
 }  // namespace polydem

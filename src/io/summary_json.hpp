@@ -48,4 +48,7 @@ void writeSummaryFile(const std::filesystem::path& root, const Json& summary);
 /// strings as they are. FileError naming `source` for text that is not JSON.
 std::map<std::string, std::string> flattenJson(std::string_view text, const std::string& source);
 
+/// The summary.json of `runDirectory`, flattened; empty when the run wrote none yet.
+std::map<std::string, std::string> readFlatSummary(const std::filesystem::path& runDirectory);
+
 }  // namespace polydem

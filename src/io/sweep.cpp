@@ -265,12 +265,8 @@ const char* statusName(RunResult::Status status) {
 
 RunResult readRunResult(const std::filesystem::path& runDirectory) {
   RunResult result;
-  const std::filesystem::path file = runDirectory / "summary.json";
-  std::error_code error;
-  if (!std::filesystem::exists(file, error)) return result;
-  const std::vector<char> bytes = readFile(file);
-  const std::map<std::string, std::string> json =
-      flattenJson(std::string_view(bytes.data(), bytes.size()), file.string());
+  const std::map<std::string, std::string> json = readFlatSummary(runDirectory);
+  if (json.empty()) return result;  // no summary.json yet: pending
   const auto finished = json.find("finished");
   result.status = finished != json.end() && finished->second == "true" ? RunResult::Status::Finished
                                                                        : RunResult::Status::Stopped;

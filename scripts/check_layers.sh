@@ -15,7 +15,8 @@ declare -A allowed=(
   [scenario]="scenario world broadphase contact geometry polydem"
   [version]="version"
   [io]="io scenario analysis version world broadphase contact geometry polydem"
-  [run]="run io scenario analysis version world broadphase contact geometry polydem"
+  [measure]="measure io scenario analysis version world broadphase contact geometry polydem"
+  [run]="run measure io scenario analysis version world broadphase contact geometry polydem"
   # Plain data in, files out: of the layers below, only io's atomic files and XML escaping
   # and the version, never the engine.
   [figures]="figures io version polydem"

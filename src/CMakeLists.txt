@@ -21,7 +21,7 @@ target_link_libraries(polydem_version PRIVATE polydem::options)
 # One target per layer, each linking only the layers below it (ARCHITECTURE.md, "Layers";
 # scripts/check_layers.sh refuses an #include that runs upward):
 #   geometry <- broadphase, contact (header-only) <- world <- scenario, analysis <- io
-#   <- run, figures
+#   <- measure <- run; io <- figures
 add_library(polydem_geometry
   geometry/convex_polygon.cpp
   geometry/overlap.cpp
@@ -77,7 +77,7 @@ add_library(polydem_io
   io/key_table.cpp
   io/files.cpp
   io/run_directory.cpp
-  io/pullout_measurements.cpp
+  io/csv_table.cpp
   io/vtk_snapshot.cpp
   io/lammps_data.cpp
   io/report_html.cpp
@@ -148,6 +148,18 @@ target_link_libraries(polydem_figures
   PUBLIC polydem::core PkgConfig::POLYDEM_CAIRO
   PRIVATE polydem::io polydem::version PkgConfig::POLYDEM_PLPLOT)
 
+# The measurements at a driven body's records (measure/record_measurements.hpp): computes
+# on triggers over the World, the sampling boxes' and the step fields' tables. Above io
+# (its files and CSV reader), below run.
+add_library(polydem_measure
+  measure/field_steps.cpp
+  measure/record_computes.cpp
+  measure/record_measurements.cpp
+  measure/sampling_boxes.cpp
+)
+add_library(polydem::measure ALIAS polydem_measure)
+target_link_libraries(polydem_measure PUBLIC polydem::io)
+
 # The run layer: one runner for every experiment (the pullout, scenes) with its
 # checkpoints, stop signals, blow-up check and messages, the choice of checkpoint on
 # resume, and the experiments' jobs. Above io; below the command line.
@@ -162,4 +174,4 @@ add_library(polydem_run
   run/run_progress.cpp
 )
 add_library(polydem::run ALIAS polydem_run)
-target_link_libraries(polydem_run PUBLIC polydem::io polydem::version)
+target_link_libraries(polydem_run PUBLIC polydem::measure polydem::io polydem::version)

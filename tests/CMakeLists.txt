@@ -28,7 +28,7 @@ polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp worl
 polydem_add_test(test_thread_pool LABEL unit SOURCES world/test_thread_pool.cpp)
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
-polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
+polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::measure)
 polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp scenario/test_scenario_run.cpp io/test_scene_toml.cpp LIBS polydem::io)
 # Blow-ups provoked and diagnosed; checkpoints damaged, foreign, resumed with new settings.
 polydem_add_test(test_settling LABEL unit SOURCES scenario/test_settling.cpp)
@@ -118,10 +118,10 @@ polydem_add_test(test_fields LABEL unit SOURCES analysis/test_fields.cpp LIBS po
 polydem_add_test(test_surface_shape LABEL unit SOURCES analysis/test_surface_shape.cpp LIBS polydem::analysis)
 
 # boxes.csv rows, its reader and the few-grain warnings.
-polydem_add_test(test_boxes_csv LABEL unit SOURCES io/test_boxes_csv.cpp LIBS polydem::io)
+polydem_add_test(test_boxes_csv LABEL unit SOURCES measure/test_boxes_csv.cpp measure/test_record_measurements.cpp LIBS polydem::measure)
 
 # summary.json's stable cone angle on synthetic records.
-polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp LIBS polydem::io)
+polydem_add_test(test_summary_json LABEL unit SOURCES io/test_summary_json.cpp LIBS polydem::measure)
 
 # The snapshot index: times.csv written and read back, the state files and their steps.
 polydem_add_test(test_run_directory LABEL unit SOURCES io/test_run_directory.cpp LIBS polydem::io)
@@ -145,13 +145,13 @@ polydem_add_test(test_figures LABEL unit SOURCES figures/test_figures.cpp LIBS p
 # one colour per box in every figure, phi unwrapped.
 polydem_add_test(test_run_figures LABEL unit
   SOURCES app/test_run_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
-  LIBS polydem::figures polydem::io polydem::analysis)
+  LIBS polydem::figures polydem::run polydem::io polydem::analysis)
 target_include_directories(test_run_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 # The cross-run figures' statistics: median and min-max across runs, the steady-state mean.
 polydem_add_test(test_overlay_figures LABEL unit
   SOURCES app/test_overlay_figures.cpp ${PROJECT_SOURCE_DIR}/apps/polydem/overlay_figures.cpp
           ${PROJECT_SOURCE_DIR}/apps/polydem/run_figures.cpp
-  LIBS polydem::figures polydem::io polydem::analysis)
+  LIBS polydem::figures polydem::run polydem::io polydem::analysis)
 target_include_directories(test_overlay_figures PRIVATE ${PROJECT_SOURCE_DIR}/apps/polydem)
 # Honest progress: the work model in particle-steps and the smoothed rate, on a recorded
 # (synthetic) rate history of the paper preset's shape.

@@ -7,9 +7,9 @@
 #include "analysis/force_curve.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
 #include "io/scene_toml.hpp"
 #include "io/summary_json.hpp"
+#include "measure/record_measurements.hpp"
 #include "run/checkpoint_choice.hpp"
 #include "run/scenario_job.hpp"
 #include "world/byte_stream.hpp"
@@ -99,23 +99,15 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
 /// measured from the grains' angles at the start of the pull, which the checkpoint holds.
 std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<std::filesystem::path>& states,
                                const std::filesystem::path& out) {
-  const PulloutConfig& config = recorded.settings;
+  const RecordSettings settings = recordSettingsOf(recorded.settings);
   const ScenarioRun& run = recorded.run;
   const std::uint32_t plate = recorded.body;
   const double plateStartY = run.recordStartHeight();
   std::filesystem::create_directories(out);
-  PulloutMeasurements measurements(config, out / "fields");
+  RecordMeasurements measurements(settings, out / "fields");
   measurements.setRotationReference(&run.rotationReference());
-  measurements.setFieldStepHook([&config, &out, &run](const World& world, std::uint32_t plateTag,
-                                                      const PulloutMeasurements::FieldStep& step) {
-    drawStepFigures(world, plateTag, config, step, run.rotationReference(), out / "figures");
-  });
-  measurements.setPullStartHook([&config, &out](const World& world, std::uint32_t plateTag,
-                                                const PulloutMeasurements::FieldStep& step) {
-    drawPullStartFigures(world, plateTag, config, step, out / "figures");
-  });
   std::string alpha = std::string("time_s,dh_m,") + kAlphaColumns + "\n";
-  std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
+  std::string boxes = std::string(kBoxesHeader) + "\n";
   std::size_t used = 0;
   for (const std::filesystem::path& path : states) {
     const std::vector<char> bytes = readFile(path);
@@ -133,11 +125,20 @@ std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<st
     DrivenBodyRecord record;
     record.dh = p.position.y - plateStartY;
     record.time = world->time() - run.recordStartTime();
-    measurements.measure(*world, plate, record);
+    measurements.measure(*world, plate, record, run.recordedBodyVelocity(record.time));
     char line[96];
     std::snprintf(line, sizeof(line), "%.9g,%.9g,", record.time, record.dh);
     alpha += line + formatAlphaCells(record) + "\n";
     for (const std::string& row : measurements.takeBoxRows()) boxes += row + "\n";
+    // The figures of the steps this state reached, from their files, as the run draws them.
+    for (const FieldStep& step : measurements.takeFieldSteps()) {
+      const StepFigureInput input{
+          *world, plate, settings, step, record.dh, run.rotationReference(), out / "fields", out / "figures"};
+      if (step.name == kPullStartStep)
+        drawPullStartFigures(input);
+      else
+        drawStepFigures(input);
+    }
     ++used;
   }
   writeFileAtomically(out / "alpha.csv", alpha);
@@ -169,7 +170,7 @@ int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
       analyseRecords(records, config.plate.width, config.analysis.smoothingWindowFraction);
   warnAboutFewFitPoints(report);
   writeSummary(report);
-  drawRunFigures(records, report, config, dir.root() / "boxes.csv", dir.root() / "fields",
+  drawRunFigures(records, report, recordSettingsOf(config), dir.root() / "boxes.csv", dir.root() / "fields",
                  dir.root() / "figures");
   // run.log has these from the run itself; here they go to the terminal only.
   for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
@@ -177,7 +178,7 @@ int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
   const std::filesystem::path out = dir.root() / "reanalysis";
   const std::size_t removed = removeOldStepOutputs(out);
   const std::size_t used = reanalyseSnapshots(recorded, states, out);
-  drawRoseFigures(config, out / "fields", out / "figures");
+  drawRoseFigures(recordSettingsOf(config), out / "fields", out / "figures");
   dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
           " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
           " step files of an earlier analysis removed)");
@@ -248,10 +249,10 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
     for (const std::string& assignment : overrides)
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
-  return analyseRecordedRun(dir, {run.scenarioRun(), run.plateTag(), config}, states,
-                            [&](const ForceCurveReport& report) {
-                              dir.writeSummary(pulloutSummary(run, config, 1), run.records(), &report);
-                            });
+  return analyseRecordedRun(
+      dir, {run.scenarioRun(), run.plateTag(), config}, states, [&](const ForceCurveReport& report) {
+        dir.writeSummary(pulloutSummary(run, config, 1, dir.root()), run.records(), &report);
+      });
 }
 
 DhRange parseFitRange(const std::string& text) {
@@ -322,7 +323,7 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
   // The paper's steps I-V, scaled by the plate width (the default: the paper's 0.4 m).
   PulloutConfig geometry = config;
   geometry.plate.width = args.plateWidth;
-  drawForceDisplacement(curve.dh, curve.force, report, png, PulloutMeasurements(geometry, {}).fieldSteps());
+  drawForceDisplacement(curve.dh, curve.force, report, png, fieldSteps(recordSettingsOf(geometry)));
   // The peak in the file's own units: a unit read wrongly shows at once.
   std::fprintf(stderr, "polydem analyze: %zu samples of %s and %s; peak %.6g %s at dh = %.6g %s; figure %s\n",
                curve.dh.size(), curve.dhColumn.c_str(), curve.forceColumn.c_str(),

@@ -4,7 +4,6 @@
 #include "figures/figures.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
 #include "io/run_directory.hpp"
 #include "io/summary_json.hpp"
 #include "io/sweep.hpp"
@@ -186,11 +185,10 @@ bool drawVelocityRows(const std::vector<OverlayRun>& runs, const std::filesystem
   figure.columns = static_cast<int>(kVelocitySteps.size());
   for (const Row& row : rows) {
     const World& world = row.state.world;
-    const PulloutMeasurements::FieldStep now{"", 0.0, row.state.dh, 0.0};
     const std::filesystem::path fields = row.run->directory / "fields";
     for (const std::string& step : kVelocitySteps) {
-      GrainPanels one =
-          fieldStepsFigure(world, row.config, now, row.state.reference, fields, {step}, maxForce);
+      GrainPanels one = fieldStepsFigure(world, recordSettingsOf(row.config), row.state.dh,
+                                         row.state.reference, fields, {step}, maxForce);
       GrainPicture panel;
       if (!one.panels.empty()) {
         panel = std::move(one.panels.front());

@@ -12,10 +12,11 @@
 #include "figures/figures.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
 #include "io/report_html.hpp"
 #include "io/run_directory.hpp"
 #include "io/scene_toml.hpp"
+#include "measure/field_steps.hpp"
+#include "measure/sampling_boxes.hpp"
 #include "version/version.hpp"
 #include "world/world.hpp"
 
@@ -157,9 +158,8 @@ std::vector<FigureCaption> runFigureOrder(const PulloutConfig& config) {
        "Force-weighted distance of the plate's contacts from its centre, in half plate widths, "
        "against Δh."},
   };
-  const PulloutMeasurements measurements(config, {});
   std::vector<std::string> steps;
-  for (const auto& [name, dh] : measurements.fieldSteps()) steps.push_back(name);
+  for (const auto& [name, dh] : fieldSteps(recordSettingsOf(config))) steps.push_back(name);
   for (const std::string& step : steps)
     order.push_back(
         {"porosity_step_" + step + ".png",
@@ -190,7 +190,7 @@ std::vector<FigureCaption> runFigureOrder(const PulloutConfig& config) {
   order.push_back({"direction_evolution.png",
                    "The force ellipse of each box against Δh: orientation φ of its long axis (unwrapped), "
                    "elongation (log scale) and length of the long axis."});
-  for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0}))
+  for (const auto& [name, box] : samplingBoxes(recordSettingsOf(config), Vec2{0.0, 0.0}, Vec2{0.0, 0.0}))
     order.push_back({"rose_box_" + name + ".png",
                      "Normal contact forces F_N n in box " + name +
                          " at the pull's start and at each step, with their 95 % ellipse, all roses on one "

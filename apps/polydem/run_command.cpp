@@ -21,10 +21,11 @@ PulloutFigures pulloutFigures() {
   figures.step = drawStepFigures;
   figures.pullStart = drawPullStartFigures;
   figures.end = [](const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
-                   const PulloutConfig& config, const std::filesystem::path& boxesCsv,
-                   const std::filesystem::path& fields, const std::filesystem::path& figuresFolder) {
-    drawRunFigures(records, report, config, boxesCsv, fields, figuresFolder);
-    if (config.output.report) writeReportOrWarn(figuresFolder.parent_path());
+                   const RecordSettings& settings, const std::filesystem::path& boxesCsv,
+                   const std::filesystem::path& fields, const std::filesystem::path& figuresFolder,
+                   bool writeReport) {
+    drawRunFigures(records, report, settings, boxesCsv, fields, figuresFolder);
+    if (writeReport) writeReportOrWarn(figuresFolder.parent_path());
   };
   return figures;
 }

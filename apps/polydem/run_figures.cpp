@@ -2,7 +2,9 @@
 
 #include "analysis/fields.hpp"
 #include "figures/figures.hpp"
-#include "io/pullout_measurements.hpp"
+#include "io/csv_table.hpp"
+#include "measure/field_steps.hpp"
+#include "measure/sampling_boxes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <string_view>
@@ -27,60 +30,93 @@ std::vector<double> inMm(std::vector<double> metres) {
   return metres;
 }
 
-/// "II: Δh = 12.5 mm" from fields/steps.csv (the dh of the state measured), or
-/// "0: pull start, Δh = 0 mm"; a step without a row gets its name only.
-std::string stepTitle(const std::string& step, const std::filesystem::path& stepsCsv) {
-  if (step == PulloutMeasurements::kPullStartStep) return "0: pull start, Δh = 0 mm";
-  std::ifstream in(stepsCsv);
-  std::string row;
-  std::getline(in, row);
-  while (std::getline(in, row)) {
-    if (!row.starts_with(step + ",")) continue;
-    // step,nominal_dh_m,dh_m,time_s
-    const std::size_t a = row.find(',');
-    const std::size_t b = row.find(',', a + 1);
-    const std::size_t c = row.find(',', b + 1);
-    if (b == std::string::npos || c == std::string::npos) break;
-    char text[96];
-    std::snprintf(text, sizeof(text), "%s: Δh = %.4g mm", step.c_str(),
-                  std::strtod(row.substr(b + 1, c - b - 1).c_str(), nullptr) * kMm);
-    return text;
-  }
-  return step;
-}
-
-/// The comma-separated fields of each row of `csv` after its header; empty when the file
-/// cannot be read.
-std::vector<std::vector<std::string>> csvRows(const std::filesystem::path& csv) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::size_t start = 0;
-    for (std::size_t comma = line.find(',');; comma = line.find(',', start)) {
-      fields.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    rows.push_back(std::move(fields));
-  }
-  return rows;
-}
-
-double number(const std::string& field) {
-  return field.empty() ? std::numeric_limits<double>::quiet_NaN() : std::strtod(field.c_str(), nullptr);
-}
-
 /// The dh (m) of `step` in steps.csv, NaN without a row.
 double stepDh(const std::string& step, const std::filesystem::path& stepsCsv) {
-  for (const auto& row : csvRows(stepsCsv))
-    if (row.size() >= 3 && row[0] == step) return number(row[2]);
+  const CsvTable table = CsvTable::read(stepsCsv);
+  for (std::size_t r = 0; r < table.rowCount(); ++r)
+    if (table.cell(r, "step") == step) return table.number(r, "dh_m");
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+/// "II: Δh = 12.5 mm" from fields/steps.csv (the dh of the state measured), or
+/// "0: pull start, Δh = 0 mm"; a step without a row gets its name only.
+std::string stepTitle(const std::string& step, const std::filesystem::path& stepsCsv) {
+  if (step == kPullStartStep) return "0: pull start, Δh = 0 mm";
+  const double dh = stepDh(step, stepsCsv);
+  if (!std::isfinite(dh)) return step;
+  char text[96];
+  std::snprintf(text, sizeof(text), "%s: Δh = %.4g mm", step.c_str(), dh * kMm);
+  return text;
+}
+
+/// The largest normal_force_N of a step's chains table; 0 without one.
+double largestForce(const CsvTable& chains) {
+  double largest = 0.0;
+  for (double f : chains.numbers("normal_force_N"))
+    if (std::isfinite(f)) largest = std::max(largest, f);
+  return largest;
+}
+
+/// The force chains of a step's chains table as segments centre A -> contact point ->
+/// centre B, widths on the scale of `maxForce`; the end at a wall or the plate (recorded
+/// as the contact point itself) is left out.
+std::vector<Segment> chainSegments(const CsvTable& chains, double maxForce) {
+  std::vector<Segment> segments;
+  for (std::size_t r = 0; r < chains.rowCount(); ++r) {
+    const double width = chainWidthPt(chains.number(r, "normal_force_N"), maxForce);
+    const Vec2 a{chains.number(r, "xa_m"), chains.number(r, "ya_m")};
+    const Vec2 c{chains.number(r, "x_contact_m"), chains.number(r, "y_contact_m")};
+    const Vec2 b{chains.number(r, "xb_m"), chains.number(r, "yb_m")};
+    if (a.x != c.x || a.y != c.y) segments.push_back({a, c, width});
+    if (b.x != c.x || b.y != c.y) segments.push_back({c, b, width});
+  }
+  return segments;
+}
+
 }  // namespace
+
+StepGrains grainsAtStep(const World& world, const RotationReference& reference, const CsvTable& grains,
+                        double dhShift, double ceilingAbove) {
+  StepGrains step;
+  std::set<std::uint32_t> present;
+  for (std::uint32_t tag : world.tags()) present.insert(tag);
+  for (std::size_t r = 0; r < grains.rowCount(); ++r) {
+    const double tagValue = grains.number(r, "tag");
+    if (!std::isfinite(tagValue)) continue;
+    const auto tag = static_cast<std::uint32_t>(tagValue);
+    if (!present.contains(tag)) continue;
+    const BodyState b = world.body(tag);
+    if (b.motion != Motion::Dynamic) continue;
+    // Each grain is rigid: its shape at the step is today's turned back by the rotation
+    // between then and now about its centroid, moved to the centroid of then.
+    const std::optional<double> now = reference.rotation(tag, b.angle);
+    const double then = grains.number(r, "rotation_rad");
+    const double turn = now && std::isfinite(then) ? then - *now : 0.0;
+    const Vec2 centre{grains.number(r, "x_m"), grains.number(r, "y_m")};
+    std::vector<Vec2> shape = corners(world, tag);
+    for (Vec2& v : shape) {
+      const Vec2 d{v.x - b.position.x, v.y - b.position.y};
+      v = {centre.x + std::cos(turn) * d.x - std::sin(turn) * d.y,
+           centre.y + std::sin(turn) * d.x + std::cos(turn) * d.y};
+    }
+    step.polygons.push_back(std::move(shape));
+    step.centres.push_back(centre);
+    step.vyRelative.push_back(grains.number(r, "vy_relative"));
+    step.rotation.push_back(std::isfinite(then) ? then : 0.0);
+    step.top = std::max(step.top, centre.y);
+  }
+  for (std::uint32_t tag : world.tags()) {
+    const BodyState b = world.body(tag);
+    if (b.motion == Motion::Dynamic) continue;
+    std::vector<Vec2> shape = corners(world, tag);
+    // The driven bodies were lower then by the displacement since; walls are cut above
+    // the bed (clamping a rectangle's corners keeps it one).
+    const double shift = b.motion == Motion::Driven ? dhShift : 0.0;
+    for (Vec2& v : shape) v.y = std::min(v.y + shift, step.top + ceilingAbove);
+    step.solids.push_back(std::move(shape));
+  }
+  return step;
+}
 
 Rgb boxColour(std::string_view box) {
   for (const BoxColour& entry : kBoxColours)
@@ -113,27 +149,22 @@ double chainWidthPt(double force, double maxForce) {
 double largestChainForce(const std::filesystem::path& fields, const std::vector<std::string>& steps) {
   double largest = 0.0;
   for (const std::string& step : steps)
-    for (const auto& row : csvRows(fields / ("step-" + step + "-chains.csv")))
-      if (row.size() >= 7 && std::isfinite(number(row[6]))) largest = std::max(largest, number(row[6]));
+    largest = std::max(largest, largestForce(CsvTable::read(fields / ("step-" + step + "-chains.csv"))));
   return largest;
 }
 
-GrainPanels fieldStepsFigure(const World& world, const PulloutConfig& config,
-                             const PulloutMeasurements::FieldStep& current,
+GrainPanels fieldStepsFigure(const World& world, const RecordSettings& settings, double dhNow,
                              const RotationReference& reference, const std::filesystem::path& fields,
                              const std::vector<std::string>& only, double forceScale) {
   const std::filesystem::path stepsCsv = fields / "steps.csv";
-  const double currentDh = stepDh(current.name, stepsCsv);
-  const double dhNow = std::isfinite(currentDh) ? currentDh : current.dh;
   struct StepData {
     std::string name;
-    std::vector<std::vector<std::string>> grains, chains;
+    CsvTable grains, chains;
     double dh = 0.0;
   };
   std::vector<StepData> steps;
   double maxForce = 0.0;
-  double top = 0.0;
-  std::vector<std::pair<std::string, double>> wanted = PulloutMeasurements(config, {}).fieldSteps();
+  std::vector<std::pair<std::string, double>> wanted = fieldSteps(settings);
   if (!only.empty()) {
     std::vector<std::pair<std::string, double>> chosen;
     for (const std::string& name : only)
@@ -144,137 +175,103 @@ GrainPanels fieldStepsFigure(const World& world, const PulloutConfig& config,
   for (const auto& [name, nominal] : wanted) {
     const std::filesystem::path grains = fields / ("step-" + name + "-grains.csv");
     if (!std::filesystem::exists(grains)) continue;
-    StepData step{name, csvRows(grains), csvRows(fields / ("step-" + name + "-chains.csv")),
+    StepData step{name, CsvTable::read(grains), CsvTable::read(fields / ("step-" + name + "-chains.csv")),
                   stepDh(name, stepsCsv)};
     if (!std::isfinite(step.dh)) step.dh = nominal;
-    for (const auto& row : step.chains)
-      if (row.size() >= 7 && std::isfinite(number(row[6]))) maxForce = std::max(maxForce, number(row[6]));
-    for (const auto& row : step.grains)
-      if (row.size() >= 3 && std::isfinite(number(row[2]))) top = std::max(top, number(row[2]));
+    maxForce = std::max(maxForce, largestForce(step.chains));
     steps.push_back(std::move(step));
   }
   if (steps.empty()) return {};
   if (forceScale > 0.0) maxForce = forceScale;
+  // One ceiling for the walls of every panel: that of the highest step.
+  double top = 0.0;
+  for (const StepData& step : steps)
+    for (double y : step.grains.numbers("y_m"))
+      if (std::isfinite(y)) top = std::max(top, y);
 
-  std::set<std::uint32_t> present;
-  for (std::uint32_t tag : world.tags()) present.insert(tag);
   GrainPanels figure;
   figure.title =
       "Vertical velocity v_{y} / v_{plate} and force chains at the steps, on one colour and force scale";
   for (const StepData& step : steps) {
+    StepGrains grains =
+        grainsAtStep(world, reference, step.grains, step.dh - dhNow, std::numeric_limits<double>::infinity());
     GrainPicture p;
     p.title = stepTitle(step.name, stepsCsv);
     useVelocityKey(p);
     if (maxForce > 0.0) p.segmentKey = chainKey(maxForce);
-    // Each grain is rigid: its shape at the step is today's turned back by the rotation
-    // between then and now about its centroid, moved to the centroid of then.
-    for (const auto& row : step.grains) {
-      if (row.size() < 5) continue;
-      const auto tag = static_cast<std::uint32_t>(std::strtoul(row[0].c_str(), nullptr, 10));
-      if (!present.contains(tag)) continue;
-      const BodyState b = world.body(tag);
-      if (b.motion != Motion::Dynamic) continue;
-      const std::optional<double> now = reference.rotation(tag, b.angle);
-      const double then = number(row[4]);
-      const double turn = now && std::isfinite(then) ? then - *now : 0.0;
-      const Vec2 centre{number(row[1]), number(row[2])};
-      std::vector<Vec2> shape = corners(world, tag);
-      for (Vec2& v : shape) {
-        const Vec2 d{v.x - b.position.x, v.y - b.position.y};
-        v = {centre.x + std::cos(turn) * d.x - std::sin(turn) * d.y,
-             centre.y + std::sin(turn) * d.x + std::cos(turn) * d.y};
-      }
-      p.polygons.push_back(std::move(shape));
-      p.values.push_back(number(row[3]));
-    }
-    for (std::uint32_t tag : world.tags()) {
-      const BodyState b = world.body(tag);
-      if (b.motion == Motion::Dynamic) continue;
-      std::vector<Vec2> shape = corners(world, tag);
-      // The plate was lower then by the displacement since; walls are cut above the bed.
-      const double shift = b.motion == Motion::Driven ? step.dh - dhNow : 0.0;
-      for (Vec2& v : shape) v.y = std::min(v.y + shift, top + 0.1 * config.box.width);
-      p.solidPolygons.push_back(std::move(shape));
-    }
-    for (const auto& row : step.chains) {
-      if (row.size() < 7) continue;
-      const double width = chainWidthPt(number(row[6]), maxForce);
-      const Vec2 a{number(row[0]), number(row[1])}, c{number(row[2]), number(row[3])},
-          b{number(row[4]), number(row[5])};
-      p.segments.push_back({a, c, width});
-      p.segments.push_back({c, b, width});
-    }
+    p.polygons = std::move(grains.polygons);
+    p.values = std::move(grains.vyRelative);
+    p.solidPolygons = std::move(grains.solids);
+    for (std::vector<Vec2>& solid : p.solidPolygons)
+      for (Vec2& v : solid) v.y = std::min(v.y, top + 0.1 * settings.boxWidth);
+    p.segments = chainSegments(step.chains, maxForce);
     figure.panels.push_back(std::move(p));
   }
   return figure;
 }
 
-void drawFieldStepsFigure(const World& world, const PulloutConfig& config,
-                          const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
-                          const std::filesystem::path& fields, const std::filesystem::path& png) {
-  const GrainPanels figure = fieldStepsFigure(world, config, current, reference, fields);
+void drawFieldStepsFigure(const World& world, const RecordSettings& settings, double dhNow,
+                          const RotationReference& reference, const std::filesystem::path& fields,
+                          const std::filesystem::path& png) {
+  const GrainPanels figure = fieldStepsFigure(world, settings, dhNow, reference, fields);
   if (!figure.panels.empty()) drawGrainPanels(figure, png);
 }
 
-void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const PulloutConfig& config,
-                     const PulloutMeasurements::FieldStep& fieldStep, const RotationReference& reference,
-                     const std::filesystem::path& figures) {
-  std::filesystem::create_directories(figures);
-  const std::string& step = fieldStep.name;
-  // The state's own dh: the first record (or snapshot) at or past the step's nominal dh.
-  const double dh = fieldStep.dh;
-  char title[200];
-  // Porosity per grain: the coarse-grained field at the cell its centroid lies in.
-  const PulloutMeasurements measurements(config, {});
-  const PorosityField field = measurements.bedPorosity(world);
-  const double cell = field.cellSize;
-  const int nx = field.nx;
-  const int ny = field.ny;
-  const double top = world.highestGrainCentre();
+void drawStepFigures(const StepFigureInput& in) {
+  std::filesystem::create_directories(in.figures);
+  const std::string& step = in.step.name;
+  const std::string prefix = "step-" + step + "-";
+  const CsvTable grainsTable = CsvTable::read(in.fields / (prefix + "grains.csv"));
+  const CsvTable chains = CsvTable::read(in.fields / (prefix + "chains.csv"));
+  const CsvTable porosityTable = CsvTable::read(in.fields / (prefix + "porosity.csv"));
+  const StepGrains grains =
+      grainsAtStep(in.world, in.reference, grainsTable, in.step.dh - in.dhNow, 0.1 * in.settings.boxWidth);
+
+  // Porosity per grain: the coarse-grained field at the cell its centroid lies in (cells
+  // one mean radius wide from the origin, as measure/field_steps.hpp writes them).
+  const double cell = in.settings.meanRadius;
+  std::map<std::pair<long, long>, double> porosityOfCell;
+  for (std::size_t r = 0; r < porosityTable.rowCount(); ++r)
+    porosityOfCell[{std::lround(std::floor(porosityTable.number(r, "x_m") / cell)),
+                    std::lround(std::floor(porosityTable.number(r, "y_m") / cell))}] =
+        porosityTable.number(r, "porosity");
+  long nx = 0, ny = 0;
+  for (const auto& [key, value] : porosityOfCell)
+    nx = std::max(nx, key.first + 1), ny = std::max(ny, key.second + 1);
 
   GrainPicture porosity, velocity, rotation;
-  double maxForce = 0.0;
-  for (const ContactRecord& c : world.contacts()) maxForce = std::max(maxForce, c.normalForce);
-  for (std::uint32_t tag : world.tags()) {
-    const BodyState b = world.body(tag);
-    if (b.motion != Motion::Dynamic) {
-      // Walls are cut just above the bed, so the picture shows the grains, not the
-      // empty upper part of the box. Clamping a rectangle's corners keeps it one.
-      std::vector<Vec2> shape = corners(world, tag);
-      const double ceiling = top + 0.1 * config.box.width;
-      for (Vec2& v : shape) v.y = std::min(v.y, ceiling);
-      for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->solidPolygons.push_back(shape);
-      continue;
-    }
-    const auto ix = std::clamp(static_cast<int>(b.position.x / cell), 0, nx - 1);
-    const auto iy = std::clamp(static_cast<int>(b.position.y / cell), 0, ny - 1);
-    for (GrainPicture* p : {&porosity, &velocity, &rotation}) p->polygons.push_back(corners(world, tag));
-    porosity.values.push_back(field.cell(ix, iy));
-    velocity.values.push_back(config.plate.velocity != 0.0 ? b.velocity.y / config.plate.velocity
-                                                           : b.velocity.y);
-    rotation.values.push_back(reference.rotation(tag, b.angle).value_or(0.0));
+  for (GrainPicture* p : {&porosity, &velocity, &rotation}) {
+    p->polygons = grains.polygons;
+    p->solidPolygons = grains.solids;
   }
-  for (const ContactRecord& c : world.contacts()) {
-    const BodyState a = world.body(c.tagA);
-    const BodyState b = world.body(c.tagB);
-    const double width = chainWidthPt(c.normalForce, maxForce);
-    if (a.motion == Motion::Dynamic) velocity.segments.push_back({a.position, c.point, width});
-    if (b.motion == Motion::Dynamic) velocity.segments.push_back({c.point, b.position, width});
+  for (const Vec2& c : grains.centres) {
+    const long ix = std::clamp(static_cast<long>(c.x / cell), 0L, std::max(0L, nx - 1));
+    const long iy = std::clamp(static_cast<long>(c.y / cell), 0L, std::max(0L, ny - 1));
+    const auto it = porosityOfCell.find({ix, iy});
+    porosity.values.push_back(it != porosityOfCell.end() ? it->second
+                                                         : std::numeric_limits<double>::quiet_NaN());
   }
+  velocity.values = grains.vyRelative;
+  rotation.values = grains.rotation;
+  const double maxForce = largestForce(chains);
+  velocity.segments = chainSegments(chains, maxForce);
   if (maxForce > 0.0) velocity.segmentKey = chainKey(maxForce);
+
+  const double dh = in.step.dh;  // the state's own dh: the first record at or past the step's nominal dh
+  char title[200];
   std::snprintf(title, sizeof(title), "Porosity at Δh = %.4g mm (step %s)", dh * kMm, step.c_str());
   porosity.title = title;
   porosity.colourMap = ColourMap::Sequential;
   porosity.valueMin = 0.0;
   porosity.valueMax = 0.5;
   porosity.colourBarLabel = "porosity n (−)";
-  drawGrains(porosity, figures / ("porosity_step_" + step + ".png"));
+  drawGrains(porosity, in.figures / ("porosity_step_" + step + ".png"));
 
   std::snprintf(title, sizeof(title), "Vertical velocity and force chains at Δh = %.4g mm (step %s)",
                 dh * kMm, step.c_str());
   velocity.title = title;
   useVelocityKey(velocity);
-  drawGrains(velocity, figures / ("velocity_step_" + step + ".png"));
+  drawGrains(velocity, in.figures / ("velocity_step_" + step + ".png"));
 
   double largest = 0.1;
   for (double v : rotation.values) largest = std::max(largest, std::abs(v));
@@ -285,9 +282,9 @@ void drawStepFigures(const World& world, std::uint32_t /*plateTag*/, const Pullo
   rotation.valueMin = -std::min(largest, 3.2);
   rotation.valueMax = std::min(largest, 3.2);
   rotation.colourBarLabel = "rotation since pull start (rad), CCW > 0";
-  drawGrains(rotation, figures / ("rotation_step_" + step + ".png"));
-  drawFieldStepsFigure(world, config, fieldStep, reference, figures.parent_path() / "fields",
-                       figures / "fields_steps.png");
+  drawGrains(rotation, in.figures / ("rotation_step_" + step + ".png"));
+  drawFieldStepsFigure(in.world, in.settings, in.dhNow, in.reference, in.fields,
+                       in.figures / "fields_steps.png");
 }
 
 void drawForceDisplacement(const std::vector<double>& dh, const std::vector<double>& force,
@@ -332,33 +329,35 @@ void drawForceDisplacement(const std::vector<double>& dh, const std::vector<doub
   plotLines(curve, png);
 }
 
-void drawPullStartFigures(const World& world, std::uint32_t plateTag, const PulloutConfig& config,
-                          const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures) {
-  std::filesystem::create_directories(figures);
-  GrainPicture picture = boxLocationPicture(world, plateTag, config);
+void drawPullStartFigures(const StepFigureInput& in) {
+  std::filesystem::create_directories(in.figures);
+  const CsvTable grainsTable =
+      CsvTable::read(in.fields / (std::string("step-") + kPullStartStep + "-grains.csv"));
+  const double shift = in.step.dh - in.dhNow;
+  const StepGrains grains =
+      grainsAtStep(in.world, in.reference, grainsTable, shift, std::numeric_limits<double>::infinity());
+  auto [lo, hi] = plateRectangle(in.world, in.body);
+  lo.y += shift, hi.y += shift;
+  GrainPicture picture = boxLocationPicture(grains, lo, hi, in.settings);
   char title[200];
   std::snprintf(title, sizeof(title),
                 "Sampling boxes at the pull's start (Δh = %.4g mm): 1, 2, 3, c move with the plate",
-                step.dh * kMm);
+                in.step.dh * kMm);
   picture.title = title;
-  drawGrains(picture, figures / "box_locations.png");
+  drawGrains(picture, in.figures / "box_locations.png");
 }
 
-GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const PulloutConfig& config) {
+GrainPicture boxLocationPicture(const StepGrains& grains, Vec2 plateLo, Vec2 plateHi,
+                                const RecordSettings& settings) {
   GrainPicture picture;
   picture.colourBar = false;
-  double top = world.highestGrainCentre();
-  const PulloutMeasurements measurements(config, {});
-  const auto boxes = measurements.boxes(world, plateTag);
+  double top = grains.top;
+  const auto boxes = samplingBoxes(settings, plateLo, plateHi);
   for (const auto& [name, box] : boxes) top = std::max(top, box.yMax);
-  for (std::uint32_t tag : world.tags()) {
-    std::vector<Vec2> shape = corners(world, tag);
-    if (world.body(tag).motion == Motion::Dynamic) {
-      picture.polygons.push_back(std::move(shape));
-      picture.values.push_back(std::numeric_limits<double>::quiet_NaN());  // grey
-      continue;
-    }
-    const double ceiling = top + 0.1 * config.box.width;  // walls cut above the bed
+  picture.polygons = grains.polygons;
+  picture.values.assign(grains.polygons.size(), std::numeric_limits<double>::quiet_NaN());  // grey
+  const double ceiling = top + 0.1 * settings.boxWidth;  // walls cut above the bed
+  for (std::vector<Vec2> shape : grains.solids) {
     for (Vec2& v : shape) v.y = std::min(v.y, ceiling);
     picture.solidPolygons.push_back(std::move(shape));
   }
@@ -371,7 +370,7 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
   }
   // The centre of the plate and of the box, dashed (the paper's sample-box figure).
   Outline centre;
-  centre.corners = {{0.5 * config.box.width, 0.0}, {0.5 * config.box.width, top}};
+  centre.corners = {{0.5 * settings.boxWidth, 0.0}, {0.5 * settings.boxWidth, top}};
   centre.colour = {0.1, 0.1, 0.1};
   centre.widthPt = 0.7;
   centre.dashed = true;
@@ -379,13 +378,12 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
   return picture;
 }
 
-std::vector<RoseGrid> roseFigures(const PulloutConfig& config, const std::filesystem::path& fields) {
-  std::vector<std::string> steps{PulloutMeasurements::kPullStartStep};
-  const PulloutMeasurements measurements(config, {});
-  for (const auto& [name, dh] : measurements.fieldSteps()) steps.push_back(name);
+std::vector<RoseGrid> roseFigures(const RecordSettings& settings, const std::filesystem::path& fields) {
+  std::vector<std::string> steps{kPullStartStep};
+  for (const auto& [name, dh] : fieldSteps(settings)) steps.push_back(name);
   std::vector<RoseGrid> grids;
   bool any = false;
-  for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
+  for (const auto& [name, box] : samplingBoxes(settings, Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
     RoseGrid grid;
     grid.title = "Normal forces F_{N} n in box " + name + " (95 % ellipse in black)";
     grids.push_back(std::move(grid));
@@ -396,7 +394,7 @@ std::vector<RoseGrid> roseFigures(const PulloutConfig& config, const std::filesy
     any = any || reached;
     const auto roses = readBoxForcesCsv(csv);
     std::size_t i = 0;
-    for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
+    for (const auto& [name, box] : samplingBoxes(settings, Vec2{0.0, 0.0}, Vec2{0.0, 0.0})) {
       RosePlot rose;
       rose.title = stepTitle(step, fields / "steps.csv");
       rose.colour = boxColour(name);
@@ -424,14 +422,13 @@ std::vector<RoseGrid> roseFigures(const PulloutConfig& config, const std::filesy
   return grids;
 }
 
-void drawRoseFigures(const PulloutConfig& config, const std::filesystem::path& fields,
+void drawRoseFigures(const RecordSettings& settings, const std::filesystem::path& fields,
                      const std::filesystem::path& figures) {
-  const std::vector<RoseGrid> grids = roseFigures(config, fields);
+  const std::vector<RoseGrid> grids = roseFigures(settings, fields);
   if (grids.empty()) return;
   std::filesystem::create_directories(figures);
-  const PulloutMeasurements measurements(config, {});
   std::size_t i = 0;
-  for (const auto& [name, box] : measurements.boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0}))
+  for (const auto& [name, box] : samplingBoxes(settings, Vec2{0.0, 0.0}, Vec2{0.0, 0.0}))
     drawRoseGrid(grids[i++], figures / ("rose_box_" + name + ".png"));
 }
 
@@ -538,7 +535,7 @@ LinePlot downflowPlot(const std::vector<BoxSeries>& boxSeries) {
 }
 
 void drawRunFigures(const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
-                    const PulloutConfig& config, const std::filesystem::path& boxesCsv,
+                    const RecordSettings& settings, const std::filesystem::path& boxesCsv,
                     const std::filesystem::path& fields, const std::filesystem::path& figures) {
   std::filesystem::create_directories(figures);
   std::vector<double> dh, force, alpha, alphaEdge, alphaPlate, dForce;
@@ -550,8 +547,7 @@ void drawRunFigures(const std::vector<DrivenBodyRecord>& records, const ForceCur
     alphaPlate.push_back(r.alphaPlateDeg);
     dForce.push_back(r.dForce);
   }
-  drawForceDisplacement(dh, force, report, figures / "force_displacement.png",
-                        PulloutMeasurements(config, {}).fieldSteps());
+  drawForceDisplacement(dh, force, report, figures / "force_displacement.png", fieldSteps(settings));
 
   const std::vector<double> dhMm = inMm(dh);
   LinePlot alphaPlot{
@@ -577,7 +573,7 @@ void drawRunFigures(const std::vector<DrivenBodyRecord>& records, const ForceCur
   plotLines(frictionPlot(boxSeries), figures / "mu_eff.png");
   plotLines(downflowPlot(boxSeries), figures / "downflow.png");
   drawDirectionEvolution(boxSeries, figures / "direction_evolution.png");
-  drawRoseFigures(config, fields, figures);
+  drawRoseFigures(settings, fields, figures);
 }
 
 void useVelocityKey(GrainPicture& picture) {

@@ -4,8 +4,10 @@
 
 #include "analysis/force_curve.hpp"
 #include "figures/figures.hpp"
-#include "io/pullout_measurements.hpp"
-#include "scenario/pullout.hpp"
+#include "io/csv_table.hpp"
+#include "measure/field_steps.hpp"
+#include "measure/sampling_boxes.hpp"
+#include "run/record_tables.hpp"
 #include "world/world.hpp"
 
 #include <array>
@@ -24,7 +26,7 @@ struct BoxColour {
   std::string_view box;
   Rgb colour;
 };
-/// The boxes of PulloutMeasurements::boxes, in the order of their definition.
+/// The boxes of samplingBoxes, in the order of their definition.
 inline constexpr std::array<BoxColour, 5> kBoxColours{{{"1", {0.84, 0.15, 0.16}},
                                                        {"2", {0.12, 0.47, 0.71}},
                                                        {"3", {0.58, 0.40, 0.74}},
@@ -39,26 +41,38 @@ Rgb boxColour(std::string_view box);
 /// `maxForce`: from a hairline to 1.8 pt, in proportion.
 double chainWidthPt(double force, double maxForce);
 
-/// At step `step` (I..V): porosity, v_y / v_plate with force chains (their widths in
-/// proportion to F_N, with a key), and rotation since the start of the pull (from
-/// `reference`) pictures of the bed, two journal columns wide. Titles give the dh of the
-/// state drawn, in mm. Then drawFieldStepsFigure with the steps so far, from the fields/
-/// folder beside `figures`. (The boxes' force roses are drawn at the end, all on one scale:
+/// The grains of a step as its grains table (fields/step-<N>-grains.csv) recorded them,
+/// drawn with the shapes of `world` now: each grain's shape turned back by its rotation
+/// between the step and now (from `reference`) and moved to its recorded centre; the
+/// walls and driven bodies, the driven ones moved by `dhShift` (m, the step's dh minus
+/// now's), everything cut at `ceilingAbove` over the highest grain centre.
+struct StepGrains {
+  std::vector<std::vector<Vec2>> polygons;  ///< per grain of the table present in `world`
+  std::vector<Vec2> centres;
+  std::vector<double> vyRelative;
+  std::vector<double> rotation;  ///< rad since the pull started (0 where not recorded)
+  std::vector<std::vector<Vec2>> solids;
+  double top = 0.0;  ///< the highest grain centre (m)
+};
+StepGrains grainsAtStep(const World& world, const RotationReference& reference, const CsvTable& grains,
+                        double dhShift, double ceilingAbove);
+
+/// At step `in.step` (I..V), from its files: porosity (per grain, that of the cell its
+/// centre lies in), v_y / v_plate with force chains (their widths in proportion to F_N,
+/// with a key), and rotation since the start of the pull pictures of the bed, two journal
+/// columns wide. Titles give the dh of the state drawn, in mm. Then drawFieldStepsFigure
+/// with the steps so far. (The boxes' force roses are drawn at the end, all on one scale:
 /// drawRoseFigures.)
-void drawStepFigures(const World& world, std::uint32_t plateTag, const PulloutConfig& config,
-                     const PulloutMeasurements::FieldStep& step, const RotationReference& reference,
-                     const std::filesystem::path& figures);
+void drawStepFigures(const StepFigureInput& in);
 
 /// The v_y / v_plate pictures with force chains of every step I..V measured so far, one
 /// panel each, on one colour scale and one force-chain width scale (the largest F_N of all
 /// those steps), from `fields` (the steps' grains, chains and steps.csv) and the grains'
-/// shapes in `world` at step `current` (each turned back by its rotation between that step
-/// and now; the plate lowered by the displacement since). No panels when no step's
-/// grains.csv exists.
+/// shapes in `world`, whose recorded body is at displacement `dhNow` (grainsAtStep). No
+/// panels when no step's grains.csv exists.
 /// With `steps`, only those steps (in that order; one not measured is left out); with
 /// `maxForce` > 0, the chain widths on that scale instead (several runs on one scale).
-GrainPanels fieldStepsFigure(const World& world, const PulloutConfig& config,
-                             const PulloutMeasurements::FieldStep& current,
+GrainPanels fieldStepsFigure(const World& world, const RecordSettings& settings, double dhNow,
                              const RotationReference& reference, const std::filesystem::path& fields,
                              const std::vector<std::string>& steps = {}, double maxForce = 0.0);
 /// The largest F_N of the force chains of `steps` in `fields` (step-<N>-chains.csv); 0
@@ -68,19 +82,19 @@ double largestChainForce(const std::filesystem::path& fields, const std::vector<
 SegmentKey chainKey(double maxForce);
 /// figures/fields_steps.png (and its PDF and SVG): fieldStepsFigure side by side
 /// (drawGrainPanels); nothing when it has no panels.
-void drawFieldStepsFigure(const World& world, const PulloutConfig& config,
-                          const PulloutMeasurements::FieldStep& current, const RotationReference& reference,
-                          const std::filesystem::path& fields, const std::filesystem::path& png);
+void drawFieldStepsFigure(const World& world, const RecordSettings& settings, double dhNow,
+                          const RotationReference& reference, const std::filesystem::path& fields,
+                          const std::filesystem::path& png);
 
-/// At the pull's start (`step` "0"): figures/box_locations.png, boxLocationPicture with
-/// the dh of the state in its title.
-void drawPullStartFigures(const World& world, std::uint32_t plateTag, const PulloutConfig& config,
-                          const PulloutMeasurements::FieldStep& step, const std::filesystem::path& figures);
+/// At the pull's start (step "0"), from fields/step-0-grains.csv: figures/box_locations.png,
+/// boxLocationPicture with the dh of the state in its title.
+void drawPullStartFigures(const StepFigureInput& in);
 
-/// The bed's grains in grey, walls and plate dark, each sampling box of
-/// PulloutMeasurements::boxes(world, plateTag) outlined in its own colour and labelled
-/// with its name, in the order of their definition, then the dashed centre line.
-GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, const PulloutConfig& config);
+/// The bed's grains in grey, walls and plate dark, each sampling box of samplingBoxes for
+/// a plate at [plateLo, plateHi] outlined in its own colour and labelled with its name, in
+/// the order of their definition, then the dashed centre line.
+GrainPicture boxLocationPicture(const StepGrains& grains, Vec2 plateLo, Vec2 plateHi,
+                                const RecordSettings& settings);
 
 /// The roses of every sampling box at the pull's start (step 0) and at the steps I..V,
 /// from fields/step-<N>-box-forces.csv under `fields` (a step without its file:
@@ -88,9 +102,9 @@ GrainPicture boxLocationPicture(const World& world, std::uint32_t plateTag, cons
 /// commonRoseExtent over every rose of the run, which their titles state; each box's points
 /// in its colour (boxColour). Empty when no
 /// step file exists.
-std::vector<RoseGrid> roseFigures(const PulloutConfig& config, const std::filesystem::path& fields);
+std::vector<RoseGrid> roseFigures(const RecordSettings& settings, const std::filesystem::path& fields);
 /// figures/rose_box_<name>.png of roseFigures (nothing when there is no step file).
-void drawRoseFigures(const PulloutConfig& config, const std::filesystem::path& fields,
+void drawRoseFigures(const RecordSettings& settings, const std::filesystem::path& fields,
                      const std::filesystem::path& figures);
 
 /// The height (pt) of the three panels of the direction-evolution figure, one column wide.
@@ -145,7 +159,7 @@ LinePlot downflowPlot(const std::vector<BoxSeries>& boxSeries);
 /// (downflowPlot) and direction_evolution.png (drawDirectionEvolution); then the
 /// roses from `fields` (drawRoseFigures).
 void drawRunFigures(const std::vector<DrivenBodyRecord>& records, const ForceCurveReport& report,
-                    const PulloutConfig& config, const std::filesystem::path& boxesCsv,
+                    const RecordSettings& settings, const std::filesystem::path& boxesCsv,
                     const std::filesystem::path& fields, const std::filesystem::path& figures);
 
 /// The paper's colour key of v_y on `picture`: values in units of v_plate from -1 to 2,

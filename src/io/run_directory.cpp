@@ -2,7 +2,6 @@
 
 #include "analysis/cone_angle.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
 #include "io/summary_json.hpp"
 #include "io/vtk_snapshot.hpp"
 #include "version/version.hpp"
@@ -176,9 +175,9 @@ void RunDirectory::rewritePullout(const std::vector<DrivenBodyRecord>& records) 
   if (!pullout_) throw FileError((root_ / "pullout.csv").string() + ": cannot open for appending");
 }
 
-void RunDirectory::rewriteBoxes(std::size_t keepRows) {
+void RunDirectory::rewriteBoxes(std::string_view header, std::size_t keepRows) {
   const fs::path path = root_ / "boxes.csv";
-  std::string text = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
+  std::string text = std::string(header) + "\n";
   {
     std::ifstream in(path);
     std::string line;
@@ -228,9 +227,7 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<DrivenBod
   if (!s.fieldSteps.empty()) {
     // One width per step, null where the step's fields were not written (not reached).
     Json widths = Json::array();
-    for (const std::string& step : s.fieldSteps)
-      widths.push_back(jsonNumber(comovingSurfaceWidthAtStep(
-          root_ / "fields" / ("step-" + step + "-grains.csv"), s.boxWidth, s.meanRadius)));
+    for (const double width : s.comovingSurfaceWidths) widths.push_back(jsonNumber(width));
     summary["comoving_surface_width_steps"] = s.fieldSteps;
     summary["comoving_surface_width_m"] = std::move(widths);
   }

@@ -7,7 +7,7 @@
 //                   changes since dh = 0 wall_{left,right}_dfx_N, the free surfaces
 //                   backfill_{left,right}_deg, surface_mean_m, heap_height_m, heap_slope_deg
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
-//                   normal-force ellipse (io/pullout_measurements.hpp has the columns)
+//                   normal-force ellipse (measure/sampling_boxes.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
 //                   the force-curve phases and the phase-3 fit with HAC errors; the
 //                   stable cone angle alpha_stable_deg, alpha_stable_std_deg and
@@ -46,6 +46,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace polydem {
@@ -79,11 +80,10 @@ struct RunSummary {
   bool finished = false;
   BedReport bed;            ///< the deposited bed (measured() false before deposition ends)
   double plateWidth = 0.4;  ///< m: scales the dh from which alpha is stable (the paper's 0.05 m)
-  /// The field steps (I..V) whose co-moving width at the surface summary.json gives, read
-  /// from fields/step-<name>-grains.csv (null for a step not reached); none: no such key.
+  /// The field steps (I..V) and the co-moving width at the surface of each (m, NaN for a
+  /// step not reached: null in summary.json); none: no such key.
   std::vector<std::string> fieldSteps;
-  double meanRadius = 0.0;  ///< m: the grains' mean radius, the columns' scale
-  double boxWidth = 0.0;    ///< m: the box the surface spans
+  std::vector<double> comovingSurfaceWidths;
 };
 
 class RunDirectory {
@@ -114,9 +114,9 @@ class RunDirectory {
   /// Appends records[from...] and flushes.
   void appendPullout(const std::vector<DrivenBodyRecord>& records, std::size_t from);
   /// summary.json; with `report`, also the phase transitions and the linear fit.
-  /// Rewrites boxes.csv with its header and its first `keepRows` rows (those measured
-  /// up to the checkpoint a run resumes from), then keeps it open for appending.
-  void rewriteBoxes(std::size_t keepRows);
+  /// Rewrites boxes.csv with `header` and its first `keepRows` rows (those measured up
+  /// to the checkpoint a run resumes from), then keeps it open for appending.
+  void rewriteBoxes(std::string_view header, std::size_t keepRows);
   void appendBoxes(const std::vector<std::string>& rows);
 
   void writeSummary(const RunSummary& summary, const std::vector<DrivenBodyRecord>& records,

@@ -3,7 +3,8 @@
 #include "io/bed_cache.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
+#include "measure/field_steps.hpp"
+#include "measure/sampling_boxes.hpp"
 #include "run/checkpoint_choice.hpp"
 
 #include <algorithm>
@@ -71,7 +72,7 @@ std::string heldReasonOf(const Scene& scene) { return scene.heldReason(); }
 /// A pullout's settings are those its records are measured with (pulloutPlan).
 void writeSummaryOf(RunDirectory& dir, const Pullout& run, const OutputPlan& plan, int threads,
                     const SessionClock* session, bool finished, const ForceCurveReport* report) {
-  RunSummary s = pulloutSummary(run, *plan.recordTables, threads);
+  RunSummary s = pulloutSummary(run, *plan.recordTables, threads, dir.root());
   if (session != nullptr) {
     s.wallSeconds = run.wallSeconds() + session->elapsed();
     s.particleStepsPerSecond = session->particleStepsPerSecond(run.world().stepCount(), run.grainCount());
@@ -162,7 +163,8 @@ OutputPlan scenePlan(const SceneConfig& config) {
   return plan;
 }
 
-RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads) {
+RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads,
+                          const std::filesystem::path& root) {
   RunSummary s;
   s.preset = config.run.preset;
   s.grains = run.grainCount();
@@ -175,9 +177,11 @@ RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int t
   s.finished = run.done();
   s.bed = run.bed();
   s.plateWidth = config.plate.width;
-  for (const auto& [name, dh] : PulloutMeasurements(config, {}).fieldSteps()) s.fieldSteps.push_back(name);
-  s.meanRadius = config.grains.meanRadius;
-  s.boxWidth = config.box.width;
+  for (const auto& [name, dh] : fieldSteps(recordSettingsOf(config))) {
+    s.fieldSteps.push_back(name);
+    s.comovingSurfaceWidths.push_back(comovingSurfaceWidthAtStep(
+        root / "fields" / ("step-" + name + "-grains.csv"), config.box.width, config.grains.meanRadius));
+  }
   return s;
 }
 
@@ -278,11 +282,10 @@ bool ScenarioJob::begin(RunDirectory& dir) {
   dir_ = &dir;
   if (plan_.recordTables) {
     const ScenarioRun& run = scenarioRun();
-    tables_.emplace(*plan_.recordTables, dir, run.records());
+    tables_.emplace(recordSettingsOf(*plan_.recordTables), dir, run.records());
     // The run fills its reference when the records begin; the reference stays where it is.
     tables_->measurements().setRotationReference(&run.rotationReference());
-    tables_->drawFiguresOfSteps(figures_, run.rotationReference(), dir.root() / "figures");
-    std::visit([&](auto& r) { r.setRecordObserver(tables_->observer()); }, run_);
+    std::visit([&](auto& r) { r.setRecordObserver(tables_->observer(r.scenarioRun())); }, run_);
   }
   // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
   if (plan_.clock == OutputPlan::Clock::Scene && running() && scenarioRun().clockStepsDone() == 0) {
@@ -360,7 +363,7 @@ std::vector<std::string> ScenarioJob::heldAdvice(const RunDirectory& dir) const 
 }
 
 void ScenarioJob::writeTables(RunDirectory& dir) {
-  if (tables_) tables_->write(dir, scenarioRun().records());
+  if (tables_) tables_->write(dir, scenarioRun(), figures_);
   if (!outputs_) return;
   if (clockJustStarted_) outputs_->writeBodies(std::get<Scene>(run_));
   if (running() || done()) outputs_->writeDue(std::get<Scene>(run_));
@@ -430,8 +433,9 @@ FinishReport ScenarioJob::finish(RunDirectory& dir, const SessionClock& session)
   // The body records' figures and the warning of sparse boxes.
   if (report) {
     if (figures_.end)
-      figures_.end(scenarioRun().records(), *report, *plan_.recordTables, dir.root() / "boxes.csv",
-                   dir.root() / "fields", dir.root() / "figures");
+      figures_.end(scenarioRun().records(), *report, recordSettingsOf(*plan_.recordTables),
+                   dir.root() / "boxes.csv", dir.root() / "fields", dir.root() / "figures",
+                   plan_.recordTables->output.report);
     finished.warnings = fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv"));
   }
   finished.logLine = std::visit([](const auto& run) { return finishLineOf(run); }, run_);

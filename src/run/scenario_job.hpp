@@ -146,7 +146,9 @@ class ScenarioJob : public Experiment {
   std::optional<RecordTables> tables_;  ///< the body records' tables (plan_.recordTables)
 };
 
-/// summary.json's fields for a pullout as its checkpoint holds it (whole-run speed).
-RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads);
+/// summary.json's fields for a pullout as its checkpoint holds it (whole-run speed), the
+/// co-moving widths read from the step fields under `root` (the run directory).
+RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads,
+                          const std::filesystem::path& root);
 
 }  // namespace polydem

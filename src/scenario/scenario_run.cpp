@@ -212,6 +212,15 @@ void ScenarioRun::steerDriven(std::size_t driven, std::optional<DrivenVelocity> 
   steered_.at(driven) = velocity;
 }
 
+double ScenarioRun::recordedBodyVelocity(double stageTime) const {
+  if (!protocol_.bodyRecords || protocol_.bodyRecords->stage >= protocol_.stages.size()) return 0.0;
+  const auto* drive = std::get_if<DriveStage>(&protocol_.stages[protocol_.bodyRecords->stage]);
+  if (drive == nullptr) return 0.0;
+  for (const DrivenMotion& m : drive->motions)
+    if (m.driven == protocol_.bodyRecords->driven) return m.velocity.at(stageTime).y;
+  return 0.0;
+}
+
 DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {
   // The present drive stage's, or the last one's when the run ended in it and its bodies
   // were not stopped; at rest otherwise.

@@ -160,6 +160,11 @@ class ScenarioRun {
   void steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity);
 
   const std::vector<DrivenBodyRecord>& records() const { return records_; }
+  /// The vertical velocity (m/s) the recorded stage's table prescribes for the recorded
+  /// body at `stageTime` (s since the stage began); 0 without records or a table for it.
+  /// What its records' velocity fields are relative to, in the run and in a re-analysis
+  /// of its snapshots alike (a snapshot after the stage's end holds the body at rest).
+  double recordedBodyVelocity(double stageTime) const;
   /// The recorded body's centre height when its records began (m).
   double recordStartHeight() const { return recordStartY_; }
   /// World time when the records began; NaN before.

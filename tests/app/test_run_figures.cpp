@@ -1,13 +1,14 @@
 // The run's figures as the command line composes them (apps/polydem/run_figures.cpp):
-// the box-location picture outlines exactly the sampling boxes of PulloutMeasurements,
+// the box-location picture outlines exactly the sampling boxes of samplingBoxes,
 // the roses of a run share one scale, the largest force of any box at any step, every
 // figure of the boxes draws a box in its one colour, and the orientation phi is unwrapped.
 #include "run_figures.hpp"
 
 #include "figures/figures.hpp"
 #include "geometry/convex_polygon.hpp"
+#include "io/csv_table.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
+#include "measure/sampling_boxes.hpp"
 #include "world/world.hpp"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,18 +27,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-PulloutConfig smallConfig() {
-  PulloutConfig config;
-  config.box.width = 0.4;
-  config.plate.width = 0.1;  // s = 0.25: boxes of 0.025 m
-  config.plate.thickness = 0.01;
+RecordSettings smallConfig() {
+  RecordSettings config;
+  config.boxWidth = 0.4;
+  config.plateWidth = 0.1;  // s = 0.25: boxes of 0.025 m
   return config;
 }
 
 bool sameColour(Rgb a, Rgb b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
 
 TEST(BoxColours, EveryBoxOfTheDefinitionHasItsOwnColour) {
-  const auto boxes = PulloutMeasurements(smallConfig(), {}).boxes(Vec2{0.0, 0.0}, Vec2{0.1, 0.01});
+  const auto boxes = samplingBoxes(smallConfig(), Vec2{0.0, 0.0}, Vec2{0.1, 0.01});
   ASSERT_EQ(boxes.size(), kBoxColours.size());
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     EXPECT_EQ(kBoxColours[i].box, boxes[i].first);
@@ -117,18 +118,25 @@ TEST(DirectionEvolution, OrientationIsUnwrappedByHalfTurnsAndCentredOnItsMedian)
 }
 
 TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
-  const PulloutConfig config = smallConfig();
+  const RecordSettings config = smallConfig();
   WorldSettings settings;
   settings.gravity = {0.0, 0.0};
   World world(settings);
   world.addWall(rectangle({0.0, -0.02}, {0.4, 0.0}));
   const std::uint32_t plate = world.addDrivenBody(rectangle({0.15, 0.1}, {0.25, 0.11}), {0.0, 0.01});
   const ConvexPolygon square = rectangle({-0.005, -0.005}, {0.005, 0.005});
-  world.addGrain(square, {0.1, 0.05}, 0.0, 1000.0);
-  world.addGrain(square, {0.3, 0.15}, 0.0, 1000.0);
+  const std::uint32_t first = world.addGrain(square, {0.1, 0.05}, 0.0, 1000.0);
+  const std::uint32_t second = world.addGrain(square, {0.3, 0.15}, 0.0, 1000.0);
 
-  const GrainPicture picture = boxLocationPicture(world, plate, config);
-  const auto boxes = PulloutMeasurements(config, {}).boxes(world, plate);
+  // The pull start's grains table as the run writes it (measure/field_steps.hpp).
+  const CsvTable table =
+      CsvTable::parse("tag,x_m,y_m,vy_relative,rotation_rad,contacts\n" + std::to_string(first) +
+                      ",0.1,0.05,0,0,0\n" + std::to_string(second) + ",0.3,0.15,0,0,0\n");
+  const StepGrains grains =
+      grainsAtStep(world, RotationReference::of(world), table, 0.0, std::numeric_limits<double>::infinity());
+  const auto [lo, hi] = plateRectangle(world, plate);
+  const GrainPicture picture = boxLocationPicture(grains, lo, hi, config);
+  const auto boxes = samplingBoxes(config, world, plate);
   ASSERT_EQ(boxes.size(), 5u);
   ASSERT_EQ(picture.outlines.size(), boxes.size() + 1);  // and the dashed centre line
   for (std::size_t i = 0; i < boxes.size(); ++i) {
@@ -159,7 +167,7 @@ TEST(RunFigures, BoxLocationPictureOutlinesEverySamplingBoxOfTheDefinition) {
 }
 
 TEST(RunFigures, FieldStepsRebuildEachStepsGrainsFromTodaysShapesOnOneForceScale) {
-  const PulloutConfig config = smallConfig();
+  const RecordSettings config = smallConfig();
   WorldSettings settings;
   settings.gravity = {0.0, 0.0};
   World world(settings);
@@ -185,7 +193,7 @@ TEST(RunFigures, FieldStepsRebuildEachStepsGrainsFromTodaysShapesOnOneForceScale
   writeFileAtomically(
       fields / "step-II-chains.csv",
       "xa_m,ya_m,x_contact_m,y_contact_m,xb_m,yb_m,normal_force_N\n0.1,0.05,0.1,0.045,0.1,0.045,40\n");
-  const PulloutMeasurements::FieldStep now{"II", 0.003, 0.003, 0.3};
+  const double now = 0.003;  // the plate's dh now: that of step II
   const GrainPanels figure = fieldStepsFigure(world, config, now, reference, fields);
   ASSERT_EQ(figure.panels.size(), 2u);
   const GrainPicture& first = figure.panels[0];
@@ -202,8 +210,9 @@ TEST(RunFigures, FieldStepsRebuildEachStepsGrainsFromTodaysShapesOnOneForceScale
       if (c.x > 0.14 && c.x < 0.26) plateTop = std::max(plateTop, c.y);
   EXPECT_NEAR(plateTop, 0.108, 1e-12);
   // One force scale: 40 N of step II is the widest line of both panels, and both keys agree.
-  ASSERT_EQ(first.segments.size(), 2u);
-  ASSERT_EQ(figure.panels[1].segments.size(), 2u);
+  // Each chain ends at a wall (recorded as the contact point itself): one segment each.
+  ASSERT_EQ(first.segments.size(), 1u);
+  ASSERT_EQ(figure.panels[1].segments.size(), 1u);
   EXPECT_LT(first.segments[0].widthPt, figure.panels[1].segments[0].widthPt);
   ASSERT_TRUE(first.segmentKey && figure.panels[1].segmentKey);
   EXPECT_EQ(first.segmentKey->samples.back().second, "40 N");
@@ -230,7 +239,7 @@ class RoseFigures : public ::testing::Test {
 };
 
 TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
-  const PulloutConfig config = smallConfig();
+  const RecordSettings config = smallConfig();
   // Step 0: box 1 has F up to 30 N; step II: box c has the run's largest, |F_y| = 250 N;
   // steps I, III-V were not reached (no file).
   writeFileAtomically(dir_ / "step-0-box-forces.csv", "box,fx_N,fy_N\n1,30,-10\n1,-30,10\n2,5,5\n2,-5,-5\n");
@@ -259,7 +268,7 @@ TEST_F(RoseFigures, AllBoxesAndStepsShareTheLargestForceOfTheRun) {
   EXPECT_EQ(grids[0].panels[1].emptyNote, "not reached");
   EXPECT_EQ(grids[4].panels[0].emptyNote, "no contacts in the box");  // b at step 0
   // Each box's points in its colour, in every panel.
-  const auto boxes = PulloutMeasurements(config, {}).boxes(Vec2{0.0, 0.0}, Vec2{0.0, 0.0});
+  const auto boxes = samplingBoxes(config, Vec2{0.0, 0.0}, Vec2{0.0, 0.0});
   for (std::size_t i = 0; i < grids.size(); ++i)
     for (const RosePlot& rose : grids[i].panels)
       EXPECT_TRUE(sameColour(rose.colour, boxColour(boxes[i].first))) << boxes[i].first;

@@ -3,6 +3,7 @@
 // a synthetic record series whose answer is known; null where no record there has one.
 #include "io/run_directory.hpp"
 #include "io/summary_json.hpp"
+#include "measure/field_steps.hpp"
 
 #include <gtest/gtest.h>
 
@@ -115,8 +116,9 @@ TEST_F(SummaryJson, ComovingSurfaceWidthPerFieldStep) {
   }
   RunSummary summary;
   summary.fieldSteps = {"I", "II", "III", "IV", "V"};
-  summary.meanRadius = 0.005;
-  summary.boxWidth = 0.5;
+  for (const std::string& step : summary.fieldSteps)
+    summary.comovingSurfaceWidths.push_back(
+        comovingSurfaceWidthAtStep(root_ / "fields" / ("step-" + step + "-grains.csv"), 0.5, 0.005));
   dir.writeSummary(summary, {});
   std::ifstream in(root_ / "summary.json");
   std::ostringstream text;

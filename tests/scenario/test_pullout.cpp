@@ -1,6 +1,6 @@
 // The deposition protocol and the pull, on a small version of the tiny preset.
 #include "io/config_toml.hpp"
-#include "io/pullout_measurements.hpp"
+#include "measure/record_measurements.hpp"
 #include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "world/byte_stream.hpp"
@@ -223,7 +223,7 @@ TEST(Pullout, RotationFieldIsZeroAtTheFirstRecordOfThePull) {
       std::filesystem::temp_directory_path() / ("polydem_rotation_" + std::to_string(::getpid()));
   std::filesystem::remove_all(folder);
   Pullout run(c, 1);
-  PulloutMeasurements measurements(c, folder);
+  RecordMeasurements measurements(recordSettingsOf(c), folder);
   measurements.setRotationReference(&run.rotationReference());
   double largestAngle = 0.0;
   std::size_t grainsSeen = 0;
@@ -238,7 +238,7 @@ TEST(Pullout, RotationFieldIsZeroAtTheFirstRecordOfThePull) {
         EXPECT_EQ(*run.rotationReference().rotation(tag, b.angle), 0.0) << "tag " << tag;
       }
     }
-    measurements.measure(world, plate, record);
+    measurements.measure(world, plate, record, c.plate.velocity);
   });
   runUntil(run, PulloutStage::Pull);
   ASSERT_EQ(run.records().size(), 1U);

@@ -1,7 +1,9 @@
 // boxes.csv: its rows (grain count per box, no always-zero columns, an empty cell for an
 // undefined elongation), its reader, and the warnings for boxes with a handful of grains.
 #include "geometry/convex_polygon.hpp"
-#include "io/pullout_measurements.hpp"
+#include "measure/field_steps.hpp"
+#include "measure/record_computes.hpp"
+#include "measure/sampling_boxes.hpp"
 #include "world/world.hpp"
 
 #include <gtest/gtest.h>
@@ -27,7 +29,7 @@ std::vector<std::string> cells(const std::string& line) {
 }
 
 std::size_t columnOf(const std::string& name) {
-  const std::vector<std::string> header = cells(PulloutMeasurements::kBoxesHeader);
+  const std::vector<std::string> header = cells(kBoxesHeader);
   return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
 }
 
@@ -36,7 +38,7 @@ GrainSample grainAt(std::uint32_t tag, Vec2 centre, double half = 0.01) {
 }
 
 TEST(BoxesCsv, HeaderCarriesTheGrainCountAndNoAlwaysZeroColumns) {
-  const std::vector<std::string> header = cells(PulloutMeasurements::kBoxesHeader);
+  const std::vector<std::string> header = cells(kBoxesHeader);
   EXPECT_LT(columnOf("grains"), header.size());
   EXPECT_LT(columnOf("grains_counted"), header.size());
   EXPECT_LT(columnOf("elongation"), header.size());
@@ -58,13 +60,13 @@ TEST(BoxesCsv, RowCarriesEffectiveFrictionAndDownflow) {
   const std::vector<ContactSample> sliding{{1, 2, {0.04, 0.05}, {1.0, 0.0}, 2.0, -1.0},
                                            {2, 3, {0.06, 0.05}, {1.0, 0.0}, 4.0, 2.0}};
   const std::vector<std::string> row =
-      cells(PulloutMeasurements::formatBoxRow(0.5, 0.01, "1", boxStatistics(box, grains, sliding, 0.5)));
-  ASSERT_EQ(row.size(), cells(PulloutMeasurements::kBoxesHeader).size());
+      cells(formatBoxRow(0.5, 0.01, "1", boxStatistics(box, grains, sliding, 0.5)));
+  ASSERT_EQ(row.size(), cells(kBoxesHeader).size());
   EXPECT_EQ(row[columnOf("mu_eff")], "1");
   EXPECT_EQ(row[columnOf("downflow_m_s")], "0.625");
   // No loaded contact: mu_eff is an empty cell; nothing moving down: 0.
-  const std::vector<std::string> none = cells(PulloutMeasurements::formatBoxRow(
-      0.5, 0.01, "1", boxStatistics(box, {grainAt(1, {0.03, 0.05})}, {}, 0.5)));
+  const std::vector<std::string> none =
+      cells(formatBoxRow(0.5, 0.01, "1", boxStatistics(box, {grainAt(1, {0.03, 0.05})}, {}, 0.5)));
   EXPECT_EQ(none[columnOf("mu_eff")], "");
   EXPECT_EQ(none[columnOf("downflow_m_s")], "0");
 }
@@ -81,8 +83,8 @@ TEST(BoxesCsv, RowHasTheGrainCountAndAnEmptyCellForAnUndefinedElongation) {
   const std::vector<ContactSample> one{{1, 2, {0.04, 0.05}, normal, 3.7}};
   const BoxStatistics single = boxStatistics(box, grains, one);
   EXPECT_TRUE(std::isinf(single.fit.elongation)) << single.fit.elongation;
-  const std::vector<std::string> row = cells(PulloutMeasurements::formatBoxRow(0.5, 0.01, "2", single));
-  ASSERT_EQ(row.size(), cells(PulloutMeasurements::kBoxesHeader).size());
+  const std::vector<std::string> row = cells(formatBoxRow(0.5, 0.01, "2", single));
+  ASSERT_EQ(row.size(), cells(kBoxesHeader).size());
   EXPECT_EQ(row[columnOf("box")], "2");
   EXPECT_EQ(row[columnOf("grains")], "3");
   EXPECT_EQ(row[columnOf("contacts")], "1");
@@ -92,18 +94,17 @@ TEST(BoxesCsv, RowHasTheGrainCountAndAnEmptyCellForAnUndefinedElongation) {
   const std::vector<ContactSample> two{{1, 2, {0.04, 0.05}, {1.0, 0.0}, 2.0},
                                        {2, 3, {0.06, 0.05}, {0.0, 1.0}, 1.0}};
   const std::vector<std::string> defined =
-      cells(PulloutMeasurements::formatBoxRow(0.5, 0.01, "2", boxStatistics(box, grains, two)));
+      cells(formatBoxRow(0.5, 0.01, "2", boxStatistics(box, grains, two)));
   EXPECT_EQ(defined[columnOf("elongation")], "2");
 
   // No contacts at all: still a row, elongation empty.
-  const std::vector<std::string> none =
-      cells(PulloutMeasurements::formatBoxRow(0.5, 0.01, "b", boxStatistics(box, grains, {})));
+  const std::vector<std::string> none = cells(formatBoxRow(0.5, 0.01, "b", boxStatistics(box, grains, {})));
   EXPECT_EQ(none[columnOf("elongation")], "");
   EXPECT_EQ(none[columnOf("coordination_number")], "0");
 }
 
 TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
-  const std::string text = std::string(PulloutMeasurements::kBoxesHeader) +
+  const std::string text = std::string(kBoxesHeader) +
                            "\n"
                            "0,0,1,25,20,3.5,0.2,40,10,1.5,2,0.75,0.125\n"
                            "0,0,b,4,2,2,0.3,3,0,,1,,0\n"
@@ -139,7 +140,7 @@ TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
   EXPECT_EQ(series[1].phiDeg, (std::vector<double>{0.0, 0.0}));
   EXPECT_TRUE(std::isnan(series[1].elongation[0]) && std::isnan(series[1].elongation[1]));
   const std::vector<BoxSeries> one =
-      parseBoxesCsv(std::string(PulloutMeasurements::kBoxesHeader) + "\n0,0,3,2,0,0,0.5,1,0,,0,,0\n");
+      parseBoxesCsv(std::string(kBoxesHeader) + "\n0,0,3,2,0,0,0.5,1,0,,0,,0\n");
   ASSERT_EQ(one.size(), 1u);  // one contact: no ellipse
   EXPECT_TRUE(std::isnan(one[0].phiDeg[0]) && std::isnan(one[0].elongation[0]) &&
               std::isnan(one[0].majorAxis[0]));
@@ -158,7 +159,7 @@ TEST(BoxesCsv, ReaderFindsColumnsByNameAndSkipsACutRow) {
 }
 
 TEST(BoxesCsv, OneWarningPerBoxWithFewGrainsNamingItsRange) {
-  std::string text = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
+  std::string text = std::string(kBoxesHeader) + "\n";
   for (int record = 0; record < 50; ++record) {
     const std::string dh = std::to_string(0.001 * record);
     text += "0," + dh + ",1,40,35,3.5,0.2,40,10,1.5,2,0.5,0\n";
@@ -175,8 +176,8 @@ TEST(BoxesCsv, OneWarningPerBoxWithFewGrainsNamingItsRange) {
 }
 
 TEST(BoxesCsv, BoxForcesFileGivesEachBoxItsRoseVectors) {
-  const auto roses = parseBoxForcesCsv(std::string(PulloutMeasurements::kBoxForcesHeader) +
-                                       "\n1,3,-4\n1,-3,4\nc,0.5,2\nc,x,1\n1,1,2\n");
+  const auto roses =
+      parseBoxForcesCsv(std::string(kBoxForcesHeader) + "\n1,3,-4\n1,-3,4\nc,0.5,2\nc,x,1\n1,1,2\n");
   ASSERT_EQ(roses.size(), 2u);
   EXPECT_EQ(roses[0].first, "1");
   ASSERT_EQ(roses[0].second.size(), 3u);
@@ -200,7 +201,7 @@ TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
     config.analysis.boxSide = side;
     const double s = side > 0.0 ? side : 0.1 * plateWidth / 0.4;
     const Vec2 lo{0.5 - 0.5 * plateWidth, 0.3}, hi{0.5 + 0.5 * plateWidth, 0.31};
-    const auto boxes = PulloutMeasurements(config, {}).boxes(lo, hi);
+    const auto boxes = samplingBoxes(recordSettingsOf(config), lo, hi);
     auto named = [&](const char* name) {
       return std::find_if(boxes.begin(), boxes.end(), [&](const auto& b) { return b.first == name; })->second;
     };
@@ -215,7 +216,7 @@ TEST(SamplingBoxes, BoxCAndBoxTwoAreAdjacentAtAnyBoxSide) {
   // At the paper's side c is half the plate.
   PulloutConfig paper;
   const double w = paper.plate.width;
-  const auto boxes = PulloutMeasurements(paper, {}).boxes({0.3, 0.2}, {0.3 + w, 0.2 + 0.02});
+  const auto boxes = samplingBoxes(recordSettingsOf(paper), {0.3, 0.2}, {0.3 + w, 0.2 + 0.02});
   const Box c =
       std::find_if(boxes.begin(), boxes.end(), [](const auto& b) { return b.first == "c"; })->second;
   EXPECT_NEAR(c.xMax - c.xMin, 0.5 * w, 1e-12);

@@ -5,7 +5,7 @@
 // exception. This build does not enforce checksums (FUZZING_BUILD_MODE_UNSAFE_FOR_
 // PRODUCTION), so that inputs reach the structural checks behind them. A run that
 // loads is used as resume uses it: queried, serialized and read back, and stepped.
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "world/byte_stream.hpp"
 

@@ -4,7 +4,7 @@
 // no other exception. A configuration that parses must also survive the run.toml
 // round trip: writeConfig, parsed again as a complete run.toml, gives the same text.
 #include "io/config_toml.hpp"
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 
 #include <cstddef>
 #include <cstdint>

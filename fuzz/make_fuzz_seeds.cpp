@@ -5,7 +5,7 @@
 //   build/fuzz/fuzz/make_fuzz_seeds fuzz/corpus
 // The seeds are kept small (kilobytes): a handful of grains, a few records.
 #include "io/config_toml.hpp"
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 #include "scenario/pullout.hpp"
 
 #include <cstdio>

@@ -57,7 +57,6 @@ add_library(polydem_scenario
   scenario/pullout.cpp
   scenario/scenario_run.cpp
   scenario/blow_up.cpp
-  scenario/presets.cpp
   scenario/scene.cpp
   scenario/settling.cpp
 )
@@ -75,6 +74,7 @@ add_library(polydem_io
   io/bed_cache.cpp
   io/config_toml.cpp
   io/key_table.cpp
+  io/presets.cpp
   io/files.cpp
   io/run_directory.cpp
   io/csv_table.cpp

@@ -33,7 +33,7 @@ polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp scenario/
 # Blow-ups provoked and diagnosed; checkpoints damaged, foreign, resumed with new settings.
 polydem_add_test(test_settling LABEL unit SOURCES scenario/test_settling.cpp)
 polydem_add_test(test_report_html LABEL unit SOURCES io/test_report_html.cpp LIBS polydem::io)
-polydem_add_test(test_robustness LABEL unit SOURCES scenario/test_blow_up.cpp scenario/test_checkpoint_files.cpp)
+polydem_add_test(test_robustness LABEL unit SOURCES scenario/test_blow_up.cpp scenario/test_checkpoint_files.cpp LIBS polydem::io)
 
 polydem_add_test(test_validation LABEL validation
   SOURCES validation/test_collision.cpp validation/test_incline.cpp validation/test_force_signs.cpp

@@ -30,7 +30,8 @@ namespace {
 struct RecordedRun {
   const ScenarioRun& run;
   std::uint32_t body;  ///< tag of the recorded driven body (the pullout's plate)
-  const PulloutConfig& settings;
+  RecordSettings settings;
+  bool writeReport = false;  ///< report.html after the figures (a pullout's output.report)
 };
 
 /// Every snapshot world state in snapshots/, read and checked before anything is
@@ -99,7 +100,7 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
 /// measured from the grains' angles at the start of the pull, which the checkpoint holds.
 std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<std::filesystem::path>& states,
                                const std::filesystem::path& out) {
-  const RecordSettings settings = recordSettingsOf(recorded.settings);
+  const RecordSettings& settings = recorded.settings;
   const ScenarioRun& run = recorded.run;
   const std::uint32_t plate = recorded.body;
   const double plateStartY = run.recordStartHeight();
@@ -164,13 +165,13 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
 int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
                        const std::vector<std::filesystem::path>& states,
                        const std::function<void(const ForceCurveReport&)>& writeSummary) {
-  const PulloutConfig& config = recorded.settings;
+  const RecordSettings& settings = recorded.settings;
   const std::vector<DrivenBodyRecord>& records = recorded.run.records();
   const ForceCurveReport report =
-      analyseRecords(records, config.plate.width, config.analysis.smoothingWindowFraction);
+      analyseRecords(records, settings.plateWidth, settings.analysis.smoothingWindowFraction);
   warnAboutFewFitPoints(report);
   writeSummary(report);
-  drawRunFigures(records, report, recordSettingsOf(config), dir.root() / "boxes.csv", dir.root() / "fields",
+  drawRunFigures(records, report, settings, dir.root() / "boxes.csv", dir.root() / "fields",
                  dir.root() / "figures");
   // run.log has these from the run itself; here they go to the terminal only.
   for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
@@ -178,11 +179,11 @@ int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
   const std::filesystem::path out = dir.root() / "reanalysis";
   const std::size_t removed = removeOldStepOutputs(out);
   const std::size_t used = reanalyseSnapshots(recorded, states, out);
-  drawRoseFigures(recordSettingsOf(config), out / "fields", out / "figures");
+  drawRoseFigures(settings, out / "fields", out / "figures");
   dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
           " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
           " step files of an earlier analysis removed)");
-  if (config.output.report) writeReportOrWarn(dir.root());
+  if (recorded.writeReport) writeReportOrWarn(dir.root());
   std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
   std::printf("%s\n", forceCurveJson(report).dump(2).c_str());
   return kExitOk;
@@ -214,12 +215,12 @@ int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vec
     for (const std::string& assignment : overrides)
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
-  const PulloutConfig settings = bodyRecordSettings(config);
   const std::uint32_t body = scene.drivenTags()[config.protocol.bodyRecords->driven];
-  return analyseRecordedRun(
-      dir, {scene.scenarioRun(), body, settings}, states, [&](const ForceCurveReport& report) {
-        writeSceneSummary(dir.root(), scene, 1, scene.wallSeconds(), scene.done(), &report);
-      });
+  return analyseRecordedRun(dir, {scene.scenarioRun(), body, bodyRecordSettings(config)}, states,
+                            [&](const ForceCurveReport& report) {
+                              writeSceneSummary(dir.root(), scene, 1, scene.wallSeconds(), scene.done(),
+                                                &report);
+                            });
 }
 
 }  // namespace
@@ -250,8 +251,9 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
   return analyseRecordedRun(
-      dir, {run.scenarioRun(), run.plateTag(), config}, states, [&](const ForceCurveReport& report) {
-        dir.writeSummary(pulloutSummary(run, config, 1, dir.root()), run.records(), &report);
+      dir, {run.scenarioRun(), run.plateTag(), recordSettingsOf(config), config.output.report}, states,
+      [&](const ForceCurveReport& report) {
+        dir.writeSummary(pulloutSummary(run, 1, dir.root()), run.records(), &report);
       });
 }
 

@@ -45,7 +45,8 @@ PulloutFigures pulloutFigures();
 int runCommand(const RunArguments& args);
 /// Continues a run from its newest checkpoint, after applying `overrides` to run.toml.
 int resumeCommand(const ResumeArguments& args);
-int presetsCommand();
+/// `polydem presets`: the list; with `show`, that preset's table of overrides (TOML).
+int presetsCommand(const std::string& show);
 /// `polydem config [--preset NAME] [--set K=V]...`: the resolved configuration as run.toml
 /// writes it (default preset when none is named); `--reference`: every key as Markdown.
 int configCommand(const std::string& preset, const std::vector<std::string>& overrides, bool reference);

@@ -108,7 +108,9 @@ int main(int argc, char** argv) {
                    "(time.*, contact.*, health.*, output.*, analysis.*; repeatable)")
       ->allow_extra_args(false);
 
-  CLI::App* presets = app.add_subcommand("presets", "list the presets");
+  CLI::App* presets = app.add_subcommand("presets", "list the presets, or show what one sets");
+  std::string presetToShow;
+  presets->add_option("--show", presetToShow, "print the keys NAME sets on the defaults, as TOML");
   std::string configPreset;
   std::vector<std::string> configOverrides;
   bool configReferenceWanted = false;
@@ -272,7 +274,7 @@ int main(int argc, char** argv) {
       if (resumeArgs.directory.empty()) return usage(*resume, "resume needs the run directory to continue");
       return resumeCommand(resumeArgs);
     }
-    if (presets->parsed()) return presetsCommand();
+    if (presets->parsed()) return presetsCommand(presetToShow);
     if (config->parsed()) return configCommand(configPreset, configOverrides, configReferenceWanted);
     if (scene->parsed()) return sceneCommand(scenePreset, sceneOverrides);
     if (analyze->parsed()) {

@@ -7,9 +7,9 @@
 
 #include "io/config_toml.hpp"
 #include "io/key_table.hpp"
+#include "io/presets.hpp"
 #include "io/scene_toml.hpp"
 #include "run/launch.hpp"
-#include "scenario/presets.hpp"
 #include "world/thread_pool.hpp"
 
 #include <cstdio>
@@ -52,9 +52,17 @@ int resumeCommand(const ResumeArguments& args) {
   return resumeRequested(args, pulloutFigures(), console.display());
 }
 
-int presetsCommand() {
-  for (const PresetInfo& p : presets()) std::printf("%-8s %s\n", p.name.c_str(), p.summary.c_str());
-  return kExitOk;
+int presetsCommand(const std::string& show) {
+  if (show.empty()) {
+    for (const PresetInfo& p : presets()) std::printf("%-8s %s\n", p.name.c_str(), p.summary.c_str());
+    return kExitOk;
+  }
+  for (const PresetInfo& p : presets())
+    if (p.name == show) {
+      std::fputs(p.overrides.c_str(), stdout);
+      return kExitOk;
+    }
+  throw ConfigError("presets --show: unknown preset '" + show + "'; `polydem presets` lists them");
 }
 
 int configCommand(const std::string& preset, const std::vector<std::string>& overrides, bool reference) {

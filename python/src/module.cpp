@@ -6,7 +6,7 @@
 #include "scene_binding.hpp"
 #include "world_arrays.hpp"
 
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 #include "version/version.hpp"
 
 #include <pybind11/stl.h>

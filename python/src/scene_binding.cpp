@@ -4,10 +4,10 @@
 
 #include "io/config_toml.hpp"
 #include "io/key_table.hpp"
+#include "io/presets.hpp"
 #include "io/scene_toml.hpp"
 #include "io/vtk_snapshot.hpp"
 #include "run/runner.hpp"
-#include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/scene.hpp"
 #include "world/thread_pool.hpp"

@@ -3,7 +3,7 @@
 #include "geometry/convex_polygon.hpp"
 #include "io/bed_cache.hpp"
 #include "io/key_table.hpp"
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -191,7 +191,7 @@ void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, do
   summary["energy_J"] = std::move(energy);
   // A scene that records a driven body: what the pullout's summary says of its records.
   if (scene.config().protocol.bodyRecords)
-    addRecordResults(summary, scene.records(), bodyRecordSettings(scene.config()).plate.width, report);
+    addRecordResults(summary, scene.records(), bodyRecordSettings(scene.config()).plateWidth, report);
   writeSummaryFile(root, summary);
 }
 

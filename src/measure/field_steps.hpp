@@ -20,7 +20,7 @@
 
 #include "analysis/fields.hpp"
 #include "measure/record_compute.hpp"
-#include "measure/record_settings.hpp"
+#include "scenario/record_settings.hpp"
 
 #include <filesystem>
 #include <string>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "measure/record_compute.hpp"
-#include "measure/record_settings.hpp"
+#include "scenario/record_settings.hpp"
 
 #include <limits>
 

@@ -14,8 +14,8 @@
 
 #include "measure/field_steps.hpp"
 #include "measure/record_compute.hpp"
-#include "measure/record_settings.hpp"
 #include "measure/sampling_boxes.hpp"
+#include "scenario/record_settings.hpp"
 
 #include <filesystem>
 #include <limits>

@@ -3,9 +3,9 @@
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/key_table.hpp"
+#include "io/presets.hpp"
 #include "io/scene_toml.hpp"
 #include "run/scenario_job.hpp"
-#include "scenario/presets.hpp"
 #include "version/version.hpp"
 #include "world/thread_pool.hpp"
 

@@ -69,10 +69,9 @@ std::string heldReasonOf(const Scene& scene) { return scene.heldReason(); }
 
 /// summary.json; `session` null: as the checkpoint holds the run (its wall time, for a
 /// pullout also its whole-run speed).
-/// A pullout's settings are those its records are measured with (pulloutPlan).
-void writeSummaryOf(RunDirectory& dir, const Pullout& run, const OutputPlan& plan, int threads,
+void writeSummaryOf(RunDirectory& dir, const Pullout& run, const OutputPlan& /*plan*/, int threads,
                     const SessionClock* session, bool finished, const ForceCurveReport* report) {
-  RunSummary s = pulloutSummary(run, *plan.recordTables, threads, dir.root());
+  RunSummary s = pulloutSummary(run, threads, dir.root());
   if (session != nullptr) {
     s.wallSeconds = run.wallSeconds() + session->elapsed();
     s.particleStepsPerSecond = session->particleStepsPerSecond(run.world().stepCount(), run.grainCount());
@@ -98,8 +97,8 @@ std::string finishLineOf(const Scene& scene) {
   return line;
 }
 
-RunProgress progressOf(const Pullout& run, const OutputPlan& plan, const SessionClock& /*session*/) {
-  const WorkEstimate work = pulloutWork(run, *plan.recordTables);
+RunProgress progressOf(const Pullout& run, const OutputPlan& /*plan*/, const SessionClock& /*session*/) {
+  const WorkEstimate work = pulloutWork(run, run.config());
   RunProgress state;
   state.stage = stageName(run.stage());
   state.workDone = work.done;
@@ -135,7 +134,8 @@ OutputPlan planOf(const JobConfig& config) {
 
 OutputPlan pulloutPlan(const PulloutConfig& config) {
   OutputPlan plan;
-  plan.recordTables = config;
+  plan.recordTables = recordSettingsOf(config);
+  plan.reportAtEnd = config.output.report;
   plan.clock = OutputPlan::Clock::World;
   plan.snapshotEvery = stepsFor(config.output.snapshotInterval, config.time.dt);
   plan.checkpointEvery = stepsFor(config.output.checkpointInterval, config.time.dt);
@@ -163,8 +163,8 @@ OutputPlan scenePlan(const SceneConfig& config) {
   return plan;
 }
 
-RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads,
-                          const std::filesystem::path& root) {
+RunSummary pulloutSummary(const Pullout& run, int threads, const std::filesystem::path& root) {
+  const PulloutConfig& config = run.config();
   RunSummary s;
   s.preset = config.run.preset;
   s.grains = run.grainCount();
@@ -282,7 +282,7 @@ bool ScenarioJob::begin(RunDirectory& dir) {
   dir_ = &dir;
   if (plan_.recordTables) {
     const ScenarioRun& run = scenarioRun();
-    tables_.emplace(recordSettingsOf(*plan_.recordTables), dir, run.records());
+    tables_.emplace(*plan_.recordTables, dir, run.records());
     // The run fills its reference when the records begin; the reference stays where it is.
     tables_->measurements().setRotationReference(&run.rotationReference());
     std::visit([&](auto& r) { r.setRecordObserver(tables_->observer(r.scenarioRun())); }, run_);
@@ -422,7 +422,7 @@ void ScenarioJob::writeSummary(RunDirectory& dir, const SessionClock& session, b
 
 std::optional<ForceCurveReport> ScenarioJob::forceCurve() const {
   if (!plan_.recordTables) return std::nullopt;
-  return analyseRecords(scenarioRun().records(), plan_.recordTables->plate.width,
+  return analyseRecords(scenarioRun().records(), plan_.recordTables->plateWidth,
                         plan_.recordTables->analysis.smoothingWindowFraction);
 }
 
@@ -433,9 +433,8 @@ FinishReport ScenarioJob::finish(RunDirectory& dir, const SessionClock& session)
   // The body records' figures and the warning of sparse boxes.
   if (report) {
     if (figures_.end)
-      figures_.end(scenarioRun().records(), *report, recordSettingsOf(*plan_.recordTables),
-                   dir.root() / "boxes.csv", dir.root() / "fields", dir.root() / "figures",
-                   plan_.recordTables->output.report);
+      figures_.end(scenarioRun().records(), *report, *plan_.recordTables, dir.root() / "boxes.csv",
+                   dir.root() / "fields", dir.root() / "figures", plan_.reportAtEnd);
     finished.warnings = fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv"));
   }
   finished.logLine = std::visit([](const auto& run) { return finishLineOf(run); }, run_);

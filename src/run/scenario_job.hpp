@@ -42,8 +42,10 @@ using JobConfig = std::variant<PulloutConfig, SceneConfig>;
 /// What a run writes and when.
 struct OutputPlan {
   /// pullout.csv, boxes.csv and fields/ of the body records, measured with these
-  /// settings (plate, box, mu, analysis); none: the run makes no body records.
-  std::optional<PulloutConfig> recordTables;
+  /// settings; none: the run makes no body records.
+  std::optional<RecordSettings> recordTables;
+  /// report.html after the records' figures at the end (a pullout's output.report).
+  bool reportAtEnd = false;
   /// The scene's tables: bodies.csv when its clock starts, the others at `tableEvery`.
   bool sceneTables = false;
   std::vector<long> tableEvery;  ///< steps of the scene's clock
@@ -148,7 +150,6 @@ class ScenarioJob : public Experiment {
 
 /// summary.json's fields for a pullout as its checkpoint holds it (whole-run speed), the
 /// co-moving widths read from the step fields under `root` (the run directory).
-RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads,
-                          const std::filesystem::path& root);
+RunSummary pulloutSummary(const Pullout& run, int threads, const std::filesystem::path& root);
 
 }  // namespace polydem

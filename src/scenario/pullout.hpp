@@ -97,6 +97,8 @@ class Pullout {
   std::vector<std::string> takeLog() { return run_.takeLog(); }
   /// The scenario run underneath (the scene and protocol of pulloutScenario).
   const ScenarioRun& scenarioRun() const { return run_; }
+  /// The settings it runs with (on a resume, those of the resume).
+  const PulloutConfig& config() const { return config_; }
 
   /// A numerical blow-up (false if none): what went wrong (step, tags, values) and the
   /// setting most likely at fault. Also catches grains leaving the box.

@@ -49,13 +49,10 @@ Protocol sceneProtocol(const SceneConfig& config) {
   return protocol;
 }
 
-PulloutConfig bodyRecordSettings(const SceneConfig& config) {
-  PulloutConfig settings;
+RecordSettings bodyRecordSettings(const SceneConfig& config) {
+  RecordSettings settings;
   const Protocol& protocol = config.protocol;
   settings.analysis = config.analysis;
-  settings.contact.tangential.friction = config.defaultContact.tangential.friction;
-  // A scene has no output.report: its report.html is `polydem report DIR`'s.
-  settings.output.report = false;
   if (!protocol.bodyRecords) return settings;
   const BodyRecordSchedule& records = *protocol.bodyRecords;
   if (records.driven < config.driven.size()) {
@@ -64,10 +61,7 @@ PulloutConfig bodyRecordSettings(const SceneConfig& config) {
     const std::vector<Vec2>& corners = config.driven[records.driven].shape.vertices;
     const auto [left, right] =
         std::minmax_element(corners.begin(), corners.end(), [](Vec2 a, Vec2 b) { return a.x < b.x; });
-    const auto [bottom, top] =
-        std::minmax_element(corners.begin(), corners.end(), [](Vec2 a, Vec2 b) { return a.y < b.y; });
-    settings.plate.width = right->x - left->x;
-    settings.plate.thickness = top->y - bottom->y;
+    settings.plateWidth = right->x - left->x;
   }
   std::size_t placed = config.driven.size();
   bool meanRadiusSet = false;
@@ -75,28 +69,20 @@ PulloutConfig bodyRecordSettings(const SceneConfig& config) {
     std::visit(Overloaded{
                    [&](const DepositStage& d) {
                      if (meanRadiusSet) return;
-                     settings.grains.meanRadius = d.shape.meanRadius;
-                     settings.box.width = d.right - d.left;
+                     settings.meanRadius = d.shape.meanRadius;
+                     settings.boxWidth = d.right - d.left;
                      meanRadiusSet = true;
                    },
                    [&](const LevelAndPlaceStage& l) {
-                     if (placed++ != records.driven) return;
-                     settings.plate.width = l.width;
-                     settings.plate.thickness = l.thickness;
+                     if (placed++ == records.driven) settings.plateWidth = l.width;
                    },
-                   [&](const SetFrictionStage& f) { settings.contact.tangential.friction = f.friction; },
-                   [&](const DriveStage& v) {
-                     if (k != records.stage) return;
-                     for (const DrivenMotion& m : v.motions)
-                       if (m.driven == records.driven) settings.plate.velocity = m.velocity.at(0.0).y;
-                   },
-                   // The other kinds (hold) leave the settings as they are: a new kind that
-                   // changes the plate, the grains, the box or the friction says so here.
+                   // The other kinds leave the sizes as they are: a new kind that changes
+                   // the plate, the grains or the box says so here.
                    [](const auto&) {},
                },
                protocol.stages[k]);
   }
-  if (protocol.bedReport) settings.box.width = protocol.bedReport->right - protocol.bedReport->left;
+  if (protocol.bedReport) settings.boxWidth = protocol.bedReport->right - protocol.bedReport->left;
   return settings;
 }
 

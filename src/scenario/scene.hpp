@@ -17,6 +17,7 @@
 
 #include "scenario/blow_up.hpp"
 #include "scenario/protocol.hpp"
+#include "scenario/record_settings.hpp"
 #include "scenario/scenario_run.hpp"
 #include "scenario/scene_config.hpp"
 #include "world/world.hpp"
@@ -32,12 +33,12 @@ enum class SceneStage : std::uint8_t { Deposit = 0, Run = 1, Done = 2 };
 /// The protocol of a scene: its [[stage]] list, else its deposits and one drive.
 Protocol sceneProtocol(const SceneConfig& config);
 
-/// What the measurements of a scene's body records need, in the pullout's terms: the
-/// region of its bed report as the box (width), the recorded body as the plate (width,
-/// thickness: a level_and_place stage's rectangle, or a [[driven]] body's extent at
-/// t = 0), its velocity in the recorded drive stage, the friction then, the first
-/// deposit's mean radius and the scene's [analysis]; no report.html.
-PulloutConfig bodyRecordSettings(const SceneConfig& config);
+/// What the measurements of a scene's body records need: the region of its bed report
+/// (else of its first deposit) as the box, the recorded body's width (a level_and_place
+/// stage's rectangle, or a [[driven]] body's extent at t = 0) as the plate's, the first
+/// deposit's mean radius and the scene's [analysis]. The friction and the body's velocity
+/// are the World's and the stage's, as in a pullout.
+RecordSettings bodyRecordSettings(const SceneConfig& config);
 
 class Scene {
  public:

@@ -5,7 +5,7 @@
 // its falling grains touch less), with noise and checkpoint stalls.
 #include "progress.hpp"
 
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 #include "scenario/pullout.hpp"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // configuration exactly, every preset is valid, and every bad input is a ConfigError
 // whose message names the key (and, for file input, the file and line).
 #include "io/config_toml.hpp"
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 #include "scenario/pullout.hpp"
 
 #include <gtest/gtest.h>
@@ -117,6 +117,28 @@ TEST(Presets, ListedPresetsAreExactlyTheKnownOnes) {
   EXPECT_EQ(names, (std::vector<std::string>{"tiny", "default", "half", "paper"}));
   EXPECT_FALSE(presetConfig("nope").has_value());
   EXPECT_FALSE(presetConfig("").has_value());
+}
+
+// A preset is a table of overrides on the defaults (the paper's setup): every key whose
+// value differs from the default is one its table sets, and the paper changes only what
+// the paper leaves open (the box width and the grain counts).
+TEST(Presets, EachIsATableOfOverridesOnTheDefaults) {
+  const auto defaults = configValues(PulloutConfig{});
+  for (const PresetInfo& p : presets()) {
+    const auto values = configValues(*presetConfig(p.name));
+    ASSERT_EQ(values.size(), defaults.size());
+    std::vector<std::string> changed;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      if (values[i].second != defaults[i].second) changed.push_back(values[i].first);
+    for (const std::string& key : changed) {
+      const std::string name = key.substr(key.find('.') + 1);
+      EXPECT_NE(p.overrides.find("\n" + name + " = "), std::string::npos) << p.name << ": " << key;
+    }
+    if (p.name == "paper") {
+      EXPECT_EQ(changed, (std::vector<std::string>{"run.preset", "box.width", "deposition.grains_below",
+                                                   "deposition.grains_above"}));
+    }
+  }
 }
 
 TEST(RoundTrip, AwkwardDoublesSurviveExactly) {

@@ -2,8 +2,8 @@
 // naming file, line and key, and the resolved run.toml a fixed point that rebuilds the
 // same world bit for bit.
 #include "io/config_toml.hpp"
+#include "io/presets.hpp"
 #include "io/scene_toml.hpp"
-#include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/scene.hpp"
 #include "scenario/time_step.hpp"
@@ -407,13 +407,12 @@ TEST(SceneToml, ThePulloutAsASceneFileIsAFixedPointWithItsProtocol) {
   EXPECT_EQ(parsed.protocol.bodyRecords->stage, 5U);
   EXPECT_EQ(parsed.protocol.bodyRecords->interval, tiny.pull.recordInterval);
   ASSERT_TRUE(parsed.protocol.bedReport);
-  // The measurements of the records see the pullout's plate, box and friction.
-  const PulloutConfig settings = bodyRecordSettings(parsed);
-  EXPECT_EQ(settings.plate.width, tiny.plate.width);
-  EXPECT_EQ(settings.plate.velocity, tiny.plate.velocity);
-  EXPECT_EQ(settings.box.width, tiny.box.width);
-  EXPECT_EQ(settings.contact.tangential.friction, tiny.contact.tangential.friction);
-  EXPECT_EQ(settings.grains.meanRadius, tiny.grains.meanRadius);
+  // The measurements of the records see the pullout's plate, box and grains.
+  const RecordSettings settings = bodyRecordSettings(parsed);
+  const RecordSettings pullout = recordSettingsOf(tiny);
+  EXPECT_EQ(settings.plateWidth, pullout.plateWidth);
+  EXPECT_EQ(settings.boxWidth, pullout.boxWidth);
+  EXPECT_EQ(settings.meanRadius, pullout.meanRadius);
 }
 
 TEST(SceneToml, StagesAndRecordsAreChecked) {

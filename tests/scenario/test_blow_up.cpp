@@ -3,9 +3,9 @@
 // too thin, an overlap limit stricter than a settled bed, a plate pulled too fast.
 // Each is found with the step, the tags and the values, and blamed on the right
 // setting; a quiet bed is no blow-up.
+#include "io/presets.hpp"
 #include "scenario/blow_up.hpp"
 #include "scenario/packing.hpp"
-#include "scenario/presets.hpp"
 
 #include <gtest/gtest.h>
 

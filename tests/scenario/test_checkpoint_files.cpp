@@ -3,7 +3,7 @@
 // checkpoint resumed with another time step or friction follows them, keeping the
 // simulated time of its stage (the records stay on their times, the pull lasts as
 // planned).
-#include "scenario/presets.hpp"
+#include "io/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"

@@ -1,7 +1,7 @@
 // The deposition protocol and the pull, on a small version of the tiny preset.
 #include "io/config_toml.hpp"
+#include "io/presets.hpp"
 #include "measure/record_measurements.hpp"
-#include "scenario/presets.hpp"
 #include "scenario/pullout.hpp"
 #include "world/byte_stream.hpp"
 #include "world/fnv_hash.hpp"

@@ -16,13 +16,6 @@ namespace {
 
 using RunKey = Key<PulloutConfig>;
 
-/// `key`, marked as one `polydem resume --set` may change (how the run is integrated,
-/// checked, written and analysed: not the state a checkpoint holds).
-RunKey resumable(RunKey key) {
-  key.resumable = true;
-  return key;
-}
-
 /// `key`, marked as one whose value shapes the deposited bed when `when(config)`.
 RunKey shapesBed(
     RunKey key, std::function<bool(const PulloutConfig&)> when = [](const PulloutConfig&) { return true; }) {

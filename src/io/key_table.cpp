@@ -201,7 +201,9 @@ Key<ContactParams> tangentialViscosityKey() {
 const KeyTable<ContactParams>& contactLawKeys() {
   using N = OverlapAreaNormalLaw::Params;
   using T = CundallStrackTangentialLaw::Params;
-  static const KeyTable<ContactParams> keys({
+  // Every key of the law may change on resume, in a pullout and a scene alike: the state
+  // holds the bodies and the contacts' history, not the law (the run says it changed).
+  static const KeyTable<ContactParams> keys = resumableAll<ContactParams>({
       makeKey("youngs_modulus", &ContactParams::normal, &N::youngModulus, "N/m", "Y", kPositive),
       makeKey("damping", &ContactParams::normal, &N::damping, "", "gamma", kNonNegative),
       makeKey("mu", &ContactParams::tangential, &T::friction, "",
@@ -218,7 +220,8 @@ const KeyTable<ContactParams>& contactLawKeys() {
 
 const KeyTable<AnalysisConfig>& analysisKeys() {
   using A = AnalysisConfig;
-  static const KeyTable<AnalysisConfig> keys({
+  // What a run's records are analysed with: changeable on resume and by analyze --set.
+  static const KeyTable<AnalysisConfig> keys = resumableAll<AnalysisConfig>({
       makeKey("field_steps_dh", &A::fieldStepsDh, "m",
               "dh of the field steps I, II, ...; [] = the paper's, scaled by plate width / 0.4 m", kPositive),
       makeKey("smoothing_window_fraction", &A::smoothingWindowFraction, "",

@@ -182,6 +182,14 @@ Key<Config> required(Key<Config> key) {
   return key;
 }
 
+/// `key`, marked as one `polydem resume --set` may change (how the run is integrated,
+/// checked, written and analysed: not the state a checkpoint holds).
+template <class Config>
+Key<Config> resumable(Key<Config> key) {
+  key.resumable = true;
+  return key;
+}
+
 /// A key of the field `access(config)` (a callable returning a reference to it, for a
 /// const and a non-const Config alike); a number is checked against `range`.
 template <class Config, class Access>
@@ -408,6 +416,14 @@ class KeyTable {
   std::vector<Key<Config>> keys_;
   std::vector<std::pair<std::string, std::string>> retired_;
 };
+
+/// A table of `keys`, each marked resumable (a table every key of which `polydem resume
+/// --set` may change).
+template <class Config>
+KeyTable<Config> resumableAll(std::vector<Key<Config>> keys) {
+  for (Key<Config>& key : keys) key.resumable = true;
+  return KeyTable<Config>(std::move(keys));
+}
 
 /// output.vtk_format, the encoding of the snapshots' .vtp files, in the pullout's file
 /// and in a scene's alike: the field `access(config)`.

@@ -4,6 +4,8 @@
 #include "io/scene_keys.hpp"
 
 #include <algorithm>
+#include <optional>
+#include <string>
 #include <utility>
 #include <variant>
 
@@ -54,9 +56,10 @@ const StageTable& tableOf(const DepositStage&) {
         "\"energy_per_grain\" (J) or \"energy_ratio\" (kinetic energy / (M g r_mean))"));
     k.add(makeKey("settle_threshold", &D::settleThreshold, "", "settled below this value of the measure",
                   kPositive));
-    k.add(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive));
-    k.add(makeKey("allow_unsettled", &D::allowUnsettled, "",
-                  "go on after max_settle_time; false: the run stops there"));
+    // A held deposit goes on with a longer settle limit, or when allowed unsettled.
+    k.add(resumable(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive)));
+    k.add(resumable(makeKey("allow_unsettled", &D::allowUnsettled, "",
+                            "go on after max_settle_time; false: the run stops there")));
     return stageTable(k, {"material"});
   }();
   return table;
@@ -146,14 +149,16 @@ const KeyTable<SceneConfig>& sceneKeys() {
     using S = SceneConfig;
     using O = SceneOutput;
     KeyTable<SceneConfig> k;
-    k.add(makeKey("scene.name", &S::name, "", "free text"));
+    // What may change on resume (resumable): the name, how the run is integrated and checked
+    // (dt, the blow-up limit), what it writes and how it is analysed; not what shapes the state.
+    k.add(resumable(makeKey("scene.name", &S::name, "", "free text")));
     k.add(
         required(makeKey("scene.duration", &S::duration, "s", "scene time, after any deposits", kPositive)));
-    k.add(required(makeKey("scene.dt", &S::dt, "s", "time step", kPositive)));
+    k.add(resumable(required(makeKey("scene.dt", &S::dt, "s", "time step", kPositive))));
     k.add(makeKey("scene.gravity", &S::gravity, "m/s^2", "any vector"));
     k.add(makeKey("scene.skin", &S::skin, "m", "Verlet skin", kNonNegative));
-    k.add(makeKey("scene.max_overlap_fraction", &S::maxOverlapFraction, "",
-                  "overlap / smaller area that stops the run as a blow-up", {0.0, 1.0, true}));
+    k.add(resumable(makeKey("scene.max_overlap_fraction", &S::maxOverlapFraction, "",
+                            "overlap / smaller area that stops the run as a blow-up", {0.0, 1.0, true})));
     const char* tables[] = {"trajectory", "contact", "energy", "driven", "snapshot", "checkpoint"};
     double O::*fields[] = {&O::trajectoryPeriod, &O::contactPeriod,  &O::energyPeriod,
                            &O::drivenPeriod,     &O::snapshotPeriod, &O::checkpointPeriod};
@@ -164,11 +169,11 @@ const KeyTable<SceneConfig>& sceneKeys() {
                            "scene time between snapshots",
                            "simulated time between checkpoints"};
     for (std::size_t i = 0; i < 6; ++i) {
-      k.add(makeKey("output." + std::string(tables[i]) + "_period", &S::output, fields[i], "s", helps[i],
-                    kPositive));
+      k.add(resumable(makeKey("output." + std::string(tables[i]) + "_period", &S::output, fields[i], "s",
+                              helps[i], kPositive)));
       k.retire("output." + std::string(tables[i]) + "_interval", retiredIntervalMessage(tables[i]));
     }
-    k.add(vtkFormatKey<SceneConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }));
+    k.add(resumable(vtkFormatKey<SceneConfig>([](auto& c) -> auto& { return c.output.vtkFormat; })));
     k.addAll(
         "analysis.", analysisKeys(), [](auto& c) -> auto& { return c.analysis; });
     return k;
@@ -256,6 +261,80 @@ std::vector<std::string> elementKeys(const std::string& kind) {
   std::sort(names.begin(), names.end());
   names.erase(std::unique(names.begin(), names.end()), names.end());
   return names;
+}
+
+namespace {
+
+/// "contact[2].mu" -> {"contact", 2, "mu"}; nullopt for a key without an element index.
+struct ElementKey {
+  std::string kind;
+  std::size_t index = 0;
+  std::string name;
+};
+std::optional<ElementKey> elementKeyOf(const std::string& key) {
+  const std::size_t open = key.find('[');
+  const std::size_t close = key.find("].", open == std::string::npos ? 0 : open);
+  if (open == std::string::npos || close == std::string::npos) return std::nullopt;
+  ElementKey element{key.substr(0, open), 0, key.substr(close + 2)};
+  const std::string digits = key.substr(open + 1, close - open - 1);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  element.index = std::stoul(digits);
+  return element;
+}
+
+template <class Config>
+bool resumableIn(const KeyTable<Config>& table, const std::string& name) {
+  const Key<Config>* key = table.find(name);
+  return key != nullptr && key->resumable;
+}
+
+}  // namespace
+
+bool sceneKeyResumable(const SceneConfig& config, const std::string& key) {
+  const std::optional<ElementKey> element = elementKeyOf(key);
+  if (!element) return resumableIn(sceneKeys(), key);
+  if (element->kind == "contact") return resumableIn(contactLawKeys(), element->name);
+  if (element->kind == "stage" && element->index < config.protocol.stages.size())
+    return resumableIn(stageKeys(config.protocol.stages[element->index]), element->name);
+  return false;
+}
+
+std::string sceneResumableKeys() {
+  // Per table of the scene's keys, "table.*" when all of its keys may change, else each.
+  std::vector<std::string> parts;
+  std::vector<std::pair<std::string, std::vector<const Key<SceneConfig>*>>> tables;
+  for (const Key<SceneConfig>& key : sceneKeys().keys()) {
+    const std::string table = key.name.substr(0, key.name.find('.'));
+    if (tables.empty() || tables.back().first != table) tables.push_back({table, {}});
+    tables.back().second.push_back(&key);
+  }
+  for (const auto& [table, keys] : tables) {
+    const bool all = std::all_of(keys.begin(), keys.end(), [](const auto* k) { return k->resumable; });
+    if (all) {
+      parts.push_back(table + ".*");
+      continue;
+    }
+    for (const Key<SceneConfig>* k : keys)
+      if (k->resumable) parts.push_back(k->name);
+  }
+  const auto& contact = contactLawKeys().keys();
+  if (std::all_of(contact.begin(), contact.end(), [](const auto& k) { return k.resumable; }))
+    parts.push_back("contact[N].*");
+  forEachStageKind([&](auto kind) {
+    using Kind = typename decltype(kind)::type;
+    std::vector<std::string> names;
+    for (const Key<ProtocolStage>& k : tableOf(Kind{}).keys.keys())
+      if (k.resumable) names.push_back(k.name);
+    if (names.empty()) return;
+    std::string text = std::string("a ") + Kind::kName + " stage's ";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      text += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+    parts.push_back(text);
+  });
+  std::string text;
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  return text;
 }
 
 }  // namespace polydem

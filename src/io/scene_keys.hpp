@@ -43,6 +43,13 @@ const KeyTable<ProtocolStage>& stageKeys(const ProtocolStage& stage);
 /// "grain", ..., "stage", "record".
 const std::vector<std::string>& elementKinds();
 
+/// Whether `polydem resume --set` may change `key` ("scene.dt", "contact[0].mu",
+/// "stage[2].max_settle_time") of a run of `config`: the key table's mark of the key, of
+/// its [[contact]] or of its stage's kind; false for an unknown key.
+bool sceneKeyResumable(const SceneConfig& config, const std::string& key);
+/// The keys sceneKeyResumable lets through, in words for a message.
+std::string sceneResumableKeys();
+
 /// Every key an element of `kind` may have, sorted; for "stage" those of every stage kind.
 std::vector<std::string> elementKeys(const std::string& kind);
 

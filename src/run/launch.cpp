@@ -4,6 +4,7 @@
 #include "io/files.hpp"
 #include "io/key_table.hpp"
 #include "io/presets.hpp"
+#include "io/scene_keys.hpp"
 #include "io/scene_toml.hpp"
 #include "run/scenario_job.hpp"
 #include "version/version.hpp"
@@ -22,14 +23,6 @@ int threadsOf(int requested) { return requested > 0 ? requested : hardwareThread
 /// The keys of a scene that `polydem resume --set` may change: how it is integrated,
 /// checked and written. The bodies, materials, deposits, gravity and duration shape the
 /// state already in the checkpoint.
-bool sceneKeyChangeableOnResume(const std::string& key) {
-  // A held deposit goes on with a longer settle limit or when allowed unsettled.
-  const bool settling =
-      key.starts_with("stage[") && (key.ends_with(".max_settle_time") || key.ends_with(".allow_unsettled"));
-  return key == "scene.dt" || key == "scene.max_overlap_fraction" || key.starts_with("output.") ||
-         key.starts_with("contact[") || key.starts_with("analysis.") || settling;
-}
-
 /// A new run of `config` in `dir`: run.toml, the first line of run.log, the job's run.
 int runNew(RunDirectory& dir, const std::string& runToml, const std::string& what, const JobConfig& config,
            int threads, const PulloutFigures& figures, const RunnerDisplay& display) {
@@ -97,18 +90,18 @@ ResumedConfig pulloutToResume(const std::string& path, const std::vector<std::st
   return resumed;
 }
 
-/// A scene's run.toml: the keys sceneKeyChangeableOnResume lets through, read with the
-/// scene file (an unknown key or bad value of another refused with its own message
-/// first); run.toml is rewritten after any assignment.
+/// A scene's run.toml: the keys the key table marks resumable (sceneKeyResumable), read
+/// with the scene file (an unknown key or bad value of another refused with its own
+/// message first); run.toml is rewritten after any assignment.
 ResumedConfig sceneToResume(const std::string& path, const std::vector<std::string>& overrides) {
-  for (const std::string& assignment : overrides) {
-    const std::string key = keyOfAssignment(assignment);
-    if (!sceneKeyChangeableOnResume(key)) {
-      (void)loadSceneFile(path, {assignment});
-      throw notOnResume(
-          assignment, key,
-          "scene.dt, scene.max_overlap_fraction, output.*, contact[N].*, analysis.* and a deposit "
-          "stage's max_settle_time and allow_unsettled");
+  if (!overrides.empty()) {
+    const SceneConfig asRun = loadSceneFile(path, {});
+    for (const std::string& assignment : overrides) {
+      const std::string key = keyOfAssignment(assignment);
+      if (!sceneKeyResumable(asRun, key)) {
+        (void)loadSceneFile(path, {assignment});
+        throw notOnResume(assignment, key, sceneResumableKeys());
+      }
     }
   }
   SceneConfig config;

@@ -3,6 +3,7 @@
 // same world bit for bit.
 #include "io/config_toml.hpp"
 #include "io/presets.hpp"
+#include "io/scene_keys.hpp"
 #include "io/scene_toml.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/scene.hpp"
@@ -573,6 +574,36 @@ TEST(SceneNames, AnUnknownNameIsAnErrorNamingTheChoicesThere) {
   EXPECT_NE(errorOfTiny(text).find("key 'record[1].body' = \"lid\" is not the name of a body placed by a "
                                    "level_and_place stage; the names here are \"plate\""),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace polydem
+
+namespace polydem {
+namespace {
+
+// What resume --set may change is the key table's mark, of the scene's own keys, of a
+// [[contact]]'s and of a stage's kind: a deposit's settle limit, not its grains.
+TEST(SceneKeys, ResumableIsAMarkOfEachKey) {
+  const SceneConfig scene = pulloutAsScene(*presetConfig("tiny"));
+  ASSERT_TRUE(std::holds_alternative<DepositStage>(scene.protocol.stages[0]));
+  EXPECT_TRUE(sceneKeyResumable(scene, "scene.dt"));
+  EXPECT_TRUE(sceneKeyResumable(scene, "scene.name"));
+  EXPECT_TRUE(sceneKeyResumable(scene, "output.snapshot_period"));
+  EXPECT_TRUE(sceneKeyResumable(scene, "analysis.box_side"));
+  EXPECT_TRUE(sceneKeyResumable(scene, "contact[0].mu"));
+  EXPECT_TRUE(sceneKeyResumable(scene, "stage[0].max_settle_time"));
+  EXPECT_TRUE(sceneKeyResumable(scene, "stage[0].allow_unsettled"));
+  EXPECT_FALSE(sceneKeyResumable(scene, "stage[0].grains"));
+  EXPECT_FALSE(sceneKeyResumable(scene, "scene.gravity"));
+  EXPECT_FALSE(sceneKeyResumable(scene, "scene.duration"));
+  EXPECT_FALSE(sceneKeyResumable(scene, "stage[99].max_settle_time"));  // no such stage
+  EXPECT_FALSE(sceneKeyResumable(scene, "grain[0].density"));
+  EXPECT_FALSE(sceneKeyResumable(scene, "nonsense"));
+  const std::string listed = sceneResumableKeys();
+  for (const char* part :
+       {"scene.dt", "output.*", "analysis.*", "contact[N].*", "a deposit stage's max_settle_time"})
+    EXPECT_NE(listed.find(part), std::string::npos) << part << " in " << listed;
 }
 
 }  // namespace

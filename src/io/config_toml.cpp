@@ -31,7 +31,7 @@ RunKey plateDuringUpperKey() {
       "carries their weight) or \"free\" (a rigid body of the grains' density, resting on the bed below); "
       "driven from the pull on");
   key.rangeText = "\"held\", \"free\"";
-  return key;
+  return addedLater(key);
 }
 
 const KeyTable<PulloutConfig>& table() {
@@ -113,10 +113,11 @@ const KeyTable<PulloutConfig>& table() {
                                   "s", "simulated time between checkpoints", kPositive)));
     k.push_back(resumable(makeKey("output.snapshot_interval", &R::output, &OutputConfig::snapshotInterval,
                                   "s", "simulated time between snapshots", kPositive)));
-    k.push_back(resumable(makeKey("output.report", &R::output, &OutputConfig::report, "",
-                                  "write report.html (figures, summary, the pullout animated) at the end of "
-                                  "the run and of analyze")));
-    k.push_back(resumable(vtkFormatKey<PulloutConfig>([](auto& c) -> auto& { return c.output.vtkFormat; })));
+    k.push_back(addedLater(resumable(makeKey("output.report", &R::output, &OutputConfig::report, "",
+                                             "write report.html (figures, summary, the pullout animated) at "
+                                             "the end of the run and of analyze"))));
+    k.push_back(addedLater(
+        resumable(vtkFormatKey<PulloutConfig>([](auto& c) -> auto& { return c.output.vtkFormat; }))));
     // The analysis keys are a scene's too (io/key_table analysisKeys).
     KeyTable<PulloutConfig> analysis;
     analysis.addAll(
@@ -148,18 +149,6 @@ void applyTable(PulloutConfig& config, const toml::table& toml, const std::strin
 
 }  // namespace
 
-namespace {
-
-/// Keys that run directories written before them lack: a run.toml without one takes its
-/// default (every other key must be there: a missing one means the file was cut short).
-bool addedAfterRunDirectoriesExisted(const std::string& key) {
-  return key == "output.report" || key == "output.vtk_format" || key == "deposition.plate_during_upper" ||
-         key == "contact.tangential_law" || key == "contact.tangential_viscosity" ||
-         key == "analysis.porosity_width";
-}
-
-}  // namespace
-
 PulloutConfig parseConfig(std::string_view text, const std::string& source, const PulloutConfig& base) {
   PulloutConfig config = base;
   applyTable(config, parseToml(text, source), source);
@@ -174,7 +163,7 @@ PulloutConfig parseResolvedConfig(std::string_view text, const std::string& sour
   const toml::table table = parseToml(text, source);
   std::vector<std::string> missing;
   for (const RunKey& k : keys())
-    if (!table.at_path(k.name).node() && !addedAfterRunDirectoriesExisted(k.name)) missing.push_back(k.name);
+    if (!table.at_path(k.name).node() && !k.addedLater) missing.push_back(k.name);
   if (!missing.empty()) {
     std::string list;
     for (std::size_t i = 0; i < missing.size() && i < 4; ++i)

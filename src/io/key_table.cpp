@@ -212,8 +212,8 @@ const KeyTable<ContactParams>& contactLawKeys() {
               kNonNegative),
       makeKey("tangential_damping", &ContactParams::tangential, &T::tangentialDamping, "",
               "c_t in F_T = S - c_t sqrt(k_t m_t) v_t", kNonNegative),
-      tangentialLawKey(),
-      tangentialViscosityKey(),
+      addedLater(tangentialLawKey()),
+      addedLater(tangentialViscosityKey()),
   });
   return keys;
 }
@@ -233,10 +233,10 @@ const KeyTable<AnalysisConfig>& analysisKeys() {
               "side of the sampling boxes 1, 2, 3 (b twice as wide; c spans the plate's top between box 2 "
               "and its mirror image); 0 = the paper's 0.1 m scaled by plate width / 0.4 m",
               {0.0, 1e3, false}),
-      makeKey("porosity_width", &A::porosityWidth, "m",
-              "side of the window the porosity field is coarse-grained over (cells of one mean grain "
-              "radius, the plate masked); 0 = three mean grain diameters",
-              {0.0, 1e3, false}),
+      addedLater(makeKey("porosity_width", &A::porosityWidth, "m",
+                         "side of the window the porosity field is coarse-grained over (cells of one mean "
+                         "grain radius, the plate masked); 0 = three mean grain diameters",
+                         {0.0, 1e3, false})),
   });
   return keys;
 }

@@ -170,6 +170,9 @@ struct Key {
   std::function<void(const Config&, const std::string& shown)> check;
   /// `polydem resume --set` may change it: it does not shape the state a checkpoint holds.
   bool resumable = false;
+  /// Newer than some run directories: a run.toml written before it lacks it and takes its
+  /// default (every other key of a run.toml must be there: one missing means damage).
+  bool addedLater = false;
   /// Whether its value, in this configuration, shapes the deposited bed (and so is part
   /// of the bed cache's key); empty: never.
   std::function<bool(const Config&)> shapesBed;
@@ -179,6 +182,13 @@ struct Key {
 template <class Config>
 Key<Config> required(Key<Config> key) {
   key.required = true;
+  return key;
+}
+
+/// `key`, marked as one that run directories written before it lack (Key::addedLater).
+template <class Config>
+Key<Config> addedLater(Key<Config> key) {
+  key.addedLater = true;
   return key;
 }
 
@@ -304,6 +314,7 @@ class KeyTable {
         check(access(c), shown);
       };
       key.resumable = k.resumable;
+      key.addedLater = k.addedLater;
       if (k.shapesBed)
         key.shapesBed = [access, shapes = k.shapesBed](const Config& c) { return shapes(access(c)); };
       keys_.push_back(std::move(key));

@@ -274,6 +274,33 @@ TEST(VtkFormatKey, DefaultsToBinaryAndOldRunTomlWithoutItResumes) {
   EXPECT_CONTAINS(configErrorOf([&] { parseResolvedConfig(cut, "run.toml"); }), "'output.snapshot_interval'");
 }
 
+// The keys newer than some run directories are marks of the key table: a run.toml without
+// all of them still loads (each at its default); without any other key it is refused.
+TEST(RunToml, EveryKeyMarkedAddedLaterMayBeAbsent) {
+  const std::string written = writeConfig(preset("tiny"));
+  std::string old = written;
+  std::vector<std::string> marked;
+  for (const std::string& key : configKeys()) {
+    const std::string name = key.substr(key.find('.') + 1);
+    const std::string without = std::regex_replace(old, std::regex("\n" + name + " = [^\n]*"), "");
+    bool refused = false;
+    try {
+      (void)parseResolvedConfig(std::regex_replace(written, std::regex("\n" + name + " = [^\n]*"), ""),
+                                "run.toml");
+    } catch (const ConfigError&) {
+      refused = true;
+    }
+    if (!refused) {
+      marked.push_back(key);
+      old = without;
+    }
+  }
+  EXPECT_EQ(marked, (std::vector<std::string>{"contact.tangential_law", "contact.tangential_viscosity",
+                                              "deposition.plate_during_upper", "output.report",
+                                              "output.vtk_format", "analysis.porosity_width"}));
+  EXPECT_NO_THROW((void)parseResolvedConfig(old, "run.toml"));
+}
+
 TEST(PresetNamedIn, ReadsRunPreset) {
   EXPECT_EQ(presetNamedIn("[run]\npreset = \"tiny\"\n", "job.toml"), "tiny");
   EXPECT_EQ(presetNamedIn("[contact]\nmu = 0.3\n", "job.toml"), "");

@@ -8,7 +8,7 @@
 # cmake/PolydemOptions.cmake). Only the libraries change: the executables and tests
 # keep their flags.
 foreach(library polydem_geometry polydem_broadphase polydem_world polydem_scenario polydem_analysis
-        polydem_io polydem_measure polydem_version polydem_run polydem_console)
+        polydem_files polydem_formats polydem_io polydem_measure polydem_version polydem_run polydem_console)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${library} PRIVATE -fno-semantic-interposition)
 endforeach()

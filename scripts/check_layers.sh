@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The layers of src/ and what each may include (ARCHITECTURE.md, "Layers"); an #include
-# of a higher layer fails. apps/, tests/, bench/ and fuzz/ sit above every layer.
+# of a higher layer fails. An entry may also be one file of a layer (formats may include
+# io/files.hpp, io's atomic files, and nothing else of io). apps/, tests/, bench/ and fuzz/ sit above every layer.
 # Usage: scripts/check_layers.sh [ROOT]   (ROOT: the tree to check, default this one;
 # non-zero on a violation)
 set -euo pipefail
@@ -14,9 +15,12 @@ declare -A allowed=(
   [analysis]="analysis world broadphase contact geometry polydem"
   [scenario]="scenario world broadphase contact geometry polydem"
   [version]="version"
-  [io]="io scenario analysis version world broadphase contact geometry polydem"
-  [measure]="measure io scenario analysis version world broadphase contact geometry polydem"
-  [run]="run measure io scenario analysis version world broadphase contact geometry polydem"
+  # The output formats: the engine's and the scenarios' data types in, files out through
+  # io's atomic files (io/files.hpp, a target of its own below formats), no other part of io.
+  [formats]="formats io/files.hpp scenario version world broadphase contact geometry polydem"
+  [io]="io formats scenario analysis version world broadphase contact geometry polydem"
+  [measure]="measure io formats scenario analysis version world broadphase contact geometry polydem"
+  [run]="run measure io formats scenario analysis version world broadphase contact geometry polydem"
   # Plain data in, files out: of the layers below, only io's atomic files and XML escaping
   # and the version, never the engine.
   [figures]="figures io version polydem"
@@ -33,7 +37,9 @@ for dir in src/*/; do
   while IFS=: read -r file line text; do
     target=$(sed -E 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"([^/"]+)\/.*/\1/' <<<"$text")
     [[ $target == "$text" ]] && continue  # an include without a folder (same directory)
-    if [[ " ${allowed[$layer]} " != *" $target "* ]]; then
+    # An allowed entry is a layer (a folder) or one file of one ("io/files.hpp").
+    path=$(sed -E 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"([^"]+)".*/\1/' <<<"$text")
+    if [[ " ${allowed[$layer]} " != *" $target "* && " ${allowed[$layer]} " != *" $path "* ]]; then
       echo "check_layers: $file:$line: layer '$layer' includes '$target/', a layer above it or beside it" >&2
       echo "  (allowed for $layer: ${allowed[$layer]})" >&2
       status=1

@@ -20,8 +20,8 @@ target_link_libraries(polydem_version PRIVATE polydem::options)
 
 # One target per layer, each linking only the layers below it (ARCHITECTURE.md, "Layers";
 # scripts/check_layers.sh refuses an #include that runs upward):
-#   geometry <- broadphase, contact (header-only) <- world <- scenario, analysis <- io
-#   <- measure <- run; io <- figures
+#   geometry <- broadphase, contact (header-only) <- world <- scenario, analysis
+#   <- formats (with io's files below it) <- io <- measure <- run; io <- figures
 add_library(polydem_geometry
   geometry/convex_polygon.cpp
   geometry/overlap.cpp
@@ -68,18 +68,48 @@ add_library(polydem_core INTERFACE)
 add_library(polydem::core ALIAS polydem_core)
 target_link_libraries(polydem_core INTERFACE polydem::scenario)
 
-# Files and formats: configuration (toml++), CSV, VTK (zlib), run directories.
+# io's atomic files (io/files.hpp): a target of their own, below the output formats,
+# which write every file through them, and below the rest of io.
+add_library(polydem_files io/files.cpp)
+add_library(polydem::files ALIAS polydem_files)
+target_include_directories(polydem_files PUBLIC
+  ${PROJECT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(polydem_files PUBLIC polydem::options)
+
+# The output formats (formats/column_table.hpp): one column table per record type, and
+# the CSV tables, VTK snapshots (zlib) and the LAMMPS data file written from them.
+# Above the engine's data types, below the run directory that writes them.
+find_package(ZLIB REQUIRED)
+add_library(polydem_formats
+  formats/column_table.cpp
+  formats/csv_table.cpp
+  formats/record_columns.cpp
+  formats/snapshot_files.cpp
+  formats/vtk_snapshot.cpp
+  formats/lammps_data.cpp
+)
+add_library(polydem::formats ALIAS polydem_formats)
+target_link_libraries(polydem_formats PUBLIC polydem::core polydem::files PRIVATE ZLIB::ZLIB)
+
+# The HDF5 export of a run directory (formats/hdf5_export.hpp): a target of its own so
+# that only polydem-export-hdf5 (apps/polydem) links libhdf5, not polydem itself nor the
+# tests and tools that link polydem::formats or polydem::io.
+# FindHDF5 probes the library's wrapper with a C compile, so C must be enabled.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(polydem_hdf5 formats/hdf5_export.cpp)
+add_library(polydem::hdf5 ALIAS polydem_hdf5)
+target_link_libraries(polydem_hdf5 PUBLIC polydem::formats PRIVATE polydem::version HDF5::HDF5)
+
+# Configuration (toml++), presets, run directories, summary.json, sweeps, scenes.
 find_package(tomlplusplus REQUIRED)
 add_library(polydem_io
   io/bed_cache.cpp
   io/config_toml.cpp
   io/key_table.cpp
   io/presets.cpp
-  io/files.cpp
   io/run_directory.cpp
-  io/csv_table.cpp
-  io/vtk_snapshot.cpp
-  io/lammps_data.cpp
   io/report_html.cpp
   io/scene_keys.cpp
   io/scene_element_reader.cpp
@@ -92,22 +122,10 @@ add_library(polydem_io
   io/sweep.cpp
 )
 add_library(polydem::io ALIAS polydem_io)
-# zlib compresses the binary VTK snapshots (io/vtk_snapshot).
-find_package(ZLIB REQUIRED)
 # nlohmann's JSON writes and reads summary.json (io/summary_json); its type is in that header.
 find_package(nlohmann_json REQUIRED)
-target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::version nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB)
-
-# The HDF5 export of a run directory (io/hdf5_export.hpp): a target of its own so that
-# only polydem-export-hdf5 (apps/polydem) links libhdf5, not polydem itself nor the tests
-# and tools that link polydem::io.
-# FindHDF5 probes the library's wrapper with a C compile, so C must be enabled.
-enable_language(C)
-find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(polydem_hdf5 io/hdf5_export.cpp)
-add_library(polydem::hdf5 ALIAS polydem_hdf5)
-target_link_libraries(polydem_hdf5 PUBLIC polydem::io PRIVATE polydem::version HDF5::HDF5)
+target_link_libraries(polydem_io PUBLIC polydem::core polydem::analysis polydem::formats polydem::files
+  polydem::version nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 
 # Read-only analysis of results (force curve phases and fits; later fields, cone angle,
 # boxes): plain data in, plain data out, never the engine's internals.

@@ -99,14 +99,22 @@ add_test(NAME cli_scene
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_scene.sh $<TARGET_FILE:polydem> ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(cli_scene PROPERTIES LABELS cli TIMEOUT 600)
 
-# ParaView snapshots, read back with VTK (python3-vtk9) by io/check_vtp.py.
+# ParaView snapshots, read back with VTK (python3-vtk9) by formats/check_vtp.py.
 # The binary files' appended section is also decoded by the test itself, with zlib.
 find_package(ZLIB REQUIRED)
-polydem_add_test(test_vtk LABEL unit SOURCES io/test_vtk_snapshot.cpp LIBS polydem::io ZLIB::ZLIB)
-target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/io/check_vtp.py")
+polydem_add_test(test_vtk LABEL unit SOURCES formats/test_vtk_snapshot.cpp LIBS polydem::formats ZLIB::ZLIB)
+target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/formats/check_vtp.py")
 
 # The bed as a LAMMPS data file for the comparison with body/rounded/polygon.
-polydem_add_test(test_lammps_data LABEL unit SOURCES io/test_lammps_data.cpp LIBS polydem::io)
+polydem_add_test(test_lammps_data LABEL unit SOURCES formats/test_lammps_data.cpp LIBS polydem::formats)
+
+# The column tables: names against the headers written, and a test table's new column
+# in CSV, VTK (read back by formats/check_vtp.py) and HDF5 (read back with libhdf5).
+find_package(HDF5 REQUIRED COMPONENTS C)
+polydem_add_test(test_column_tables LABEL unit SOURCES formats/test_column_tables.cpp
+  LIBS polydem::formats polydem::hdf5 HDF5::HDF5)
+target_compile_definitions(test_column_tables PRIVATE
+  POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/formats/check_vtp.py")
 
 # Force-curve analysis: peak, phases by curvature, linear fit, CSV reader.
 polydem_add_test(test_force_curve LABEL unit SOURCES analysis/test_force_curve.cpp LIBS polydem::analysis)

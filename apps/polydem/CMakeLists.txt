@@ -16,7 +16,7 @@ target_link_libraries(polydem PRIVATE polydem_console polydem::run polydem::figu
 # build tree and installed), which polydem runs from its own folder (export_command.cpp):
 # only it links libhdf5, which polydem would otherwise load at every start.
 add_executable(polydem-export-hdf5 export_hdf5_main.cpp)
-target_link_libraries(polydem-export-hdf5 PRIVATE polydem::hdf5)
+target_link_libraries(polydem-export-hdf5 PRIVATE polydem::hdf5 polydem::io)
 
 include(GNUInstallDirs)
 install(TARGETS polydem polydem-export-hdf5 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

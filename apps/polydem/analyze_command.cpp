@@ -5,6 +5,7 @@
 #include "run_figures.hpp"
 
 #include "analysis/force_curve.hpp"
+#include "formats/record_columns.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/scene_toml.hpp"

@@ -23,11 +23,11 @@
 // particle-step (World::setStepProfile; the default path reads no clock).
 #include "commands.hpp"
 
+#include "formats/lammps_data.hpp"
 #include "geometry/convex_polygon.hpp"
 #include "io/bed_cache.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/lammps_data.hpp"
 #include "scenario/bed.hpp"
 
 #include <sys/resource.h>

@@ -123,7 +123,7 @@ struct ExportArguments {
   bool hdf5 = false;      ///< --hdf5: the format (the only one)
   std::string out;        ///< --out FILE; empty: DIR/run.h5
 };
-/// `polydem export DIR --hdf5`: the run directory as one HDF5 file (io/hdf5_export.hpp).
+/// `polydem export DIR --hdf5`: the run directory as one HDF5 file (formats/hdf5_export.hpp).
 int exportCommand(const ExportArguments& args);
 
 int defaultThreads();

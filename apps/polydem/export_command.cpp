@@ -1,5 +1,5 @@
 // `polydem export DIR --hdf5 [--out FILE.h5]`: a run directory as one HDF5 file
-// (io/hdf5_export.hpp has the layout). Reads the run, changes nothing in it but the
+// (formats/hdf5_export.hpp has the layout). Reads the run, changes nothing in it but the
 // output file.
 //
 // The writer is a program of its own, polydem-export-hdf5 (export_hdf5_main.cpp), built

@@ -1,5 +1,5 @@
 // polydem-export-hdf5 DIRECTORY [OUT]: the HDF5 writer behind `polydem export DIR --hdf5
-// [--out OUT]` (io/hdf5_export.hpp has the layout), which runs it from the folder of its
+// [--out OUT]` (formats/hdf5_export.hpp has the layout), which runs it from the folder of its
 // own executable (export_command.cpp). An empty or missing OUT means DIRECTORY/run.h5.
 //
 // A program of its own so that only it links libhdf5: linked into polydem, libhdf5 and
@@ -9,7 +9,8 @@
 //
 // Errors map to the exit statuses of polydem/error.hpp, with polydem's own wording, so
 // that `polydem export` can pass the status and the message on unchanged.
-#include "io/hdf5_export.hpp"
+#include "formats/hdf5_export.hpp"
+#include "io/run_directory.hpp"
 
 #include <polydem/error.hpp>
 
@@ -35,7 +36,7 @@ int main(int argc, char** argv) {
     const polydem::RunDirectory dir = polydem::RunDirectory::open(argv[1]);
     const bool outGiven = argc == 3 && argv[2][0] != '\0';
     const std::filesystem::path out = outGiven ? std::filesystem::path(argv[2]) : dir.root() / "run.h5";
-    const polydem::Hdf5ExportCounts counts = polydem::exportRunHdf5(dir, out);
+    const polydem::Hdf5ExportCounts counts = polydem::exportRunHdf5(dir.root(), out);
     std::printf("%s: %zu pullout rows, %zu box rows, %zu field tables, %zu snapshots\n", out.string().c_str(),
                 counts.pulloutRows, counts.boxRows, counts.fieldTables, counts.snapshots);
     return kExitOk;

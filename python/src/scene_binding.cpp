@@ -2,11 +2,11 @@
 
 #include "errors.hpp"
 
+#include "formats/vtk_snapshot.hpp"
 #include "io/config_toml.hpp"
 #include "io/key_table.hpp"
 #include "io/presets.hpp"
 #include "io/scene_toml.hpp"
-#include "io/vtk_snapshot.hpp"
 #include "run/runner.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/scene.hpp"

@@ -1,9 +1,10 @@
 #include "io/run_directory.hpp"
 
 #include "analysis/cone_angle.hpp"
+#include "formats/record_columns.hpp"
+#include "formats/snapshot_files.hpp"
 #include "io/files.hpp"
 #include "io/summary_json.hpp"
-#include "io/vtk_snapshot.hpp"
 #include "version/version.hpp"
 
 #include <fcntl.h>
@@ -58,12 +59,6 @@ int lockFolder(const fs::path& root) {
   return fd;
 }
 
-std::string formatTime(double time) {
-  char text[40];
-  std::snprintf(text, sizeof(text), "%.17g", time);
-  return text;
-}
-
 std::string stepName(const char* prefix, long step, const char* suffix) {
   char name[64];
   std::snprintf(name, sizeof(name), "%s%012ld%s", prefix, step, suffix);
@@ -71,45 +66,6 @@ std::string stepName(const char* prefix, long step, const char* suffix) {
 }
 
 }  // namespace
-
-std::string formatAlphaCells(const DrivenBodyRecord& r) {
-  std::string text;
-  char cell[32];
-  bool first = true;
-  for (const double angle : {r.alphaDeg, r.alphaEdgeDeg, r.alphaPlateDeg, r.alphaLeftDeg, r.alphaRightDeg}) {
-    if (!first) text += ',';
-    first = false;
-    if (std::isfinite(angle)) {  // empty when the cone is not measurable (no co-moving structure)
-      std::snprintf(cell, sizeof(cell), "%.6g", angle);
-      text += cell;
-    }
-  }
-  return text;
-}
-
-std::string formatPulloutRow(const DrivenBodyRecord& r) {
-  char row[256];
-  std::snprintf(row, sizeof(row), "%.9g,%.9g,%.9g,%.9g,%lld,%.6g,", r.time, r.dh, r.forceY, r.forceX,
-                static_cast<long long>(r.contacts), r.dForce);
-  std::string text = row + formatAlphaCells(r);
-  for (const double force : {r.wallLeftFx, r.wallRightFx, r.wallLeftDfx, r.wallRightDfx}) {
-    text += ',';
-    if (std::isfinite(force)) {  // empty without side walls
-      std::snprintf(row, sizeof(row), "%.9g", force);
-      text += row;
-    }
-  }
-  // Empty where not measurable: no cavity below the plate yet, no heap.
-  for (const double surface :
-       {r.backfillLeftDeg, r.backfillRightDeg, r.surfaceMean, r.heapHeight, r.heapSlopeDeg}) {
-    text += ',';
-    if (std::isfinite(surface)) {
-      std::snprintf(row, sizeof(row), "%.6g", surface);
-      text += row;
-    }
-  }
-  return text;
-}
 
 RunDirectory RunDirectory::create(const fs::path& root, bool force) {
   std::error_code error;
@@ -167,7 +123,7 @@ void RunDirectory::writeConfig(const std::string& toml) const {
 }
 
 void RunDirectory::rewritePullout(const std::vector<DrivenBodyRecord>& records) {
-  std::string text = std::string(kPulloutHeader) + "\n";
+  std::string text = pulloutHeader() + "\n";
   for (const DrivenBodyRecord& r : records) text += formatPulloutRow(r) + "\n";
   if (pullout_.is_open()) pullout_.close();
   writeFileAtomically(root_ / "pullout.csv", text);
@@ -255,82 +211,9 @@ void RunDirectory::writeCheckpoint(long step, const std::vector<char>& bytes) co
 
 std::vector<fs::path> RunDirectory::checkpoints() const { return checkpointsIn(root_ / "checkpoints"); }
 
-std::map<long, SnapshotTime> readSnapshotTimes(const fs::path& root) {
-  std::map<long, SnapshotTime> times;
-  std::ifstream in(root / "snapshots" / "times.csv");
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream row(line);
-    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-    if (fields.size() < 2) continue;
-    try {
-      SnapshotTime t;
-      const long step = std::stol(fields[0]);
-      t.time = std::stod(fields[1]);
-      if (fields.size() >= 4 && !fields[2].empty() && !fields[3].empty())
-        t.pullTime = std::stod(fields[2]), t.dh = std::stod(fields[3]);
-      times[step] = t;  // a later row of the same step replaces an earlier one
-    } catch (const std::exception&) {
-      continue;  // the header, or a line cut by a crash
-    }
-  }
-  return times;
-}
-
-std::vector<fs::path> snapshotStatesIn(const fs::path& root) {
-  return filesIn(root / "snapshots", "state-", ".pdw");
-}
-
-long snapshotStateStep(const fs::path& state) {
-  const std::string name = state.filename().string();  // state-000000012000.pdw
-  if (name.starts_with("state-") && name.ends_with(".pdw")) {
-    const char* begin = name.data() + std::strlen("state-");
-    const char* end = name.data() + name.size() - std::strlen(".pdw");
-    long step = 0;
-    const auto [ptr, error] = std::from_chars(begin, end, step);
-    if (begin < end && error == std::errc() && ptr == end) return step;
-  }
-  throw FileError(state.string() + ": not a snapshot state name (state-<step>.pdw)");
-}
-
 void RunDirectory::writeSnapshot(long step, const SnapshotTime& time, const World& world, VtkFormat format,
                                  const RotationReference* reference) const {
-  const fs::path folder = root_ / "snapshots";
-  writeFileAtomically(folder / stepName("state-", step, ".pdw"), world.serialize());
-  writeGrainsVtp(world, folder / stepName("grains-", step, ".vtp"), reference, format);
-  writeContactsVtp(world, folder / stepName("contacts-", step, ".vtp"), format);
-  // The indexes list every snapshot on disk, so a resumed run extends them. The times
-  // of each entry are kept in times.csv, since the step alone does not give them once
-  // the time step has changed on a resume, and the pull's clock is not known before it
-  // starts. The newest entry of a step wins.
-  std::map<long, SnapshotTime> entries = readSnapshotTimes(root_);
-  entries[step] = time;
-  auto optional = [](double value) { return std::isfinite(value) ? formatTime(value) : std::string(); };
-  std::string text = std::string(kSnapshotTimesHeader) + "\n";
-  for (const auto& [entryStep, e] : entries)
-    text.append(std::to_string(entryStep))
-        .append(1, ',')
-        .append(formatTime(e.time))
-        .append(1, ',')
-        .append(optional(e.pullTime))
-        .append(1, ',')
-        .append(optional(e.dh))
-        .append(1, '\n');
-  writeFileAtomically(folder / "times.csv", text);
-  // The pull's start on the run's clock, from the newest entry that has both.
-  double pullStart = 0.0;
-  for (const auto& [entryStep, e] : entries)
-    if (std::isfinite(e.pullTime)) pullStart = e.time - e.pullTime;
-  std::vector<std::pair<double, std::string>> grains, contacts;
-  for (const auto& [entryStep, e] : entries) {
-    if (!fs::exists(folder / stepName("grains-", entryStep, ".vtp"))) continue;
-    const double t = std::isfinite(e.pullTime) ? e.pullTime : e.time - pullStart;
-    grains.emplace_back(t, stepName("grains-", entryStep, ".vtp"));
-    contacts.emplace_back(t, stepName("contacts-", entryStep, ".vtp"));
-  }
-  writePvd(folder / "grains.pvd", grains);
-  writePvd(folder / "contacts.pvd", contacts);
+  writeSnapshotFiles(root_, step, time, world, format, reference);
 }
 
 }  // namespace polydem

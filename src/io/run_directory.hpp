@@ -1,11 +1,9 @@
 // The run directory (docs/outputs.md) and everything written into it.
 //
 //   run.toml        fully resolved configuration
-//   pullout.csv     time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force and the cone angle's
-//                   readings alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg,
-//                   the side walls' horizontal forces wall_{left,right}_fx_N and their
-//                   changes since dh = 0 wall_{left,right}_dfx_N, the free surfaces
-//                   backfill_{left,right}_deg, surface_mean_m, heap_height_m, heap_slope_deg
+//   pullout.csv     one row per record of the driven body: time, dh, forces, contacts, the
+//                   cone angle's readings, the side walls' forces, the free surfaces; the
+//                   columns are columnsOf<DrivenBodyRecord>() (formats/record_columns.cpp)
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
 //                   normal-force ellipse (measure/sampling_boxes.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
@@ -37,12 +35,12 @@
 #pragma once
 
 #include "analysis/force_curve.hpp"
+#include "formats/snapshot_files.hpp"
 #include "scenario/pullout.hpp"
 #include "scenario/vtk_format.hpp"
 
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -50,24 +48,6 @@
 #include <vector>
 
 namespace polydem {
-
-/// When a snapshot was taken: on the run's clock and on the pull's.
-struct SnapshotTime {
-  double time = 0.0;                                           ///< s since the run started
-  double pullTime = std::numeric_limits<double>::quiet_NaN();  ///< s since the pull started; NaN before
-  double dh = std::numeric_limits<double>::quiet_NaN();  ///< plate displacement (m); NaN before the pull
-};
-
-/// snapshots/times.csv of the run directory `root`: step -> its times, the pull's two
-/// NaN where the row leaves them empty. The newest row of a step wins; the header and a
-/// row cut by a crash are left out; no file, no rows. Reads without the lock (report
-/// and export read a run that may be running).
-std::map<long, SnapshotTime> readSnapshotTimes(const std::filesystem::path& root);
-/// The snapshots' world states snapshots/state-*.pdw of the run directory `root`, oldest
-/// first (temporaries left out). Reads without the lock.
-std::vector<std::filesystem::path> snapshotStatesIn(const std::filesystem::path& root);
-/// The step of a snapshot state snapshots/state-<step>.pdw; FileError for another name.
-long snapshotStateStep(const std::filesystem::path& state);
 
 struct RunSummary {
   std::string preset;
@@ -126,16 +106,14 @@ class RunDirectory {
   void writeCheckpoint(long step, const std::vector<char>& bytes) const;
   /// Every checkpoint-*.pdc in checkpoints/, oldest first (whatever kind of file).
   std::vector<std::filesystem::path> checkpoints() const;
-  /// The snapshots' world states snapshots/state-*.pdw, oldest first.
+  /// The snapshots' world states snapshots/state-*.pdw, oldest first (formats/snapshot_files).
   std::vector<std::filesystem::path> snapshotStates() const { return snapshotStatesIn(root_); }
-  /// Snapshot at `step`: the full state (state-<step>.pdw, for analysis) and the
-  /// ParaView files grains-<step>.vtp (rotation measured from `reference`) and
-  /// contacts-<step>.vtp in `format`, with times.csv and the grains.pvd and contacts.pvd
-  /// indexes over every snapshot so far rewritten. A second snapshot of the same step
-  /// (the pull's start or end on a periodic snapshot) replaces the first.
+  /// Snapshot at `step` (writeSnapshotFiles, formats/snapshot_files.hpp): the state,
+  /// grains-<step>.vtp (rotation measured from `reference`) and contacts-<step>.vtp in
+  /// `format`, times.csv and the .pvd indexes. A second snapshot of the same step (the
+  /// pull's start or end on a periodic snapshot) replaces the first.
   void writeSnapshot(long step, const SnapshotTime& time, const World& world, VtkFormat format,
                      const RotationReference* reference = nullptr) const;
-  static constexpr const char* kSnapshotTimesHeader = "step,time_s,pull_time_s,dh_m";
 
  private:
   RunDirectory(std::filesystem::path root, int lockFd) : root_(std::move(root)), lockFd_(lockFd) {}
@@ -150,17 +128,5 @@ class RunDirectory {
 /// the plate width.
 ForceCurveReport analyseRecords(const std::vector<DrivenBodyRecord>& records, double plateWidth,
                                 double smoothingWindowFraction);
-
-/// One CSV row of pullout.csv (no newline); the header is kPulloutHeader.
-std::string formatPulloutRow(const DrivenBodyRecord& record);
-inline constexpr const char* kPulloutHeader =
-    "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,"
-    "alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N,"
-    "backfill_left_deg,backfill_right_deg,surface_mean_m,heap_height_m,heap_slope_deg";
-/// The cone-angle cells of a record, in kAlphaColumns' order, each empty where that
-/// reading is not measurable (no comma before the first or after the last).
-std::string formatAlphaCells(const DrivenBodyRecord& record);
-inline constexpr const char* kAlphaColumns =
-    "alpha_deg,alpha_edge_deg,alpha_plate_deg,alpha_left_deg,alpha_right_deg";
 
 }  // namespace polydem

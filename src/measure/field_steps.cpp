@@ -1,7 +1,7 @@
 #include "measure/field_steps.hpp"
 
 #include "analysis/surface_shape.hpp"
-#include "io/csv_table.hpp"
+#include "formats/csv_table.hpp"
 #include "io/files.hpp"
 #include "measure/sampling_boxes.hpp"
 

@@ -1,6 +1,6 @@
 #include "measure/sampling_boxes.hpp"
 
-#include "io/csv_table.hpp"
+#include "formats/csv_table.hpp"
 
 #include <algorithm>
 #include <charconv>

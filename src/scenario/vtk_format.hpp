@@ -1,4 +1,4 @@
-// How the ParaView snapshot files (io/vtk_snapshot) are encoded: a setting of the
+// How the ParaView snapshot files (formats/vtk_snapshot) are encoded: a setting of the
 // pullout's [output] and of a scene's [output] alike (output.vtk_format).
 //
 // Binary is VTK XML with every array in one appended section, raw bytes compressed by

@@ -563,8 +563,8 @@ class ForceCsv : public ::testing::Test {
   }
 };
 
-// The header and rows exactly as RunDirectory writes pullout.csv (run_directory.hpp:
-// kPulloutHeader and formatPulloutRow, alpha_deg and alpha_edge_deg left empty), from a
+// The header and rows exactly as RunDirectory writes pullout.csv (formats/record_columns.hpp:
+// pulloutHeader and formatPulloutRow, alpha_deg and alpha_edge_deg left empty), from a
 // default-preset run.
 constexpr const char* kPulloutCsv =
     "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg\n"

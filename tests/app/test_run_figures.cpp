@@ -5,8 +5,8 @@
 #include "run_figures.hpp"
 
 #include "figures/figures.hpp"
+#include "formats/csv_table.hpp"
 #include "geometry/convex_polygon.hpp"
-#include "io/csv_table.hpp"
 #include "io/files.hpp"
 #include "measure/sampling_boxes.hpp"
 #include "world/world.hpp"

@@ -4,8 +4,8 @@
 // standard ones on its own trigger; the steps written are listed for the figures.
 #include "measure/record_measurements.hpp"
 
+#include "formats/csv_table.hpp"
 #include "geometry/convex_polygon.hpp"
-#include "io/csv_table.hpp"
 #include "measure/sampling_boxes.hpp"
 
 #include <gtest/gtest.h>

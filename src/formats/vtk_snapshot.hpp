@@ -2,18 +2,17 @@
 //
 // Two files per snapshot, because a .vtp piece has one CellData set for all its cells:
 //   grains    every body (grains, walls, the plate) as one polygon of its world corners,
-//             with CellData velocity (3 components, z = 0), angular_velocity, angle
-//             (the world's integrated angle, never wrapped, placement angle included),
-//             rotation (with a RotationReference: angle - angle at the reference, i.e.
-//             the turn since the pull started, 0 for bodies the reference does not hold
-//             and before the pull; without one: the angle), contact_count, tag and
-//             motion (0 dynamic, 1 fixed, 2 driven)
+//             with the cell data of columnsOf<SnapshotBody>() that VTK writes (velocity,
+//             angular_velocity, angle, rotation, contact_count, tag, motion;
+//             formats/record_columns.cpp says what each is)
 //   contacts  the contact network, one polyline per contact with positive overlap:
-//             centre of A -> contact point -> centre of B, with CellData normal_force
-//             (F_N), tangential_force (F_T), normal (unit, A to B, z = 0), area and both
-//             tags. The end at a wall or the plate is the contact point itself (a
-//             two-point line): their centroids lie far from the contact, and lines
+//             centre of A -> contact point -> centre of B, with the cell data of
+//             columnsOf<ContactRecord>() (normal_force, tangential_force, normal, area
+//             and both tags). The end at a wall or the plate is the contact point itself
+//             (a two-point line): their centroids lie far from the contact, and lines
 //             drawn to them would fan out across the picture instead of showing a chain.
+// Both go through polyDataVtp, which writes any table's columns as cell data in the
+// table's order (a Vector column as a 3-component array with z = 0).
 // A .pvd collection lists the files of a series with their times, so ParaView opens the
 // series as one time-dependent data set (one .pvd per series: grains.pvd, contacts.pvd).
 //
@@ -35,16 +34,30 @@
 // Every file is written with writeFileAtomically: a reader never sees a partial file.
 #pragma once
 
+#include "formats/column_table.hpp"
 #include "scenario/rotation_reference.hpp"
 #include "scenario/vtk_format.hpp"
 #include "world/world.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace polydem {
+
+/// A piece of PolyData: cells of points (polygons or polylines) with cell data.
+struct VtkPolyData {
+  std::vector<Vec2> points;
+  std::vector<std::int64_t> offsets;  ///< cell i has the points [offsets[i-1], offsets[i])
+  bool lines = false;                 ///< the cells are polylines (<Lines>), else polygons (<Polys>)
+  std::string scalars, vectors;       ///< CellData's active scalars and vectors (array names)
+  std::vector<ColumnValues> cells;    ///< one value per cell; the columns VTK writes are written
+};
+
+/// The .vtp file of `data` (text, and in binary the appended bytes).
+std::string polyDataVtp(const VtkPolyData& data, VtkFormat format = VtkFormat::Binary);
 
 /// The grains file (text, and in binary the appended bytes): every body as a polygon, in tag order;
 /// `rotation` measured from `reference` when one is given.

@@ -1,5 +1,5 @@
-// ParaView snapshots (io/vtk_snapshot): the files are read back with VTK itself
-// (tests/io/check_vtp.py through /usr/bin/python3 and python3-vtk9), and what VTK reads
+// ParaView snapshots (formats/vtk_snapshot): the files are read back with VTK itself
+// (tests/formats/check_vtp.py through /usr/bin/python3 and python3-vtk9), and what VTK reads
 // is compared with the World it was written from: every corner, every cell value, every
 // contact line, and the .pvd index of a series.
 //
@@ -11,7 +11,7 @@
 // grains, 6 to 13 corners, and about 170; binary about 230 and 110). The bench's
 // 12000-grain bed measured 4.6 MB of grains and 3.4 MB of contacts per snapshot in
 // ASCII, 2.4 MB and 1.5 MB binary.
-#include "io/vtk_snapshot.hpp"
+#include "formats/vtk_snapshot.hpp"
 
 #include "io/files.hpp"
 #include "scenario/packing.hpp"

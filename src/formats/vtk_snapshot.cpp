@@ -1,5 +1,6 @@
-#include "io/vtk_snapshot.hpp"
+#include "formats/vtk_snapshot.hpp"
 
+#include "formats/record_columns.hpp"
 #include "io/files.hpp"
 
 #include <zlib.h>
@@ -209,22 +210,37 @@ void writeCells(XmlText& out, const char* section, const std::vector<std::int64_
   out.raw(">\n");
 }
 
-std::vector<std::uint32_t> tagsInOrder(const World& world) {
-  std::vector<std::uint32_t> tags = world.tags();
-  std::sort(tags.begin(), tags.end());
-  return tags;
+/// The VTK type's name of a column, and its values as that type.
+template <class T>
+std::vector<T> integersAs(const std::vector<std::int64_t>& values) {
+  std::vector<T> converted(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) converted[i] = static_cast<T>(values[i]);
+  return converted;
 }
 
-int motionCode(Motion motion) {
-  switch (motion) {
-    case Motion::Dynamic:
-      return 0;
-    case Motion::Fixed:
-      return 1;
-    case Motion::Driven:
-      return 2;
+/// One column as a DataArray: its VTK name and type (a table's type where VTK has no
+/// other); Text has no VTK array and is left out.
+void writeCellArray(XmlText& out, const ColumnValues& column) {
+  const char* name = column.vtkName.c_str();
+  switch (column.vtkType) {
+    case ColumnType::Float64:
+      out.doubles(name, column.numbers);
+      break;
+    case ColumnType::Vector:
+      out.vectors(name, column.vectors);
+      break;
+    case ColumnType::Int64:
+      out.integers("Int64", name, column.integers);
+      break;
+    case ColumnType::Int32:
+      out.integers("Int32", name, integersAs<std::int32_t>(column.integers));
+      break;
+    case ColumnType::UInt32:
+      out.integers("UInt32", name, integersAs<std::uint32_t>(column.integers));
+      break;
+    case ColumnType::Text:
+      break;
   }
-  return -1;
 }
 
 void escapeXml(XmlText& out, const std::string& text) {
@@ -253,100 +269,60 @@ void escapeXml(XmlText& out, const std::string& text) {
 
 }  // namespace
 
-std::string grainsVtp(const World& world, const RotationReference* reference, VtkFormat format) {
-  const std::vector<std::uint32_t> tags = tagsInOrder(world);
-  const std::size_t bodies = tags.size();
-
-  std::vector<std::int32_t> contactCount(bodies, 0);
-  const auto slotOf = [&](std::uint32_t tag) {
-    return static_cast<std::size_t>(std::lower_bound(tags.begin(), tags.end(), tag) - tags.begin());
-  };
-  for (const ContactRecord& contact : world.contacts()) {
-    ++contactCount[slotOf(contact.tagA)];
-    ++contactCount[slotOf(contact.tagB)];
-  }
-
-  std::vector<Vec2> points, velocity;
-  std::vector<std::int64_t> offsets;
-  std::vector<double> angularVelocity, angle, rotation;
-  std::vector<std::uint32_t> tagValues;
-  std::vector<std::int32_t> motion;
-  velocity.reserve(bodies);
-  offsets.reserve(bodies);
-  angularVelocity.reserve(bodies);
-  angle.reserve(bodies);
-  rotation.reserve(bodies);
-  motion.reserve(bodies);
-  for (std::uint32_t tag : tags) {
-    const BodyState state = world.body(tag);
-    const ConvexPolygon shape = world.worldShape(tag);
-    points.insert(points.end(), shape.vertices.begin(), shape.vertices.end());
-    offsets.push_back(static_cast<std::int64_t>(points.size()));
-    velocity.push_back(state.velocity);
-    angularVelocity.push_back(state.angularVelocity);
-    angle.push_back(state.angle);
-    rotation.push_back(reference != nullptr ? reference->rotation(tag, state.angle).value_or(0.0)
-                                            : state.angle);
-    tagValues.push_back(tag);
-    motion.push_back(motionCode(state.motion));
-  }
-
+std::string polyDataVtp(const VtkPolyData& data, VtkFormat format) {
+  const std::size_t cells = data.offsets.size();
   XmlText out(format);
-  out.text().reserve(format == VtkFormat::Ascii ? 64 * points.size() + 128 * bodies + 2048 : 4096);
-  beginPolyData(out, points.size(), 0, bodies);
-  writePoints(out, points);
-  out.raw("      <CellData Scalars=\"contact_count\" Vectors=\"velocity\">\n");
-  out.vectors("velocity", velocity);
-  out.doubles("angular_velocity", angularVelocity);
-  out.doubles("angle", angle);
-  out.doubles("rotation", rotation);
-  out.integers("Int32", "contact_count", contactCount);
-  out.integers("UInt32", "tag", tagValues);
-  out.integers("Int32", "motion", motion);
+  // ASCII: about 32 bytes per point and 25 per cell and array.
+  out.text().reserve(format == VtkFormat::Ascii
+                         ? 32 * data.points.size() + 25 * cells * (data.cells.size() + 2) + 2048
+                         : 4096);
+  beginPolyData(out, data.points.size(), data.lines ? cells : 0, data.lines ? 0 : cells);
+  writePoints(out, data.points);
+  out.raw("      <CellData Scalars=\"");
+  out.raw(data.scalars);
+  out.raw("\" Vectors=\"");
+  out.raw(data.vectors);
+  out.raw("\">\n");
+  for (const ColumnValues& column : data.cells)
+    if (column.in(kVtkColumn)) writeCellArray(out, column);
   out.raw("      </CellData>\n");
-  writeCells(out, "Polys", offsets);
+  writeCells(out, data.lines ? "Lines" : "Polys", data.offsets);
   return endPolyData(out);
+}
+
+std::string grainsVtp(const World& world, const RotationReference* reference, VtkFormat format) {
+  const std::vector<SnapshotBody> bodies = snapshotBodies(world, reference);
+  VtkPolyData data;
+  data.offsets.reserve(bodies.size());
+  for (const SnapshotBody& body : bodies) {
+    const ConvexPolygon shape = world.worldShape(body.state.tag);
+    data.points.insert(data.points.end(), shape.vertices.begin(), shape.vertices.end());
+    data.offsets.push_back(static_cast<std::int64_t>(data.points.size()));
+  }
+  data.scalars = "contact_count";
+  data.vectors = "velocity";
+  data.cells = columnValues(columnsOf<SnapshotBody>(), bodies);
+  return polyDataVtp(data, format);
 }
 
 std::string contactsVtp(const World& world, VtkFormat format) {
   const std::vector<ContactRecord> contacts = world.contacts();
-  const std::size_t count = contacts.size();
-
-  std::vector<Vec2> points, normal;
-  std::vector<std::int64_t> offsets;
-  std::vector<double> normalForce, tangentialForce, area;
-  std::vector<std::uint32_t> tagA, tagB;
-  points.reserve(3 * count);
-  offsets.reserve(count);
+  VtkPolyData data;
+  data.lines = true;
+  data.points.reserve(3 * contacts.size());
+  data.offsets.reserve(contacts.size());
   for (const ContactRecord& contact : contacts) {
     const BodyState a = world.body(contact.tagA);
     const BodyState b = world.body(contact.tagB);
-    if (a.motion == Motion::Dynamic) points.push_back(a.position);
-    points.push_back(contact.point);
-    if (b.motion == Motion::Dynamic) points.push_back(b.position);
-    offsets.push_back(static_cast<std::int64_t>(points.size()));
-    normal.push_back(contact.normal);
-    normalForce.push_back(contact.normalForce);
-    tangentialForce.push_back(contact.tangentialForce);
-    area.push_back(contact.area);
-    tagA.push_back(contact.tagA);
-    tagB.push_back(contact.tagB);
+    if (a.motion == Motion::Dynamic) data.points.push_back(a.position);
+    data.points.push_back(contact.point);
+    if (b.motion == Motion::Dynamic) data.points.push_back(b.position);
+    data.offsets.push_back(static_cast<std::int64_t>(data.points.size()));
   }
-
-  XmlText out(format);
-  out.text().reserve(format == VtkFormat::Ascii ? 32 * points.size() + 160 * count + 2048 : 4096);
-  beginPolyData(out, points.size(), count, 0);
-  writePoints(out, points);
-  out.raw("      <CellData Scalars=\"normal_force\" Vectors=\"normal\">\n");
-  out.doubles("normal_force", normalForce);
-  out.doubles("tangential_force", tangentialForce);
-  out.vectors("normal", normal);
-  out.doubles("area", area);
-  out.integers("UInt32", "tag_a", tagA);
-  out.integers("UInt32", "tag_b", tagB);
-  out.raw("      </CellData>\n");
-  writeCells(out, "Lines", offsets);
-  return endPolyData(out);
+  data.scalars = "normal_force";
+  data.vectors = "normal";
+  data.cells = columnValues(columnsOf<ContactRecord>(), contacts);
+  return polyDataVtp(data, format);
 }
 
 std::string pvdCollection(const std::vector<std::pair<double, std::string>>& entries) {

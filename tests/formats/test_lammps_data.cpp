@@ -2,7 +2,7 @@
 // one body per grain in tag order, 6 to 13 corners, positions within the box, masses,
 // inertia and velocities in mm-g-ms, and rounded outlines that stay inside the grains.
 // LAMMPS itself is not needed (bench/lammps_compare.sh runs it).
-#include "io/lammps_data.hpp"
+#include "formats/lammps_data.hpp"
 
 #include "scenario/packing.hpp"
 

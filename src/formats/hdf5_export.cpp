@@ -1,5 +1,8 @@
-#include "io/hdf5_export.hpp"
+#include "formats/hdf5_export.hpp"
 
+#include "formats/csv_table.hpp"
+#include "formats/record_columns.hpp"
+#include "formats/snapshot_files.hpp"
 #include "io/files.hpp"
 #include "version/version.hpp"
 #include "world/byte_stream.hpp"
@@ -173,51 +176,6 @@ std::string readText(const fs::path& path) {
   return std::string(bytes.begin(), bytes.end());
 }
 
-/// A CSV file as columns of cells: header names, then the rows that have every cell.
-struct CsvTable {
-  std::vector<std::string> names;
-  std::vector<std::vector<std::string>> columns;
-  std::size_t rows = 0;
-};
-
-std::vector<std::string> splitCsvLine(std::string_view line) {
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    cells.emplace_back(
-        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
-
-CsvTable parseCsv(const std::string& text) {
-  CsvTable table;
-  std::istringstream in(text);
-  std::string line;
-  if (!std::getline(in, line)) return table;
-  table.names = splitCsvLine(line);
-  table.columns.resize(table.names.size());
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = splitCsvLine(line);
-    // A row of another width is the unfinished last row of a killed run.
-    if (cells.size() != table.names.size()) continue;
-    for (std::size_t c = 0; c < cells.size(); ++c) table.columns[c].push_back(cells[c]);
-    ++table.rows;
-  }
-  // A file that does not end in a line end was cut mid-row: its last row may be short
-  // of digits even with every comma, so it goes as well.
-  if (table.rows > 0 && !text.empty() && text.back() != '\n') {
-    for (std::vector<std::string>& column : table.columns) column.pop_back();
-    --table.rows;
-  }
-  return table;
-}
-
 /// The cells as numbers, NaN for an empty cell; nothing if one is text.
 std::optional<std::vector<double>> numbersOf(const std::vector<std::string>& cells) {
   std::vector<double> numbers;
@@ -249,60 +207,142 @@ std::optional<std::vector<T>> integersOf(const std::vector<std::string>& cells) 
   return integers;
 }
 
-enum class ColumnType { ByCells, Int64, UInt32, Text };
+/// How a CSV column is written: by its record's table (formats/record_columns.hpp)
+/// where the file has one, by its name or its cells where not.
+struct CsvColumnType {
+  enum Kind { ByCells, Int64, UInt32, Text } kind = ByCells;
+  std::string units;
+};
 
-/// The CSV columns whose type is fixed by name, so that it is the same in every run
-/// rather than following how the cells happen to look: the counts are integers (they
-/// index, compare and sum as counts in NumPy and pandas; tag is uint32 as in
-/// /snapshots/<step>/grains), and the names are text even where every name in a file
-/// is a digit (box-forces rows of boxes 1-3 only; a field step named 6). Any other
-/// column goes by its cells, float64 where all are numbers: a float that prints as "0"
-/// in every row (a force before the pull) stays float64.
-ColumnType columnType(std::string_view column) {
-  static constexpr std::pair<std::string_view, ColumnType> kFixed[] = {
-      {"plate_contacts", ColumnType::Int64},
-      {"grains", ColumnType::Int64},
-      {"grains_counted", ColumnType::Int64},
-      {"contacts", ColumnType::Int64},
-      {"tag", ColumnType::UInt32},
-      {"box", ColumnType::Text},
-      {"step", ColumnType::Text},
+/// The CSV columns of tables without a column table (boxes.csv, fields/) whose type is
+/// fixed by name, so that it is the same in every run rather than following how the
+/// cells happen to look: the counts are integers (they index, compare and sum as counts
+/// in NumPy and pandas; tag is uint32 as in /snapshots/<step>/grains), and the names are
+/// text even where every name in a file is a digit (box-forces rows of boxes 1-3 only; a
+/// field step named 6). Any other column goes by its cells, float64 where all are
+/// numbers: a float that prints as "0" in every row (a force before the pull) stays float64.
+CsvColumnType::Kind typeByName(std::string_view column) {
+  static constexpr std::pair<std::string_view, CsvColumnType::Kind> kFixed[] = {
+      {"plate_contacts", CsvColumnType::Int64},
+      {"grains", CsvColumnType::Int64},
+      {"grains_counted", CsvColumnType::Int64},
+      {"contacts", CsvColumnType::Int64},
+      {"tag", CsvColumnType::UInt32},
+      {"box", CsvColumnType::Text},
+      {"step", CsvColumnType::Text},
   };
   for (const auto& [name, type] : kFixed)
     if (column == name) return type;
-  return ColumnType::ByCells;
+  return CsvColumnType::ByCells;
 }
 
-/// One CSV column as a dataset of `parent` (columnType): integers for a column of counts
-/// whose every cell is one, strings for a column of names; otherwise float64 where every
-/// cell is a number or empty (a count column that is not all integers, a file edited by
-/// hand, lands here too), strings else. Numbers carry units.
+/// A column's type and units from its record's table; a float64 of the table is
+/// written as one by its cells (a number or empty in every cell).
+CsvColumnType fromTable(const ColumnSpec& spec) {
+  switch (spec.type) {
+    case ColumnType::Int64:
+    case ColumnType::Int32:
+      return {CsvColumnType::Int64, spec.unit};
+    case ColumnType::UInt32:
+      return {CsvColumnType::UInt32, spec.unit};
+    case ColumnType::Text:
+      return {CsvColumnType::Text, spec.unit};
+    default:
+      return {CsvColumnType::ByCells, spec.unit};
+  }
+}
+
+/// One CSV column as a dataset of `parent`: integers for a column of counts whose every
+/// cell is one, strings for a column of names; otherwise float64 where every cell is a
+/// number or empty (a count column that is not all integers, a file edited by hand,
+/// lands here too), strings else. Numbers carry units.
 void writeColumn(const Writer& writer, hid_t parent, const std::string& name,
-                 const std::vector<std::string>& cells) {
-  const char* units = csvColumnUnits(name);
-  const ColumnType type = columnType(name);
-  if (type == ColumnType::Int64)
+                 const std::vector<std::string>& cells, const CsvColumnType& type) {
+  const char* units = type.units.empty() ? nullptr : type.units.c_str();
+  if (type.kind == CsvColumnType::Int64)
     if (const auto integers = integersOf<std::int64_t>(cells))
       return writer.int64s(parent, name, *integers, units);
-  if (type == ColumnType::UInt32)
+  if (type.kind == CsvColumnType::UInt32)
     if (const auto integers = integersOf<std::uint32_t>(cells))
       return writer.uint32s(parent, name, *integers, units);
-  if (type != ColumnType::Text)
+  if (type.kind != CsvColumnType::Text)
     if (const auto numbers = numbersOf(cells)) return writer.doubles(parent, name, *numbers, units);
   writer.strings(parent, name, cells);
 }
 
+/// A CSV file read for the export: its table, and how many of its rows are whole. A
+/// file that does not end in a line end was cut mid-row: its last row may be short of
+/// digits even with every comma, so it goes as well.
+struct CsvFile {
+  CsvTable table;
+  std::size_t rows = 0;
+};
+
+CsvFile readCsv(const std::string& text) {
+  CsvFile file{CsvTable::parse(text), 0};
+  file.rows = file.table.rowCount();
+  if (file.rows > 0 && !text.empty() && text.back() != '\n') --file.rows;
+  return file;
+}
+
 /// The table's columns as datasets of `parent`, and their names in the CSV's order as
-/// the group's `columns` attribute (the datasets themselves list in name order).
-void writeTable(const Writer& writer, hid_t parent, const CsvTable& table) {
+/// the group's `columns` attribute (the datasets themselves list in name order). The
+/// columns of `table` (when given) take its types and units; the others go by name
+/// (typeByName) and take the units of their names' suffixes.
+template <class Record = DrivenBodyRecord>
+void writeTable(const Writer& writer, hid_t parent, const CsvFile& file,
+                const ColumnTable<Record>* columns = nullptr) {
   std::vector<std::string> written;
-  for (std::size_t c = 0; c < table.names.size(); ++c) {
-    const std::string& name = table.names[c];
+  const std::vector<std::string>& names = file.table.names();
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    const std::string& name = names[c];
     if (name.empty()) continue;
-    writeColumn(writer, parent, name, table.columns[c]);
+    std::vector<std::string> cells;
+    cells.reserve(file.rows);
+    for (std::size_t r = 0; r < file.rows; ++r) cells.push_back(file.table.cellAt(r, c));
+    const std::optional<ColumnSpec> spec = columns != nullptr ? findColumn(*columns, name) : std::nullopt;
+    writeColumn(writer, parent, name, cells,
+                spec ? fromTable(*spec) : CsvColumnType{typeByName(name), csvColumnUnits(name)});
     written.push_back(name);
   }
   writer.stringsAttribute(parent, "columns", written);
+}
+
+/// The columns of a record table that HDF5 writes, as datasets of `parent` in the
+/// table's order (a Vector column as its two components); `units` where a column has one.
+void writeColumns(const Writer& writer, hid_t parent, const std::vector<ColumnValues>& columns) {
+  for (const ColumnValues& column : columns) {
+    if (!column.in(kHdf5Column)) continue;
+    const char* units = column.unit.empty() ? nullptr : column.unit.c_str();
+    switch (column.type) {
+      case ColumnType::Float64:
+        writer.doubles(parent, column.name, column.numbers, units);
+        break;
+      case ColumnType::Vector: {
+        std::vector<double> x, y;
+        x.reserve(column.vectors.size());
+        y.reserve(column.vectors.size());
+        for (const Vec2& v : column.vectors) x.push_back(v.x), y.push_back(v.y);
+        writer.doubles(parent, column.components[0], x, units);
+        writer.doubles(parent, column.components[1], y, units);
+        break;
+      }
+      case ColumnType::Int64:
+      case ColumnType::Int32:
+        writer.int64s(parent, column.name, column.integers, units);
+        break;
+      case ColumnType::UInt32: {
+        std::vector<std::uint32_t> values(column.integers.size());
+        for (std::size_t i = 0; i < values.size(); ++i)
+          values[i] = static_cast<std::uint32_t>(column.integers[i]);
+        writer.uint32s(parent, column.name, values, units);
+        break;
+      }
+      case ColumnType::Text:
+        writer.strings(parent, column.name, column.texts);
+        break;
+    }
+  }
 }
 
 /// The name of a snapshot's group: its step zero-padded to the width of the snapshot
@@ -341,70 +381,27 @@ SnapshotRow writeSnapshot(const Writer& writer, hid_t parent, const fs::path& pa
   writer.doubleAttribute(group.get(), "pull_time_s", time.pullTime);
   writer.doubleAttribute(group.get(), "dh_m", time.dh);
 
-  std::vector<std::uint32_t> tags = world.tags();
-  std::sort(tags.begin(), tags.end());
-  std::vector<std::uint32_t> motion;
-  std::vector<double> x, y, angle, vx, vy, omega, area, mass, cornerX, cornerY;
-  std::vector<std::int64_t> offsets{0};
-  for (const std::uint32_t tag : tags) {
-    const BodyState body = world.body(tag);
-    motion.push_back(static_cast<std::uint32_t>(body.motion));
-    x.push_back(body.position.x);
-    y.push_back(body.position.y);
-    angle.push_back(body.angle);
-    vx.push_back(body.velocity.x);
-    vy.push_back(body.velocity.y);
-    omega.push_back(body.angularVelocity);
-    area.push_back(body.area);
-    mass.push_back(body.mass);
-    for (const Vec2& corner : world.worldShape(tag).vertices) {
-      cornerX.push_back(corner.x);
-      cornerY.push_back(corner.y);
-    }
-    offsets.push_back(static_cast<std::int64_t>(cornerX.size()));
-  }
   {
+    // The bodies in tag order: the snapshot's columns, then their corners.
+    const std::vector<SnapshotBody> bodies = snapshotBodies(world);
+    std::vector<double> cornerX, cornerY;
+    std::vector<std::int64_t> offsets{0};
+    for (const SnapshotBody& body : bodies) {
+      for (const Vec2& corner : world.worldShape(body.state.tag).vertices) {
+        cornerX.push_back(corner.x);
+        cornerY.push_back(corner.y);
+      }
+      offsets.push_back(static_cast<std::int64_t>(cornerX.size()));
+    }
     Handle grains = writer.group(group.get(), "grains");
     const hid_t g = grains.get();
-    writer.uint32s(g, "tag", tags);
-    writer.uint32s(g, "motion", motion);
-    writer.doubles(g, "x", x, "m");
-    writer.doubles(g, "y", y, "m");
-    writer.doubles(g, "angle", angle, "rad");
-    writer.doubles(g, "vx", vx, "m/s");
-    writer.doubles(g, "vy", vy, "m/s");
-    writer.doubles(g, "omega", omega, "rad/s");
-    writer.doubles(g, "area", area, "m^2");
-    writer.doubles(g, "mass", mass, "kg");
+    writeColumns(writer, g, columnValues(columnsOf<SnapshotBody>(), bodies));
     writer.int64s(g, "corner_offsets", offsets);
     writer.doubles(g, "corner_x", cornerX, "m");
     writer.doubles(g, "corner_y", cornerY, "m");
   }
-
-  std::vector<std::uint32_t> tagA, tagB;
-  std::vector<double> px, py, nx, ny, normalForce, tangentialForce, overlap;
-  for (const ContactRecord& contact : world.contacts()) {
-    tagA.push_back(contact.tagA);
-    tagB.push_back(contact.tagB);
-    px.push_back(contact.point.x);
-    py.push_back(contact.point.y);
-    nx.push_back(contact.normal.x);
-    ny.push_back(contact.normal.y);
-    normalForce.push_back(contact.normalForce);
-    tangentialForce.push_back(contact.tangentialForce);
-    overlap.push_back(contact.area);
-  }
   Handle contacts = writer.group(group.get(), "contacts");
-  const hid_t c = contacts.get();
-  writer.uint32s(c, "tag_a", tagA);
-  writer.uint32s(c, "tag_b", tagB);
-  writer.doubles(c, "point_x", px, "m");
-  writer.doubles(c, "point_y", py, "m");
-  writer.doubles(c, "normal_x", nx, "1");
-  writer.doubles(c, "normal_y", ny, "1");
-  writer.doubles(c, "normal_force", normalForce, "N");
-  writer.doubles(c, "tangential_force", tangentialForce, "N");
-  writer.doubles(c, "area", overlap, "m^2");
+  writeColumns(writer, contacts.get(), columnValues(columnsOf<ContactRecord>(), world.contacts()));
   return {name, world.stepCount(), time};
 }
 
@@ -463,7 +460,7 @@ std::size_t writeFields(const Writer& writer, hid_t root, const fs::path& folder
     }
     Handle table = writer.group(parent, names.back());
     writer.stringAttribute(table.get(), "source", "fields/" + path.filename().string());
-    writeTable(writer, table.get(), parseCsv(readText(path)));
+    writeTable(writer, table.get(), readCsv(readText(path)));
   }
   return tables.size();
 }
@@ -479,19 +476,7 @@ bool syncPath(const fs::path& path, bool folder) {
 
 }  // namespace
 
-const char* csvColumnUnits(std::string_view column) {
-  // Longest suffixes first: downflow_m_s is a speed, not metres.
-  static constexpr std::pair<std::string_view, const char*> kSuffixes[] = {
-      {"_m_s", "m/s"}, {"_rad_s", "rad/s"}, {"_deg", "deg"}, {"_rad", "rad"},
-      {"_N", "N"},     {"_m", "m"},         {"_s", "s"},
-  };
-  for (const auto& [suffix, units] : kSuffixes)
-    if (column.ends_with(suffix)) return units;
-  return "1";
-}
-
-Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
-  const fs::path& root = dir.root();
+Hdf5ExportCounts exportRunHdf5(const fs::path& root, const fs::path& out) {
   std::error_code error;
   if (!fs::is_regular_file(root / "pullout.csv", error))
     throw FileError(root.string() + ": not a pullout run directory (no pullout.csv)");
@@ -500,13 +485,13 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
   if (!fs::is_directory(folder, error)) throw FileError(out.string() + ": its folder does not exist");
 
   // Everything that can be refused is read before the temporary exists.
-  const std::string config = readText(dir.configPath());
-  const CsvTable pullout = parseCsv(readText(root / "pullout.csv"));
+  const std::string config = readText(root / "run.toml");
+  const CsvFile pullout = readCsv(readText(root / "pullout.csv"));
   const bool hasBoxes = fs::is_regular_file(root / "boxes.csv", error);
-  const CsvTable boxes = hasBoxes ? parseCsv(readText(root / "boxes.csv")) : CsvTable{};
+  const CsvFile boxes = hasBoxes ? readCsv(readText(root / "boxes.csv")) : CsvFile{};
   const bool hasSummary = fs::is_regular_file(root / "summary.json", error);
   const std::string summary = hasSummary ? readText(root / "summary.json") : std::string();
-  const std::vector<fs::path> states = dir.snapshotStates();
+  const std::vector<fs::path> states = snapshotStatesIn(root);
   const std::map<long, SnapshotTime> times = readSnapshotTimes(root);
 
   // Failures are exceptions with the file's name, not the library's printed error stack.
@@ -525,7 +510,7 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
     writer.stringAttribute(f, "source", root.string());
     {
       Handle group = writer.group(f, "pullout");
-      writeTable(writer, group.get(), pullout);
+      writeTable(writer, group.get(), pullout, &columnsOf<DrivenBodyRecord>());
       counts.pulloutRows = pullout.rows;
     }
     if (hasBoxes) {
@@ -552,6 +537,18 @@ Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const fs::path& out) {
     throw;
   }
   return counts;
+}
+
+void exportColumnsHdf5(const fs::path& out, const std::string& group,
+                       const std::vector<ColumnValues>& columns) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const Writer writer(out);
+  Handle file = writer.check(H5Fcreate(out.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                             "cannot create it");
+  Handle table = writer.group(file.get(), group);
+  writeColumns(writer, table.get(), columns);
+  writer.check(table.close(), "closing group " + group);
+  writer.check(file.close(), "closing it");
 }
 
 }  // namespace polydem

@@ -20,35 +20,42 @@
 //                            order is time order), attributes step, time_s (run time) and,
 //                            from times.csv, pull_time_s and dh_m (NaN before the pull);
 //                            two subgroups:
-//     grains/                every body in tag order (grains, walls, the plate): tag,
+//     grains/                every body in tag order (grains, walls, the plate): the
+//                            columns of columnsOf<SnapshotBody>() that HDF5 writes (tag,
 //                            motion (0 dynamic, 1 fixed, 2 driven), x, y, angle, vx, vy,
-//                            omega, area, mass; corner_offsets (n + 1 entries: the corners
-//                            of body i are corner_x[corner_offsets[i]:corner_offsets[i+1]])
-//                            and corner_x, corner_y (world coordinates, counter-clockwise)
+//                            omega, area, mass; formats/record_columns.cpp); corner_offsets
+//                            (n + 1 entries: the corners of body i are
+//                            corner_x[corner_offsets[i]:corner_offsets[i+1]]) and corner_x,
+//                            corner_y (world coordinates, counter-clockwise)
 //     contacts/              every contact with positive overlap (World::contacts(), key
-//                            order): tag_a, tag_b, point_x, point_y, normal_x, normal_y
-//                            (unit, A to B), normal_force, tangential_force, area
+//                            order): the columns of columnsOf<ContactRecord>() (tag_a,
+//                            tag_b, point_x, point_y, normal_x, normal_y (unit, A to B),
+//                            normal_force, tangential_force, area)
 //   /snapshot_index/<column> one row per snapshot group in time order: group (its name),
 //                            step, time_s, pull_time_s, dh_m
 //
-// A CSV column of counts (plate_contacts, grains, grains_counted, contacts: int64; tag:
-// uint32) is an integer dataset when every cell is an integer, a column of names (box,
-// step) a string dataset; any other column is float64 when every non-empty cell is a
-// number (empty cells NaN), otherwise a string dataset. Every table group (and /snapshot_index) has a
-// `columns` attribute, its column names in the file's order. Rows cut short (a run killed mid-row) are
-// skipped, as the readers of io/ do. Only the files are read, never a running run: the caller holds the run
-// directory's lock (RunDirectory::open).
+// A CSV column takes its type and units from its record's table where it has one
+// (pullout.csv: columnsOf<DrivenBodyRecord>()). In the tables without one (boxes.csv,
+// fields/) a column of counts (grains, grains_counted, contacts: int64; tag: uint32) is
+// an integer dataset when every cell is an integer, a column of names (box, step) a
+// string dataset, and units follow the name's suffix (csvColumnUnits). Any other column
+// is float64 when every non-empty cell is a number (empty cells NaN), otherwise a string
+// dataset (an integer column of a table whose cells are not all integers likewise). Every table group (and
+// /snapshot_index) has a `columns` attribute, its column names in the file's order. Rows cut short (a run
+// killed mid-row) are skipped, as the readers of io/ do. Only the files are read, never a running run: the
+// caller holds the run directory's lock (RunDirectory::open) and passes its root.
 //
 // The file is written to a temporary `<out>.<pid>.tmp` in the same folder, fsync'ed and
 // renamed over `out`, so an existing export is replaced whole or not at all.
 #pragma once
 
-#include "io/run_directory.hpp"
+#include "formats/column_table.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <string_view>
+#include <string>
+#include <vector>
 
 namespace polydem {
 
@@ -67,13 +74,15 @@ struct Hdf5ExportCounts {
   std::size_t snapshots = 0;
 };
 
-/// Writes the HDF5 file of `dir` to `out` (layout above). FileError naming the file for
-/// anything that cannot be read or written, FormatError's message with the path for a
-/// damaged world state; `out` is then left as it was.
-Hdf5ExportCounts exportRunHdf5(const RunDirectory& dir, const std::filesystem::path& out);
+/// Writes the HDF5 file of the run directory `root` to `out` (layout above). FileError
+/// naming the file for anything that cannot be read or written, FormatError's message
+/// with the path for a damaged world state; `out` is then left as it was.
+Hdf5ExportCounts exportRunHdf5(const std::filesystem::path& root, const std::filesystem::path& out);
 
-/// The `units` attribute of a CSV column, from its name's suffix (time_s: "s",
-/// downflow_m_s: "m/s", force_y_N: "N"); "1" for counts and ratios.
-const char* csvColumnUnits(std::string_view column);
+/// One group `group` holding `columns` as the snapshot groups hold theirs (the columns
+/// HDF5 writes, a Vector as two datasets, `units` where a column has one), as a new
+/// file `out`: a record table's HDF5 form without a run.
+void exportColumnsHdf5(const std::filesystem::path& out, const std::string& group,
+                       const std::vector<ColumnValues>& columns);
 
 }  // namespace polydem

@@ -1,12 +1,43 @@
-#include "io/csv_table.hpp"
+#include "formats/csv_table.hpp"
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 namespace polydem {
+
+void appendCsvCell(std::string& out, const ColumnValue& value, ColumnType type, CsvStyle style) {
+  char cell[64];
+  const auto number = [&](double x) {
+    if (style.emptyUnlessFinite && !std::isfinite(x)) return;
+    std::snprintf(cell, sizeof(cell), "%.*g", style.digits, x);
+    out += cell;
+  };
+  switch (type) {
+    case ColumnType::Float64:
+      number(std::get<double>(value));
+      break;
+    case ColumnType::Vector:
+      number(std::get<Vec2>(value).x);
+      out += ',';
+      number(std::get<Vec2>(value).y);
+      break;
+    case ColumnType::Text:
+      out += std::get<std::string>(value);
+      break;
+    case ColumnType::Int64:
+    case ColumnType::Int32:
+    case ColumnType::UInt32:
+      std::snprintf(cell, sizeof(cell), "%lld", static_cast<long long>(std::get<std::int64_t>(value)));
+      out += cell;
+      break;
+  }
+}
+
 namespace {
 
 std::vector<std::string> splitCommas(std::string_view line) {

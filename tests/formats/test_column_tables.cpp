@@ -1,0 +1,274 @@
+// The column tables (formats/column_table.hpp): each table's names are the headers and
+// arrays its formats write, and a column added to a table appears in CSV, VTK and HDF5.
+#include "formats/column_table.hpp"
+#include "formats/csv_table.hpp"
+#include "formats/hdf5_export.hpp"
+#include "formats/record_columns.hpp"
+#include "formats/vtk_snapshot.hpp"
+#include "io/files.hpp"
+#include "scenario/packing.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace polydem {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The names of the cell arrays of a .vtp file, in the file's order.
+std::vector<std::string> cellArrayNames(const std::string& vtp) {
+  const std::size_t begin = vtp.find("<CellData");
+  const std::size_t end = vtp.find("</CellData>");
+  std::vector<std::string> names;
+  const std::string cells = vtp.substr(begin, end - begin);
+  const std::regex name("Name=\"([^\"]+)\"");
+  for (auto it = std::sregex_iterator(cells.begin(), cells.end(), name); it != std::sregex_iterator(); ++it)
+    names.push_back((*it)[1]);
+  return names;
+}
+
+/// The names a table gives a format: VTK's own where it has one.
+template <class Record>
+std::vector<std::string> namesIn(const ColumnTable<Record>& table, ColumnFormat format) {
+  std::vector<std::string> names;
+  for (const Column<Record>& column : table) {
+    if ((column.formats & format) == 0) continue;
+    if (format == kVtkColumn) {
+      names.push_back(column.vtkName.empty() ? column.name : column.vtkName);
+    } else if (column.type == ColumnType::Vector) {
+      names.insert(names.end(), column.components.begin(), column.components.end());
+    } else {
+      names.push_back(column.name);
+    }
+  }
+  return names;
+}
+
+std::vector<std::string> split(const std::string& header) { return CsvTable::parse(header).names(); }
+
+/// The dataset names of an HDF5 group, in name order.
+std::set<std::string> datasetsOf(const fs::path& file, const std::string& group) {
+  std::set<std::string> names;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << file;
+  const hid_t g = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+  EXPECT_GE(g, 0) << group;
+  H5G_info_t info;
+  H5Gget_info(g, &info);
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char name[256];
+    H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof(name), H5P_DEFAULT);
+    names.insert(name);
+  }
+  H5Gclose(g);
+  H5Fclose(f);
+  return names;
+}
+
+/// A dataset of float64 values and its `units` attribute.
+std::vector<double> doublesOf(const fs::path& file, const std::string& path, std::string* units) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  EXPECT_GE(d, 0) << path;
+  const hid_t space = H5Dget_space(d);
+  std::vector<double> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  const hid_t attribute = H5Aopen(d, "units", H5P_DEFAULT);
+  const hid_t type = H5Aget_type(attribute);
+  char* text = nullptr;
+  H5Aread(attribute, type, &text);
+  *units = text != nullptr ? text : "";
+  H5free_memory(text);
+  H5Tclose(type);
+  H5Aclose(attribute);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  return values;
+}
+
+/// A box (three walls) and two square grains pressed into its floor and each other.
+World twoGrainsTouching() {
+  World world(WorldSettings{});
+  addBox(world, 0.1, 0.1, 0.01);
+  const ConvexPolygon square = rectangle({-0.01, -0.01}, {0.01, 0.01});
+  world.addGrain(square, {0.04, 0.0099}, 0.0, 2500.0);
+  world.addGrain(square, {0.0599, 0.0099}, 0.0, 2500.0);
+  world.step();
+  return world;
+}
+
+TEST(ColumnTables, PulloutNamesAreTheHeaderWritten) {
+  const std::vector<std::string> names = namesIn(columnsOf<DrivenBodyRecord>(), kCsvColumn);
+  EXPECT_EQ(split(pulloutHeader()), names);
+  // The header as pullout.csv has always had it (analysis/force_csv and the goldens read it).
+  EXPECT_EQ(pulloutHeader(),
+            "time_s,dh_m,force_y_N,force_x_N,plate_contacts,d_force,alpha_deg,alpha_edge_deg,alpha_plate_deg,"
+            "alpha_left_deg,alpha_right_deg,wall_left_fx_N,wall_right_fx_N,wall_left_dfx_N,wall_right_dfx_N,"
+            "backfill_left_deg,backfill_right_deg,surface_mean_m,heap_height_m,heap_slope_deg");
+  DrivenBodyRecord record;
+  EXPECT_EQ(split(formatPulloutRow(record)).size(), names.size());
+  for (const std::string& alpha : split(kAlphaColumns))
+    EXPECT_NE(std::find(names.begin(), names.end(), alpha), names.end()) << alpha;
+  // The units are those of the names' suffixes, as the HDF5 export gave them by name.
+  for (const Column<DrivenBodyRecord>& column : columnsOf<DrivenBodyRecord>())
+    EXPECT_EQ(column.unit, csvColumnUnits(column.name)) << column.name;
+}
+
+TEST(ColumnTables, PulloutRowFormatsEveryColumnAsBefore) {
+  DrivenBodyRecord r;
+  r.time = 0.125;
+  r.dh = 1.0 / 3.0;
+  r.forceY = 1234.5678912345;
+  r.forceX = -2.5;
+  r.contacts = 7;
+  r.dForce = 0.123456789;
+  r.alphaDeg = 45.1234567;
+  r.wallLeftFx = 10.0;
+  r.heapSlopeDeg = 12.3456789;
+  EXPECT_EQ(formatPulloutRow(r),
+            "0.125,0.333333333,1234.56789,-2.5,7,0.123457,45.1235,,,,,10,,,,,,,,12.3457");
+  EXPECT_EQ(formatAlphaCells(r), "45.1235,,,,");
+}
+
+TEST(ColumnTables, SnapshotNamesAreTheVtkArraysWritten) {
+  const World world = twoGrainsTouching();
+  ASSERT_FALSE(world.contacts().empty());
+  for (const VtkFormat format : {VtkFormat::Ascii, VtkFormat::Binary}) {
+    EXPECT_EQ(cellArrayNames(grainsVtp(world, nullptr, format)),
+              namesIn(columnsOf<SnapshotBody>(), kVtkColumn));
+    EXPECT_EQ(cellArrayNames(contactsVtp(world, format)), namesIn(columnsOf<ContactRecord>(), kVtkColumn));
+  }
+  EXPECT_EQ(namesIn(columnsOf<SnapshotBody>(), kVtkColumn),
+            (std::vector<std::string>{"velocity", "angular_velocity", "angle", "rotation", "contact_count",
+                                      "tag", "motion"}));
+  EXPECT_EQ(
+      namesIn(columnsOf<ContactRecord>(), kVtkColumn),
+      (std::vector<std::string>{"normal_force", "tangential_force", "normal", "area", "tag_a", "tag_b"}));
+}
+
+TEST(ColumnTables, SnapshotNamesAreTheHdf5DatasetsWritten) {
+  const World world = twoGrainsTouching();
+  const fs::path file = fs::temp_directory_path() / ("polydem-columns-" + std::to_string(::getpid()) + ".h5");
+  exportColumnsHdf5(file, "grains", columnValues(columnsOf<SnapshotBody>(), snapshotBodies(world)));
+  const std::vector<std::string> grains = namesIn(columnsOf<SnapshotBody>(), kHdf5Column);
+  EXPECT_EQ(datasetsOf(file, "grains"), std::set<std::string>(grains.begin(), grains.end()));
+  // The datasets of /snapshots/<step>/grains as the export has written them, corners aside.
+  EXPECT_EQ(datasetsOf(file, "grains"),
+            (std::set<std::string>{"tag", "motion", "x", "y", "angle", "vx", "vy", "omega", "area", "mass"}));
+  exportColumnsHdf5(file, "contacts", columnValues(columnsOf<ContactRecord>(), world.contacts()));
+  EXPECT_EQ(datasetsOf(file, "contacts"),
+            (std::set<std::string>{"tag_a", "tag_b", "point_x", "point_y", "normal_x", "normal_y",
+                                   "normal_force", "tangential_force", "area"}));
+  fs::remove(file);
+}
+
+/// A record of a test's own, with a table that gains a column.
+struct Probe {
+  std::uint32_t id = 0;
+  double height = 0.0;
+  Vec2 drift;
+  double temperature = 0.0;
+};
+
+ColumnTable<Probe> probeColumns(bool withTemperature) {
+  ColumnTable<Probe> table{
+      {"id", "", ColumnType::UInt32, [](const Probe& p) { return p.id; }},
+      {"height_m", "m", ColumnType::Float64, [](const Probe& p) { return p.height; }},
+      {"drift",
+       "m/s",
+       ColumnType::Vector,
+       [](const Probe& p) { return p.drift; },
+       {},
+       kEveryFormat,
+       {},
+       {},
+       {"drift_x_m_s", "drift_y_m_s"}},
+  };
+  // The one line a new column takes:
+  if (withTemperature)
+    table.push_back(
+        {"temperature_K", "K", ColumnType::Float64, [](const Probe& p) { return p.temperature; }});
+  return table;
+}
+
+TEST(ColumnTables, AColumnAddedToATableAppearsInCsvVtkAndHdf5) {
+  const std::vector<Probe> probes{{1, 0.5, {0.1, 0.2}, 293.25}, {2, 0.75, {-0.1, 0.0}, 300.5}};
+  const ColumnTable<Probe> before = probeColumns(false);
+  const ColumnTable<Probe> after = probeColumns(true);
+
+  // CSV: the header and each row gain the cell.
+  EXPECT_EQ(csvHeader(before), "id,height_m,drift_x_m_s,drift_y_m_s");
+  EXPECT_EQ(csvHeader(after), "id,height_m,drift_x_m_s,drift_y_m_s,temperature_K");
+  EXPECT_EQ(csvRow(after, probes[0]), "1,0.5,0.1,0.2,293.25");
+  const CsvTable read = CsvTable::parse(csvHeader(after) + "\n" + csvRow(after, probes[0]) + "\n" +
+                                        csvRow(after, probes[1]) + "\n");
+  EXPECT_EQ(read.numbers("temperature_K"), (std::vector<double>{293.25, 300.5}));
+  EXPECT_EQ(findColumn(after, "temperature_K")->unit, "K");
+  EXPECT_FALSE(findColumn(before, "temperature_K"));
+
+  // VTK: one cell array more, read back by VTK itself with its values.
+  VtkPolyData data;
+  data.points = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {3, 0}, {3, 1}};
+  data.offsets = {3, 6};
+  data.scalars = "height_m";
+  data.vectors = "drift";
+  data.cells = columnValues(before, probes);
+  EXPECT_EQ(cellArrayNames(polyDataVtp(data)), (std::vector<std::string>{"id", "height_m", "drift"}));
+  data.cells = columnValues(after, probes);
+  for (const VtkFormat format : {VtkFormat::Ascii, VtkFormat::Binary}) {
+    const std::string vtp = polyDataVtp(data, format);
+    EXPECT_EQ(cellArrayNames(vtp), (std::vector<std::string>{"id", "height_m", "drift", "temperature_K"}));
+    const fs::path file =
+        fs::temp_directory_path() / ("polydem-probe-" + std::to_string(::getpid()) + ".vtp");
+    const fs::path dump = file.string() + ".txt";
+    writeFileAtomically(file, vtp);
+    const std::string command = std::string("/usr/bin/python3 ") + POLYDEM_CHECK_VTP + " vtp " +
+                                file.string() +
+                                " --polys 2 --cell-array id:1 --cell-array height_m:1 --cell-array drift:3"
+                                " --cell-array temperature_K:1 --dump " +
+                                dump.string();
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    std::ifstream in(dump);
+    std::string header, first, second;
+    std::getline(in, header);
+    std::getline(in, first);
+    std::getline(in, second);
+    EXPECT_NE(header.find("temperature_K"), std::string::npos) << header;
+    // The cell's last value is its temperature.
+    EXPECT_EQ(first.substr(first.rfind(' ') + 1), "293.25") << first;
+    EXPECT_EQ(second.substr(second.rfind(' ') + 1), "300.5") << second;
+    fs::remove(file);
+    fs::remove(dump);
+  }
+
+  // HDF5: one dataset more, with its unit.
+  const fs::path file = fs::temp_directory_path() / ("polydem-probe-" + std::to_string(::getpid()) + ".h5");
+  exportColumnsHdf5(file, "probes", columnValues(before, probes));
+  EXPECT_EQ(datasetsOf(file, "probes"),
+            (std::set<std::string>{"id", "height_m", "drift_x_m_s", "drift_y_m_s"}));
+  exportColumnsHdf5(file, "probes", columnValues(after, probes));
+  EXPECT_EQ(datasetsOf(file, "probes"),
+            (std::set<std::string>{"id", "height_m", "drift_x_m_s", "drift_y_m_s", "temperature_K"}));
+  std::string units;
+  EXPECT_EQ(doublesOf(file, "probes/temperature_K", &units), (std::vector<double>{293.25, 300.5}));
+  EXPECT_EQ(units, "K");
+  fs::remove(file);
+}
+
+}  // namespace
+}  // namespace polydem

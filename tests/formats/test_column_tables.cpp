@@ -177,6 +177,41 @@ TEST(ColumnTables, SnapshotNamesAreTheHdf5DatasetsWritten) {
   fs::remove(file);
 }
 
+/// The type class of a dataset (H5T_FLOAT, H5T_INTEGER, H5T_STRING).
+H5T_class_t typeClassOf(const fs::path& file, const std::string& path) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  const hid_t type = H5Dget_type(d);
+  const H5T_class_t kind = H5Tget_class(type);
+  H5Tclose(type);
+  H5Dclose(d);
+  H5Fclose(f);
+  return kind;
+}
+
+TEST(ColumnTables, PulloutColumnsAreTheHdf5DatasetsWithTheTablesTypesAndUnits) {
+  const fs::path root = fs::temp_directory_path() / ("polydem-columns-run-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  writeFileAtomically(root / "run.toml", std::string("[run]\n"));
+  DrivenBodyRecord record;
+  record.contacts = 3;
+  record.alphaDeg = 40.0;
+  writeFileAtomically(root / "pullout.csv", pulloutHeader() + "\n" + formatPulloutRow(record) + "\n");
+  const fs::path file = root / "run.h5";
+  EXPECT_EQ(exportRunHdf5(root, file).pulloutRows, 1u);
+  const std::vector<std::string> names = namesIn(columnsOf<DrivenBodyRecord>(), kHdf5Column);
+  EXPECT_EQ(datasetsOf(file, "pullout"), std::set<std::string>(names.begin(), names.end()));
+  for (const Column<DrivenBodyRecord>& column : columnsOf<DrivenBodyRecord>())
+    EXPECT_EQ(typeClassOf(file, "pullout/" + column.name),
+              column.type == ColumnType::Int64 ? H5T_INTEGER : H5T_FLOAT)
+        << column.name;
+  std::string units;
+  EXPECT_EQ(doublesOf(file, "pullout/alpha_deg", &units), std::vector<double>{40.0});
+  EXPECT_EQ(units, "deg");
+  fs::remove_all(root);
+}
+
 /// A record of a test's own, with a table that gains a column.
 struct Probe {
   std::uint32_t id = 0;

@@ -1,8 +1,10 @@
 // The run directory's snapshot index (io/run_directory): times.csv written by
 // writeSnapshot and read back by the one reader that writeSnapshot, the HDF5 export and
-// the report share, the state files listed oldest first and their steps.
+// the report share, the state files listed oldest first and their steps; pullout.csv
+// written from its column table.
 #include "io/run_directory.hpp"
 
+#include "formats/record_columns.hpp"
 #include "io/files.hpp"
 #include "scenario/packing.hpp"
 
@@ -60,6 +62,28 @@ TEST_F(SnapshotIndex, TimesReadBackNewestRowOfAStepWinning) {
   EXPECT_THROW(snapshotStateStep(root_ / "snapshots" / "state-12x.pdw"), FileError);
   EXPECT_THROW(snapshotStateStep(root_ / "snapshots" / "grains-000000000010.vtp"), FileError);
   EXPECT_TRUE(readSnapshotTimes(root_ / "no-such-run").empty());
+}
+
+TEST_F(SnapshotIndex, PulloutCsvIsItsColumnTableHeaderAndRows) {
+  std::vector<DrivenBodyRecord> records(3);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    records[i].time = 0.01 * static_cast<double>(i);
+    records[i].contacts = static_cast<std::int64_t>(i);
+  }
+  {
+    RunDirectory dir = RunDirectory::create(root_, true);
+    dir.rewritePullout({records[0]});
+    dir.appendPullout(records, 1);
+  }
+  std::ifstream in(root_ / "pullout.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, csvHeader(columnsOf<DrivenBodyRecord>()));
+  for (const DrivenBodyRecord& record : records) {
+    ASSERT_TRUE(std::getline(in, line));
+    EXPECT_EQ(line, csvRow(columnsOf<DrivenBodyRecord>(), record));
+  }
+  EXPECT_FALSE(std::getline(in, line));
 }
 
 }  // namespace

@@ -40,10 +40,11 @@
 // an integer dataset when every cell is an integer, a column of names (box, step) a
 // string dataset, and units follow the name's suffix (csvColumnUnits). Any other column
 // is float64 when every non-empty cell is a number (empty cells NaN), otherwise a string
-// dataset (an integer column of a table whose cells are not all integers likewise). Every table group (and
-// /snapshot_index) has a `columns` attribute, its column names in the file's order. Rows cut short (a run
-// killed mid-row) are skipped, as the readers of io/ do. Only the files are read, never a running run: the
-// caller holds the run directory's lock (RunDirectory::open) and passes its root.
+// dataset (an integer column whose cells are not all integers likewise). Every table
+// group (and /snapshot_index) has a `columns` attribute, its column names in the file's
+// order. Rows cut short (a run killed mid-row) are skipped (formats/csv_table's
+// parseCsv). Only the files are read, never a running run: the caller holds the run
+// directory's lock (RunDirectory::open) and passes its root.
 //
 // The file is written to a temporary `<out>.<pid>.tmp` in the same folder, fsync'ed and
 // renamed over `out`, so an existing export is replaced whole or not at all.

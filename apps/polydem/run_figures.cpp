@@ -2,7 +2,7 @@
 
 #include "analysis/fields.hpp"
 #include "figures/figures.hpp"
-#include "io/csv_table.hpp"
+#include "formats/csv_table.hpp"
 #include "measure/field_steps.hpp"
 #include "measure/sampling_boxes.hpp"
 

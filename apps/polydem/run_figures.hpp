@@ -4,7 +4,7 @@
 
 #include "analysis/force_curve.hpp"
 #include "figures/figures.hpp"
-#include "io/csv_table.hpp"
+#include "formats/csv_table.hpp"
 #include "measure/field_steps.hpp"
 #include "measure/sampling_boxes.hpp"
 #include "run/record_tables.hpp"

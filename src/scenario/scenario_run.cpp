@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 
 namespace polydem {
 namespace {
@@ -210,6 +211,15 @@ void ScenarioRun::stepDrive(const DriveStage& drive) {
 void ScenarioRun::steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity) {
   if (steered_.size() < drivenTags_.size()) steered_.resize(drivenTags_.size());
   steered_.at(driven) = velocity;
+}
+
+std::uint32_t ScenarioRun::addGrain(const ConvexPolygon& shape, Vec2 position, double angle,
+                                    std::uint32_t material, double density, Vec2 velocity,
+                                    double angularVelocity) {
+  if (material >= world_.materialCount()) throw std::out_of_range("no material " + std::to_string(material));
+  const std::uint32_t tag = world_.addGrain(shape, position, angle, density, velocity, angularVelocity);
+  world_.setMaterial(tag, material);
+  return tag;
 }
 
 DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {

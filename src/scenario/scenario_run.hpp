@@ -158,6 +158,13 @@ class ScenarioRun {
   /// between steps (the Python module); not part of the state, so a resumed run follows
   /// its tables again.
   void steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity);
+  /// A dynamic grain added between steps (the Python module): `shape` (strictly convex,
+  /// counter-clockwise) with its centroid at `position`, turned by `angle`, of `material`
+  /// at areal density `density`. Its tag is the next one. The world marks its candidate
+  /// list and forces stale, so the grain collides from the next step on; it lives in the
+  /// world, hence in serialize(). The energy ledger does not book its arrival.
+  std::uint32_t addGrain(const ConvexPolygon& shape, Vec2 position, double angle, std::uint32_t material,
+                         double density, Vec2 velocity, double angularVelocity);
 
   const std::vector<DrivenBodyRecord>& records() const { return records_; }
   /// The recorded body's centre height when its records began (m).

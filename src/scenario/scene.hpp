@@ -71,6 +71,11 @@ class Scene {
   void steerDriven(std::size_t index, std::optional<DrivenVelocity> velocity) {
     run_.steerDriven(index, velocity);
   }
+  /// A grain added between steps (ScenarioRun::addGrain); returns its tag.
+  std::uint32_t addGrain(const ConvexPolygon& shape, Vec2 position, double angle, std::uint32_t material,
+                         double density, Vec2 velocity, double angularVelocity) {
+    return run_.addGrain(shape, position, angle, material, density, velocity, angularVelocity);
+  }
   /// Where body `tag` came from ("grain[2]", "grains.csv:17", "wall[0]", "deposit[0]").
   std::string sourceOf(std::uint32_t tag) const { return run_.sourceOf(tag); }
   /// The scenario run underneath.

@@ -32,14 +32,17 @@ bool sceneKeyChangeableOnResume(const std::string& key) {
 
 /// A new run of `config` in `dir`: run.toml, the first line of run.log, the job's run.
 int runNew(RunDirectory& dir, const std::string& runToml, const std::string& what, const JobConfig& config,
-           int threads, const PulloutFigures& figures, const RunnerDisplay& display) {
+           int threads, const PulloutFigures& figures, const RunnerDisplay& display,
+           const RunWatchers& watchers) {
   dir.writeConfig(runToml);
   dir.log("polydem run: " + what + ", " + counted(threads, "thread"));
   std::unique_ptr<ScenarioJob> job = ScenarioJob::start(config, dir, threads, figures, display);
+  if (watchers.record) job->watchRecords(watchers.record);
   return runExperiment(*job, dir, display);
 }
 
-int runScene(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display) {
+int runScene(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display,
+             const RunWatchers& watchers) {
   if (!request.preset.empty())
     throw ConfigError(request.configFile +
                       ": is a scene file ([scene]); --preset applies to pullout configurations, a scene file "
@@ -52,7 +55,7 @@ int runScene(const RunRequest& request, const PulloutFigures& figures, const Run
   RunDirectory dir = RunDirectory::create(out, request.force);
   std::string origin = request.configFile;
   for (const std::string& o : request.overrides) origin += " --set " + o;
-  return runNew(dir, writeScene(config), "scene " + origin, config, threads, figures, display);
+  return runNew(dir, writeScene(config), "scene " + origin, config, threads, figures, display, watchers);
 }
 
 /// run.toml of a run to resume, with the `resume --set` assignments: the settings to go
@@ -158,16 +161,18 @@ PulloutConfig resolveConfig(const RunRequest& request) {
   return config;
 }
 
-int runRequested(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display) {
+int runRequested(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display,
+                 const RunWatchers& watchers) {
   if (!request.configFile.empty()) {
     const std::string text = readConfigText(request.configFile);
-    if (isSceneText(text, request.configFile)) return runScene(request, figures, display);
+    if (isSceneText(text, request.configFile)) return runScene(request, figures, display, watchers);
   }
   const PulloutConfig config = resolveConfig(request);
   const int threads = threadsOf(request.threads);
   const std::string out = request.out.empty() ? "out/" + config.run.preset : request.out;
   RunDirectory dir = RunDirectory::create(out, request.force);
-  return runNew(dir, writeConfig(config), "preset " + config.run.preset, config, threads, figures, display);
+  return runNew(dir, writeConfig(config), "preset " + config.run.preset, config, threads, figures, display,
+                watchers);
 }
 
 std::string keyOfAssignment(const std::string& assignment) { return parseOverride(assignment).name; }
@@ -185,8 +190,8 @@ void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int t
                world.stepCount(), world.time(), counted(threads, "thread").c_str());
 }
 
-int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
-                    const RunnerDisplay& display) {
+int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures, const RunnerDisplay& display,
+                    const RunWatchers& watchers) {
   RunDirectory dir = RunDirectory::open(request.directory);
   const std::string path = dir.configPath().string();
   const ResumedConfig resumed = isSceneText(readConfigText(path), path)
@@ -208,6 +213,7 @@ int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
     return kExitOk;
   }
   job->resumeRecordTables(dir);
+  if (watchers.record) job->watchRecords(watchers.record);
   logResume(dir, checkpoint, threads, job->world());
   return runExperiment(*job, dir, display);
 }

@@ -10,6 +10,7 @@
 #include "io/run_directory.hpp"
 #include "run/record_tables.hpp"
 #include "run/runner.hpp"
+#include "run/scenario_job.hpp"
 #include "scenario/pullout_config.hpp"
 #include "world/world.hpp"
 
@@ -36,13 +37,21 @@ struct ResumeRequest {
   std::vector<std::string> overrides;  ///< --set key=value: time.*, contact.*, health.*, output.*, analysis.*
 };
 
+/// What a caller watches of a run besides its display (the Python module's on_record):
+/// `record` is called at every body record after the run's own measurements filled it
+/// (ScenarioJob::watchRecords). Empty: nothing is watched.
+struct RunWatchers {
+  RecordWatcher record;
+};
+
 /// Runs what `request` names into its run directory; returns the runner's exit status.
 /// ConfigError and FileError for bad input, before anything is written.
-int runRequested(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display);
+int runRequested(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display,
+                 const RunWatchers& watchers = {});
 /// Continues the run of `request.directory` from its newest checkpoint, after applying
 /// its overrides to run.toml; returns the runner's exit status.
-int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
-                    const RunnerDisplay& display);
+int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures, const RunnerDisplay& display,
+                    const RunWatchers& watchers = {});
 
 /// Resolves the pullout configuration (preset, file, overrides) and validates it.
 PulloutConfig resolveConfig(const RunRequest& request);

@@ -53,6 +53,7 @@ class Runner {
         dir_.log("numerical blow-up: " + blowUp.what + "; most likely at fault: " + blowUp.setting + " = " +
                  blowUp.settingValue + " (" + blowUp.reason + ")");
         job_.writeSummary(dir_, session_, false);
+        display_.blowUp(blowUp);
         display_.say(blowUpReport(blowUp, dir_));
         return kExitFailure;
       }

@@ -31,6 +31,9 @@ struct RunnerDisplay {
   std::function<void(const RunProgress&)> progress;  ///< after every chunk
   std::function<void()> endProgressLine = [] {};     ///< before any line is said
   std::function<void(const RunProgress&)> begin = [](const RunProgress&) {};  ///< the work at the start
+  /// The diagnosis of a numerical blow-up, before its report is said (a caller that
+  /// raises it as an error with its fields: the Python module's BlowUpError).
+  std::function<void(const BlowUp&)> blowUp = [](const BlowUp&) {};
 };
 
 /// Drives `experiment` in `dir`; returns the exit status above.

@@ -5,10 +5,12 @@
 #include "io/files.hpp"
 #include "io/pullout_measurements.hpp"
 #include "run/checkpoint_choice.hpp"
+#include "scenario/time_step.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <type_traits>
 
 namespace polydem {
@@ -282,7 +284,14 @@ bool ScenarioJob::begin(RunDirectory& dir) {
     // The run fills its reference when the records begin; the reference stays where it is.
     tables_->measurements().setRotationReference(&run.rotationReference());
     tables_->drawFiguresOfSteps(figures_, run.rotationReference(), dir.root() / "figures");
-    std::visit([&](auto& r) { r.setRecordObserver(tables_->observer()); }, run_);
+    RecordObserver observer = tables_->observer();
+    if (recordWatcher_)
+      observer = [this, own = std::move(observer)](const World& world, std::uint32_t tag,
+                                                   DrivenBodyRecord& record) {
+        own(world, tag, record);
+        recordWatcher_(world, tag, record, scenarioRun().records().size());  // stored after this call
+      };
+    std::visit([&](auto& r) { r.setRecordObserver(observer); }, run_);
   }
   // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
   if (plan_.clock == OutputPlan::Clock::Scene && running() && scenarioRun().clockStepsDone() == 0) {
@@ -297,14 +306,25 @@ bool ScenarioJob::begin(RunDirectory& dir) {
   return fresh_;
 }
 
+long ScenarioJob::stepsToNextWatchedRecord() const {
+  const ScenarioRun& run = scenarioRun();
+  const std::optional<BodyRecordSchedule>& records = run.protocol().bodyRecords;
+  if (!recordWatcher_ || !records || run.done() || run.stageIndex() != records->stage)
+    return std::numeric_limits<long>::max();
+  // ScenarioRun::advance records at every multiple of this many steps of the stage.
+  return toNext(run.stageStepsDone(), stepsFor(records->interval, run.scene().dt));
+}
+
 long ScenarioJob::stepsToNextEvent() const {
   const ScenarioRun& run = scenarioRun();
   const long worldStep = run.world().stepCount();
+  long chunk = stepsToNextWatchedRecord();
   if (plan_.clock == OutputPlan::Clock::World)
-    return std::min(toNext(worldStep, plan_.checkpointEvery), toNext(worldStep, plan_.snapshotEvery));
-  if (!running()) return toNext(worldStep, plan_.checkpointEvery);
+    return std::min(
+        {chunk, toNext(worldStep, plan_.checkpointEvery), toNext(worldStep, plan_.snapshotEvery)});
+  if (!running()) return std::min(chunk, toNext(worldStep, plan_.checkpointEvery));
   const long step = run.clockStepsDone();
-  long chunk = run.clockStepsTotal() - step;
+  chunk = std::min(chunk, run.clockStepsTotal() - step);
   for (long interval : plan_.tableEvery) chunk = std::min(chunk, toNext(step, interval));
   for (long interval : {plan_.snapshotEvery, plan_.checkpointEvery})
     chunk = std::min(chunk, toNext(step, interval));

@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -79,6 +80,12 @@ struct OutputPlan {
   Held held;
 };
 
+/// A watcher of the body records (ScenarioJob::watchRecords): the world, the recorded
+/// body, the record as the job's own measurements filled it, and its number (0 for the
+/// run's first, the same on a resume).
+using RecordWatcher = std::function<void(const World& world, std::uint32_t tag,
+                                         const DrivenBodyRecord& record, std::size_t index)>;
+
 /// The pullout's plan: its tables, its intervals of world steps, its bed cache.
 OutputPlan pulloutPlan(const PulloutConfig& config);
 /// A scene's plan: its tables on its clock, the body records' tables when it has them.
@@ -100,6 +107,12 @@ class ScenarioJob : public Experiment {
 
   /// pullout.csv rewritten from the checkpoint's records, boxes.csv cut to their rows.
   void resumeRecordTables(RunDirectory& dir) const;
+  /// Before the runner starts: `watcher` is called at every body record after the job's
+  /// own measurements filled it (the Python module's on_record), and while one is set a
+  /// chunk of steps ends at each record, so that a stop the watcher asks for (it raises
+  /// SIGINT, run/stop_signal) comes right after its record. Not part of the state; the
+  /// bits do not depend on how the steps are cut.
+  void watchRecords(RecordWatcher watcher) { recordWatcher_ = std::move(watcher); }
   /// Completes the outputs of a run that was finished in its checkpoint (a resume of it):
   /// a pullout's when it was killed before summary.json said so, a scene's summary.json.
   void completeFinishedOutputs(RunDirectory& dir) const;
@@ -134,6 +147,8 @@ class ScenarioJob : public Experiment {
   /// The phases and fit of the body records' force curve; nullopt without body records.
   std::optional<ForceCurveReport> forceCurve() const;
   void cacheDepositedBed();
+  /// Steps to the next body record while a watcher is set (else no limit).
+  long stepsToNextWatchedRecord() const;
 
   JobRun run_;
   OutputPlan plan_;
@@ -144,6 +159,7 @@ class ScenarioJob : public Experiment {
   bool clockJustStarted_ = false;  ///< the last chunk started the scene's clock
   RunDirectory* dir_ = nullptr;
   std::optional<RecordTables> tables_;  ///< the body records' tables (plan_.recordTables)
+  RecordWatcher recordWatcher_;         ///< watchRecords
 };
 
 /// summary.json's fields for a pullout as its checkpoint holds it (whole-run speed).

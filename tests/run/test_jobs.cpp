@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <functional>
@@ -275,6 +276,86 @@ TEST_F(Jobs, ResumeRefusesASceneKeyThatShapesTheCheckpointedStateBeforeWritingAn
     EXPECT_EQ(treeOf(out("stopped")), before) << assignment;
   }
   ASSERT_EQ(resume("stopped", {"scene.dt=1e-06"}), kExitOk);
+}
+
+TEST_F(Jobs, ARecordWatcherSeesEveryRecordFilledAndChangesNoByte) {
+  StoppingDisplay plain;
+  ASSERT_EQ(runTiny("plain", plain), kExitOk);
+
+  std::vector<std::size_t> indices;
+  std::vector<double> dh;
+  RunWatchers watchers;
+  watchers.record = [&](const World& world, std::uint32_t tag, const DrivenBodyRecord& record,
+                        std::size_t index) {
+    EXPECT_EQ(world.body(tag).motion, Motion::Driven);
+    EXPECT_TRUE(std::isfinite(record.surfaceMean)) << "filled by the job's own measurements first";
+    indices.push_back(index);
+    dh.push_back(record.dh);
+  };
+  RunRequest request;
+  request.preset = "tiny";
+  request.overrides = kShortTiny;
+  request.out = out("watched");
+  request.threads = 1;
+  StoppingDisplay display;
+  ASSERT_EQ(runRequested(request, {}, display.display(), watchers), kExitOk);
+
+  for (const char* file : {"pullout.csv", "boxes.csv"}) expectSameFile("plain", "watched", file);
+  EXPECT_EQ(pulloutStateHash("plain"), pulloutStateHash("watched"));
+  EXPECT_EQ(indices, (std::vector<std::size_t>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_EQ(dh.front(), 0.0);
+}
+
+TEST_F(Jobs, AStopAskedForByAWatcherComesAtItsRecordAndTheResumeGoesOn) {
+  StoppingDisplay plain;
+  ASSERT_EQ(runTiny("plain", plain), kExitOk);
+
+  RunWatchers stopAtThird;
+  stopAtThird.record = [](const World&, std::uint32_t, const DrivenBodyRecord&, std::size_t index) {
+    if (index == 2) std::raise(SIGTERM);
+  };
+  RunRequest request;
+  request.preset = "tiny";
+  request.overrides = kShortTiny;
+  request.out = out("stopped");
+  request.threads = 1;
+  StoppingDisplay display;
+  ASSERT_EQ(runRequested(request, {}, display.display(), stopAtThird), 128 + SIGTERM);
+  // The chunk ended at that record: its checkpoint holds records 0, 1 and 2.
+  const std::string csv = readText(fs::path(out("stopped")) / "pullout.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3) << csv;
+
+  clearStopRequest();
+  std::vector<std::size_t> indices;
+  RunWatchers counting;
+  counting.record = [&](const World&, std::uint32_t, const DrivenBodyRecord&, std::size_t index) {
+    indices.push_back(index);
+  };
+  ResumeRequest again;
+  again.directory = out("stopped");
+  again.threads = 1;
+  StoppingDisplay quiet;
+  ASSERT_EQ(resumeRequested(again, {}, quiet.display(), counting), kExitOk);
+  EXPECT_EQ(indices, (std::vector<std::size_t>{3, 4, 5, 6, 7, 8}));
+  for (const char* file : {"pullout.csv", "boxes.csv"}) expectSameFile("plain", "stopped", file);
+}
+
+TEST_F(Jobs, TheDisplayGetsTheDiagnosisOfABlowUp) {
+  RunRequest request;
+  request.preset = "tiny";
+  request.overrides = kShortTiny;
+  request.overrides.push_back("health.max_overlap_fraction=1e-5");
+  request.out = out("limit");
+  request.threads = 1;
+  StoppingDisplay display;
+  RunnerDisplay d = display.display();
+  std::vector<BlowUp> diagnoses;
+  d.blowUp = [&](const BlowUp& b) { diagnoses.push_back(b); };
+  ASSERT_EQ(runRequested(request, {}, d), kExitFailure);
+  ASSERT_EQ(diagnoses.size(), 1u);
+  EXPECT_EQ(diagnoses[0].setting, "health.max_overlap_fraction");
+  EXPECT_EQ(diagnoses[0].suggestedValue, "0.2");
+  EXPECT_GT(diagnoses[0].step, 0);
 }
 
 }  // namespace

@@ -73,6 +73,7 @@ target_link_libraries(polydem_core INTERFACE polydem::scenario)
 find_package(tomlplusplus REQUIRED)
 add_library(polydem_io
   io/bed_cache.cpp
+  io/bench_bed.cpp
   io/config_toml.cpp
   io/key_table.cpp
   io/files.cpp
@@ -126,7 +127,8 @@ target_link_libraries(polydem_analysis PUBLIC polydem::world)
 # with axes; found with pkg-config as imported targets. Cairo is public: tests read the PNGs
 # back with it. GLOBAL so that the imported targets resolve in the folders that link
 # polydem::figures. Above io (atomic files, XML escaping), beside run; only the command
-# line links it.
+# line links it (and the Python module's _figures extension, which calls the command line's
+# analyze and report).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(POLYDEM_CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
 pkg_check_modules(POLYDEM_PLPLOT REQUIRED IMPORTED_TARGET GLOBAL plplot)

@@ -159,10 +159,10 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
 /// The force curve's phases and fit into summary.json (by `writeSummary`, given the
 /// report), figures/ from the records and reanalysis/ from `states`: the analysis of a
 /// run's body records, the same for a pullout and a scene. Everything is read and checked
-/// before: this writes.
-int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
-                       const std::vector<std::filesystem::path>& states,
-                       const std::function<void(const ForceCurveReport&)>& writeSummary) {
+/// before: this writes. Returns the force curve's report.
+ForceCurveReport analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
+                                    const std::vector<std::filesystem::path>& states,
+                                    const std::function<void(const ForceCurveReport&)>& writeSummary) {
   const PulloutConfig& config = recorded.settings;
   const std::vector<DrivenBodyRecord>& records = recorded.run.records();
   const ForceCurveReport report =
@@ -183,13 +183,13 @@ int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
           " step files of an earlier analysis removed)");
   if (config.output.report) writeReportOrWarn(dir.root());
   std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
-  std::printf("%s\n", forceCurveJson(report).dump(2).c_str());
-  return kExitOk;
+  return report;
 }
 
 /// `polydem analyze DIR` of a scene's run: its body records as a pullout's are, with the
 /// settings they were measured with (bodyRecordSettings); `overrides` change [analysis].
-int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vector<std::string>& overrides) {
+ForceCurveReport analyzeScene(RunDirectory& dir, const std::string& directory,
+                              const std::vector<std::string>& overrides) {
   const std::string path = dir.configPath().string();
   for (const std::string& assignment : overrides)
     if (!assignment.starts_with("analysis."))
@@ -224,6 +224,12 @@ int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vec
 }  // namespace
 
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides) {
+  const ForceCurveReport report = analyzeRun(directory, overrides);
+  std::printf("%s\n", forceCurveJson(report).dump(2).c_str());
+  return kExitOk;
+}
+
+ForceCurveReport analyzeRun(const std::string& directory, const std::vector<std::string>& overrides) {
   RunDirectory dir = RunDirectory::open(directory);
   if (isSceneText(readConfigText(dir.configPath().string()), dir.configPath().string()))
     return analyzeScene(dir, directory, overrides);

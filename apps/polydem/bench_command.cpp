@@ -1,11 +1,11 @@
 // `polydem bench`: particle-steps per second of the full step on a dense settled bed
 // with the plate moving through it, as one CSV row on stdout (header first).
 //
-// The bed: a 2000-grain bed deposited with the paper's grains and contact law (cached
-// on disk after the first run, see cacheDirectory()), repeated side by side to reach
-// about the requested size (as LAMMPS's reference benchmark does), friction 0.5. A
-// plate 0.4 of the width wide replaces the grains where it lies, at a quarter of the
-// height, moving up at 0.01 m/s (--no-plate: the bed alone, as in the LAMMPS comparison).
+// The bed (io/bench_bed, which the Python module's bench_bed builds too): a 2000-grain
+// bed deposited with the paper's grains and contact law (cached on disk after the first
+// run, see cacheDirectory()), repeated side by side to reach about the requested size (as LAMMPS's reference
+// benchmark does), friction 0.5. A plate 0.4 of the width wide replaces the grains where it lies, at a
+// quarter of the height, moving up at 0.01 m/s (--no-plate: the bed alone, as in the LAMMPS comparison).
 //
 // Side by side and not a grid of stacked copies: every grain of a side-by-side bed
 // lies at the depth, under the load and with the contacts it has in the base bed, so
@@ -20,11 +20,14 @@
 // Also reported: ns per particle-step, candidate pairs per grain and list builds over
 // the timed steps, the peak resident memory of the process (getrusage ru_maxrss) and
 // that per grain, and with --profile the wall time per stage of the step, in ns per
-// particle-step (World::setStepProfile; the default path reads no clock).
+// particle-step (World::setStepProfile; the default path reads no clock). --write-state
+// keeps the world at the end, so that another stepper of the same bed can be compared
+// with it bit for bit.
 #include "commands.hpp"
 
 #include "geometry/convex_polygon.hpp"
 #include "io/bed_cache.hpp"
+#include "io/bench_bed.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/lammps_data.hpp"
@@ -55,22 +58,6 @@ double topOf(const World& world, std::uint32_t tag) {
   return top;
 }
 
-/// The plate: grains whose bounding circle meets its rectangle make room for it.
-void addPlate(Bed& bed) {
-  World& world = bed.world;
-  const double top = world.highestGrainCentre();
-  const Vec2 lo{0.3 * bed.width, 0.25 * top};
-  const Vec2 hi{0.7 * bed.width, 0.25 * top + 0.02};
-  world.removeBodiesIf([&](std::uint32_t tag) {
-    const BodyState b = world.body(tag);
-    if (b.motion != Motion::Dynamic) return false;
-    const double dx = std::max({lo.x - b.position.x, 0.0, b.position.x - hi.x});
-    const double dy = std::max({lo.y - b.position.y, 0.0, b.position.y - hi.y});
-    return dx * dx + dy * dy < b.boundingRadius * b.boundingRadius;
-  });
-  world.addDrivenBody(rectangle(lo, hi), {0.0, 0.01});
-}
-
 void writeLammps(const Bed& bed, const std::string& file) {
   const LammpsBox box{0.0, bed.width, 0.0, topOf(bed.world, bed.walls.left)};
   std::ostringstream text;
@@ -89,19 +76,14 @@ int benchCommand(const BenchArguments& args) {
     throw ConfigError("--seconds needs --warmup of at least 10 steps: it sizes the run from their pace");
   const long baselineBytes = peakResidentBytes();
   const int threads = args.threads > 0 ? args.threads : defaultThreads();
-  BedSettings settings;
-  settings.grains = args.baseGrains;
-  const BedCache cache;
-  std::fprintf(stderr, "polydem bench: loading or depositing the %d-grain bed (cache %s)\n", settings.grains,
-               (cacheDirectory() / "beds").c_str());
-  Bed base = loadOrDepositBed(settings, cache, threads);
-  const int copies =
-      std::max(1, static_cast<int>(std::lround(static_cast<double>(args.grains) / settings.grains)));
-  Bed bed = copies == 1 ? std::move(base) : replicateBed(base, copies, threads);
-  base = Bed{World(WorldSettings{}), {}, 0.0};  // the copies are made: free the original
+  BenchBedSettings settings;
+  settings.grains = args.grains;
+  settings.baseGrains = args.baseGrains;
+  settings.plate = args.plate;
+  std::fprintf(stderr, "polydem bench: loading or depositing the %d-grain bed (cache %s)\n",
+               settings.baseGrains, (cacheDirectory() / "beds").c_str());
+  Bed bed = benchBed(settings, threads);
   World& world = bed.world;
-  world.setFriction(0.5);
-  if (args.plate) addPlate(bed);
   if (!args.lammpsFile.empty()) writeLammps(bed, args.lammpsFile);
   const std::size_t grains = world.grainCount();
 
@@ -142,6 +124,7 @@ int benchCommand(const BenchArguments& args) {
   } else {
     std::printf(",,,,,,,\n");
   }
+  if (!args.stateFile.empty()) writeFileAtomically(args.stateFile, world.serialize());
   return kExitOk;
 }
 

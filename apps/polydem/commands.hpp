@@ -5,6 +5,7 @@
 
 #include <polydem/error.hpp>
 
+#include "analysis/force_curve.hpp"
 #include "io/run_directory.hpp"
 #include "run/launch.hpp"
 #include "run/record_tables.hpp"
@@ -64,12 +65,15 @@ struct BenchArguments {
   bool plate = true;       ///< false: the bed alone (the LAMMPS comparison)
   int baseGrains = 2000;   ///< grains of the deposited bed that is replicated
   std::string lammpsFile;  ///< non-empty: the bed as a LAMMPS data file, before the warm-up
+  std::string stateFile;   ///< non-empty: the world state after the timed steps (polydem.load_world reads it)
 };
 int benchCommand(const BenchArguments& args);
 
 /// Recomputes the force-curve analysis of a run directory into its summary.json and
 /// figures; `overrides` (key=value) change its run.toml's settings for this analysis.
 int analyzeCommand(const std::string& directory, const std::vector<std::string>& overrides);
+/// What analyzeCommand writes, without its JSON on stdout: returns the force curve's report.
+ForceCurveReport analyzeRun(const std::string& directory, const std::vector<std::string>& overrides);
 struct ForceCsvArguments {
   std::string file;                      ///< --force-csv FILE
   std::vector<std::string> overrides;    ///< --set: analysis.smoothing_window_fraction only

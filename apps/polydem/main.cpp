@@ -224,6 +224,8 @@ int main(int argc, char** argv) {
   bench->add_option("--write-lammps", benchArgs.lammpsFile,
                     "write the bed as a LAMMPS data file (atom_style body rounded/polygon, mm-g-ms); "
                     "needs --no-plate");
+  bench->add_option("--write-state", benchArgs.stateFile,
+                    "after the timed steps, write the bed's world state to FILE (as snapshots' state files)");
 
   ExportArguments exportArgs;
   CLI::App* exportRun = app.add_subcommand(

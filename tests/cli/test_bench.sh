@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `polydem bench` on a small bed: the CSV header and its one row (counts, memory report,
-# stage times with --profile), the LAMMPS data file of --write-lammps, and bad
-# combinations of options refused with status 2. Nothing is timed against a limit.
+# stage times with --profile), the LAMMPS data file of --write-lammps, the world state
+# of --write-state, and bad combinations of options refused with status 2. Nothing is
+# timed against a limit.
 # Usage: test_bench.sh PATH/TO/polydem
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 
@@ -47,6 +48,11 @@ check_row "$WORK/last.out" 'sum(r[k] for k in ("kick_drift_ns", "world_vertices_
 check "bed.data exists" test -s bed.data
 check "bed.data: 80 atoms and 80 bodies" bash -c "grep -qx '80 atoms' bed.data && grep -qx '80 bodies' bed.data"
 check "bed.data: one Bodies entry per atom" test "$(grep -cE '^[0-9]+ 1 [0-9]+$' bed.data)" -eq 80
+
+note "--write-state"
+polydem bench "${SMALL[@]}" --steps 20 --write-state bed.pdw
+expect_status 0 "polydem bench --write-state"
+check "bed.pdw is a world state" bash -c "head -c 8 bed.pdw | grep -q POLYDEMW"
 
 note "--seconds"
 polydem bench "${SMALL[@]}" --seconds 0.05

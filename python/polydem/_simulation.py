@@ -5,7 +5,8 @@ library, the same steps), so a simulation stepped to its end holds the bits of t
 final state, however its steps were split between calls.
 """
 
-import io
+import json
+import math
 import zipfile
 
 from . import _polydem
@@ -77,6 +78,8 @@ class Simulation:
         else:
             self._sim = _polydem.Simulation(scene._spec, _state, int(threads))
         self._measurements = []
+        self._steering = {}  # tag -> (vx, vy, omega) of set_velocity, saved with the state
+        self._added = []  # tags of add_polygon, in order
 
     # stepping
     def step(self, steps=1):
@@ -157,26 +160,79 @@ class Simulation:
     def set_velocity(self, tag, velocity, omega=0.0):
         """Drives the driven body `tag` at `velocity` (m/s, a pair) and `omega` (rad/s) in
         the scene's drive stages from the next step on, in place of its table (until
-        follow_table). Not saved by save_checkpoint: a loaded simulation follows its tables.
-        ConfigError for a body that is not driven."""
+        follow_table). Saved by save_checkpoint: a loaded simulation is steered the same.
+        ConfigError for a body that is not driven or a value that is not finite."""
         vx, vy = velocity
-        self._sim.set_velocity(int(tag), (float(vx), float(vy)), float(omega))
+        steering = (float(vx), float(vy), float(omega))
+        if not all(math.isfinite(v) for v in steering):
+            raise _polydem.ConfigError(f"set_velocity: velocity {velocity!r} and omega {omega!r} must be finite")
+        self._sim.set_velocity(int(tag), steering[:2], steering[2])
+        self._steering[int(tag)] = steering
 
     def follow_table(self, tag):
         """Gives the driven body `tag` back to its table of velocities."""
         self._sim.follow_table(int(tag))
+        self._steering.pop(int(tag), None)
+
+    def add_polygon(self, vertices, density=None, position=None, angle=0.0, velocity=(0.0, 0.0), omega=0.0,
+                    material=None):
+        """Adds a dynamic grain between steps; returns its tag (the next one: arrays in tag
+        order end with it). vertices: its corners in world coordinates (K x 2, 3 to 64
+        corners, either way round); position: where its centroid goes (None: where the
+        corners put it); angle: turned about its centroid (rad); velocity (m/s), omega
+        (rad/s); material: a name or index of the scene's materials (None: the first);
+        density: areal (kg/m^2), None: the material's. The candidate list is rebuilt at
+        the next step, so the grain collides at once. The grain is part of the state
+        (save_checkpoint keeps it); the energy ledger does not book its arrival.
+        ConfigError for a polygon that is not strictly convex or is degenerate, naming
+        the reason, and for any other bad value."""
+        import numpy
+
+        try:
+            corners = numpy.asarray(vertices, dtype=float)
+        except (TypeError, ValueError):
+            corners = None
+        if corners is None or corners.ndim != 2 or corners.shape[1] != 2:
+            raise _polydem.ConfigError("add_polygon: vertices must be a list of (x, y) corners (K x 2 numbers)")
+        try:
+            centre = None if position is None else (float(position[0]), float(position[1]))
+            speed = (float(velocity[0]), float(velocity[1]))
+            mass_density = None if density is None else float(density)
+            angle, omega = float(angle), float(omega)
+        except (TypeError, ValueError, IndexError) as e:
+            raise _polydem.ConfigError(f"add_polygon: position, velocity, angle, omega and density must be "
+                                       f"numbers ({e})") from None
+        if material is not None and not isinstance(material, (str, int)) and not hasattr(material, "__index__"):
+            raise _polydem.ConfigError(f"add_polygon: material must be a name or an index, not {material!r}")
+        if material is not None and not isinstance(material, str):
+            material = int(material)
+        tag = self._sim.add_polygon([(x, y) for x, y in corners.tolist()], centre, angle, mass_density, speed,
+                                    omega, material)
+        self._added.append(tag)
+        return tag
 
     def source_of(self, tag):
-        """Where body `tag` came from ("grain[2]", "wall[0]", "deposit[0]")."""
+        """Where body `tag` came from ("grain[2]", "wall[0]", "deposit[0]", "add_polygon[0]")."""
+        if int(tag) in self._added:
+            return f"add_polygon[{self._added.index(int(tag))}]"
         return self._sim.source_of(int(tag))
 
     # files
     def save_checkpoint(self, path):
-        """The scene and its whole state in one file (a zip of scene.toml and state.pdc);
-        Simulation.load(path) goes on bit for bit."""
+        """The scene and its whole state in one file, a zip of scene.toml, state.pdc (the
+        sealed state of the command line's checkpoints) and python.json (what only
+        Python sets: the steering of set_velocity, the tags of add_polygon);
+        Simulation.load(path) goes on bit for bit, steered as this one is."""
+        extra = {
+            "format": 1,
+            "steering": [[tag, *v] for tag, v in sorted(self._steering.items())],
+            "added": self._added,
+        }
         with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
             z.writestr("scene.toml", self.scene.to_toml())
             z.writestr("state.pdc", self._sim.state())
+            # json writes each float in its shortest exact form: the very velocities come back.
+            z.writestr("python.json", json.dumps(extra))
 
     @classmethod
     def load(cls, path, threads=0):
@@ -185,9 +241,19 @@ class Simulation:
             with zipfile.ZipFile(path) as z:
                 toml = z.read("scene.toml").decode()
                 state = z.read("state.pdc")
-        except (OSError, KeyError, zipfile.BadZipFile) as e:
+                extra = json.loads(z.read("python.json")) if "python.json" in z.namelist() else {}
+                steering = [(int(t), float(vx), float(vy), float(w)) for t, vx, vy, w in extra.get("steering", [])]
+                added = [int(t) for t in extra.get("added", [])]
+        except (OSError, KeyError, ValueError, TypeError, zipfile.BadZipFile) as e:
             raise _polydem.FileError(f"{path}: not a polydem simulation checkpoint ({e})") from None
-        return cls(Scene.from_toml(toml, source=str(path)), threads, _state=state)
+        sim = cls(Scene.from_toml(toml, source=str(path)), threads, _state=state)
+        try:
+            for tag, vx, vy, omega in steering:
+                sim.set_velocity(tag, (vx, vy), omega)
+        except _polydem.ConfigError as e:
+            raise _polydem.FileError(f"{path}: python.json steers a body the state does not drive ({e})") from None
+        sim._added = added
+        return sim
 
     def write_vtk(self, path, contacts=False):
         """The bodies (or, with contacts=True, the contact network) as a VTK .vtp file."""

@@ -2,6 +2,8 @@
 
 #include "errors.hpp"
 
+#include "geometry/convex_polygon.hpp"
+#include "geometry/overlap.hpp"
 #include "io/config_toml.hpp"
 #include "io/key_table.hpp"
 #include "io/scene_toml.hpp"
@@ -15,6 +17,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -83,10 +86,77 @@ class Simulation {
     scene_->steerDriven(static_cast<std::size_t>(it - driven.begin()), velocity);
   }
 
+  /// A grain added between steps (add_polygon), checked as a scene file's grain is:
+  /// ConfigError naming what is wrong.
+  std::uint32_t addPolygon(const std::vector<std::pair<double, double>>& corners,
+                           std::optional<std::pair<double, double>> position, double angle,
+                           std::optional<double> density, std::pair<double, double> velocity, double omega,
+                           const py::object& material) {
+    const std::uint32_t materialIndex = materialOf(material);
+    const ConvexPolygon shape = polygonOf(corners);
+    const Vec2 centre = position ? Vec2{position->first, position->second} : massProperties(shape).centroid;
+    const Vec2 v{velocity.first, velocity.second};
+    for (const auto& [name, value] :
+         {std::pair{"position", centre.x}, std::pair{"position", centre.y}, std::pair{"angle", angle},
+          std::pair{"velocity", v.x}, std::pair{"velocity", v.y}, std::pair{"omega", omega}})
+      if (!std::isfinite(value))
+        throw ConfigError(std::string("add_polygon: ") + name + " is not a finite number");
+    const double rho = density.value_or(scene_->config().materials[materialIndex].density);
+    if (!(rho > 0.0) || !std::isfinite(rho))
+      throw ConfigError("add_polygon: density must be a positive areal density (kg/m^2), not " +
+                        std::to_string(rho));
+    return scene_->addGrain(shape, centre, angle, materialIndex, rho, v, omega);
+  }
+
   const Scene& scene() const { return *scene_; }
   int threads() const { return threads_; }
 
  private:
+  /// The scene's material named or numbered by `material` (None: the first).
+  std::uint32_t materialOf(const py::object& material) const {
+    const std::vector<SceneMaterial>& materials = scene_->config().materials;
+    std::string names;
+    for (const SceneMaterial& m : materials) names += (names.empty() ? "'" : ", '") + m.name + "'";
+    if (material.is_none()) return 0;
+    if (py::isinstance<py::str>(material)) {
+      const std::string name = material.cast<std::string>();
+      for (std::size_t k = 0; k < materials.size(); ++k)
+        if (materials[k].name == name) return static_cast<std::uint32_t>(k);
+      throw ConfigError("add_polygon: no material '" + name + "' in the scene; its materials are " + names);
+    }
+    const long index = material.cast<long>();
+    if (index < 0 || static_cast<std::size_t>(index) >= materials.size())
+      throw ConfigError("add_polygon: no material " + std::to_string(index) + "; the scene has " +
+                        std::to_string(materials.size()) + " (" + names + ")");
+    return static_cast<std::uint32_t>(index);
+  }
+
+  /// The corners as a convex polygon, either way round, or ConfigError with the reason
+  /// (the scene file's words for a grain's vertices).
+  static ConvexPolygon polygonOf(const std::vector<std::pair<double, double>>& corners) {
+    if (corners.size() < 3 || corners.size() > static_cast<std::size_t>(kMaxPolygonCorners))
+      throw ConfigError("add_polygon: the polygon has " + std::to_string(corners.size()) +
+                        " corners; a grain needs 3 to " + std::to_string(kMaxPolygonCorners));
+    ConvexPolygon shape;
+    double twiceArea = 0.0;
+    for (std::size_t k = 0; k < corners.size(); ++k) {
+      const auto& [x, y] = corners[k];
+      if (!std::isfinite(x) || !std::isfinite(y))
+        throw ConfigError("add_polygon: corner " + std::to_string(k) + " is not a finite point");
+      const auto& [nx, ny] = corners[(k + 1) % corners.size()];
+      twiceArea += x * ny - nx * y;
+      shape.vertices.push_back({x, y});
+    }
+    if (twiceArea == 0.0)
+      throw ConfigError("add_polygon: the polygon is degenerate: it has no area (its corners lie on a line)");
+    if (twiceArea < 0.0) std::reverse(shape.vertices.begin(), shape.vertices.end());
+    if (!isStrictlyConvexCounterClockwise(shape))
+      throw ConfigError(
+          "add_polygon: the polygon is not a strictly convex polygon (corners in order round the outline, no "
+          "three in a line)");
+    return shape;
+  }
+
   int threads_;
   std::unique_ptr<Scene> scene_;
 };
@@ -148,6 +218,8 @@ void bindScenes(py::module_& module) {
       .def(
           "follow_table", [](Simulation& s, std::uint32_t tag) { s.steer(tag, std::nullopt); },
           py::arg("tag"))
+      .def("add_polygon", &Simulation::addPolygon, py::arg("vertices"), py::arg("position"), py::arg("angle"),
+           py::arg("density"), py::arg("velocity"), py::arg("omega"), py::arg("material"))
       .def("source_of", [](const Simulation& s, std::uint32_t tag) { return s.scene().sourceOf(tag); })
       .def("state",
            [](const Simulation& s) {

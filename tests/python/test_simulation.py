@@ -183,3 +183,146 @@ def test_set_velocity_steers_a_driven_body():
     np.testing.assert_array_equal(sim.positions[driven], held)
     with pytest.raises(polydem.ConfigError, match="not a driven body"):
         sim.set_velocity(0, (1.0, 0.0))
+
+
+BOX = """[scene]
+duration = 0.5
+dt = 1e-5
+gravity = [0.0, -9.81]
+
+[[material]]
+name = "sand"
+density = 2500.0
+
+[[material]]
+name = "light"
+density = 500.0
+
+[[contact]]
+youngs_modulus = 1e7
+damping = 5.0
+mu = 0.5
+
+[[wall]]
+rectangle = [[-0.1, -0.02], [0.1, 0.0]]
+material = "sand"
+
+[[grain]]
+frame = "world"
+vertices = [[-0.01, 0.0], [0.01, 0.0], [0.01, 0.02], [-0.01, 0.02]]
+material = "sand"
+"""
+
+SQUARE = [(-0.01, -0.01), (0.01, -0.01), (0.01, 0.01), (-0.01, 0.01)]
+
+
+def resting_box():
+    sim = polydem.Simulation(polydem.Scene.from_toml(BOX), threads=1)
+    sim.step(3000)  # the grain settles on the floor
+    return sim
+
+
+def test_add_polygon_falls_and_lands_on_the_resting_grain():
+    sim = resting_box()
+    below = sim.positions[0].copy()
+    assert np.abs(sim.velocities[0]).max() < 1e-3
+    tags_before = list(sim.tags)
+    tag = sim.add_polygon(SQUARE, position=(0.0, 0.06), material="sand")
+    assert tag > max(tags_before) and list(sim.tags) == sorted(tags_before + [tag])
+    assert sim.source_of(tag) == "add_polygon[0]"
+    new = list(sim.tags).index(tag)
+    np.testing.assert_allclose(sim.positions[new], [0.0, 0.06])
+    assert sim.world.masses[new] == pytest.approx(2500.0 * 4e-4)
+    sim.step(200)
+    assert sim.positions[new, 1] < 0.06 and sim.velocities[new, 1] < 0  # it falls at once
+    sim.step(20000)
+    # On top of the lower grain: its centre a grain's height above the other's, at rest.
+    assert sim.positions[new, 1] == pytest.approx(below[1] + 0.02, abs=2e-4)
+    assert abs(sim.positions[new, 0]) < 1e-3 and np.abs(sim.velocities[new]).max() < 2e-2
+    pairs = {(int(c["a"]), int(c["b"])) for c in sim.contacts()}
+    assert (0, tag) in pairs
+
+
+def test_add_polygon_takes_the_materials_density_or_its_own():
+    sim = resting_box()
+    light = sim.add_polygon(SQUARE, position=(0.05, 0.05), material="light", angle=0.3, velocity=(0.1, 0.0))
+    own = sim.add_polygon([(0.1, 0.1), (0.12, 0.1), (0.11, 0.12)], density=1000.0, material=1)
+    index = list(sim.tags).index
+    assert sim.world.masses[index(light)] == pytest.approx(500.0 * 4e-4)
+    assert sim.world.masses[index(own)] == pytest.approx(1000.0 * 2e-4)
+    assert sim.angles[index(light)] == pytest.approx(0.3)
+    np.testing.assert_allclose(sim.velocities[index(light)], [0.1, 0.0])
+    # Corners given clockwise are taken as the same polygon.
+    cw = sim.add_polygon(SQUARE[::-1], position=(-0.05, 0.05))
+    assert sim.polygons[list(sim.tags).index(cw)].shape == (4, 2)
+
+
+@pytest.mark.parametrize(
+    "vertices, reason",
+    [
+        ([(0, 0), (0.02, 0), (0.01, 0.005), (0.02, 0.02), (0, 0.02)], "not a strictly convex polygon"),
+        ([(0, 0), (0.01, 0.01), (0.02, 0.02)], "degenerate"),
+        ([(0, 0), (0.02, 0), (0.02, 0.02), (0.01, 0.02), (0, 0.02)], "no three in a line"),
+        ([(0, 0), (0.02, 0)], "a grain needs 3 to 64"),
+        ([(0, 0), (0.02, float("nan")), (0, 0.02)], "not a finite point"),
+        ([0.0, 1.0, 2.0], "K x 2"),
+    ],
+)
+def test_add_polygon_refuses_a_bad_polygon_naming_the_reason(vertices, reason):
+    sim = resting_box()
+    with pytest.raises(polydem.ConfigError, match=reason):
+        sim.add_polygon(vertices, position=(0.0, 0.05))
+    assert len(sim.tags) == 2  # nothing was added
+
+
+def test_add_polygon_refuses_bad_settings():
+    sim = resting_box()
+    for kwargs, reason in [
+        ({"material": "glass"}, "no material 'glass' in the scene; its materials are 'sand', 'light'"),
+        ({"material": 7}, "no material 7"),
+        ({"density": -1.0}, "density must be a positive"),
+        ({"velocity": (float("inf"), 0.0)}, "velocity is not a finite number"),
+        ({"position": ("a", 0.0)}, "must be numbers"),
+    ]:
+        with pytest.raises(polydem.ConfigError, match=reason):
+            sim.add_polygon(SQUARE, **{"position": (0.0, 0.05), **kwargs})
+    assert len(sim.tags) == 2
+
+
+def test_a_checkpoint_after_add_polygon_goes_on_bit_for_bit(tmp_path):
+    live = resting_box()
+    tag = live.add_polygon(SQUARE, position=(0.0, 0.06), omega=1.0)
+    live.step(100)
+    live.save_checkpoint(tmp_path / "sim.zip")
+    live.step(3000)
+    loaded = polydem.Simulation.load(tmp_path / "sim.zip", threads=2)
+    assert tag in list(loaded.tags) and loaded.source_of(tag) == "add_polygon[0]"
+    loaded.step(3000)
+    assert loaded.world.state_hash() == live.world.state_hash()
+    np.testing.assert_array_equal(loaded.positions, live.positions)
+
+
+def test_a_checkpoint_keeps_the_steering(tmp_path):
+    live = polydem.Simulation(polydem.Scene.from_toml(PUSHER), threads=1)
+    (driven,) = live.driven_tags
+    live.set_velocity(driven, (-0.7, 0.1), omega=1.5)
+    live.step(400)
+    live.save_checkpoint(tmp_path / "steered.zip")
+    live.step(2000)  # the pusher reaches the grain
+    loaded = polydem.Simulation.load(tmp_path / "steered.zip", threads=1)
+    loaded.step(2000)
+    assert loaded.world.state_hash() == live.world.state_hash()
+    np.testing.assert_array_equal(loaded.positions, live.positions)
+    # Given back to its table, the state saved says so: a loaded copy follows the table.
+    live.follow_table(driven)
+    live.save_checkpoint(tmp_path / "table.zip")
+    live.step(300)
+    again = polydem.Simulation.load(tmp_path / "table.zip", threads=1)
+    again.step(300)
+    assert again.world.state_hash() == live.world.state_hash()
+
+
+def test_set_velocity_refuses_a_value_that_is_not_finite():
+    sim = polydem.Simulation(polydem.Scene.from_toml(PUSHER), threads=1)
+    with pytest.raises(polydem.ConfigError, match="must be finite"):
+        sim.set_velocity(sim.driven_tags[0], (float("nan"), 0.0))

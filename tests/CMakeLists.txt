@@ -185,7 +185,7 @@ endforeach()
 # line's files: one CTest entry per file, so that they run side by side. A build without
 # the module (the sanitizer presets: an instrumented extension cannot be loaded by an
 # uninstrumented interpreter) reports them skipped.
-foreach(python_test runs simulation errors examples docs install)
+foreach(python_test runs simulation errors examples docs install figures bench)
   if(POLYDEM_PYTHON)
     add_test(NAME python_${python_test}
       COMMAND ${POLYDEM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider

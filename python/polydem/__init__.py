@@ -11,8 +11,9 @@ command line: a run here writes the files `polydem run` writes, bit for bit.
 """
 
 from . import _polydem
+from ._bench import BenchBed, bench_bed
 from ._polydem import BlowUpError, ConfigError, Error, FileError, RunError, World, load_world
-from ._runs import Run, Snapshot, resume, run, sweep
+from ._runs import MEASUREMENTS_CSV, Run, Snapshot, resume, run, sweep
 from ._simulation import Measurement, Scene, Simulation
 
 __version__ = _polydem.__version__
@@ -26,10 +27,12 @@ def presets():
 
 
 __all__ = [
+    "BenchBed",
     "BlowUpError",
     "ConfigError",
     "Error",
     "FileError",
+    "MEASUREMENTS_CSV",
     "Measurement",
     "Run",
     "RunError",
@@ -37,6 +40,7 @@ __all__ = [
     "Simulation",
     "Snapshot",
     "World",
+    "bench_bed",
     "commit",
     "load_world",
     "presets",

@@ -2,10 +2,14 @@
 
 A run here is `polydem run` itself (the C++ entry point the command line calls), so its
 tables are the command line's byte for byte; figures and report.html, which the command
-line draws from those tables, are not drawn (`polydem analyze DIR` draws them later).
+line draws from those tables, are not drawn while it runs (Run.analyze() and
+Run.report() draw them afterwards, as `polydem analyze DIR` and `polydem report DIR` do).
+A function given as on_record measures at every body record; its rows go to
+python_measurements.csv in the run directory (Run.measurements).
 """
 
 import json
+import numbers
 import os
 from pathlib import Path
 
@@ -38,7 +42,76 @@ def _default_out(what):
     return os.path.join("out", table.get("run", {}).get("preset", "default"))
 
 
-def run(preset_or_file, out=None, set=None, threads=0, force=False, progress=None, preset=None):
+#: The table of on_record's rows, in the run directory.
+MEASUREMENTS_CSV = "python_measurements.csv"
+#: Its first columns, from the record; the function's keys follow.
+_RECORD_COLUMNS = ("record", "time_s", "dh_m", "force_y_N")
+
+
+class _RecordMeasurements:
+    """on_record's function, called by the run at every body record, and its rows."""
+
+    def __init__(self, function):
+        if not callable(function):
+            raise TypeError("on_record: give a function f(world, record) that returns a dict of numbers")
+        self.function = function
+        self.rows = []
+
+    def __call__(self, world, record):
+        value = self.function(world, record)
+        if value is None:
+            return  # nothing measured at this record
+        if not isinstance(value, dict):
+            raise TypeError(f"on_record returned {type(value).__name__}; return a dict of numbers (or None)")
+        row = dict(zip(_RECORD_COLUMNS, (record["index"], record["time"], record["dh"], record["force"])))
+        for key, number in value.items():
+            if not isinstance(key, str) or key in row:
+                raise ValueError(f"on_record returned the key {key!r}; keys are names other than "
+                                 f"{', '.join(_RECORD_COLUMNS)}")
+            if not isinstance(number, numbers.Number):
+                raise TypeError(f"on_record returned {key!r}: {number!r}; each value must be a number")
+            row[key] = number
+        self.rows.append(row)
+
+    def write(self, directory, resumed):
+        """python_measurements.csv: a resumed run's earlier rows (those before its first
+        new record) and this session's; written whole (a temporary file renamed)."""
+        import pandas
+
+        path = Path(directory) / MEASUREMENTS_CSV
+        table = pandas.DataFrame(self.rows, columns=None if self.rows else list(_RECORD_COLUMNS))
+        if resumed and path.is_file():
+            old = pandas.read_csv(path, float_precision="round_trip")
+            if self.rows:
+                old = old[old["record"] < self.rows[0]["record"]]
+            table = pandas.concat([old, table], ignore_index=True)
+        temporary = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        table.to_csv(temporary, index=False)
+        os.replace(temporary, path)
+        return table
+
+
+def _measured(start, directory, on_record, resumed):
+    """Runs start(watcher) with on_record's watcher and writes its table however the run
+    ends (finished, stopped, failed: the rows measured so far), unless it was refused
+    before it began (ConfigError, FileError: nothing was written)."""
+    if on_record is None:
+        start(None)
+        return None
+    measurements = _RecordMeasurements(on_record)
+    try:
+        start(measurements)
+    except (_polydem.ConfigError, _polydem.FileError):
+        raise
+    except BaseException:
+        measurements.write(directory, resumed)
+        raise
+    measurements.write(directory, resumed)
+    return measurements
+
+
+def run(preset_or_file, out=None, set=None, threads=0, force=False, progress=None, preset=None,
+        on_record=None):
     """Runs a preset (a name, as `polydem presets` lists them) or a configuration or
     scene file (.toml) into the run directory `out`, as `polydem run` does, and returns
     its Run.
@@ -52,29 +125,50 @@ def run(preset_or_file, out=None, set=None, threads=0, force=False, progress=Non
     preset: with a file, a preset as well, as `polydem run FILE --preset NAME`, which
     is refused (a file names its preset in [run] preset).
 
+    on_record: a function f(world, record) called at every body record (a pullout's
+    plate, a scene's recorded driven body) with the World (read only, valid during the
+    call) and the record as a dict (index, time, dh, force, force_x, contacts, d_force,
+    the alpha_* and wall_* values of pullout.csv, ...); the dicts of numbers it returns
+    become the rows of python_measurements.csv in the run directory (columns record,
+    time_s, dh_m, force_y_N, then its keys), Run.measurements. An exception it raises
+    stops the run at that record with its checkpoint written and is raised here.
+
     Ctrl-C stops the run with its checkpoint written (Run(out).resume() goes on) and
     raises KeyboardInterrupt. Bad settings raise ConfigError before anything is
-    written; a blow-up raises BlowUpError, any other failure RunError.
+    written; a blow-up raises BlowUpError with its diagnosis as attributes, any other
+    failure RunError.
     """
     is_file = preset is not None or _is_file(preset_or_file)
     directory = str(out) if out is not None else _default_out(preset_or_file)
-    _polydem.run(
-        str(preset) if preset is not None else "" if is_file else str(preset_or_file),
-        str(preset_or_file) if is_file else "",
-        assignments(set),
+    _measured(
+        lambda watcher: _polydem.run(
+            str(preset) if preset is not None else "" if is_file else str(preset_or_file),
+            str(preset_or_file) if is_file else "",
+            assignments(set),
+            directory,
+            int(threads),
+            bool(force),
+            progress,
+            watcher,
+        ),
         directory,
-        int(threads),
-        bool(force),
-        progress,
+        on_record,
+        resumed=False,
     )
     return Run(directory)
 
 
-def resume(directory, set=None, threads=0, progress=None):
+def resume(directory, set=None, threads=0, progress=None, on_record=None):
     """Continues the run in `directory` from its newest checkpoint, as `polydem resume`
-    (set: keys a resume may change: time.*, contact.*, ...; progress as for run());
-    returns its Run."""
-    _polydem.resume(str(directory), assignments(set), int(threads), progress)
+    (set: keys a resume may change: time.*, contact.*, ...; progress and on_record as
+    for run(): python_measurements.csv keeps the rows of the records before this
+    session's first); returns its Run."""
+    _measured(
+        lambda watcher: _polydem.resume(str(directory), assignments(set), int(threads), progress, watcher),
+        directory,
+        on_record,
+        resumed=True,
+    )
     return Run(directory)
 
 
@@ -200,11 +294,50 @@ class Run:
         """Whether the run is a scene (run.toml has a [scene] table)."""
         return "scene" in self.config
 
-    def resume(self, set=None, threads=0, progress=None):
+    @property
+    def measurements(self):
+        """python_measurements.csv as a DataFrame: the rows of on_record (run(), resume())."""
+        return self._csv(MEASUREMENTS_CSV)
+
+    def resume(self, set=None, threads=0, progress=None, on_record=None):
         """Continues the run from its newest checkpoint, as `polydem resume`; set: keys
-        a resume may change (time.*, contact.*, ...). Returns self."""
-        resume(self.directory, set, threads, progress)
+        a resume may change (time.*, contact.*, ...); on_record as for polydem.run().
+        Returns self."""
+        resume(self.directory, set, threads, progress, on_record)
         return self
+
+    def analyze(self, set=None):
+        """`polydem analyze DIR`: the force curve's phases and fit into summary.json, the
+        figures into figures/, the snapshots of the pull re-analysed into reanalysis/,
+        and report.html when output.report is on; the same files as the command. set:
+        analysis.* keys (written into run.toml, as --set). Returns the force curve's
+        report (the JSON the command prints) as a dict. ConfigError for a run without
+        body records, FileError for one whose records have not started."""
+        from . import _figures
+
+        return json.loads(_figures.analyze(str(self.directory), assignments(set)))
+
+    def report(self, out=None, frames=40, video=True):
+        """`polydem report DIR`: report.html (or `out`) with the settings, the summary,
+        every figure and, with video and ffmpeg, the pull animated from at most `frames`
+        snapshots. Run analyze() first for the figures. Returns the report's path."""
+        from . import _figures
+
+        if isinstance(frames, bool) or not isinstance(frames, int) or not 2 <= frames <= 100_000:
+            raise _polydem.ConfigError(f"report: frames = {frames!r} is not a whole number in the range 2 to "
+                                       "100000 (--frames)")
+        _figures.report([str(self.directory)], "" if out is None else str(out), frames, not video)
+        return Path(out) if out is not None else self._path("report.html")
+
+    @property
+    def figures(self):
+        """The figure files of figures/ and reanalysis/figures/ (PNG, PDF, SVG), sorted;
+        empty until analyze() (a run from Python draws none while it runs)."""
+        found = []
+        for folder in (self._path("figures"), self._path("reanalysis") / "figures"):
+            if folder.is_dir():
+                found += sorted(p for p in folder.iterdir() if p.suffix in (".png", ".pdf", ".svg"))
+        return found
 
     def snapshots(self):
         """The snapshots in time order (Snapshot each; their states are read lazily)."""

@@ -42,8 +42,8 @@ void registerErrors(py::module_& module) {
                             "A missing, unreadable or damaged file (a checkpoint, a state, a table).");
   blowUpErrorClass =
       newClass(module, "BlowUpError", PyExc_RuntimeError,
-               "A numerical blow-up; attributes step, time, what, setting, setting_value, reason and "
-               "suggested_value give the diagnosis.");
+               "A numerical blow-up; attributes step, time, what, setting, setting_value, reason, "
+               "suggested_value and changeable_on_resume give the diagnosis.");
   runErrorClass = newClass(module, "RunError", PyExc_RuntimeError,
                            "A run that could not go on: held at an unsettled bed, or a file that could not "
                            "be written; its last checkpoint is kept.");
@@ -75,6 +75,7 @@ void throwBlowUp(const BlowUp& blowUp, const std::string& message) {
   error.attr("setting_value") = blowUp.settingValue;
   error.attr("reason") = blowUp.reason;
   error.attr("suggested_value") = blowUp.suggestedValue;
+  error.attr("changeable_on_resume") = blowUp.changeableOnResume;
   PyErr_SetObject(blowUpErrorClass, error.ptr());
   throw py::error_already_set();
 }

@@ -19,7 +19,7 @@ namespace polydem::python {
 void registerErrors(pybind11::module_& module);
 
 /// Raises BlowUpError with `message` and the fields of `blowUp` as attributes (step,
-/// time, what, setting, setting_value, reason, suggested_value).
+/// time, what, setting, setting_value, reason, suggested_value, changeable_on_resume).
 [[noreturn]] void throwBlowUp(const BlowUp& blowUp, const std::string& message);
 /// Raises RunError with `message`.
 [[noreturn]] void throwRunError(const std::string& message);

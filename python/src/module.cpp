@@ -1,6 +1,7 @@
 // _polydem: the C++ half of the Python package polydem (python/polydem holds the
 // other half, and docs/python.md the API). Everything here calls the library the
 // command line calls; nothing is computed differently.
+#include "bench_binding.hpp"
 #include "errors.hpp"
 #include "run_binding.hpp"
 #include "scene_binding.hpp"
@@ -22,6 +23,7 @@ PYBIND11_MODULE(_polydem, module) {
   polydem::python::bindWorld(module);
   polydem::python::bindScenes(module);
   polydem::python::bindRuns(module);
+  polydem::python::bindBench(module);
   module.def("presets", [] {
     py::dict out;
     for (const polydem::PresetInfo& p : polydem::presets()) out[py::str(p.name)] = p.summary;

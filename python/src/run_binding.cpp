@@ -51,9 +51,35 @@ py::dict progressDict(const RunProgress& p) {
   return out;
 }
 
-/// Runs `start` with the display that `progress` asks for and turns its exit status
-/// into a return or a Python exception.
-void launch(const std::function<int(const RunnerDisplay&)>& start, const py::object& progress) {
+py::dict recordDict(const DrivenBodyRecord& r, std::uint32_t tag, std::size_t index) {
+  py::dict out;
+  out["index"] = index;
+  out["tag"] = tag;
+  out["time"] = r.time;
+  out["dh"] = r.dh;
+  out["force"] = r.forceY;
+  out["force_x"] = r.forceX;
+  out["contacts"] = r.contacts;
+  out["d_force"] = r.dForce;
+  out["alpha_deg"] = r.alphaDeg;
+  out["alpha_edge_deg"] = r.alphaEdgeDeg;
+  out["alpha_plate_deg"] = r.alphaPlateDeg;
+  out["alpha_left_deg"] = r.alphaLeftDeg;
+  out["alpha_right_deg"] = r.alphaRightDeg;
+  out["wall_left_fx"] = r.wallLeftFx;
+  out["wall_right_fx"] = r.wallRightFx;
+  out["backfill_left_deg"] = r.backfillLeftDeg;
+  out["backfill_right_deg"] = r.backfillRightDeg;
+  out["surface_mean"] = r.surfaceMean;
+  out["heap_height"] = r.heapHeight;
+  out["heap_slope_deg"] = r.heapSlopeDeg;
+  return out;
+}
+
+/// Runs `start` with the display that `progress` asks for and the watchers `onRecord`
+/// asks for, and turns its exit status into a return or a Python exception.
+void launch(const std::function<int(const RunnerDisplay&, const RunWatchers&)>& start,
+            const py::object& progress, const py::object& onRecord = py::none()) {
   app::ConsoleDisplay console;
   RunnerDisplay display = console.display();
   std::vector<std::string> said;
@@ -66,6 +92,23 @@ void launch(const std::function<int(const RunnerDisplay&)>& start, const py::obj
   // A callback that raises stops the run as Ctrl-C would (with its checkpoint); its
   // exception is raised once the run has stopped.
   std::optional<py::error_already_set> callbackError;
+  std::optional<BlowUp> blowUp;
+  display.blowUp = [&blowUp](const BlowUp& b) { blowUp = b; };
+  RunWatchers watchers;
+  if (!onRecord.is_none()) {
+    // The world is lent for the call only: the Python object must not outlive it.
+    watchers.record = [&onRecord, &callbackError](const World& world, std::uint32_t tag,
+                                                  const DrivenBodyRecord& record, std::size_t index) {
+      py::gil_scoped_acquire acquire;
+      if (callbackError) return;
+      try {
+        onRecord(py::cast(&world, py::return_value_policy::reference), recordDict(record, tag, index));
+      } catch (py::error_already_set& e) {
+        callbackError = std::move(e);
+        std::raise(SIGINT);
+      }
+    };
+  }
   if (quiet) {
     display.progress = [](const RunProgress&) {};
     display.endProgressLine = [] {};
@@ -87,7 +130,7 @@ void launch(const std::function<int(const RunnerDisplay&)>& start, const py::obj
     InterpreterSignals interpreterSignals;
     clearStopRequest();
     py::gil_scoped_release release;
-    status = start(display);
+    status = start(display, watchers);
   }
   clearStopRequest();
   if (callbackError) throw std::move(*callbackError);
@@ -98,7 +141,7 @@ void launch(const std::function<int(const RunnerDisplay&)>& start, const py::obj
   }
   std::string message;
   for (const std::string& line : said) message += (message.empty() ? "" : "\n") + line;
-  if (message.find("numerical blow-up") != std::string::npos) throwBlowUp(BlowUp{}, message);
+  if (blowUp) throwBlowUp(*blowUp, message);
   if (status > 128) throwRunError("stopped by signal " + std::to_string(status - 128) + "\n" + message);
   throwRunError(message.empty() ? "the run failed (exit status " + std::to_string(status) + ")" : message);
 }
@@ -109,25 +152,31 @@ void bindRuns(py::module_& module) {
   module.def(
       "run",
       [](const std::string& preset, const std::string& configFile, const std::vector<std::string>& overrides,
-         const std::string& out, int threads, bool force, const py::object& progress) {
+         const std::string& out, int threads, bool force, const py::object& progress,
+         const py::object& onRecord) {
         const RunRequest request{preset, configFile, overrides, out, threads, force};
-        launch([&](const RunnerDisplay& display) { return runRequested(request, PulloutFigures{}, display); },
-               progress);
+        launch(
+            [&](const RunnerDisplay& display, const RunWatchers& watchers) {
+              return runRequested(request, PulloutFigures{}, display, watchers);
+            },
+            progress, onRecord);
       },
       py::arg("preset"), py::arg("config_file"), py::arg("overrides"), py::arg("out"), py::arg("threads"),
-      py::arg("force"), py::arg("progress"),
+      py::arg("force"), py::arg("progress"), py::arg("on_record"),
       "`polydem run` into `out` (figures are the command line's: not drawn here).");
   module.def(
       "resume",
       [](const std::string& directory, const std::vector<std::string>& overrides, int threads,
-         const py::object& progress) {
+         const py::object& progress, const py::object& onRecord) {
         const ResumeRequest request{directory, threads, overrides};
         launch(
-            [&](const RunnerDisplay& display) { return resumeRequested(request, PulloutFigures{}, display); },
-            progress);
+            [&](const RunnerDisplay& display, const RunWatchers& watchers) {
+              return resumeRequested(request, PulloutFigures{}, display, watchers);
+            },
+            progress, onRecord);
       },
       py::arg("directory"), py::arg("overrides"), py::arg("threads"), py::arg("progress"),
-      "`polydem resume DIRECTORY`.");
+      py::arg("on_record"), "`polydem resume DIRECTORY`.");
   module.def(
       "sweep",
       [](const std::string& preset, const std::string& configFile, const std::vector<std::string>& sets,
@@ -136,7 +185,7 @@ void bindRuns(py::module_& module) {
         const SweepRequest request{preset, configFile, sets,   seeds.value_or(""), seeds.has_value(),
                                    out,    part,       threads};
         launch(
-            [&](const RunnerDisplay& display) {
+            [&](const RunnerDisplay& display, const RunWatchers&) {
               SweepHooks hooks;
               hooks.run = [&display](const RunRequest& r) {
                 return runRequested(r, PulloutFigures{}, display);

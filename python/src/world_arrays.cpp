@@ -168,6 +168,12 @@ void bindWorld(py::module_& module) {
            "tangential_force, tangential_spring (N).")
       .def("energy", &energyOf,
            "Kinetic energy and the energy ledger (J per unit depth; zero where it is off).")
+      .def_property_readonly("grain_count", &World::grainCount, "dynamic bodies")
+      .def_property_readonly("contact_count", &World::contactCount, "touching pairs")
+      .def_property_readonly("candidate_pair_count", &World::candidatePairCount,
+                             "pairs of the candidate list")
+      .def_property_readonly("candidate_list_builds", &World::candidateListBuilds,
+                             "builds of the candidate list so far")
       .def("state_hash", &World::stateHash, "FNV-1a over the whole dynamic state and contact history");
   module.def("load_world", &loadWorld, py::arg("path"), "The world of a state file (snapshots/state-*.pdw).");
 }

@@ -6,7 +6,10 @@ import polydem
 from conftest import SOURCE_DIR
 
 DOC = (SOURCE_DIR / "docs" / "python.md").read_text()
-CLASSES = [polydem.Run, polydem.Snapshot, polydem.Scene, polydem.Simulation, polydem.Measurement, polydem.World]
+CLASSES = [
+    polydem.Run, polydem.Snapshot, polydem.Scene, polydem.Simulation, polydem.Measurement, polydem.World,
+    polydem.BenchBed,
+]
 
 
 def documented(name):

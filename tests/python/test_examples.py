@@ -77,3 +77,14 @@ def test_notebook_runs(short_run, tmp_path, monkeypatch):
     outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.get("outputs", [])]
     assert not [o for o in outputs if o.get("output_type") == "error"]
     assert polydem.__version__ in "".join(o.get("text", "") for o in outputs)
+
+
+def test_record_measurement_script(tmp_path):
+    sets = [f"--set={a}" for a in set_arguments(SHORT)[1::2]]
+    out = run_script("record_measurement.py", "--out", tmp_path / "r", *sets, cwd=tmp_path)
+    assert "records measured" in out
+    table = pd.read_csv(tmp_path / "r" / polydem.MEASUREMENTS_CSV)
+    assert list(table.columns) == ["record", "time_s", "dh_m", "force_y_N", "co_moving_grains",
+                                   "block_base_width_m", "block_mean_height_m"]
+    assert len(table) == len(polydem.Run(tmp_path / "r").pullout)
+    assert (table["co_moving_grains"] >= 0).all()

@@ -153,3 +153,111 @@ def test_version_and_commit_are_polydem_versions(cli):
 def test_presets_are_the_command_lines(cli):
     listed = [line.split()[0] for line in cli("presets").stdout.splitlines()]
     assert list(polydem.presets()) == listed
+
+
+def plate_height(world, record):
+    """A measurement of the tests' own: the plate's top and the grains above it."""
+    plate = list(world.tags).index(record["tag"])
+    top = world.polygons[plate][:, 1].max()
+    grains = world.motions == 0
+    return {"plate_top_m": float(top), "grains_above": int((world.positions[grains, 1] > top).sum())}
+
+
+def test_on_record_measures_at_every_record_into_python_measurements_csv(short_runs, tmp_path):
+    cli_dir, _ = short_runs
+    seen = []
+
+    def measure(world, record):
+        seen.append(record)
+        return plate_height(world, record)
+
+    run = polydem.run("tiny", out=tmp_path / "r", set=SHORT, threads=2, progress=False, on_record=measure)
+    # The watcher cuts the chunks at the records: the bits are those of the command line.
+    assert (run.directory / "pullout.csv").read_bytes() == (cli_dir / "pullout.csv").read_bytes()
+    table = run.measurements
+    assert polydem.MEASUREMENTS_CSV == "python_measurements.csv"
+    assert list(table.columns) == ["record", "time_s", "dh_m", "force_y_N", "plate_top_m", "grains_above"]
+    assert list(table["record"]) == list(range(len(run.pullout)))
+    np.testing.assert_allclose(table["time_s"], run.pullout["time_s"], rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(table["force_y_N"], run.pullout["force_y_N"], rtol=1e-8)
+    # The record is filled by the run's own measurements before the function sees it.
+    assert {"index", "tag", "time", "dh", "force", "contacts", "alpha_deg", "surface_mean"} <= set(seen[0])
+    assert seen[-1]["contacts"] == run.pullout["plate_contacts"].iloc[-1]
+    assert (table["grains_above"] > 0).all()
+
+
+def test_an_error_in_on_record_stops_at_that_record_and_resume_goes_on(short_runs, tmp_path):
+    cli_dir, _ = short_runs
+
+    class Broken(Exception):
+        pass
+
+    def fails_at_the_third(world, record):
+        if record["index"] == 2:
+            raise Broken("measurement failed")
+        return plate_height(world, record)
+
+    out = tmp_path / "r"
+    with pytest.raises(Broken, match="measurement failed"):
+        polydem.run("tiny", out=out, set=SHORT, threads=1, progress=False, on_record=fails_at_the_third)
+    run = polydem.Run(out)
+    assert run.summary["finished"] is False
+    assert list(run.measurements["record"]) == [0, 1]
+    # Stopped at that record: the checkpoint holds the three records, and no more.
+    assert len(run.pullout) == 3
+    assert "stopped by signal 2" in (out / "run.log").read_text()
+    run.resume(threads=1, progress=False, on_record=plate_height)
+    assert run.summary["finished"] is True
+    assert (out / "pullout.csv").read_bytes() == (cli_dir / "pullout.csv").read_bytes()
+    records = list(run.measurements["record"])
+    assert records == [0, 1] + list(range(3, len(run.pullout)))  # the third raised: no row
+
+
+def test_on_record_must_return_a_dict_of_numbers(tmp_path):
+    with pytest.raises(TypeError, match="each value must be a number"):
+        polydem.run("tiny", out=tmp_path / "a", set=SHORT, threads=1, progress=False,
+                    on_record=lambda world, record: {"name": "text"})
+    with pytest.raises(TypeError, match="return a dict of numbers"):
+        polydem.run("tiny", out=tmp_path / "b", set=SHORT, threads=1, progress=False,
+                    on_record=lambda world, record: [1.0])
+    with pytest.raises(TypeError, match="on_record: give a function"):
+        polydem.run("tiny", out=tmp_path / "c", set=SHORT, threads=1, progress=False, on_record=42)
+
+
+def test_a_refused_run_leaves_an_existing_directorys_measurements_alone(tmp_path):
+    out = tmp_path / "r"
+    polydem.run("tiny", out=out, set=SHORT, threads=1, progress=False, on_record=plate_height)
+    before = (out / polydem.MEASUREMENTS_CSV).read_bytes()
+    with pytest.raises(polydem.Error):
+        polydem.run("tiny", out=out, set=SHORT, threads=1, progress=False, on_record=plate_height)
+    assert (out / polydem.MEASUREMENTS_CSV).read_bytes() == before
+
+
+def test_a_blow_up_of_a_run_and_of_its_resume_raise_blow_up_error(tmp_path):
+    out = tmp_path / "limit"
+    low = dict(SHORT, **{"health.max_overlap_fraction": 1e-5})
+    with pytest.raises(polydem.BlowUpError) as raised:
+        polydem.run("tiny", out=out, set=low, threads=1, progress=False)
+    error = raised.value
+    assert isinstance(error, RuntimeError) and "numerical blow-up" in str(error)
+    assert error.setting == "health.max_overlap_fraction" and error.suggested_value == "0.2"
+    assert float(error.setting_value) == 1e-5 and error.changeable_on_resume is True
+    assert "overlap" in error.what and error.reason
+    assert error.step > 0 and error.time == pytest.approx(error.step * polydem.Run(out).config["time"]["dt"])
+    # Resumed as it is, it blows up again, from resume() too.
+    with pytest.raises(polydem.BlowUpError) as again:
+        polydem.Run(out).resume(threads=1, progress=False)
+    assert again.value.setting == "health.max_overlap_fraction" and again.value.step == error.step
+    run = polydem.Run(out).resume(set={error.setting: float(error.suggested_value)}, threads=1, progress=False)
+    assert run.summary["finished"] is True
+
+
+def test_on_record_in_a_scene_with_body_records(cli, tmp_path):
+    scene = tmp_path / "tiny_scene.toml"
+    scene.write_text(cli("scene", "--preset", "tiny", *set_arguments(SHORT)).stdout)
+    run = polydem.run(scene, out=tmp_path / "scene", threads=1, progress=False, on_record=plate_height)
+    assert run.is_scene
+    table = run.measurements
+    assert len(table) == len(run.pullout) > 2
+    assert list(table["record"]) == list(range(len(run.pullout)))
+    np.testing.assert_allclose(table["dh_m"], run.pullout["dh_m"], rtol=1e-8, atol=1e-12)

@@ -2,7 +2,8 @@
 `polydem bench` on the same bed, one CSV row each in the bench's columns.
 
     PYTHONPATH=build/release/python /usr/bin/python3 bench/python_stepping.py \\
-        [--grains 12000] [--steps 2000] [--warmup 100] [--threads N] [--no-plate] [--polydem PATH]
+        [--grains 12000] [--steps 2000] [--warmup 100] [--threads N] [--no-plate]
+        [--base-grains 2000] [--polydem PATH]
 
 Both build the bed with the same library function (io/bench_bed: the cached 2000-grain
 bed copied side by side, the plate moving through it), warm up by --warmup untimed steps
@@ -40,7 +41,8 @@ def peak_rss_bytes():
 def python_row(args, threads):
     """The bench's row for the Python loop, and the final state hash."""
     baseline = peak_rss_bytes()
-    bed = polydem.bench_bed(grains=args.grains, plate=not args.no_plate, threads=threads)
+    bed = polydem.bench_bed(grains=args.grains, plate=not args.no_plate, base_grains=args.base_grains,
+                            threads=threads)
     bed.step(args.warmup)
     builds = bed.world.candidate_list_builds
     start = time.perf_counter()
@@ -68,6 +70,7 @@ def main():
     parser.add_argument("--warmup", type=int, default=100)
     parser.add_argument("--threads", type=int, default=0, help="0: all cores")
     parser.add_argument("--no-plate", action="store_true")
+    parser.add_argument("--base-grains", type=int, default=2000, help="grains of the replicated bed")
     parser.add_argument("--polydem", default=str(ROOT / "build" / "release" / "apps" / "polydem" / "polydem"))
     args = parser.parse_args()
     threads = args.threads or os.cpu_count()
@@ -76,7 +79,8 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         state = Path(work) / "bench.pdw"
         command = [args.polydem, "bench", "--grains", str(args.grains), "--steps", str(args.steps), "--warmup",
-                   str(args.warmup), "--threads", str(threads), "--write-state", str(state)]
+                   str(args.warmup), "--threads", str(threads), "--base-grains", str(args.base_grains),
+                   "--write-state", str(state)]
         if args.no_plate:
             command.append("--no-plate")
         done = subprocess.run(command, check=True, capture_output=True, text=True)

@@ -56,8 +56,11 @@ class _RecordMeasurements:
             raise TypeError("on_record: give a function f(world, record) that returns a dict of numbers")
         self.function = function
         self.rows = []
+        self.first_record = None  # the number of this session's first record
 
     def __call__(self, world, record):
+        if self.first_record is None:
+            self.first_record = record["index"]
         value = self.function(world, record)
         if value is None:
             return  # nothing measured at this record
@@ -82,8 +85,8 @@ class _RecordMeasurements:
         table = pandas.DataFrame(self.rows, columns=None if self.rows else list(_RECORD_COLUMNS))
         if resumed and path.is_file():
             old = pandas.read_csv(path, float_precision="round_trip")
-            if self.rows:
-                old = old[old["record"] < self.rows[0]["record"]]
+            if self.first_record is not None:
+                old = old[old["record"] < self.first_record]
             table = pandas.concat([old, table], ignore_index=True)
         temporary = path.with_name(f"{path.name}.{os.getpid()}.tmp")
         table.to_csv(temporary, index=False)

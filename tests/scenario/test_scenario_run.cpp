@@ -2,7 +2,8 @@
 // the placed body, friction switched, a hold, a drive with body records), a save/restore
 // in the middle of the drive that continues bit for bit, a held unsettled deposit that
 // goes on once allowed, and states refused by a protocol they do not belong to; the stage
-// kinds found by the names they declare, and which of them take steps on the clock.
+// kinds found by the names they declare, and which of them take steps on the clock; a
+// grain added between steps, which collides at once and is part of the state.
 #include "scenario/scenario_run.hpp"
 #include "world/byte_stream.hpp"
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -156,6 +158,37 @@ TEST(ScenarioRun, ResumedInTheDriveEndsBitForBitOnAnyThreadCount) {
     EXPECT_EQ(resumed.records()[k].forceY, whole.records()[k].forceY);
     EXPECT_EQ(resumed.records()[k].dForce, whole.records()[k].dForce);
   }
+}
+
+TEST(ScenarioRun, AGrainAddedInTheHoldFallsOntoTheBedAndItsStateGoesOnBitForBit) {
+  Protocol longHold = pullProtocol();
+  longHold.stages[4] = HoldStage{0.1};  // time to fall 2 cm and come to rest
+  SceneConfig damped = box();
+  damped.defaultContact.normal.damping = 5.0;
+  ScenarioRun run(damped, longHold, 1);
+  while (run.stageIndex() < 4) run.advance(100000);
+  const std::size_t grains = run.grainCount();
+  const double top = run.world().highestGrainCentre();
+  const ConvexPolygon square = rectangle({-0.002, -0.002}, {0.002, 0.002});
+  const std::uint32_t tag = run.addGrain(square, {0.5 * kWidth, top + 0.02}, 0.3, 0, 2500.0, {}, 0.0);
+  EXPECT_EQ(tag, run.world().tags().back());
+  EXPECT_EQ(run.grainCount(), grains + 1);
+  EXPECT_TRUE(run.isGrain(tag));
+  EXPECT_DOUBLE_EQ(run.world().body(tag).mass, 2500.0 * 16e-6);
+  EXPECT_THROW(run.addGrain(square, {0.0, 0.1}, 0.0, 3, 2500.0, {}, 0.0), std::out_of_range);
+
+  run.advance(100);
+  const std::vector<char> state = run.serialize();
+  ScenarioRun resumed = ScenarioRun::deserialize(damped, longHold, state.data(), state.size(), 2);
+  while (run.stageIndex() < 5) run.advance(777);
+  // It fell (from the next step on) and landed on the bed (which still settles), touching it.
+  EXPECT_LT(run.world().body(tag).position.y, top + 0.01);
+  std::size_t contacts = 0;
+  for (const ContactRecord& c : run.world().contacts()) contacts += c.tagA == tag || c.tagB == tag ? 1 : 0;
+  EXPECT_GT(contacts, 0u);
+  runToEnd(run);
+  runToEnd(resumed);
+  EXPECT_EQ(resumed.world().stateHash(), run.world().stateHash());
 }
 
 TEST(ScenarioRun, AStateOfAnotherProtocolIsRefused) {

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 
 namespace polydem {
 namespace {
@@ -219,6 +220,15 @@ double ScenarioRun::recordedBodyVelocity(double stageTime) const {
   for (const DrivenMotion& m : drive->motions)
     if (m.driven == protocol_.bodyRecords->driven) return m.velocity.at(stageTime).y;
   return 0.0;
+}
+
+std::uint32_t ScenarioRun::addGrain(const ConvexPolygon& shape, Vec2 position, double angle,
+                                    std::uint32_t material, double density, Vec2 velocity,
+                                    double angularVelocity) {
+  if (material >= world_.materialCount()) throw std::out_of_range("no material " + std::to_string(material));
+  const std::uint32_t tag = world_.addGrain(shape, position, angle, density, velocity, angularVelocity);
+  world_.setMaterial(tag, material);
+  return tag;
 }
 
 DrivenVelocity ScenarioRun::prescribedVelocity(std::size_t driven) const {

@@ -23,13 +23,13 @@ std::string formatTime(double time) {
   return text;
 }
 
+}  // namespace
+
 std::string stepName(const char* prefix, long step, const char* suffix) {
   char name[64];
   std::snprintf(name, sizeof(name), "%s%012ld%s", prefix, step, suffix);
   return name;
 }
-
-}  // namespace
 
 std::map<long, SnapshotTime> readSnapshotTimes(const fs::path& root) {
   std::map<long, SnapshotTime> times;

@@ -34,6 +34,9 @@ inline constexpr const char* kSnapshotTimesHeader = "step,time_s,pull_time_s,dh_
 /// NaN where the row leaves them empty. The newest row of a step wins; the header and a
 /// row cut by a crash are left out; no file, no rows.
 std::map<long, SnapshotTime> readSnapshotTimes(const std::filesystem::path& root);
+/// A run directory's file name of step `step`: prefix, the step in 12 digits, suffix
+/// ("state-000000001000.pdw"), so that names sort in step order.
+std::string stepName(const char* prefix, long step, const char* suffix);
 /// The snapshots' world states snapshots/state-*.pdw of the run directory `root`, oldest
 /// first (temporaries left out).
 std::vector<std::filesystem::path> snapshotStatesIn(const std::filesystem::path& root);

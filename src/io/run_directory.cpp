@@ -59,12 +59,6 @@ int lockFolder(const fs::path& root) {
   return fd;
 }
 
-std::string stepName(const char* prefix, long step, const char* suffix) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "%s%012ld%s", prefix, step, suffix);
-  return name;
-}
-
 }  // namespace
 
 RunDirectory RunDirectory::create(const fs::path& root, bool force) {

@@ -43,7 +43,7 @@
 // dataset (an integer column whose cells are not all integers likewise). Every table
 // group (and /snapshot_index) has a `columns` attribute, its column names in the file's
 // order. Rows cut short (a run killed mid-row) are skipped (formats/csv_table's
-// parseCsv). Only the files are read, never a running run: the caller holds the run
+// CsvTable). Only the files are read, never a running run: the caller holds the run
 // directory's lock (RunDirectory::open) and passes its root.
 //
 // The file is written to a temporary `<out>.<pid>.tmp` in the same folder, fsync'ed and

@@ -9,6 +9,7 @@ option(POLYDEM_FUZZ "Build the libFuzzer targets only (clang; checksums not enfo
 
 include(cmake/PolydemOptions.cmake)
 include(cmake/PolydemPython.cmake)
+include(cmake/PolydemMpi.cmake)
 
 add_subdirectory(src)
 if(POLYDEM_FUZZ)

@@ -10,12 +10,13 @@ declare -A allowed=(
   [geometry]="geometry polydem"
   [broadphase]="broadphase geometry polydem"
   [contact]="contact geometry polydem"
-  [world]="world broadphase contact geometry polydem"
-  [analysis]="analysis world broadphase contact geometry polydem"
-  [scenario]="scenario world broadphase contact geometry polydem"
+  [parallel]="parallel polydem"
+  [world]="world broadphase contact geometry parallel polydem"
+  [analysis]="analysis world broadphase contact geometry parallel polydem"
+  [scenario]="scenario world broadphase contact geometry parallel polydem"
   [version]="version"
-  [io]="io scenario analysis version world broadphase contact geometry polydem"
-  [run]="run io scenario analysis version world broadphase contact geometry polydem"
+  [io]="io scenario analysis version world broadphase contact geometry parallel polydem"
+  [run]="run io scenario analysis version world broadphase contact geometry parallel polydem"
   # Plain data in, files out: of the layers below, only io's atomic files and XML escaping
   # and the version, never the engine.
   [figures]="figures io version polydem"

@@ -21,6 +21,8 @@ POLYDEM_PACKAGES=(
   python3-matplotlib python3-nbclient python3-nbformat python3-ipykernel
   # clang with its fuzzer runtime (fuzz preset), LLVM OpenMP with its Archer tool (tsan preset)
   clang libclang-rt-14-dev libomp-dev
+  # the domain decomposition (POLYDEM_MPI, on where CMake finds Open MPI) and its tests' mpirun
+  libopenmpi-dev openmpi-bin
 )
 
 # Optional: only bench/lammps_compare.sh needs LAMMPS (with its BODY package and mpirun)

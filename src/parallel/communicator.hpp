@@ -1,0 +1,54 @@
+// The processes of one run: a thin wrapper over the few MPI collectives polydem uses.
+//
+// Built with POLYDEM_MPI, a process started by mpirun (Open MPI's environment says so)
+// calls MPI_Init in initialize(); every other process, and every process of a build
+// without MPI, is rank 0 of a world of one, and each collective is then the identity.
+// So polydem without mpirun behaves exactly as a build without MPI.
+//
+// Only byte buffers cross: the callers (world/domain_decomposition) pack their own
+// records, so this layer knows nothing of the engine and needs no MPI datatypes.
+// Rejected: Boost.MPI (a serialization framework for a few flat buffers) and one
+// MPI_Comm per layer (every collective here runs on all the ranks of the run).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace polydem {
+
+class Communicator {
+ public:
+  /// The process's communicator; size 1 until initialize() found mpirun.
+  static Communicator& instance();
+  /// MPI_Init when this process was started by mpirun; otherwise nothing. Call once,
+  /// before any other use.
+  static void initialize(int& argc, char**& argv);
+  /// MPI_Finalize when initialize() called MPI_Init.
+  static void finalize();
+  /// Ends the run on every rank at once (MPI_Abort), after a failure on one of them.
+  [[noreturn]] static void abort(int status);
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool isRoot() const { return rank_ == 0; }
+  /// True when the run has more than one rank.
+  bool distributed() const { return size_ > 1; }
+
+  /// Rank 0's `bytes`, on every rank (resized there).
+  void broadcast(std::vector<char>& bytes) const;
+  /// Every rank's `mine`, indexed by rank, on every rank.
+  std::vector<std::vector<char>> allGather(const std::vector<char>& mine) const;
+  /// Every rank's `mine`, indexed by rank, on rank 0; empty on the others.
+  std::vector<std::vector<char>> gatherToRoot(const std::vector<char>& mine) const;
+  /// `out[r]` goes to rank r; returns what each rank sent here, indexed by rank.
+  std::vector<std::vector<char>> allToAll(const std::vector<std::vector<char>>& out) const;
+  /// True on every rank when `mine` is true on any.
+  bool any(bool mine) const;
+
+ private:
+  int rank_ = 0;
+  int size_ = 1;
+  bool initialized_ = false;
+};
+
+}  // namespace polydem

@@ -20,7 +20,7 @@ target_link_libraries(polydem_version PRIVATE polydem::options)
 
 # One target per layer, each linking only the layers below it (ARCHITECTURE.md, "Layers";
 # scripts/check_layers.sh refuses an #include that runs upward):
-#   geometry <- broadphase, contact (header-only) <- world <- scenario, analysis <- io
+#   geometry <- broadphase, contact (header-only), parallel <- world <- scenario, analysis <- io
 #   <- run, figures
 add_library(polydem_geometry
   geometry/convex_polygon.cpp
@@ -38,6 +38,16 @@ add_library(polydem_broadphase broadphase/candidate_pairs.cpp)
 add_library(polydem::broadphase ALIAS polydem_broadphase)
 target_link_libraries(polydem_broadphase PUBLIC polydem::geometry)
 
+# The ranks of a run (parallel/communicator): MPI when POLYDEM_MPI, else a world of one.
+add_library(polydem_parallel parallel/communicator.cpp)
+add_library(polydem::parallel ALIAS polydem_parallel)
+target_include_directories(polydem_parallel PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(polydem_parallel PUBLIC polydem::options)
+if(POLYDEM_MPI)
+  target_compile_definitions(polydem_parallel PRIVATE POLYDEM_MPI=1)
+  target_link_libraries(polydem_parallel PRIVATE MPI::MPI_CXX)
+endif()
+
 add_library(polydem_world
   world/sealed_state.cpp
   world/surface_profile.cpp
@@ -47,9 +57,10 @@ add_library(polydem_world
   world/world_queries.cpp
   world/world_serialization.cpp
   world/world_energy.cpp
+  world/world_domain.cpp
 )
 add_library(polydem::world ALIAS polydem_world)
-target_link_libraries(polydem_world PUBLIC polydem::broadphase polydem::geometry)
+target_link_libraries(polydem_world PUBLIC polydem::broadphase polydem::geometry polydem::parallel)
 
 add_library(polydem_scenario
   scenario/packing.cpp

@@ -6,7 +6,9 @@
 #include "figures/figures.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
+#include "parallel/communicator.hpp"
 #include "version/version.hpp"
+#include "world/domain_decomposition.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -75,7 +77,10 @@ std::string plateWidthHelp() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+/// The command line proper, on rank 0 (the only rank of a run without mpirun).
+int commandLine(int argc, char** argv) {
   using namespace polydem::app;
   using polydem::kExitUserError;
   CLI::App app{"polydem: two-dimensional polygonal discrete element simulator (plate pullout and more)"};
@@ -306,4 +311,24 @@ int main(int argc, char** argv) {
     }
     return usage(app, "give a command; `polydem COMMAND --help` tells more");
   });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Under mpirun the ranks but 0 only take their share of rank 0's steps
+  // (world/domain_decomposition.hpp): they read no argument and write nothing.
+  polydem::Communicator::initialize(argc, argv);
+  if (!polydem::Communicator::instance().isRoot()) {
+    // A stop signal is rank 0's to handle (a checkpoint at the end of its chunk, then
+    // the end of the steps): mpirun forwards it to every rank.
+    for (const int stop : {SIGINT, SIGTERM, SIGHUP}) std::signal(stop, SIG_IGN);
+    polydem::serveDecomposedSteps();
+    polydem::Communicator::finalize();
+    return 0;
+  }
+  const int status = commandLine(argc, argv);
+  polydem::endDecomposedSteps();
+  polydem::Communicator::finalize();
+  return status;
 }

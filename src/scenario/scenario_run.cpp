@@ -188,7 +188,7 @@ void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
 }
 
 void ScenarioRun::beginDrive(const DriveStage& drive) {
-  // A free body is driven from here on; velocities of the first step (see stepDrive).
+  // A free body is driven from here on; velocities of the first step (see setDriveVelocities).
   for (const DrivenMotion& m : drive.motions)
     if (world_.body(drivenTags_[m.driven]).motion == Motion::Dynamic) world_.driveBody(drivenTags_[m.driven]);
   for (const DrivenMotion& m : drive.motions)
@@ -196,15 +196,15 @@ void ScenarioRun::beginDrive(const DriveStage& drive) {
                              m.angularVelocity.at(0.5 * scene_.dt));
 }
 
-void ScenarioRun::stepDrive(const DriveStage& drive) {
+void ScenarioRun::setDriveVelocities(const DriveStage& drive, World& world) const {
   // The velocity of a driven body over a step is its table's value at the middle of the
   // step: for a piecewise-linear table that is the exact mean, so the displacement is exact.
-  const double middle = (static_cast<double>(stageStepsDone()) + 0.5) * scene_.dt;
+  // `world` is the one taking the step (under mpirun a rank's domain, World::advance).
+  const double middle = (static_cast<double>(world.stepCount() - stageStartStep_) + 0.5) * scene_.dt;
   for (const DrivenMotion& m : drive.motions)
-    world_.setDrivenVelocity(drivenTags_[m.driven], m.velocity.at(middle), m.angularVelocity.at(middle));
+    world.setDrivenVelocity(drivenTags_[m.driven], m.velocity.at(middle), m.angularVelocity.at(middle));
   for (std::size_t i = 0; i < steered_.size(); ++i)
-    if (steered_[i]) world_.setDrivenVelocity(drivenTags_[i], steered_[i]->velocity, steered_[i]->angular);
-  world_.step();
+    if (steered_[i]) world.setDrivenVelocity(drivenTags_[i], steered_[i]->velocity, steered_[i]->angular);
 }
 
 void ScenarioRun::steerDriven(std::size_t driven, std::optional<DrivenVelocity> velocity) {
@@ -328,7 +328,7 @@ void ScenarioRun::advance(long maxSteps) {
     const long chunk = std::min(maxSteps, std::max(0L, next - stageStepsDone()));
     const auto* drive = std::get_if<DriveStage>(&stage);
     if (drive != nullptr) {
-      for (long s = 0; s < chunk; ++s) stepDrive(*drive);
+      world_.advance(chunk, [this, drive](World& world) { setDriveVelocities(*drive, world); });
     } else {
       world_.advance(chunk);
     }

@@ -204,7 +204,7 @@ class ScenarioRun {
   void finishDeposit(bool settled, double measure);
   void levelAndPlace(const LevelAndPlaceStage& stage);
   void beginDrive(const DriveStage& drive);
-  void stepDrive(const DriveStage& drive);
+  void setDriveVelocities(const DriveStage& drive, World& world) const;
   void record();
   double settleMeasure(const DepositStage& deposit) const;
   void measureBed();

@@ -89,7 +89,11 @@ void World::rebuildCandidates() {
   // Keys straight away: the list holds 8 bytes per candidate while it is built.
   newKeys_.clear();
   newKeys_.reserve(pairA_.size() + pairA_.size() / 8 + 16);
-  auto addPair = [this](std::uint32_t i, std::uint32_t j) {
+  // In a rank's domain (world/domain_decomposition.hpp) a pair without one of the
+  // rank's own grains is another rank's: two ghosts, a wall and a ghost.
+  const bool domain = !domainOwned_.empty();
+  auto addPair = [this, domain](std::uint32_t i, std::uint32_t j) {
+    if (domain && domainOwned_[i] == 0 && domainOwned_[j] == 0) return;
     newKeys_.push_back(tag_[i] < tag_[j] ? pairKey(tag_[i], tag_[j]) : pairKey(tag_[j], tag_[i]));
   };
   cellList_.forEachPair(circles, skin, [&](std::uint32_t first, std::uint32_t second) {
@@ -338,6 +342,25 @@ void World::computeForces(StageClock& clock) {
   forcesCurrent_ = true;
 }
 
+void World::kickDriftOf(std::int64_t i, double dt, double halfDt) {
+  if (motion_[i] == Motion::Fixed) return;
+  if (motion_[i] == Motion::Dynamic) {
+    vx_[i] += halfDt * fx_[i] * inverseMass_[i];
+    vy_[i] += halfDt * fy_[i] * inverseMass_[i];
+    omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
+  }
+  x_[i] += dt * vx_[i];
+  y_[i] += dt * vy_[i];
+  angle_[i] += dt * omega_[i];
+}
+
+void World::kickOf(std::int64_t i, double halfDt) {
+  if (motion_[i] != Motion::Dynamic) return;
+  vx_[i] += halfDt * fx_[i] * inverseMass_[i];
+  vy_[i] += halfDt * fy_[i] * inverseMass_[i];
+  omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
+}
+
 void World::step() {
   const double dt = settings_.timeStep;
   StageClock clock(profile_);
@@ -350,23 +373,8 @@ void World::step() {
   const auto n = static_cast<std::int64_t>(tag_.size());
   const std::int64_t minIterations = settings_.minParallelIterations;
   const double halfDt = 0.5 * dt;
-  const auto kickDrift = [&](std::int64_t i) {
-    if (motion_[i] == Motion::Fixed) return;
-    if (motion_[i] == Motion::Dynamic) {
-      vx_[i] += halfDt * fx_[i] * inverseMass_[i];
-      vy_[i] += halfDt * fy_[i] * inverseMass_[i];
-      omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
-    }
-    x_[i] += dt * vx_[i];
-    y_[i] += dt * vy_[i];
-    angle_[i] += dt * omega_[i];
-  };
-  const auto kick = [&](std::int64_t i) {
-    if (motion_[i] != Motion::Dynamic) return;
-    vx_[i] += halfDt * fx_[i] * inverseMass_[i];
-    vy_[i] += halfDt * fy_[i] * inverseMass_[i];
-    omega_[i] += halfDt * torque_[i] * inverseInertia_[i];
-  };
+  const auto kickDrift = [&](std::int64_t i) { kickDriftOf(i, dt, halfDt); };
+  const auto kick = [&](std::int64_t i) { kickOf(i, halfDt); };
   // Fusions (ARCHITECTURE.md, "Threading"): each parallel loop ends in a wait for all
   // chunks, so loops over the same bodies with no dependency between bodies share one
   // dispatch. A profiled step keeps the stages apart to time them, at two more waits
@@ -420,8 +428,14 @@ void World::step() {
   ++stepCount_;
 }
 
-void World::advance(long steps) {
-  for (long s = 0; s < steps; ++s) step();
+void World::advance(long steps) { advance(steps, {}); }
+
+void World::advance(long steps, const BeforeStep& beforeEachStep) {
+  if (advanceDecomposed(steps, beforeEachStep)) return;
+  for (long s = 0; s < steps; ++s) {
+    if (beforeEachStep) beforeEachStep(*this);
+    step();
+  }
 }
 
 }  // namespace polydem

@@ -34,6 +34,7 @@
 #include <polydem/vec2.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -166,6 +167,13 @@ class World {
 
   void step();
   void advance(long steps);
+  /// Called before each step with the World that takes it, to set driven velocities (a
+  /// drive's table): under mpirun that is this rank's domain, not *this
+  /// (world/domain_decomposition.hpp), so it must reach the world only through its argument.
+  using BeforeStep = std::function<void(World&)>;
+  /// `steps` steps, `beforeEachStep` (when set) before each. Under mpirun with more than
+  /// one rank the steps are shared out by slabs of grains, with the same bits.
+  void advance(long steps, const BeforeStep& beforeEachStep);
   /// From now on every step adds the wall time of its stages to `*profile` (not
   /// owned; it must outlive its use); nullptr (the default) stops the timing.
   /// Never changes a result.
@@ -232,6 +240,11 @@ class World {
     f(inverseMass_), f(inverseInertia_), f(tag_), f(motion_), f(mass_), f(inertia_), f(area_), f(radius_);
     f(buildX_), f(buildY_), f(vertexCount_), f(material_);
   }
+  friend class DomainStepper;  // world_domain.cpp: a rank's share of the steps
+  /// False (nothing done) unless more than one rank shares the steps; then all of them.
+  bool advanceDecomposed(long steps, const BeforeStep& beforeEachStep);
+  void kickDriftOf(std::int64_t i, double dt, double halfDt);
+  void kickOf(std::int64_t i, double halfDt);
   void updateWorldVertices();
   void updateWorldVerticesOf(std::int64_t i);
   bool movedPastHalfSkin(std::int64_t i) const;
@@ -245,6 +258,10 @@ class World {
   /// The candidate list rebuilt if `stale`, then the pair forces (both steps' paths).
   void pairForcesAfterListCheck(bool stale, StageClock& clock);
   void computeForces(StageClock& clock);
+  /// deserialize, with the checks of validateLoadedState only when `validate`: the
+  /// ranks of a decomposed step take the state rank 0 is stepping, a blown-up one too
+  /// (the runner reports it after the chunk, as in one process).
+  static World deserializeState(const char* data, std::size_t size, int threads, bool validate);
   /// Everything after the header of a serialized state; no checks beyond sizes.
   static World readBody(ByteReader& reader, int threads);
   void validateLoadedState() const;
@@ -252,7 +269,13 @@ class World {
   // evaluation, and the step's work by part, from the trapezoid over the step.
   PairEnergy energyPartsOf(std::size_t pair) const;
   void recordEnergyParts();
+  /// The step's work: computeStepWork (per pair, into pairStepWork_), then booked in key
+  /// order (bookPairWork) and gravity's in tag order (gravityWorkOf), so that the ranks
+  /// of a decomposed step can book the same sums on rank 0.
   void accountStepEnergy();
+  void computeStepWork();
+  static void bookPairWork(EnergyTotals& totals, const PairStepWork& work);
+  double gravityWorkOf(std::size_t i) const;
 
   WorldSettings settings_;
   double time_ = 0.0;
@@ -321,6 +344,10 @@ class World {
   EnergyTotals energyTotals_;
   std::vector<PairEnergy> pairEnergy_;
   std::vector<PairStepWork> pairStepWork_;  ///< scratch of one step, not state
+
+  // In a rank's domain only (world_domain.cpp): 1 for the rank's own grains, 0 for its
+  // ghosts, walls and driven bodies, by storage index; empty in a whole world.
+  std::vector<char> domainOwned_;
 
   // The list rebuild's buffers, given back after each build (it is rare, and peak
   // memory is what limits the size of a run).

@@ -77,6 +77,30 @@ void World::recordEnergyParts() {
 }
 
 void World::accountStepEnergy() {
+  computeStepWork();
+  for (std::size_t p = 0; p < pairStepWork_.size(); ++p) bookPairWork(energyTotals_, pairStepWork_[p]);
+  for (std::uint32_t tag = 0; tag < indexOfTag_.size(); ++tag) {
+    const std::uint32_t i = indexOfTag_[tag];
+    if (i == kNoIndex || motion_[i] != Motion::Dynamic) continue;
+    energyTotals_.workGravity += gravityWorkOf(i);
+  }
+}
+
+void World::bookPairWork(EnergyTotals& t, const PairStepWork& w) {
+  t.dissipatedDamping -= w.damping;
+  // Friction: what left the spring without being the spring's work on the bodies.
+  t.dissipatedFriction -= w.spring + w.springEnergyChange;
+  t.workDriven += w.driven;
+  t.elasticUnreturned += w.opened;
+}
+
+double World::gravityWorkOf(std::size_t i) const {
+  const Vec2 g = settings_.gravity;
+  const double dt = settings_.timeStep;
+  return mass_[i] * (g.x * (dt * vx_[i]) + g.y * (dt * vy_[i]));
+}
+
+void World::computeStepWork() {
   // Called right after the force evaluation of a step: positions are x(n+1), the
   // velocities still v(n+1/2), and pairEnergy_ holds the parts of F(n).
   const double halfDt = 0.5 * settings_.timeStep;
@@ -120,23 +144,6 @@ void World::accountStepEnergy() {
         pairEnergy_[p] = after;
         pairEnergy_[p].storedNormal = open ? 0.0 : stored;
       });
-
-  EnergyTotals& t = energyTotals_;
-  for (std::size_t p = 0; p < pairs; ++p) {
-    const PairStepWork& w = pairStepWork_[p];
-    t.dissipatedDamping -= w.damping;
-    // Friction: what left the spring without being the spring's work on the bodies.
-    t.dissipatedFriction -= w.spring + w.springEnergyChange;
-    t.workDriven += w.driven;
-    t.elasticUnreturned += w.opened;
-  }
-  const Vec2 g = settings_.gravity;
-  const double dt = settings_.timeStep;
-  for (std::uint32_t tag = 0; tag < indexOfTag_.size(); ++tag) {
-    const std::uint32_t i = indexOfTag_[tag];
-    if (i == kNoIndex || motion_[i] != Motion::Dynamic) continue;
-    t.workGravity += mass_[i] * (g.x * (dt * vx_[i]) + g.y * (dt * vy_[i]));
-  }
 }
 
 EnergyBalance World::energyBalance() const {

@@ -113,11 +113,15 @@ std::vector<char> World::serialize() const {
 }
 
 World World::deserialize(const char* data, std::size_t size, int threads) {
-  return openSealedState(data, size, kWorldState, [threads](ByteReader& r) {
+  return deserializeState(data, size, threads, true);
+}
+
+World World::deserializeState(const char* data, std::size_t size, int threads, bool validate) {
+  return openSealedState(data, size, kWorldState, [threads, validate](ByteReader& r) {
     if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
       throw FormatError("state written on a machine with another byte order");
     World world = readBody(r, threads);
-    world.validateLoadedState();
+    if (validate) world.validateLoadedState();
     return world;
   });
 }

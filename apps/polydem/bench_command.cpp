@@ -28,6 +28,7 @@
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "io/lammps_data.hpp"
+#include "parallel/communicator.hpp"
 #include "scenario/bed.hpp"
 
 #include <sys/resource.h>
@@ -127,7 +128,8 @@ int benchCommand(const BenchArguments& args) {
   std::printf(
       "grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s,ns_per_particle_step,"
       "candidates_per_grain,list_builds,plate,peak_rss_bytes,baseline_rss_bytes,bytes_per_grain,"
-      "kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns\n");
+      "kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns,"
+      "mpi_ranks\n");
   std::printf("%zu,%d,%ld,%.4f,%.6g,%.6g,%.2f,%.4f,%ld,%d,%ld,%ld,%.0f", grains, threads, steps,
               2.0 * static_cast<double>(world.contactCount()) * perGrain, wall, particleSteps / wall,
               1e9 * wall / particleSteps, 2.0 * static_cast<double>(world.candidatePairCount()) * perGrain,
@@ -138,10 +140,12 @@ int benchCommand(const BenchArguments& args) {
     for (double stage : {profile.kickDrift, profile.worldVertices, profile.listCheck, profile.listRebuild,
                          profile.pairForces, profile.gather, profile.kick})
       std::printf(",%.2f", stage * toNs);
-    std::printf("\n");
   } else {
-    std::printf(",,,,,,,\n");
+    std::printf(",,,,,,,");
   }
+  // Under mpirun the steps are shared out (world/domain_decomposition.hpp); the stages
+  // of shared steps are not timed (--profile's columns are then 0).
+  std::printf(",%d\n", Communicator::instance().size());
   return kExitOk;
 }
 

@@ -223,6 +223,7 @@ void RunDirectory::writeSummary(const RunSummary& s, const std::vector<DrivenBod
   summary["simulated_seconds"] = jsonNumber(s.simulatedSeconds);
   summary["wall_seconds"] = jsonNumber(s.wallSeconds);
   summary["threads"] = s.threads;
+  summary["threads_per_rank"] = s.threads;
   summary["particle_steps_per_second"] = jsonNumber(s.particleStepsPerSecond);
   addBedReport(summary, s.bed);
   if (!s.fieldSteps.empty()) {

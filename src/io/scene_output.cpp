@@ -176,6 +176,7 @@ void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, do
   summary["scene_seconds"] = jsonNumber(scene.sceneTime());
   summary["wall_seconds"] = jsonNumber(wallSeconds);
   summary["threads"] = threads;
+  summary["threads_per_rank"] = threads;
   Json energy = Json::object();
   energy["initial"] = jsonNumber(e.initial);
   energy["kinetic_translational"] = jsonNumber(e.kineticTranslational);

@@ -2,6 +2,7 @@
 
 #include "analysis/cone_angle.hpp"
 #include "io/files.hpp"
+#include "parallel/communicator.hpp"
 #include "version/version.hpp"
 
 #include <cmath>
@@ -23,6 +24,7 @@ Json summaryHeader(const char* kind, bool finished) {
   summary["polydem_version"] = polydemVersion();
   summary["polydem_commit"] = polydemCommit();
   summary["finished"] = finished;
+  summary["mpi_ranks"] = Communicator::instance().size();
   return summary;
 }
 

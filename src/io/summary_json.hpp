@@ -25,7 +25,8 @@ using Json = nlohmann::ordered_json;
 Json jsonNumber(double value);
 
 /// What every summary begins with: its kind ("pullout", "scene"), which polydem wrote
-/// it, and whether the run has finished.
+/// it, whether the run has finished, and the MPI ranks that ran it (`mpi_ranks`, 1
+/// without mpirun).
 Json summaryHeader(const char* kind, bool finished);
 
 /// The deposited bed's keys (bed_height_m ... settle_energy_ratio), added to `summary`.

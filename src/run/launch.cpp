@@ -4,6 +4,7 @@
 #include "io/files.hpp"
 #include "io/key_table.hpp"
 #include "io/scene_toml.hpp"
+#include "parallel/communicator.hpp"
 #include "run/scenario_job.hpp"
 #include "scenario/presets.hpp"
 #include "version/version.hpp"
@@ -18,6 +19,12 @@ namespace polydem {
 namespace {
 
 int threadsOf(int requested) { return requested > 0 ? requested : hardwareThreads(); }
+
+/// run.log's count of processes: "mpi_ranks R, threads_per_rank T" (one rank without mpirun).
+std::string ranksAndThreads(int threads) {
+  return "mpi_ranks " + std::to_string(Communicator::instance().size()) + ", threads_per_rank " +
+         std::to_string(threads);
+}
 
 /// The keys of a scene that `polydem resume --set` may change: how it is integrated,
 /// checked and written. The bodies, materials, deposits, gravity and duration shape the
@@ -34,7 +41,7 @@ bool sceneKeyChangeableOnResume(const std::string& key) {
 int runNew(RunDirectory& dir, const std::string& runToml, const std::string& what, const JobConfig& config,
            int threads, const PulloutFigures& figures, const RunnerDisplay& display) {
   dir.writeConfig(runToml);
-  dir.log("polydem run: " + what + ", " + counted(threads, "thread"));
+  dir.log("polydem run: " + what + ", " + counted(threads, "thread") + "; " + ranksAndThreads(threads));
   std::unique_ptr<ScenarioJob> job = ScenarioJob::start(config, dir, threads, figures, display);
   return runExperiment(*job, dir, display);
 }
@@ -179,7 +186,7 @@ void prepareForResume(RunDirectory& dir) {
 
 void logResume(RunDirectory& dir, const std::filesystem::path& checkpoint, int threads, const World& world) {
   dir.log("polydem resume from " + checkpoint.filename().string() + ", " + counted(threads, "thread") +
-          ", by " + polydemProvenance());
+          ", by " + polydemProvenance() + "; " + ranksAndThreads(threads));
   std::fprintf(stderr, "polydem: resuming %s from %s: step %ld, t = %.6g s, %s\n", dir.root().c_str(),
                (std::filesystem::path(checkpoint.parent_path().filename()) / checkpoint.filename()).c_str(),
                world.stepCount(), world.time(), counted(threads, "thread").c_str());

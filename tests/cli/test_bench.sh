@@ -5,7 +5,7 @@
 # Usage: test_bench.sh PATH/TO/polydem
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 
-HEADER='grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s,ns_per_particle_step,candidates_per_grain,list_builds,plate,peak_rss_bytes,baseline_rss_bytes,bytes_per_grain,kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns'
+HEADER='grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s,ns_per_particle_step,candidates_per_grain,list_builds,plate,peak_rss_bytes,baseline_rss_bytes,bytes_per_grain,kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns,mpi_ranks'
 # A 40-grain base bed (deposited into this test's cache in a second or two), two copies.
 SMALL=(--base-grains 40 --grains 80 --warmup 10 --threads 1)
 

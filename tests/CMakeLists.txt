@@ -28,6 +28,31 @@ polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp worl
 polydem_add_test(test_thread_pool LABEL unit SOURCES world/test_thread_pool.cpp)
 polydem_add_test(test_energy_ledger LABEL validation SOURCES world/test_energy_ledger.cpp)
 polydem_add_test(test_determinism LABEL determinism SOURCES world/test_determinism.cpp)
+
+# The domain decomposition (label mpi): under mpirun with 2 and 3 ranks against one
+# process's steps, and the command line on 1 to 4 ranks. Listed but not run (disabled)
+# in a build without MPI.
+add_executable(test_domain_decomposition world/test_domain_decomposition.cpp)
+target_link_libraries(test_domain_decomposition PRIVATE polydem::core GTest::gtest)
+set(polydem_mpirun ${POLYDEM_MPIEXEC} --oversubscribe --allow-run-as-root -np)
+if(NOT POLYDEM_MPI)
+  set(polydem_mpirun env)  # never run: the tests are disabled
+endif()
+foreach(ranks 2 3)
+  add_test(NAME mpi_domain_np${ranks}
+    COMMAND ${polydem_mpirun} ${ranks} $<TARGET_FILE:test_domain_decomposition>)
+  set_tests_properties(mpi_domain_np${ranks} PROPERTIES LABELS mpi TIMEOUT 300)
+endforeach()
+add_test(NAME cli_mpi
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mpi.sh $<TARGET_FILE:polydem> "${POLYDEM_MPIEXEC}"
+          ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(cli_mpi PROPERTIES LABELS "cli;mpi" TIMEOUT 600)
+if(POLYDEM_TEST_ENVIRONMENT)
+  set_tests_properties(cli_mpi PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+endif()
+if(NOT POLYDEM_MPI)
+  set_tests_properties(mpi_domain_np2 mpi_domain_np3 cli_mpi PROPERTIES DISABLED TRUE)
+endif()
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::io)
 polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp scenario/test_scenario_run.cpp io/test_scene_toml.cpp LIBS polydem::io)
 # Blow-ups provoked and diagnosed; checkpoints damaged, foreign, resumed with new settings.

@@ -43,6 +43,9 @@ add_library(polydem_parallel parallel/communicator.cpp)
 add_library(polydem::parallel ALIAS polydem_parallel)
 target_include_directories(polydem_parallel PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(polydem_parallel PUBLIC polydem::options)
+# It goes into the Python module (a shared object) as the other layers do (python/);
+# a few calls per step, so -fPIC costs nothing.
+set_target_properties(polydem_parallel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(POLYDEM_MPI)
   target_compile_definitions(polydem_parallel PRIVATE POLYDEM_MPI=1)
   target_link_libraries(polydem_parallel PRIVATE MPI::MPI_CXX)

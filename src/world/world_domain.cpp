@@ -24,8 +24,9 @@ enum class Command : std::uint8_t { Advance = 1, Quit = 2 };
 /// What rank 0 asks of the others, before the state it sends.
 struct CommandHeader {
   Command command = Command::Quit;
-  std::uint8_t drivenEachStep = 0;  ///< rank 0 sets driven velocities before every step
-  std::int32_t threads = 1;         ///< the threads of rank 0's World, so of every rank
+  std::uint8_t drivenEachStep = 0;         ///< rank 0 sets driven velocities before every step
+  std::int32_t threads = 1;                ///< the threads of rank 0's World, so of every rank
+  std::int64_t minParallelIterations = 0;  ///< and its parallel threshold
   std::int64_t steps = 0;
 };
 
@@ -467,6 +468,7 @@ bool World::advanceDecomposed(long steps, const BeforeStep& beforeEachStep) {
   header.command = Command::Advance;
   header.drivenEachStep = beforeEachStep ? 1 : 0;
   header.threads = settings_.threads;
+  header.minParallelIterations = settings_.minParallelIterations;
   header.steps = steps;
   Packer p;
   p.put(header);
@@ -488,6 +490,7 @@ void serveDecomposedSteps() {
     std::vector<char> state;
     comm.broadcast(state);
     World whole = DomainStepper::wholeFrom(state, header.threads);
+    whole.setThreads(header.threads, header.minParallelIterations);
     DomainStepper(whole, comm).run(header.steps, nullptr, header.drivenEachStep != 0);
   }
 }

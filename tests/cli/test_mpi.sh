@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `mpirun -np R polydem ...` writes the bytes of one process (world/domain_decomposition.hpp):
 # the tiny job's tables and world states for R = 1..4, an example scene's tables for
-# R = 1..4, and a run held on 2 ranks and resumed on 3 against the same on one process.
+# R = 1..4, and a run held on 2 ranks and resumed on 3 (and by one process) against the
+# same on one process.
 # Usage: test_mpi.sh PATH/TO/polydem PATH/TO/mpirun EXAMPLES_FOLDER
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 MPIRUN=$2
@@ -29,11 +30,13 @@ same_outputs() {
     -eq "$(ls "$dir"/snapshots/state-*.pdw 2>/dev/null | wc -l)"
 }
 
-# says_ranks DIR R WHAT: summary.json and run.log count R ranks of one thread.
+# says_ranks DIR R WHAT [T]: summary.json and run.log count R ranks of T threads (1).
 says_ranks() {
+  local threads=${4:-1}
   check "$3: summary.json says mpi_ranks $2" grep -qE "\"mpi_ranks\": *$2," "$1/summary.json"
-  check "$3: summary.json says threads_per_rank 1" grep -qE '"threads_per_rank": *1,' "$1/summary.json"
-  check "$3: run.log says mpi_ranks $2, threads_per_rank 1" grep -q "mpi_ranks $2, threads_per_rank 1" "$1/run.log"
+  check "$3: summary.json says threads_per_rank $threads" grep -qE "\"threads_per_rank\": *$threads," "$1/summary.json"
+  check "$3: run.log says mpi_ranks $2, threads_per_rank $threads" \
+    grep -q "mpi_ranks $2, threads_per_rank $threads" "$1/run.log"
 }
 
 # The tiny job cut to ~3000 steps: 30 + 50 grains, 1000 steps per deposition (unsettled,
@@ -61,6 +64,11 @@ for r in 1 2 3 4; do
   says_ranks "runs/tiny-np$r" "$r" "tiny, $r ranks"
 done
 
+POLYDEM_CACHE="$WORK/cache-np2t2" ranks 2 run "${JOB[@]}" --threads 2 --out runs/tiny-np2-t2
+expect_status 0 "tiny on 2 ranks of 2 threads"
+same_outputs runs/tiny runs/tiny-np2-t2 "tiny, 2 ranks of 2 threads"
+says_ranks runs/tiny-np2-t2 2 "tiny, 2 ranks of 2 threads" 2
+
 note "scene: examples/settled_column.toml, 0.03 s, one process and mpirun -np 1..4"
 SCENE=("$EXAMPLES/settled_column.toml" --set scene.duration=0.03)
 polydem run "${SCENE[@]}" --threads 1 --out runs/scene
@@ -81,9 +89,13 @@ expect_status 0 "resumed on one process"
 POLYDEM_CACHE="$WORK/cache-held-2" ranks 2 run "${HELD[@]}" --threads 1 --out runs/held-2
 expect_status 1 "held on 2 ranks"
 check "held on 2 ranks: a checkpoint" test -n "$(compgen -G 'runs/held-2/checkpoints/checkpoint-*.pdc')"
+cp -r runs/held-2 runs/held-2-alone
 POLYDEM_CACHE="$WORK/cache-held-2" ranks 3 resume runs/held-2 --threads 1 --set deposition.allow_unsettled=true
 expect_status 0 "resumed on 3 ranks"
 same_outputs runs/held-1 runs/held-2 "held on 2 ranks, resumed on 3"
 check "resumed on 3 ranks: run.log says so" grep -q "mpi_ranks 3, threads_per_rank 1" runs/held-2/run.log
+POLYDEM_CACHE="$WORK/cache-held-2" polydem resume runs/held-2-alone --threads 2 --set deposition.allow_unsettled=true
+expect_status 0 "held on 2 ranks, resumed by one process"
+same_outputs runs/held-1 runs/held-2-alone "held on 2 ranks, resumed by one process of 2 threads"
 
 finish

@@ -18,10 +18,11 @@ namespace {
 constexpr double kWidth = 0.12;  // m: the grains fill the left half of a box twice as wide
 
 /// Grains dropped in rows into the left half of a box, with friction 0.5 and gravity
-/// tilted to the right: the bed slides sideways while its grains touch, so grains keep
-/// crossing the slab edges in contact.
+/// tilted to the right: the bed slides sideways while its grains touch.
 World slidingBed(int grains) {
   WorldSettings settings;
+  settings.threads = 2;  // two threads per rank, every loop in parallel however short
+  settings.minParallelIterations = 1;
   settings.timeStep = 2e-5;
   settings.contact.normal.youngModulus = 1e7;
   settings.contact.tangential.friction = 0.5;

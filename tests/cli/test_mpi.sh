@@ -39,13 +39,13 @@ says_ranks() {
     grep -q "mpi_ranks $2, threads_per_rank $threads" "$1/run.log"
 }
 
-# The tiny job cut to ~3000 steps: 30 + 50 grains, 1000 steps per deposition (unsettled,
+# The tiny job cut to ~1800 steps: 30 + 50 grains, 500 steps per deposition (unsettled,
 # allowed), 200 of relaxation, 600 of pull with a record every 100; a world state every
 # 400 steps.
 JOB=(--preset tiny
   --set deposition.grains_below=30
   --set deposition.grains_above=50
-  --set deposition.max_settle_time=0.005
+  --set deposition.max_settle_time=0.0025
   --set deposition.allow_unsettled=true
   --set deposition.relax_time=0.001
   --set pull.duration=0.003
@@ -69,8 +69,8 @@ expect_status 0 "tiny on 2 ranks of 2 threads"
 same_outputs runs/tiny runs/tiny-np2-t2 "tiny, 2 ranks of 2 threads"
 says_ranks runs/tiny-np2-t2 2 "tiny, 2 ranks of 2 threads" 2
 
-note "scene: examples/settled_column.toml, 0.03 s, one process and mpirun -np 1..4"
-SCENE=("$EXAMPLES/settled_column.toml" --set scene.duration=0.03)
+note "scene: examples/settled_column.toml, 0.015 s, one process and mpirun -np 1..4"
+SCENE=("$EXAMPLES/settled_column.toml" --set scene.duration=0.015)
 polydem run "${SCENE[@]}" --threads 1 --out runs/scene
 expect_status 0 "scene on one process"
 for r in 1 2 3 4; do

@@ -7,9 +7,9 @@
 #include "analysis/force_curve.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
 #include "io/scene_toml.hpp"
 #include "io/summary_json.hpp"
+#include "measure/record_measurements.hpp"
 #include "run/checkpoint_choice.hpp"
 #include "run/scenario_job.hpp"
 #include "world/byte_stream.hpp"
@@ -30,7 +30,8 @@ namespace {
 struct RecordedRun {
   const ScenarioRun& run;
   std::uint32_t body;  ///< tag of the recorded driven body (the pullout's plate)
-  const PulloutConfig& settings;
+  RecordSettings settings;
+  bool writeReport = false;  ///< report.html after the figures (a pullout's output.report)
 };
 
 /// Every snapshot world state in snapshots/, read and checked before anything is
@@ -99,23 +100,15 @@ std::size_t removeOldStepOutputs(const std::filesystem::path& out) {
 /// measured from the grains' angles at the start of the pull, which the checkpoint holds.
 std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<std::filesystem::path>& states,
                                const std::filesystem::path& out) {
-  const PulloutConfig& config = recorded.settings;
+  const RecordSettings& settings = recorded.settings;
   const ScenarioRun& run = recorded.run;
   const std::uint32_t plate = recorded.body;
   const double plateStartY = run.recordStartHeight();
   std::filesystem::create_directories(out);
-  PulloutMeasurements measurements(config, out / "fields");
+  RecordMeasurements measurements(settings, out / "fields");
   measurements.setRotationReference(&run.rotationReference());
-  measurements.setFieldStepHook([&config, &out, &run](const World& world, std::uint32_t plateTag,
-                                                      const PulloutMeasurements::FieldStep& step) {
-    drawStepFigures(world, plateTag, config, step, run.rotationReference(), out / "figures");
-  });
-  measurements.setPullStartHook([&config, &out](const World& world, std::uint32_t plateTag,
-                                                const PulloutMeasurements::FieldStep& step) {
-    drawPullStartFigures(world, plateTag, config, step, out / "figures");
-  });
   std::string alpha = std::string("time_s,dh_m,") + kAlphaColumns + "\n";
-  std::string boxes = std::string(PulloutMeasurements::kBoxesHeader) + "\n";
+  std::string boxes = std::string(kBoxesHeader) + "\n";
   std::size_t used = 0;
   for (const std::filesystem::path& path : states) {
     const std::vector<char> bytes = readFile(path);
@@ -133,11 +126,20 @@ std::size_t reanalyseSnapshots(const RecordedRun& recorded, const std::vector<st
     DrivenBodyRecord record;
     record.dh = p.position.y - plateStartY;
     record.time = world->time() - run.recordStartTime();
-    measurements.measure(*world, plate, record);
+    measurements.measure(*world, plate, record, run.recordedBodyVelocity(record.time));
     char line[96];
     std::snprintf(line, sizeof(line), "%.9g,%.9g,", record.time, record.dh);
     alpha += line + formatAlphaCells(record) + "\n";
     for (const std::string& row : measurements.takeBoxRows()) boxes += row + "\n";
+    // The figures of the steps this state reached, from their files, as the run draws them.
+    for (const FieldStep& step : measurements.takeFieldSteps()) {
+      const StepFigureInput input{
+          *world, plate, settings, step, record.dh, run.rotationReference(), out / "fields", out / "figures"};
+      if (step.name == kPullStartStep)
+        drawPullStartFigures(input);
+      else
+        drawStepFigures(input);
+    }
     ++used;
   }
   writeFileAtomically(out / "alpha.csv", alpha);
@@ -163,13 +165,13 @@ void warnAboutFewFitPoints(const ForceCurveReport& report) {
 int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
                        const std::vector<std::filesystem::path>& states,
                        const std::function<void(const ForceCurveReport&)>& writeSummary) {
-  const PulloutConfig& config = recorded.settings;
+  const RecordSettings& settings = recorded.settings;
   const std::vector<DrivenBodyRecord>& records = recorded.run.records();
   const ForceCurveReport report =
-      analyseRecords(records, config.plate.width, config.analysis.smoothingWindowFraction);
+      analyseRecords(records, settings.plateWidth, settings.analysis.smoothingWindowFraction);
   warnAboutFewFitPoints(report);
   writeSummary(report);
-  drawRunFigures(records, report, config, dir.root() / "boxes.csv", dir.root() / "fields",
+  drawRunFigures(records, report, settings, dir.root() / "boxes.csv", dir.root() / "fields",
                  dir.root() / "figures");
   // run.log has these from the run itself; here they go to the terminal only.
   for (const std::string& line : fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv")))
@@ -177,11 +179,11 @@ int analyseRecordedRun(RunDirectory& dir, const RecordedRun& recorded,
   const std::filesystem::path out = dir.root() / "reanalysis";
   const std::size_t removed = removeOldStepOutputs(out);
   const std::size_t used = reanalyseSnapshots(recorded, states, out);
-  drawRoseFigures(config, out / "fields", out / "figures");
+  drawRoseFigures(settings, out / "fields", out / "figures");
   dir.log("polydem analyze: summary.json and figures/ recomputed; " + std::to_string(used) +
           " snapshots of the pull re-analysed into reanalysis/ (" + std::to_string(removed) +
           " step files of an earlier analysis removed)");
-  if (config.output.report) writeReportOrWarn(dir.root());
+  if (recorded.writeReport) writeReportOrWarn(dir.root());
   std::fprintf(stderr, "polydem analyze: %zu snapshots of the pull re-analysed into %s\n", used, out.c_str());
   std::printf("%s\n", forceCurveJson(report).dump(2).c_str());
   return kExitOk;
@@ -213,12 +215,12 @@ int analyzeScene(RunDirectory& dir, const std::string& directory, const std::vec
     for (const std::string& assignment : overrides)
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
-  const PulloutConfig settings = bodyRecordSettings(config);
   const std::uint32_t body = scene.drivenTags()[config.protocol.bodyRecords->driven];
-  return analyseRecordedRun(
-      dir, {scene.scenarioRun(), body, settings}, states, [&](const ForceCurveReport& report) {
-        writeSceneSummary(dir.root(), scene, 1, scene.wallSeconds(), scene.done(), &report);
-      });
+  return analyseRecordedRun(dir, {scene.scenarioRun(), body, bodyRecordSettings(config)}, states,
+                            [&](const ForceCurveReport& report) {
+                              writeSceneSummary(dir.root(), scene, 1, scene.wallSeconds(), scene.done(),
+                                                &report);
+                            });
 }
 
 }  // namespace
@@ -248,10 +250,11 @@ int analyzeCommand(const std::string& directory, const std::vector<std::string>&
     for (const std::string& assignment : overrides)
       dir.log("polydem analyze --set " + assignment + ": run.toml updated");
   }
-  return analyseRecordedRun(dir, {run.scenarioRun(), run.plateTag(), config}, states,
-                            [&](const ForceCurveReport& report) {
-                              dir.writeSummary(pulloutSummary(run, config, 1), run.records(), &report);
-                            });
+  return analyseRecordedRun(
+      dir, {run.scenarioRun(), run.plateTag(), recordSettingsOf(config), config.output.report}, states,
+      [&](const ForceCurveReport& report) {
+        dir.writeSummary(pulloutSummary(run, 1, dir.root()), run.records(), &report);
+      });
 }
 
 DhRange parseFitRange(const std::string& text) {
@@ -322,7 +325,7 @@ int analyzeForceCsvCommand(const ForceCsvArguments& args) {
   // The paper's steps I-V, scaled by the plate width (the default: the paper's 0.4 m).
   PulloutConfig geometry = config;
   geometry.plate.width = args.plateWidth;
-  drawForceDisplacement(curve.dh, curve.force, report, png, PulloutMeasurements(geometry, {}).fieldSteps());
+  drawForceDisplacement(curve.dh, curve.force, report, png, fieldSteps(recordSettingsOf(geometry)));
   // The peak in the file's own units: a unit read wrongly shows at once.
   std::fprintf(stderr, "polydem analyze: %zu samples of %s and %s; peak %.6g %s at dh = %.6g %s; figure %s\n",
                curve.dh.size(), curve.dhColumn.c_str(), curve.forceColumn.c_str(),

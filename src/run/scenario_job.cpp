@@ -3,7 +3,8 @@
 #include "io/bed_cache.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
-#include "io/pullout_measurements.hpp"
+#include "measure/field_steps.hpp"
+#include "measure/sampling_boxes.hpp"
 #include "run/checkpoint_choice.hpp"
 
 #include <algorithm>
@@ -68,10 +69,9 @@ std::string heldReasonOf(const Scene& scene) { return scene.heldReason(); }
 
 /// summary.json; `session` null: as the checkpoint holds the run (its wall time, for a
 /// pullout also its whole-run speed).
-/// A pullout's settings are those its records are measured with (pulloutPlan).
-void writeSummaryOf(RunDirectory& dir, const Pullout& run, const OutputPlan& plan, int threads,
+void writeSummaryOf(RunDirectory& dir, const Pullout& run, const OutputPlan& /*plan*/, int threads,
                     const SessionClock* session, bool finished, const ForceCurveReport* report) {
-  RunSummary s = pulloutSummary(run, *plan.recordTables, threads);
+  RunSummary s = pulloutSummary(run, threads, dir.root());
   if (session != nullptr) {
     s.wallSeconds = run.wallSeconds() + session->elapsed();
     s.particleStepsPerSecond = session->particleStepsPerSecond(run.world().stepCount(), run.grainCount());
@@ -97,8 +97,8 @@ std::string finishLineOf(const Scene& scene) {
   return line;
 }
 
-RunProgress progressOf(const Pullout& run, const OutputPlan& plan, const SessionClock& /*session*/) {
-  const WorkEstimate work = pulloutWork(run, *plan.recordTables);
+RunProgress progressOf(const Pullout& run, const OutputPlan& /*plan*/, const SessionClock& /*session*/) {
+  const WorkEstimate work = pulloutWork(run, run.config());
   RunProgress state;
   state.stage = stageName(run.stage());
   state.workDone = work.done;
@@ -134,7 +134,8 @@ OutputPlan planOf(const JobConfig& config) {
 
 OutputPlan pulloutPlan(const PulloutConfig& config) {
   OutputPlan plan;
-  plan.recordTables = config;
+  plan.recordTables = recordSettingsOf(config);
+  plan.reportAtEnd = config.output.report;
   plan.clock = OutputPlan::Clock::World;
   plan.snapshotEvery = stepsFor(config.output.snapshotInterval, config.time.dt);
   plan.checkpointEvery = stepsFor(config.output.checkpointInterval, config.time.dt);
@@ -162,7 +163,8 @@ OutputPlan scenePlan(const SceneConfig& config) {
   return plan;
 }
 
-RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int threads) {
+RunSummary pulloutSummary(const Pullout& run, int threads, const std::filesystem::path& root) {
+  const PulloutConfig& config = run.config();
   RunSummary s;
   s.preset = config.run.preset;
   s.grains = run.grainCount();
@@ -175,9 +177,11 @@ RunSummary pulloutSummary(const Pullout& run, const PulloutConfig& config, int t
   s.finished = run.done();
   s.bed = run.bed();
   s.plateWidth = config.plate.width;
-  for (const auto& [name, dh] : PulloutMeasurements(config, {}).fieldSteps()) s.fieldSteps.push_back(name);
-  s.meanRadius = config.grains.meanRadius;
-  s.boxWidth = config.box.width;
+  for (const auto& [name, dh] : fieldSteps(recordSettingsOf(config))) {
+    s.fieldSteps.push_back(name);
+    s.comovingSurfaceWidths.push_back(comovingSurfaceWidthAtStep(
+        root / "fields" / ("step-" + name + "-grains.csv"), config.box.width, config.grains.meanRadius));
+  }
   return s;
 }
 
@@ -281,8 +285,7 @@ bool ScenarioJob::begin(RunDirectory& dir) {
     tables_.emplace(*plan_.recordTables, dir, run.records());
     // The run fills its reference when the records begin; the reference stays where it is.
     tables_->measurements().setRotationReference(&run.rotationReference());
-    tables_->drawFiguresOfSteps(figures_, run.rotationReference(), dir.root() / "figures");
-    std::visit([&](auto& r) { r.setRecordObserver(tables_->observer()); }, run_);
+    std::visit([&](auto& r) { r.setRecordObserver(tables_->observer(r.scenarioRun())); }, run_);
   }
   // The scene's clock at 0: bodies.csv, the first rows, a snapshot and a checkpoint.
   if (plan_.clock == OutputPlan::Clock::Scene && running() && scenarioRun().clockStepsDone() == 0) {
@@ -360,7 +363,7 @@ std::vector<std::string> ScenarioJob::heldAdvice(const RunDirectory& dir) const 
 }
 
 void ScenarioJob::writeTables(RunDirectory& dir) {
-  if (tables_) tables_->write(dir, scenarioRun().records());
+  if (tables_) tables_->write(dir, scenarioRun(), figures_);
   if (!outputs_) return;
   if (clockJustStarted_) outputs_->writeBodies(std::get<Scene>(run_));
   if (running() || done()) outputs_->writeDue(std::get<Scene>(run_));
@@ -419,7 +422,7 @@ void ScenarioJob::writeSummary(RunDirectory& dir, const SessionClock& session, b
 
 std::optional<ForceCurveReport> ScenarioJob::forceCurve() const {
   if (!plan_.recordTables) return std::nullopt;
-  return analyseRecords(scenarioRun().records(), plan_.recordTables->plate.width,
+  return analyseRecords(scenarioRun().records(), plan_.recordTables->plateWidth,
                         plan_.recordTables->analysis.smoothingWindowFraction);
 }
 
@@ -431,7 +434,7 @@ FinishReport ScenarioJob::finish(RunDirectory& dir, const SessionClock& session)
   if (report) {
     if (figures_.end)
       figures_.end(scenarioRun().records(), *report, *plan_.recordTables, dir.root() / "boxes.csv",
-                   dir.root() / "fields", dir.root() / "figures");
+                   dir.root() / "fields", dir.root() / "figures", plan_.reportAtEnd);
     finished.warnings = fewGrainWarnings(readBoxesCsv(dir.root() / "boxes.csv"));
   }
   finished.logLine = std::visit([](const auto& run) { return finishLineOf(run); }, run_);

@@ -11,16 +11,17 @@ declare -A allowed=(
   [geometry]="geometry polydem"
   [broadphase]="broadphase geometry polydem"
   [contact]="contact geometry polydem"
-  [world]="world broadphase contact geometry polydem"
-  [analysis]="analysis world broadphase contact geometry polydem"
-  [scenario]="scenario world broadphase contact geometry polydem"
+  [parallel]="parallel polydem"
+  [world]="world broadphase contact geometry parallel polydem"
+  [analysis]="analysis world broadphase contact geometry parallel polydem"
+  [scenario]="scenario world broadphase contact geometry parallel polydem"
   [version]="version"
   # The output formats: the engine's and the scenarios' data types in, files out through
   # io's atomic files (io/files.hpp, a target of its own below formats), no other part of io.
-  [formats]="formats io/files.hpp scenario version world broadphase contact geometry polydem"
-  [io]="io formats scenario analysis version world broadphase contact geometry polydem"
-  [measure]="measure io formats scenario analysis version world broadphase contact geometry polydem"
-  [run]="run measure io formats scenario analysis version world broadphase contact geometry polydem"
+  [formats]="formats io/files.hpp scenario version world broadphase contact geometry parallel polydem"
+  [io]="io formats scenario analysis version world broadphase contact geometry parallel polydem"
+  [measure]="measure io formats scenario analysis version world broadphase contact geometry parallel polydem"
+  [run]="run measure io formats scenario analysis version world broadphase contact geometry parallel polydem"
   # Plain data in, files out: of the layers below, only io's atomic files and XML escaping
   # and the version, never the engine.
   [figures]="figures io version polydem"

@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 HEADER = (
     "grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s,ns_per_particle_step,"
     "candidates_per_grain,list_builds,plate,peak_rss_bytes,baseline_rss_bytes,bytes_per_grain,"
-    "kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns"
+    "kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns,mpi_ranks"
 )
 
 
@@ -58,7 +58,7 @@ def python_row(args, threads):
         f"{grains},{bed.threads},{done},{2 * world.contact_count / grains:.4f},{wall:.6g},"
         f"{particle_steps / wall:.6g},{1e9 * wall / particle_steps:.2f},"
         f"{2 * world.candidate_pair_count / grains:.4f},{world.candidate_list_builds - builds},"
-        f"{0 if args.no_plate else 1},{peak},{baseline},{peak / grains:.0f},,,,,,,"
+        f"{0 if args.no_plate else 1},{peak},{baseline},{peak / grains:.0f},,,,,,,,1"
     )
     return row, bed.state_hash()
 

@@ -175,9 +175,10 @@ std::vector<FieldStep> FieldStepCompute::takeWritten() {
   return steps;
 }
 
-std::vector<std::pair<std::string, std::vector<Vec2>>> parseBoxForcesCsv(std::string_view text) {
+namespace {
+
+std::vector<std::pair<std::string, std::vector<Vec2>>> rosesOf(const CsvTable& table) {
   std::vector<std::pair<std::string, std::vector<Vec2>>> roses;
-  const CsvTable table = CsvTable::parse(text);
   if (table.names().size() != 3 || !table.has("box") || !table.has("fx_N") || !table.has("fy_N"))
     return roses;
   for (std::size_t r = 0; r < table.rowCount(); ++r) {
@@ -194,11 +195,14 @@ std::vector<std::pair<std::string, std::vector<Vec2>>> parseBoxForcesCsv(std::st
   return roses;
 }
 
+}  // namespace
+
+std::vector<std::pair<std::string, std::vector<Vec2>>> parseBoxForcesCsv(std::string_view text) {
+  return rosesOf(CsvTable::parse(text));
+}
+
 std::vector<std::pair<std::string, std::vector<Vec2>>> readBoxForcesCsv(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return parseBoxForcesCsv(text);
+  return rosesOf(CsvTable::read(path));
 }
 
 double comovingSurfaceWidthAtStep(const std::filesystem::path& grainsCsv, double boxWidth,

@@ -7,7 +7,7 @@ namespace polydem {
 RecordMeasurements::RecordMeasurements(const RecordSettings& settings,
                                        const std::filesystem::path& fieldsFolder, double lastDh,
                                        double startSurface)
-    : settings_(settings), previousDh_(lastDh) {
+    : previousDh_(lastDh) {
   auto pullStart = std::make_unique<FieldStepCompute>(settings, fieldsFolder, true);
   auto steps = std::make_unique<FieldStepCompute>(settings, fieldsFolder, false);
   auto boxes = std::make_unique<SamplingBoxCompute>(settings);

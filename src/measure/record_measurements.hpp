@@ -50,7 +50,6 @@ class RecordMeasurements {
   std::vector<FieldStep> takeFieldSteps();
 
  private:
-  RecordSettings settings_;
   double previousDh_;
   const RotationReference* rotation_ = nullptr;
   std::vector<std::unique_ptr<RecordCompute>> computes_;

@@ -23,6 +23,7 @@
 // particle-step (World::setStepProfile; the default path reads no clock). --write-state
 // keeps the world at the end, so that another stepper of the same bed can be compared
 // with it bit for bit.
+#include "bench_table.hpp"
 #include "commands.hpp"
 
 #include "formats/lammps_data.hpp"
@@ -34,8 +35,6 @@
 #include "parallel/communicator.hpp"
 #include "scenario/bed.hpp"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -45,13 +44,6 @@
 
 namespace polydem::app {
 namespace {
-
-/// Peak resident set of this process so far (bytes).
-long peakResidentBytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss * 1024L;  // Linux reports KiB
-}
 
 double topOf(const World& world, std::uint32_t tag) {
   double top = -1e300;
@@ -92,7 +84,7 @@ int benchCommand(const BenchArguments& args) {
   auto start = std::chrono::steady_clock::now();
   world.advance(args.warmup);
   const double warmupWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  long steps = args.steps;
+  long steps = args.steps > 0 ? args.steps : 200;
   if (args.seconds > 0.0)
     steps = std::max(10L, std::lround(args.seconds * static_cast<double>(args.warmup) / warmupWall));
 
@@ -104,30 +96,23 @@ int benchCommand(const BenchArguments& args) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   world.setStepProfile(nullptr);
 
-  const double particleSteps = static_cast<double>(grains) * static_cast<double>(steps);
+  BenchRow row;
+  row.grains = grains;
+  row.threads = threads;
+  row.steps = steps;
   const double perGrain = 1.0 / static_cast<double>(grains);
-  const long peakBytes = peakResidentBytes();
-  std::printf(
-      "grains,threads,steps,contacts_per_grain,wall_s,particle_steps_per_s,ns_per_particle_step,"
-      "candidates_per_grain,list_builds,plate,peak_rss_bytes,baseline_rss_bytes,bytes_per_grain,"
-      "kick_drift_ns,world_vertices_ns,list_check_ns,list_rebuild_ns,pair_forces_ns,gather_ns,kick_ns,"
-      "mpi_ranks\n");
-  std::printf("%zu,%d,%ld,%.4f,%.6g,%.6g,%.2f,%.4f,%ld,%d,%ld,%ld,%.0f", grains, threads, steps,
-              2.0 * static_cast<double>(world.contactCount()) * perGrain, wall, particleSteps / wall,
-              1e9 * wall / particleSteps, 2.0 * static_cast<double>(world.candidatePairCount()) * perGrain,
-              world.candidateListBuilds() - buildsBefore, args.plate ? 1 : 0, peakBytes, baselineBytes,
-              static_cast<double>(peakBytes) * perGrain);
-  if (args.profile) {
-    const double toNs = 1e9 / particleSteps;
-    for (double stage : {profile.kickDrift, profile.worldVertices, profile.listCheck, profile.listRebuild,
-                         profile.pairForces, profile.gather, profile.kick})
-      std::printf(",%.2f", stage * toNs);
-  } else {
-    std::printf(",,,,,,,");
-  }
+  row.contactsPerGrain = 2.0 * static_cast<double>(world.contactCount()) * perGrain;
+  row.wallSeconds = wall;
+  row.candidatesPerGrain = 2.0 * static_cast<double>(world.candidatePairCount()) * perGrain;
+  row.listBuilds = world.candidateListBuilds() - buildsBefore;
+  row.plate = args.plate;
+  row.peakBytes = peakResidentBytes();
+  row.baselineBytes = baselineBytes;
+  if (args.profile) row.stages = profile;
   // Under mpirun the steps are shared out (world/domain_decomposition.hpp); the stages
   // of shared steps are not timed (--profile's columns are then 0).
-  std::printf(",%d\n", Communicator::instance().size());
+  row.mpiRanks = Communicator::instance().size();
+  printBenchRow(row);
   if (!args.stateFile.empty()) writeFileAtomically(args.stateFile, world.serialize());
   return kExitOk;
 }

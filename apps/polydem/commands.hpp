@@ -59,7 +59,7 @@ int sceneCommand(const std::string& preset, const std::vector<std::string>& over
 struct BenchArguments {
   int grains = 12000;
   int threads = 0;
-  long steps = 200;
+  long steps = 0;          ///< timed steps; 0: 200 (the bed), 20000 of the pull (--preset)
   double seconds = 0.0;    ///< > 0: timed steps chosen from the warm-up's pace to last about this long
   long warmup = 100;       ///< untimed steps first
   bool profile = false;    ///< wall time per stage of the step
@@ -67,8 +67,12 @@ struct BenchArguments {
   int baseGrains = 2000;   ///< grains of the deposited bed that is replicated
   std::string lammpsFile;  ///< non-empty: the bed as a LAMMPS data file, before the warm-up
   std::string stateFile;   ///< non-empty: the world state after the timed steps (polydem.load_world reads it)
+  std::string preset;      ///< non-empty: that preset's job, its pull cut to `steps` (bench_preset.cpp)
+  std::string out;         ///< with `preset`: keep the run directory here
 };
 int benchCommand(const BenchArguments& args);
+/// `polydem bench --preset NAME`: the preset's job timed phase by phase.
+int benchPresetCommand(const BenchArguments& args);
 
 /// Recomputes the force-curve analysis of a run directory into its summary.json and
 /// figures; `overrides` (key=value) change its run.toml's settings for this analysis.

@@ -211,28 +211,50 @@ int commandLine(int argc, char** argv) {
       ->check(atLeast(0, " (0: all cores)"));
 
   BenchArguments benchArgs;
-  CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
-  bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(atLeast(1, ""));
+  CLI::App* bench = app.add_subcommand(
+      "bench", "time the step on a dense deposited bed, or with --preset the job a user runs; prints CSV");
+  CLI::Option* benchGrains =
+      bench->add_option("--grains", benchArgs.grains, "grains in the bed")->check(atLeast(1, ""));
   bench->add_option("--threads", benchArgs.threads, "threads (default: all cores)")
       ->check(atLeast(0, " (0: all cores)"));
-  CLI::Option* benchSteps =
-      bench->add_option("--steps", benchArgs.steps, "timed steps (default 200)")->check(atLeast(1, ""));
+  CLI::Option* benchSteps = bench
+                                ->add_option("--steps", benchArgs.steps,
+                                             "timed steps (default 200; of the pull with --preset, 20000)")
+                                ->check(atLeast(1, ""));
+  CLI::Option* benchSeconds =
+      bench
+          ->add_option("--seconds", benchArgs.seconds,
+                       "instead of --steps: as many steps as last about this long at the warm-up's pace")
+          ->check(aboveZero())
+          ->excludes(benchSteps);
+  CLI::Option* benchWarmup =
+      bench->add_option("--warmup", benchArgs.warmup, "untimed steps before the timed ones (default 100)")
+          ->check(atLeast(0, ""));
+  bench->add_flag("--profile", benchArgs.profile,
+                  "wall time per stage of the step (ns per particle-step); with --preset also list builds");
+  CLI::Option* benchNoPlate =
+      bench->add_flag("!--no-plate", benchArgs.plate, "the bed alone, without the moving plate");
+  CLI::Option* benchBase = bench
+                               ->add_option("--base-grains", benchArgs.baseGrains,
+                                            "grains of the deposited bed that is replicated")
+                               ->check(CLI::Range(2, 1000000));
+  CLI::Option* benchLammps = bench->add_option(
+      "--write-lammps", benchArgs.lammpsFile,
+      "write the bed as a LAMMPS data file (atom_style body rounded/polygon, mm-g-ms); needs --no-plate");
+  CLI::Option* benchState = bench->add_option(
+      "--write-state", benchArgs.stateFile,
+      "after the timed steps, write the bed's world state to FILE (as snapshots' state files)");
+  CLI::Option* benchPreset = bench->add_option(
+      "--preset", benchArgs.preset,
+      "time that preset's job instead: from its cached bed (deposited first when missing), with its records, "
+      "tables, figures, snapshots and checkpoints, the pull cut to --steps; where the time went on stderr");
+  for (CLI::Option* bedOnly :
+       {benchGrains, benchSeconds, benchWarmup, benchNoPlate, benchBase, benchLammps, benchState})
+    benchPreset->excludes(bedOnly);
   bench
-      ->add_option("--seconds", benchArgs.seconds,
-                   "instead of --steps: as many steps as last about this long at the warm-up's pace")
-      ->check(aboveZero())
-      ->excludes(benchSteps);
-  bench->add_option("--warmup", benchArgs.warmup, "untimed steps before the timed ones (default 100)")
-      ->check(atLeast(0, ""));
-  bench->add_flag("--profile", benchArgs.profile, "wall time per stage of the step (ns per particle-step)");
-  bench->add_flag("!--no-plate", benchArgs.plate, "the bed alone, without the moving plate");
-  bench->add_option("--base-grains", benchArgs.baseGrains, "grains of the deposited bed that is replicated")
-      ->check(CLI::Range(2, 1000000));
-  bench->add_option("--write-lammps", benchArgs.lammpsFile,
-                    "write the bed as a LAMMPS data file (atom_style body rounded/polygon, mm-g-ms); "
-                    "needs --no-plate");
-  bench->add_option("--write-state", benchArgs.stateFile,
-                    "after the timed steps, write the bed's world state to FILE (as snapshots' state files)");
+      ->add_option("--out", benchArgs.out,
+                   "with --preset: keep the run directory here (default: a temporary one)")
+      ->needs(benchPreset);
 
   ExportArguments exportArgs;
   CLI::App* exportRun = app.add_subcommand(
@@ -305,7 +327,8 @@ int commandLine(int argc, char** argv) {
       forceCsvArgs.plateWidthGiven = plateWidthOption->count() > 0;
       return analyzeForceCsvCommand(forceCsvArgs);
     }
-    if (bench->parsed()) return benchCommand(benchArgs);
+    if (bench->parsed())
+      return benchArgs.preset.empty() ? benchCommand(benchArgs) : benchPresetCommand(benchArgs);
     if (exportRun->parsed()) return exportCommand(exportArgs);
     if (compare->parsed()) return compareCommand(compareDirectories, compareOut, compareLabels);
     if (report->parsed()) return reportCommand(reportArgs);

@@ -41,10 +41,22 @@ class CellList {
   /// pairs is held next to its list of keys while the candidate list is rebuilt.
   template <class Visit>
   void forEachPair(const CircleSet& circles, double margin, Visit&& visit);
+  /// The same search in two parts, so that threads can share it: `sort` bins the circles
+  /// into the grid (serial, O(N)), then forEachPairInRows visits the pairs whose first
+  /// circle lies in grid rows [rowBegin, rowEnd); the rows of one sort may be visited
+  /// concurrently, each pair in exactly one row. `circles` must outlive the visits.
+  void sort(const CircleSet& circles, double margin);
+  std::uint32_t rows() const { return cellsY_; }
+  template <class Visit>
+  void forEachPairInRows(std::uint32_t rowBegin, std::uint32_t rowEnd, Visit&& visit) const;
   /// Gives the buffers' memory back (the next build allocates them again).
   void release();
 
  private:
+  CircleSet circles_;
+  double margin_ = 0.0;
+  std::uint32_t cellsX_ = 0;
+  std::uint32_t cellsY_ = 0;
   std::vector<std::uint32_t> cellStart_;
   std::vector<std::uint32_t> cellOfCircle_;
   std::vector<std::uint32_t> cellCursor_;
@@ -64,62 +76,20 @@ inline bool circlesClose(const CircleSet& c, std::uint32_t i, std::uint32_t j, d
 
 template <class Visit>
 void CellList::forEachPair(const CircleSet& circles, double margin, Visit&& visit) {
-  const std::uint32_t n = circles.count;
-  if (n < 2) return;
-  // The grid spans the finite centres only. A grain that has blown up (a NaN or
-  // infinite position, which the blow-up check reports after this chunk of steps)
-  // must not make the grid's size NaN: it goes into an edge cell and, its distances
-  // not being finite, pairs with nothing. For finite centres nothing changes.
-  constexpr double kInfinity = std::numeric_limits<double>::infinity();
-  double xMin = kInfinity, xMax = -kInfinity, yMin = kInfinity, yMax = -kInfinity;
-  double rMax = 0.0;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    if (std::isfinite(circles.x[i])) xMin = std::min(xMin, circles.x[i]), xMax = std::max(xMax, circles.x[i]);
-    if (std::isfinite(circles.y[i])) yMin = std::min(yMin, circles.y[i]), yMax = std::max(yMax, circles.y[i]);
-    rMax = std::max(rMax, circles.radius[i]);
-  }
-  if (!(xMin <= xMax)) xMin = xMax = 0.0;
-  if (!(yMin <= yMax)) yMin = yMax = 0.0;
-  const double cellSize = 2.0 * rMax + margin;
-  // Cap the grid at ~4 cells per circle: a few circles far away (a grain thrown out of
-  // the bed) must not blow up the memory; larger cells stay correct, just slower.
-  const double extentX = xMax - xMin;
-  const double extentY = yMax - yMin;
-  double size = cellSize;
-  while (std::isfinite(size) && (extentX / size + 1.0) * (extentY / size + 1.0) > 4.0 * n + 16.0) size *= 2.0;
-  // Cells along an axis; one when the extent overflowed (centres near +-1e308).
-  auto cellsAlong = [size](double extent) -> std::uint32_t {
-    const double cells = extent / size;
-    return cells < 4.0e9 ? static_cast<std::uint32_t>(cells) + 1 : 1;
-  };
-  const std::uint32_t cellsX = cellsAlong(extentX);
-  const std::uint32_t cellsY = cellsAlong(extentY);
-  const std::size_t cellCount = static_cast<std::size_t>(cellsX) * cellsY;
-  // Cell of an offset from the grid's corner, in cells: the last cell for offsets
-  // beyond it, the first for negative ones and NaN (non-finite centres).
-  auto cellOf = [](double offset, std::uint32_t cells) -> std::uint32_t {
-    if (!(offset < static_cast<double>(cells - 1))) return std::isnan(offset) ? 0 : cells - 1;
-    return offset > 0.0 ? static_cast<std::uint32_t>(offset) : 0;
-  };
+  sort(circles, margin);
+  forEachPairInRows(0, cellsY_, visit);
+}
 
-  // Counting sort of the circles by cell (row-major), stable in storage order.
-  cellStart_.assign(cellCount + 1, 0);
-  cellOfCircle_.resize(n);
-  sortedCircles_.resize(n);
-  const double inverseSize = 1.0 / size;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t cx = cellOf((circles.x[i] - xMin) * inverseSize, cellsX);
-    const std::uint32_t cy = cellOf((circles.y[i] - yMin) * inverseSize, cellsY);
-    cellOfCircle_[i] = cy * cellsX + cx;
-    ++cellStart_[cellOfCircle_[i] + 1];
-  }
-  for (std::size_t c = 0; c < cellCount; ++c) cellStart_[c + 1] += cellStart_[c];
-  cellCursor_.assign(cellStart_.begin(), cellStart_.end() - 1);
-  for (std::uint32_t i = 0; i < n; ++i) sortedCircles_[cellCursor_[cellOfCircle_[i]]++] = i;
-
+template <class Visit>
+void CellList::forEachPairInRows(std::uint32_t rowBegin, std::uint32_t rowEnd, Visit&& visit) const {
+  if (circles_.count < 2) return;
+  const CircleSet& circles = circles_;
+  const double margin = margin_;
+  const std::uint32_t cellsX = cellsX_;
+  const std::uint32_t cellsY = cellsY_;
   // Half stencil: the cell itself (pairs within it once) and four of its neighbours.
   constexpr int kStencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (std::uint32_t cy = 0; cy < cellsY; ++cy) {
+  for (std::uint32_t cy = rowBegin; cy < rowEnd; ++cy) {
     for (std::uint32_t cx = 0; cx < cellsX; ++cx) {
       const std::size_t cell = static_cast<std::size_t>(cy) * cellsX + cx;
       const std::uint32_t begin = cellStart_[cell];

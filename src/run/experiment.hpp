@@ -87,6 +87,9 @@ class Experiment {
   /// The final outputs of a finished experiment (summary, analysis, figures).
   virtual FinishReport finish(RunDirectory& dir, const SessionClock& session) = 0;
   virtual RunProgress progress(const SessionClock& session) const = 0;
+  /// Times the next chunks' steps by stage and their body records (null: stop timing);
+  /// an experiment without either ignores it.
+  virtual void setProfile(StepProfile* /*steps*/, PhaseTime* /*records*/) {}
 };
 
 }  // namespace polydem

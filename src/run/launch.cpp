@@ -38,7 +38,7 @@ int runNew(RunDirectory& dir, const std::string& runToml, const std::string& wha
   dir.log("polydem run: " + what + ", " + counted(threads, "thread") + "; " + ranksAndThreads(threads));
   std::unique_ptr<ScenarioJob> job = ScenarioJob::start(config, dir, threads, figures, display);
   if (watchers.record) job->watchRecords(watchers.record);
-  return runExperiment(*job, dir, display);
+  return runExperiment(*job, dir, display, watchers.profile);
 }
 
 int runScene(const RunRequest& request, const PulloutFigures& figures, const RunnerDisplay& display,
@@ -215,7 +215,7 @@ int resumeRequested(const ResumeRequest& request, const PulloutFigures& figures,
   job->resumeRecordTables(dir);
   if (watchers.record) job->watchRecords(watchers.record);
   logResume(dir, checkpoint, threads, job->world());
-  return runExperiment(*job, dir, display);
+  return runExperiment(*job, dir, display, watchers.profile);
 }
 
 }  // namespace polydem

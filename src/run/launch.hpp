@@ -39,9 +39,11 @@ struct ResumeRequest {
 
 /// What a caller watches of a run besides its display (the Python module's on_record):
 /// `record` is called at every body record after the run's own measurements filled it
-/// (ScenarioJob::watchRecords). Empty: nothing is watched.
+/// (ScenarioJob::watchRecords); `profile` gets the time of each phase (`polydem bench
+/// --preset`, run/job_profile.hpp). Empty: nothing is watched.
 struct RunWatchers {
   RecordWatcher record;
+  JobProfile* profile = nullptr;
 };
 
 /// Runs what `request` names into its run directory; returns the runner's exit status.

@@ -31,15 +31,24 @@ std::string blowUpReport(const BlowUp& blowUp, const RunDirectory& dir) {
 
 class Runner {
  public:
-  Runner(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display)
-      : job_(experiment), dir_(dir), display_(display), session_(experiment.world().stepCount()) {}
+  Runner(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display, JobProfile* profile)
+      : job_(experiment),
+        dir_(dir),
+        display_(display),
+        profile_(profile),
+        session_(experiment.world().stepCount()) {}
 
   int run() {
-    if (job_.begin(dir_)) checkpoint();
+    bool checkpointNow = false;
+    {
+      const PhaseTimer timer(phase(&JobProfile::begin));
+      checkpointNow = job_.begin(dir_);
+    }
+    if (checkpointNow) checkpoint();
     display_.begin(job_.progress(session_));
     sayLog();
     while (!job_.done()) {
-      job_.advance(std::min(kRunnerChunkSteps, job_.stepsToNextEvent()));
+      advance(std::min(kRunnerChunkSteps, job_.stepsToNextEvent()));
       sayLog();
       if (const std::string held = job_.heldReason(); !held.empty()) {
         stopWithCheckpoint();
@@ -47,7 +56,10 @@ class Runner {
         for (const std::string& line : job_.heldAdvice(dir_)) display_.say(line);
         return kExitFailure;
       }
-      job_.writeTables(dir_);
+      {
+        const PhaseTimer timer(stagePhase(&StageProfile::tables));
+        job_.writeTables(dir_);
+      }
       if (const BlowUp blowUp = job_.findBlowUp()) {
         display_.endProgressLine();
         dir_.log("numerical blow-up: " + blowUp.what + "; most likely at fault: " + blowUp.setting + " = " +
@@ -57,7 +69,10 @@ class Runner {
         display_.say(blowUpReport(blowUp, dir_));
         return kExitFailure;
       }
-      job_.writeSnapshots(dir_);
+      {
+        const PhaseTimer timer(stagePhase(&StageProfile::snapshots));
+        job_.writeSnapshots(dir_);
+      }
       if (job_.checkpointDue()) checkpoint();
       display_.progress(job_.progress(session_));
       if (const int signal = stopRequested(); signal != 0 && !job_.done()) {
@@ -71,7 +86,19 @@ class Runner {
     }
     display_.endProgressLine();
     checkpoint();
-    const FinishReport report = job_.finish(dir_, session_);
+    FinishReport report;
+    {
+      const PhaseTimer timer(phase(&JobProfile::finish));
+      report = job_.finish(dir_, session_);
+    }
+    if (profile_) {
+      const World& world = job_.world();
+      const auto grains = static_cast<double>(world.grainCount());
+      profile_->grains = world.grainCount();
+      profile_->contactsPerGrain = grains > 0 ? 2.0 * static_cast<double>(world.contactCount()) / grains : 0;
+      profile_->candidatesPerGrain =
+          grains > 0 ? 2.0 * static_cast<double>(world.candidatePairCount()) / grains : 0;
+    }
     for (const std::string& warning : report.warnings) {
       dir_.log(warning);
       display_.say("polydem: " + warning);
@@ -105,7 +132,45 @@ class Runner {
     job_.writeSummary(dir_, session_, false);
   }
 
-  void checkpoint() { dir_.writeCheckpoint(job_.world().stepCount(), job_.checkpoint(session_.elapsed())); }
+  void checkpoint() {
+    // Between chunks, the stage's; before the first chunk and at the end, the job's.
+    const bool betweenChunks = stage_ != kNoStage && !job_.done();
+    const PhaseTimer timer(betweenChunks ? stagePhase(&StageProfile::checkpoints)
+                                         : phase(&JobProfile::checkpoints));
+    dir_.writeCheckpoint(job_.world().stepCount(), job_.checkpoint(session_.elapsed()));
+  }
+
+  /// One chunk, timed under its stage's name when profiled.
+  void advance(long steps) {
+    if (!profile_) {
+      job_.advance(steps);
+      return;
+    }
+    const World& world = job_.world();
+    stage_ = profile_->stage(job_.progress(session_).stage);
+    StageProfile& stage = profile_->stages[stage_];
+    const long stepBefore = world.stepCount();
+    const long buildsBefore = world.candidateListBuilds();
+    const auto grains = static_cast<double>(world.grainCount());
+    job_.setProfile(profile_->profileSteps ? &stage.step : nullptr, &stage.records);
+    {
+      const PhaseTimer timer(&stage.chunks);
+      job_.advance(steps);
+    }
+    job_.setProfile(nullptr, nullptr);
+    const long taken = world.stepCount() - stepBefore;
+    stage.steps += taken;
+    stage.particleSteps += static_cast<double>(taken) * grains;
+    stage.listBuilds += world.candidateListBuilds() - buildsBefore;
+  }
+
+  PhaseTime* phase(PhaseTime JobProfile::*member) const { return profile_ ? &(profile_->*member) : nullptr; }
+  /// The phase of the stage of the last chunk.
+  PhaseTime* stagePhase(PhaseTime StageProfile::*member) const {
+    return profile_ && stage_ != kNoStage ? &(profile_->stages[stage_].*member) : nullptr;
+  }
+
+  static constexpr std::size_t kNoStage = static_cast<std::size_t>(-1);
 
   void sayLog() {
     for (const std::string& line : job_.takeLog()) {
@@ -118,6 +183,8 @@ class Runner {
   Experiment& job_;
   RunDirectory& dir_;
   const RunnerDisplay& display_;
+  JobProfile* profile_;
+  std::size_t stage_ = kNoStage;  ///< in profile_->stages, of the last chunk
   SessionClock session_;
 };
 
@@ -128,9 +195,10 @@ std::string newestCheckpointName(const RunDirectory& dir) {
   return files.empty() ? std::string("(none)") : files.back().string();
 }
 
-int runExperiment(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display) {
+int runExperiment(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display,
+                  JobProfile* profile) {
   installStopHandlers();
-  Runner runner(experiment, dir, display);
+  Runner runner(experiment, dir, display, profile);
   try {
     return runner.run();
   } catch (const FileError& e) {

@@ -16,6 +16,7 @@
 
 #include "io/run_directory.hpp"
 #include "run/experiment.hpp"
+#include "run/job_profile.hpp"
 
 #include <functional>
 #include <string>
@@ -36,8 +37,10 @@ struct RunnerDisplay {
   std::function<void(const BlowUp&)> blowUp = [](const BlowUp&) {};
 };
 
-/// Drives `experiment` in `dir`; returns the exit status above.
-int runExperiment(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display);
+/// Drives `experiment` in `dir`; returns the exit status above. With a `profile`, the
+/// time of each phase is added to it (run/job_profile.hpp); the bits do not change.
+int runExperiment(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display,
+                  JobProfile* profile = nullptr);
 
 /// The newest checkpoint's path, for messages ("(none)" without one).
 std::string newestCheckpointName(const RunDirectory& dir);

@@ -136,6 +136,9 @@ class ScenarioJob : public Experiment {
   void writeSummary(RunDirectory& dir, const SessionClock& session, bool finished) const override;
   FinishReport finish(RunDirectory& dir, const SessionClock& session) override;
   RunProgress progress(const SessionClock& session) const override;
+  void setProfile(StepProfile* steps, PhaseTime* records) override {
+    std::visit([&](auto& run) { run.setProfile(steps, records); }, run_);
+  }
 
  private:
   ScenarioJob(JobRun run, OutputPlan plan, std::optional<SceneOutputs> outputs, int threads,

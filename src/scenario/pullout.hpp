@@ -97,6 +97,8 @@ class Pullout {
   std::vector<std::string> takeLog() { return run_.takeLog(); }
   /// The scenario run underneath (the scene and protocol of pulloutScenario).
   const ScenarioRun& scenarioRun() const { return run_; }
+  /// ScenarioRun::setProfile.
+  void setProfile(StepProfile* steps, PhaseTime* records) { run_.setProfile(steps, records); }
   /// The settings it runs with (on a resume, those of the resume).
   const PulloutConfig& config() const { return config_; }
 

@@ -440,6 +440,7 @@ void ScenarioRun::measureBed() {
 }
 
 void ScenarioRun::record() {
+  const PhaseTimer timer(recordTime_);
   const std::uint32_t tag = drivenTags_[protocol_.bodyRecords->driven];
   const BodyState body = world_.body(tag);
   const std::size_t k = protocol_.bodyRecords->driven;

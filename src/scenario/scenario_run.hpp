@@ -117,6 +117,12 @@ class ScenarioRun {
   void advance(long maxSteps);
 
   void setRecordObserver(RecordObserver observer) { observer_ = std::move(observer); }
+  /// Times the steps by stage (null: none, the default) and the body records with their
+  /// measurements (`polydem bench --preset`); not part of the state.
+  void setProfile(StepProfile* steps, PhaseTime* records) {
+    world_.setStepProfile(steps);
+    recordTime_ = records;
+  }
 
   const SceneConfig& scene() const { return scene_; }
   const Protocol& protocol() const { return protocol_; }
@@ -245,6 +251,7 @@ class ScenarioRun {
   std::vector<std::uint64_t> outputMarks_;
   std::vector<std::string> log_;
   RecordObserver observer_;
+  PhaseTime* recordTime_ = nullptr;  ///< setProfile
   bool settingsChanged_ = false;
 };
 

@@ -81,6 +81,8 @@ class Scene {
   std::string sourceOf(std::uint32_t tag) const { return run_.sourceOf(tag); }
   /// The scenario run underneath.
   const ScenarioRun& scenarioRun() const { return run_; }
+  /// ScenarioRun::setProfile.
+  void setProfile(StepProfile* steps, PhaseTime* records) { run_.setProfile(steps, records); }
   /// The body records of a protocol that makes them (pullout.csv's rows), and the
   /// grains' angles when they began.
   const std::vector<DrivenBodyRecord>& records() const { return run_.records(); }

@@ -9,12 +9,17 @@
 // own; an unprofiled one fuses stages 1-3 and 5-6 (World::step), so the profile's total
 // is up to two loop ends per step above the unprofiled step's time.
 //
+// PhaseTime and PhaseTimer time the coarser phases of a job around the step (a body
+// record with its measurements, the tables, a checkpoint: run/job_profile.hpp) in wall
+// and process CPU seconds, whose ratio says how many cores a phase kept busy.
+//
 // Rejected: timing inside the pair loop (a clock read per pair would cost as much
 // as a rejected pair); sampling profilers for this figure (they need a build with
 // frame pointers and do not split by stage without symbol post-processing).
 #pragma once
 
 #include <chrono>
+#include <ctime>
 
 namespace polydem {
 
@@ -54,6 +59,42 @@ class StageClock {
  private:
   StepProfile* profile_;
   std::chrono::steady_clock::time_point last_{};
+};
+
+/// Wall and CPU time of one kind of phase, and how many times it ran.
+struct PhaseTime {
+  double wallSeconds = 0.0;
+  double cpuSeconds = 0.0;  ///< of the whole process (all its threads)
+  long count = 0;
+  /// Cores kept busy on average (cpu / wall); 0 before any time was spent.
+  double busyCores() const { return wallSeconds > 0.0 ? cpuSeconds / wallSeconds : 0.0; }
+};
+
+/// Adds its lifetime to a PhaseTime; does nothing (reads no clock) for a null one.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(PhaseTime* phase) : phase_(phase) {
+    if (phase_) wall_ = std::chrono::steady_clock::now(), cpu_ = processCpuSeconds();
+  }
+  ~PhaseTimer() {
+    if (!phase_) return;
+    phase_->wallSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_).count();
+    phase_->cpuSeconds += processCpuSeconds() - cpu_;
+    ++phase_->count;
+  }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+  static double processCpuSeconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+
+ private:
+  PhaseTime* phase_;
+  std::chrono::steady_clock::time_point wall_{};
+  double cpu_ = 0.0;
 };
 
 }  // namespace polydem

@@ -86,46 +86,70 @@ void World::rebuildCandidates() {
   }
   const CircleSet circles{circleX.data(), circleY.data(), circleR.data(),
                           static_cast<std::uint32_t>(circleX.size())};
-  // Keys straight away: the list holds 8 bytes per candidate while it is built.
-  newKeys_.clear();
-  newKeys_.reserve(pairA_.size() + pairA_.size() / 8 + 16);
   // In a rank's domain (world/domain_decomposition.hpp) a pair without one of the
   // rank's own grains is another rank's: two ghosts, a wall and a ghost.
   const bool domain = !domainOwned_.empty();
-  auto addPair = [this, domain](std::uint32_t i, std::uint32_t j) {
+  auto addPair = [this, domain](std::vector<std::uint64_t>& keys, std::uint32_t i, std::uint32_t j) {
     if (domain && domainOwned_[i] == 0 && domainOwned_[j] == 0) return;
-    newKeys_.push_back(tag_[i] < tag_[j] ? pairKey(tag_[i], tag_[j]) : pairKey(tag_[j], tag_[i]));
+    keys.push_back(tag_[i] < tag_[j] ? pairKey(tag_[i], tag_[j]) : pairKey(tag_[j], tag_[i]));
   };
-  cellList_.forEachPair(circles, skin, [&](std::uint32_t first, std::uint32_t second) {
-    addPair(circleBody[first], circleBody[second]);
-  });
-  cellList_.release();
-
   // Walls and driven bodies: grain circle against the body's box widened by the skin
   // (a turning body uses its bounding circle's box).
+  struct BoundsOfBody {
+    std::uint32_t body;
+    double lo[2], hi[2];
+  };
+  std::vector<BoundsOfBody> walls;
   for (std::size_t w = 0; w < tag_.size(); ++w) {
     if (motion_[w] == Motion::Dynamic) continue;
-    double lo[2] = {kInfinity, kInfinity};
-    double hi[2] = {-kInfinity, -kInfinity};
+    BoundsOfBody b{static_cast<std::uint32_t>(w), {kInfinity, kInfinity}, {-kInfinity, -kInfinity}};
     if (omega_[w] != 0.0) {
-      lo[0] = x_[w] - radius_[w], hi[0] = x_[w] + radius_[w];
-      lo[1] = y_[w] - radius_[w], hi[1] = y_[w] + radius_[w];
+      b.lo[0] = x_[w] - radius_[w], b.hi[0] = x_[w] + radius_[w];
+      b.lo[1] = y_[w] - radius_[w], b.hi[1] = y_[w] + radius_[w];
     } else {
       for (std::uint32_t k = vertexBegin_[w]; k < vertexBegin_[w] + vertexCount_[w]; ++k) {
-        lo[0] = std::min(lo[0], worldVertexX_[k]), hi[0] = std::max(hi[0], worldVertexX_[k]);
-        lo[1] = std::min(lo[1], worldVertexY_[k]), hi[1] = std::max(hi[1], worldVertexY_[k]);
+        b.lo[0] = std::min(b.lo[0], worldVertexX_[k]), b.hi[0] = std::max(b.hi[0], worldVertexX_[k]);
+        b.lo[1] = std::min(b.lo[1], worldVertexY_[k]), b.hi[1] = std::max(b.hi[1], worldVertexY_[k]);
       }
     }
-    for (std::size_t c = 0; c < circleBody.size(); ++c) {
-      const double reach = circleR[c] + skin;
-      const double dx = std::max({lo[0] - circleX[c], 0.0, circleX[c] - hi[0]});
-      const double dy = std::max({lo[1] - circleY[c], 0.0, circleY[c] - hi[1]});
-      if (dx * dx + dy * dy < reach * reach) addPair(static_cast<std::uint32_t>(w), circleBody[c]);
-    }
+    walls.push_back(b);
   }
+
+  // The search in blocks, each with keys of its own: block b takes the b-th share of the
+  // grid's rows and of the grains (against the walls), and sorts its keys. Keys are
+  // unique (each pair is found once), so the merged list is the same sorted list for
+  // any number of blocks: the bits do not depend on the threads.
+  cellList_.sort(circles, skin);
+  const int threads = pool_ ? pool_->threads() : 1;
+  const bool parallel =
+      threads > 1 && static_cast<std::int64_t>(circles.count) >= settings_.minParallelIterations;
+  const int blocks = parallel ? 4 * threads : 1;
+  if (blockKeys_.size() < static_cast<std::size_t>(blocks))
+    blockKeys_.resize(static_cast<std::size_t>(blocks));
+  const std::size_t expected = pairA_.size() + pairA_.size() / 8 + 16;
+  parallelFor(pool_.get(), 1, blocks, [&](std::int64_t b) {
+    std::vector<std::uint64_t>& keys = blockKeys_[static_cast<std::size_t>(b)];
+    keys.clear();
+    keys.reserve(expected / static_cast<std::size_t>(blocks) + 16);
+    std::int64_t rowBegin = 0, rowEnd = 0, first = 0, last = 0;
+    ThreadPool::chunkRange(cellList_.rows(), blocks, static_cast<int>(b), rowBegin, rowEnd);
+    cellList_.forEachPairInRows(
+        static_cast<std::uint32_t>(rowBegin), static_cast<std::uint32_t>(rowEnd),
+        [&](std::uint32_t i, std::uint32_t j) { addPair(keys, circleBody[i], circleBody[j]); });
+    ThreadPool::chunkRange(circles.count, blocks, static_cast<int>(b), first, last);
+    for (const BoundsOfBody& wall : walls) {
+      for (std::int64_t c = first; c < last; ++c) {
+        const double reach = circleR[c] + skin;
+        const double dx = std::max({wall.lo[0] - circleX[c], 0.0, circleX[c] - wall.hi[0]});
+        const double dy = std::max({wall.lo[1] - circleY[c], 0.0, circleY[c] - wall.hi[1]});
+        if (dx * dx + dy * dy < reach * reach) addPair(keys, wall.body, circleBody[c]);
+      }
+    }
+    std::sort(keys.begin(), keys.end());
+  });
+  cellList_.release();
+  mergeBlockKeys(blocks);
   circleX = {}, circleY = {}, circleR = {}, circleBody = {};
-  // Keys are unique (each pair is found once), so any sort gives this order.
-  std::sort(newKeys_.begin(), newKeys_.end());
 
   // Merge with the old list (also sorted by key): surviving pairs keep their history.
   // The records move within their own arrays instead of into new ones, so that the
@@ -136,14 +160,25 @@ void World::rebuildCandidates() {
   const std::size_t oldCount = pairA_.size();
   const std::size_t newCount = newKeys_.size();
   sourceOfPair_.resize(newCount);
-  {
-    std::size_t old = 0;
-    for (std::size_t p = 0; p < newCount; ++p) {
-      while (old < oldCount && keyOfPair(old) < newKeys_[p]) ++old;
-      sourceOfPair_[p] =
-          old < oldCount && keyOfPair(old) == newKeys_[p] ? static_cast<std::uint32_t>(old) : kNoIndex;
-    }
-  }
+  parallelForChunks(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(newCount),
+                    [&](std::int64_t begin, std::int64_t end) {
+                      // The first old pair not below this chunk's first key, then a walk.
+                      std::size_t old = 0, past = oldCount;
+                      while (old < past) {
+                        const std::size_t mid = old + (past - old) / 2;
+                        if (keyOfPair(mid) < newKeys_[static_cast<std::size_t>(begin)]) {
+                          old = mid + 1;
+                        } else {
+                          past = mid;
+                        }
+                      }
+                      for (auto p = static_cast<std::size_t>(begin); p < static_cast<std::size_t>(end); ++p) {
+                        while (old < oldCount && keyOfPair(old) < newKeys_[p]) ++old;
+                        sourceOfPair_[p] = old < oldCount && keyOfPair(old) == newKeys_[p]
+                                               ? static_cast<std::uint32_t>(old)
+                                               : kNoIndex;
+                      }
+                    });
   auto moveRecords = [&](auto& records, const auto& fresh) {
     // Growing by an eighth (not resize's doubling): the list changes by a few per cent
     // between builds, and a reallocation holds the old and the new array at once.
@@ -173,10 +208,12 @@ void World::rebuildCandidates() {
     pairResult_.reserve(newCount + newCount / 8);
   }
   pairResult_.assign(newCount, PairResult{0.0, 0.0, 0.0, 0.0});
-  for (std::size_t p = 0; p < newCount; ++p) {
-    pairA_[p] = indexOfTag_[newKeys_[p] >> 32];
-    pairB_[p] = indexOfTag_[newKeys_[p] & 0xffffffffU];
-  }
+  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(newCount),
+              [this](std::int64_t q) {
+                const auto p = static_cast<std::size_t>(q);
+                pairA_[p] = indexOfTag_[newKeys_[p] >> 32];
+                pairB_[p] = indexOfTag_[newKeys_[p] & 0xffffffffU];
+              });
   newKeys_ = {};
   sourceOfPair_ = {};
 
@@ -185,6 +222,44 @@ void World::rebuildCandidates() {
   buildY_ = y_;
   candidatesCurrent_ = true;
   ++listBuilds_;
+}
+
+void World::mergeBlockKeys(int blocks) {
+  // The blocks' sorted runs side by side in newKeys_, then merged two by two (the
+  // merges of a round in parallel) until one run is left.
+  std::vector<std::size_t> bounds{0};
+  for (int b = 0; b < blocks; ++b)
+    bounds.push_back(bounds.back() + blockKeys_[static_cast<std::size_t>(b)].size());
+  newKeys_.resize(bounds.back());
+  for (int b = 0; b < blocks; ++b) {
+    std::vector<std::uint64_t>& keys = blockKeys_[static_cast<std::size_t>(b)];
+    std::copy(keys.begin(), keys.end(),
+              newKeys_.begin() + static_cast<std::ptrdiff_t>(bounds[static_cast<std::size_t>(b)]));
+    keys = {};
+  }
+  if (blocks <= 1) return;
+  std::vector<std::uint64_t> scratch(newKeys_.size());
+  std::vector<std::uint64_t>* from = &newKeys_;
+  std::vector<std::uint64_t>* to = &scratch;
+  while (bounds.size() > 2) {
+    const std::size_t runs = bounds.size() - 1;
+    const std::size_t merged = (runs + 1) / 2;
+    parallelFor(pool_.get(), 1, static_cast<std::int64_t>(merged), [&](std::int64_t k) {
+      const std::size_t lo = bounds[2 * static_cast<std::size_t>(k)];
+      const std::size_t mid = bounds[std::min(2 * static_cast<std::size_t>(k) + 1, runs)];
+      const std::size_t hi = bounds[std::min(2 * static_cast<std::size_t>(k) + 2, runs)];
+      const auto at = [](std::vector<std::uint64_t>* v, std::size_t i) {
+        return v->begin() + static_cast<std::ptrdiff_t>(i);
+      };
+      std::merge(at(from, lo), at(from, mid), at(from, mid), at(from, hi), at(to, lo));
+    });
+    std::vector<std::size_t> next;
+    for (std::size_t k = 0; k < runs; k += 2) next.push_back(bounds[k]);
+    next.push_back(bounds[runs]);
+    bounds = std::move(next);
+    std::swap(from, to);
+  }
+  if (from != &newKeys_) newKeys_.swap(scratch);
 }
 
 std::uint64_t World::keyOfPair(std::size_t p) const { return pairKey(tag_[pairA_[p]], tag_[pairB_[p]]); }

@@ -250,6 +250,8 @@ class World {
   bool movedPastHalfSkin(std::int64_t i) const;
   bool candidateListStale() const;
   void rebuildCandidates();
+  /// newKeys_ from the first `blocks` of blockKeys_ (each sorted): one sorted list.
+  void mergeBlockKeys(int blocks);
   void computePairForces();
   template <class TangentialStyle>
   void computePairForcesWith();
@@ -353,7 +355,8 @@ class World {
   // memory is what limits the size of a run).
   CellList cellList_;
   std::vector<std::uint64_t> newKeys_;
-  std::vector<std::uint32_t> sourceOfPair_;  ///< new pair -> old pair with its history, or none
+  std::vector<std::vector<std::uint64_t>> blockKeys_;  ///< each block's keys while the list is rebuilt
+  std::vector<std::uint32_t> sourceOfPair_;            ///< new pair -> old pair with its history, or none
 };
 
 template <class Predicate>

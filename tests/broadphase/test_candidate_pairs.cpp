@@ -55,6 +55,27 @@ TEST(CandidatePairs, CellListMatchesBruteForceOnRandomPackings) {
   }
 }
 
+TEST(CandidatePairs, RowsVisitedInSharesFindEachPairOnce) {
+  // What threads share at a list rebuild: the rows of one sort, in any cut.
+  const Circles c = randomCircles(7, 600, 0.2, 0.0025, 0.0075);
+  CellList cells;
+  std::vector<CandidatePair> whole;
+  cells.findPairs(c.view(), 5e-4, whole);
+  cells.sort(c.view(), 5e-4);
+  ASSERT_GT(cells.rows(), 3U);
+  for (std::uint32_t shares : {2U, 3U, cells.rows()}) {
+    std::vector<CandidatePair> pieces;
+    for (std::uint32_t k = 0; k < shares; ++k) {
+      const std::uint32_t begin = k * cells.rows() / shares;
+      const std::uint32_t end = (k + 1) * cells.rows() / shares;
+      cells.forEachPairInRows(begin, end, [&](std::uint32_t i, std::uint32_t j) {
+        pieces.push_back({i, j});
+      });
+    }
+    EXPECT_EQ(sorted(pieces), sorted(whole)) << shares << " shares";
+  }
+}
+
 TEST(CandidatePairs, FarOutlierDoesNotBreakTheGrid) {
   // One grain thrown far away must neither lose pairs nor allocate a huge grid.
   Circles c = randomCircles(3, 300, 0.2, 0.0025, 0.0075);

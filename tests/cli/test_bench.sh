@@ -59,6 +59,34 @@ polydem bench "${SMALL[@]}" --seconds 0.05
 expect_status 0 "polydem bench --seconds"
 check_row "$WORK/last.out" 'r["steps"] >= 10' "--seconds runs at least 10 steps"
 
+note "--preset: the job a user runs, timed phase by phase"
+# The tiny preset's bed is deposited first (this test's own cache), then its settle stage
+# and 2000 steps of its pull, with everything the preset writes.
+polydem bench --preset tiny --threads 1 --steps 2000 --profile
+expect_status 0 "polydem bench --preset tiny"
+check "header (--preset)" test "$(head -n 1 "$WORK/last.out")" = "$HEADER"
+check_row "$WORK/last.out" 'r["steps"] == 2000 and r["threads"] == 1 and r["plate"] == 1 and r["grains"] > 100 and
+  r["wall_s"] > 0 and r["pair_forces_ns"] > 0' "the pull's row, with the step's stages"
+expect_stderr "where the time went" "the profile follows the run"
+expect_stderr "pull: 2000 steps" "the pull's steps"
+expect_stderr "deposit" "the missing bed was deposited first, as its own stage"
+expect_stderr "body records and measurements" "the records' share"
+expect_stderr "the whole pull" "the whole pull priced"
+TEMPORARY=$(sed -n 's/.* in \(.*\) (removed at the end)$/\1/p' "$WORK/last.err")
+check "the temporary run directory was named" test -n "$TEMPORARY"
+check "and removed" test ! -e "$TEMPORARY"
+polydem bench --preset tiny --threads 1 --steps 400 --out kept
+expect_status 0 "polydem bench --preset tiny --out kept"
+check "--out keeps the run directory" test -s kept/pullout.csv
+check_row "$WORK/last.out" 'r["steps"] == 400 and r["kick_drift_ns"] is None' "no stage times without --profile"
+polydem bench --preset nosuch
+expect_status 2 "--preset of an unknown preset"
+expect_stderr "unknown preset 'nosuch'" "--preset of an unknown preset"
+polydem bench --preset tiny --grains 100
+expect_status 2 "--preset with --grains"
+polydem bench --out somewhere
+expect_status 2 "--out without --preset"
+
 note "bad combinations"
 polydem bench "${SMALL[@]}" --write-lammps refused.data
 expect_status 2 "--write-lammps without --no-plate"

@@ -34,6 +34,18 @@ TEST(Determinism, BuildingWithTwoThreadsFromScratchMatchesOneThread) {
   EXPECT_EQ(one.stateHash(), two.stateHash());
 }
 
+TEST(Determinism, ListRebuildsSharedByThreeThreadsGiveTheSameBytes) {
+  // Grains falling in rows rebuild the candidate list every few dozen steps; the
+  // rebuild's search, sort and merge are cut into blocks per thread (12 on 3 threads):
+  // the list, every pair's history and the state come out the same bytes.
+  World one = testing::densePacking(1, 200);
+  World three = testing::densePacking(3, 200);
+  ASSERT_GT(one.candidateListBuilds(), 20);
+  EXPECT_EQ(one.candidateListBuilds(), three.candidateListBuilds());
+  EXPECT_EQ(one.candidatePairCount(), three.candidatePairCount());
+  EXPECT_EQ(one.serialize(), three.serialize());
+}
+
 TEST(Determinism, StorageOrderChangesNothing) {
   World straight = testing::densePacking(1, 200);
   const std::vector<char> snapshot = straight.serialize();

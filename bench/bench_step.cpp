@@ -67,6 +67,27 @@ BENCHMARK(BM_StepDenseBed)
     ->MinTime(3.0)
     ->UseRealTime();
 
+// One candidate-list rebuild of the bed (cell list, blocks of keys, merge, history,
+// incidence), on 1 and 2 threads: what a falling or fast-moving bed pays every few
+// dozen steps.
+void BM_ListRebuild(benchmark::State& state) {
+  const int grains = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const std::vector<char> snapshot = bedOf(grains).world.serialize();
+  World world = World::deserialize(snapshot.data(), snapshot.size(), threads);
+  world.advance(1);
+  for (auto _ : state) world.rebuildCandidateList();
+  state.counters["candidates_per_grain"] =
+      2.0 * static_cast<double>(world.candidatePairCount()) / static_cast<double>(grains);
+}
+BENCHMARK(BM_ListRebuild)
+    ->ArgNames({"grains", "threads"})
+    ->Args({12000, 1})
+    ->Args({12000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
+
 }  // namespace
 }  // namespace polydem
 

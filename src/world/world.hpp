@@ -63,8 +63,9 @@ struct WorldSettings {
   double verletSkin = 5e-4;  ///< extra reach of the candidate list (m)
   int threads = 1;           ///< threads for the step, the calling thread included
   /// Loops shorter than this run on the calling thread whatever `threads` says (waking
-  /// the workers costs more than it saves there). Results do not depend on it.
-  std::int64_t minParallelIterations = 4096;
+  /// the workers costs more than it saves there: a body costs 10-30 ns in a loop, a
+  /// dispatch to spinning workers about a microsecond). Results do not depend on it.
+  std::int64_t minParallelIterations = 1024;
 };
 
 struct BodyState {
@@ -182,6 +183,10 @@ class World {
   const WorldSettings& settings() const { return settings_; }
   /// Threads and the parallel threshold from now on; never changes a result.
   void setThreads(int threads, std::int64_t minParallelIterations);
+  /// Rebuilds the candidate list now, as a step does when some body has moved more than
+  /// half the skin (the benchmark of the rebuild times this). The touching pairs keep
+  /// their history.
+  void rebuildCandidateList() { rebuildCandidates(); }
   double time() const { return time_; }
   long stepCount() const { return stepCount_; }
   std::size_t bodyCount() const { return tag_.size(); }

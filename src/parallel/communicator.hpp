@@ -9,6 +9,10 @@
 // records, so this layer knows nothing of the engine and needs no MPI datatypes.
 // Rejected: Boost.MPI (a serialization framework for a few flat buffers) and one
 // MPI_Comm per layer (every collective here runs on all the ranks of the run).
+//
+// Groups of ranks: `mpirun -np N polydem sweep --ranks-per-run K` cuts the N ranks into
+// N/K groups (splitIntoGroups), each stepping its own runs; instance(), the communicator
+// the engine uses, is then the group's, and world() stays every rank of mpirun.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +31,13 @@ class Communicator {
   static void finalize();
   /// Ends the run on every rank at once (MPI_Abort), after a failure on one of them.
   [[noreturn]] static void abort(int status);
+
+  /// Every rank of mpirun, whichever group instance() is (the same ranks until a split).
+  static const Communicator& world();
+  /// Cuts world() into groups of `ranksPerGroup` consecutive ranks (MPI_Comm_split, a
+  /// collective over every rank; `ranksPerGroup` must divide world().size()) and makes
+  /// instance() this process's group. Returns the group's index. Call at most once.
+  static int splitIntoGroups(int ranksPerGroup);
 
   int rank() const { return rank_; }
   int size() const { return size_; }
@@ -49,6 +60,7 @@ class Communicator {
   int rank_ = 0;
   int size_ = 1;
   bool initialized_ = false;
+  bool group_ = false;  ///< its collectives run on the group of splitIntoGroups, not every rank
 };
 
 }  // namespace polydem

@@ -203,6 +203,7 @@ add_library(polydem_run
   run/record_tables.cpp
   run/runner.cpp
   run/scenario_job.cpp
+  run/sweep_groups.cpp
   run/sweep_launch.cpp
   run/stop_signal.cpp
   run/run_progress.cpp

@@ -2,13 +2,13 @@
 // library. User errors (bad configuration, missing files) exit with status 2 and a
 // message naming the key or file; nothing is run or overwritten.
 #include "commands.hpp"
+#include "ranks.hpp"
 
 #include "figures/figures.hpp"
 #include "io/config_toml.hpp"
 #include "io/files.hpp"
 #include "parallel/communicator.hpp"
 #include "version/version.hpp"
-#include "world/domain_decomposition.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -79,7 +79,7 @@ std::string plateWidthHelp() {
 
 namespace {
 
-/// The command line proper, on rank 0 (the only rank of a run without mpirun).
+/// The command line proper, on the ranks that run the command (ranks.hpp).
 int commandLine(int argc, char** argv) {
   using namespace polydem::app;
   using polydem::kExitUserError;
@@ -209,6 +209,11 @@ int commandLine(int argc, char** argv) {
       "array");
   sweep->add_option("--threads", sweepArgs.threads, "threads per run (default: all cores)")
       ->check(atLeast(0, " (0: all cores)"));
+  sweep
+      ->add_option("--ranks-per-run", sweepArgs.ranksPerRun,
+                   "K: under mpirun -np N, N/K groups of K ranks, each running its share of the points "
+                   "(point i in group i mod N/K) with each point's steps shared out over its K ranks")
+      ->check(atLeast(1, ""));
 
   BenchArguments benchArgs;
   CLI::App* bench = app.add_subcommand("bench", "time the step on a dense deposited bed; prints CSV");
@@ -320,19 +325,10 @@ int commandLine(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Under mpirun the ranks but 0 only take their share of rank 0's steps
-  // (world/domain_decomposition.hpp): they read no argument and write nothing.
+  // Under mpirun, which ranks run the command and which only take their share of its
+  // steps (apps/polydem/ranks.hpp).
   polydem::Communicator::initialize(argc, argv);
-  if (!polydem::Communicator::instance().isRoot()) {
-    // A stop signal is rank 0's to handle (a checkpoint at the end of its chunk, then
-    // the end of the steps): mpirun forwards it to every rank.
-    for (const int stop : {SIGINT, SIGTERM, SIGHUP}) std::signal(stop, SIG_IGN);
-    polydem::serveDecomposedSteps();
-    polydem::Communicator::finalize();
-    return 0;
-  }
-  const int status = commandLine(argc, argv);
-  polydem::endDecomposedSteps();
+  const int status = polydem::app::runRanks(argc, argv, [&] { return commandLine(argc, argv); });
   polydem::Communicator::finalize();
   return status;
 }

@@ -15,7 +15,9 @@
 #include "io/files.hpp"
 #include "io/scene_toml.hpp"
 #include "io/sweep.hpp"
+#include "parallel/communicator.hpp"
 #include "run/stop_signal.hpp"
+#include "run/sweep_groups.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -98,17 +100,30 @@ void writeTable(const fs::path& out, const std::vector<SweepAxis>& axes,
               (out / "sweep.csv").c_str(), (out / "sweep.md").c_str());
 }
 
-}  // namespace
+/// The sweep's grid and the points this process runs, each checked against its folder.
+struct SweepPlan {
+  std::vector<SweepAxis> axes;
+  std::vector<SweepPoint> points;  ///< the whole grid
+  std::vector<PlannedPoint> planned;
+  std::vector<PointState> states;  ///< of the planned points
+  SweepPart part;
+  fs::path out;
+};
 
-int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
+/// Every point's configuration resolved and checked; the points of this --part share and
+/// `group` planned and their folders inspected (every point's folder on rank 0 of a
+/// sweep over groups of ranks, which checks them all before any group starts). Writes
+/// nothing.
+SweepPlan planSweep(const SweepRequest& args, const SweepGroup& group) {
   if (!args.configFile.empty() && isSceneText(readConfigText(args.configFile), args.configFile))
     throw ConfigError("sweep: " + args.configFile +
                       " is a scene; a sweep runs pullouts (a preset or a pullout "
                       "configuration file)");
+  SweepPlan plan;
   // Lists of two or more values are axes, single values go to every run (given again,
   // the later replaces the earlier, as in `polydem run`); --seeds is always an axis, the
   // innermost. A key is an axis at most once, and never both an axis and a single value.
-  std::vector<SweepAxis> axes;
+  std::vector<SweepAxis>& axes = plan.axes;
   std::vector<std::string> everyRun;
   std::map<std::string, std::size_t> singles;  // key -> index in everyRun
   auto add = [&](SweepAxis axis, const std::string& given) {
@@ -134,17 +149,18 @@ int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
     throw ConfigError(
         "sweep: nothing to sweep: give --set KEY=V1,V2,... with two or more values, or --seeds "
         "LIST (a single run is `polydem run`)");
-  const std::vector<SweepPoint> points = sweepPoints(axes);
+  plan.points = sweepPoints(axes);
   if (args.out.empty())
     throw ConfigError("sweep --out DIR is required: the folder for the sweep's run directories and tables");
-  const SweepPart part = args.part.empty() ? SweepPart{} : parseSweepPart(args.part);
-  const fs::path out = args.out;
+  plan.part = args.part.empty() ? SweepPart{} : parseSweepPart(args.part);
+  plan.out = args.out;
 
-  std::vector<PlannedPoint> planned;
-  std::vector<PointState> states;
-  for (const SweepPoint& point : points) {
+  const bool checksAll = group.grouped && Communicator::world().isRoot();
+  std::size_t inPart = 0;  // the points of the --part share so far: a group takes every count-th
+  for (const SweepPoint& point : plan.points) {
     PlannedPoint p{
-        point, {args.preset, args.configFile, everyRun, (out / point.name).string(), args.threads, false}};
+        point,
+        {args.preset, args.configFile, everyRun, (plan.out / point.name).string(), args.threads, false}};
     for (const std::string& assignment : point.assignments(axes)) p.run.overrides.push_back(assignment);
     PulloutConfig config;
     try {
@@ -152,23 +168,55 @@ int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
     } catch (const ConfigError& e) {
       throw ConfigError("sweep point " + point.name + ": " + e.what());
     }
-    if (part.holds(point)) {
-      states.push_back(inspect(out / point.name, config));
-      planned.push_back(std::move(p));
-    }
+    if (!plan.part.holds(point)) continue;
+    const bool ours =
+        inPart++ % static_cast<std::size_t>(group.count) == static_cast<std::size_t>(group.index);
+    if (!ours && !checksAll) continue;
+    const PointState state = inspect(plan.out / point.name, config);
+    if (!ours) continue;
+    plan.states.push_back(state);
+    plan.planned.push_back(std::move(p));
   }
+  return plan;
+}
+
+/// "share 1/2, group 2 of 3" for the messages; empty for a whole sweep in one process.
+std::string shareOf(const SweepPart& part, const SweepGroup& group) {
+  std::string text;
+  if (part.n > 1) text = "share " + std::to_string(part.k) + "/" + std::to_string(part.n);
+  if (group.count > 1)
+    text += (text.empty() ? "" : ", ") + std::string("group ") + std::to_string(group.index + 1) + " of " +
+            std::to_string(group.count);
+  return text;
+}
+
+}  // namespace
+
+int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
+  const SweepGroup group = sweepGroupOf(args.ranksPerRun);
+  SweepPlan plan;
+  try {
+    plan = planSweep(args, group);
+  } catch (...) {
+    if (group.grouped) meetPlanned(false);  // every group stops; this process says why
+    throw;
+  }
+  if (group.grouped && !meetPlanned(true)) return kExitUserError;  // rank 0 of mpirun said why
+  const std::vector<SweepPoint>& points = plan.points;
+  const fs::path& out = plan.out;
 
   // Everything is checked: from here on DIR may change.
   fs::create_directories(out);
   installStopHandlers();  // a signal between two runs stops the sweep too
   int status = kExitOk;
-  for (std::size_t i = 0; i < planned.size(); ++i) {
-    const PlannedPoint& p = planned[i];
-    std::printf("sweep: point %zu of %zu, %s", p.point.index + 1, points.size(), p.point.name.c_str());
-    if (part.n > 1) std::printf(" (share %d/%d)", part.k, part.n);
+  const std::string share = shareOf(plan.part, group);
+  for (std::size_t i = 0; i < plan.planned.size(); ++i) {
+    const PlannedPoint& p = plan.planned[i];
+    std::printf("sweep: point %zu of %zu, %s%s%s%s", p.point.index + 1, points.size(), p.point.name.c_str(),
+                share.empty() ? "" : " (", share.c_str(), share.empty() ? "" : ")");
     int rc = kExitOk;
     try {
-      switch (states[i]) {
+      switch (plan.states[i]) {
         case PointState::Finished:
           std::printf(": finished already\n");
           continue;
@@ -182,7 +230,7 @@ int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
           std::printf(": running\n");
           std::fflush(stdout);
           RunRequest run = p.run;
-          run.force = states[i] == PointState::Started;  // begun, but no checkpoint yet
+          run.force = plan.states[i] == PointState::Started;  // begun, but no checkpoint yet
           rc = hooks.run(run);
           break;
         }
@@ -199,10 +247,10 @@ int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
     }
     if (rc == kExitOk && stopRequested() != 0) rc = 128 + stopRequested();  // after the run's end
     if (rc > 128) {  // stopped by a signal: the sweep stops with it, to be run again
-      writeTable(out, axes, points, hooks);
       std::fprintf(stderr, "polydem: sweep stopped at point %s; run the same command again to go on\n",
                    p.point.name.c_str());
-      return rc;
+      status = rc;
+      break;
     }
     if (rc != kExitOk) {
       std::fprintf(stderr,
@@ -211,9 +259,14 @@ int sweepRequested(const SweepRequest& args, const SweepHooks& hooks) {
       status = kExitFailure;
     }
   }
-  if (planned.empty())
-    std::printf("sweep: share %d/%d holds none of the %zu points\n", part.k, part.n, points.size());
-  writeTable(out, axes, points, hooks);
+  if (plan.planned.empty())
+    std::printf("sweep: %s holds none of the %zu points\n", share.c_str(), points.size());
+  if (group.grouped) {
+    // Every group's points are done (or stopped): rank 0 of mpirun writes the table once.
+    status = meetFinished(status);
+    if (!Communicator::world().isRoot()) return status;
+  }
+  writeTable(out, plan.axes, points, hooks);
   return status;
 }
 

@@ -2,7 +2,8 @@
 // module: every point of the grid (io/sweep.hpp) an ordinary run directory DIR/<point>,
 // run or resumed by the caller's functions (the command line's `polydem run` and
 // `polydem resume`), then sweep.csv and sweep.md, and the overlay figures when the
-// caller draws them.
+// caller draws them. Under mpirun with --ranks-per-run, each group of ranks runs its
+// share of the points (run/sweep_groups.hpp).
 #pragma once
 
 #include "run/launch.hpp"
@@ -23,6 +24,9 @@ struct SweepRequest {
   std::string out;   ///< --out DIR
   std::string part;  ///< --part K/N; empty: every point
   int threads = 0;   ///< 0: all cores
+  /// --ranks-per-run K: the ranks of mpirun in groups of K, each running its share of the
+  /// points (run/sweep_groups.hpp); 0: not given (every rank steps each point in turn).
+  int ranksPerRun = 0;
 };
 
 /// A finished point of a sweep, for the overlay figures.

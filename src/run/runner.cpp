@@ -1,9 +1,11 @@
 #include "run/runner.hpp"
 
 #include "io/files.hpp"
+#include "parallel/communicator.hpp"
 #include "run/stop_signal.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 namespace polydem {
@@ -29,6 +31,15 @@ std::string blowUpReport(const BlowUp& blowUp, const RunDirectory& dir) {
                  "\n  last good checkpoint, kept: " + newestCheckpointName(dir) + "\n  to go on: " + next);
 }
 
+/// Under mpirun, how long a chunk may take. mpirun ends a job on SIGINT, SIGTERM or
+/// SIGHUP by sending every rank SIGTERM and, odls_base_sigkill_timeout seconds later (1
+/// by default), SIGKILL: the stop's checkpoint must be written within that second, so a
+/// chunk is cut to a fraction of it at the pace of the chunks before. Where a chunk ends
+/// changes no bit of the run.
+constexpr double kMpirunChunkSeconds = 0.25;
+/// The first chunk under mpirun, before any pace is known.
+constexpr long kMpirunFirstChunkSteps = 100;
+
 class Runner {
  public:
   Runner(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display)
@@ -39,7 +50,10 @@ class Runner {
     display_.begin(job_.progress(session_));
     sayLog();
     while (!job_.done()) {
-      job_.advance(std::min(kRunnerChunkSteps, job_.stepsToNextEvent()));
+      const long steps = std::min(chunkSteps_, job_.stepsToNextEvent());
+      const auto start = std::chrono::steady_clock::now();
+      job_.advance(steps);
+      if (underMpirun_) paceChunks(steps, std::chrono::steady_clock::now() - start);
       sayLog();
       if (const std::string held = job_.heldReason(); !held.empty()) {
         stopWithCheckpoint();
@@ -105,6 +119,15 @@ class Runner {
     job_.writeSummary(dir_, session_, false);
   }
 
+  /// The next chunk under mpirun: as many steps as kMpirunChunkSeconds holds at the pace
+  /// of the last one.
+  void paceChunks(long steps, std::chrono::steady_clock::duration took) {
+    const double seconds = std::chrono::duration<double>(took).count();
+    const auto most = static_cast<double>(kRunnerChunkSteps);
+    const double fit = seconds > 0.0 ? static_cast<double>(steps) * (kMpirunChunkSeconds / seconds) : most;
+    chunkSteps_ = std::clamp(static_cast<long>(std::min(fit, most)), 1L, kRunnerChunkSteps);
+  }
+
   void checkpoint() { dir_.writeCheckpoint(job_.world().stepCount(), job_.checkpoint(session_.elapsed())); }
 
   void sayLog() {
@@ -119,6 +142,8 @@ class Runner {
   RunDirectory& dir_;
   const RunnerDisplay& display_;
   SessionClock session_;
+  bool underMpirun_ = Communicator::world().distributed();
+  long chunkSteps_ = underMpirun_ ? kMpirunFirstChunkSteps : kRunnerChunkSteps;
 };
 
 }  // namespace

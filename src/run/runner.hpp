@@ -22,7 +22,8 @@
 
 namespace polydem {
 
-/// The longest chunk of steps between checks for signals and progress.
+/// The longest chunk of steps between checks for signals and progress (under mpirun also
+/// at most about a quarter of a second: runner.cpp says why).
 inline constexpr long kRunnerChunkSteps = 2000;
 
 /// How the runner talks to its user: the command line shows progress and messages.

@@ -35,10 +35,11 @@ std::string blowUpReport(const BlowUp& blowUp, const RunDirectory& dir) {
 /// SIGHUP by sending every rank SIGTERM and, odls_base_sigkill_timeout seconds later (1
 /// by default), SIGKILL: the stop's checkpoint must be written within that second, so a
 /// chunk is cut to a fraction of it at the pace of the chunks before. Where a chunk ends
-/// changes no bit of the run.
+/// changes no bit of the run. But every chunk on several ranks costs the state sent out
+/// and gathered back whatever its steps (world/domain_decomposition.hpp), seconds for a
+/// bed of 10^5 grains: where that cost alone would be a tenth of a chunk's time, chunks go
+/// back to kRunnerChunkSteps, and a stop needs a longer odls_base_sigkill_timeout.
 constexpr double kMpirunChunkSeconds = 0.25;
-/// The first chunk under mpirun, before any pace is known.
-constexpr long kMpirunFirstChunkSteps = 100;
 
 class Runner {
  public:
@@ -53,7 +54,7 @@ class Runner {
       const long steps = std::min(chunkSteps_, job_.stepsToNextEvent());
       const auto start = std::chrono::steady_clock::now();
       job_.advance(steps);
-      if (underMpirun_) paceChunks(steps, std::chrono::steady_clock::now() - start);
+      paceChunks(steps, std::chrono::steady_clock::now() - start);
       sayLog();
       if (const std::string held = job_.heldReason(); !held.empty()) {
         stopWithCheckpoint();
@@ -120,12 +121,25 @@ class Runner {
   }
 
   /// The next chunk under mpirun: as many steps as kMpirunChunkSeconds holds at the pace
-  /// of the last one.
+  /// of the last chunk, unless a chunk's cost whatever its steps (a in t = a + b n, from
+  /// this chunk and one at least twice as long before it) is a tenth of that time.
   void paceChunks(long steps, std::chrono::steady_clock::duration took) {
     const double seconds = std::chrono::duration<double>(took).count();
-    const auto most = static_cast<double>(kRunnerChunkSteps);
-    const double fit = seconds > 0.0 ? static_cast<double>(steps) * (kMpirunChunkSeconds / seconds) : most;
-    chunkSteps_ = std::clamp(static_cast<long>(std::min(fit, most)), 1L, kRunnerChunkSteps);
+    if (!paced_ || steps <= 0 || seconds <= 0.0) return;
+    const auto n = static_cast<double>(steps);
+    if (lastSteps_ >= 2 * steps) {
+      const auto n0 = static_cast<double>(lastSteps_);
+      const double perChunk = (seconds * n0 - lastSeconds_ * n) / (n0 - n);
+      if (perChunk > kMpirunChunkSeconds / 10) {
+        paced_ = false;
+        chunkSteps_ = kRunnerChunkSteps;
+        return;
+      }
+    }
+    lastSteps_ = steps;
+    lastSeconds_ = seconds;
+    const double fit = std::min(n * (kMpirunChunkSeconds / seconds), static_cast<double>(kRunnerChunkSteps));
+    chunkSteps_ = std::clamp(static_cast<long>(fit), 1L, kRunnerChunkSteps);
   }
 
   void checkpoint() { dir_.writeCheckpoint(job_.world().stepCount(), job_.checkpoint(session_.elapsed())); }
@@ -142,8 +156,10 @@ class Runner {
   RunDirectory& dir_;
   const RunnerDisplay& display_;
   SessionClock session_;
-  bool underMpirun_ = Communicator::world().distributed();
-  long chunkSteps_ = underMpirun_ ? kMpirunFirstChunkSteps : kRunnerChunkSteps;
+  long chunkSteps_ = kRunnerChunkSteps;
+  bool paced_ = Communicator::world().distributed();  ///< chunks cut to kMpirunChunkSeconds
+  long lastSteps_ = 0;                                ///< the last chunk paced on
+  double lastSeconds_ = 0.0;
 };
 
 }  // namespace

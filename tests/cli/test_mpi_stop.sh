@@ -2,7 +2,8 @@
 # A run on 2 ranks under mpirun that loses a rank (SIGKILL of rank 1) stops as a whole,
 # no rank left waiting, with its checkpoints intact; SIGTERM and SIGINT to mpirun stop
 # every rank with a checkpoint of the stop's step and rank 0's message. Each is resumed
-# by one process to a pullout.csv byte-identical to a run never stopped.
+# by one process to a pullout.csv byte-identical to a run never stopped. SIGTERM to a
+# sweep over 2 groups of ranks stops both groups' points with their checkpoints.
 # Open MPI's mpirun exits with 1 after a signal, whatever the ranks return
 # (ARCHITECTURE.md, "Domain decomposition").
 # Usage: test_mpi_stop.sh PATH/TO/polydem PATH/TO/mpirun
@@ -10,20 +11,25 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 MPIRUN=$2
 
 # The tiny job of 20 + 40 grains, 4000 steps per deposition (unsettled, allowed), 200 of
-# relaxation and 50000 of pull, a checkpoint every 1000 steps, no report. Each stop
-# comes before step 6000; mpirun hands SIGTERM on to the ranks a second after it got
-# it, so the steps after that are the margin on a fast machine (one process takes the
-# whole in a few seconds).
+# relaxation and 90000 of pull, a checkpoint every 1000 steps, no report. Each stop
+# comes before step 6000, and the steps after it are the margin on a fast machine: mpirun
+# hands a signal on to the ranks odls_base_sigkill_timeout seconds after it got it (one
+# process takes the whole job in a few seconds).
 JOB=(run --preset tiny
   --set deposition.grains_below=20
   --set deposition.grains_above=40
   --set deposition.max_settle_time=0.02
   --set deposition.allow_unsettled=true
   --set deposition.relax_time=0.001
-  --set pull.duration=0.25
+  --set pull.duration=0.45
   --set output.checkpoint_interval=0.005
   --set output.report=false
   --threads 1)
+
+# mpirun's SIGTERM comes this many seconds after the signal, its SIGKILL as long after
+# that: the ranks' time to write the stop's checkpoint (1 s by default, which a machine
+# loaded by other builds may not keep).
+export OMPI_MCA_odls_base_sigkill_timeout=2
 
 # start_ranks DIR ARGS...: mpirun -np 2 polydem ARGS in the background; PID is mpirun's.
 start_ranks() {
@@ -141,6 +147,27 @@ if wait_for_checkpoint runs/C 3000; then
   POLYDEM_CACHE="$WORK/cache-C" resumed_like_reference runs/C "C, resumed by one process of 2 threads" 2
 else
   fail "C: the run ended before a checkpoint of step 3000"
+  wait_bounded 60
+fi
+
+note "D: SIGTERM to mpirun running a sweep in 2 groups of 1 rank"
+# A pull of 10^6 steps: each point is one process here, many times faster than two
+# ranks, and must still be running when mpirun hands the signal on.
+SWEEP=(sweep "${JOB[@]:1}" --set pull.duration=5 --set contact.mu=0.5,0.25 --ranks-per-run 1 --out sweep)
+POLYDEM_CACHE="$WORK/cache-D" start_ranks sweep "${SWEEP[@]}"
+if wait_for_checkpoint sweep/mu=0.5 2000 && wait_for_checkpoint sweep/mu=0.25 2000; then
+  kill -TERM "$PID"
+  wait_bounded 60
+  check "D: mpirun's status after SIGTERM is Open MPI's 1 (got $RC)" test "$RC" -eq 1
+  for point in mu=0.5 mu=0.25; do
+    check "D: $point stopped with a checkpoint" grep -q "stopped by signal 15 at step" "sweep/$point/run.log"
+    check "D: $point: summary.json written, not finished" grep -qE '"finished": *false' "sweep/$point/summary.json"
+  done
+  check "D: each group says its sweep stopped" test "$(grep -c '^polydem: sweep stopped at point' sweep.stderr)" -eq 2
+  check "D: sweep.csv written by rank 0, both points stopped" \
+    test "$(tail -n +2 sweep/sweep.csv | cut -d, -f1,3 | tr '\n' ' ')" == "mu=0.5,stopped mu=0.25,stopped "
+else
+  fail "D: the sweep ended before both points had a checkpoint of step 2000"
   wait_bounded 60
 fi
 

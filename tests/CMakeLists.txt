@@ -206,7 +206,8 @@ target_include_directories(test_progress PRIVATE ${PROJECT_SOURCE_DIR}/apps/poly
 # way a run ends), the choice of checkpoint, and the pullout and scene jobs stopped,
 # resumed and compared byte for byte with whole runs (each test its own bed cache).
 polydem_add_test(test_run LABEL unit
-  SOURCES run/test_runner.cpp run/test_checkpoint_choice.cpp run/test_jobs.cpp LIBS polydem::run)
+  SOURCES run/test_runner.cpp run/test_checkpoint_choice.cpp run/test_jobs.cpp run/test_sweep_groups.cpp
+          LIBS polydem::run)
 target_compile_definitions(test_run PRIVATE POLYDEM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
 # Robustness against faults, corrupted files, blow-ups and hostile input: damaged files

@@ -1,5 +1,5 @@
-// `polydem sweep CONFIG --set KEY=V1,V2,... [--seeds LIST] --out DIR [--part K/N]`: the
-// mu campaign. Each point of the grid (io/sweep.hpp) is an ordinary run directory
+// `polydem sweep CONFIG --set KEY=V1,V2,... [--seeds LIST] --out DIR [--part K/N]
+// [--ranks-per-run K]`: the mu campaign. Each point of the grid (io/sweep.hpp) is an ordinary run directory
 // DIR/<point>, started or continued by the caller's `polydem run` and `polydem resume`
 // (nothing of the run is done here), so a point's runs share the deposited-bed cache of `polydem run`:
 // a sweep over contact.mu deposits once per seed. Run again after a stop, the sweep
@@ -9,6 +9,8 @@
 //
 // Every point's configuration is resolved and checked, and every existing point
 // directory compared with it, before anything is written: bad input leaves nothing.
+// Under mpirun with --ranks-per-run, this process runs its group's share of the points
+// and rank 0 of mpirun writes the table once every group is done (run/sweep_groups.hpp).
 #include "run/sweep_launch.hpp"
 
 #include "io/config_toml.hpp"

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # A run on 2 ranks under mpirun that loses a rank (SIGKILL of rank 1) stops as a whole,
 # no rank left waiting, with its checkpoints intact; SIGTERM and SIGINT to mpirun stop
-# every rank with a checkpoint of the stop's step and rank 0's message. Each is resumed
-# by one process to a pullout.csv byte-identical to a run never stopped. SIGTERM to a
-# sweep over 2 groups of ranks stops both groups' points with their checkpoints.
+# every rank with a checkpoint of the stop's step and rank 0's message. The killed run and
+# the one stopped by SIGTERM are resumed by one process to a pullout.csv byte-identical
+# to a run never stopped. SIGTERM to a sweep over 2 groups of ranks stops both groups'
+# points with their checkpoints.
 # Open MPI's mpirun exits with 1 after a signal, whatever the ranks return
 # (ARCHITECTURE.md, "Domain decomposition").
 # Usage: test_mpi_stop.sh PATH/TO/polydem PATH/TO/mpirun
@@ -11,17 +12,17 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 MPIRUN=$2
 
 # The tiny job of 20 + 40 grains, 4000 steps per deposition (unsettled, allowed), 200 of
-# relaxation and 90000 of pull, a checkpoint every 1000 steps, no report. Each stop
-# comes before step 6000, and the steps after it are the margin on a fast machine: mpirun
-# hands a signal on to the ranks odls_base_sigkill_timeout seconds after it got it (one
-# process takes the whole job in a few seconds).
+# relaxation and 110000 of pull, a checkpoint every 1000 steps, no report. Each stop
+# comes after a checkpoint of step 2000 or 3000, and the steps after it are the margin on
+# a fast machine: mpirun hands a signal on to the ranks odls_base_sigkill_timeout seconds
+# after it got it (one process takes the whole job in a few seconds).
 JOB=(run --preset tiny
   --set deposition.grains_below=20
   --set deposition.grains_above=40
   --set deposition.max_settle_time=0.02
   --set deposition.allow_unsettled=true
   --set deposition.relax_time=0.001
-  --set pull.duration=0.45
+  --set pull.duration=0.55
   --set output.checkpoint_interval=0.005
   --set output.report=false
   --threads 1)
@@ -111,9 +112,9 @@ else
   wait_bounded 60
 fi
 
-note "B: SIGTERM to mpirun in the second deposition, resumed by one process"
+note "B: SIGTERM to mpirun, resumed by one process"
 POLYDEM_CACHE="$WORK/cache-B" start_ranks runs/B "${JOB[@]}" --out runs/B
-if wait_for_checkpoint runs/B 5000; then
+if wait_for_checkpoint runs/B 3000; then
   seen=$(newest_step runs/B)
   kill -TERM "$PID"
   wait_bounded 60
@@ -129,24 +130,28 @@ if wait_for_checkpoint runs/B 5000; then
   check "B: summary.json written, not finished" grep -qE '"finished": *false' runs/B/summary.json
   check "B: rank 0's message tells how to continue" \
     grep -q "polydem: stopped by SIGTERM; checkpoint written. Continue with: polydem resume runs/B" runs/B.stderr
-  POLYDEM_CACHE="$WORK/cache-B" resumed_like_reference runs/B "B, resumed by one process"
+  POLYDEM_CACHE="$WORK/cache-B" resumed_like_reference runs/B "B, resumed by one process of 2 threads" 2
 else
-  fail "B: the run ended before a checkpoint of step 5000"
+  fail "B: the run ended before a checkpoint of step 3000"
   wait_bounded 60
 fi
 
-note "C: SIGINT to mpirun in the first deposition, resumed by one process of 2 threads"
+note "C: SIGINT to mpirun"
 POLYDEM_CACHE="$WORK/cache-C" start_ranks runs/C "${JOB[@]}" --out runs/C
-if wait_for_checkpoint runs/C 3000; then
+if wait_for_checkpoint runs/C 2000; then
   kill -INT "$PID"
   wait_bounded 60
   check "C: mpirun's status after SIGINT is Open MPI's 1 (got $RC)" test "$RC" -eq 1
   # mpirun hands SIGINT on to the ranks as SIGTERM.
-  check "C: run.log tells the stop" grep -qE "stopped by signal (2|15) at step" runs/C/run.log
+  stopped=$(grep -oE 'stopped by signal (2|15) at step [0-9]+; checkpoint written' runs/C/run.log | grep -oE '[0-9]+;' | tr -d ';')
+  check "C: run.log tells the stop and its step" test -n "$stopped"
+  if [[ -n $stopped ]]; then
+    check "C: the stop's checkpoint is the newest" test "$(newest_step runs/C)" -eq "$stopped"
+  fi
   check "C: summary.json written, not finished" grep -qE '"finished": *false' runs/C/summary.json
-  POLYDEM_CACHE="$WORK/cache-C" resumed_like_reference runs/C "C, resumed by one process of 2 threads" 2
+  check "C: rank 0's message tells how to continue" grep -q "Continue with: polydem resume runs/C" runs/C.stderr
 else
-  fail "C: the run ended before a checkpoint of step 3000"
+  fail "C: the run ended before a checkpoint of step 2000"
   wait_bounded 60
 fi
 

@@ -2,8 +2,9 @@
 # `mpirun -np N polydem sweep ... --ranks-per-run K` (run/sweep_groups.hpp): the ranks in
 # N/K groups, each running its share of the points on its K ranks, with every point's
 # tables and world states byte-identical to the one-process sweep's, and sweep.csv
-# written once; a rerun finds every point finished; a K that does not divide N, and
-# bad input, refused once with nothing written.
+# written once; a rerun finds every point finished, in the group it ran in, and a --part
+# share is cut into the groups; a K that does not divide N, and bad input, refused once
+# with nothing written.
 # Usage: test_mpi_sweep.sh PATH/TO/polydem PATH/TO/mpirun
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 MPIRUN=$2
@@ -74,6 +75,12 @@ expect_status 0 "the rerun"
 check "the rerun: mu=0.25 finished, in group 1" grep -q "mu=0.25 (group 1 of 2): finished already" last.out
 check "the rerun: mu=0.5 finished, in group 2" grep -q "mu=0.5 (group 2 of 2): finished already" last.out
 check "the rerun: the runs untouched" \
+  test "$before" == "$(tree_digest np2-k1 | grep -v -e sweep.csv -e sweep.md -e figures/)"
+POLYDEM_CACHE="$WORK/cache-k1" ranks 2 "${SWEEP[@]}" --part 2/2 --ranks-per-run 1 --out np2-k1
+expect_status 0 "the rerun of share 2/2"
+check "share 2/2: its one point in group 1" grep -q "mu=0.5 (share 2/2, group 1 of 2): finished already" last.out
+check "share 2/2: group 2 holds none" grep -q "sweep: share 2/2, group 2 of 2 holds none of the 2 points" last.out
+check "share 2/2: the runs untouched" \
   test "$before" == "$(tree_digest np2-k1 | grep -v -e sweep.csv -e sweep.md -e figures/)"
 
 note "refused: groups that do not divide the ranks, none, bad input"

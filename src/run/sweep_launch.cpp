@@ -1,11 +1,12 @@
 // `polydem sweep CONFIG --set KEY=V1,V2,... [--seeds LIST] --out DIR [--part K/N]
-// [--ranks-per-run K]`: the mu campaign. Each point of the grid (io/sweep.hpp) is an ordinary run directory
-// DIR/<point>, started or continued by the caller's `polydem run` and `polydem resume`
-// (nothing of the run is done here), so a point's runs share the deposited-bed cache of `polydem run`:
-// a sweep over contact.mu deposits once per seed. Run again after a stop, the sweep
-// skips the finished points and resumes the interrupted one from its checkpoint; the
-// table and figures are then written again from every run directory on disk, so the
-// last of several --part shares to finish writes the whole table.
+// [--ranks-per-run K]`: the mu campaign. Each point of the grid (io/sweep.hpp) is an
+// ordinary run directory DIR/<point>, started or continued by the caller's `polydem run`
+// and `polydem resume` (nothing of the run is done here), so a point's runs share the
+// deposited-bed cache of `polydem run`: a sweep over contact.mu deposits once per seed.
+// Run again after a stop, the sweep skips the finished points and resumes the
+// interrupted one from its checkpoint; the table and figures are then written again from
+// every run directory on disk, so the last of several --part shares to finish writes the
+// whole table.
 //
 // Every point's configuration is resolved and checked, and every existing point
 // directory compared with it, before anything is written: bad input leaves nothing.

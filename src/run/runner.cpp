@@ -37,7 +37,7 @@ std::string blowUpReport(const BlowUp& blowUp, const RunDirectory& dir) {
 /// chunk is cut to a fraction of it at the pace of the chunks before. Where a chunk ends
 /// changes no bit of the run. But every chunk on several ranks costs the state sent out
 /// and gathered back whatever its steps (world/domain_decomposition.hpp), seconds for a
-/// bed of 10^5 grains: where that cost alone would be a tenth of a chunk's time, chunks go
+/// bed of 10^5 grains: where that cost alone would be a fifth of a chunk's time, chunks go
 /// back to kRunnerChunkSteps, and a stop needs a longer odls_base_sigkill_timeout.
 constexpr double kMpirunChunkSeconds = 0.25;
 
@@ -122,7 +122,7 @@ class Runner {
 
   /// The next chunk under mpirun: as many steps as kMpirunChunkSeconds holds at the pace
   /// of the last chunk, unless a chunk's cost whatever its steps (a in t = a + b n, from
-  /// this chunk and one at least twice as long before it) is a tenth of that time.
+  /// this chunk and one at least twice as long before it) is a fifth of that time.
   void paceChunks(long steps, std::chrono::steady_clock::duration took) {
     const double seconds = std::chrono::duration<double>(took).count();
     if (!paced_ || steps <= 0 || seconds <= 0.0) return;
@@ -130,7 +130,7 @@ class Runner {
     if (lastSteps_ >= 2 * steps) {
       const auto n0 = static_cast<double>(lastSteps_);
       const double perChunk = (seconds * n0 - lastSeconds_ * n) / (n0 - n);
-      if (perChunk > kMpirunChunkSeconds / 10) {
+      if (perChunk > kMpirunChunkSeconds / 5) {
         paced_ = false;
         chunkSteps_ = kRunnerChunkSteps;
         return;

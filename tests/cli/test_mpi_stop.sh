@@ -12,7 +12,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 MPIRUN=$2
 
 # The tiny job of 20 + 40 grains, 4000 steps per deposition (unsettled, allowed), 200 of
-# relaxation and 110000 of pull, a checkpoint every 1000 steps, no report. Each stop
+# relaxation and 180000 of pull, a checkpoint every 1000 steps, no report. Each stop
 # comes after a checkpoint of step 2000 or 3000, and the steps after it are the margin on
 # a fast machine: mpirun hands a signal on to the ranks odls_base_sigkill_timeout seconds
 # after it got it (one process takes the whole job in a few seconds).
@@ -22,15 +22,15 @@ JOB=(run --preset tiny
   --set deposition.max_settle_time=0.02
   --set deposition.allow_unsettled=true
   --set deposition.relax_time=0.001
-  --set pull.duration=0.55
+  --set pull.duration=0.9
   --set output.checkpoint_interval=0.005
   --set output.report=false
   --threads 1)
 
 # mpirun's SIGTERM comes this many seconds after the signal, its SIGKILL as long after
-# that: the ranks' time to write the stop's checkpoint (1 s by default, which a machine
-# loaded by other builds may not keep).
-export OMPI_MCA_odls_base_sigkill_timeout=2
+# that: the ranks' time to end their chunk and write the stop's checkpoint (1 s by
+# default, which a machine loaded by other builds may not keep).
+export OMPI_MCA_odls_base_sigkill_timeout=3
 
 # start_ranks DIR ARGS...: mpirun -np 2 polydem ARGS in the background; PID is mpirun's.
 start_ranks() {

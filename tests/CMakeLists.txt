@@ -50,8 +50,18 @@ set_tests_properties(cli_mpi PROPERTIES LABELS "cli;mpi" TIMEOUT 600)
 if(POLYDEM_TEST_ENVIRONMENT)
   set_tests_properties(cli_mpi PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
 endif()
+# mpirun's sweep over groups of ranks (--ranks-per-run); a rank killed, and SIGTERM and
+# SIGINT to mpirun, mid-run.
+foreach(mpi_test mpi_sweep mpi_stop)
+  add_test(NAME cli_${mpi_test}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_${mpi_test}.sh $<TARGET_FILE:polydem> "${POLYDEM_MPIEXEC}")
+  set_tests_properties(cli_${mpi_test} PROPERTIES LABELS "cli;mpi" TIMEOUT 300)
+  if(POLYDEM_TEST_ENVIRONMENT)
+    set_tests_properties(cli_${mpi_test} PROPERTIES ENVIRONMENT "${POLYDEM_TEST_ENVIRONMENT}")
+  endif()
+endforeach()
 if(NOT POLYDEM_MPI)
-  set_tests_properties(mpi_domain_np2 mpi_domain_np3 cli_mpi PROPERTIES DISABLED TRUE)
+  set_tests_properties(mpi_domain_np2 mpi_domain_np3 cli_mpi cli_mpi_sweep cli_mpi_stop PROPERTIES DISABLED TRUE)
 endif()
 polydem_add_test(test_pullout LABEL regression SOURCES scenario/test_pullout.cpp LIBS polydem::measure)
 polydem_add_test(test_scene LABEL unit SOURCES scenario/test_scene.cpp scenario/test_scenario_run.cpp io/test_scene_toml.cpp LIBS polydem::io)
@@ -196,7 +206,8 @@ target_include_directories(test_progress PRIVATE ${PROJECT_SOURCE_DIR}/apps/poly
 # way a run ends), the choice of checkpoint, and the pullout and scene jobs stopped,
 # resumed and compared byte for byte with whole runs (each test its own bed cache).
 polydem_add_test(test_run LABEL unit
-  SOURCES run/test_runner.cpp run/test_checkpoint_choice.cpp run/test_jobs.cpp LIBS polydem::run)
+  SOURCES run/test_runner.cpp run/test_checkpoint_choice.cpp run/test_jobs.cpp run/test_sweep_groups.cpp
+          LIBS polydem::run)
 target_compile_definitions(test_run PRIVATE POLYDEM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
 # Robustness against faults, corrupted files, blow-ups and hostile input: damaged files

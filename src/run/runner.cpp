@@ -1,9 +1,11 @@
 #include "run/runner.hpp"
 
 #include "io/files.hpp"
+#include "parallel/communicator.hpp"
 #include "run/stop_signal.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 namespace polydem {
@@ -29,6 +31,16 @@ std::string blowUpReport(const BlowUp& blowUp, const RunDirectory& dir) {
                  "\n  last good checkpoint, kept: " + newestCheckpointName(dir) + "\n  to go on: " + next);
 }
 
+/// Under mpirun, how long a chunk may take. mpirun ends a job on SIGINT, SIGTERM or
+/// SIGHUP by sending every rank SIGTERM and, odls_base_sigkill_timeout seconds later (1
+/// by default), SIGKILL: the stop's checkpoint must be written within that second, so a
+/// chunk is cut to a fraction of it at the pace of the chunks before. Where a chunk ends
+/// changes no bit of the run. But every chunk on several ranks costs the state sent out
+/// and gathered back whatever its steps (world/domain_decomposition.hpp), seconds for a
+/// bed of 10^5 grains: where that cost alone would be a fifth of a chunk's time, chunks go
+/// back to kRunnerChunkSteps, and a stop needs a longer odls_base_sigkill_timeout.
+constexpr double kMpirunChunkSeconds = 0.25;
+
 class Runner {
  public:
   Runner(Experiment& experiment, RunDirectory& dir, const RunnerDisplay& display, JobProfile* profile)
@@ -48,7 +60,10 @@ class Runner {
     display_.begin(job_.progress(session_));
     sayLog();
     while (!job_.done()) {
-      advance(std::min(kRunnerChunkSteps, job_.stepsToNextEvent()));
+      const long steps = std::min(chunkSteps_, job_.stepsToNextEvent());
+      const auto start = std::chrono::steady_clock::now();
+      advance(steps);
+      paceChunks(steps, std::chrono::steady_clock::now() - start);
       sayLog();
       if (const std::string held = job_.heldReason(); !held.empty()) {
         stopWithCheckpoint();
@@ -132,6 +147,29 @@ class Runner {
     job_.writeSummary(dir_, session_, false);
   }
 
+  /// The next chunk under mpirun: as many steps as kMpirunChunkSeconds holds at the pace
+  /// of the last chunk, unless a chunk's cost whatever its steps (a in t = a + b n, from
+  /// this chunk and one at least twice as long before it) is a fifth of that time.
+  void paceChunks(long steps, std::chrono::steady_clock::duration took) {
+    const double seconds = std::chrono::duration<double>(took).count();
+    if (!paced_ || steps <= 0 || seconds <= 0.0) return;
+    const auto n = static_cast<double>(steps);
+    if (lastSteps_ >= 2 * steps) {
+      const auto n0 = static_cast<double>(lastSteps_);
+      const double perChunk = (seconds * n0 - lastSeconds_ * n) / (n0 - n);
+      if (perChunk > kMpirunChunkSeconds / 5) {
+        paced_ = false;
+        chunkSteps_ = kRunnerChunkSteps;
+        return;
+      }
+    }
+    lastSteps_ = steps;
+    lastSeconds_ = seconds;
+    const double fit = std::min(n * (kMpirunChunkSeconds / seconds), static_cast<double>(kRunnerChunkSteps));
+    chunkSteps_ = std::clamp(static_cast<long>(fit), 1L, kRunnerChunkSteps);
+  }
+
+
   void checkpoint() {
     // Between chunks, the stage's; before the first chunk and at the end, the job's.
     const bool betweenChunks = stage_ != kNoStage && !job_.done();
@@ -186,6 +224,10 @@ class Runner {
   JobProfile* profile_;
   std::size_t stage_ = kNoStage;  ///< in profile_->stages, of the last chunk
   SessionClock session_;
+  long chunkSteps_ = kRunnerChunkSteps;
+  bool paced_ = Communicator::world().distributed();  ///< chunks cut to kMpirunChunkSeconds
+  long lastSteps_ = 0;                                ///< the last chunk paced on
+  double lastSeconds_ = 0.0;
 };
 
 }  // namespace

@@ -141,3 +141,85 @@ bool Communicator::any(bool mine) const {
 }
 
 }  // namespace polydem
+
+namespace polydem {
+namespace {
+
+#if POLYDEM_MPI
+// Tags of the point-to-point messages: messages of one tag between two ranks arrive in
+// the order they were sent (MPI's non-overtaking rule), and the two calls below never
+// mix theirs.
+constexpr int kPartnerTag = 7301;
+constexpr int kSparseTag = 7302;
+
+int countOfBuffer(std::size_t bytes) {
+  if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::length_error("an MPI message above 2 GiB");
+  return static_cast<int>(bytes);
+}
+#endif
+
+}  // namespace
+
+std::vector<std::vector<char>> exchangeWithPartners(const Communicator& comm,
+                                                    const std::vector<int>& partners,
+                                                    const std::vector<std::vector<char>>& out) {
+  if (out.size() != partners.size())
+    throw std::invalid_argument("exchangeWithPartners needs one buffer per partner");
+  std::vector<std::vector<char>> in(partners.size());
+  if (!comm.distributed()) {
+    for (std::size_t k = 0; k < partners.size(); ++k)
+      in[k] = out[k];  // a world of one: its partner is itself
+    return in;
+  }
+#if POLYDEM_MPI
+  std::vector<MPI_Request> sends(partners.size());
+  for (std::size_t k = 0; k < partners.size(); ++k)
+    MPI_Isend(out[k].data(), countOfBuffer(out[k].size()), MPI_BYTE, partners[k], kPartnerTag, MPI_COMM_WORLD,
+              &sends[k]);
+  for (std::size_t k = 0; k < partners.size(); ++k) {
+    MPI_Status status;
+    MPI_Probe(partners[k], kPartnerTag, MPI_COMM_WORLD, &status);
+    int count = 0;
+    MPI_Get_count(&status, MPI_BYTE, &count);
+    in[k].resize(static_cast<std::size_t>(count));
+    MPI_Recv(in[k].data(), count, MPI_BYTE, partners[k], kPartnerTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  }
+  MPI_Waitall(static_cast<int>(sends.size()), sends.data(), MPI_STATUSES_IGNORE);
+#endif
+  return in;
+}
+
+std::vector<std::vector<char>> sparseAllToAll(const Communicator& comm,
+                                              const std::vector<std::vector<char>>& out) {
+  if (!comm.distributed()) return out;
+  const auto ranks = static_cast<std::size_t>(comm.size());
+  if (out.size() != ranks) throw std::invalid_argument("sparseAllToAll needs one buffer per rank");
+  std::vector<std::vector<char>> in(ranks);
+#if POLYDEM_MPI
+  const auto me = static_cast<std::size_t>(comm.rank());
+  std::vector<std::uint64_t> sendSizes(ranks), receiveSizes(ranks);
+  for (std::size_t r = 0; r < ranks; ++r) sendSizes[r] = r == me ? 0 : out[r].size();
+  MPI_Alltoall(sendSizes.data(), 1, MPI_UINT64_T, receiveSizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD);
+  std::vector<MPI_Request> requests;
+  requests.reserve(2 * ranks);
+  for (std::size_t r = 0; r < ranks; ++r) {
+    if (receiveSizes[r] == 0) continue;
+    in[r].resize(receiveSizes[r]);
+    requests.emplace_back();
+    MPI_Irecv(in[r].data(), countOfBuffer(in[r].size()), MPI_BYTE, static_cast<int>(r), kSparseTag,
+              MPI_COMM_WORLD, &requests.back());
+  }
+  for (std::size_t r = 0; r < ranks; ++r) {
+    if (sendSizes[r] == 0) continue;
+    requests.emplace_back();
+    MPI_Isend(out[r].data(), countOfBuffer(out[r].size()), MPI_BYTE, static_cast<int>(r), kSparseTag,
+              MPI_COMM_WORLD, &requests.back());
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  in[me] = out[me];
+#endif
+  return in;
+}
+
+}  // namespace polydem

@@ -52,3 +52,22 @@ class Communicator {
 };
 
 }  // namespace polydem
+
+namespace polydem {
+
+// Point-to-point exchanges (the domain decomposition's neighbours). Free functions on
+// the communicator's ranks, so that they leave the class's collectives as they are.
+
+/// `out[k]` goes to rank `partners[k]`; returns, at k, what that rank sent here. Every
+/// partner must call it at the same time with this rank among its own partners; one
+/// message each way per partner (MPI_Isend, MPI_Probe for the size, MPI_Recv).
+std::vector<std::vector<char>> exchangeWithPartners(const Communicator& comm,
+                                                    const std::vector<int>& partners,
+                                                    const std::vector<std::vector<char>>& out);
+/// `out[r]` goes to rank r, but only the non-empty buffers travel: the sizes first (one
+/// MPI_Alltoall of a 64-bit count per rank), then the non-empty buffers point to point.
+/// Returns what each rank sent here, indexed by rank (empty for those that sent nothing).
+std::vector<std::vector<char>> sparseAllToAll(const Communicator& comm,
+                                              const std::vector<std::vector<char>>& out);
+
+}  // namespace polydem

@@ -236,10 +236,20 @@ class World {
   /// vertexBegin_, which is derived): the one list that removal and reordering share.
   template <class F>
   void forEachBodyArray(F&& f) {
-    f(x_), f(y_), f(angle_), f(vx_), f(vy_), f(omega_), f(fx_), f(fy_), f(torque_);
-    f(inverseMass_), f(inverseInertia_), f(tag_), f(motion_), f(mass_), f(inertia_), f(area_), f(radius_);
-    f(buildX_), f(buildY_), f(vertexCount_), f(material_);
+    forEachBodyArrayMember([this, &f](auto member) { f(this->*member); });
   }
+  /// The same list as pointers to members, to walk two worlds' arrays together.
+  template <class F>
+  static void forEachBodyArrayMember(F&& f) {
+    f(&World::x_), f(&World::y_), f(&World::angle_), f(&World::vx_), f(&World::vy_), f(&World::omega_);
+    f(&World::fx_), f(&World::fy_), f(&World::torque_), f(&World::inverseMass_), f(&World::inverseInertia_);
+    f(&World::tag_), f(&World::motion_), f(&World::mass_), f(&World::inertia_), f(&World::area_);
+    f(&World::radius_), f(&World::buildX_), f(&World::buildY_), f(&World::vertexCount_), f(&World::material_);
+  }
+  /// Appends body `index` of `from`, a world with the same bodies and contact table (a
+  /// rank's domain takes a grain from the whole state): same tag, shape and state, no
+  /// pairs. The world corners are left to updateWorldVertices.
+  void appendBodyOf(const World& from, std::size_t index);
   friend class DomainStepper;  // world_domain.cpp: a rank's share of the steps
   /// False (nothing done) unless more than one rank shares the steps; then all of them.
   bool advanceDecomposed(long steps, const BeforeStep& beforeEachStep);

@@ -322,4 +322,20 @@ void World::reorderStorage(const std::vector<std::uint32_t>& tagOrder) {
   if (candidatesCurrent_) rebuildIncidence();
 }
 
+void World::appendBodyOf(const World& from, std::size_t index) {
+  forEachBodyArrayMember(
+      [this, &from, index](auto member) { (this->*member).push_back((from.*member)[index]); });
+  vertexBegin_.push_back(static_cast<std::uint32_t>(localVertexX_.size()));
+  for (std::uint32_t k = from.vertexBegin_[index]; k < from.vertexBegin_[index] + from.vertexCount_[index];
+       ++k) {
+    localVertexX_.push_back(from.localVertexX_[k]);
+    localVertexY_.push_back(from.localVertexY_[k]);
+    worldVertexX_.push_back(0.0);
+    worldVertexY_.push_back(0.0);
+  }
+  const std::uint32_t tag = from.tag_[index];
+  if (indexOfTag_.size() <= tag) indexOfTag_.resize(tag + 1, kNoIndex);
+  indexOfTag_[tag] = static_cast<std::uint32_t>(tag_.size() - 1);
+}
+
 }  // namespace polydem

@@ -61,6 +61,7 @@ add_library(polydem_world
   world/world_serialization.cpp
   world/world_energy.cpp
   world/world_domain.cpp
+  world/world_domain_rebuild.cpp
 )
 add_library(polydem::world ALIAS polydem_world)
 target_link_libraries(polydem_world PUBLIC polydem::broadphase polydem::geometry polydem::parallel)

@@ -33,6 +33,7 @@
 #include "io/files.hpp"
 #include "parallel/communicator.hpp"
 #include "scenario/bed.hpp"
+#include "world/domain_decomposition.hpp"
 
 #include <sys/resource.h>
 
@@ -99,9 +100,14 @@ int benchCommand(const BenchArguments& args) {
   StepProfile profile;
   if (args.profile) world.setStepProfile(&profile);
   const long buildsBefore = world.candidateListBuilds();
+  const std::vector<DomainCounters> trafficBefore = domainCountersOfAllRanks();
   start = std::chrono::steady_clock::now();
   world.advance(steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // Under mpirun: each rank's traffic per timed step, its halo and its rebuilds, on stderr.
+  if (Communicator::instance().distributed())
+    std::fputs(describeDomainTraffic(trafficBefore, domainCountersOfAllRanks(), "polydem bench: ").c_str(),
+               stderr);
   world.setStepProfile(nullptr);
 
   const double particleSteps = static_cast<double>(grains) * static_cast<double>(steps);

@@ -1,17 +1,13 @@
-// World's steps shared out over the ranks (world/domain_decomposition.hpp): the slabs,
-// a rank's domain cut from the whole state, the ghosts' exchange, the state gathered
-// back, and the loop of the ranks that serve rank 0.
-#include "parallel/communicator.hpp"
-#include "world/domain_decomposition.hpp"
+// World's steps shared out over the ranks (world/domain_decomposition.hpp): a rank's
+// domain cut from the whole state at the start of a call, the ghosts' exchange with
+// the neighbour slabs, the state gathered back on rank 0, the loop of the ranks that
+// serve rank 0 and the counters. The rebuild's migration is world_domain_rebuild.cpp.
+#include "world/domain_stepper.hpp"
 #include "world/thread_pool.hpp"
-#include "world/world.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <limits>
-#include <memory>
-#include <type_traits>
+#include <atomic>
+#include <cstdio>
 #include <utility>
 
 namespace polydem {
@@ -19,7 +15,7 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-enum class Command : std::uint8_t { Advance = 1, Quit = 2 };
+enum class Command : std::uint8_t { Advance = 1, Quit = 2, Counters = 3 };
 
 /// What rank 0 asks of the others, before the state it sends.
 struct CommandHeader {
@@ -30,80 +26,19 @@ struct CommandHeader {
   std::int64_t steps = 0;
 };
 
-class Packer {
- public:
-  template <class T>
-  void put(const T& value) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const std::size_t at = bytes_.size();
-    bytes_.resize(at + sizeof(T));
-    std::memcpy(bytes_.data() + at, &value, sizeof(T));
-  }
-  std::vector<char>& bytes() { return bytes_; }
-
- private:
-  std::vector<char> bytes_;
-};
-
-class Unpacker {
- public:
-  explicit Unpacker(const std::vector<char>& bytes) : bytes_(bytes) {}
-  template <class T>
-  T get() {
-    static_assert(std::is_trivially_copyable_v<T>);
-    T value;
-    std::memcpy(&value, bytes_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return value;
-  }
-  bool atEnd() const { return at_ >= bytes_.size(); }
-
- private:
-  const std::vector<char>& bytes_;
-  std::size_t at_ = 0;
-};
-
 DomainCounters counters;
 
 /// The owner of a wall, a driven body, or a tag not in the world.
 constexpr std::size_t kNobody = std::numeric_limits<std::size_t>::max();
 
-/// x as the slabs sort it: NaN (a blown-up grain, reported after the chunk) last.
-double slabKey(double x) { return std::isnan(x) ? kInfinity : x; }
+void count(Traffic& traffic, std::size_t bytes, long messages = 1) {
+  traffic.bytes += static_cast<long>(bytes);
+  traffic.messages += messages;
+}
 
 }  // namespace
 
-class DomainStepper {
- public:
-  DomainStepper(World& whole, const Communicator& comm) : whole_(whole), comm_(comm) {}
-
-  /// `steps` steps of the whole world, shared with the other ranks; `beforeEachStep`
-  /// (rank 0's, when drivenEachStep) sets the driven velocities, which rank 0 then sends.
-  void run(long steps, const World::BeforeStep* beforeEachStep, bool drivenEachStep);
-  static World wholeFrom(const std::vector<char>& state, int threads) {
-    return World::deserializeState(state.data(), state.size(), threads, false);
-  }
-
- private:
-  void decompose();
-  void countMoves(const std::vector<std::size_t>& owner);
-  void cutDomain(const std::vector<char>& keep, const std::vector<char>& owned);
-  void exchangeGhosts();
-  void shareDrivenVelocities();
-  std::vector<char> packOwned() const;
-  std::vector<std::size_t> pairsOfThisRank() const;
-  void bookStepEnergy();
-  /// The whole state from the domains: on every rank (a rebuild cuts again) or on rank 0.
-  void gatherWhole(bool everywhere);
-
-  World& whole_;
-  const Communicator& comm_;
-  std::unique_ptr<World> local_;
-  std::vector<std::size_t> previousOwner_;  ///< by tag, at the last cut (for the counters)
-  /// Per rank, in the whole world's storage order: the local indices of my grains that
-  /// are its ghosts, and of my ghosts that are its grains.
-  std::vector<std::vector<std::uint32_t>> sendTo_, receiveFrom_;
-};
+DomainCounters& mutableDomainCounters() { return counters; }
 
 void DomainStepper::decompose() {
   const World& w = whole_;
@@ -122,25 +57,20 @@ void DomainStepper::decompose() {
     const double xb = slabKey(w.x_[b]);
     return xa < xb || (xa == xb && w.tag_[a] < w.tag_[b]);
   });
-  // Slab edges follow the grain count: rank r owns the r-th of `ranks` equal shares.
-  std::vector<std::size_t> owner(n, kNobody);
-  std::vector<double> lo(ranks, kInfinity), hi(ranks, -kInfinity);
-  std::size_t r = 0;
-  for (std::size_t k = 0; k < grains.size(); ++k) {
-    while (k >= (r + 1) * grains.size() / ranks) ++r;
-    owner[grains[k]] = r;
-    lo[r] = std::min(lo[r], slabKey(w.x_[grains[k]]));
-    hi[r] = std::max(hi[r], slabKey(w.x_[grains[k]]));
+  // Slab edges follow the grain count: rank r owns about the r-th of `ranks` equal shares
+  // (grains at an edge's very x all go above it).
+  edges_.assign(ranks + 1, kInfinity);
+  edges_[0] = -kInfinity;
+  for (std::size_t r = 1; r < ranks; ++r) {
+    const std::size_t first = r * grains.size() / ranks;
+    if (first < grains.size()) edges_[r] = slabKey(w.x_[grains[first]]);
   }
-  countMoves(owner);
   // Any pair a rank's grain may form before the next rebuild has its centres closer
   // than R_i + R_j + skin, so its other grain is within the halo; the second skin is a
   // margin for the rounding of the two tests.
-  const double halo = 2.0 * maxRadius + 2.0 * w.settings_.verletSkin;
-  const auto ghostOf = [&](std::size_t rank, std::size_t i) {
-    const double x = w.x_[i];
-    return owner[i] != rank && lo[rank] <= hi[rank] && x >= lo[rank] - halo && x <= hi[rank] + halo;
-  };
+  halo_ = 2.0 * maxRadius + 2.0 * w.settings_.verletSkin;
+  std::vector<std::size_t> owner(n, kNobody);
+  for (std::uint32_t i : grains) owner[i] = ownerOf(slabKey(w.x_[i]));
   std::vector<char> keep(n, 0), owned(n, 0);
   std::vector<std::vector<std::uint32_t>> sendTo(ranks), receiveFrom(ranks);
   for (std::size_t i = 0; i < n; ++i) {
@@ -149,10 +79,9 @@ void DomainStepper::decompose() {
       continue;
     }
     owned[i] = owner[i] == me ? 1 : 0;
-    keep[i] = owned[i] != 0 || ghostOf(me, i) ? 1 : 0;
+    keep[i] = owned[i] != 0 || inHaloOf(me, w.x_[i]) ? 1 : 0;
     if (owner[i] == me) {
-      for (std::size_t q = 0; q < ranks; ++q)
-        if (q != me && ghostOf(q, i)) sendTo[q].push_back(static_cast<std::uint32_t>(i));
+      forEachHaloRank(w.x_[i], [&](std::size_t q) { sendTo[q].push_back(static_cast<std::uint32_t>(i)); });
     } else if (keep[i] != 0) {
       receiveFrom[owner[i]].push_back(static_cast<std::uint32_t>(i));
     }
@@ -165,29 +94,42 @@ void DomainStepper::decompose() {
   for (auto& list : receiveFrom) toLocal(list);
   sendTo_ = std::move(sendTo);
   receiveFrom_ = std::move(receiveFrom);
+  setPartners();
+  countCut();
 }
 
-void DomainStepper::countMoves(const std::vector<std::size_t>& owner) {
-  const World& w = whole_;
-  ++counters.decompositions;
-  const auto loaded = [&w](std::size_t i) {
-    if (!w.candidatesCurrent_) return false;
-    for (std::uint32_t k = w.incidenceBegin_[i]; k < w.incidenceBegin_[i + 1]; ++k)
-      if (w.pairHistory_[w.incidence_[k] >> 1].spring != 0.0) return true;
-    return false;
-  };
-  if (!previousOwner_.empty()) {
-    for (std::size_t i = 0; i < owner.size(); ++i) {
-      const std::uint32_t tag = w.tag_[i];
-      if (w.motion_[i] != Motion::Dynamic || tag >= previousOwner_.size() || previousOwner_[tag] == kNobody ||
-          previousOwner_[tag] == owner[i])
-        continue;
-      ++counters.grainsMoved;
-      if (loaded(i)) ++counters.grainsMovedInContact;
+void DomainStepper::setPartners() {
+  partners_.clear();
+  for (std::size_t q = 0; q < sendTo_.size(); ++q)
+    if (!sendTo_[q].empty() || !receiveFrom_[q].empty()) partners_.push_back(static_cast<int>(q));
+}
+
+void DomainStepper::countCut() const {
+  const World& l = *local_;
+  long owned = 0;
+  long ghosts = 0;
+  for (std::size_t i = 0; i < l.tag_.size(); ++i) {
+    if (l.motion_[i] != Motion::Dynamic) continue;
+    if (l.domainOwned_[i] != 0) {
+      ++owned;
+    } else {
+      ++ghosts;
     }
   }
-  previousOwner_.assign(w.indexOfTag_.size(), kNobody);
-  for (std::size_t i = 0; i < owner.size(); ++i) previousOwner_[w.tag_[i]] = owner[i];
+  ++counters.decompositions;
+  counters.ownedAtCuts += owned;
+  counters.ghostsAtCuts += ghosts;
+}
+
+std::size_t DomainStepper::ownerOf(double key) const {
+  // edges_[1..ranks-1] never decrease: the owner is how many of them are <= key.
+  const auto inner = edges_.begin() + 1;
+  const auto end = edges_.end() - 1;
+  return static_cast<std::size_t>(std::upper_bound(inner, end, key) - inner);
+}
+
+bool DomainStepper::inHaloOf(std::size_t rank, double x) const {
+  return x >= edges_[rank] - halo_ && x <= edges_[rank + 1] + halo_;  // false for NaN
 }
 
 void DomainStepper::cutDomain(const std::vector<char>& keep, const std::vector<char>& owned) {
@@ -222,18 +164,21 @@ void DomainStepper::cutDomain(const std::vector<char>& keep, const std::vector<c
 }
 
 void DomainStepper::exchangeGhosts() {
+  // Neighbours only: the partners are the slabs whose halo holds one of my grains or
+  // that own one of my ghosts (two at most while slabs are wider than the halo).
   World& l = *local_;
-  std::vector<std::vector<char>> out(sendTo_.size());
-  for (std::size_t q = 0; q < sendTo_.size(); ++q) {
+  std::vector<std::vector<char>> out(partners_.size());
+  for (std::size_t k = 0; k < partners_.size(); ++k) {
     Packer p;
-    for (std::uint32_t i : sendTo_[q])
+    for (std::uint32_t i : sendTo_[static_cast<std::size_t>(partners_[k])])
       for (double v : {l.x_[i], l.y_[i], l.angle_[i], l.vx_[i], l.vy_[i], l.omega_[i]}) p.put(v);
-    out[q] = std::move(p.bytes());
+    out[k] = std::move(p.bytes());
+    count(counters.ghosts, out[k].size());
   }
-  const std::vector<std::vector<char>> in = comm_.allToAll(out);
-  for (std::size_t q = 0; q < receiveFrom_.size(); ++q) {
-    Unpacker u(in[q]);
-    for (std::uint32_t i : receiveFrom_[q]) {
+  const std::vector<std::vector<char>> in = exchangeWithPartners(comm_, partners_, out);
+  for (std::size_t k = 0; k < partners_.size(); ++k) {
+    Unpacker u(in[k]);
+    for (std::uint32_t i : receiveFrom_[static_cast<std::size_t>(partners_[k])]) {
       for (std::vector<double>* field : {&l.x_, &l.y_, &l.angle_, &l.vx_, &l.vy_, &l.omega_})
         (*field)[i] = u.get<double>();
       l.updateWorldVerticesOf(i);
@@ -250,7 +195,10 @@ void DomainStepper::shareDrivenVelocities() {
       if (l.motion_[i] != Motion::Dynamic)
         for (double v : {l.vx_[i], l.vy_[i], l.omega_[i]}) p.put(v);
   comm_.broadcast(p.bytes());
-  if (comm_.isRoot()) return;
+  if (comm_.isRoot()) {
+    count(counters.root, p.bytes().size());
+    return;
+  }
   Unpacker u(p.bytes());
   for (std::size_t i = 0; i < l.tag_.size(); ++i)
     if (l.motion_[i] != Motion::Dynamic)
@@ -312,6 +260,7 @@ void DomainStepper::bookStepEnergy() {
     p.put(l.tag_[i]);
     p.put(l.gravityWorkOf(i));
   }
+  count(counters.root, p.bytes().size());
   const std::vector<std::vector<char>> packs = comm_.gatherToRoot(p.bytes());
   if (!comm_.isRoot()) return;
   std::vector<std::pair<std::uint64_t, PairStepWork>> works;
@@ -336,10 +285,11 @@ void DomainStepper::bookStepEnergy() {
   for (const auto& [tag, work] : gravity) t.workGravity += work;
 }
 
-void DomainStepper::gatherWhole(bool everywhere) {
-  const std::vector<std::vector<char>> packs =
-      everywhere ? comm_.allGather(packOwned()) : comm_.gatherToRoot(packOwned());
-  if (!everywhere && !comm_.isRoot()) return;
+void DomainStepper::gatherWhole() {
+  const std::vector<char> mine = packOwned();
+  count(counters.root, mine.size());
+  const std::vector<std::vector<char>> packs = comm_.gatherToRoot(mine);
+  if (!comm_.isRoot()) return;
   World& w = whole_;
   const World& l = *local_;
   struct PairEntry {
@@ -415,20 +365,35 @@ void DomainStepper::run(long steps, const World::BeforeStep* beforeEachStep, boo
       if (beforeEachStep != nullptr && *beforeEachStep) (*beforeEachStep)(*local_);
       shareDrivenVelocities();
     }
+    // Kick, drift, corners and the list check in one pass, as one process fuses them.
+    // The check reads this rank's grains and the walls and driven bodies (its ghosts'
+    // positions arrive after it): every body is some rank's grain or on every rank, so
+    // the "any" over the ranks is one process's.
+    bool moved = !local_->candidatesCurrent_;
     {
       World& l = *local_;
-      parallelFor(l.pool_.get(), l.settings_.minParallelIterations, static_cast<std::int64_t>(l.tag_.size()),
-                  [&l, dt, halfDt](std::int64_t i) {
-                    l.kickDriftOf(i, dt, halfDt);
-                    l.updateWorldVerticesOf(i);
-                  });
+      std::atomic<bool> anyMoved{false};
+      const bool check = l.candidatesCurrent_;
+      parallelForChunks(l.pool_.get(), l.settings_.minParallelIterations,
+                        static_cast<std::int64_t>(l.tag_.size()), [&](std::int64_t begin, std::int64_t end) {
+                          bool mine = false;
+                          for (std::int64_t i = begin; i < end; ++i) {
+                            l.kickDriftOf(i, dt, halfDt);
+                            l.updateWorldVerticesOf(i);
+                            mine = mine ||
+                                   (check && (l.domainOwned_[i] != 0 || l.motion_[i] != Motion::Dynamic) &&
+                                    l.movedPastHalfSkin(i));
+                          }
+                          if (mine) anyMoved.store(true, std::memory_order_relaxed);
+                        });
+      moved = moved || anyMoved.load(std::memory_order_relaxed);
     }
     exchangeGhosts();
-    // Every body is some rank's grain or on every rank: this is one process's "any".
-    const bool stale = comm_.any(local_->candidateListStale());
+    const bool stale = comm_.any(moved);
+    count(counters.reductions, sizeof(int));
     if (stale) {
-      gatherWhole(true);
-      decompose();
+      redistribute();
+      ++counters.rebuilds;
     }
     World& l = *local_;
     StageClock clock(nullptr);
@@ -450,8 +415,9 @@ void DomainStepper::run(long steps, const World::BeforeStep* beforeEachStep, boo
     l.forcesCurrent_ = true;
     l.time_ += dt;
     ++l.stepCount_;
+    ++counters.steps;
   }
-  gatherWhole(false);
+  gatherWhole();
   local_.reset();
 }
 
@@ -475,6 +441,7 @@ bool World::advanceDecomposed(long steps, const BeforeStep& beforeEachStep) {
   comm.broadcast(p.bytes());
   std::vector<char> state = serialize();
   comm.broadcast(state);
+  count(counters.root, p.bytes().size() + state.size(), 2);
   DomainStepper(*this, comm).run(steps, &beforeEachStep, beforeEachStep != nullptr);
   return true;
 }
@@ -486,6 +453,12 @@ void serveDecomposedSteps() {
     std::vector<char> bytes;
     comm.broadcast(bytes);
     const auto header = Unpacker(bytes).get<CommandHeader>();
+    if (header.command == Command::Counters) {
+      Packer p;
+      p.put(counters);
+      comm.gatherToRoot(p.bytes());
+      continue;
+    }
     if (header.command != Command::Advance) return;
     std::vector<char> state;
     comm.broadcast(state);
@@ -496,6 +469,58 @@ void serveDecomposedSteps() {
 }
 
 DomainCounters domainCounters() { return counters; }
+
+std::vector<DomainCounters> domainCountersOfAllRanks() {
+  const Communicator& comm = Communicator::instance();
+  if (!comm.distributed()) return {counters};
+  if (!comm.isRoot()) return {};
+  CommandHeader header;
+  header.command = Command::Counters;
+  Packer command;
+  command.put(header);
+  comm.broadcast(command.bytes());
+  Packer mine;
+  mine.put(counters);
+  std::vector<DomainCounters> all;
+  for (const std::vector<char>& pack : comm.gatherToRoot(mine.bytes()))
+    all.push_back(Unpacker(pack).get<DomainCounters>());
+  return all;
+}
+
+std::string describeDomainTraffic(const std::vector<DomainCounters>& before,
+                                  const std::vector<DomainCounters>& after, const std::string& prefix) {
+  std::string text;
+  for (std::size_t r = 0; r < after.size() && r < before.size(); ++r) {
+    const DomainCounters& a = after[r];
+    const DomainCounters& b = before[r];
+    const double steps = static_cast<double>(std::max(1L, a.steps - b.steps));
+    const long cuts = a.decompositions - b.decompositions;
+    const double owned =
+        static_cast<double>(a.ownedAtCuts - b.ownedAtCuts) / static_cast<double>(std::max(1L, cuts));
+    const double ghosts =
+        static_cast<double>(a.ghostsAtCuts - b.ghostsAtCuts) / static_cast<double>(std::max(1L, cuts));
+    const auto perStep = [steps](const Traffic& x, const Traffic& y, const char* name) {
+      char part[128];
+      std::snprintf(part, sizeof part, ", %s %.0f B in %.3g msg", name,
+                    static_cast<double>(x.bytes - y.bytes) / steps,
+                    static_cast<double>(x.messages - y.messages) / steps);
+      return std::string(part);
+    };
+    char line[512];
+    std::snprintf(
+        line, sizeof line,
+        "%srank %zu of %zu: %.0f grains, %.0f ghosts (halo fraction %.4f), %ld rebuilds in %ld steps, "
+        "%ld grains and %ld pairs migrated; sent per step",
+        prefix.c_str(), r, after.size(), owned, ghosts, owned > 0.0 ? ghosts / owned : 0.0,
+        a.rebuilds - b.rebuilds, a.steps - b.steps, a.grainsMoved - b.grainsMoved,
+        a.pairsMigrated - b.pairsMigrated);
+    text += line;
+    text += perStep(a.ghosts, b.ghosts, "ghosts") + perStep(a.migration, b.migration, "migration") +
+            perStep(a.halo, b.halo, "halo") + perStep(a.reductions, b.reductions, "reductions") +
+            perStep(a.root, b.root, "rank 0") + "\n";
+  }
+  return text;
+}
 
 void endDecomposedSteps() {
   const Communicator& comm = Communicator::instance();

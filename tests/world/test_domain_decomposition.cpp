@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace polydem {
 namespace {
@@ -96,24 +98,74 @@ TEST(DomainDecomposition, SharedStepsGiveTheBitsOfOneProcess) {
   EXPECT_EQ(alone.candidateListBuilds(), shared.candidateListBuilds());
 }
 
+/// The counters of all ranks added up (each rank counts the grains it gave away).
+DomainCounters summed(const std::vector<DomainCounters>& ranks) {
+  DomainCounters sum;
+  for (const DomainCounters& c : ranks) {
+    sum.decompositions += c.decompositions;
+    sum.grainsMoved += c.grainsMoved;
+    sum.grainsMovedInContact += c.grainsMovedInContact;
+  }
+  return sum;
+}
+
 TEST(DomainDecomposition, GrainCrossingASlabEdgeInContactKeepsItsSpring) {
   World alone = slidersOverARow();
   stepAlone(alone, 200);  // the sliders pressed on the row, sliding: springs at mu F_N
   World shared = alone;
-  const DomainCounters before = domainCounters();
-  for (int chunk = 1; chunk <= 6; ++chunk) {
-    stepAlone(alone, 500);
-    shared.advance(500);
+  const DomainCounters before = summed(domainCountersOfAllRanks());
+  // Long calls: a call's first cut puts the edges where the counts say and the rebuilds
+  // move them only to even the counts out, so it is the sliders (11 mm apart, 15 mm
+  // in a call) that cross an edge while pressed on the row.
+  for (int chunk = 1; chunk <= 2; ++chunk) {
+    stepAlone(alone, 1500);
+    shared.advance(1500);
     ASSERT_EQ(alone.stateHash(), shared.stateHash()) << "after chunk " << chunk;
     expectSameContacts(alone, shared);
   }
   if (Communicator::instance().distributed()) {
-    const DomainCounters after = domainCounters();
+    const DomainCounters after = summed(domainCountersOfAllRanks());
     EXPECT_GT(after.decompositions - before.decompositions, 1);
     EXPECT_GT(after.grainsMovedInContact - before.grainsMovedInContact, 0)
         << "no grain changed ranks while touching (" << after.grainsMoved - before.grainsMoved << " moved in "
         << after.decompositions - before.decompositions << " cuts): the test does not test the migration";
   }
+}
+
+TEST(DomainDecomposition, ARebuildMigratesGrainsToNeighboursWithoutTheWholeState) {
+  World alone = slidingBed(160);
+  stepAlone(alone, 1);
+  World shared = alone;
+  const std::vector<DomainCounters> before = domainCountersOfAllRanks();
+  stepAlone(alone, 900);
+  shared.advance(900);
+  ASSERT_EQ(alone.stateHash(), shared.stateHash());
+  const Communicator& comm = Communicator::instance();
+  if (!comm.distributed()) return;
+  const std::vector<DomainCounters> after = domainCountersOfAllRanks();
+  ASSERT_EQ(after.size(), static_cast<std::size_t>(comm.size()));
+  const auto wholeState = static_cast<double>(shared.serialize().size());
+  long moved = 0;
+  for (std::size_t r = 0; r < after.size(); ++r) {
+    const long rebuilds = after[r].rebuilds - before[r].rebuilds;
+    const long steps = after[r].steps - before[r].steps;
+    ASSERT_GT(rebuilds, 2) << "rank " << r;
+    // What a rebuild sends: the grains that crossed an edge and the new ghost lists, a
+    // small part of the state (the whole state gathered would be `wholeState` per rank).
+    const double perRebuild = static_cast<double>(after[r].migration.bytes - before[r].migration.bytes +
+                                                  after[r].halo.bytes - before[r].halo.bytes) /
+                              static_cast<double>(rebuilds);
+    EXPECT_LT(perRebuild, 0.25 * wholeState) << "rank " << r;
+    // Ghosts go to the neighbour slabs only, one message each per step.
+    const double messages = static_cast<double>(after[r].ghosts.messages - before[r].ghosts.messages) /
+                            static_cast<double>(steps);
+    EXPECT_LE(messages, r == 0 || r + 1 == after.size() ? 1.0 : 2.0) << "rank " << r;
+    EXPECT_GT(after[r].ghostsAtCuts - before[r].ghostsAtCuts, 0) << "rank " << r;
+    moved += after[r].grainsMoved - before[r].grainsMoved;
+  }
+  EXPECT_GT(moved, 0) << "no grain crossed an edge: the test does not test the migration";
+  const std::string lines = describeDomainTraffic(before, after);
+  EXPECT_NE(lines.find("rank 0 of"), std::string::npos) << lines;
 }
 
 TEST(DomainDecomposition, DrivenBodyForcesAndTheEnergyLedgerMatchOneProcess) {

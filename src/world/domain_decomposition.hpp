@@ -65,6 +65,13 @@ struct DomainCounters {
   Traffic reductions;             ///< the list check's "any", the edges' and sizes' exchanges
   Traffic root;                   ///< to and from rank 0: the state at a call's start and end,
                                   ///< driven velocities, the energy ledger's works
+  // Wall seconds in the parts that wait for other ranks (a wait includes the other
+  // side's lag: imbalance shows here) and in the cuts; the rest is the step's compute.
+  double secondsCallStart = 0.0;  ///< the state's broadcast and the first cut
+  double secondsCallEnd = 0.0;    ///< the grains and pairs gathered to rank 0
+  double secondsGhosts = 0.0;     ///< the steps' ghost exchanges
+  double secondsAny = 0.0;        ///< the steps' list-check allreduce
+  double secondsRebuild = 0.0;    ///< edges, migration and ghost lists (not the list rebuild)
 };
 DomainCounters domainCounters();
 /// On rank 0: every rank's counters, indexed by rank (the others take part from

@@ -7,11 +7,28 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
+#include <optional>
 #include <utility>
 
 namespace polydem {
 namespace {
+
+/// Adds the seconds since it was made to `seconds` when it goes.
+class Stopwatch {
+ public:
+  explicit Stopwatch(double& seconds) : seconds_(seconds), start_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() {
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  Stopwatch(const Stopwatch&) = delete;
+  Stopwatch& operator=(const Stopwatch&) = delete;
+
+ private:
+  double& seconds_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -357,7 +374,10 @@ void DomainStepper::gatherWhole() {
 }
 
 void DomainStepper::run(long steps, const World::BeforeStep* beforeEachStep, bool drivenEachStep) {
-  decompose();
+  {
+    const Stopwatch watch(counters.secondsCallStart);
+    decompose();
+  }
   const double dt = whole_.settings_.timeStep;
   const double halfDt = 0.5 * dt;
   for (long s = 0; s < steps; ++s) {
@@ -388,10 +408,18 @@ void DomainStepper::run(long steps, const World::BeforeStep* beforeEachStep, boo
                         });
       moved = moved || anyMoved.load(std::memory_order_relaxed);
     }
-    exchangeGhosts();
-    const bool stale = comm_.any(moved);
+    {
+      const Stopwatch watch(counters.secondsGhosts);
+      exchangeGhosts();
+    }
+    bool stale = false;
+    {
+      const Stopwatch watch(counters.secondsAny);
+      stale = comm_.any(moved);
+    }
     count(counters.reductions, sizeof(int));
     if (stale) {
+      const Stopwatch watch(counters.secondsRebuild);
       redistribute();
       ++counters.rebuilds;
     }
@@ -417,6 +445,7 @@ void DomainStepper::run(long steps, const World::BeforeStep* beforeEachStep, boo
     ++l.stepCount_;
     ++counters.steps;
   }
+  const Stopwatch watch(counters.secondsCallEnd);
   gatherWhole();
   local_.reset();
 }
@@ -439,9 +468,12 @@ bool World::advanceDecomposed(long steps, const BeforeStep& beforeEachStep) {
   Packer p;
   p.put(header);
   comm.broadcast(p.bytes());
-  std::vector<char> state = serialize();
-  comm.broadcast(state);
-  count(counters.root, p.bytes().size() + state.size(), 2);
+  {
+    const Stopwatch watch(counters.secondsCallStart);
+    std::vector<char> state = serialize();
+    comm.broadcast(state);
+    count(counters.root, p.bytes().size() + state.size(), 2);
+  }
   DomainStepper(*this, comm).run(steps, &beforeEachStep, beforeEachStep != nullptr);
   return true;
 }
@@ -461,8 +493,13 @@ void serveDecomposedSteps() {
     }
     if (header.command != Command::Advance) return;
     std::vector<char> state;
-    comm.broadcast(state);
-    World whole = DomainStepper::wholeFrom(state, header.threads);
+    std::optional<World> received;
+    {
+      const Stopwatch watch(counters.secondsCallStart);
+      comm.broadcast(state);
+      received.emplace(DomainStepper::wholeFrom(state, header.threads));
+    }
+    World& whole = *received;
     whole.setThreads(header.threads, header.minParallelIterations);
     DomainStepper(whole, comm).run(header.steps, nullptr, header.drivenEachStep != 0);
   }
@@ -495,6 +532,7 @@ std::string describeDomainTraffic(const std::vector<DomainCounters>& before,
     const DomainCounters& b = before[r];
     const double steps = static_cast<double>(std::max(1L, a.steps - b.steps));
     const long cuts = a.decompositions - b.decompositions;
+    const long calls = cuts - (a.rebuilds - b.rebuilds);
     const double owned =
         static_cast<double>(a.ownedAtCuts - b.ownedAtCuts) / static_cast<double>(std::max(1L, cuts));
     const double ghosts =
@@ -517,7 +555,16 @@ std::string describeDomainTraffic(const std::vector<DomainCounters>& before,
     text += line;
     text += perStep(a.ghosts, b.ghosts, "ghosts") + perStep(a.migration, b.migration, "migration") +
             perStep(a.halo, b.halo, "halo") + perStep(a.reductions, b.reductions, "reductions") +
-            perStep(a.root, b.root, "rank 0") + "\n";
+            perStep(a.root, b.root, "rank 0");
+    std::snprintf(line, sizeof line,
+                  "; us per step in ghost exchange %.1f, list-check allreduce %.1f, redistribution %.1f; "
+                  "ms per call at start %.2f, at end %.2f\n",
+                  1e6 * (a.secondsGhosts - b.secondsGhosts) / steps,
+                  1e6 * (a.secondsAny - b.secondsAny) / steps,
+                  1e6 * (a.secondsRebuild - b.secondsRebuild) / steps,
+                  1e3 * (a.secondsCallStart - b.secondsCallStart) / static_cast<double>(std::max(1L, calls)),
+                  1e3 * (a.secondsCallEnd - b.secondsCallEnd) / static_cast<double>(std::max(1L, calls)));
+    text += line;
   }
   return text;
 }

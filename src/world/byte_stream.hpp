@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace polydem {
@@ -47,6 +48,8 @@ class ByteWriter {
     append(values.data(), values.size() * sizeof(T));
   }
   const std::vector<char>& bytes() const { return bytes_; }
+  /// The bytes, moved out (the writer is empty after).
+  std::vector<char> take() { return std::move(bytes_); }
 
  private:
   void append(const void* data, std::size_t size) {

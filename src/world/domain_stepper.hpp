@@ -64,7 +64,7 @@ class DomainStepper {
   /// (rank 0's, when drivenEachStep) sets the driven velocities, which rank 0 then sends.
   void run(long steps, const World::BeforeStep* beforeEachStep, bool drivenEachStep);
   static World wholeFrom(const std::vector<char>& state, int threads) {
-    return World::deserializeState(state.data(), state.size(), threads, false);
+    return World::deserializeForRanks(state.data(), state.size(), threads);
   }
 
  private:

@@ -43,6 +43,7 @@
 namespace polydem {
 
 class ByteReader;
+class ByteWriter;
 
 /// Bumped whenever a change to the step changes the bits it computes (another overlap
 /// path, another sine): files cached by other code, such as deposited beds, are then
@@ -268,12 +269,18 @@ class World {
   /// The candidate list rebuilt if `stale`, then the pair forces (both steps' paths).
   void pairForcesAfterListCheck(bool stale, StageClock& clock);
   void computeForces(StageClock& clock);
-  /// deserialize, with the checks of validateLoadedState only when `validate`: the
-  /// ranks of a decomposed step take the state rank 0 is stepping, a blown-up one too
-  /// (the runner reports it after the chunk, as in one process).
+  /// deserialize, with the checks of validateLoadedState only when `validate`.
   static World deserializeState(const char* data, std::size_t size, int threads, bool validate);
   /// Everything after the header of a serialized state; no checks beyond sizes.
   static World readBody(ByteReader& reader, int threads);
+  void writeBody(ByteWriter& writer) const;
+  /// The state between the ranks of one run (world_domain.cpp): serialize()'s bytes
+  /// without the envelope, whose checksum guards files, not memory (two passes over
+  /// the state per call), and read without validateLoadedState's checks: the ranks
+  /// step the state rank 0 is stepping, a blown-up one too (the runner reports it
+  /// after the chunk, as in one process).
+  std::vector<char> serializeForRanks() const;
+  static World deserializeForRanks(const char* data, std::size_t size, int threads);
   void validateLoadedState() const;
   // Energy ledger (world_energy.cpp): the force parts of every pair at the last force
   // evaluation, and the step's work by part, from the trapezoid over the step.

@@ -470,7 +470,7 @@ bool World::advanceDecomposed(long steps, const BeforeStep& beforeEachStep) {
   comm.broadcast(p.bytes());
   {
     const Stopwatch watch(counters.secondsCallStart);
-    std::vector<char> state = serialize();
+    std::vector<char> state = serializeForRanks();
     comm.broadcast(state);
     count(counters.root, p.bytes().size() + state.size(), 2);
   }

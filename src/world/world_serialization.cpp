@@ -53,6 +53,24 @@ constexpr std::uint32_t kNoIndexInState = 0xffffffffU;  // indexOfTag_ of a remo
 
 std::vector<char> World::serialize() const {
   ByteWriter w = beginSealedState(kWorldState);
+  writeBody(w);
+  return sealState(w);
+}
+
+std::vector<char> World::serializeForRanks() const {
+  ByteWriter w;
+  writeBody(w);
+  return w.take();
+}
+
+World World::deserializeForRanks(const char* data, std::size_t size, int threads) {
+  ByteReader r(data, size);
+  if (r.get<std::uint32_t>("byte order") != kByteOrderMark)
+    throw FormatError("state written on a machine with another byte order");
+  return readBody(r, threads);
+}
+
+void World::writeBody(ByteWriter& w) const {
   w.put(kByteOrderMark);
   w.put(settings_.timeStep);
   w.put(settings_.gravity);
@@ -109,7 +127,6 @@ std::vector<char> World::serialize() const {
   w.put(static_cast<std::uint8_t>(energyLedgerOn_));
   w.put(energyTotals_);
   w.putArray(pairEnergy_);
-  return sealState(w);
 }
 
 World World::deserialize(const char* data, std::size_t size, int threads) {

@@ -15,11 +15,8 @@ target_include_directories(polydem_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(polydem_commands PUBLIC polydem_console polydem::run polydem::figures polydem::io
   polydem::core polydem::version nlohmann_json::nlohmann_json)
 
-<<<<<<< HEAD
-add_executable(polydem main.cpp bench_command.cpp bench_preset.cpp bench_table.cpp compare_command.cpp sweep_command.cpp export_command.cpp)
-=======
-add_executable(polydem main.cpp ranks.cpp bench_command.cpp compare_command.cpp sweep_command.cpp export_command.cpp)
->>>>>>> mpisweep
+add_executable(polydem main.cpp ranks.cpp bench_command.cpp bench_preset.cpp bench_table.cpp compare_command.cpp
+  sweep_command.cpp export_command.cpp)
 target_link_libraries(polydem PRIVATE polydem_commands polydem_console polydem::run polydem::figures polydem::io
   polydem::core polydem::version CLI11::CLI11 nlohmann_json::nlohmann_json)
 

@@ -26,7 +26,7 @@ const Bed& bedOf(int grains) {
   auto found = beds.find(grains);
   if (found != beds.end()) return found->second;
   BedSettings settings;
-  settings.grains = 2000;
+  settings.deposit.grains = 2000;
   Bed base = loadOrDepositBed(settings, BedCache(benchCacheDirectory()), 2);
   Bed bed = grains == 2000 ? std::move(base) : replicateBed(base, grains / 2000, 2);
   bed.world.setFriction(0.5);

@@ -11,14 +11,17 @@ namespace {
 constexpr StateKind kBedEntry{{'P', 'O', 'L', 'Y', 'B', 'E', 'D', 'S'}, 1, "cached bed"};
 
 std::uint64_t testBedKey(const BedSettings& s) {
+  // The fields in the order and the types the key has always had, so that the cached
+  // beds are found again.
+  const DepositSettings& d = s.deposit;
   Fnv1a h = bedKeySeed();
-  h.add(s.grains), h.add(s.seed), h.add(s.aspectRatio), h.add(s.packingFraction);
-  h.add(s.shape.minCorners), h.add(s.shape.maxCorners), h.add(s.shape.meanRadius),
-      h.add(s.shape.radiusSpread);
-  h.add(static_cast<std::uint32_t>(s.shape.rule));
+  h.add(d.grains), h.add(static_cast<std::uint64_t>(d.seed)), h.add(s.aspectRatio), h.add(s.packingFraction);
+  h.add(d.shape.minCorners), h.add(d.shape.maxCorners), h.add(d.shape.meanRadius),
+      h.add(d.shape.radiusSpread);
+  h.add(static_cast<std::uint32_t>(d.shape.rule));
   h.add(s.density), h.add(s.world.timeStep), h.add(s.world.gravity), h.add(s.world.contact);
   h.add(s.world.verletSkin), h.add(s.depositionFriction);
-  h.add(s.settle.kineticEnergyPerGrain), h.add(s.settle.maxSteps), h.add(s.settle.checkInterval);
+  h.add(d.settleThreshold), h.add(s.settleMaxSteps), h.add(s.settleCheckInterval);
   return h.value();
 }
 

@@ -31,8 +31,8 @@ void addPlate(Bed& bed) {
 
 BedSettings benchBaseBed(const BenchBedSettings& settings) {
   BedSettings base;
-  base.grains = settings.baseGrains;
-  base.seed = settings.seed;
+  base.deposit.grains = settings.baseGrains;
+  base.deposit.seed = static_cast<std::int64_t>(settings.seed);
   return base;
 }
 

@@ -33,32 +33,33 @@ StageTable stageTable(const KeyTable<Kind>& keys, std::vector<std::string> readB
 const StageTable& tableOf(const DepositStage&) {
   static const StageTable table = [] {
     using D = DepositStage;
+    using S = DepositSettings;
     KeyTable<DepositStage> k;
-    k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
-    k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
-    k.add(makeKey("first_index", &D::firstIndex, "", "grain i has the shape of stream first_index + i",
-                  {0, 9.2e18}));
+    k.add(required(makeKey("grains", &D::settings, &S::grains, "", "how many", {1, 5e6})));
+    k.add(makeKey("seed", &D::settings, &S::seed, "", "", {0, 9.2e18}));
+    k.add(makeKey("first_index", &D::settings, &S::firstIndex, "",
+                  "grain i has the shape of stream first_index + i", {0, 9.2e18}));
     k.addAll(
-        "", grainShapeKeys(), [](auto& d) -> auto& { return d.shape; });
-    k.add(required(makeKey("left", &D::left, "m", "")));
-    k.add(required(makeKey("right", &D::right, "m", "")));
-    k.add(makeKey("bottom", &D::bottom, "m", "lower edge of the first row, unless on_top_of"));
+        "", grainShapeKeys(), [](auto& d) -> auto& { return d.settings.shape; });
+    k.add(required(makeKey("left", &D::settings, &S::left, "m", "")));
+    k.add(required(makeKey("right", &D::settings, &S::right, "m", "")));
+    k.add(makeKey("bottom", &D::settings, &S::bottom, "m", "lower edge of the first row, unless on_top_of"));
     k.add(makeKey("on_top_of", &D::onTopOfDriven, "",
                   "a driven body by name, or by index ([[driven]], then those placed): the rows start 'gap' "
                   "above it; -1 = from 'bottom'",
                   {-1, 1e6}));
-    k.add(makeKey("gap", &D::gap, "m", "clearance between the loose grains", kPositive));
+    k.add(makeKey("gap", &D::settings, &S::gap, "m", "clearance between the loose grains", kPositive));
     k.add(makeChoiceKey<D>(
-        "settle_measure", [](auto& d) -> auto& { return d.measure; },
+        "settle_measure", [](auto& d) -> auto& { return d.settings.measure; },
         std::vector<std::pair<std::string, SettleMeasure>>{
             {"energy_per_grain", SettleMeasure::EnergyPerGrain},
             {"energy_ratio", SettleMeasure::EnergyRatio}},
         "\"energy_per_grain\" (J) or \"energy_ratio\" (kinetic energy / (M g r_mean))"));
-    k.add(makeKey("settle_threshold", &D::settleThreshold, "", "settled below this value of the measure",
-                  kPositive));
+    k.add(makeKey("settle_threshold", &D::settings, &S::settleThreshold, "",
+                  "settled below this value of the measure", kPositive));
     // A held deposit goes on with a longer settle limit, or when allowed unsettled.
-    k.add(resumable(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive)));
-    k.add(resumable(makeKey("allow_unsettled", &D::allowUnsettled, "",
+    k.add(resumable(makeKey("max_settle_time", &D::settings, &S::maxSettleTime, "s", "", kPositive)));
+    k.add(resumable(makeKey("allow_unsettled", &D::settings, &S::allowUnsettled, "",
                             "go on after max_settle_time; false: the run stops there")));
     return stageTable(k, {"material"});
   }();
@@ -189,10 +190,10 @@ const KeyTable<SceneMaterial>& materialKeys() {
   return keys;
 }
 
-const KeyTable<SceneDeposit>& depositKeys() {
-  static const KeyTable<SceneDeposit> keys = [] {
-    using D = SceneDeposit;
-    KeyTable<SceneDeposit> k;
+const KeyTable<DepositSettings>& depositKeys() {
+  static const KeyTable<DepositSettings> keys = [] {
+    using D = DepositSettings;
+    KeyTable<DepositSettings> k;
     k.add(required(makeKey("grains", &D::grains, "", "how many", {1, 5e6})));
     k.add(makeKey("seed", &D::seed, "", "", {0, 9.2e18}));
     k.addAll(
@@ -200,7 +201,7 @@ const KeyTable<SceneDeposit>& depositKeys() {
     k.add(required(makeKey("left", &D::left, "m", "")));
     k.add(required(makeKey("right", &D::right, "m", "")));
     k.add(required(makeKey("bottom", &D::bottom, "m", "")));
-    k.add(makeKey("settle_energy", &D::settleEnergy, "J per grain", "", kPositive));
+    k.add(makeKey("settle_energy", &D::settleThreshold, "J per grain", "", kPositive));
     k.add(makeKey("max_settle_time", &D::maxSettleTime, "s", "", kPositive));
     return k;
   }();

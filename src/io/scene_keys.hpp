@@ -28,7 +28,7 @@ std::string retiredIntervalMessage(const std::string& table);
 /// [[material]]
 const KeyTable<SceneMaterial>& materialKeys();
 /// [[deposit]] (a scene without [[stage]] list)
-const KeyTable<SceneDeposit>& depositKeys();
+const KeyTable<DepositSettings>& depositKeys();
 /// [[record]] of kind "body"
 const KeyTable<BodyRecordSchedule>& bodyRecordKeys();
 /// [[record]] of kind "bed"

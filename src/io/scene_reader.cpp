@@ -380,7 +380,7 @@ class SceneParser {
     for (std::size_t i = 0; i < list->size(); ++i) {
       const toml::table& t = *list->get(i)->as_table();
       ElementReader r(t, "deposit", i, source_);
-      SceneDeposit d;
+      DepositSettings d;
       if (!r.has("grains")) throw ConfigError(r.here() + ": " + r.path() + " needs 'grains' (how many)");
       r.read(depositKeys(), d);
       if (d.shape.maxCorners < d.shape.minCorners) throw r.keyError("max_corners", "is below 'min_corners'");
@@ -419,15 +419,16 @@ class SceneParser {
       std::visit(Overloaded{
                      [&](DepositStage& d) {
                        r.read(keys, stage, {{"on_top_of", &bodies}});
-                       if (d.shape.maxCorners < d.shape.minCorners)
+                       const DepositSettings& s = d.settings;
+                       if (s.shape.maxCorners < s.shape.minCorners)
                          throw r.keyError("max_corners", "is below 'min_corners'");
-                       if (d.shape.meanRadius * (1.0 + d.shape.radiusSpread) * 4.0 > d.right - d.left)
+                       if (s.shape.meanRadius * (1.0 + s.shape.radiusSpread) * 4.0 > s.right - s.left)
                          throw r.keyError("right", "- 'left' is narrower than two grains");
                        if (d.onTopOfDriven >= static_cast<int>(driven))
                          throw r.keyError("on_top_of",
                                           "names driven body " + std::to_string(d.onTopOfDriven) +
                                               "; before this stage the scene has " + std::to_string(driven));
-                       d.material = materialIndex(r);
+                       d.settings.material = materialIndex(r);
                      },
                      [&](LevelAndPlaceStage& l) {
                        r.read(keys, stage);
@@ -566,26 +567,21 @@ void validateScene(const SceneConfig& c) {
     const double mass = c.materials[c.grains[i].material].density * massProperties(c.grains[i].shape).area;
     if (mass < lightest) lightest = mass, lightestWhat = c.grains[i].source;
   }
-  for (std::size_t i = 0; i < c.deposits.size(); ++i) {
-    const SceneDeposit& d = c.deposits[i];
+  // A [[deposit]] numbers its grains from 0, a deposit stage from its first_index.
+  const auto lightestOf = [&](const DepositSettings& d, const std::string& what) {
     for (int k = 0; k < d.grains; ++k) {
       const double area = massProperties(randomGrain(d.shape, static_cast<std::uint64_t>(d.seed),
-                                                     static_cast<std::uint64_t>(k)))
+                                                     static_cast<std::uint64_t>(d.firstIndex + k)))
                               .area;
       const double mass = c.materials[d.material].density * area;
-      if (mass < lightest) lightest = mass, lightestWhat = "deposit[" + std::to_string(i) + "]";
+      if (mass < lightest) lightest = mass, lightestWhat = what;
     }
-  }
-  for (std::size_t i = 0; i < c.protocol.stages.size(); ++i) {
-    const auto* d = std::get_if<DepositStage>(&c.protocol.stages[i]);
-    for (int k = 0; d != nullptr && k < d->grains; ++k) {
-      const double area = massProperties(randomGrain(d->shape, static_cast<std::uint64_t>(d->seed),
-                                                     static_cast<std::uint64_t>(d->firstIndex + k)))
-                              .area;
-      const double mass = c.materials[d->material].density * area;
-      if (mass < lightest) lightest = mass, lightestWhat = "stage[" + std::to_string(i) + "]";
-    }
-  }
+  };
+  for (std::size_t i = 0; i < c.deposits.size(); ++i)
+    lightestOf(c.deposits[i], "deposit[" + std::to_string(i) + "]");
+  for (std::size_t i = 0; i < c.protocol.stages.size(); ++i)
+    if (const auto* d = std::get_if<DepositStage>(&c.protocol.stages[i]))
+      lightestOf(d->settings, "stage[" + std::to_string(i) + "]");
   if (!std::isfinite(lightest))
     throw ConfigError(
         "the scene has no grain to simulate: give [[grain]], [[grains_csv]], [[grains_from_run]], "

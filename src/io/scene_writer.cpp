@@ -62,7 +62,7 @@ std::string protocolText(const SceneConfig& c) {
         Overloaded{
             [&](const DepositStage& d) {
               return keys.write(stage, "", {{"on_top_of", referenceText(bodies, d.onTopOfDriven)}}) +
-                     material(d.material);
+                     material(d.settings.material);
             },
             [&](const LevelAndPlaceStage& l) {
               return keys.write(stage) + material(l.material) +
@@ -149,7 +149,7 @@ std::string writeScene(const SceneConfig& c) {
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";
   }
   for (std::size_t k = 0; k < c.deposits.size(); ++k) {
-    const SceneDeposit& d = c.deposits[k];
+    const DepositSettings& d = c.deposits[k];
     out << "\n[[deposit]]\n" << nameLine("name", SceneNames::of(c.names.deposits, k));
     out << depositKeys().write(d);
     out << "material = " << tomlBasicString(c.materials[d.material].name) << "\n";

@@ -12,22 +12,20 @@ constexpr double kWallThickness = 0.05;  // m; thick enough that no grain tunnel
 Bed depositBed(const BedSettings& settings, int threads) {
   WorldSettings worldSettings = settings.world;
   worldSettings.threads = threads;
-  const double grainArea = meanGrainArea(settings.shape, settings.seed);
+  DepositSettings deposit = settings.deposit;
+  const double grainArea = meanGrainArea(deposit.shape, static_cast<std::uint64_t>(deposit.seed));
   const double width =
-      std::sqrt(settings.grains * grainArea / (settings.packingFraction * settings.aspectRatio));
+      std::sqrt(deposit.grains * grainArea / (settings.packingFraction * settings.aspectRatio));
   // The loose rows stand about twice as tall as the settled bed; the walls reach above.
   const double wallHeight = 3.0 * settings.aspectRatio * width + 0.1;
   Bed bed{World(worldSettings), {}, width};
   bed.walls = addBox(bed.world, width, wallHeight, kWallThickness);
-  RowFillSettings fill;
-  fill.grains = settings.grains;
-  fill.shape = settings.shape;
-  fill.density = settings.density;
-  fill.seed = settings.seed;
-  addGrainsInRows(bed.world, width, fill);
+  deposit.left = 0.0;
+  deposit.right = width;
+  addGrainsInRows(bed.world, deposit, settings.density);
   const double friction = worldSettings.contact.tangential.friction;
   bed.world.setFriction(settings.depositionFriction);
-  settle(bed.world, settings.settle);
+  settle(bed.world, {deposit.settleThreshold, settings.settleMaxSteps, settings.settleCheckInterval});
   bed.world.setFriction(friction);
   return bed;
 }

@@ -15,16 +15,24 @@
 
 namespace polydem {
 
+/// The deposit's grains fill the box's width (left and right are set from it); they
+/// settle by packing's settle() with `deposit.settleThreshold` as its kinetic energy per
+/// grain (J), checked every settleCheckInterval steps up to settleMaxSteps: a test bed
+/// counts its limit in steps, as its cache key always has (deposit.maxSettleTime,
+/// measure and allowUnsettled are not read).
 struct BedSettings {
-  int grains = 2000;
-  std::uint64_t seed = 1;
-  double aspectRatio = 1.0;       ///< settled bed height / box width (estimated)
-  double packingFraction = 0.82;  ///< expected settled packing fraction, sizes the box
-  GrainShapeSettings shape;
+  DepositSettings deposit = [] {
+    DepositSettings d;
+    d.grains = 2000;
+    return d;
+  }();
+  double aspectRatio = 1.0;         ///< settled bed height / box width (estimated)
+  double packingFraction = 0.82;    ///< expected settled packing fraction, sizes the box
   double density = 5000.0;          ///< kg/m^2
   WorldSettings world;              ///< contact law, dt, gravity, skin (threads ignored)
   double depositionFriction = 0.5;  ///< mu while settling
-  SettleCriterion settle{1e-6, 2'000'000, 2000};
+  long settleMaxSteps = 2'000'000;
+  long settleCheckInterval = 2000;
 };
 
 struct Bed {

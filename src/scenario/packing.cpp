@@ -28,13 +28,16 @@ struct RowSlot {
 /// Walks the row layout, calling place(slot) for each grain; returns the top of the
 /// highest row.
 template <class Place>
-double layRows(double width, const RowFillSettings& settings, Place place) {
+double layRows(const DepositSettings& settings, Place place) {
+  const double width = settings.width();
+  const auto seed = static_cast<std::uint64_t>(settings.seed);
   double x = 0.0;
   double rowBottom = settings.bottom;
   double rowHeight = 0.0;
   for (int i = 0; i < settings.grains; ++i) {
-    const std::uint64_t index = settings.firstIndex + static_cast<std::uint64_t>(i);
-    RowSlot slot{randomGrain(settings.shape, settings.seed, index), {}};
+    const std::uint64_t index =
+        static_cast<std::uint64_t>(settings.firstIndex) + static_cast<std::uint64_t>(i);
+    RowSlot slot{randomGrain(settings.shape, seed, index), {}};
     const double reach = 2.0 * boundingRadius(slot.shape, {}) + settings.gap;
     if (x + reach > width && x > 0.0) {
       rowBottom += rowHeight;
@@ -51,26 +54,26 @@ double layRows(double width, const RowFillSettings& settings, Place place) {
 
 }  // namespace
 
-double rowsTop(double width, const RowFillSettings& settings) {
-  return layRows(width, settings, [](std::uint64_t, const RowSlot&) {});
+double rowsTop(const DepositSettings& settings) {
+  return layRows(settings, [](std::uint64_t, const RowSlot&) {});
 }
 
-std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const RowFillSettings& settings) {
+std::vector<std::uint32_t> addGrainsInRows(World& world, const DepositSettings& settings, double density) {
   // Orientation and velocity draws come from a stream separate from the shapes'.
   constexpr std::uint64_t kPlacementStream = 0x5eed0fa11ULL;
   std::vector<std::uint32_t> tags;
   tags.reserve(static_cast<std::size_t>(settings.grains));
   // A dry run counts the corners, so that the world's arrays are allocated once.
   std::size_t corners = 0;
-  layRows(width, settings,
-          [&](std::uint64_t, const RowSlot& slot) { corners += slot.shape.vertices.size(); });
+  layRows(settings, [&](std::uint64_t, const RowSlot& slot) { corners += slot.shape.vertices.size(); });
   world.reserve(world.bodyCount() + static_cast<std::size_t>(settings.grains), world.cornerCount() + corners);
-  layRows(width, settings, [&](std::uint64_t index, const RowSlot& slot) {
-    SplitMix64 rng = SplitMix64::forStream(settings.seed ^ kPlacementStream, index);
+  layRows(settings, [&](std::uint64_t index, const RowSlot& slot) {
+    SplitMix64 rng =
+        SplitMix64::forStream(static_cast<std::uint64_t>(settings.seed) ^ kPlacementStream, index);
     const double angle = 2.0 * std::numbers::pi * rng.uniform();
     const double speed = settings.velocityJitter * rng.uniform();
     const double direction = 2.0 * std::numbers::pi * rng.uniform();
-    tags.push_back(world.addGrain(slot.shape, slot.centre, angle, settings.density,
+    tags.push_back(world.addGrain(slot.shape, slot.centre, angle, density,
                                   {speed * std::cos(direction), speed * std::sin(direction)}));
   });
   return tags;

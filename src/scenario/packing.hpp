@@ -4,6 +4,7 @@
 #pragma once
 
 #include "geometry/convex_polygon.hpp"
+#include "scenario/deposit_settings.hpp"
 #include "world/world.hpp"
 
 #include <cstdint>
@@ -21,27 +22,16 @@ struct BoxWalls {
 /// (m), each `thickness` thick, as fixed bodies.
 BoxWalls addBox(World& world, double width, double height, double thickness);
 
-struct RowFillSettings {
-  int grains = 100;
-  GrainShapeSettings shape;
-  double density = 5000.0;  ///< kg/m^2
-  std::uint64_t seed = 1;
-  double gap = 1e-4;             ///< clearance between neighbouring bounding circles (m)
-  double bottom = 0.0;           ///< lower edge of the first row (m)
-  double velocityJitter = 0.0;   ///< random initial speed up to this (m/s)
-  std::uint64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
-  double left = 0.0;             ///< left edge of the region to fill (m)
-};
-
-/// Places grains in rows from `bottom` up within [left, left + width], each in its own strip of
-/// the row (bounding circles never overlap), at random orientations. Rows are as tall
-/// as their largest grain, so the loose packing is about half as dense as a settled one.
-/// Returns the tags in creation order.
-std::vector<std::uint32_t> addGrainsInRows(World& world, double width, const RowFillSettings& settings);
+/// Places the grains of `deposit` in rows from its bottom up within [left, right], each in
+/// its own strip of the row (bounding circles never overlap), at random orientations,
+/// with the areal density `density` (kg/m^2: their material's). Rows are as tall as
+/// their largest grain, so the loose packing is about half as dense as a settled one.
+/// Returns the tags in creation order. The deposit's settle criterion is not read here.
+std::vector<std::uint32_t> addGrainsInRows(World& world, const DepositSettings& deposit, double density);
 
 /// The top of the highest row (m) that addGrainsInRows would lay, placing nothing:
 /// used to check that the loose grains fit below the top of the walls.
-double rowsTop(double width, const RowFillSettings& settings);
+double rowsTop(const DepositSettings& deposit);
 
 struct SettleCriterion {
   double kineticEnergyPerGrain = 1e-7;  ///< J per unit depth, per dynamic body

@@ -35,7 +35,7 @@
 // and read from scene files and rebuilt on a resume, so its schedule must be data too.
 #pragma once
 
-#include "geometry/convex_polygon.hpp"
+#include "scenario/deposit_settings.hpp"
 #include "scenario/piecewise_table.hpp"
 
 #include <polydem/vec2.hpp>
@@ -58,31 +58,15 @@ enum class StageTiming : std::uint8_t {
   Clocked,   ///< lasts its `duration` (s) on the scene's clock
 };
 
-/// What a deposit's settle criterion measures.
-enum class SettleMeasure : std::uint8_t {
-  EnergyPerGrain = 0,  ///< kinetic energy per dynamic body (J per metre of depth)
-  EnergyRatio = 1,     ///< kinetic energy / (M g r_mean): M all dynamic mass, r_mean the deposit's
-};
-
 struct DepositStage {
   static constexpr const char* kName = "deposit";
   static constexpr StageTiming kTiming = StageTiming::Settling;
-  int grains = 100;
-  std::int64_t seed = 1;
-  std::int64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
-  GrainShapeSettings shape;
-  double left = 0.0;    ///< m
-  double right = 0.1;   ///< m
-  double bottom = 0.0;  ///< m, lower edge of the first row (unless onTopOfDriven >= 0)
-  /// >= 0: the rows start `gap` above the top of this driven body (index in the run's
-  /// driven bodies: the scene's, then those placed by level_and_place).
+  /// The grains, the rows and the settle criterion; its bottom is where the rows start
+  /// unless onTopOfDriven >= 0.
+  DepositSettings settings;
+  /// >= 0: the rows start `settings.gap` above the top of this driven body (index in the
+  /// run's driven bodies: the scene's, then those placed by level_and_place).
   int onTopOfDriven = -1;
-  double gap = 1e-4;  ///< m, clearance between the loose grains
-  std::uint32_t material = 0;
-  SettleMeasure measure = SettleMeasure::EnergyPerGrain;
-  double settleThreshold = 1e-6;  ///< settled below this value of the measure
-  double maxSettleTime = 1.0;     ///< s (simulated)
-  bool allowUnsettled = true;     ///< go on after max_settle_time; false: the run is held
 };
 
 struct LevelAndPlaceStage {

@@ -64,19 +64,20 @@ PulloutScenario pulloutScenario(const PulloutConfig& c) {
   scene.duration = c.deposition.relaxTime + c.pull.duration;
 
   DepositStage below;
-  below.grains = c.deposition.grainsBelow;
-  below.seed = c.run.seed;
-  below.shape = grainShapeOf(c.grains);
-  below.left = 0.0;
-  below.right = w;
-  below.gap = kRowGap;
-  below.measure = SettleMeasure::EnergyRatio;
-  below.settleThreshold = c.deposition.settleEnergyRatio;
-  below.maxSettleTime = c.deposition.maxSettleTime;
-  below.allowUnsettled = c.deposition.allowUnsettled;
+  DepositSettings& rows = below.settings;
+  rows.grains = c.deposition.grainsBelow;
+  rows.seed = c.run.seed;
+  rows.shape = grainShapeOf(c.grains);
+  rows.left = 0.0;
+  rows.right = w;
+  rows.gap = kRowGap;
+  rows.measure = SettleMeasure::EnergyRatio;
+  rows.settleThreshold = c.deposition.settleEnergyRatio;
+  rows.maxSettleTime = c.deposition.maxSettleTime;
+  rows.allowUnsettled = c.deposition.allowUnsettled;
   DepositStage above = below;
-  above.grains = c.deposition.grainsAbove;
-  above.firstIndex = c.deposition.grainsBelow;
+  above.settings.grains = c.deposition.grainsAbove;
+  above.settings.firstIndex = c.deposition.grainsBelow;
   above.onTopOfDriven = static_cast<int>(kPlate);
   // Columns four mean radii wide: the surface the plate is laid on and the bed report measure.
   const double columnWidth = 4.0 * c.grains.meanRadius;

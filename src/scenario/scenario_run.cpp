@@ -134,10 +134,10 @@ void ScenarioRun::enterStage(std::size_t index) {
   }
 }
 
-void ScenarioRun::beginDeposit(const DepositStage& d) {
-  double bottom = d.bottom;
-  if (d.onTopOfDriven >= 0) {
-    const auto k = static_cast<std::size_t>(d.onTopOfDriven);
+void ScenarioRun::beginDeposit(const DepositStage& stage) {
+  DepositSettings rows = stage.settings;
+  if (stage.onTopOfDriven >= 0) {
+    const auto k = static_cast<std::size_t>(stage.onTopOfDriven);
     const BodyState body = world_.body(drivenTags_[k]);
     double top = -std::numeric_limits<double>::infinity();
     if (k >= scene_.driven.size()) {
@@ -145,24 +145,16 @@ void ScenarioRun::beginDeposit(const DepositStage& d) {
     } else {
       for (const Vec2& v : world_.worldShape(drivenTags_[k]).vertices) top = std::max(top, v.y);
     }
-    bottom = top + d.gap;
+    rows.bottom = top + rows.gap;
   }
-  RowFillSettings fill;
-  fill.grains = d.grains;
-  fill.shape = d.shape;
-  fill.density = scene_.materials[d.material].density;
-  fill.seed = static_cast<std::uint64_t>(d.seed);
-  fill.gap = d.gap;
-  fill.bottom = bottom;
-  fill.left = d.left;
-  fill.firstIndex = static_cast<std::uint64_t>(d.firstIndex);
-  const std::vector<std::uint32_t> tags = addGrainsInRows(world_, d.right - d.left, fill);
-  for (std::uint32_t tag : tags) world_.setMaterial(tag, d.material);
+  const std::vector<std::uint32_t> tags =
+      addGrainsInRows(world_, rows, scene_.materials[rows.material].density);
+  for (std::uint32_t tag : tags) world_.setMaterial(tag, rows.material);
   // Tags are never reused, so a deposit's grains are the tags from its first on, up to the next's.
   depositFirstTags_.push_back(tags.empty() ? std::numeric_limits<std::uint32_t>::max() : tags.front());
   log_.push_back(format("deposit %.0f: dropped %.0f grains in rows from %g m up (friction %g)",
-                        static_cast<double>(depositOrdinal()), static_cast<double>(d.grains), bottom,
-                        world_.contactParams(d.material, d.material).tangential.friction));
+                        static_cast<double>(depositOrdinal()), static_cast<double>(rows.grains), rows.bottom,
+                        world_.contactParams(rows.material, rows.material).tangential.friction));
 }
 
 void ScenarioRun::levelAndPlace(const LevelAndPlaceStage& stage) {
@@ -265,7 +257,7 @@ double ScenarioRun::progress() const {
   for (const ProtocolStage& stage : protocol_.stages) {
     const auto* deposit = std::get_if<DepositStage>(&stage);
     expected.push_back(deposit != nullptr
-                           ? 0.25 * static_cast<double>(stepsFor(deposit->maxSettleTime, scene_.dt))
+                           ? 0.25 * static_cast<double>(stepsFor(deposit->settings.maxSettleTime, scene_.dt))
                            : static_cast<double>(stepsOfClockedStage(stage, scene_.dt)));
     total += expected.back();
   }
@@ -279,7 +271,7 @@ double ScenarioRun::progress() const {
 long ScenarioRun::settleLimitSteps() const {
   if (done()) return 0;
   const auto* deposit = std::get_if<DepositStage>(&protocol_.stages[stage_]);
-  return deposit != nullptr ? stepsFor(deposit->maxSettleTime, scene_.dt) : 0;
+  return deposit != nullptr ? stepsFor(deposit->settings.maxSettleTime, scene_.dt) : 0;
 }
 
 int ScenarioRun::depositOrdinal() const {
@@ -290,7 +282,7 @@ int ScenarioRun::depositOrdinal() const {
   return ordinal;
 }
 
-double ScenarioRun::settleMeasure(const DepositStage& deposit) const {
+double ScenarioRun::settleMeasure(const DepositSettings& deposit) const {
   if (deposit.measure == SettleMeasure::EnergyPerGrain) return kineticEnergyPerGrain(world_);
   const double mass = world_.grainMass();
   const double gravity = std::hypot(scene_.gravity.x, scene_.gravity.y);
@@ -303,9 +295,9 @@ void ScenarioRun::advance(long maxSteps) {
   if (const auto* deposit = done() ? nullptr : std::get_if<DepositStage>(&protocol_.stages[stage_])) {
     // Held at an unsettled deposit's limit by an earlier session: it goes on when the
     // limit was raised (settling continues) or unsettled deposits are allowed.
-    const SettleRule rule = depositSettleRule(deposit->settleThreshold, settleLimitSteps());
+    const SettleRule rule = depositSettleRule(deposit->settings.settleThreshold, settleLimitSteps());
     if (stageStepsDone() >= rule.limitSteps && atSettleCheck(stageStepsDone(), rule)) {
-      finishDeposit(false, settleMeasure(*deposit));
+      finishDeposit(false, settleMeasure(deposit->settings));
       if (hold_) return;
     }
   }
@@ -313,10 +305,10 @@ void ScenarioRun::advance(long maxSteps) {
   while (maxSteps > 0 && stage_ == startStage && !done() && !hold_) {
     const ProtocolStage& stage = protocol_.stages[stage_];
     if (const auto* deposit = std::get_if<DepositStage>(&stage)) {
-      const SettleRule rule = depositSettleRule(deposit->settleThreshold, settleLimitSteps());
+      const SettleRule rule = depositSettleRule(deposit->settings.settleThreshold, settleLimitSteps());
       maxSteps -= advanceSettling(world_, stageStepsDone(), maxSteps, rule);
       if (!atSettleCheck(stageStepsDone(), rule)) continue;
-      const double measure = settleMeasure(*deposit);
+      const double measure = settleMeasure(deposit->settings);
       const SettleVerdict verdict = judgeSettling(stageStepsDone(), measure, rule);
       if (verdict != SettleVerdict::Settling) finishDeposit(verdict == SettleVerdict::Settled, measure);
       continue;
@@ -329,7 +321,7 @@ void ScenarioRun::advance(long maxSteps) {
         const auto* deposit = std::get_if<DepositStage>(&s);
         if (deposit == nullptr) continue;
         const std::uint32_t settled = ordinal == 0 ? bed_.settledBelow : ordinal == 1 ? bed_.settledAbove : 1;
-        allowed = allowed && (settled != 0 || deposit->allowUnsettled);
+        allowed = allowed && (settled != 0 || deposit->settings.allowUnsettled);
         ++ordinal;
       }
       if (!allowed) {
@@ -367,7 +359,7 @@ void ScenarioRun::advance(long maxSteps) {
 }
 
 void ScenarioRun::finishDeposit(bool settled, double measure) {
-  const auto& deposit = std::get<DepositStage>(protocol_.stages[stage_]);
+  const DepositSettings& deposit = std::get<DepositStage>(protocol_.stages[stage_]).settings;
   const double seconds = static_cast<double>(stageStepsDone()) * scene_.dt;
   const int ordinal = depositOrdinal();
   if (!settled && !deposit.allowUnsettled) {

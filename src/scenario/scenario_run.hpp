@@ -218,7 +218,7 @@ class ScenarioRun {
   void beginDrive(const DriveStage& drive);
   void setDriveVelocities(const DriveStage& drive, World& world) const;
   void record();
-  double settleMeasure(const DepositStage& deposit) const;
+  double settleMeasure(const DepositSettings& deposit) const;
   void measureBed();
   /// The contact laws the protocol prescribes at the present stage.
   std::vector<ContactParams> prescribedContacts() const;

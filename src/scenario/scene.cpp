@@ -24,20 +24,12 @@ Protocol sceneProtocol(const SceneConfig& config) {
   Protocol protocol = config.protocol;
   protocol.energyLedger = true;
   if (!protocol.stages.empty()) return protocol;
-  for (const SceneDeposit& d : config.deposits) {
-    DepositStage stage;
-    stage.grains = d.grains;
-    stage.seed = d.seed;
-    stage.shape = d.shape;
-    stage.left = d.left;
-    stage.right = d.right;
-    stage.bottom = d.bottom;
-    stage.gap = kRowGap;
-    stage.material = d.material;
-    stage.measure = SettleMeasure::EnergyPerGrain;
-    stage.settleThreshold = d.settleEnergy;
-    stage.maxSettleTime = d.maxSettleTime;
-    stage.allowUnsettled = true;
+  for (const DepositSettings& d : config.deposits) {
+    // A [[deposit]]'s rows and criterion are fixed: its keys are the other fields.
+    DepositStage stage{d};
+    stage.settings.gap = kRowGap;
+    stage.settings.measure = SettleMeasure::EnergyPerGrain;
+    stage.settings.allowUnsettled = true;
     protocol.stages.emplace_back(stage);
   }
   DriveStage drive;
@@ -69,8 +61,8 @@ RecordSettings bodyRecordSettings(const SceneConfig& config) {
     std::visit(Overloaded{
                    [&](const DepositStage& d) {
                      if (meanRadiusSet) return;
-                     settings.meanRadius = d.shape.meanRadius;
-                     settings.boxWidth = d.right - d.left;
+                     settings.meanRadius = d.settings.shape.meanRadius;
+                     settings.boxWidth = d.settings.right - d.settings.left;
                      meanRadiusSet = true;
                    },
                    [&](const LevelAndPlaceStage& l) {

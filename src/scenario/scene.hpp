@@ -2,7 +2,7 @@
 //
 // The protocol is the scene file's [[stage]] list, or, for a file without one, its
 // [[deposit]] tables followed by one drive for scene.duration:
-//   deposit  each SceneDeposit in turn: its grains dropped in rows and settled under
+//   deposit  each [[deposit]] in turn: its grains dropped in rows and settled under
 //            gravity by the kinetic-energy criterion (checked every 1000 steps, capped by
 //            its max_settle_time), with the driven bodies at rest
 //   drive    the scene's clock runs from 0 to its duration: before every step each

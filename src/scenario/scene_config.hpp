@@ -61,20 +61,6 @@ struct SceneDriven {
   std::string source;
 };
 
-/// Random grains of the paper's kind dropped in rows into [left, right] from `bottom`
-/// up and settled under gravity, before the scene's clock starts.
-struct SceneDeposit {
-  int grains = 100;
-  std::int64_t seed = 1;
-  GrainShapeSettings shape;
-  double left = 0.0;    ///< m
-  double right = 0.1;   ///< m
-  double bottom = 0.0;  ///< m, lower edge of the first row
-  std::uint32_t material = 0;
-  double settleEnergy = 1e-6;  ///< settled when the kinetic energy per grain is below this (J)
-  double maxSettleTime = 1.0;  ///< s (simulated)
-};
-
 /// Time between rows of each table, in seconds of scene time as the pullout's output
 /// intervals are (counted in whole steps of dt, at least one: SceneConfig::stepsOf).
 struct SceneOutput {
@@ -121,7 +107,10 @@ struct SceneConfig {
   std::vector<SceneGrain> grains;
   std::vector<SceneWall> walls;
   std::vector<SceneDriven> driven;
-  std::vector<SceneDeposit> deposits;
+  /// The [[deposit]] list: dropped in rows from `bottom` up and settled under gravity,
+  /// before the scene's clock starts, by the kinetic energy per grain (J), going on
+  /// unsettled after max_settle_time (scenario/scene: sceneProtocol).
+  std::vector<DepositSettings> deposits;
   /// The scene file's [[stage]] list and what it records; empty stages: the deposits,
   /// then one drive for `duration` (scenario/scene: sceneProtocol).
   Protocol protocol;

@@ -27,11 +27,12 @@ constexpr double kHeight = 0.3;
 World bedInBox(int grains) {
   World world{WorldSettings{}};
   addBox(world, kWidth, kHeight, 0.05);
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = grains;
   fill.seed = 7;
+  fill.right = kWidth;
   fill.velocityJitter = 0.1;
-  addGrainsInRows(world, kWidth, fill);
+  addGrainsInRows(world, fill, 5000.0);
   world.advance(20);
   return world;
 }

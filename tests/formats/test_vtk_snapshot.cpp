@@ -56,11 +56,12 @@ const World& scene() {
     const double width = 0.1;
     addBox(w, width, 0.3, 0.02);
     w.addDrivenBody(rectangle({0.035, 0.01}, {0.065, 0.016}), {0.0, 0.01});
-    RowFillSettings fill;
+    DepositSettings fill;
     fill.grains = 60;
+    fill.right = width;
     fill.bottom = 0.03;
     fill.velocityJitter = 0.2;
-    addGrainsInRows(w, width, fill);
+    addGrainsInRows(w, fill, 5000.0);
     w.advance(10000);
     return w;
   }();
@@ -404,12 +405,13 @@ INSTANTIATE_TEST_SUITE_P(Formats, VtkSnapshotFormats, ::testing::Values(VtkForma
 // of several 32 KiB blocks and a partial last one.
 TEST_F(VtkSnapshot, BinaryFileHoldsTheWorldBitForBit) {
   World world = scene();
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = 1500;
+  fill.right = 2.0;
   fill.bottom = 0.5;
   fill.velocityJitter = 0.3;
   fill.firstIndex = 100;
-  addGrainsInRows(world, 2.0, fill);
+  addGrainsInRows(world, fill, 5000.0);
   world.step();
   const std::string file = grainsVtp(world, nullptr, VtkFormat::Binary);
   const std::map<std::string, DecodedArray> arrays = decodeAppended(file);

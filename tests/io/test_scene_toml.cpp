@@ -250,6 +250,41 @@ TEST(SceneToml, ErrorsNameFileLineAndKey) {
   EXPECT_FALSE(isSceneText("[contact]\nmu = 0.2\n", "x.toml"));
 }
 
+// A [[deposit]] and a [[stage]] of kind "deposit" read into the one DepositSettings, and
+// a file without [[stage]] runs its [[deposit]] as that stage (a gap of 1e-4 m, the
+// kinetic energy per grain, allowed unsettled).
+TEST(SceneToml, ADepositTableAndADepositStageReadIntoOneDepositSettings) {
+  const std::string head = "[scene]\nduration = 0.001\ndt = 1e-6\n";
+  const std::string keys =
+      "grains = 30\nseed = 4\nmean_radius = 0.004\nleft = 0.01\nright = 0.1\nbottom = 0.02\n"
+      "max_settle_time = 0.2\n";
+  const SceneConfig table =
+      parseScene(head + "[[deposit]]\n" + keys + "settle_energy = 1e-5\n", "a.toml", ".");
+  const SceneConfig staged =
+      parseScene(head + "[[stage]]\nkind = \"deposit\"\n" + keys +
+                     "settle_threshold = 1e-5\n[[stage]]\nkind = \"hold\"\nduration = 0.001\n",
+                 "b.toml", ".");
+  ASSERT_EQ(table.deposits.size(), 1U);
+  const DepositSettings& read = table.deposits[0];
+  EXPECT_EQ(read.settleThreshold, 1e-5);
+  const DepositSettings run = std::get<DepositStage>(sceneProtocol(table).stages.at(0)).settings;
+  const DepositSettings& stage = std::get<DepositStage>(staged.protocol.stages.at(0)).settings;
+  for (const DepositSettings* d : {&run, &stage}) {
+    EXPECT_EQ(d->grains, read.grains);
+    EXPECT_EQ(d->seed, read.seed);
+    EXPECT_EQ(d->firstIndex, 0);
+    EXPECT_EQ(d->shape.meanRadius, read.shape.meanRadius);
+    EXPECT_EQ(d->left, read.left);
+    EXPECT_EQ(d->right, read.right);
+    EXPECT_EQ(d->bottom, read.bottom);
+    EXPECT_EQ(d->gap, 1e-4);
+    EXPECT_EQ(d->measure, SettleMeasure::EnergyPerGrain);
+    EXPECT_EQ(d->settleThreshold, read.settleThreshold);
+    EXPECT_EQ(d->maxSettleTime, read.maxSettleTime);
+    EXPECT_TRUE(d->allowUnsettled);
+  }
+}
+
 // The scene file and the pullout's configuration read their keys through one key table
 // (io/key_table): the same messages, ranges and suggestions in both.
 TEST(SceneToml, MessagesAreThoseOfThePulloutConfiguration) {
@@ -402,8 +437,8 @@ TEST(SceneToml, ThePulloutAsASceneFileIsAFixedPointWithItsProtocol) {
     EXPECT_EQ(parsed.protocol.stages[k].index(), expected.stages[k].index()) << "stage " << k;
   const auto& above = std::get<DepositStage>(parsed.protocol.stages[2]);
   EXPECT_EQ(above.onTopOfDriven, 0);
-  EXPECT_EQ(above.firstIndex, tiny.deposition.grainsBelow);
-  EXPECT_EQ(above.measure, SettleMeasure::EnergyRatio);
+  EXPECT_EQ(above.settings.firstIndex, tiny.deposition.grainsBelow);
+  EXPECT_EQ(above.settings.measure, SettleMeasure::EnergyRatio);
   ASSERT_TRUE(parsed.protocol.bodyRecords);
   EXPECT_EQ(parsed.protocol.bodyRecords->stage, 5U);
   EXPECT_EQ(parsed.protocol.bodyRecords->interval, tiny.pull.recordInterval);

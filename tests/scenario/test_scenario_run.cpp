@@ -36,14 +36,15 @@ SceneConfig box() {
 
 DepositStage deposit(int grains, std::int64_t firstIndex) {
   DepositStage d;
-  d.grains = grains;
-  d.firstIndex = firstIndex;
-  d.shape.meanRadius = 0.003;
-  d.left = 0.0;
-  d.right = kWidth;
-  d.measure = SettleMeasure::EnergyRatio;
-  d.settleThreshold = 1e-4;
-  d.maxSettleTime = 0.03;
+  DepositSettings& s = d.settings;
+  s.grains = grains;
+  s.firstIndex = firstIndex;
+  s.shape.meanRadius = 0.003;
+  s.left = 0.0;
+  s.right = kWidth;
+  s.measure = SettleMeasure::EnergyRatio;
+  s.settleThreshold = 1e-4;
+  s.maxSettleTime = 0.03;
   return d;
 }
 
@@ -206,7 +207,7 @@ TEST(ScenarioRun, AStateOfAnotherProtocolIsRefused) {
 
 TEST(ScenarioRun, AnUnsettledDepositHoldsTheRunUntilAllowed) {
   Protocol strict = pullProtocol();
-  auto& first = std::get<DepositStage>(strict.stages[0]);
+  auto& first = std::get<DepositStage>(strict.stages[0]).settings;
   first.settleThreshold = 1e-30;  // never met
   first.maxSettleTime = 0.005;
   first.allowUnsettled = false;
@@ -220,7 +221,7 @@ TEST(ScenarioRun, AnUnsettledDepositHoldsTheRunUntilAllowed) {
   EXPECT_EQ(run.world().stepCount(), held) << "a held run takes no step";
   // Resumed with the deposit allowed to go on, it leaves the stage.
   const std::vector<char> state = run.serialize();
-  std::get<DepositStage>(strict.stages[0]).allowUnsettled = true;
+  std::get<DepositStage>(strict.stages[0]).settings.allowUnsettled = true;
   ScenarioRun resumed = ScenarioRun::deserialize(box(), strict, state.data(), state.size(), 1);
   resumed.advance(1000);
   EXPECT_FALSE(resumed.held());

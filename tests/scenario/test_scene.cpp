@@ -35,13 +35,13 @@ SceneConfig smallPull() {
   plate.angularVelocity = {{0.0}, {0.0}, true};
   plate.material = 1;
   c.driven.push_back(plate);
-  SceneDeposit d;
+  DepositSettings d;
   d.grains = 40;
   d.shape.meanRadius = 0.003;
   d.left = 0.0;
   d.right = 0.06;
   d.bottom = 0.02;
-  d.settleEnergy = 1e-4;
+  d.settleThreshold = 1e-4;
   d.maxSettleTime = 0.05;
   c.deposits.push_back(d);
   return c;

@@ -45,10 +45,11 @@ TEST(SettleRule, AColumnOfGrainsSettlesBelowItsThreshold) {
   settings.contact.normal.youngModulus = 1e7;
   World world(settings);
   addBox(world, 0.1, 0.3, 0.02);
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = 30;
   fill.shape.meanRadius = 0.005;
-  addGrainsInRows(world, 0.1, fill);
+  fill.right = 0.1;
+  addGrainsInRows(world, fill, 5000.0);
   const SettleResult result = settle(world, {1e-6, 400000, 1000});
   EXPECT_TRUE(result.settled);
   EXPECT_LT(result.kineticEnergyPerGrain, 1e-6);

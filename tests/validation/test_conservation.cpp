@@ -141,20 +141,23 @@ TEST(Conservation, IsolatedClusterKeepsLinearAndAngularMomentum) {
 // the test evaluates and asserts too. T = 4000 steps = 0.053 s, ~2.5 periods of the
 // column's slowest (first axial) mode.
 TEST(Conservation, SettledColumnWallForcesCarryTheWeight) {
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = 250;
   fill.seed = 7;
   fill.gap = 1e-4;
+  fill.right = 0.1;
+  constexpr double density = 5000.0;
   double massMin = 1e300;
   for (int i = 0; i < fill.grains; ++i)
-    massMin = std::min(
-        massMin, fill.density *
-                     massProperties(randomGrain(fill.shape, fill.seed, static_cast<std::uint64_t>(i))).area);
+    massMin = std::min(massMin,
+                       density * massProperties(randomGrain(fill.shape, static_cast<std::uint64_t>(fill.seed),
+                                                            static_cast<std::uint64_t>(i)))
+                                     .area);
   const double dt = 0.1 * verletStabilityBound(massMin, kY);
   constexpr double g = 9.81;
   World world(makeSettings(dt, {0.0, -g}, kY, /*gamma=*/0.5, /*mu=*/0.5));
   const BoxWalls walls = addBox(world, 0.1, 1.0, 0.02);
-  const std::vector<std::uint32_t> grains = addGrainsInRows(world, 0.1, fill);
+  const std::vector<std::uint32_t> grains = addGrainsInRows(world, fill, density);
   double weight = 0.0, totalMass = 0.0;
   for (std::uint32_t tag : grains) totalMass += world.body(tag).mass;
   weight = totalMass * g;

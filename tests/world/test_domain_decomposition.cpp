@@ -30,10 +30,11 @@ World slidingBed(int grains) {
   settings.gravity = {4.0, -9.0};
   World world(settings);
   addBox(world, 2.0 * kWidth, 4.0 * kWidth, 0.05);
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = grains;
+  fill.right = kWidth;
   fill.velocityJitter = 0.2;
-  addGrainsInRows(world, kWidth, fill);
+  addGrainsInRows(world, fill, 5000.0);
   return world;
 }
 

@@ -167,9 +167,10 @@ TEST(EnergyLedger, SettlingColumnClosesAgainstTheWorkOfGravity) {
   s.verletSkin = 1e-3;
   World world(s);
   addBox(world, 0.06, 0.4, 0.05);
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = 60;
-  addGrainsInRows(world, 0.06, fill);
+  fill.right = 0.06;
+  addGrainsInRows(world, fill, 5000.0);
   world.enableEnergyLedger();
   double worst = 0.0;
   for (int chunk = 0; chunk < 100; ++chunk) {

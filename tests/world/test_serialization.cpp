@@ -16,9 +16,10 @@ std::vector<char> smallState() {
   WorldSettings settings;
   World world(settings);
   addBox(world, 0.05, 0.1, 0.01);
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = 12;
-  addGrainsInRows(world, 0.05, fill);
+  fill.right = 0.05;
+  addGrainsInRows(world, fill, 5000.0);
   world.advance(200);
   return world.serialize();
 }

@@ -23,10 +23,11 @@ inline World densePacking(int threads, int grains = 400) {
   World world(settings);
   const double width = std::sqrt(grains * meanGrainArea({}, 1) / 0.82);
   addBox(world, width, 3.0 * width, 0.05);
-  RowFillSettings fill;
+  DepositSettings fill;
   fill.grains = grains;
+  fill.right = width;
   fill.velocityJitter = 0.2;
-  addGrainsInRows(world, width, fill);
+  addGrainsInRows(world, fill, 5000.0);
   world.advance(12000);
   return world;
 }

@@ -91,10 +91,10 @@ const StageTable& tableOf(const SetFrictionStage&) {
   return table;
 }
 
-const StageTable& tableOf(const HoldStage&) {
+const StageTable& tableOf(const RelaxStage&) {
   static const StageTable table = stageTable(
-      KeyTable<HoldStage>(
-          {required(makeKey("duration", &HoldStage::duration, "s", "driven bodies at rest", kPositive))}),
+      KeyTable<RelaxStage>(
+          {required(makeKey("duration", &RelaxStage::duration, "s", "driven bodies at rest", kPositive))}),
       {});
   return table;
 }

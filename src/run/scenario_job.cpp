@@ -66,7 +66,7 @@ void writeSnapshotOf(RunDirectory& dir, const Scene& scene, VtkFormat format) {
   dir.writeSnapshot(scene.world().stepCount(), SnapshotTime{scene.sceneTime()}, scene.world(), format);
 }
 
-std::string heldReasonOf(const Pullout& run) { return run.unsettledStop(); }
+std::string heldReasonOf(const Pullout& run) { return run.heldReason(); }
 std::string heldReasonOf(const Scene& scene) { return scene.heldReason(); }
 
 /// summary.json; `session` null: as the checkpoint holds the run (its wall time, for a

@@ -11,12 +11,13 @@
 //                    centred, as a new driven body: held, or free (moving under gravity
 //                    and contacts) until a drive stage drives it
 //   set_friction     the friction coefficient of every contact law changed
-//   hold             time passes with the driven bodies at rest (a free one moves on)
+//   hold             (RelaxStage, the relax stage) time passes with the driven bodies at
+//                    rest (a free one moves on)
 //   drive            time passes with driven bodies moving by their velocity tables
 //                    (scene time from the stage's start); a free body it moves is driven
 //                    from the stage's start on
 // The instant kinds (level_and_place, set_friction) take no step. The scene's clock (the
-// tables of a scene run, its duration) starts with the first hold or drive stage.
+// tables of a scene run, its duration) starts with the first relax or drive stage.
 //
 // Each kind declares its name as scene files spell it (kName) and how it passes time
 // (kTiming); code that decides by kind does so with std::visit, through these
@@ -89,7 +90,9 @@ struct SetFrictionStage {
   double friction = 0.5;
 };
 
-struct HoldStage {
+/// The relax stage: time passes with the driven bodies at rest (scene files call its
+/// kind "hold"; the pullout's deposition.relax_time).
+struct RelaxStage {
   static constexpr const char* kName = "hold";
   static constexpr StageTiming kTiming = StageTiming::Clocked;
   double duration = 0.0;  ///< s
@@ -110,7 +113,8 @@ struct DriveStage {
   bool restAtEnd = false;  ///< the driven bodies stopped when the stage ends
 };
 
-using ProtocolStage = std::variant<DepositStage, LevelAndPlaceStage, SetFrictionStage, HoldStage, DriveStage>;
+using ProtocolStage =
+    std::variant<DepositStage, LevelAndPlaceStage, SetFrictionStage, RelaxStage, DriveStage>;
 
 /// Records of one driven body during one drive stage (pullout.csv's rows).
 struct BodyRecordSchedule {

@@ -96,7 +96,7 @@ PulloutScenario pulloutScenario(const PulloutConfig& c) {
       LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0, c.deposition.plateFree},
       above,
       SetFrictionStage{c.contact.tangential.friction},
-      HoldStage{c.deposition.relaxTime},
+      RelaxStage{c.deposition.relaxTime},
       pull};
   s.protocol.bodyRecords =
       BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
@@ -153,20 +153,20 @@ std::uint32_t Pullout::plateTag() const {
   return driven.empty() ? 0 : driven[kPlate];
 }
 
-std::string Pullout::unsettledStop() const {
-  const UnsettledHold& hold = run_.held();
-  if (!hold) return "";
+std::string Pullout::heldReason() const {
+  const HeldState& held = run_.held();
+  if (!held) return "";
   const BedReport& bed = run_.bed();
-  if (hold.cachedBed)
+  if (held.cachedBed)
     return "the deposited bed did not settle (first stage " +
            std::string(bed.settledBelow ? "settled" : "not settled") + ", second stage " +
            (bed.settledAbove ? "settled" : "not settled") + ")";
   std::string stop = "deposition did not settle: the ";
-  stop.append(hold.deposit == 0 ? "first stage (below the plate)" : "second stage (above the plate)");
-  stop.append(" still holds a kinetic energy of " + format("%.3g", hold.measure));
-  stop.append(" m g r_mean per grain after " + format("%.4g", hold.seconds));
+  stop.append(held.deposit == 0 ? "first stage (below the plate)" : "second stage (above the plate)");
+  stop.append(" still holds a kinetic energy of " + format("%.3g", held.measure));
+  stop.append(" m g r_mean per grain after " + format("%.4g", held.seconds));
   stop.append(" s (deposition.max_settle_time), above deposition.settle_energy_ratio = ");
-  stop.append(format("%g", hold.threshold));
+  stop.append(format("%g", held.threshold));
   return stop;
 }
 

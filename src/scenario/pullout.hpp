@@ -92,7 +92,7 @@ class Pullout {
   /// Non-empty while the run is held at the end of a deposition stage that did not
   /// settle within deposition.max_settle_time and deposition.allow_unsettled is false:
   /// advance() does nothing until the run is resumed with settings that let it go on.
-  std::string unsettledStop() const;
+  std::string heldReason() const;
   /// Log lines of what happened since the last call (settling, flattening, plate).
   std::vector<std::string> takeLog() { return run_.takeLog(); }
   /// The scenario run underneath (the scene and protocol of pulloutScenario).

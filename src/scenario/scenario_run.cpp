@@ -105,7 +105,7 @@ void ScenarioRun::enterStage(std::size_t index) {
                    world_.setFriction(friction.friction);
                    log_.push_back(format("set_friction: mu = %g", friction.friction));
                  },
-                 [&](const HoldStage&) {
+                 [&](const RelaxStage&) {
                    for (std::uint32_t tag : drivenTags_)
                      if (world_.body(tag).motion == Motion::Driven) world_.setDrivenVelocity(tag, {0.0, 0.0});
                  },
@@ -291,18 +291,18 @@ double ScenarioRun::settleMeasure(const DepositSettings& deposit) const {
 }
 
 void ScenarioRun::advance(long maxSteps) {
-  hold_ = {};
+  held_ = {};
   if (const auto* deposit = done() ? nullptr : std::get_if<DepositStage>(&protocol_.stages[stage_])) {
     // Held at an unsettled deposit's limit by an earlier session: it goes on when the
     // limit was raised (settling continues) or unsettled deposits are allowed.
     const SettleRule rule = depositSettleRule(deposit->settings.settleThreshold, settleLimitSteps());
     if (stageStepsDone() >= rule.limitSteps && atSettleCheck(stageStepsDone(), rule)) {
       finishDeposit(false, settleMeasure(deposit->settings));
-      if (hold_) return;
+      if (held_) return;
     }
   }
   const std::size_t startStage = stage_;
-  while (maxSteps > 0 && stage_ == startStage && !done() && !hold_) {
+  while (maxSteps > 0 && stage_ == startStage && !done() && !held_) {
     const ProtocolStage& stage = protocol_.stages[stage_];
     if (const auto* deposit = std::get_if<DepositStage>(&stage)) {
       const SettleRule rule = depositSettleRule(deposit->settings.settleThreshold, settleLimitSteps());
@@ -325,7 +325,7 @@ void ScenarioRun::advance(long maxSteps) {
         ++ordinal;
       }
       if (!allowed) {
-        hold_.cachedBed = true;
+        held_.cachedBed = true;
         return;
       }
     }
@@ -363,7 +363,7 @@ void ScenarioRun::finishDeposit(bool settled, double measure) {
   const double seconds = static_cast<double>(stageStepsDone()) * scene_.dt;
   const int ordinal = depositOrdinal();
   if (!settled && !deposit.allowUnsettled) {
-    hold_ = {ordinal, seconds, measure, deposit.settleThreshold, false};
+    held_ = {ordinal, seconds, measure, deposit.settleThreshold, false};
     return;
   }
   const char* unit = measureUnit(deposit.measure);

@@ -87,8 +87,9 @@ struct BedReport {
   bool settled() const { return settledBelow != 0 && settledAbove != 0; }
 };
 
-/// Why the run is held: a deposit that did not settle in time and may not go on.
-struct UnsettledHold {
+/// The held state: why the run is held (it takes no step until a resume lets it go on),
+/// a deposit that did not settle in time and may not go on.
+struct HeldState {
   int deposit = -1;        ///< ordinal of the deposit (0 = the first); -1: not held
   double seconds = 0.0;    ///< simulated seconds it settled for
   double measure = 0.0;    ///< its settle measure then
@@ -126,15 +127,15 @@ class ScenarioRun {
   bool done() const { return stage_ >= protocol_.stages.size(); }
   /// Steps of the present stage so far (when done: of the last stage).
   long stageStepsDone() const { return world_.stepCount() - stageStartStep_; }
-  /// Whether the scene's clock runs (the first hold or drive stage began).
+  /// Whether the scene's clock runs (the first relax or drive stage began).
   bool clockStarted() const { return clockStartStep_ != kNoClock; }
   /// Steps of the scene's clock (0 before it starts).
   long clockStepsDone() const { return clockStarted() ? world_.stepCount() - clockStartStep_ : 0; }
   /// Steps of every clocked stage together: the scene's whole clock.
   long clockStepsTotal() const;
-  /// Steps of the present stage when it is clocked (hold, drive), else 0.
+  /// Steps of the present stage when it is clocked (relax, drive), else 0.
   long stageStepsTotal() const;
-  /// Steps of a hold or drive stage at time step dt; 0 for the other kinds.
+  /// Steps of a relax or drive stage at time step dt; 0 for the other kinds.
   static long stepsOfClockedStage(const ProtocolStage& stage, double dt);
   /// Fraction of the whole protocol done (0..1): each deposit counted as a quarter of
   /// its settle limit, the clocked stages in full.
@@ -179,7 +180,7 @@ class ScenarioRun {
   /// Every grain's angle when the records began (empty before).
   const RotationReference& rotationReference() const { return rotationReference_; }
   const BedReport& bed() const { return bed_; }
-  const UnsettledHold& held() const { return hold_; }
+  const HeldState& held() const { return held_; }
 
   std::vector<std::string> takeLog();
   void log(std::string line) { log_.push_back(std::move(line)); }
@@ -240,7 +241,7 @@ class ScenarioRun {
   double recordStartTime_ = std::numeric_limits<double>::quiet_NaN();
   RotationReference rotationReference_;
   BedReport bed_;
-  UnsettledHold hold_;
+  HeldState held_;
   double wallSeconds_ = 0.0;
   std::vector<std::uint64_t> outputMarks_;
   std::vector<std::string> log_;

@@ -96,12 +96,12 @@ BlowUp Scene::findBlowUp() const {
 }
 
 std::string Scene::heldReason() const {
-  const UnsettledHold& hold = run_.held();
-  if (!hold) return "";
-  if (hold.cachedBed) return "the deposited bed did not settle";
-  return "deposit[" + std::to_string(hold.deposit) + "] did not settle: kinetic energy " +
-         format("%.3g", hold.measure) + " after " + format("%.4g", hold.seconds) +
-         " s (max_settle_time), above the criterion " + format("%g", hold.threshold);
+  const HeldState& held = run_.held();
+  if (!held) return "";
+  if (held.cachedBed) return "the deposited bed did not settle";
+  return "deposit[" + std::to_string(held.deposit) + "] did not settle: kinetic energy " +
+         format("%.3g", held.measure) + " after " + format("%.4g", held.seconds) +
+         " s (max_settle_time), above the criterion " + format("%g", held.threshold);
 }
 
 Scene Scene::deserialize(const SceneConfig& config, const char* data, std::size_t size, int threads) {

@@ -158,7 +158,7 @@ TEST(Pullout, TinyPresetSettlesBothStagesWithinItsLimit) {
   const PulloutConfig c = *presetConfig("tiny");
   Pullout run(c, 2);
   runUntil(run, PulloutStage::Relax);
-  ASSERT_TRUE(run.unsettledStop().empty()) << run.unsettledStop();
+  ASSERT_TRUE(run.heldReason().empty()) << run.heldReason();
   EXPECT_TRUE(run.bed().settled());
   EXPECT_LT(run.bed().settleSecondsBelow, 0.8 * c.deposition.maxSettleTime);
   EXPECT_LT(run.bed().settleSecondsAbove, 0.8 * c.deposition.maxSettleTime);
@@ -168,16 +168,16 @@ TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
   PulloutConfig c = smallTiny();
   c.deposition.maxSettleTime = 0.02;  // far too short for the grains to come to rest
   Pullout run(c, 1);
-  for (int i = 0; i < 100 && run.unsettledStop().empty(); ++i) run.advance(5000);
-  ASSERT_FALSE(run.unsettledStop().empty());
-  EXPECT_NE(run.unsettledStop().find("did not settle"), std::string::npos) << run.unsettledStop();
-  EXPECT_NE(run.unsettledStop().find("max_settle_time"), std::string::npos) << run.unsettledStop();
+  for (int i = 0; i < 100 && run.heldReason().empty(); ++i) run.advance(5000);
+  ASSERT_FALSE(run.heldReason().empty());
+  EXPECT_NE(run.heldReason().find("did not settle"), std::string::npos) << run.heldReason();
+  EXPECT_NE(run.heldReason().find("max_settle_time"), std::string::npos) << run.heldReason();
   EXPECT_EQ(run.stage(), PulloutStage::DepositBelow);
   // Held: more calls change nothing.
   const long held = run.world().stepCount();
   run.advance(5000);
   EXPECT_EQ(run.world().stepCount(), held);
-  EXPECT_FALSE(run.unsettledStop().empty());
+  EXPECT_FALSE(run.heldReason().empty());
   const std::vector<char> bytes = run.serialize();
 
   // Resumed with unsettled beds allowed: the stage ends where it stood, and the bed
@@ -209,7 +209,7 @@ TEST(Pullout, UnsettledBedStopsBeforeThePullAndGoesOnWhenAllowedOrGivenTime) {
   const std::vector<char> unsettledBed = pulled.serialize();
   Pullout fromCache = Pullout::fromDepositedBed(c, unsettledBed.data(), unsettledBed.size(), 1);
   fromCache.advance(1000);
-  EXPECT_FALSE(fromCache.unsettledStop().empty());
+  EXPECT_FALSE(fromCache.heldReason().empty());
   EXPECT_TRUE(fromCache.atDepositedBed());
 }
 

@@ -48,7 +48,7 @@ DepositStage deposit(int grains, std::int64_t firstIndex) {
   return d;
 }
 
-/// deposit, level_and_place, deposit on the plate, set_friction, hold, drive up.
+/// deposit, level_and_place, deposit on the plate, set_friction, relax, drive up.
 Protocol pullProtocol() {
   Protocol p;
   DepositStage above = deposit(20, 20);
@@ -64,7 +64,7 @@ Protocol pullProtocol() {
               LevelAndPlaceStage{0.0, kWidth, 0.012, 0.02, 0.004, 0},
               above,
               SetFrictionStage{0.4},
-              HoldStage{0.002},
+              RelaxStage{0.002},
               drive};
   p.bodyRecords = BodyRecordSchedule{5, 0, 0.001};
   p.bedReport = BedReportSchedule{0.0, kWidth, 0.012, 0};
@@ -90,19 +90,19 @@ TEST(Protocol, EveryStageKindIsFoundByTheNameItDeclares) {
   EXPECT_FALSE(stageOfKind("").has_value());
 }
 
-TEST(Protocol, TheClockRunsThroughTheHoldAndDriveStagesOnly) {
+TEST(Protocol, TheClockRunsThroughTheRelaxAndDriveStagesOnly) {
   for (const ProtocolStage& stage : pullProtocol().stages) {
     const bool clocked =
-        std::holds_alternative<HoldStage>(stage) || std::holds_alternative<DriveStage>(stage);
+        std::holds_alternative<RelaxStage>(stage) || std::holds_alternative<DriveStage>(stage);
     const bool instant =
         std::holds_alternative<LevelAndPlaceStage>(stage) || std::holds_alternative<SetFrictionStage>(stage);
     EXPECT_EQ(isClocked(stage), clocked) << stageKindName(stage);
     EXPECT_EQ(isInstant(stage), instant) << stageKindName(stage);
     EXPECT_EQ(ScenarioRun::stepsOfClockedStage(stage, 1e-5) > 0, clocked) << stageKindName(stage);
   }
-  EXPECT_EQ(clockedDuration(HoldStage{0.002}), 0.002);
+  EXPECT_EQ(clockedDuration(RelaxStage{0.002}), 0.002);
   EXPECT_EQ(clockedDuration(SetFrictionStage{0.4}), 0.0);
-  EXPECT_EQ(ScenarioRun::stepsOfClockedStage(HoldStage{0.002}, 1e-5), 200);
+  EXPECT_EQ(ScenarioRun::stepsOfClockedStage(RelaxStage{0.002}, 1e-5), 200);
 }
 
 TEST(ScenarioRun, RunsEveryStageKindInOrder) {
@@ -161,12 +161,12 @@ TEST(ScenarioRun, ResumedInTheDriveEndsBitForBitOnAnyThreadCount) {
   }
 }
 
-TEST(ScenarioRun, AGrainAddedInTheHoldFallsOntoTheBedAndItsStateGoesOnBitForBit) {
-  Protocol longHold = pullProtocol();
-  longHold.stages[4] = HoldStage{0.1};  // time to fall 2 cm and come to rest
+TEST(ScenarioRun, AGrainAddedInTheRelaxFallsOntoTheBedAndItsStateGoesOnBitForBit) {
+  Protocol longRelax = pullProtocol();
+  longRelax.stages[4] = RelaxStage{0.1};  // time to fall 2 cm and come to rest
   SceneConfig damped = box();
   damped.defaultContact.normal.damping = 5.0;
-  ScenarioRun run(damped, longHold, 1);
+  ScenarioRun run(damped, longRelax, 1);
   while (run.stageIndex() < 4) run.advance(100000);
   const std::size_t grains = run.grainCount();
   const double top = run.world().highestGrainCentre();
@@ -180,7 +180,7 @@ TEST(ScenarioRun, AGrainAddedInTheHoldFallsOntoTheBedAndItsStateGoesOnBitForBit)
 
   run.advance(100);
   const std::vector<char> state = run.serialize();
-  ScenarioRun resumed = ScenarioRun::deserialize(damped, longHold, state.data(), state.size(), 2);
+  ScenarioRun resumed = ScenarioRun::deserialize(damped, longRelax, state.data(), state.size(), 2);
   while (run.stageIndex() < 5) run.advance(777);
   // It fell (from the next step on) and landed on the bed (which still settles), touching it.
   EXPECT_LT(run.world().body(tag).position.y, top + 0.01);
@@ -201,7 +201,7 @@ TEST(ScenarioRun, AStateOfAnotherProtocolIsRefused) {
   shorter.bodyRecords.reset();
   EXPECT_THROW(ScenarioRun::deserialize(box(), shorter, state.data(), state.size(), 1), FormatError);
   Protocol noPlate = pullProtocol();
-  noPlate.stages[1] = HoldStage{0.001};  // no level_and_place: no driven body before stage 4
+  noPlate.stages[1] = RelaxStage{0.001};  // no level_and_place: no driven body before stage 4
   EXPECT_THROW(ScenarioRun::deserialize(box(), noPlate, state.data(), state.size(), 1), FormatError);
 }
 

@@ -99,6 +99,7 @@ add_library(polydem_formats
   formats/column_table.cpp
   formats/csv_table.cpp
   formats/record_columns.cpp
+  formats/scene_columns.cpp
   formats/snapshot_files.cpp
   formats/vtk_snapshot.cpp
   formats/lammps_data.cpp

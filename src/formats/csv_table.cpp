@@ -26,9 +26,18 @@ void appendCsvCell(std::string& out, const ColumnValue& value, ColumnType type, 
       out += ',';
       number(std::get<Vec2>(value).y);
       break;
-    case ColumnType::Text:
-      out += std::get<std::string>(value);
+    case ColumnType::Text: {
+      // Quoted where it holds a comma, a quote or a line end (RFC 4180).
+      const std::string& text = std::get<std::string>(value);
+      if (text.find_first_of(",\"\n") == std::string::npos) {
+        out += text;
+        break;
+      }
+      out += '"';
+      for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+      out += '"';
       break;
+    }
     case ColumnType::Int64:
     case ColumnType::Int32:
     case ColumnType::UInt32:

@@ -1,5 +1,7 @@
 #include "io/scene_output.hpp"
 
+#include "formats/csv_table.hpp"
+#include "formats/scene_columns.hpp"
 #include "io/files.hpp"
 #include "io/run_directory.hpp"
 #include "io/summary_json.hpp"
@@ -15,7 +17,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kTableNames[] = {"trajectories.csv", "contacts.csv", "energy.csv", "driven.csv"};
-const char* const kTableHeaders[] = {kTrajectoriesHeader, kContactsHeader, kEnergyHeader, kDrivenHeader};
 
 bool due(long step, long interval, bool last) { return last || step % interval == 0; }
 
@@ -24,19 +25,20 @@ void flushOrThrow(std::ofstream& out, const fs::path& path) {
   if (!out) throw FileError(path.string() + ": cannot write (disk full?)");
 }
 
-/// A CSV field: quoted when it holds a comma or a quote.
-std::string csvField(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
+/// One line of the table of `Row` (formats/scene_columns) appended to `out`.
+template <class Row>
+void appendRow(std::string& out, const Row& row) {
+  out += csvRow(columnsOf<Row>(), row);
+  out += '\n';
 }
 
 }  // namespace
 
 SceneOutputs SceneOutputs::create(const fs::path& root) {
-  for (std::size_t k = 0; k < 4; ++k)
-    writeFileAtomically(root / kTableNames[k], std::string(kTableHeaders[k]) + "\n");
+  const std::string headers[] = {csvHeader(columnsOf<TrajectoryRow>()),
+                                 csvHeader(columnsOf<SceneContactRow>()), csvHeader(columnsOf<EnergyRow>()),
+                                 csvHeader(columnsOf<DrivenRow>())};
+  for (std::size_t k = 0; k < 4; ++k) writeFileAtomically(root / kTableNames[k], headers[k] + "\n");
   SceneOutputs outputs(root);
   outputs.open(false);
   return outputs;
@@ -91,48 +93,36 @@ void SceneOutputs::writeDue(const Scene& scene) {
   const SceneOutputSteps intervals = scene.config().outputSteps();
   const World& world = scene.world();
   const double t = scene.sceneTime();
-  char row[512];
   std::vector<std::uint32_t> tags = world.tags();
   std::sort(tags.begin(), tags.end());
+  std::string rows;
 
   if (due(step, intervals.trajectory, last)) {
     for (std::uint32_t tag : tags) {
       const BodyState b = world.body(tag);
-      if (b.motion != Motion::Dynamic) continue;
-      std::snprintf(row, sizeof(row), "%.12g,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t, tag, b.position.x,
-                    b.position.y, b.angle, b.velocity.x, b.velocity.y, b.angularVelocity);
-      trajectories_ << row;
+      if (b.motion == Motion::Dynamic) appendRow(rows, TrajectoryRow{t, b});
     }
+    trajectories_ << rows;
     flushOrThrow(trajectories_, root_ / kTableNames[0]);
   }
   if (due(step, intervals.contact, last)) {
-    for (const ContactRecord& c : world.contacts()) {
-      std::snprintf(row, sizeof(row), "%.12g,%u,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t, c.tagA,
-                    c.tagB, c.area, c.point.x, c.point.y, c.normal.x, c.normal.y, c.normalForce,
-                    c.tangentialForce);
-      contacts_ << row;
-    }
+    rows.clear();
+    for (const ContactRecord& c : world.contacts()) appendRow(rows, SceneContactRow{t, c});
+    contacts_ << rows;
     flushOrThrow(contacts_, root_ / kTableNames[1]);
   }
   if (due(step, intervals.energy, last)) {
-    const EnergyBalance e = world.energyBalance();
-    std::snprintf(row, sizeof(row), "%.12g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g\n", t,
-                  e.kineticTranslational, e.kineticRotational, e.elasticStored, e.workGravity, e.workDriven,
-                  e.dissipatedDamping, e.dissipatedFriction, e.elasticUnreturned, e.balance());
-    energy_ << row;
+    rows.clear();
+    appendRow(rows, EnergyRow{t, world.energyBalance()});
+    energy_ << rows;
     flushOrThrow(energy_, root_ / kTableNames[2]);
   }
   if (due(step, intervals.driven, last) && !scene.drivenTags().empty()) {
-    for (std::size_t k = 0; k < scene.drivenTags().size(); ++k) {
-      const BodyState b = world.body(scene.drivenTags()[k]);
-      // The prescribed velocity at this time (the world holds the one of the last step's middle).
-      const DrivenVelocity prescribed = scene.drivenVelocity(k);
-      const Vec2 v = prescribed.velocity;
-      const double w = prescribed.angular;
-      std::snprintf(row, sizeof(row), "%.12g,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t,
-                    b.tag, b.position.x, b.position.y, b.angle, v.x, v.y, w, b.force.x, b.force.y, b.torque);
-      driven_ << row;
-    }
+    rows.clear();
+    // The prescribed velocity at this time (the world holds the one of the last step's middle).
+    for (std::size_t k = 0; k < scene.drivenTags().size(); ++k)
+      appendRow(rows, DrivenRow{t, world.body(scene.drivenTags()[k]), scene.drivenVelocity(k)});
+    driven_ << rows;
     flushOrThrow(driven_, root_ / kTableNames[3]);
   }
 }
@@ -141,23 +131,10 @@ void SceneOutputs::writeBodies(const Scene& scene) const {
   const World& world = scene.world();
   std::vector<std::uint32_t> tags = world.tags();
   std::sort(tags.begin(), tags.end());
-  std::string text = std::string(kBodiesHeader) + "\n";
-  char row[256];
-  for (std::uint32_t tag : tags) {
-    const BodyState b = world.body(tag);
-    const char* kind = b.motion == Motion::Dynamic ? "grain" : b.motion == Motion::Fixed ? "wall" : "driven";
-    const std::string& material = scene.config().materials[world.material(tag)].name;
-    std::snprintf(row, sizeof(row), "%u,%s,", tag, kind);
-    text += row;
-    text += csvField(material);
-    if (b.motion == Motion::Dynamic) {
-      std::snprintf(row, sizeof(row), ",%.12g,%.12g,%.12g,", b.mass, b.momentOfInertia, b.area);
-    } else {
-      std::snprintf(row, sizeof(row), ",inf,inf,%.12g,", b.area);
-    }
-    text += row;
-    text += csvField(scene.sourceOf(tag)) + "\n";
-  }
+  std::string text = csvHeader(columnsOf<BodyListRow>()) + "\n";
+  for (std::uint32_t tag : tags)
+    appendRow(text, BodyListRow{world.body(tag), scene.config().materials[world.material(tag)].name,
+                                scene.sourceOf(tag)});
   writeFileAtomically(root_ / "bodies.csv", text);
 }
 

@@ -1,4 +1,5 @@
-// The tables a scene run writes into its run directory (docs/scenes.md):
+// The tables a scene run writes into its run directory (docs/scenes.md), each with the
+// columns of its table in formats/scene_columns (header and rows written from it):
 //
 //   trajectories.csv  time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s     (grains)
 //   contacts.csv      time_s,tag_a,tag_b,overlap_area_m2,point_x_m,point_y_m,normal_x,normal_y,
@@ -58,16 +59,5 @@ class SceneOutputs {
 /// summary says of them (addRecordResults), with `report` its force curve's phases and fit.
 void writeSceneSummary(const std::filesystem::path& root, const Scene& scene, int threads, double wallSeconds,
                        bool finished, const ForceCurveReport* report = nullptr);
-
-inline constexpr const char* kTrajectoriesHeader = "time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s";
-inline constexpr const char* kContactsHeader =
-    "time_s,tag_a,tag_b,overlap_area_m2,point_x_m,point_y_m,normal_x,normal_y,force_n_N,force_t_N";
-inline constexpr const char* kEnergyHeader =
-    "time_s,kinetic_translational_J,kinetic_rotational_J,elastic_stored_J,work_gravity_J,work_driven_J,"
-    "dissipated_damping_J,dissipated_friction_J,elastic_unreturned_J,balance_J";
-inline constexpr const char* kDrivenHeader =
-    "time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s,force_x_N,force_y_N,torque_N_m";
-inline constexpr const char* kBodiesHeader =
-    "tag,kind,material,mass_kg,moment_of_inertia_kg_m2,area_m2,source";
 
 }  // namespace polydem

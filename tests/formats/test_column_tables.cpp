@@ -4,6 +4,7 @@
 #include "formats/csv_table.hpp"
 #include "formats/hdf5_export.hpp"
 #include "formats/record_columns.hpp"
+#include "formats/scene_columns.hpp"
 #include "formats/vtk_snapshot.hpp"
 #include "io/files.hpp"
 #include "scenario/packing.hpp"
@@ -143,6 +144,86 @@ TEST(ColumnTables, PulloutRowFormatsEveryColumnAsBefore) {
   EXPECT_EQ(formatPulloutRow(r),
             "0.125,0.333333333,1234.56789,-2.5,7,0.123457,45.1235,,,,,10,,,,,,,,12.3457");
   EXPECT_EQ(formatAlphaCells(r), "45.1235,,,,");
+}
+
+// The scene's tables (formats/scene_columns): each header is its table's names, those
+// docs/scenes.md lists, and each row is formatted as the files have always been
+// (printf's %.12g, energies %.15g, tags in full, text quoted only where it must be).
+TEST(ColumnTables, SceneHeadersComeFromTheirTables) {
+  EXPECT_EQ(csvHeader(columnsOf<TrajectoryRow>()), "time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s");
+  EXPECT_EQ(csvHeader(columnsOf<SceneContactRow>()),
+            "time_s,tag_a,tag_b,overlap_area_m2,point_x_m,point_y_m,normal_x,normal_y,force_n_N,force_t_N");
+  EXPECT_EQ(
+      csvHeader(columnsOf<EnergyRow>()),
+      "time_s,kinetic_translational_J,kinetic_rotational_J,elastic_stored_J,work_gravity_J,work_driven_J,"
+      "dissipated_damping_J,dissipated_friction_J,elastic_unreturned_J,balance_J");
+  EXPECT_EQ(csvHeader(columnsOf<DrivenRow>()),
+            "time_s,tag,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s,force_x_N,force_y_N,torque_N_m");
+  EXPECT_EQ(csvHeader(columnsOf<BodyListRow>()),
+            "tag,kind,material,mass_kg,moment_of_inertia_kg_m2,area_m2,source");
+}
+
+TEST(ColumnTables, SceneRowsAreFormattedAsTheFilesHaveAlwaysBeen) {
+  const auto printed = [](const char* format, auto... values) {
+    char text[512];
+    std::snprintf(text, sizeof(text), format, values...);
+    return std::string(text);
+  };
+  BodyState b;
+  b.tag = 4000000000U;
+  b.position = {1.0 / 3.0, -2.0 / 7.0};
+  b.angle = 1e-17;
+  b.velocity = {0.1, -1e300};
+  b.angularVelocity = 123456789.123456789;
+  b.force = {2.0 / 3.0, 5.0};
+  b.torque = -1.0 / 9.0;
+  b.mass = 0.017;
+  b.momentOfInertia = 3.3e-9;
+  b.area = 1.0 / 11.0;
+  const double t = 0.1 + 0.2;
+  EXPECT_EQ(csvRow(columnsOf<TrajectoryRow>(), TrajectoryRow{t, b}),
+            printed("%.12g,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", t, b.tag, b.position.x, b.position.y,
+                    b.angle, b.velocity.x, b.velocity.y, b.angularVelocity));
+  const DrivenVelocity v{{0.25, 1.0 / 6.0}, -0.5};
+  EXPECT_EQ(
+      csvRow(columnsOf<DrivenRow>(), DrivenRow{t, b, v}),
+      printed("%.12g,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", t, b.tag, b.position.x,
+              b.position.y, b.angle, v.velocity.x, v.velocity.y, v.angular, b.force.x, b.force.y, b.torque));
+  ContactRecord c;
+  c.tagA = 3;
+  c.tagB = 12;
+  c.area = 1.0 / 7.0 * 1e-6;
+  c.point = {0.5, 1.0 / 13.0};
+  c.normal = {0.6, 0.8};
+  c.normalForce = 10.0 / 3.0;
+  c.tangentialForce = -1.0 / 17.0;
+  EXPECT_EQ(csvRow(columnsOf<SceneContactRow>(), SceneContactRow{t, c}),
+            printed("%.12g,%u,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", t, c.tagA, c.tagB, c.area,
+                    c.point.x, c.point.y, c.normal.x, c.normal.y, c.normalForce, c.tangentialForce));
+  EnergyBalance e;
+  e.kineticTranslational = 1.0 / 3.0;
+  e.kineticRotational = 2.0 / 3.0;
+  e.elasticStored = 1e-9 / 7.0;
+  e.workGravity = 4.0 / 9.0;
+  e.workDriven = -1.0 / 11.0;
+  e.dissipatedDamping = 0.125;
+  e.dissipatedFriction = 1.0 / 13.0;
+  e.elasticUnreturned = 1e-12 / 3.0;
+  e.initial = 0.5;
+  EXPECT_EQ(csvRow(columnsOf<EnergyRow>(), EnergyRow{t, e}),
+            printed("%.12g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g", t, e.kineticTranslational,
+                    e.kineticRotational, e.elasticStored, e.workGravity, e.workDriven, e.dissipatedDamping,
+                    e.dissipatedFriction, e.elasticUnreturned, e.balance()));
+  EXPECT_EQ(
+      csvRow(columnsOf<BodyListRow>(), BodyListRow{b, "sand", "grains.csv:17"}),
+      printed("%u,grain,sand,%.12g,%.12g,%.12g,grains.csv:17", b.tag, b.mass, b.momentOfInertia, b.area));
+  BodyState wall = b;
+  wall.motion = Motion::Fixed;
+  EXPECT_EQ(csvRow(columnsOf<BodyListRow>(), BodyListRow{wall, "steel, cold", "say \"left\""}),
+            printed("%u,wall,\"steel, cold\",inf,inf,%.12g,\"say \"\"left\"\"\"", b.tag, b.area));
+  wall.motion = Motion::Driven;
+  EXPECT_EQ(csvRow(columnsOf<BodyListRow>(), BodyListRow{wall, "m", "s"}),
+            printed("%u,driven,m,inf,inf,%.12g,s", b.tag, b.area));
 }
 
 TEST(ColumnTables, SnapshotNamesAreTheVtkArraysWritten) {

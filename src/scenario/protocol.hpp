@@ -11,12 +11,13 @@
 //                    centred, as a new driven body: held, or free (moving under gravity
 //                    and contacts) until a drive stage drives it
 //   set_friction     the friction coefficient of every contact law changed
-//   hold             time passes with the driven bodies at rest (a free one moves on)
+//   hold             (RelaxStage, the relax stage) time passes with the driven bodies at
+//                    rest (a free one moves on)
 //   drive            time passes with driven bodies moving by their velocity tables
 //                    (scene time from the stage's start); a free body it moves is driven
 //                    from the stage's start on
 // The instant kinds (level_and_place, set_friction) take no step. The scene's clock (the
-// tables of a scene run, its duration) starts with the first hold or drive stage.
+// tables of a scene run, its duration) starts with the first relax or drive stage.
 //
 // Each kind declares its name as scene files spell it (kName) and how it passes time
 // (kTiming); code that decides by kind does so with std::visit, through these
@@ -35,7 +36,7 @@
 // and read from scene files and rebuilt on a resume, so its schedule must be data too.
 #pragma once
 
-#include "geometry/convex_polygon.hpp"
+#include "scenario/deposit_settings.hpp"
 #include "scenario/piecewise_table.hpp"
 
 #include <polydem/vec2.hpp>
@@ -58,31 +59,15 @@ enum class StageTiming : std::uint8_t {
   Clocked,   ///< lasts its `duration` (s) on the scene's clock
 };
 
-/// What a deposit's settle criterion measures.
-enum class SettleMeasure : std::uint8_t {
-  EnergyPerGrain = 0,  ///< kinetic energy per dynamic body (J per metre of depth)
-  EnergyRatio = 1,     ///< kinetic energy / (M g r_mean): M all dynamic mass, r_mean the deposit's
-};
-
 struct DepositStage {
   static constexpr const char* kName = "deposit";
   static constexpr StageTiming kTiming = StageTiming::Settling;
-  int grains = 100;
-  std::int64_t seed = 1;
-  std::int64_t firstIndex = 0;  ///< grain i gets shape stream firstIndex + i
-  GrainShapeSettings shape;
-  double left = 0.0;    ///< m
-  double right = 0.1;   ///< m
-  double bottom = 0.0;  ///< m, lower edge of the first row (unless onTopOfDriven >= 0)
-  /// >= 0: the rows start `gap` above the top of this driven body (index in the run's
-  /// driven bodies: the scene's, then those placed by level_and_place).
+  /// The grains, the rows and the settle criterion; its bottom is where the rows start
+  /// unless onTopOfDriven >= 0.
+  DepositSettings settings;
+  /// >= 0: the rows start `settings.gap` above the top of this driven body (index in the
+  /// run's driven bodies: the scene's, then those placed by level_and_place).
   int onTopOfDriven = -1;
-  double gap = 1e-4;  ///< m, clearance between the loose grains
-  std::uint32_t material = 0;
-  SettleMeasure measure = SettleMeasure::EnergyPerGrain;
-  double settleThreshold = 1e-6;  ///< settled below this value of the measure
-  double maxSettleTime = 1.0;     ///< s (simulated)
-  bool allowUnsettled = true;     ///< go on after max_settle_time; false: the run is held
 };
 
 struct LevelAndPlaceStage {
@@ -105,7 +90,9 @@ struct SetFrictionStage {
   double friction = 0.5;
 };
 
-struct HoldStage {
+/// The relax stage: time passes with the driven bodies at rest (scene files call its
+/// kind "hold"; the pullout's deposition.relax_time).
+struct RelaxStage {
   static constexpr const char* kName = "hold";
   static constexpr StageTiming kTiming = StageTiming::Clocked;
   double duration = 0.0;  ///< s
@@ -126,7 +113,8 @@ struct DriveStage {
   bool restAtEnd = false;  ///< the driven bodies stopped when the stage ends
 };
 
-using ProtocolStage = std::variant<DepositStage, LevelAndPlaceStage, SetFrictionStage, HoldStage, DriveStage>;
+using ProtocolStage =
+    std::variant<DepositStage, LevelAndPlaceStage, SetFrictionStage, RelaxStage, DriveStage>;
 
 /// Records of one driven body during one drive stage (pullout.csv's rows).
 struct BodyRecordSchedule {

@@ -64,19 +64,20 @@ PulloutScenario pulloutScenario(const PulloutConfig& c) {
   scene.duration = c.deposition.relaxTime + c.pull.duration;
 
   DepositStage below;
-  below.grains = c.deposition.grainsBelow;
-  below.seed = c.run.seed;
-  below.shape = grainShapeOf(c.grains);
-  below.left = 0.0;
-  below.right = w;
-  below.gap = kRowGap;
-  below.measure = SettleMeasure::EnergyRatio;
-  below.settleThreshold = c.deposition.settleEnergyRatio;
-  below.maxSettleTime = c.deposition.maxSettleTime;
-  below.allowUnsettled = c.deposition.allowUnsettled;
+  DepositSettings& rows = below.settings;
+  rows.grains = c.deposition.grainsBelow;
+  rows.seed = c.run.seed;
+  rows.shape = grainShapeOf(c.grains);
+  rows.left = 0.0;
+  rows.right = w;
+  rows.gap = kRowGap;
+  rows.measure = SettleMeasure::EnergyRatio;
+  rows.settleThreshold = c.deposition.settleEnergyRatio;
+  rows.maxSettleTime = c.deposition.maxSettleTime;
+  rows.allowUnsettled = c.deposition.allowUnsettled;
   DepositStage above = below;
-  above.grains = c.deposition.grainsAbove;
-  above.firstIndex = c.deposition.grainsBelow;
+  above.settings.grains = c.deposition.grainsAbove;
+  above.settings.firstIndex = c.deposition.grainsBelow;
   above.onTopOfDriven = static_cast<int>(kPlate);
   // Columns four mean radii wide: the surface the plate is laid on and the bed report measure.
   const double columnWidth = 4.0 * c.grains.meanRadius;
@@ -95,7 +96,7 @@ PulloutScenario pulloutScenario(const PulloutConfig& c) {
       LevelAndPlaceStage{0.0, w, columnWidth, c.plate.width, c.plate.thickness, 0, c.deposition.plateFree},
       above,
       SetFrictionStage{c.contact.tangential.friction},
-      HoldStage{c.deposition.relaxTime},
+      RelaxStage{c.deposition.relaxTime},
       pull};
   s.protocol.bodyRecords =
       BodyRecordSchedule{static_cast<std::uint32_t>(kPullStage), kPlate, c.pull.recordInterval};
@@ -152,20 +153,20 @@ std::uint32_t Pullout::plateTag() const {
   return driven.empty() ? 0 : driven[kPlate];
 }
 
-std::string Pullout::unsettledStop() const {
-  const UnsettledHold& hold = run_.held();
-  if (!hold) return "";
+std::string Pullout::heldReason() const {
+  const HeldState& held = run_.held();
+  if (!held) return "";
   const BedReport& bed = run_.bed();
-  if (hold.cachedBed)
+  if (held.cachedBed)
     return "the deposited bed did not settle (first stage " +
            std::string(bed.settledBelow ? "settled" : "not settled") + ", second stage " +
            (bed.settledAbove ? "settled" : "not settled") + ")";
   std::string stop = "deposition did not settle: the ";
-  stop.append(hold.deposit == 0 ? "first stage (below the plate)" : "second stage (above the plate)");
-  stop.append(" still holds a kinetic energy of " + format("%.3g", hold.measure));
-  stop.append(" m g r_mean per grain after " + format("%.4g", hold.seconds));
+  stop.append(held.deposit == 0 ? "first stage (below the plate)" : "second stage (above the plate)");
+  stop.append(" still holds a kinetic energy of " + format("%.3g", held.measure));
+  stop.append(" m g r_mean per grain after " + format("%.4g", held.seconds));
   stop.append(" s (deposition.max_settle_time), above deposition.settle_energy_ratio = ");
-  stop.append(format("%g", hold.threshold));
+  stop.append(format("%g", held.threshold));
   return stop;
 }
 

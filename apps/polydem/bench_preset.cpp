@@ -9,7 +9,8 @@
 // with them, snapshots and checkpoints, with the cores each kept busy, and, with
 // --profile, the stages of the step and the list builds. Last, the pull's whole length
 // at the measured costs: checkpoints and snapshots come every half second of a 20 s
-// pull, far apart for a short bench, so they are counted at their measured cost each.
+// pull, far apart for a short bench, so they are counted at their measured cost each,
+// and the tables' time (the pull start's fields and figures) once.
 #include "bench_table.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
@@ -80,31 +81,33 @@ std::size_t countSnapshots(const std::filesystem::path& folder) {
 }
 
 /// The pull's whole length at the bench's costs: the steps and records at their pace,
-/// each checkpoint and snapshot at its measured cost (the bench's own first and last
-/// are among them).
+/// the tables' time once (it is the pull start's fields and figures; each later field
+/// step costs about as much again), each checkpoint and snapshot at its measured cost (the
+/// bench's own first and last are among them).
 void printWholePull(const StageProfile& pull, const PulloutConfig& config, const JobProfile& job,
                     std::size_t snapshots) {
   const double steps = std::round(config.pull.duration / config.time.dt);
   if (pull.steps <= 0 || steps <= 0) return;
-  const double perStep =
-      (pull.chunks.wallSeconds + pull.tables.wallSeconds) / static_cast<double>(pull.steps);
-  const PhaseTime& allCheckpoints = job.checkpoints;
-  const double checkpointCost = allCheckpoints.count + pull.checkpoints.count > 0
-                                    ? (allCheckpoints.wallSeconds + pull.checkpoints.wallSeconds) /
-                                          static_cast<double>(allCheckpoints.count + pull.checkpoints.count)
+  const double perStep = pull.chunks.wallSeconds / static_cast<double>(pull.steps);
+  const long checkpointCalls = job.checkpoints.count + pull.checkpoints.count;
+  const double checkpointCost = checkpointCalls > 0
+                                    ? (job.checkpoints.wallSeconds + pull.checkpoints.wallSeconds) /
+                                          static_cast<double>(checkpointCalls)
                                     : 0.0;
   const double snapshotCost =
       snapshots > 0 ? pull.snapshots.wallSeconds / static_cast<double>(snapshots) : 0.0;
   const double checkpoints = std::floor(config.pull.duration / config.output.checkpointInterval);
   const double snapshotCount = std::floor(config.pull.duration / config.output.snapshotInterval) + 1;
-  const double wall = perStep * steps + checkpoints * checkpointCost + snapshotCount * snapshotCost;
+  const double wall =
+      perStep * steps + pull.tables.wallSeconds + checkpoints * checkpointCost + snapshotCount * snapshotCost;
   const double particleSteps = steps * pull.particleSteps / static_cast<double>(pull.steps);
-  std::fprintf(stderr,
-               "the whole pull (%.4g s, %.0f steps) at these costs: %.0f s, %.3g particle-steps/s "
-               "(%.0f checkpoints at %.2f s, %.0f snapshots at %.2f s; field steps not reached by the bench "
-               "are not counted)\n",
-               config.pull.duration, steps, wall, particleSteps / wall, checkpoints, checkpointCost,
-               snapshotCount, snapshotCost);
+  std::fprintf(
+      stderr,
+      "the whole pull (%.4g s, %.0f steps) at these costs: %.0f s, %.3g particle-steps/s (steps and "
+      "records at their pace, the tables' %.2f s once, %.0f checkpoints at %.2f s, %.0f snapshots at %.2f "
+      "s; each field step the bench did not reach costs about as much as the pull start's)\n",
+      config.pull.duration, steps, wall, particleSteps / wall, pull.tables.wallSeconds, checkpoints,
+      checkpointCost, snapshotCount, snapshotCost);
 }
 
 }  // namespace

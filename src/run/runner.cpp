@@ -169,7 +169,6 @@ class Runner {
     chunkSteps_ = std::clamp(static_cast<long>(fit), 1L, kRunnerChunkSteps);
   }
 
-
   void checkpoint() {
     // Between chunks, the stage's; before the first chunk and at the end, the job's.
     const bool betweenChunks = stage_ != kNoStage && !job_.done();

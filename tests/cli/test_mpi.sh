@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `mpirun -np R polydem ...` writes the bytes of one process (world/domain_decomposition.hpp):
-# the tiny job's tables and world states for R = 1..4, an example scene's tables for
-# R = 1..4, and a run held on 2 ranks and resumed on 3 (and by one process) against the
+# the tiny job's tables and world states for R = 1..4, a pull of the default preset (the
+# paper's contact law and time step) for R = 1..4, an example scene's tables for R = 1..4,
+# and a run held on 2 ranks and resumed on 3 (and by one process) against the
 # same on one process.
 # Usage: test_mpi.sh PATH/TO/polydem PATH/TO/mpirun EXAMPLES_FOLDER
 source "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
@@ -68,6 +69,32 @@ POLYDEM_CACHE="$WORK/cache-np2t2" ranks 2 run "${JOB[@]}" --threads 2 --out runs
 expect_status 0 "tiny on 2 ranks of 2 threads"
 same_outputs runs/tiny runs/tiny-np2-t2 "tiny, 2 ranks of 2 threads"
 says_ranks runs/tiny-np2-t2 2 "tiny, 2 ranks of 2 threads" 2
+
+note "default: 400 steps of pull from one cached bed, one process and mpirun -np 1..4"
+# The default preset's 480 grains with the paper's contact law, deposited briefly (1000
+# steps a stage, unsettled, allowed) by a first one-process run into a cache the others load
+# (so that every run below starts at the same step):
+# 100 steps of relaxation, 400 of pull with a record every 100, a world state every 200.
+DEFAULT=(--preset default
+  --set deposition.max_settle_time=0.0025
+  --set deposition.allow_unsettled=true
+  --set deposition.relax_time=0.00025
+  --set pull.duration=0.001
+  --set pull.record_interval=0.00025
+  --set output.checkpoint_interval=0.0005
+  --set output.snapshot_interval=0.0005
+  --set output.report=false)
+POLYDEM_CACHE="$WORK/cache-default" polydem run "${DEFAULT[@]}" --threads 1 --out runs/default-bed
+expect_status 0 "default on one process, depositing the bed"
+POLYDEM_CACHE="$WORK/cache-default" polydem run "${DEFAULT[@]}" --threads 1 --out runs/default
+expect_status 0 "default on one process, from the cached bed"
+check "default: the bed came from the cache" grep -q "deposited bed loaded from the cache" runs/default/run.log
+check "default: the pull has rows" test "$(csv_rows runs/default/pullout.csv)" -ge 4
+for r in 1 2 3 4; do
+  POLYDEM_CACHE="$WORK/cache-default" ranks "$r" run "${DEFAULT[@]}" --threads 1 --out "runs/default-np$r"
+  expect_status 0 "default on $r ranks"
+  same_outputs runs/default "runs/default-np$r" "default, $r ranks"
+done
 
 note "scene: examples/settled_column.toml, 0.015 s, one process and mpirun -np 1..4"
 SCENE=("$EXAMPLES/settled_column.toml" --set scene.duration=0.015)

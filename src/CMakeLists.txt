@@ -99,6 +99,7 @@ find_package(ZLIB REQUIRED)
 add_library(polydem_formats
   formats/column_table.cpp
   formats/csv_table.cpp
+  formats/measurement_columns.cpp
   formats/record_columns.cpp
   formats/scene_columns.cpp
   formats/snapshot_files.cpp

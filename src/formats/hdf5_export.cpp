@@ -1,6 +1,7 @@
 #include "formats/hdf5_export.hpp"
 
 #include "formats/csv_table.hpp"
+#include "formats/measurement_columns.hpp"
 #include "formats/record_columns.hpp"
 #include "formats/snapshot_files.hpp"
 #include "io/files.hpp"
@@ -21,11 +22,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -207,37 +210,39 @@ std::optional<std::vector<T>> integersOf(const std::vector<std::string>& cells) 
   return integers;
 }
 
-/// How a CSV column is written: by its record's table (formats/record_columns.hpp)
-/// where the file has one, by its name or its cells where not.
+/// How a CSV column is written: by its table's column where the file has one, by its
+/// cells where not.
 struct CsvColumnType {
   enum Kind { ByCells, Int64, UInt32, Text } kind = ByCells;
   std::string units;
 };
 
-/// The CSV columns of tables without a column table (boxes.csv, fields/) whose type is
-/// fixed by name, so that it is the same in every run rather than following how the
-/// cells happen to look: the counts are integers (they index, compare and sum as counts
-/// in NumPy and pandas; tag is uint32 as in /snapshots/<step>/grains), and the names are
-/// text even where every name in a file is a digit (box-forces rows of boxes 1-3 only; a
-/// field step named 6). Any other column goes by its cells, float64 where all are
-/// numbers: a float that prints as "0" in every row (a force before the pull) stays float64.
-CsvColumnType::Kind typeByName(std::string_view column) {
-  static constexpr std::pair<std::string_view, CsvColumnType::Kind> kFixed[] = {
-      {"plate_contacts", CsvColumnType::Int64},
-      {"grains", CsvColumnType::Int64},
-      {"grains_counted", CsvColumnType::Int64},
-      {"contacts", CsvColumnType::Int64},
-      {"tag", CsvColumnType::UInt32},
-      {"box", CsvColumnType::Text},
-      {"step", CsvColumnType::Text},
-  };
-  for (const auto& [name, type] : kFixed)
-    if (column == name) return type;
-  return CsvColumnType::ByCells;
+/// The column table of a CSV file, as the type and unit of a header's column; empty (no
+/// function) for a file without one, whose columns go by their cells.
+using ColumnLookup = std::function<std::optional<ColumnSpec>(std::string_view)>;
+
+template <class Record>
+ColumnLookup columnsIn() {
+  return [](std::string_view name) { return findColumn(columnsOf<Record>(), name); };
 }
 
-/// A column's type and units from its record's table; a float64 of the table is
-/// written as one by its cells (a number or empty in every cell).
+/// The table of a file of fields/ by its group path (fieldGroupPath): the kinds of
+/// fields/step-<N>-<kind>.csv and fields/steps.csv; none for any other file.
+ColumnLookup fieldColumns(const std::vector<std::string>& path) {
+  if (path.size() == 1) return path[0] == "steps" ? columnsIn<FieldStepRow>() : ColumnLookup();
+  const std::string& kind = path[1];
+  if (kind == "porosity") return columnsIn<PorosityCellRow>();
+  if (kind == "grains") return columnsIn<FieldGrainRow>();
+  if (kind == "chains") return columnsIn<ForceChainRow>();
+  if (kind == "box-forces") return columnsIn<BoxForceRow>();
+  return {};
+}
+
+/// A column's type and units from its table; a float64 of the table is written as one by
+/// its cells (a number or empty in every cell). The table's types hold whatever the cells
+/// look like: counts are integers (they index, compare and sum as counts in NumPy and
+/// pandas), and names are text even where every name in a file is a digit (box-forces
+/// rows of boxes 1-3 only; a field step named 6).
 CsvColumnType fromTable(const ColumnSpec& spec) {
   switch (spec.type) {
     case ColumnType::Int64:
@@ -255,7 +260,8 @@ CsvColumnType fromTable(const ColumnSpec& spec) {
 /// One CSV column as a dataset of `parent`: integers for a column of counts whose every
 /// cell is one, strings for a column of names; otherwise float64 where every cell is a
 /// number or empty (a count column that is not all integers, a file edited by hand,
-/// lands here too), strings else. Numbers carry units.
+/// lands here too; a float that prints as "0" in every row, a force before the pull,
+/// stays float64), strings else. Numbers carry units.
 void writeColumn(const Writer& writer, hid_t parent, const std::string& name,
                  const std::vector<std::string>& cells, const CsvColumnType& type) {
   const char* units = type.units.empty() ? nullptr : type.units.c_str();
@@ -287,11 +293,10 @@ CsvFile readCsv(const std::string& text) {
 
 /// The table's columns as datasets of `parent`, and their names in the CSV's order as
 /// the group's `columns` attribute (the datasets themselves list in name order). The
-/// columns of `table` (when given) take its types and units; the others go by name
-/// (typeByName) and take the units of their names' suffixes.
-template <class Record = DrivenBodyRecord>
-void writeTable(const Writer& writer, hid_t parent, const CsvFile& file,
-                const ColumnTable<Record>* columns = nullptr) {
+/// columns of the file's table (when it has one) take its types and units; the others
+/// (a file without a table, a column the table does not know) go by their cells and take
+/// the units of their names' suffixes.
+void writeTable(const Writer& writer, hid_t parent, const CsvFile& file, const ColumnLookup& columns) {
   std::vector<std::string> written;
   const std::vector<std::string>& names = file.table.names();
   for (std::size_t c = 0; c < names.size(); ++c) {
@@ -300,9 +305,9 @@ void writeTable(const Writer& writer, hid_t parent, const CsvFile& file,
     std::vector<std::string> cells;
     cells.reserve(file.rows);
     for (std::size_t r = 0; r < file.rows; ++r) cells.push_back(file.table.cellAt(r, c));
-    const std::optional<ColumnSpec> spec = columns != nullptr ? findColumn(*columns, name) : std::nullopt;
+    const std::optional<ColumnSpec> spec = columns ? columns(name) : std::nullopt;
     writeColumn(writer, parent, name, cells,
-                spec ? fromTable(*spec) : CsvColumnType{typeByName(name), csvColumnUnits(name)});
+                spec ? fromTable(*spec) : CsvColumnType{CsvColumnType::ByCells, csvColumnUnits(name)});
     written.push_back(name);
   }
   writer.stringsAttribute(parent, "columns", written);
@@ -460,7 +465,7 @@ std::size_t writeFields(const Writer& writer, hid_t root, const fs::path& folder
     }
     Handle table = writer.group(parent, names.back());
     writer.stringAttribute(table.get(), "source", "fields/" + path.filename().string());
-    writeTable(writer, table.get(), readCsv(readText(path)));
+    writeTable(writer, table.get(), readCsv(readText(path)), fieldColumns(names));
   }
   return tables.size();
 }
@@ -510,12 +515,12 @@ Hdf5ExportCounts exportRunHdf5(const fs::path& root, const fs::path& out) {
     writer.stringAttribute(f, "source", root.string());
     {
       Handle group = writer.group(f, "pullout");
-      writeTable(writer, group.get(), pullout, &columnsOf<DrivenBodyRecord>());
+      writeTable(writer, group.get(), pullout, columnsIn<DrivenBodyRecord>());
       counts.pulloutRows = pullout.rows;
     }
     if (hasBoxes) {
       Handle group = writer.group(f, "boxes");
-      writeTable(writer, group.get(), boxes);
+      writeTable(writer, group.get(), boxes, columnsIn<SamplingBoxRow>());
       counts.boxRows = boxes.rows;
     }
     counts.fieldTables = writeFields(writer, f, root / "fields");

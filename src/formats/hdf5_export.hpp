@@ -34,13 +34,14 @@
 //   /snapshot_index/<column> one row per snapshot group in time order: group (its name),
 //                            step, time_s, pull_time_s, dh_m
 //
-// A CSV column takes its type and units from its record's table where it has one
-// (pullout.csv: columnsOf<DrivenBodyRecord>()). In the tables without one (boxes.csv,
-// fields/) a column of counts (grains, grains_counted, contacts: int64; tag: uint32) is
-// an integer dataset when every cell is an integer, a column of names (box, step) a
-// string dataset, and units follow the name's suffix (csvColumnUnits). Any other column
-// is float64 when every non-empty cell is a number (empty cells NaN), otherwise a string
-// dataset (an integer column whose cells are not all integers likewise). Every table
+// A CSV column takes its type and units from its file's column table: pullout.csv's
+// columnsOf<DrivenBodyRecord>(), boxes.csv's and those of fields/ in
+// formats/measurement_columns.hpp (counts int64, tag uint32, names such as box and step
+// strings even where every name is a digit, the rest float64). A count whose cells are
+// not all integers (a file edited by hand) falls to float64. A file without a table (any
+// other CSV of fields/), or a column its table does not know, goes by its cells: float64
+// when every non-empty cell is a number (empty cells NaN), a string dataset otherwise,
+// units by the name's suffix (csvColumnUnits). Every table
 // group (and /snapshot_index) has a `columns` attribute, its column names in the file's
 // order. Rows cut short (a run killed mid-row) are skipped (formats/csv_table's
 // CsvTable). Only the files are read, never a running run: the caller holds the run

@@ -7,8 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <optional>
 
 namespace polydem {
@@ -43,34 +44,36 @@ PorosityField bedPorosity(const RecordSettings& settings, const World& world) {
   return coarseGrainedPorosity(fine, halfCells, cellsCoveredBy(fine, driven));
 }
 
+namespace {
+
+/// A file of fields/: its table's header and one row per record.
+template <class Row>
+std::string csvText(const std::vector<Row>& rows) {
+  const ColumnTable<Row>& table = columnsOf<Row>();
+  std::string text = csvHeader(table) + "\n";
+  for (const Row& row : rows) text += csvRow(table, row) + "\n";
+  return text;
+}
+
+}  // namespace
+
 std::string boxForcesCsv(const RecordSettings& settings, const World& world, std::uint32_t plate,
                          double friction) {
-  std::string text = std::string(kBoxForcesHeader) + "\n";
-  char line[160];
+  std::vector<BoxForceRow> rows;
   for (const auto& [name, box] : samplingBoxes(settings, world, plate))
-    for (const Vec2& f : boxStatistics(box, world, friction).forceVectors) {
-      std::snprintf(line, sizeof(line), "%s,%.9g,%.9g\n", name.c_str(), f.x, f.y);
-      text += line;
-    }
-  return text;
+    for (const Vec2& f : boxStatistics(box, world, friction).forceVectors) rows.push_back({name, f});
+  return csvText(rows);
 }
 
 namespace {
 
 std::string porosityCsv(const PorosityField& field) {
-  std::string text = std::string(kPorosityFieldHeader) + "\n";
-  char line[128];
-  for (int iy = 0; iy < field.ny; ++iy) {
-    for (int ix = 0; ix < field.nx; ++ix) {
-      const Vec2 c = field.cellCentre(ix, iy);
-      if (std::isfinite(field.cell(ix, iy)))
-        std::snprintf(line, sizeof(line), "%.6g,%.6g,%.6g\n", c.x, c.y, field.cell(ix, iy));
-      else  // a masked cell with no open cell in its window
-        std::snprintf(line, sizeof(line), "%.6g,%.6g,\n", c.x, c.y);
-      text += line;
-    }
-  }
-  return text;
+  std::vector<PorosityCellRow> rows;
+  rows.reserve(static_cast<std::size_t>(field.nx) * static_cast<std::size_t>(field.ny));
+  // NaN, an empty cell, for a masked cell with no open cell in its window.
+  for (int iy = 0; iy < field.ny; ++iy)
+    for (int ix = 0; ix < field.nx; ++ix) rows.push_back({field.cellCentre(ix, iy), field.cell(ix, iy)});
+  return csvText(rows);
 }
 
 /// Per grain: position, v_y in units of `velocity` (itself where it is 0), rotation since
@@ -78,49 +81,38 @@ std::string porosityCsv(const PorosityField& field) {
 std::string grainsCsv(const World& world, const std::vector<ContactRecord>& contacts, double velocity,
                       const RotationReference* reference) {
   const std::vector<std::uint32_t> tags = world.tags();
-  std::vector<std::size_t> contactsOf(tags.empty() ? 0 : *std::max_element(tags.begin(), tags.end()) + 1, 0);
+  std::vector<std::int64_t> contactsOf(tags.empty() ? 0 : *std::max_element(tags.begin(), tags.end()) + 1, 0);
   for (const ContactRecord& c : contacts) ++contactsOf[c.tagA], ++contactsOf[c.tagB];
-  std::string text = std::string(kGrainsFieldHeader) + "\n";
-  char line[320];
+  std::vector<FieldGrainRow> rows;
   for (std::uint32_t tag : tags) {
     const BodyState b = world.body(tag);
     if (b.motion != Motion::Dynamic) continue;
-    std::string rotation;
-    if (const std::optional<double> theta =
-            reference != nullptr ? reference->rotation(tag, b.angle) : std::nullopt) {
-      char value[40];
-      std::snprintf(value, sizeof(value), "%.9g", *theta);
-      rotation = value;
-    }
-    std::snprintf(line, sizeof(line), "%u,%.9g,%.9g,%.6g,%s,%zu\n", tag, b.position.x, b.position.y,
-                  velocity != 0.0 ? b.velocity.y / velocity : b.velocity.y, rotation.c_str(),
-                  contactsOf[tag]);
-    text += line;
+    const std::optional<double> theta =
+        reference != nullptr ? reference->rotation(tag, b.angle) : std::nullopt;
+    rows.push_back({tag, b.position, velocity != 0.0 ? b.velocity.y / velocity : b.velocity.y,
+                    theta.value_or(std::numeric_limits<double>::quiet_NaN()), contactsOf[tag]});
   }
-  return text;
+  return csvText(rows);
 }
 
 /// Force chains: from each centre to the contact point; a wall's or the plate's end is
 /// the contact point itself (their centroids are far from the contact).
 std::string chainsCsv(const World& world, const std::vector<ContactRecord>& contacts) {
-  std::string text = std::string(kChainsFieldHeader) + "\n";
-  char line[320];
+  std::vector<ForceChainRow> rows;
+  rows.reserve(contacts.size());
   for (const ContactRecord& c : contacts) {
     const BodyState a = world.body(c.tagA);
     const BodyState b = world.body(c.tagB);
-    const Vec2 pa = a.motion == Motion::Dynamic ? a.position : c.point;
-    const Vec2 pb = b.motion == Motion::Dynamic ? b.position : c.point;
-    std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", pa.x, pa.y, c.point.x,
-                  c.point.y, pb.x, pb.y, c.normalForce);
-    text += line;
+    rows.push_back({a.motion == Motion::Dynamic ? a.position : c.point, c.point,
+                    b.motion == Motion::Dynamic ? b.position : c.point, c.normalForce});
   }
-  return text;
+  return csvText(rows);
 }
 
 /// steps.csv with `step`'s row replacing one of the same name (a resumed run measures
 /// again the records after its checkpoint).
 void indexStep(const std::filesystem::path& index, const FieldStep& step) {
-  std::string text = std::string(kStepsHeader) + "\n";
+  std::string text = kStepsHeader + "\n";
   {
     std::ifstream in(index);
     std::string row;
@@ -128,10 +120,8 @@ void indexStep(const std::filesystem::path& index, const FieldStep& step) {
     while (std::getline(in, row))
       if (!row.empty() && !row.starts_with(step.name + ",")) text += row + "\n";
   }
-  char line[200];
-  std::snprintf(line, sizeof(line), "%s,%.9g,%.9g,%.9g\n", step.name.c_str(), step.nominalDh, step.dh,
-                step.time);
-  text += line;
+  text +=
+      csvRow(columnsOf<FieldStepRow>(), FieldStepRow{step.name, step.nominalDh, step.dh, step.time}) + "\n";
   writeFileAtomically(index, text);
 }
 

@@ -10,7 +10,8 @@
 // At the pull's start (step "0", the first record at dh >= 0) only the roses and the
 // grains are written; step 0 is not a row of steps.csv. The figures of a step are drawn
 // from these files after they are written (apps/polydem/run_figures.hpp), by the run and
-// by `polydem analyze` alike.
+// by `polydem analyze` alike. Each file is a column table's (formats/measurement_columns.hpp):
+// the writers here convert the analysis's results into its rows.
 //
 // Rotation: the paper's "cumulative rotation theta (integrated, not wrapped)" is the turn
 // since the pull started, angle(now) - angle(pull start) per tag, from the run's
@@ -19,6 +20,8 @@
 #pragma once
 
 #include "analysis/fields.hpp"
+#include "formats/csv_table.hpp"
+#include "formats/measurement_columns.hpp"
 #include "measure/record_compute.hpp"
 #include "scenario/record_settings.hpp"
 
@@ -41,12 +44,13 @@ struct FieldStep {
 
 /// The name of the pull start among the rose steps: "0".
 inline constexpr const char* kPullStartStep = "0";
-inline constexpr const char* kStepsHeader = "step,nominal_dh_m,dh_m,time_s";
-inline constexpr const char* kBoxForcesHeader = "box,fx_N,fy_N";
-inline constexpr const char* kGrainsFieldHeader = "tag,x_m,y_m,vy_relative,rotation_rad,contacts";
-inline constexpr const char* kChainsFieldHeader =
-    "xa_m,ya_m,x_contact_m,y_contact_m,xb_m,yb_m,normal_force_N";
-inline constexpr const char* kPorosityFieldHeader = "x_m,y_m,porosity";
+/// The files' headers: their tables' names (formats/measurement_columns.hpp), which also
+/// write their rows and give the HDF5 export each column's type and unit.
+inline const std::string kStepsHeader = csvHeader(columnsOf<FieldStepRow>());
+inline const std::string kBoxForcesHeader = csvHeader(columnsOf<BoxForceRow>());
+inline const std::string kGrainsFieldHeader = csvHeader(columnsOf<FieldGrainRow>());
+inline const std::string kChainsFieldHeader = csvHeader(columnsOf<ForceChainRow>());
+inline const std::string kPorosityFieldHeader = csvHeader(columnsOf<PorosityCellRow>());
 
 /// The paper's steps I-V scaled to these settings' plate: (name, dh in m).
 std::vector<std::pair<std::string, double>> fieldSteps(const RecordSettings& settings);

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <limits>
 
 namespace polydem {
@@ -42,24 +40,27 @@ std::vector<std::pair<std::string, Box>> samplingBoxes(const RecordSettings& set
   return samplingBoxes(settings, lo, hi);
 }
 
+SamplingBoxRow samplingBoxRow(double time, double dh, const std::string& box, const BoxStatistics& b) {
+  SamplingBoxRow row;
+  row.time = time;
+  row.dh = dh;
+  row.box = box;
+  row.grains = static_cast<std::int64_t>(b.grainsInBox);
+  row.grainsCounted = static_cast<std::int64_t>(b.grainsCounted);
+  row.coordinationNumber = b.coordinationNumber;
+  row.porosity = b.porosity;
+  row.contacts = static_cast<std::int64_t>(b.contactsInBox);
+  row.phiDeg = b.fit.orientationDeg;
+  // A fit of fewer than two contacts has no shape; NaN is the table's empty cell.
+  row.elongation = b.contactsInBox >= 2 ? b.fit.elongation : std::numeric_limits<double>::quiet_NaN();
+  row.majorAxis = b.fit.majorAxisLength;
+  row.effectiveFriction = b.effectiveFriction;
+  row.downflow = b.downflow;
+  return row;
+}
+
 std::string formatBoxRow(double time, double dh, const std::string& box, const BoxStatistics& b) {
-  char row[400];
-  std::snprintf(row, sizeof(row), "%.9g,%.9g,%s,%zu,%zu,%.6g,%.6g,%zu,%.6g,", time, dh, box.c_str(),
-                b.grainsInBox, b.grainsCounted, b.coordinationNumber, b.porosity, b.contactsInBox,
-                b.fit.orientationDeg);
-  std::string text = row;
-  if (b.contactsInBox >= 2 && std::isfinite(b.fit.elongation)) {
-    std::snprintf(row, sizeof(row), "%.6g", b.fit.elongation);
-    text += row;
-  }
-  std::snprintf(row, sizeof(row), ",%.6g,", b.fit.majorAxisLength);
-  text += row;
-  if (std::isfinite(b.effectiveFriction)) {
-    std::snprintf(row, sizeof(row), "%.6g", b.effectiveFriction);
-    text += row;
-  }
-  std::snprintf(row, sizeof(row), ",%.6g", b.downflow);
-  return text + row;
+  return csvRow(columnsOf<SamplingBoxRow>(), samplingBoxRow(time, dh, box, b));
 }
 
 void SamplingBoxCompute::compute(const RecordContext& context, const TriggerMark& /*mark*/) {

@@ -10,11 +10,14 @@
 //   3  s*0.1 x s*0.1, below the plate, outside its right edge
 //   c  s*0.2 x s*0.1, centred above the plate
 //   b  s*0.2 x s*0.1, fixed, centred on the bottom of the box
-// The columns of boxes.csv are defined in docs/measurements.md; every statistic of a
+// The columns of boxes.csv are defined in docs/measurements.md, its table in
+// formats/measurement_columns.hpp; every statistic of a
 // row is over that row's `grains`, so a box under kFewGrainsInBox grains is flagged.
 #pragma once
 
 #include "analysis/fields.hpp"
+#include "formats/csv_table.hpp"
+#include "formats/measurement_columns.hpp"
 #include "measure/record_compute.hpp"
 #include "scenario/record_settings.hpp"
 
@@ -39,14 +42,15 @@ std::vector<std::pair<std::string, Box>> samplingBoxes(const RecordSettings& set
                                                        std::uint32_t plate);
 inline constexpr int kBoxCount = 5;
 
-/// The table's header. The mean force vector is not a column: the vectors are
-/// symmetrised (+F and -F per contact), so it is zero by construction.
-inline constexpr const char* kBoxesHeader =
-    "time_s,dh_m,box,grains,grains_counted,coordination_number,porosity,contacts,"
-    "phi_deg,elongation,major_axis_N,mu_eff,downflow_m_s";
-/// One row of boxes.csv (no line end). The elongation is an empty cell where it is
-/// undefined (fewer than two contacts in the box, or all their normals along one line);
-/// mu_eff is an empty cell where it is NaN (no contact with F_N > 0 in the box).
+/// The table's header: columnsOf<SamplingBoxRow>()'s names (formats/measurement_columns.hpp).
+/// The mean force vector is not a column: the vectors are symmetrised (+F and -F per
+/// contact), so it is zero by construction.
+inline const std::string kBoxesHeader = csvHeader(columnsOf<SamplingBoxRow>());
+/// One box's statistics at a record as a row of boxes.csv. The elongation is NaN (an
+/// empty cell) where it is undefined (fewer than two contacts in the box, or all their
+/// normals along one line); mu_eff likewise where it is NaN (no contact with F_N > 0).
+SamplingBoxRow samplingBoxRow(double time, double dh, const std::string& box, const BoxStatistics& stats);
+/// That row as a line of boxes.csv (no line end).
 std::string formatBoxRow(double time, double dh, const std::string& box, const BoxStatistics& stats);
 
 /// At every record: the statistics of each box (analysis/fields.hpp, boxStatistics with

@@ -144,9 +144,11 @@ target_compile_definitions(test_vtk PRIVATE POLYDEM_CHECK_VTP="${CMAKE_CURRENT_S
 polydem_add_test(test_lammps_data LABEL unit SOURCES formats/test_lammps_data.cpp LIBS polydem::formats)
 
 # The column tables: names against the headers written, and a test table's new column
-# in CSV, VTK (read back by formats/check_vtp.py) and HDF5 (read back with libhdf5).
+# in CSV, VTK (read back by formats/check_vtp.py) and HDF5 (read back with libhdf5);
+# boxes.csv's and fields/'s rows as they have always been, their HDF5 types from the tables.
 find_package(HDF5 REQUIRED COMPONENTS C)
-polydem_add_test(test_column_tables LABEL unit SOURCES formats/test_column_tables.cpp
+polydem_add_test(test_column_tables LABEL unit
+  SOURCES formats/test_column_tables.cpp formats/test_measurement_columns.cpp
   LIBS polydem::formats polydem::hdf5 HDF5::HDF5)
 target_compile_definitions(test_column_tables PRIVATE
   POLYDEM_CHECK_VTP="${CMAKE_CURRENT_SOURCE_DIR}/formats/check_vtp.py")

@@ -6,6 +6,8 @@
 //   columnsOf<DrivenBodyRecord>()  pullout.csv (formats/record_columns.hpp)
 //   columnsOf<SnapshotBody>()      a snapshot's bodies: VTK grains, HDF5 /snapshots/*/grains
 //   columnsOf<ContactRecord>()     a snapshot's contacts: VTK contacts, HDF5 .../contacts
+//   formats/scene_columns.hpp      a scene's tables (trajectories.csv, contacts.csv, ...)
+//   formats/measurement_columns.hpp  boxes.csv and fields/: their CSV, HDF5 /boxes, /fields
 //
 // A column is written by every format unless `formats` leaves one out. The existing
 // files name a few quantities differently per format (VTK's angular_velocity is HDF5's

@@ -5,7 +5,7 @@
 //                   cone angle's readings, the side walls' forces, the free surfaces; the
 //                   columns are columnsOf<DrivenBodyRecord>() (formats/record_columns.cpp)
 //   boxes.csv       per record and sampling box: its grain count, Z, porosity,
-//                   normal-force ellipse (measure/sampling_boxes.hpp has the columns)
+//                   normal-force ellipse (formats/measurement_columns.hpp has the columns)
 //   summary.json    peak force and its dh, grains, steps, wall seconds, particle-steps/s;
 //                   the force-curve phases and the phase-3 fit with HAC errors; the
 //                   stable cone angle alpha_stable_deg, alpha_stable_std_deg and

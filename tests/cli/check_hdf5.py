@@ -16,8 +16,8 @@ import sys
 import h5py
 
 LAYOUT_VERSION = 2
-# The columns whose dtype is fixed: by the record table (formats/record_columns.cpp) for
-# pullout.csv, by name (formats/hdf5_export.cpp, typeByName) elsewhere: counts and names.
+# The columns whose dtype is fixed by their file's column table (formats/record_columns.cpp
+# for pullout.csv, formats/measurement_columns.cpp for boxes.csv and fields/): counts and names.
 COUNTS = {"plate_contacts": "int64", "grains": "int64", "grains_counted": "int64", "contacts": "int64",
           "tag": "uint32"}
 NAMES = {"box", "step"}

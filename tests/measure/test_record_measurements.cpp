@@ -5,6 +5,7 @@
 #include "measure/record_measurements.hpp"
 
 #include "formats/csv_table.hpp"
+#include "formats/measurement_columns.hpp"
 #include "geometry/convex_polygon.hpp"
 #include "measure/sampling_boxes.hpp"
 
@@ -13,6 +14,7 @@
 #include <unistd.h>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -155,6 +157,57 @@ TEST_F(RecordMeasurementsTest, AResumedRunWritesNoStepItAlreadyPassed) {
   EXPECT_TRUE(resumed.takeFieldSteps().empty());
   EXPECT_FALSE(fs::exists(folder_ / "step-I-grains.csv"));
   EXPECT_FALSE(fs::exists(folder_ / "step-0-grains.csv"));
+}
+
+/// The first line of a file, and its other lines.
+std::vector<std::string> linesOf(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+/// Every line of a file written from `Row`'s table: its header is the table's names,
+/// each row has a cell per name.
+template <class Row>
+void expectWrittenFrom(const fs::path& path) {
+  const std::vector<std::string> lines = linesOf(path);
+  ASSERT_GE(lines.size(), 2u) << path;
+  std::vector<std::string> names;
+  for (const ColumnValues& column : columnValues(columnsOf<Row>(), std::vector<Row>{})) {
+    const std::vector<std::string> own = tableNames(column);
+    names.insert(names.end(), own.begin(), own.end());
+  }
+  EXPECT_EQ(CsvTable::parse(lines[0]).names(), names) << path;
+  EXPECT_EQ(lines[0], csvHeader(columnsOf<Row>())) << path;
+  EXPECT_EQ(CsvTable::parse(lines[0] + "\n" + lines[1] + "\n").rowCount(), 1u) << path << ": " << lines[1];
+}
+
+TEST_F(RecordMeasurementsTest, EachFileIsWrittenFromItsColumnTable) {
+  const World world = smallBed(0.3);
+  const std::uint32_t plate = plateOf(world);
+  RecordMeasurements measurements(settings_, folder_);
+  for (double dh : {0.0, 0.0012}) {
+    DrivenBodyRecord record;
+    record.dh = dh;
+    measurements.measure(world, plate, record, 0.01);
+  }
+  // boxes.csv: the header the run directory is given, and rows of as many cells.
+  EXPECT_EQ(kBoxesHeader, csvHeader(columnsOf<SamplingBoxRow>()));
+  const std::vector<std::string> rows = measurements.takeBoxRows();
+  ASSERT_EQ(rows.size(), 2u * kBoxCount);
+  std::string boxes = kBoxesHeader + "\n";
+  for (const std::string& row : rows) boxes += row + "\n";
+  EXPECT_EQ(CsvTable::parse(boxes).rowCount(), rows.size());
+  EXPECT_EQ(CsvTable::parse(boxes).names().size(), columnsOf<SamplingBoxRow>().size());
+
+  expectWrittenFrom<FieldGrainRow>(folder_ / "step-0-grains.csv");
+  expectWrittenFrom<BoxForceRow>(folder_ / "step-0-box-forces.csv");
+  expectWrittenFrom<PorosityCellRow>(folder_ / "step-I-porosity.csv");
+  expectWrittenFrom<FieldGrainRow>(folder_ / "step-I-grains.csv");
+  expectWrittenFrom<ForceChainRow>(folder_ / "step-I-chains.csv");
+  expectWrittenFrom<BoxForceRow>(folder_ / "step-I-box-forces.csv");
+  expectWrittenFrom<FieldStepRow>(folder_ / "steps.csv");
 }
 
 TEST(CsvTable, ColumnsByNameAndRowsOfTheHeadersWidthOnly) {

@@ -7,7 +7,7 @@
 # -fPIC costs no speed; the bits never depend on it (-ffp-contract=off,
 # cmake/PolydemOptions.cmake). Only the libraries change: the executables and tests
 # keep their flags.
-foreach(library polydem_geometry polydem_broadphase polydem_world polydem_scenario polydem_analysis
+foreach(library polydem_geometry polydem_contact polydem_broadphase polydem_world polydem_scenario polydem_analysis
         polydem_files polydem_formats polydem_io polydem_measure polydem_version polydem_run polydem_console
         polydem_figures polydem_commands)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)

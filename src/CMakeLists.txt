@@ -20,7 +20,7 @@ target_link_libraries(polydem_version PRIVATE polydem::options)
 
 # One target per layer, each linking only the layers below it (ARCHITECTURE.md, "Layers";
 # scripts/check_layers.sh refuses an #include that runs upward):
-#   geometry <- broadphase, contact (header-only), parallel <- world <- scenario, analysis
+#   geometry <- broadphase, contact, parallel <- world <- scenario, analysis
 #   <- formats (with io's files below it) <- io <- measure <- run; io <- figures
 add_library(polydem_geometry
   geometry/convex_polygon.cpp
@@ -33,6 +33,11 @@ target_include_directories(polydem_geometry PUBLIC
   ${PROJECT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(polydem_geometry PUBLIC polydem::options)
+
+# The contact law by role (contact_law.hpp, header-only) and its batched evaluation.
+add_library(polydem_contact contact/contact_batch.cpp)
+add_library(polydem::contact ALIAS polydem_contact)
+target_link_libraries(polydem_contact PUBLIC polydem::geometry)
 
 add_library(polydem_broadphase broadphase/candidate_pairs.cpp)
 add_library(polydem::broadphase ALIAS polydem_broadphase)
@@ -64,7 +69,7 @@ add_library(polydem_world
   world/world_domain_rebuild.cpp
 )
 add_library(polydem::world ALIAS polydem_world)
-target_link_libraries(polydem_world PUBLIC polydem::broadphase polydem::geometry polydem::parallel)
+target_link_libraries(polydem_world PUBLIC polydem::broadphase polydem::contact polydem::geometry polydem::parallel)
 
 add_library(polydem_scenario
   scenario/packing.cpp

@@ -23,6 +23,7 @@ polydem_add_test(test_geometry LABEL unit
   LIBS Boost::headers)
 
 polydem_add_test(test_broadphase LABEL unit SOURCES broadphase/test_candidate_pairs.cpp)
+polydem_add_test(test_contact LABEL unit SOURCES contact/test_contact_batch.cpp)
 polydem_add_test(test_world LABEL unit SOURCES world/test_serialization.cpp world/test_world.cpp world/test_step_profile.cpp)
 # The step's thread pool; no timing asserted, a hang ends at the timeout.
 polydem_add_test(test_thread_pool LABEL unit SOURCES world/test_thread_pool.cpp)

@@ -284,86 +284,72 @@ void World::rebuildIncidence() {
   }
 }
 
-namespace {
-
-// The tangential laws as the pair loop calls them: each a style with one evaluate, so
-// that computePairForcesWith<Style> is the whole loop compiled for one law.
-struct CundallStrackStyle {
-  static CundallStrackTangentialLaw::Result evaluate(const ContactParams& p, double spring, double sliding,
-                                                     double dt, double normalForce, double tangentialMass) {
-    return CundallStrackTangentialLaw::evaluate(p.tangential, spring, sliding, dt, normalForce,
-                                                tangentialMass, p.normal.youngModulus);
-  }
-};
-
-struct HaffWernerStyle {
-  static CundallStrackTangentialLaw::Result evaluate(const ContactParams& p, double, double sliding, double,
-                                                     double normalForce, double) {
-    return HaffWernerTangentialLaw::evaluate(p.viscous, p.tangential.friction, sliding, normalForce);
-  }
-};
-
-}  // namespace
-
 void World::computePairForces() {
-  // One law per world (setContactTable): the choice is made once per step, not per pair.
-  if (contactTable_.front().tangentialLaw == TangentialLawKind::HaffWerner) {
-    computePairForcesWith<HaffWernerStyle>();
-  } else {
-    computePairForcesWith<CundallStrackStyle>();
-  }
+  // One law per world (setContactTable), so one per batch.
+  const TangentialLawKind law = contactTable_.front().tangentialLaw;
+  const double dt = settings_.timeStep;
+  parallelForChunks(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairA_.size()),
+                    [&](std::int64_t begin, std::int64_t end) {
+                      ContactBatch batch;
+                      TouchingPair touching[ContactBatch::kCapacity];
+                      for (std::int64_t p = begin; p < end; ++p) {
+                        if (!addTouchingPair(p, batch, touching[batch.count])) continue;
+                        if (batch.full()) writeContactBatch(batch, touching, dt, law);
+                      }
+                      writeContactBatch(batch, touching, dt, law);
+                    });
 }
 
-template <class TangentialStyle>
-void World::computePairForcesWith() {
-  const double dt = settings_.timeStep;
-  const ContactParams* const contactTable = contactTable_.data();
-  const std::uint32_t materialCount = materialCount_;
-  parallelFor(
-      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairA_.size()),
-      [&](std::int64_t p) {
-        const std::uint32_t a = pairA_[p];
-        const std::uint32_t b = pairB_[p];
-        const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
-        const OverlapAreaNormalLaw::Params& normalParams = params.normal;
-        const Vec2 centreA{x_[a], y_[a]};
-        const Vec2 centreB{x_[b], y_[b]};
-        const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a],
-                                worldVertexY_.data() + vertexBegin_[a], static_cast<int>(vertexCount_[a])};
-        const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b],
-                                worldVertexY_.data() + vertexBegin_[b], static_cast<int>(vertexCount_[b])};
-        Overlap overlap;
-        if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
-          pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
-          pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
-          pairInfo_[p].area = 0.0;
-          return;
-        }
-        const Vec2 rA = overlap.centroid - centreA;
-        const Vec2 rB = overlap.centroid - centreB;
-        const double lengthA = length(rA);
-        const double lengthB = length(rB);
-        // l of the paper; kept away from 0 so a pathological overlap stays finite for the
-        // blow-up diagnosis instead of turning into NaN here.
-        const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
-        const double inverseReducedMass = inverseMass_[a] + inverseMass_[b];
-        const double normalForce =
-            OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairInfo_[p].area, dt,
-                                           characteristicLength, 1.0 / inverseReducedMass);
-        const Vec2 n = overlap.normal;
-        const Vec2 t = perpendicular(n);
-        const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
-        const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
-        const double slidingVelocity = dot(velocityA - velocityB, t);
-        const double inverseTangentialMass = inverseReducedMass + lengthA * lengthA * inverseInertia_[a] +
-                                             lengthB * lengthB * inverseInertia_[b];
-        const CundallStrackTangentialLaw::Result tangential = TangentialStyle::evaluate(
-            params, pairHistory_[p].spring, slidingVelocity, dt, normalForce, 1.0 / inverseTangentialMass);
-        const Vec2 forceOnA = tangential.force * t - normalForce * n;
-        pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
-        pairHistory_[p].spring = tangential.spring;
-        pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
-      });
+bool World::addTouchingPair(std::int64_t p, ContactBatch& batch, TouchingPair& touching) {
+  const std::uint32_t a = pairA_[p];
+  const std::uint32_t b = pairB_[p];
+  const Vec2 centreA{x_[a], y_[a]};
+  const Vec2 centreB{x_[b], y_[b]};
+  const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a], worldVertexY_.data() + vertexBegin_[a],
+                          static_cast<int>(vertexCount_[a])};
+  const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b], worldVertexY_.data() + vertexBegin_[b],
+                          static_cast<int>(vertexCount_[b])};
+  Overlap overlap;
+  if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
+    pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
+    pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
+    pairInfo_[p].area = 0.0;
+    return false;
+  }
+  const int k = batch.add(contactTable_[material_[a] * materialCount_ + material_[b]]);
+  const Vec2 rA = overlap.centroid - centreA;
+  const Vec2 rB = overlap.centroid - centreB;
+  const Vec2 n = overlap.normal;
+  const Vec2 t = perpendicular(n);
+  const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
+  const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
+  batch.squaredLengthA[k] = dot(rA, rA);
+  batch.squaredLengthB[k] = dot(rB, rB);
+  batch.area[k] = overlap.area;
+  batch.previousArea[k] = pairInfo_[p].area;
+  batch.inverseMass[k] = inverseMass_[a] + inverseMass_[b];
+  batch.inverseInertiaA[k] = inverseInertia_[a];
+  batch.inverseInertiaB[k] = inverseInertia_[b];
+  batch.sliding[k] = dot(velocityA - velocityB, t);
+  batch.spring[k] = pairHistory_[p].spring;
+  touching = {static_cast<std::uint32_t>(p), rA, rB, overlap.centroid, n, overlap.area};
+  return true;
+}
+
+void World::writeContactBatch(ContactBatch& batch, const TouchingPair* touching, double dt,
+                              TangentialLawKind law) {
+  if (batch.count == 0) return;
+  evaluateContactBatch(batch, dt, law);
+  for (int k = 0; k < batch.count; ++k) {
+    const TouchingPair& c = touching[k];
+    const double normalForce = batch.normalForce[k];
+    const double tangentialForce = batch.tangentialForce[k];
+    const Vec2 forceOnA = tangentialForce * perpendicular(c.normal) - normalForce * c.normal;
+    pairResult_[c.pair] = {forceOnA.x, forceOnA.y, cross(c.armA, forceOnA), -cross(c.armB, forceOnA)};
+    pairHistory_[c.pair].spring = batch.spring[k];
+    pairInfo_[c.pair] = {c.area, c.point, c.normal, normalForce, tangentialForce};
+  }
+  batch.count = 0;
 }
 
 void World::gatherForcesOf(std::int64_t i) {

@@ -24,6 +24,7 @@
 #pragma once
 
 #include "broadphase/candidate_pairs.hpp"
+#include "contact/contact_batch.hpp"
 #include "contact/contact_law.hpp"
 #include "geometry/convex_polygon.hpp"
 #include "geometry/overlap.hpp"
@@ -269,8 +270,19 @@ class World {
   /// newKeys_ from the first `blocks` of blockKeys_ (each sorted): one sorted list.
   void mergeBlockKeys(int blocks);
   void computePairForces();
-  template <class TangentialStyle>
-  void computePairForcesWith();
+  /// A touching pair waiting in a ContactBatch for its law: where its forces go.
+  struct TouchingPair {
+    std::uint32_t pair;
+    Vec2 armA, armB;  ///< m: from A's and B's centres to the contact point
+    Vec2 point, normal;
+    double area;
+  };
+  /// Pair p's overlap; if it touches, its law's inputs appended to `batch` and `touching`
+  /// filled (true), else its forces and spring zeroed (false).
+  bool addTouchingPair(std::int64_t p, ContactBatch& batch, TouchingPair& touching);
+  /// The law on every contact of `batch`, its forces, spring and contact written to
+  /// the pairs; the batch emptied.
+  void writeContactBatch(ContactBatch& batch, const TouchingPair* touching, double dt, TangentialLawKind law);
   void gatherForces();
   void gatherForcesOf(std::int64_t i);
   /// The candidate list rebuilt if `stale`, then the pair forces (both steps' paths).

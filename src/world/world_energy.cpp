@@ -54,10 +54,9 @@ PairEnergy World::energyPartsOf(std::size_t p) const {
   e.armB = c.point - Vec2{x_[b], y_[b]};
   const double lengthA = length(e.armA);
   const double lengthB = length(e.armB);
-  // l exactly as the pair loop computes it (World::computePairForces).
-  const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
+  const double l = characteristicLength(lengthA, lengthB);  // as the pair loop computes it
   e.normal = c.normal;
-  e.elasticNormal = OverlapAreaNormalLaw::elasticForce(params.normal, c.area, characteristicLength);
+  e.elasticNormal = OverlapAreaNormalLaw::elasticForce(params.normal, c.area, l);
   e.dampingNormal = c.normalForce - e.elasticNormal;
   e.spring = pairHistory_[p].spring;
   e.tangentialDamping = c.tangentialForce - e.spring;

@@ -103,9 +103,8 @@ TEST_P(ContactBatchTest, VectorPathGivesTheScalarBitsWhereTheComparisonsDecide) 
 
 INSTANTIATE_TEST_SUITE_P(BothTangentialLaws, ContactBatchTest,
                          ::testing::Values(TangentialLawKind::CundallStrack, TangentialLawKind::HaffWerner),
-                         [](const ::testing::TestParamInfo<TangentialLawKind>& info) {
-                           return info.param == TangentialLawKind::HaffWerner ? "HaffWerner"
-                                                                              : "CundallStrack";
+                         [](const ::testing::TestParamInfo<TangentialLawKind>& law) {
+                           return law.param == TangentialLawKind::HaffWerner ? "HaffWerner" : "CundallStrack";
                          });
 
 TEST(ContactBatch, ScalarPathIsTheContactLaw) {

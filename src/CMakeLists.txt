@@ -24,6 +24,7 @@ target_link_libraries(polydem_version PRIVATE polydem::options)
 #   <- formats (with io's files below it) <- io <- measure <- run; io <- figures
 add_library(polydem_geometry
   geometry/convex_polygon.cpp
+  geometry/fast_sincos.cpp
   geometry/overlap.cpp
   geometry/overlap_cache.cpp
   geometry/overlap_features.cpp

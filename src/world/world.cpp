@@ -36,24 +36,40 @@ World::World(const WorldSettings& settings) : settings_(settings) {
   pool_ = std::make_shared<ThreadPool>(settings.threads);  // its threads start at the first parallel loop
 }
 
-void World::updateWorldVerticesOf(std::int64_t i) {
-  double s = 0.0;
-  double c = 0.0;
-  sinCos(angle_[i], s, c);
+void World::placeCornersOf(std::int64_t i, double sine, double cosine) {
   const double px = x_[i];
   const double py = y_[i];
   const std::uint32_t end = vertexBegin_[i] + vertexCount_[i];
   for (std::uint32_t k = vertexBegin_[i]; k < end; ++k) {
     const double lx = localVertexX_[k];
     const double ly = localVertexY_[k];
-    worldVertexX_[k] = px + (c * lx - s * ly);
-    worldVertexY_[k] = py + (s * lx + c * ly);
+    worldVertexX_[k] = px + (cosine * lx - sine * ly);
+    worldVertexY_[k] = py + (sine * lx + cosine * ly);
   }
 }
 
+void World::updateWorldVerticesIn(std::int64_t begin, std::int64_t end) {
+  std::int64_t i = begin;
+  // Four angles per sinCosFour: its polynomials are a chain of dependent operations
+  // whose latency one body at a time paid in full.
+  for (; i + 4 <= end; i += 4) {
+    double sine[4], cosine[4];
+    sinCosFour(angle_.data() + i, sine, cosine);
+    for (int k = 0; k < 4; ++k) placeCornersOf(i + k, sine[k], cosine[k]);
+  }
+  for (; i < end; ++i) updateWorldVerticesOf(i);
+}
+
+void World::updateWorldVerticesOf(std::int64_t i) {
+  double sine = 0.0;
+  double cosine = 0.0;
+  sinCos(angle_[i], sine, cosine);
+  placeCornersOf(i, sine, cosine);
+}
+
 void World::updateWorldVertices() {
-  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()),
-              [this](std::int64_t i) { updateWorldVerticesOf(i); });
+  parallelForChunks(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()),
+                    [this](std::int64_t begin, std::int64_t end) { updateWorldVerticesIn(begin, end); });
 }
 
 bool World::movedPastHalfSkin(std::int64_t i) const {
@@ -451,10 +467,15 @@ void World::step() {
     const bool check = candidatesCurrent_;
     parallelForChunks(pool_.get(), minIterations, n, [&](std::int64_t begin, std::int64_t end) {
       bool moved = false;
-      for (std::int64_t i = begin; i < end; ++i) {
-        kickDrift(i);
-        updateWorldVerticesOf(i);
-        moved = moved || (check && movedPastHalfSkin(i));
+      // In blocks of a few dozen bodies, so that the corners are placed four angles at
+      // a time while the block's bodies are still in cache.
+      constexpr std::int64_t kBlock = 32;
+      for (std::int64_t blockBegin = begin; blockBegin < end; blockBegin += kBlock) {
+        const std::int64_t blockEnd = std::min(end, blockBegin + kBlock);
+        for (std::int64_t i = blockBegin; i < blockEnd; ++i) kickDrift(i);
+        updateWorldVerticesIn(blockBegin, blockEnd);
+        if (check)
+          for (std::int64_t i = blockBegin; i < blockEnd; ++i) moved = moved || movedPastHalfSkin(i);
       }
       if (moved) anyMoved.store(true, std::memory_order_relaxed);
     });

@@ -263,7 +263,10 @@ class World {
   void kickDriftOf(std::int64_t i, double dt, double halfDt);
   void kickOf(std::int64_t i, double halfDt);
   void updateWorldVertices();
+  /// Bodies [begin, end)'s corners in world coordinates (their sines four at a time).
+  void updateWorldVerticesIn(std::int64_t begin, std::int64_t end);
   void updateWorldVerticesOf(std::int64_t i);
+  void placeCornersOf(std::int64_t i, double sine, double cosine);
   bool movedPastHalfSkin(std::int64_t i) const;
   bool candidateListStale() const;
   void rebuildCandidates();

@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace polydem {
 namespace {
@@ -61,6 +64,31 @@ TEST(FastSinCos, BeyondItsRangeFallsBackToTheLibrary) {
   double s = 0, c = 0;
   sinCos(std::numeric_limits<double>::quiet_NaN(), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+TEST(FastSinCos, FourAtOnceGiveTheBitsOfFourCalls) {
+  // Every quadrant and both signs, the quadrants' edges, signed zeros; then angles out
+  // of range in one lane, which send the four to the scalar calls.
+  SplitMix64 rng = SplitMix64::forStream(7, 0);
+  const double halfPi = 1.5707963267948966;
+  std::vector<double> angles = {0.0, -0.0, halfPi, -halfPi, 0.5 * halfPi, -0.5 * halfPi, 3 * halfPi, 1e-300};
+  for (int i = 0; i < 40000; ++i)
+    angles.push_back(i % 2 == 0 ? rng.uniform(-7.0, 7.0) : rng.uniform(-kFastSinCosRange, kFastSinCosRange));
+  angles.insert(angles.end(), {0.3, 2e5, -1.0, 4.0});
+  angles.insert(angles.end(), {std::numeric_limits<double>::quiet_NaN(), 1.0, 2.0, 3.0});
+  bool vectorRan = false;
+  for (std::size_t i = 0; i + 4 <= angles.size(); i += 4) {
+    double sine[4], cosine[4];
+    vectorRan = sinCosFourVector(angles.data() + i, sine, cosine) || vectorRan;
+    sinCosFour(angles.data() + i, sine, cosine);
+    for (int k = 0; k < 4; ++k) {
+      double s = 0, c = 0;
+      sinCos(angles[i + k], s, c);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(sine[k]), std::bit_cast<std::uint64_t>(s)) << angles[i + k];
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(cosine[k]), std::bit_cast<std::uint64_t>(c)) << angles[i + k];
+    }
+  }
+  if (!vectorRan) GTEST_SKIP() << "this CPU has no AVX2: only the scalar path was compared";
 }
 
 }  // namespace

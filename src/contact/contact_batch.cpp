@@ -13,19 +13,19 @@ void evaluateOne(ContactBatch& b, int k, double dt, TangentialLawKind law) {
   const double lengthA = std::sqrt(b.squaredLengthA[k]);
   const double lengthB = std::sqrt(b.squaredLengthB[k]);
   const double length = characteristicLength(lengthA, lengthB);
-  const OverlapAreaNormalLaw::Params normal{b.youngModulus[k], b.damping[k]};
-  const double normalForce = OverlapAreaNormalLaw::evaluate(normal, b.area[k], b.previousArea[k], dt, length,
-                                                            1.0 / b.inverseMass[k]);
+  const ContactParams& p = *b.params[k];
+  const double normalForce = OverlapAreaNormalLaw::evaluate(p.normal, b.area[k], b.previousArea[k], dt,
+                                                            length, 1.0 / b.inverseMass[k]);
   CundallStrackTangentialLaw::Result tangential{};
   if (law == TangentialLawKind::HaffWerner) {
     tangential =
-        HaffWernerTangentialLaw::evaluate({b.viscosity[k]}, b.friction[k], b.sliding[k], normalForce);
+        HaffWernerTangentialLaw::evaluate(p.viscous, p.tangential.friction, b.sliding[k], normalForce);
   } else {
     const double inverseTangentialMass = b.inverseMass[k] + lengthA * lengthA * b.inverseInertiaA[k] +
                                          lengthB * lengthB * b.inverseInertiaB[k];
-    tangential = CundallStrackTangentialLaw::evaluate(
-        {b.friction[k], b.stiffnessRatio[k], b.tangentialDamping[k]}, b.spring[k], b.sliding[k], dt,
-        normalForce, 1.0 / inverseTangentialMass, b.youngModulus[k]);
+    tangential =
+        CundallStrackTangentialLaw::evaluate(p.tangential, b.spring[k], b.sliding[k], dt, normalForce,
+                                             1.0 / inverseTangentialMass, p.normal.youngModulus);
   }
   b.normalForce[k] = normalForce;
   b.tangentialForce[k] = tangential.force;
@@ -48,6 +48,15 @@ __attribute__((target("avx2"))) inline __m256d clampLikeStd(__m256d v, __m256d l
   return minLikeStd(maxLikeStd(v, lo), hi);
 }
 
+/// One parameter of contacts k..k+3's laws as four lanes: a broadcast where the four
+/// share a law (one material pair, the usual case), else gathered.
+template <class Field>
+__attribute__((target("avx2"))) inline __m256d lanesOf(const ContactBatch& b, int k, Field field) {
+  const ContactParams* const* p = b.params + k;
+  if (p[0] == p[1] && p[0] == p[2] && p[0] == p[3]) return _mm256_set1_pd(field(*p[0]));
+  return _mm256_setr_pd(field(*p[0]), field(*p[1]), field(*p[2]), field(*p[3]));
+}
+
 __attribute__((target("avx2"))) void evaluateFour(ContactBatch& b, int k, double dt, TangentialLawKind law) {
   const __m256d zero = _mm256_setzero_pd();
   const __m256d one = _mm256_set1_pd(1.0);
@@ -55,7 +64,7 @@ __attribute__((target("avx2"))) void evaluateFour(ContactBatch& b, int k, double
   const __m256d four = _mm256_set1_pd(4.0);
   const __m256d signBit = _mm256_set1_pd(-0.0);
   const __m256d step = _mm256_set1_pd(dt);
-  const __m256d youngModulus = _mm256_loadu_pd(b.youngModulus + k);
+  const __m256d youngModulus = lanesOf(b, k, [](const ContactParams& p) { return p.normal.youngModulus; });
   const __m256d inverseMass = _mm256_loadu_pd(b.inverseMass + k);
   const __m256d area = _mm256_loadu_pd(b.area + k);
   const __m256d sliding = _mm256_loadu_pd(b.sliding + k);
@@ -71,21 +80,24 @@ __attribute__((target("avx2"))) void evaluateFour(ContactBatch& b, int k, double
   const __m256d reducedMass = _mm256_div_pd(one, inverseMass);
   const __m256d elastic = _mm256_div_pd(_mm256_mul_pd(youngModulus, area), length);
   const __m256d areaRate = _mm256_div_pd(_mm256_sub_pd(area, _mm256_loadu_pd(b.previousArea + k)), step);
-  __m256d dissipative =
-      _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(b.damping + k),
-                                                _mm256_sqrt_pd(_mm256_mul_pd(reducedMass, youngModulus))),
-                                  areaRate),
-                    length);
+  __m256d dissipative = _mm256_div_pd(
+      _mm256_mul_pd(_mm256_mul_pd(lanesOf(b, k, [](const ContactParams& p) { return p.normal.damping; }),
+                                  _mm256_sqrt_pd(_mm256_mul_pd(reducedMass, youngModulus))),
+                    areaRate),
+      length);
   const __m256d capped = _mm256_cmp_pd(dissipative, _mm256_mul_pd(two, elastic), _CMP_GT_OQ);
   dissipative = _mm256_blendv_pd(dissipative, elastic, capped);
   const __m256d normalForce = maxLikeStd(zero, _mm256_add_pd(elastic, dissipative));
   _mm256_storeu_pd(b.normalForce + k, normalForce);
 
-  const __m256d limit = _mm256_mul_pd(_mm256_loadu_pd(b.friction + k), normalForce);
+  const __m256d limit =
+      _mm256_mul_pd(lanesOf(b, k, [](const ContactParams& p) { return p.tangential.friction; }), normalForce);
   if (law == TangentialLawKind::HaffWerner) {
     // HaffWernerTangentialLaw::evaluate: -copysign(min(gamma_t |v_t|, limit), v_t)
     const __m256d speed = _mm256_andnot_pd(signBit, sliding);
-    const __m256d magnitude = minLikeStd(_mm256_mul_pd(_mm256_loadu_pd(b.viscosity + k), speed), limit);
+    const __m256d magnitude = minLikeStd(
+        _mm256_mul_pd(lanesOf(b, k, [](const ContactParams& p) { return p.viscous.viscosity; }), speed),
+        limit);
     const __m256d signed_ =
         _mm256_or_pd(_mm256_andnot_pd(signBit, magnitude), _mm256_and_pd(signBit, sliding));
     _mm256_storeu_pd(b.tangentialForce + k, _mm256_xor_pd(signed_, signBit));
@@ -98,15 +110,18 @@ __attribute__((target("avx2"))) void evaluateFour(ContactBatch& b, int k, double
                     _mm256_mul_pd(_mm256_mul_pd(lengthA, lengthA), _mm256_loadu_pd(b.inverseInertiaA + k))),
       _mm256_mul_pd(_mm256_mul_pd(lengthB, lengthB), _mm256_loadu_pd(b.inverseInertiaB + k)));
   const __m256d tangentialMass = _mm256_div_pd(one, inverseTangentialMass);
-  const __m256d stiffness = _mm256_mul_pd(_mm256_loadu_pd(b.stiffnessRatio + k), youngModulus);
+  const __m256d stiffness = _mm256_mul_pd(
+      lanesOf(b, k, [](const ContactParams& p) { return p.tangential.stiffnessRatio; }), youngModulus);
   const __m256d negativeLimit = _mm256_xor_pd(limit, signBit);
   __m256d spring =
       _mm256_sub_pd(_mm256_loadu_pd(b.spring + k), _mm256_mul_pd(_mm256_mul_pd(stiffness, sliding), step));
   spring = clampLikeStd(spring, negativeLimit, limit);
   __m256d force = _mm256_sub_pd(
-      spring, _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(b.tangentialDamping + k),
-                                          _mm256_sqrt_pd(_mm256_mul_pd(stiffness, tangentialMass))),
-                            sliding));
+      spring,
+      _mm256_mul_pd(
+          _mm256_mul_pd(lanesOf(b, k, [](const ContactParams& p) { return p.tangential.tangentialDamping; }),
+                        _mm256_sqrt_pd(_mm256_mul_pd(stiffness, tangentialMass))),
+          sliding));
   force = clampLikeStd(force, negativeLimit, limit);
   _mm256_storeu_pd(b.tangentialForce + k, force);
   _mm256_storeu_pd(b.spring + k, spring);

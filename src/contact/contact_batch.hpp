@@ -28,38 +28,27 @@ struct ContactBatch {
   int count = 0;
 
   // Inputs, per contact.
-  double squaredLengthA[kCapacity];   ///< m^2: dot(r_A, r_A), r_A from A's centre to the contact point
-  double squaredLengthB[kCapacity];   ///< m^2
-  double area[kCapacity];             ///< m^2: overlap area now
-  double previousArea[kCapacity];     ///< m^2: at the previous step (0 when it just closed)
-  double inverseMass[kCapacity];      ///< 1/kg: 1/m_A + 1/m_B
-  double inverseInertiaA[kCapacity];  ///< 1/(kg m^2)
-  double inverseInertiaB[kCapacity];  ///< 1/(kg m^2)
-  double sliding[kCapacity];          ///< m/s: v_t, the relative velocity along the tangent
-  double spring[kCapacity];           ///< N: Cundall-Strack S before the step; after it on return
-  // The law's parameters, per contact (its materials' pair in the contact table).
-  double youngModulus[kCapacity];       ///< Y (N/m)
-  double damping[kCapacity];            ///< gamma
-  double friction[kCapacity];           ///< mu
-  double stiffnessRatio[kCapacity];     ///< k_t / Y (Cundall-Strack)
-  double tangentialDamping[kCapacity];  ///< c_t (Cundall-Strack)
-  double viscosity[kCapacity];          ///< gamma_t (Haff-Werner)
+  double squaredLengthA[kCapacity];        ///< m^2: dot(r_A, r_A), r_A from A's centre to the contact point
+  double squaredLengthB[kCapacity];        ///< m^2
+  double area[kCapacity];                  ///< m^2: overlap area now
+  double previousArea[kCapacity];          ///< m^2: at the previous step (0 when it just closed)
+  double inverseMass[kCapacity];           ///< 1/kg: 1/m_A + 1/m_B
+  double inverseInertiaA[kCapacity];       ///< 1/(kg m^2)
+  double inverseInertiaB[kCapacity];       ///< 1/(kg m^2)
+  double sliding[kCapacity];               ///< m/s: v_t, the relative velocity along the tangent
+  double spring[kCapacity];                ///< N: Cundall-Strack S before the step; after it on return
+  const ContactParams* params[kCapacity];  ///< its materials' pair in the contact table
 
   // Results, per contact.
   double normalForce[kCapacity];      ///< F_N (N), >= 0
   double tangentialForce[kCapacity];  ///< F_T (N), along t
 
   bool full() const { return count == kCapacity; }
-  /// Appends a contact's parameters; the caller fills its inputs at index count - 1.
-  int add(const ContactParams& params) {
-    const int k = count++;
-    youngModulus[k] = params.normal.youngModulus;
-    damping[k] = params.normal.damping;
-    friction[k] = params.tangential.friction;
-    stiffnessRatio[k] = params.tangential.stiffnessRatio;
-    tangentialDamping[k] = params.tangential.tangentialDamping;
-    viscosity[k] = params.viscous.viscosity;
-    return k;
+  /// Appends a contact of the law `parameters`; the caller fills its inputs at the
+  /// index returned.
+  int add(const ContactParams& parameters) {
+    params[count] = &parameters;
+    return count++;
   }
 };
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <random>
@@ -13,18 +14,23 @@ namespace {
 
 constexpr double kDt = 2.5e-6;
 
+/// The laws a batch's contacts point to, one per contact.
+using Laws = std::array<ContactParams, ContactBatch::kCapacity>;
+
 /// A batch of `count` random contacts of the paper's scale: overlaps of 1e-9 to 1e-6
 /// m^2 opening or closing, arms of a grain's size, sliding either way, springs up to
 /// beyond the friction limit; every fourth one frictionless (limit 0).
-ContactBatch randomBatch(std::mt19937_64& random, int count) {
+/// With `shared`, every contact has the first's law (the vector path's broadcast), else
+/// each its own (gathered).
+ContactBatch randomBatch(std::mt19937_64& random, int count, Laws& laws, bool shared) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   ContactBatch batch;
-  ContactParams params;
   for (int i = 0; i < count; ++i) {
-    params.tangential.friction = i % 4 == 3 ? 0.0 : unit(random);
-    params.viscous.viscosity = 1e3 * unit(random);
-    params.normal.damping = unit(random);
-    const int k = batch.add(params);
+    ContactParams& law = laws[static_cast<std::size_t>(i)];
+    law.tangential.friction = i % 4 == 3 ? 0.0 : unit(random);
+    law.viscous.viscosity = 1e3 * unit(random);
+    law.normal.damping = unit(random);
+    const int k = batch.add(shared ? laws[0] : law);
     batch.squaredLengthA[k] = 1e-5 * unit(random);
     batch.squaredLengthB[k] = 1e-5 * unit(random);
     batch.area[k] = 1e-6 * unit(random);
@@ -40,15 +46,15 @@ ContactBatch randomBatch(std::mt19937_64& random, int count) {
 
 /// Contacts where the comparisons decide: no sliding, signed zeros, a spring at the
 /// limit, an overlap that just closed (the damping cap), one that opens fast (F_N = 0).
-ContactBatch edgeBatch() {
+ContactBatch edgeBatch(Laws& laws) {
   ContactBatch batch;
-  ContactParams params;
   const double slidings[] = {0.0, -0.0, 1e-300, -1e-300, 0.3, -0.3, 0.0, 5.0};
   const double springs[] = {0.0, -0.0, 10.0, -10.0, 1e9, -1e9, -0.0, 0.0};
   for (int i = 0; i < 16; ++i) {
-    params.tangential.friction = i % 2 == 0 ? 0.0 : 0.5;
-    params.viscous.viscosity = i % 3 == 0 ? 0.0 : 100.0;
-    const int k = batch.add(params);
+    ContactParams& law = laws[static_cast<std::size_t>(i)];
+    law.tangential.friction = i % 2 == 0 ? 0.0 : 0.5;
+    law.viscous.viscosity = i % 3 == 0 ? 0.0 : 100.0;
+    const int k = batch.add(law);
     batch.squaredLengthA[k] = 2.5e-5;
     batch.squaredLengthB[k] = i % 4 == 0 ? 0.0 : 1e-5;  // an arm of length 0: l at its floor
     batch.area[k] = i < 8 ? 1e-7 : 1e-9;
@@ -93,12 +99,14 @@ class ContactBatchTest : public ::testing::TestWithParam<TangentialLawKind> {
 
 TEST_P(ContactBatchTest, VectorPathGivesTheScalarBitsOnRandomContacts) {
   std::mt19937_64 random(20261224);
+  Laws laws;
   for (int round = 0; round < 2000; ++round)
-    compareTheTwoPaths(randomBatch(random, 1 + round % 16), GetParam());
+    compareTheTwoPaths(randomBatch(random, 1 + round % 16, laws, round % 3 == 0), GetParam());
 }
 
 TEST_P(ContactBatchTest, VectorPathGivesTheScalarBitsWhereTheComparisonsDecide) {
-  compareTheTwoPaths(edgeBatch(), GetParam());
+  Laws laws;
+  compareTheTwoPaths(edgeBatch(laws), GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(BothTangentialLaws, ContactBatchTest,

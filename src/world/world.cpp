@@ -36,24 +36,40 @@ World::World(const WorldSettings& settings) : settings_(settings) {
   pool_ = std::make_shared<ThreadPool>(settings.threads);  // its threads start at the first parallel loop
 }
 
-void World::updateWorldVerticesOf(std::int64_t i) {
-  double s = 0.0;
-  double c = 0.0;
-  sinCos(angle_[i], s, c);
+void World::placeCornersOf(std::int64_t i, double sine, double cosine) {
   const double px = x_[i];
   const double py = y_[i];
   const std::uint32_t end = vertexBegin_[i] + vertexCount_[i];
   for (std::uint32_t k = vertexBegin_[i]; k < end; ++k) {
     const double lx = localVertexX_[k];
     const double ly = localVertexY_[k];
-    worldVertexX_[k] = px + (c * lx - s * ly);
-    worldVertexY_[k] = py + (s * lx + c * ly);
+    worldVertexX_[k] = px + (cosine * lx - sine * ly);
+    worldVertexY_[k] = py + (sine * lx + cosine * ly);
   }
 }
 
+void World::updateWorldVerticesIn(std::int64_t begin, std::int64_t end) {
+  std::int64_t i = begin;
+  // Four angles per sinCosFour: its polynomials are a chain of dependent operations
+  // whose latency one body at a time paid in full.
+  for (; i + 4 <= end; i += 4) {
+    double sine[4], cosine[4];
+    sinCosFour(angle_.data() + i, sine, cosine);
+    for (int k = 0; k < 4; ++k) placeCornersOf(i + k, sine[k], cosine[k]);
+  }
+  for (; i < end; ++i) updateWorldVerticesOf(i);
+}
+
+void World::updateWorldVerticesOf(std::int64_t i) {
+  double sine = 0.0;
+  double cosine = 0.0;
+  sinCos(angle_[i], sine, cosine);
+  placeCornersOf(i, sine, cosine);
+}
+
 void World::updateWorldVertices() {
-  parallelFor(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()),
-              [this](std::int64_t i) { updateWorldVerticesOf(i); });
+  parallelForChunks(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(tag_.size()),
+                    [this](std::int64_t begin, std::int64_t end) { updateWorldVerticesIn(begin, end); });
 }
 
 bool World::movedPastHalfSkin(std::int64_t i) const {
@@ -284,86 +300,72 @@ void World::rebuildIncidence() {
   }
 }
 
-namespace {
-
-// The tangential laws as the pair loop calls them: each a style with one evaluate, so
-// that computePairForcesWith<Style> is the whole loop compiled for one law.
-struct CundallStrackStyle {
-  static CundallStrackTangentialLaw::Result evaluate(const ContactParams& p, double spring, double sliding,
-                                                     double dt, double normalForce, double tangentialMass) {
-    return CundallStrackTangentialLaw::evaluate(p.tangential, spring, sliding, dt, normalForce,
-                                                tangentialMass, p.normal.youngModulus);
-  }
-};
-
-struct HaffWernerStyle {
-  static CundallStrackTangentialLaw::Result evaluate(const ContactParams& p, double, double sliding, double,
-                                                     double normalForce, double) {
-    return HaffWernerTangentialLaw::evaluate(p.viscous, p.tangential.friction, sliding, normalForce);
-  }
-};
-
-}  // namespace
-
 void World::computePairForces() {
-  // One law per world (setContactTable): the choice is made once per step, not per pair.
-  if (contactTable_.front().tangentialLaw == TangentialLawKind::HaffWerner) {
-    computePairForcesWith<HaffWernerStyle>();
-  } else {
-    computePairForcesWith<CundallStrackStyle>();
-  }
+  // One law per world (setContactTable), so one per batch.
+  const TangentialLawKind law = contactTable_.front().tangentialLaw;
+  const double dt = settings_.timeStep;
+  parallelForChunks(pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairA_.size()),
+                    [&](std::int64_t begin, std::int64_t end) {
+                      ContactBatch batch;
+                      TouchingPair touching[ContactBatch::kCapacity];
+                      for (std::int64_t p = begin; p < end; ++p) {
+                        if (!addTouchingPair(p, batch, touching[batch.count])) continue;
+                        if (batch.full()) writeContactBatch(batch, touching, dt, law);
+                      }
+                      writeContactBatch(batch, touching, dt, law);
+                    });
 }
 
-template <class TangentialStyle>
-void World::computePairForcesWith() {
-  const double dt = settings_.timeStep;
-  const ContactParams* const contactTable = contactTable_.data();
-  const std::uint32_t materialCount = materialCount_;
-  parallelFor(
-      pool_.get(), settings_.minParallelIterations, static_cast<std::int64_t>(pairA_.size()),
-      [&](std::int64_t p) {
-        const std::uint32_t a = pairA_[p];
-        const std::uint32_t b = pairB_[p];
-        const ContactParams& params = contactTable[material_[a] * materialCount + material_[b]];
-        const OverlapAreaNormalLaw::Params& normalParams = params.normal;
-        const Vec2 centreA{x_[a], y_[a]};
-        const Vec2 centreB{x_[b], y_[b]};
-        const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a],
-                                worldVertexY_.data() + vertexBegin_[a], static_cast<int>(vertexCount_[a])};
-        const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b],
-                                worldVertexY_.data() + vertexBegin_[b], static_cast<int>(vertexCount_[b])};
-        Overlap overlap;
-        if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
-          pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
-          pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
-          pairInfo_[p].area = 0.0;
-          return;
-        }
-        const Vec2 rA = overlap.centroid - centreA;
-        const Vec2 rB = overlap.centroid - centreB;
-        const double lengthA = length(rA);
-        const double lengthB = length(rB);
-        // l of the paper; kept away from 0 so a pathological overlap stays finite for the
-        // blow-up diagnosis instead of turning into NaN here.
-        const double characteristicLength = std::max(4.0 * lengthA * lengthB / (lengthA + lengthB), 1e-12);
-        const double inverseReducedMass = inverseMass_[a] + inverseMass_[b];
-        const double normalForce =
-            OverlapAreaNormalLaw::evaluate(normalParams, overlap.area, pairInfo_[p].area, dt,
-                                           characteristicLength, 1.0 / inverseReducedMass);
-        const Vec2 n = overlap.normal;
-        const Vec2 t = perpendicular(n);
-        const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
-        const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
-        const double slidingVelocity = dot(velocityA - velocityB, t);
-        const double inverseTangentialMass = inverseReducedMass + lengthA * lengthA * inverseInertia_[a] +
-                                             lengthB * lengthB * inverseInertia_[b];
-        const CundallStrackTangentialLaw::Result tangential = TangentialStyle::evaluate(
-            params, pairHistory_[p].spring, slidingVelocity, dt, normalForce, 1.0 / inverseTangentialMass);
-        const Vec2 forceOnA = tangential.force * t - normalForce * n;
-        pairResult_[p] = {forceOnA.x, forceOnA.y, cross(rA, forceOnA), -cross(rB, forceOnA)};
-        pairHistory_[p].spring = tangential.spring;
-        pairInfo_[p] = {overlap.area, overlap.centroid, n, normalForce, tangential.force};
-      });
+bool World::addTouchingPair(std::int64_t p, ContactBatch& batch, TouchingPair& touching) {
+  const std::uint32_t a = pairA_[p];
+  const std::uint32_t b = pairB_[p];
+  const Vec2 centreA{x_[a], y_[a]};
+  const Vec2 centreB{x_[b], y_[b]};
+  const PolygonView viewA{worldVertexX_.data() + vertexBegin_[a], worldVertexY_.data() + vertexBegin_[a],
+                          static_cast<int>(vertexCount_[a])};
+  const PolygonView viewB{worldVertexX_.data() + vertexBegin_[b], worldVertexY_.data() + vertexBegin_[b],
+                          static_cast<int>(vertexCount_[b])};
+  Overlap overlap;
+  if (!convexOverlapCached(viewA, centreA, viewB, centreB, pairHistory_[p].overlapCache, overlap)) {
+    pairHistory_[p].spring = 0.0;  // contact opened: the spring goes with it
+    pairResult_[p] = {0.0, 0.0, 0.0, 0.0};
+    pairInfo_[p].area = 0.0;
+    return false;
+  }
+  const int k = batch.add(contactTable_[material_[a] * materialCount_ + material_[b]]);
+  const Vec2 rA = overlap.centroid - centreA;
+  const Vec2 rB = overlap.centroid - centreB;
+  const Vec2 n = overlap.normal;
+  const Vec2 t = perpendicular(n);
+  const Vec2 velocityA = Vec2{vx_[a], vy_[a]} + crossScalar(omega_[a], rA);
+  const Vec2 velocityB = Vec2{vx_[b], vy_[b]} + crossScalar(omega_[b], rB);
+  batch.squaredLengthA[k] = dot(rA, rA);
+  batch.squaredLengthB[k] = dot(rB, rB);
+  batch.area[k] = overlap.area;
+  batch.previousArea[k] = pairInfo_[p].area;
+  batch.inverseMass[k] = inverseMass_[a] + inverseMass_[b];
+  batch.inverseInertiaA[k] = inverseInertia_[a];
+  batch.inverseInertiaB[k] = inverseInertia_[b];
+  batch.sliding[k] = dot(velocityA - velocityB, t);
+  batch.spring[k] = pairHistory_[p].spring;
+  touching = {static_cast<std::uint32_t>(p), rA, rB, overlap.centroid, n, overlap.area};
+  return true;
+}
+
+void World::writeContactBatch(ContactBatch& batch, const TouchingPair* touching, double dt,
+                              TangentialLawKind law) {
+  if (batch.count == 0) return;
+  evaluateContactBatch(batch, dt, law);
+  for (int k = 0; k < batch.count; ++k) {
+    const TouchingPair& c = touching[k];
+    const double normalForce = batch.normalForce[k];
+    const double tangentialForce = batch.tangentialForce[k];
+    const Vec2 forceOnA = tangentialForce * perpendicular(c.normal) - normalForce * c.normal;
+    pairResult_[c.pair] = {forceOnA.x, forceOnA.y, cross(c.armA, forceOnA), -cross(c.armB, forceOnA)};
+    pairHistory_[c.pair].spring = batch.spring[k];
+    pairInfo_[c.pair] = {c.area, c.point, c.normal, normalForce, tangentialForce};
+  }
+  batch.count = 0;
 }
 
 void World::gatherForcesOf(std::int64_t i) {
@@ -465,10 +467,15 @@ void World::step() {
     const bool check = candidatesCurrent_;
     parallelForChunks(pool_.get(), minIterations, n, [&](std::int64_t begin, std::int64_t end) {
       bool moved = false;
-      for (std::int64_t i = begin; i < end; ++i) {
-        kickDrift(i);
-        updateWorldVerticesOf(i);
-        moved = moved || (check && movedPastHalfSkin(i));
+      // In blocks of a few dozen bodies, so that the corners are placed four angles at
+      // a time while the block's bodies are still in cache.
+      constexpr std::int64_t kBlock = 32;
+      for (std::int64_t blockBegin = begin; blockBegin < end; blockBegin += kBlock) {
+        const std::int64_t blockEnd = std::min(end, blockBegin + kBlock);
+        for (std::int64_t i = blockBegin; i < blockEnd; ++i) kickDrift(i);
+        updateWorldVerticesIn(blockBegin, blockEnd);
+        if (check)
+          for (std::int64_t i = blockBegin; i < blockEnd; ++i) moved = moved || movedPastHalfSkin(i);
       }
       if (moved) anyMoved.store(true, std::memory_order_relaxed);
     });

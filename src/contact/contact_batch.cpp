@@ -1,5 +1,7 @@
 #include "contact/contact_batch.hpp"
 
+#include "geometry/cpu_features.hpp"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define POLYDEM_CONTACT_BATCH_AVX2 1
@@ -151,8 +153,7 @@ void evaluateContactBatchVector(ContactBatch& batch, double dt, TangentialLawKin
 
 bool contactBatchVectorPathAvailable() {
 #ifdef POLYDEM_CONTACT_BATCH_AVX2
-  static const bool available = __builtin_cpu_supports("avx2");
-  return available;
+  return cpuHasAvx2();
 #else
   return false;
 #endif

@@ -56,6 +56,15 @@ std::string csvRow(const ColumnTable<Record>& table, const Record& record) {
   return row;
 }
 
+/// A whole CSV file of `rows`: columnsOf<Row>()'s header and one line per row.
+template <class Row>
+std::string csvText(const std::vector<Row>& rows) {
+  const ColumnTable<Row>& table = columnsOf<Row>();
+  std::string text = csvHeader(table) + "\n";
+  for (const Row& row : rows) text += csvRow(table, row) + "\n";
+  return text;
+}
+
 /// The cells of `record` in the columns `names` (comma-separated, each a column of
 /// `table`, none a Vector), without a comma before the first or after the last.
 template <class Record>

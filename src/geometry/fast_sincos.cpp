@@ -1,5 +1,7 @@
 #include "geometry/fast_sincos.hpp"
 
+#include "geometry/cpu_features.hpp"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define POLYDEM_SINCOS_AVX2 1
@@ -40,8 +42,7 @@ __attribute__((target("avx2"))) bool sinCosFourAvx2(const double* angle, double*
 
 bool sinCosFourVector(const double* angle, double* sine, double* cosine) {
 #ifdef POLYDEM_SINCOS_AVX2
-  static const bool available = __builtin_cpu_supports("avx2");
-  return available && sinCosFourAvx2(angle, sine, cosine);
+  return cpuHasAvx2() && sinCosFourAvx2(angle, sine, cosine);
 #else
   (void)angle, (void)sine, (void)cosine;
   return false;

@@ -131,11 +131,12 @@ void SceneOutputs::writeBodies(const Scene& scene) const {
   const World& world = scene.world();
   std::vector<std::uint32_t> tags = world.tags();
   std::sort(tags.begin(), tags.end());
-  std::string text = csvHeader(columnsOf<BodyListRow>()) + "\n";
+  std::vector<BodyListRow> rows;
+  rows.reserve(tags.size());
   for (std::uint32_t tag : tags)
-    appendRow(text, BodyListRow{world.body(tag), scene.config().materials[world.material(tag)].name,
-                                scene.sourceOf(tag)});
-  writeFileAtomically(root_ / "bodies.csv", text);
+    rows.push_back(
+        {world.body(tag), scene.config().materials[world.material(tag)].name, scene.sourceOf(tag)});
+  writeFileAtomically(root_ / "bodies.csv", csvText(rows));
 }
 
 void writeSceneSummary(const fs::path& root, const Scene& scene, int threads, double wallSeconds,

@@ -44,19 +44,6 @@ PorosityField bedPorosity(const RecordSettings& settings, const World& world) {
   return coarseGrainedPorosity(fine, halfCells, cellsCoveredBy(fine, driven));
 }
 
-namespace {
-
-/// A file of fields/: its table's header and one row per record.
-template <class Row>
-std::string csvText(const std::vector<Row>& rows) {
-  const ColumnTable<Row>& table = columnsOf<Row>();
-  std::string text = csvHeader(table) + "\n";
-  for (const Row& row : rows) text += csvRow(table, row) + "\n";
-  return text;
-}
-
-}  // namespace
-
 std::string boxForcesCsv(const RecordSettings& settings, const World& world, std::uint32_t plate,
                          double friction) {
   std::vector<BoxForceRow> rows;
